@@ -1,0 +1,1 @@
+"""Pure NumPy per-contact laws, named by their LIGGGHTS keyword."""

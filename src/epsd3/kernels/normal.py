@@ -1,0 +1,165 @@
+"""Normal contact laws ``model hertz`` and ``model hooke`` of LIGGGHTS.
+
+They provide what the rolling model reads from the normal model: the signed
+normal force ``fn`` (including its damping part) and the stiffness ``kn``, plus
+the tangential stiffness and the damping coefficients. Every formula follows
+``src/normal_model_hertz.h`` and ``src/normal_model_hooke.h`` of
+LIGGGHTS-PUBLIC operation for operation (spec sections 3.2 and 3.3).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+__all__ = ["NormalResult", "hertz", "hooke"]
+
+#: The constant LIGGGHTS writes out as ``sqrtFiveOverSix``.
+SQRT_FIVE_OVER_SIX = 0.91287092917527685576161630466800355658790782499663875
+
+#: Ratio kt/kn of ``model hooke ktToKnUser on`` (LIGGGHTS' literal for 2/7).
+KT_TO_KN = 0.285714286
+
+
+class NormalResult(NamedTuple):
+    """Per-contact output of a normal model, each of shape (m,).
+
+    Attributes
+    ----------
+    fn : ndarray
+        Signed normal force in N, ``kn*delta - gamman*vn`` (positive repulsive,
+        negative when the dashpot pulls at the end of a collision).
+    kn : ndarray
+        Normal stiffness in N/m (Hertz: the secant ``4/3 Y* sqrt(R* delta)``).
+    kt : ndarray
+        Tangential stiffness in N/m.
+    gamman : ndarray
+        Normal damping coefficient in kg/s.
+    gammat : ndarray
+        Tangential damping coefficient in kg/s (0 with ``tangential_damping off``).
+    """
+
+    fn: NDArray[np.float64]
+    kn: NDArray[np.float64]
+    kt: NDArray[np.float64]
+    gamman: NDArray[np.float64]
+    gammat: NDArray[np.float64]
+
+
+def hertz(
+    overlap: ArrayLike,
+    vn: ArrayLike,
+    r_eff: ArrayLike,
+    m_eff: ArrayLike,
+    y_eff: ArrayLike,
+    g_eff: ArrayLike,
+    beta: ArrayLike,
+    *,
+    tangential_damping: bool = True,
+    limit_force: bool = False,
+) -> NormalResult:
+    r"""Hertz-Mindlin normal contact (``model hertz``).
+
+    Parameters
+    ----------
+    overlap : array_like, shape (m,)
+        Overlap :math:`\delta \ge 0` in m.
+    vn : array_like, shape (m,)
+        Normal relative velocity :math:`(v_i - v_j)\cdot e_n` in m/s (negative
+        when approaching).
+    r_eff : array_like, shape (m,)
+        Effective radius :math:`R^*` in m (:math:`R_i` for a wall).
+    m_eff : array_like, shape (m,)
+        Effective mass :math:`m^*` in kg (the particle mass for a wall).
+    y_eff, g_eff : array_like, shape (m,)
+        Effective Young's and shear moduli :math:`Y^*, G^*` in Pa.
+    beta : array_like, shape (m,)
+        :math:`\beta = \ln e / \sqrt{\ln^2 e + \pi^2} \le 0`.
+    tangential_damping : bool, default True
+        LIGGGHTS ``tangential_damping``; off gives ``gammat = 0``.
+    limit_force : bool, default False
+        LIGGGHTS ``limitForce on``: a tensile ``fn`` is set to 0.
+
+    Returns
+    -------
+    NormalResult
+
+    Notes
+    -----
+    With :math:`s = \sqrt{R^*\delta}`: :math:`S_n = 2Y^*s`, :math:`S_t = 8G^*s`,
+    :math:`k_n = \tfrac43 Y^* s`, :math:`k_t = S_t`,
+    :math:`\gamma_n = -2\sqrt{5/6}\,\beta\sqrt{S_n m^*}`,
+    :math:`\gamma_t = -2\sqrt{5/6}\,\beta\sqrt{S_t m^*}`,
+    :math:`F_n = k_n\delta - \gamma_n v_n` (units si or cgs: ``nktv2p = 1``).
+    """
+    delta, vn_, r, m, y, g, b = (np.asarray(a, dtype=np.float64) for a in
+                                 (overlap, vn, r_eff, m_eff, y_eff, g_eff, beta))
+    s = np.sqrt(r * delta)
+    sn = 2.0 * y * s
+    st = 8.0 * g * s
+    kn = 4.0 / 3.0 * y * s
+    c = -2.0 * SQRT_FIVE_OVER_SIX * b
+    gamman = c * np.sqrt(sn * m)
+    gammat = c * np.sqrt(st * m) if tangential_damping else np.zeros_like(gamman)
+    fn = -gamman * vn_ + kn * delta
+    if limit_force:
+        np.maximum(fn, 0.0, out=fn)
+    return NormalResult(fn, kn, st, gamman, gammat)
+
+
+def hooke(
+    overlap: ArrayLike,
+    vn: ArrayLike,
+    r_eff: ArrayLike,
+    m_eff: ArrayLike,
+    y_eff: ArrayLike,
+    log_e: ArrayLike,
+    *,
+    characteristic_velocity: float,
+    tangential_damping: bool = True,
+    limit_force: bool = False,
+    kt_to_kn: bool = False,
+) -> NormalResult:
+    r"""Linear spring-dashpot normal contact (``model hooke``).
+
+    Parameters
+    ----------
+    overlap, vn, r_eff, m_eff, y_eff : array_like, shape (m,)
+        As for :func:`hertz`.
+    log_e : array_like, shape (m,)
+        :math:`\ln e` of the coefficient of restitution of the type pair.
+    characteristic_velocity : float
+        The scalar property ``characteristicVelocity`` V in m/s.
+    tangential_damping, limit_force : bool
+        As for :func:`hertz`.
+    kt_to_kn : bool, default False
+        LIGGGHTS ``ktToKnUser on``: ``kt = 0.285714286 kn`` instead of ``kt = kn``.
+
+    Returns
+    -------
+    NormalResult
+
+    Notes
+    -----
+    :math:`k_n = \tfrac{16}{15}\sqrt{R^*}\,Y^*
+    \left(\frac{15 m^* V^2}{16\sqrt{R^*}Y^*}\right)^{1/5}` (independent of
+    :math:`\delta`), :math:`\gamma_n = \sqrt{4 m^* k_n \ln^2 e/(\ln^2 e + \pi^2)}`,
+    :math:`\gamma_t = \gamma_n`, :math:`F_n = k_n\delta - \gamma_n v_n`.
+    The ``viscous on`` variant is not implemented.
+    """
+    delta, vn_, r, m, y, le = (np.asarray(a, dtype=np.float64) for a in
+                               (overlap, vn, r_eff, m_eff, y_eff, log_e))
+    v = float(characteristic_velocity)
+    sq = np.sqrt(r)
+    kn = 16.0 / 15.0 * sq * y * np.power(15.0 * m * v * v / (16.0 * sq * y), 0.2)
+    kt = kn * KT_TO_KN if kt_to_kn else kn.copy()
+    le2 = le * le
+    gamman = np.sqrt(4.0 * m * kn * le2 / (le2 + math.pi * math.pi))
+    gammat = gamman.copy() if tangential_damping else np.zeros_like(gamman)
+    fn = -gamman * vn_ + kn * delta
+    if limit_force:
+        np.maximum(fn, 0.0, out=fn)
+    return NormalResult(fn, kn, kt, gamman, gammat)

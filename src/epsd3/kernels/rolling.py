@@ -1,0 +1,472 @@
+"""The ``rolling_friction epsd3`` torque of many contacts in one call.
+
+The elastic-plastic spring-dashpot model of Ai et al. (2011), exactly as
+LIGGGHTS-PUBLIC 3.8.0 evaluates it (``src/rolling_model_epsd3.h``,
+``calcRollTorque``). Vectors are stored as component rows, shape ``(3, m)``,
+one column per contact: that layout lets every NumPy call stream contiguous
+memory.
+
+Conventions
+-----------
+``en`` is the unit contact normal pointing from particle *j* to particle *i*
+(from the wall to the particle for wall contacts). The kernel returns the
+torque ``M``; LIGGGHTS applies ``-M`` to particle *i* and ``+M`` to *j* (a wall
+receives nothing).
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from epsd3.errors import InputError
+
+__all__ = [
+    "ROLLING_INERTIA_FACTOR",
+    "RollingInputs",
+    "RollingResult",
+    "epsd3",
+    "pair_inputs",
+    "wall_inputs",
+]
+
+#: Factor c of the rolling inertia ``I_r = c m R^2`` by dimension: 0.4 (sphere)
+#: or 0.5 (disc) about the centre plus 1 for the parallel axis through the contact.
+ROLLING_INERTIA_FACTOR = {3: 1.4, 2: 1.5}
+
+#: Contacts per block. Every temporary of a block (about 30 doubles per contact)
+#: stays in the core's cache while the ~40 passes of the algorithm run over it.
+BLOCK = 8192
+
+_LARGEST = np.finfo(np.float64).max
+
+
+class RollingResult(NamedTuple):
+    """What :func:`epsd3` returns.
+
+    Attributes
+    ----------
+    torque : ndarray, shape (3, m)
+        The rolling torque ``M`` in N m: ``-M`` acts on particle *i*, ``+M`` on *j*.
+        It includes the dashpot below full mobilisation.
+    m_hist : ndarray, shape (3, m)
+        The stored spring torque after this call, in N m (LIGGGHTS
+        ``r_torquex_old..z``): capped, without the dashpot. Equal to the input
+        history when ``update_history`` is false.
+    capped : ndarray of bool, shape (m,)
+        True where the contact is at full mobilisation (``|M| > M_max``, strict).
+    """
+
+    torque: NDArray[np.float64]
+    m_hist: NDArray[np.float64]
+    capped: NDArray[np.bool_]
+
+
+class RollingInputs(NamedTuple):
+    """Per-contact geometry that :func:`epsd3` needs, built by :func:`pair_inputs`
+    or :func:`wall_inputs`.
+
+    Attributes
+    ----------
+    w : ndarray, shape (3, m)
+        Relative angular velocity in rad/s.
+    r_eff : ndarray, shape (m,)
+        Effective rolling radius ``R_r`` in m.
+    i_r : ndarray, shape (m,)
+        Rolling inertia ``I_r`` in kg m^2.
+    """
+
+    w: NDArray[np.float64]
+    r_eff: NDArray[np.float64]
+    i_r: NDArray[np.float64]
+
+
+def epsd3(
+    w: ArrayLike,
+    en: ArrayLike,
+    m_hist: ArrayLike,
+    kn: ArrayLike,
+    fn: ArrayLike,
+    r_eff: ArrayLike,
+    i_r: ArrayLike,
+    rmu: ArrayLike,
+    eta_r: ArrayLike,
+    *,
+    k_fac: float,
+    dt: float,
+    torsion_torque: bool = False,
+    update_history: bool = True,
+    out: RollingResult | tuple[np.ndarray, np.ndarray, np.ndarray] | None = None,
+    check_finite: bool = True,
+) -> RollingResult:
+    r"""Rolling torque, new spring history and mobilisation state of m contacts.
+
+    Parameters
+    ----------
+    w : array_like, shape (3, m)
+        Relative angular velocity in rad/s: ``omega_i - omega_j`` for a pair,
+        ``omega_i (R - delta/2)/(R - delta)`` for a wall (see :func:`wall_inputs`).
+        LIGGGHTS evaluates it at the half step.
+    en : array_like, shape (3, m)
+        Unit contact normal (from *j* to *i*, or from the wall to the particle).
+    m_hist : array_like, shape (3, m)
+        Stored spring torque in N m (zero for a new contact).
+    kn : array_like, shape (m,) or scalar
+        Normal stiffness in N/m from the normal model (Hertz: the secant
+        ``4/3 Y* sqrt(R* delta)``).
+    fn : array_like, shape (m,) or scalar
+        Signed normal force in N, including normal damping (positive repulsive).
+    r_eff : array_like, shape (m,) or scalar
+        Effective rolling radius ``R_r`` in m.
+    i_r : array_like, shape (m,) or scalar
+        Rolling inertia ``I_r`` in kg m^2.
+    rmu : array_like, shape (m,) or scalar
+        Coefficient of rolling friction (``coefficientRollingFriction``), dimensionless.
+    eta_r : array_like, shape (m,) or scalar
+        Rolling viscous damping ratio (``coefficientRollingViscousDamping``).
+    k_fac : float
+        Stiffness prefactor (the scalar property ``rollingStiffness``).
+    dt : float
+        Time step in s.
+    torsion_torque : bool, default False
+        LIGGGHTS ``torsionTorque on``: keep the normal (torsion) part of ``w``.
+    update_history : bool, default True
+        False reproduces a LIGGGHTS run setup or ``compute pair/gran/local``:
+        the history is left unchanged, but the torque still includes this
+        call's spring increment.
+    out : RollingResult or tuple of three arrays, optional
+        Preallocated ``(torque, m_hist, capped)`` of shapes ``(3, m)``,
+        ``(3, m)``, ``(m,)`` and dtypes float64, float64, bool. ``out.m_hist``
+        may be the input ``m_hist`` itself (in-place history update); no other
+        output may share memory with an input. Results are bit-identical to
+        those of a call without ``out``.
+    check_finite : bool, default True
+        Refuse non-finite inputs, naming the argument and the first contacts.
+        Costs one pass over each input; a stepper that validated its state
+        may pass False.
+
+    Returns
+    -------
+    RollingResult
+        ``(torque, m_hist, capped)``.
+
+    Raises
+    ------
+    InputError
+        If an argument has the wrong shape or holds NaN or inf.
+
+    Notes
+    -----
+    For each contact, in the order of LIGGGHTS ``calcRollTorque``:
+
+    .. math::
+
+        w_t &= w - (w \cdot e_n) e_n \quad (\text{unless torsionTorque on})\\
+        k_r &= k_{fac}\, k_n\, \mu_r^2 R_r^2\\
+        M &= M_{hist} + k_r\, \Delta t\, w_t\\
+        M_{max} &= |F_n| R_r \mu_r
+
+    If :math:`|M| > M_{max}` (full mobilisation) :math:`M \leftarrow M\,M_{max}/|M|`
+    and no dashpot acts. The history stores this spring torque (when updated).
+    Otherwise the dashpot :math:`C_r w_t`, :math:`C_r = \eta_r\, 2\sqrt{I_r k_r}`,
+    is added to the returned torque after the history was stored; the damped
+    total is not re-capped.
+
+    One deviation from LIGGGHTS, only where LIGGGHTS returns NaN: with a
+    negative ``rmu`` (which LIGGGHTS accepts) and a trial torque of exactly
+    zero, LIGGGHTS scales ``0`` by ``-inf``; epsd3 returns a zero torque.
+
+    References
+    ----------
+    J. Ai, J.-F. Chen, J. M. Rotter, J. Y. Ooi, "Assessment of rolling
+    resistance models in discrete element simulations", Powder Technology 206
+    (2011) 269-282, model type C (EPSD).
+    """
+    w, en, m_hist = (_rows(name, a) for name, a in (("w", w), ("en", en), ("m_hist", m_hist)))
+    m = w.shape[1]
+    for name, a in (("en", en), ("m_hist", m_hist)):
+        if a.shape[1] != m:
+            raise InputError(f"`{name}` has {a.shape[1]} contacts but `w` has {m}")
+    scalars = {
+        name: _per_contact(name, a, m)
+        for name, a in (
+            ("kn", kn), ("fn", fn), ("r_eff", r_eff), ("i_r", i_r), ("rmu", rmu), ("eta_r", eta_r)
+        )
+    }
+    k_fac, dt = _finite_float("k_fac", k_fac), _finite_float("dt", dt)
+    if check_finite:
+        for name, a in (("w", w), ("en", en), ("m_hist", m_hist), *scalars.items()):
+            _require_finite(name, a)
+    torque_out, hist_out, capped_out = _outputs(out, m, w, en, m_hist, *scalars.values())
+
+    if m:
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore", under="ignore"):
+            _run_blocks(
+                w, en, m_hist, scalars, k_fac, dt, torsion_torque, update_history,
+                torque_out, hist_out, capped_out,
+            )
+    return RollingResult(torque_out, hist_out, capped_out)
+
+
+def _run_blocks(
+    w: np.ndarray,
+    en: np.ndarray,
+    m_hist: np.ndarray,
+    s: dict[str, np.ndarray],
+    k_fac: float,
+    dt: float,
+    torsion_torque: bool,
+    update_history: bool,
+    torque_out: np.ndarray,
+    hist_out: np.ndarray,
+    capped_out: np.ndarray,
+) -> None:
+    """Evaluate the algorithm block by block into preallocated temporaries."""
+    m = w.shape[1]
+    b = min(BLOCK, m)
+    wt_buf = np.empty((3, b))
+    vec = np.empty((3, b))  # trial torque M, then scratch
+    kr_buf, a_buf, f_buf = np.empty(b), np.empty(b), np.empty(b)
+    clamp_negative = bool(np.min(s["rmu"]) < 0.0)  # only rmu < 0 can give 0 * -inf
+    in_place = hist_out is m_hist
+
+    for lo in range(0, m, b):
+        hi = min(lo + b, m)
+        n = hi - lo
+        w_b, en_b, hist_b = w[:, lo:hi], en[:, lo:hi], m_hist[:, lo:hi]
+        keys = ("kn", "fn", "r_eff", "i_r", "rmu", "eta_r")
+        kn, fn, r, ir, rmu, eta = (s[k][lo:hi] for k in keys)
+        kr, a, f, v = kr_buf[:n], a_buf[:n], f_buf[:n], vec[:, :n]
+        torque, hist, capped = torque_out[:, lo:hi], hist_out[:, lo:hi], capped_out[lo:hi]
+
+        # 1. torsion removal: w_t = w - (w . en) en
+        if torsion_torque:
+            wt = w_b
+        else:
+            wt = wt_buf[:, :n]
+            np.einsum("ij,ij->j", w_b, en_b, out=a)
+            np.multiply(en_b, a, out=wt)
+            np.subtract(w_b, wt, out=wt)
+        # 2. k_r = k_fac kn rmu^2 R^2, multiplied in LIGGGHTS' order
+        np.multiply(kn, k_fac, out=kr)
+        np.multiply(kr, rmu, out=kr)
+        np.multiply(kr, rmu, out=kr)
+        np.multiply(kr, r, out=kr)
+        np.multiply(kr, r, out=kr)
+        # 3. trial torque M = M_hist + (dt k_r) w_t
+        np.multiply(kr, dt, out=a)
+        np.multiply(wt, a, out=v)
+        np.add(hist_b, v, out=v)
+        # 4. cap M_max = |Fn| R rmu; 5. scale factor min(M_max/|M|, 1) is < 1
+        # exactly when |M| > M_max (IEEE division is monotonic), so it doubles
+        # as the strict mobilisation test.
+        np.einsum("ij,ij->j", v, v, out=a)
+        np.sqrt(a, out=a)
+        np.abs(fn, out=f)
+        np.multiply(f, r, out=f)
+        np.multiply(f, rmu, out=f)
+        np.divide(f, a, out=f)
+        np.fmin(f, 1.0, out=f)  # fmin also maps 0/0 (M = 0, M_max = 0) to 1
+        if clamp_negative:
+            np.fmax(f, -_LARGEST, out=f)
+        np.less(f, 1.0, out=capped)
+        # 6. the spring torque, stored as history (before the dashpot) when updated
+        spring = hist if update_history else v
+        np.multiply(v, f, out=spring)
+        if not update_history and not in_place:
+            hist[...] = hist_b
+        # dashpot C_r w_t with C_r = eta_r 2 sqrt(I_r k_r), only below the cap
+        np.multiply(ir, kr, out=a)
+        np.sqrt(a, out=a)
+        np.multiply(eta, a, out=a)
+        np.multiply(a, 2.0, out=a)
+        np.equal(f, 1.0, out=f)  # 1.0 below the cap, 0.0 at full mobilisation
+        np.multiply(a, f, out=a)
+        np.multiply(wt, a, out=torque)
+        np.add(spring, torque, out=torque)
+
+
+def pair_inputs(
+    omega_i: ArrayLike,
+    omega_j: ArrayLike,
+    radius_i: ArrayLike,
+    radius_j: ArrayLike,
+    mass_i: ArrayLike,
+    mass_j: ArrayLike,
+    *,
+    dimension: int = 3,
+) -> RollingInputs:
+    r"""Relative rotation, rolling radius and inertia of particle-particle contacts.
+
+    Parameters
+    ----------
+    omega_i, omega_j : array_like, shape (3, m)
+        Angular velocities of the two particles in rad/s.
+    radius_i, radius_j : array_like, shape (m,)
+        Radii in m.
+    mass_i, mass_j : array_like, shape (m,)
+        Masses in kg.
+    dimension : {3, 2}, default 3
+        LIGGGHTS ``dimension``; sets the inertia factor c (1.4 or 1.5).
+
+    Returns
+    -------
+    RollingInputs
+        ``w = omega_i - omega_j``, ``r_eff = R_i R_j/(R_i + R_j)`` and
+        ``i_r = c (m_i R_i^2)(m_j R_j^2)/(m_i R_i^2 + m_j R_j^2)``.
+
+    Notes
+    -----
+    Mirrors ``RollingModel<ROLLING_EPSD3>::surfacesIntersect`` of LIGGGHTS,
+    operation for operation. For spheres ``i_r`` equals the documented
+    :math:`(1/(I_i + m_i R_i^2) + 1/(I_j + m_j R_j^2))^{-1}`.
+    """
+    c = _inertia_factor(dimension)
+    om_i, om_j = _rows("omega_i", omega_i), _rows("omega_j", omega_j)
+    m = om_i.shape[1]
+    if om_j.shape[1] != m:
+        raise InputError(f"`omega_j` has {om_j.shape[1]} contacts but `omega_i` has {m}")
+    ri, rj, mi, mj = (
+        _per_contact(name, a, m)
+        for name, a in (("radius_i", radius_i), ("radius_j", radius_j),
+                        ("mass_i", mass_i), ("mass_j", mass_j))
+    )
+    _require_positive(radius_i=ri, radius_j=rj, mass_i=mi, mass_j=mj)
+    a = mi * ri * ri
+    b = mj * rj * rj
+    return RollingInputs(om_i - om_j, ri * rj / (ri + rj), c * a * b / (a + b))
+
+
+def wall_inputs(
+    omega: ArrayLike,
+    radius: ArrayLike,
+    mass: ArrayLike,
+    overlap: ArrayLike,
+    *,
+    dimension: int = 3,
+) -> RollingInputs:
+    r"""Relative rotation, rolling radius and inertia of particle-wall contacts.
+
+    Parameters
+    ----------
+    omega : array_like, shape (3, m)
+        Angular velocity of the particle in rad/s.
+    radius : array_like, shape (m,)
+        Particle radius R in m.
+    mass : array_like, shape (m,)
+        Particle mass in kg.
+    overlap : array_like, shape (m,)
+        Overlap with the wall, :math:`\delta_0 = R - d` in m (``d`` the distance
+        from the centre to the plane), ``0 <= overlap < R``.
+    dimension : {3, 2}, default 3
+        LIGGGHTS ``dimension``; sets the inertia factor c (1.4 or 1.5).
+
+    Returns
+    -------
+    RollingInputs
+        ``w = omega (R - overlap/2)/(R - overlap)``, ``r_eff = R``, ``i_r = c m R^2``.
+
+    Notes
+    -----
+    LIGGGHTS hands the wall rolling model the tangential model's lever-arm
+    vector ``wr = (R - delta/2) omega / r`` with ``r = R - delta`` (spec 2.3),
+    not ``omega``; the wall's own rotation never enters. Kept here because
+    LIGGGHTS results depend on it (a relative effect of order ``delta/2R``).
+    """
+    c = _inertia_factor(dimension)
+    om = _rows("omega", omega)
+    m = om.shape[1]
+    rad, mass_, delta = (
+        _per_contact(name, a, m)
+        for name, a in (("radius", radius), ("mass", mass), ("overlap", overlap))
+    )
+    _require_positive(radius=rad, mass=mass_)
+    if np.any(delta < 0) or np.any(delta >= rad):
+        raise InputError("`overlap` must satisfy 0 <= overlap < radius for every contact")
+    cr = rad - 0.5 * delta
+    rinv = 1.0 / (rad - delta)
+    return RollingInputs(cr * om * rinv, rad.copy(), c * mass_ * rad * rad)
+
+
+# --- validation at the boundary -------------------------------------------------
+
+
+def _rows(name: str, a: ArrayLike) -> np.ndarray:
+    arr = np.asarray(a, dtype=np.float64)
+    if arr.ndim != 2 or arr.shape[0] != 3:
+        hint = " (transpose an (m, 3) array with .T)" if arr.ndim == 2 and arr.shape[1] == 3 else ""
+        raise InputError(f"`{name}` must have shape (3, m), got {arr.shape}{hint}")
+    return arr
+
+
+def _per_contact(name: str, a: ArrayLike, m: int) -> np.ndarray:
+    arr = np.asarray(a, dtype=np.float64)
+    if arr.ndim == 0:
+        return np.broadcast_to(arr, (m,))
+    if arr.shape != (m,):
+        raise InputError(f"`{name}` must be a scalar or have shape ({m},), got {arr.shape}")
+    return arr
+
+
+def _finite_float(name: str, x: float) -> float:
+    value = float(x)
+    if not np.isfinite(value):
+        raise InputError(f"`{name}` must be finite, got {x!r}")
+    return value
+
+
+def _require_finite(name: str, a: np.ndarray) -> None:
+    ok = np.isfinite(a)
+    if not ok.all():
+        cols = np.flatnonzero(~ok.all(axis=0) if ok.ndim == 2 else ~ok)
+        shown = ", ".join(str(c) for c in cols[:5]) + (", ..." if cols.size > 5 else "")
+        raise InputError(
+            f"`{name}` holds NaN or inf at contact(s) {shown}; every input must be finite"
+        )
+
+
+def _require_positive(**arrays: np.ndarray) -> None:
+    for name, a in arrays.items():
+        if not np.all(a > 0):
+            bad = np.flatnonzero(~(a > 0))[:5]
+            raise InputError(f"`{name}` must be positive and finite; check contact(s) {list(bad)}")
+
+
+def _inertia_factor(dimension: int) -> float:
+    try:
+        return ROLLING_INERTIA_FACTOR[dimension]
+    except KeyError:
+        raise InputError(f"`dimension` must be 2 or 3, got {dimension!r}") from None
+
+
+def _outputs(
+    out: RollingResult | tuple[np.ndarray, np.ndarray, np.ndarray] | None,
+    m: int,
+    *inputs: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    if out is None:
+        return np.empty((3, m)), np.empty((3, m)), np.empty(m, dtype=bool)
+    if len(out) != 3:
+        raise InputError("`out` must be (torque, m_hist, capped)")
+    torque, hist, capped = out
+    for name, a, shape, dtype in (
+        ("out.torque", torque, (3, m), np.float64),
+        ("out.m_hist", hist, (3, m), np.float64),
+        ("out.capped", capped, (m,), np.bool_),
+    ):
+        if not isinstance(a, np.ndarray) or a.shape != shape or a.dtype != dtype:
+            raise InputError(f"`{name}` must be a {np.dtype(dtype).name} ndarray of shape {shape}")
+        if not a.flags.writeable:
+            raise InputError(f"`{name}` is read-only")
+    m_hist_in = inputs[2]
+    for name, a in (("out.torque", torque), ("out.capped", capped)):
+        if any(np.may_share_memory(a, x) for x in inputs):
+            raise InputError(f"`{name}` must not share memory with an input")
+    others = [x for i, x in enumerate(inputs) if i != 2]
+    if any(np.may_share_memory(hist, x) for x in others) or (
+        hist is not m_hist_in and np.may_share_memory(hist, m_hist_in)
+    ):
+        raise InputError("`out.m_hist` may only be the input `m_hist` itself")
+    return torque, hist, capped
