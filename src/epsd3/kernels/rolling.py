@@ -246,7 +246,7 @@ def _run_blocks(
             wt = w_b
         else:
             wt = wt_buf[:, :n]
-            np.einsum("ij,ij->j", w_b, en_b, out=a)
+            _dot(w_b, en_b, out=a, scratch=f)
             np.multiply(en_b, a, out=wt)
             np.subtract(w_b, wt, out=wt)
         # 2. k_r = k_fac kn rmu^2 R^2, multiplied in LIGGGHTS' order
@@ -262,7 +262,7 @@ def _run_blocks(
         # 4. cap M_max = |Fn| R rmu; 5. scale factor min(M_max/|M|, 1) is < 1
         # exactly when |M| > M_max (IEEE division is monotonic), so it doubles
         # as the strict mobilisation test.
-        np.einsum("ij,ij->j", v, v, out=a)
+        _dot(v, v, out=a, scratch=f)
         np.sqrt(a, out=a)
         np.abs(fn, out=f)
         np.multiply(f, r, out=f)
@@ -286,6 +286,20 @@ def _run_blocks(
         np.multiply(a, f, out=a)
         np.multiply(wt, a, out=torque)
         np.add(spring, torque, out=torque)
+
+
+def _dot(a: np.ndarray, b: np.ndarray, *, out: np.ndarray, scratch: np.ndarray) -> None:
+    """Row-wise ``(a0 b0 + a1 b1) + a2 b2`` of two (3, n) arrays, in this order.
+
+    Written out rather than ``np.einsum``, whose rounding depends on the memory
+    layout of its operands (a permuted copy of the inputs then rounds
+    differently): this order is LIGGGHTS' for any layout.
+    """
+    np.multiply(a[0], b[0], out=out)
+    np.multiply(a[1], b[1], out=scratch)
+    np.add(out, scratch, out=out)
+    np.multiply(a[2], b[2], out=scratch)
+    np.add(out, scratch, out=out)
 
 
 def pair_inputs(
@@ -430,8 +444,8 @@ def _require_finite(name: str, a: np.ndarray) -> None:
 def _require_positive(**arrays: np.ndarray) -> None:
     for name, a in arrays.items():
         if not np.all(a > 0):
-            bad = np.flatnonzero(~(a > 0))[:5]
-            raise InputError(f"`{name}` must be positive and finite; check contact(s) {list(bad)}")
+            bad = [int(k) for k in np.flatnonzero(~(a > 0))[:5]]
+            raise InputError(f"`{name}` must be positive and finite; check contact(s) {bad}")
 
 
 def _inertia_factor(dimension: int) -> float:
