@@ -20,10 +20,10 @@ import math
 
 import numpy as np
 import pytest
-from refdata import case, table
 
 from epsd3.kernels.normal import hertz
 from epsd3.kernels.rolling import epsd3, pair_inputs
+from refdata import case, table
 
 PAIR_CASES = ["pair_roll_off", "pair_torsion_on", "pair_mixed_on"]
 RTOL = 1e-10

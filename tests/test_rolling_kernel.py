@@ -19,11 +19,11 @@ import numpy as np
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
-from oracle import epsd3_scalar
 
 from epsd3.errors import InputError
 from epsd3.kernels import rolling
 from epsd3.kernels.rolling import ROLLING_INERTIA_FACTOR, epsd3, pair_inputs, wall_inputs
+from oracle import epsd3_scalar
 
 TOL = 1e-12
 EPS = np.finfo(float).eps
@@ -31,7 +31,7 @@ K_FAC, DT = 2.25, 1e-5
 
 # --- contacts, including forced edge cases ---------------------------------------
 
-unit = st.tuples(*[st.floats(-1, 1)] * 3).filter(lambda v: 1e-3 < math.hypot(*v)).map(
+unit = st.tuples(*[st.floats(-1, 1)] * 3).filter(lambda v: math.hypot(*v) > 1e-3).map(
     lambda v: tuple(c / math.hypot(*v) for c in v)
 )
 vec = st.tuples(*[st.floats(-1e3, 1e3)] * 3)
@@ -309,11 +309,11 @@ def test_non_finite_scalars_are_refused() -> None:
 def test_bad_out_buffers_are_refused() -> None:
     a = _valid()
     good = (np.empty((3, 4)), np.empty((3, 4)), np.empty(4, bool))
-    with pytest.raises(InputError, match="`out.capped` must be a bool ndarray of shape"):
+    with pytest.raises(InputError, match=r"`out\.capped` must be a bool ndarray of shape"):
         call(a, out=(good[0], good[1], np.empty(4)))
-    with pytest.raises(InputError, match="`out.torque` must not share memory with an input"):
+    with pytest.raises(InputError, match=r"`out\.torque` must not share memory with an input"):
         call(a, out=(a["w"], good[1], good[2]))
-    with pytest.raises(InputError, match="`out.m_hist` may only be the input `m_hist` itself"):
+    with pytest.raises(InputError, match=r"`out\.m_hist` may only be the input `m_hist` itself"):
         call(a, out=(good[0], a["m_hist"][:, ::-1], good[2]))
 
 
