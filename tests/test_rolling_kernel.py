@@ -204,6 +204,19 @@ def test_block_boundaries_do_not_change_bits(cs: list[dict], fl: dict) -> None:
 
 
 @given(batches, flags)
+def test_memory_layout_does_not_change_bits(cs: list[dict], fl: dict) -> None:
+    """Fortran-ordered and strided inputs give the bits of C-ordered ones."""
+    a = as_arrays(cs)
+    default = call(a, **fl)
+    fortran = {k: np.asfortranarray(v) for k, v in a.items()}
+    strided = {k: np.repeat(v, 2, axis=-1)[..., ::2] for k, v in a.items()}
+    for other in (fortran, strided):
+        res = call(other, **fl)
+        for f in ("torque", "m_hist", "capped"):
+            assert np.array_equal(getattr(res, f), getattr(default, f))
+
+
+@given(batches, flags)
 def test_out_buffers_give_identical_bits(cs: list[dict], fl: dict) -> None:
     a = as_arrays(cs)
     m = len(cs)

@@ -36,11 +36,15 @@ __all__ = [
 #: or 0.5 (disc) about the centre plus 1 for the parallel axis through the contact.
 ROLLING_INERTIA_FACTOR = {3: 1.4, 2: 1.5}
 
-#: Contacts per block. Every temporary of a block (about 30 doubles per contact)
-#: stays in the core's cache while the ~40 passes of the algorithm run over it.
-BLOCK = 8192
+#: Contacts per block. The temporaries of a block stay in the core's L2 cache
+#: while the ~45 passes of the algorithm run over them; larger blocks would spill,
+#: smaller ones pay the ~0.3 us call overhead of each NumPy call too often.
+BLOCK = 16384
 
-_LARGEST = np.finfo(np.float64).max
+# Constants as 0-d arrays: a NumPy call converts a Python float every time (~0.15 us).
+_LARGEST_NEG = np.array(-np.finfo(np.float64).max)
+_ONE = np.array(1.0)
+_TWO = np.array(2.0)
 
 
 class RollingResult(NamedTuple):
@@ -204,7 +208,8 @@ def epsd3(
     if m:
         with np.errstate(divide="ignore", invalid="ignore", over="ignore", under="ignore"):
             _run_blocks(
-                w, en, m_hist, scalars, k_fac, dt, torsion_torque, update_history,
+                w, en, m_hist, scalars, np.array(k_fac), np.array(dt), torsion_torque,
+                update_history,
                 torque_out, hist_out, capped_out,
             )
     return RollingResult(torque_out, hist_out, capped_out)
@@ -215,8 +220,8 @@ def _run_blocks(
     en: np.ndarray,
     m_hist: np.ndarray,
     s: dict[str, np.ndarray],
-    k_fac: float,
-    dt: float,
+    k_fac: np.ndarray,
+    dt: np.ndarray,
     torsion_torque: bool,
     update_history: bool,
     torque_out: np.ndarray,
@@ -268,10 +273,10 @@ def _run_blocks(
         np.multiply(f, r, out=f)
         np.multiply(f, rmu, out=f)
         np.divide(f, a, out=f)
-        np.fmin(f, 1.0, out=f)  # fmin also maps 0/0 (M = 0, M_max = 0) to 1
+        np.fmin(f, _ONE, out=f)  # fmin also maps 0/0 (M = 0, M_max = 0) to 1
         if clamp_negative:
-            np.fmax(f, -_LARGEST, out=f)
-        np.less(f, 1.0, out=capped)
+            np.fmax(f, _LARGEST_NEG, out=f)
+        np.less(f, _ONE, out=capped)
         # 6. the spring torque, stored as history (before the dashpot) when updated
         spring = hist if update_history else v
         np.multiply(v, f, out=spring)
@@ -281,8 +286,8 @@ def _run_blocks(
         np.multiply(ir, kr, out=a)
         np.sqrt(a, out=a)
         np.multiply(eta, a, out=a)
-        np.multiply(a, 2.0, out=a)
-        np.equal(f, 1.0, out=f)  # 1.0 below the cap, 0.0 at full mobilisation
+        np.multiply(a, _TWO, out=a)
+        np.equal(f, _ONE, out=f)  # 1.0 below the cap, 0.0 at full mobilisation
         np.multiply(a, f, out=a)
         np.multiply(wt, a, out=torque)
         np.add(spring, torque, out=torque)
@@ -291,9 +296,11 @@ def _run_blocks(
 def _dot(a: np.ndarray, b: np.ndarray, *, out: np.ndarray, scratch: np.ndarray) -> None:
     """Row-wise ``(a0 b0 + a1 b1) + a2 b2`` of two (3, n) arrays, in this order.
 
-    Written out rather than ``np.einsum``, whose rounding depends on the memory
-    layout of its operands (a permuted copy of the inputs then rounds
-    differently): this order is LIGGGHTS' for any layout.
+    Written out because ``np.einsum("ij,ij->j")``, although faster, rounds
+    differently depending on the layout and the length of its operands (312
+    of 1000 random dot products of Fortran-ordered operands differ in the last
+    bit; a one-contact slice differed from the same contact in a batch), which
+    would make a contact's result depend on its neighbours in memory.
     """
     np.multiply(a[0], b[0], out=out)
     np.multiply(a[1], b[1], out=scratch)
