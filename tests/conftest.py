@@ -8,6 +8,7 @@ Hypothesis runs derandomized (a fixed seed per test) whenever ``CI`` is set or
 from __future__ import annotations
 
 import os
+
 from hypothesis import HealthCheck, settings
 
 settings.register_profile(

@@ -13,8 +13,8 @@ THETA_Y = M_MAX / K_R
 
 
 def test_stiffness_and_cap() -> None:
-    assert K_R == pytest.approx(2.25 * 1e4 * 0.1**2 * 0.01**2, rel=1e-15)
-    assert M_MAX == pytest.approx(0.1 * 0.01 * 1.0, rel=1e-15)
+    assert pytest.approx(2.25 * 1e4 * 0.1**2 * 0.01**2, rel=1e-15) == K_R
+    assert pytest.approx(0.1 * 0.01 * 1.0, rel=1e-15) == M_MAX
 
 
 def test_elastic_loop_dissipates_exactly_the_discrete_spring_energy() -> None:

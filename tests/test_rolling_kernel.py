@@ -94,11 +94,15 @@ def call(a: dict[str, np.ndarray], **kw):
 
 
 def term_scale(a: dict[str, np.ndarray]) -> np.ndarray:
-    """|M_hist| + k_r dt |w| + C_r |w| per contact (the size of what is summed)."""
-    kr = K_FAC * a["kn"] * a["rmu"] ** 2 * a["r_eff"] ** 2
-    wmag = np.linalg.norm(a["w"], axis=0)
+    """|M_hist| + k_r dt |w| + C_r |w| per contact (the size of what is summed).
+
+    1-norms (upper bounds of the 2-norms) and LIGGGHTS' order of the factors of
+    k_r, so that nothing underflows before the kernel's own arithmetic does.
+    """
+    kr = K_FAC * a["kn"] * a["rmu"] * a["rmu"] * a["r_eff"] * a["r_eff"]
+    wmag = np.abs(a["w"]).sum(axis=0)
     cr = a["eta_r"] * 2 * np.sqrt(a["i_r"] * kr)
-    return np.linalg.norm(a["m_hist"], axis=0) + (kr * DT + cr) * wmag + np.finfo(float).tiny
+    return np.abs(a["m_hist"]).sum(axis=0) + (kr * DT + cr) * wmag + np.finfo(float).tiny
 
 
 # --- the oracle ------------------------------------------------------------------
@@ -133,11 +137,16 @@ def test_stored_torque_never_exceeds_the_cap(cs: list[dict], fl: dict) -> None:
     a = as_arrays(cs)
     res = call(a, **fl)
     cap = np.abs(a["fn"]) * a["r_eff"] * a["rmu"]
+    # |M| = sqrt(M.M) is exact to ~4 roundings unless M.M underflows (|M| < 1.5e-154):
+    # then each of its 5 operations errs by up to one subnormal spacing s, so |M|, and
+    # with it the scaled norm, errs by 5 s / (2 |M|) absolute. LIGGGHTS' vectorMag3D
+    # underflows the same way; the kernel stays faithful to it.
+    s = np.finfo(float).smallest_subnormal
+    bound = cap * (1 + 8 * EPS) + 2.5 * s / np.maximum(cap, np.finfo(float).tiny)
     if fl["update_history"]:
-        # the scaled vector's norm is the cap up to ~4 roundings (scale, square, sum, sqrt)
-        assert np.all(np.linalg.norm(res.m_hist, axis=0) <= cap * (1 + 8 * EPS) + 1e-300)
+        assert np.all(np.linalg.norm(res.m_hist, axis=0) <= bound)
     spring = res.torque[:, res.capped]
-    assert np.all(np.linalg.norm(spring, axis=0) <= cap[res.capped] * (1 + 8 * EPS) + 1e-300)
+    assert np.all(np.linalg.norm(spring, axis=0) <= bound[res.capped])
 
 
 @given(batches, flags)

@@ -1,0 +1,291 @@
+"""``epsd3 check``: every problem of a script, and agreement with LIGGGHTS 3.8.0 itself."""
+
+from __future__ import annotations
+
+import shutil
+import subprocess
+import tempfile
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from epsd3.check import check_script, check_text
+
+DATA = Path(__file__).parent / "data"
+REFERENCE = sorted((DATA / "reference_scripts").glob("in.*"))
+BASE = (DATA / "reference_scripts" / "in.roll_plane_base").read_text()
+
+
+def edit(text: str, *changes: tuple[str, str | None]) -> str:
+    """Replace (or with None delete) the first line starting with each prefix."""
+    lines = text.splitlines()
+    for prefix, new in changes:
+        k = next(i for i, line in enumerate(lines) if line.startswith(prefix))
+        if new is None:
+            del lines[k]
+        else:
+            lines[k] = new
+    return "\n".join(lines) + "\n"
+
+
+def messages(report) -> list[str]:
+    return [p.message for p in report.problems]
+
+
+# ---------------------------------------------------------------------- reference scripts
+@pytest.mark.parametrize("path", REFERENCE, ids=lambda p: p.name)
+def test_reference_scripts_check_clean(path):
+    report = check_script(path)
+    assert report.problems == (), report.render()
+    assert not report.refused
+    assert report.tables is not None and report.tables.k_fac == 2.25
+
+
+def test_reference_tables_per_type_pair():
+    report = check_script(DATA / "reference_scripts" / "in.pair_mixed_on")
+    t = report.tables
+    assert report.ntypes == 2 and report.types_used == (1, 2)
+    assert t.rmu.tolist() == [[0.1, 0.15], [0.15, 0.2]]
+    assert t.eta_r.tolist() == [[0.3, 0.5], [0.5, 0.7]]
+    assert t.mu.tolist() == [[0.5, 0.4], [0.4, 0.3]]
+    assert t.e.tolist() == [[0.6, 0.7], [0.7, 0.8]]
+    assert t.youngs_eff[0, 1] == 7252946.509519492 and t.shear_eff[0, 1] == 1513431.706394249
+    assert np.all(t.beta < 0)
+    assert t.k_fac_name == "rollingStiffness"
+    text = report.render()
+    assert "would accept" in text and "Problems: none" in text
+    assert [line.split()[0] for line in text.splitlines() if line[:2] in ("1-", "2-")] == [
+        "1-1", "1-2", "2-2"]
+
+
+# ---------------------------------------------------------------------- fixtures
+def test_coeff_rolling_stiffness_is_explained_and_refused():
+    path = DATA / "check" / "in.coeff_rolling_stiffness"
+    report = check_script(path)
+    assert report.refused
+    (problem,) = report.problems
+    assert problem.line == 19 and problem.severity == "error"
+    assert problem.message.startswith(
+        "Could not locate a fix/property storing value(s) for rollingStiffness as requested by "
+        "rolling_model epsd3.")
+    assert "documentation" in problem.message
+    assert problem.remedy.endswith("fix m7 all property/global rollingStiffness scalar 2.25")
+    assert report.tables.k_fac == 2.25 and report.tables.k_fac_name == "coeffRollingStiffness"
+    assert f"{path}:19: error:" in report.render()
+
+
+def test_asymmetric_table_fails_with_its_line():
+    report = check_script(DATA / "check" / "in.asymmetric_rolling_friction")
+    assert report.refused
+    (problem,) = report.problems
+    assert problem.line == 17
+    assert problem.message.startswith(
+        "Fix property/global (id m5): per-atomtype property matrix must be symmetric")
+    assert "1-2 is 0.15 but 2-1 is 0.2" in problem.message
+    assert report.tables.rmu is None  # not defined, so not guessed
+
+
+# ---------------------------------------------------------------------- collecting problems
+def test_every_problem_is_collected_with_line_and_remedy():
+    text = edit(
+        BASE,
+        ("fix m1 ", "fix m1 all property/global youngsModulus peratomtype 4e6"),
+        ("fix m3 ", "fix m3 all property/global coefficientRestitution peratomtypepair 1 0.05"),
+        ("fix m4 ", "fix m4 all property/global coefficientFriction peratomtypepair 2 0.5 0.5 "
+                    "0.5 0.5"),
+        ("fix m7 ", None),
+    )
+    report = check_text(text, path="in.many")
+    assert report.refused and len(report.errors) == 4
+    by_line = {p.line: p for p in report.problems}
+    assert by_line[13].message.startswith("youngsModulus >= 5e6 required for SI units")
+    assert by_line[15].message.startswith("0.05 < coefficientRestitution <= 1 required")
+    assert "length should be equal to 1" in by_line[16].message
+    assert by_line[19].message.startswith("Could not locate a fix/property storing value(s) for "
+                                          "rollingStiffness")  # line 19: the pair_style
+    assert by_line[19].remedy == "add: fix m7 all property/global rollingStiffness scalar <value>"
+    rendered = report.render()
+    assert "in.many:13: error:" in rendered and "remedy: add: fix m7" in rendered
+
+
+@pytest.mark.parametrize(("changes", "message"), [
+    ((("create_atoms", "create_atoms 2 single 0 0 0.00997 units box"),
+      ("create_box", "create_box 2 domain"),
+      ("fix zwall", "fix zwall all wall/gran model hertz tangential history rolling_friction "
+                    "epsd3 primitive type 2 zplane 0.0")),
+     "Atom types must start from 1 for granular simulations"),
+    ((("fix zwall", "fix zwall all wall/gran model hertz tangential history rolling_friction "
+                    "epsd3 primitive type 2 zplane 0.0"),),
+     "Fix wall/gran (id zwall): 1 <= type <= max type as defined in create_box'"),
+    ((("create_atoms", "create_atoms 2 single 0 0 0.00997 units box"),),
+     "Invalid atom type in create_atoms command"),
+    ((("set atom", "set atom 1 type 2"),), "Invalid value in set command"),
+    ((("pair_coeff", None),), "All pair coeffs are not set"),
+    ((("units", "units metal"),), "Cannot use a non-consistent unit system with pair gran"),
+    ((("fix m7 ", "fix m7 all property/global rollingStiffness peratomtype 2.25"),),
+     "Fix property/global (id m7): scalar style required for fix property/global variable "
+     "rollingStiffness for usage with rolling_model epsd3"),
+    ((("fix m2 ", "fix m1 all property/global poissonsRatio peratomtype 0.3"),),
+     "Could not locate a fix/property storing value(s) for youngsModulus as requested by model "
+     "hertz."),
+    ((("fix m2 ", "fix m1b all property/global youngsModulus peratomtype 0.3"),),
+     "Fix property/global (id m1b): There is already a fix that registers a variable of the "
+     "same name"),
+    ((("fix integr", "fix m1 all nve/sphere"),), "Replacing a fix, but new style != old style"),
+    ((("pair_style", "pair_style gran model hertz tangential history rolling_friction epsd3 "
+                     "torsion on"),), "Unknown argument or wrong keyword order: 'torsion'"),
+    ((("fix gravi", 'print """hi"""'),), "Input line quote not followed by whitespace"),
+    ((("fix m4 ", "fix m4 all property/global coefficientFriction peratomtypepair 1 0.5 # "
+                  "'"),), None),
+])
+def test_refused_scripts(changes, message):
+    report = check_text(edit(BASE, *changes), path="in.x")
+    if message is None:
+        assert not report.refused, report.render()
+        return
+    assert report.refused, report.render()
+    assert any(m.startswith(message) for m in messages(report)), report.render()
+
+
+def test_mesh_walls_use_the_type_of_their_mesh():
+    wall = ("fix zwall", "fix cad all mesh/surface file plane.stl type 2\n"
+                         "fix zwall all wall/gran model hertz tangential history "
+                         "rolling_friction epsd3 mesh n_meshes 1 meshes cad")
+    report = check_text(edit(BASE, ("create_box", "create_box 2 domain"), wall))
+    assert report.types_used == (1, 2)
+    assert any("length should be equal to 2" in m for m in messages(report))
+    report = check_text(edit(BASE, (wall[0], wall[1].split("\n")[1])))
+    assert messages(report) == ["Fix wall/gran (id zwall): could not find fix mesh id you "
+                                "provided ('cad')"]
+
+
+def test_no_run_checks_but_does_not_claim_a_refusal():
+    report = check_text(edit(BASE, ("run", None), ("fix m7 ", None)))
+    assert not report.refused
+    assert any(p.severity == "error" and "rollingStiffness" in p.message
+               for p in report.problems)
+    assert any("no run command" in m for m in messages(report))
+
+
+def test_variables_are_reported_not_guessed():
+    text = edit(BASE, ("fix m7 ", "variable k equal 2.25\n"
+                                  "fix m7 all property/global rollingStiffness scalar ${k}"))
+    report = check_text(text)
+    assert not report.refused
+    (problem,) = report.problems
+    assert problem.severity == "warning" and problem.line == 20
+    assert "$ variables" in problem.message
+
+
+def test_second_run_sees_later_changes():
+    text = BASE.replace("run 90000", "run 1\nunfix m7\nrun 1")
+    report = check_text(text)
+    assert report.refused
+    (problem,) = report.problems
+    assert problem.line == 20  # the pair_style that requests it
+    assert "rollingStiffness" in problem.message
+
+
+def test_warnings_for_what_epsd3_does_not_reproduce():
+    text = edit(BASE, ("pair_style", "pair_style gran model hertz tangential history cohesion "
+                                     "sjkr rolling_friction epsd3 computeElasticPotential on"))
+    report = check_text(text)
+    assert not report.refused
+    assert {p.severity for p in report.problems} == {"warning"}
+    assert any("cohesion sjkr is not implemented by epsd3" in m for m in messages(report))
+    assert any("computeElasticPotential on is not reproduced" in m for m in messages(report))
+
+
+def test_inexact_numbers_are_flagged():
+    report = check_text(edit(BASE, ("fix m4 ", "fix m4 all property/global coefficientFriction "
+                                               "peratomtypepair 1 0.5.3")))
+    assert not report.refused
+    assert report.tables.mu[0, 0] == 0.5
+    assert "'0.5.3'" in report.problems[0].message
+
+
+# ---------------------------------------------------------------------- against LIGGGHTS 3.8.0
+LIGGGHTS = shutil.which("liggghts")
+P = "fix {} all property/global "
+WALL = ("fix zwall", "fix zwall all wall/gran model hertz tangential history rolling_friction "
+        "epsd3 primitive type {} zplane 0.0")
+# One good base (sphere on a plane, run 1) and single-change variants: the boundary values
+# of the sanity ranges, the documented-name trap, style/count/symmetry errors, keyword order.
+DIFFERENTIAL = {
+    "base": (),
+    "Y 5e6": (("fix m1 ", P.format("m1") + "youngsModulus peratomtype 5e6"),),
+    "Y 4e6": (("fix m1 ", P.format("m1") + "youngsModulus peratomtype 4e6"),),
+    "Y 2e9": (("fix m1 ", P.format("m1") + "youngsModulus peratomtype 2e9"),),
+    "Y 2e9 hard": (("fix m1 ", "hard_particles yes\n" + P.format("m1") +
+                    "youngsModulus peratomtype 2e9"),),
+    "nu 0.5": (("fix m2 ", P.format("m2") + "poissonsRatio peratomtype 0.5"),),
+    "nu 0.6": (("fix m2 ", P.format("m2") + "poissonsRatio peratomtype 0.6"),),
+    "e 0.051": (("fix m3 ", P.format("m3") + "coefficientRestitution peratomtypepair 1 0.051"),),
+    "e 0.05": (("fix m3 ", P.format("m3") + "coefficientRestitution peratomtypepair 1 0.05"),),
+    "e 1.1": (("fix m3 ", P.format("m3") + "coefficientRestitution peratomtypepair 1 1.1"),),
+    "mu -0.5": (("fix m4 ", P.format("m4") + "coefficientFriction peratomtypepair 1 -0.5"),),
+    "k 1.0": (("fix m7 ", P.format("m7") + "rollingStiffness scalar 1.0"),),
+    "k 0.9": (("fix m7 ", P.format("m7") + "rollingStiffness scalar 0.9"),),
+    "coeffRollingStiffness": (("fix m7 ", P.format("m7") + "coeffRollingStiffness scalar 2.25"),),
+    "k peratomtype": (("fix m7 ", P.format("m7") + "rollingStiffness peratomtype 2.25"),),
+    "Y vector": (("fix m1 ", P.format("m1") + "youngsModulus vector 1e7 2e7"),),
+    "Y two values": (("fix m1 ", P.format("m1") + "youngsModulus peratomtype 1e7 2e7"),),
+    "mu not square": (("fix m4 ", P.format("m4") + "coefficientFriction peratomtypepair 1 0.5 "
+                                                   "0.4"),),
+    "2 types asymmetric": (("create_box", "create_box 2 domain"),
+                           ("fix m4 ", P.format("m4") + "coefficientFriction peratomtypepair 2 "
+                                                        "0.5 0.4 0.3 0.3")),
+    "2 types, type 2 only": (("create_box", "create_box 2 domain"),
+                             ("create_atoms", "create_atoms 2 single 0 0 0.00997 units box"),
+                             (WALL[0], WALL[1].format(2))),
+    "wall type 2 of 1": ((WALL[0], WALL[1].format(2)),),
+    "torsionTorque before primitive": (
+        (WALL[0], WALL[1].format(1).replace("primitive", "torsionTorque on primitive")),),
+    "torsionTorque after primitive": ((WALL[0], WALL[1].format(1) + " torsionTorque on"),),
+    "hooke without characteristicVelocity": (
+        ("pair_style", "pair_style gran model hooke tangential history rolling_friction epsd3"),),
+    "continued line": (("fix m7 ", "fix m7 all property/global &\n rollingStiffness scalar "
+                                   "2.25 # comment &\n ignored"),),
+}
+
+
+def run_liggghts(text: str) -> bool:
+    """True if LIGGGHTS refuses the script (ERROR printed or non-zero exit)."""
+    with tempfile.TemporaryDirectory() as tmp:
+        (Path(tmp) / "in.case").write_text(text)
+        # a script that makes LIGGGHTS hang is killed (SIGKILL) and counts as refused
+        try:
+            done = subprocess.run([LIGGGHTS, "-in", "in.case", "-log", "none", "-echo", "none"],
+                                  cwd=tmp, capture_output=True, timeout=30)
+        except subprocess.TimeoutExpired:
+            return True
+    out = (done.stdout + done.stderr).decode("utf-8", "replace")
+    return done.returncode != 0 or "ERROR" in out
+
+
+@pytest.fixture(scope="module")
+def liggghts_verdicts() -> dict[str, bool]:
+    with ThreadPoolExecutor(4) as pool:
+        texts = {name: differential_script(name) for name in DIFFERENTIAL}
+        return dict(zip(texts, pool.map(run_liggghts, texts.values()), strict=True))
+
+
+def differential_script(name: str) -> str:
+    text = BASE.replace("run 90000", "run 1")
+    text = "\n".join(line for line in text.splitlines() if not line.startswith("dump"))
+    return edit(text, *DIFFERENTIAL[name])
+
+
+@pytest.mark.liggghts
+@pytest.mark.skipif(LIGGGHTS is None, reason="the liggghts 3.8.0 binary is not on PATH")
+@pytest.mark.parametrize("name", list(DIFFERENTIAL))
+def test_refused_agrees_with_liggghts(name, liggghts_verdicts):
+    report = check_text(differential_script(name), path=name)
+    assert report.refused == liggghts_verdicts[name], report.render()
+
+
+def test_differential_cases_cover_both_outcomes():
+    refused = {name: check_text(differential_script(name)).refused for name in DIFFERENTIAL}
+    assert 8 <= sum(refused.values()) <= len(refused) - 8
