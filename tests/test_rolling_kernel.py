@@ -333,7 +333,7 @@ def test_bad_out_buffers_are_refused() -> None:
     good = (np.empty((3, 4)), np.empty((3, 4)), np.empty(4, bool))
     with pytest.raises(InputError, match=r"`out\.capped` must be a bool ndarray of shape"):
         call(a, out=(good[0], good[1], np.empty(4)))
-    with pytest.raises(InputError, match=r"`out\.torque` must not share memory with an input"):
+    with pytest.raises(InputError, match=r"`out\.torque` and `out\.capped` must not share"):
         call(a, out=(a["w"], good[1], good[2]))
     with pytest.raises(InputError, match=r"`out\.m_hist` may only be the input `m_hist` itself"):
         call(a, out=(good[0], a["m_hist"][:, ::-1], good[2]))

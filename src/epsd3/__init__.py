@@ -1,3 +1,48 @@
-"""epsd3: a reference implementation of the LIGGGHTS ``rolling_friction epsd3`` model."""
+"""epsd3: a reference implementation of the LIGGGHTS ``rolling_friction epsd3`` model.
+
+The elastic-plastic spring-dashpot rolling resistance of Ai, Chen, Rotter & Ooi,
+Powder Technology 206 (2011) 269-282, exactly as LIGGGHTS-PUBLIC 3.8.0 computes it.
+
+Main entry points
+-----------------
+epsd3
+    The vectorised per-contact rolling-torque kernel.
+pair_inputs, wall_inputs
+    Relative rotation, rolling radius and inertia of pair and wall contacts.
+PropertyRegistry
+    ``fix property/global`` tables under their LIGGGHTS names, with LIGGGHTS' checks.
+check_script
+    What ``epsd3 check`` reports on a LIGGGHTS input script.
+"""
+
+from epsd3.check import CheckReport, check_script
+from epsd3.errors import (
+    Epsd3Error,
+    InputError,
+    LiggghtsCompatibilityWarning,
+    MissingPropertyError,
+    ParseError,
+    PropertyError,
+)
+from epsd3.kernels.rolling import RollingInputs, RollingResult, epsd3, pair_inputs, wall_inputs
+from epsd3.properties import PropertyRegistry
 
 __version__ = "0.1.0"
+
+__all__ = [
+    "CheckReport",
+    "Epsd3Error",
+    "InputError",
+    "LiggghtsCompatibilityWarning",
+    "MissingPropertyError",
+    "ParseError",
+    "PropertyError",
+    "PropertyRegistry",
+    "RollingInputs",
+    "RollingResult",
+    "__version__",
+    "check_script",
+    "epsd3",
+    "pair_inputs",
+    "wall_inputs",
+]

@@ -439,6 +439,10 @@ def _finite_float(name: str, x: float) -> float:
 
 
 def _require_finite(name: str, a: np.ndarray) -> None:
+    # One summing pass without a temporary: NaN and inf propagate into the sum. Only
+    # a non-finite sum (or one that overflowed) pays for the element-wise search.
+    if np.isfinite(np.add.reduce(a, axis=None)):
+        return
     ok = np.isfinite(a)
     if not ok.all():
         cols = np.flatnonzero(~ok.all(axis=0) if ok.ndim == 2 else ~ok)
@@ -482,12 +486,11 @@ def _outputs(
         if not a.flags.writeable:
             raise InputError(f"`{name}` is read-only")
     m_hist_in = inputs[2]
-    for name, a in (("out.torque", torque), ("out.capped", capped)):
-        if any(np.may_share_memory(a, x) for x in inputs):
-            raise InputError(f"`{name}` must not share memory with an input")
-    others = [x for i, x in enumerate(inputs) if i != 2]
-    if any(np.may_share_memory(hist, x) for x in others) or (
-        hist is not m_hist_in and np.may_share_memory(hist, m_hist_in)
-    ):
+    for x in inputs:
+        if np.may_share_memory(torque, x) or np.may_share_memory(capped, x):
+            raise InputError("`out.torque` and `out.capped` must not share memory with an input")
+        if x is not m_hist_in and np.may_share_memory(hist, x):
+            raise InputError("`out.m_hist` may only be the input `m_hist` itself")
+    if hist is not m_hist_in and np.may_share_memory(hist, m_hist_in):
         raise InputError("`out.m_hist` may only be the input `m_hist` itself")
     return torque, hist, capped
