@@ -63,3 +63,60 @@ def epsd3_scalar(
     r_coef = eta_r * 2 * math.sqrt(i_r * kr)
     torque = [torque[k] + r_coef * wt[k] for k in range(3)]
     return (torque[0], torque[1], torque[2]), hist, False
+
+
+def history_scalar(
+    shear: Vec,
+    vtr: Vec,
+    en: Vec,
+    kt: float,
+    gammat: float,
+    fn: float,
+    mu: float,
+    dt: float,
+    update_history: bool = True,
+) -> tuple[Vec, Vec, bool]:
+    """Spec section 4, steps 1 to 4 (``tangential_model_history.h``), for one contact.
+
+    Returns (tangential force Ft on i, new stored shear, sliding). The two epsd3
+    deviations (only with mu < 0, where LIGGGHTS produces NaN or inf) are marked.
+    """
+    enx, eny, enz = en
+    s0, s1, s2 = shear
+    # 1. increment and projection (only when the history is updated)
+    if update_history:
+        s0 += vtr[0] * dt
+        s1 += vtr[1] * dt
+        s2 += vtr[2] * dt
+        rsht = s0 * enx + s1 * eny + s2 * enz
+        s0 -= rsht * enx
+        s1 -= rsht * eny
+        s2 -= rsht * enz
+    shrmag = math.sqrt(s0 * s0 + s1 * s1 + s2 * s2)
+    # 2. elastic trial force and the two magnitudes
+    ft0, ft1, ft2 = -(kt * s0), -(kt * s1), -(kt * s2)
+    ft_shear = kt * shrmag
+    ft_friction = mu * abs(fn)
+    hist = (s0, s1, s2)
+    # 3. sliding
+    if ft_shear > ft_friction:
+        if shrmag != 0.0 and ft_shear != 0.0:  # epsd3: Ft_shear = 0 treated as |s| = 0
+            ratio = ft_friction / ft_shear
+            if math.isinf(ratio):  # epsd3 (only mu < 0); LIGGGHTS: inf or NaN
+                ft0 = ft0 / ft_shear * ft_friction
+                ft1 = ft1 / ft_shear * ft_friction
+                ft2 = ft2 / ft_shear * ft_friction
+            else:
+                ft0 *= ratio
+                ft1 *= ratio
+                ft2 *= ratio
+            if update_history:
+                hist = (-ft0 / kt, -ft1 / kt, -ft2 / kt)
+        else:
+            ft0 = ft1 = ft2 = 0.0
+        return (ft0, ft1, ft2), hist, True
+    # 4. sticking: dashpot
+    ft0 -= gammat * vtr[0]
+    ft1 -= gammat * vtr[1]
+    ft2 -= gammat * vtr[2]
+    return (ft0, ft1, ft2), hist, False

@@ -22,6 +22,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from epsd3.errors import InputError
+from epsd3.kernels.common import dot, finite_float, per_contact, require_finite, rows
 
 __all__ = [
     "ROLLING_INERTIA_FACTOR",
@@ -188,21 +189,21 @@ def epsd3(
     resistance models in discrete element simulations", Powder Technology 206
     (2011) 269-282, model type C (EPSD).
     """
-    w, en, m_hist = (_rows(name, a) for name, a in (("w", w), ("en", en), ("m_hist", m_hist)))
+    w, en, m_hist = (rows(name, a) for name, a in (("w", w), ("en", en), ("m_hist", m_hist)))
     m = w.shape[1]
     for name, a in (("en", en), ("m_hist", m_hist)):
         if a.shape[1] != m:
             raise InputError(f"`{name}` has {a.shape[1]} contacts but `w` has {m}")
     scalars = {
-        name: _per_contact(name, a, m)
+        name: per_contact(name, a, m)
         for name, a in (
             ("kn", kn), ("fn", fn), ("r_eff", r_eff), ("i_r", i_r), ("rmu", rmu), ("eta_r", eta_r)
         )
     }
-    k_fac, dt = _finite_float("k_fac", k_fac), _finite_float("dt", dt)
+    k_fac, dt = finite_float("k_fac", k_fac), finite_float("dt", dt)
     if check_finite:
         for name, a in (("w", w), ("en", en), ("m_hist", m_hist), *scalars.items()):
-            _require_finite(name, a)
+            require_finite(name, a)
     torque_out, hist_out, capped_out = _outputs(out, m, w, en, m_hist, *scalars.values())
 
     if m:
@@ -251,7 +252,7 @@ def _run_blocks(
             wt = w_b
         else:
             wt = wt_buf[:, :n]
-            _dot(w_b, en_b, out=a, scratch=f)
+            dot(w_b, en_b, out=a, scratch=f)
             np.multiply(en_b, a, out=wt)
             np.subtract(w_b, wt, out=wt)
         # 2. k_r = k_fac kn rmu^2 R^2, multiplied in LIGGGHTS' order
@@ -267,7 +268,7 @@ def _run_blocks(
         # 4. cap M_max = |Fn| R rmu; 5. scale factor min(M_max/|M|, 1) is < 1
         # exactly when |M| > M_max (IEEE division is monotonic), so it doubles
         # as the strict mobilisation test.
-        _dot(v, v, out=a, scratch=f)
+        dot(v, v, out=a, scratch=f)
         np.sqrt(a, out=a)
         np.abs(fn, out=f)
         np.multiply(f, r, out=f)
@@ -293,20 +294,6 @@ def _run_blocks(
         np.add(spring, torque, out=torque)
 
 
-def _dot(a: np.ndarray, b: np.ndarray, *, out: np.ndarray, scratch: np.ndarray) -> None:
-    """Row-wise ``(a0 b0 + a1 b1) + a2 b2`` of two (3, n) arrays, in this order.
-
-    Written out because ``np.einsum("ij,ij->j")``, although faster, rounds
-    differently depending on the layout and the length of its operands (312
-    of 1000 random dot products of Fortran-ordered operands differ in the last
-    bit; a one-contact slice differed from the same contact in a batch), which
-    would make a contact's result depend on its neighbours in memory.
-    """
-    np.multiply(a[0], b[0], out=out)
-    np.multiply(a[1], b[1], out=scratch)
-    np.add(out, scratch, out=out)
-    np.multiply(a[2], b[2], out=scratch)
-    np.add(out, scratch, out=out)
 
 
 def pair_inputs(
@@ -345,12 +332,12 @@ def pair_inputs(
     :math:`(1/(I_i + m_i R_i^2) + 1/(I_j + m_j R_j^2))^{-1}`.
     """
     c = _inertia_factor(dimension)
-    om_i, om_j = _rows("omega_i", omega_i), _rows("omega_j", omega_j)
+    om_i, om_j = rows("omega_i", omega_i), rows("omega_j", omega_j)
     m = om_i.shape[1]
     if om_j.shape[1] != m:
         raise InputError(f"`omega_j` has {om_j.shape[1]} contacts but `omega_i` has {m}")
     ri, rj, mi, mj = (
-        _per_contact(name, a, m)
+        per_contact(name, a, m)
         for name, a in (("radius_i", radius_i), ("radius_j", radius_j),
                         ("mass_i", mass_i), ("mass_j", mass_j))
     )
@@ -397,10 +384,10 @@ def wall_inputs(
     LIGGGHTS results depend on it (a relative effect of order ``delta/2R``).
     """
     c = _inertia_factor(dimension)
-    om = _rows("omega", omega)
+    om = rows("omega", omega)
     m = om.shape[1]
     rad, mass_, delta = (
-        _per_contact(name, a, m)
+        per_contact(name, a, m)
         for name, a in (("radius", radius), ("mass", mass), ("overlap", overlap))
     )
     _require_positive(radius=rad, mass=mass_)
@@ -412,44 +399,6 @@ def wall_inputs(
 
 
 # --- validation at the boundary -------------------------------------------------
-
-
-def _rows(name: str, a: ArrayLike) -> np.ndarray:
-    arr = np.asarray(a, dtype=np.float64)
-    if arr.ndim != 2 or arr.shape[0] != 3:
-        hint = " (transpose an (m, 3) array with .T)" if arr.ndim == 2 and arr.shape[1] == 3 else ""
-        raise InputError(f"`{name}` must have shape (3, m), got {arr.shape}{hint}")
-    return arr
-
-
-def _per_contact(name: str, a: ArrayLike, m: int) -> np.ndarray:
-    arr = np.asarray(a, dtype=np.float64)
-    if arr.ndim == 0:
-        return np.broadcast_to(arr, (m,))
-    if arr.shape != (m,):
-        raise InputError(f"`{name}` must be a scalar or have shape ({m},), got {arr.shape}")
-    return arr
-
-
-def _finite_float(name: str, x: float) -> float:
-    value = float(x)
-    if not np.isfinite(value):
-        raise InputError(f"`{name}` must be finite, got {x!r}")
-    return value
-
-
-def _require_finite(name: str, a: np.ndarray) -> None:
-    # One summing pass without a temporary: NaN and inf propagate into the sum. Only
-    # a non-finite sum (or one that overflowed) pays for the element-wise search.
-    if np.isfinite(np.add.reduce(a, axis=None)):
-        return
-    ok = np.isfinite(a)
-    if not ok.all():
-        cols = np.flatnonzero(~ok.all(axis=0) if ok.ndim == 2 else ~ok)
-        shown = ", ".join(str(c) for c in cols[:5]) + (", ..." if cols.size > 5 else "")
-        raise InputError(
-            f"`{name}` holds NaN or inf at contact(s) {shown}; every input must be finite"
-        )
 
 
 def _require_positive(**arrays: np.ndarray) -> None:
