@@ -1,0 +1,223 @@
+"""Which contact laws a scene uses, the tables they read, and their call order.
+
+:class:`ContactModel` mirrors ``pair_style gran model N tangential T rolling_friction R``
+with its keywords; :class:`MaterialTables` holds the per-type-pair constants it needs,
+built once from a :class:`~epsd3.properties.PropertyRegistry`; :func:`contact_forces`
+evaluates a batch of contacts in LIGGGHTS' order: surface (geometry, in
+:mod:`epsd3.contacts`) -> normal -> tangential -> rolling (spec 1). A sub-model that is
+``None`` costs nothing: no history column, no table, no kernel call.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import NamedTuple
+
+import numpy as np
+from numpy.typing import NDArray
+
+from epsd3.contacts import ContactGeometry
+from epsd3.errors import InputError
+from epsd3.kernels.normal import hertz, hooke
+from epsd3.kernels.rolling import epsd3
+from epsd3.kernels.tangential import history
+from epsd3.properties import PropertyRegistry
+
+__all__ = ["ContactForces", "ContactModel", "MaterialTables", "contact_forces"]
+
+NORMAL_MODELS = ("hertz", "hooke")
+TANGENTIAL_MODELS = ("history",)
+ROLLING_MODELS = ("epsd3",)
+
+
+@dataclass(frozen=True)
+class ContactModel:
+    """The contact law of a scene, by LIGGGHTS keyword.
+
+    Parameters
+    ----------
+    normal : {"hertz", "hooke"}
+        ``model``.
+    tangential : {"history", None}
+        ``tangential``; None is no tangential force at all.
+    rolling : {"epsd3", None}
+        ``rolling_friction``; None is no rolling resistance.
+    torsion_torque : bool
+        ``torsionTorque on`` of epsd3.
+    tangential_damping : bool
+        ``tangential_damping`` (default on).
+    limit_force : bool
+        ``limitForce on``: tensile normal forces are set to 0.
+    """
+
+    normal: str = "hertz"
+    tangential: str | None = "history"
+    rolling: str | None = "epsd3"
+    torsion_torque: bool = False
+    tangential_damping: bool = True
+    limit_force: bool = False
+
+    def __post_init__(self) -> None:
+        for name, value, allowed in (("normal", self.normal, NORMAL_MODELS),
+                                     ("tangential", self.tangential, (*TANGENTIAL_MODELS, None)),
+                                     ("rolling", self.rolling, (*ROLLING_MODELS, None))):
+            if value not in allowed:
+                raise InputError(f"`{name}` must be one of {allowed}, got {value!r}")
+        if self.torsion_torque and self.rolling is None:
+            raise InputError("`torsion_torque` needs a rolling model (LIGGGHTS: torsionTorque "
+                             "is a keyword of rolling_friction epsd3)")
+
+    @property
+    def keywords(self) -> tuple[str, ...]:
+        """The LIGGGHTS model keywords in use, as the registry's requirements know them."""
+        return tuple(k for k in (self.normal, self.tangential, self.rolling) if k is not None)
+
+    @property
+    def history_width(self) -> int:
+        """Doubles of history per contact: 3 for tangential history, 3 for epsd3."""
+        return 3 * (self.tangential is not None) + 3 * (self.rolling is not None)
+
+    @property
+    def rolling_slice(self) -> slice:
+        """Rows of the rolling history in a history array."""
+        start = 3 if self.tangential is not None else 0
+        return slice(start, start + 3)
+
+
+@dataclass(frozen=True)
+class MaterialTables:
+    """Per-type-pair constants, indexed directly by 1-based types (row/column 0 unused)."""
+
+    y_eff: NDArray[np.float64]
+    g_eff: NDArray[np.float64] | None
+    beta: NDArray[np.float64] | None
+    log_e: NDArray[np.float64] | None
+    mu: NDArray[np.float64] | None
+    rmu: NDArray[np.float64] | None
+    eta_r: NDArray[np.float64] | None
+    k_fac: float
+    characteristic_velocity: float
+
+    @classmethod
+    def from_registry(cls, reg: PropertyRegistry, model: ContactModel) -> MaterialTables:
+        """Check ``reg`` for ``model`` as LIGGGHTS does at a run, then build the tables.
+
+        Raises
+        ------
+        PropertyError, MissingPropertyError
+            As :meth:`PropertyRegistry.require`, with the line to add.
+        """
+        reg.require(model.keywords)
+
+        def pad(table: np.ndarray) -> np.ndarray:
+            out = np.zeros((table.shape[0] + 1, table.shape[1] + 1))
+            out[1:, 1:] = table
+            return out
+
+        e = reg.pair_table("coefficientRestitution")
+        log_e = np.array([math.log(v) for v in e.ravel()]).reshape(e.shape)
+        hertzian = model.normal == "hertz"
+        return cls(
+            y_eff=pad(reg.youngs_effective()),
+            g_eff=pad(reg.shear_effective()) if hertzian else None,
+            beta=pad(reg.beta()) if hertzian else None,
+            log_e=None if hertzian else pad(log_e),
+            mu=pad(reg.pair_table("coefficientFriction")) if model.tangential else None,
+            rmu=pad(reg.pair_table("coefficientRollingFriction")) if model.rolling else None,
+            eta_r=(pad(reg.pair_table("coefficientRollingViscousDamping"))
+                   if model.rolling else None),
+            k_fac=reg.rolling_stiffness() if model.rolling else 0.0,
+            characteristic_velocity=(reg.scalar("characteristicVelocity")
+                                     if model.normal == "hooke" else 0.0),
+        )
+
+
+class ContactForces(NamedTuple):
+    """What a batch of contacts applies, each per contact.
+
+    Attributes
+    ----------
+    force_i : ndarray, shape (3, m)
+        Force on particle i in N (on j: minus this).
+    torque_i, torque_j : ndarray, shape (3, m)
+        Torques on i and j in N m (``torque_j`` unused for walls).
+    fn : ndarray, shape (m,)
+        Signed normal force in N.
+    ft : ndarray, shape (3, m) or None
+        Tangential force on i in N.
+    rolling : ndarray, shape (3, m) or None
+        epsd3 torque M in N m (``-M`` on i, ``+M`` on j).
+    capped : ndarray of bool, shape (m,) or None
+        Full rolling mobilisation.
+    sliding : ndarray of bool, shape (m,) or None
+        Coulomb sliding.
+    """
+
+    force_i: NDArray[np.float64]
+    torque_i: NDArray[np.float64]
+    torque_j: NDArray[np.float64]
+    fn: NDArray[np.float64]
+    ft: NDArray[np.float64] | None
+    rolling: NDArray[np.float64] | None
+    capped: NDArray[np.bool_] | None
+    sliding: NDArray[np.bool_] | None
+
+
+def contact_forces(
+    model: ContactModel,
+    tables: MaterialTables,
+    geo: ContactGeometry,
+    itype: np.ndarray,
+    hist: np.ndarray,
+    *,
+    dt: float,
+    update_history: bool,
+) -> ContactForces:
+    """Forces and torques of a batch of contacts; updates ``hist`` (h, m) in place.
+
+    The order is LIGGGHTS': normal, then tangential (force and its torque
+    ``-cr (e_n x F_t)``), then rolling (``-M`` on i, ``+M`` on j).
+    """
+    jtype = geo.jtype
+    if model.normal == "hertz":
+        normal = hertz(geo.overlap, geo.vn, geo.r_eff, geo.m_eff, tables.y_eff[itype, jtype],
+                       tables.g_eff[itype, jtype], tables.beta[itype, jtype],
+                       tangential_damping=model.tangential_damping,
+                       limit_force=model.limit_force)
+    else:
+        normal = hooke(geo.overlap, geo.vn, geo.r_eff, geo.m_eff, tables.y_eff[itype, jtype],
+                       tables.log_e[itype, jtype],
+                       characteristic_velocity=tables.characteristic_velocity,
+                       tangential_damping=model.tangential_damping,
+                       limit_force=model.limit_force)
+    en = geo.en
+    force = normal.fn * en
+    torque_i = np.zeros_like(force)
+    torque_j = np.zeros_like(force)
+    ft = sliding = rolling = capped = None
+    if model.tangential is not None:
+        shear = hist[0:3]
+        tang = history(shear, geo.vtr, en, normal.kt, normal.gammat, normal.fn,
+                       tables.mu[itype, jtype], dt=dt, update_history=update_history,
+                       check_finite=False)
+        hist[0:3] = tang.shear
+        ft, sliding = tang.ft, tang.sliding
+        force = force + ft
+        tor = np.empty_like(ft)
+        tor[0] = en[1] * ft[2] - en[2] * ft[1]
+        tor[1] = en[2] * ft[0] - en[0] * ft[2]
+        tor[2] = en[0] * ft[1] - en[1] * ft[0]
+        torque_i = -geo.cri * tor
+        torque_j = -geo.crj * tor
+    if model.rolling is not None:
+        rows = model.rolling_slice
+        res = epsd3(geo.w, en, hist[rows], normal.kn, normal.fn, geo.r_eff, geo.i_r,
+                    tables.rmu[itype, jtype], tables.eta_r[itype, jtype], k_fac=tables.k_fac,
+                    dt=dt, torsion_torque=model.torsion_torque, update_history=update_history,
+                    check_finite=False)
+        hist[rows] = res.m_hist
+        rolling, capped = res.torque, res.capped
+        torque_i = torque_i - rolling
+        torque_j = torque_j + rolling
+    return ContactForces(force, torque_i, torque_j, normal.fn, ft, rolling, capped, sliding)

@@ -1,0 +1,350 @@
+"""The explicit DEM stepper: LIGGGHTS' step order with ``fix nve/sphere``.
+
+One step (spec 7): ``initial_integrate`` of the integrated group; the neighbor decision
+(spec 6.1); force clear; pair forces with history update; the post-force fixes in their
+order (gravity, walls, external forces, as listed); ``final_integrate``. Every
+:meth:`Simulation.run` starts, like a LIGGGHTS ``run``, with a setup: a neighbor build
+and a force evaluation without history update that drives the first half-kick.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, fields
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from epsd3.contacts import pair_geometry, wall_geometry
+from epsd3.errors import InputError
+from epsd3.integrate import NveSphere
+from epsd3.model import ContactModel, MaterialTables, contact_forces
+from epsd3.neighbors import NeighborSettings, PairList
+from epsd3.particles import Particles
+from epsd3.properties import PropertyRegistry
+from epsd3.walls import PlaneWall
+
+__all__ = ["AddForce", "Enforce2D", "Fix", "Gravity", "Simulation", "Trajectory"]
+
+
+@dataclass(frozen=True)
+class Gravity:
+    """``fix gravity``: ``f += m g`` for the particles of ``group`` (all by default).
+
+    Parameters
+    ----------
+    acceleration : tuple of 3 floats
+        ``g`` in m/s^2 (LIGGGHTS: magnitude times the normalised direction).
+    group : tuple of int, optional
+        Particle indices.
+    """
+
+    acceleration: tuple[float, float, float]
+    group: tuple[int, ...] | None = None
+
+    @classmethod
+    def liggghts(cls, magnitude: float, direction: ArrayLike,
+                 group: tuple[int, ...] | None = None) -> Gravity:
+        """``fix ID group gravity MAG vector X Y Z``, with LIGGGHTS' arithmetic."""
+        d = np.asarray(direction, dtype=np.float64)
+        length = float(np.sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]))
+        return cls(tuple(float(magnitude * (c / length)) for c in d), group)
+
+
+@dataclass(frozen=True)
+class AddForce:
+    """``fix addforce``: a constant force, or one computed from the state every step.
+
+    Parameters
+    ----------
+    force : tuple of 3 floats, or callable
+        A constant force in N added to each particle of ``group``, or a function
+        ``force(sim) -> ndarray (3, n)`` in N for all particles (called in post_force).
+    group : tuple of int, optional
+        Particle indices (constant force only; all by default).
+    """
+
+    force: tuple[float, float, float] | Callable[[Simulation], NDArray[np.float64]]
+    group: tuple[int, ...] | None = None
+
+
+@dataclass(frozen=True)
+class Enforce2D:
+    """``fix enforce2d``: zero v_z, f_z, omega_x, omega_y, torque_x, torque_y.
+
+    LIGGGHTS applies it in post_force; define it after the other fixes, as there.
+    """
+
+
+#: The post-force fixes, applied in the order given (LIGGGHTS: script order).
+Fix = Gravity | PlaneWall | AddForce | Enforce2D
+
+
+@dataclass(frozen=True)
+class Trajectory:
+    """Recorded states, one row per recorded step.
+
+    Attributes
+    ----------
+    step : ndarray of int, shape (k,)
+    t : ndarray, shape (k,)
+        Time in s.
+    x, v, omega, force, torque : ndarray, shape (k, 3, n)
+        End-of-step state and the force/torque of that step's final half-kick.
+    n_contacts : ndarray of int, shape (k,)
+        Touching pair and wall contacts.
+    """
+
+    step: NDArray[np.int64]
+    t: NDArray[np.float64]
+    x: NDArray[np.float64]
+    v: NDArray[np.float64]
+    omega: NDArray[np.float64]
+    force: NDArray[np.float64]
+    torque: NDArray[np.float64]
+    n_contacts: NDArray[np.int64]
+
+    def save_npz(self, path: str | os.PathLike[str]) -> None:
+        """Write every array to an ``.npz`` file (``numpy.load`` reads it, no pickle)."""
+        np.savez(path, **{f.name: getattr(self, f.name) for f in fields(self)})
+
+    @classmethod
+    def load_npz(cls, path: str | os.PathLike[str]) -> Trajectory:
+        """Read a file written by :meth:`save_npz`."""
+        with np.load(path, allow_pickle=False) as data:
+            return cls(**{f.name: data[f.name] for f in fields(cls)})
+
+    def save_csv(self, path: str | os.PathLike[str], ids: ArrayLike | None = None) -> None:
+        """Write one row per recorded step and particle.
+
+        Columns: ``step, t, id, x, y, z, vx, vy, vz, omegax, omegay, omegaz, fx, fy, fz,
+        tqx, tqy, tqz`` (SI units), numbers with 17 significant digits.
+        """
+        k, _, n = self.x.shape
+        pid = np.arange(1, n + 1) if ids is None else np.asarray(ids)
+        cols = [np.repeat(self.step, n), np.repeat(self.t, n), np.tile(pid, k)]
+        for a in (self.x, self.v, self.omega, self.force, self.torque):
+            cols += [a[:, c, :].ravel() for c in range(3)]
+        header = ("step,t,id,x,y,z,vx,vy,vz,omegax,omegay,omegaz,fx,fy,fz,tqx,tqy,tqz")
+        fmt = ["%d", "%.17g", "%d"] + ["%.17g"] * 15
+        np.savetxt(path, np.column_stack(cols), delimiter=",", header=header, comments="",
+                   fmt=fmt)
+
+
+class Simulation:
+    """Spheres, planar walls, gravity and external forces under one contact model.
+
+    Parameters
+    ----------
+    particles : Particles
+    registry : PropertyRegistry
+        Its tables must satisfy the model (checked as LIGGGHTS checks at a run).
+    model : ContactModel
+    dt : float
+        Time step in s.
+    fixes : sequence of Gravity, PlaneWall, AddForce, Enforce2D
+        Post-force fixes, applied in this order after the pair forces (LIGGGHTS applies
+        ``fix gravity``, ``fix wall/gran``, ``fix addforce``, ``fix enforce2d`` in script
+        order).
+    integrate : array_like of int, optional
+        Indices of the particles ``fix nve/sphere`` moves (default all).
+    neighbor : NeighborSettings, optional
+        Skin and rebuild rule (default: skin 0.002 m, delay 0, every 1, check yes).
+    dimension : {3, 2}
+    """
+
+    def __init__(
+        self,
+        particles: Particles,
+        registry: PropertyRegistry,
+        model: ContactModel,
+        *,
+        dt: float,
+        fixes: Sequence[Fix] = (),
+        integrate: ArrayLike | None = None,
+        neighbor: NeighborSettings | None = None,
+        dimension: int = 3,
+    ) -> None:
+        if not (np.isfinite(dt) and dt > 0):
+            raise InputError(f"`dt` must be positive and finite, got {dt!r}")
+        if dimension not in (2, 3):
+            raise InputError(f"`dimension` must be 2 or 3, got {dimension!r}")
+        self.particles = particles
+        self.model = model
+        self.tables = MaterialTables.from_registry(registry, model)
+        ntypes = self.tables.y_eff.shape[0] - 1
+        self.fixes = tuple(fixes)
+        self.walls = tuple(f for f in self.fixes if isinstance(f, PlaneWall))
+        used = np.unique(particles.type).tolist() + [w.material_type for w in self.walls]
+        if max(used, default=1) > ntypes:
+            raise InputError(f"atom type {max(used)} exceeds the {ntypes} types of the registry")
+        self.dt = float(dt)
+        n = particles.n
+        self.group = np.arange(n) if integrate is None else np.asarray(integrate, np.int64)
+        self.integrator = NveSphere(particles, None if integrate is None else self.group,
+                                    self.dt, dimension)
+        self.dimension = dimension
+        self.neighbor = NeighborSettings() if neighbor is None else neighbor
+        self.pairs = PairList(self.neighbor, model.history_width)
+        self.wall_history = {id(w): np.zeros((model.history_width, n)) for w in self.walls}
+        self.step_count = 0
+        self.n_contacts = 0
+
+    @property
+    def time(self) -> float:
+        """Simulated time in s."""
+        return self.step_count * self.dt
+
+    # ------------------------------------------------------------------ forces
+    def compute_forces(self, *, update_history: bool) -> None:
+        """Clear and recompute every force and torque (pairs, then fixes in order)."""
+        p = self.particles
+        n = p.n
+        p.force[...] = 0.0
+        p.torque[...] = 0.0
+        self.n_contacts = 0
+        pairs = self.pairs
+        if pairs.i.size:
+            d = p.x[:, pairs.i] - p.x[:, pairs.j]
+            rsq = d[0] * d[0] + d[1] * d[1] + d[2] * d[2]
+            radsum = p.radius[pairs.i] + p.radius[pairs.j]
+            touch = np.flatnonzero(rsq < radsum * radsum)
+            cdf = self.neighbor.contact_distance_factor
+            if cdf > 1.0:  # surfacesClose: forget at the first step in the near shell
+                close = (rsq >= radsum * radsum) & (rsq < cdf * cdf * radsum * radsum)
+                pairs.history[:, close] = 0.0
+            if touch.size:
+                i, j = pairs.i[touch], pairs.j[touch]
+                geo = pair_geometry(p, i, j, d[:, touch], rsq[touch], dimension=self.dimension)
+                hist = pairs.history[:, touch]
+                out = contact_forces(self.model, self.tables, geo, p.type[i], hist, dt=self.dt,
+                                     update_history=update_history)
+                pairs.history[:, touch] = hist
+                both = np.concatenate([i, j])
+                f_both = np.concatenate([out.force_i, -out.force_i], axis=1)
+                t_both = np.concatenate([out.torque_i, out.torque_j], axis=1)
+                for k in range(3):
+                    p.force[k] += np.bincount(both, f_both[k], n)
+                    p.torque[k] += np.bincount(both, t_both[k], n)
+                self.n_contacts += touch.size
+        for fix in self.fixes:
+            if isinstance(fix, PlaneWall):
+                self._wall_forces(fix, update_history)
+            elif isinstance(fix, Gravity):
+                g = np.asarray(fix.acceleration)[:, None]
+                idx = np.arange(n) if fix.group is None else np.asarray(fix.group, np.int64)
+                p.force[:, idx] += p.mass[idx] * g
+            elif isinstance(fix, AddForce):
+                if callable(fix.force):
+                    p.force += fix.force(self)
+                else:
+                    idx = np.arange(n) if fix.group is None else np.asarray(fix.group, np.int64)
+                    p.force[:, idx] += np.asarray(fix.force, dtype=np.float64)[:, None]
+            else:  # Enforce2D
+                p.v[2] = 0.0
+                p.force[2] = 0.0
+                p.omega[:2] = 0.0
+                p.torque[:2] = 0.0
+
+    def _wall_forces(self, wall: PlaneWall, update_history: bool) -> None:
+        p = self.particles
+        hist_all = self.wall_history[id(wall)]
+        gap, off = wall.distance(p.x, p.radius)
+        touch = np.flatnonzero(gap <= 0.0)
+        hist_all[:, gap > 0.0] = 0.0  # walls forget at the first separated step
+        if touch.size:
+            geo = wall_geometry(p, wall, touch, gap[touch], off[touch], dimension=self.dimension)
+            hist = hist_all[:, touch]
+            out = contact_forces(self.model, self.tables, geo, p.type[touch], hist, dt=self.dt,
+                                 update_history=update_history)
+            hist_all[:, touch] = hist
+            p.force[:, touch] += out.force_i
+            p.torque[:, touch] += out.torque_i
+            self.n_contacts += touch.size
+
+    def pair_contacts(self) -> dict[str, np.ndarray]:
+        """Touching pairs re-evaluated now, without history update.
+
+        What LIGGGHTS ``compute pair/gran/local pos vel id force torque history
+        contactArea delta`` reports (spec 1 and the reference README): the current
+        (end-of-step) state, forces and torques on particle i including the epsd3 torque,
+        the stored histories, the geometric contact area and the overlap. Nothing in the
+        simulation changes.
+
+        Returns
+        -------
+        dict of str to ndarray
+            ``i``, ``j`` (indices), ``id_i``, ``id_j``, ``x_i``, ``x_j``, ``v_i``, ``v_j``,
+            ``force``, ``torque`` (each (3, m)), ``history`` (h, m), ``contact_area`` (m^2)
+            and ``delta`` (m), each column per contact, in neighbor-list order.
+        """
+        p, pairs = self.particles, self.pairs
+        d = p.x[:, pairs.i] - p.x[:, pairs.j]
+        rsq = d[0] * d[0] + d[1] * d[1] + d[2] * d[2]
+        radsum = p.radius[pairs.i] + p.radius[pairs.j]
+        touch = np.flatnonzero(rsq < radsum * radsum)
+        i, j = pairs.i[touch], pairs.j[touch]
+        geo = pair_geometry(p, i, j, d[:, touch], rsq[touch], dimension=self.dimension)
+        hist = pairs.history[:, touch]
+        out = contact_forces(self.model, self.tables, geo, p.type[i], hist.copy(), dt=self.dt,
+                             update_history=False)
+        r = np.sqrt(rsq[touch])
+        ri, rj = p.radius[i], p.radius[j]
+        area = -np.pi / 4 * ((r - ri - rj) * (r + ri - rj) * (r - ri + rj) * (r + ri + rj)) / (
+            rsq[touch])
+        return {"i": i, "j": j, "id_i": p.id[i], "id_j": p.id[j], "x_i": p.x[:, i],
+                "x_j": p.x[:, j], "v_i": p.v[:, i], "v_j": p.v[:, j], "force": out.force_i,
+                "torque": out.torque_i, "history": hist, "contact_area": area,
+                "delta": radsum[touch] - r}
+
+    # ------------------------------------------------------------------ stepping
+    def setup(self) -> None:
+        """LIGGGHTS run setup: neighbor build, then forces without history update."""
+        self.pairs.build(self.particles.x, self.particles.radius)
+        self.compute_forces(update_history=False)
+
+    def step(self) -> None:
+        """One velocity-Verlet step (after :meth:`setup`)."""
+        p = self.particles
+        self.integrator.initial_integrate()
+        if self.pairs.decide(p.x):
+            self.pairs.build(p.x, p.radius)
+        self.compute_forces(update_history=True)
+        self.integrator.final_integrate()
+        self.step_count += 1
+
+    def run(self, steps: int, *, record_every: int = 1, setup: bool = True) -> Trajectory:
+        """A LIGGGHTS ``run``: setup, then ``steps`` steps, recording every k-th state.
+
+        Parameters
+        ----------
+        steps : int
+            Number of steps.
+        record_every : int, default 1
+            Record every k-th step (and the last one). The state before the first
+            step is recorded first.
+        setup : bool, default True
+            Do the LIGGGHTS run setup (neighbor build, forces without history update).
+            ``False`` continues exactly where the last step (or a loaded checkpoint)
+            left off, so that runs split anywhere give the bits of one long run, which
+            LIGGGHTS cannot do (its setup changes the forces of the next step).
+        """
+        if steps < 0 or record_every < 1:
+            raise InputError("`steps` must be >= 0 and `record_every` >= 1")
+        if setup:
+            self.setup()
+        elif self.pairs.builds == 0:
+            raise InputError("`setup=False` needs a simulation that was set up or loaded "
+                             "from a checkpoint")
+        rows = [self._snapshot()]
+        for k in range(1, steps + 1):
+            self.step()
+            if k % record_every == 0 or k == steps:
+                rows.append(self._snapshot())
+        return Trajectory(*(np.array([r[f] for r in rows]) for f in range(8)))
+
+    def _snapshot(self) -> tuple:
+        p = self.particles
+        return (self.step_count, self.time, p.x.copy(), p.v.copy(), p.omega.copy(),
+                p.force.copy(), p.torque.copy(), self.n_contacts)

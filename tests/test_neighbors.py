@@ -1,0 +1,56 @@
+"""Pair search and the LIGGGHTS pair-history lifetime (spec 6.1)."""
+
+from __future__ import annotations
+
+import numpy as np
+from hypothesis import given
+from hypothesis import strategies as st
+from hypothesis.extra.numpy import arrays
+
+from epsd3.neighbors import NeighborSettings, PairList, brute_force_pairs, find_pairs
+
+
+@given(arrays(np.float64, (3, 40), elements=st.floats(0, 0.1)),
+       arrays(np.float64, 40, elements=st.floats(0.001, 0.01)), st.floats(0, 0.01))
+def test_kdtree_search_equals_brute_force(x: np.ndarray, r: np.ndarray, skin: float) -> None:
+    i, j = find_pairs(x, r, skin)
+    bi, bj = brute_force_pairs(x, r, skin)
+    assert np.array_equal(i, bi) and np.array_equal(j, bj)
+
+
+def _two(gap: float) -> tuple[np.ndarray, np.ndarray]:
+    return np.array([[0.0, 0.02 + gap], [0.0, 0.0], [0.0, 0.0]]), np.array([0.01, 0.01])
+
+
+def test_history_survives_separation_until_a_rebuild_finds_the_pair_apart() -> None:
+    pl = PairList(NeighborSettings(skin=0.005), history_width=6)
+    x, r = _two(-1e-4)  # touching
+    pl.build(x, r)
+    pl.history[:] = 1.0
+    x_apart, _ = _two(1e-3)  # apart but still listed (within the skin)
+    pl.build(x, r)  # a rebuild while touching keeps the history
+    assert np.all(pl.history == 1.0)
+    pl.build(x_apart, r)  # a rebuild while apart drops it
+    assert pl.i.size == 1 and np.all(pl.history == 0.0)
+
+
+def test_contact_distance_factor_keeps_history_of_near_pairs() -> None:
+    pl = PairList(NeighborSettings(skin=0.005, contact_distance_factor=1.1), history_width=3)
+    x, r = _two(-1e-4)
+    pl.build(x, r)
+    pl.history[:] = 2.0
+    near, _ = _two(1e-3)  # r = 0.021 < 1.1 * 0.02
+    pl.build(near, r)
+    assert np.all(pl.history == 2.0)
+
+
+def test_rebuild_decision_follows_delay_every_and_half_skin() -> None:
+    s = NeighborSettings(skin=0.002, delay=2, every=2)
+    pl = PairList(s, history_width=0)
+    x, r = _two(0.0)
+    pl.build(x, r)
+    moved = x + np.array([[0.0011], [0.0], [0.0]])  # more than skin/2 = 0.001
+    assert [pl.decide(moved) for _ in range(4)] == [False, True, False, True]
+    pl2 = PairList(NeighborSettings(skin=0.002), history_width=0)
+    pl2.build(x, r)
+    assert not pl2.decide(x + 0.0009 / np.sqrt(3))  # moved less than half the skin
