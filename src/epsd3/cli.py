@@ -2,7 +2,11 @@
 
 Subcommands
 -----------
-``epsd3 demo``
+``epsd3 demo [roll]``
+    A sphere rolling on a plane with rolling friction: its stopping distance and
+    deceleration beside the analytic ``0.7 v0^2/(rmu g)`` and ``(5/7) rmu g``;
+    writes a plot of v(t) and omega(t) R when matplotlib is installed.
+``epsd3 demo loop``
     The epsd3 moment-rotation loop under cyclic rolling, against its exact
     dissipation; writes a plot when matplotlib is installed.
 ``epsd3 check FILE``
@@ -25,6 +29,7 @@ from epsd3.errors import Epsd3Error, InputError
 
 if TYPE_CHECKING:
     from epsd3.hysteresis import HysteresisLoop
+    from epsd3.simulation import Trajectory
 
 __all__ = ["main"]
 
@@ -53,16 +58,30 @@ def _parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"epsd3 {__version__}")
     sub = parser.add_subparsers(required=True, metavar="COMMAND")
 
-    demo = sub.add_parser("demo", help="moment-rotation loop of epsd3 against its exact area")
+    demo = sub.add_parser(
+        "demo", help="a sphere rolling to rest against the analytic values (or: demo loop)",
+        description="roll (default): a sphere rolling on a plane with rolling friction, its "
+                    "stopping distance and deceleration beside the analytic values. loop: the "
+                    "epsd3 moment-rotation loop under cyclic rolling against its exact area.")
+    demo.add_argument("which", nargs="?", choices=("roll", "loop"), default="roll",
+                      help="which demo (default roll)")
     demo.add_argument("--rmu", type=float, default=0.1, help="rolling friction (default 0.1)")
-    demo.add_argument("--eta-r", type=float, default=0.0,
-                      help="rolling damping ratio (default 0: exact parallelogram)")
+    demo.add_argument("--eta-r", type=float, default=None,
+                      help="rolling damping ratio (default 0.3 for roll; 0 for loop: exact "
+                           "parallelogram)")
     demo.add_argument("--k-fac", type=float, default=2.25,
                       help="stiffness prefactor rollingStiffness (default 2.25)")
-    demo.add_argument("--steps-per-cycle", type=int, default=2000,
-                      help="time steps per rotation cycle (default 2000)")
+    demo.add_argument("--v0", type=float, default=None,
+                      help="roll: initial speed in m/s, rolling without slip (default 0.5)")
+    demo.add_argument("--mu", type=float, default=None,
+                      help="roll: sliding friction coefficient (default 0.5)")
+    demo.add_argument("--dt", type=float, default=None,
+                      help="roll: time step in s (default 1e-4; 1e-5 is the LIGGGHTS reference "
+                           "run roll_plane_base, step for step, ten times slower)")
+    demo.add_argument("--steps-per-cycle", type=int, default=None,
+                      help="loop: time steps per rotation cycle (default 2000)")
     demo.add_argument("--plot", default="epsd3-demo.png",
-                      help="PNG file for the loop plot (default epsd3-demo.png)")
+                      help="PNG file for the plot (default epsd3-demo.png)")
     demo.add_argument("--no-plot", action="store_true", help="do not write the plot")
     demo.set_defaults(func=_demo)
 
@@ -72,11 +91,139 @@ def _parser() -> argparse.ArgumentParser:
     return parser
 
 
-def _demo(args: argparse.Namespace) -> int:
-    from epsd3.hysteresis import dissipation_per_cycle, hysteresis_loop, stiffness_and_cap
+#: Defaults of ``epsd3 demo roll``: those of :func:`epsd3.scenes.rolling_sphere`, but dt.
+ROLL_V0, ROLL_MU, ROLL_ETA_R, ROLL_DT = 0.5, 0.5, 0.3, 1e-4
+#: The sphere and material of ``epsd3 demo roll`` (SI units).
+ROLL_SCENE = {"radius": 0.01, "density": 2500.0, "youngs_modulus": 1e7, "poisson_ratio": 0.3,
+              "restitution": 0.5}
 
+
+def _demo(args: argparse.Namespace) -> int:
     if not args.rmu > 0 or not args.k_fac > 0:
         raise InputError("`--rmu` and `--k-fac` must be positive for the demo")
+    if args.which == "loop":
+        for name in ("v0", "mu", "dt"):
+            if getattr(args, name) is not None:
+                raise InputError(f"`--{name}` applies to `epsd3 demo roll`, not to the loop")
+        return _demo_loop(args)
+    if args.steps_per_cycle is not None:
+        raise InputError("`--steps-per-cycle` applies to `epsd3 demo loop`")
+    return _demo_roll(args)
+
+
+def _demo_roll(args: argparse.Namespace) -> int:
+    from epsd3 import scenes
+
+    v0 = ROLL_V0 if args.v0 is None else args.v0
+    mu = ROLL_MU if args.mu is None else args.mu
+    eta_r = ROLL_ETA_R if args.eta_r is None else args.eta_r
+    dt = ROLL_DT if args.dt is None else args.dt
+    if not v0 > 0 or not dt > 0 or not mu >= 0 or not eta_r >= 0:
+        raise InputError("`--v0` and `--dt` must be positive, `--mu` and `--eta-r` >= 0")
+    g = scenes.G
+    sim = scenes.rolling_sphere(v0=v0, mu=mu, rmu=args.rmu, eta_r=eta_r,
+                                rolling_stiffness=args.k_fac, dt=dt, g=g, **ROLL_SCENE)
+    radius = ROLL_SCENE["radius"]
+    overlap = radius - float(sim.particles.x[2, 0])
+    a_est = scenes.deceleration_estimate(args.rmu, g)
+    x_est = scenes.stopping_distance_estimate(v0, args.rmu, g)
+    t_est = v0 / a_est
+    print("epsd3 demo: a sphere rolling to rest on a plane "
+          "(hertz, tangential history, rolling_friction epsd3)")
+    print(f"  R = {radius:g} m, rho = {ROLL_SCENE['density']:g} kg/m^3, "
+          f"Y = {ROLL_SCENE['youngs_modulus']:g} Pa, nu = {ROLL_SCENE['poisson_ratio']:g}, "
+          f"e = {ROLL_SCENE['restitution']:g}, mu = {mu:g}, rmu = {args.rmu:g},")
+    print(f"  eta_r = {eta_r:g}, rollingStiffness = {args.k_fac:g}, g = {g:g} m/s^2, "
+          f"dt = {dt:g} s")
+    print(f"  start: v0 = {v0:g} m/s, omega0 = v0/R = {v0 / radius:g} rad/s, at the static "
+          f"overlap {overlap:.4g} m")
+    bar = _ProgressBar(t_est) if sys.stderr.isatty() else None
+    traj = scenes.run_until_stopped(sim, max_time=2.0 * t_est + 0.05, record_every=10,
+                                    progress=bar)
+    if bar is not None:
+        bar.close()
+    stop = scenes.stopping(traj)
+    phase = scenes.mobilised_phase(sim, traj, settle=0.1 * t_est)
+    if phase is None:
+        phase = scenes.mobilised_phase(sim, traj)
+    print()
+    print("                          simulated    analytic                     ratio")
+    if stop is None:
+        print(f"  stopping distance [m]   (still rolling after {traj.t[-1]:g} s)")
+    else:
+        print(f"  stopping distance [m]   {stop.distance:9.6f}   {x_est:9.6f}  0.7 v0^2/(rmu g)"
+              f"   {stop.distance / x_est:.6f}")
+        print(f"  stopping time [s]       {stop.time:9.6f}   {t_est:9.6f}  v0 / a"
+              f"             {stop.time / t_est:.6f}")
+    if phase is None:
+        print("  deceleration            (the rolling torque never reached its cap)")
+    else:
+        print(f"  deceleration [m/s^2]    {phase.deceleration:9.6f}   {a_est:9.6f}  (5/7) rmu g"
+              f"        {phase.deceleration / a_est:.6f}")
+        exact = scenes.rolling_deceleration(args.rmu, radius, phase.overlap, g)
+        print()
+        print(f"  Deceleration (mean over {phase.t_start:.3g}-{phase.t_end:.3g} s, rolling torque "
+              f"at its cap rmu R m g): the rigid-body")
+        print(f"  rmu R g c_r / (0.4 R^2 + c_r^2) = {exact:.6f} m/s^2, lever arm c_r = R - "
+              f"delta/2 (ratio {phase.deceleration / exact:.9f}).")
+        if stop is not None and eta_r > 0:
+            capped = scenes.wall_contact(sim, traj).capped
+            u1 = float(scenes.rolling_velocity(sim, traj)[np.argmax(capped)])
+            print("  Distance: while the rolling spring loads to its cap, the rolling dashpot "
+                  "acts uncapped (as in")
+            print(f"  LIGGGHTS) and takes the rolling speed from {v0:g} to {u1:.4f} m/s.")
+    if not args.no_plot:
+        _plot_roll(traj, radius, v0, a_est, args.plot)
+    return 0
+
+
+class _ProgressBar:
+    """``[#####.....] 0.35 s of ~0.71 s`` on stderr (used only when it is a terminal)."""
+
+    def __init__(self, t_total: float, width: int = 30) -> None:
+        self.t_total, self.width = t_total, width
+
+    def __call__(self, t: float) -> None:
+        done = min(int(self.width * t / self.t_total), self.width)
+        sys.stderr.write(f"\r  rolling [{'#' * done}{'.' * (self.width - done)}] {t:.3f} s of "
+                         f"~{self.t_total:.3f} s")
+        sys.stderr.flush()
+
+    def close(self) -> None:
+        sys.stderr.write("\n")
+        sys.stderr.flush()
+
+
+def _plot_roll(traj: Trajectory, radius: float, v0: float, a_est: float, path: str) -> None:
+    try:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError:
+        print("  (no plot: install matplotlib, e.g. pip install 'epsd3[plot]')")
+        return
+    fig, ax = plt.subplots(figsize=(6, 4.5))
+    ax.plot(traj.t, traj.v[:, 0, 0], label="v (centre)")
+    ax.plot(traj.t, traj.omega[:, 1, 0] * radius, "--", label="omega R")
+    t = np.array([0.0, v0 / a_est])
+    ax.plot(t, v0 - a_est * t, ":", color="k", label="v0 - (5/7) rmu g t")
+    ax.set_xlabel("time t [s]")
+    ax.set_ylabel("speed [m/s]")
+    ax.set_title("epsd3: a sphere rolling to rest on a plane")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    print(f"  plot written to {path}")
+
+
+def _demo_loop(args: argparse.Namespace) -> int:
+    from epsd3.hysteresis import dissipation_per_cycle, hysteresis_loop, stiffness_and_cap
+
+    args.eta_r = 0.0 if args.eta_r is None else args.eta_r
+    args.steps_per_cycle = 2000 if args.steps_per_cycle is None else args.steps_per_cycle
     ratios = np.array([0.5, 1.5, 2.0, 3.0, 5.0])
     k_r, m_max = stiffness_and_cap(rmu=args.rmu, k_fac=args.k_fac, kn=DEMO_KN, fn=DEMO_FN,
                                    radius=DEMO_RADIUS)

@@ -105,6 +105,11 @@ class Trajectory:
     torque: NDArray[np.float64]
     n_contacts: NDArray[np.int64]
 
+    @classmethod
+    def stack(cls, rows: Sequence[tuple]) -> Trajectory:
+        """A trajectory from rows of :meth:`Simulation.snapshot`."""
+        return cls(*(np.array([r[f] for r in rows]) for f in range(len(fields(cls)))))
+
     def save_npz(self, path: str | os.PathLike[str]) -> None:
         """Write every array to an ``.npz`` file (``numpy.load`` reads it, no pickle)."""
         np.savez(path, **{f.name: getattr(self, f.name) for f in fields(self)})
@@ -337,14 +342,15 @@ class Simulation:
         elif self.pairs.builds == 0:
             raise InputError("`setup=False` needs a simulation that was set up or loaded "
                              "from a checkpoint")
-        rows = [self._snapshot()]
+        rows = [self.snapshot()]
         for k in range(1, steps + 1):
             self.step()
             if k % record_every == 0 or k == steps:
-                rows.append(self._snapshot())
-        return Trajectory(*(np.array([r[f] for r in rows]) for f in range(8)))
+                rows.append(self.snapshot())
+        return Trajectory.stack(rows)
 
-    def _snapshot(self) -> tuple:
+    def snapshot(self) -> tuple:
+        """The current state as one :class:`Trajectory` row (copies); see ``Trajectory.stack``."""
         p = self.particles
         return (self.step_count, self.time, p.x.copy(), p.v.copy(), p.omega.copy(),
                 p.force.copy(), p.torque.copy(), self.n_contacts)
