@@ -1,0 +1,63 @@
+"""Regenerate the golden files of ``tests/data/golden`` with the real LIGGGHTS.
+
+Run from the project root with ``liggghts`` (3.8.0) on PATH::
+
+    python tests/make_golden.py
+
+Each scene of :data:`GOLDEN` (built by ``tests/liggghts_scenes.py``) is run by LIGGGHTS;
+every 10th dumped step is stored in ``<name>.npz`` together with the scene (as JSON),
+the LIGGGHTS version and the tolerance the test applies. ``tests/test_golden.py``
+compares epsd3 with these files on any machine, with or without LIGGGHTS.
+"""
+
+from __future__ import annotations
+
+import json
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).parent))
+import liggghts_scenes as scenes
+
+OUT = Path(__file__).parent / "data" / "golden"
+EVERY = 10
+#: Max deviation over the stored steps, relative to each column's maximum. The scenes are
+#: deterministic and epsd3 follows LIGGGHTS' order of operations: measured 0.0 (identical
+#: bits) when generated; 1e-9 is issue 3's contract and leaves room for summation order.
+TOLERANCE = 1e-9
+
+GOLDEN = {
+    "sphere_plane_hertz": scenes.sphere_on_plane(),
+    "sphere_plane_hooke_torsion": scenes.sphere_on_plane(normal="hooke", torsion=True),
+    "disc_plane_2d": scenes.sphere_on_plane(dimension=2),
+    "pair_plane_hertz": scenes.pair_on_plane(),
+    "pair_plane_2d": scenes.pair_on_plane(dimension=2),
+    "pair_plane_limitforce_no_tdamp": scenes.pair_on_plane(limit_force=True,
+                                                           tangential_damping=False),
+}
+
+
+def main() -> int:
+    liggghts = shutil.which("liggghts")
+    if liggghts is None:
+        print("liggghts is not on PATH (apt-get install liggghts)", file=sys.stderr)
+        return 1
+    version = subprocess.run([liggghts, "-h"], capture_output=True, text=True).stdout
+    version = next((line for line in version.splitlines() if "LIGGGHTS" in line), "LIGGGHTS")
+    OUT.mkdir(parents=True, exist_ok=True)
+    for name, scene in GOLDEN.items():
+        steps, frames = scenes.run_liggghts(scene, liggghts)
+        keep = steps % EVERY == 0
+        np.savez_compressed(OUT / f"{name}.npz", steps=steps[keep], frames=frames[keep],
+                            scene=np.array(json.dumps(scene)), liggghts=np.array(version.strip()),
+                            tolerance=np.array(TOLERANCE))
+        print(f"{name}: {int(keep.sum())} steps stored")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

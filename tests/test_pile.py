@@ -1,0 +1,66 @@
+"""The 400-sphere pile of LIGGGHTS 3.8.0, started from its exact initial state.
+
+The pile is chaotic: single trajectories diverge from round-off on, so the contract is
+statistical: bed height, solid fraction and contacts per particle within 3 % of the
+LIGGGHTS run (issue 3), each measured with the same function on both final states.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from epsd3.model import ContactModel
+from epsd3.neighbors import NeighborSettings, find_pairs
+from epsd3.particles import Particles
+from epsd3.properties import PropertyRegistry
+from epsd3.simulation import Gravity, Simulation
+from epsd3.walls import PlaneWall
+from refdata import REFERENCE, case, table
+
+NAME = "pile_small_epsd3"
+BOX = 0.035 * 0.035  # m^2, the walls' cross-section
+
+
+def bed_statistics(x: np.ndarray, radius: np.ndarray) -> dict[str, float]:
+    """Height (mean of the 25 highest z + R), solid fraction below it, pair contacts/particle."""
+    top = np.sort(x[2] + radius)[-25:].mean()
+    solid = (4.0 / 3.0 * np.pi * radius**3).sum()
+    i, j = find_pairs(x, radius, 0.0)
+    d = x[:, i] - x[:, j]
+    touching = np.einsum("ij,ij->j", d, d) < (radius[i] + radius[j]) ** 2
+    return {"height": float(top), "solid_fraction": float(solid / (BOX * top)),
+            "contacts_per_particle": 2.0 * int(touching.sum()) / radius.size}
+
+
+def pile_simulation() -> Simulation:
+    ini = table(NAME, "initial.csv")
+    p = Particles.spheres(ini.vec(""), ini["radius"], mass=ini["mass"], v=ini.vec("v"),
+                          omega=ini.vec("omega"), type=ini["type"].astype(int),
+                          id=ini["id"].astype(int))
+    reg = PropertyRegistry.from_liggghts(REFERENCE / NAME / f"in.{NAME}")
+    walls = [PlaneWall(w["plane"], w["offset"], w["material_type"]) for w in case(NAME)["walls"]]
+    return Simulation(p, reg, ContactModel(), dt=case(NAME)["dt"],
+                      fixes=[Gravity.liggghts(9.81, (0.0, 0.0, -1.0)), *walls],
+                      neighbor=NeighborSettings(skin=0.001))
+
+
+def test_initial_state_is_liggghts_own() -> None:
+    sim = pile_simulation()
+    assert sim.particles.n == 400
+    ref = bed_statistics(table(NAME, "initial.csv").vec(""), table(NAME, "initial.csv")["radius"])
+    assert ref["contacts_per_particle"] == 0.0
+
+
+@pytest.mark.slow
+def test_settled_pile_statistics_within_3_percent() -> None:
+    sim = pile_simulation()
+    sim.run(int(case(NAME)["steps"]), record_every=10_000)
+    final = table(NAME, "final.csv")
+    ref = bed_statistics(final.vec(""), final["radius"])
+    ours = bed_statistics(sim.particles.x, sim.particles.radius)
+    for key, value in ref.items():
+        print(f"{key}: LIGGGHTS {value:.6g}, epsd3 {ours[key]:.6g}, "
+              f"ratio {ours[key] / value:.4f}")
+    for key, value in ref.items():
+        assert abs(ours[key] / value - 1) <= 0.03, key
