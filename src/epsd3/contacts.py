@@ -98,7 +98,7 @@ def pair_geometry(p: Particles, i: np.ndarray, j: np.ndarray, delta: np.ndarray,
     om_i, om_j = p.omega[:, i], p.omega[:, j]
     wr = (cri * om_i + crj * om_j) * rinv
     vn, vtr = _tangential_velocity(p.v[:, i] - p.v[:, j], en, delta, wr)
-    roll = pair_inputs(om_i, om_j, ri, rj, mi, mj, dimension=dimension)
+    roll = pair_inputs(om_i, om_j, ri, rj, mi, mj, dimension=dimension, validate=False)
     return ContactGeometry(i, j, p.type[j], en, delta, overlap, vn, vtr, cri, crj,
                            roll.r_eff, mi * mj / (mi + mj), roll.w, roll.i_r)
 
@@ -117,6 +117,7 @@ def wall_geometry(p: Particles, wall: PlaneWall, idx: np.ndarray, gap: np.ndarra
     cr = rad - 0.5 * overlap0
     wr = cr * p.omega[:, idx] * rinv
     vn, vtr = _tangential_velocity(p.v[:, idx] - wall.velocity[:, None], en, delta, wr)
-    roll = wall_inputs(p.omega[:, idx], rad, mass, overlap0, dimension=dimension)
+    i_r = wall_inputs(p.omega[:, idx], rad, mass, overlap0, dimension=dimension,
+                      validate=False).i_r
     return ContactGeometry(idx, np.full(m, -1, np.int64), np.full(m, wall.material_type),
-                           en, delta, rad - r, vn, vtr, cr, cr, rad, mass, roll.w, roll.i_r)
+                           en, delta, rad - r, vn, vtr, cr, cr, rad, mass, wr, i_r)

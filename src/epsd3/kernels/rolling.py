@@ -305,6 +305,7 @@ def pair_inputs(
     mass_j: ArrayLike,
     *,
     dimension: int = 3,
+    validate: bool = True,
 ) -> RollingInputs:
     r"""Relative rotation, rolling radius and inertia of particle-particle contacts.
 
@@ -318,6 +319,9 @@ def pair_inputs(
         Masses in kg.
     dimension : {3, 2}, default 3
         LIGGGHTS ``dimension``; sets the inertia factor c (1.4 or 1.5).
+    validate : bool, default True
+        Check shapes and positivity. A stepper whose particles were validated passes
+        False: the inputs are then used as given (float64 arrays of matching shapes).
 
     Returns
     -------
@@ -332,16 +336,18 @@ def pair_inputs(
     :math:`(1/(I_i + m_i R_i^2) + 1/(I_j + m_j R_j^2))^{-1}`.
     """
     c = _inertia_factor(dimension)
-    om_i, om_j = rows("omega_i", omega_i), rows("omega_j", omega_j)
-    m = om_i.shape[1]
-    if om_j.shape[1] != m:
-        raise InputError(f"`omega_j` has {om_j.shape[1]} contacts but `omega_i` has {m}")
-    ri, rj, mi, mj = (
-        per_contact(name, a, m)
-        for name, a in (("radius_i", radius_i), ("radius_j", radius_j),
-                        ("mass_i", mass_i), ("mass_j", mass_j))
-    )
-    _require_positive(radius_i=ri, radius_j=rj, mass_i=mi, mass_j=mj)
+    om_i, om_j, ri, rj, mi, mj = omega_i, omega_j, radius_i, radius_j, mass_i, mass_j
+    if validate:
+        om_i, om_j = rows("omega_i", omega_i), rows("omega_j", omega_j)
+        m = om_i.shape[1]
+        if om_j.shape[1] != m:
+            raise InputError(f"`omega_j` has {om_j.shape[1]} contacts but `omega_i` has {m}")
+        ri, rj, mi, mj = (
+            per_contact(name, a, m)
+            for name, a in (("radius_i", radius_i), ("radius_j", radius_j),
+                            ("mass_i", mass_i), ("mass_j", mass_j))
+        )
+        _require_positive(radius_i=ri, radius_j=rj, mass_i=mi, mass_j=mj)
     a = mi * ri * ri
     b = mj * rj * rj
     return RollingInputs(om_i - om_j, ri * rj / (ri + rj), c * a * b / (a + b))
@@ -354,6 +360,7 @@ def wall_inputs(
     overlap: ArrayLike,
     *,
     dimension: int = 3,
+    validate: bool = True,
 ) -> RollingInputs:
     r"""Relative rotation, rolling radius and inertia of particle-wall contacts.
 
@@ -370,6 +377,8 @@ def wall_inputs(
         from the centre to the plane), ``0 <= overlap < R``.
     dimension : {3, 2}, default 3
         LIGGGHTS ``dimension``; sets the inertia factor c (1.4 or 1.5).
+    validate : bool, default True
+        As for :func:`pair_inputs`.
 
     Returns
     -------
@@ -384,18 +393,20 @@ def wall_inputs(
     LIGGGHTS results depend on it (a relative effect of order ``delta/2R``).
     """
     c = _inertia_factor(dimension)
-    om = rows("omega", omega)
-    m = om.shape[1]
-    rad, mass_, delta = (
-        per_contact(name, a, m)
-        for name, a in (("radius", radius), ("mass", mass), ("overlap", overlap))
-    )
-    _require_positive(radius=rad, mass=mass_)
-    if np.any(delta < 0) or np.any(delta >= rad):
-        raise InputError("`overlap` must satisfy 0 <= overlap < radius for every contact")
+    om, rad, mass_, delta = omega, radius, mass, overlap
+    if validate:
+        om = rows("omega", omega)
+        m = om.shape[1]
+        rad, mass_, delta = (
+            per_contact(name, a, m)
+            for name, a in (("radius", radius), ("mass", mass), ("overlap", overlap))
+        )
+        _require_positive(radius=rad, mass=mass_)
+        if np.any(delta < 0) or np.any(delta >= rad):
+            raise InputError("`overlap` must satisfy 0 <= overlap < radius for every contact")
     cr = rad - 0.5 * delta
     rinv = 1.0 / (rad - delta)
-    return RollingInputs(cr * om * rinv, rad.copy(), c * mass_ * rad * rad)
+    return RollingInputs(cr * om * rinv, rad, c * mass_ * rad * rad)
 
 
 # --- validation at the boundary -------------------------------------------------
