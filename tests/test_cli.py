@@ -97,3 +97,17 @@ def test_python_dash_m_and_version() -> None:
     done = subprocess.run([sys.executable, "-m", "epsd3", "--version"], capture_output=True,
                           text=True, check=True)
     assert done.stdout.strip() == f"epsd3 {__version__}"
+
+
+def test_run_executes_a_script_and_writes_its_dump(tmp_path: Path, capsys) -> None:
+    script = (REFERENCE / "roll_plane_base" / "in.roll_plane_base").read_text()
+    (tmp_path / "in.short").write_text(script.replace("run 90000", "run 50"))
+    assert main(["run", str(tmp_path / "in.short"), "--no-progress"]) == 0
+    dump = (tmp_path / "dump.traj").read_text().splitlines()
+    assert dump[0] == "ITEM: TIMESTEP" and "Loop time of" in capsys.readouterr().out
+
+
+def test_run_reports_an_unsupported_command_with_its_line(tmp_path: Path, capsys) -> None:
+    (tmp_path / "in.bad").write_text("units si\nfrobnicate all\n")
+    assert main(["run", str(tmp_path / "in.bad")]) == 2
+    assert "in.bad:2:" in capsys.readouterr().err

@@ -9,6 +9,9 @@ Subcommands
 ``epsd3 demo loop``
     The epsd3 moment-rotation loop under cyclic rolling, against its exact
     dissipation; writes a plot when matplotlib is installed.
+``epsd3 run SCRIPT``
+    Executes a LIGGGHTS input script (the subset of commands epsd3 supports) in its
+    folder, writing the dump files it asks for as LIGGGHTS would.
 ``epsd3 check FILE``
     Reads a LIGGGHTS input script and reports the rolling-friction property
     tables per type pair, derived constants and every problem LIGGGHTS would
@@ -88,6 +91,14 @@ def _parser() -> argparse.ArgumentParser:
     check = sub.add_parser("check", help="check the property tables of a LIGGGHTS input script")
     check.add_argument("file", help="LIGGGHTS input script")
     check.set_defaults(func=_check)
+
+    run = sub.add_parser("run", help="run a LIGGGHTS input script (the subset epsd3 supports)",
+                         description="Executes a LIGGGHTS input script in its folder and writes "
+                                     "the dump files it asks for, as LIGGGHTS would.")
+    run.add_argument("script", help="LIGGGHTS input script")
+    run.add_argument("--no-progress", action="store_true",
+                     help="no progress bar (it is shown only when stderr is a terminal)")
+    run.set_defaults(func=_run)
     return parser
 
 
@@ -279,6 +290,13 @@ def _plot_loop(loop: HysteresisLoop, path: str) -> None:
     fig.savefig(path, dpi=120)
     plt.close(fig)
     print(f"  plot written to {path}")
+
+
+def _run(args: argparse.Namespace) -> int:
+    from epsd3.io.script import run_script
+
+    run_script(args.script, progress=not args.no_progress)
+    return 0
 
 
 def _check(args: argparse.Namespace) -> int:

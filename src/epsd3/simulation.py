@@ -298,10 +298,12 @@ class Simulation:
         ri, rj = p.radius[i], p.radius[j]
         area = -np.pi / 4 * ((r - ri - rj) * (r + ri - rj) * (r - ri + rj) * (r + ri + rj)) / (
             rsq[touch])
+        # LIGGGHTS sums each contact into zeroed records (+0.0 + ...), so it never reports -0;
+        # adding +0.0 does the same and changes nothing else
         return {"i": i, "j": j, "id_i": p.id[i], "id_j": p.id[j], "x_i": p.x[:, i],
-                "x_j": p.x[:, j], "v_i": p.v[:, i], "v_j": p.v[:, j], "force": out.force_i,
-                "torque": out.torque_i, "history": hist, "contact_area": area,
-                "delta": radsum[touch] - r}
+                "x_j": p.x[:, j], "v_i": p.v[:, i], "v_j": p.v[:, j],
+                "force": out.force_i + 0.0, "torque": out.torque_i + 0.0, "history": hist,
+                "contact_area": area, "delta": radsum[touch] - r}
 
     # ------------------------------------------------------------------ stepping
     def setup(self) -> None:
