@@ -17,7 +17,12 @@ from epsd3.kernels.rolling import pair_inputs, wall_inputs
 from epsd3.particles import Particles
 from epsd3.walls import PlaneWall
 
-__all__ = ["ContactGeometry", "pair_geometry", "wall_geometry"]
+__all__ = ["ContactGeometry", "cols", "pair_geometry", "wall_geometry"]
+
+
+def cols(a: np.ndarray, idx: np.ndarray) -> np.ndarray:
+    """Columns ``idx`` of a (k, n) array: ``a[:, idx]``, about 4x faster as ``np.take``."""
+    return np.take(a, idx, axis=1)
 
 
 @dataclass(frozen=True)
@@ -95,9 +100,9 @@ def pair_geometry(p: Particles, i: np.ndarray, j: np.ndarray, delta: np.ndarray,
     overlap = (ri + rj) - r
     cri = ri - 0.5 * overlap
     crj = rj - 0.5 * overlap
-    om_i, om_j = p.omega[:, i], p.omega[:, j]
+    om_i, om_j = cols(p.omega, i), cols(p.omega, j)
     wr = (cri * om_i + crj * om_j) * rinv
-    vn, vtr = _tangential_velocity(p.v[:, i] - p.v[:, j], en, delta, wr)
+    vn, vtr = _tangential_velocity(cols(p.v, i) - cols(p.v, j), en, delta, wr)
     roll = pair_inputs(om_i, om_j, ri, rj, mi, mj, dimension=dimension, validate=False)
     return ContactGeometry(i, j, p.type[j], en, delta, overlap, vn, vtr, cri, crj,
                            roll.r_eff, mi * mj / (mi + mj), roll.w, roll.i_r)
@@ -115,9 +120,10 @@ def wall_geometry(p: Particles, wall: PlaneWall, idx: np.ndarray, gap: np.ndarra
     rinv = 1.0 / r
     en = delta * rinv
     cr = rad - 0.5 * overlap0
-    wr = cr * p.omega[:, idx] * rinv
-    vn, vtr = _tangential_velocity(p.v[:, idx] - wall.velocity[:, None], en, delta, wr)
-    i_r = wall_inputs(p.omega[:, idx], rad, mass, overlap0, dimension=dimension,
+    om = cols(p.omega, idx)
+    wr = cr * om * rinv
+    vn, vtr = _tangential_velocity(cols(p.v, idx) - wall.velocity[:, None], en, delta, wr)
+    i_r = wall_inputs(om, rad, mass, overlap0, dimension=dimension,
                       validate=False).i_r
     return ContactGeometry(idx, np.full(m, -1, np.int64), np.full(m, wall.material_type),
                            en, delta, rad - r, vn, vtr, cr, cr, rad, mass, wr, i_r)

@@ -16,7 +16,7 @@ from dataclasses import dataclass, fields
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from epsd3.contacts import pair_geometry, wall_geometry
+from epsd3.contacts import cols, pair_geometry, wall_geometry
 from epsd3.errors import InputError
 from epsd3.integrate import NveSphere
 from epsd3.model import ContactModel, MaterialTables, contact_forces
@@ -211,7 +211,7 @@ class Simulation:
         self.n_contacts = 0
         pairs = self.pairs
         if pairs.i.size:
-            d = p.x[:, pairs.i] - p.x[:, pairs.j]
+            d = cols(p.x, pairs.i) - cols(p.x, pairs.j)
             rsq = d[0] * d[0] + d[1] * d[1] + d[2] * d[2]
             radsum = p.radius[pairs.i] + p.radius[pairs.j]
             touch = np.flatnonzero(rsq < radsum * radsum)
@@ -221,8 +221,9 @@ class Simulation:
                 pairs.history[:, close] = 0.0
             if touch.size:
                 i, j = pairs.i[touch], pairs.j[touch]
-                geo = pair_geometry(p, i, j, d[:, touch], rsq[touch], dimension=self.dimension)
-                hist = pairs.history[:, touch]
+                geo = pair_geometry(p, i, j, cols(d, touch), rsq[touch],
+                                    dimension=self.dimension)
+                hist = cols(pairs.history, touch)
                 out = contact_forces(self.model, self.tables, geo, p.type[i], hist, dt=self.dt,
                                      update_history=update_history)
                 pairs.history[:, touch] = hist
@@ -260,7 +261,7 @@ class Simulation:
         hist_all[:, gap > 0.0] = 0.0  # walls forget at the first separated step
         if touch.size:
             geo = wall_geometry(p, wall, touch, gap[touch], off[touch], dimension=self.dimension)
-            hist = hist_all[:, touch]
+            hist = cols(hist_all, touch)
             out = contact_forces(self.model, self.tables, geo, p.type[touch], hist, dt=self.dt,
                                  update_history=update_history)
             hist_all[:, touch] = hist
@@ -285,13 +286,13 @@ class Simulation:
             and ``delta`` (m), each column per contact, in neighbor-list order.
         """
         p, pairs = self.particles, self.pairs
-        d = p.x[:, pairs.i] - p.x[:, pairs.j]
+        d = cols(p.x, pairs.i) - cols(p.x, pairs.j)
         rsq = d[0] * d[0] + d[1] * d[1] + d[2] * d[2]
         radsum = p.radius[pairs.i] + p.radius[pairs.j]
         touch = np.flatnonzero(rsq < radsum * radsum)
         i, j = pairs.i[touch], pairs.j[touch]
-        geo = pair_geometry(p, i, j, d[:, touch], rsq[touch], dimension=self.dimension)
-        hist = pairs.history[:, touch]
+        geo = pair_geometry(p, i, j, cols(d, touch), rsq[touch], dimension=self.dimension)
+        hist = cols(pairs.history, touch)
         out = contact_forces(self.model, self.tables, geo, p.type[i], hist.copy(), dt=self.dt,
                              update_history=False)
         r = np.sqrt(rsq[touch])
