@@ -49,6 +49,7 @@ def save_checkpoint(sim: Simulation, path: str | os.PathLike[str]) -> None:
     })
     for k, wall in enumerate(sim.walls):
         arrays[f"wall.{k}"] = sim.wall_history[id(wall)]
+        arrays[f"wall_touching.{k}"] = sim.wall_touching[id(wall)]
     meta = {"format": FORMAT, "fingerprint": _fingerprint(sim)}
     np.savez(path, meta=np.array(json.dumps(meta)), **arrays)
 
@@ -88,3 +89,4 @@ def load_checkpoint(sim: Simulation, path: str | os.PathLike[str]) -> None:
             int(c) for c in data["counters"])
         for k, wall in enumerate(sim.walls):
             sim.wall_history[id(wall)][...] = data[f"wall.{k}"]
+            sim.wall_touching[id(wall)] = data[f"wall_touching.{k}"].copy()

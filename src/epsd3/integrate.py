@@ -38,6 +38,8 @@ class NveSphere:
 
     def __post_init__(self) -> None:
         p = self.particles
+        if self.group is not None and np.array_equal(self.group, np.arange(p.n)):
+            self.group = None  # everybody: whole-array updates, no gathers
         sel = slice(None) if self.group is None else self.group
         dtf = 0.5 * self.dt
         m, r = p.mass[sel], p.radius[sel]

@@ -193,6 +193,9 @@ class Simulation:
         self.neighbor = NeighborSettings() if neighbor is None else neighbor
         self.pairs = PairList(self.neighbor, model.history_width)
         self.wall_history = {id(w): np.zeros((model.history_width, n)) for w in self.walls}
+        # who touched each wall at the last evaluation; "everybody" at first, so that the
+        # first evaluation clears any history a separated particle was given
+        self.wall_touching = {id(w): np.ones(n, dtype=bool) for w in self.walls}
         self.step_count = 0
         self.n_contacts = 0
 
@@ -257,8 +260,11 @@ class Simulation:
         p = self.particles
         hist_all = self.wall_history[id(wall)]
         gap, off = wall.distance(p.x, p.radius)
-        touch = np.flatnonzero(gap <= 0.0)
-        hist_all[:, gap > 0.0] = 0.0  # walls forget at the first separated step
+        now = gap <= 0.0
+        touch = np.flatnonzero(now)
+        was = self.wall_touching[id(wall)]
+        hist_all[:, np.flatnonzero(was & ~now)] = 0.0  # forget at the first separated step
+        self.wall_touching[id(wall)] = now
         if touch.size:
             geo = wall_geometry(p, wall, touch, gap[touch], off[touch], dimension=self.dimension)
             hist = cols(hist_all, touch)

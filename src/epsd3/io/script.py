@@ -81,7 +81,7 @@ from epsd3.io.liggghts import ContactModel as ParsedModel
 from epsd3.io.variables import FormulaError, Variables
 from epsd3.model import ContactModel
 from epsd3.neighbors import NeighborSettings, PairList
-from epsd3.particles import Particles
+from epsd3.particles import Particles, mass_from_density
 from epsd3.properties import PropertyRegistry
 from epsd3.simulation import AddForce, Enforce2D, Gravity, Simulation
 from epsd3.walls import PlaneWall
@@ -640,11 +640,7 @@ class ScriptRunner:
             ids = np.arange(start + 1, start + 1 + k, dtype=np.int64)
         radius = np.full(k, 0.5) if diameter is None else 0.5 * diameter
         rho = np.full(k, 1.0) if density is None else density.astype(np.float64)
-        if self.dimension == 2:
-            mass = math.pi * radius * radius * rho
-        else:
-            mass = 4.0 * math.pi / 3.0 * radius * radius * radius * rho
-        mass = np.where(radius == 0.0, rho, mass)
+        mass = np.where(radius == 0.0, rho, mass_from_density(radius, rho, self.dimension))
         self.p = Particles(np.concatenate([p.x, x], axis=1), np.concatenate(
             [p.v, np.zeros((3, k))], axis=1), np.concatenate([p.omega, np.zeros((3, k))], axis=1),
             np.concatenate([p.radius, radius]), np.concatenate([p.mass, mass]),
@@ -1181,23 +1177,15 @@ class ScriptRunner:
                 p.radius[sel] = r
                 rho = self.density[sel]
                 upd = rho > 0.0
-                if self.dimension == 2:
-                    m = math.pi * r * r * rho
-                else:
-                    m = 4.0 * math.pi / 3.0 * r * r * r * rho
-                p.mass[sel[upd]] = m[upd]
+                p.mass[sel[upd]] = mass_from_density(r, rho, self.dimension)[upd]
             else:  # density
                 if np.any(value <= 0.0):
                     raise cmd.error("Invalid density in set command")
                 self.density[sel] = value
                 r = p.radius[sel]
                 rho = self.density[sel]
-                if self.dimension == 2:
-                    m = math.pi * r * r * rho
-                else:
-                    m = 4.0 * math.pi / 3.0 * r * r * r * rho
                 upd = r > 0.0
-                p.mass[sel[upd]] = m[upd]
+                p.mass[sel[upd]] = mass_from_density(r, rho, self.dimension)[upd]
             self._message(f"  {sel.size} settings made for {key}")
             i += 2
         self._index_of = None
