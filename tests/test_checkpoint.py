@@ -75,3 +75,18 @@ def test_trajectory_files_round_trip(tmp_path: Path) -> None:
     n = traj.x.shape[2]
     assert table.shape == (6 * n, 18)
     assert np.array_equal(table[:, 3:6], traj.x.transpose(0, 2, 1).reshape(-1, 3))
+
+
+def test_wall_contacts_report_without_changing_anything() -> None:
+    a, b = bed(), bed()
+    a.run(300)
+    b.run(300)
+    reports = a.wall_contacts()
+    assert len(reports) == 1 and reports[0]["i"].size > 0
+    r = reports[0]
+    cap = np.abs(r["fn"]) * a.particles.radius[r["i"]] * 0.1  # rmu of type 1 on the wall
+    capped = r["capped"] & (a.particles.type[r["i"]] == 1)
+    assert np.all(np.linalg.norm(r["rolling"][:, capped], axis=0) <= cap[capped] * (1 + 1e-12))
+    a.run(200, setup=False)
+    b.run(200, setup=False)
+    assert np.array_equal(a.particles.x, b.particles.x)

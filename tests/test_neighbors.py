@@ -7,7 +7,12 @@ from hypothesis import given
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
+from epsd3.model import ContactModel
 from epsd3.neighbors import NeighborSettings, PairList, brute_force_pairs, find_pairs
+from epsd3.particles import Particles
+from epsd3.properties import PropertyRegistry
+from epsd3.simulation import Simulation
+from scene_bed import DECK
 
 
 @given(arrays(np.float64, (3, 40), elements=st.floats(0, 0.1)),
@@ -54,3 +59,23 @@ def test_rebuild_decision_follows_delay_every_and_half_skin() -> None:
     pl2 = PairList(NeighborSettings(skin=0.002), history_width=0)
     pl2.build(x, r)
     assert not pl2.decide(x + 0.0009 / np.sqrt(3))  # moved less than half the skin
+
+
+def test_reset_on_separation_is_the_named_deviation() -> None:
+    """Two spheres touch, separate within the skin, and touch again: LIGGGHTS keeps
+    their shear and rolling history across the gap, ``reset_on_separation`` does not."""
+    def history_after_separation(reset: bool) -> np.ndarray:
+        p = Particles.spheres([[0.0, 0.0199], [0.0, 0.0], [0.0, 0.0]], 0.01, density=2500.0,
+                              v=[[0.0, 0.02], [0.0, 0.01], [0.0, 0.0]],
+                              omega=[[0.0, 0.0], [0.0, 0.0], [3.0, 0.0]])
+        sim = Simulation(p, PropertyRegistry.from_liggghts(DECK), ContactModel(), dt=1e-5,
+                         neighbor=NeighborSettings(skin=0.01, reset_on_separation=reset))
+        sim.run(0)
+        for _ in range(3000):
+            sim.step()
+        d = sim.particles.x[:, 1] - sim.particles.x[:, 0]
+        assert np.sqrt(d @ d) > 0.02 and sim.pairs.i.size == 1  # apart, still listed
+        return sim.pairs.history
+
+    assert np.abs(history_after_separation(False)).max() > 0.0
+    assert np.array_equal(history_after_separation(True), np.zeros((6, 1)))

@@ -36,6 +36,9 @@ class NeighborSettings:
         A listed pair keeps its history at a rebuild only if ``r < cdf (R_i + R_j)``; with
         ``cdf > 1`` pair histories are also zeroed at the first step with
         ``R_i + R_j <= r < cdf (R_i + R_j)`` (LIGGGHTS ``surfacesClose``).
+    reset_on_separation : bool, default False
+        Not LIGGGHTS: zero a pair's history at the first step it does not touch, as
+        walls do, so that results do not depend on the skin (spec 10 item 5).
     """
 
     skin: float = 0.002
@@ -43,6 +46,7 @@ class NeighborSettings:
     every: int = 1
     check: bool = True
     contact_distance_factor: float = 1.0
+    reset_on_separation: bool = False
 
     def __post_init__(self) -> None:
         if not (self.skin >= 0 and np.isfinite(self.skin)):

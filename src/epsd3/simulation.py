@@ -219,7 +219,9 @@ class Simulation:
             radsum = p.radius[pairs.i] + p.radius[pairs.j]
             touch = np.flatnonzero(rsq < radsum * radsum)
             cdf = self.neighbor.contact_distance_factor
-            if cdf > 1.0:  # surfacesClose: forget at the first step in the near shell
+            if self.neighbor.reset_on_separation:  # the named deviation: forget when apart
+                pairs.history[:, np.flatnonzero(rsq >= radsum * radsum)] = 0.0
+            elif cdf > 1.0:  # surfacesClose: forget at the first step in the near shell
                 close = (rsq >= radsum * radsum) & (rsq < cdf * cdf * radsum * radsum)
                 pairs.history[:, close] = 0.0
             if touch.size:
@@ -311,6 +313,31 @@ class Simulation:
                 "x_j": p.x[:, j], "v_i": p.v[:, i], "v_j": p.v[:, j],
                 "force": out.force_i + 0.0, "torque": out.torque_i + 0.0, "history": hist,
                 "contact_area": area, "delta": radsum[touch] - r}
+
+    def wall_contacts(self) -> list[dict[str, np.ndarray]]:
+        """Particle-wall contacts re-evaluated now, without history update, per wall.
+
+        The wall counterpart of :meth:`pair_contacts` (LIGGGHTS' ``compute
+        wall/gran/local`` exists only for mesh walls): for each :class:`PlaneWall` in
+        fix order, the touching particles ``i`` and ``id``, the force and torque on each
+        (3, m), the epsd3 torque ``rolling`` (3, m) and its ``capped`` flags, the
+        ``sliding`` flags, the normal force ``fn``, the stored ``history`` (h, m) and the
+        overlap ``delta`` in m. Nothing in the simulation changes.
+        """
+        p = self.particles
+        result = []
+        for wall in self.walls:
+            gap, off = wall.distance(p.x, p.radius)
+            touch = np.flatnonzero(gap <= 0.0)
+            geo = wall_geometry(p, wall, touch, gap[touch], off[touch], dimension=self.dimension)
+            hist = cols(self.wall_history[id(wall)], touch)
+            out = contact_forces(self.model, self.tables, geo, p.type[touch], hist.copy(),
+                                 dt=self.dt, update_history=False)
+            result.append({"i": touch, "id": p.id[touch], "force": out.force_i + 0.0,
+                           "torque": out.torque_i + 0.0, "rolling": out.rolling,
+                           "capped": out.capped, "sliding": out.sliding, "fn": out.fn,
+                           "history": hist, "delta": -gap[touch]})
+        return result
 
     # ------------------------------------------------------------------ stepping
     def setup(self) -> None:
