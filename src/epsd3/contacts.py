@@ -108,14 +108,13 @@ def pair_geometry(p: Particles, i: np.ndarray, j: np.ndarray, delta: np.ndarray,
                            roll.r_eff, mi * mj / (mi + mj), roll.w, roll.i_r)
 
 
-def wall_geometry(p: Particles, wall: PlaneWall, idx: np.ndarray, gap: np.ndarray,
-                  offset_axis: np.ndarray, *, dimension: int = 3) -> ContactGeometry:
-    """Geometry of the particles ``idx`` touching ``wall`` (their ``gap <= 0``)."""
+def wall_geometry(p: Particles, wall: PlaneWall, idx: np.ndarray, gap: np.ndarray, *,
+                  dimension: int = 3) -> ContactGeometry:
+    """Geometry of the particles ``idx`` touching ``wall`` (``gap`` their gaps, <= 0)."""
     m = idx.size
     rad, mass = p.radius[idx], p.mass[idx]
     overlap0 = -gap  # LIGGGHTS passes the sign-corrected gap as sidata.deltan
-    delta = np.zeros((3, m))
-    delta[wall.axis] = offset_axis
+    delta = wall.centre_offset(p.x, idx)
     r = rad - overlap0
     rinv = 1.0 / r
     en = delta * rinv

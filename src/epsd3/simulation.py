@@ -261,14 +261,14 @@ class Simulation:
     def _wall_forces(self, wall: PlaneWall, update_history: bool) -> None:
         p = self.particles
         hist_all = self.wall_history[id(wall)]
-        gap, off = wall.distance(p.x, p.radius)
+        gap = wall.gap(p.x, p.radius)
         now = gap <= 0.0
         touch = np.flatnonzero(now)
         was = self.wall_touching[id(wall)]
         hist_all[:, np.flatnonzero(was & ~now)] = 0.0  # forget at the first separated step
         self.wall_touching[id(wall)] = now
         if touch.size:
-            geo = wall_geometry(p, wall, touch, gap[touch], off[touch], dimension=self.dimension)
+            geo = wall_geometry(p, wall, touch, gap[touch], dimension=self.dimension)
             hist = cols(hist_all, touch)
             out = contact_forces(self.model, self.tables, geo, p.type[touch], hist, dt=self.dt,
                                  update_history=update_history)
@@ -327,9 +327,9 @@ class Simulation:
         p = self.particles
         result = []
         for wall in self.walls:
-            gap, off = wall.distance(p.x, p.radius)
+            gap = wall.gap(p.x, p.radius)
             touch = np.flatnonzero(gap <= 0.0)
-            geo = wall_geometry(p, wall, touch, gap[touch], off[touch], dimension=self.dimension)
+            geo = wall_geometry(p, wall, touch, gap[touch], dimension=self.dimension)
             hist = cols(self.wall_history[id(wall)], touch)
             out = contact_forces(self.model, self.tables, geo, p.type[touch], hist.copy(),
                                  dt=self.dt, update_history=False)

@@ -1,4 +1,4 @@
-"""Planar walls: the LIGGGHTS ``fix wall/gran ... primitive`` planes.
+"""Planar walls: the LIGGGHTS ``fix wall/gran ... primitive`` planes, and general planes.
 
 A primitive ``xplane``/``yplane``/``zplane`` at an offset repels particles from both of
 its sides (``src/primitive_wall_definitions.h``). Contact is ``d <= 0`` (non-strict)
@@ -11,7 +11,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
 from epsd3.errors import InputError
 
@@ -23,29 +23,42 @@ AXES = {"xplane": 0, "yplane": 1, "zplane": 2}
 
 @dataclass(frozen=True)
 class PlaneWall:
-    """A primitive plane wall perpendicular to a coordinate axis.
+    """A plane wall: a LIGGGHTS primitive plane, or a general plane through a point.
 
     Parameters
     ----------
-    plane : {"xplane", "yplane", "zplane"}
-        The LIGGGHTS primitive.
+    plane : {"xplane", "yplane", "zplane", "plane"}
+        The LIGGGHTS primitive, or ``"plane"`` for a general plane (see :meth:`through`).
     offset : float
-        Position of the plane on its axis in m.
+        Position of a primitive plane on its axis in m (unused for ``"plane"``).
     material_type : int, default 1
         The wall's atom type (``fix wall/gran ... primitive type T``), from 1.
     shear : tuple of (int, float), optional
         ``(axis, velocity)``: LIGGGHTS ``shear x 0.2``, a translational wall velocity
         in m/s that enters the tangential model only.
+    point, normal : tuple of 3 floats, optional
+        A point of a general plane (m) and its normal (normalised here).
+
+    Notes
+    -----
+    Both kinds repel particles from both of their sides, as LIGGGHTS' primitive planes
+    do. For a general plane with unit normal n through p, the signed distance of a centre
+    is ``s = (x - p) . n``, the gap ``|s| - R`` and the vector from the foot point to the
+    centre ``s n``; a primitive plane is the special case computed with LIGGGHTS' exact
+    arithmetic.
     """
 
     plane: str
-    offset: float
+    offset: float = 0.0
     material_type: int = 1
     shear: tuple[int, float] | None = None
+    point: tuple[float, float, float] | None = None
+    normal: tuple[float, float, float] | None = None
 
     def __post_init__(self) -> None:
-        if self.plane not in AXES:
-            raise InputError(f"`plane` must be one of {sorted(AXES)}, got {self.plane!r}")
+        if self.plane not in (*AXES, "plane"):
+            raise InputError(f"`plane` must be one of {sorted(AXES)} or 'plane', got "
+                             f"{self.plane!r}")
         if not np.isfinite(self.offset):
             raise InputError("`offset` must be finite")
         if self.material_type < 1:
@@ -53,10 +66,28 @@ class PlaneWall:
         if self.shear is not None and (self.shear[0] not in (0, 1, 2)
                                        or not np.isfinite(self.shear[1])):
             raise InputError("`shear` must be (axis 0, 1 or 2, finite velocity in m/s)")
+        if self.plane == "plane":
+            if self.point is None or self.normal is None:
+                raise InputError("a general plane needs `point` and `normal` "
+                                 "(use PlaneWall.through)")
+            n = np.asarray(self.normal, dtype=np.float64)
+            length = float(np.sqrt(n @ n))
+            if not (np.all(np.isfinite(n)) and length > 0) or not np.all(
+                    np.isfinite(self.point)):
+                raise InputError("`normal` must be a finite non-zero vector and `point` finite")
+            object.__setattr__(self, "normal", tuple(float(c) for c in n / length))
+            object.__setattr__(self, "point", tuple(float(c) for c in self.point))
+
+    @classmethod
+    def through(cls, point: ArrayLike, normal: ArrayLike, *, material_type: int = 1,
+                shear: tuple[int, float] | None = None) -> PlaneWall:
+        """A general plane through ``point`` (m) with ``normal`` (any length)."""
+        return cls("plane", 0.0, material_type, shear, tuple(np.asarray(point, float)),
+                   tuple(np.asarray(normal, float)))
 
     @property
     def axis(self) -> int:
-        """Index of the coordinate axis the plane is perpendicular to."""
+        """Index of the coordinate axis a primitive plane is perpendicular to."""
         return AXES[self.plane]
 
     @property
@@ -67,8 +98,8 @@ class PlaneWall:
             vel[self.shear[0]] = self.shear[1]
         return vel
 
-    def distance(self, x: np.ndarray, radius: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Gap and centre offset of every particle, as ``resolveContact`` computes them.
+    def gap(self, x: np.ndarray, radius: np.ndarray) -> np.ndarray:
+        """Gap of every particle in m, ``|distance| - R``; contact where it is ``<= 0``.
 
         Parameters
         ----------
@@ -76,16 +107,22 @@ class PlaneWall:
             Positions in m.
         radius : ndarray, shape (n,)
             Radii in m.
-
-        Returns
-        -------
-        gap : ndarray, shape (n,)
-            ``|x_axis - offset| - R`` in m; contact where ``gap <= 0``.
-        offset_axis : ndarray, shape (n,)
-            ``x_axis - offset`` in m: the axis component of the vector from the foot
-            point on the plane to the centre (the other components are zero).
         """
-        pos = x[self.axis]
-        above = pos > self.offset
-        gap = np.where(above, pos - self.offset - radius, self.offset - pos - radius)
-        return gap, -(self.offset - pos)
+        if self.plane == "plane":
+            return np.abs(self._signed(x)) - radius
+        pos = x[self.axis]  # resolveContact of src/primitive_wall_definitions.h
+        return np.where(pos > self.offset, pos - self.offset - radius,
+                        self.offset - pos - radius)
+
+    def centre_offset(self, x: np.ndarray, idx: np.ndarray) -> np.ndarray:
+        """Vector (3, m) from the foot point on the plane to the centres of ``idx``, in m."""
+        delta = np.zeros((3, idx.size))
+        if self.plane == "plane":
+            delta[...] = self._signed(np.take(x, idx, axis=1)) * np.asarray(self.normal)[:, None]
+        else:
+            delta[self.axis] = -(self.offset - x[self.axis, idx])
+        return delta
+
+    def _signed(self, x: np.ndarray) -> np.ndarray:
+        n, p = self.normal, self.point
+        return (x[0] - p[0]) * n[0] + (x[1] - p[1]) * n[1] + (x[2] - p[2]) * n[2]
