@@ -193,8 +193,7 @@ def contact_forces(
                        limit_force=model.limit_force)
     en = geo.en
     force = normal.fn * en
-    torque_i = np.zeros_like(force)
-    torque_j = np.zeros_like(force)
+    torque_i = torque_j = None
     ft = sliding = rolling = capped = None
     if model.tangential is not None:
         shear = hist[0:3]
@@ -210,6 +209,8 @@ def contact_forces(
         tor[2] = en[0] * ft[1] - en[1] * ft[0]
         torque_i = -geo.cri * tor
         torque_j = -geo.crj * tor
+    if torque_i is None:  # no tangential model: the torques start from zero
+        torque_i, torque_j = np.zeros_like(force), np.zeros_like(force)
     if model.rolling is not None:
         rows = model.rolling_slice
         res = epsd3(geo.w, en, hist[rows], normal.kn, normal.fn, geo.r_eff, geo.i_r,
