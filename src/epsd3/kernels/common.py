@@ -7,12 +7,14 @@ for any memory layout.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import numpy as np
 from numpy.typing import ArrayLike
 
 from epsd3.errors import InputError
 
-__all__ = ["dot", "finite_float", "per_contact", "require_finite", "rows"]
+__all__ = ["dot", "finite_float", "outputs", "per_contact", "require_finite", "rows"]
 
 
 def dot(a: np.ndarray, b: np.ndarray, *, out: np.ndarray, scratch: np.ndarray) -> None:
@@ -67,3 +69,44 @@ def require_finite(name: str, a: np.ndarray) -> None:
         raise InputError(
             f"`{name}` holds NaN or inf at contact(s) {shown}; every input must be finite"
         )
+
+
+def outputs(
+    out: Sequence[np.ndarray] | None,
+    m: int,
+    names: tuple[str, str, str],
+    history_in: np.ndarray,
+    inputs: Sequence[np.ndarray],
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Check or allocate a kernel's ``out=(vector, history, flags)`` buffers.
+
+    ``vector`` and ``history`` are float64 (3, m), ``flags`` bool (m,); ``history`` may
+    be the history input itself (in-place update), nothing else may share memory with
+    an input or with another output. ``names`` are the result's field names, used in
+    the messages (``out.<name>``).
+    """
+    if out is None:
+        return np.empty((3, m)), np.empty((3, m)), np.empty(m, dtype=bool)
+    vec_name, hist_name, flag_name = names
+    if len(out) != 3:
+        raise InputError(f"`out` must be ({vec_name}, {hist_name}, {flag_name})")
+    vec, hist, flags = out
+    for name, a, shape, dtype in ((vec_name, vec, (3, m), np.float64),
+                                  (hist_name, hist, (3, m), np.float64),
+                                  (flag_name, flags, (m,), np.bool_)):
+        if not isinstance(a, np.ndarray) or a.shape != shape or a.dtype != dtype:
+            raise InputError(f"`out.{name}` must be a {np.dtype(dtype).name} ndarray of shape "
+                             f"{shape}")
+        if not a.flags.writeable:
+            raise InputError(f"`out.{name}` is read-only")
+    if (np.may_share_memory(vec, hist) or np.may_share_memory(vec, flags)
+            or np.may_share_memory(hist, flags)):
+        raise InputError(f"`out.{vec_name}`, `out.{hist_name}` and `out.{flag_name}` must not "
+                         f"share memory")
+    for x in inputs:
+        if np.may_share_memory(vec, x) or np.may_share_memory(flags, x):
+            raise InputError(f"`out.{vec_name}` and `out.{flag_name}` must not share memory "
+                             f"with an input")
+        if (x is not history_in or hist is not history_in) and np.may_share_memory(hist, x):
+            raise InputError(f"`out.{hist_name}` may only be the input `{hist_name}` itself")
+    return vec, hist, flags

@@ -22,7 +22,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from epsd3.errors import InputError
-from epsd3.kernels.common import dot, finite_float, per_contact, require_finite, rows
+from epsd3.kernels.common import dot, finite_float, outputs, per_contact, require_finite, rows
 
 __all__ = [
     "ROLLING_INERTIA_FACTOR",
@@ -204,7 +204,8 @@ def epsd3(
     if check_finite:
         for name, a in (("w", w), ("en", en), ("m_hist", m_hist), *scalars.items()):
             require_finite(name, a)
-    torque_out, hist_out, capped_out = _outputs(out, m, w, en, m_hist, *scalars.values())
+    torque_out, hist_out, capped_out = outputs(out, m, ("torque", "m_hist", "capped"), m_hist,
+                                               (w, en, m_hist, *scalars.values()))
 
     if m:
         with np.errstate(divide="ignore", invalid="ignore", over="ignore", under="ignore"):
@@ -424,33 +425,3 @@ def _inertia_factor(dimension: int) -> float:
         return ROLLING_INERTIA_FACTOR[dimension]
     except KeyError:
         raise InputError(f"`dimension` must be 2 or 3, got {dimension!r}") from None
-
-
-def _outputs(
-    out: RollingResult | tuple[np.ndarray, np.ndarray, np.ndarray] | None,
-    m: int,
-    *inputs: np.ndarray,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    if out is None:
-        return np.empty((3, m)), np.empty((3, m)), np.empty(m, dtype=bool)
-    if len(out) != 3:
-        raise InputError("`out` must be (torque, m_hist, capped)")
-    torque, hist, capped = out
-    for name, a, shape, dtype in (
-        ("out.torque", torque, (3, m), np.float64),
-        ("out.m_hist", hist, (3, m), np.float64),
-        ("out.capped", capped, (m,), np.bool_),
-    ):
-        if not isinstance(a, np.ndarray) or a.shape != shape or a.dtype != dtype:
-            raise InputError(f"`{name}` must be a {np.dtype(dtype).name} ndarray of shape {shape}")
-        if not a.flags.writeable:
-            raise InputError(f"`{name}` is read-only")
-    m_hist_in = inputs[2]
-    for x in inputs:
-        if np.may_share_memory(torque, x) or np.may_share_memory(capped, x):
-            raise InputError("`out.torque` and `out.capped` must not share memory with an input")
-        if x is not m_hist_in and np.may_share_memory(hist, x):
-            raise InputError("`out.m_hist` may only be the input `m_hist` itself")
-    if hist is not m_hist_in and np.may_share_memory(hist, m_hist_in):
-        raise InputError("`out.m_hist` may only be the input `m_hist` itself")
-    return torque, hist, capped

@@ -22,7 +22,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from epsd3.errors import InputError
-from epsd3.kernels.common import dot, finite_float, per_contact, require_finite, rows
+from epsd3.kernels.common import dot, finite_float, outputs, per_contact, require_finite, rows
 
 __all__ = ["TangentialResult", "history"]
 
@@ -176,7 +176,8 @@ def history(
     if check_finite:
         for name, a in (("shear", shear), ("vtr", vtr), ("en", en), *scalars.items()):
             require_finite(name, a)
-    ft_out, shear_out, sliding_out = _outputs(out, m, shear, vtr, en, *scalars.values())
+    ft_out, shear_out, sliding_out = outputs(out, m, ("ft", "shear", "sliding"), shear,
+                                             (shear, vtr, en, *scalars.values()))
 
     if m:
         with np.errstate(divide="ignore", invalid="ignore", over="ignore", under="ignore"):
@@ -327,37 +328,3 @@ def _select(
     np.bitwise_xor(ai, bi, out=ai)
     np.bitwise_and(ai, mask, out=ai)
     np.bitwise_xor(ai, bi, out=out.view(np.int64))
-
-
-def _outputs(
-    out: TangentialResult | tuple[np.ndarray, np.ndarray, np.ndarray] | None,
-    m: int,
-    *inputs: np.ndarray,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    if out is None:
-        return np.empty((3, m)), np.empty((3, m)), np.empty(m, dtype=bool)
-    if len(out) != 3:
-        raise InputError("`out` must be (ft, shear, sliding)")
-    ft, hist, sliding = out
-    for name, a, shape, dtype in (
-        ("out.ft", ft, (3, m), np.float64),
-        ("out.shear", hist, (3, m), np.float64),
-        ("out.sliding", sliding, (m,), np.bool_),
-    ):
-        if not isinstance(a, np.ndarray) or a.shape != shape or a.dtype != dtype:
-            raise InputError(f"`{name}` must be a {np.dtype(dtype).name} ndarray of shape {shape}")
-        if not a.flags.writeable:
-            raise InputError(f"`{name}` is read-only")
-    shear_in = inputs[0]
-    if np.may_share_memory(ft, hist) or np.may_share_memory(ft, sliding) or np.may_share_memory(
-        hist, sliding
-    ):
-        raise InputError("`out.ft`, `out.shear` and `out.sliding` must not share memory")
-    for x in inputs:
-        if np.may_share_memory(ft, x) or np.may_share_memory(sliding, x):
-            raise InputError("`out.ft` and `out.sliding` must not share memory with an input")
-        if x is not shear_in and np.may_share_memory(hist, x):
-            raise InputError("`out.shear` may only be the input `shear` itself")
-    if hist is not shear_in and np.may_share_memory(hist, shear_in):
-        raise InputError("`out.shear` may only be the input `shear` itself")
-    return ft, hist, sliding
