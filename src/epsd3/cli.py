@@ -22,8 +22,8 @@ from __future__ import annotations
 
 import argparse
 import sys
-from collections.abc import Sequence
-from typing import TYPE_CHECKING
+from collections.abc import Callable, Sequence
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -206,29 +206,14 @@ class _ProgressBar:
 
 
 def _plot_roll(traj: Trajectory, radius: float, v0: float, a_est: float, path: str) -> None:
-    try:
-        import matplotlib
+    def draw(ax: Any) -> None:
+        ax.plot(traj.t, traj.v[:, 0, 0], label="v (centre)")
+        ax.plot(traj.t, traj.omega[:, 1, 0] * radius, "--", label="omega R")
+        t = np.array([0.0, v0 / a_est])
+        ax.plot(t, v0 - a_est * t, ":", color="k", label="v0 - (5/7) rmu g t")
 
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-    except ImportError:
-        print("  (no plot: install matplotlib, e.g. pip install 'epsd3[plot]')")
-        return
-    fig, ax = plt.subplots(figsize=(6, 4.5))
-    ax.plot(traj.t, traj.v[:, 0, 0], label="v (centre)")
-    ax.plot(traj.t, traj.omega[:, 1, 0] * radius, "--", label="omega R")
-    t = np.array([0.0, v0 / a_est])
-    ax.plot(t, v0 - a_est * t, ":", color="k", label="v0 - (5/7) rmu g t")
-    ax.set_xlabel("time t [s]")
-    ax.set_ylabel("speed [m/s]")
-    ax.set_title("epsd3: a sphere rolling to rest on a plane")
-    ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    print(f"  plot written to {path}")
-
+    _save_plot(draw, path, "time t [s]", "speed [m/s]",
+               "epsd3: a sphere rolling to rest on a plane")
 
 def _demo_loop(args: argparse.Namespace) -> int:
     from epsd3.hysteresis import dissipation_per_cycle, hysteresis_loop, stiffness_and_cap
@@ -268,6 +253,19 @@ def _demo_loop(args: argparse.Namespace) -> int:
 
 
 def _plot_loop(loop: HysteresisLoop, path: str) -> None:
+    def draw(ax: Any) -> None:
+        last = slice(loop.t.size // 2, loop.t.size)
+        for k in range(loop.amplitude.size):
+            ax.plot(loop.theta[last, k] / loop.theta_y, loop.torque[last, k] / loop.m_max,
+                    label=f"theta0 = {loop.amplitude[k] / loop.theta_y:g} theta_y")
+
+    _save_plot(draw, path, "relative rotation theta / theta_y", "rolling torque M / M_max",
+               "epsd3: elastic-perfectly plastic rolling resistance")
+
+
+def _save_plot(draw: Callable[[Any], None], path: str, xlabel: str, ylabel: str,
+               title: str) -> None:
+    """One PNG with matplotlib (Agg), or a hint when matplotlib is not installed."""
     try:
         import matplotlib
 
@@ -277,20 +275,16 @@ def _plot_loop(loop: HysteresisLoop, path: str) -> None:
         print("  (no plot: install matplotlib, e.g. pip install 'epsd3[plot]')")
         return
     fig, ax = plt.subplots(figsize=(6, 4.5))
-    last = slice(loop.t.size // 2, loop.t.size)
-    for k in range(loop.amplitude.size):
-        ax.plot(loop.theta[last, k] / loop.theta_y, loop.torque[last, k] / loop.m_max,
-                label=f"theta0 = {loop.amplitude[k] / loop.theta_y:g} theta_y")
-    ax.set_xlabel("relative rotation theta / theta_y")
-    ax.set_ylabel("rolling torque M / M_max")
-    ax.set_title("epsd3: elastic-perfectly plastic rolling resistance")
+    draw(ax)
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.set_title(title)
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=8)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)
     print(f"  plot written to {path}")
-
 
 def _run(args: argparse.Namespace) -> int:
     from epsd3.io.script import run_script
