@@ -253,6 +253,20 @@ def test_references_and_cycles():
         store.evaluate("u", Ctx())
 
 
+def test_memoized_block_evaluates_each_equal_variable_once():
+    store = Variables()
+    store.define("dx", "equal", "step*2")
+    store.define("f", "equal", "v_dx/3 + v_dx")
+    ctx = Ctx()
+    plain = store.evaluate("f", ctx)
+    with store.memoized():
+        assert store.evaluate("f", ctx) == plain  # the same bits
+        ctx.keywords["step"] = 1000  # inside the block the state is taken as fixed
+        assert store.evaluate("f", ctx) == plain
+        assert store.evaluate("dx", ctx) == 84.0
+    assert store.evaluate("dx", ctx) == 2000.0  # nothing is kept after the block
+
+
 def test_styles_and_redefinition():
     store = Variables()
     store.define("i", "index", "7", "8")

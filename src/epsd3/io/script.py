@@ -339,11 +339,13 @@ class _VariableForce:
 
     def __call__(self, sim: Simulation) -> np.ndarray:
         runner, buf, index = self.runner, self.buf, self.index
-        for k, (kind, name) in enumerate(self.parts):
-            if kind == "equal":
-                buf[k, index] = runner.variables.evaluate(str(name), runner)
-            elif kind == "atom":
-                buf[k, index] = np.asarray(runner.variables.evaluate(str(name), runner))[index]
+        with runner.variables.memoized():  # the state is fixed during post_force
+            for k, (kind, name) in enumerate(self.parts):
+                if kind == "equal":
+                    buf[k, index] = runner.variables.evaluate(str(name), runner)
+                elif kind == "atom":
+                    buf[k, index] = np.asarray(runner.variables.evaluate(str(name), runner))[
+                        index]
         return buf
 
 

@@ -53,7 +53,8 @@ import math
 import operator
 import re
 import warnings
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
+from contextlib import contextmanager
 from dataclasses import dataclass
 from typing import Protocol
 
@@ -970,6 +971,7 @@ class Variables:
 
     def __init__(self) -> None:
         self._entries: dict[str, _Entry] = {}
+        self._memo: dict[tuple[str, str], Value] | None = None  # see memoized()
 
     def __contains__(self, name: object) -> bool:
         return name in self._entries
@@ -1096,7 +1098,27 @@ class Variables:
         if entry.style not in ("equal", "atom"):
             raise FormulaError("Variable is not equal-style or atom-style", variable=name,
                                hint=f"{name} is {entry.style}-style")
-        return self._formula(entry).evaluate(_Scope(ctx, self, (name,)), group=group)
+        key = (name, "full")
+        if self._memo is not None and entry.style == "equal" and key in self._memo:
+            return self._memo[key]
+        value = self._formula(entry).evaluate(_Scope(ctx, self, (name,)), group=group)
+        if self._memo is not None and entry.style == "equal":
+            self._memo[key] = value
+        return value
+
+    @contextmanager
+    def memoized(self) -> Iterator[None]:
+        """Evaluate each equal-style variable at most once inside this block.
+
+        For callers that know the state cannot change meanwhile (one post-force call of
+        ``fix addforce``, whose six components share ``v_dx``, ``v_rr``...). The values
+        are the bits of the unmemoized evaluation; nothing is kept after the block.
+        """
+        self._memo = {}
+        try:
+            yield
+        finally:
+            self._memo = None
 
     def retrieve(self, name: str, ctx: VariableContext) -> str:
         """The text that ``${name}`` becomes (``%.15g`` for an equal-style variable).
@@ -1145,7 +1167,13 @@ class Variables:
         formula = self._formula(entry)
         scope = _Scope(ctx, self, (*chain, name))
         if entry.style == "equal":
-            return _atof(f"{formula.evaluate(scope):.15g}")  # LIGGGHTS' retrieve() + atof()
+            key = (name, "ref")
+            if self._memo is not None and key in self._memo:
+                return self._memo[key]
+            value = _atof(f"{formula.evaluate(scope):.15g}")  # LIGGGHTS' retrieve() + atof()
+            if self._memo is not None:
+                self._memo[key] = value
+            return value
         if inline:
             return formula._run(scope, care)
         return formula.evaluate(scope)
