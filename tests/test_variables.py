@@ -261,6 +261,7 @@ def test_memoized_block_evaluates_each_equal_variable_once():
     plain = store.evaluate("f", ctx)
     with store.memoized():
         assert store.evaluate("f", ctx) == plain  # the same bits
+        assert store.evaluate("dx", ctx) == 84.0
         ctx.keywords["step"] = 1000  # inside the block the state is taken as fixed
         assert store.evaluate("f", ctx) == plain
         assert store.evaluate("dx", ctx) == 84.0
