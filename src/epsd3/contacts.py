@@ -17,7 +17,7 @@ from epsd3.kernels.rolling import pair_inputs, wall_inputs
 from epsd3.particles import Particles
 from epsd3.walls import PlaneWall
 
-__all__ = ["ContactGeometry", "cols", "pair_geometry", "wall_geometry"]
+__all__ = ["ContactGeometry", "cols", "pair_geometry", "wall_batch_geometry", "wall_geometry"]
 
 
 def cols(a: np.ndarray, idx: np.ndarray) -> np.ndarray:
@@ -78,15 +78,32 @@ class ContactGeometry:
 
 def _tangential_velocity(vr: np.ndarray, en: np.ndarray, delta: np.ndarray, wr: np.ndarray
                          ) -> tuple[np.ndarray, np.ndarray]:
-    """``vn`` and ``vtr = vt - delta x wr`` exactly as ``surface_model_default.h``."""
-    vn = vr[0] * en[0] + vr[1] * en[1] + vr[2] * en[2]
-    vt = vr - vn * en
+    """``vn`` and ``vtr = vt - delta x wr`` exactly as ``surface_model_default.h``.
+
+    ``vr`` is overwritten (it becomes ``vtr``); the callers pass a temporary.
+    """
+    vn = vr[0] * en[0]
+    buf = vr[1] * en[1]
+    vn += buf
+    np.multiply(vr[2], en[2], out=buf)
+    vn += buf
+    tmp = vn * en
+    vt = np.subtract(vr, tmp, out=vr)
     dx, dy, dz = delta
-    vtr = np.empty_like(vt)
-    vtr[0] = vt[0] - (dz * wr[1] - dy * wr[2])
-    vtr[1] = vt[1] - (dx * wr[2] - dz * wr[0])
-    vtr[2] = vt[2] - (dy * wr[0] - dx * wr[1])
-    return vn, vtr
+    b1, b2 = buf, tmp[0]
+    np.multiply(dz, wr[1], out=b1)
+    np.multiply(dy, wr[2], out=b2)
+    b1 -= b2
+    vt[0] -= b1
+    np.multiply(dx, wr[2], out=b1)
+    np.multiply(dz, wr[0], out=b2)
+    b1 -= b2
+    vt[1] -= b1
+    np.multiply(dy, wr[0], out=b1)
+    np.multiply(dx, wr[1], out=b2)
+    b1 -= b2
+    vt[2] -= b1
+    return vn, vt
 
 
 def pair_geometry(p: Particles, i: np.ndarray, j: np.ndarray, delta: np.ndarray,
@@ -95,34 +112,66 @@ def pair_geometry(p: Particles, i: np.ndarray, j: np.ndarray, delta: np.ndarray,
     r = np.sqrt(rsq)
     rinv = 1.0 / r
     en = delta * rinv
-    ri, rj = p.radius[i], p.radius[j]
-    mi, mj = p.mass[i], p.mass[j]
+    ri, rj = p.radius.take(i), p.radius.take(j)
+    mi, mj = p.mass.take(i), p.mass.take(j)
     overlap = (ri + rj) - r
     cri = ri - 0.5 * overlap
     crj = rj - 0.5 * overlap
     om_i, om_j = cols(p.omega, i), cols(p.omega, j)
-    wr = (cri * om_i + crj * om_j) * rinv
-    vn, vtr = _tangential_velocity(cols(p.v, i) - cols(p.v, j), en, delta, wr)
+    wr = cri * om_i
+    tmp = crj * om_j
+    wr += tmp
+    wr *= rinv
+    vr = cols(p.v, i)
+    vr -= cols(p.v, j)
+    vn, vtr = _tangential_velocity(vr, en, delta, wr)
     roll = pair_inputs(om_i, om_j, ri, rj, mi, mj, dimension=dimension, validate=False)
-    return ContactGeometry(i, j, p.type[j], en, delta, overlap, vn, vtr, cri, crj,
-                           roll.r_eff, mi * mj / (mi + mj), roll.w, roll.i_r)
+    m_eff = mi * mj
+    m_eff /= mi + mj
+    return ContactGeometry(i, j, p.type.take(j), en, delta, overlap, vn, vtr, cri, crj,
+                           roll.r_eff, m_eff, roll.w, roll.i_r)
 
 
 def wall_geometry(p: Particles, wall: PlaneWall, idx: np.ndarray, gap: np.ndarray, *,
                   dimension: int = 3) -> ContactGeometry:
     """Geometry of the particles ``idx`` touching ``wall`` (``gap`` their gaps, <= 0)."""
+    return wall_batch_geometry(p, (wall,), [idx], idx, gap, dimension=dimension)
+
+
+def wall_batch_geometry(p: Particles, walls: tuple[PlaneWall, ...], touches: list[np.ndarray],
+                        idx: np.ndarray, gap: np.ndarray, *, dimension: int = 3
+                        ) -> ContactGeometry:
+    """:func:`wall_geometry` of several walls in one batch, contact for contact the same bits.
+
+    ``touches`` are the touching particles of each wall, ``idx`` and ``gap`` their
+    concatenation and gaps in wall order.
+    """
     m = idx.size
-    rad, mass = p.radius[idx], p.mass[idx]
+    rad, mass = p.radius.take(idx), p.mass.take(idx)
     overlap0 = -gap  # LIGGGHTS passes the sign-corrected gap as sidata.deltan
-    delta = wall.centre_offset(p.x, idx)
+    delta = np.empty((3, m))
+    jtype = np.empty(m, np.int64)
+    moving = False
+    start = 0
+    for wall, touch in zip(walls, touches, strict=True):
+        sl = slice(start, start + touch.size)
+        start += touch.size
+        jtype[sl] = wall.material_type
+        moving = moving or wall.shear is not None
+        if touch.size:
+            delta[:, sl] = wall.centre_offset(p.x, touch)
     r = rad - overlap0
     rinv = 1.0 / r
     en = delta * rinv
     cr = rad - 0.5 * overlap0
     om = cols(p.omega, idx)
-    wr = cr * om * rinv
-    vn, vtr = _tangential_velocity(cols(p.v, idx) - wall.velocity[:, None], en, delta, wr)
-    i_r = wall_inputs(om, rad, mass, overlap0, dimension=dimension,
-                      validate=False).i_r
-    return ContactGeometry(idx, np.full(m, -1, np.int64), np.full(m, wall.material_type),
-                           en, delta, rad - r, vn, vtr, cr, cr, rad, mass, wr, i_r)
+    wr = cr * om
+    wr *= rinv
+    vr = cols(p.v, idx)
+    if moving:  # v - 0 is v to the bit, so only moving walls need the subtraction
+        vr -= np.repeat(np.stack([w.velocity for w in walls], axis=1),
+                        [t.size for t in touches], axis=1)
+    vn, vtr = _tangential_velocity(vr, en, delta, wr)
+    i_r = wall_inputs(om, rad, mass, overlap0, dimension=dimension, validate=False).i_r
+    return ContactGeometry(idx, np.full(m, -1, np.int64), jtype, en, delta, rad - r, vn, vtr,
+                           cr, cr, rad, mass, wr, i_r)

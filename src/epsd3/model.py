@@ -206,7 +206,7 @@ def contact_forces(
                        check_finite=False)
         hist[0:3] = tang.shear
         ft, sliding = tang.ft, tang.sliding
-        force = force + ft
+        force += ft
         tor = np.empty_like(ft)
         tor[0] = en[1] * ft[2] - en[2] * ft[1]
         tor[1] = en[2] * ft[0] - en[0] * ft[2]
@@ -223,6 +223,6 @@ def contact_forces(
                     check_finite=False)
         hist[rows] = res.m_hist
         rolling, capped = res.torque, res.capped
-        torque_i = torque_i - rolling
-        torque_j = torque_j + rolling
+        torque_i -= rolling
+        torque_j += rolling
     return ContactForces(force, torque_i, torque_j, normal.fn, ft, rolling, capped, sliding)

@@ -16,7 +16,7 @@ from dataclasses import dataclass, fields
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from epsd3.contacts import cols, pair_geometry, wall_geometry
+from epsd3.contacts import cols, pair_geometry, wall_batch_geometry, wall_geometry
 from epsd3.errors import InputError
 from epsd3.integrate import NveSphere
 from epsd3.model import ContactModel, MaterialTables, contact_forces
@@ -196,6 +196,7 @@ class Simulation:
         # who touched each wall at the last evaluation; "everybody" at first, so that the
         # first evaluation clears any history a separated particle was given
         self.wall_touching = {id(w): np.ones(n, dtype=bool) for w in self.walls}
+        self._fix_plan = self._plan_fixes()
         self.step_count = 0
         self.n_contacts = 0
 
@@ -225,27 +226,35 @@ class Simulation:
                 close = (rsq >= radsum * radsum) & (rsq < cdf * cdf * radsum * radsum)
                 pairs.history[:, close] = 0.0
             if touch.size:
-                i, j = pairs.i[touch], pairs.j[touch]
-                geo = pair_geometry(p, i, j, cols(d, touch), rsq[touch],
+                m = touch.size
+                i, j = pairs.i.take(touch), pairs.j.take(touch)
+                geo = pair_geometry(p, i, j, cols(d, touch), rsq.take(touch),
                                     dimension=self.dimension)
                 hist = cols(pairs.history, touch)
-                out = contact_forces(self.model, self.tables, geo, p.type[i], hist, dt=self.dt,
-                                     update_history=update_history)
+                out = contact_forces(self.model, self.tables, geo, p.type.take(i), hist,
+                                     dt=self.dt, update_history=update_history)
                 pairs.history[:, touch] = hist
+                # contributions on i (list order), then on j, as one bincount per row
                 both = np.concatenate([i, j])
-                f_both = np.concatenate([out.force_i, -out.force_i], axis=1)
-                t_both = np.concatenate([out.torque_i, out.torque_j], axis=1)
+                w = np.empty((6, 2 * m))
+                w[0:3, :m] = out.force_i
+                np.negative(out.force_i, out=w[0:3, m:])
+                w[3:6, :m] = out.torque_i
+                w[3:6, m:] = out.torque_j
                 for k in range(3):
-                    p.force[k] += np.bincount(both, f_both[k], n)
-                    p.torque[k] += np.bincount(both, t_both[k], n)
+                    p.force[k] += np.bincount(both, w[k], n)
+                    p.torque[k] += np.bincount(both, w[3 + k], n)
                 self.n_contacts += touch.size
-        for fix in self.fixes:
-            if isinstance(fix, PlaneWall):
+        for kind, fix in self._fix_plan:
+            if kind == "walls":
                 self._wall_forces(fix, update_history)
             elif isinstance(fix, Gravity):
                 g = np.asarray(fix.acceleration)[:, None]
-                idx = np.arange(n) if fix.group is None else np.asarray(fix.group, np.int64)
-                p.force[:, idx] += p.mass[idx] * g
+                if fix.group is None:  # all particles: the same sums without fancy indexing
+                    p.force += p.mass * g
+                else:
+                    idx = np.asarray(fix.group, np.int64)
+                    p.force[:, idx] += p.mass[idx] * g
             elif isinstance(fix, AddForce):
                 if callable(fix.force):
                     p.force += fix.force(self)
@@ -258,24 +267,61 @@ class Simulation:
                 p.omega[:2] = 0.0
                 p.torque[:2] = 0.0
 
-    def _wall_forces(self, wall: PlaneWall, update_history: bool) -> None:
+    def _plan_fixes(self) -> tuple[tuple[str, object], ...]:
+        """The fixes in order, runs of consecutive distinct walls grouped into one batch."""
+        plan: list[tuple[str, object]] = []
+        for fix in self.fixes:
+            if isinstance(fix, PlaneWall):
+                if plan and plan[-1][0] == "walls" and all(w is not fix for w in plan[-1][1]):
+                    plan[-1] = ("walls", (*plan[-1][1], fix))
+                else:
+                    plan.append(("walls", (fix,)))
+            else:
+                plan.append(("fix", fix))
+        return tuple(plan)
+
+    def _wall_forces(self, walls: tuple[PlaneWall, ...], update_history: bool) -> None:
+        """Consecutive walls in one contact batch; each wall's forces added in wall order.
+
+        Every contact is evaluated element-wise, so a batch gives each contact the bits
+        it gets alone; the forces of each wall are then added to the particles wall after
+        wall, as one fix after the other would.
+        """
         p = self.particles
-        hist_all = self.wall_history[id(wall)]
-        gap = wall.gap(p.x, p.radius)
-        now = gap <= 0.0
-        touch = np.flatnonzero(now)
-        was = self.wall_touching[id(wall)]
-        hist_all[:, np.flatnonzero(was & ~now)] = 0.0  # forget at the first separated step
-        self.wall_touching[id(wall)] = now
-        if touch.size:
-            geo = wall_geometry(p, wall, touch, gap[touch], dimension=self.dimension)
-            hist = cols(hist_all, touch)
-            out = contact_forces(self.model, self.tables, geo, p.type[touch], hist, dt=self.dt,
-                                 update_history=update_history)
-            hist_all[:, touch] = hist
-            p.force[:, touch] += out.force_i
-            p.torque[:, touch] += out.torque_i
-            self.n_contacts += touch.size
+        touches, gaps = [], []
+        for wall in walls:
+            gap = wall.gap(p.x, p.radius)
+            now = gap <= 0.0
+            touch = np.flatnonzero(now)
+            hist_all = self.wall_history[id(wall)]
+            was = self.wall_touching[id(wall)]
+            hist_all[:, np.flatnonzero(was & ~now)] = 0.0  # forget at the first separated step
+            self.wall_touching[id(wall)] = now
+            touches.append(touch)
+            gaps.append(gap.take(touch))
+        sizes = [t.size for t in touches]
+        total = sum(sizes)
+        if not total:
+            return
+        if len(walls) == 1:
+            idx, gap_c = touches[0], gaps[0]
+            hist = cols(self.wall_history[id(walls[0])], idx)
+        else:
+            idx, gap_c = np.concatenate(touches), np.concatenate(gaps)
+            hist = np.concatenate([cols(self.wall_history[id(w)], t)
+                                   for w, t in zip(walls, touches, strict=True)], axis=1)
+        geo = wall_batch_geometry(p, walls, touches, idx, gap_c, dimension=self.dimension)
+        out = contact_forces(self.model, self.tables, geo, p.type.take(idx), hist, dt=self.dt,
+                             update_history=update_history)
+        start = 0
+        for wall, touch, m in zip(walls, touches, sizes, strict=True):
+            if m:
+                sl = slice(start, start + m)
+                self.wall_history[id(wall)][:, touch] = hist[:, sl]
+                p.force[:, touch] += out.force_i[:, sl]
+                p.torque[:, touch] += out.torque_i[:, sl]
+                start += m
+        self.n_contacts += total
 
     def pair_contacts(self) -> dict[str, np.ndarray]:
         """Touching pairs re-evaluated now, without history update.
