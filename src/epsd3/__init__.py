@@ -13,6 +13,8 @@ PropertyRegistry
     ``fix property/global`` tables under their LIGGGHTS names, with LIGGGHTS' checks.
 check_script
     What ``epsd3 check`` reports on a LIGGGHTS input script.
+Simulation, Particles, ContactModel, PlaneWall, Gravity, AddForce, Enforce2D, NeighborSettings
+    The DEM stepper and the pieces of a scene (see ``docs/stepper.md``).
 """
 
 from epsd3.check import CheckReport, check_script
@@ -25,21 +27,35 @@ from epsd3.errors import (
     PropertyError,
 )
 from epsd3.kernels.rolling import RollingInputs, RollingResult, epsd3, pair_inputs, wall_inputs
+from epsd3.model import ContactModel
+from epsd3.neighbors import NeighborSettings
+from epsd3.particles import Particles
 from epsd3.properties import PropertyRegistry
+from epsd3.simulation import AddForce, Enforce2D, Gravity, Simulation, Trajectory
+from epsd3.walls import PlaneWall
 
 __version__ = "0.1.0"
 
 __all__ = [
+    "AddForce",
     "CheckReport",
+    "ContactModel",
+    "Enforce2D",
     "Epsd3Error",
+    "Gravity",
     "InputError",
     "LiggghtsCompatibilityWarning",
     "MissingPropertyError",
+    "NeighborSettings",
     "ParseError",
+    "Particles",
+    "PlaneWall",
     "PropertyError",
     "PropertyRegistry",
     "RollingInputs",
     "RollingResult",
+    "Simulation",
+    "Trajectory",
     "__version__",
     "check_script",
     "epsd3",
