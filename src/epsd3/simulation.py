@@ -22,6 +22,7 @@ from epsd3.integrate import NveSphere
 from epsd3.model import ContactModel, MaterialTables, contact_forces
 from epsd3.neighbors import NeighborSettings, PairList
 from epsd3.particles import Particles
+from epsd3.progress import ProgressBar
 from epsd3.properties import PropertyRegistry
 from epsd3.walls import PlaneWall
 
@@ -401,7 +402,8 @@ class Simulation:
         self.integrator.final_integrate()
         self.step_count += 1
 
-    def run(self, steps: int, *, record_every: int = 1, setup: bool = True) -> Trajectory:
+    def run(self, steps: int, *, record_every: int = 1, setup: bool = True,
+            progress: bool = False) -> Trajectory:
         """A LIGGGHTS ``run``: setup, then ``steps`` steps, recording every k-th state.
 
         Parameters
@@ -416,6 +418,8 @@ class Simulation:
             ``False`` continues exactly where the last step (or a loaded checkpoint)
             left off, so that runs split anywhere give the bits of one long run, which
             LIGGGHTS cannot do (its setup changes the forces of the next step).
+        progress : bool, default False
+            A progress bar on standard error when it is a terminal.
         """
         if steps < 0 or record_every < 1:
             raise InputError("`steps` must be >= 0 and `record_every` >= 1")
@@ -425,10 +429,15 @@ class Simulation:
             raise InputError("`setup=False` needs a simulation that was set up or loaded "
                              "from a checkpoint")
         rows = [self.snapshot()]
+        first = self.step_count
+        bar = ProgressBar(progress, first, first + steps)
         for k in range(1, steps + 1):
             self.step()
             if k % record_every == 0 or k == steps:
                 rows.append(self.snapshot())
+            if k % bar.every == 0:
+                bar.update(self.step_count)
+        bar.update(self.step_count, final=True)
         return Trajectory.stack(rows)
 
     def snapshot(self) -> tuple:

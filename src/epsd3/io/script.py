@@ -82,6 +82,7 @@ from epsd3.io.variables import FormulaError, Variables
 from epsd3.model import ContactModel
 from epsd3.neighbors import NeighborSettings, PairList
 from epsd3.particles import Particles, mass_from_density
+from epsd3.progress import ProgressBar
 from epsd3.properties import PropertyRegistry
 from epsd3.simulation import AddForce, Enforce2D, Gravity, Simulation
 from epsd3.walls import PlaneWall
@@ -347,34 +348,6 @@ class _VariableForce:
                     buf[k, index] = np.asarray(runner.variables.evaluate(str(name), runner))[
                         index]
         return buf
-
-
-class _Progress:
-    """A one-line progress bar on standard error (only when it is a terminal)."""
-
-    def __init__(self, enabled: bool, first: int, last: int) -> None:
-        self.enabled = enabled and last > first and sys.stderr.isatty()
-        self.first, self.last = first, last
-        self.start = self.shown = time.perf_counter()
-        self.drawn = False
-        self.every = max(1, min(500, (last - first) // 100 or 1))
-
-    def update(self, step: int, final: bool = False) -> None:
-        """Redraw at most every 0.2 s; runs shorter than that show nothing."""
-        if not self.enabled or (final and not self.drawn):
-            return
-        now = time.perf_counter()
-        if not final and now - self.shown < 0.2:
-            return
-        self.shown, self.drawn = now, True
-        frac = (step - self.first) / (self.last - self.first)
-        bar = "#" * int(30 * frac)
-        eta = (now - self.start) * (1 - frac) / frac if frac > 0 else 0.0
-        sys.stderr.write(f"\r[{bar:<30}] {100 * frac:5.1f}% step {step}/{self.last} "
-                         f"ETA {eta:6.1f} s")
-        if final:
-            sys.stderr.write("\n")
-        sys.stderr.flush()
 
 
 # ----------------------------------------------------------------------------- thermo
@@ -2122,7 +2095,7 @@ class ScriptRunner:
             nxt = self._output_setup(first, last, fields, formats, rows)
             pairs, step = sim.pairs, sim.step
             builds = pairs.builds
-            bar = _Progress(self.progress, first, last)
+            bar = ProgressBar(self.progress, first, last)
             tick = first + bar.every
             while sim.step_count < last:
                 stop = min(nxt, last, tick)
