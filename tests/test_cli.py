@@ -43,7 +43,7 @@ def test_demo_roll_writes_a_plot_and_shows_progress_on_a_terminal(capsys, monkey
     assert main(["demo", "roll", "--rmu", "0.5", "--plot", str(png)]) == 0
     captured = capsys.readouterr()
     assert f"plot written to {png}" in captured.out
-    assert "\r  rolling [" in captured.err and captured.err.endswith("\n")
+    assert "100.0% step" in captured.err and captured.err.endswith("\n")
     data = png.read_bytes()
     assert data[:8] == b"\x89PNG\r\n\x1a\n" and data[12:16] == b"IHDR"
     width, height = int.from_bytes(data[16:20], "big"), int.from_bytes(data[20:24], "big")

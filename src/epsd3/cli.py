@@ -29,6 +29,7 @@ import numpy as np
 
 from epsd3 import __version__
 from epsd3.errors import Epsd3Error, InputError
+from epsd3.progress import ProgressBar
 
 if TYPE_CHECKING:
     from epsd3.hysteresis import HysteresisLoop
@@ -148,11 +149,12 @@ def _demo_roll(args: argparse.Namespace) -> int:
           f"dt = {dt:g} s")
     print(f"  start: v0 = {v0:g} m/s, omega0 = v0/R = {v0 / radius:g} rad/s, at the static "
           f"overlap {overlap:.4g} m")
-    bar = _ProgressBar(t_est) if sys.stderr.isatty() else None
-    traj = scenes.run_until_stopped(sim, max_time=2.0 * t_est + 0.05, record_every=10,
-                                    progress=bar)
-    if bar is not None:
-        bar.close()
+    steps_est = max(1, round(t_est / dt))
+    bar = ProgressBar(True, 0, steps_est)  # drawn only when stderr is a terminal
+    traj = scenes.run_until_stopped(
+        sim, max_time=2.0 * t_est + 0.05, record_every=10,
+        progress=lambda t: bar.update(min(round(t / dt), steps_est)))
+    bar.update(steps_est, final=True)
     stop = scenes.stopping(traj)
     phase = scenes.mobilised_phase(sim, traj, settle=0.1 * t_est)
     if phase is None:
@@ -186,23 +188,6 @@ def _demo_roll(args: argparse.Namespace) -> int:
     if not args.no_plot:
         _plot_roll(traj, radius, v0, a_est, args.plot)
     return 0
-
-
-class _ProgressBar:
-    """``[#####.....] 0.35 s of ~0.71 s`` on stderr (used only when it is a terminal)."""
-
-    def __init__(self, t_total: float, width: int = 30) -> None:
-        self.t_total, self.width = t_total, width
-
-    def __call__(self, t: float) -> None:
-        done = min(int(self.width * t / self.t_total), self.width)
-        sys.stderr.write(f"\r  rolling [{'#' * done}{'.' * (self.width - done)}] {t:.3f} s of "
-                         f"~{self.t_total:.3f} s")
-        sys.stderr.flush()
-
-    def close(self) -> None:
-        sys.stderr.write("\n")
-        sys.stderr.flush()
 
 
 def _plot_roll(traj: Trajectory, radius: float, v0: float, a_est: float, path: str) -> None:
