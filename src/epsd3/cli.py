@@ -21,6 +21,7 @@ Subcommands
 from __future__ import annotations
 
 import argparse
+import inspect
 import sys
 from collections.abc import Callable, Sequence
 from typing import TYPE_CHECKING, Any
@@ -103,11 +104,15 @@ def _parser() -> argparse.ArgumentParser:
     return parser
 
 
-#: Defaults of ``epsd3 demo roll``: those of :func:`epsd3.scenes.rolling_sphere`, but dt.
-ROLL_V0, ROLL_MU, ROLL_ETA_R, ROLL_DT = 0.5, 0.5, 0.3, 1e-4
-#: The sphere and material of ``epsd3 demo roll`` (SI units).
-ROLL_SCENE = {"radius": 0.01, "density": 2500.0, "youngs_modulus": 1e7, "poisson_ratio": 0.3,
-              "restitution": 0.5}
+#: Time step of ``epsd3 demo roll`` in s; everything else is a default of
+#: :func:`epsd3.scenes.rolling_sphere` (read from its signature, so the two cannot drift).
+ROLL_DT = 1e-4
+
+
+def _rolling_sphere_defaults() -> dict:
+    from epsd3 import scenes
+
+    return {k: p.default for k, p in inspect.signature(scenes.rolling_sphere).parameters.items()}
 
 
 def _demo(args: argparse.Namespace) -> int:
@@ -126,25 +131,26 @@ def _demo(args: argparse.Namespace) -> int:
 def _demo_roll(args: argparse.Namespace) -> int:
     from epsd3 import scenes
 
-    v0 = ROLL_V0 if args.v0 is None else args.v0
-    mu = ROLL_MU if args.mu is None else args.mu
-    eta_r = ROLL_ETA_R if args.eta_r is None else args.eta_r
+    d = _rolling_sphere_defaults()
+    v0 = d["v0"] if args.v0 is None else args.v0
+    mu = d["mu"] if args.mu is None else args.mu
+    eta_r = d["eta_r"] if args.eta_r is None else args.eta_r
     dt = ROLL_DT if args.dt is None else args.dt
     if not v0 > 0 or not dt > 0 or not mu >= 0 or not eta_r >= 0:
         raise InputError("`--v0` and `--dt` must be positive, `--mu` and `--eta-r` >= 0")
     g = scenes.G
     sim = scenes.rolling_sphere(v0=v0, mu=mu, rmu=args.rmu, eta_r=eta_r,
-                                rolling_stiffness=args.k_fac, dt=dt, g=g, **ROLL_SCENE)
-    radius = ROLL_SCENE["radius"]
+                                rolling_stiffness=args.k_fac, dt=dt, g=g)
+    radius = d["radius"]
     overlap = radius - float(sim.particles.x[2, 0])
     a_est = scenes.deceleration_estimate(args.rmu, g)
     x_est = scenes.stopping_distance_estimate(v0, args.rmu, g)
     t_est = v0 / a_est
     print("epsd3 demo: a sphere rolling to rest on a plane "
           "(hertz, tangential history, rolling_friction epsd3)")
-    print(f"  R = {radius:g} m, rho = {ROLL_SCENE['density']:g} kg/m^3, "
-          f"Y = {ROLL_SCENE['youngs_modulus']:g} Pa, nu = {ROLL_SCENE['poisson_ratio']:g}, "
-          f"e = {ROLL_SCENE['restitution']:g}, mu = {mu:g}, rmu = {args.rmu:g},")
+    print(f"  R = {radius:g} m, rho = {d['density']:g} kg/m^3, "
+          f"Y = {d['youngs_modulus']:g} Pa, nu = {d['poisson_ratio']:g}, "
+          f"e = {d['restitution']:g}, mu = {mu:g}, rmu = {args.rmu:g},")
     print(f"  eta_r = {eta_r:g}, rollingStiffness = {args.k_fac:g}, g = {g:g} m/s^2, "
           f"dt = {dt:g} s")
     print(f"  start: v0 = {v0:g} m/s, omega0 = v0/R = {v0 / radius:g} rad/s, at the static "
