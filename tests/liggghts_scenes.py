@@ -169,14 +169,15 @@ def deviation(ref: np.ndarray, got: np.ndarray) -> float:
 
 def sphere_on_plane(*, v=(0.3, 0.1, 0.0), omega=(1.0, 20.0, 3.0), rmu=0.1, eta_r=0.3, mu=0.5,
                     e=0.5, Y=1e7, k_fac=2.25, normal="hertz", torsion=False, steps=600,
-                    dt=1e-5, dimension=3, **extra) -> dict:
-    """One sphere (R 10 mm) resting on a plane, with the given initial motion."""
+                    dt=1e-5, dimension=3, height=0.00999, **extra) -> dict:
+    """One sphere (R 10 mm) with its centre at ``height`` above a plane (resting on it by
+    default), with the given initial motion."""
     r, rho = 0.01, 2500.0
     if dimension == 2:
-        x = (0.0, 0.00999, 0.0)
+        x = (0.0, height, 0.0)
         v, omega = (v[0], 0.0, 0.0), (0.0, 0.0, omega[2])
     else:
-        x = (0.0, 0.0, 0.00999)
+        x = (0.0, 0.0, height)
     s = {"Y": [Y], "nu": [0.3], "e": [[e]], "mu": [[mu]], "rmu": [[rmu]], "eta_r": [[eta_r]],
          "k_fac": k_fac, "normal": normal, "v_char": 0.5, "torsion": torsion, "dt": dt,
          "steps": steps, "skin": 0.002, "gravity": True, "wall": 0.0, "dimension": dimension,

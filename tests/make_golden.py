@@ -38,6 +38,10 @@ GOLDEN = {
     "pair_plane_2d": scenes.pair_on_plane(dimension=2),
     "pair_plane_limitforce_no_tdamp": scenes.pair_on_plane(limit_force=True,
                                                            tangential_damping=False),
+    # bounces: the wall history must be forgotten at every take-off (spec 6.2)
+    "sphere_bouncing_spin": scenes.sphere_on_plane(height=0.0102, v=(0.2, 0.05, -0.3),
+                                                   omega=(3.0, -40.0, 8.0), e=0.9,
+                                                   steps=12000),
 }
 
 

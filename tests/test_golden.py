@@ -2,7 +2,8 @@
 
 The scenes cover what the shared reference runs do not: 2D discs on a ``yplane`` with
 ``enforce2d``, Hooke with ``torsionTorque on`` on a wall, two types on a wall, and
-``limitForce on`` with ``tangential_damping off``. Each file stores its own tolerance.
+``limitForce on`` with ``tangential_damping off``, and a spinning sphere bouncing (the wall
+history forgotten at each take-off). Each file stores its own tolerance.
 """
 
 from __future__ import annotations
@@ -19,7 +20,7 @@ GOLDEN = sorted((Path(__file__).parent / "data" / "golden").glob("*.npz"))
 
 
 def test_golden_files_exist() -> None:
-    assert len(GOLDEN) >= 6
+    assert len(GOLDEN) >= 7
 
 
 @pytest.mark.parametrize("path", GOLDEN, ids=lambda p: p.stem)
