@@ -7,6 +7,7 @@ and says how to fix it.
 from __future__ import annotations
 
 __all__ = [
+    "CannotTell",
     "Epsd3Error",
     "InputError",
     "InstabilityError",
@@ -15,6 +16,7 @@ __all__ = [
     "ParseError",
     "PropertyError",
     "TimestepWarning",
+    "UnsupportedError",
 ]
 
 
@@ -99,6 +101,28 @@ class ParseError(Epsd3Error, ValueError):
         self.text = text
 
 
+class UnsupportedError(ParseError):
+    """A LIGGGHTS command or keyword that epsd3 does not follow (LIGGGHTS may well accept it).
+
+    ``epsd3 run`` stops on it with the file, line and reason; ``epsd3 check`` turns it into
+    the verdict "cannot tell", never into "LIGGGHTS would refuse".
+    """
+
+
+class CannotTell(Exception):  # noqa: N818 (a verdict, not a failure)
+    """epsd3 cannot know what LIGGGHTS would do here (a value that needs the run's state).
+
+    Raised by the dry run behind ``epsd3 check`` where a formula reads the state of a
+    simulation it did not step, or a command's effect is not followed. Deliberately not an
+    :class:`Epsd3Error`: it must pass through every handler that reports input errors.
+
+    Parameters
+    ----------
+    reason : str
+        What could not be known, e.g. ``"x[1] after a run that check does not step"``.
+    """
+
+
 class InstabilityError(Epsd3Error, FloatingPointError):
     """A run went unstable: a particle moved or turned too far in one step, or went NaN.
 
@@ -137,3 +161,7 @@ class TimestepWarning(UserWarning):
     The message names the mode, the type pair, the largest safe time step and the fix
     (:func:`epsd3.timestep.warn_if_unsafe`).
     """
+
+
+class LiggghtsRefusal(ParseError):
+    """LIGGGHTS 3.8.0 itself stops with ``ERROR:`` on this command (its own message)."""
