@@ -163,5 +163,5 @@ class TimestepWarning(UserWarning):
     """
 
 
-class LiggghtsRefusal(ParseError):
+class LiggghtsRefusal(ParseError):  # noqa: N818 (the name the lead codes against)
     """LIGGGHTS 3.8.0 itself stops with ``ERROR:`` on this command (its own message)."""
