@@ -8,11 +8,13 @@ from __future__ import annotations
 
 __all__ = [
     "CannotTell",
+    "CheckpointError",
     "Epsd3Error",
     "InputError",
     "InstabilityError",
     "LiggghtsCompatibilityWarning",
     "MissingPropertyError",
+    "OutputError",
     "ParseError",
     "PropertyError",
     "TimestepWarning",
@@ -139,16 +141,22 @@ class InstabilityError(Epsd3Error, FloatingPointError):
     last_good_step : int or None
         Step of the last state that passed the checks.
     path : str or None
-        The checkpoint file holding that state (:func:`epsd3.checkpoint.load_checkpoint`).
+        The checkpoint file holding that state (:func:`epsd3.checkpoint.load_checkpoint`),
+        None when it was kept in memory only or could not be written.
+    state : dict of str to ndarray or None
+        That state itself (:func:`epsd3.checkpoint.restore_state` puts it back into the
+        simulation, :func:`epsd3.checkpoint.write_state` writes it).
     """
 
     def __init__(self, message: str, *, step: int, particle: int,
-                 last_good_step: int | None = None, path: str | None = None) -> None:
+                 last_good_step: int | None = None, path: str | None = None,
+                 state: dict | None = None) -> None:
         super().__init__(message)
         self.step = step
         self.particle = particle
         self.last_good_step = last_good_step
         self.path = path
+        self.state = state
 
 
 class LiggghtsCompatibilityWarning(UserWarning):
@@ -165,3 +173,21 @@ class TimestepWarning(UserWarning):
 
 class LiggghtsRefusal(ParseError):  # noqa: N818 (the name the lead codes against)
     """LIGGGHTS 3.8.0 itself stops with ``ERROR:`` on this command (its own message)."""
+
+
+class CheckpointError(InputError):
+    """A checkpoint file cannot be read or does not hold a valid state for the simulation.
+
+    Raised by :func:`epsd3.checkpoint.load_checkpoint` for a missing, truncated or tampered
+    file and for contents that are not a physical state (wrong names, shapes or dtypes, NaN
+    or inf, masses or radii that are not positive, ...). The message names the file and
+    the array.
+    """
+
+
+class OutputError(Epsd3Error, OSError):
+    """A file epsd3 writes (a dump, a checkpoint) could not be written.
+
+    The message names the file, the operating system's reason and what the file still
+    holds (a dump keeps its complete frames only).
+    """
