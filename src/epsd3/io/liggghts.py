@@ -22,19 +22,23 @@ from __future__ import annotations
 import itertools
 import os
 import re
+import stat
 from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
 
-from epsd3.errors import ParseError
+from epsd3.errors import ParseError, UnsupportedError
 from epsd3.properties import LIGGGHTS_ROLLING_STIFFNESS, STYLES, PropertyRegistry
 
 __all__ = [
     "LIGGGHTS_MODELS",
+    "MAX_SCRIPT_BYTES",
     "Command",
     "ContactModel",
     "PropertyFix",
+    "ScriptFileError",
     "WallGran",
+    "decode_script",
     "liggghts_float",
     "liggghts_int",
     "parse_contact_model",
@@ -43,6 +47,7 @@ __all__ = [
     "parse_script",
     "parse_wall_gran",
     "read_script",
+    "read_script_bytes",
     "registry_from_script",
     "registry_to_text",
     "scan_script",
@@ -87,6 +92,10 @@ class Command:
         """A :class:`ParseError` for this command, with path, line and text."""
         return ParseError(message, path=self.path, line=self.line, text=self.text)
 
+    def unsupported(self, message: str) -> UnsupportedError:
+        """An :class:`UnsupportedError` for this command: epsd3 does not follow it."""
+        return UnsupportedError(message, path=self.path, line=self.line, text=self.text)
+
     def to_float(self, word: str) -> float:
         """:func:`liggghts_float` of a word of this command; ParseError if not a number."""
         try:
@@ -102,6 +111,66 @@ class Command:
             raise self.error(f"{exc}: {word!r}") from None
 
 
+#: Largest script (or included file) read, in bytes; real decks are a few kB.
+MAX_SCRIPT_BYTES = 16 * 1024 * 1024
+
+
+class ScriptFileError(ParseError):
+    """A script or included file cannot be read (missing, a folder, too large, unreadable)."""
+
+
+def read_script_bytes(path: str | os.PathLike[str], *, limit: int = MAX_SCRIPT_BYTES,
+                      shown: str | None = None, line: int | None = None,
+                      text: str | None = None) -> bytes:
+    """The bytes of a script file, refusing what cannot be a script before reading it all.
+
+    Parameters
+    ----------
+    path : path-like
+        The file.
+    limit : int
+        Largest size in bytes (:data:`MAX_SCRIPT_BYTES`).
+    shown, line, text : optional
+        File, line and command that asked for the file (``include``, ``jump``), for messages.
+
+    Raises
+    ------
+    ScriptFileError
+        Missing, a folder, unreadable, or larger than ``limit`` (also for endless devices such
+        as ``/dev/zero``, which are read only up to the limit).
+    """
+    name = os.fspath(path)
+
+    def fail(reason: str) -> ScriptFileError:
+        return ScriptFileError(f"Cannot open input script {name}: {reason}", path=shown,
+                               line=line, text=text)
+
+    try:
+        info = os.stat(name)
+    except OSError as exc:
+        raise fail(exc.strerror or type(exc).__name__) from None
+    if stat.S_ISDIR(info.st_mode):
+        raise fail("it is a folder")
+    if stat.S_ISREG(info.st_mode) and info.st_size > limit:
+        raise fail(f"{info.st_size} bytes, more than the {limit}-byte limit of epsd3")
+    try:
+        with open(name, "rb") as handle:
+            data = handle.read(limit + 1)
+    except OSError as exc:
+        raise fail(exc.strerror or type(exc).__name__) from None
+    if len(data) > limit:
+        raise fail(f"more than the {limit}-byte limit of epsd3 (is it a script?)")
+    return data
+
+
+def decode_script(data: bytes) -> str:
+    """Script bytes as text: UTF-8 if valid, else Latin-1 (one character per byte)."""
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError:
+        return data.decode("latin-1")
+
+
 def read_script(path: str | os.PathLike[str]) -> list[Command]:
     """Read the commands of a script file.
 
@@ -110,7 +179,7 @@ def read_script(path: str | os.PathLike[str]) -> list[Command]:
     ParseError
         At the first malformed line (unbalanced quotes, quote not followed by a blank).
     """
-    return parse_script(Path(path).read_text(), path=os.fspath(path))
+    return parse_script(decode_script(read_script_bytes(path)), path=os.fspath(path))
 
 
 def parse_script(text: str, *, path: str | None = None) -> list[Command]:
@@ -373,10 +442,16 @@ def registry_to_text(registry: PropertyRegistry, *, liggghts_names: bool = False
 
 
 def registry_from_script(source: str | os.PathLike[str]) -> PropertyRegistry:
-    """A registry from script text or file; see :meth:`PropertyRegistry.from_liggghts`."""
-    if isinstance(source, os.PathLike) or ("\n" not in source and Path(source).is_file()):
+    """A registry from script text or file; see :meth:`PropertyRegistry.from_liggghts`.
+
+    ``source`` is a file name if it is path-like, names an existing file, or is one word
+    without blanks or newlines (a mistyped file name then raises :class:`ScriptFileError`
+    instead of being read as script text); anything else is script text.
+    """
+    if isinstance(source, os.PathLike) or ("\n" not in source and (
+            Path(source).is_file() or not any(c in _BLANK for c in source.strip()))):
         path: str | None = os.fspath(source)
-        text = Path(source).read_text()
+        text = decode_script(read_script_bytes(source))
     else:
         path, text = None, source
     commands = parse_script(text, path=path)

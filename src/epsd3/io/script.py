@@ -69,17 +69,17 @@ import numpy as np
 from epsd3.errors import Epsd3Error, InputError, ParseError
 from epsd3.guard import Guard
 from epsd3.io.dump import CUSTOM_KEYWORDS, Dump, parse_format_word, resolve
+from epsd3.io.frontend import Frontend
 from epsd3.io.liggghts import (
     Command,
     parse_pair_style,
     parse_property_fix,
     parse_script,
     parse_wall_gran,
-    read_script,
     type_bounds,
 )
 from epsd3.io.liggghts import ContactModel as ParsedModel
-from epsd3.io.variables import FormulaError, Variables
+from epsd3.io.variables import Variables
 from epsd3.model import ContactModel
 from epsd3.neighbors import NeighborSettings, PairList
 from epsd3.particles import Particles, mass_from_density
@@ -103,9 +103,6 @@ _UNSUPPORTED = {
                 "subset of epsd3: use set ... vx vy vz or the Velocities section of read_data",
     "displace_atoms": "outside the subset of epsd3: use set ... x y z",
     "delete_atoms": "outside the subset of epsd3",
-    **{c: "input-script control commands are outside the subset of epsd3: expand the script "
-          "first" for c in ("include", "jump", "label", "next", "if", "print", "echo", "log",
-                            "shell", "clear", "quit")},
     **{c: "restart and data-file output are outside the subset of epsd3 (read_data is supported)"
        for c in ("write_restart", "read_restart", "write_data", "write_dump", "restart")},
     "reset_timestep": "outside the subset of epsd3: the timestep runs on across runs",
@@ -216,8 +213,7 @@ def run_script(path: str | os.PathLike[str], *, progress: bool = False,
     runner = ScriptRunner(script.parent, name=os.fspath(path), progress=progress, log=log,
                           precision=precision)
     try:
-        for cmd in read_script(script):
-            runner.execute(cmd)
+        runner.frontend.run_file(script, name=os.fspath(path))
     finally:
         runner.close()
     return runner.result(script)
@@ -406,6 +402,9 @@ class ScriptRunner:
         If set, called as ``on_step(sim)`` after every step of every run, with the
         :class:`~epsd3.simulation.Simulation` at the end of that step (used by
         :mod:`epsd3.tradeoff` to measure along a run; None costs nothing).
+    last_good : pathlib.Path or None
+        Where the guard of a run writes the last good state when the run goes unstable
+        (:class:`~epsd3.guard.Guard`; the script's folder by default); None writes nothing.
 
     Examples
     --------
@@ -474,10 +473,40 @@ class ScriptRunner:
         self._next_dump = 0
         self._next_thermo = 0
         self.on_step: Callable[[Simulation], None] | None = None
+        self.last_good: Path | None = self.folder
+        self.frontend = Frontend(self, folder=self.folder, log=self.log)
 
     # ------------------------------------------------------------------ public
+    @property
+    def context(self) -> ScriptRunner:
+        """The state formulas see: this runner (:class:`~epsd3.io.variables.VariableContext`)."""
+        return self
+
     def execute(self, cmd: Command) -> None:
-        """Run one command.
+        """Run one command as read by :func:`~epsd3.io.liggghts.parse_script`.
+
+        ``$`` variables are substituted first; control commands (``variable``, ``if``,
+        ``include``...) go to :attr:`frontend`. Scripts with loops and jumps need
+        :func:`run_script`, which reads them line by line.
+
+        Raises
+        ------
+        ParseError
+            With the command's file, line and text.
+        """
+        if cmd.triple_quoted:
+            raise cmd.error("Input line quote not followed by whitespace (LIGGGHTS 3.8.0 "
+                            "does not support triple quotes)")
+        if cmd.substitutes:
+            cmd = self._substitute(cmd)
+        self.frontend.execute(cmd)
+
+    def clear(self, cmd: Command) -> None:
+        """``clear`` is outside the subset: a new script is a new ``epsd3 run``."""
+        raise cmd.unsupported(f"clear is {_SUBSET}: split the script at the clear")
+
+    def command(self, cmd: Command) -> None:
+        """Run one substituted, non-control command (the front end's backend call).
 
         Raises
         ------
@@ -486,11 +515,6 @@ class ScriptRunner:
         """
         self._cmd = cmd
         try:
-            if cmd.triple_quoted:
-                raise cmd.error("LIGGGHTS 3.8.0 does not support triple quotes")
-            if cmd.substitutes:
-                cmd = self._substitute(cmd)
-                self._cmd = cmd
             handler = getattr(self, "_c_" + cmd.name.replace("/", "_"), None)
             if handler is None or cmd.name.startswith("_"):
                 why = _UNSUPPORTED.get(cmd.name, _SUBSET)
@@ -592,30 +616,8 @@ class ScriptRunner:
         self.log.write(text + "\n")
 
     def _substitute(self, cmd: Command) -> Command:
-        """``$x`` and ``${name}`` outside quotes, as ``Input::substitute``."""
-        out, i, quote, text = [], 0, "", cmd.text
-        while i < len(text):
-            c = text[i]
-            if c in "\"'" and (not quote or quote == c):
-                quote = "" if quote else c
-            if c == "$" and not quote:
-                if i + 1 < len(text) and text[i + 1] == "{":
-                    end = text.find("}", i + 2)
-                    if end < 0:
-                        raise cmd.error("Invalid variable name: ${ without }")
-                    name, i = text[i + 2:end], end + 1
-                elif i + 1 < len(text):
-                    name, i = text[i + 1], i + 2
-                else:
-                    raise cmd.error("Invalid variable name: $ at the end of the line")
-                try:
-                    out.append(self.variables.retrieve(name, self))
-                except FormulaError as exc:
-                    raise cmd.error(str(exc)) from None
-                continue
-            out.append(c)
-            i += 1
-        new = parse_script("".join(out), path=cmd.path)
+        """``$x``, ``${name}``, ``$(expr)`` of a command read ahead by ``parse_script``."""
+        new = parse_script(self.frontend._substituted(cmd, cmd.text), path=cmd.path)
         if len(new) != 1:
             raise cmd.error("substituted command is empty")
         return Command(new[0].name, new[0].args, cmd.line, new[0].text, cmd.path, False,
@@ -653,7 +655,7 @@ class ScriptRunner:
         if len(cmd.args) != 1:
             raise cmd.error("Illegal units command")
         if cmd.args[0] not in ("si", "cgs"):
-            raise cmd.error(f"units {cmd.args[0]} is {_SUBSET}: epsd3's contact laws use "
+            raise cmd.unsupported(f"units {cmd.args[0]} is {_SUBSET}: epsd3's contact laws use "
                             "unit factors of 1 (use si or cgs)")
         self.units = cmd.args[0]
 
@@ -668,7 +670,7 @@ class ScriptRunner:
         if self.box_lo is not None:
             raise cmd.error("Atom_style command after simulation box is defined")
         if cmd.args not in (("granular",), ("sphere",)):
-            raise cmd.error(f"atom_style {' '.join(cmd.args)} is {_SUBSET} (use granular)")
+            raise cmd.unsupported(f"atom_style {' '.join(cmd.args)} is {_SUBSET} (use granular)")
         self.atom_style = "granular"
 
     def _c_boundary(self, cmd: Command) -> None:
@@ -684,11 +686,11 @@ class ScriptRunner:
             if ("p" in pair) and pair != "pp":
                 raise cmd.error("Both sides of boundary must be periodic")
             if pair[0] in "sm" or pair[1] in "sm":
-                raise cmd.error("shrink-wrapped boundaries (s, m) are " + _SUBSET
+                raise cmd.unsupported("shrink-wrapped boundaries (s, m) are " + _SUBSET
                                 + ": use f with a box that holds the scene")
             if pair == "pp" and d < 2:
-                raise cmd.error("periodic boundaries are " + _SUBSET + " (epsd3's stepper has "
-                                "no periodic images); only z may be periodic, in 2D")
+                raise cmd.unsupported("periodic boundaries are " + _SUBSET + " (epsd3's stepper "
+                                      "has no periodic images); only z may be periodic, in 2D")
         self.boundary = letters
 
     def _c_newton(self, cmd: Command) -> None:
@@ -711,7 +713,7 @@ class ScriptRunner:
             elif args[i] == "cutoff":
                 cmd.to_float(args[i + 1])
             else:
-                raise cmd.error(f"communicate keyword {args[i]!r} is {_SUBSET}")
+                raise cmd.unsupported(f"communicate keyword {args[i]!r} is {_SUBSET}")
             i += 2
 
     def _c_atom_modify(self, cmd: Command) -> None:
@@ -724,14 +726,14 @@ class ScriptRunner:
                 self.atom_map, i = True, i + 2
             elif key == "id" and i + 1 < len(args) and args[i + 1] in ("yes", "no"):
                 if args[i + 1] == "no":
-                    raise cmd.error("atom_modify id no is " + _SUBSET)
+                    raise cmd.unsupported("atom_modify id no is " + _SUBSET)
                 i += 2
             elif key == "sort" and i + 2 < len(args):
                 cmd.to_int(args[i + 1])
                 cmd.to_float(args[i + 2])
                 i += 3
             else:
-                raise cmd.error(f"atom_modify keyword {key!r} is {_SUBSET} or malformed")
+                raise cmd.unsupported(f"atom_modify keyword {key!r} is {_SUBSET} or malformed")
 
     def _c_soft_particles(self, cmd: Command) -> None:
         self.soft_particles = self._yes_no(cmd)
@@ -755,7 +757,7 @@ class ScriptRunner:
         if len(args) < 2:
             raise cmd.error("Illegal region command")
         if args[1] != "block":
-            raise cmd.error(f"region style {args[1]} is {_SUBSET} (use block)")
+            raise cmd.unsupported(f"region style {args[1]} is {_SUBSET} (use block)")
         if len(args) < 8:
             raise cmd.error("Illegal region command")
         if args[0] in self.regions:
@@ -770,7 +772,7 @@ class ScriptRunner:
             elif args[i] == "side" and args[i + 1] in ("in", "out"):
                 interior = args[i + 1] == "in"
             else:
-                raise cmd.error(f"region keyword {args[i]!r} is {_SUBSET} or malformed")
+                raise cmd.unsupported(f"region keyword {args[i]!r} is {_SUBSET} or malformed")
             i += 2
         bounds = []
         for k, word in enumerate(args[2:8]):
@@ -815,7 +817,7 @@ class ScriptRunner:
             raise cmd.error("Cannot run 2d simulation with nonperiodic Z dimension")
         periodic = [d for d in range(3) if self.boundary[2 * d] == "p"]
         if periodic and (periodic != [2] or self.dimension != 2):
-            raise cmd.error("periodic boundaries are " + _SUBSET + " (epsd3's stepper has no "
+            raise cmd.unsupported("periodic boundaries are " + _SUBSET + " (epsd3's stepper has no "
                             "periodic images); only z may be periodic, in 2D")
         self.box_lo, self.box_hi, self.ntypes = lo, hi, ntypes
         self.registry = PropertyRegistry(ntypes, self.units, self.soft_particles,
@@ -834,7 +836,7 @@ class ScriptRunner:
             self.lattice = None
             return
         if style not in _LATTICE_BASIS:
-            raise cmd.error(f"lattice style {style} is {_SUBSET} or illegal")
+            raise cmd.unsupported(f"lattice style {style} is {_SUBSET} or illegal")
         if (self.dimension == 2) != (style in ("sq", "sq2", "hex")):
             raise cmd.error("Lattice style incompatible with simulation dimension")
         scale = cmd.to_float(args[1])
@@ -866,7 +868,7 @@ class ScriptRunner:
                     raise cmd.error("Lattice spacings are invalid")
                 i += 4
             else:
-                raise cmd.error(f"lattice keyword {key!r} is {_SUBSET} or malformed")
+                raise cmd.unsupported(f"lattice keyword {key!r} is {_SUBSET} or malformed")
         ox, oy, oz = orient
         if ox @ oy or oy @ oz or ox @ oz:
             raise cmd.error("Lattice orient vectors are not orthogonal")
@@ -898,7 +900,7 @@ class ScriptRunner:
             raise cmd.error("Invalid atom type in create_atoms command")
         style = args[1]
         if style == "random":
-            raise cmd.error("create_atoms random: " + _RANDOM)
+            raise cmd.unsupported("create_atoms random: " + _RANDOM)
         if style == "single":
             if len(args) < 5:
                 raise cmd.error("Illegal create_atoms command")
@@ -928,7 +930,7 @@ class ScriptRunner:
             elif key == "remap" and i + 1 < len(args) and args[i + 1] in ("yes", "no"):
                 i += 2
             else:
-                raise cmd.error(f"create_atoms keyword {key!r} is {_SUBSET} or malformed")
+                raise cmd.unsupported(f"create_atoms keyword {key!r} is {_SUBSET} or malformed")
         assert self.box_lo is not None and self.box_hi is not None
         lo, hi = self.box_lo.copy(), self.box_hi.copy()
         if style == "single":
@@ -984,7 +986,7 @@ class ScriptRunner:
         if self.atom_style is None:
             raise cmd.error("atom_style granular must come before read_data")
         if len(cmd.args) != 1:
-            raise cmd.error(f"read_data keywords are {_SUBSET}: give only the file name")
+            raise cmd.unsupported(f"read_data keywords are {_SUBSET}: give only the file name")
         path = resolve(self.folder, cmd.args[0])
         lines = path.read_text().split("\n")
         name = os.fspath(path)
@@ -1128,9 +1130,9 @@ class ScriptRunner:
         while i < len(args):
             key = args[i]
             if key in ("type/fraction", "dipole/random", "quat/random"):
-                raise cmd.error(f"set {key}: " + _RANDOM)
+                raise cmd.unsupported(f"set {key}: " + _RANDOM)
             if key not in (*vectors, "type", "mass", "diameter", "density"):
-                raise cmd.error(f"set keyword {key!r} is {_SUBSET}")
+                raise cmd.unsupported(f"set keyword {key!r} is {_SUBSET}")
             if i + 1 >= len(args):
                 raise cmd.error("Illegal set command")
             word = args[i + 1]
@@ -1260,7 +1262,7 @@ class ScriptRunner:
                 both = np.logical_and.reduce(others)
                 mask |= both
         else:
-            raise cmd.error(f"group style {style!r} is {_SUBSET}")
+            raise cmd.unsupported(f"group style {style!r} is {_SUBSET}")
         self.groups[name] = mask
         self._message(f"{int(mask.sum())} atoms in group {name}")
 
@@ -1274,19 +1276,19 @@ class ScriptRunner:
 
     def _model(self, cmd: Command, parsed: ParsedModel) -> ContactModel:
         if parsed.normal not in ("hertz", "hooke"):
-            raise cmd.error(f"model {parsed.normal} is {_SUBSET} (use hertz or hooke)")
+            raise cmd.unsupported(f"model {parsed.normal} is {_SUBSET} (use hertz or hooke)")
         if parsed.tangential not in ("history", None):
-            raise cmd.error(f"tangential {parsed.tangential} is {_SUBSET} (use history)")
+            raise cmd.unsupported(f"tangential {parsed.tangential} is {_SUBSET} (use history)")
         if parsed.cohesion is not None:
-            raise cmd.error(f"cohesion {parsed.cohesion} is {_SUBSET}")
+            raise cmd.unsupported(f"cohesion {parsed.cohesion} is {_SUBSET}")
         if parsed.rolling not in ("epsd3", None):
-            raise cmd.error(f"rolling_friction {parsed.rolling} is {_SUBSET} (use epsd3)")
+            raise cmd.unsupported(f"rolling_friction {parsed.rolling} is {_SUBSET} (use epsd3)")
         if parsed.surface != "default":
-            raise cmd.error(f"surface {parsed.surface} is {_SUBSET}")
+            raise cmd.unsupported(f"surface {parsed.surface} is {_SUBSET}")
         known = ("torsionTorque", "tangential_damping", "limitForce")
         for key, on in parsed.settings:
             if key not in known and on:
-                raise cmd.error(f"{key} on is {_SUBSET}")
+                raise cmd.unsupported(f"{key} on is {_SUBSET}")
         try:
             return ContactModel(parsed.normal, parsed.tangential, parsed.rolling,
                                 torsion_torque=parsed.setting("torsionTorque"),
@@ -1305,7 +1307,7 @@ class ScriptRunner:
         lo1, hi1 = type_bounds(cmd.args[0], self.ntypes)
         lo2, hi2 = type_bounds(cmd.args[1], self.ntypes)
         if (lo1, hi1, lo2, hi2) != (1, self.ntypes, 1, self.ntypes):
-            raise cmd.error("pair_coeff for a subset of the type pairs is " + _SUBSET
+            raise cmd.unsupported("pair_coeff for a subset of the type pairs is " + _SUBSET
                             + " (use pair_coeff * *)")
         self.pair_coeff = True
 
@@ -1334,29 +1336,30 @@ class ScriptRunner:
             rec.data["name"] = pf.name
         elif style == "gravity":
             if len(words) != 5 or words[1] != "vector":
-                raise cmd.error("fix gravity is supported as 'fix ID group gravity MAG vector "
-                                "X Y Z' (other styles and variables are " + _SUBSET + ")")
+                raise cmd.unsupported("fix gravity is supported as 'fix ID group gravity MAG "
+                                      "vector X Y Z' (other styles and variables are "
+                                      + _SUBSET + ")")
             if words[0].startswith("v_"):
-                raise cmd.error("fix gravity with a variable magnitude is " + _SUBSET)
+                raise cmd.unsupported("fix gravity with a variable magnitude is " + _SUBSET)
             rec.data["mag"] = cmd.to_float(words[0])
             rec.data["dir"] = tuple(cmd.to_float(w) for w in words[2:5])
         elif style == "wall/gran":
             wall = parse_wall_gran(cmd, self.ntypes)
             if wall.primitive not in ("xplane", "yplane", "zplane"):
                 what = wall.primitive or "mesh"
-                raise cmd.error(f"fix wall/gran {what} walls are {_SUBSET} (use primitive "
+                raise cmd.unsupported(f"fix wall/gran {what} walls are {_SUBSET} (use primitive "
                                 "xplane, yplane or zplane)")
             extra = [w for w in words if w in ("store_force", "store_force_contact",
                                                 "track_energy", "temperature", "contact_area")]
             if extra:
-                raise cmd.error(f"fix wall/gran keyword {extra[0]!r} is {_SUBSET}")
+                raise cmd.unsupported(f"fix wall/gran keyword {extra[0]!r} is {_SUBSET}")
             rec.data["wall"] = wall
             rec.data["model"] = self._model(cmd, wall.model)
         elif style == "addforce":
             if len(words) < 3:
                 raise cmd.error("Illegal fix addforce command")
             if len(words) > 3:
-                raise cmd.error(f"fix addforce keyword {words[3]!r} is {_SUBSET}")
+                raise cmd.unsupported(f"fix addforce keyword {words[3]!r} is {_SUBSET}")
             parts: list[tuple[str, float | str]] = []
             for w in words[:3]:
                 if w.startswith("v_"):
@@ -1366,11 +1369,12 @@ class ScriptRunner:
             rec.data["parts"] = parts
         elif style == "nve/sphere":
             if words:
-                raise cmd.error(f"fix nve/sphere keyword {words[0]!r} is {_SUBSET}")
+                raise cmd.unsupported(f"fix nve/sphere keyword {words[0]!r} is {_SUBSET}")
             others = [f.fix_id for f in self.fixes.values()
                       if f.style == "nve/sphere" and f.fix_id != fix_id]
             if others:
-                raise cmd.error(f"a second integrator (besides fix {others[0]}) is " + _SUBSET)
+                raise cmd.unsupported(f"a second integrator (besides fix {others[0]}) is "
+                                      + _SUBSET)
         elif style == "enforce2d":
             if words:
                 raise cmd.error("Illegal fix enforce2d command")
@@ -1378,9 +1382,9 @@ class ScriptRunner:
                 raise cmd.error("Cannot use fix enforce2d with 3d simulation")
         elif style in ("insert/pack", "insert/stream", "insert/rate/region",
                        "particletemplate/sphere", "particledistribution/discrete"):
-            raise cmd.error(f"fix {style}: " + _RANDOM)
+            raise cmd.unsupported(f"fix {style}: " + _RANDOM)
         else:
-            raise cmd.error(f"fix style {style} is {_SUBSET}")
+            raise cmd.unsupported(f"fix style {style} is {_SUBSET}")
         if old is not None and style == "wall/gran":
             self._wall_hist.pop(fix_id, None)
         self.fixes[fix_id] = rec
@@ -1444,13 +1448,8 @@ class ScriptRunner:
             elif key in ("page", "one", "binsize"):
                 cmd.to_float(value)  # memory and binning only: no effect on results
             else:
-                raise cmd.error(f"neigh_modify keyword {key!r} is {_SUBSET} or malformed")
+                raise cmd.unsupported(f"neigh_modify keyword {key!r} is {_SUBSET} or malformed")
             i += 2
-
-    def _c_variable(self, cmd: Command) -> None:
-        if len(cmd.args) < 2:
-            raise cmd.error("Illegal variable command")
-        self.variables.define(cmd.args[0], cmd.args[1], *cmd.args[2:])
 
     # ------------------------------------------------------------------ computes
     def _c_compute(self, cmd: Command) -> None:
@@ -1485,11 +1484,11 @@ class ScriptRunner:
                     continue
                 m = _REF.match(w)
                 if m is None:
-                    raise cmd.error(f"compute reduce input {w!r} is {_SUBSET} (x y z vx vy vz "
-                                    "fx fy fz c_ID v_name)")
+                    raise cmd.unsupported(f"compute reduce input {w!r} is {_SUBSET} (x y z vx vy "
+                                          "vz fx fy fz c_ID v_name)")
                 kind, ref, idx = m.group(1), m.group(2), int(m.group(3) or 0)
                 if kind == "f":
-                    raise cmd.error("compute reduce of a fix is " + _SUBSET)
+                    raise cmd.unsupported("compute reduce of a fix is " + _SUBSET)
                 if kind == "c":
                     other = self.computes.get(ref)
                     if other is None:
@@ -1509,7 +1508,7 @@ class ScriptRunner:
                 raise cmd.error("only one compute pair/gran/local is allowed per pair style")
             rec.data["keys"] = self._pgl_keys(cmd, words)
         else:
-            raise cmd.error(f"compute style {style} is {_SUBSET}")
+            raise cmd.unsupported(f"compute style {style} is {_SUBSET}")
         self.computes[cid] = rec
 
     _PGL = ("pos", "vel", "id", "force", "force_normal", "force_tangential", "torque",
@@ -1521,7 +1520,7 @@ class ScriptRunner:
             return ("pos", "vel", "id", "force", "torque", "history", "contactArea")
         for w in words:
             if w in ("heatFlux", "ms_id", "verbose"):
-                raise cmd.error(f"compute pair/gran/local keyword {w!r} is {_SUBSET}")
+                raise cmd.unsupported(f"compute pair/gran/local keyword {w!r} is {_SUBSET}")
             if w not in self._PGL:
                 raise cmd.error("Compute pair/gran/local: illegal/unrecognized keyword "
                                 f"{w!r}")
@@ -1678,7 +1677,7 @@ class ScriptRunner:
         elif args[0] == "custom" and len(args) > 1:
             keywords = args[1:]
         elif args[0] == "multi":
-            raise cmd.error("thermo_style multi is " + _SUBSET + " (use one or custom)")
+            raise cmd.unsupported("thermo_style multi is " + _SUBSET + " (use one or custom)")
         else:
             raise cmd.error("Illegal thermo_style command")
         for w in keywords:
@@ -1686,7 +1685,7 @@ class ScriptRunner:
                 continue
             m = re.match(r"^([cfv])_([^\[]+)(?:\[(\d+)\])?$", w)
             if m is None:
-                raise cmd.error(f"thermo_style keyword {w!r} is {_SUBSET} or invalid")
+                raise cmd.unsupported(f"thermo_style keyword {w!r} is {_SUBSET} or invalid")
             kind, ref, idx = m.group(1), m.group(2), m.group(3)
             if kind == "f":
                 raise cmd.error(f"thermo_style {w}: no supported fix computes thermo values")
@@ -1741,10 +1740,10 @@ class ScriptRunner:
                 i += 2
             elif key == "line" and i + 1 < len(args) and args[i + 1] in ("one", "multi"):
                 if args[i + 1] == "multi":
-                    raise cmd.error("thermo_modify line multi is " + _SUBSET)
+                    raise cmd.unsupported("thermo_modify line multi is " + _SUBSET)
                 i += 2
             else:
-                raise cmd.error(f"thermo_modify keyword {key!r} is {_SUBSET} or malformed")
+                raise cmd.unsupported(f"thermo_modify keyword {key!r} is {_SUBSET} or malformed")
 
     def _thermo_keyword(self, name: str) -> float | int:
         step = self._now()
@@ -1842,13 +1841,13 @@ class ScriptRunner:
         if did in self.dumps:
             raise cmd.error("Reuse of dump ID")
         if style not in ("custom", "local"):
-            raise cmd.error(f"dump style {style} is {_SUBSET} (use custom or local)")
+            raise cmd.unsupported(f"dump style {style} is {_SUBSET} (use custom or local)")
         every = cmd.to_int(args[3])
         if every <= 0:
             raise cmd.error("Illegal dump command: N must be > 0")
         fname = args[4]
         if "%" in fname or fname.endswith((".gz", ".bin")):
-            raise cmd.error(f"dump file {fname!r}: per-processor, gzipped and binary dumps "
+            raise cmd.unsupported(f"dump file {fname!r}: per-processor, gzipped and binary dumps "
                             f"are {_SUBSET}")
         columns = args[5:]
         if not columns:
@@ -1867,14 +1866,14 @@ class ScriptRunner:
             return CUSTOM_KEYWORDS[w]
         m = _REF.match(w)
         if m is None:
-            raise cmd.error(f"dump custom attribute {w!r} is {_SUBSET} or invalid")
+            raise cmd.unsupported(f"dump custom attribute {w!r} is {_SUBSET} or invalid")
         kind, ref, idx = m.groups()
         if kind == "c":
             comp = self.computes.get(ref)
             if comp is None:
                 raise cmd.error("Could not find dump custom compute ID")
             if comp.style != "contact/atom" or idx is not None:
-                raise cmd.error("Dump custom compute does not compute per-atom info "
+                raise cmd.unsupported("Dump custom compute does not compute per-atom info "
                                 "(epsd3: compute contact/atom)")
         elif kind == "v":
             if ref not in self.variables:
@@ -1882,7 +1881,7 @@ class ScriptRunner:
             if self.variables.style(ref) != "atom":
                 raise cmd.error("Dump custom variable is not atom-style variable")
         else:
-            raise cmd.error("dump custom of fix values is " + _SUBSET)
+            raise cmd.unsupported("dump custom of fix values is " + _SUBSET)
         return False
 
     def _local_column(self, cmd: Command, w: str) -> bool:
@@ -1890,7 +1889,7 @@ class ScriptRunner:
             return True
         m = _REF.match(w)
         if m is None or m.group(1) != "c":
-            raise cmd.error(f"Invalid attribute in dump local command: {w!r} ({_SUBSET} "
+            raise cmd.unsupported(f"Invalid attribute in dump local command: {w!r} ({_SUBSET} "
                             "unless index or c_ID[N] of compute pair/gran/local)")
         comp = self.computes.get(m.group(2))
         if comp is None:
@@ -1996,7 +1995,7 @@ class ScriptRunner:
         if not cmd.args:
             raise cmd.error("Illegal run command")
         if len(cmd.args) > 1:
-            raise cmd.error(f"run keyword {cmd.args[1]!r} is {_SUBSET} (use plain run N)")
+            raise cmd.unsupported(f"run keyword {cmd.args[1]!r} is {_SUBSET} (use plain run N)")
         n = cmd.to_int(cmd.args[0])
         if n < 0:
             raise cmd.error("Invalid run command N value")
@@ -2006,7 +2005,7 @@ class ScriptRunner:
     def _build(self, cmd: Command) -> Simulation:
         """Check the setup as LIGGGHTS does at a run, and build the stepper."""
         if self.pair_model is None:
-            raise cmd.error("pair_style gran is required for a run (epsd3 runs granular "
+            raise cmd.unsupported("pair_style gran is required for a run (epsd3 runs granular "
                             "scenes only)")
         if not self.pair_coeff:
             raise cmd.error("All pair coeffs are not set")
@@ -2034,12 +2033,12 @@ class ScriptRunner:
             elif rec.style == "wall/gran":
                 wall = rec.data["wall"]
                 if rec.data["model"] != model:
-                    raise rec.cmd.error(f"fix {rec.fix_id}: the wall's contact model differs "
+                    raise rec.cmd.unsupported(f"fix {rec.fix_id}: the wall's contact model differs "
                                         "from pair_style gran's; epsd3's stepper uses one model "
                                         "for pairs and walls (torsionTorque etc. must match)")
                 if not np.array_equal(mask, all_mask):
-                    raise rec.cmd.error(f"fix {rec.fix_id}: a wall/gran on a group other than "
-                                        "all is " + _SUBSET)
+                    raise rec.cmd.unsupported(f"fix {rec.fix_id}: a wall/gran on a group other "
+                                              "than all is " + _SUBSET)
                 shear = None
                 if wall.shear is not None:
                     shear = ("xyz".index(wall.shear[0]), wall.shear[1])
@@ -2114,8 +2113,7 @@ class ScriptRunner:
             pairs, step = sim.pairs, sim.step
             builds = pairs.builds
             watch = self.on_step
-            last_good = self.folder / "epsd3-last-good.npz"
-            check = Guard(sim, path=last_good).check
+            check = Guard(sim, path=self.last_good).check
             bar = ProgressBar(self.progress, first, last)
             tick = first + bar.every
             while sim.step_count < last:
@@ -2130,7 +2128,7 @@ class ScriptRunner:
                         if out.any():
                             sim = self._after_loss(sim, out, cmd)
                             pairs, step = sim.pairs, sim.step
-                            check = Guard(sim, path=last_good).check
+                            check = Guard(sim, path=self.last_good).check
                     if watch is not None:
                         watch(sim)
                 self._offset = 0
