@@ -100,9 +100,14 @@ def load_golden(name: str) -> tuple[dict, np.ndarray, np.ndarray, float]:
                 float(data["tolerance"]))
 
 
-def compare(scene: dict, steps: np.ndarray, frames: np.ndarray) -> float:
-    """:func:`liggghts_scenes.deviation` of epsd3's run from ``frames`` on ``steps``."""
-    got_steps, got = run_epsd3(scene)
+def compare(run: tuple[np.ndarray, np.ndarray], steps: np.ndarray, frames: np.ndarray
+            ) -> float:
+    """:func:`liggghts_scenes.deviation` of a :func:`run_epsd3` result from ``frames``.
+
+    ``run`` has every step; ``steps`` and ``frames`` (a golden file or a LIGGGHTS run) may
+    have a subset of them.
+    """
+    got_steps, got = run
     index = np.searchsorted(got_steps, steps)
     assert np.array_equal(got_steps[index], steps)
     return scenes.deviation(frames, got[index])
@@ -132,4 +137,4 @@ def regenerate(variants: dict[str, dict], *, every: int, tolerance: float) -> No
                             scene=np.array(json.dumps(scene)),
                             liggghts=np.array(version.strip()), tolerance=np.array(tolerance))
         print(f"{name}: {int(keep.sum())} steps stored, epsd3 deviation "
-              f"{compare(scene, steps[keep], frames[keep]):.1e}")
+              f"{compare(run_epsd3(scene), steps[keep], frames[keep]):.1e}")

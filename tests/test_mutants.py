@@ -68,7 +68,7 @@ def test_matches_liggghts_golden_file(name: str) -> None:
     scene, steps, frames, tol = sv.load_golden(name)
     assert scene == json.loads(json.dumps(VARIANTS[name])), (
         "the scene changed: python tests/test_mutants.py --regenerate")
-    err = sv.compare(scene, steps, frames)
+    err = sv.compare(sv.run_epsd3(scene), steps, frames)
     print(f"{name}: deviation {err:.1e} (tolerance {tol:g})")
     assert err <= tol
 
@@ -78,7 +78,7 @@ def test_matches_liggghts_golden_file(name: str) -> None:
 @pytest.mark.parametrize("name", sorted(VARIANTS))
 def test_matches_liggghts_live(name: str) -> None:
     steps, frames = sv.run_liggghts(VARIANTS[name], sv.LIGGGHTS)
-    err = sv.compare(VARIANTS[name], steps, frames)
+    err = sv.compare(sv.run_epsd3(VARIANTS[name]), steps, frames)
     print(f"{name}: deviation {err:.1e} from a live LIGGGHTS run")
     assert err <= TOLERANCE
 
