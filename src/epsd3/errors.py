@@ -17,6 +17,7 @@ __all__ = [
     "OutputError",
     "ParseError",
     "PropertyError",
+    "ScriptNotFoundError",
     "TimestepWarning",
     "UnsupportedError",
 ]
@@ -123,6 +124,10 @@ class CannotTell(Exception):  # noqa: N818 (a verdict, not a failure)
     reason : str
         What could not be known, e.g. ``"x[1] after a run that check does not step"``.
     """
+
+
+class ScriptNotFoundError(Epsd3Error, FileNotFoundError):
+    """A path given to epsd3 names no existing file (``.filename`` is the path)."""
 
 
 class InstabilityError(Epsd3Error, FloatingPointError):

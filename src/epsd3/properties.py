@@ -32,8 +32,10 @@ LIGGGHTS, which :meth:`PropertyRegistry.issues` reports.
 
 from __future__ import annotations
 
+import errno
 import math
 import os
+import re
 import warnings
 from collections.abc import Collection, Iterable, Iterator, Sequence
 from dataclasses import dataclass
@@ -47,6 +49,7 @@ from epsd3.errors import (
     LiggghtsCompatibilityWarning,
     MissingPropertyError,
     PropertyError,
+    ScriptNotFoundError,
 )
 
 __all__ = [
@@ -895,12 +898,26 @@ class PropertyRegistry:
         numpy.ndarray
             Shape (n, n): ``beta = ln e / sqrt(ln^2 e + pi^2)`` of coefficientRestitution.
 
+        Raises
+        ------
+        PropertyError
+            For a coefficientRestitution <= 0, which has no logarithm: LIGGGHTS stops on it
+            before (``0.05 < coefficientRestitution <= 1 required``). Values in (0, 0.05],
+            which LIGGGHTS refuses as well, still give their beta.
+
         Notes
         -----
         ``createBetaEff`` in ``src/global_properties.cpp``. The logarithm is the C
         library's (``math.log``), as in LIGGGHTS; NumPy's SIMD ``log`` may differ by an ulp.
         """
         e = self.pair_table("coefficientRestitution", max_type=max_type)
+        if not (e > 0).all():
+            a, b = (int(k) + 1 for k in np.argwhere(~(e > 0))[0])
+            raise PropertyError(
+                f"0.05 < coefficientRestitution <= 1 required: types {a}-{b} have "
+                f"{e[a - 1, b - 1]!r}, which has no damping factor beta (ln e); use values "
+                "in (0.05, 1]", name="coefficientRestitution",
+                fix_id=self._props["coefficientRestitution"].fix_id)
         log_e = np.array([math.log(v) for v in e.ravel()]).reshape(e.shape)
         return log_e / np.sqrt(log_e**2 + math.pi**2)
 
@@ -1241,8 +1258,12 @@ class PropertyRegistry:
         Parameters
         ----------
         source : str or path-like
-            Script text, or a path. A ``str`` is taken as a path only if it has no newline
-            and names an existing file.
+            Script text, or a path. A ``str`` is taken as a path if it has no newline and
+            names an existing file, or if it has no newline and looks like a path (one word;
+            starting with ``in.``; or ending in a file name such as ``in.scene``,
+            ``decks/scene`` or ``scene.lmp``) although no such file exists: then it is a
+            mistyped path, not one line of script. Script text with a newline (a trailing
+            one will do) is always text.
 
         Returns
         -------
@@ -1254,6 +1275,8 @@ class PropertyRegistry:
 
         Raises
         ------
+        ScriptNotFoundError
+            For a path (or a ``str`` that looks like one, see ``source``) naming no file.
         ParseError
             Malformed lines, or no way to know the number of atom types.
         PropertyError
@@ -1261,7 +1284,26 @@ class PropertyRegistry:
         """
         from epsd3.io.liggghts import registry_from_script
 
+        if (isinstance(source, os.PathLike) or _looks_like_path(source)) \
+                and not os.path.exists(source):
+            raise ScriptNotFoundError(
+                errno.ENOENT, "no such file (PropertyRegistry.from_liggghts reads a str "
+                "without a newline that looks like a path as a path; give script text with a "
+                "newline)", os.fspath(source))
         return registry_from_script(source)
+
+
+#: The last word of a one-line ``str`` that makes it a path: it has a ``/`` or ``\``, or a
+#: file name extension after a letter (``scene.lmp``, not the number ``2.25``).
+_FILE_NAME = re.compile(r".*[/\\].*|.*[A-Za-z_].*\.[A-Za-z]\w*")
+
+
+def _looks_like_path(text: str) -> bool:
+    """Whether a ``str`` without a newline reads as a path rather than a line of script."""
+    if "\n" in text or "\r" in text or not text.strip():
+        return False
+    words = text.split()
+    return len(words) == 1 or words[0].startswith("in.") or bool(_FILE_NAME.fullmatch(words[-1]))
 
 
 def _raise_or_warn(issues: Sequence[PropertyIssue]) -> None:

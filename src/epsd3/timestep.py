@@ -350,13 +350,21 @@ def critical_dt(omega: ArrayLike, zeta: ArrayLike) -> NDArray[np.float64]:
     Returns
     -------
     ndarray
-        ``(2 / omega) (sqrt(1 + zeta^2) - zeta)``; infinite where ``omega`` is 0.
+        ``(2 / omega) (sqrt(1 + zeta^2) - zeta)``; infinite where ``omega`` is 0, 0 where it
+        is infinite (a spring or dashpot beyond float64: no step is stable).
+
+    Notes
+    -----
+    Above ``zeta = 1`` the difference is evaluated as ``1 / (sqrt(1 + zeta^2) + zeta)``: the
+    two square roots cancel (to 0 from ``zeta`` about 1e8), a heavily damped mode would get a
+    critical step of 0. Up to ``zeta = 1`` the difference loses no digits and is kept.
     """
     w = np.asarray(omega, dtype=np.float64)
     z = np.asarray(zeta, dtype=np.float64)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        out = 2.0 / w * (np.sqrt(1.0 + z * z) - z)
-    return np.where(w > 0, out, np.inf)
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        root = np.sqrt(1.0 + z * z)
+        out = np.where(z <= 1.0, 2.0 / w * (root - z), 2.0 / (w * (root + z)))
+    return np.where(w > 0, np.where(np.isinf(w), 0.0, out), np.inf)
 
 
 @dataclass(frozen=True)
@@ -457,8 +465,8 @@ class TimestepAdvice:
 
     @property
     def fraction(self) -> float:
-        """``dt / critical_dt``."""
-        return self.dt / self.critical_dt
+        """``dt / critical_dt`` (infinite when the critical time step is 0)."""
+        return _fraction(self.dt, self.critical_dt)
 
     @property
     def ok(self) -> bool:
@@ -470,6 +478,14 @@ class TimestepAdvice:
         m = self.binding
         if m is None:
             return f"dt = {self.dt:.4g} s: no contact can form, no contact mode limits it"
+        if m.critical_dt == 0:
+            stiff = [x for x in self.modes if x.critical_dt == 0]
+            names = sorted({f"{x.name} ({x.where})" for x in stiff})
+            remedies = sorted({_REMEDY[x.kind] for x in stiff})
+            return (f"dt = {self.dt:.4g} s: the {' and the '.join(names)} mode"
+                    f"{'s have' if len(names) > 1 else ' has'} a stiffness or damping beyond "
+                    "the float64 range, so no time step is stable: "
+                    f"{'; or '.join(remedies)}")
         head = (f"dt = {self.dt:.4g} s is {self.fraction:.3g} of the critical time step "
                 f"{m.critical_dt:.4g} s of the {m.name} mode ({m.where}, damping ratio "
                 f"{m.damping_ratio:.3g})")
@@ -487,9 +503,11 @@ class TimestepAdvice:
         if self.modes:
             heads = ["mode", "type pair", "omega [rad/s]", "zeta", "critical dt [s]",
                      "safe dt [s]", "dt/critical", "overlap [m]", "overlap from"]
-            rows = [heads] + [[m.name, m.label, f"{m.omega:.4g}", f"{m.damping_ratio:.3g}",
+            rows = [heads] + [[m.name, m.label, f"{m.omega:.4g}",
+                               f"{m.damping_ratio:.3g}" if math.isfinite(m.damping_ratio) else "-",
                                f"{m.critical_dt:.4g}", f"{m.safe_dt:.4g}",
-                               f"{self.dt / m.critical_dt:.3g}", f"{m.overlap:.3g}", m.source]
+                               f"{_fraction(self.dt, m.critical_dt):.3g}", f"{m.overlap:.3g}",
+                               m.source]
                               for m in self.modes]
             widths = [max(len(r[k]) for r in rows) for k in range(len(heads))]
             out += ["  " + "  ".join(c.ljust(w) for c, w in zip(r, widths, strict=True)).rstrip()
@@ -500,6 +518,11 @@ class TimestepAdvice:
             out.append("  " + self.gran.render())
         out += [f"  assumed: {a}" for a in self.assumptions]
         return "\n".join(out) + "\n"
+
+
+def _fraction(dt: float, critical: float) -> float:
+    """``dt / critical`` in float64, infinite for a critical time step of 0."""
+    return dt / critical if critical > 0 else math.inf
 
 
 # ----------------------------------------------------------------------------- contacts
@@ -662,7 +685,7 @@ def _mode_arrays(sim: Simulation, c: _Contacts) -> _ModeArrays:
     zeta: dict[str, np.ndarray] = {}
 
     def one_dof(kind: str, mobility: np.ndarray, k: np.ndarray, gamma: np.ndarray) -> None:
-        with np.errstate(divide="ignore", invalid="ignore"):
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
             w = np.sqrt(mobility * k)
             omega[kind] = w
             zeta[kind] = np.where(w > 0, mobility * gamma / (2.0 * w), 0.0)
@@ -676,8 +699,9 @@ def _mode_arrays(sim: Simulation, c: _Contacts) -> _ModeArrays:
     kr = c_r = np.zeros_like(c.overlap)
     if model.rolling is not None:
         rmu = tables.rmu[ti, tj]
-        kr = tables.k_fac * nr.kn * rmu * rmu * c.r_eff * c.r_eff
-        c_r = tables.eta_r[ti, tj] * 2.0 * np.sqrt(c.i_r * kr)
+        with np.errstate(over="ignore", invalid="ignore"):  # rmu > 1e155: kr is inf
+            kr = tables.k_fac * nr.kn * rmu * rmu * c.r_eff * c.r_eff
+            c_r = tables.eta_r[ti, tj] * 2.0 * np.sqrt(c.i_r * kr)
         with np.errstate(divide="ignore", invalid="ignore"):
             one_dof("rolling", 1.0 / c.i_r, kr, c_r)
         if model.torsion_torque:
@@ -714,17 +738,29 @@ def _coupled_tangential(a: np.ndarray, k: np.ndarray, g: np.ndarray, h1: np.ndar
                         ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Largest stable step of the slip + rolling system, and its fastest mode's omega, zeta.
 
-    ``h1`` (m,) is the uncoupled tangential critical step: a scan over ``[0.02, 4] h1`` finds
-    the first unstable step, a bisection refines it to 1e-12 relative. Contacts without a
-    finite ``h1`` (zero overlap) give inf; if nothing is unstable up to ``4 h1``, ``h1``.
+    ``h1`` (m,) is the uncoupled tangential critical step. The scan starts from ``h``, the
+    smaller of ``h1`` and the critical step of the rolling rotation alone (the second diagonal
+    entry; it is the smaller one for a rolling spring or dashpot far stiffer than the
+    tangential spring, e.g. rmu 1e20 or eta_r 1e10): a scan over ``[0.02, 4] h`` finds the
+    first unstable step, a bisection refines it to 1e-12 relative. Contacts without a finite
+    ``h1`` (zero overlap) give inf; if nothing is unstable up to ``4 h``, ``h``. A stiffness,
+    damping or mobility beyond float64 (rmu above about 1e155) gives 0, with omega inf and
+    zeta NaN.
     """
     dt = np.full(h1.size, np.inf)
     w = np.zeros(h1.size)
     z = np.zeros(h1.size)
-    ok = np.flatnonzero(np.isfinite(h1) & (h1 > 0))
+    finite = np.isfinite(a).all(axis=(1, 2)) & np.isfinite(k).all(axis=1) \
+        & np.isfinite(g).all(axis=1)
+    dt[~finite], w[~finite], z[~finite] = 0.0, np.inf, np.nan
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        w_roll = np.sqrt(a[:, 1, 1] * k[:, 1])
+        h_roll = critical_dt(w_roll, np.where(w_roll > 0, a[:, 1, 1] * g[:, 1] / (2 * w_roll), 0))
+    h_ref = np.minimum(h1, h_roll)
+    ok = np.flatnonzero(finite & np.isfinite(h1) & (h_ref > 0))
     if not ok.size:
         return dt, w, z
-    a, k, g, h = a[ok], k[ok], g[ok], h1[ok]
+    a, k, g, h = a[ok], k[ok], g[ok], h_ref[ok]
     grid = h[:, None] * np.geomspace(0.02, 4.0, 64)[None, :]
     unstable = _spectral_radius(a, k, g, grid) > _STABLE
     found = unstable.any(axis=1)
