@@ -2,14 +2,23 @@
 
 from __future__ import annotations
 
+import re
 import subprocess
 import sys
 from pathlib import Path
 
 import pytest
 
-from epsd3 import __version__
-from epsd3.cli import main
+from epsd3 import __version__, cli
+from epsd3.cli import (
+    EXIT_ACCEPT,
+    EXIT_CANNOT_TELL,
+    EXIT_FILE,
+    EXIT_INTERNAL,
+    EXIT_INTERRUPTED,
+    EXIT_REFUSE,
+    main,
+)
 
 REFERENCE = Path(__file__).parent / "data" / "reference"
 
@@ -109,5 +118,150 @@ def test_run_executes_a_script_and_writes_its_dump(tmp_path: Path, capsys) -> No
 
 def test_run_reports_an_unsupported_command_with_its_line(tmp_path: Path, capsys) -> None:
     (tmp_path / "in.bad").write_text("units si\nfrobnicate all\n")
-    assert main(["run", str(tmp_path / "in.bad")]) == 2
+    # a script that fails is status 1 (issue 16: 2 is for usage and file errors)
+    assert main(["run", str(tmp_path / "in.bad")]) == EXIT_REFUSE
     assert "in.bad:2:" in capsys.readouterr().err
+
+
+# ----------------------------------------------------------------------------- exit statuses
+def test_exit_statuses_are_distinct_and_in_the_help(capsys) -> None:
+    codes = (EXIT_ACCEPT, EXIT_REFUSE, EXIT_FILE, EXIT_CANNOT_TELL, EXIT_INTERNAL,
+             EXIT_INTERRUPTED)
+    assert codes == (0, 1, 2, 3, 4, 130) and set(codes) == cli.EXIT_STATUSES
+    for argv in (["--help"], ["check", "--help"], ["run", "--help"]):
+        assert main(argv) == EXIT_ACCEPT  # --help returns, it does not raise SystemExit
+        out = capsys.readouterr().out
+        assert "exit status:" in out
+        assert all(f"\n  {c} " in out for c in codes)
+    readme = (Path(__file__).parents[1] / "README.md").read_text()
+    assert all(f"| {c} |" in readme for c in codes)
+
+
+def test_usage_error_returns_two_without_raising(capsys) -> None:
+    assert main(["check"]) == EXIT_FILE
+    assert main(["frobnicate"]) == EXIT_FILE
+    assert "Traceback" not in capsys.readouterr().err
+
+
+def _boom(exc: BaseException):
+    def run(args) -> int:
+        raise exc
+    return run
+
+
+@pytest.mark.parametrize("exc, status, text", [
+    (KeyboardInterrupt(), EXIT_INTERRUPTED, "epsd3: interrupted\n"),
+    (MemoryError(), EXIT_FILE, "epsd3: error: too large: "),
+    (ZeroDivisionError("float division by zero"), EXIT_INTERNAL,
+     "epsd3: internal error: ZeroDivisionError: float division by zero. This is a bug"),
+    (PermissionError(13, "Permission denied", "in.locked"), EXIT_FILE,
+     "epsd3: error: in.locked: Permission denied\n"),
+])
+def test_every_exception_ends_in_one_line_and_its_status(capsys, monkeypatch, exc, status,
+                                                         text) -> None:
+    monkeypatch.setattr(cli, "_check", _boom(exc))
+    assert main(["check", "in.any"]) == status
+    err = capsys.readouterr().err
+    assert err.startswith(text) and err.count("\n") == 1 and "Traceback" not in err
+
+
+def test_debug_shows_the_traceback_of_an_internal_error(capsys, monkeypatch) -> None:
+    monkeypatch.setattr(cli, "_check", _boom(ZeroDivisionError("x")))
+    assert main(["check", "--debug", "in.any"]) == EXIT_INTERNAL
+    err = capsys.readouterr().err
+    assert err.startswith("Traceback") and "ZeroDivisionError: x" in err
+    assert err.rstrip().splitlines()[-1].startswith("epsd3: internal error: ZeroDivisionError")
+
+
+def _deck(tmp_path: Path, old: str, new: str) -> Path:
+    text = (REFERENCE / "roll_plane_base" / "in.roll_plane_base").read_text()
+    assert old in text
+    path = tmp_path / "in.deck"
+    path.write_text(text.replace(old, new))
+    return path
+
+
+@pytest.mark.parametrize("e", ["0", "-0.5"])
+def test_check_refuses_a_restitution_of_zero_or_less_without_a_traceback(capsys, tmp_path,
+                                                                           e: str) -> None:
+    """LIGGGHTS 3.8.0 stops with ``ERROR: 0.05 < coefficientRestitution <= 1 required`` for
+    both (run live); check used to end in ``math domain error`` (the log of beta)."""
+    deck = _deck(tmp_path, "coefficientRestitution peratomtypepair 1 0.5",
+                 f"coefficientRestitution peratomtypepair 1 {e}")
+    assert main(["check", str(deck)]) == EXIT_REFUSE
+    out = capsys.readouterr().out
+    assert "0.05 < coefficientRestitution <= 1 required" in out
+    row = next(line for line in out.splitlines() if line.startswith("1-1 "))
+    assert row.split()[4] == f"{float(e):g}" and row.split()[-1] == "-"  # e shown, beta "-"
+
+
+def test_check_refuses_units_real_with_pair_gran(capsys, tmp_path) -> None:
+    """The mutant "check no longer refusing units real with pair gran" (issue 16). LIGGGHTS
+    3.8.0 on this deck (run live, at its first run): ``ERROR: Cannot use a non-consistent
+    unit system with pair gran. Please use si,cgs or lj. (./src/pair_gran.cpp:240)``."""
+    deck = _deck(tmp_path, "units si", "units real")
+    assert main(["check", str(deck)]) == EXIT_REFUSE
+    out = capsys.readouterr().out
+    assert "would REFUSE" in out
+    assert re.search(rf"^{re.escape(str(deck))}:\d+: error: Cannot use a non-consistent unit "
+                     r"system with pair gran\. Please use si,cgs or lj\. \[LIGGGHTS 3\.8\.0 "
+                     r"stops with ERROR\]$", out, re.M)
+
+
+@pytest.mark.parametrize("rmu, eta_r", [("1e21", "0.3"), ("1e160", "0.3"), ("0.1", "1e11")])
+def test_check_gives_timestep_advice_for_huge_rolling_parameters(capsys, tmp_path, rmu: str,
+                                                                 eta_r: str) -> None:
+    """LIGGGHTS accepts these; the advice ended in ZeroDivisionError or LinAlgError."""
+    deck = _deck(tmp_path, "RollingFriction peratomtypepair 1 0.1\nfix m6 all property/global "
+                 "coefficientRollingViscousDamping peratomtypepair 1 0.3",
+                 f"RollingFriction peratomtypepair 1 {rmu}\nfix m6 all property/global "
+                 f"coefficientRollingViscousDamping peratomtypepair 1 {eta_r}")
+    assert main(["check", str(deck)]) == EXIT_ACCEPT
+    out = capsys.readouterr().out
+    assert "Timestep advice (dt = 1e-05 s" in out and "WARNING: dt = 1e-05 s" in out
+
+
+def test_demo_refuses_a_time_step_past_the_critical_one(capsys) -> None:
+    """``--dt 1`` ran unguarded and printed plausible numbers (a 0.45 stopping ratio)."""
+    assert main(["demo", "--dt", "1", "--no-plot"]) == EXIT_FILE
+    captured = capsys.readouterr()
+    assert "stopping distance" not in captured.out
+    assert captured.err.startswith("epsd3: error: `--dt`: dt = 1 s is 940 of the critical time "
+                                   "step 0.001064 s")
+    assert "Reduce the time step to at most 0.0004254 s" in captured.err
+
+
+def test_demo_runs_guarded(monkeypatch) -> None:
+    """The demo's run (run_until_stopped) is watched by the guard after every step."""
+    from epsd3 import guard, scenes
+
+    checked = []
+    real = guard.Guard.check
+    monkeypatch.setattr(guard.Guard, "check", lambda self: checked.append(1) or real(self))
+    scenes.run_until_stopped(scenes.rolling_sphere(dt=4e-4), max_time=0.004)
+    assert len(checked) == 10
+    scenes.run_until_stopped(scenes.rolling_sphere(dt=4e-4), max_time=0.004, guard=False)
+    assert len(checked) == 10
+
+
+def test_tradeoff_refuses_a_ladder_of_fewer_than_two_steps(capsys, tmp_path) -> None:
+    """``--ladder 0`` silently meant the default 6."""
+    deck = _deck(tmp_path, "run 90000", "run 10")
+    for n in ("0", "-3", "1"):
+        assert main(["tradeoff", str(deck), "--ladder", n]) == EXIT_FILE
+        assert (f"argument --ladder: a ladder needs at least 2 time steps (its two ends), got "
+                f"{n}") in capsys.readouterr().err
+
+
+def test_warnings_are_one_line(capsys, monkeypatch) -> None:
+    import warnings
+
+    def warn(args) -> int:
+        warnings.warn("a thing to know", UserWarning, stacklevel=1)
+        return EXIT_ACCEPT
+
+    monkeypatch.setattr(cli, "_check", warn)
+    with warnings.catch_warnings():
+        warnings.simplefilter("always")
+        assert main(["check", "in.any"]) == EXIT_ACCEPT
+    assert capsys.readouterr().err == "epsd3: warning: a thing to know\n"

@@ -27,7 +27,10 @@ from __future__ import annotations
 
 import argparse
 import inspect
+import os
 import sys
+import traceback
+import warnings
 from collections.abc import Callable, Sequence
 from typing import TYPE_CHECKING, Any
 
@@ -35,40 +38,155 @@ import numpy as np
 
 from epsd3 import __version__
 from epsd3.errors import Epsd3Error, InputError
-from epsd3.progress import ProgressBar
+from epsd3.progress import ProgressBar, clear_before_output, clear_line
 
 if TYPE_CHECKING:
     from epsd3.hysteresis import HysteresisLoop
     from epsd3.simulation import Trajectory
 
-__all__ = ["main"]
+__all__ = [
+    "EXIT_ACCEPT",
+    "EXIT_CANNOT_TELL",
+    "EXIT_FILE",
+    "EXIT_INTERNAL",
+    "EXIT_INTERRUPTED",
+    "EXIT_REFUSE",
+    "EXIT_STATUSES",
+    "main",
+]
+
+#: Success; ``epsd3 check``: LIGGGHTS 3.8.0 would accept the script.
+EXIT_ACCEPT = 0
+#: ``epsd3 check``: LIGGGHTS would refuse the script; ``run``, ``tradeoff``, ``demo``: the
+#: script or the run failed (a named error, with file:line for a script).
+EXIT_REFUSE = 1
+#: Usage or file error: a bad option, an unreadable or missing file, input too large.
+EXIT_FILE = 2
+#: ``epsd3 check``: cannot tell (the effect of some command is not followed).
+EXIT_CANNOT_TELL = 3
+#: Internal error: a bug in epsd3 (``--debug`` shows the traceback).
+EXIT_INTERNAL = 4
+#: Interrupted by Ctrl-C (128 + SIGINT, as a shell reports it).
+EXIT_INTERRUPTED = 130
+#: Every status :func:`main` returns.
+EXIT_STATUSES = frozenset({EXIT_ACCEPT, EXIT_REFUSE, EXIT_FILE, EXIT_CANNOT_TELL,
+                           EXIT_INTERNAL, EXIT_INTERRUPTED})
+
+_EPILOG = f"""\
+exit status:
+  {EXIT_ACCEPT}    success; check: LIGGGHTS 3.8.0 would accept the script
+  {EXIT_REFUSE}    check: LIGGGHTS would refuse it; run, tradeoff, demo: the script or the run
+       failed (a named error, with file:line for a script)
+  {EXIT_FILE}    usage or file error (bad option, unreadable or missing file, input too large)
+  {EXIT_CANNOT_TELL}    check: cannot tell (the effect of some command is not followed)
+  {EXIT_INTERNAL}    internal error: a bug in epsd3 (--debug shows the traceback; please report it)
+  {EXIT_INTERRUPTED}  interrupted (Ctrl-C)
+"""
 
 #: The contact of ``epsd3 demo``: a 20 mm sphere pressed with 1 N.
 DEMO_KN, DEMO_FN, DEMO_RADIUS, DEMO_PERIOD = 1e4, 1.0, 0.01, 0.01
+#: Time steps of ``epsd3 tradeoff`` when neither ``--dt`` nor ``--ladder`` is given.
+DEFAULT_LADDER = 6
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run the command line; returns the exit status."""
-    parser = _parser()
-    args = parser.parse_args(argv)
+    """Run the command line; returns the exit status (see :data:`EXIT_STATUSES`).
+
+    Nothing escapes as an exception: every failure is one line ``epsd3: ...`` on standard
+    error and its exit status (the ``exit status`` section of ``epsd3 --help``); the
+    traceback of an internal error is shown only with ``--debug``.
+    """
+    argv = sys.argv[1:] if argv is None else list(argv)
+    debug = "--debug" in argv
     try:
-        return int(args.func(args))
-    except BrokenPipeError:  # output piped into e.g. `head`
-        return 0
-    except (Epsd3Error, OSError) as err:
-        print(f"epsd3: error: {err}", file=sys.stderr)
-        return 2
+        with warnings.catch_warnings(), clear_before_output():
+            warnings.showwarning = _show_warning
+            try:
+                args = _parser().parse_args(argv)
+            except SystemExit as stop:  # --help, --version, or a usage error (printed)
+                return EXIT_ACCEPT if stop.code is None else (
+                    stop.code if isinstance(stop.code, int) else EXIT_FILE)
+            return int(args.func(args))
+    except BrokenPipeError:  # output piped into e.g. `head`: stop quietly
+        _silence_stdout()
+        return EXIT_ACCEPT
+    except KeyboardInterrupt:
+        _fail("interrupted")
+        return EXIT_INTERRUPTED
+    except MemoryError as err:
+        _fail(f"error: too large: not enough memory ({err or 'MemoryError'}); make the "
+              "input smaller")
+        return EXIT_FILE
+    except InputError as err:  # an option's value (script values come as ParseError)
+        _fail(f"error: {err}")
+        return EXIT_FILE
+    except OSError as err:  # epsd3's own file errors included
+        _fail(f"error: {_os_message(err)}")
+        return EXIT_FILE
+    except Epsd3Error as err:
+        _fail(f"error: {err}")
+        return EXIT_REFUSE
+    except Exception as err:  # the last resort: a bug in epsd3, said as one
+        if debug:
+            clear_line()
+            traceback.print_exc()
+        _fail(f"internal error: {type(err).__name__}: {_first_line(err)}. This is a bug in "
+              "epsd3: please report it with the command and its input"
+              + ("" if debug else " (--debug shows the traceback)"))
+        return EXIT_INTERNAL
+
+
+def _fail(text: str) -> None:
+    """One line on standard error, on a line of its own."""
+    clear_line()
+    sys.stderr.write(f"epsd3: {text}\n")
+    sys.stderr.flush()
+
+
+def _first_line(err: BaseException) -> str:
+    text = str(err).strip()
+    return text.splitlines()[0] if text else "(no message)"
+
+
+def _os_message(err: OSError) -> str:
+    """``file: reason``, or the message when the error names no file."""
+    if err.filename is None or isinstance(err, Epsd3Error):
+        return str(err)
+    return f"{os.fsdecode(err.filename)}: {err.strerror or err}"
+
+
+def _show_warning(message: Warning | str, category: type[Warning], filename: str,
+                  lineno: int, file: Any = None, line: str | None = None) -> None:
+    """A warning as one line ``epsd3: warning: ...`` (no source line, no file name)."""
+    _fail(f"warning: {message}")
+
+
+def _silence_stdout() -> None:
+    """Point standard output at the null device, so the exit flush raises nothing."""
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+    except (OSError, ValueError, AttributeError):
+        pass  # not a real file (e.g. captured): nothing is flushed at exit
 
 
 def _parser() -> argparse.ArgumentParser:
+    common = argparse.ArgumentParser(add_help=False)
+    common.add_argument("--debug", action="store_true", default=argparse.SUPPRESS,
+                        help="show the traceback of an internal error (exit status 4)")
     parser = argparse.ArgumentParser(
-        prog="epsd3",
+        prog="epsd3", parents=[common], epilog=_EPILOG,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
         description="Reference implementation of the LIGGGHTS rolling_friction epsd3 model.",
     )
     parser.add_argument("--version", action="version", version=f"epsd3 {__version__}")
     sub = parser.add_subparsers(required=True, metavar="COMMAND")
 
-    demo = sub.add_parser(
+    def add(name: str, **kwargs: Any) -> argparse.ArgumentParser:
+        return sub.add_parser(name, parents=[common], epilog=_EPILOG,
+                              formatter_class=argparse.RawDescriptionHelpFormatter, **kwargs)
+
+    demo = add(
         "demo", help="a sphere rolling to rest against the analytic values (or: demo loop)",
         description="roll (default): a sphere rolling on a plane with rolling friction, its "
                     "stopping distance and deceleration beside the analytic values. loop: the "
@@ -95,11 +213,11 @@ def _parser() -> argparse.ArgumentParser:
     demo.add_argument("--no-plot", action="store_true", help="do not write the plot")
     demo.set_defaults(func=_demo)
 
-    check = sub.add_parser("check", help="check the property tables of a LIGGGHTS input script")
+    check = add("check", help="check the property tables of a LIGGGHTS input script")
     check.add_argument("file", help="LIGGGHTS input script")
     check.set_defaults(func=_check)
 
-    run = sub.add_parser("run", help="run a LIGGGHTS input script (the subset epsd3 supports)",
+    run = add("run", help="run a LIGGGHTS input script (the subset epsd3 supports)",
                          description="Executes a LIGGGHTS input script in its folder and writes "
                                      "the dump files it asks for, as LIGGGHTS would.")
     run.add_argument("script", help="LIGGGHTS input script")
@@ -110,7 +228,7 @@ def _parser() -> argparse.ArgumentParser:
                           "faster on large scenes and not LIGGGHTS)")
     run.set_defaults(func=_run)
 
-    trade = sub.add_parser(
+    trade = add(
         "tradeoff", help="accuracy against cost over a ladder of time steps",
         description="Runs a LIGGGHTS input script (as `epsd3 run`, writing no files) at a "
                     "ladder of time steps, optionally also at several rollingStiffness values "
@@ -122,9 +240,9 @@ def _parser() -> argparse.ArgumentParser:
     trade.add_argument("script", help="LIGGGHTS input script")
     trade.add_argument("--dt", type=_floats, default=None,
                        help="time steps in s, comma-separated (e.g. 1e-6,1e-5,1e-4)")
-    trade.add_argument("--ladder", type=int, default=None, metavar="N",
-                       help="instead of --dt: N time steps from --dt-min to the critical time "
-                            "step, geometrically (default 6)")
+    trade.add_argument("--ladder", type=_ladder_count, default=None, metavar="N",
+                       help="instead of --dt: N >= 2 time steps from --dt-min to the critical "
+                            f"time step, geometrically (default {DEFAULT_LADDER})")
     trade.add_argument("--dt-min", type=float, default=None,
                        help="smallest time step of --ladder in s (default: the script's / 10)")
     trade.add_argument("--k-fac", type=_floats, default=None,
@@ -156,6 +274,17 @@ def _floats(text: str) -> list[float]:
     except ValueError:
         raise argparse.ArgumentTypeError(
             f"expected comma-separated numbers, got {text!r}") from None
+
+
+def _ladder_count(text: str) -> int:
+    try:
+        n = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
+    if n < 2:
+        raise argparse.ArgumentTypeError(
+            f"a ladder needs at least 2 time steps (its two ends), got {n}")
+    return n
 
 
 def _on_off(text: str) -> list[bool]:
@@ -191,6 +320,7 @@ def _demo(args: argparse.Namespace) -> int:
 
 def _demo_roll(args: argparse.Namespace) -> int:
     from epsd3 import scenes
+    from epsd3.timestep import advise
 
     d = _rolling_sphere_defaults()
     v0 = d["v0"] if args.v0 is None else args.v0
@@ -202,6 +332,9 @@ def _demo_roll(args: argparse.Namespace) -> int:
     g = scenes.G
     sim = scenes.rolling_sphere(v0=v0, mu=mu, rmu=args.rmu, eta_r=eta_r,
                                 rolling_stiffness=args.k_fac, dt=dt, g=g)
+    advice = advise(sim)
+    if dt > advice.critical_dt:  # it would blow up: say so instead of printing its numbers
+        raise InputError(f"`--dt`: {advice.message()}")
     radius = d["radius"]
     overlap = radius - float(sim.particles.x[2, 0])
     a_est = scenes.deceleration_estimate(args.rmu, g)
@@ -342,7 +475,7 @@ def _run(args: argparse.Namespace) -> int:
     from epsd3.io.script import run_script
 
     run_script(args.script, progress=not args.no_progress, precision=args.precision)
-    return 0
+    return EXIT_ACCEPT
 
 
 def _check(args: argparse.Namespace) -> int:
@@ -350,7 +483,7 @@ def _check(args: argparse.Namespace) -> int:
 
     report = check_script(args.file)
     print(report.render(), end="")
-    return 1 if report.refused else 0
+    return EXIT_REFUSE if report.refused else EXIT_ACCEPT
 
 
 def _tradeoff(args: argparse.Namespace) -> int:
@@ -359,7 +492,8 @@ def _tradeoff(args: argparse.Namespace) -> int:
     if args.dt is not None and (args.ladder is not None or args.dt_min is not None):
         raise InputError("give either `--dt` or `--ladder`/`--dt-min`, not both")
     result = tradeoff(args.script, dts=args.dt,
-                      n_ladder=None if args.dt is not None else (args.ladder or 6),
+                      n_ladder=None if args.dt is not None else (
+                          DEFAULT_LADDER if args.ladder is None else args.ladder),
                       dt_min=args.dt_min, k_facs=args.k_fac, rolling=args.rolling,
                       observables=args.observe, atom=args.atom, progress=not args.no_progress,
                       precisions=args.precision)

@@ -36,6 +36,7 @@ discrete element simulations, Powder Technology 206 (2011) 269-282.
 from __future__ import annotations
 
 import math
+import os
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -43,6 +44,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from epsd3.errors import InputError
+from epsd3.guard import Guard
 from epsd3.kernels.normal import hooke
 from epsd3.model import ContactModel
 from epsd3.particles import INERTIA_FACTOR, Particles
@@ -318,6 +320,7 @@ def run_until_stopped(
     record_every: int = 1,
     axis: int = 0,
     progress: Callable[[float], None] | None = None,
+    guard: bool | str | os.PathLike[str] = True,
 ) -> Trajectory:
     """Run ``sim`` (one LIGGGHTS ``run``) until particle 0 stops along ``axis``.
 
@@ -337,23 +340,37 @@ def run_until_stopped(
         The coordinate of the motion.
     progress : callable, optional
         Called with the simulated time in s about every 1 % of ``max_time``.
+    guard : bool or path-like, default True
+        Stop at the first step that goes unstable, as :meth:`Simulation.run` does (True:
+        the last good state is written into the current folder; a path: there, see
+        :class:`~epsd3.guard.Guard`); ``False`` runs unguarded.
 
     Returns
     -------
     Trajectory
         Setup state first, as :meth:`Simulation.run`.
+
+    Raises
+    ------
+    InstabilityError
+        When the guard sees the run go unstable (:mod:`epsd3.guard`).
     """
     if record_every < 1 or not max_time > 0:
         raise InputError("`record_every` must be >= 1 and `max_time` positive")
     steps = math.ceil(max_time / sim.dt - 1e-9)
     p = sim.particles
     sim.setup()
+    check = None
+    if guard is not False:
+        check = Guard(sim, path="." if guard is True else guard).check
     rows = [sim.snapshot()]
     sign = np.sign(p.v[axis, 0])
     last = rows[0]
     tick = max(1, steps // 100)
     for k in range(1, steps + 1):
         sim.step()
+        if check is not None:
+            check()
         now = sim.snapshot()
         stopped = sign != 0 and sign * p.v[axis, 0] <= 0.0
         if stopped or k % record_every == 0 or k == steps:

@@ -976,6 +976,10 @@ def tradeoff(
         if not math.isfinite(crit):
             raise InputError("the scene has no contact mode, so no critical time step to "
                              "end the ladder at: give `dts`")
+        if crit == 0:
+            raise InputError("a contact mode of the scene has a stiffness or damping beyond "
+                             "float64 (critical time step 0), so no ladder can end at it: "
+                             "give `dts` (see epsd3 check for the mode)")
         lo = dt_min if dt_min is not None else 0.1 * next(iter(base.values())).dt
         dts = ladder(lo, crit, n_ladder)
     # the precisions of one time step back to back (the same machine load for both)
@@ -991,7 +995,7 @@ def tradeoff(
         else:
             run = _run_factory(build, dt, c, obs, rec, duration)
         done += run.steps
-        runs.append(replace(run, fraction=dt / advice[c].critical_dt))
+        runs.append(replace(run, fraction=replace(advice[c], dt=dt).fraction))
     if bar is not None:
         bar.update(total, final=True)
     order = {c: i for i, c in enumerate(configs)}
@@ -1022,6 +1026,8 @@ def _run_script(path: str | os.PathLike[str], commands: list[Command], dt: float
     runner = ScriptRunner(script.parent, name=os.fspath(path), log=io.StringIO(),
                           precision=c[2])
     runner.on_step = rec
+    runner.last_good = None  # writes no file: an unstable run keeps its state in memory only
+    runner.last_good = None  # epsd3 tradeoff writes no file, not even an unstable run's state
     started = False
     try:
         with _quiet():
