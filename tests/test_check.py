@@ -39,7 +39,9 @@ def messages(report) -> list[str]:
 def test_reference_scripts_check_clean(path):
     report = check_script(path)
     assert report.problems == (), report.render()
-    assert not report.refused
+    # the pile draws its diameters with random(), which epsd3 does not evaluate
+    expected = "cannot tell" if path.name == "in.pile_small_epsd3" else "accept"
+    assert report.verdict == expected, report.render()
     assert report.tables is not None and report.tables.k_fac == 2.25
 
 
@@ -169,14 +171,18 @@ def test_no_run_checks_but_does_not_claim_a_refusal():
     assert any("no run command" in m for m in messages(report))
 
 
-def test_variables_are_reported_not_guessed():
+def test_variables_are_expanded_as_liggghts_does():
     text = edit(BASE, ("fix m7 ", "variable k equal 2.25\n"
                                   "fix m7 all property/global rollingStiffness scalar ${k}"))
     report = check_text(text)
-    assert not report.refused
-    (problem,) = report.problems
-    assert problem.severity == "warning" and problem.line == 20
-    assert "$ variables" in problem.message
+    assert report.verdict == "accept" and report.problems == (), report.render()
+    assert report.tables.k_fac == 2.25
+    # the documented-name trap is found behind a $ substitution too (it was skipped before)
+    trap = text.replace("rollingStiffness scalar ${k}", "${name} scalar $(1.5*1.5)").replace(
+        "variable k equal 2.25", "variable name string coeffRollingStiffness")
+    report = check_text(trap)
+    assert report.refused, report.render()
+    assert any("rollingStiffness" in m for m in messages(report))
 
 
 def test_second_run_sees_later_changes():

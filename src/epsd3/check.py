@@ -1,21 +1,31 @@
 """``epsd3 check FILE``: would LIGGGHTS 3.8.0 accept this script, and with which tables?
 
-:func:`check_script` reads a LIGGGHTS input script, follows the commands that matter for
-the granular contact model (``units``, ``create_box``, ``soft_particles``,
-``hard_particles``, ``fix ... property/global``, ``pair_style gran``, ``pair_coeff``,
-``fix ... wall/gran``, ``fix ... mesh/surface``, ``create_atoms``, ``set ... type``,
-``unfix``, ``run``) and collects every problem instead of stopping at the first one as
-LIGGGHTS does. At each ``run`` it applies LIGGGHTS' run-init checks (property lengths,
-styles and sanity ranges for the models in use, atom types starting at 1, all pair
-coefficients set). The report also gives the resolved tables per type pair.
+:func:`check_script` gives one of three verdicts and never a false one:
 
-What epsd3 does not follow (``$`` variables, ``include``, ``jump``, ``read_data``, ...) is
-reported as a warning, never guessed.
+``"accept"``
+    Every command was followed and judged, and LIGGGHTS 3.8.0 runs the script: each
+    command's words (:mod:`epsd3.io.grammar`, modelled on LIGGGHTS' parsers), the state it
+    needs (IDs, box, groups, regions, variables: the dry run of
+    :class:`~epsd3.io.script.ScriptRunner`) and the run-init checks of every ``run``.
+``"refuse"``
+    LIGGGHTS 3.8.0 stops with ``ERROR`` for certain; the report names the line and gives
+    LIGGGHTS' message and a remedy.
+``"cannot tell"``
+    Some command's effect is not followed by epsd3 (a style or keyword outside what it
+    models, a value that needs the run's state, a shell command...); the report names each.
+
+The script is read by the same front end as ``epsd3 run`` (:mod:`epsd3.io.frontend`:
+``$`` substitution, ``$(expr)``, loops, ``include``, ``if``). The property side
+(``fix ... property/global`` against the contact models in use, ``pair_coeff``, atom types,
+walls) is followed by a checker that collects every problem instead of stopping at the
+first one as LIGGGHTS does, with the resolved tables per type pair.
 """
 
 from __future__ import annotations
 
+import io
 import os
+import warnings
 from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 from pathlib import Path
@@ -23,35 +33,35 @@ from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
-from epsd3.errors import Epsd3Error, ParseError
+from epsd3.errors import CannotTell, Epsd3Error, LiggghtsRefusal, ParseError, UnsupportedError
+from epsd3.io import grammar
+from epsd3.io.frontend import Frontend
 from epsd3.io.liggghts import (
     Command,
     ContactModel,
     WallGran,
+    decode_script,
     parse_pair_style,
     parse_property_fix,
     parse_wall_gran,
-    scan_script,
+    read_script_bytes,
     type_bounds,
 )
+from epsd3.io.script import ScriptRunner
 from epsd3.properties import MODEL_PROPERTIES, UNIT_STYLES, PropertyIssue, PropertyRegistry
 
 if TYPE_CHECKING:
     from epsd3.timestep import TimestepAdvice
 
-__all__ = ["CheckReport", "ContactUse", "PairTables", "Problem", "check_script", "check_text"]
+__all__ = ["VERDICTS", "CheckReport", "ContactUse", "PairTables", "Problem", "check_script",
+           "check_text"]
+
+#: The three verdicts of :func:`check_script`.
+VERDICTS = ("accept", "refuse", "cannot tell")
 
 #: Settings whose effect epsd3 reproduces; any other non-default setting is reported.
 _SUPPORTED_SETTINGS = frozenset({"torsionTorque", "limitForce", "tangential_damping",
                                  "ktToKnUser"})
-#: Commands epsd3 check does not follow.
-_NOT_FOLLOWED = {
-    "include": "the included file is not read",
-    "jump": "the jump is not followed",
-    "if": "the condition is not evaluated",
-    "clear": "the reset is not followed",
-}
-_CONTENT_OF_FILES = ("read_data", "read_restart")
 
 
 @dataclass(frozen=True)
@@ -187,6 +197,11 @@ class CheckReport:
         The time-step advice for the scene at the first ``run`` (:func:`check_script` only).
     timestep_note : str
         Why there is no advice, when there is none.
+    verdict : {"accept", "refuse", "cannot tell"}
+        Whether LIGGGHTS 3.8.0 would run the script (see the module notes).
+    cannot_tell : tuple of str
+        ``file:line: what`` for each command whose effect epsd3 does not follow (empty
+        unless the verdict is "cannot tell" or a refusal came first).
     """
 
     path: str | None
@@ -199,11 +214,13 @@ class CheckReport:
     registry: PropertyRegistry | None = field(default=None, compare=False)
     timestep: TimestepAdvice | None = field(default=None, compare=False)
     timestep_note: str = ""
+    verdict: str = "accept"
+    cannot_tell: tuple[str, ...] = ()
 
     @property
     def refused(self) -> bool:
-        """True when LIGGGHTS 3.8.0 would stop with an ERROR on this script."""
-        return any(p.liggghts_refuses for p in self.problems)
+        """True when LIGGGHTS 3.8.0 would stop with an ERROR on this script (for certain)."""
+        return self.verdict == "refuse"
 
     @property
     def errors(self) -> tuple[Problem, ...]:
@@ -218,8 +235,13 @@ class CheckReport:
     def render(self) -> str:
         """A readable report: verdict, setup, tables per type pair, problems."""
         name = self.path or "<script>"
-        if self.refused:
+        if self.verdict == "refuse":
             verdict = "LIGGGHTS 3.8.0 would REFUSE this script."
+        elif self.verdict == "cannot tell":
+            verdict = ("CANNOT TELL whether LIGGGHTS 3.8.0 would accept this script: epsd3 "
+                       "does not follow " + ("this command:" if len(self.cannot_tell) == 1
+                                             else f"these {len(self.cannot_tell)} commands:"))
+            verdict = "\n".join([verdict, *_grouped(self.cannot_tell)])
         elif self.errors:
             verdict = "LIGGGHTS 3.8.0 would accept this script, but epsd3 cannot use it as is."
         else:
@@ -258,9 +280,12 @@ def check_script(path: str | os.PathLike[str]) -> CheckReport:
         time-step advice for the scene at the first run (:func:`epsd3.timestep.advise_script`)
         when ``epsd3 run`` can build it; ``.render()`` is the text report.
     """
-    report = check_text(Path(path).read_text(), path=os.fspath(path))
-    if report.refused:
-        return replace(report, timestep_note="LIGGGHTS would refuse the script")
+    text = decode_script(read_script_bytes(path))
+    report = check_text(text, path=os.fspath(path), folder=Path(path).parent)
+    if report.verdict != "accept":
+        note = ("LIGGGHTS would refuse the script" if report.refused else
+                "epsd3 does not follow every command of the script")
+        return replace(report, timestep_note=note)
     from epsd3.timestep import advise_script
 
     try:
@@ -270,16 +295,176 @@ def check_script(path: str | os.PathLike[str]) -> CheckReport:
         return replace(report, timestep_note=text.splitlines()[0] if text else type(err).__name__)
 
 
-def check_text(text: str, *, path: str | None = None) -> CheckReport:
-    """Like :func:`check_script`, for script text (``path`` only names it in messages)."""
-    return _Checker(path).run(text)
+def check_text(text: str, *, path: str | None = None,
+               folder: str | os.PathLike[str] | None = None) -> CheckReport:
+    """Like :func:`check_script`, for script text.
+
+    Parameters
+    ----------
+    text : str
+        The script.
+    path : str, optional
+        Names the script in messages.
+    folder : path-like, optional
+        Where LIGGGHTS would run: ``include``, ``jump`` and ``read_data`` files are found
+        here (default: the current folder).
+    """
+    return _Session(path, Path(folder) if folder is not None else Path(".")).check(text)
+
+
+class _Session:
+    """The backend of the front end for ``epsd3 check``: judge every command three ways.
+
+    Each command goes to :func:`epsd3.io.grammar.check_syntax` (its words), to the property
+    checker :class:`_Checker` and, while it can follow the script, to a dry-run
+    :class:`~epsd3.io.script.ScriptRunner` (the state: IDs, box, groups, run setup).
+    """
+
+    def __init__(self, path: str | None, folder: Path) -> None:
+        self.path = path
+        self.checker = _Checker(path, folder)
+        self.runner = ScriptRunner(folder, name=path, log=io.StringIO(), dry_run=True)
+        self.variables = self.runner.variables
+        self.frontend = Frontend(self, folder=folder)
+        self.following = True  # the dry run still knows LIGGGHTS' state exactly
+        self.unknown: dict[str, None] = {}  # cannot-tell reasons, in order, once each
+        self.refusals: list[Problem] = []  # from the words of a command, or the front end
+        self.state_refusal: Problem | None = None  # the dry run's first refusal
+        self.seeds: dict[int, int] = {}  # seed -> line that first used it
+
+    @property
+    def context(self) -> ScriptRunner:
+        """Formulas see the dry run's state (stale after a run: CannotTell)."""
+        return self.runner
+
+    def check(self, text: str) -> CheckReport:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # timestep advice etc.: LIGGGHTS stops on none
+            try:
+                self.frontend.run_text(text, name=self.path or "<script>")
+            except CannotTell as exc:
+                self._cannot(str(exc))
+            except UnsupportedError as exc:
+                self._cannot(_where(exc))
+            except ParseError as exc:
+                self._refuse(exc)
+        report = self.checker.finish()
+        for reason in self.checker.unknown:
+            self._cannot(reason)
+        problems = list(report.problems)
+        lines = {p.line for p in problems if p.liggghts_refuses}
+        problems += [p for p in self.refusals if p.line not in lines]
+        if not any(p.liggghts_refuses for p in problems) and self.state_refusal is not None:
+            problems.append(self.state_refusal)  # the checker's own texts come first
+        problems.sort(key=lambda p: (p.line or 0, p.severity))
+        refused = any(p.liggghts_refuses for p in problems)
+        verdict = "refuse" if refused else "cannot tell" if self.unknown else "accept"
+        return replace(report, problems=tuple(problems), verdict=verdict,
+                       cannot_tell=tuple(self.unknown))
+
+    # ------------------------------------------------------------------ backend
+    def command(self, cmd: Command) -> None:
+        """Judge one command (the front end's call)."""
+        try:
+            if not grammar.check_syntax(cmd, self.runner.dimension):
+                self._cannot(f"{_at(cmd)}: the arguments of `{_head(cmd)}` are not "
+                             "modelled by epsd3")
+        except LiggghtsRefusal as exc:
+            self._refuse(exc)
+            return
+        self._seeds(cmd)
+        self.checker.handle(cmd)
+        if not self.following:
+            return
+        try:
+            self.runner.command(cmd)
+            if cmd.name == "read_data":
+                self.checker.types_read(set(self.runner.p.type.tolist()))
+        except CannotTell as exc:
+            self.following = False
+            self._cannot(f"{_at(cmd)}: {exc}")
+        except UnsupportedError as exc:
+            self.following = False
+            self._cannot(_where(exc))
+        except ParseError as exc:
+            self.state_refusal = _problem(exc, self.path)
+            self.following = False
+        except Exception as exc:  # a bug of epsd3 must not become a verdict
+            self.following = False
+            self._cannot(f"{_at(cmd)}: epsd3 failed to follow `{_head(cmd)}` "
+                         f"({type(exc).__name__}: {exc}); please report this")
+
+    def clear(self, cmd: Command) -> None:
+        """``clear``: the checker's state would start again; not followed."""
+        raise CannotTell(f"{_at(cmd)}: clear starts a new simulation, which epsd3 check does "
+                         "not follow")
+
+    # ------------------------------------------------------------------ verdict parts
+    def _refuse(self, exc: ParseError) -> None:
+        self.refusals.append(_problem(exc, self.path))
+        self.following = False
+
+    def _cannot(self, reason: str) -> None:
+        self.unknown.setdefault(reason.splitlines()[0], None)
+
+    def _seeds(self, cmd: Command) -> None:
+        """LIGGGHTS' rule that every random seed of the script is different."""
+        for seed, _what in grammar.seed_words(cmd):
+            first = self.seeds.setdefault(seed, cmd.line)
+            if first != cmd.line:
+                self._refuse(cmd.error(f"Random seeds must all be different (seed {seed} "
+                                       f"is used at line {first} too)"))
+
+
+def _grouped(reasons: tuple[str, ...]) -> list[str]:
+    """``file:line: what`` reasons, one line per ``what`` with its lines (``file:3,7,9``)."""
+    groups: dict[tuple[str, str], list[str]] = {}
+    for reason in reasons:
+        head, sep, what = reason.partition(": ")
+        file, _, line = head.rpartition(":")
+        if not sep or not line.isdigit():
+            file, line, what = "", "", reason
+        groups.setdefault((file, what), []).append(line)
+    out = []
+    for (file, what), lines in groups.items():
+        where = f"{file}:{','.join(lines)}: " if file else ""
+        out.append(f"  {where}{what}")
+    return out
+
+
+def _problem(exc: ParseError, path: str | None) -> Problem:
+    """A certain refusal as a :class:`Problem` (LIGGGHTS' message, the script line)."""
+    text = str(exc.args[0]) if exc.args else str(exc)
+    message = _bare(exc) if exc.line is not None else text
+    return Problem("error", exc.line, message, "", exc.path or path, True)
+
+
+def _at(cmd: Command) -> str:
+    return f"{cmd.path or '<script>'}:{cmd.line}"
+
+
+def _head(cmd: Command) -> str:
+    """The command and its style word, e.g. ``fix insert/pack``."""
+    if cmd.name in ("fix", "compute", "dump") and len(cmd.args) >= 3:
+        return f"{cmd.name} {cmd.args[2]}"
+    if cmd.name in ("region", "pair_style", "atom_style") and cmd.args:
+        k = 1 if cmd.name == "region" and len(cmd.args) > 1 else 0
+        return f"{cmd.name} {cmd.args[k]}"
+    return cmd.name
+
+
+def _where(exc: ParseError) -> str:
+    """``file:line: message`` of an error, on one line."""
+    where = f"{exc.path or '<script>'}:{exc.line}: " if exc.line is not None else ""
+    return where + (_bare(exc) if exc.line is not None else str(exc)).splitlines()[0]
 
 
 class _Checker:
     """Follows the relevant commands of one script, collecting problems."""
 
-    def __init__(self, path: str | None) -> None:
+    def __init__(self, path: str | None, folder: Path | None = None) -> None:
         self.path = path
+        self.folder = folder if folder is not None else Path(".")
         self.problems: dict[tuple[int | None, str], Problem] = {}
         self.units = "lj"
         self.units_given = False
@@ -292,6 +477,7 @@ class _Checker:
         self.mesh_types: dict[str, int] = {}
         self.atom_types: set[int] = set()
         self.types_unknown: str | None = None
+        self.unknown: dict[str, None] = {}  # what this checker could not follow, in order
         self.unchecked: set[str] = set()  # properties with $ variables or a refused fix
         self.ran = False
         self.sort_binning = True  # atom_modify sort: bins sized from the neighbor cutoff
@@ -301,6 +487,7 @@ class _Checker:
             "fix": self._fix, "unfix": self._unfix, "pair_style": self._pair_style,
             "pair_coeff": self._pair_coeff, "create_atoms": self._create_atoms,
             "set": self._set, "run": self._run, "atom_modify": self._atom_modify,
+            "read_data": self._read_data, "processors": self._processors,
         }
 
     # ------------------------------------------------------------------ reporting
@@ -323,44 +510,23 @@ class _Checker:
                     issue.liggghts_refuses and at_run)
 
     # ------------------------------------------------------------------ main loop
-    def run(self, text: str) -> CheckReport:
-        commands, errors = scan_script(text, path=self.path)
-        for err in errors:
-            self.report("error", err.line, _bare(err), "balance the quotes; a closing quote "
-                        "must be followed by a blank", True)
-        for cmd in commands:
-            if cmd.triple_quoted:
-                self.refuse(cmd, "Input line quote not followed by whitespace (LIGGGHTS 3.8.0 "
-                            "does not support triple quotes)", "use single or double quotes")
-            if cmd.name in _CONTENT_OF_FILES:
-                self.warn(cmd.line, f"{cmd.name}: epsd3 check does not read data or restart "
-                          f"files; the rest of the script is not checked")
-                break
-            if cmd.name in _NOT_FOLLOWED:
-                self.warn(cmd.line, f"{cmd.name}: {_NOT_FOLLOWED[cmd.name]} by epsd3 check")
-                continue
-            handler = self.handlers.get(cmd.name)
-            if handler is None:
-                continue
-            if cmd.substitutes:
-                self._substituted(cmd)
-                continue
-            try:
-                handler(cmd)
-            except ParseError as err:
-                self.report("error", cmd.line, _bare(err), "", True)
+    def handle(self, cmd: Command) -> None:
+        """Follow one substituted command (those without a handler change nothing here)."""
+        handler = self.handlers.get(cmd.name)
+        if handler is None:
+            return
+        try:
+            handler(cmd)
+        except ParseError as err:
+            self.report("error", cmd.line, _bare(err), "", True)
+
+    def finish(self) -> CheckReport:
+        """The report after the last command."""
         if not self.ran and self.registry is not None:
             self.warn(None, "the script has no run command, so LIGGGHTS would not check the "
                       "properties; they were checked as if a run followed the last line")
             self._run_init(None, at_run=False)
         return self._result()
-
-    def _substituted(self, cmd: Command) -> None:
-        if cmd.name == "fix" and len(cmd.args) > 3 and cmd.args[2] == "property/global":
-            self.unchecked.add(cmd.args[3])
-            self.fixes[cmd.args[0]] = cmd.args[2]
-        self.warn(cmd.line, f"{cmd.name} uses $ variables, which epsd3 check does not expand; "
-                  "this command was not checked", "write the values literally to check them")
 
     # ------------------------------------------------------------------ commands
     def _units(self, cmd: Command) -> None:
@@ -385,6 +551,33 @@ class _Checker:
             self.warn(cmd.line, "no units command before create_box: LAMMPS uses units lj, so "
                       "the SI sanity checks of LIGGGHTS do not apply",
                       "add `units si` at the top if the values are SI")
+
+    def _read_data(self, cmd: Command) -> None:
+        if self.registry is not None:
+            self.refuse(cmd, "Cannot read_data after simulation box is defined")
+            return
+        if not cmd.args:
+            return  # the grammar refuses it
+        path = Path(self.folder) / cmd.args[0]
+        ntypes = _data_atom_types(path)
+        if ntypes is None:
+            return  # the dry run says why (missing file, unknown header)
+        self.registry = PropertyRegistry(max(ntypes, 1), self.units, self.soft, self.hard)
+        self.types_unknown = f"read_data at line {cmd.line}"
+
+    def types_read(self, types: set[int]) -> None:
+        """The atom types of the data file, once the dry run has read it."""
+        self.atom_types |= types
+        self.types_unknown = None
+
+    def _processors(self, cmd: Command) -> None:
+        counts = [w for w in cmd.args[:3]]
+        if len(counts) == 3 and all(w.isdigit() for w in counts):
+            total = int(counts[0]) * int(counts[1]) * int(counts[2])
+            if total != 1:
+                self.refuse(cmd, "Specified processors != physical processors (LIGGGHTS "
+                            f"runs serially here: {' x '.join(counts)} = {total})",
+                            "processors * * * (or 1 1 1) for a serial run")
 
     def _particles_flag(self, cmd: Command) -> None:
         if not cmd.args or cmd.args[0] not in ("yes", "no"):
@@ -607,8 +800,8 @@ class _Checker:
                      "add `pair_coeff * *` after pair_style")
         used = self._types_used()
         if self.types_unknown:
-            self.warn(line, f"atom types of {self.types_unknown} are not followed by epsd3 "
-                      "check; types are assumed to be 1..create_box")
+            self.unknown.setdefault(f"{self.path or '<script>'}:{line or '?'}: the atom types "
+                                    f"of {self.types_unknown} are not followed by epsd3", None)
             max_type = reg.ntypes
         else:
             if not self.atom_types:
@@ -628,9 +821,16 @@ class _Checker:
                     models.append(keyword)
                     first_line.setdefault(keyword, use.line)
         found = reg.issues(models, max_type=max_type, fix_ids_in_use=self.fixes)
+        certain = None
+        if self.types_unknown:  # refusals that hold for any largest type in use, 1..ntypes
+            low = reg.issues(models, max_type=1, fix_ids_in_use=self.fixes)
+            certain = {(i.name, i.missing) for i in low if i.liggghts_refuses}
         for issue in found:
-            if issue.name not in self.unchecked:
-                self.issue(issue, first_line.get(issue.model or "", line), at_run)
+            if issue.name in self.unchecked:
+                continue
+            if certain is not None and (issue.name, issue.missing) not in certain:
+                issue = replace(issue, liggghts_refuses=False)
+            self.issue(issue, first_line.get(issue.model or "", line), at_run)
 
     # ------------------------------------------------------------------ result
     def _result(self) -> CheckReport:
@@ -665,6 +865,24 @@ def _tables(reg: PropertyRegistry) -> PairTables:
         k_fac=reg.scalar(k_name) if k_name else None,
         k_fac_name=k_name,
     )
+
+
+def _data_atom_types(path: Path) -> int | None:
+    """``N atom types`` from a data file's header (C's ``sscanf`` of the count), or None."""
+    try:
+        with open(path, "rb") as handle:
+            head = handle.read(1 << 16).decode("latin-1").split("\n")[1:]
+    except OSError:
+        return None
+    for raw in head:
+        words = raw.split("#", 1)[0].split()
+        if words[1:] == ["atom", "types"]:
+            digits = len(words[0]) - len(words[0].lstrip("+-0123456789"))
+            try:
+                return int(words[0][:digits])
+            except ValueError:
+                return None
+    return None
 
 
 def _bare(err: ParseError) -> str:

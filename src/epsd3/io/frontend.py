@@ -32,7 +32,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Protocol, TextIO
 
-from epsd3.errors import CannotTell, ParseError
+from epsd3.errors import CannotTell, ParseError, UnsupportedError
 from epsd3.io.liggghts import (
     Command,
     decode_script,
@@ -624,5 +624,5 @@ def _located(exc: ParseError, *, path: str | None, line: int | None,
     if exc.line is not None:
         return exc
     message = str(exc.args[0]) if exc.args else str(exc)
-    return type(exc)(message, path=path, line=line, text=text) if type(exc) is ParseError \
-        else ParseError(message, path=path, line=line, text=text)
+    kind = UnsupportedError if isinstance(exc, UnsupportedError) else ParseError
+    return kind(message, path=path, line=line, text=text)

@@ -66,7 +66,7 @@ from typing import TextIO
 
 import numpy as np
 
-from epsd3.errors import Epsd3Error, InputError, ParseError
+from epsd3.errors import CannotTell, Epsd3Error, InputError, ParseError, UnsupportedError
 from epsd3.guard import Guard
 from epsd3.io.dump import CUSTOM_KEYWORDS, Dump, parse_format_word, resolve
 from epsd3.io.frontend import Frontend
@@ -395,6 +395,12 @@ class ScriptRunner:
         Thermo output and messages (standard output by default).
     precision : {"float64", "float32"}
         Of the contact laws, as :func:`run_script`.
+    dry_run : bool, default False
+        The mode behind ``epsd3 check``: every command is judged as in a real run, but a
+        ``run N`` only sets up (run-init checks, forces, thermo and dump values at the setup
+        step) and steps nothing, and no file is written. Afterwards the state is *stale*:
+        whatever reads positions, velocities, computes or thermo values other than ``step``,
+        ``dt`` and ``time`` raises :class:`~epsd3.errors.CannotTell`.
 
     Attributes
     ----------
@@ -415,8 +421,10 @@ class ScriptRunner:
 
     def __init__(self, folder: str | os.PathLike[str] = ".", *, name: str | None = None,
                  progress: bool = False, log: TextIO | None = None,
-                 precision: str = "float64") -> None:
+                 precision: str = "float64", dry_run: bool = False) -> None:
         self.folder = Path(folder)
+        self.dry_run = dry_run
+        self.stale = False  # a dry run skipped steps: the state is not LIGGGHTS' any more
         self.precision = precision
         self.name = name
         self.progress = progress
@@ -522,6 +530,10 @@ class ScriptRunner:
                     why = _RANDOM
                 raise cmd.error(f"Unknown command: {cmd.name} ({why})")
             handler(cmd)
+        except UnsupportedError as exc:
+            if exc.line is None:
+                raise cmd.unsupported(str(exc)) from exc
+            raise
         except ParseError as exc:
             if exc.line is None:
                 raise cmd.error(str(exc)) from exc
@@ -547,7 +559,14 @@ class ScriptRunner:
         """A thermo keyword's value now (``step``, ``time``, ``atoms``, ``ke``, ``vol``...)."""
         if name not in _THERMO_NAMES:
             raise KeyError(name)
+        if name not in ("step", "dt", "time"):
+            self._need_state(f"the thermo keyword {name}")
         return float(self._thermo_keyword(name))
+
+    def _need_state(self, what: str) -> None:
+        """Raise :class:`CannotTell` if ``what`` reads a state that a dry run did not step."""
+        if self.stale:
+            raise CannotTell(f"{what} after a run that epsd3 check does not step")
 
     def variable(self, name: str) -> float | np.ndarray:
         """The value of variable ``name``."""
@@ -557,6 +576,7 @@ class ScriptRunner:
 
     def atom_value(self, attribute: str, atom_id: int) -> float:
         """``attribute`` of the atom with ID ``atom_id``."""
+        self._need_state(f"{attribute}[{atom_id}]")
         if not self.atom_map:
             raise InputError("Variable requires atom map: x[N]-style references need "
                              "`atom_modify map array` (as in LIGGGHTS)")
@@ -568,6 +588,7 @@ class ScriptRunner:
 
     def atom_vector(self, attribute: str) -> np.ndarray:
         """``attribute`` of every atom, in creation order (views of the state)."""
+        self._need_state(f"the per-atom {attribute}")
         if self._views is None:
             self._views = self._attribute_views()
         return self._views[attribute]
@@ -588,6 +609,7 @@ class ScriptRunner:
         comp = self.computes.get(compute_id)
         if comp is None:
             raise KeyError(compute_id)
+        self._need_state(f"c_{compute_id}")
         return self._compute_value(comp, index)
 
     def fix(self, fix_id: str, index: int | tuple[int, int] | None) -> float | np.ndarray:
@@ -1110,6 +1132,7 @@ class ScriptRunner:
         if style == "region":
             if ident not in self.regions:
                 raise cmd.error("Set region ID does not exist")
+            self._need_state(f"set region {ident}")
             return self.regions[ident].match(p.x)
         raise cmd.error("Illegal set command")
 
@@ -1211,6 +1234,7 @@ class ScriptRunner:
                 raise cmd.error("Illegal group command")
             if args[2] not in self.regions:
                 raise cmd.error("Group region ID does not exist")
+            self._need_state(f"group region {args[2]}")
             mask |= self.regions[args[2]].match(p.x)
         elif style in ("id", "type"):
             if len(args) < 3:
@@ -1978,6 +2002,8 @@ class ScriptRunner:
     def _write_dump(self, dump: Dump, step: int) -> None:
         assert self.box_lo is not None and self.box_hi is not None
         values, ids = self._dump_values(dump)
+        if self.dry_run:
+            return
         dump.write(step, self.boundary, self.box_lo, self.box_hi, values, ids)
 
     def _dump_next(self, dump: Dump, step: int) -> int:
@@ -2096,8 +2122,12 @@ class ScriptRunner:
         return sim
 
     def _run(self, cmd: Command, nsteps: int) -> None:
-        self._lose_atoms(self._outside(self.p.x), cmd)  # Verlet::setup exchanges first
+        if not self.stale:
+            self._lose_atoms(self._outside(self.p.x), cmd)  # Verlet::setup exchanges first
         sim = self._build(cmd)
+        if self.dry_run:
+            self._dry_run(cmd, sim, nsteps)
+            return
         first, last = self.step, self.step + nsteps
         self.sim, self._window, self._offset = sim, (first, last), 0
         self._run_start = time.perf_counter()
@@ -2156,6 +2186,27 @@ class ScriptRunner:
         self._runs.append(RunSummary(first, nsteps, seconds, sim.pairs.builds))
         self._thermo_blocks.append(ThermoBlock(self.thermo.keywords,
                                                tuple(f[0] for f in fields), tuple(rows)))
+
+    def _dry_run(self, cmd: Command, sim: Simulation, nsteps: int) -> None:
+        """``run N`` of a dry run: the setup step's checks and output values, no steps."""
+        first, last = self.step, self.step + nsteps
+        self.sim, self._window, self._offset = sim, (first, last), 0
+        try:
+            sim.setup()
+            fields = self._thermo_fields()
+            self._output_setup(first, last, fields, self._thermo_formats(fields), [])
+        except (Epsd3Error, OSError) as exc:
+            if isinstance(exc, ParseError) and exc.line is not None:
+                raise
+            raise cmd.error(f"at step {first}: {exc}") from exc
+        finally:
+            self._window = None
+        if nsteps > 0 and self.thermo.lost == "error":
+            raise CannotTell(f"{cmd.path}:{cmd.line}: with thermo_modify lost error, whether "
+                             "LIGGGHTS stops depends on the run, which check does not step")
+        self.stale = self.stale or nsteps > 0
+        self.step = last
+        self._pairs, self._pairs_generation = sim.pairs, self.pair_generation
 
     def _outside(self, x: np.ndarray) -> np.ndarray:
         """Atoms outside the box in a non-periodic dimension (``Comm::exchange``: < lo, >= hi)."""
@@ -2229,7 +2280,11 @@ class ScriptRunner:
         """``Output::setup``: dumps (interval multiple or ``first yes``), thermo header."""
         nexts = []
         for dump in self.dumps.values():
-            dump.open()
+            if not self.dry_run:
+                dump.open()
+            elif "*" not in dump.filename and not dump.path.parent.is_dir():
+                raise ParseError(f"Cannot open dump file (dump {dump.dump_id}: the folder of "
+                                 f"{dump.filename} does not exist)")
             write = (dump.every_variable is None and step % dump.every == 0
                      and dump.last_step != step) or (dump.last_step < 0 and dump.first)
             if write:
