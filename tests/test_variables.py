@@ -296,8 +296,8 @@ def test_styles_and_redefinition():
                 ("a", "index")]:
         with pytest.raises(ParseError):
             store.define(*bad)
-    with pytest.raises(ParseError, match="file-style variables are not supported by epsd3"):
-        store.define("f", "file", "values.txt")
+    with pytest.raises(ParseError, match="atomfile-style variables are not supported by epsd3"):
+        store.define("f", "atomfile", "values.txt")
 
 
 def test_a_bad_formula_is_reported_when_used():

@@ -4,8 +4,9 @@
 ``variable NAME atom "..."`` the way LIGGGHTS 3.8.0 (``src/variable.cpp``, LAMMPS 2013) does
 and evaluates it, as often as needed, against a :class:`VariableContext` that answers for
 thermo keywords, atoms, computes, fixes and other variables. :class:`Variables` is the store
-behind the ``variable`` command: styles, redefinition rules, ``v_`` references between
-variables and circular references.
+behind the ``variable`` and ``next`` commands: styles, redefinition rules, ``v_`` references
+between variables and circular references, and the texts ``${name}``, ``$x``
+(:meth:`Variables.retrieve`) and ``$(expr)`` (:meth:`Variables.immediate`) become.
 
 Semantics, as in LIGGGHTS 3.8.0 (checked against the binary by ``tests/test_variables.py``):
 
@@ -19,7 +20,9 @@ Semantics, as in LIGGGHTS 3.8.0 (checked against the binary by ``tests/test_vari
 * ``x/0``, ``x%0`` and ``x^0`` (sic: LIGGGHTS 3.8.0 refuses a zero exponent), ``sqrt`` of a
   negative number, ``ln``/``log`` of a non-positive one, ``asin``/``acos`` outside [-1, 1]
   raise :class:`FormulaError` with LIGGGHTS' own message; overflow gives ``inf`` and ``pow`` of
-  a negative base gives ``nan``, without error, as in C.
+  a negative base gives ``nan``, without error, as in C. Where :mod:`math` raises and C
+  returns NaN (``pow``, ``sin``/``cos``/``tan`` of inf, ``fmod`` of inf) the NaN has its sign
+  bit set, as glibc's on x86-64, so ``$((-1)^0.5)`` is ``-nan`` as LIGGGHTS prints it.
 * Numbers are read as C's ``atof`` reads the digits, dots and exponent LIGGGHTS scans, so
   ``1.2.3`` is 1.2. A function name must be followed directly by ``(``, an atom ID or an
   index directly by ``[``.
@@ -37,36 +40,60 @@ Scalar parts are computed with Python's :mod:`math` functions, which call the sa
 LIGGGHTS, so an equal-style formula gives LIGGGHTS' bits; NumPy's vectorised ``exp``, ``pow``
 etc. can differ from it in the last bit.
 
-Refused with a clear message: ``random()`` and ``normal()`` (epsd3 keeps no random state: start
-the scene from a data file), group, region and special functions (``count()``, ``xcm()``,
-``sum()``, ``gmask()``, ...) and the styles ``world universe uloop getenv file atomfile``.
+Refused with :class:`FormulaUnsupported` (an :class:`~epsd3.errors.UnsupportedError`:
+LIGGGHTS accepts them): ``random()`` and ``normal()`` (epsd3 keeps no random state: start the
+scene from a data file), group, region and special functions (``count()``, ``xcm()``,
+``sum()``, ``gmask()``, ...) and ``atomfile`` variables.
 Accepted with a :class:`~epsd3.errors.LiggghtsCompatibilityWarning` because LIGGGHTS 3.8.0 gets
 them wrong: ``!`` in an atom-style formula (LIGGGHTS: "Invalid syntax"), ``swiggle()`` in an
 atom-style formula (LIGGGHTS computes ``cwiggle()``), and formulas that need more than 4
 pending operands or operators at one parenthesis level (LIGGGHTS' fixed-size stacks overflow:
 it reads ``0||0&&1==1<2+1`` as 1; add parentheses).
+
+Limits
+------
+Parsing and evaluation use explicit stacks, not Python recursion, so the depth of a formula
+costs no stack: 10000 nested parentheses and sums of 100000 terms evaluate (LIGGGHTS 3.8.0
+evaluates the first and crashes at 50000). Checked before anything is built, each refusal a
+:class:`FormulaError` naming the limit:
+
+* :data:`MAX_FORMULA_LENGTH` (1000000 characters): "Formula too long".
+* :data:`MAX_FORMULA_DEPTH` (10000 parentheses open at once): "Formula nested too deeply".
+* :data:`MAX_REFERENCE_DEPTH` (32 variables in a chain of ``v_`` references): "Variable
+  references nested too deeply" (each link still costs Python stack frames).
+* :data:`MAX_VARIABLE_FILE_BYTES` (64 MiB) for a ``file``-style variable.
+
+A message shows a window of 120 characters of a long formula around the caret.
 """
 
 from __future__ import annotations
 
 import math
 import operator
+import os
 import re
 import warnings
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from contextlib import contextmanager
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Protocol
 
 import numpy as np
 
-from epsd3.errors import InputError, LiggghtsCompatibilityWarning, ParseError
+from epsd3.errors import InputError, LiggghtsCompatibilityWarning, ParseError, UnsupportedError
 
 __all__ = [
     "ATOM_VALUES",
     "ATOM_VECTORS",
+    "MAX_FORMULA_DEPTH",
+    "MAX_FORMULA_LENGTH",
+    "MAX_REFERENCE_DEPTH",
+    "MAX_VARIABLE_FILE_BYTES",
     "Formula",
     "FormulaError",
+    "FormulaUnsupported",
+    "SubstitutionError",
     "VariableContext",
     "Variables",
 ]
@@ -74,7 +101,7 @@ __all__ = [
 Value = float | np.ndarray
 # A compiled node: (context, care) -> value. ``care`` is None (every atom counts) or a boolean
 # mask of the atoms whose math errors count (the others are short-circuited by && / ||).
-_Node = Callable[["VariableContext", "np.ndarray | None"], Value]
+_Leaf = Callable[["VariableContext", "np.ndarray | None"], Value]
 
 #: Names ``x[N]`` accepts: LIGGGHTS' ``peratom2global`` for a granular (sphere) atom style.
 ATOM_VALUES = frozenset({
@@ -84,7 +111,21 @@ ATOM_VALUES = frozenset({
 #: ``density[N]`` form in LIGGGHTS 3.8.0.
 ATOM_VECTORS = ATOM_VALUES | {"density"}
 
+#: Longest formula epsd3 reads, in characters (checked before it is parsed).
+MAX_FORMULA_LENGTH = 1_000_000
+#: Most parentheses (groups and function calls) open at once in a formula. LIGGGHTS 3.8.0
+#: evaluates 10000 and crashes (stack overflow) at 50000.
+MAX_FORMULA_DEPTH = 10_000
+#: Longest chain of equal-/atom-style variables whose formulas refer to each other (``v_``).
+MAX_REFERENCE_DEPTH = 32
+#: Largest file a ``file``-style variable reads, in bytes.
+MAX_VARIABLE_FILE_BYTES = 64 * 2**20
+# Subtrees at most this high are compiled into nested closures (Python recursion bounded by
+# it, with MAX_REFERENCE_DEPTH in the default recursion limit); higher ones use the stack.
+_INLINE_HEIGHT = 12
 _MAXLEVEL = 4  # LIGGGHTS' stack size per parenthesis level (variable.cpp MAXLEVEL)
+# The NaN glibc returns for an invalid operation on x86-64 (printed "-nan"), where math raises.
+_C_NAN = -math.nan
 _SPACE = " \t\n\v\f\r"
 _DIGITS = "0123456789"
 _ALPHA = frozenset("ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz")
@@ -141,14 +182,45 @@ class FormulaError(ParseError):
         where = f"variable {variable}: " if variable else ""
         message = f"{where}{reason}" + (f": {hint}" if hint else "")
         if formula is not None:
-            message += f"\n    {formula}"
-            if position is not None:
-                message += "\n    " + " " * position + "^"
+            shown, caret = _excerpt(formula, position)
+            message += f"\n    {shown}"
+            if caret is not None:
+                message += "\n    " + " " * caret + "^"
         super().__init__(message, path=path, line=line)
         self.reason = reason
         self.variable = variable
         self.formula = formula
         self.position = position
+
+
+class FormulaUnsupported(FormulaError, UnsupportedError):  # noqa: N818 (an UnsupportedError)
+    """A formula or variable style LIGGGHTS accepts but epsd3 does not evaluate.
+
+    ``random()``, group and special functions, ``atomfile`` variables: ``epsd3 check`` makes
+    "cannot tell" of it, never "LIGGGHTS would refuse".
+    """
+
+
+class SubstitutionError(FormulaError):
+    """``${name}`` or ``$x`` names no variable with a text (``Substitution for illegal variable``).
+
+    Raised by :meth:`Variables.retrieve` where LIGGGHTS' ``Variable::retrieve`` returns NULL:
+    an undefined, atom-style or atomfile-style variable.
+    """
+
+
+_EXCERPT = 60  # characters shown on each side of the position in a long formula
+
+
+def _excerpt(formula: str, position: int | None) -> tuple[str, int | None]:
+    """The formula as shown in a message and the caret's column: a window if it is long."""
+    if len(formula) <= 3 * _EXCERPT:
+        return formula, position
+    at = 0 if position is None else min(max(position, 0), len(formula))
+    start, stop = max(0, at - _EXCERPT), min(len(formula), at + _EXCERPT)
+    head, tail = ("..." if start else ""), ("..." if stop < len(formula) else "")
+    shown = head + formula[start:stop] + tail
+    return shown, None if position is None else len(head) + at - start
 
 
 class _EvalError(Exception):
@@ -157,6 +229,17 @@ class _EvalError(Exception):
     def __init__(self, reason: str, position: int | None, hint: str | None = None) -> None:
         super().__init__(reason)
         self.reason, self.position, self.hint = reason, position, hint
+
+
+class _UnsupportedError(_EvalError):
+    """What epsd3 refuses although LIGGGHTS evaluates it (becomes :class:`FormulaUnsupported`)."""
+
+
+def _c_format(value: float, digits: int) -> str:
+    """C's ``printf("%.<digits>g", value)`` as glibc writes it (``-nan`` for a negative NaN)."""
+    if math.isnan(value):
+        return "-nan" if math.copysign(1.0, value) < 0.0 else "nan"
+    return f"{value:.{digits}g}"
 
 
 class VariableContext(Protocol):
@@ -235,7 +318,7 @@ def _pow(x: float, y: float) -> float:
     except ValueError:
         if x == 0.0:  # negative exponent
             return math.copysign(math.inf, x) if _odd_integer(y) else math.inf
-        return math.nan
+        return _C_NAN
 
 
 def _c(fn: Callable[[float], float]) -> Callable[[float], float]:
@@ -247,7 +330,7 @@ def _c(fn: Callable[[float], float]) -> Callable[[float], float]:
         except OverflowError:
             return math.inf
         except ValueError:
-            return math.nan
+            return _C_NAN
 
     return wrapped
 
@@ -256,7 +339,7 @@ def _fmod(x: float, y: float) -> float:
     try:
         return math.fmod(x, y)
     except ValueError:  # fmod(inf, y)
-        return math.nan
+        return _C_NAN
 
 
 def _round(x: Value) -> Value:
@@ -343,41 +426,36 @@ _UNARY: dict[str, tuple[Callable[[float], float], Callable[[np.ndarray], np.ndar
 }
 
 
-def _math_function(name: str, pos: int, args: list[_Node]) -> _Node:
-    """The compiled call of LIGGGHTS math function ``name``."""
+# A combiner computes one tree node from its operands: (context, care, *operands) -> value.
+_Combine = Callable[..., Value]
+
+
+def _math_function(name: str, pos: int) -> _Combine:
+    """The combiner of LIGGGHTS math function ``name`` (its arguments already evaluated)."""
     if name in _UNARY:
-        (arg,) = args
         scalar, vector = _UNARY[name]
         check = _UNARY_CHECKS.get(name)
 
-        def unary(ctx: VariableContext, care: np.ndarray | None) -> Value:
-            a = arg(ctx, care)
+        def unary(ctx: VariableContext, care: np.ndarray | None, a: Value) -> Value:
             if check is not None:
                 _check(check[0](a), care, check[1], pos)
             return vector(a) if type(a) is np.ndarray else scalar(a)
 
         return unary
     if name == "atan2":
-        y_arg, x_arg = args
-
-        def atan2(ctx: VariableContext, care: np.ndarray | None) -> Value:
-            y, x = y_arg(ctx, care), x_arg(ctx, care)
+        def atan2(ctx: VariableContext, care: np.ndarray | None, y: Value, x: Value) -> Value:
             return np.arctan2(y, x) if _vec(y, x) else math.atan2(y, x)
 
         return atan2
 
-    def evaluate_args(ctx: VariableContext, care: np.ndarray | None) -> list[Value]:
-        return [arg(ctx, care) for arg in args]
-
     if name in ("stagger", "logfreq", "stride"):
-        def step_function(ctx: VariableContext, care: np.ndarray | None) -> Value:
-            values, now = evaluate_args(ctx, care), int(_keyword(ctx, "step", pos))
+        def step_function(ctx: VariableContext, care: np.ndarray | None, *values: Value) -> Value:
+            now = int(_keyword(ctx, "step", pos))
             return _elementwise(lambda *v: _STEP_FUNCTIONS[name](now, pos, *v), values, care)
 
         return step_function
 
-    def run_function(ctx: VariableContext, care: np.ndarray | None) -> Value:
-        values = evaluate_args(ctx, care)
+    def run_function(ctx: VariableContext, care: np.ndarray | None, *values: Value) -> Value:
         begin, end = _window(ctx, name, pos)
         now = int(_keyword(ctx, "step", pos))
         dt = _keyword(ctx, "dt", pos) if name != "ramp" else 0.0
@@ -444,34 +522,29 @@ _STEP_FUNCTIONS: dict[str, Callable[..., float]] = {
     "stagger": _stagger, "logfreq": _logfreq, "stride": _stride}
 
 
-def _binary(op: str, pos: int, left: _Node, right: _Node) -> _Node:
-    """The compiled binary operator ``op`` at ``pos``."""
+def _binary(op: str, pos: int) -> _Combine:
+    """The combiner of binary operator ``op`` at ``pos``."""
     if op == "+":
-        return lambda ctx, care: left(ctx, care) + right(ctx, care)
+        return lambda ctx, care, a, b: a + b
     if op == "-":
-        return lambda ctx, care: left(ctx, care) - right(ctx, care)
+        return lambda ctx, care, a, b: a - b
     if op == "*":
-        return lambda ctx, care: left(ctx, care) * right(ctx, care)
+        return lambda ctx, care, a, b: a * b
     if op in ("/", "%", "^"):
         reason = {"/": "Divide by 0 in variable formula", "%": "Modulo 0 in variable formula",
                   "^": "Power by 0 in variable formula"}[op]
         vector = {"/": np.divide, "%": np.fmod, "^": np.power}[op]
         scalar = {"/": operator.truediv, "%": _fmod, "^": _pow}[op]
 
-        def arithmetic(ctx: VariableContext, care: np.ndarray | None) -> Value:
-            a, b = left(ctx, care), right(ctx, care)
+        def arithmetic(ctx: VariableContext, care: np.ndarray | None, a: Value,
+                       b: Value) -> Value:
             _check(b == 0.0, care, reason, pos)
             return vector(a, b) if _vec(a, b) else scalar(a, b)
 
         return arithmetic
     if op in ("&&", "||"):
-        def logical(ctx: VariableContext, care: np.ndarray | None) -> Value:
-            a = left(ctx, care)
-            a_true = a != 0.0
-            # the atoms whose result the right side still decides (LIGGGHTS' C short cut)
-            open_ = a_true if op == "&&" else np.logical_not(a_true)
-            b = right(ctx, open_ if care is None else care & open_)
-            b_true = b != 0.0
+        def logical(ctx: VariableContext, care: np.ndarray | None, a: Value, b: Value) -> Value:
+            a_true, b_true = a != 0.0, b != 0.0
             if _vec(a, b):
                 both = (a_true & b_true) if op == "&&" else (a_true | b_true)
                 return np.asarray(both, dtype=np.float64)
@@ -480,20 +553,96 @@ def _binary(op: str, pos: int, left: _Node, right: _Node) -> _Node:
 
         return logical
     compare = _comparison(op)
-    return lambda ctx, care: compare(left(ctx, care), right(ctx, care))
+    return lambda ctx, care, a, b: compare(a, b)
 
 
-def _unary(op: str, operand: _Node) -> _Node:
+def _right_care(op: str, a: Value, care: np.ndarray | None) -> np.ndarray | None:
+    """The atoms whose ``a && b`` / ``a || b`` the right side still decides (C's short cut)."""
+    a_true = a != 0.0
+    open_ = a_true if op == "&&" else np.logical_not(a_true)
+    return open_ if care is None else care & open_
+
+
+def _unary(op: str) -> _Combine:
     if op == "neg":
-        return lambda ctx, care: -operand(ctx, care)
+        return lambda ctx, care, a: -a
 
-    def logical_not(ctx: VariableContext, care: np.ndarray | None) -> Value:
-        a = operand(ctx, care)
+    def logical_not(ctx: VariableContext, care: np.ndarray | None, a: Value) -> Value:
         if type(a) is np.ndarray:
             return (a == 0.0).astype(np.float64)
         return 1.0 if a == 0.0 else 0.0
 
     return logical_not
+
+
+# ----------------------------------------------------------------------------- the tree
+class _Node:
+    """One node of a parsed formula.
+
+    ``kids`` are the operands, ``combine`` computes the node from their values, ``logical``
+    is ``"&&"`` or ``"||"`` for the operators whose right side sees only the atoms it still
+    decides. A node at most :data:`_INLINE_HEIGHT` high also gets ``fn``, the whole subtree
+    compiled into nested closures (fast, with a Python recursion depth bounded by that
+    height); higher nodes are evaluated by :func:`_evaluate` with an explicit stack.
+    """
+
+    __slots__ = ("combine", "fn", "height", "kids", "logical")
+
+    def __init__(self, fn: _Leaf | None = None, combine: _Combine | None = None,
+                 kids: tuple[_Node, ...] = (), logical: str | None = None) -> None:
+        self.kids, self.combine, self.logical = kids, combine, logical
+        self.height = 1 + max((kid.height for kid in kids), default=0)
+        if fn is None and self.height <= _INLINE_HEIGHT:
+            fn = _compiled(combine, tuple(kid.fn for kid in kids), logical)  # type: ignore[arg-type]
+        self.fn = fn
+
+
+def _compiled(combine: _Combine, fns: tuple[_Leaf, ...], logical: str | None) -> _Leaf:
+    """``combine`` applied to the values of ``fns``, as one closure."""
+    if logical is not None:
+        left, right = fns
+
+        def logical_node(ctx: VariableContext, care: np.ndarray | None) -> Value:
+            a = left(ctx, care)
+            return combine(ctx, care, a, right(ctx, _right_care(logical, a, care)))
+
+        return logical_node
+    if len(fns) == 1:
+        (only,) = fns
+        return lambda ctx, care: combine(ctx, care, only(ctx, care))
+    if len(fns) == 2:
+        left, right = fns
+        return lambda ctx, care: combine(ctx, care, left(ctx, care), right(ctx, care))
+    return lambda ctx, care: combine(ctx, care, *[fn(ctx, care) for fn in fns])
+
+
+def _evaluate(root: _Node, ctx: VariableContext, care: np.ndarray | None) -> Value:
+    """The value of ``root``: a post-order walk with an explicit stack (no recursion).
+
+    Operands are evaluated left to right, as the compiled closures do, so both give the same
+    values and raise the same first error.
+    """
+    if root.fn is not None:
+        return root.fn(ctx, care)
+    values: list[Value] = []
+    stack: list[tuple[_Node, np.ndarray | None, int]] = [(root, care, 0)]
+    while stack:
+        node, node_care, k = stack.pop()
+        if k < len(node.kids):
+            stack.append((node, node_care, k + 1))
+            kid, kid_care = node.kids[k], node_care
+            if k == 1 and node.logical is not None:
+                kid_care = _right_care(node.logical, values[-1], node_care)
+            if kid.fn is not None:
+                values.append(kid.fn(ctx, kid_care))
+            else:
+                stack.append((kid, kid_care, 0))
+            continue
+        n = len(node.kids)
+        operands = values[len(values) - n:]
+        del values[len(values) - n:]
+        values.append(node.combine(ctx, node_care, *operands))  # type: ignore[misc]
+    return values[0]
 
 
 # ----------------------------------------------------------------------------- C atof
@@ -532,8 +681,55 @@ class _Level:
         self.deepest = max(self.deepest, self.args, self.ops)
 
 
+@dataclass
+class _Call:
+    """A math function whose arguments are being parsed."""
+
+    word: str
+    at: int  # where the name starts
+    close: int  # its ')'
+    bounds: list[tuple[int, int]]
+    args: list[_Node]
+
+
+@dataclass
+class _Frame:
+    """One parenthesis level (or function argument) ``text[start:end]`` being parsed."""
+
+    start: int
+    end: int
+    then: _Call | int | None  # what gets the result: a call, the ')' of a group, the caller
+    i: int = -1
+    expect_arg: bool = True
+    args: list[_Node] = field(default_factory=list)
+    ops: list[tuple[str, int]] = field(default_factory=list)
+    depth: _Level = field(default_factory=_Level)
+
+    def __post_init__(self) -> None:
+        self.i = self.start
+
+    def push_arg(self, node: _Node, after: int) -> None:
+        self.args.append(node)
+        self.depth.push("arg")
+        self.i, self.expect_arg = after, False
+
+
+def _atoi(digits: str) -> int:
+    """C's ``atoi`` (glibc: ``(int) strtol``) of ``[+-]digits``, saturating and wrapping."""
+    match = re.match(r"[ \t\n\v\f\r]*([+-]?)([0-9]*)", digits)
+    sign, body = match.groups() if match else ("", "")
+    body = body.lstrip("0") or "0"
+    value = int(body) if len(body) <= 19 else 1 << 63  # beyond strtol's range either way
+    value = min(value, (1 << 63) - 1) if sign != "-" else -min(value, 1 << 63)
+    return (value + (1 << 31)) % (1 << 32) - (1 << 31)
+
+
 class _Parser:
-    """Operator-precedence parser with LIGGGHTS' algorithm, emitting compiled nodes."""
+    """Operator-precedence parser with LIGGGHTS' algorithm, emitting tree nodes.
+
+    LIGGGHTS recurses into every parenthesis level; here each level is a :class:`_Frame` on an
+    explicit stack, so the nesting depth costs no Python recursion.
+    """
 
     def __init__(self, text: str, atom: bool) -> None:
         self.text = text
@@ -542,32 +738,82 @@ class _Parser:
         self.deepest = 0
         self.not_at: int | None = None
         self.swiggle_at: int | None = None
+        self.match: dict[int, int] = {}  # '(' -> its ')'
+        self.commas: dict[int, list[int]] = {}  # '(' -> the first two commas at its level
+        self.scan()
 
     def fail(self, reason: str, position: int, hint: str | None = None) -> _EvalError:
         return _EvalError(reason, position, hint)
 
-    # one parenthesis level: text[start:end]
-    def level(self, start: int, end: int) -> _Node:
+    def scan(self) -> None:
+        """Check the limits, then pair the parentheses once (LIGGGHTS rescans per level)."""
         text = self.text
-        args: list[_Node] = []
-        ops: list[tuple[str, int]] = []
-        depth = _Level()
-        expect_arg = True
-        i = start
+        if len(text) > MAX_FORMULA_LENGTH:
+            raise self.fail("Formula too long", 0, f"{len(text)} characters; epsd3 reads at "
+                            f"most MAX_FORMULA_LENGTH = {MAX_FORMULA_LENGTH}")
+        open_: list[int] = []
+        for found in re.finditer(r"[(),]", text):
+            c, k = found.group(), found.start()
+            if c == "(":
+                open_.append(k)
+                if len(open_) > MAX_FORMULA_DEPTH:
+                    raise self.fail("Formula nested too deeply", k, "more than MAX_FORMULA_DEPTH"
+                                    f" = {MAX_FORMULA_DEPTH} open parentheses")
+            elif c == ")":
+                if open_:
+                    self.match[open_.pop()] = k
+            elif open_:
+                commas = self.commas.setdefault(open_[-1], [])
+                if len(commas) < 2:
+                    commas.append(k)
+
+    def parse(self) -> _Node:
+        frames = [_Frame(0, len(self.text), None)]
+        while True:
+            frame = frames[-1]
+            child = self.run(frame)
+            if child is not None:
+                frames.append(child)
+                continue
+            frames.pop()
+            node = self.finish(frame)
+            then = frame.then
+            if then is None:
+                return node
+            parent = frames[-1]
+            if isinstance(then, int):  # a parenthesised group
+                parent.push_arg(node, then + 1)
+                continue
+            then.args.append(node)
+            if len(then.args) < len(then.bounds):
+                start, end = then.bounds[len(then.args)]
+                frames.append(_Frame(start, end, then))
+                continue
+            parent.push_arg(self.call(then), then.close + 1)
+
+    def finish(self, frame: _Frame) -> _Node:
+        self.deepest = max(self.deepest, frame.depth.deepest)
+        if len(frame.args) != 1:  # cannot happen: every binary operator follows an operand
+            raise self.fail(_SYNTAX, frame.start)
+        return frame.args[0]
+
+    def run(self, frame: _Frame) -> _Frame | None:
+        """Parse on in ``frame``; a new frame for a level to parse first, or None when done."""
+        text, end = self.text, frame.end
+        args, ops, depth = frame.args, frame.ops, frame.depth
+        i = frame.i
         while True:
             c = text[i] if i < end else ""
             if c and c in _SPACE:
                 i += 1
                 continue
             if c == "(":
-                if not expect_arg:
+                if not frame.expect_arg:
                     raise self.fail(_SYNTAX, i, "'(' follows a value; an operator is missing")
                 close = self.matching(i, end)
-                args.append(self.level(i + 1, close))
-                depth.push("arg")
-                i, expect_arg = close + 1, False
-            elif c and (c in _DIGITS or c == "."):
-                if not expect_arg:
+                return _Frame(i + 1, close, close)
+            if c and (c in _DIGITS or c == "."):
+                if not frame.expect_arg:
                     raise self.fail(_SYNTAX, i, "a number follows a value; an operator is "
                                                 "missing")
                 j = i
@@ -580,54 +826,52 @@ class _Parser:
                     while j < end and text[j] in _DIGITS:
                         j += 1
                 value = _atof(text[i:j])
-                args.append(lambda ctx, care, v=value: v)
-                depth.push("arg")
-                i, expect_arg = j, False
+                frame.push_arg(_Node(lambda ctx, care, v=value: v), j)
+                i = j
             elif c in _ALPHA:
-                if not expect_arg:
+                if not frame.expect_arg:
                     raise self.fail(_SYNTAX, i, "a name follows a value; an operator is missing")
-                node, i = self.word(i, end)
-                args.append(node)
-                depth.push("arg")
-                expect_arg = False
+                node, after = self.word(i, end)
+                if isinstance(node, _Call):
+                    start, stop = node.bounds[0]
+                    return _Frame(start, stop, node)
+                frame.push_arg(node, after)
+                i = after
             elif c == "" or c in "+-*/^<>=!&|%":
                 op, at = self.operator(i, end)
                 i = at + len(op)
-                if op == "-" and expect_arg:
+                if op == "-" and frame.expect_arg:
                     op = "neg"
-                if op in ("neg", "!") and expect_arg:
+                if op in ("neg", "!") and frame.expect_arg:
                     ops.append((op, at))
                     depth.push("op")
                     if op == "!" and self.atom and self.not_at is None:
                         self.not_at = at
                     continue
-                if expect_arg:
+                if frame.expect_arg:
                     what = "the formula is empty" if not args and not ops and c == "" \
                         else "an operand is missing" if c == "" \
                         else f"{op!r} has no left operand"
                     raise self.fail(_SYNTAX, at, what)
                 if op == "!":
                     raise self.fail(_SYNTAX, at, "'!' follows a value (only '!=' can)")
-                expect_arg = True
+                frame.expect_arg = True
                 while ops and _PRECEDENCE[ops[-1][0]] >= _PRECEDENCE[op]:
                     top, top_at = ops.pop()
                     depth.ops -= 1
                     if top in ("neg", "!"):
-                        args.append(_unary(top, args.pop()))
+                        args.append(_Node(combine=_unary(top), kids=(args.pop(),)))
                     else:
                         right = args.pop()
-                        args.append(_binary(top, top_at, args.pop(), right))
+                        args.append(_Node(combine=_binary(top, top_at), kids=(args.pop(), right),
+                                          logical=top if top in ("&&", "||") else None))
                         depth.args -= 1
                 if op == "":
-                    break
+                    return None
                 ops.append((op, at))
                 depth.push("op")
             else:
                 raise self.fail(_SYNTAX, i, f"unexpected {c!r}")
-        self.deepest = max(self.deepest, depth.deepest)
-        if len(args) != 1:  # cannot happen: every binary operator follows an operand
-            raise self.fail(_SYNTAX, start)
-        return args[0]
 
     def operator(self, i: int, end: int) -> tuple[str, int]:
         """The operator at ``i`` ("" at the end of the level)."""
@@ -644,16 +888,11 @@ class _Parser:
         return c, i
 
     def matching(self, i: int, end: int) -> int:
-        """Index of the ')' that closes the '(' at ``i``."""
-        level = 0
-        for j in range(i + 1, end):
-            if self.text[j] == "(":
-                level += 1
-            elif self.text[j] == ")":
-                if level == 0:
-                    return j
-                level -= 1
-        raise self.fail(_SYNTAX, i, "this '(' is never closed")
+        """Index of the ')' that closes the '(' at ``i`` inside the level ending at ``end``."""
+        close = self.match.get(i)
+        if close is None or close >= end:
+            raise self.fail(_SYNTAX, i, "this '(' is never closed")
+        return close
 
     def brackets(self, i: int, end: int) -> tuple[int, int]:
         """The index in ``[...]`` at ``i`` and the position after it (int_between_brackets)."""
@@ -666,12 +905,13 @@ class _Parser:
             raise self.fail("Mismatched brackets in variable", i)
         if j == i + 1:
             raise self.fail("Empty brackets in variable", i)
-        index = int(self.text[i + 1:j])
+        index = _atoi(self.text[i + 1:j])
         if index == 0:
             raise self.fail("Index between variable brackets must be positive", i)
         return index, j + 1
 
-    def word(self, i: int, end: int) -> tuple[_Node, int]:
+    def word(self, i: int, end: int) -> tuple[_Node | _Call, int]:
+        """The name at ``i``: a leaf and the position after it, or a function call to parse."""
         text = self.text
         j = i
         while j < end and text[j] in _WORD:
@@ -681,7 +921,7 @@ class _Parser:
         if word[:2] in ("c_", "f_", "v_"):
             return self.reference(word, i, j, end)
         if after == "(":
-            return self.function(word, i, j, end)
+            return self.function(word, i, j, end), -1
         if after == "[":
             atom_id, after_index = self.brackets(j, end)
             if word not in ATOM_VALUES:
@@ -689,7 +929,7 @@ class _Parser:
                         f"{word}[N] is not an atom value; use one of " + " ".join(
                             sorted(ATOM_VALUES)))
                 raise self.fail("Invalid atom vector in variable formula", i, hint)
-            return self.atom_value(word, atom_id, i), after_index
+            return _Node(self.atom_value(word, atom_id, i)), after_index
         if word in ATOM_VECTORS:
             if not self.atom:
                 hint = ("with a granular atom style LIGGGHTS reads density as the per-atom "
@@ -697,16 +937,16 @@ class _Parser:
                         f"{word!r} is a per-atom vector; use {word}[ID] for one atom or an "
                         "atom-style variable")
                 raise self.fail("Atom vector in equal-style variable formula", i, hint)
-            return self.atom_vector(word, i), j
+            return _Node(self.atom_vector(word, i)), j
         if word == "PI":
-            return (lambda ctx, care: math.pi), j
+            return _Node(lambda ctx, care: math.pi), j
         if word == "radius":
             raise self.fail("Invalid thermo keyword in variable formula", i,
                             "LIGGGHTS calls the radius r (r, r[ID])")
         if word in _MATH_ARGS or word in ("random", "normal"):
             raise self.fail("Invalid thermo keyword in variable formula", i,
                             f"write {word}(...) with nothing between the name and '('")
-        return self.keyword(word, i), j
+        return _Node(self.keyword(word, i)), j
 
     def reference(self, word: str, i: int, j: int, end: int) -> tuple[_Node, int]:
         kind, name = word[0], word[2:]
@@ -721,42 +961,43 @@ class _Parser:
             index += (value,)
         if kind == "v":
             self.references.add(name)
-            return self.variable(name, index[0] if index else None, i), j
+            return _Node(self.variable(name, index[0] if index else None, i)), j
         key = None if not index else index[0] if len(index) == 1 else index
-        return self.producer(kind, name, key, i), j
+        return _Node(self.producer(kind, name, key, i)), j
 
-    def function(self, word: str, i: int, j: int, end: int) -> tuple[_Node, int]:
+    def function(self, word: str, i: int, j: int, end: int) -> _Call:
+        """Math function ``word`` at ``i`` (its '(' at ``j``), its arguments still to parse."""
         close = self.matching(j, end)
         if word in ("random", "normal"):
-            raise self.fail(f"{word}() is not supported by epsd3", i,
-                            "epsd3 keeps no random-number state, so a scene cannot be built "
-                            "from random values; start it from a data file (read_data) written "
-                            "by the LIGGGHTS run that drew them")
+            raise _UnsupportedError(f"{word}() is not supported by epsd3", i,
+                               "epsd3 keeps no random-number state, so a scene cannot be built "
+                               "from random values; start it from a data file (read_data) "
+                               "written by the LIGGGHTS run that drew them")
         if word not in _MATH_ARGS:
             if word in _GROUP_FUNCTIONS or word in _SPECIAL_FUNCTIONS:
                 kind = "group/region" if word in _GROUP_FUNCTIONS else "special"
-                raise self.fail(f"{word}() is not supported by epsd3", i,
-                                f"epsd3 evaluates no {kind} functions; compute the value "
-                                "with a compute and use c_ID")
+                raise _UnsupportedError(f"{word}() is not supported by epsd3", i,
+                                   f"epsd3 evaluates no {kind} functions; compute the value "
+                                   "with a compute and use c_ID")
             raise self.fail("Invalid math/group/special function in variable formula", i,
                             f"unknown function {word}()")
         # up to 3 arguments split at top-level commas, the rest going to the third (as LIGGGHTS)
-        bounds, level, begin = [], 0, j + 1
-        for k in range(j + 1, close):
-            ch = self.text[k]
-            level += ch == "("
-            level -= ch == ")"
-            if ch == "," and level == 0 and len(bounds) < 2:
-                bounds.append((begin, k))
-                begin = k + 1
+        begin, bounds = j + 1, []
+        for comma in self.commas.get(j, ()):
+            bounds.append((begin, comma))
+            begin = comma + 1
         bounds.append((begin, close))
-        args = [self.level(a, b) for a, b in bounds]
+        return _Call(word, i, close, bounds, [])
+
+    def call(self, call: _Call) -> _Node:
+        """The node of a math function whose arguments are parsed."""
+        word, args = call.word, call.args
         if len(args) != _MATH_ARGS[word]:
-            raise self.fail(_INVALID_MATH, i, f"{word}() takes {_MATH_ARGS[word]} argument(s), "
-                                              f"not {len(args)}")
+            raise self.fail(_INVALID_MATH, call.at, f"{word}() takes {_MATH_ARGS[word]} "
+                                                    f"argument(s), not {len(args)}")
         if word == "swiggle" and self.atom and self.swiggle_at is None:
-            self.swiggle_at = i
-        return _math_function(word, i, args), close + 1
+            self.swiggle_at = call.at
+        return _Node(combine=_math_function(word, call.at), kids=tuple(args))
 
     # leaves ------------------------------------------------------------------------------
     def keyword(self, word: str, pos: int) -> _Node:
@@ -839,7 +1080,7 @@ class Formula:
         self.name: str | None = None
         self.style = "equal"
         self.references: frozenset[str] = frozenset()
-        self._root: _Node = lambda ctx, care: 0.0
+        self._root = _Node(lambda ctx, care: 0.0)
 
     @classmethod
     def parse(cls, text: str, *, name: str | None = None, style: str = "equal") -> Formula:
@@ -873,12 +1114,13 @@ class Formula:
         """
         if style not in ("equal", "atom"):
             raise InputError(f"`style` must be 'equal' or 'atom', not {style!r}")
-        parser = _Parser(text, style == "atom")
         try:
-            root = parser.level(0, len(text))
+            parser = _Parser(text, style == "atom")
+            root = parser.parse()
         except _EvalError as failure:
-            raise FormulaError(failure.reason, variable=name, formula=text,
-                               position=failure.position, hint=failure.hint) from None
+            error = FormulaUnsupported if isinstance(failure, _UnsupportedError) else FormulaError
+            raise error(failure.reason, variable=name, formula=text, position=failure.position,
+                        hint=failure.hint) from None
         formula = cls()
         formula.text, formula.name, formula.style = text, name, style
         formula.references = frozenset(parser.references)
@@ -940,7 +1182,7 @@ class Formula:
         """The raw value (a scalar stays a scalar), errors named after this formula."""
         try:
             with np.errstate(all="ignore"):
-                return self._root(ctx, care)
+                return _evaluate(self._root, ctx, care)
         except _EvalError as failure:
             raise FormulaError(failure.reason, variable=self.name, formula=self.text,
                                position=failure.position, hint=failure.hint) from None
@@ -949,29 +1191,96 @@ class Formula:
 # ----------------------------------------------------------------------------- the store
 @dataclass
 class _Entry:
+    """One variable, as LIGGGHTS' arrays ``style``, ``num``, ``which``, ``pad``, ``data``."""
+
     style: str
-    value: str = ""  # index/string/loop: the current string
+    strings: list[str]  # index/world/universe: the list; string/getenv/equal/atom: the text;
+    #                     file: the current value
+    num: int = 1  # how many values (loop/uloop: the last one)
+    which: int = 0  # the current value (loop/uloop: its number minus 1)
+    pad: int = 0  # loop/uloop: zero-padded width
     formula: Formula | None = None
     error: FormulaError | None = None  # a formula that failed to parse: raised when used
+    reader: _FileReader | None = None
+
+    @property
+    def value(self) -> str:
+        """The defining text (the formula of an equal- or atom-style variable)."""
+        return self.strings[0]
 
 
-_SUPPORTED = ("delete", "index", "loop", "string", "equal", "atom")
-_UNSUPPORTED = ("world", "universe", "uloop", "getenv", "file", "atomfile")
+class _FileReader:
+    """``VarReader::read_scalar``: the next value of a file-style variable.
+
+    The file is read once, whole (at most :data:`MAX_VARIABLE_FILE_BYTES`), and cut into lines
+    as C's ``fgets`` with LIGGGHTS' 256-byte buffer does: a longer line is several lines, and
+    the last character of each is dropped (the newline, or a real character of a cut or
+    unterminated line). ``#`` starts a comment; blank lines are skipped; the value is the
+    text up to the end of the first word, leading blanks included.
+    """
+
+    def __init__(self, data: bytes) -> None:
+        self.data, self.offset = data, 0
+
+    def read(self) -> str | None:
+        """The next value, None at the end of the file."""
+        data = self.data
+        while self.offset < len(data):
+            stop = data.find(b"\n", self.offset, self.offset + _MAXLINE - 1)
+            stop = min(len(data), self.offset + _MAXLINE - 1) if stop < 0 else stop + 1
+            line, self.offset = data[self.offset:stop - 1], stop
+            line = line.split(b"\0", 1)[0].split(b"#", 1)[0]
+            word = re.match(rb"[ \t\n\r\f]*([^ \t\n\r\f]*)", line)
+            if word is not None and word.group(1):
+                return line[:word.end()].decode("utf-8", "surrogateescape")
+        return None
+
+
+_REDEFINABLE = ("string", "getenv", "equal", "atom")  # replaced by a definition of the style
+_KEPT = ("index", "loop", "world", "universe", "uloop", "file", "atomfile")  # first one kept
+_FIXED_TEXT = ("index", "world", "universe", "string", "file")
+_NO_NEXT = ("string", "equal", "world", "getenv", "atom")
 _ILLEGAL = "Illegal variable command"
+_ILLEGAL_SUBSTITUTION = "Substitution for illegal variable"
+_MAXLINE = 256  # LIGGGHTS' VarReader line buffer (variable.cpp MAXLINE)
+
+
+def _inumeric(word: str, refuse: Callable[..., FormulaError]) -> int:
+    """``Force::inumeric``: digits and signs only (a final ``\\r`` allowed), then C's atoi."""
+    body = word[:-1] if word.endswith("\r") else word
+    if any(c not in "0123456789+-" for c in body):
+        raise refuse("Expected integer parameter in input script or data file",
+                     f"{word!r} is not an integer")
+    return _atoi(body)
 
 
 class Variables:
-    """The variables of a script, with LIGGGHTS 3.8.0's ``variable`` command rules.
+    """The variables of a script, with LIGGGHTS 3.8.0's ``variable`` and ``next`` commands.
 
-    ``index``, ``loop`` and ``string`` variables hold their (first) string; ``next`` is not
-    supported. Redefinition: a ``string``, ``equal`` or ``atom`` variable is replaced by a new
-    definition of the same style (another style: error); a new ``index`` or ``loop`` definition
-    of an existing name is ignored, as in LIGGGHTS.
+    Styles: ``delete index loop world universe uloop string getenv file equal atom``
+    (``atomfile`` is refused as unsupported). A ``string``, ``getenv``, ``equal`` or ``atom``
+    variable is replaced by a new definition of the same style (another style: error); a new
+    definition of an existing ``index``, ``loop``, ``world``, ``universe``, ``uloop`` or
+    ``file`` variable is ignored, as in LIGGGHTS. The run has one partition: a ``world``
+    variable takes exactly one value, ``universe`` and ``uloop`` step through their values as
+    LIGGGHTS' shared counter file would (without writing ``tmp.lammps.variable``).
+
+    Parameters
+    ----------
+    directory : str or Path, optional
+        Where relative ``file`` variable paths are read from (LIGGGHTS' working directory);
+        default the current directory.
+    environ : mapping, optional
+        The environment ``getenv`` variables read; default ``os.environ``.
     """
 
-    def __init__(self) -> None:
+    def __init__(self, directory: str | os.PathLike[str] | None = None,
+                 environ: Mapping[str, str] | None = None) -> None:
         self._entries: dict[str, _Entry] = {}
-        self._memo: dict[tuple[str, str], Value] | None = None  # see memoized()
+        self._memo: dict[tuple[str, str], Value | str] | None = None  # see memoized()
+        self._directory = Path(directory) if directory is not None else None
+        self._environ = os.environ if environ is None else environ
+        self._next_universe = 1  # the counter in LIGGGHTS' tmp.lammps.variable file
 
     def __contains__(self, name: object) -> bool:
         return name in self._entries
@@ -1005,80 +1314,209 @@ class Variables:
         return entry.formula
 
     def define(self, name: str, style: str, *args: str) -> None:
-        """Run ``variable NAME STYLE ARGS...``.
+        """Run ``variable NAME STYLE ARGS...`` (``Variable::set``).
 
         Parameters
         ----------
         name : str
             Letters, digits and underscores.
         style : str
-            ``delete``, ``index``, ``loop``, ``string``, ``equal`` or ``atom``.
+            ``delete``, ``index``, ``loop``, ``world``, ``universe``, ``uloop``, ``string``,
+            ``getenv``, ``file``, ``equal`` or ``atom``.
         *args : str
             The command's remaining words, quotes removed (one formula for equal/atom).
 
         Raises
         ------
-        ParseError
-            LIGGGHTS' message for a malformed command or a change of style, epsd3's for the
-            styles it does not support. A formula that does not parse is not reported here but
-            when the variable is used, as LIGGGHTS does.
+        FormulaError
+            LIGGGHTS' message for a malformed command (``Illegal variable command``, ``Cannot
+            redefine variable as a different style``, ...), checked in LIGGGHTS' order: the
+            name is checked last, only for a new variable. A formula that does not parse is
+            not reported here but when the variable is used, as LIGGGHTS does.
+        FormulaUnsupported
+            For ``atomfile``.
         """
-        def refuse(reason: str, hint: str | None = None) -> ParseError:
+        def refuse(reason: str, hint: str | None = None) -> FormulaError:
             return FormulaError(reason, variable=name, hint=hint)
 
-        if any(c not in _WORD for c in name) or not name:
-            raise refuse("Variable name must be alphanumeric or underscore characters")
-        if style in _UNSUPPORTED:
-            raise refuse(f"{style}-style variables are not supported by epsd3",
-                         "use equal, atom, string, index or loop")
-        if style not in _SUPPORTED:
-            raise refuse(_ILLEGAL, f"unknown variable style {style!r}")
+        narg = 2 + len(args)
         existing = self._entries.get(name)
         if style == "delete":
             if args:
                 raise refuse(_ILLEGAL, "delete takes no arguments")
             self._entries.pop(name, None)
             return
-        if style == "index":
-            if not args:
-                raise refuse(_ILLEGAL, "index needs at least one string")
-            if existing is None:
-                self._entries[name] = _Entry("index", value=args[0])
-            return
-        if style == "loop":
-            if existing is None:
-                self._entries[name] = _Entry("loop", value=self._loop_value(args, refuse))
-            return
-        if len(args) != 1:
-            raise refuse(_ILLEGAL, f"{style} takes one argument (quote a formula with spaces)")
-        if existing is not None and existing.style != style:
-            raise refuse("Cannot redefine variable as a different style",
-                         f"{name} is {existing.style}-style")
-        entry = _Entry(style, value=args[0])
-        if style in ("equal", "atom"):
-            try:
-                entry.formula = Formula.parse(args[0], name=name, style=style)
-            except FormulaError as error:
-                entry.error = error
+        if style in ("index", "world", "universe") and not args:
+            raise refuse(_ILLEGAL, f"{style} needs at least one string")
+        if style == "uloop" and not (narg == 3 or (narg == 4 and args[1] == "pad")):
+            raise refuse(_ILLEGAL, "uloop takes N, then maybe pad")
+        if style in ("string", "getenv", "file", "atomfile", "equal", "atom") and narg != 3:
+            raise refuse(_ILLEGAL, f"{style} takes one argument"
+                         + (" (quote a formula with spaces)" if style in ("equal", "atom")
+                            else ""))
+        if style in _KEPT:
+            if existing is not None:
+                return
+            entry = self._new_kept(name, style, args, refuse)
+        elif style in _REDEFINABLE:
+            if existing is not None and existing.style != style:
+                raise refuse("Cannot redefine variable as a different style",
+                             f"{name} is {existing.style}-style")
+            entry = _Entry(style, [args[0]])
+            if style in ("equal", "atom"):
+                try:
+                    entry.formula = Formula.parse(args[0], name=name, style=style)
+                except FormulaError as error:
+                    entry.error = error
+        else:
+            raise refuse(_ILLEGAL, f"unknown variable style {style!r}; LIGGGHTS 3.8.0 has "
+                         "delete index loop world universe uloop string getenv file atomfile "
+                         "equal atom")
+        if any(c not in _WORD for c in name):
+            raise refuse("Variable name must be alphanumeric or underscore characters")
         self._entries.pop(name, None)
         self._entries[name] = entry
 
+    def _new_kept(self, name: str, style: str, args: Sequence[str],
+                  refuse: Callable[..., FormulaError]) -> _Entry:
+        """A new index, loop, world, universe, uloop or file variable."""
+        if style == "index":
+            return _Entry("index", list(args), num=len(args))
+        if style == "loop":
+            return self._loop(args, refuse)
+        if style == "world":
+            if len(args) != 1:
+                raise refuse("World variable count doesn't match # of partitions",
+                             f"{len(args)} values for the 1 partition of this run")
+            return _Entry("world", list(args), num=1)
+        if style == "file":
+            reader = _FileReader(self._read_file(args[0], refuse))
+            value = reader.read()
+            if value is None:
+                raise refuse("File variable could not read value", f"{args[0]} holds no value")
+            return _Entry("file", [value], reader=reader)
+        if style == "atomfile":
+            raise FormulaUnsupported("atomfile-style variables are not supported by epsd3",
+                                     variable=name, hint="per-atom values read from a file need "
+                                     "an atom map; set them with read_data or an atom-style "
+                                     "formula")
+        if style == "universe":
+            entry = _Entry("universe", list(args), num=len(args))
+        else:
+            num = _inumeric(args[0], refuse)
+            entry = _Entry("uloop", [args[0]], num=num,
+                           pad=len(str(num)) if len(args) == 2 else 0)
+            if num < 1:
+                raise refuse("Universe/uloop variable count < # of partitions",
+                             f"uloop {num} with the 1 partition of this run")
+        self._next_universe = 1  # LIGGGHTS rewrites its counter file
+        for other in self._entries.values():
+            if other.style in ("universe", "uloop") and other.num and other.num != entry.num:
+                raise refuse("All universe/uloop variables must have same # of values",
+                             f"{entry.num} here, {other.num} before")
+        return entry
+
     @staticmethod
-    def _loop_value(args: Sequence[str], refuse: Callable[..., ParseError]) -> str:
-        """The first string of ``loop N [pad]`` or ``loop N1 N2 [pad]``."""
-        pad = bool(args) and args[-1] == "pad" and len(args) in (2, 3)
-        numbers = list(args[:-1] if pad else args)
-        if any(c not in "0123456789+-" for word in numbers for c in word):
-            raise refuse("Expected integer parameter in input script or data file")
-        values = [int(m.group()) if (m := re.match(r"[+-]?\d+", word)) else 0
-                  for word in numbers]  # C's atoi
-        if len(values) == 1 and values[0] > 0:
-            first, last = 1, values[0]
-        elif len(values) == 2 and values[0] <= values[1] and values[1] >= 0:
-            first, last = values
+    def _loop(args: Sequence[str], refuse: Callable[..., FormulaError]) -> _Entry:
+        """``loop N [pad]`` or ``loop N1 N2 [pad]``."""
+        narg = 2 + len(args)
+        if narg == 3 or (narg == 4 and args[1] == "pad"):
+            first, last = 1, _inumeric(args[0], refuse)
+            if last <= 0:
+                raise refuse(_ILLEGAL, f"loop N needs N > 0, not {last}")
+        elif narg == 4 or (narg == 5 and args[2] == "pad"):
+            first, last = _inumeric(args[0], refuse), _inumeric(args[1], refuse)
+            if first > last or last < 0:
+                raise refuse(_ILLEGAL, f"loop N1 N2 needs N1 <= N2 and N2 >= 0, not {first} "
+                             f"{last}")
         else:
             raise refuse(_ILLEGAL, "loop takes N (> 0) or N1 N2 (N1 <= N2), then maybe pad")
-        return f"{first:0{len(str(last))}d}" if pad else str(first)
+        pad = len(str(last)) if args[-1] == "pad" and narg in (4, 5) else 0
+        return _Entry("loop", [], num=last, which=first - 1, pad=pad)
+
+    def _read_file(self, path: str, refuse: Callable[..., FormulaError]) -> bytes:
+        file = Path(path) if self._directory is None else self._directory / path
+        cannot = f"Cannot open file variable file {path}"
+        try:
+            with open(file, "rb") as stream:
+                if os.fstat(stream.fileno()).st_size > MAX_VARIABLE_FILE_BYTES:
+                    raise refuse(cannot, f"larger than MAX_VARIABLE_FILE_BYTES = "
+                                 f"{MAX_VARIABLE_FILE_BYTES} (epsd3's limit)")
+                data = stream.read(MAX_VARIABLE_FILE_BYTES + 1)
+        except OSError as error:
+            raise refuse(cannot, error.strerror or str(error)) from None
+        if len(data) > MAX_VARIABLE_FILE_BYTES:  # a pipe or device that reports no size
+            raise refuse(cannot, f"larger than MAX_VARIABLE_FILE_BYTES = "
+                         f"{MAX_VARIABLE_FILE_BYTES} (epsd3's limit)")
+        return data
+
+    def next(self, names: Sequence[str], echo: Callable[[str], None] | None = None) -> bool:
+        """Run ``next NAMES...`` (``Variable::next``): advance each variable to its next value.
+
+        Parameters
+        ----------
+        names : sequence of str
+            The command's arguments: variables of one style (``universe`` and ``uloop`` may
+            be mixed); ``index``, ``loop``, ``universe``, ``uloop`` or ``file``.
+        echo : callable, optional
+            Gets the line LIGGGHTS prints for ``universe``/``uloop`` variables
+            (``Increment via next: value N on partition 0``).
+
+        Returns
+        -------
+        bool
+            True when any of them ran out of values: those are deleted (so they can be
+            defined anew) and the caller skips the next ``jump`` (LIGGGHTS' ``jump_skip``).
+
+        Raises
+        ------
+        FormulaError
+            ``Illegal next command`` (no names), ``Invalid variable in next command``, ``All
+            variables in next command must be same style``, ``Invalid variable style with
+            next command``.
+        """
+        if not names:
+            raise FormulaError("Illegal next command", hint="next needs variable names")
+        for name in names:
+            if name not in self._entries:
+                raise FormulaError("Invalid variable in next command", variable=name,
+                                   hint="not defined")
+        first = self._entries[names[0]].style
+        for name in names:
+            style = self._entries[name].style
+            if style != first and {style, first} != {"universe", "uloop"}:
+                raise FormulaError("All variables in next command must be same style",
+                                   variable=name, hint=f"{name} is {style}-style, {names[0]} "
+                                   f"is {first}-style")
+        if first in _NO_NEXT:
+            raise FormulaError("Invalid variable style with next command", variable=names[0],
+                               hint=f"{first}-style variables have one value")
+        if first in ("universe", "uloop"):
+            index = self._next_universe
+            self._next_universe += 1
+            if echo is not None:
+                echo(f"Increment via next: value {index + 1} on partition 0")
+        exhausted = False
+        for name in names:
+            entry = self._entries.get(name)
+            if entry is None:  # a name given twice and deleted the first time
+                raise FormulaError("Invalid variable in next command", variable=name,
+                                   hint="it ran out of values earlier in this command")
+            if first in ("universe", "uloop"):
+                entry.which = index
+                done = entry.which >= entry.num
+            elif first == "file":
+                assert entry.reader is not None
+                value = entry.reader.read()
+                done = value is None
+                entry.strings = [value or ""]
+            else:
+                entry.which += 1
+                done = entry.which >= entry.num
+            if done:
+                exhausted = True
+                del self._entries[name]
+        return exhausted
 
     def evaluate(self, name: str, ctx: VariableContext, *,
                  group: np.ndarray | None = None) -> Value:
@@ -1106,6 +1544,28 @@ class Variables:
             self._memo[key] = value
         return value
 
+    def compute_equal(self, expr: str, ctx: VariableContext) -> float:
+        """The value of formula ``expr`` now (``Variable::compute_equal(char *)``).
+
+        Raises
+        ------
+        FormulaError
+            With LIGGGHTS' message, the formula and a caret under the position.
+        """
+        return float(Formula.parse(expr).evaluate(_Scope(ctx, self, ())))
+
+    def immediate(self, expr: str, ctx: VariableContext) -> str:
+        """The text ``$(expr)`` becomes: ``%.20g`` of the value, as ``Input::substitute``.
+
+        ``inf``, ``-inf``, ``nan`` and ``-nan`` are written as glibc's ``printf`` writes them.
+
+        Raises
+        ------
+        FormulaError
+            As :meth:`compute_equal` (``Divide by 0 in variable formula``, ...).
+        """
+        return _c_format(self.compute_equal(expr, ctx), 20)
+
     @contextmanager
     def memoized(self) -> Iterator[None]:
         """Evaluate each equal-style variable at most once inside this block.
@@ -1121,23 +1581,48 @@ class Variables:
             self._memo = None
 
     def retrieve(self, name: str, ctx: VariableContext) -> str:
-        """The text that ``${name}`` becomes (``%.15g`` for an equal-style variable).
+        """The text that ``${name}`` or ``$x`` becomes (``Variable::retrieve``).
+
+        The current string of an index, world, universe, string or file variable; the number
+        of a loop or uloop variable (zero-padded with ``pad``); ``%.15g`` of an equal-style
+        variable's value; the environment variable of a getenv one (empty if unset).
 
         Raises
         ------
+        SubstitutionError
+            ``Substitution for illegal variable``: for an undefined, atom-style (or
+            atomfile-style) variable, where LIGGGHTS' ``retrieve()`` returns NULL.
         FormulaError
-            For an undefined or atom-style variable (``Substitution for illegal variable``)
-            and for the errors of :meth:`evaluate`.
+            For the errors of an equal-style variable's formula.
         """
         entry = self._entries.get(name)
-        if entry is None or entry.style == "atom":
-            raise FormulaError("Substitution for illegal variable", variable=name,
-                               hint="not defined" if entry is None else "atom-style variables "
-                               "cannot be substituted; use v_name[ID]")
-        if entry.style != "equal":
-            return entry.value
-        value = self._formula(entry).evaluate(_Scope(ctx, self, (name,)))
-        return f"{value:.15g}"
+        text = None if entry is None else self._text(entry, ctx, (name,))
+        if text is None:
+            raise SubstitutionError(_ILLEGAL_SUBSTITUTION, variable=name,
+                                    hint="not defined" if entry is None else "atom-style "
+                                    "variables cannot be substituted; use v_name[ID]")
+        return text
+
+    def _text(self, entry: _Entry, ctx: VariableContext, chain: tuple[str, ...]) -> str | None:
+        """``Variable::retrieve`` of ``entry``: its text, None for an atom-style variable."""
+        if entry.which >= entry.num:
+            return None
+        style = entry.style
+        if style in _FIXED_TEXT:
+            return entry.strings[entry.which]
+        if style in ("loop", "uloop"):
+            return f"{entry.which + 1:0{entry.pad}d}" if entry.pad else str(entry.which + 1)
+        if style == "getenv":
+            return self._environ.get(entry.value, "")
+        if style == "equal":
+            key = (chain[-1], "text")
+            if self._memo is not None and key in self._memo:
+                return self._memo[key]  # type: ignore[return-value]
+            text = _c_format(self._formula(entry).evaluate(_Scope(ctx, self, chain)), 15)
+            if self._memo is not None:
+                self._memo[key] = text
+            return text
+        return None
 
     # -- used through _Scope -----------------------------------------------------------------
     def _get(self, name: str, chain: tuple[str, ...] | None) -> _Entry:
@@ -1150,6 +1635,10 @@ class Variables:
             cycle = " -> ".join(f"v_{n}" for n in (*chain[chain.index(name):], name))
             raise FormulaError("Variable has circular dependency", variable=chain[-1],
                                formula=self._entries[chain[-1]].value, hint=cycle)
+        if chain is not None and len(chain) >= MAX_REFERENCE_DEPTH:
+            raise FormulaError("Variable references nested too deeply", variable=chain[-1],
+                               hint=f"more than MAX_REFERENCE_DEPTH = {MAX_REFERENCE_DEPTH} "
+                               "variables refer to each other in a chain (epsd3's limit)")
         return entry
 
     @staticmethod
@@ -1162,18 +1651,15 @@ class Variables:
     def _reference(self, name: str, ctx: VariableContext, chain: tuple[str, ...],
                    care: np.ndarray | None, inline: bool) -> Value:
         entry = self._get(name, chain)
-        if entry.style in ("index", "string", "loop"):
-            return _atof(entry.value)
+        if entry.style != "atom":
+            text = self._text(entry, ctx, (*chain, name))
+            if text is None:
+                raise FormulaError("Invalid variable evaluation in variable formula",
+                                   variable=chain[-1] if chain else None,
+                                   hint=f"v_{name} has no value")
+            return _atof(text)  # LIGGGHTS' retrieve() + atof()
         formula = self._formula(entry)
         scope = _Scope(ctx, self, (*chain, name))
-        if entry.style == "equal":
-            key = (name, "ref")
-            if self._memo is not None and key in self._memo:
-                return self._memo[key]
-            value = _atof(f"{formula.evaluate(scope):.15g}")  # LIGGGHTS' retrieve() + atof()
-            if self._memo is not None:
-                self._memo[key] = value
-            return value
         if inline:
             return formula._run(scope, care)
         return formula.evaluate(scope)
