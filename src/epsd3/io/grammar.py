@@ -4,6 +4,8 @@
 for a command LIGGGHTS refuses. Facts come from LIGGGHTS-PUBLIC 3.8.0 (``Input::
 execute_command`` and the ``*Style(...)`` registrations) and from the Debian ``liggghts``
 3.8.0 binary (``liggghts -h``), which is what users run and so wins where the two differ.
+The source read is the ``3.8.0`` release tag of LIGGGHTS-PUBLIC, which the binary matches
+(the repository's later commits change some parsers, e.g. the ``create_atoms random`` seed).
 
 :func:`check_syntax` judges one command without any state (no IDs, no box, no atom
 types): the command word, the style word, argument counts, keyword names and LIGGGHTS'
@@ -52,14 +54,12 @@ _COMMAND_STYLES = frozenset({
 #: Every command word LIGGGHTS 3.8.0 executes.
 COMMANDS: frozenset[str] = _BUILTIN | _COMMAND_STYLES
 
-#: Styles compiled into the Debian binary (``liggghts -h``). The source also registers fix
-#: couple/pascal, nve/superquadric, particletemplate/superquadric, poems,
-#: sph/density/drift/corr, sph/integrity, sph/mixidx, sph/velgrad, wall/sph/general,
-#: wall/sph/general/gap, compute erotate/superquadric and voronoi/atom, pair
-#: sph/morris/tensCorr and atom styles bond, granular_superquadric and superquadric; the
-#: binary refuses all of them ("Invalid ... style"). The upper-case internal fixes (MINIMIZE,
-#: READ_RESTART, RESPA, STORE) are compiled in but not listed by ``-h``; the binary creates
-#: them when a script asks.
+#: Styles compiled into the Debian binary (``liggghts -h``). The 3.8.0 source also registers
+#: fix couple/pascal, nve/superquadric, particletemplate/superquadric and poems, compute
+#: erotate/superquadric and voronoi/atom, and atom styles bond, granular_superquadric and
+#: superquadric (packages the Debian build leaves out); the binary refuses all of them
+#: ("Invalid ... style"). The upper-case internal fixes (MINIMIZE, READ_RESTART, RESPA,
+#: STORE) are compiled in but not listed by ``-h``; the binary creates them when asked.
 STYLES: dict[str, frozenset[str]] = {
     "atom": frozenset({
         "atomic", "charge", "ellipsoid", "full", "hybrid", "line", "molecular", "sph",
@@ -280,3 +280,853 @@ def _float(cmd: Command, word: str) -> float:
         return liggghts_float(word.removesuffix("\r"))
     except ValueError as exc:
         raise refusal(cmd, str(exc)) from None
+
+
+# ---------------------------------------------------------------------- word rules
+#: A rule for the words after a keyword: "f" (``numeric``), "i" (``inumeric``), "s" (any
+#: word, or read with the lenient ``atof``/``atoi``), a set of allowed words, or a callable
+#: ``(cmd, word) -> None`` that raises.
+_Word = str | frozenset[str] | Callable[[Command, str], None]
+
+
+def _word(cmd: Command, rule: _Word, word: str, illegal: str) -> None:
+    """Judge one word by its rule; a word outside a set is refused with ``illegal``."""
+    if rule == "f":
+        _float(cmd, word)
+    elif rule == "i":
+        _int(cmd, word)
+    elif isinstance(rule, frozenset):
+        if word not in rule:
+            raise refusal(cmd, illegal)
+    elif callable(rule):
+        rule(cmd, word)
+
+
+def _exact(cmd: Command, rules: tuple[_Word, ...], illegal: str, first: int = 0) -> None:
+    """``narg != N`` commands: exactly ``len(rules)`` words from ``first``, each judged."""
+    words = cmd.args[first:]
+    if len(words) != len(rules):
+        raise refusal(cmd, illegal)
+    for rule, word in zip(rules, words, strict=True):
+        _word(cmd, rule, word, illegal)
+
+
+def _options(cmd: Command, first: int, rules: dict[str, tuple[_Word, ...]], illegal: str) -> None:
+    """The ``while (iarg < narg)`` keyword loop: each keyword takes its rule's words.
+
+    A keyword missing from ``rules``, too few words after it (``iarg+n > narg``) or a word
+    that fails its rule is refused with ``illegal``.
+    """
+    args = cmd.args
+    i = first
+    while i < len(args):
+        rules_of = rules.get(args[i])
+        if rules_of is None or i + 1 + len(rules_of) > len(args):
+            raise refusal(cmd, illegal)
+        for rule, word in zip(rules_of, args[i + 1:i + 1 + len(rules_of)], strict=True):
+            _word(cmd, rule, word, illegal)
+        i += 1 + len(rules_of)
+
+
+_YES_NO = frozenset({"yes", "no"})
+_ON_OFF = frozenset({"on", "off"})
+
+
+def _at_least(cmd: Command, n: int, illegal: str) -> None:
+    """``narg < n`` refusal."""
+    if len(cmd.args) < n:
+        raise refusal(cmd, illegal)
+
+
+# ---------------------------------------------------------------------- input control
+@_judges("", "variable")
+def _variable(cmd: Command, dimension: int) -> bool:
+    """``variable`` is judged by the script front end, which evaluates it."""
+    return True
+
+
+@_judges("", "clear", "quit")
+def _no_args(cmd: Command, dimension: int) -> bool:
+    """``clear`` and ``quit`` take no words (``narg > 0`` is refused)."""
+    _exact(cmd, (), f"Illegal {cmd.name} command")
+    return True
+
+
+@_judges("", "echo")
+def _echo(cmd: Command, dimension: int) -> bool:
+    """``echo none|screen|log|both``."""
+    _exact(cmd, (frozenset({"none", "screen", "log", "both"}),), "Illegal echo command")
+    return True
+
+
+@_judges("", "include", "label", "timestep", "uncompute", "undump", "unfix", "dielectric",
+         "suffix")
+def _one_word(cmd: Command, dimension: int) -> bool:
+    """Commands of exactly one word; ``timestep`` and ``dielectric`` read it with numeric."""
+    rule = "f" if cmd.name in ("timestep", "dielectric") else "s"
+    _exact(cmd, (rule,), f"Illegal {cmd.name} command")
+    return True
+
+
+@_judges("", "jump")
+def _jump(cmd: Command, dimension: int) -> bool:
+    """``jump file|SELF [label]``."""
+    if not 1 <= len(cmd.args) <= 2:
+        raise refusal(cmd, "Illegal jump command")
+    return True
+
+
+@_judges("", "log", "thermo_log")
+def _log(cmd: Command, dimension: int) -> bool:
+    """``log file [append]`` (``thermo_log`` alike)."""
+    illegal = f"Illegal {cmd.name} command"
+    if len(cmd.args) > 2 or (len(cmd.args) == 2 and cmd.args[1] != "append"):
+        raise refusal(cmd, illegal)
+    return bool(cmd.args)  # a bare ``log`` reads a missing word: not modelled
+
+
+@_judges("", "next")
+def _next(cmd: Command, dimension: int) -> bool:
+    """``next var ...``: at least one name; whether they exist is the front end's."""
+    _at_least(cmd, 1, "Illegal next command")
+    return True
+
+
+@_judges("", "if")
+def _if(cmd: Command, dimension: int) -> bool:
+    """``if test then ...``: only the count is judged here, the front end evaluates it."""
+    _at_least(cmd, 3, "Illegal if command")
+    return False
+
+
+@_judges("", "partition")
+def _partition(cmd: Command, dimension: int) -> bool:
+    """``partition yes|no I cmd ...`` in a run of one partition: I must cover partition 1."""
+    _at_least(cmd, 3, "Illegal partition command")
+    _word(cmd, _YES_NO, cmd.args[0], "Illegal partition command")
+    _bounds(cmd, cmd.args[1], 1)
+    return False  # the command it runs is not judged here
+
+
+@_judges("", "print")
+def _print(cmd: Command, dimension: int) -> bool:
+    """``print text [file|append f] [screen yes|no] [newline yes|no]``."""
+    _at_least(cmd, 1, "Illegal print command")
+    _options(cmd, 1, {"file": ("s",), "append": ("s",), "screen": (_YES_NO,),
+                      "newline": (_YES_NO,)}, "Illegal print command")
+    return True
+
+
+_SHELL_COUNTS = {"cd": (2, 2), "mv": (3, 3), "mkdir": (2, None), "rm": (2, None),
+                 "rmdir": (2, None), "putenv": (2, None)}
+
+
+@_judges("", "shell")
+def _shell(cmd: Command, dimension: int) -> bool:
+    """``shell cd|mkdir|mv|rm|rmdir|putenv ...`` or any command line."""
+    _at_least(cmd, 1, "Illegal shell command")
+    low, high = _SHELL_COUNTS.get(cmd.args[0], (1, None))
+    if len(cmd.args) < low or (high is not None and len(cmd.args) > high):
+        raise refusal(cmd, f"Illegal shell {cmd.args[0]} command")
+    return True
+
+
+def _bounds(cmd: Command, word: str, nmax: int, nmin: int = 1) -> tuple[int, int]:
+    """``Force::bounds``: ``*``, ``i``, ``i*``, ``*j``, ``i*j`` read with atoi, within range."""
+    head, star, tail = word.partition("*")
+    if not star:
+        low = high = _c_atoi(word)
+    else:
+        low = _c_atoi(head) if head else nmin
+        high = _c_atoi(tail) if tail else nmax
+    if low < nmin or high > nmax:
+        raise refusal(cmd, "Numeric index is out of bounds")
+    return low, high
+
+
+# ---------------------------------------------------------------------- settings
+_UNITS = frozenset({"lj", "real", "metal", "si", "cgs", "electron", "micro", "nano"})
+
+
+@_judges("", "units")
+def _units(cmd: Command, dimension: int) -> bool:
+    """``units style`` (``Update::set_units``)."""
+    _exact(cmd, (_UNITS,), "Illegal units command")
+    return True
+
+
+@_judges("", "dimension")
+def _dimension(cmd: Command, dimension: int) -> bool:
+    """``dimension 2|3`` read with inumeric."""
+    _exact(cmd, ("i",), "Illegal dimension command")
+    if _int(cmd, cmd.args[0]) not in (2, 3):
+        raise refusal(cmd, "Illegal dimension command")
+    return True
+
+
+@_judges("", "newton")
+def _newton(cmd: Command, dimension: int) -> bool:
+    """``newton on|off [on|off]``."""
+    if len(cmd.args) not in (1, 2):
+        raise refusal(cmd, "Illegal newton command")
+    for word in cmd.args:
+        _word(cmd, _ON_OFF, word, "Illegal newton command")
+    return True
+
+
+@_judges("", "modify_timing")
+def _modify_timing(cmd: Command, dimension: int) -> bool:
+    """``modify_timing on|off|verbose``."""
+    _exact(cmd, (frozenset({"on", "off", "verbose"}),), "Illegal modify_timing command")
+    return True
+
+
+@_judges("", "soft_particles", "hard_particles", "write_restart_on_signal")
+def _yes_no(cmd: Command, dimension: int) -> bool:
+    """``soft_particles yes|no`` and its siblings, with their own message."""
+    _exact(cmd, (_YES_NO,), f"{cmd.name} expects 'yes' or 'no'")
+    return True
+
+
+@_judges("", "reset_timestep")
+def _reset_timestep(cmd: Command, dimension: int) -> bool:
+    """``reset_timestep N``, N read with atoll and >= 0."""
+    _exact(cmd, ("s",), "Illegal reset_timestep command")
+    match = _LEADING_INT.match(cmd.args[0])
+    if match and int(match.group(1)) < 0:
+        raise refusal(cmd, "Timestep must be >= 0")
+    return True
+
+
+@_judges("", "boundary")
+def _boundary(cmd: Command, dimension: int) -> bool:
+    """``boundary x y z``: one or two of p f s m per dimension, p only with p."""
+    if len(cmd.args) != 3:
+        raise refusal(cmd, "Illegal boundary command")
+    for word in cmd.args:
+        sides = (word[:1], word[:1] if len(word) == 1 else word[1:2])
+        if any(side not in ("p", "f", "s", "m") for side in sides):
+            raise refusal(cmd, "Illegal boundary command")
+        if (sides[0] == "p") != (sides[1] == "p"):
+            raise refusal(cmd, "Both sides of boundary must be periodic")
+    return True
+
+
+@_judges("", "communicate")
+def _communicate(cmd: Command, dimension: int) -> bool:
+    """``communicate single|multi [group g] [cutoff d] [vel yes|no]``."""
+    illegal = "Illegal communicate command"
+    _at_least(cmd, 1, illegal)
+    _word(cmd, frozenset({"single", "multi"}), cmd.args[0], illegal)
+    _options(cmd, 1, {"group": ("s",), "cutoff": (_nonnegative_cutoff,), "vel": (_YES_NO,)},
+             illegal)
+    # the group must exist and be atom_modify's first group: state, the checker's
+    return "group" not in cmd.args[1::2]
+
+
+def _nonnegative_cutoff(cmd: Command, word: str) -> None:
+    """``communicate cutoff`` value: numeric and >= 0."""
+    if _float(cmd, word) < 0.0:
+        raise refusal(cmd, "Invalid cutoff in communicate command")
+
+
+_PROC_MAPS = frozenset({"cart", "cart/reorder", "xyz", "xzy", "yxz", "yzx", "zxy", "zyx"})
+
+
+@_judges("", "processors")
+def _processors(cmd: Command, dimension: int) -> bool:
+    """``processors Px Py Pz [keywords]`` in a serial run (one MPI rank, one partition)."""
+    illegal = "Illegal processors command"
+    _at_least(cmd, 3, illegal)
+    grid = [0 if w == "*" else _int(cmd, w) for w in cmd.args[:3]]
+    if min(grid) < 0:
+        raise refusal(cmd, illegal)
+    if grid[0] * grid[1] * grid[2] not in (0, 1):
+        raise refusal(cmd, "Specified processors != physical processors")
+    args = cmd.args
+    i = 3
+    while i < len(args):
+        key = args[i]
+        if key == "grid":
+            _at_least(cmd, i + 2, illegal)
+            level = args[i + 1]
+            if level == "twolevel":
+                _at_least(cmd, i + 6, illegal)
+                cores = _int(cmd, args[i + 2])
+                grid = [0 if w == "*" else _int(cmd, w) for w in args[i + 3:i + 6]]
+                if cores <= 0 or min(grid) < 0:
+                    raise refusal(cmd, illegal)
+                i += 4
+            elif level not in ("onelevel", "numa"):
+                raise refusal(cmd, illegal)  # grid custom is refused by a typo in 3.8.0
+            i += 2
+        elif key == "map":
+            _at_least(cmd, i + 2, illegal)
+            _word(cmd, _PROC_MAPS, args[i + 1], illegal)
+            i += 2
+        elif key == "part":
+            _at_least(cmd, i + 4, illegal)
+            raise refusal(cmd, "Cannot use processors part command without using partitions")
+        elif key == "file":
+            _at_least(cmd, i + 2, illegal)
+            i += 2
+        else:
+            raise refusal(cmd, illegal)
+    return True
+
+
+@_judges("", "atom_modify")
+def _atom_modify(cmd: Command, dimension: int) -> bool:
+    """``atom_modify map array|hash | first group | sort N binsize``."""
+    illegal = "Illegal atom_modify command"
+    _at_least(cmd, 1, illegal)
+    args = cmd.args
+    i, first = 0, False
+    while i < len(args):
+        key = args[i]
+        if key in ("map", "first"):
+            _at_least(cmd, i + 2, illegal)
+            if key == "map":
+                _word(cmd, frozenset({"array", "hash"}), args[i + 1], illegal)
+            else:
+                first = args[i + 1] != "all"
+            i += 2
+        elif key == "sort":
+            _at_least(cmd, i + 3, illegal)
+            if _int(cmd, args[i + 1]) < 0 or _float(cmd, args[i + 2]) < 0.0:
+                raise refusal(cmd, illegal)
+            if first:
+                raise refusal(cmd, "Atom_modify sort and first options cannot be used together")
+            i += 3
+        else:
+            raise refusal(cmd, illegal)
+    return True
+
+
+@_judges("", "neighbor")
+def _neighbor(cmd: Command, dimension: int) -> bool:
+    """``neighbor skin nsq|bin|multi``, skin >= 0."""
+    illegal = "Illegal neighbor command"
+    _exact(cmd, ("f", frozenset({"nsq", "bin", "multi"})), illegal)
+    if _float(cmd, cmd.args[0]) < 0.0:
+        raise refusal(cmd, illegal)
+    return True
+
+
+def _positive_int(cmd: Command, word: str, illegal: str, low: int = 1) -> int:
+    """An inumeric word that must be >= ``low``."""
+    value = _int(cmd, word)
+    if value < low:
+        raise refusal(cmd, illegal)
+    return value
+
+
+@_judges("", "neigh_modify")
+def _neigh_modify(cmd: Command, dimension: int) -> bool:
+    """``neigh_modify`` keywords (``Neighbor::modify_params``)."""
+    illegal = "Illegal neigh_modify command"
+    args = cmd.args
+    stateless = True
+    i = 0
+    while i < len(args):
+        key = args[i]
+        if key == "cluster":
+            raise refusal(cmd, "neigh_modify cluster is deprecated")
+        _at_least(cmd, i + 2, illegal)
+        value = args[i + 1]
+        if key == "every":
+            _positive_int(cmd, value, illegal)
+        elif key == "delay":
+            _positive_int(cmd, value, illegal, 0)
+        elif key == "contact_distance_factor" and _c_atof(value) < 1.0:
+            raise refusal(cmd, "Illegal neigh_modify command. Please set "
+                               "contact_distance_factor value >=1")
+        elif key in ("check", "once"):
+            _word(cmd, _YES_NO, value, illegal)
+        elif key in ("page", "one"):
+            _int(cmd, value)
+        elif key == "binsize":
+            _float(cmd, value)
+        elif key == "include":
+            stateless = False  # the group and atom_modify first: state
+        elif key == "exclude":
+            width = {"type": 4, "group": 4, "molecule": 3, "none": 2}.get(value)
+            if width is None:
+                raise refusal(cmd, illegal)
+            _at_least(cmd, i + width, illegal)
+            if value == "type":
+                _int(cmd, args[i + 2])
+                _int(cmd, args[i + 3])
+            stateless &= value in ("type", "none")
+            i += width - 2
+        elif key != "contact_distance_factor":
+            raise refusal(cmd, illegal)
+        i += 2
+    return stateless
+
+
+_MAX_STEPS = 2**31 - 1
+
+
+@_judges("", "run")
+def _run(cmd: Command, dimension: int) -> bool:
+    """``run N [upto] [start N] [stop N] [pre yes|no] [post yes|no] [every M cmds]``.
+
+    N, start and stop are read with atoll (any word; ``1e5`` is 1). ``upto``, ``start`` and
+    ``stop`` are judged against the current step, which is state: False when present.
+    """
+    illegal = "Illegal run command"
+    _at_least(cmd, 1, illegal)
+    args = cmd.args
+    upto = False
+    bounds: list[int] = []
+    i = 1
+    while i < len(args):
+        key = args[i]
+        if key == "upto":
+            upto, i = True, i + 1
+        elif key in ("start", "stop", "pre", "post"):
+            _at_least(cmd, i + 2, illegal)
+            if key in ("pre", "post"):
+                _word(cmd, _YES_NO, args[i + 1], illegal)
+            else:
+                bounds.append(_atoll(args[i + 1]))
+            i += 2
+        elif key == "every":
+            _at_least(cmd, i + 3, illegal)
+            _positive_int(cmd, args[i + 1], illegal)
+            return False  # the commands it runs are not judged here
+        else:
+            raise refusal(cmd, illegal)
+    if not upto and not 0 <= _atoll(args[0]) <= _MAX_STEPS:
+        raise refusal(cmd, "Invalid run command N value")
+    if any(b < 0 for b in bounds):
+        raise refusal(cmd, "Invalid run command start/stop value")
+    return not upto and not bounds
+
+
+def _atoll(word: str) -> int:
+    """C's ``atoll`` (``ATOBIGINT``): the leading integer, saturated at 64 bits."""
+    match = _LEADING_INT.match(word)
+    return max(min(int(match.group(1)), 2**63 - 1), -(2**63)) if match else 0
+
+
+_LEADING_FLOAT = re.compile(
+    r"[ \t\n\v\f\r]*([+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?|[+-]?(?:inf|nan))", re.I)
+
+
+def _c_atof(word: str) -> float:
+    """C's ``atof``: the leading number, 0.0 if there is none (hexadecimal not read)."""
+    match = _LEADING_FLOAT.match(word)
+    return float(match.group(1)) if match else 0.0
+
+
+# ---------------------------------------------------------------------- seeds
+_INT_MAX = 2**31 - 1
+_SEED_RULE = ("Random number generation: It is required that the random seed value is > 10000 "
+              "and a prime number.")
+
+
+def _is_prime(value: int) -> bool:
+    """Trial division, as ``MathExtraLiggghts::isPrime`` (values below 2**31)."""
+    if value < 4:
+        return value >= 2
+    if value % 2 == 0 or value % 3 == 0:
+        return False
+    test = 5
+    while test * test <= value:
+        if value % test == 0 or value % (test + 2) == 0:
+            return False
+        test += 6
+    return True
+
+
+def _seed(cmd: Command, word: str) -> int:
+    """A random seed as ``Random::Random`` reads it: an int, > 10000 and prime.
+
+    Raises
+    ------
+    LiggghtsRefusal
+        "Seed N is larger than INT_MAX" or LIGGGHTS' prime rule (its first line, then the
+        seed used).
+    """
+    wide = _atoll(word)
+    seed = _c_atoi(word)
+    if seed != wide:
+        raise refusal(cmd, f"Seed {wide} is larger than INT_MAX ({_INT_MAX})")
+    if seed < 10000 or not _is_prime(seed):
+        raise refusal(cmd, f"{_SEED_RULE} The random seed used was {seed}")
+    return seed
+
+
+# ---------------------------------------------------------------------- regions
+def _region_options(cmd: Command, first: int) -> bool:
+    """``Region::options`` from word ``first`` of the region's own words.
+
+    Returns False when a word needs state to be judged (a rotation about a variable angle is
+    fine; only its axis is checked here).
+    """
+    illegal = "Illegal region command"
+    args = cmd.args
+    if first > len(args):
+        raise refusal(cmd, illegal)  # options() is called with a negative count
+    i = first
+    rotation: list[float] = []
+    while i < len(args):
+        key = args[i]
+        if key in ("units", "side", "seed", "volume_limit"):
+            _at_least(cmd, i + 2, illegal)
+            if key == "units":
+                _word(cmd, frozenset({"box", "lattice"}), args[i + 1], illegal)
+            elif key == "side":
+                _word(cmd, frozenset({"in", "out"}), args[i + 1], illegal)
+            elif key == "seed":
+                _seed(cmd, args[i + 1])
+            else:
+                _float(cmd, args[i + 1])
+            i += 2
+        elif key == "move":
+            _at_least(cmd, i + 4, illegal)
+            if any(w != "NULL" and not w.startswith("v_") for w in args[i + 1:i + 4]):
+                raise refusal(cmd, illegal)
+            i += 4
+        elif key == "rotate":
+            _at_least(cmd, i + 8, illegal)
+            if not args[i + 1].startswith("v_"):
+                raise refusal(cmd, illegal)
+            rotation = [_float(cmd, w) for w in args[i + 2:i + 8]]
+            i += 8
+        else:
+            raise refusal(cmd, illegal)
+    if rotation and _norm2(rotation[3:]) == 0.0:
+        raise refusal(cmd, "Region cannot have 0 length rotation vector")
+    return True
+
+
+_BIG = 1.0e20
+
+
+def _norm2(vector: list[float]) -> float:
+    """Squared length in double precision (so 1e-200 components count as zero, as in C)."""
+    return vector[0] * vector[0] + vector[1] * vector[1] + vector[2] * vector[2]
+
+
+def _bound(cmd: Command, word: str, side: int) -> float | None:
+    """A region bound: a number, ``INF`` (-BIG or BIG), or None for ``EDGE`` (the box's)."""
+    if word == "INF":
+        return _BIG * side
+    if word == "EDGE":
+        return None
+    return _float(cmd, word)
+
+
+def _ordered(pairs: list[tuple[float | None, float | None]], strict: bool) -> bool | None:
+    """Whether every (lo, hi) is ordered; None when an EDGE against a number decides."""
+    known = True
+    for lo, hi in pairs:
+        if lo is None or hi is None:
+            known &= lo is None and hi is None
+        elif lo > hi or (strict and lo == hi):
+            return False
+    return True if known else None
+
+
+@_judges("region", "block", "prism")
+def _region_box(cmd: Command, dimension: int) -> bool:
+    """``region ID block xlo xhi ylo yhi zlo zhi`` and ``prism ... xy xz yz``."""
+    prism = cmd.args[1] == "prism"
+    _region_options(cmd, 11 if prism else 8)
+    bounds = [_bound(cmd, w, -1 if k % 2 == 0 else 1) for k, w in enumerate(cmd.args[2:8])]
+    pairs = list(zip(bounds[0::2], bounds[1::2], strict=True))
+    ordered = _ordered(pairs, strict=prism)
+    if prism:
+        tilts = [_float(cmd, w) for w in cmd.args[8:11]]
+        # a tilt along a dimension that is INF on both sides is refused
+        infinite = [lo == -_BIG and hi == _BIG for lo, hi in pairs]
+        uses = ((0, 1), (0, 2), (1, 2))
+        if ordered is False or any(t != 0.0 and (infinite[a] or infinite[b])
+                                   for t, (a, b) in zip(tilts, uses, strict=True)):
+            raise refusal(cmd, "Illegal region prism command")
+    elif ordered is False:
+        raise refusal(cmd, "Illegal region block command")
+    return ordered is True
+
+
+@_judges("region", "cylinder")
+def _region_cylinder(cmd: Command, dimension: int) -> bool:
+    """``region ID cylinder x|y|z c1 c2 radius lo hi``; radius > 0 (or a variable)."""
+    _region_options(cmd, 8)
+    args = cmd.args
+    if args[2] not in ("x", "y", "z"):
+        raise refusal(cmd, "Illegal region cylinder command")
+    _float(cmd, args[3])
+    _float(cmd, args[4])
+    radius = None if args[5].startswith("v_") else _float(cmd, args[5])
+    _bound(cmd, args[6], -1)
+    _bound(cmd, args[7], 1)
+    if radius is not None and radius <= 0.0:
+        raise refusal(cmd, "Illegal region cylinder command")
+    return radius is not None  # a variable radius is judged when it is evaluated
+
+
+@_judges("region", "sphere")
+def _region_sphere(cmd: Command, dimension: int) -> bool:
+    """``region ID sphere x y z radius``; radius >= 0 (or a variable)."""
+    _region_options(cmd, 6)
+    for word in cmd.args[2:5]:
+        _float(cmd, word)
+    if cmd.args[5].startswith("v_"):
+        return False  # judged when the variable is evaluated
+    if _float(cmd, cmd.args[5]) < 0.0:
+        raise refusal(cmd, "Illegal region sphere command")
+    return True
+
+
+@_judges("region", "plane")
+def _region_plane(cmd: Command, dimension: int) -> bool:
+    """``region ID plane px py pz nx ny nz``; the normal must not be zero."""
+    _region_options(cmd, 8)
+    values = [_float(cmd, w) for w in cmd.args[2:8]]
+    if _norm2(values[3:]) == 0.0:
+        raise refusal(cmd, "Illegal region plane command")
+    return True
+
+
+# ---------------------------------------------------------------------- box and atoms
+@_judges("", "create_box")
+def _create_box(cmd: Command, dimension: int) -> bool:
+    """``create_box N region``: N with inumeric; words after the region are ignored except
+    ``bonds``, which moved to ``atom_style bond/gran``."""
+    _at_least(cmd, 1, "Illegal create_box command")
+    _int(cmd, cmd.args[0])
+    if len(cmd.args) > 2 and cmd.args[2] == "bonds":
+        raise refusal(cmd, "Illegal create_box command, 'bonds' keyword moved to atom_style "
+                           "bond/gran command")
+    return True
+
+
+_LATTICES_2D = frozenset({"sq", "sq2", "hex"})
+_LATTICES_3D = frozenset({"sc", "bcc", "fcc", "hcp", "diamond"})
+
+
+def _unit_fractions(cmd: Command, words: tuple[str, ...], illegal: str) -> list[float]:
+    """Three numeric words in [0, 1)."""
+    values = [_float(cmd, w) for w in words]
+    if any(not 0.0 <= v < 1.0 for v in values):
+        raise refusal(cmd, illegal)
+    return values
+
+
+def _cross(a: list[float], b: list[float]) -> list[float]:
+    return [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+
+
+def _dot(a: list[float], b: list[float]) -> float:
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+
+
+@_judges("", "lattice")
+def _lattice(cmd: Command, dimension: int) -> bool:
+    """``lattice style scale [origin|orient|spacing|a1|a2|a3|basis ...]`` (``Lattice``)."""
+    illegal = "Illegal lattice command"
+    args = cmd.args
+    _at_least(cmd, 1, illegal)
+    style = args[0]
+    if style not in _LATTICES_2D | _LATTICES_3D | {"none", "custom"}:
+        raise refusal(cmd, illegal)
+    if style == "none":
+        _exact(cmd, ("f",), illegal, first=1)
+        if _float(cmd, args[1]) <= 0.0:
+            raise refusal(cmd, illegal)
+        return True
+    if style in (_LATTICES_3D if dimension == 2 else _LATTICES_2D):
+        raise refusal(cmd, "Lattice style incompatible with simulation dimension")
+    _at_least(cmd, 2, illegal)
+    if _float(cmd, args[1]) <= 0.0:
+        raise refusal(cmd, illegal)
+    custom = style == "custom"
+    nbasis = 0 if custom else 1
+    origin = [0.0, 0.0, 0.0]
+    orient = {"x": [1, 0, 0], "y": [0, 1, 0], "z": [0, 0, 1]}
+    cell = {"a1": [1.0, 0.0, 0.0], "a2": [0.0, 1.0, 0.0], "a3": [0.0, 0.0, 1.0]}
+    spacing: list[float] = []
+    i = 2
+    while i < len(args):
+        key = args[i]
+        width = 5 if key == "orient" else 4
+        if key not in ("origin", "orient", "spacing", "a1", "a2", "a3", "basis"):
+            raise refusal(cmd, illegal)
+        _at_least(cmd, i + width, illegal)
+        words = args[i + 1:i + width]
+        if key in ("a1", "a2", "a3", "basis") and not custom:
+            raise refusal(cmd, "Invalid option in lattice command for non-custom style")
+        if key == "origin":
+            origin = _unit_fractions(cmd, words, illegal)
+        elif key == "orient":
+            _word(cmd, frozenset(orient), words[0], illegal)
+            orient[words[0]] = [_int(cmd, w) for w in words[1:]]
+        elif key == "spacing":
+            spacing = [_float(cmd, w) for w in words]
+        elif key == "basis":
+            _unit_fractions(cmd, words, illegal)
+            nbasis += 1
+        else:
+            cell[key] = [_float(cmd, w) for w in words]
+        i += width
+    x, y, z = orient["x"], orient["y"], orient["z"]
+    a1, a2, a3 = cell["a1"], cell["a2"], cell["a3"]
+    if nbasis == 0:
+        raise refusal(cmd, "No basis atoms in lattice")
+    if _dot(x, y) or _dot(y, z) or _dot(x, z):
+        raise refusal(cmd, "Lattice orient vectors are not orthogonal")
+    if _dot(_cross(x, y), z) <= 0:
+        raise refusal(cmd, "Lattice orient vectors are not right-handed")
+    if any(_dot(v, v) == 0.0 for v in (_cross(a1, a2), _cross(a2, a3), _cross(a1, a3))):
+        raise refusal(cmd, "Lattice primitive vectors are collinear")
+    if dimension == 2 and (origin[2] != 0.0 or x[2] or y[2] or z[0] or z[1]
+                           or a1[2] != 0.0 or a2[2] != 0.0 or a3[0] != 0.0 or a3[1] != 0.0):
+        raise refusal(cmd, "Lattice settings are not compatible with 2d simulation")
+    if spacing and min(spacing) <= 0.0:
+        raise refusal(cmd, "Lattice spacings are invalid")
+    return True
+
+
+@_judges("", "create_atoms")
+def _create_atoms(cmd: Command, dimension: int) -> bool:
+    """``create_atoms type box|region ID|single x y z|random N seed region [keywords]``.
+
+    The type's upper bound, the region, the lattice and the basis count are state.
+    """
+    illegal = "Illegal create_atoms command"
+    args = cmd.args
+    _at_least(cmd, 2, illegal)
+    if _int(cmd, args[0]) <= 0:
+        raise refusal(cmd, "Invalid atom type in create_atoms command")
+    style = args[1]
+    first = {"box": 2, "region": 3, "single": 5, "random": 5}.get(style)
+    if first is None:
+        raise refusal(cmd, illegal)
+    _at_least(cmd, first, illegal)
+    if style == "single":
+        for word in args[2:5]:
+            _float(cmd, word)
+    random_count = _int(cmd, args[2]) if style == "random" else 0
+    all_in = False
+    i = first
+    while i < len(args):
+        key = args[i]
+        if key == "basis":
+            _at_least(cmd, i + 3, illegal)
+            if _int(cmd, args[i + 1]) <= 0 or _int(cmd, args[i + 2]) <= 0:
+                raise refusal(cmd, "Invalid basis setting in create_atoms command")
+            i += 3
+            continue
+        if key not in ("remap", "all_in", "units"):
+            raise refusal(cmd, illegal)
+        _at_least(cmd, i + 2, illegal)
+        if key == "remap":
+            _word(cmd, _YES_NO, args[i + 1], illegal)
+        elif key == "units":
+            _word(cmd, frozenset({"box", "lattice"}), args[i + 1], illegal)
+        else:
+            all_in = True
+            if _float(cmd, args[i + 1]) <= 0.0:
+                raise refusal(cmd, "Illegal create_atoms command, 'all_in' > 0 required")
+        i += 2
+    if random_count < 0:
+        raise refusal(cmd, illegal)
+    if all_in and style != "region":
+        raise refusal(cmd, "Illegal create_atoms command, 'all_in' can only be used together "
+                           "with region")
+    if style == "random":
+        _seed(cmd, args[2])  # the 3.8.0 release seeds with the count word, not the seed word
+    return True
+
+
+@_judges("", "read_data")
+def _read_data(cmd: Command, dimension: int) -> bool:
+    """``read_data file [add] [fix ID header section]...``; the file is read elsewhere."""
+    illegal = "Illegal read_data command"
+    _at_least(cmd, 1, illegal)
+    args = cmd.args
+    i = 1
+    while i < len(args):
+        if args[i] == "fix":
+            _at_least(cmd, i + 4, illegal)
+            i += 4
+        elif args[i] == "add":
+            i += 1
+        else:
+            raise refusal(cmd, illegal)
+    return True
+
+
+# ---------------------------------------------------------------------- dumps
+#: ``dump custom`` columns any atom style has.
+_DUMP_ALWAYS = frozenset({
+    "id", "type", "element", "mass", "x", "y", "z", "xs", "ys", "zs", "xu", "yu", "zu", "xsu",
+    "ysu", "zsu", "ix", "iy", "iz", "vx", "vy", "vz", "fx", "fy", "fz",
+})
+#: Columns that need an atom property (refused as "Dumping an atom property/quantity that
+#: isn't allocated" by atom styles without it): which style is in force is state.
+_DUMP_ALLOCATED = frozenset({
+    "mol", "id_multisphere", "q", "density", "p", "rho", "mu", "mux", "muy", "muz", "radius",
+    "diameter", "omegax", "omegay", "omegaz", "angmomx", "angmomy", "angmomz", "tqx", "tqy",
+    "tqz", "spin", "eradius", "ervel", "erforce", "shapex", "shapey", "shapez", "roundness1",
+    "roundness2", "blockiness1", "blockiness2", "inertiax", "inertiay", "inertiaz", "quat1",
+    "quat2", "quat3", "quat4",
+})
+
+
+@_judges("dump", "custom")
+def _dump_custom(cmd: Command, dimension: int) -> bool:
+    """``dump ID group custom N file columns``: every column a known attribute.
+
+    ``c_``/``f_``/``v_`` columns and per-style properties depend on what they name: False.
+    """
+    columns = cmd.args[5:]
+    if not columns:
+        raise refusal(cmd, "No dump custom arguments specified")
+    known = _DUMP_ALWAYS | _DUMP_ALLOCATED
+    if any(c not in known and not c.startswith(("c_", "f_", "v_")) for c in columns):
+        raise refusal(cmd, "Invalid attribute in dump custom command")
+    return all(c in _DUMP_ALWAYS for c in columns)
+
+
+@_judges("dump", "local")
+def _dump_local(cmd: Command, dimension: int) -> bool:
+    """``dump ID group local N file index|c_ID|f_ID ...``; the computes are state."""
+    columns = cmd.args[5:]
+    if not columns:
+        raise refusal(cmd, "No dump local arguments specified")
+    if any(c != "index" and not c.startswith(("c_", "f_")) for c in columns):
+        raise refusal(cmd, "Invalid attribute in dump local command")
+    if all(c == "index" for c in columns):
+        raise refusal(cmd, "Dump local attributes contain no compute or fix")
+    return False
+
+
+@_judges("dump", "custom/vtk")
+def _dump_custom_vtk(cmd: Command, dimension: int) -> bool:
+    """``dump ID group custom/vtk N file columns``: at least one column (not judged)."""
+    if len(cmd.args) == 5:
+        raise refusal(cmd, "No dump custom/vtk arguments specified")
+    return False
+
+
+@_judges("dump", "mesh/stl")
+def _dump_mesh_stl(cmd: Command, dimension: int) -> bool:
+    """``dump ID group mesh/stl N file [binary*] [region ID] [all|local|ghost] [mesh IDs]``.
+
+    Any other word must name a ``fix mesh/surface`` or a ``region mesh/tet``: state.
+    """
+    args = cmd.args
+    i = 5
+    while i < len(args):
+        if args[i] == "region":
+            if len(args) < i + 2:
+                raise refusal(cmd, "Illegal dump mesh/stl command, not enough arguments")
+            i += 2
+        else:
+            i += 1
+    return True

@@ -1,0 +1,539 @@
+"""The LIGGGHTS 3.8.0 command catalogue and argument validators (``epsd3.io.grammar``).
+
+Every case is one command placed after a small base deck (so that no state error masks the
+syntax) with the verdict ``check_syntax`` must give: ``"ok"`` (True: LIGGGHTS accepts the
+words for certain), ``"refuse"`` (LiggghtsRefusal) or ``"open"`` (False: a real command whose
+words are not modelled). The verdicts of the real binary are stored in
+``tests/data/grammar_verdicts.json`` (``python tests/test_grammar.py --regenerate``), so the
+offline tests compare with recorded LIGGGHTS truth and the live ones (marker ``liggghts``)
+with the binary itself.
+"""
+
+from __future__ import annotations
+
+import functools
+import json
+import re
+import shutil
+import subprocess
+import sys
+import tempfile
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
+
+import pytest
+
+from epsd3.errors import LiggghtsRefusal
+from epsd3.io.grammar import COMMANDS, STYLES, check_syntax, seed_words
+from epsd3.io.liggghts import Command, parse_script
+
+LIGGGHTS = shutil.which("liggghts")
+VERDICTS = Path(__file__).parent / "data" / "grammar_verdicts.json"
+#: error->one aborts MPI before the screen buffer is flushed; unbuffered output keeps its text
+UNBUFFERED = ["stdbuf", "-o0", "-e0"] if shutil.which("stdbuf") else []
+
+#: Base decks a case is appended to. "empty" for commands that must come before the box,
+#: "region" has a region but no box, "full" a box, materials, pair style, one atom and one of
+#: each kind of ID (fix f1, compute c1, dump d1, group g1, variable v1, region box).
+STAGES = {
+    "empty": "",
+    "region": """\
+units si
+atom_style granular
+region box block -1 1 -1 1 -1 1 units box
+""",
+    "full": """\
+units si
+atom_style granular
+atom_modify map array
+boundary f f f
+newton off
+communicate single vel yes
+region box block -1 1 -1 1 -1 1 units box
+create_box 2 box
+neighbor 0.002 bin
+neigh_modify delay 0
+fix m1 all property/global youngsModulus peratomtype 5e6 5e6
+fix m2 all property/global poissonsRatio peratomtype 0.45 0.45
+fix m3 all property/global coefficientRestitution peratomtypepair 2 0.9 0.9 0.9 0.9
+fix m4 all property/global coefficientFriction peratomtypepair 2 0.05 0.05 0.05 0.05
+pair_style gran model hertz tangential history
+pair_coeff * *
+timestep 1e-5
+fix f1 all nve/sphere
+compute c1 all ke
+dump d1 all custom 100 d1.dump id x
+variable v1 equal 1.0
+group g1 type 1
+create_atoms 1 single 0 0 0 units box
+set group all density 2500 diameter 0.01
+""",
+}
+
+#: Files the cases may name, written into the run folder.
+FILES = {
+    "tri.stl": """\
+solid t
+facet normal 0 0 1
+outer loop
+vertex -0.5 -0.5 -0.5
+vertex 0.5 -0.5 -0.5
+vertex 0 0.5 -0.5
+endloop
+endfacet
+endsolid t
+""",
+    "inc.in": "print hello\n",
+    "one.data": """\
+LIGGGHTS data file
+
+1 atoms
+1 atom types
+
+-1 1 xlo xhi
+-1 1 ylo yhi
+-1 1 zlo zhi
+
+Atoms
+
+1 1 0.01 2500 0 0 0
+""",
+}
+
+#: (stage, command line, expected verdict).
+CASES: list[tuple[str, str, str]] = [
+    # unknown words
+    ("full", "foo 1 2", "refuse"),
+    ("full", "fixx f2 all nve", "refuse"),
+    ("full", "fix f2 all nve/spheer", "refuse"),
+    ("full", "fix f2 all", "refuse"),
+    ("full", "fix f2 all poems", "refuse"),  # in the source, not in the binary
+    ("full", "compute c2 all kee", "refuse"),
+    ("full", "compute c2 all", "refuse"),
+    ("full", "compute c2 all voronoi/atom", "refuse"),
+    ("full", "dump d2 all atom 10 d2.dump", "refuse"),  # no dump atom in LIGGGHTS 3.8.0
+    ("full", "dump d2 all custom 0 d2.dump id", "refuse"),
+    ("full", "dump d2 all custom 10 d2.dump", "refuse"),
+    ("full", "dump d2 all custom 10 d2.dump id type x y z vx fx ix xs xu", "ok"),
+    ("full", "dump d2 all custom 10 d2.dump id radius omegax", "open"),
+    ("full", "dump d2 all custom 10 d2.dump id q", "open"),
+    ("full", "dump d2 all custom 10 d2.dump id xx", "refuse"),
+    ("full", "dump d2 all custom 10 d2.dump id x c_c1", "open"),
+    ("full", "dump d2 all custom 10", "refuse"),
+    ("full", "dump d2 all custom -5 d2.dump id", "refuse"),
+    ("full", "dump d2 all local 10 d2.dump", "refuse"),
+    ("full", "dump d2 all local 10 d2.dump index", "refuse"),
+    ("full", "dump d2 all local 10 d2.dump index x", "refuse"),
+    ("full", "dump d2 all custom/vtk 10 d2.vtk", "refuse"),
+    ("full", "dump d2 all custom/vtk 10 d2.vtk id x", "open"),
+    ("full", "dump d2 all mesh/stl 10 d2.stl", "ok"),
+    ("full", "dump d2 all mesh/stl 10 d2.stl region", "refuse"),
+    ("full", "dump d2 all custom x d2.dump id", "refuse"),
+    ("full", "region r2 none", "refuse"),
+    ("full", "region r2", "refuse"),
+    ("full", "region box delete", "ok"),
+    ("full", "region box delete x", "refuse"),
+    ("empty", "atom_style bond", "refuse"),  # in the source, not in the binary
+    ("empty", "atom_style", "refuse"),
+    ("empty", "pair_style none", "ok"),
+    ("empty", "pair_style lj/cut 2.5", "refuse"),
+    ("empty", "pair_style", "refuse"),
+    # input control
+    ("full", "clear", "ok"),
+    ("full", "clear x", "refuse"),
+    ("full", "quit", "ok"),
+    ("full", "quit 0", "refuse"),
+    ("full", "echo both", "ok"),
+    ("full", "echo", "refuse"),
+    ("full", "echo both x", "refuse"),
+    ("full", "echo bothh", "refuse"),
+    ("full", "include inc.in", "ok"),
+    ("full", "include", "refuse"),
+    ("full", "include inc.in x", "refuse"),
+    ("full", "label here", "ok"),
+    ("full", "label", "refuse"),
+    ("full", "label a b", "refuse"),
+    ("full", "jump inc.in", "ok"),
+    ("full", "jump", "refuse"),
+    ("full", "jump inc.in here x", "refuse"),
+    ("full", "log log.x append", "ok"),
+    ("full", "log log.x", "ok"),
+    ("full", "log log.x appendd", "refuse"),
+    ("full", "log log.x append x", "refuse"),
+    ("full", "next", "refuse"),
+    ("full", "print 'hello world' screen no", "ok"),
+    ("full", "print", "refuse"),
+    ("full", "print hi screen", "refuse"),
+    ("full", "print hi screen maybe", "refuse"),
+    ("full", "print hi scren yes", "refuse"),
+    ("full", "print hi file p.txt newline no", "ok"),
+    ("full", "print hi extra", "refuse"),
+    ("full", "shell mkdir sub", "ok"),
+    ("full", "shell", "refuse"),
+    ("full", "shell cd", "refuse"),
+    ("full", "shell mv a", "refuse"),
+    ("full", "shell mv a b c", "refuse"),
+    ("full", "shell true", "ok"),
+    ("full", "if 1 then 'print hi'", "open"),
+    ("full", "if 1 then", "refuse"),
+    ("full", "partition yes 1 print hi", "open"),
+    ("full", "partition maybe 1 print hi", "refuse"),
+    ("full", "partition yes 2 print hi", "refuse"),
+    ("full", "partition yes 1", "refuse"),
+    ("full", "variable v2 equal 2", "ok"),
+    # settings
+    ("empty", "units si", "ok"),
+    ("empty", "units", "refuse"),
+    ("empty", "units si cgs", "refuse"),
+    ("empty", "units SI", "refuse"),
+    ("empty", "dimension 2", "ok"),
+    ("empty", "dimension", "refuse"),
+    ("empty", "dimension 3 2", "refuse"),
+    ("empty", "dimension two", "refuse"),
+    ("empty", "dimension 4", "refuse"),
+    ("empty", "dimension 3.0", "refuse"),
+    ("full", "newton off", "ok"),
+    ("full", "newton off off", "ok"),
+    ("full", "newton", "refuse"),
+    ("full", "newton off off off", "refuse"),
+    ("full", "newton of", "refuse"),
+    ("full", "modify_timing verbose", "ok"),
+    ("full", "modify_timing", "refuse"),
+    ("full", "modify_timing on x", "refuse"),
+    ("full", "soft_particles yes", "ok"),
+    ("full", "soft_particles", "refuse"),
+    ("full", "soft_particles yes no", "refuse"),
+    ("full", "hard_particles maybe", "refuse"),
+    ("full", "write_restart_on_signal no", "ok"),
+    ("full", "timestep 1e-6", "ok"),
+    ("full", "timestep", "refuse"),
+    ("full", "timestep 1e-6 1", "refuse"),
+    ("full", "timestep 1e-6s", "refuse"),
+    ("full", "timestep 0.5.3", "ok"),
+    ("full", "dielectric 2", "ok"),
+    ("full", "dielectric x", "refuse"),
+    ("full", "suffix off", "ok"),
+    ("full", "suffix", "refuse"),
+    ("full", "reset_timestep 100", "ok"),
+    ("full", "reset_timestep", "refuse"),
+    ("full", "reset_timestep 100 1", "refuse"),
+    ("full", "reset_timestep -5", "refuse"),
+    ("full", "reset_timestep x", "ok"),  # read with atoll: 0
+    ("full", "unfix f1", "ok"),
+    ("full", "unfix", "refuse"),
+    ("full", "unfix f1 f1", "refuse"),
+    ("full", "uncompute c1", "ok"),
+    ("full", "uncompute c1 x", "refuse"),
+    ("full", "undump d1", "ok"),
+    ("full", "undump", "refuse"),
+    ("empty", "boundary p p f", "ok"),
+    ("empty", "boundary fs fm p", "ok"),
+    ("empty", "boundary p p", "refuse"),
+    ("empty", "boundary p p f f", "refuse"),
+    ("empty", "boundary p p x", "refuse"),
+    ("empty", "boundary pf p p", "refuse"),
+    ("full", "communicate single vel yes", "ok"),
+    ("full", "communicate multi cutoff 0.1", "ok"),
+    ("full", "communicate", "refuse"),
+    ("full", "communicate single vel", "refuse"),
+    ("full", "communicate single vel yes x", "refuse"),
+    ("full", "communicate single cutoff x", "refuse"),
+    ("full", "communicate single cutoff -1", "refuse"),
+    ("full", "communicate single vell yes", "refuse"),
+    ("full", "communicate double", "refuse"),
+    ("empty", "processors * * *", "ok"),
+    ("empty", "processors 1 1 1 map xyz", "ok"),
+    ("empty", "processors 1 1 1 grid numa", "ok"),
+    ("empty", "processors 1 1", "refuse"),
+    ("empty", "processors 2 1 1", "refuse"),
+    ("empty", "processors 1 1 x", "refuse"),
+    ("empty", "processors 1 1 -1", "refuse"),
+    ("empty", "processors 1 1 1 map", "refuse"),
+    ("empty", "processors 1 1 1 map abc", "refuse"),
+    ("empty", "processors 1 1 1 mapp xyz", "refuse"),
+    ("empty", "processors 1 1 1 part 1 2 multiple", "refuse"),
+    ("empty", "processors 1 1 1 grid custom f.txt", "refuse"),
+    ("empty", "processors 1 1 1 file f.txt", "ok"),
+    ("empty", "atom_modify map array", "ok"),
+    ("empty", "atom_modify map hash sort 0 0.0", "ok"),
+    ("empty", "atom_modify", "refuse"),
+    ("empty", "atom_modify map", "refuse"),
+    ("empty", "atom_modify map array x", "refuse"),
+    ("empty", "atom_modify map arry", "refuse"),
+    ("empty", "atom_modify sort 10 x", "refuse"),
+    ("empty", "atom_modify sort -1 1", "refuse"),
+    ("empty", "atom_modify first g1 sort 10 1", "refuse"),
+    ("full", "neighbor 0.001 bin", "ok"),
+    ("full", "neighbor 0.001", "refuse"),
+    ("full", "neighbor 0.001 bin 1", "refuse"),
+    ("full", "neighbor 1mm bin", "refuse"),
+    ("full", "neighbor -1 bin", "refuse"),
+    ("full", "neighbor 0.001 binn", "refuse"),
+    ("full", "neigh_modify delay 0 every 1 check yes", "ok"),
+    ("full", "neigh_modify", "ok"),
+    ("full", "neigh_modify delay", "refuse"),
+    ("full", "neigh_modify delay 0 x", "refuse"),
+    ("full", "neigh_modify delay 0.5", "refuse"),
+    ("full", "neigh_modify every 0", "refuse"),
+    ("full", "neigh_modify delya 0", "refuse"),
+    ("full", "neigh_modify check maybe", "refuse"),
+    ("full", "neigh_modify cluster yes", "refuse"),
+    ("full", "neigh_modify contact_distance_factor 0.5", "refuse"),
+    ("full", "neigh_modify contact_distance_factor 1.5x", "ok"),
+    ("full", "neigh_modify exclude type 1 2 page 100000 one 2000 binsize 0.01", "ok"),
+    ("full", "neigh_modify exclude type 1", "refuse"),
+    ("full", "neigh_modify exclude types 1 2", "refuse"),
+    ("full", "neigh_modify exclude none", "ok"),
+    ("full", "run 10", "ok"),
+    ("full", "run 10 pre no post no", "ok"),
+    ("full", "run", "refuse"),
+    ("full", "run 10 20", "refuse"),
+    ("full", "run 10 pre", "refuse"),
+    ("full", "run 10 pre maybe", "refuse"),
+    ("full", "run 10 psot no", "refuse"),
+    ("full", "run x", "ok"),  # atoll: 0 steps
+    ("full", "run -1", "refuse"),
+    ("full", "run 3000000000", "refuse"),
+    ("full", "run 10 upto", "open"),
+    ("full", "run 10 start -1", "refuse"),
+    ("full", "run 10 start 0 stop 10", "open"),
+    ("full", "run 10 every 5 NULL", "open"),
+    ("full", "run 10 every 0 NULL", "refuse"),
+    ("full", "run 10 every 5", "refuse"),
+    # regions
+    ("full", "region r2 block 0 1 0 1 0 1", "ok"),
+    ("full", "region r2 block 0 1 0 1 0 1 units box side out", "ok"),
+    ("full", "region r2 block -1 1 INF INF EDGE EDGE units lattice", "ok"),
+    ("full", "region r2 block 0 1 0 1 0", "refuse"),
+    ("full", "region r2 block 0 1 0 1 0 1 1", "refuse"),
+    ("full", "region r2 block 0 1 0 1 0 x", "refuse"),
+    ("full", "region r2 block 1 0 0 1 0 1", "refuse"),
+    ("full", "region r2 block 0 1 0 1 0 1 side", "refuse"),
+    ("full", "region r2 block 0 1 0 1 0 1 side inside", "refuse"),
+    ("full", "region r2 block 0 1 0 1 0 1 unit box", "refuse"),
+    ("full", "region r2 block 0 1 0 1 0 1 units boxx", "refuse"),
+    ("full", "region r2 block 0 1 0 1 0 1 move v_v1 NULL NULL", "ok"),
+    ("full", "region r2 block 0 1 0 1 0 1 move v1 NULL NULL", "refuse"),
+    ("full", "region r2 block 0 1 0 1 0 1 move v_v1 NULL", "refuse"),
+    ("full", "region r2 block 0 1 0 1 0 1 rotate v_v1 0 0 0 0 0 1", "ok"),
+    ("full", "region r2 block 0 1 0 1 0 1 rotate v_v1 0 0 0 0 0 0", "refuse"),
+    ("full", "region r2 block 0 1 0 1 0 1 rotate v_v1 0 0 0 0 0", "refuse"),
+    ("full", "region r2 block 0 1 0 1 0 1 rotate 1 0 0 0 0 0 1", "refuse"),
+    ("full", "region r2 block 0 1 0 1 0 1 seed 15485863", "ok"),
+    ("full", "region r2 block 0 1 0 1 0 1 seed 12345", "refuse"),
+    ("full", "region r2 block 0 1 0 1 0 1 seed 5000000000", "refuse"),
+    ("full", "region r2 block 0 1 0 1 0 1 volume_limit 1e-12", "ok"),
+    ("full", "region r2 block EDGE 0.5 0 1 0 1", "open"),
+    ("full", "region r2 prism 0 1 0 1 0 1 0.1 0 0", "ok"),
+    ("full", "region r2 prism 0 1 0 1 0 1 0.1 0", "refuse"),
+    ("full", "region r2 prism 0 1 0 1 0 0 0.1 0 0", "refuse"),
+    ("full", "region r2 prism INF INF 0 1 0 1 0.1 0 0", "refuse"),
+    ("full", "region r2 cylinder z 0 0 0.5 0 1", "ok"),
+    ("full", "region r2 cylinder z 0 0 0.5 INF INF side out", "ok"),
+    ("full", "region r2 cylinder z 0 0 0.5 0", "refuse"),
+    ("full", "region r2 cylinder z 0 0 0.5 0 1 2", "refuse"),
+    ("full", "region r2 cylinder w 0 0 0.5 0 1", "refuse"),
+    ("full", "region r2 cylinder z 0 0 0 0 1", "refuse"),
+    ("full", "region r2 cylinder z 0 0 r 0 1", "refuse"),
+    ("full", "region r2 sphere 0 0 0 0.5", "ok"),
+    ("full", "region r2 sphere 0 0 0", "refuse"),
+    ("full", "region r2 sphere 0 0 0 0.5 1", "refuse"),
+    ("full", "region r2 sphere 0 0 0 -0.5", "refuse"),
+    ("full", "region r2 sphere 0 0 x 0.5", "refuse"),
+    ("full", "region r2 plane 0 0 0 0 0 1", "ok"),
+    ("full", "region r2 plane 0 0 0 0 0 0", "refuse"),
+    ("full", "region r2 plane 0 0 0 0 0", "refuse"),
+    ("full", "region r2 plane 0 0 0 0 0 1 side in x", "refuse"),
+    ("full", "region r2 cone z 0 0 0.1 0.2 0 1", "open"),
+    # box and atoms
+    ("region", "create_box 1 box", "ok"),
+    ("region", "create_box 1 box extra", "ok"),  # words after the region are ignored
+    ("region", "create_box 1 box bonds 1", "refuse"),
+    ("region", "create_box 1.5 box", "refuse"),
+    ("region", "create_box x box", "refuse"),
+    ("region", "create_box", "refuse"),
+    ("full", "lattice sc 0.02", "ok"),
+    ("full", "lattice none 1.0", "ok"),
+    ("full", "lattice none 1.0 2", "refuse"),
+    ("full", "lattice none 0", "refuse"),
+    ("full", "lattice sc", "refuse"),
+    ("full", "lattice sc x", "refuse"),
+    ("full", "lattice sq 0.02", "refuse"),
+    ("full", "lattice scc 0.02", "refuse"),
+    ("full", "lattice fcc 0.02 origin 0.5 0.5 0.5 orient x 1 0 0 spacing 1 1 1", "ok"),
+    ("full", "lattice fcc 0.02 origin 0.5 0.5", "refuse"),
+    ("full", "lattice fcc 0.02 origin 0.5 0.5 1.0", "refuse"),
+    ("full", "lattice fcc 0.02 orient x 0 1 0", "refuse"),
+    ("full", "lattice fcc 0.02 orient z 0 0 -1", "refuse"),
+    ("full", "lattice fcc 0.02 orient x 1.0 0 0", "refuse"),
+    ("full", "lattice fcc 0.02 spacing 1 0 1", "refuse"),
+    ("full", "lattice fcc 0.02 basis 0 0 0", "refuse"),
+    ("full", "lattice fcc 0.02 orgin 0 0 0", "refuse"),
+    ("full", "lattice custom 0.02 basis 0 0 0 a1 1 0 0", "ok"),
+    ("full", "lattice custom 0.02", "refuse"),
+    ("full", "lattice custom 0.02 basis 0 0 0 a1 1 0 0 a2 2 0 0", "refuse"),
+    ("full", "create_atoms 1 single 0.1 0 0", "ok"),
+    ("full", "create_atoms 1 single 0.1 0 0 units box remap yes", "ok"),
+    ("full", "create_atoms 1 single 0.1 0", "refuse"),
+    ("full", "create_atoms 1 single 0.1 0 0 units", "refuse"),
+    ("full", "create_atoms 1 single 0.1 0 0 units boxx", "refuse"),
+    ("full", "create_atoms 1 single 0.1 0 0 x", "refuse"),
+    ("full", "create_atoms 1 single 0.1 0 y", "refuse"),
+    ("full", "create_atoms 0 single 0.1 0 0", "refuse"),
+    ("full", "create_atoms one single 0.1 0 0", "refuse"),
+    ("full", "create_atoms 1 singel 0.1 0 0", "refuse"),
+    ("full", "create_atoms 1", "refuse"),
+    ("full", "create_atoms 1 random 10007 12 NULL", "ok"),  # 3.8.0 seeds with the count
+    ("full", "create_atoms 1 random 5 15485863 NULL", "refuse"),
+    ("full", "create_atoms 1 random -10007 15485863 NULL", "refuse"),
+    ("full", "create_atoms 1 random 10007 15485863", "refuse"),
+    ("full", "create_atoms 1 single 0.1 0 0 all_in 0.1", "refuse"),
+    ("full", "create_atoms 1 region box all_in 0", "refuse"),
+    ("full", "create_atoms 1 box basis 0 1", "refuse"),
+    ("region", "read_data one.data", "ok"),
+    ("region", "read_data", "refuse"),
+    ("region", "read_data one.data extra", "refuse"),
+    ("region", "read_data one.data fix f1 NULL", "refuse"),
+]
+
+
+def _command(line: str) -> Command:
+    (cmd,) = parse_script(line + "\n")
+    return cmd
+
+
+def verdict(line: str) -> tuple[str, str | None]:
+    """``check_syntax``'s verdict on a line and, when it refuses, LIGGGHTS' message."""
+    cmd = _command(line)
+    try:
+        judged = check_syntax(cmd)
+    except LiggghtsRefusal as exc:
+        message = str(exc).split(": ", 1)[1].split("\n", 1)[0]
+        return "refuse", message
+    return ("ok" if judged else "open"), None
+
+
+def case_id(stage: str, line: str) -> str:
+    """The key of a case in the verdict file."""
+    return f"{stage}: {line}"
+
+
+_ERROR = re.compile(r"^ERROR(?: on proc \d+)?: (.*?)(?: \([^()]*:\d+\))?$", re.M)
+
+
+def run_liggghts(stage: str, line: str) -> dict[str, object]:
+    """Run the base deck of ``stage`` plus ``line`` in a fresh folder.
+
+    Returns whether LIGGGHTS refused (an ``ERROR`` line, an MPI abort or a crash), its message
+    without the ``(file.cpp:line)`` tail (None when it was not printed), and the exit status.
+    """
+    with tempfile.TemporaryDirectory() as folder:
+        for name, text in FILES.items():
+            (Path(folder) / name).write_text(text)
+        (Path(folder) / "in.case").write_text(STAGES[stage] + line + "\n")
+        proc = subprocess.run(
+            [*UNBUFFERED, LIGGGHTS or "liggghts", "-in", "in.case", "-log", "none", "-echo",
+             "none"],
+            cwd=folder, capture_output=True, text=True, errors="replace", timeout=60,
+            stdin=subprocess.DEVNULL,
+        )
+    output = proc.stdout + proc.stderr
+    found = _ERROR.search(output)
+    # without stdbuf, error->one leaves no ERROR line, only MPI's abort notice;
+    # status 1 without either is quit's (Error::done); other statuses are crashes
+    aborted = "MPI_ABORT was invoked" in output
+    return {"refused": found is not None or aborted or proc.returncode not in (0, 1),
+            "error": found.group(1) if found else None, "status": proc.returncode}
+
+
+def run_all() -> dict[str, dict[str, object]]:
+    """LIGGGHTS' verdict on every case (the binary waits mostly, so 8 at a time)."""
+    with ThreadPoolExecutor(8) as pool:
+        results = pool.map(lambda case: run_liggghts(case[0], case[1]), CASES)
+        return {case_id(s, line): r for (s, line, _), r in zip(CASES, results, strict=True)}
+
+
+@functools.cache
+def _recorded() -> dict[str, dict[str, object]]:
+    return json.loads(VERDICTS.read_text()) if VERDICTS.exists() else {}
+
+
+def _agrees(expected: str, message: str | None, truth: dict[str, object]) -> str | None:
+    """Why a verdict contradicts LIGGGHTS' (None when it does not)."""
+    if expected == "ok" and truth["refused"]:
+        return f"LIGGGHTS refuses: {truth['error']}"
+    if expected == "refuse" and not truth["refused"]:
+        return "LIGGGHTS accepts"
+    if (expected == "refuse" and message is not None and truth["error"] is not None
+            and not message.startswith(str(truth["error"]))):  # the first line of a longer one
+        return f"message {message!r} but LIGGGHTS says {truth['error']!r}"
+    return None
+
+
+@pytest.mark.parametrize(("stage", "line", "expected"), CASES,
+                         ids=[case_id(s, line) for s, line, _ in CASES])
+def test_verdict(stage, line, expected):
+    assert verdict(line)[0] == expected
+
+
+@pytest.mark.parametrize(("stage", "line", "expected"), CASES,
+                         ids=[case_id(s, line) for s, line, _ in CASES])
+def test_verdict_agrees_with_recorded_liggghts(stage, line, expected):
+    truth = _recorded().get(case_id(stage, line))
+    assert truth is not None, "not recorded: run python tests/test_grammar.py --regenerate"
+    assert _agrees(expected, verdict(line)[1], truth) is None
+
+
+@pytest.fixture(scope="module")
+def live_verdicts():
+    return run_all()
+
+
+@pytest.mark.liggghts
+@pytest.mark.skipif(LIGGGHTS is None, reason="the liggghts 3.8.0 binary is not on PATH")
+@pytest.mark.parametrize(("stage", "line", "expected"), CASES,
+                         ids=[case_id(s, line) for s, line, _ in CASES])
+def test_verdict_agrees_with_live_liggghts(stage, line, expected, live_verdicts):
+    truth = live_verdicts[case_id(stage, line)]
+    assert truth == _recorded().get(case_id(stage, line)), "stale verdict file: regenerate"
+    assert _agrees(expected, verdict(line)[1], truth) is None
+
+
+def _help_lists() -> dict[str, set[str]]:
+    """The style lists printed by ``liggghts -h``, by section title."""
+    text = subprocess.run([LIGGGHTS or "liggghts", "-h"], capture_output=True, text=True,
+                          timeout=60, stdin=subprocess.DEVNULL).stdout
+    sections: dict[str, set[str]] = {}
+    current = None
+    for row in text.splitlines():
+        if row.startswith("* "):
+            current = row[2:].rstrip(":").strip()
+            sections[current] = set()
+        elif current is not None:
+            sections[current].update(row.split())
+    return sections
+
+
+@pytest.mark.liggghts
+@pytest.mark.skipif(LIGGGHTS is None, reason="the liggghts 3.8.0 binary is not on PATH")
+def test_catalogue_equals_the_binary():
+    lists = _help_lists()
+    internal = {"MINIMIZE", "READ_RESTART", "RESPA", "STORE"}  # compiled in, not listed
+    assert lists["Atom styles"] == STYLES["atom"]
+    assert lists["Pair styles"] == STYLES["pair"]
+    assert lists["Fix styles"] == STYLES["fix"] - internal
+    assert lists["Compute styles"] == STYLES["compute"]
+    assert lists["Region styles"] == STYLES["region"]
+    assert lists["Dump styles"] == STYLES["dump"]
+    assert lists["Command styles"] <= COMMANDS
+
+
+def test_seed_words_of_other_commands_are_empty():
+    assert seed_words(_command("fix f2 all nve/sphere")) == []
+
+
+if __name__ == "__main__":
+    if sys.argv[1:] != ["--regenerate"]:
+        sys.exit("usage: python tests/test_grammar.py --regenerate")
+    VERDICTS.write_text(json.dumps(run_all(), indent=1, sort_keys=True) + "\n")
+    print(f"wrote {len(CASES)} verdicts to {VERDICTS}")
