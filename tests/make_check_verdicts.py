@@ -48,6 +48,8 @@ JOBS = 2
 ERROR = re.compile(r"^ERROR(?: on proc \d+)?: (.*?)\s*(?:\((\./src/[^()\s]+:\d+)\)|\Z)",
                    re.MULTILINE | re.DOTALL)
 CHECK_VERDICTS = ("accept", "refuse", "cannot tell")
+#: Commands named per deck in the pattern table (the rest are counted).
+SHOWN = 6
 #: Exit status of ``epsd3 check`` for each verdict.
 CLI_STATUS = {0: "accept", 1: "refuse", 3: "cannot tell"}
 
@@ -112,12 +114,28 @@ class Judgement:
         The status ``epsd3.cli.main(["check", path])`` returned on the deck's raw bytes.
     crash : str or None
         The exception ``check_text`` or ``main`` raised, as ``where: Type: message``.
+    reason : str or None
+        The first error check found (``line N: message``), to show beside a wrong refusal.
     """
 
     verdict: str | None
     cannot_tell: tuple[str, ...]
     cli_status: int | None
     crash: str | None
+    reason: str | None = None
+
+    def commands(self) -> list[str]:
+        """The commands behind "cannot tell": each entry's backquoted command, else its start.
+
+        An entry is ``file:line: what``; the file and line are dropped, so that the names do
+        not depend on the temporary folder.
+        """
+        names = []
+        for entry in self.cannot_tell:
+            what = re.sub(r"^.*?:\d+: ", "", entry)
+            m = re.search(r"`([^`]+)`", what)
+            names.append(m.group(1) if m else " ".join(what.split(":")[0].split()[:3]))
+        return list(dict.fromkeys(names))
 
 
 def judge(case: Case) -> Judgement:
@@ -130,12 +148,13 @@ def judge(case: Case) -> Judgement:
     from epsd3.check import check_text
     from epsd3.cli import main
 
-    verdict, cannot_tell, status, crash = None, (), None, None
+    verdict, cannot_tell, status, crash, reason = None, (), None, None, None
     with tempfile.TemporaryDirectory() as tmp:
         path = fuzz_decks.write_case(case, Path(tmp))
         try:
             report = check_text(case.text.decode("latin-1"), path=str(path), folder=tmp)
             verdict, cannot_tell = report.verdict, tuple(report.cannot_tell)
+            reason = next((f"line {p.line}: {p.message}" for p in report.errors), None)
         except (Exception, SystemExit) as err:
             crash = f"check_text: {type(err).__name__}: {err}"
         sink = io.StringIO()
@@ -144,7 +163,7 @@ def judge(case: Case) -> Judgement:
                 status = main(["check", str(path)])
         except (Exception, SystemExit) as err:
             crash = crash or f"cli.main: {type(err).__name__}: {err}"
-    return Judgement(verdict, cannot_tell, status, crash)
+    return Judgement(verdict, cannot_tell, status, crash, reason)
 
 
 def confusion(refused: dict[str, bool], judged: dict[str, Judgement]) -> Counter:
@@ -184,8 +203,12 @@ def patterns_markdown(cases: list[Case], records: dict[str, dict[str, object]],
         lig = f"refuse: {first}" if rec["refused"] else "accept"
         j = judged[case.name] if judged else None
         chk = "(not yet judged)" if j is None else j.verdict or f"crash: {j.crash}"
-        if j is not None and j.cannot_tell:
-            chk += " (" + ", ".join(f"`{c}`" for c in j.cannot_tell) + ")"
+        if j is not None and j.verdict == "refuse" and j.reason:
+            chk += f": {j.reason.splitlines()[0]}"
+        elif j is not None and j.cannot_tell:
+            names = j.commands()
+            more = f" and {len(names) - SHOWN} more" if len(names) > SHOWN else ""
+            chk += " (" + ", ".join(f"`{c}`" for c in names[:SHOWN]) + more + ")"
         lines.append(f"| {pattern(case)} | `tests/data/decks/in.{case.deck}` | {lig} | {chk} |")
     return "\n".join(lines)
 
@@ -195,7 +218,7 @@ def kinds_markdown(cases: list[Case], records: dict[str, dict[str, object]],
     """One row per mutation or variant kind: decks, LIGGGHTS' and check's verdict counts."""
     head = "| kind | decks | LIGGGHTS accepts | LIGGGHTS refuses |"
     if judged:
-        head += " check accepts | check refuses | cannot tell |"
+        head += " check accepts | check refuses | cannot tell | check wrong |"
     lines = [head, "|---" * (head.count("|") - 1) + "|"]
     for kind in dict.fromkeys(case.kind for case in cases):
         group = [case for case in cases if case.kind == kind]
@@ -203,7 +226,9 @@ def kinds_markdown(cases: list[Case], records: dict[str, dict[str, object]],
         row = f"| `{kind}` | {len(group)} | {len(group) - refused} | {refused} |"
         if judged:
             said = Counter(judged[c.name].verdict for c in group)
-            row += " " + " | ".join(str(said[v]) for v in CHECK_VERDICTS) + " |"
+            wrong = sum(judged[c.name].verdict == ("accept" if records[c.name]["refused"]
+                                                   else "refuse") for c in group)
+            row += " " + " | ".join(str(said[v]) for v in CHECK_VERDICTS) + f" | {wrong} |"
         lines.append(row)
     return "\n".join(lines)
 

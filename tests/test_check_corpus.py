@@ -80,7 +80,7 @@ def test_never_a_false_verdict(name, judged):
     rec = RECORDS[name]
     why = f"LIGGGHTS: {truth} ({rec['error']} {rec['where']})"
     assert j.verdict in mcv.CHECK_VERDICTS, why
-    assert j.verdict in (truth, "cannot tell"), f"check_text says {j.verdict}; {why}"
+    assert j.verdict in (truth, "cannot tell"), f"check_text: {j.verdict} ({j.reason}); {why}"
     if j.verdict == "cannot tell":
         assert j.cannot_tell, "a 'cannot tell' verdict names the commands that caused it"
     assert j.cli_status in mcv.CLI_STATUS, f"epsd3 check exit status {j.cli_status}; {why}"
@@ -95,7 +95,7 @@ def test_confusion_table(judged):
         table = mcv.confusion(refused, {c.name: judged[c.name] for c in group})
         print(f"\nepsd3 check against LIGGGHTS 3.8.0, {len(group)} {title}:")
         print(mcv.confusion_markdown(table))
-    told = Counter(c for j in judged.values() for c in j.cannot_tell)
+    told = Counter(c for j in judged.values() for c in j.commands())
     print("\ncommands behind 'cannot tell':", dict(told.most_common()))
     print(mcv.patterns_markdown(DECKS, RECORDS, judged))
     assert sum(mcv.confusion(refused, judged).values()) == len(CASES)
