@@ -7,11 +7,15 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from epsd3.checkpoint import load_checkpoint, save_checkpoint
+from epsd3.checkpoint import load_checkpoint, save_checkpoint, state_arrays
 from epsd3.errors import InputError
 from epsd3.model import ContactModel
-from epsd3.simulation import Trajectory
-from scene_bed import bed
+from epsd3.neighbors import NeighborSettings
+from epsd3.particles import Particles
+from epsd3.properties import PropertyRegistry
+from epsd3.simulation import Gravity, Simulation, Trajectory
+from epsd3.walls import PlaneWall
+from scene_bed import DECK, bed
 
 
 def _state(sim) -> dict[str, np.ndarray]:
@@ -35,6 +39,48 @@ def test_resume_is_bit_identical(tmp_path: Path) -> None:
     assert resumed.step_count == whole.step_count == 1500
     for key, value in _state(whole).items():
         assert np.array_equal(_state(resumed)[key], value), key
+
+
+def _bed_every_3() -> Simulation:
+    """The bed of :func:`scene_bed.bed` with ``neigh_modify every 3``: the neighbor decision
+    looks at the displacement since the last build only every third step since it."""
+    rng = np.random.default_rng(7)
+    g = np.arange(3) * 0.0101
+    x = np.stack(np.meshgrid(g, g, g + 0.0051, indexing="ij")).reshape(3, -1)
+    x = x + rng.uniform(-5e-4, 5e-4, x.shape)
+    n = x.shape[1]
+    v = rng.normal(0.0, 0.05, (3, n))
+    v[2] -= 0.5
+    p = Particles.spheres(x, rng.uniform(0.004, 0.005, n), density=2500.0, v=v,
+                          omega=rng.normal(0.0, 5.0, (3, n)), type=1 + (np.arange(n) % 2))
+    return Simulation(p, PropertyRegistry.from_liggghts(DECK), ContactModel(), dt=2e-5,
+                      fixes=[Gravity((0.0, 0.0, -9.81)), PlaneWall("zplane", 0.0)],
+                      neighbor=NeighborSettings(skin=0.001, every=3))
+
+
+def test_resume_keeps_the_rebuild_decision(tmp_path: Path) -> None:
+    """A checkpoint at step 200, 23 steps after the last build: the next decision is at 24
+    steps (``ago``: 23 mod 3 = 2) and measures the displacement from the build positions
+    (``x_build``). A resume that lost either decides at other steps, its rebuilds zero the
+    histories of other separated pairs, and the trajectory moves (measured: from step 363
+    without ``x_build``, from step 305 without ``ago``). The resumed run must give the
+    bits of the uninterrupted one at every step, and the same final state."""
+    whole = _bed_every_3()
+    traj = whole.run(400)
+    first = _bed_every_3()
+    first.run(200)
+    assert first.pairs.ago % 3 != 0  # the next decision depends on ago
+    save_checkpoint(first, tmp_path / "state.npz")
+    resumed = _bed_every_3()
+    load_checkpoint(resumed, tmp_path / "state.npz")
+    builds = resumed.pairs.builds
+    rest = resumed.run(200, setup=False)
+    assert resumed.pairs.builds > builds  # the resumed part rebuilds the list
+    for name in ("x", "v", "omega", "force", "torque", "n_contacts"):
+        assert np.array_equal(getattr(rest, name), getattr(traj, name)[200:]), name
+    end, expected = state_arrays(resumed), state_arrays(whole)
+    for key, value in expected.items():
+        assert np.array_equal(end[key], value), key
 
 
 def test_a_liggghts_style_second_run_differs() -> None:

@@ -18,8 +18,8 @@ from epsd3.kernels.rolling import pair_constants, wall_inputs
 from epsd3.particles import Particles
 from epsd3.walls import PlaneWall
 
-__all__ = ["ContactGeometry", "PairConstants", "cols", "pair_geometry", "wall_batch_geometry",
-           "wall_geometry"]
+__all__ = ["ContactGeometry", "PairConstants", "coincident_centres", "cols", "pair_geometry",
+           "wall_batch_geometry", "wall_geometry"]
 
 
 def cols(a: np.ndarray, idx: np.ndarray) -> np.ndarray:
@@ -187,6 +187,25 @@ def pair_geometry(p: Particles, i: np.ndarray, j: np.ndarray, const: PairConstan
     np.subtract(om_i, om_j, out=om_i)  # the relative rotation of epsd3
     return ContactGeometry(i, j, const.jtype, en, delta, overlap, vn, vtr, cri, crj,
                            const.r_eff, const.m_eff, om_i, const.i_r)
+
+
+def coincident_centres(p: Particles, i: np.ndarray, j: np.ndarray) -> tuple[int, str] | None:
+    """The first particle and what is wrong when listed pairs ``(i, j)`` have coincident
+    centres, else None.
+
+    At distance 0 the contact normal ``delta / r`` of :func:`pair_geometry` is 0/0 and every
+    force of the pair is NaN. The check is one pass over the pairs; it runs at the run
+    setup and when a guarded run fails, never in the step itself.
+    """
+    same = np.flatnonzero((cols(p.x, i) == cols(p.x, j)).all(axis=0))
+    if not same.size:
+        return None
+    a, b = int(i[same[0]]), int(j[same[0]])
+    more = f" (and {same.size - 1} more pairs)" if same.size > 1 else ""
+    return a, (f"particles {a} (id {int(p.id[a])}) and {b} (id {int(p.id[b])}) have coincident "
+               f"centres at {p.x[:, a].tolist()}{more}: at distance 0 their contact has no "
+               f"normal direction and its forces are NaN. Move one of them (two atoms "
+               f"created or inserted at the same place)")
 
 
 def wall_geometry(p: Particles, wall: PlaneWall, idx: np.ndarray, gap: np.ndarray, *,

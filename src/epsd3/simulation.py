@@ -17,7 +17,14 @@ from dataclasses import dataclass, fields
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from epsd3.contacts import PairConstants, cols, pair_geometry, wall_batch_geometry, wall_geometry
+from epsd3.contacts import (
+    PairConstants,
+    coincident_centres,
+    cols,
+    pair_geometry,
+    wall_batch_geometry,
+    wall_geometry,
+)
 from epsd3.errors import InputError
 from epsd3.guard import Guard
 from epsd3.integrate import NveSphere
@@ -439,13 +446,44 @@ class Simulation:
         Before the first setup of a simulation, :func:`epsd3.timestep.warn_if_unsafe`
         warns (:class:`~epsd3.errors.TimestepWarning`) when ``dt`` is above the safe
         fraction of a contact mode's critical time step.
+
+        Raises
+        ------
+        InputError
+            Before anything is computed, naming the particle and the array: a position,
+            velocity, spin or history that is NaN or inf, or a radius or mass that is not
+            positive (:meth:`Particles.validate <epsd3.particles.Particles.validate>`);
+            after the neighbor build, two particles with coincident centres (their
+            contact has no normal), naming both ids.
         """
+        p = self.particles
+        p.validate()  # it may have been changed since the last run
+        self._check_histories()
         if not self._timestep_checked:
             self._timestep_checked = True
             warn_if_unsafe(self, stacklevel=3)
         self._constants_of = None  # particles may have been changed between runs
-        self.pairs.build(self.particles.x, self.particles.radius)
+        self.pairs.build(p.x, p.radius)
+        coincident = coincident_centres(p, self.pairs.i, self.pairs.j)
+        if coincident is not None:
+            raise InputError(coincident[1])
         self.compute_forces(update_history=False)
+
+    def _check_histories(self) -> None:
+        """Refuse NaN or inf in the pair and wall histories (the particles validate their own)."""
+        pairs, ids = self.pairs, self.particles.id
+        bad = np.flatnonzero(~np.isfinite(pairs.history).all(axis=0))
+        if bad.size:
+            a, b = int(pairs.i[bad[0]]), int(pairs.j[bad[0]])
+            raise InputError(f"`pairs.history` holds NaN or inf for the pair of particles {a} "
+                             f"(id {int(ids[a])}) and {b} (id {int(ids[b])}); every history "
+                             f"must be finite (zero it, or load a good checkpoint)")
+        for k, wall in enumerate(self.walls):
+            bad = np.flatnonzero(~np.isfinite(self.wall_history[id(wall)]).all(axis=0))
+            if bad.size:
+                raise InputError(f"`wall_history` of wall {k} holds NaN or inf for particle "
+                                 f"{int(bad[0])} (id {int(ids[bad[0]])}); every history must "
+                                 f"be finite (zero it, or load a good checkpoint)")
 
     def step(self) -> None:
         """One velocity-Verlet step (after :meth:`setup`)."""
@@ -477,16 +515,20 @@ class Simulation:
         progress : bool, default False
             A progress bar on standard error when it is a terminal.
         guard : bool or path-like, default True
-            Stop at the first step where a particle moves more than its radius, turns
-            more than a radian or goes NaN, with the last good state (at most 100
-            steps old) saved to this file (``True``: the temp folder, see
-            :mod:`epsd3.guard`). ``False`` runs unguarded.
+            Stop at the first step where a particle moves more than the smallest radius,
+            turns more than a radian or goes NaN, with the last good state (at most 100
+            steps old) written to a new file: ``epsd3-last-good-STEP.npz`` in the current
+            folder (``True``) or in the folder given, or the file name given (see
+            :class:`epsd3.guard.Guard`). ``False`` runs unguarded.
 
         Raises
         ------
         InstabilityError
             When the guard sees the run go unstable (the message names the step, the
             particle, the likely cause and the saved file).
+        InputError
+            When the setup finds a state that is not finite or two particles with
+            coincident centres (see :meth:`setup`).
         """
         if steps < 0 or record_every < 1:
             raise InputError("`steps` must be >= 0 and `record_every` >= 1")
@@ -500,7 +542,7 @@ class Simulation:
         bar = ProgressBar(progress, first, first + steps)
         watch = None
         if guard is not False:
-            watch = Guard(self, path=None if guard is True else guard)
+            watch = Guard(self, path="." if guard is True else guard)
         for k in range(1, steps + 1):
             self.step()
             if watch is not None:

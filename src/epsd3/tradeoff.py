@@ -1027,7 +1027,6 @@ def _run_script(path: str | os.PathLike[str], commands: list[Command], dt: float
                           precision=c[2])
     runner.on_step = rec
     runner.last_good = None  # writes no file: an unstable run keeps its state in memory only
-    runner.last_good = None  # epsd3 tradeoff writes no file, not even an unstable run's state
     started = False
     try:
         with _quiet():

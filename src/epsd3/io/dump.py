@@ -32,10 +32,11 @@ import re
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TextIO
+from typing import BinaryIO
 
 import numpy as np
 
+from epsd3.errors import OutputError
 from epsd3.io.liggghts import Command
 
 __all__ = ["CUSTOM_KEYWORDS", "Dump", "format_box_bounds", "parse_format_word", "resolve"]
@@ -165,7 +166,7 @@ class Dump:
     written: list[Path] = field(default_factory=list)
     _formats: tuple[str, ...] = ()
     _line: str = ""
-    _file: TextIO | None = None
+    _file: BinaryIO | None = None
 
     def __post_init__(self) -> None:
         self.set_format(None)
@@ -261,11 +262,15 @@ class Dump:
 
     # ------------------------------------------------------------------ files
     def open(self) -> None:
-        """Open the single file at the first run (``DumpCustom::init_style``), once."""
+        """Open the single file at the first run (``DumpCustom::init_style``), once.
+
+        The file is unbuffered: each frame goes to the operating system in one write
+        (see :meth:`write`), so that nothing is left to fail when the file is closed.
+        """
         if self.multifile or self._file is not None:
             return
         self.path.parent.mkdir(parents=True, exist_ok=True)
-        self._file = open(self.path, "a" if self.append else "w")  # noqa: SIM115
+        self._file = open(self.path, "ab" if self.append else "wb", buffering=0)  # noqa: SIM115
         self.written.append(self.path)
 
     def close(self) -> None:
@@ -307,20 +312,42 @@ class Dump:
                   + f"ITEM: {count} " + "".join(c + " " for c in self.columns) + "\n")
         line = self._line
         body = "".join(line % row for row in zip(*cols, strict=True))
+        frame = (header + body).encode("utf-8", "surrogateescape")
         if self.multifile:
             stamp = f"{step:0{self.pad}d}" if self.pad else str(step)
             path = self.path.with_name(self.path.name.replace("*", stamp))
             path.parent.mkdir(parents=True, exist_ok=True)
-            with open(path, "a" if self.append else "w") as fh:
-                fh.write(header + body)
+            with open(path, "ab" if self.append else "wb", buffering=0) as fh:
+                _write_frame(fh, frame, path, step)
             self.written.append(path)
         else:
             if self._file is None:
                 self.open()
             assert self._file is not None
-            self._file.write(header + body)
-            self._file.flush()
+            _write_frame(self._file, frame, self.path, step)
         self.last_step = step
+
+
+def _write_frame(fh: BinaryIO, frame: bytes, path: Path, step: int) -> None:
+    """Write one whole frame to an unbuffered file, or none of it.
+
+    A failed write (a full disk, a quota) is cut back to the end of the last complete
+    frame and raised as :class:`~epsd3.errors.OutputError` naming the file.
+    """
+    start = fh.tell()
+    try:
+        view = memoryview(frame)
+        while view:  # a raw write may take less than it was given
+            view = view[fh.write(view):]
+    except OSError as exc:
+        try:
+            fh.truncate(start)
+            fh.seek(start)
+            kept = "it keeps its complete frames only"
+        except OSError:
+            kept = "it may end in a partial frame"
+        raise OutputError(f"cannot write dump file {path} at step {step} "
+                          f"({exc.strerror or exc}); {kept}") from exc
 
 
 def resolve(folder: str | os.PathLike[str], filename: str) -> Path:
