@@ -314,8 +314,9 @@ def test_file_variable_size_limit(tmp_path, monkeypatch):
     monkeypatch.setattr(variables, "MAX_VARIABLE_FILE_BYTES", 10)
     (tmp_path / "big.txt").write_text("1\n" * 6)
     error = refusal(lambda: Variables(directory=tmp_path).define("f", "file", "big.txt"))
-    assert error.reason == "Cannot open file variable file big.txt"
-    assert "MAX_VARIABLE_FILE_BYTES = 10" in str(error)
+    assert isinstance(error, FormulaUnsupported)  # LIGGGHTS reads it: check cannot tell
+    assert error.reason == "File of file-style variable too large"
+    assert "MAX_VARIABLE_FILE_BYTES = 10 bytes" in str(error)
 
 
 # ----------------------------------------------------------------------------- limits
@@ -332,11 +333,17 @@ def test_too_deep_and_too_long_are_refused_before_parsing():
     deep = "(" * (MAX_FORMULA_DEPTH + 1) + "1" + ")" * (MAX_FORMULA_DEPTH + 1)
     error = refusal(lambda: Formula.parse(deep))
     assert error.reason == "Formula nested too deeply" and error.position == MAX_FORMULA_DEPTH
-    assert "MAX_FORMULA_DEPTH = 10000" in str(error)
+    assert "MAX_FORMULA_DEPTH = 10000" in str(error) and isinstance(error, UnsupportedError)
     assert len(str(error)) < 400  # the message shows a window around the position
     long = "1" * (MAX_FORMULA_LENGTH + 1)
     error = refusal(lambda: Formula.parse(long))
-    assert error.reason == "Formula too long" and "MAX_FORMULA_LENGTH = 1000000" in str(error)
+    assert error.reason == "Formula too long" and isinstance(error, UnsupportedError)
+    assert f"MAX_FORMULA_LENGTH = {MAX_FORMULA_LENGTH}" in str(error)
+
+
+def test_longest_formula_is_parsed():
+    text = "+".join(["1"] * (MAX_FORMULA_LENGTH // 2))
+    assert Formula.parse(text).evaluate(CTX) == MAX_FORMULA_LENGTH // 2
 
 
 def test_long_sums_and_unary_chains():
@@ -360,6 +367,7 @@ def test_reference_chains_up_to_the_limit():
     assert store.evaluate(f"v{MAX_REFERENCE_DEPTH - 1}", CTX) == MAX_REFERENCE_DEPTH
     error = refusal(lambda: store.evaluate(f"v{MAX_REFERENCE_DEPTH}", CTX))
     assert error.reason == "Variable references nested too deeply"
+    assert isinstance(error, FormulaUnsupported)
 
 
 def test_reference_chain_fits_the_default_recursion_limit():

@@ -55,9 +55,9 @@ Limits
 Parsing and evaluation use explicit stacks, not Python recursion, so the depth of a formula
 costs no stack: 10000 nested parentheses and sums of 100000 terms evaluate (LIGGGHTS 3.8.0
 evaluates the first and crashes at 50000). Checked before anything is built, each refusal a
-:class:`FormulaError` naming the limit:
+:class:`FormulaUnsupported` naming the limit (LIGGGHTS may well evaluate what is beyond it):
 
-* :data:`MAX_FORMULA_LENGTH` (1000000 characters): "Formula too long".
+* :data:`MAX_FORMULA_LENGTH` (200000 characters, about a second of work): "Formula too long".
 * :data:`MAX_FORMULA_DEPTH` (10000 parentheses open at once): "Formula nested too deeply".
 * :data:`MAX_REFERENCE_DEPTH` (32 variables in a chain of ``v_`` references): "Variable
   references nested too deeply" (each link still costs Python stack frames).
@@ -111,8 +111,9 @@ ATOM_VALUES = frozenset({
 #: ``density[N]`` form in LIGGGHTS 3.8.0.
 ATOM_VECTORS = ATOM_VALUES | {"density"}
 
-#: Longest formula epsd3 reads, in characters (checked before it is parsed).
-MAX_FORMULA_LENGTH = 1_000_000
+#: Longest formula epsd3 reads, in characters (checked before it is parsed): about a second
+#: of parsing and evaluation at the most, for 100000 terms.
+MAX_FORMULA_LENGTH = 200_000
 #: Most parentheses (groups and function calls) open at once in a formula. LIGGGHTS 3.8.0
 #: evaluates 10000 and crashes (stack overflow) at 50000.
 MAX_FORMULA_DEPTH = 10_000
@@ -591,7 +592,10 @@ class _Node:
     def __init__(self, fn: _Leaf | None = None, combine: _Combine | None = None,
                  kids: tuple[_Node, ...] = (), logical: str | None = None) -> None:
         self.kids, self.combine, self.logical = kids, combine, logical
-        self.height = 1 + max((kid.height for kid in kids), default=0)
+        height = 0
+        for kid in kids:
+            height = kid.height if kid.height > height else height
+        self.height = height + 1
         if fn is None and self.height <= _INLINE_HEIGHT:
             fn = _compiled(combine, tuple(kid.fn for kid in kids), logical)  # type: ignore[arg-type]
         self.fn = fn
@@ -749,16 +753,17 @@ class _Parser:
         """Check the limits, then pair the parentheses once (LIGGGHTS rescans per level)."""
         text = self.text
         if len(text) > MAX_FORMULA_LENGTH:
-            raise self.fail("Formula too long", 0, f"{len(text)} characters; epsd3 reads at "
-                            f"most MAX_FORMULA_LENGTH = {MAX_FORMULA_LENGTH}")
+            raise _UnsupportedError("Formula too long", 0, f"{len(text)} characters; epsd3 "
+                                    f"reads at most MAX_FORMULA_LENGTH = {MAX_FORMULA_LENGTH}")
         open_: list[int] = []
         for found in re.finditer(r"[(),]", text):
             c, k = found.group(), found.start()
             if c == "(":
                 open_.append(k)
                 if len(open_) > MAX_FORMULA_DEPTH:
-                    raise self.fail("Formula nested too deeply", k, "more than MAX_FORMULA_DEPTH"
-                                    f" = {MAX_FORMULA_DEPTH} open parentheses")
+                    raise _UnsupportedError("Formula nested too deeply", k, "more than "
+                                            f"MAX_FORMULA_DEPTH = {MAX_FORMULA_DEPTH} open "
+                                            "parentheses")
             elif c == ")":
                 if open_:
                     self.match[open_.pop()] = k
@@ -825,7 +830,10 @@ class _Parser:
                         j += 1
                     while j < end and text[j] in _DIGITS:
                         j += 1
-                value = _atof(text[i:j])
+                try:  # a well-formed number: what atof reads is the whole of it
+                    value = float(text[i:j])
+                except ValueError:  # 1.2.3, 1e, .
+                    value = _atof(text[i:j])
                 frame.push_arg(_Node(lambda ctx, care, v=value: v), j)
                 i = j
             elif c in _ALPHA:
@@ -1336,8 +1344,9 @@ class Variables:
         FormulaUnsupported
             For ``atomfile``.
         """
-        def refuse(reason: str, hint: str | None = None) -> FormulaError:
-            return FormulaError(reason, variable=name, hint=hint)
+        def refuse(reason: str, hint: str | None = None,
+                   error: type[FormulaError] = FormulaError) -> FormulaError:
+            return error(reason, variable=name, hint=hint)
 
         narg = 2 + len(args)
         existing = self._entries.get(name)
@@ -1396,10 +1405,9 @@ class Variables:
                 raise refuse("File variable could not read value", f"{args[0]} holds no value")
             return _Entry("file", [value], reader=reader)
         if style == "atomfile":
-            raise FormulaUnsupported("atomfile-style variables are not supported by epsd3",
-                                     variable=name, hint="per-atom values read from a file need "
-                                     "an atom map; set them with read_data or an atom-style "
-                                     "formula")
+            raise refuse("atomfile-style variables are not supported by epsd3", "per-atom "
+                         "values read from a file need an atom map; set them with read_data or "
+                         "an atom-style formula", FormulaUnsupported)
         if style == "universe":
             entry = _Entry("universe", list(args), num=len(args))
         else:
@@ -1436,18 +1444,18 @@ class Variables:
 
     def _read_file(self, path: str, refuse: Callable[..., FormulaError]) -> bytes:
         file = Path(path) if self._directory is None else self._directory / path
-        cannot = f"Cannot open file variable file {path}"
         try:
             with open(file, "rb") as stream:
-                if os.fstat(stream.fileno()).st_size > MAX_VARIABLE_FILE_BYTES:
-                    raise refuse(cannot, f"larger than MAX_VARIABLE_FILE_BYTES = "
-                                 f"{MAX_VARIABLE_FILE_BYTES} (epsd3's limit)")
-                data = stream.read(MAX_VARIABLE_FILE_BYTES + 1)
+                size = os.fstat(stream.fileno()).st_size  # 0 for a pipe or a device
+                data = b"" if size > MAX_VARIABLE_FILE_BYTES else stream.read(
+                    MAX_VARIABLE_FILE_BYTES + 1)
         except OSError as error:
-            raise refuse(cannot, error.strerror or str(error)) from None
-        if len(data) > MAX_VARIABLE_FILE_BYTES:  # a pipe or device that reports no size
-            raise refuse(cannot, f"larger than MAX_VARIABLE_FILE_BYTES = "
-                         f"{MAX_VARIABLE_FILE_BYTES} (epsd3's limit)")
+            raise refuse(f"Cannot open file variable file {path}",
+                         error.strerror or str(error)) from None
+        if max(size, len(data)) > MAX_VARIABLE_FILE_BYTES:
+            raise refuse("File of file-style variable too large", f"{path} holds more than "
+                         f"MAX_VARIABLE_FILE_BYTES = {MAX_VARIABLE_FILE_BYTES} bytes (epsd3's "
+                         "limit)", FormulaUnsupported)
         return data
 
     def next(self, names: Sequence[str], echo: Callable[[str], None] | None = None) -> bool:
@@ -1636,9 +1644,10 @@ class Variables:
             raise FormulaError("Variable has circular dependency", variable=chain[-1],
                                formula=self._entries[chain[-1]].value, hint=cycle)
         if chain is not None and len(chain) >= MAX_REFERENCE_DEPTH:
-            raise FormulaError("Variable references nested too deeply", variable=chain[-1],
-                               hint=f"more than MAX_REFERENCE_DEPTH = {MAX_REFERENCE_DEPTH} "
-                               "variables refer to each other in a chain (epsd3's limit)")
+            raise FormulaUnsupported("Variable references nested too deeply",
+                                     variable=chain[-1], hint=f"more than MAX_REFERENCE_DEPTH = "
+                                     f"{MAX_REFERENCE_DEPTH} variables refer to each other in a "
+                                     "chain (epsd3's limit)")
         return entry
 
     @staticmethod
