@@ -124,6 +124,16 @@ def test_subgroup_free_flight_is_the_parabola() -> None:
                                       np.broadcast_to(value, (traj.step.size, 3)))
 
 
+def test_a_group_of_everybody_steps_as_all() -> None:
+    """``fix nve/sphere`` on a group listing every atom moves them exactly as ``all``."""
+    s = no_history_pair()
+    s["steps"] = 300
+    runs = [sv.run_epsd3(dict(s, integrate=ids)) for ids in (None, [1, 2], [2, 1])]
+    for steps, frames in runs[1:]:
+        np.testing.assert_array_equal(steps, runs[0][0])
+        np.testing.assert_array_equal(frames, runs[0][1])
+
+
 if __name__ == "__main__":
     if sys.argv[1:] != ["--regenerate"]:
         raise SystemExit("usage: python tests/test_mutants.py --regenerate  (needs liggghts)")
