@@ -10,12 +10,21 @@ LIGGGHTS-PUBLIC operation for operation (spec sections 3.2 and 3.3).
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
+from functools import reduce
 from typing import NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike, DTypeLike, NDArray
 
-from epsd3.kernels.common import float_dtype, require_finite, require_positive
+from epsd3.kernels.common import (
+    finite_float,
+    float_dtype,
+    nonfinite_contacts,
+    overflow_error,
+    require_finite,
+    require_positive,
+)
 
 __all__ = ["NormalResult", "hertz", "hooke"]
 
@@ -79,7 +88,7 @@ def hertz(
     m_eff : array_like, shape (m,)
         Effective mass :math:`m^*` in kg (the particle mass for a wall).
     y_eff, g_eff : array_like, shape (m,)
-        Effective Young's and shear moduli :math:`Y^*, G^*` in Pa.
+        Effective Young's and shear moduli :math:`Y^* > 0, G^* \ge 0` in Pa.
     beta : array_like, shape (m,)
         :math:`\beta = \ln e / \sqrt{\ln^2 e + \pi^2} \le 0`.
     tangential_damping : bool, default True
@@ -90,13 +99,24 @@ def hertz(
         The precision of the arithmetic and the results (float32 is not LIGGGHTS;
         see :func:`epsd3.kernels.rolling.epsd3`).
     check_finite : bool, default True
-        Refuse non-finite inputs, a negative overlap and non-positive ``r_eff``,
-        ``m_eff``, ``y_eff``, naming the argument and the first contacts. A stepper
-        that built the inputs itself passes False.
+        Refuse non-finite inputs, a negative overlap or ``g_eff`` and non-positive
+        ``r_eff``, ``m_eff``, ``y_eff``, naming the argument and the first contacts,
+        and results that overflow to NaN or inf from finite inputs (without a NumPy
+        warning). A stepper that built the inputs itself passes False (the results
+        are then not checked, and an overflow warns as NumPy does).
 
     Returns
     -------
     NormalResult
+
+    Raises
+    ------
+    InputError
+        With ``check_finite``: if an input is NaN or inf, if ``overlap`` or ``g_eff``
+        is negative (a negative ``g_eff`` makes ``gammat`` NaN), if ``r_eff``,
+        ``m_eff`` or ``y_eff`` is not positive, or if finite inputs overflow a result (for
+        example ``y_eff sqrt(r_eff overlap)`` beyond 1.8e308): the message names the
+        contact, the result and the inputs it is made of.
 
     Notes
     -----
@@ -110,18 +130,22 @@ def hertz(
     delta, vn_, r, m, y, g, b = (np.asarray(a, dtype=dtype) for a in
                                  (overlap, vn, r_eff, m_eff, y_eff, g_eff, beta))
     if check_finite:
-        _validate(overlap=delta, vn=vn_, r_eff=r, m_eff=m, y_eff=y, g_eff=g, beta=b)
-    s = np.sqrt(r * delta)
-    sn = 2.0 * y * s
-    st = 8.0 * g * s
-    kn = 4.0 / 3.0 * y * s
-    c = -2.0 * SQRT_FIVE_OVER_SIX * b
-    gamman = c * np.sqrt(sn * m)
-    gammat = c * np.sqrt(st * m) if tangential_damping else np.zeros_like(gamman)
-    fn = -gamman * vn_ + kn * delta
-    if limit_force:
-        np.maximum(fn, 0.0, out=fn)
-    return NormalResult(fn, kn, st, gamman, gammat)
+        _validate(delta, positive=dict(r_eff=r, m_eff=m, y_eff=y), g_eff=g, vn=vn_, beta=b)
+
+    def evaluate() -> NormalResult:
+        s = np.sqrt(r * delta)
+        sn = 2.0 * y * s
+        st = 8.0 * g * s
+        kn = 4.0 / 3.0 * y * s
+        c = -2.0 * SQRT_FIVE_OVER_SIX * b
+        gamman = c * np.sqrt(sn * m)
+        gammat = c * np.sqrt(st * m) if tangential_damping else np.zeros_like(gamman)
+        fn = -gamman * vn_ + kn * delta
+        if limit_force:
+            np.maximum(fn, 0.0, out=fn)
+        return NormalResult(fn, kn, st, gamman, gammat)
+
+    return _evaluate("hertz", evaluate, _HERTZ_FORMULAS, check_finite)
 
 
 def hooke(
@@ -156,11 +180,18 @@ def hooke(
     dtype : {float64, float32}, default float64
         As for :func:`hertz`.
     check_finite : bool, default True
-        As for :func:`hertz` (``log_e`` must be finite).
+        As for :func:`hertz` (``log_e`` must be finite, there is no ``g_eff``).
 
     Returns
     -------
     NormalResult
+
+    Raises
+    ------
+    InputError
+        If ``characteristic_velocity`` is not finite (always checked); with
+        ``check_finite`` as for :func:`hertz` (for example ``log_e`` of 1e200 makes
+        ``gamman`` NaN).
 
     Notes
     -----
@@ -174,24 +205,69 @@ def hooke(
     delta, vn_, r, m, y, le = (np.asarray(a, dtype=dtype) for a in
                                (overlap, vn, r_eff, m_eff, y_eff, log_e))
     if check_finite:
-        _validate(overlap=delta, vn=vn_, r_eff=r, m_eff=m, y_eff=y, log_e=le)
-    v = float(characteristic_velocity)
-    sq = np.sqrt(r)
-    kn = 16.0 / 15.0 * sq * y * np.power(15.0 * m * v * v / (16.0 * sq * y), 0.2)
-    kt = kn * KT_TO_KN if kt_to_kn else kn.copy()
-    le2 = le * le
-    gamman = np.sqrt(4.0 * m * kn * le2 / (le2 + math.pi * math.pi))
-    gammat = gamman.copy() if tangential_damping else np.zeros_like(gamman)
-    fn = -gamman * vn_ + kn * delta
-    if limit_force:
-        np.maximum(fn, 0.0, out=fn)
-    return NormalResult(fn, kn, kt, gamman, gammat)
+        _validate(delta, positive=dict(r_eff=r, m_eff=m, y_eff=y), vn=vn_, log_e=le)
+    v = finite_float("characteristic_velocity", characteristic_velocity)
+
+    def evaluate() -> NormalResult:
+        sq = np.sqrt(r)
+        kn = 16.0 / 15.0 * sq * y * np.power(15.0 * m * v * v / (16.0 * sq * y), 0.2)
+        kt = kn * KT_TO_KN if kt_to_kn else kn.copy()
+        le2 = le * le
+        gamman = np.sqrt(4.0 * m * kn * le2 / (le2 + math.pi * math.pi))
+        gammat = gamman.copy() if tangential_damping else np.zeros_like(gamman)
+        fn = -gamman * vn_ + kn * delta
+        if limit_force:
+            np.maximum(fn, 0.0, out=fn)
+        return NormalResult(fn, kn, kt, gamman, gammat)
+
+    return _evaluate("hooke", evaluate, _HOOKE_FORMULAS, check_finite)
 
 
-def _validate(*, overlap: np.ndarray, r_eff: np.ndarray, m_eff: np.ndarray,
-              y_eff: np.ndarray, **finite: np.ndarray) -> None:
-    """Finite inputs; ``overlap >= 0``; ``r_eff``, ``m_eff``, ``y_eff`` positive."""
+#: Each result of a law with the inputs it is made of, in the order of evaluation (the
+#: overflow message names the first that is not finite).
+_HERTZ_FORMULAS = {
+    "kn": "kn = 4/3 y_eff sqrt(r_eff overlap) (`y_eff`, `r_eff`, `overlap`)",
+    "kt": "kt = 8 g_eff sqrt(r_eff overlap) (`g_eff`, `r_eff`, `overlap`)",
+    "gamman": "gamman = -2 sqrt(5/6) beta sqrt(2 y_eff sqrt(r_eff overlap) m_eff) (`beta`, "
+              "`m_eff` and those of kn)",
+    "gammat": "gammat = -2 sqrt(5/6) beta sqrt(kt m_eff) (`beta`, `m_eff` and those of kt)",
+    "fn": "fn = kn overlap - gamman vn (`overlap`, `vn` and those of kn, gamman)",
+}
+_HOOKE_FORMULAS = {
+    "kn": "kn = 16/15 sqrt(r_eff) y_eff (15 m_eff V^2 / (16 sqrt(r_eff) y_eff))^(1/5) "
+          "(`r_eff`, `y_eff`, `m_eff`, `characteristic_velocity`)",
+    "gamman": "gamman = sqrt(4 m_eff kn ln^2 e / (ln^2 e + pi^2)) (`m_eff`, `log_e` and those "
+              "of kn)",
+    "fn": "fn = kn overlap - gamman vn (`overlap`, `vn` and those of kn, gamman)",
+}
+
+
+def _evaluate(law: str, evaluate: Callable[[], NormalResult], formulas: dict[str, str],
+              check_finite: bool) -> NormalResult:
+    """``evaluate()``; with ``check_finite`` without floating-point warnings, refusing
+    results that are not finite (all inputs were checked finite before)."""
+    if not check_finite:
+        return evaluate()
+    with np.errstate(all="ignore"):
+        res = evaluate()
+    fields = np.broadcast_arrays(*res)
+    bad = reduce(np.union1d, (nonfinite_contacts(f.ravel()) for f in fields))
+    if bad.size:
+        k = int(bad[0])
+        flat = dict(zip(NormalResult._fields, (f.ravel()[k] for f in fields), strict=True))
+        raise overflow_error(law, bad, [(text, flat[name]) for name, text in formulas.items()],
+                             formulas["fn"], fields[0].dtype)
+    return res
+
+
+def _validate(overlap: np.ndarray, *, positive: dict[str, np.ndarray],
+              g_eff: np.ndarray | None = None, **finite: np.ndarray) -> None:
+    """Finite inputs; ``overlap >= 0`` and ``g_eff >= 0``; the ``positive`` ones positive."""
+    fix = ("pass positive effective radii and masses, and the moduli of "
+           "reg.youngs_effective() and reg.shear_effective()")
     require_positive(overlap=overlap, at_least=0.0)
-    require_positive(r_eff=r_eff, m_eff=m_eff, y_eff=y_eff)
+    require_positive(**positive, fix=fix)
+    if g_eff is not None:
+        require_positive(g_eff=g_eff, at_least=0.0, fix=fix)
     for name, a in finite.items():
         require_finite(name, a)

@@ -26,7 +26,9 @@ from epsd3.kernels.common import (
     dot,
     finite_float,
     float_dtype,
+    nonfinite_contacts,
     outputs,
+    overflow_error,
     per_contact,
     require_finite,
     require_positive,
@@ -131,13 +133,13 @@ def epsd3(
         Stored spring torque in N m (zero for a new contact).
     kn : array_like, shape (m,) or scalar
         Normal stiffness in N/m from the normal model (Hertz: the secant
-        ``4/3 Y* sqrt(R* delta)``).
+        ``4/3 Y* sqrt(R* delta)``, 0 at zero overlap), ``>= 0``.
     fn : array_like, shape (m,) or scalar
         Signed normal force in N, including normal damping (positive repulsive).
     r_eff : array_like, shape (m,) or scalar
-        Effective rolling radius ``R_r`` in m.
+        Effective rolling radius ``R_r`` in m, ``>= 0``.
     i_r : array_like, shape (m,) or scalar
-        Rolling inertia ``I_r`` in kg m^2.
+        Rolling inertia ``I_r`` in kg m^2, ``>= 0``.
     rmu : array_like, shape (m,) or scalar
         Coefficient of rolling friction (``coefficientRollingFriction``), dimensionless.
     eta_r : array_like, shape (m,) or scalar, or None
@@ -145,7 +147,7 @@ def epsd3(
         None is a model without the dashpot: no damping arithmetic at all, the
         values of ``eta_r = 0`` (up to the sign of a zero torque component).
     k_fac : float
-        Stiffness prefactor (the scalar property ``rollingStiffness``).
+        Stiffness prefactor (the scalar property ``rollingStiffness``), ``>= 0``.
     dt : float
         Time step in s.
     torsion_torque : bool, default False
@@ -161,9 +163,11 @@ def epsd3(
         output may share memory with an input. Results are bit-identical to
         those of a call without ``out``.
     check_finite : bool, default True
-        Refuse non-finite inputs, naming the argument and the first contacts.
-        Costs one pass over each input; a stepper that validated its state
-        may pass False.
+        Refuse non-finite inputs and negative ``kn``, ``r_eff``, ``i_r``, naming the
+        argument and the first contacts, and results that overflow to NaN or inf
+        from finite inputs. Costs one pass over each input and over the torque
+        (two over ``kn``, ``r_eff``, ``i_r``); a stepper that validated its state
+        may pass False (the results are then not checked either).
     dtype : {float64, float32}, default float64
         The precision of the arithmetic and of the results (and of ``out``).
         float32 is not LIGGGHTS (which computes in double): the same operations
@@ -177,7 +181,14 @@ def epsd3(
     Raises
     ------
     InputError
-        If an argument has the wrong shape or holds NaN or inf.
+        If an argument has the wrong shape; if ``dt <= 0``, or ``k_fac < 0``, or
+        either is not finite (always checked); with ``check_finite``: if an argument
+        holds NaN or inf, if ``kn``, ``r_eff`` or ``i_r`` is negative (each makes
+        ``sqrt(I_r k_r)`` or the scale factor NaN; zero is valid, as in LIGGGHTS, whose
+        Hertz ``kn`` is 0 at zero overlap), or if finite inputs overflow the result
+        (for example ``k_r dt w_t`` beyond 1.8e308): the message names the contact,
+        the quantity that overflowed and the inputs it is made of. A history updated
+        in place (``out.m_hist`` is ``m_hist``) already holds the results then.
 
     Notes
     -----
@@ -219,21 +230,84 @@ def epsd3(
         for name, a in (("kn", kn), ("fn", fn), ("r_eff", r_eff), ("i_r", i_r), ("rmu", rmu),
                         *((("eta_r", eta_r),) if damped else ()))
     }
-    k_fac, dt = finite_float("k_fac", k_fac), finite_float("dt", dt, positive=True)
+    k_fac = finite_float("k_fac", k_fac, at_least=0.0, fix=_K_FAC_FIX)
+    dt = finite_float("dt", dt, positive=True)
     if check_finite:
         for name, a in (("w", w), ("en", en), ("m_hist", m_hist), *scalars.items()):
             require_finite(name, a)
+        for name, fix in _NONNEGATIVE.items():
+            require_positive(at_least=0.0, fix=fix, **{name: scalars[name]})
     torque_out, hist_out, capped_out = outputs(out, m, ("torque", "m_hist", "capped"), m_hist,
                                                (w, en, m_hist, *scalars.values()), dtype)
 
     if m:
+        k_fac_t, dt_t = np.array(k_fac, dtype), np.array(dt, dtype)
         with np.errstate(divide="ignore", invalid="ignore", over="ignore", under="ignore"):
             _run_blocks(
-                w, en, m_hist, scalars, np.array(k_fac, dtype), np.array(dt, dtype), torsion_torque,
-                update_history,
+                w, en, m_hist, scalars, k_fac_t, dt_t, torsion_torque, update_history,
                 torque_out, hist_out, capped_out,
             )
+        # The torque is not finite wherever the stored spring torque is not (it is
+        # the spring plus the dashpot), so this one pass covers both results.
+        bad = nonfinite_contacts(torque_out) if check_finite else ()
+        if len(bad):
+            in_place = update_history and hist_out is m_hist
+            raise _overflow_error(bad, w, en, m_hist, scalars, k_fac_t, dt_t, torsion_torque,
+                                  in_place)
     return RollingResult(torque_out, hist_out, capped_out)
+
+
+#: The fixes named when ``k_fac``, ``kn``, ``r_eff`` or ``i_r`` is negative.
+_K_FAC_FIX = ("pass the rollingStiffness property (LIGGGHTS requires >= 1 in SI units); a "
+              "negative prefactor makes k_r < 0 and the dashpot sqrt(I_r k_r) NaN")
+_NONNEGATIVE = {
+    "kn": "pass the normal model's stiffness (NormalResult.kn), which is never negative",
+    "r_eff": "pass the rolling radius R_i R_j/(R_i + R_j) of positive radii (pair_inputs, "
+             "wall_inputs)",
+    "i_r": "pass the rolling inertia c m R^2 of positive masses and radii (pair_inputs, "
+           "wall_inputs)",
+}
+
+
+def _overflow_error(
+    cols: np.ndarray,
+    w: np.ndarray,
+    en: np.ndarray,
+    m_hist: np.ndarray,
+    s: dict[str, np.ndarray],
+    k_fac: np.ndarray,
+    dt: np.ndarray,
+    torsion_torque: bool,
+    in_place: bool,
+) -> InputError:
+    """The error for contacts ``cols`` whose torque overflowed from finite inputs.
+
+    Re-evaluates the quantities of the Notes of :func:`epsd3` for the first of them,
+    in the kernel's precision, to name the first that is not finite.
+    """
+    k = int(cols[0])
+    wk, ek, hk = w[:, k], en[:, k], m_hist[:, k]
+    x = {name: a[k] for name, a in s.items()}
+    with np.errstate(all="ignore"):
+        wt = wk if torsion_torque else wk - ek * ((wk[0] * ek[0] + wk[1] * ek[1]) + wk[2] * ek[2])
+        kr = x["kn"] * k_fac * x["rmu"] * x["rmu"] * x["r_eff"] * x["r_eff"]
+        increment = wt * (kr * dt)
+        stages = [
+            ("w_t = w - (w.en) en (`w`, `en`)", wt),
+            ("k_r = k_fac kn rmu^2 r_eff^2 (`k_fac`, `kn`, `rmu`, `r_eff`)", kr),
+            ("the spring increment k_r dt w_t (`dt`, `w` and k_r)", increment),
+            ("the trial torque M = m_hist + k_r dt w_t (`m_hist` and the increment)",
+             hk + increment),
+        ]
+        if "eta_r" in x:
+            stages.append(("the dashpot C_r = eta_r 2 sqrt(i_r k_r) (`eta_r`, `i_r` and k_r)",
+                           x["eta_r"] * np.sqrt(x["i_r"] * kr) * 2))
+        # last: an infinite cap is harmless unless rmu < 0 (then it scales M by -1.8e308)
+        stages.append(("the cap M_max = |fn| r_eff rmu (`fn`, `r_eff`, `rmu`)",
+                       abs(x["fn"]) * x["r_eff"] * x["rmu"]))
+    note = ("; `m_hist` was updated in place and holds these results" if in_place else "")
+    return overflow_error("epsd3", cols, stages,
+                          "the damped torque M + C_r w_t (`eta_r`, `i_r`, `w`)", w.dtype, note)
 
 
 def _run_blocks(

@@ -26,9 +26,12 @@ from epsd3.kernels.common import (
     dot,
     finite_float,
     float_dtype,
+    nonfinite_contacts,
     outputs,
+    overflow_error,
     per_contact,
     require_finite,
+    require_positive,
     rows,
 )
 
@@ -91,7 +94,7 @@ def history(
     en : array_like, shape (3, m)
         Unit contact normal (from *j* to *i*, or from the wall to the particle).
     kt : array_like, shape (m,) or scalar
-        Tangential stiffness in N/m from the normal model (``NormalResult.kt``).
+        Tangential stiffness in N/m from the normal model (``NormalResult.kt``), ``>= 0``.
     gammat : array_like, shape (m,) or scalar
         Tangential damping coefficient in kg/s (``NormalResult.gammat``).
     fn : array_like, shape (m,) or scalar
@@ -112,9 +115,11 @@ def history(
         share memory with an input. Results are bit-identical to those of a
         call without ``out``.
     check_finite : bool, default True
-        Refuse non-finite inputs, naming the argument and the first contacts.
-        Costs one pass over each input; a stepper that validated its state
-        may pass False.
+        Refuse non-finite inputs and a negative ``kt``, naming the argument and the
+        first contacts, and results that overflow to NaN or inf from finite inputs.
+        Costs one pass over each input and over each result (two over ``kt``); a
+        stepper that validated its state may pass False (the results are then not
+        checked either).
     dtype : {float64, float32}, default float64
         The precision of the arithmetic, the results and ``out`` (float32 is not
         LIGGGHTS; see :func:`epsd3.kernels.rolling.epsd3`).
@@ -127,7 +132,13 @@ def history(
     Raises
     ------
     InputError
-        If an argument has the wrong shape or holds NaN or inf.
+        If an argument has the wrong shape; if ``dt`` is not positive and finite
+        (always checked); with ``check_finite``: if an argument holds NaN or inf, if
+        ``kt`` is negative (zero is valid: Hertz ``kt`` is 0 at zero overlap), or if
+        finite inputs overflow the force or the stored shear (for example
+        ``kt s`` or ``mu |Fn| / kt`` beyond 1.8e308): the message names the contact,
+        the quantity that overflowed and the inputs it is made of. A history updated
+        in place (``out.shear`` is ``shear``) already holds the results then.
 
     Notes
     -----
@@ -173,7 +184,8 @@ def history(
       force of size :math:`|\mu F_n|`, and stores :math:`-F_t/k_t`.
 
     Values beyond the float range (for example ``kt s`` or ``mu |Fn| / kt``
-    above 1.8e308) overflow as in LIGGGHTS, without a NumPy warning.
+    above 1.8e308) overflow as in LIGGGHTS, without a NumPy warning, and are refused
+    with ``check_finite``.
     """
     dtype = float_dtype(dtype)
     shear, vtr, en = (rows(name, a, dtype)
@@ -190,14 +202,62 @@ def history(
     if check_finite:
         for name, a in (("shear", shear), ("vtr", vtr), ("en", en), *scalars.items()):
             require_finite(name, a)
+        require_positive(at_least=0.0, kt=scalars["kt"],
+                         fix="pass the normal model's stiffness (NormalResult.kt), which is "
+                             "never negative")
     ft_out, shear_out, sliding_out = outputs(out, m, ("ft", "shear", "sliding"), shear,
                                              (shear, vtr, en, *scalars.values()), dtype)
 
     if m:
+        dt_t = np.array(dt, dtype)
         with np.errstate(divide="ignore", invalid="ignore", over="ignore", under="ignore"):
-            _run_blocks(shear, vtr, en, scalars, np.array(dt, dtype), update_history,
+            _run_blocks(shear, vtr, en, scalars, dt_t, update_history,
                         ft_out, shear_out, sliding_out)
+        if check_finite:
+            # a sliding contact may store a shear mu |Fn| / kt beyond the range beside a
+            # finite force: both results are checked
+            bad = nonfinite_contacts(ft_out)
+            if update_history:
+                bad = np.union1d(bad, nonfinite_contacts(shear_out))
+            if bad.size:
+                raise _overflow_error(bad, shear, vtr, en, scalars, dt_t, update_history,
+                                      update_history and shear_out is shear)
     return TangentialResult(ft_out, shear_out, sliding_out)
+
+
+def _overflow_error(
+    cols: np.ndarray,
+    shear: np.ndarray,
+    vtr: np.ndarray,
+    en: np.ndarray,
+    p: dict[str, np.ndarray],
+    dt: np.ndarray,
+    update_history: bool,
+    in_place: bool,
+) -> InputError:
+    """The error for contacts ``cols`` whose force or shear overflowed from finite inputs.
+
+    Re-evaluates the quantities of the Notes of :func:`history` for the first of them,
+    in the kernel's precision, to name the first that is not finite.
+    """
+    k = int(cols[0])
+    sk, vk, ek = shear[:, k], vtr[:, k], en[:, k]
+    kt, gammat, fn, mu = (p[name][k] for name in ("kt", "gammat", "fn", "mu"))
+    with np.errstate(all="ignore"):
+        stages = []
+        if update_history:
+            sk = sk + vk * dt
+            stages.append(("the shear increment vtr dt (`vtr`, `dt`)", vk * dt))
+            stages.append(("the shear s = shear + vtr dt (`shear` and the increment)", sk))
+            sk = sk - ek * ((sk[0] * ek[0] + sk[1] * ek[1]) + sk[2] * ek[2])
+            stages.append(("the projected shear s - (s.en) en (`en` and s)", sk))
+        stages += [("the spring force kt s (`kt` and the shear)", kt * sk),
+                   ("the dashpot force gammat vtr (`gammat`, `vtr`)", gammat * vk),
+                   ("the Coulomb limit mu |fn| (`mu`, `fn`)", mu * abs(fn))]
+    note = "; `shear` was updated in place and holds these results" if in_place else ""
+    return overflow_error("history", cols, stages,
+                          "the force -kt s - gammat vtr or the sliding shear mu |fn| / kt "
+                          "(`kt`, `gammat`, `mu`, `fn`)", shear.dtype, note)
 
 
 def _run_blocks(
