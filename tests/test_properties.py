@@ -21,6 +21,7 @@ from epsd3.errors import (
     MissingPropertyError,
     ParseError,
     PropertyError,
+    ScriptNotFoundError,
 )
 from epsd3.properties import MODEL_PROPERTIES, PropertyRegistry
 
@@ -558,6 +559,39 @@ def test_from_liggghts_applies_unfix_and_flags():
 def test_from_liggghts_needs_the_number_of_types():
     with pytest.raises(ParseError, match="create_box"):
         PropertyRegistry.from_liggghts("fix m7 all property/global rollingStiffness scalar 2.25\n")
+
+
+@pytest.mark.parametrize("path", ["in.mistyped", "decks/in.scene", "my decks/scene.lmp",
+                                  "C:\\decks\\in.x", "scene"])
+def test_from_liggghts_names_a_mistyped_path(tmp_path, monkeypatch, path: str):
+    """It used to be read as script text: "no create_box command"."""
+    monkeypatch.chdir(tmp_path)
+    with pytest.raises(ScriptNotFoundError) as exc:
+        PropertyRegistry.from_liggghts(path)
+    assert isinstance(exc.value, FileNotFoundError) and exc.value.filename == path
+    assert "no such file (PropertyRegistry.from_liggghts reads a str" in str(exc.value)
+    with pytest.raises(ScriptNotFoundError):
+        PropertyRegistry.from_liggghts(tmp_path / path)
+
+
+@pytest.mark.parametrize("text", ["units si", "pair_style gran model hertz",
+                                  "fix m7 all property/global rollingStiffness scalar 2.25"])
+def test_from_liggghts_reads_one_line_of_script_as_text(text: str):
+    with pytest.raises(ParseError, match="create_box"):  # text: it names no atom types
+        PropertyRegistry.from_liggghts(text)
+
+
+@pytest.mark.parametrize("e", [0.0, -0.5])
+def test_beta_refuses_a_restitution_without_a_logarithm(e: float):
+    """``math domain error`` before; LIGGGHTS 3.8.0 stops on both with this text."""
+    reg = full(2)
+    reg.set("coefficientRestitution", "peratomtypepair", [[0.5, e], [e, 0.5]], fix_id="m3")
+    with pytest.raises(PropertyError, match=r"^0\.05 < coefficientRestitution <= 1 required: "
+                       r"types 1-2 have") as exc:
+        reg.beta()
+    assert (exc.value.name, exc.value.fix_id) == ("coefficientRestitution", "m3")
+    reg.set("coefficientRestitution", "peratomtypepair", np.full((2, 2), 0.03), fix_id="m3")
+    assert reg.beta()[0, 0] == pytest.approx(-0.7448, abs=1e-4)  # (0, 0.05] still has a beta
 
 
 def test_from_liggghts_raises_construction_errors_with_the_line():

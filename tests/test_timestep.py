@@ -384,3 +384,55 @@ def test_epsd3_check_prints_the_advice() -> None:
     pile = check_script(deck("pile_small_epsd3"))
     assert pile.timestep is None and "random" in pile.timestep_note
     assert "Timestep advice: not available" in pile.render()
+
+
+# ----------------------------------------------------------------------------- extremes
+@given(st.floats(1.0, 1e5), st.floats(1e2, 1e200))
+def test_critical_dt_of_a_heavily_damped_mode_does_not_cancel(omega: float, zeta: float) -> None:
+    """``sqrt(1 + zeta^2) - zeta`` is 0 in float64 from zeta ~ 1e8 (eta_r 1e10 gave a critical
+    step of 0 and a ZeroDivisionError in check); the limit is ``1 / (omega zeta)``."""
+    dt_c = float(timestep.critical_dt(omega, zeta))
+    assert dt_c > 0
+    assert dt_c == pytest.approx(2.0 / (omega * (math.sqrt(1.0 + zeta * zeta) + zeta)),
+                                 rel=1e-15)
+    assert float(timestep.critical_dt(math.inf, 0.3)) == 0.0  # an infinitely stiff spring
+
+
+def _coupled_limit(sim: Simulation, rolling: timestep.Mode) -> float:
+    """The slip + rolling critical step when the rolling spring dwarfs the tangential one: the
+    rotation alone, mobility ``a22 = (c_r / (R - delta)) / I`` instead of epsd3's ``1 / I_r``."""
+    r = float(sim.particles.radius[0])
+    ratio = math.sqrt(3.5 * (r - 0.5 * rolling.overlap) / (r - rolling.overlap))  # a22 I_r
+    return float(timestep.critical_dt(rolling.omega * ratio, rolling.damping_ratio * ratio))
+
+
+@pytest.mark.parametrize("rmu, eta_r", [(1e20, 0.3), (1e21, 0.3), (1e21, 1e11), (0.1, 1e11)])
+def test_advice_for_rolling_parameters_liggghts_accepts(rmu: float, eta_r: float) -> None:
+    """rmu above ~1e20 or eta_r above ~1e10 gave a coupled critical step of 0 (the scan began
+    at the tangential step, 1e20 times too long) and a ZeroDivisionError."""
+    sim = rolling_sphere(rmu=rmu, eta_r=eta_r)
+    advice = timestep.advise(sim)
+    modes = {m.kind: m for m in advice.modes}
+    rolling = modes["rolling"]
+    assert rolling.critical_dt == pytest.approx(
+        2.0 / (rolling.omega * (math.sqrt(1 + eta_r**2) + eta_r)), rel=1e-14)
+    assert modes["tangential"].critical_dt == pytest.approx(_coupled_limit(sim, rolling),
+                                                            rel=1e-6)
+    assert advice.binding is modes["tangential"] and not advice.ok
+    assert advice.critical_dt > 0 and math.isfinite(advice.fraction)
+    assert f"is {advice.fraction:.3g} of the critical time step" in advice.message()
+
+
+def test_advice_for_a_rolling_stiffness_beyond_float64() -> None:
+    """rmu 1e160 makes k_r inf: LinAlgError before; now a critical step of 0, said as such."""
+    advice = timestep.advise(rolling_sphere(rmu=1e160))
+    modes = {m.kind: m for m in advice.modes}
+    for kind in ("rolling", "tangential"):
+        assert (modes[kind].critical_dt, modes[kind].omega) == (0.0, math.inf)
+    assert math.isfinite(modes["normal"].critical_dt)  # the other modes are unchanged
+    assert advice.fraction == math.inf and not advice.ok
+    text = advice.render()
+    assert "modes have a stiffness or damping beyond the float64 range, so no time step is " \
+           "stable: lower the rolling stiffness" in text
+    row = next(line for line in text.splitlines() if line.strip().startswith("rolling rocking"))
+    assert row.split()[3:7] == ["inf", "-", "0", "0"]  # omega, zeta, critical, safe

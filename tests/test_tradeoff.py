@@ -215,6 +215,26 @@ def test_cli_writes_table_csv_json_and_plot(tmp_path, capsys) -> None:
     assert main(["tradeoff", str(ROLL), "--dt", "1e-3", "--ladder", "3"]) == 2
 
 
+def test_cli_writes_no_file_next_to_the_script_when_a_run_goes_unstable(tmp_path,
+                                                                        capsys) -> None:
+    """The help says tradeoff writes no files; an unstable run used to leave the guard's
+    last good state (epsd3-last-good*.npz) beside the script."""
+    deck = tmp_path / "in.deck"
+    deck.write_text(ROLL.read_text())
+    assert main(["tradeoff", str(deck), "--dt", "0.01", "--no-progress"]) == 1  # 9.4 dt_c
+    err = capsys.readouterr().err
+    assert err.startswith(f"epsd3: error: {deck}:35: at step ")  # the run line
+    assert "The explicit integration is unstable" in err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["in.deck"]
+
+
+def test_ladder_cannot_end_at_a_critical_step_of_zero() -> None:
+    """rmu 1e160 (LIGGGHTS accepts it) makes k_r inf: a ZeroDivisionError before."""
+    with pytest.raises(InputError, match=r"beyond float64 \(critical time step 0\)"):
+        tradeoff(functools.partial(scenes.rolling_sphere, rmu=1e160), n_ladder=3,
+                 duration=1e-3)
+
+
 # ----------------------------------------------------------------------------- precision
 #: The keys of a default (float64) row, as they were before the precision option: the
 #: default outputs must not change.

@@ -37,7 +37,8 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from epsd3 import __version__
-from epsd3.errors import Epsd3Error, InputError
+from epsd3.errors import Epsd3Error, InputError, LiggghtsCompatibilityWarning, TimestepWarning
+from epsd3.io.liggghts import ScriptFileError
 from epsd3.progress import ProgressBar, clear_before_output, clear_line
 
 if TYPE_CHECKING:
@@ -101,6 +102,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         with warnings.catch_warnings(), clear_before_output():
             warnings.showwarning = _show_warning
+            for category in (TimestepWarning, LiggghtsCompatibilityWarning):  # part of the
+                warnings.simplefilter("default", category)  # output, even under -W error
             try:
                 args = _parser().parse_args(argv)
             except SystemExit as stop:  # --help, --version, or a usage error (printed)
@@ -123,6 +126,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except OSError as err:  # epsd3's own file errors included
         _fail(f"error: {_os_message(err)}")
         return EXIT_FILE
+    except ScriptFileError as err:  # the script given cannot be read (an include's: its line)
+        _fail(f"error: {err}")
+        return EXIT_FILE if err.line is None else EXIT_REFUSE
     except Epsd3Error as err:
         _fail(f"error: {err}")
         return EXIT_REFUSE
@@ -483,7 +489,7 @@ def _check(args: argparse.Namespace) -> int:
 
     report = check_script(args.file)
     print(report.render(), end="")
-    return EXIT_REFUSE if report.refused else EXIT_ACCEPT
+    return {"accept": EXIT_ACCEPT, "refuse": EXIT_REFUSE}.get(report.verdict, EXIT_CANNOT_TELL)
 
 
 def _tradeoff(args: argparse.Namespace) -> int:

@@ -356,14 +356,15 @@ def critical_dt(omega: ArrayLike, zeta: ArrayLike) -> NDArray[np.float64]:
     Notes
     -----
     Above ``zeta = 1`` the difference is evaluated as ``1 / (sqrt(1 + zeta^2) + zeta)``: the
-    two square roots cancel (to 0 from ``zeta`` about 1e8), a heavily damped mode would get a
+    two terms cancel (to 0 from ``zeta`` about 1e8), a heavily damped mode would get a
     critical step of 0. Up to ``zeta = 1`` the difference loses no digits and is kept.
     """
     w = np.asarray(omega, dtype=np.float64)
     z = np.asarray(zeta, dtype=np.float64)
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        root = np.sqrt(1.0 + z * z)
-        out = np.where(z <= 1.0, 2.0 / w * (root - z), 2.0 / (w * (root + z)))
+        low = 2.0 / w * (np.sqrt(1.0 + z * z) - z)
+        high = 2.0 / (w * (np.hypot(1.0, z) + z))  # hypot: no overflow of zeta^2
+        out = np.where(z <= 1.0, low, high)
     return np.where(w > 0, np.where(np.isinf(w), 0.0, out), np.inf)
 
 

@@ -1,0 +1,113 @@
+"""No input ends in a traceback (issue 16, item 3): random command lines and files.
+
+:func:`epsd3.cli.main` is called in-process with command lines drawn from the subcommands
+and their options (numbers, words, out-of-range and non-finite values) and with small files
+of random bytes, mutated reference decks or missing paths. Every call must return one of the
+documented exit statuses without writing a traceback, and never 4 (an internal error, a bug).
+The decks' runs are cut to a few steps, so an example costs well under a second.
+"""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+import textwrap
+from pathlib import Path
+
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from epsd3.cli import EXIT_FILE, EXIT_INTERNAL, EXIT_STATUSES, main
+
+DECK = (Path(__file__).parent / "data" / "reference" / "roll_plane_base"
+        / "in.roll_plane_base").read_text().replace("run 90000", "run 5")
+LINES = DECK.splitlines()
+
+#: Option values: valid, out of range, non-finite, not numbers.
+NUMBERS = ["0", "-1", "1e-5", "1e-3", "1", "2.25", "1e308", "nan", "inf", "-inf", "x", ""]
+OPTIONS = {
+    "demo": ["--rmu", "--eta-r", "--k-fac", "--v0", "--mu", "--dt", "--steps-per-cycle"],
+    "run": ["--precision"],
+    "tradeoff": ["--dt", "--ladder", "--dt-min", "--k-fac", "--rolling", "--observe", "--atom",
+                 "--precision"],
+    "check": [],
+}
+WORDS = ["roll", "loop", "on", "off", "on,off", "float32", "float64,float32", "stop",
+         "thermo:ke", "vx", "1e-5,1e-4", "--no-progress", "--debug", "--no-plot", "-h"]
+
+
+def _file(kind: str, data: bytes, cut: list[int], tmp: Path) -> str:
+    """A path to a small file (or to nothing) of the given kind."""
+    path = tmp / "in.case"
+    if kind == "missing":
+        return str(tmp / "no" / "such" / "in.file")
+    if kind == "folder":
+        return str(tmp)
+    if kind == "bytes":
+        path.write_bytes(data)
+    else:  # the reference deck with some lines dropped and bytes put into one line
+        lines = [line for k, line in enumerate(LINES) if k not in cut]
+        k = cut[0] % len(lines) if cut else 0
+        lines[k] = lines[k] + data.decode("latin-1")
+        path.write_bytes("\n".join(lines).encode("latin-1", "replace") + b"\n")
+    return str(path)
+
+
+@st.composite
+def command_lines(draw: st.DrawFn, tmp: Path) -> list[str]:
+    sub = draw(st.sampled_from(sorted(OPTIONS)))
+    argv = [sub]
+    if sub == "demo":
+        argv += draw(st.lists(st.sampled_from(["roll", "loop"]), max_size=1))
+        argv.append("--no-plot")
+    else:
+        kind = draw(st.sampled_from(["deck", "deck", "bytes", "missing", "folder"]))
+        data = draw(st.binary(max_size=40))
+        cut = draw(st.lists(st.integers(0, len(LINES) - 1), max_size=4))
+        argv.append(_file(kind, data, cut, tmp))
+        if sub in ("run", "tradeoff"):
+            argv.append("--no-progress")
+    for _ in range(draw(st.integers(0, 3))):
+        option = draw(st.sampled_from(OPTIONS[sub] or ["--debug"]))
+        value = draw(st.sampled_from(NUMBERS + WORDS))
+        argv += [option, value] if option != "--debug" else [option]
+    if sub == "demo" and "--dt" not in argv and "loop" not in argv:
+        argv += ["--dt", "1e-3"]  # the demo's default run takes seconds, this one a tenth
+    if sub == "demo" and "loop" in argv and "--steps-per-cycle" not in argv:
+        argv += ["--steps-per-cycle", "20"]
+    return argv
+
+
+@settings(max_examples=40, deadline=None,
+          suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
+@given(data=st.data())
+def test_random_command_lines_end_in_a_documented_status(data: st.DataObject, tmp_path: Path,
+                                                          capsys: pytest.CaptureFixture,
+                                                          monkeypatch: pytest.MonkeyPatch
+                                                          ) -> None:
+    monkeypatch.chdir(tmp_path)  # run and demo write their files here
+    argv = data.draw(command_lines(tmp_path), label="argv")
+    status = main(argv)
+    err = capsys.readouterr().err
+    assert isinstance(status, int) and status in EXIT_STATUSES
+    assert "Traceback" not in err
+    assert status != EXIT_INTERNAL, err
+
+
+def test_dev_zero_is_refused_as_too_large() -> None:
+    """An endless file: a named error within the reader's size limit, in a child process with
+    at most 2 GB of address space (an unlimited read would fill the memory)."""
+    if not Path("/dev/zero").exists():
+        pytest.skip("no /dev/zero on this system")
+    code = textwrap.dedent(f"""
+        import resource, sys
+        resource.setrlimit(resource.RLIMIT_AS, ({2 << 30}, {2 << 30}))
+        from epsd3.cli import main
+        sys.exit(main(["check", "/dev/zero"]))
+    """)
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          timeout=60)
+    assert "Traceback" not in done.stderr
+    assert done.returncode == EXIT_FILE, done.stderr
+    assert "/dev/zero" in done.stderr and done.stderr.count("\n") == 1
