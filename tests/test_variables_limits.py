@@ -293,7 +293,7 @@ def test_atomfile_is_unsupported_not_refused():
     assert not isinstance(refusal(lambda: Formula.parse("1+")), UnsupportedError)
 
 
-FILE_BYTES = b"  first second # c\n\n# only\n\r\n" + b"x" * 300 + b"\nlast"
+FILE_BYTES = b"  first second # c\n\n# only\n\r\n" + b"x" * 300 + b"\nab\0cd\nlast"
 
 
 def test_file_variable_reads_as_fgets(tmp_path):
@@ -307,7 +307,7 @@ def test_file_variable_reads_as_fgets(tmp_path):
     assert seen == FILE_VALUES and "f" not in store
 
 
-FILE_VALUES = ["  first", "x" * 254, "x" * 45, "las"]
+FILE_VALUES = ["  first", "x" * 254, "x" * 45, "a", "las"]  # C strings end at a NUL byte
 
 
 def test_file_variable_size_limit(tmp_path, monkeypatch):
@@ -572,3 +572,14 @@ def test_define_errors_agree_with_liggghts():
                            {"empty.txt": b"# nothing\n\n   \n"})
         match = re.search(r"ERROR(?: on proc \d+)?: (.*?) \(", out)
         assert match is not None and match.group(1) == message, words
+
+
+@pytest.mark.liggghts
+@needs_liggghts
+def test_next_errors_agree_with_liggghts():
+    setup = ("variable i index 1 2\nvariable lp loop 2\nvariable s string x\n"
+             "variable e equal 1\nvariable g getenv HOME\n")
+    for names, message in NEXT_ERRORS:
+        out = run_liggghts(setup + f"next {' '.join(names)}\n".replace("next \n", "next\n"))
+        match = re.search(r"ERROR(?: on proc \d+)?: (.*?) \(", out)
+        assert match is not None and match.group(1) == message, names

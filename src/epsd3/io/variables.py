@@ -1202,8 +1202,8 @@ class _Entry:
     """One variable, as LIGGGHTS' arrays ``style``, ``num``, ``which``, ``pad``, ``data``."""
 
     style: str
-    strings: list[str]  # index/world/universe: the list; string/getenv/equal/atom: the text;
-    #                     file: the current value
+    strings: list[str]  # index/world/universe: the values; file: the current one; the others:
+    #                     their arguments (the text of string/getenv/equal/atom)
     num: int = 1  # how many values (loop/uloop: the last one)
     which: int = 0  # the current value (loop/uloop: its number minus 1)
     pad: int = 0  # loop/uloop: zero-padded width
@@ -1223,8 +1223,9 @@ class _FileReader:
     The file is read once, whole (at most :data:`MAX_VARIABLE_FILE_BYTES`), and cut into lines
     as C's ``fgets`` with LIGGGHTS' 256-byte buffer does: a longer line is several lines, and
     the last character of each is dropped (the newline, or a real character of a cut or
-    unterminated line). ``#`` starts a comment; blank lines are skipped; the value is the
-    text up to the end of the first word, leading blanks included.
+    unterminated line; a line read from a NUL byte on ends there, and at its start is the end
+    of the file). ``#`` starts a comment; blank lines are skipped; the value is the text up to
+    the end of the first word, leading blanks included.
     """
 
     def __init__(self, data: bytes) -> None:
@@ -1236,8 +1237,10 @@ class _FileReader:
         while self.offset < len(data):
             stop = data.find(b"\n", self.offset, self.offset + _MAXLINE - 1)
             stop = min(len(data), self.offset + _MAXLINE - 1) if stop < 0 else stop + 1
-            line, self.offset = data[self.offset:stop - 1], stop
-            line = line.split(b"\0", 1)[0].split(b"#", 1)[0]
+            chunk, self.offset = data[self.offset:stop].split(b"\0", 1)[0], stop  # strlen
+            if not chunk:  # C sees the end of the file
+                return None
+            line = chunk[:-1].split(b"#", 1)[0]
             word = re.match(rb"[ \t\n\r\f]*([^ \t\n\r\f]*)", line)
             if word is not None and word.group(1):
                 return line[:word.end()].decode("utf-8", "surrogateescape")
@@ -1412,7 +1415,7 @@ class Variables:
             entry = _Entry("universe", list(args), num=len(args))
         else:
             num = _inumeric(args[0], refuse)
-            entry = _Entry("uloop", [args[0]], num=num,
+            entry = _Entry("uloop", list(args), num=num,
                            pad=len(str(num)) if len(args) == 2 else 0)
             if num < 1:
                 raise refuse("Universe/uloop variable count < # of partitions",
@@ -1440,7 +1443,7 @@ class Variables:
         else:
             raise refuse(_ILLEGAL, "loop takes N (> 0) or N1 N2 (N1 <= N2), then maybe pad")
         pad = len(str(last)) if args[-1] == "pad" and narg in (4, 5) else 0
-        return _Entry("loop", [], num=last, which=first - 1, pad=pad)
+        return _Entry("loop", list(args), num=last, which=first - 1, pad=pad)
 
     def _read_file(self, path: str, refuse: Callable[..., FormulaError]) -> bytes:
         file = Path(path) if self._directory is None else self._directory / path
