@@ -20,8 +20,15 @@ from __future__ import annotations
 import re
 from collections.abc import Callable
 
-from epsd3.errors import LiggghtsRefusal
-from epsd3.io.liggghts import Command, liggghts_float
+from epsd3.errors import LiggghtsRefusal, ParseError
+from epsd3.io.liggghts import _SETTINGS as _SUBMODEL_SETTINGS
+from epsd3.io.liggghts import (
+    Command,
+    ContactModel,
+    liggghts_float,
+    parse_contact_model,
+    parse_pair_style,
+)
 
 __all__ = ["COMMANDS", "STYLES", "check_syntax", "refusal", "seed_words"]
 
@@ -1129,4 +1136,322 @@ def _dump_mesh_stl(cmd: Command, dimension: int) -> bool:
             i += 2
         else:
             i += 1
+    return True
+
+
+# ---------------------------------------------------------------------- pair
+def _bare(exc: ParseError, cmd: Command) -> str:
+    """The message of a ParseError made by ``cmd.error``, without its place and text."""
+    text = str(exc)
+    where = f"{cmd.path or '<string>'}:{cmd.line}: "
+    shown = f"\n    {cmd.text.strip()}" if cmd.text else ""
+    return text.removeprefix(where).removesuffix(shown)
+
+
+@_judges("pair", "gran")
+def _pair_gran(cmd: Command, dimension: int) -> bool:
+    """``pair_style gran model ... [settings]``, judged by :func:`parse_pair_style`.
+
+    True only when every sub-model's on/off settings are tabulated there (otherwise that
+    parser accepts any ``keyword on|off`` pair unchecked, and its refusals of such settings
+    may not be LIGGGHTS': False).
+    """
+    try:
+        model = parse_pair_style(cmd)
+    except ParseError as exc:
+        message = _bare(exc, cmd)
+        try:
+            chosen, _ = parse_contact_model(cmd, cmd.args[1:])
+        except ParseError:
+            raise refusal(cmd, message) from None
+        if not _tabulated(chosen):
+            return False
+        # a keyword without its value: LIGGGHTS reads the empty word after it
+        message = message.replace("missing value 'on' or 'off'",
+                                  "unknown option or wrong keyword order: ''")
+        raise refusal(cmd, message) from None
+    return _tabulated(model)
+
+
+def _tabulated(model: ContactModel) -> bool:
+    """Every sub-model's settings are known to :func:`parse_pair_style`."""
+    return all(sub in _SUBMODEL_SETTINGS for sub in model.submodels)
+
+
+def _type_word(cmd: Command, word: str) -> None:
+    """A type range of ``Force::bounds``; a lower end below 1 is refused (the upper is state)."""
+    head, star, tail = word.partition("*")
+    low = (_c_atoi(head) if head else 1) if star else _c_atoi(word)
+    if low < 1:
+        raise refusal(cmd, "Numeric index is out of bounds")
+    if star and tail and _c_atoi(tail) < 1:
+        raise refusal(cmd, "Numeric index is out of bounds")
+
+
+@_judges("", "pair_coeff")
+def _pair_coeff(cmd: Command, dimension: int) -> bool:
+    """``pair_coeff I J`` as ``PairGran::coeff`` reads it (granular decks' pair style).
+
+    Judged for ``pair_style gran``, the only pair style epsd3 follows; its two words are type
+    ranges (upper bounds are state).
+    """
+    args = cmd.args
+    if len(args) > 2:
+        raise refusal(cmd, "Incorrect args for pair coefficients")
+    if len(args) < 2:
+        raise refusal(cmd, "Numeric index is out of bounds")  # a missing word reads as 0
+    for word in args:
+        _type_word(cmd, word)
+    if "*" not in args[0] + args[1] and _c_atoi(args[0]) > _c_atoi(args[1]):
+        raise refusal(cmd, "Incorrect args for pair coefficients")  # no pair i <= j is set
+    return True
+
+
+# ---------------------------------------------------------------------- fixes
+def _fix_error(cmd: Command, message: str, style: str | None = None) -> LiggghtsRefusal:
+    """``error->fix_error``: ``Fix STYLE (id ID): message``."""
+    return refusal(cmd, f"Fix {style or cmd.args[2]} (id {cmd.args[0]}): {message}")
+
+
+def _float_or_variable(cmd: Command, word: str) -> None:
+    """A value that is ``v_name`` (an equal-style variable, state) or numeric."""
+    if not word.startswith("v_"):
+        _float(cmd, word)
+
+
+_PROPERTY_STYLES = {"scalar": False, "vector": False, "peratomtype": False,
+                    "atomtype": False, "matrix": True, "peratomtypepair": True,
+                    "atomtypepair": True}
+
+
+@_judges("fix", "property/global", "custom_property/global")
+def _fix_property_global(cmd: Command, dimension: int) -> bool:
+    """``fix ID group property/global name style [nCols] values`` (``FixPropertyGlobal``)."""
+    args = cmd.args
+    if len(args) < 6:
+        raise refusal(cmd, "Illegal fix property/global command, not enough arguments")
+    style = args[4]
+    if style not in _PROPERTY_STYLES:
+        raise _fix_error(cmd, "Unknown style. Valid styles are scalar, vector, "
+                              "atomtype/peratomtype, matrix, or atomtypepair/peratomtypepair",
+                         "property/global")
+    matrix = _PROPERTY_STYLES[style]
+    values = [_float(cmd, w) for w in args[5 + matrix:]]
+    if not matrix:
+        return True
+    cols = _int(cmd, args[5])
+    if cols == 0 or len(values) % abs(cols):
+        raise _fix_error(cmd, "the number of default values must be a multiple of nCols.",
+                         "property/global")
+    rows = int(len(values) / cols)
+    if style != "matrix":
+        if rows != cols:
+            raise _fix_error(cmd, "per-atomtype property matrix must be symmetric, i.e. N atom "
+                                  "types require you to define N columns and N rows with N*N "
+                                  "total values", "property/global")
+        if any(values[i * cols + j] != values[j * cols + i]
+               for i in range(rows) for j in range(cols)):
+            raise _fix_error(cmd, "per-atomtype property matrix must be symmetric",
+                             "property/global")
+    return True
+
+
+@_judges("fix", "gravity")
+def _fix_gravity(cmd: Command, dimension: int) -> bool:
+    """``fix ID group gravity G chute|spherical|vector ...`` (values numeric or ``v_``)."""
+    illegal = "Illegal fix gravity command"
+    args = cmd.args
+    _at_least(cmd, 5, illegal)
+    _float_or_variable(cmd, args[3])
+    count = {"chute": 6, "spherical": 7, "vector": 8}.get(args[4])
+    if count is None or len(args) != count:
+        raise refusal(cmd, illegal)
+    for word in args[5:]:
+        _float_or_variable(cmd, word)
+    return True
+
+
+@_judges("fix", "nve")
+def _fix_nve(cmd: Command, dimension: int) -> bool:
+    """``fix ID group nve``: ``FixNVE`` reads no further words (extra ones are ignored)."""
+    return True
+
+
+@_judges("fix", "nve/sphere")
+def _fix_nve_sphere(cmd: Command, dimension: int) -> bool:
+    """``fix ID group nve/sphere [update dipole]``; dipole needs atom attribute mu (state)."""
+    illegal = "Illegal fix nve/sphere command"
+    args = cmd.args
+    i = 3
+    while i < len(args):
+        if args[i] != "update" or i + 2 > len(args):
+            raise refusal(cmd, illegal)
+        if args[i + 1] != "dipole":
+            if args[i + 1] == "CAddRhoFluid":
+                return False  # its word counting is irregular: not modelled
+            raise refusal(cmd, illegal)
+        i += 2
+    return "dipole" not in args
+
+
+@_judges("fix", "enforce2d", "freeze")
+def _fix_no_args(cmd: Command, dimension: int) -> bool:
+    """``fix ID group enforce2d`` and ``freeze`` take no further words."""
+    _exact(cmd, (), f"Illegal fix {cmd.args[2]} command", first=3)
+    return True
+
+
+@_judges("fix", "viscous")
+def _fix_viscous(cmd: Command, dimension: int) -> bool:
+    """``fix ID group viscous gamma [scale type factor]...``; type >= 1 (its maximum is state)."""
+    illegal = "Illegal fix viscous command"
+    _at_least(cmd, 4, illegal)
+    _float(cmd, cmd.args[3])
+    args = cmd.args
+    i = 4
+    while i < len(args):
+        if args[i] != "scale" or i + 3 > len(args):
+            raise refusal(cmd, illegal)
+        atom_type = _int(cmd, args[i + 1])
+        _float(cmd, args[i + 2])
+        if atom_type <= 0:
+            raise refusal(cmd, illegal)
+        i += 3
+    return True
+
+
+@_judges("fix", "addforce", "setforce")
+def _fix_force(cmd: Command, dimension: int) -> bool:
+    """``fix ID group addforce|setforce fx fy fz [region ID] [energy v_name]``.
+
+    Components are numeric or ``v_name``; ``setforce`` also takes ``NULL``; only
+    ``addforce`` has ``energy``.
+    """
+    style = cmd.args[2]
+    illegal = f"Illegal fix {style} command"
+    _at_least(cmd, 6, illegal)
+    for word in cmd.args[3:6]:
+        if not (style == "setforce" and word == "NULL"):
+            _float_or_variable(cmd, word)
+    args = cmd.args
+    i = 6
+    while i < len(args):
+        key = args[i]
+        if key not in ("region", "energy") or (key == "energy" and style == "setforce"):
+            raise refusal(cmd, illegal)
+        _at_least(cmd, i + 2, illegal)
+        if key == "energy" and not args[i + 1].startswith("v_"):
+            raise refusal(cmd, illegal)
+        i += 2
+    return True
+
+
+# ---------------------------------------------------------------------- output
+@_judges("", "thermo")
+def _thermo(cmd: Command, dimension: int) -> bool:
+    """``thermo N`` (inumeric, >= 0) or ``thermo v_name``."""
+    _exact(cmd, ("s",), "Illegal thermo command")
+    if not cmd.args[0].startswith("v_") and _int(cmd, cmd.args[0]) < 0:
+        raise refusal(cmd, "Illegal thermo command")
+    return True
+
+
+#: ``Thermo::parse_fields`` keywords of LIGGGHTS 3.8.0 (no pe, temp or press).
+THERMO_KEYWORDS = frozenset({
+    "step", "elapsed", "elaplong", "dt", "time", "cpu", "tpcpu", "spcpu", "cpuremain", "part",
+    "cu", "atoms", "ke", "erotate", "vol", "density", "lx", "ly", "lz", "xlo", "xhi", "ylo",
+    "yhi", "zlo", "zhi", "xy", "xz", "yz", "xlat", "ylat", "zlat", "fmax", "fnorm", "cella",
+    "cellb", "cellc", "cellalpha", "cellbeta", "cellgamma",
+})
+
+
+@_judges("", "thermo_style")
+def _thermo_style(cmd: Command, dimension: int) -> bool:
+    """``thermo_style one|multi`` (later words ignored) or ``custom keywords``.
+
+    ``c_``/``f_`` columns depend on what the compute or fix computes: False. ``v_name``
+    must be an equal-style variable (state) and cannot be indexed.
+    """
+    _at_least(cmd, 1, "Illegal thermo_style command")
+    style = cmd.args[0]
+    if style in ("one", "multi"):
+        return True
+    if style != "custom":
+        raise refusal(cmd, "Illegal thermo style command")
+    words = " ".join(cmd.args[1:]).split(" ")  # Thermo re-splits the joined line at blanks
+    if len(cmd.args) == 1:
+        raise refusal(cmd, "Illegal thermo style custom command")
+    judged = True
+    for word in filter(None, words):
+        if word.startswith(("c_", "f_")):
+            judged = False
+        elif word.startswith("v_"):
+            if "[" in word:
+                raise refusal(cmd, "Thermo custom variable cannot be indexed")
+        elif word not in THERMO_KEYWORDS:
+            raise refusal(cmd, "Invalid keyword in thermo_style custom command")
+    return judged
+
+
+@_judges("", "thermo_modify")
+def _thermo_modify(cmd: Command, dimension: int) -> bool:
+    """``thermo_modify lost|norm|flush|line|format ...`` (``Thermo::modify_params``)."""
+    illegal = "Illegal thermo_modify command"
+    _at_least(cmd, 1, illegal)
+    args = cmd.args
+    choices = {"lost": frozenset({"ignore", "warn", "error"}), "norm": _YES_NO,
+               "flush": _YES_NO, "line": frozenset({"one", "multi"})}
+    judged = True
+    i = 0
+    while i < len(args):
+        key = args[i]
+        if key in choices:
+            _at_least(cmd, i + 2, illegal)
+            _word(cmd, choices[key], args[i + 1], illegal)
+            i += 2
+        elif key == "format":
+            _at_least(cmd, i + 3, illegal)
+            kind = args[i + 1]
+            if kind == "int" and "d" not in args[i + 2]:
+                raise refusal(cmd, "Thermo_modify int format does not contain d character")
+            if kind not in ("int", "float"):
+                if _c_atoi(kind) < 1:
+                    raise refusal(cmd, illegal)
+                judged = False  # the column must exist in the thermo style: state
+            i += 3
+        else:
+            raise refusal(cmd, illegal)
+    return judged
+
+
+@_judges("", "restart")
+def _restart(cmd: Command, dimension: int) -> bool:
+    """``restart 0`` or ``restart N|v_name file [file2]``."""
+    illegal = "Illegal restart command"
+    _at_least(cmd, 1, illegal)
+    every = None if cmd.args[0].startswith("v_") else _int(cmd, cmd.args[0])
+    if every == 0:
+        if len(cmd.args) != 1:
+            raise refusal(cmd, illegal)
+    elif len(cmd.args) not in (2, 3):
+        raise refusal(cmd, illegal)
+    return True
+
+
+@_judges("", "write_restart")
+def _write_restart(cmd: Command, dimension: int) -> bool:
+    """``write_restart file [region ID]``."""
+    if len(cmd.args) not in (1, 3):
+        raise refusal(cmd, "Illegal write_restart command")
+    if len(cmd.args) == 3 and cmd.args[1] != "region":
+        raise refusal(cmd, "Write_restart expects keyword 'region'")
+    return True
+
+
+@_judges("", "write_data")
+def _write_data(cmd: Command, dimension: int) -> bool:
+    """``write_data file [pair ii|ij] [tag_offset N]``."""
+    illegal = "Illegal write_data command"
+    _at_least(cmd, 1, illegal)
+    _options(cmd, 1, {"pair": (frozenset({"ii", "ij"}),), "tag_offset": ("s",)}, illegal)
     return True
