@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 import epsd3.io.variables as variables
@@ -488,32 +488,70 @@ class AtomCtx(Ctx):
         return np.arange(1.0, 7.0) if attribute == "id" else ATOM_X
 
 
+def per_atom_reference(tree):
+    """The oracle of an atom-style formula over ``ATOM_X``, as LIGGGHTS computes it.
+
+    ``collapse_tree`` first evaluates every part that does not depend on the atoms, in full
+    (so its errors are raised whatever the atoms); ``eval_tree`` then evaluates the rest per
+    atom with C's ``&&`` / ``||``, whose right side is skipped when the left decides.
+    """
+
+    def depends(tree):
+        return tree[0] == "x" or any(depends(kid) for kid in tree[1:] if isinstance(kid, tuple))
+
+    def collapse(tree):
+        if not depends(tree):
+            reference(tree)
+        elif tree[0] != "x":
+            for kid in tree[1:]:
+                collapse(kid)
+
+    def one(tree, x):
+        kind = tree[0]
+        if kind == "x":
+            return x
+        if not depends(tree):
+            return reference(tree)
+        a = one(tree[1], x)
+        if kind == "&&" and a == 0.0:
+            return 0.0
+        if kind == "||" and a != 0.0:
+            return 1.0
+        b = one(tree[2], x)
+        return reference((kind, ("num", a), ("num", b)))
+
+    collapse(tree)
+    return [one(tree, float(x)) for x in ATOM_X]
+
+
 @pytest.mark.filterwarnings("ignore::epsd3.errors.LiggghtsCompatibilityWarning")
-@settings(max_examples=40, deadline=None)
+@settings(max_examples=80, deadline=None)
 @given(tree=st.recursive(
     st.one_of(numbers.map(lambda v: ("num", v)), st.just(("x",))),
     lambda sub: st.tuples(st.sampled_from(["+", "*", "/", "&&", "||", "<"]), sub, sub),
-    max_leaves=30), inline=st.sampled_from([0, 12]))
-def test_atom_style_walk_matches_per_atom(tree, inline):
+    max_leaves=30), inline=st.sampled_from([0, 2, 12]))
+@example(tree=("&&", ("x",), ("/", ("num", 1.0), ("x",))), inline=0)
+@example(tree=("&&", ("x",), ("/", ("num", 1.0), ("x",))), inline=12)
+@example(tree=("||", ("<", ("x",), ("num", 1.0)), ("/", ("num", 1.0), ("x",))), inline=0)
+@example(tree=("&&", ("num", 0.0), ("/", ("num", 1.0), ("num", 0.0))), inline=0)
+def test_atom_style_walk_matches_the_per_atom_oracle(tree, inline):
     """The && / || short cut per atom survives the explicit-stack walk."""
 
-    def text(tree, atom):
+    def text(tree):
         if tree[0] == "num":
             return repr(tree[1])
         if tree[0] == "x":
-            return "x" if atom is None else f"x[{atom}]"
-        return f"({text(tree[1], atom)}){tree[0]}({text(tree[2], atom)})"
+            return "x"
+        return f"({text(tree[1])}){tree[0]}({text(tree[2])})"
 
-    ctx = AtomCtx()
+    expected = outcome(lambda: per_atom_reference(tree))
     with pytest.MonkeyPatch.context() as patch:
         patch.setattr(variables, "_INLINE_HEIGHT", inline)
-        per_atom = [outcome(lambda k=k: Formula.parse(text(tree, k + 1)).evaluate(ctx))
-                    for k in range(ATOM_X.size)]
-        vector = outcome(lambda: Formula.parse(text(tree, None), style="atom").evaluate(ctx))
-    if all(isinstance(v, float) for v in per_atom):
-        np.testing.assert_array_equal(vector, per_atom)
-    if isinstance(vector, str):
-        assert any(isinstance(v, str) for v in per_atom)
+        vector = outcome(lambda: Formula.parse(text(tree), style="atom").evaluate(AtomCtx()))
+    if isinstance(expected, str):
+        assert vector == expected, text(tree)
+    else:
+        np.testing.assert_array_equal(vector, expected, err_msg=text(tree))
 
 
 @settings(max_examples=300, deadline=None)
