@@ -27,7 +27,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from epsd3.errors import ParseError
+from epsd3.errors import ParseError, UnsupportedError
 from epsd3.io.dump import Dump, format_box_bounds, parse_format_word
 from epsd3.io.script import run_script
 from refdata import REFERENCE, case, table
@@ -245,9 +245,9 @@ def line_of(text: str, needle: str) -> int:
 
 UNSUPPORTED = [  # (text to replace, replacement, the offending line, expected reason)
     ("run 50000", "velocity all create 1.0 4928459\nrun 50000", "velocity",
-     "Unknown command: velocity"),
+     "velocity: velocity create draws random numbers"),
     ("run 50000", "displace_atoms all random 0.1 0.1 0 15485863\nrun 50000", "displace_atoms",
-     "Unknown command: displace_atoms"),
+     "displace_atoms: LIGGGHTS' random-number commands"),
     ("fix integr all nve/sphere", "fix integr all nve/sphere update dipole", "fix integr",
      "fix nve/sphere keyword 'update'"),
     ("fix integr all nve/sphere", "fix integr all nve", "fix integr", "fix style nve is outside"),
@@ -284,7 +284,7 @@ UNSUPPORTED = [  # (text to replace, replacement, the offending line, expected r
 def test_unsupported_commands_stop_with_file_line_and_reason(tmp_path: Path, old: str, new: str,
                                                              where: str, reason: str) -> None:
     text = edit(BASE, old, new)
-    with pytest.raises(ParseError) as info:
+    with pytest.raises(UnsupportedError) as info:  # never "LIGGGHTS refuses": it may not
         run_text(tmp_path, text)
     message = str(info.value)
     number = line_of(text, where)

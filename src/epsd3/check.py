@@ -142,33 +142,39 @@ class PairTables:
 
     _COLUMNS = ("rmu", "eta_r", "mu", "e", "youngs_eff", "shear_eff", "beta")
 
+    #: Most type-pair rows :meth:`render` prints.
+    MAX_ROWS = 100
+
     def pairs(self) -> list[tuple[int, int]]:
         """Type pairs (a, b), a <= b, plus (b, a) where some table is not symmetric."""
-        out = []
-        for a in range(self.ntypes):
-            for b in range(a, self.ntypes):
-                out.append((a + 1, b + 1))
-        for a in range(self.ntypes):
-            for b in range(a + 1, self.ntypes):
-                if any(t is not None and t[a, b] != t[b, a] for t in self._tables()):
-                    out.append((b + 1, a + 1))
-        return out
+        upper = np.triu_indices(self.ntypes)
+        out = list(zip((upper[0] + 1).tolist(), (upper[1] + 1).tolist(), strict=True))
+        asym = np.zeros((self.ntypes, self.ntypes), bool)
+        for t in self._tables():
+            if t is not None:
+                asym |= np.triu(t != t.T, 1)
+        a, b = np.nonzero(asym)
+        return out + list(zip((b + 1).tolist(), (a + 1).tolist(), strict=True))
 
     def _tables(self) -> list[np.ndarray | None]:
         return [getattr(self, c) for c in self._COLUMNS]
 
     def render(self, units: str) -> str:
-        """The tables as aligned text, one row per type pair."""
+        """The tables as aligned text, one row per type pair (at most :attr:`MAX_ROWS`)."""
         modulus = {"si": " [Pa]", "cgs": " [Ba]"}.get(units, "")
         heads = ["pair", "rmu", "eta_r", "mu", "e", f"Y*{modulus}", f"G*{modulus}", "beta"]
         rows = [heads]
-        for a, b in self.pairs():
+        pairs = self.pairs()
+        for a, b in pairs[:self.MAX_ROWS]:
             rows.append([f"{a}-{b}"] + [
                 "-" if t is None else f"{t[a - 1, b - 1]:.6g}" for t in self._tables()
             ])
         widths = [max(len(r[k]) for r in rows) for k in range(len(heads))]
         lines = ["  ".join(c.ljust(w) for c, w in zip(r, widths, strict=True)).rstrip()
                  for r in rows]
+        if len(pairs) > self.MAX_ROWS:
+            lines.append(f"... and {len(pairs) - self.MAX_ROWS} more type pairs (use the "
+                         "Python API, CheckReport.tables, for all of them)")
         k = "-" if self.k_fac is None else f"{self.k_fac:.6g} (from {self.k_fac_name})"
         return "\n".join([f"epsd3 stiffness prefactor k_fac: {k}", *lines])
 
@@ -370,8 +376,7 @@ class _Session:
                 self._cannot(f"{_at(cmd)}: the arguments of `{_head(cmd)}` are not "
                              "modelled by epsd3")
         except LiggghtsRefusal as exc:
-            self._refuse(exc)
-            return
+            self._refuse(exc)  # the checker still follows it: its own message comes first
         self._seeds(cmd)
         self.checker.handle(cmd)
         if not self.following:
@@ -472,7 +477,7 @@ class _Checker:
         self.soft = self.hard = False
         self.fixes: dict[str, str] = {}  # fix id -> style
         self.pair: ContactUse | None = None
-        self.coeffs: set[tuple[int, int]] = set()
+        self.coeffs = np.zeros((0, 0), bool)  # [i-1, j-1]: pair_coeff set for i <= j
         self.walls: dict[str, ContactUse] = {}
         self.mesh_types: dict[str, int] = {}
         self.atom_types: set[int] = set()
@@ -707,10 +712,14 @@ class _Checker:
             self.refuse(cmd, f"Numeric index is out of bounds (atom types are 1..{n})",
                         "pair_coeff * *")
             return
-        new = {(i, j) for i in range(ilo, ihi + 1) for j in range(max(jlo, i), jhi + 1)}
-        if not new:
+        rows = np.arange(1, n + 1)
+        new = (((rows >= ilo) & (rows <= ihi))[:, None] & ((rows >= jlo) & (rows <= jhi))[None, :]
+               & (rows[:, None] <= rows[None, :]))
+        if not new.any():
             self.refuse(cmd, "Incorrect args for pair coefficients (no pair i <= j)",
                         "write the smaller type first, or pair_coeff * *")
+        if self.coeffs.shape != new.shape:
+            self.coeffs = np.zeros_like(new)
         self.coeffs |= new
 
     def _create_atoms(self, cmd: Command) -> None:
@@ -793,10 +802,12 @@ class _Checker:
                 fail("Cannot use a non-consistent unit system with pair gran. Please use si,cgs "
                      "or lj.", "units si")
             n = reg.ntypes
-            unset = [f"{i}-{j}" for i in range(1, n + 1) for j in range(i, n + 1)
-                     if (i, j) not in self.coeffs]
+            done = self.coeffs if self.coeffs.shape == (n, n) else np.zeros((n, n), bool)
+            i, j = np.nonzero(np.triu(~done))
+            unset = [f"{a}-{b}" for a, b in zip(i[:20] + 1, j[:20] + 1, strict=True)]
             if unset:
-                fail(f"All pair coeffs are not set (type pairs {', '.join(unset)})",
+                more = f" and {i.size - 20} more" if i.size > 20 else ""
+                fail(f"All pair coeffs are not set (type pairs {', '.join(unset)}{more})",
                      "add `pair_coeff * *` after pair_style")
         used = self._types_used()
         if self.types_unknown:

@@ -32,12 +32,15 @@ from epsd3.properties import LIGGGHTS_ROLLING_STIFFNESS, STYLES, PropertyRegistr
 
 __all__ = [
     "LIGGGHTS_MODELS",
+    "MAX_ATOMS",
+    "MAX_ATOM_TYPES",
     "MAX_SCRIPT_BYTES",
     "Command",
     "ContactModel",
     "PropertyFix",
     "ScriptFileError",
     "WallGran",
+    "c_atoi",
     "decode_script",
     "liggghts_float",
     "liggghts_int",
@@ -113,6 +116,10 @@ class Command:
 
 #: Largest script (or included file) read, in bytes; real decks are a few kB.
 MAX_SCRIPT_BYTES = 16 * 1024 * 1024
+#: Most atom types epsd3 follows (its per-type-pair tables hold ntypes^2 values each).
+MAX_ATOM_TYPES = 10_000
+#: Most atoms epsd3 creates in one scene (checked before anything is allocated).
+MAX_ATOMS = 20_000_000
 
 
 class ScriptFileError(ParseError):
@@ -121,7 +128,7 @@ class ScriptFileError(ParseError):
 
 def read_script_bytes(path: str | os.PathLike[str], *, limit: int = MAX_SCRIPT_BYTES,
                       shown: str | None = None, line: int | None = None,
-                      text: str | None = None) -> bytes:
+                      text: str | None = None, kind: str = "input script") -> bytes:
     """The bytes of a script file, refusing what cannot be a script before reading it all.
 
     Parameters
@@ -132,6 +139,8 @@ def read_script_bytes(path: str | os.PathLike[str], *, limit: int = MAX_SCRIPT_B
         Largest size in bytes (:data:`MAX_SCRIPT_BYTES`).
     shown, line, text : optional
         File, line and command that asked for the file (``include``, ``jump``), for messages.
+    kind : str
+        What the file is, for messages (``"input script"``, ``"data file"``).
 
     Raises
     ------
@@ -142,7 +151,7 @@ def read_script_bytes(path: str | os.PathLike[str], *, limit: int = MAX_SCRIPT_B
     name = os.fspath(path)
 
     def fail(reason: str) -> ScriptFileError:
-        return ScriptFileError(f"Cannot open input script {name}: {reason}", path=shown,
+        return ScriptFileError(f"Cannot open {kind} {name}: {reason}", path=shown,
                                line=line, text=text)
 
     try:
@@ -342,10 +351,10 @@ def liggghts_int(word: str) -> int:
     """
     if any(c not in "0123456789+-" for c in word):
         raise ValueError("Expected integer parameter in input script or data file")
-    return _atoi(word)
+    return c_atoi(word)
 
 
-def _atoi(word: str) -> int:
+def c_atoi(word: str) -> int:
     """C's ``atoi``: the leading integer, 0 if there is none."""
     match = _ATOI.match(word.lstrip(_BLANK))
     return int(match.group()) if match else 0
@@ -357,9 +366,9 @@ def type_bounds(word: str, ntypes: int) -> tuple[int, int]:
     Not range-checked; LIGGGHTS requires ``1 <= lo`` and ``hi <= ntypes``.
     """
     if "*" not in word:
-        return _atoi(word), _atoi(word)
+        return c_atoi(word), c_atoi(word)
     head, tail = word.split("*", 1)
-    return (_atoi(head) if head else 1), (_atoi(tail) if tail else ntypes)
+    return (c_atoi(head) if head else 1), (c_atoi(tail) if tail else ntypes)
 
 
 def _is_plain_number(word: str) -> bool:
@@ -765,7 +774,7 @@ def parse_wall_gran(cmd: Command, ntypes: int) -> WallGran:
             need(2, f"'{key}'")
             if not mesh:
                 raise cmd.error(f"{prefix}have to use keyword 'mesh' before using 'n_meshes'")
-            n_meshes = _atoi(words[i + 1])
+            n_meshes = c_atoi(words[i + 1])
             i += 2
         elif key == "meshes":
             if not n_meshes:

@@ -68,14 +68,20 @@ import numpy as np
 
 from epsd3.errors import CannotTell, Epsd3Error, InputError, ParseError, UnsupportedError
 from epsd3.guard import Guard
+from epsd3.io import grammar
 from epsd3.io.dump import CUSTOM_KEYWORDS, Dump, parse_format_word, resolve
 from epsd3.io.frontend import Frontend
 from epsd3.io.liggghts import (
+    MAX_ATOM_TYPES,
+    MAX_ATOMS,
     Command,
+    c_atoi,
+    decode_script,
     parse_pair_style,
     parse_property_fix,
     parse_script,
     parse_wall_gran,
+    read_script_bytes,
     type_bounds,
 )
 from epsd3.io.liggghts import ContactModel as ParsedModel
@@ -91,6 +97,8 @@ from epsd3.walls import PlaneWall
 __all__ = ["RunSummary", "ScriptResult", "ScriptRunner", "ThermoBlock", "run_script"]
 
 _BIG = 1.0e20
+#: Largest data file ``read_data`` reads, in bytes.
+MAX_DATA_BYTES = 1 << 30
 _SUBSET = "outside the subset of LIGGGHTS that epsd3 runs"
 _DEFAULT_DT = {"si": 1.0e-8, "cgs": 1.0e-8}
 _DEFAULT_SKIN = {"si": 0.001, "cgs": 0.1}
@@ -424,6 +432,7 @@ class ScriptRunner:
                  precision: str = "float64", dry_run: bool = False) -> None:
         self.folder = Path(folder)
         self.dry_run = dry_run
+        self._processors_error: Command | None = None
         self.stale = False  # a dry run skipped steps: the state is not LIGGGHTS' any more
         self.precision = precision
         self.name = name
@@ -523,12 +532,14 @@ class ScriptRunner:
         """
         self._cmd = cmd
         try:
+            if not self.dry_run:  # epsd3 check judges the words itself, before the dry run
+                grammar.check_syntax(cmd, self.dimension)
             handler = getattr(self, "_c_" + cmd.name.replace("/", "_"), None)
             if handler is None or cmd.name.startswith("_"):
                 why = _UNSUPPORTED.get(cmd.name, _SUBSET)
                 if cmd.name == "displace_atoms" and "random" in cmd.args:
                     why = _RANDOM
-                raise cmd.error(f"Unknown command: {cmd.name} ({why})")
+                raise cmd.unsupported(f"{cmd.name}: {why}")
             handler(cmd)
         except UnsupportedError as exc:
             if exc.line is None:
@@ -757,6 +768,16 @@ class ScriptRunner:
             else:
                 raise cmd.unsupported(f"atom_modify keyword {key!r} is {_SUBSET} or malformed")
 
+    def _c_processors(self, cmd: Command) -> None:
+        """One process: ``processors * * *`` or a grid of 1 x 1 x 1 (the grammar judges
+        the words; any other grid is LIGGGHTS' "Specified processors != physical
+        processors" at the box)."""
+        grid = [w for w in cmd.args[:3] if w != "*"]
+        if any(w.isdigit() and int(w) != 1 for w in grid):
+            self._processors_error = cmd
+        elif len(cmd.args) > 3:
+            raise cmd.unsupported(f"processors keywords are {_SUBSET} (a serial run)")
+
     def _c_soft_particles(self, cmd: Command) -> None:
         self.soft_particles = self._yes_no(cmd)
         if self.registry is not None:
@@ -835,12 +856,18 @@ class ScriptRunner:
         self._make_box(cmd, region.lo.copy(), region.hi.copy(), n)
 
     def _make_box(self, cmd: Command, lo: np.ndarray, hi: np.ndarray, ntypes: int) -> None:
+        if self._processors_error is not None:
+            raise cmd.error("Specified processors != physical processors (the processors "
+                            f"command at line {self._processors_error.line}; a serial run)")
+        if ntypes > MAX_ATOM_TYPES:
+            raise cmd.unsupported(f"{ntypes} atom types: epsd3 follows at most "
+                                  f"{MAX_ATOM_TYPES} (its type-pair tables hold ntypes^2 values)")
         if self.dimension == 2 and self.boundary[4:6] != "pp":
             raise cmd.error("Cannot run 2d simulation with nonperiodic Z dimension")
         periodic = [d for d in range(3) if self.boundary[2 * d] == "p"]
         if periodic and (periodic != [2] or self.dimension != 2):
-            raise cmd.unsupported("periodic boundaries are " + _SUBSET + " (epsd3's stepper has no "
-                            "periodic images); only z may be periodic, in 2D")
+            raise cmd.unsupported("periodic boundaries are " + _SUBSET + " (epsd3's stepper "
+                                  "has no periodic images); only z may be periodic, in 2D")
         self.box_lo, self.box_hi, self.ntypes = lo, hi, ntypes
         self.registry = PropertyRegistry(ntypes, self.units, self.soft_particles,
                                          self.hard_particles)
@@ -987,8 +1014,17 @@ class ScriptRunner:
                for x in (lo[0], hi[0])]
         mins = [min(p[d] for p in pts) for d in range(3)]
         maxs = [max(p[d] for p in pts) for d in range(3)]
+        if not all(math.isfinite(m) for m in (*mins, *maxs)):
+            raise self._cmd.unsupported("the lattice spacing is too small for this box: "
+                                        "the count of lattice points is not finite")
         lows = [int(m) - 1 - (m < 0.0) for m in mins]
         highs = [int(m) + 1 for m in maxs]
+        count = math.prod(h - lo + 1 for lo, h in zip(lows, highs, strict=True))
+        count *= len(lat.basis)
+        if count > MAX_ATOMS:
+            raise self._cmd.unsupported(
+                f"create_atoms would try {count:.3g} lattice points; epsd3 creates at most "
+                f"{MAX_ATOMS} atoms (a coarser lattice or a smaller region/box)")
         k, j, i = np.meshgrid(np.arange(lows[2], highs[2] + 1), np.arange(lows[1], highs[1] + 1),
                               np.arange(lows[0], highs[0] + 1), indexing="ij")
         cells = np.stack([i.ravel(), j.ravel(), k.ravel()]).astype(np.float64)
@@ -1010,7 +1046,9 @@ class ScriptRunner:
         if len(cmd.args) != 1:
             raise cmd.unsupported(f"read_data keywords are {_SUBSET}: give only the file name")
         path = resolve(self.folder, cmd.args[0])
-        lines = path.read_text().split("\n")
+        lines = decode_script(read_script_bytes(path, limit=MAX_DATA_BYTES, shown=cmd.path,
+                                                line=cmd.line, text=cmd.text,
+                                                kind="data file")).split("\n")
         name = os.fspath(path)
 
         def fail(number: int, message: str) -> ParseError:
@@ -1031,7 +1069,7 @@ class ScriptRunner:
             tail = " ".join(w for w in words if not re.fullmatch(r"[-+.0-9eE]+", w))
             nums = [w for w in words if re.fullmatch(r"[-+.0-9eE]+", w)]
             if tail in ("atoms", "atom types") and len(nums) == 1:
-                header[tail] = float(nums[0])
+                header[tail] = c_atoi(nums[0])  # sscanf("%d"): "1e400 atoms" is 1 atom
             elif tail in ("xlo xhi", "ylo yhi", "zlo zhi") and len(nums) == 2:
                 header[tail.split()[0]] = float(nums[0])
                 header[tail.split()[1]] = float(nums[1])
@@ -1045,6 +1083,9 @@ class ScriptRunner:
             raise ParseError("read_data: the header needs 'N atoms' and 'N atom types'",
                              path=name)
         natoms, ntypes = int(header["atoms"]), int(header["atom types"])
+        if natoms > MAX_ATOMS or natoms < 0:
+            raise cmd.unsupported(f"read_data: {natoms} atoms; epsd3 creates at most "
+                                  f"{MAX_ATOMS} atoms")
         lo = np.array([header.get(k, -0.5) for k in ("xlo", "ylo", "zlo")])
         hi = np.array([header.get(k, 0.5) for k in ("xhi", "yhi", "zhi")])
         data: dict[str, list[tuple[int, list[str]]]] = {}
