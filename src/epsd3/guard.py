@@ -19,8 +19,9 @@ the instability is still what is raised and its message adds why nothing was sav
 Neither bound is reached by a resolved simulation: moving a radius per step skips
 contacts altogether (LIGGGHTS' ``check/timestep/gran`` calls ``v dt > R_min`` "way too
 large"), and a turn of a radian per step cannot be integrated by velocity Verlet.
-The check costs six passes over the particles' vectors per step; the copy, one pass over
-the state every ``every`` steps.
+The check costs six passes over the particles' vectors per step (``|v|``, ``|omega|`` and
+their maxima, ``isfinite(x)`` and its ``all``); the copy, one pass over the state every
+``every`` steps.
 """
 
 from __future__ import annotations
@@ -68,7 +69,8 @@ class Guard:
         self.path = None if path is None else Path(path)
         moving = sim.particles.radius[sim.group]
         self._r_min = float(moving.min()) if moving.size else np.inf
-        self._abs = np.empty_like(sim.particles.v)  # |x|, |v| and |omega|, reused every step
+        self._abs = np.empty_like(sim.particles.v)  # |v| and |omega|, reused every step
+        self._finite = np.empty(sim.particles.x.shape, bool)  # isfinite(x), reused
         self._good: dict[str, np.ndarray] | None = None
         self._good_step: int | None = None
         self.keep()
@@ -84,9 +86,9 @@ class Guard:
         p, dt = sim.particles, sim.dt
         v_max = np.max(np.abs(p.v, out=self._abs), initial=0.0)  # NaN propagates
         w_max = np.max(np.abs(p.omega, out=self._abs), initial=0.0)
-        x_max = np.max(np.abs(p.x, out=self._abs), initial=0.0)
-        # each comparison is False for NaN
-        if v_max * dt <= self._r_min and w_max * dt <= MAX_TURN and x_max < np.inf:
+        # each comparison is False for NaN; positions last (a NaN there spreads to nothing)
+        if (v_max * dt <= self._r_min and w_max * dt <= MAX_TURN
+                and np.isfinite(p.x, out=self._finite).all()):
             if sim.step_count - self._good_step >= self.every:
                 self.keep()
             return
