@@ -249,8 +249,7 @@ def epsd3(
             )
         # The torque is not finite wherever the stored spring torque is not (it is
         # the spring plus the dashpot), so this one pass covers both results.
-        bad = nonfinite_contacts(torque_out) if check_finite else ()
-        if len(bad):
+        if check_finite and (bad := nonfinite_contacts(torque_out)).size:
             in_place = update_history and hist_out is m_hist
             raise _overflow_error(bad, w, en, m_hist, scalars, k_fac_t, dt_t, torsion_torque,
                                   in_place)
