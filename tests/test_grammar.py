@@ -70,6 +70,12 @@ set group all density 2500 diameter 0.01
 """,
 }
 
+STAGES["insert"] = STAGES["full"] + """\
+fix t1 all particletemplate/sphere 15485863 atom_type 1 density constant 2500 radius constant 0.005
+fix t2 all particletemplate/sphere 49979687 atom_type 1 density constant 2500 radius constant 0.004
+fix d1 all particledistribution/discrete 67867967 2 t1 0.5 t2 0.5
+"""
+
 #: Files the cases may name, written into the run folder.
 FILES = {
     "tri.stl": """\
@@ -512,6 +518,43 @@ CASES: list[tuple[str, str, str]] = [
     ("full", "write_data w.data pair", "refuse"),
     ("full", "write_data w.data pair ik", "refuse"),
     ("full", "write_data w.data x", "refuse"),
+    # insertion
+    ("full", "fix t1 all particletemplate/sphere 15485863 atom_type 1 density constant 2500 "
+             "radius constant 0.005", "ok"),
+    ("full", "fix t1 all particletemplate/sphere 15485863 atom_type 1 density constant 2500",
+     "refuse"),
+    ("full", "fix t1 all particletemplate/sphere 15485863 radius constant 0.005", "refuse"),
+    ("full", "fix t1 all particletemplate/sphere 12345 atom_type 1 density constant 2500 "
+             "radius constant 0.005", "refuse"),
+    ("full", "fix t1 all particletemplate/sphere 15485863 atom_type 1 density constant 2500 "
+             "radius gaussian 0.005 0.001", "refuse"),
+    ("full", "fix t1 all particletemplate/sphere 15485863 atom_type 1 density constant 2500 "
+             "radius constant", "refuse"),
+    ("full", "fix t1 all particletemplate/sphere 15485863 atom_type 1 density constant 2500 "
+             "radius constant 0.005 colour red", "refuse"),
+    ("full", "fix t1 all particletemplate/sphere 15485863 atom_type 0 density constant 2500 "
+             "radius constant 0.005", "refuse"),
+    ("full", "fix t1 all particletemplate/sphere 15485863 atom_type 1 density constant -1 "
+             "radius constant 0.005", "refuse"),
+    ("full", "fix t1 all particletemplate/sphere 15485863 atom_type 1 density constant 2500 "
+             "radius constant 0.005 volume_limit 0", "refuse"),
+    ("full", "fix t1 all particletemplate/sphere 15485863 atom_type 1 density constant 2500 "
+             "radius constant 0.005 relative maybe", "refuse"),
+    ("full", "fix t1 all particletemplate/sphere", "refuse"),
+    ("insert", "fix d2 all particledistribution/discrete 15485867 1 t1 1.0", "ok"),
+    ("insert", "fix d2 all particledistribution/discrete 15485867 2 t1 0.5 t2 0.5", "ok"),
+    ("insert", "fix d2 all particledistribution/discrete 15485867 2 t1 0.5 t1 0.5", "refuse"),
+    ("insert", "fix d2 all particledistribution/discrete 15485867 1 t1", "refuse"),
+    ("insert", "fix d2 all particledistribution/discrete 15485867 2 t1 1.0", "refuse"),
+    ("insert", "fix d2 all particledistribution/discrete 15485867 1 t1 1.0 x", "refuse"),
+    ("insert", "fix d2 all particledistribution/discrete 15485867 0 t1 1.0 x", "refuse"),
+    ("insert", "fix d2 all particledistribution/discrete 15485867 1 t1 -1", "refuse"),
+    ("insert", "fix d2 all particledistribution/discrete 1234 1 t1 1.0", "refuse"),
+    ("insert", "fix i2 all insert/pack seed 32452843 distributiontemplate d1", "open"),
+    ("insert", "fix i2 all insert/pack seed 32452843 distributiontemplate", "refuse"),
+    ("insert", "fix i2 all insert/pack seeds 32452843 distributiontemplate d1 x y", "refuse"),
+    ("insert", "fix i2 all insert/pack seed 1000 distributiontemplate d1 x y", "refuse"),
+    ("insert", "fix i2 all insert/rate/region seed 123457 distributiontemplate d1 x", "open"),
 ]
 
 
@@ -646,8 +689,17 @@ def test_catalogue_equals_the_binary():
     assert lists["Command styles"] <= COMMANDS
 
 
-def test_seed_words_of_other_commands_are_empty():
-    assert seed_words(_command("fix f2 all nve/sphere")) == []
+@pytest.mark.parametrize(("line", "seeds"), [
+    ("fix f2 all nve/sphere", []),
+    ("fix t1 all particletemplate/sphere 15485863 atom_type 1", [(15485863, "t1")]),
+    ("fix d1 all particledistribution/discrete 15485867 1 t1 1.0", [(15485867, "d1")]),
+    ("fix i1 all insert/pack seed 32452843 distributiontemplate d1", [(32452843, "i1")]),
+    ("fix i1 all insert/rate/region seed x", [(0, "i1")]),
+    ("fix i1 all insert/pack", []),
+    ("run 10", []),
+])
+def test_seed_words(line, seeds):
+    assert seed_words(_command(line)) == seeds
 
 
 if __name__ == "__main__":

@@ -177,8 +177,19 @@ def seed_words(cmd: Command) -> list[tuple[int, str]]:
     Returns
     -------
     list of (int, str)
-        Each seed with the fix id (and style) that defines it; empty for other commands.
+        Each seed (as LIGGGHTS reads it, atoi) with the id of the fix that defines it: the
+        seed of ``fix insert/*`` (after ``seed``), of ``particletemplate/*`` and of
+        ``particledistribution/discrete*``. Empty for other commands and for fixes too short
+        to have one. LIGGGHTS requires these to be different for one insertion fix, its
+        distribution and that distribution's templates.
     """
+    if cmd.name != "fix" or len(cmd.args) < 4:
+        return []
+    style = cmd.args[2]
+    if style.startswith(("particletemplate/", "particledistribution/discrete")):
+        return [(_c_atoi(cmd.args[3]), cmd.args[0])]
+    if style.startswith("insert/") and len(cmd.args) > 4 and cmd.args[3] == "seed":
+        return [(_c_atoi(cmd.args[4]), cmd.args[0])]
     return []
 
 
@@ -1455,3 +1466,93 @@ def _write_data(cmd: Command, dimension: int) -> bool:
     _at_least(cmd, 1, illegal)
     _options(cmd, 1, {"pair": (frozenset({"ii", "ij"}),), "tag_offset": ("s",)}, illegal)
     return True
+
+
+# ---------------------------------------------------------------------- insertion
+@_judges("fix", "particletemplate/sphere")
+def _fix_template_sphere(cmd: Command, dimension: int) -> bool:
+    """``fix ID group particletemplate/sphere seed [atom_type T] [density constant rho]
+    [radius constant r] [volume_limit V] [relative yes|no] [region R] ...``.
+
+    3.8.0 knows only the ``constant`` random style for radius and density.
+    """
+    args = cmd.args
+    if dimension != 3:
+        raise _fix_error(cmd, "this fix is for 3D simulations only")
+    if len(args) < 4:
+        raise _fix_error(cmd, "not enough arguments")
+    _seed(cmd, args[3])
+    short = "Illegal fix particletemplate/sphere command, not enough arguments"
+    have: set[str] = set()
+    i = 4
+    while i < len(args):
+        key = args[i]
+        width = 3 if key in ("radius", "density") else 2
+        if key not in ("atom_type", "region", "relative", "region_variable", "volume_limit",
+                       "radius", "density", "additional_group"):
+            raise _fix_error(cmd, "unrecognized keyword")
+        if i + width > len(args):
+            if key == "radius":
+                raise refusal(cmd, short)
+            if key in ("relative", "volume_limit", "additional_group"):
+                raise _fix_error(cmd, f"not enough arguments for '{key}'")
+            raise _fix_error(cmd, "not enough arguments")
+        value = args[i + 1]
+        if key == "atom_type" and _c_atoi(value) < 1:
+            raise _fix_error(cmd, "invalid atom type (must be >=1)")
+        if key == "relative" and value not in _YES_NO:
+            raise _fix_error(cmd, "expecting 'yes' or 'no' after 'relative'")
+        if key == "volume_limit" and _c_atof(value) <= 0:
+            raise _fix_error(cmd, "volume_limit > 0 required")
+        if key in ("radius", "density"):
+            if value != "constant":
+                raise _fix_error(cmd, f"invalid {key} random style")
+            if _c_atof(args[i + 2]) <= 0.0:
+                if key == "radius":
+                    raise refusal(cmd, "Illegal fix particletemplate/sphere command, radius "
+                                       "must be >= 0")
+                raise _fix_error(cmd, "density must be >= 0")
+        have.add(key)
+        i += width
+    if "density" not in have:
+        raise _fix_error(cmd, "have to define 'density'")
+    if "radius" not in have:
+        raise _fix_error(cmd, "have to define 'radius'")
+    return True
+
+
+@_judges("fix", "particledistribution/discrete", "particledistribution/discrete/numberbased",
+         "particledistribution/discrete/massbased")
+def _fix_distribution(cmd: Command, dimension: int) -> bool:
+    """``fix ID group particledistribution/discrete seed N template1 weight1 ...``.
+
+    The templates must be ``particletemplate/*`` fixes (state); weights are read with atof.
+    """
+    args = cmd.args
+    if len(args) < 7:
+        raise _fix_error(cmd, "not enough arguments")
+    _seed(cmd, args[3])
+    count = _c_atoi(args[4])
+    if count < 1:
+        raise _fix_error(cmd, "illegal number of templates")
+    if len(args) != 5 + 2 * count:
+        raise _fix_error(cmd, "# of templates does not match # of arguments")
+    templates = args[5::2]
+    for weight in args[6::2]:
+        if _c_atof(weight) < 0:
+            raise _fix_error(cmd, "invalid weight")
+    if len(set(templates)) != len(templates):
+        raise _fix_error(cmd, "cannot use the same template twice")
+    return True
+
+
+@_judges("fix", "insert/pack", "insert/rate/region", "insert/stream")
+def _fix_insert(cmd: Command, dimension: int) -> bool:
+    """``fix ID group insert/... seed S keywords``: the count, ``seed`` and the seed only."""
+    args = cmd.args
+    if len(args) < 7:
+        raise _fix_error(cmd, "not enough arguments")
+    if args[3] != "seed":
+        raise _fix_error(cmd, "expecting keyword 'seed'")
+    _seed(cmd, args[4])
+    return False  # the insertion keywords are not modelled here
