@@ -57,7 +57,7 @@ costs no stack: 10000 nested parentheses and sums of 100000 terms evaluate (LIGG
 evaluates the first and crashes at 50000). Checked before anything is built, each refusal a
 :class:`FormulaUnsupported` naming the limit (LIGGGHTS may well evaluate what is beyond it):
 
-* :data:`MAX_FORMULA_LENGTH` (200000 characters, about a second of work): "Formula too long".
+* :data:`MAX_FORMULA_LENGTH` (200000 characters, 1-2 s of CPU at most): "Formula too long".
 * :data:`MAX_FORMULA_DEPTH` (10000 parentheses open at once): "Formula nested too deeply".
 * :data:`MAX_REFERENCE_DEPTH` (32 variables in a chain of ``v_`` references): "Variable
   references nested too deeply" (each link still costs Python stack frames).
@@ -111,8 +111,8 @@ ATOM_VALUES = frozenset({
 #: ``density[N]`` form in LIGGGHTS 3.8.0.
 ATOM_VECTORS = ATOM_VALUES | {"density"}
 
-#: Longest formula epsd3 reads, in characters (checked before it is parsed): about a second
-#: of parsing and evaluation at the most, for 100000 terms.
+#: Longest formula epsd3 reads, in characters (checked before it is parsed): 1-2 s of CPU
+#: for parsing and evaluating the worst case, 100000 terms.
 MAX_FORMULA_LENGTH = 200_000
 #: Most parentheses (groups and function calls) open at once in a formula. LIGGGHTS 3.8.0
 #: evaluates 10000 and crashes (stack overflow) at 50000.
