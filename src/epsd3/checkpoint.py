@@ -186,9 +186,9 @@ def restore_state(sim: Simulation, state: dict[str, np.ndarray], *,
     CheckpointError
         As :func:`load_checkpoint`, naming ``source`` and the array; ``sim`` is unchanged.
     """
+    state = {k: np.asarray(a) for k, a in state.items()}
     _check_meta(state.get("meta"), sim, source)
-    _check_layout({k: (np.shape(a), np.asarray(a).dtype) for k, a in state.items()},
-                  sim, source)
+    _check_layout({k: (a.shape, a.dtype) for k, a in state.items()}, sim, source)
     _check_values(state, sim, source)
     p, pairs = sim.particles, sim.pairs
     for f in _PARTICLE_FIELDS:
