@@ -163,25 +163,27 @@ def test_a_read_only_script_folder_keeps_the_diagnosis(tmp_path: Path,
 
 class _FullDisk(io.FileIO):
     """A file on a disk with room for ``room`` bytes: a write beyond it writes what fits
-    and returns the count, the next one fails with ENOSPC (as the operating system does)."""
+    and returns the count, the next one fails with ENOSPC (as the operating system does),
+    or raises ``stop`` (an interruption between two partial writes)."""
 
     room = 0
+    stop: BaseException | None = None
 
     def write(self, data: object) -> int:
         free = self.room - self.tell()
         if free <= 0:
-            raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
+            raise self.stop or OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
         view = memoryview(data).cast("B")  # type: ignore[arg-type]
         return super().write(view[:free])
 
 
-def _open_on_full_disk(room: int) -> Callable[..., object]:
+def _open_on_full_disk(room: int, stop: BaseException | None = None) -> Callable[..., object]:
     """``open`` as the builtin, on a :class:`_FullDisk` with ``room`` bytes."""
 
     def fake_open(path: object, mode: str = "r", buffering: int = -1,
                   **kw: object) -> object:
-        raw = type("Disk", (_FullDisk,), {"room": room})(os.fspath(path),
-                                                          mode.replace("b", "").replace("t", ""))
+        disk = type("Disk", (_FullDisk,), {"room": room, "stop": stop})
+        raw = disk(os.fspath(path), mode.replace("b", "").replace("t", ""))
         if buffering == 0:
             return raw
         buffered = io.BufferedWriter(raw)
@@ -190,17 +192,22 @@ def _open_on_full_disk(room: int) -> Callable[..., object]:
     return fake_open
 
 
+@pytest.fixture(scope="module")
+def frames(tmp_path_factory: pytest.TempPathFactory) -> list[str]:
+    """The 21 frames of the trajectory dump of 20 steps of ``in.roll_plane_base``."""
+    folder = tmp_path_factory.mktemp("good")
+    run_script(_script(folder, run=20, dt="1e-05", dumps=True), log=io.StringIO())
+    whole = (folder / "dump.traj").read_text()
+    frames = ["ITEM: TIMESTEP" + f for f in whole.split("ITEM: TIMESTEP")[1:]]
+    assert len(frames) == 21 and "".join(frames) == whole
+    return frames
+
+
 def test_a_full_disk_keeps_whole_frames_and_the_script_line(
-        tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch, frames: list[str]) -> None:
     """The disk fills in the middle of the 6th frame: the run stops with the script line,
     the step and the dump file named; the file holds exactly the first 5 frames."""
-    good, full = tmp_path / "good", tmp_path / "full"
-    good.mkdir()
-    full.mkdir()
-    run_script(_script(good, run=20, dt="1e-05", dumps=True), log=io.StringIO())
-    whole = (good / "dump.traj").read_text()
-    frames = ["ITEM: TIMESTEP" + f for f in whole.split("ITEM: TIMESTEP")[1:]]
-    assert len(frames) == 21
+    full = tmp_path
     five = sum(len(f) for f in frames[:5])
     script = _script(full, run=20, dt="1e-05", dumps=True)
     monkeypatch.setattr(epsd3.io.dump, "open", _open_on_full_disk(five + 100), raising=False)
@@ -211,6 +218,19 @@ def test_a_full_disk_keeps_whole_frames_and_the_script_line(
     assert f"cannot write dump file {full / 'dump.traj'} at step 5" in text
     assert "No space left on device" in text and "complete frames only" in text
     assert (full / "dump.traj").read_text() == "".join(frames[:5])
+
+
+def test_an_interrupted_write_keeps_whole_frames(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
+                                                 frames: list[str]) -> None:
+    """Ctrl-C between two partial writes of the 8th frame: it propagates as it came, and
+    the file holds the first 7 frames."""
+    seven = sum(len(f) for f in frames[:7])
+    script = _script(tmp_path, run=20, dt="1e-05", dumps=True)
+    monkeypatch.setattr(epsd3.io.dump, "open", _open_on_full_disk(seven + 10, KeyboardInterrupt()),
+                        raising=False)
+    with pytest.raises(KeyboardInterrupt):
+        run_script(script, log=io.StringIO())
+    assert (tmp_path / "dump.traj").read_text() == "".join(frames[:7])
 
 
 # ----------------------------------------------------------------------------- setup

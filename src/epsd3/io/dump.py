@@ -256,7 +256,7 @@ class Dump:
                 if self.pad < 0:
                     raise cmd.error("Illegal dump_modify command: pad must be >= 0")
             else:
-                raise cmd.error(f"dump_modify keyword '{key}' is not supported by epsd3 "
+                raise cmd.unsupported(f"dump_modify keyword '{key}' is not supported by epsd3 "
                                 f"(supported: every, first, format, sort, append, flush, pad)")
             i += 2
 
@@ -331,23 +331,27 @@ class Dump:
 def _write_frame(fh: BinaryIO, frame: bytes, path: Path, step: int) -> None:
     """Write one whole frame to an unbuffered file, or none of it.
 
-    A failed write (a full disk, a quota) is cut back to the end of the last complete
-    frame and raised as :class:`~epsd3.errors.OutputError` naming the file.
+    A write that fails (a full disk, a quota) or is interrupted (Ctrl-C between two
+    partial writes) is cut back to the end of the last complete frame; a failure is
+    raised as :class:`~epsd3.errors.OutputError` naming the file, an interruption as it
+    came.
     """
     start = fh.tell()
     try:
         view = memoryview(frame)
         while view:  # a raw write may take less than it was given
             view = view[fh.write(view):]
-    except OSError as exc:
+    except BaseException as exc:
         try:
             fh.truncate(start)
             fh.seek(start)
             kept = "it keeps its complete frames only"
         except OSError:
             kept = "it may end in a partial frame"
-        raise OutputError(f"cannot write dump file {path} at step {step} "
-                          f"({exc.strerror or exc}); {kept}") from exc
+        if isinstance(exc, OSError):
+            raise OutputError(f"cannot write dump file {path} at step {step} "
+                              f"({exc.strerror or exc}); {kept}") from exc
+        raise
 
 
 def resolve(folder: str | os.PathLike[str], filename: str) -> Path:
