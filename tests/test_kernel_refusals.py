@@ -224,6 +224,15 @@ def test_normal_laws_name_the_contact_and_the_inputs_that_overflow(case: str) ->
     assert quantity in str(err.value) and all(n in str(err.value) for n in names)
 
 
+@pytest.mark.parametrize("law", [hertz, hooke])
+def test_normal_laws_limit_the_force_of_scalar_inputs(law: Callable[..., Any]) -> None:
+    """All-scalar inputs with ``limit_force`` raised a TypeError (``out=`` a NumPy scalar)."""
+    args = {k: (v[1] if isinstance(v, list) else v)
+            for k, v in (HERTZ if law is hertz else HOOKE).items()}
+    res = strict(law, **dict(args, vn=1.0), limit_force=True)  # separating fast: tensile
+    assert res.fn == 0.0 and strict(law, **dict(args, vn=1.0)).fn < 0.0
+
+
 def test_hooke_refuses_a_characteristic_velocity_that_is_not_finite() -> None:
     with pytest.raises(InputError, match="`characteristic_velocity` must be finite"):
         strict(hooke, **dict(HOOKE, characteristic_velocity=float("nan")))

@@ -141,8 +141,8 @@ def hertz(
         gamman = c * np.sqrt(sn * m)
         gammat = c * np.sqrt(st * m) if tangential_damping else np.zeros_like(gamman)
         fn = -gamman * vn_ + kn * delta
-        if limit_force:
-            np.maximum(fn, 0.0, out=fn)
+        if limit_force:  # in place, unless every input was a scalar (fn a NumPy scalar)
+            fn = np.maximum(fn, 0.0, out=fn if isinstance(fn, np.ndarray) else None)
         return NormalResult(fn, kn, st, gamman, gammat)
 
     return _evaluate("hertz", evaluate, _HERTZ_FORMULAS, check_finite)
@@ -216,8 +216,8 @@ def hooke(
         gamman = np.sqrt(4.0 * m * kn * le2 / (le2 + math.pi * math.pi))
         gammat = gamman.copy() if tangential_damping else np.zeros_like(gamman)
         fn = -gamman * vn_ + kn * delta
-        if limit_force:
-            np.maximum(fn, 0.0, out=fn)
+        if limit_force:  # in place, unless every input was a scalar (fn a NumPy scalar)
+            fn = np.maximum(fn, 0.0, out=fn if isinstance(fn, np.ndarray) else None)
         return NormalResult(fn, kn, kt, gamman, gammat)
 
     return _evaluate("hooke", evaluate, _HOOKE_FORMULAS, check_finite)
