@@ -23,6 +23,8 @@ nav:
   - Home: index.md
   - The model: model.md
   - Property tables: properties.md
+  - epsd3 check: check.md
+  - The check corpus: check_corpus.md
   - The stepper: stepper.md
   - Fidelity to LIGGGHTS: fidelity.md
   - Validation report: validation.md
@@ -57,6 +59,8 @@ nav:
           - epsd3.tradeoff: api/tradeoff.md
       - Input scripts:
           - epsd3.io.script: api/io.script.md
+          - epsd3.io.frontend: api/io.frontend.md
+          - epsd3.io.grammar: api/io.grammar.md
           - epsd3.io.liggghts: api/io.liggghts.md
           - epsd3.io.dump: api/io.dump.md
           - epsd3.io.variables: api/io.variables.md

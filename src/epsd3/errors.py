@@ -118,11 +118,8 @@ class CannotTell(Exception):  # noqa: N818 (a verdict, not a failure)
     Raised by the dry run behind ``epsd3 check`` where a formula reads the state of a
     simulation it did not step, or a command's effect is not followed. Deliberately not an
     :class:`Epsd3Error`: it must pass through every handler that reports input errors.
-
-    Parameters
-    ----------
-    reason : str
-        What could not be known, e.g. ``"x[1] after a run that check does not step"``.
+    Its message says what could not be known, e.g. ``"x[1] after a run that epsd3 check
+    does not step"``.
     """
 
 

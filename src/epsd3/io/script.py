@@ -465,7 +465,7 @@ class ScriptRunner:
         self.pair_coeff = False
         self.fixes: dict[str, _Fix] = {}
         self.computes: dict[str, _Compute] = {}
-        self.variables = Variables()
+        self.variables = Variables(self.folder)
         self.dt: float | None = None
         self.atime = 0.0
         self.atimestep = 0
@@ -838,19 +838,23 @@ class ScriptRunner:
     def _c_create_box(self, cmd: Command) -> None:
         if self.box_lo is not None:
             raise cmd.error("Cannot create_box after simulation box is defined")
-        if self.atom_style is None:
-            raise cmd.error("atom_style granular must come before create_box (LIGGGHTS' "
-                            "default atom style 'atomic' has no radius)")
-        if len(cmd.args) != 2:
+        if not cmd.args:
             raise cmd.error("Illegal create_box command")
-        n = cmd.to_int(cmd.args[0])
+        if self.atom_style is None:
+            raise cmd.unsupported("atom_style granular must come before create_box for epsd3 "
+                                  "(LIGGGHTS' default atom style 'atomic' has no radius)")
+        if len(cmd.args) == 1:
+            raise cmd.unsupported(f"create_box without a region (simulation_domain) is {_SUBSET}")
+        if len(cmd.args) > 2 and cmd.args[2] == "bonds":
+            raise cmd.unsupported(f"create_box ... bonds is {_SUBSET}")
+        n = cmd.to_int(cmd.args[0])  # words after the region are ignored, as in LIGGGHTS
         if n <= 0:
             raise cmd.error("Illegal create_box command")
         region = self.regions.get(cmd.args[1])
         if region is None:
             raise cmd.error("Create_box region ID does not exist")
         if not region.interior:
-            raise cmd.error("Create_box region must be of type inside")
+            raise cmd.unsupported(f"a create_box region of side out is {_SUBSET}")
         if np.any(np.abs(np.concatenate([region.lo, region.hi])) >= _BIG):
             raise cmd.error("Create_box region does not support a bounding box")
         self._make_box(cmd, region.lo.copy(), region.hi.copy(), n)
@@ -1470,8 +1474,10 @@ class ScriptRunner:
         if len(cmd.args) != 1:
             raise cmd.error("Illegal timestep command")
         dt = cmd.to_float(cmd.args[0])
-        if not dt > 0.0:
-            raise cmd.error("Illegal timestep command: dt must be > 0")
+        if not 0.0 < dt < math.inf:  # LIGGGHTS takes any number here, even 1e400 (inf)
+            raise cmd.unsupported(f"timestep {cmd.args[0]}: epsd3 steps only with a finite "
+                                  "time step > 0 (LIGGGHTS accepts the command but its run "
+                                  "would not be meaningful)")
         self.atime += (self.step - self.atimestep) * self._dt()
         self.atimestep = self.step
         self.dt = dt
@@ -2063,8 +2069,8 @@ class ScriptRunner:
             raise cmd.error("Illegal run command")
         if len(cmd.args) > 1:
             raise cmd.unsupported(f"run keyword {cmd.args[1]!r} is {_SUBSET} (use plain run N)")
-        n = cmd.to_int(cmd.args[0])
-        if n < 0:
+        n = c_atoi(cmd.args[0])  # ATOBIGINT: "foo" is 0, "1e5" is 1
+        if not 0 <= n <= 2**31 - 1:
             raise cmd.error("Invalid run command N value")
         self._need_box(cmd, "Run")
         self._run(cmd, n)
@@ -2233,7 +2239,10 @@ class ScriptRunner:
         first, last = self.step, self.step + nsteps
         self.sim, self._window, self._offset = sim, (first, last), 0
         try:
-            sim.setup()
+            try:
+                sim.setup()  # the scene's physics: an epsd3 error here is not LIGGGHTS' verdict
+            except Epsd3Error as exc:
+                raise cmd.unsupported(f"at step {first}: {exc}") from exc
             fields = self._thermo_fields()
             self._output_setup(first, last, fields, self._thermo_formats(fields), [])
         except (Epsd3Error, OSError) as exc:
