@@ -267,3 +267,22 @@ def test_warnings_are_one_line(capsys, monkeypatch) -> None:
         warnings.simplefilter("always")
         assert main(["check", "in.any"]) == EXIT_ACCEPT
     assert capsys.readouterr().err == "epsd3: warning: a thing to know\n"
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["demo", "loop", "--eta-r", "inf"], "`--eta-r` must be >= 0 and finite"),  # ran before
+    (["demo", "loop", "--eta-r", "nan"], "`--eta-r` must be >= 0 and finite"),  # ran before
+    (["demo", "loop", "--rmu", "1e308"], "the loop's yield rotation M_max/k_r = 1e+306 / inf "
+                                         "is not a positive finite angle"),
+    (["demo", "loop", "--rmu", "1e-300"], "the loop's yield rotation"),  # ZeroDivisionError
+    (["demo", "loop", "--steps-per-cycle", "100000000"], "more than the 1e+07 torques"),
+    (["demo", "--rmu", "1e-300"], "more than the demo's 1e+07"),  # ran for ever
+    (["demo", "--dt", "1e-300"], "more than the demo's 1e+07"),  # ran for ever
+    (["demo", "--v0", "1e-300"], "within 1.43e-296 steps, too few to measure a stop"),  # 4
+    (["demo", "--v0", "0.001"], "use --dt 1.4e-05 or less, or a larger --v0"),
+])
+def test_demo_refuses_what_it_cannot_show(capsys, argv: list[str], message: str) -> None:
+    assert main([*argv, "--no-plot"]) == EXIT_FILE
+    captured = capsys.readouterr()
+    assert message in captured.err and captured.err.count("\n") == 1
+    assert "simulated" not in captured.out

@@ -9,6 +9,8 @@ The decks' runs are cut to a few steps, so an example costs well under a second.
 
 from __future__ import annotations
 
+import math
+import re
 import subprocess
 import sys
 import textwrap
@@ -19,6 +21,8 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from epsd3.cli import EXIT_FILE, EXIT_INTERNAL, EXIT_STATUSES, main
+from epsd3.errors import InputError
+from epsd3.hysteresis import hysteresis_loop
 
 DECK = (Path(__file__).parent / "data" / "reference" / "roll_plane_base"
         / "in.roll_plane_base").read_text().replace("run 90000", "run 5")
@@ -111,3 +115,17 @@ def test_dev_zero_is_refused_as_too_large() -> None:
     assert "Traceback" not in done.stderr
     assert done.returncode == EXIT_FILE, done.stderr
     assert "/dev/zero" in done.stderr and done.stderr.count("\n") == 1
+
+
+@pytest.mark.parametrize("kwargs, message", [
+    ({"eta_r": math.nan}, "`eta_r` must be >= 0"),  # NaN torques before
+    ({"eta_r": -1.0}, "`eta_r` must be >= 0"),
+    ({"rmu": math.inf}, "`rmu` must be positive and finite"),
+    ({"k_fac": 0.0}, "`k_fac` must be positive and finite"),
+    ({"period": -1.0}, "`period` must be positive and finite"),
+    ({"steps_per_cycle": 10.5}, "must be integers"),  # TypeError before
+    ({"steps_per_cycle": 10**8}, "more than the 1e+07 torques a loop records"),  # 12 GB
+])
+def test_hysteresis_loop_validates_its_arguments(kwargs: dict, message: str) -> None:
+    with pytest.raises(InputError, match=re.escape(message)):
+        hysteresis_loop([0.1], **kwargs)

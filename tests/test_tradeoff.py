@@ -235,6 +235,24 @@ def test_ladder_cannot_end_at_a_critical_step_of_zero() -> None:
                  duration=1e-3)
 
 
+@pytest.mark.parametrize("argv", [["--dt", "1e-300"], ["--ladder", "3", "--dt-min", "1e-300"]])
+def test_cli_refuses_a_ladder_that_would_run_for_years(capsys, argv: list[str]) -> None:
+    """A tiny time step used to start 1e296 steps."""
+    assert main(["tradeoff", str(ROLL), "--no-progress", *argv]) == 2
+    err = capsys.readouterr().err
+    assert "the runs would take 9e+299 time steps in all (the smallest dt, 1e-300 s, needs " \
+           "9e+299), more than 1e+08: give larger time steps" in err
+
+
+def test_plot_of_a_single_run_has_no_empty_legend(tmp_path) -> None:
+    """matplotlib warned "No artists with labels found" (a traceback under -W error)."""
+    pytest.importorskip("matplotlib")
+    result = tradeoff(functools.partial(scenes.rolling_sphere, rmu=0.1), dts=[1e-4],
+                      duration=1e-3, observables="vx")
+    assert result.plot(tmp_path / "one.png")
+    assert (tmp_path / "one.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
 # ----------------------------------------------------------------------------- precision
 #: The keys of a default (float64) row, as they were before the precision option: the
 #: default outputs must not change.

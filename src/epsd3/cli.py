@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import argparse
 import inspect
+import math
 import os
 import sys
 import traceback
@@ -300,6 +301,16 @@ def _on_off(text: str) -> list[bool]:
     return [w == "on" for w in words]
 
 
+#: Most time steps ``epsd3 demo roll`` takes (a tiny --dt or --rmu would run for days), and
+#: the fewest to the analytic stop (fewer cannot resolve it).
+MAX_DEMO_STEPS, MIN_DEMO_STEPS = 10**7, 100
+
+
+def _ratio(value: float, reference: float) -> str:
+    """``value / reference`` to 6 decimals, or ``-`` for a reference of 0."""
+    return f"{value / reference:.6f}" if reference != 0 else "-"
+
+
 #: Time step of ``epsd3 demo roll`` in s; everything else is a default of
 #: :func:`epsd3.scenes.rolling_sphere` (read from its signature, so the two cannot drift).
 ROLL_DT = 1e-4
@@ -312,8 +323,10 @@ def _rolling_sphere_defaults() -> dict:
 
 
 def _demo(args: argparse.Namespace) -> int:
-    if not args.rmu > 0 or not args.k_fac > 0:
-        raise InputError("`--rmu` and `--k-fac` must be positive for the demo")
+    if not (0 < args.rmu < math.inf and 0 < args.k_fac < math.inf):
+        raise InputError("`--rmu` and `--k-fac` must be positive for the demo (and finite)")
+    if args.eta_r is not None and not 0 <= args.eta_r < math.inf:
+        raise InputError("`--eta-r` must be >= 0 and finite")
     if args.which == "loop":
         for name in ("v0", "mu", "dt"):
             if getattr(args, name) is not None:
@@ -333,8 +346,9 @@ def _demo_roll(args: argparse.Namespace) -> int:
     mu = d["mu"] if args.mu is None else args.mu
     eta_r = d["eta_r"] if args.eta_r is None else args.eta_r
     dt = ROLL_DT if args.dt is None else args.dt
-    if not v0 > 0 or not dt > 0 or not mu >= 0 or not eta_r >= 0:
-        raise InputError("`--v0` and `--dt` must be positive, `--mu` and `--eta-r` >= 0")
+    if not (0 < v0 < math.inf and 0 < dt < math.inf and 0 <= mu < math.inf):
+        raise InputError("`--v0` and `--dt` must be positive, `--mu` and `--eta-r` >= 0 (all "
+                         "finite)")
     g = scenes.G
     sim = scenes.rolling_sphere(v0=v0, mu=mu, rmu=args.rmu, eta_r=eta_r,
                                 rolling_stiffness=args.k_fac, dt=dt, g=g)
@@ -345,7 +359,17 @@ def _demo_roll(args: argparse.Namespace) -> int:
     overlap = radius - float(sim.particles.x[2, 0])
     a_est = scenes.deceleration_estimate(args.rmu, g)
     x_est = scenes.stopping_distance_estimate(v0, args.rmu, g)
-    t_est = v0 / a_est
+    t_est = v0 / a_est if a_est > 0 else math.inf  # rmu below ~1e-323: a_est is 0
+    max_time = 2.0 * t_est + 0.05
+    if t_est < MIN_DEMO_STEPS * dt:
+        raise InputError(f"`--v0`, `--dt`: the sphere would stop after {t_est:.3g} s, within "
+                         f"{t_est / dt:.3g} steps, too few to measure a stop (at least "
+                         f"{MIN_DEMO_STEPS}); use --dt {t_est / MIN_DEMO_STEPS:.2g} or less, or "
+                         "a larger --v0")
+    if max_time / dt > MAX_DEMO_STEPS:
+        raise InputError(f"`--dt`, `--v0`, `--rmu`: the sphere would take up to "
+                         f"{max_time / dt:.3g} steps to stop, more than the demo's "
+                         f"{MAX_DEMO_STEPS:g}; use a larger --dt or --rmu, or a smaller --v0")
     print("epsd3 demo: a sphere rolling to rest on a plane "
           "(hertz, tangential history, rolling_friction epsd3)")
     print(f"  R = {radius:g} m, rho = {d['density']:g} kg/m^3, "
@@ -358,7 +382,7 @@ def _demo_roll(args: argparse.Namespace) -> int:
     steps_est = max(1, round(t_est / dt))
     bar = ProgressBar(True, 0, steps_est)  # drawn only when stderr is a terminal
     traj = scenes.run_until_stopped(
-        sim, max_time=2.0 * t_est + 0.05, record_every=10,
+        sim, max_time=max_time, record_every=10,
         progress=lambda t: bar.update(min(round(t / dt), steps_est)))
     bar.update(steps_est, final=True)
     stop = scenes.stopping(traj)
@@ -371,9 +395,9 @@ def _demo_roll(args: argparse.Namespace) -> int:
         print(f"  stopping distance [m]   (still rolling after {traj.t[-1]:g} s)")
     else:
         print(f"  stopping distance [m]   {stop.distance:9.6f}   {x_est:9.6f}  0.7 v0^2/(rmu g)"
-              f"   {stop.distance / x_est:.6f}")
+              f"   {_ratio(stop.distance, x_est)}")
         print(f"  stopping time [s]       {stop.time:9.6f}   {t_est:9.6f}  v0 / a"
-              f"             {stop.time / t_est:.6f}")
+              f"             {_ratio(stop.time, t_est)}")
     if phase is None:
         print("  deceleration            (the rolling torque never reached its cap)")
     else:
@@ -414,7 +438,11 @@ def _demo_loop(args: argparse.Namespace) -> int:
     ratios = np.array([0.5, 1.5, 2.0, 3.0, 5.0])
     k_r, m_max = stiffness_and_cap(rmu=args.rmu, k_fac=args.k_fac, kn=DEMO_KN, fn=DEMO_FN,
                                    radius=DEMO_RADIUS)
-    loop = hysteresis_loop(ratios * (m_max / k_r), rmu=args.rmu, eta_r=args.eta_r,
+    theta_y = m_max / k_r if k_r > 0 else math.inf
+    if not 0 < theta_y < math.inf:
+        raise InputError(f"`--rmu`, `--k-fac`: the loop's yield rotation M_max/k_r = {m_max:g} /"
+                         f" {k_r:g} is not a positive finite angle; use values nearer 1")
+    loop = hysteresis_loop(ratios * theta_y, rmu=args.rmu, eta_r=args.eta_r,
                            k_fac=args.k_fac, kn=DEMO_KN, fn=DEMO_FN, radius=DEMO_RADIUS,
                            period=DEMO_PERIOD, steps_per_cycle=args.steps_per_cycle)
     exact = dissipation_per_cycle(loop.amplitude, loop.k_r, loop.m_max)

@@ -19,6 +19,7 @@ with :math:`k_r = k_{fac} k_n \\mu_r^2 R^2` and :math:`M_{max} = \\mu_r R F_n`
 from __future__ import annotations
 
 import math
+import operator
 from dataclasses import dataclass
 
 import numpy as np
@@ -27,7 +28,12 @@ from numpy.typing import ArrayLike, NDArray
 from epsd3.errors import InputError
 from epsd3.kernels.rolling import ROLLING_INERTIA_FACTOR, epsd3
 
-__all__ = ["HysteresisLoop", "dissipation_per_cycle", "hysteresis_loop", "stiffness_and_cap"]
+__all__ = ["MAX_LOOP_VALUES", "HysteresisLoop", "dissipation_per_cycle", "hysteresis_loop",
+           "stiffness_and_cap"]
+
+#: Most steps times amplitudes one :func:`hysteresis_loop` records (its time, rotation and
+#: torque arrays hold that many floats each: 240 MB at this limit).
+MAX_LOOP_VALUES = 10**7
 
 
 @dataclass(frozen=True)
@@ -136,12 +142,34 @@ def hysteresis_loop(
     Returns
     -------
     HysteresisLoop
+
+    Raises
+    ------
+    InputError
+        For a non-positive or non-finite amplitude, ``rmu``, ``k_fac``, ``kn``, ``radius``,
+        ``mass`` or ``period``, a negative or non-finite ``eta_r`` or ``fn``, fewer than 4
+        steps per cycle or no cycle, or more than :data:`MAX_LOOP_VALUES` steps times
+        amplitudes.
     """
     theta0 = np.atleast_1d(np.asarray(amplitude, dtype=np.float64))
     if theta0.ndim != 1 or not np.all(np.isfinite(theta0) & (theta0 > 0)):
         raise InputError("`amplitude` must be a 1-D array of positive finite rotations in rad")
+    for name, value in (("rmu", rmu), ("k_fac", k_fac), ("kn", kn), ("radius", radius),
+                        ("mass", mass), ("period", period)):
+        if not 0 < value < math.inf:
+            raise InputError(f"`{name}` must be positive and finite, got {value!r}")
+    if not (0 <= eta_r < math.inf and math.isfinite(fn)):
+        raise InputError(f"`eta_r` must be >= 0 and `fn` finite, got {eta_r!r} and {fn!r}")
+    try:
+        steps_per_cycle, cycles = operator.index(steps_per_cycle), operator.index(cycles)
+    except TypeError:
+        raise InputError("`steps_per_cycle` and `cycles` must be integers") from None
     if steps_per_cycle < 4 or cycles < 1:
         raise InputError("`steps_per_cycle` must be >= 4 and `cycles` >= 1")
+    if steps_per_cycle * cycles * theta0.size > MAX_LOOP_VALUES:
+        raise InputError(f"{steps_per_cycle} steps per cycle x {cycles} cycles x "
+                         f"{theta0.size} amplitudes are more than the {MAX_LOOP_VALUES:g} "
+                         "torques a loop records (3 arrays of that many floats)")
     k = theta0.size
     dt = period / steps_per_cycle
     n = steps_per_cycle * cycles

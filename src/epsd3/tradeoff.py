@@ -76,6 +76,7 @@ from epsd3.walls import PlaneWall
 
 __all__ = [
     "DUMP_COLUMNS",
+    "MAX_TRADEOFF_STEPS",
     "PRECISIONS",
     "Config",
     "Observable",
@@ -104,6 +105,9 @@ _OUTPUT = ("dump", "dump_modify", "undump")
 _TOP = 25  # atoms averaged for the bed height (tests/test_pile.py)
 #: The precisions of the contact laws a ladder can run, float64 (LIGGGHTS') first.
 PRECISIONS = ("float64", "float32")
+#: Most time steps a whole :func:`tradeoff` may take, all runs together (checked before the
+#: first run: a tiny time step would otherwise run for years).
+MAX_TRADEOFF_STEPS = 10**8
 #: One configuration of a ladder: ``(k_fac, rolling, precision)``; None is the scene's own.
 Config = tuple[float | None, bool | None, str]
 
@@ -786,7 +790,11 @@ class Tradeoff:
         ax.set_title("epsd3 tradeoff: error against cost (labels: dt / critical dt)",
                      fontsize=10)
         ax.grid(True, which="both", alpha=0.3)
-        ax.legend(fontsize=8)
+        if ax.get_legend_handles_labels()[0]:
+            ax.legend(fontsize=8)
+        else:  # one run per configuration and no analytic value: no error to show
+            ax.text(0.5, 0.5, "no errors to plot: add time steps or an observable with an "
+                    "analytic value", transform=ax.transAxes, ha="center", fontsize=9)
         fig.tight_layout()
         fig.savefig(path, dpi=120)
         plt.close(fig)
@@ -985,6 +993,10 @@ def tradeoff(
     # the precisions of one time step back to back (the same machine load for both)
     plans = [((k, r, p), dt) for k, r in pairs for dt in dts for p in precs]
     total = sum(_steps(commands, dt, duration) for _, dt in plans)
+    if total > MAX_TRADEOFF_STEPS:
+        raise InputError(f"the runs would take {total:.3g} time steps in all (the smallest dt, "
+                         f"{min(dts):g} s, needs {_steps(commands, min(dts), duration):.3g}), "
+                         f"more than {MAX_TRADEOFF_STEPS:g}: give larger time steps")
     bar = ProgressBar(progress, 0, total) if progress else None
     runs = []
     done = 0
