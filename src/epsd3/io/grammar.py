@@ -1556,3 +1556,158 @@ def _fix_insert(cmd: Command, dimension: int) -> bool:
         raise _fix_error(cmd, "expecting keyword 'seed'")
     _seed(cmd, args[4])
     return False  # the insertion keywords are not modelled here
+
+
+# ---------------------------------------------------------------------- atoms and groups
+#: ``set`` keywords judged here (one numeric value each), and the others LIGGGHTS knows.
+_SET_REAL = frozenset({"x", "y", "z", "vx", "vy", "vz", "omegax", "omegay", "omegaz", "mass",
+                       "diameter", "density"})
+_SET_OTHER = frozenset({
+    "type/fraction", "mol", "inertiax", "inertiay", "inertiaz", "charge", "shape", "blockiness",
+    "roundness", "aspect_ratio", "length", "dipole", "dipole/random", "quat", "quat_direct",
+    "quat/random", "theta", "angmom", "volume", "image", "bond", "angle", "dihedral", "improper",
+    "meso_e", "meso_cv", "meso_rho", "smd/mass/density", "smd/contact/radius", "add", "until",
+    "sphkernel",
+})
+
+
+@_judges("", "set")
+def _set(cmd: Command, dimension: int) -> bool:
+    """``set atom|mol|type|group|region ID keyword value ...``.
+
+    ``type``, positions, velocities, spins, ``mass``, ``diameter`` (>= 0) and ``density``
+    (> 0) are judged; a ``v_`` value or any other keyword gives False.
+    """
+    illegal = "Illegal set command"
+    args = cmd.args
+    _at_least(cmd, 3, illegal)
+    _word(cmd, frozenset({"atom", "mol", "type", "group", "region"}), args[0], illegal)
+    judged = True
+    i = 2
+    while i < len(args):
+        key = args[i]
+        if key in _SET_OTHER or key.startswith(("i_", "d_", "property/atom")):
+            return False
+        if key != "type" and key not in _SET_REAL:
+            raise refusal(cmd, illegal)
+        _at_least(cmd, i + 2, illegal)
+        value = args[i + 1]
+        if value.startswith("v_"):
+            judged = False
+        elif key == "type":
+            _int(cmd, value)
+        else:
+            number = _float(cmd, value)
+            if key == "diameter" and number < 0.0:
+                raise refusal(cmd, "Invalid diameter in set command")
+            if key == "density" and number <= 0.0:
+                raise refusal(cmd, "Invalid density in set command")
+        i += 2
+    return judged
+
+
+_GROUP_CONDITIONS = frozenset({"<", ">", "<=", ">=", "<>"})
+
+
+@_judges("", "group")
+def _group(cmd: Command, dimension: int) -> bool:
+    """``group ID region|type|molecule|id|variable|subtract|union|intersect|delete|
+    initialize ...`` (``Group::assign``); the IDs it names are state."""
+    illegal = "Illegal group command"
+    args = cmd.args
+    _at_least(cmd, 2, illegal)
+    style = args[1]
+    if style == "delete":
+        return True
+    if style == "region":
+        _exact(cmd, ("s",), illegal, first=2)
+    elif style in ("type", "molecule", "id"):
+        _at_least(cmd, 3, illegal)
+        if len(args) > 3 and args[2] in _GROUP_CONDITIONS:
+            _int(cmd, args[3])
+            if len(args) != (5 if args[2] == "<>" else 4):
+                raise refusal(cmd, illegal)
+            if args[2] == "<>":
+                _int(cmd, args[4])
+        # otherwise a list of values and ranges a:b[:c], read with atoi: anything goes
+    elif style in ("subtract", "intersect"):
+        _at_least(cmd, 4, illegal)
+    elif style == "union":
+        _at_least(cmd, 3, illegal)
+    elif style == "initialize":
+        _exact(cmd, (), illegal, first=2)
+    elif style != "variable":
+        raise refusal(cmd, illegal)
+    return True
+
+
+_VELOCITY_OPTIONS: dict[str, tuple[_Word, ...]] = {
+    "dist": (frozenset({"uniform", "gaussian"}),), "sum": (_YES_NO,), "mom": (_YES_NO,),
+    "rot": (_YES_NO,), "loop": (frozenset({"all", "local", "geom"}),), "rigid": ("s",),
+    "units": (frozenset({"box", "lattice"}),),
+}
+
+
+@_judges("", "velocity")
+def _velocity(cmd: Command, dimension: int) -> bool:
+    """``velocity group set vx vy vz [options]`` or ``velocity group zero linear|angular``.
+
+    3.8.0 has no ``create``; ``setAngular``, ``ramp`` and ``zero angularIndividual`` are not
+    modelled (False).
+    """
+    illegal = "Illegal velocity command"
+    args = cmd.args
+    _at_least(cmd, 2, illegal)
+    style = args[1]
+    first = {"set": 5, "setAngular": 5, "ramp": 8, "zero": 3}.get(style)
+    if first is None:
+        raise refusal(cmd, illegal)
+    if first > len(args):
+        raise refusal(cmd, illegal)  # options() is called with a negative count
+    _options(cmd, first, _VELOCITY_OPTIONS, illegal)
+    if style == "zero":
+        if args[2] not in ("linear", "angular", "angularIndividual"):
+            raise refusal(cmd, illegal)
+        return args[2] != "angularIndividual"
+    if style != "set":
+        return False
+    for word in args[2:5]:
+        if word != "NULL":
+            _float_or_variable(cmd, word)
+    if dimension == 2 and args[4].startswith("v_"):
+        raise refusal(cmd, "Cannot set variable z velocity for 2d simulation")
+    if dimension == 2 and args[4] != "NULL" and _float(cmd, args[4]) != 0.0:
+        raise refusal(cmd, "Cannot set non-zero z velocity for 2d simulation")
+    return True
+
+
+@_judges("", "displace_atoms")
+def _displace_atoms(cmd: Command, dimension: int) -> bool:
+    """``displace_atoms group move dx dy dz [units box|lattice]``; ramp, random, rotate: False."""
+    illegal = "Illegal displace_atoms command"
+    args = cmd.args
+    _at_least(cmd, 2, illegal)
+    first = {"move": 5, "ramp": 8, "random": 6, "rotate": 9}.get(args[1])
+    if first is None or first > len(args):
+        raise refusal(cmd, illegal)
+    _options(cmd, first, {"units": (frozenset({"box", "lattice"}),)}, illegal)
+    if args[1] != "move":
+        return False
+    for word in args[2:5]:
+        _float(cmd, word)
+    return True
+
+
+@_judges("", "delete_atoms")
+def _delete_atoms(cmd: Command, dimension: int) -> bool:
+    """``delete_atoms group|region ID [compress yes|no] [mol yes|no]``; overlap, porosity: False."""
+    illegal = "Illegal delete_atoms command"
+    args = cmd.args
+    _at_least(cmd, 1, illegal)
+    if args[0] in ("overlap", "porosity"):
+        return False
+    if args[0] not in ("group", "region"):
+        raise refusal(cmd, illegal)
+    _at_least(cmd, 2, illegal)
+    _options(cmd, 2, {"compress": (_YES_NO,), "mol": (_YES_NO,)}, illegal)
+    return True
