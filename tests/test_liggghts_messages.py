@@ -1,0 +1,320 @@
+"""The LIGGGHTS error texts that ``epsd3 run`` reproduces are a contract: one deck per text.
+
+For every ``cmd.error("...")`` text of ``src/epsd3/io/script.py`` that is LIGGGHTS 3.8.0's own
+(found verbatim in its source), :data:`CASES` has a minimal deck that triggers it. Three
+checks per case:
+
+* :func:`epsd3.io.script.run_script` raises an epsd3 error whose message contains the text
+  (it may carry a ``file:line:`` prefix and the command after it);
+* the text equals the ``ERROR`` line LIGGGHTS printed for the same deck, recorded in
+  ``tests/data/messages.json`` (``python tests/test_liggghts_messages.py --regenerate``);
+* with ``liggghts`` on PATH (marker ``liggghts``), the binary's ``ERROR`` line today.
+
+A LIGGGHTS ``ERROR`` line reads ``ERROR: TEXT (../file.cpp:N)`` or
+``ERROR on proc 0: TEXT (../file.cpp:N)``; :func:`liggghts_error` keeps ``TEXT``.
+"""
+
+from __future__ import annotations
+
+import io
+import json
+import re
+import shutil
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+import pytest
+
+from epsd3.errors import Epsd3Error
+from epsd3.io.script import run_script
+
+LIGGGHTS = shutil.which("liggghts")
+#: ``error->one`` aborts before stdout is flushed to a pipe: its ERROR line needs this.
+UNBUFFERED = ["stdbuf", "-o0"] if shutil.which("stdbuf") else []
+RECORDED = Path(__file__).parent / "data" / "messages.json"
+#: LIGGGHTS-PUBLIC 3.8.0 sources (git), read by ``--regenerate`` only.
+MIRROR = Path("/work/.mirror/CFDEMproject+LIGGGHTS-PUBLIC/repo")
+
+#: The commands before the box.
+HEAD = """atom_style granular
+atom_modify map array
+boundary f f f
+newton off
+communicate single vel yes
+units si
+"""
+def box(ntypes: int = 1) -> str:
+    """:data:`HEAD` and a box of ``ntypes`` atom types."""
+    return HEAD + ("region domain block -0.1 0.1 -0.1 0.1 -0.1 0.1 units box\n"
+                   f"create_box {ntypes} domain\n")
+
+
+def pair(ntypes: int = 1) -> str:
+    """A box, its properties and the granular pair style (no ``pair_coeff`` yet)."""
+    per_type = " ".join(["1e7"] * ntypes), " ".join(["0.3"] * ntypes)
+
+    def matrix(v: str) -> str:
+        return f"{ntypes} " + " ".join([v] * ntypes * ntypes)
+
+    return box(ntypes) + f"""neighbor 0.002 bin
+neigh_modify delay 0
+fix m1 all property/global youngsModulus peratomtype {per_type[0]}
+fix m2 all property/global poissonsRatio peratomtype {per_type[1]}
+fix m3 all property/global coefficientRestitution peratomtypepair {matrix("0.5")}
+fix m4 all property/global coefficientFriction peratomtypepair {matrix("0.5")}
+fix m5 all property/global coefficientRollingFriction peratomtypepair {matrix("0.1")}
+fix m6 all property/global coefficientRollingViscousDamping peratomtypepair {matrix("0.3")}
+fix m7 all property/global rollingStiffness scalar 2.25
+pair_style gran model hertz tangential history rolling_friction epsd3
+"""
+
+
+def atom(atom_type: int = 1, ntypes: int = 1) -> str:
+    """One sphere of ``atom_type`` in that box, integrated: a deck that runs."""
+    return pair(ntypes) + f"""pair_coeff * *
+timestep 1e-5
+create_atoms {atom_type} single 0.0 0.0 0.0 units box
+set atom 1 diameter 0.01 density 2500
+fix integr all nve/sphere
+"""
+
+
+BOX, PAIR, ATOM = box(), pair(), atom()
+
+#: 2D box (periodic z, as LIGGGHTS requires).
+TWO_D = """atom_style granular
+atom_modify map array
+dimension 2
+boundary f f p
+newton off
+communicate single vel yes
+units si
+region domain block -0.1 0.1 -0.1 0.1 -0.01 0.01 units box
+create_box 1 domain
+"""
+
+#: Message -> deck. Only texts found verbatim in the LIGGGHTS-PUBLIC 3.8.0 source.
+CASES: dict[str, str] = {
+    # before the box
+    "Illegal units command": HEAD + "units si si\n",
+    "Illegal dimension command": "dimension 4\n",
+    "Illegal boundary command": "boundary f f\n",
+    "Both sides of boundary must be periodic": "boundary pf f f\n",
+    "Illegal newton command": "newton maybe\n",
+    "Illegal communicate command": "communicate\n",
+    "Illegal atom_modify command": "atom_modify map\n",
+    "Illegal region command": "region r1\n",
+    "Illegal region block command": "region r1 block 1 0 0 1 0 1 units box\n",
+    "Reuse of region ID": ("region r1 block 0 1 0 1 0 1 units box\n"
+                           "region r1 block 0 1 0 1 0 1 units box\n"),
+    "Cannot use region INF or EDGE when box does not exist":
+        "region r1 block INF 1 0 1 0 1 units box\n",
+    "Illegal create_box command": HEAD + "create_box\n",
+    "Create_box region ID does not exist": HEAD + "create_box 1 nosuch\n",
+    "Create_box region does not support a bounding box":
+        HEAD + "region out block 0 1 0 1 0 1 side out units box\ncreate_box 1 out\n",
+    "Cannot run 2d simulation with nonperiodic Z dimension":
+        "atom_style granular\ndimension 2\nboundary f f f\n"
+        "region domain block 0 1 0 1 -0.1 0.1 units box\ncreate_box 1 domain\n",
+    "Illegal lattice command": "lattice sc\n",
+    "Lattice style incompatible with simulation dimension": "dimension 2\nlattice sc 0.01\n",
+    "Lattice spacings are invalid": "lattice sc 0.01 spacing 0 1 1\n",
+    "Lattice orient vectors are not orthogonal": "lattice sc 0.01 orient x 1 1 0\n",
+    "Lattice orient vectors are not right-handed":
+        "lattice sc 0.01 orient x 0 1 0 orient y 1 0 0\n",
+    "Lattice settings are not compatible with 2d simulation":
+        "dimension 2\nlattice sq 0.01 origin 0 0 0.5\n",
+    # after the box
+    "Cannot create_box after simulation box is defined": BOX + "create_box 1 domain\n",
+    "Units command after simulation box is defined": BOX + "units si\n",
+    "Dimension command after simulation box is defined": BOX + "dimension 3\n",
+    "Atom_style command after simulation box is defined": BOX + "atom_style granular\n",
+    "Boundary command after simulation box is defined": BOX + "boundary f f f\n",
+    "Cannot read_data after simulation box is defined": BOX + "read_data data.none\n",
+    "Illegal create_atoms command": BOX + "create_atoms 1\n",
+    "Invalid atom type in create_atoms command": BOX + "create_atoms 2 single 0 0 0 units box\n",
+    "Create_atoms region ID does not exist": BOX + "lattice sc 0.01\ncreate_atoms 1 region no\n",
+    "Invalid basis setting in create_atoms command":
+        BOX + "lattice sc 0.01\ncreate_atoms 1 box basis 2 1\n",
+    "Cannot create atoms with undefined lattice": BOX + "create_atoms 1 box\n",
+    "Set command with no atoms existing": BOX + "set atom 1 diameter 0.01\n",
+    "Illegal set command": ATOM + "set atom 1 diameter\n",
+    "Could not find set group ID": ATOM + "set group nosuch diameter 0.01\n",
+    "Set region ID does not exist": ATOM + "set region nosuch diameter 0.01\n",
+    "Invalid diameter in set command": ATOM + "set atom 1 diameter -1\n",
+    "Invalid density in set command": ATOM + "set atom 1 density 0\n",
+    "Invalid mass in set command": ATOM + "set atom 1 mass 0\n",
+    "Invalid value in set command": ATOM + "set atom 1 type 5\n",
+    "Variable name for set command does not exist": ATOM + "set atom 1 diameter v_nosuch\n",
+    "Variable for set command is invalid style":
+        ATOM + "variable d equal 0.01\nset atom 1 diameter v_d\n",
+    "Illegal group command": ATOM + "group g1\n",
+    "Could not find group delete group ID": ATOM + "group nosuch delete\n",
+    "Cannot delete group all": ATOM + "group all delete\n",
+    "Too many groups": ATOM + "".join(f"group g{k} id 1\n" for k in range(32)),
+    "Group region ID does not exist": ATOM + "group g1 region nosuch\n",
+    "Variable name for group does not exist": ATOM + "group g1 variable nosuch\n",
+    "Variable for group is invalid style": ATOM + "variable e equal 1\ngroup g1 variable e\n",
+    "Atom types must start from 1 for granular simulations": atom(2, ntypes=2) + "run 1\n",
+    "Pair_coeff command before pair_style is defined": BOX + "pair_coeff * *\n",
+    "All pair coeffs are not set": PAIR + "timestep 1e-5\nrun 1\n",
+    "Pair granular with shear history requires newton pair off":
+        PAIR.replace("newton off", "newton on") + "pair_coeff * *\ntimestep 1e-5\nrun 1\n",
+    "Illegal fix command": ATOM + "fix f1 all\n",
+    "Replacing a fix, but new style != old style":
+        ATOM + "fix integr all gravity 9.81 vector 0 0 -1\n",
+    "Illegal fix addforce command": ATOM + "fix a all addforce 1 0\n",
+    "Cannot use fix enforce2d with 3d simulation": ATOM + "fix e all enforce2d\nrun 1\n",
+    "Illegal fix enforce2d command": TWO_D + "fix e all enforce2d extra\n",
+    "Illegal unfix command": ATOM + "unfix\n",
+    "Could not find fix ID to delete": ATOM + "unfix nosuch\n",
+    "Illegal timestep command": BOX + "timestep\n",
+    "Illegal neighbor command": BOX + "neighbor 0.001\n",
+    "Illegal neigh_modify command": BOX + "neigh_modify delay\n",
+    "Illegal compute command": ATOM + "compute c1 all\n",
+    "Reuse of compute ID": ATOM + "compute c1 all erotate/sphere\ncompute c1 all erotate/sphere\n",
+    "Illegal compute reduce command": ATOM + "compute r all reduce sum\n",
+    "Compute ID for compute reduce does not exist":
+        ATOM + "compute r all reduce sum c_nosuch\nthermo_style custom step c_r\nrun 1\n",
+    "Compute reduce variable is not atom-style variable":
+        ATOM + "variable e equal 1\ncompute r all reduce sum v_e\n"
+               "thermo_style custom step c_r\nrun 1\n",
+    "Could not find compute ID to delete": ATOM + "uncompute nosuch\n",
+    "Illegal thermo command": ATOM + "thermo\n",
+    "Illegal thermo_style command": ATOM + "thermo_style\n",
+    "Illegal thermo_modify command": ATOM + "thermo_modify\n",
+    "Could not find thermo custom compute ID": ATOM + "thermo_style custom step c_nosuch\nrun 1\n",
+    "Thermo compute does not compute scalar":
+        ATOM + "compute c1 all contact/atom\nthermo_style custom step c_c1\nrun 1\n",
+    "Illegal dump command": ATOM + "dump d all custom\n",
+    "Reuse of dump ID": ATOM + "dump d all custom 1 dump.a id\ndump d all custom 1 dump.b id\n",
+    "Illegal dump_modify command": ATOM + "dump d all custom 1 dump.a id\ndump_modify d\n",
+    "Could not find undump ID": ATOM + "undump nosuch\n",
+    "Could not find dump custom compute ID": ATOM + "dump d all custom 1 dump.a id c_nosuch\n",
+    "Could not find dump custom variable name":
+        ATOM + "dump d all custom 1 dump.a id v_nosuch\nrun 1\n",
+    "Dump custom variable is not atom-style variable":
+        ATOM + "variable e equal 1\ndump d all custom 1 dump.a id v_e\nrun 1\n",
+    "Could not find dump local compute ID": ATOM + "dump d all local 1 dump.a c_nosuch\nrun 1\n",
+    "Dump local compute does not compute local info":
+        ATOM + "compute c1 all contact/atom\ndump d all local 1 dump.a c_c1\nrun 1\n",
+    "Dump local compute does not calculate local vector":
+        ATOM + "compute p all pair/gran/local pos\ndump d all local 1 dump.a c_p\nrun 1\n",
+    "Dump local compute vector is accessed out-of-range":
+        ATOM + "compute p all pair/gran/local pos\ndump d all local 1 dump.a c_p[99]\nrun 1\n",
+    "Illegal run command": ATOM + "run\n",
+    "Invalid run command N value": ATOM + "run -1\n",
+}
+
+
+def liggghts_error(stdout: str) -> str | None:
+    """The text of the first ``ERROR`` line of a LIGGGHTS run, without the source location."""
+    for line in stdout.splitlines():
+        match = re.match(r"ERROR(?: on proc \d+)?: (.*?)(?: \([^()]*:\d+\))?$", line.strip())
+        if match:
+            return match.group(1)
+    return None
+
+
+def run_liggghts(deck: str) -> str | None:
+    """The ``ERROR`` text LIGGGHTS prints for ``deck`` (None if it ran without one)."""
+    with tempfile.TemporaryDirectory() as tmp:
+        (Path(tmp) / "in.deck").write_text(deck)
+        done = subprocess.run([*UNBUFFERED, LIGGGHTS, "-in", "in.deck", "-log", "none",
+                               "-echo", "none"],
+                              cwd=tmp, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                              timeout=60)
+    return liggghts_error(done.stdout.decode("latin-1"))  # it may print garbage bytes
+
+
+def epsd3_error(deck: str, tmp_path: Path) -> str:
+    """The message of the epsd3 error that ``epsd3 run`` raises for ``deck``."""
+    path = tmp_path / "in.deck"
+    path.write_text(deck)
+    with pytest.raises(Epsd3Error) as info:
+        run_script(path, log=io.StringIO())
+    return str(info.value)
+
+
+def recorded() -> dict:
+    return json.loads(RECORDED.read_text())
+
+
+def runner_texts() -> set[str]:
+    """The constant texts of ``cmd.error("...")`` in ``src/epsd3/io/script.py``."""
+    source = (Path(__file__).parents[1] / "src" / "epsd3" / "io" / "script.py").read_text()
+    return set(re.findall(r'cmd\.error\("([^"{}]*)"\)', source))
+
+
+def test_every_liggghts_text_of_the_runner_has_a_case() -> None:
+    """Each text of the runner is classified, and each of LIGGGHTS' own has a case.
+
+    The classification (found verbatim in the LIGGGHTS source or not) is made by
+    ``--regenerate``; a new text fails here until it is regenerated.
+    """
+    data = recorded()
+    texts = runner_texts()
+    unknown = sorted(texts - set(data["liggghts_texts"]) - set(data["epsd3_texts"]))
+    assert not unknown, f"new texts, run --regenerate to classify them: {unknown}"
+    missing = sorted(t for t in texts & set(data["liggghts_texts"]) if t not in CASES)
+    assert not missing, f"LIGGGHTS texts without a case: {missing}"
+
+
+@pytest.mark.parametrize("message", sorted(CASES))
+def test_recorded_liggghts_error_is_the_text(message: str) -> None:
+    assert recorded()["cases"][message] == {"deck": CASES[message], "liggghts": message}
+
+
+#: Texts whose LIGGGHTS deck epsd3 does not refuse with them yet (strict xfail: fix, then drop).
+KNOWN = {
+    "Create_box region does not support a bounding box":
+        "io/script.py says a side-out region is unsupported; LIGGGHTS refuses it with this text",
+}
+
+
+@pytest.mark.parametrize("message", [
+    pytest.param(m, marks=pytest.mark.xfail(strict=True, reason=KNOWN[m])) if m in KNOWN else m
+    for m in sorted(CASES)])
+def test_epsd3_run_raises_the_liggghts_text(message: str, tmp_path: Path) -> None:
+    got = epsd3_error(CASES[message], tmp_path)
+    assert message in got, f"expected LIGGGHTS' {message!r}, got {got!r}"
+
+
+@pytest.mark.liggghts
+@pytest.mark.skipif(LIGGGHTS is None, reason="liggghts is not on PATH")
+@pytest.mark.parametrize("message", sorted(CASES))
+def test_liggghts_prints_the_text(message: str) -> None:
+    assert run_liggghts(CASES[message]) == message
+
+
+def in_liggghts_source(text: str) -> bool:
+    """True when ``"text"`` occurs in the LIGGGHTS-PUBLIC 3.8.0 source of :data:`MIRROR`."""
+    done = subprocess.run(["git", "-C", str(MIRROR), "grep", "-q", "-F", f'"{text}"', "HEAD",
+                           "--", "src"], capture_output=True)
+    return done.returncode == 0
+
+
+def regenerate() -> None:
+    """Run every deck with LIGGGHTS; store its ERROR texts and the runner's texts by origin."""
+    if LIGGGHTS is None or not MIRROR.is_dir():
+        raise SystemExit(f"needs liggghts on PATH and its source in {MIRROR}")
+    texts = runner_texts()
+    ours = sorted(t for t in texts if in_liggghts_source(t))
+    cases = {m: {"deck": deck, "liggghts": run_liggghts(deck)} for m, deck in CASES.items()}
+    for m, case in cases.items():
+        if case["liggghts"] != m:
+            print(f"differs: {m!r}: LIGGGHTS printed {case['liggghts']!r}")
+    for m in sorted(set(ours) - set(CASES)):
+        print(f"no case yet: {m!r}")
+    RECORDED.write_text(json.dumps({"liggghts_texts": ours,
+                                    "epsd3_texts": sorted(texts - set(ours)),
+                                    "cases": cases}, indent=1) + "\n")
+    print(f"{len(cases)} cases written to {RECORDED}")
+
+
+if __name__ == "__main__":
+    if sys.argv[1:] != ["--regenerate"]:
+        raise SystemExit("usage: python tests/test_liggghts_messages.py --regenerate")
+    regenerate()
