@@ -24,6 +24,7 @@ first one as LIGGGHTS does, with the resolved tables per type pair.
 from __future__ import annotations
 
 import io
+import itertools
 import os
 import warnings
 from collections.abc import Callable
@@ -37,6 +38,7 @@ from epsd3.errors import CannotTell, Epsd3Error, LiggghtsRefusal, ParseError, Un
 from epsd3.io import grammar
 from epsd3.io.frontend import Frontend
 from epsd3.io.liggghts import (
+    MAX_ATOM_TYPES,
     Command,
     ContactModel,
     WallGran,
@@ -145,16 +147,30 @@ class PairTables:
     #: Most type-pair rows :meth:`render` prints.
     MAX_ROWS = 100
 
-    def pairs(self) -> list[tuple[int, int]]:
-        """Type pairs (a, b), a <= b, plus (b, a) where some table is not symmetric."""
-        upper = np.triu_indices(self.ntypes)
-        out = list(zip((upper[0] + 1).tolist(), (upper[1] + 1).tolist(), strict=True))
+    def pairs(self, limit: int | None = None) -> list[tuple[int, int]]:
+        """Type pairs (a, b), a <= b, plus (b, a) where some table is not symmetric.
+
+        ``limit`` keeps the first ``limit`` of them (the count is :meth:`n_pairs`).
+        """
+        n = self.ntypes
+        stop = n * (n + 1) // 2 if limit is None else limit
+        out = list(itertools.islice(
+            ((a, b) for a in range(1, n + 1) for b in range(a, n + 1)), stop))
+        if limit is None or len(out) < limit:
+            a, b = np.nonzero(self._asymmetric())
+            out += list(zip((b + 1).tolist(), (a + 1).tolist(), strict=True))
+        return out[:limit]
+
+    def n_pairs(self) -> int:
+        """How many rows :meth:`pairs` has."""
+        return self.ntypes * (self.ntypes + 1) // 2 + int(self._asymmetric().sum())
+
+    def _asymmetric(self) -> np.ndarray:
         asym = np.zeros((self.ntypes, self.ntypes), bool)
         for t in self._tables():
             if t is not None:
                 asym |= np.triu(t != t.T, 1)
-        a, b = np.nonzero(asym)
-        return out + list(zip((b + 1).tolist(), (a + 1).tolist(), strict=True))
+        return asym
 
     def _tables(self) -> list[np.ndarray | None]:
         return [getattr(self, c) for c in self._COLUMNS]
@@ -164,16 +180,16 @@ class PairTables:
         modulus = {"si": " [Pa]", "cgs": " [Ba]"}.get(units, "")
         heads = ["pair", "rmu", "eta_r", "mu", "e", f"Y*{modulus}", f"G*{modulus}", "beta"]
         rows = [heads]
-        pairs = self.pairs()
-        for a, b in pairs[:self.MAX_ROWS]:
+        total = self.n_pairs()
+        for a, b in self.pairs(self.MAX_ROWS):
             rows.append([f"{a}-{b}"] + [
                 "-" if t is None else f"{t[a - 1, b - 1]:.6g}" for t in self._tables()
             ])
         widths = [max(len(r[k]) for r in rows) for k in range(len(heads))]
         lines = ["  ".join(c.ljust(w) for c, w in zip(r, widths, strict=True)).rstrip()
                  for r in rows]
-        if len(pairs) > self.MAX_ROWS:
-            lines.append(f"... and {len(pairs) - self.MAX_ROWS} more type pairs (use the "
+        if total > self.MAX_ROWS:
+            lines.append(f"... and {total - self.MAX_ROWS} more type pairs (use the "
                          "Python API, CheckReport.tables, for all of them)")
         k = "-" if self.k_fac is None else f"{self.k_fac:.6g} (from {self.k_fac_name})"
         return "\n".join([f"epsd3 stiffness prefactor k_fac: {k}", *lines])
@@ -371,8 +387,10 @@ class _Session:
     # ------------------------------------------------------------------ backend
     def command(self, cmd: Command) -> None:
         """Judge one command (the front end's call)."""
+        judged = True
         try:
-            if not grammar.check_syntax(cmd, self.runner.dimension):
+            judged = grammar.check_syntax(cmd, self.runner.dimension)
+            if not judged:
                 self._cannot(f"{_at(cmd)}: the arguments of `{_head(cmd)}` are not "
                              "modelled by epsd3")
         except LiggghtsRefusal as exc:
@@ -392,8 +410,11 @@ class _Session:
             self.following = False
             self._cannot(_where(exc))
         except ParseError as exc:
-            self.state_refusal = _problem(exc, self.path)
             self.following = False
+            if judged:
+                self.state_refusal = _problem(exc, self.path)
+            else:  # the runner's reading of words the grammar does not model: not certain
+                self._cannot(_where(exc))
         except Exception as exc:  # a bug of epsd3 must not become a verdict
             self.following = False
             self._cannot(f"{_at(cmd)}: epsd3 failed to follow `{_head(cmd)}` "
@@ -551,6 +572,9 @@ class _Checker:
         if n < 1:
             self.refuse(cmd, "Illegal create_box command", "create_box N region-ID, N >= 1")
             return
+        if n > MAX_ATOM_TYPES:
+            raise CannotTell(f"{cmd.path or '<script>'}:{cmd.line}: {n} atom types: epsd3 "
+                             f"follows at most {MAX_ATOM_TYPES}")
         self.registry = PropertyRegistry(n, self.units, self.soft, self.hard)
         if not self.units_given:
             self.warn(cmd.line, "no units command before create_box: LAMMPS uses units lj, so "

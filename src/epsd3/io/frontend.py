@@ -53,7 +53,7 @@ __all__ = [
 ]
 
 #: Most commands one script may execute (loops included) before epsd3 stops following it.
-MAX_COMMANDS = 200_000
+MAX_COMMANDS = 100_000
 #: Deepest nesting of ``include`` files.
 MAX_INCLUDE_DEPTH = 64
 #: Commands that the front end runs itself (``Input::execute_command``' first group).

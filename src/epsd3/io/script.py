@@ -222,6 +222,8 @@ def run_script(path: str | os.PathLike[str], *, progress: bool = False,
                           precision=precision)
     try:
         runner.frontend.run_file(script, name=os.fspath(path))
+    except CannotTell as exc:  # what check calls "cannot tell" is outside what run does
+        raise UnsupportedError(str(exc)) from None
     finally:
         runner.close()
     return runner.result(script)
