@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import io
 import re
 import subprocess
 import sys
@@ -151,7 +152,9 @@ def _boom(exc: BaseException):
 
 @pytest.mark.parametrize("exc, status, text", [
     (KeyboardInterrupt(), EXIT_INTERRUPTED, "epsd3: interrupted\n"),
-    (MemoryError(), EXIT_FILE, "epsd3: error: too large: "),
+    (MemoryError(), EXIT_FILE, "epsd3: error: too large: not enough memory (MemoryError); "),
+    (MemoryError("Unable to allocate 12.0 GiB"), EXIT_FILE,
+     "epsd3: error: too large: not enough memory (Unable to allocate 12.0 GiB); make the "),
     (ZeroDivisionError("float division by zero"), EXIT_INTERNAL,
      "epsd3: internal error: ZeroDivisionError: float division by zero. This is a bug"),
     (PermissionError(13, "Permission denied", "in.locked"), EXIT_FILE,
@@ -286,3 +289,16 @@ def test_demo_refuses_what_it_cannot_show(capsys, argv: list[str], message: str)
     captured = capsys.readouterr()
     assert message in captured.err and captured.err.count("\n") == 1
     assert "simulated" not in captured.out
+
+
+def test_output_on_an_ascii_terminal_escapes_what_it_cannot_encode(tmp_path, monkeypatch) -> None:
+    """A Latin-1 byte of the script echoed in a message: UnicodeEncodeError (status 4) before."""
+    out = io.TextIOWrapper(io.BytesIO(), encoding="ascii")
+    err = io.TextIOWrapper(io.BytesIO(), encoding="ascii")
+    monkeypatch.setattr(sys, "stdout", out)
+    monkeypatch.setattr(sys, "stderr", err)
+    (tmp_path / "in.bad").write_bytes(b"units si\nfrobnicate caf\xe9\n")
+    assert main(["run", str(tmp_path / "in.bad")]) == EXIT_REFUSE
+    err.flush()
+    text = err.buffer.getvalue().decode("ascii")
+    assert "in.bad:2: Unknown command: frobnicate" in text and "caf\\xe9" in text

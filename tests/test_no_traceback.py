@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 import re
+import signal
 import subprocess
 import sys
 import textwrap
@@ -20,7 +21,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from epsd3.cli import EXIT_FILE, EXIT_INTERNAL, EXIT_STATUSES, main
+from epsd3.cli import EXIT_FILE, EXIT_INTERNAL, EXIT_INTERRUPTED, EXIT_STATUSES, main
 from epsd3.errors import InputError
 from epsd3.hysteresis import hysteresis_loop
 
@@ -129,3 +130,21 @@ def test_dev_zero_is_refused_as_too_large() -> None:
 def test_hysteresis_loop_validates_its_arguments(kwargs: dict, message: str) -> None:
     with pytest.raises(InputError, match=re.escape(message)):
         hysteresis_loop([0.1], **kwargs)
+
+
+@pytest.mark.skipif(sys.platform == "win32", reason="SIGINT to a child is POSIX")
+def test_ctrl_c_ends_a_run_with_one_line_and_status_130(tmp_path: Path) -> None:
+    """It printed a whole KeyboardInterrupt traceback. The signal is sent once the run has
+    printed its thermo row of step 1000 (of 90000), so it arrives mid-run."""
+    script = tmp_path / "in.long"
+    script.write_text(DECK.replace("run 5", "run 90000"))
+    child = subprocess.Popen([sys.executable, "-u", "-m", "epsd3", "run", str(script),
+                              "--no-progress"], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                             text=True)
+    assert child.stdout is not None
+    for line in child.stdout:
+        if line.split()[:1] == ["1000"]:
+            break
+    child.send_signal(signal.SIGINT)
+    _, err = child.communicate(timeout=120)
+    assert (child.returncode, err) == (EXIT_INTERRUPTED, "epsd3: interrupted\n")

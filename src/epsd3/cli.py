@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import argparse
 import inspect
+import io
 import math
 import os
 import sys
@@ -100,6 +101,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     """
     argv = sys.argv[1:] if argv is None else list(argv)
     debug = "--debug" in argv
+    for stream in (sys.stdout, sys.stderr):  # a script's bytes echoed on an ASCII terminal
+        if isinstance(stream, io.TextIOWrapper):
+            stream.reconfigure(errors="backslashreplace")
     try:
         with warnings.catch_warnings(), clear_before_output():
             warnings.showwarning = _show_warning
@@ -118,7 +122,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         _fail("interrupted")
         return EXIT_INTERRUPTED
     except MemoryError as err:
-        _fail(f"error: too large: not enough memory ({err or 'MemoryError'}); make the "
+        _fail(f"error: too large: not enough memory ({str(err) or 'MemoryError'}); make the "
               "input smaller")
         return EXIT_FILE
     except InputError as err:  # an option's value (script values come as ParseError)
