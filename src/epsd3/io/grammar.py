@@ -28,6 +28,7 @@ from epsd3.io.liggghts import (
     liggghts_float,
     parse_contact_model,
     parse_pair_style,
+    parse_wall_gran,
 )
 
 __all__ = ["COMMANDS", "STYLES", "check_syntax", "refusal", "seed_words"]
@@ -1711,3 +1712,111 @@ def _delete_atoms(cmd: Command, dimension: int) -> bool:
     _at_least(cmd, 2, illegal)
     _options(cmd, 2, {"compress": (_YES_NO,), "mol": (_YES_NO,)}, illegal)
     return True
+
+
+# ---------------------------------------------------------------------- computes
+def _compute_words(cmd: Command) -> int:
+    """Index of a compute's own words: ``Compute::Compute`` first reads an optional
+    ``update_on_run_end yes|no`` after the style."""
+    args = cmd.args
+    if len(args) >= 4 and args[3] == "update_on_run_end":
+        if len(args) < 5:
+            raise refusal(cmd, "Not enough arguments for keyword 'update_on_run_end'")
+        if args[4] not in _YES_NO:
+            raise refusal(cmd, "Value for keyword 'update_on_run_end' must be either 'yes' or "
+                               "'no'")
+        return 5
+    return 3
+
+
+@_judges("compute", "ke", "erotate/sphere")
+def _compute_energy(cmd: Command, dimension: int) -> bool:
+    """``compute ID group ke|erotate/sphere [halfstep]``."""
+    first = _compute_words(cmd)
+    words = cmd.args[first:]
+    style = cmd.args[2]
+    if len(words) > 1:
+        raise refusal(cmd, f"Illegal compute {style} command")
+    if words and words[0] != "halfstep":
+        raise refusal(cmd, f"Illegal compute {style} option")
+    return True
+
+
+@_judges("compute", "contact/atom")
+def _compute_contact_atom(cmd: Command, dimension: int) -> bool:
+    """``compute ID group contact/atom [skin d]`` (d read with atof; later words ignored)."""
+    words = cmd.args[_compute_words(cmd):]
+    if words:
+        if len(words) < 2:
+            raise refusal(cmd, "Illegal compute contact/atom command")
+        if words[0] != "skin":
+            raise refusal(cmd, "Illegal compute contact/atom command, expecting keyword 'skin'")
+    return True
+
+
+_GRAN_LOCAL = frozenset({
+    "pos", "vel", "id", "force", "force_normal", "force_tangential", "torque", "torque_normal",
+    "torque_tangential", "history", "contactArea", "delta", "heatFlux", "contactPoint", "ms_id",
+    "verbose",
+})
+
+
+@_judges("compute", "pair/gran/local", "wall/gran/local")
+def _compute_gran_local(cmd: Command, dimension: int) -> bool:
+    """``compute ID group pair/gran/local|wall/gran/local [columns]``.
+
+    Defining it after the first run is refused (state); wall/gran/local also needs an
+    earlier mesh ``fix wall/gran``, so it gives False.
+    """
+    for word in cmd.args[_compute_words(cmd):]:
+        if word == "extraSurfDistance":
+            raise refusal(cmd, "this keyword is deprecated; neighbor->contactDistanceFactor is "
+                               "now used directly")
+        if word not in _GRAN_LOCAL:
+            raise refusal(cmd, f"Compute {cmd.args[2]} (id {cmd.args[0]}): "
+                               "illegal/unrecognized keyword")
+    return cmd.args[2] == "pair/gran/local"
+
+
+_PROPERTY_ATOM_ALWAYS = frozenset({
+    "id", "type", "mass", "x", "y", "z", "xs", "ys", "zs", "xu", "yu", "zu", "ix", "iy", "iz",
+    "vx", "vy", "vz", "fx", "fy", "fz",
+})
+#: Keywords that need an atom property (or a custom vector) of the atom style: state.
+_PROPERTY_ATOM_ALLOCATED = frozenset({
+    "mol", "volume", "eqradius", "q", "mux", "muy", "muz", "mu", "radius", "diameter",
+    "omegax", "omegay", "omegaz", "angmomx", "angmomy", "angmomz", "shapex", "shapey", "shapez",
+    "quatw", "quati", "quatj", "quatk", "tqx", "tqy", "tqz", "end1x", "end1y", "end1z", "end2x",
+    "end2y", "end2z",
+})
+
+
+@_judges("compute", "property/atom")
+def _compute_property_atom(cmd: Command, dimension: int) -> bool:
+    """``compute ID group property/atom keywords``."""
+    words = cmd.args[_compute_words(cmd):]
+    if not words:
+        raise refusal(cmd, "Illegal compute property/atom command")
+    judged = True
+    for word in words:
+        if word in _PROPERTY_ATOM_ALLOCATED or word.startswith(("i_", "d_")):
+            judged = False
+        elif word not in _PROPERTY_ATOM_ALWAYS:
+            raise refusal(cmd, "Invalid keyword in compute property/atom command")
+    return judged
+
+
+@_judges("fix", "wall/gran")
+def _fix_wall_gran(cmd: Command, dimension: int) -> bool:
+    """``fix ID group wall/gran model ... primitive type T style args | mesh n_meshes N
+    meshes ...`` judged by :func:`parse_wall_gran` (the wall type's maximum is state)."""
+    try:
+        wall = parse_wall_gran(cmd, _INT_MAX)
+    except ParseError as exc:
+        message = _bare(exc, cmd)
+        if "max type as defined in create_box" in message:
+            message = message.split(" (type ", 1)[0]
+        if message.startswith("Invalid model specified"):  # fix_error names the fix
+            message = f"Fix wall/gran (id {cmd.args[0]}): {message}"
+        raise refusal(cmd, message) from None
+    return _tabulated(wall.model)
