@@ -1820,3 +1820,84 @@ def _fix_wall_gran(cmd: Command, dimension: int) -> bool:
             message = f"Fix wall/gran (id {cmd.args[0]}): {message}"
         raise refusal(cmd, message) from None
     return _tabulated(wall.model)
+
+
+def _positive_or_variable(cmd: Command, word: str) -> None:
+    """``dump_modify every``: ``v_name`` or an inumeric > 0."""
+    if not word.startswith("v_"):
+        _positive_int(cmd, word, "Illegal dump_modify command")
+
+
+def _non_negative(cmd: Command, word: str) -> None:
+    """``dump_modify pad``: an inumeric >= 0."""
+    _positive_int(cmd, word, "Illegal dump_modify command", 0)
+
+
+_DUMP_MODIFY: dict[str, tuple[_Word, ...]] = {
+    "append": (_YES_NO,), "first": (_YES_NO,), "flush": (_YES_NO,),
+    "every": (_positive_or_variable,), "pad": (_non_negative,),
+}
+
+
+@_judges("", "dump_modify")
+def _dump_modify(cmd: Command, dimension: int) -> bool:
+    """``dump_modify ID keyword value ...``: the keywords every dump style reads.
+
+    Other keywords go to the dump style's own parser (which style the ID has is state):
+    False from the first of them on.
+    """
+    illegal = "Illegal dump_modify command"
+    _at_least(cmd, 1, illegal)
+    args = cmd.args
+    if len(args) == 1:
+        raise refusal(cmd, illegal)
+    i = 1
+    while i < len(args):
+        rules = _DUMP_MODIFY.get(args[i])
+        if rules is None:
+            return False
+        _at_least(cmd, i + 2, illegal)
+        _word(cmd, rules[0], args[i + 1], illegal)
+        i += 2
+    return True
+
+
+@_judges("fix", "check/timestep/gran")
+def _fix_check_timestep(cmd: Command, dimension: int) -> bool:
+    """``fix ID group check/timestep/gran [check_every_time] N fR fH [warn|error yes|no]
+    [vmax v]`` (N, fR, fH read with atoi/atof).
+
+    An unknown keyword makes LIGGGHTS 3.8.0 loop forever (its parser neither refuses nor
+    advances): False, as for ``check_every_time`` without its third number.
+    """
+    args = cmd.args
+    if len(args) < 6:
+        raise refusal(cmd, "Illegal fix check/timestep/gran command, not enough arguments")
+    first = 7 if args[3] == "check_every_time" else 6
+    if first > len(args):
+        return False
+    i = first
+    while i < len(args):
+        key = args[i]
+        if key not in ("warn", "error", "vmax"):
+            return False
+        if i + 2 > len(args):
+            raise _fix_error(cmd, f"not enough arguments for '{key}'")
+        if key == "vmax":
+            _float(cmd, args[i + 1])
+        elif args[i + 1] not in _YES_NO:
+            raise _fix_error(cmd, f"expecting 'yes' or 'no' after '{key}'")
+        i += 2
+    return True
+
+
+@_judges("fix", "mesh/surface")
+def _fix_mesh_surface(cmd: Command, dimension: int) -> bool:
+    """``fix ID group mesh/surface file F ...``: the leading words only (the keywords and
+    the file are not modelled here)."""
+    if len(cmd.args) < 5:
+        raise _fix_error(cmd, "not enough arguments - at least keyword 'file' and a filename "
+                              "are required.")
+    if cmd.args[3] not in ("file", "fix"):
+        raise _fix_error(cmd, "expecting keyword 'file' or 'fix'")
+    return False
