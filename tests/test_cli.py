@@ -302,3 +302,21 @@ def test_output_on_an_ascii_terminal_escapes_what_it_cannot_encode(tmp_path, mon
     err.flush()
     text = err.buffer.getvalue().decode("ascii")
     assert "in.bad:2: Unknown command: frobnicate" in text and "caf\\xe9" in text
+
+
+def test_a_closed_pipe_ends_quietly(capsys, monkeypatch) -> None:
+    """`epsd3 run in.x | head -2`: the runner reports the write error at its line; it is
+    the reader going away, not a script failure ("in.x:26: [Errno 32] Broken pipe")."""
+    from epsd3.errors import ParseError
+
+    def closed(args) -> int:
+        try:
+            raise BrokenPipeError(32, "Broken pipe")
+        except BrokenPipeError as exc:
+            raise ParseError("[Errno 32] Broken pipe", path="in.x", line=26) from exc
+
+    monkeypatch.setattr(cli, "_check", closed)
+    assert main(["check", "in.x"]) == EXIT_ACCEPT
+    monkeypatch.setattr(cli, "_check", _boom(BrokenPipeError(32, "Broken pipe")))
+    assert main(["check", "in.x"]) == EXIT_ACCEPT
+    assert capsys.readouterr().err == ""

@@ -24,6 +24,7 @@ from hypothesis import strategies as st
 from epsd3.cli import EXIT_FILE, EXIT_INTERNAL, EXIT_INTERRUPTED, EXIT_STATUSES, main
 from epsd3.errors import InputError
 from epsd3.hysteresis import hysteresis_loop
+from epsd3.scenes import rolling_sphere
 
 DECK = (Path(__file__).parent / "data" / "reference" / "roll_plane_base"
         / "in.roll_plane_base").read_text().replace("run 90000", "run 5")
@@ -148,3 +149,15 @@ def test_ctrl_c_ends_a_run_with_one_line_and_status_130(tmp_path: Path) -> None:
     child.send_signal(signal.SIGINT)
     _, err = child.communicate(timeout=120)
     assert (child.returncode, err) == (EXIT_INTERRUPTED, "epsd3: interrupted\n")
+
+
+@pytest.mark.parametrize("kwargs", [
+    {"youngs_modulus": 0.0},  # ZeroDivisionError before
+    {"youngs_modulus": -1.0},  # TypeError (a complex overlap) before
+    {"poisson_ratio": 1e300},  # ZeroDivisionError before
+    {"normal": "hooke", "characteristic_velocity": 0.0},  # NaN positions before
+])
+def test_rolling_sphere_refuses_a_material_without_a_static_overlap(kwargs: dict) -> None:
+    with pytest.raises(InputError, match=r"^`registry`: the (effective Young's modulus Y\*|"
+                                         r"Hooke stiffness kn)"):
+        rolling_sphere(**kwargs)

@@ -135,6 +135,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         _fail(f"error: {err}")
         return EXIT_FILE if err.line is None else EXIT_REFUSE
     except Epsd3Error as err:
+        if isinstance(err.__cause__, BrokenPipeError):  # a script line that was printing
+            _silence_stdout()
+            return EXIT_ACCEPT
         _fail(f"error: {err}")
         return EXIT_REFUSE
     except Exception as err:  # the last resort: a bug in epsd3, said as one

@@ -118,6 +118,9 @@ class ClearingStream(io.TextIOBase):
 def clear_before_output() -> Iterator[None]:
     """``sys.stdout`` wrapped in a :class:`ClearingStream` for the block, then restored."""
     saved = sys.stdout
+    if saved is None:  # no standard output at all (pythonw): nothing to wrap
+        yield
+        return
     sys.stdout = ClearingStream(saved)
     try:
         yield

@@ -146,17 +146,33 @@ def equilibrium_overlap(load: float, radius: float, mass: float, registry: Prope
     -------
     float
         The overlap in m.
+
+    Raises
+    ------
+    InputError
+        For a load, radius or mass that is not positive and finite, a material whose ``Y*``
+        (or Hooke ``kn``) is not, or an unknown ``normal``.
     """
-    if not load > 0:
-        raise InputError(f"`load` must be positive, got {load!r}")
-    y_eff = float(registry.youngs_effective()[0, 0])
+    for name, value in (("load", load), ("radius", radius), ("mass", mass)):
+        if not 0 < value < math.inf:
+            raise InputError(f"`{name}` must be positive and finite, got {value!r}")
+    if normal not in ("hertz", "hooke"):
+        raise InputError(f"`normal` must be 'hertz' or 'hooke', got {normal!r}")
+    with np.errstate(divide="ignore", over="ignore", invalid="ignore"):
+        y_eff = float(registry.youngs_effective()[0, 0])
+    if not 0 < y_eff < math.inf:  # youngsModulus <= 0 or poissonsRatio far outside [0, 0.5]
+        raise InputError(f"`registry`: the effective Young's modulus Y* of type pair 1-1 is "
+                         f"{y_eff!r}; youngsModulus and poissonsRatio must make it positive "
+                         "and finite")
     if normal == "hertz":
         return float((load / (4.0 / 3.0 * y_eff * math.sqrt(radius))) ** (2.0 / 3.0))
-    if normal == "hooke":
-        kn = hooke(0.0, 0.0, radius, mass, y_eff, 0.0,
-                   characteristic_velocity=registry.scalar("characteristicVelocity")).kn
-        return float(load / kn)
-    raise InputError(f"`normal` must be 'hertz' or 'hooke', got {normal!r}")
+    v_char = registry.scalar("characteristicVelocity")
+    with np.errstate(divide="ignore", over="ignore", invalid="ignore"):
+        kn = float(hooke(0.0, 0.0, radius, mass, y_eff, 0.0, characteristic_velocity=v_char).kn)
+    if not 0 < kn < math.inf:
+        raise InputError(f"`registry`: the Hooke stiffness kn is {kn!r} with "
+                         f"characteristicVelocity {v_char!r}; it must be positive and finite")
+    return load / kn
 
 
 def rolling_sphere(
