@@ -24,7 +24,7 @@ from pathlib import Path
 import pytest
 
 from epsd3.errors import LiggghtsRefusal
-from epsd3.io.grammar import COMMANDS, STYLES, check_syntax, seed_words
+from epsd3.io.grammar import _HANDLERS, COMMANDS, STYLES, check_syntax, seed_words
 from epsd3.io.liggghts import Command, parse_script
 
 LIGGGHTS = shutil.which("liggghts")
@@ -141,6 +141,10 @@ CASES: list[tuple[str, str, str]] = [
     ("full", "region box delete x", "refuse"),
     ("empty", "atom_style bond", "refuse"),  # in the source, not in the binary
     ("empty", "atom_style", "refuse"),
+    ("empty", "atom_style granular", "ok"),
+    ("empty", "atom_style sphere 1", "refuse"),
+    ("empty", "atom_style granulr", "refuse"),
+    ("empty", "atom_style hybrid granular molecular", "open"),
     ("empty", "pair_style none", "ok"),
     ("empty", "pair_style lj/cut 2.5", "refuse"),
     ("empty", "pair_style", "refuse"),
@@ -166,6 +170,8 @@ CASES: list[tuple[str, str, str]] = [
     ("full", "log log.x", "ok"),
     ("full", "log log.x appendd", "refuse"),
     ("full", "log log.x append x", "refuse"),
+    ("full", "thermo_log t.log", "ok"),
+    ("full", "thermo_log t.log appnd", "refuse"),
     ("full", "next", "refuse"),
     ("full", "print 'hello world' screen no", "ok"),
     ("full", "print", "refuse"),
@@ -550,6 +556,9 @@ CASES: list[tuple[str, str, str]] = [
     ("insert", "fix d2 all particledistribution/discrete 15485867 0 t1 1.0 x", "refuse"),
     ("insert", "fix d2 all particledistribution/discrete 15485867 1 t1 -1", "refuse"),
     ("insert", "fix d2 all particledistribution/discrete 1234 1 t1 1.0", "refuse"),
+    ("insert", "fix d2 all particledistribution/discrete/numberbased 15485867 1 t1 1.0", "ok"),
+    ("insert", "fix d2 all particledistribution/discrete/massbased 15485867 1 t1", "refuse"),
+    ("insert", "fix i2 all insert/stream seed 32452843 distributiontemplate d1", "open"),
     ("insert", "fix i2 all insert/pack seed 32452843 distributiontemplate d1", "open"),
     ("insert", "fix i2 all insert/pack seed 32452843 distributiontemplate", "refuse"),
     ("insert", "fix i2 all insert/pack seeds 32452843 distributiontemplate d1 x y", "refuse"),
@@ -802,6 +811,21 @@ def test_catalogue_equals_the_binary():
     assert lists["Region styles"] == STYLES["region"]
     assert lists["Dump styles"] == STYLES["dump"]
     assert lists["Command styles"] <= COMMANDS
+
+
+def _dispatch(cmd: Command) -> tuple[str, str]:
+    """The (kind, name) a command's validator is registered under, as check_syntax finds it."""
+    kinds = {"fix": ("fix", 2), "compute": ("compute", 2), "dump": ("dump", 2),
+             "pair_style": ("pair", 0), "atom_style": ("atom", 0), "region": ("region", 1)}
+    kind, index = kinds.get(cmd.name, ("", -1))
+    return (kind, cmd.args[index]) if kind and len(cmd.args) > index else ("", cmd.name)
+
+
+def test_every_validator_has_cases():
+    covered = {("", _command(line).name) for _, line, _ in CASES}
+    covered |= {_dispatch(_command(line)) for _, line, _ in CASES}
+    registered = {(kind, name) for kind, table in _HANDLERS.items() for name in table}
+    assert registered - covered == set()
 
 
 @pytest.mark.parametrize(("line", "seeds"), [

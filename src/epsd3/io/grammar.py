@@ -247,10 +247,15 @@ def _pair_style(cmd: Command, dimension: int) -> bool:
 
 @_judges("", "atom_style")
 def _atom_style(cmd: Command, dimension: int) -> bool:
-    """``atom_style style args`` (``Atom::create_avec``)."""
+    """``atom_style style args`` (``Atom::create_avec``); only hybrid takes further words."""
     if not cmd.args:
         raise refusal(cmd, "Illegal atom_style command")
-    return _styled(cmd, dimension, "atom", cmd.args[0], "Invalid atom style")
+    _styled(cmd, dimension, "atom", cmd.args[0], "Invalid atom style")
+    if cmd.args[0] == "hybrid":
+        return False
+    if len(cmd.args) > 1:
+        raise refusal(cmd, "Invalid atom_style command")
+    return True
 
 
 @_judges("", "region")
