@@ -18,6 +18,7 @@ Exit status: 0, or 1 when mutmut could not run.
 from __future__ import annotations
 
 import argparse
+import fnmatch
 import json
 import os
 import random
@@ -61,6 +62,7 @@ class Outcome:
     module: str
     total: int
     killed: list[str]
+    timeouts: list[str]
     survived: list[str]
     no_tests: list[str]
     seconds: float
@@ -128,18 +130,24 @@ def _verdicts(work: Path, target: str) -> dict[str, str]:
 
 
 def run_module(module: str, *, sample: int | None, seed: int, budget: float,
-               report: list[str]) -> Outcome:
-    """Mutate one module of :data:`MODULES` within ``budget`` seconds of wall time."""
-    target, tests = MODULES[module]
+               report: list[str], tests: list[str] | None = None,
+               mutants: list[str] | None = None) -> Outcome:
+    """Mutate one module of :data:`MODULES` within ``budget`` seconds of wall time.
+
+    ``tests`` replaces the module's test selection; ``mutants`` (names or fnmatch patterns
+    as mutmut prints them) runs only those instead of all or a ``sample``.
+    """
+    target, default_tests = MODULES[module]
+    tests = tests or default_tests
     start = time.monotonic()
     deadline = start + budget
     with tempfile.TemporaryDirectory(prefix=f"epsd3-mutation-{module}-") as tmp:
         work = Path(tmp)
         _copy_tree(work, target, tests)
-        names: list[str] = []
-        if sample is not None:
+        names: list[str] = list(mutants or [])
+        if sample is not None and not names:
             # generation and the test-to-function map first: a filter that matches nothing
-            _mutmut(work, ["-no-such-mutant-"], deadline)
+            _mutmut(work, ["no.such.mutant"], deadline)
             every = sorted(_verdicts(work, target))
             if not every:
                 raise RuntimeError(f"mutmut generated no mutants; see {work}/mutmut.log")
@@ -149,10 +157,12 @@ def run_module(module: str, *, sample: int | None, seed: int, budget: float,
         if not verdict:
             log = (work / "mutmut.log").read_text(errors="replace")[-3000:]
             raise RuntimeError(f"mutmut did not run on {target}:\n{log}")
-        chosen = names or sorted(verdict)
+        chosen = [n for n in sorted(verdict)
+                  if not names or any(fnmatch.fnmatchcase(n, pat) for pat in names)]
         outcome = Outcome(
             module, len(verdict),
             killed=[n for n in chosen if verdict[n] in KILLS],
+            timeouts=[n for n in chosen if verdict[n] == "timeout"],
             survived=[n for n in chosen if verdict[n] == "survived"],
             no_tests=[n for n in chosen if verdict[n] == "no tests"],
             seconds=time.monotonic() - start)
@@ -176,6 +186,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--budget", type=float, default=1500.0,
                         help="wall-time budget in s for all modules (default 1500)")
     parser.add_argument("--report", type=Path, help="write the survivors' diffs here (Markdown)")
+    parser.add_argument("--tests", nargs="+", help="test files replacing the module's selection")
+    parser.add_argument("--mutants", nargs="+", help="run only these mutants (names, patterns)")
     args = parser.parse_args(argv)
     modules = args.modules or ["rolling", "integrate"]
     unknown = sorted(set(modules) - set(MODULES))
@@ -186,18 +198,22 @@ def main(argv: list[str] | None = None) -> int:
         share = (args.budget - (time.monotonic() - start)) / (len(modules) - k)
         try:
             outcomes.append(run_module(module, sample=args.sample, seed=args.seed,
-                                       budget=share, report=report))
+                                       budget=share, report=report, tests=args.tests,
+                                       mutants=args.mutants))
         except (RuntimeError, subprocess.CalledProcessError) as exc:
             print(f"{module}: {exc}", file=sys.stderr)
             return 1
-    print(f"{'module':<10} {'mutants':>7} {'run':>5} {'killed':>6} {'survived':>8} "
-          f"{'no tests':>8} {'kill rate':>9} {'time':>7}")
+    print(f"{'module':<10} {'mutants':>7} {'run':>5} {'killed':>6} {'(timeout)':>9} "
+          f"{'survived':>8} {'no tests':>8} {'kill rate':>9} {'time':>7}")
     for o in outcomes:
-        print(f"{o.module:<10} {o.total:>7} {o.run:>5} {len(o.killed):>6} {len(o.survived):>8} "
-              f"{len(o.no_tests):>8} {o.kill_rate:>9.1%} {o.seconds:>6.0f}s")
+        print(f"{o.module:<10} {o.total:>7} {o.run:>5} {len(o.killed):>6} {len(o.timeouts):>9} "
+              f"{len(o.survived):>8} {len(o.no_tests):>8} {o.kill_rate:>9.1%} "
+              f"{o.seconds:>6.0f}s")
     for o in outcomes:
         for name in o.survived:
             print(f"survived: {name}")
+        for name in o.no_tests:
+            print(f"no test reaches: {name}")
     if args.report is not None:
         args.report.write_text("\n".join(report))
     return 0
