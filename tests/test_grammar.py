@@ -22,6 +22,8 @@ from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from epsd3.errors import LiggghtsRefusal
 from epsd3.io.grammar import _HANDLERS, COMMANDS, STYLES, check_syntax, seed_words
@@ -811,6 +813,23 @@ def test_catalogue_equals_the_binary():
     assert lists["Region styles"] == STYLES["region"]
     assert lists["Dump styles"] == STYLES["dump"]
     assert lists["Command styles"] <= COMMANDS
+
+
+_WORDS = sorted({w for _, line, _ in CASES for w in line.split()} | {"", "-", "1e400", "*"})
+
+
+@settings(max_examples=300)
+@given(st.sampled_from(CASES), st.lists(st.sampled_from(_WORDS), max_size=12),
+       st.integers(0, 12))
+def test_never_anything_but_a_verdict(case, words, cut):
+    """Any words after a real command word give True, False or a LiggghtsRefusal."""
+    head = case[1].split()[:1 + cut % 4]
+    cmd = Command(head[0], tuple(head[1:] + words), 1, " ".join(head + words))
+    try:
+        assert check_syntax(cmd) in (True, False)
+        check_syntax(cmd, dimension=2)
+    except LiggghtsRefusal:
+        pass
 
 
 def _dispatch(cmd: Command) -> tuple[str, str]:

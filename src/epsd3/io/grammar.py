@@ -689,7 +689,7 @@ def _neigh_modify(cmd: Command, dimension: int) -> bool:
     return stateless
 
 
-_MAX_STEPS = 2**31 - 1
+_MAX_STEPS = 2**31 - 1  # MAXSMALLINT
 
 
 @_judges("", "run")
@@ -784,12 +784,9 @@ def _seed(cmd: Command, word: str) -> int:
 
 
 # ---------------------------------------------------------------------- regions
-def _region_options(cmd: Command, first: int) -> bool:
-    """``Region::options`` from word ``first`` of the region's own words.
-
-    Returns False when a word needs state to be judged (a rotation about a variable angle is
-    fine; only its axis is checked here).
-    """
+def _region_options(cmd: Command, first: int) -> None:
+    """``Region::options`` from word ``first`` (``units``, ``side``, ``move``, ``rotate``,
+    ``seed``, ``volume_limit``); the variables of move and rotate must exist (state)."""
     illegal = "Illegal region command"
     args = cmd.args
     if first > len(args):
@@ -824,7 +821,6 @@ def _region_options(cmd: Command, first: int) -> bool:
             raise refusal(cmd, illegal)
     if rotation and _norm2(rotation[3:]) == 0.0:
         raise refusal(cmd, "Region cannot have 0 length rotation vector")
-    return True
 
 
 _BIG = 1.0e20
