@@ -31,6 +31,7 @@ nav:
   - Stability at the extremes: stability.md
   - Speed vs accuracy: tradeoff.md
   - Performance: performance.md
+  - Mutation testing: mutation.md
   - API reference:
       - Overview: api/index.md
       - Kernels:
