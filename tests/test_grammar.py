@@ -124,6 +124,8 @@ CASES: list[tuple[str, str, str]] = [
     ("full", "dump d2 all custom 10 d2.dump", "refuse"),
     ("full", "dump d2 all custom 10 d2.dump id type x y z vx fx ix xs xu", "ok"),
     ("full", "dump d2 all custom 10 d2.dump id radius omegax", "open"),
+    ("full", "dump d2 all custom 10 d2.dump id radius omegax tqz density diameter", "open"),
+    ("full", "compute c2 all property/atom radius diameter", "open"),
     ("full", "dump d2 all custom 10 d2.dump id q", "open"),
     ("full", "dump d2 all custom 10 d2.dump id xx", "refuse"),
     ("full", "dump d2 all custom 10 d2.dump id x c_c1", "open"),
@@ -689,11 +691,11 @@ def _command(line: str) -> Command:
     return cmd
 
 
-def verdict(line: str) -> tuple[str, str | None]:
+def verdict(line: str, atom_style: str | None = None) -> tuple[str, str | None]:
     """``check_syntax``'s verdict on a line and, when it refuses, LIGGGHTS' message."""
     cmd = _command(line)
     try:
-        judged = check_syntax(cmd)
+        judged = check_syntax(cmd, atom_style=atom_style)
     except LiggghtsRefusal as exc:
         message = str(exc).split(": ", 1)[1].split("\n", 1)[0]
         return "refuse", message
@@ -769,6 +771,8 @@ def test_verdict_agrees_with_recorded_liggghts(stage, line, expected):
     truth = _recorded().get(case_id(stage, line))
     assert truth is not None, "not recorded: run python tests/test_grammar.py --regenerate"
     assert _agrees(expected, verdict(line)[1], truth) is None
+    if stage != "empty":  # the other stages' atom style is granular
+        assert _agrees(*verdict(line, atom_style="granular"), truth) is None
 
 
 @pytest.fixture(scope="module")
@@ -830,6 +834,20 @@ def test_never_anything_but_a_verdict(case, words, cut):
         check_syntax(cmd, dimension=2)
     except LiggghtsRefusal:
         pass
+
+
+@pytest.mark.parametrize(("line", "style", "judged"), [
+    ("dump d2 all custom 10 d2.dump id radius omegax tqz density", "granular", True),
+    ("dump d2 all custom 10 d2.dump id radius omegax tqz density", "sphere", True),
+    ("dump d2 all custom 10 d2.dump id radius", None, False),
+    ("dump d2 all custom 10 d2.dump id radius", "atomic", False),
+    ("dump d2 all custom 10 d2.dump id q", "granular", False),
+    ("compute c2 all property/atom radius diameter", "granular", True),
+    ("compute c2 all property/atom radius mol", "granular", False),
+])
+def test_atom_style_columns(line, style, judged):
+    """The "full" stage is granular: its recorded verdicts back the granular rows."""
+    assert check_syntax(_command(line), atom_style=style) is judged
 
 
 def _dispatch(cmd: Command) -> tuple[str, str]:

@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import re
 from collections.abc import Callable
+from typing import NamedTuple
 
 from epsd3.errors import LiggghtsRefusal, ParseError
 from epsd3.io.liggghts import _SETTINGS as _SUBMODEL_SETTINGS
@@ -129,7 +130,14 @@ STYLES: dict[str, frozenset[str]] = {
     }),
 }
 
-_Validator = Callable[[Command, int], bool]
+class _World(NamedTuple):
+    """What a few validators need beyond the words: the dimension and the atom style."""
+
+    dimension: int
+    atom_style: str | None
+
+
+_Validator = Callable[[Command, _World], bool]
 
 
 def refusal(cmd: Command, message: str) -> LiggghtsRefusal:
@@ -145,7 +153,7 @@ def refusal(cmd: Command, message: str) -> LiggghtsRefusal:
     return LiggghtsRefusal(message, path=cmd.path, line=cmd.line, text=cmd.text)
 
 
-def check_syntax(cmd: Command, dimension: int = 3) -> bool:
+def check_syntax(cmd: Command, dimension: int = 3, *, atom_style: str | None = None) -> bool:
     """Judge a command by its words alone, as LIGGGHTS 3.8.0 would.
 
     Parameters
@@ -154,6 +162,10 @@ def check_syntax(cmd: Command, dimension: int = 3) -> bool:
         One command, variables substituted.
     dimension : int
         The ``dimension`` in force (2 or 3); a few commands take other words in 2d.
+    atom_style : str, optional
+        The ``atom_style`` in force, when known: with ``granular`` or ``sphere`` the
+        per-atom columns of those styles (radius, diameter, density, omega, torque) are
+        judged in ``dump custom`` and ``compute property/atom`` instead of giving False.
 
     Returns
     -------
@@ -169,7 +181,7 @@ def check_syntax(cmd: Command, dimension: int = 3) -> bool:
     if cmd.name not in COMMANDS:
         raise refusal(cmd, f"Unknown command: {cmd.text}")
     handler = _HANDLERS[""].get(cmd.name)
-    return handler(cmd, dimension) if handler else False
+    return handler(cmd, _World(dimension, atom_style)) if handler else False
 
 
 def seed_words(cmd: Command) -> list[tuple[int, str]]:
@@ -208,49 +220,49 @@ def _judges(kind: str, *names: str) -> Callable[[_Validator], _Validator]:
     return register
 
 
-def _styled(cmd: Command, dimension: int, kind: str, style: str, invalid: str) -> bool:
+def _styled(cmd: Command, world: _World, kind: str, style: str, invalid: str) -> bool:
     """Refuse an unknown style with LIGGGHTS' ``invalid`` text, else run its validator."""
     if style not in STYLES[kind]:
         raise refusal(cmd, invalid)
     handler = _HANDLERS[kind].get(style)
-    return handler(cmd, dimension) if handler else False
+    return handler(cmd, world) if handler else False
 
 
 @_judges("", "fix")
-def _fix(cmd: Command, dimension: int) -> bool:
+def _fix(cmd: Command, world: _World) -> bool:
     """``fix ID group style args`` (``Modify::add_fix``)."""
     if len(cmd.args) < 3:
         raise refusal(cmd, "Illegal fix command")
     style = cmd.args[2]
     if style.startswith("mesh/surface") and style not in STYLES["fix"]:
         style = "mesh/surface"  # add_fix falls back to mesh/surface for any such prefix
-    return _styled(cmd, dimension, "fix", style, f'Invalid fix style: "{cmd.args[2]}"')
+    return _styled(cmd, world, "fix", style, f'Invalid fix style: "{cmd.args[2]}"')
 
 
 @_judges("", "compute")
-def _compute(cmd: Command, dimension: int) -> bool:
+def _compute(cmd: Command, world: _World) -> bool:
     """``compute ID group style args`` (``Modify::add_compute``)."""
     if len(cmd.args) < 3:
         raise refusal(cmd, "Illegal compute command")
-    return _styled(cmd, dimension, "compute", cmd.args[2], "Invalid compute style")
+    return _styled(cmd, world, "compute", cmd.args[2], "Invalid compute style")
 
 
 @_judges("", "pair_style")
-def _pair_style(cmd: Command, dimension: int) -> bool:
+def _pair_style(cmd: Command, world: _World) -> bool:
     """``pair_style style args`` (``Force::new_pair``); ``none`` removes the pair style."""
     if not cmd.args:
         raise refusal(cmd, "Illegal pair_style command")
     if cmd.args[0] == "none":
         return True  # no settings are read for none
-    return _styled(cmd, dimension, "pair", cmd.args[0], "Invalid pair style")
+    return _styled(cmd, world, "pair", cmd.args[0], "Invalid pair style")
 
 
 @_judges("", "atom_style")
-def _atom_style(cmd: Command, dimension: int) -> bool:
+def _atom_style(cmd: Command, world: _World) -> bool:
     """``atom_style style args`` (``Atom::create_avec``); only hybrid takes further words."""
     if not cmd.args:
         raise refusal(cmd, "Illegal atom_style command")
-    _styled(cmd, dimension, "atom", cmd.args[0], "Invalid atom style")
+    _styled(cmd, world, "atom", cmd.args[0], "Invalid atom style")
     if cmd.args[0] == "hybrid":
         return False
     if len(cmd.args) > 1:
@@ -259,7 +271,7 @@ def _atom_style(cmd: Command, dimension: int) -> bool:
 
 
 @_judges("", "region")
-def _region(cmd: Command, dimension: int) -> bool:
+def _region(cmd: Command, world: _World) -> bool:
     """``region ID style args`` or ``region ID delete`` (``Domain::add_region``)."""
     if len(cmd.args) < 2:
         raise refusal(cmd, "Illegal region command")
@@ -267,17 +279,17 @@ def _region(cmd: Command, dimension: int) -> bool:
         if len(cmd.args) != 2:
             raise refusal(cmd, "Illegal region command")
         return True
-    return _styled(cmd, dimension, "region", cmd.args[1], "Invalid region style")
+    return _styled(cmd, world, "region", cmd.args[1], "Invalid region style")
 
 
 @_judges("", "dump")
-def _dump(cmd: Command, dimension: int) -> bool:
+def _dump(cmd: Command, world: _World) -> bool:
     """``dump ID group style N file args`` (``Output::add_dump``)."""
     if len(cmd.args) < 5:
         raise refusal(cmd, "Illegal dump command")
     if _int(cmd, cmd.args[3]) <= 0:
         raise refusal(cmd, "Invalid dump frequency")
-    return _styled(cmd, dimension, "dump", cmd.args[2], "Invalid dump style")
+    return _styled(cmd, world, "dump", cmd.args[2], "Invalid dump style")
 
 
 # ---------------------------------------------------------------------- numbers
@@ -364,20 +376,20 @@ def _at_least(cmd: Command, n: int, illegal: str) -> None:
 
 # ---------------------------------------------------------------------- input control
 @_judges("", "variable")
-def _variable(cmd: Command, dimension: int) -> bool:
+def _variable(cmd: Command, world: _World) -> bool:
     """``variable`` is judged by the script front end, which evaluates it."""
     return True
 
 
 @_judges("", "clear", "quit")
-def _no_args(cmd: Command, dimension: int) -> bool:
+def _no_args(cmd: Command, world: _World) -> bool:
     """``clear`` and ``quit`` take no words (``narg > 0`` is refused)."""
     _exact(cmd, (), f"Illegal {cmd.name} command")
     return True
 
 
 @_judges("", "echo")
-def _echo(cmd: Command, dimension: int) -> bool:
+def _echo(cmd: Command, world: _World) -> bool:
     """``echo none|screen|log|both``."""
     _exact(cmd, (frozenset({"none", "screen", "log", "both"}),), "Illegal echo command")
     return True
@@ -385,7 +397,7 @@ def _echo(cmd: Command, dimension: int) -> bool:
 
 @_judges("", "include", "label", "timestep", "uncompute", "undump", "unfix", "dielectric",
          "suffix")
-def _one_word(cmd: Command, dimension: int) -> bool:
+def _one_word(cmd: Command, world: _World) -> bool:
     """Commands of exactly one word; ``timestep`` and ``dielectric`` read it with numeric."""
     rule = "f" if cmd.name in ("timestep", "dielectric") else "s"
     _exact(cmd, (rule,), f"Illegal {cmd.name} command")
@@ -393,7 +405,7 @@ def _one_word(cmd: Command, dimension: int) -> bool:
 
 
 @_judges("", "jump")
-def _jump(cmd: Command, dimension: int) -> bool:
+def _jump(cmd: Command, world: _World) -> bool:
     """``jump file|SELF [label]``."""
     if not 1 <= len(cmd.args) <= 2:
         raise refusal(cmd, "Illegal jump command")
@@ -401,7 +413,7 @@ def _jump(cmd: Command, dimension: int) -> bool:
 
 
 @_judges("", "log", "thermo_log")
-def _log(cmd: Command, dimension: int) -> bool:
+def _log(cmd: Command, world: _World) -> bool:
     """``log file [append]`` (``thermo_log`` alike)."""
     illegal = f"Illegal {cmd.name} command"
     if len(cmd.args) > 2 or (len(cmd.args) == 2 and cmd.args[1] != "append"):
@@ -410,21 +422,21 @@ def _log(cmd: Command, dimension: int) -> bool:
 
 
 @_judges("", "next")
-def _next(cmd: Command, dimension: int) -> bool:
+def _next(cmd: Command, world: _World) -> bool:
     """``next var ...``: at least one name; whether they exist is the front end's."""
     _at_least(cmd, 1, "Illegal next command")
     return True
 
 
 @_judges("", "if")
-def _if(cmd: Command, dimension: int) -> bool:
+def _if(cmd: Command, world: _World) -> bool:
     """``if test then ...``: only the count is judged here, the front end evaluates it."""
     _at_least(cmd, 3, "Illegal if command")
     return False
 
 
 @_judges("", "partition")
-def _partition(cmd: Command, dimension: int) -> bool:
+def _partition(cmd: Command, world: _World) -> bool:
     """``partition yes|no I cmd ...`` in a run of one partition: I must cover partition 1."""
     _at_least(cmd, 3, "Illegal partition command")
     _word(cmd, _YES_NO, cmd.args[0], "Illegal partition command")
@@ -433,7 +445,7 @@ def _partition(cmd: Command, dimension: int) -> bool:
 
 
 @_judges("", "print")
-def _print(cmd: Command, dimension: int) -> bool:
+def _print(cmd: Command, world: _World) -> bool:
     """``print text [file|append f] [screen yes|no] [newline yes|no]``."""
     _at_least(cmd, 1, "Illegal print command")
     _options(cmd, 1, {"file": ("s",), "append": ("s",), "screen": (_YES_NO,),
@@ -446,7 +458,7 @@ _SHELL_COUNTS = {"cd": (2, 2), "mv": (3, 3), "mkdir": (2, None), "rm": (2, None)
 
 
 @_judges("", "shell")
-def _shell(cmd: Command, dimension: int) -> bool:
+def _shell(cmd: Command, world: _World) -> bool:
     """``shell cd|mkdir|mv|rm|rmdir|putenv ...`` or any command line."""
     _at_least(cmd, 1, "Illegal shell command")
     low, high = _SHELL_COUNTS.get(cmd.args[0], (1, None))
@@ -473,14 +485,14 @@ _UNITS = frozenset({"lj", "real", "metal", "si", "cgs", "electron", "micro", "na
 
 
 @_judges("", "units")
-def _units(cmd: Command, dimension: int) -> bool:
+def _units(cmd: Command, world: _World) -> bool:
     """``units style`` (``Update::set_units``)."""
     _exact(cmd, (_UNITS,), "Illegal units command")
     return True
 
 
 @_judges("", "dimension")
-def _dimension(cmd: Command, dimension: int) -> bool:
+def _dimension(cmd: Command, world: _World) -> bool:
     """``dimension 2|3`` read with inumeric."""
     _exact(cmd, ("i",), "Illegal dimension command")
     if _int(cmd, cmd.args[0]) not in (2, 3):
@@ -489,7 +501,7 @@ def _dimension(cmd: Command, dimension: int) -> bool:
 
 
 @_judges("", "newton")
-def _newton(cmd: Command, dimension: int) -> bool:
+def _newton(cmd: Command, world: _World) -> bool:
     """``newton on|off [on|off]``."""
     if len(cmd.args) not in (1, 2):
         raise refusal(cmd, "Illegal newton command")
@@ -499,21 +511,21 @@ def _newton(cmd: Command, dimension: int) -> bool:
 
 
 @_judges("", "modify_timing")
-def _modify_timing(cmd: Command, dimension: int) -> bool:
+def _modify_timing(cmd: Command, world: _World) -> bool:
     """``modify_timing on|off|verbose``."""
     _exact(cmd, (frozenset({"on", "off", "verbose"}),), "Illegal modify_timing command")
     return True
 
 
 @_judges("", "soft_particles", "hard_particles", "write_restart_on_signal")
-def _yes_no(cmd: Command, dimension: int) -> bool:
+def _yes_no(cmd: Command, world: _World) -> bool:
     """``soft_particles yes|no`` and its siblings, with their own message."""
     _exact(cmd, (_YES_NO,), f"{cmd.name} expects 'yes' or 'no'")
     return True
 
 
 @_judges("", "reset_timestep")
-def _reset_timestep(cmd: Command, dimension: int) -> bool:
+def _reset_timestep(cmd: Command, world: _World) -> bool:
     """``reset_timestep N``, N read with atoll and >= 0."""
     _exact(cmd, ("s",), "Illegal reset_timestep command")
     match = _LEADING_INT.match(cmd.args[0])
@@ -523,7 +535,7 @@ def _reset_timestep(cmd: Command, dimension: int) -> bool:
 
 
 @_judges("", "boundary")
-def _boundary(cmd: Command, dimension: int) -> bool:
+def _boundary(cmd: Command, world: _World) -> bool:
     """``boundary x y z``: one or two of p f s m per dimension, p only with p."""
     if len(cmd.args) != 3:
         raise refusal(cmd, "Illegal boundary command")
@@ -537,7 +549,7 @@ def _boundary(cmd: Command, dimension: int) -> bool:
 
 
 @_judges("", "communicate")
-def _communicate(cmd: Command, dimension: int) -> bool:
+def _communicate(cmd: Command, world: _World) -> bool:
     """``communicate single|multi [group g] [cutoff d] [vel yes|no]``."""
     illegal = "Illegal communicate command"
     _at_least(cmd, 1, illegal)
@@ -558,7 +570,7 @@ _PROC_MAPS = frozenset({"cart", "cart/reorder", "xyz", "xzy", "yxz", "yzx", "zxy
 
 
 @_judges("", "processors")
-def _processors(cmd: Command, dimension: int) -> bool:
+def _processors(cmd: Command, world: _World) -> bool:
     """``processors Px Py Pz [keywords]`` in a serial run (one MPI rank, one partition)."""
     illegal = "Illegal processors command"
     _at_least(cmd, 3, illegal)
@@ -600,7 +612,7 @@ def _processors(cmd: Command, dimension: int) -> bool:
 
 
 @_judges("", "atom_modify")
-def _atom_modify(cmd: Command, dimension: int) -> bool:
+def _atom_modify(cmd: Command, world: _World) -> bool:
     """``atom_modify map array|hash | first group | sort N binsize``."""
     illegal = "Illegal atom_modify command"
     _at_least(cmd, 1, illegal)
@@ -628,7 +640,7 @@ def _atom_modify(cmd: Command, dimension: int) -> bool:
 
 
 @_judges("", "neighbor")
-def _neighbor(cmd: Command, dimension: int) -> bool:
+def _neighbor(cmd: Command, world: _World) -> bool:
     """``neighbor skin nsq|bin|multi``, skin >= 0."""
     illegal = "Illegal neighbor command"
     _exact(cmd, ("f", frozenset({"nsq", "bin", "multi"})), illegal)
@@ -646,7 +658,7 @@ def _positive_int(cmd: Command, word: str, illegal: str, low: int = 1) -> int:
 
 
 @_judges("", "neigh_modify")
-def _neigh_modify(cmd: Command, dimension: int) -> bool:
+def _neigh_modify(cmd: Command, world: _World) -> bool:
     """``neigh_modify`` keywords (``Neighbor::modify_params``)."""
     illegal = "Illegal neigh_modify command"
     args = cmd.args
@@ -693,7 +705,7 @@ _MAX_STEPS = 2**31 - 1  # MAXSMALLINT
 
 
 @_judges("", "run")
-def _run(cmd: Command, dimension: int) -> bool:
+def _run(cmd: Command, world: _World) -> bool:
     """``run N [upto] [start N] [stop N] [pre yes|no] [post yes|no] [every M cmds]``.
 
     N, start and stop are read with atoll (any word; ``1e5`` is 1). ``upto``, ``start`` and
@@ -852,7 +864,7 @@ def _ordered(pairs: list[tuple[float | None, float | None]], strict: bool) -> bo
 
 
 @_judges("region", "block", "prism")
-def _region_box(cmd: Command, dimension: int) -> bool:
+def _region_box(cmd: Command, world: _World) -> bool:
     """``region ID block xlo xhi ylo yhi zlo zhi`` and ``prism ... xy xz yz``."""
     prism = cmd.args[1] == "prism"
     _region_options(cmd, 11 if prism else 8)
@@ -873,7 +885,7 @@ def _region_box(cmd: Command, dimension: int) -> bool:
 
 
 @_judges("region", "cylinder")
-def _region_cylinder(cmd: Command, dimension: int) -> bool:
+def _region_cylinder(cmd: Command, world: _World) -> bool:
     """``region ID cylinder x|y|z c1 c2 radius lo hi``; radius > 0 (or a variable)."""
     _region_options(cmd, 8)
     args = cmd.args
@@ -890,7 +902,7 @@ def _region_cylinder(cmd: Command, dimension: int) -> bool:
 
 
 @_judges("region", "sphere")
-def _region_sphere(cmd: Command, dimension: int) -> bool:
+def _region_sphere(cmd: Command, world: _World) -> bool:
     """``region ID sphere x y z radius``; radius >= 0 (or a variable)."""
     _region_options(cmd, 6)
     for word in cmd.args[2:5]:
@@ -903,7 +915,7 @@ def _region_sphere(cmd: Command, dimension: int) -> bool:
 
 
 @_judges("region", "plane")
-def _region_plane(cmd: Command, dimension: int) -> bool:
+def _region_plane(cmd: Command, world: _World) -> bool:
     """``region ID plane px py pz nx ny nz``; the normal must not be zero."""
     _region_options(cmd, 8)
     values = [_float(cmd, w) for w in cmd.args[2:8]]
@@ -914,7 +926,7 @@ def _region_plane(cmd: Command, dimension: int) -> bool:
 
 # ---------------------------------------------------------------------- box and atoms
 @_judges("", "create_box")
-def _create_box(cmd: Command, dimension: int) -> bool:
+def _create_box(cmd: Command, world: _World) -> bool:
     """``create_box N region``: N with inumeric; words after the region are ignored except
     ``bonds``, which moved to ``atom_style bond/gran``."""
     _at_least(cmd, 1, "Illegal create_box command")
@@ -946,7 +958,7 @@ def _dot(a: list[float], b: list[float]) -> float:
 
 
 @_judges("", "lattice")
-def _lattice(cmd: Command, dimension: int) -> bool:
+def _lattice(cmd: Command, world: _World) -> bool:
     """``lattice style scale [origin|orient|spacing|a1|a2|a3|basis ...]`` (``Lattice``)."""
     illegal = "Illegal lattice command"
     args = cmd.args
@@ -959,7 +971,7 @@ def _lattice(cmd: Command, dimension: int) -> bool:
         if _float(cmd, args[1]) <= 0.0:
             raise refusal(cmd, illegal)
         return True
-    if style in (_LATTICES_3D if dimension == 2 else _LATTICES_2D):
+    if style in (_LATTICES_3D if world.dimension == 2 else _LATTICES_2D):
         raise refusal(cmd, "Lattice style incompatible with simulation dimension")
     _at_least(cmd, 2, illegal)
     if _float(cmd, args[1]) <= 0.0:
@@ -1003,7 +1015,7 @@ def _lattice(cmd: Command, dimension: int) -> bool:
         raise refusal(cmd, "Lattice orient vectors are not right-handed")
     if any(_dot(v, v) == 0.0 for v in (_cross(a1, a2), _cross(a2, a3), _cross(a1, a3))):
         raise refusal(cmd, "Lattice primitive vectors are collinear")
-    if dimension == 2 and (origin[2] != 0.0 or x[2] or y[2] or z[0] or z[1]
+    if world.dimension == 2 and (origin[2] != 0.0 or x[2] or y[2] or z[0] or z[1]
                            or a1[2] != 0.0 or a2[2] != 0.0 or a3[0] != 0.0 or a3[1] != 0.0):
         raise refusal(cmd, "Lattice settings are not compatible with 2d simulation")
     if spacing and min(spacing) <= 0.0:
@@ -1012,7 +1024,7 @@ def _lattice(cmd: Command, dimension: int) -> bool:
 
 
 @_judges("", "create_atoms")
-def _create_atoms(cmd: Command, dimension: int) -> bool:
+def _create_atoms(cmd: Command, world: _World) -> bool:
     """``create_atoms type box|region ID|single x y z|random N seed region [keywords]``.
 
     The type's upper bound, the region, the lattice and the basis count are state.
@@ -1064,7 +1076,7 @@ def _create_atoms(cmd: Command, dimension: int) -> bool:
 
 
 @_judges("", "read_data")
-def _read_data(cmd: Command, dimension: int) -> bool:
+def _read_data(cmd: Command, world: _World) -> bool:
     """``read_data file [add] [fix ID header section]...``; the file is read elsewhere."""
     illegal = "Illegal read_data command"
     _at_least(cmd, 1, illegal)
@@ -1098,11 +1110,22 @@ _DUMP_ALLOCATED = frozenset({
 })
 
 
+#: Per-atom properties of atom styles granular and sphere (``AtomVecSphere``).
+_SPHERE_COLUMNS = frozenset({"radius", "diameter", "density", "omegax", "omegay", "omegaz",
+                             "tqx", "tqy", "tqz"})
+
+
+def _allocated(world: _World) -> frozenset[str]:
+    """The per-style columns known to exist under the atom style in force."""
+    return _SPHERE_COLUMNS if world.atom_style in ("granular", "sphere") else frozenset()
+
+
 @_judges("dump", "custom")
-def _dump_custom(cmd: Command, dimension: int) -> bool:
+def _dump_custom(cmd: Command, world: _World) -> bool:
     """``dump ID group custom N file columns``: every column a known attribute.
 
-    ``c_``/``f_``/``v_`` columns and per-style properties depend on what they name: False.
+    ``c_``/``f_``/``v_`` columns depend on what they name, per-style properties on the atom
+    style (judged for granular and sphere): False where not known.
     """
     columns = cmd.args[5:]
     if not columns:
@@ -1110,11 +1133,11 @@ def _dump_custom(cmd: Command, dimension: int) -> bool:
     known = _DUMP_ALWAYS | _DUMP_ALLOCATED
     if any(c not in known and not c.startswith(("c_", "f_", "v_")) for c in columns):
         raise refusal(cmd, "Invalid attribute in dump custom command")
-    return all(c in _DUMP_ALWAYS for c in columns)
+    return all(c in _DUMP_ALWAYS | _allocated(world) for c in columns)
 
 
 @_judges("dump", "local")
-def _dump_local(cmd: Command, dimension: int) -> bool:
+def _dump_local(cmd: Command, world: _World) -> bool:
     """``dump ID group local N file index|c_ID|f_ID ...``; the computes are state."""
     columns = cmd.args[5:]
     if not columns:
@@ -1127,7 +1150,7 @@ def _dump_local(cmd: Command, dimension: int) -> bool:
 
 
 @_judges("dump", "custom/vtk")
-def _dump_custom_vtk(cmd: Command, dimension: int) -> bool:
+def _dump_custom_vtk(cmd: Command, world: _World) -> bool:
     """``dump ID group custom/vtk N file columns``: at least one column (not judged)."""
     if len(cmd.args) == 5:
         raise refusal(cmd, "No dump custom/vtk arguments specified")
@@ -1135,7 +1158,7 @@ def _dump_custom_vtk(cmd: Command, dimension: int) -> bool:
 
 
 @_judges("dump", "mesh/stl")
-def _dump_mesh_stl(cmd: Command, dimension: int) -> bool:
+def _dump_mesh_stl(cmd: Command, world: _World) -> bool:
     """``dump ID group mesh/stl N file [binary*] [region ID] [all|local|ghost] [mesh IDs]``.
 
     Any other word must name a ``fix mesh/surface`` or a ``region mesh/tet``: state.
@@ -1162,7 +1185,7 @@ def _bare(exc: ParseError, cmd: Command) -> str:
 
 
 @_judges("pair", "gran")
-def _pair_gran(cmd: Command, dimension: int) -> bool:
+def _pair_gran(cmd: Command, world: _World) -> bool:
     """``pair_style gran model ... [settings]``, judged by :func:`parse_pair_style`.
 
     True only when every sub-model's on/off settings are tabulated there (otherwise that
@@ -1202,7 +1225,7 @@ def _type_word(cmd: Command, word: str) -> None:
 
 
 @_judges("", "pair_coeff")
-def _pair_coeff(cmd: Command, dimension: int) -> bool:
+def _pair_coeff(cmd: Command, world: _World) -> bool:
     """``pair_coeff I J`` as ``PairGran::coeff`` reads it (granular decks' pair style).
 
     Judged for ``pair_style gran``, the only pair style epsd3 follows; its two words are type
@@ -1238,7 +1261,7 @@ _PROPERTY_STYLES = {"scalar": False, "vector": False, "peratomtype": False,
 
 
 @_judges("fix", "property/global", "custom_property/global")
-def _fix_property_global(cmd: Command, dimension: int) -> bool:
+def _fix_property_global(cmd: Command, world: _World) -> bool:
     """``fix ID group property/global name style [nCols] values`` (``FixPropertyGlobal``)."""
     args = cmd.args
     if len(args) < 6:
@@ -1270,7 +1293,7 @@ def _fix_property_global(cmd: Command, dimension: int) -> bool:
 
 
 @_judges("fix", "gravity")
-def _fix_gravity(cmd: Command, dimension: int) -> bool:
+def _fix_gravity(cmd: Command, world: _World) -> bool:
     """``fix ID group gravity G chute|spherical|vector ...`` (values numeric or ``v_``)."""
     illegal = "Illegal fix gravity command"
     args = cmd.args
@@ -1285,13 +1308,13 @@ def _fix_gravity(cmd: Command, dimension: int) -> bool:
 
 
 @_judges("fix", "nve")
-def _fix_nve(cmd: Command, dimension: int) -> bool:
+def _fix_nve(cmd: Command, world: _World) -> bool:
     """``fix ID group nve``: ``FixNVE`` reads no further words (extra ones are ignored)."""
     return True
 
 
 @_judges("fix", "nve/sphere")
-def _fix_nve_sphere(cmd: Command, dimension: int) -> bool:
+def _fix_nve_sphere(cmd: Command, world: _World) -> bool:
     """``fix ID group nve/sphere [update dipole]``; dipole needs atom attribute mu (state)."""
     illegal = "Illegal fix nve/sphere command"
     args = cmd.args
@@ -1308,14 +1331,14 @@ def _fix_nve_sphere(cmd: Command, dimension: int) -> bool:
 
 
 @_judges("fix", "enforce2d", "freeze")
-def _fix_no_args(cmd: Command, dimension: int) -> bool:
+def _fix_no_args(cmd: Command, world: _World) -> bool:
     """``fix ID group enforce2d`` and ``freeze`` take no further words."""
     _exact(cmd, (), f"Illegal fix {cmd.args[2]} command", first=3)
     return True
 
 
 @_judges("fix", "viscous")
-def _fix_viscous(cmd: Command, dimension: int) -> bool:
+def _fix_viscous(cmd: Command, world: _World) -> bool:
     """``fix ID group viscous gamma [scale type factor]...``; type >= 1 (its maximum is state)."""
     illegal = "Illegal fix viscous command"
     _at_least(cmd, 4, illegal)
@@ -1334,7 +1357,7 @@ def _fix_viscous(cmd: Command, dimension: int) -> bool:
 
 
 @_judges("fix", "addforce", "setforce")
-def _fix_force(cmd: Command, dimension: int) -> bool:
+def _fix_force(cmd: Command, world: _World) -> bool:
     """``fix ID group addforce|setforce fx fy fz [region ID] [energy v_name]``.
 
     Components are numeric or ``v_name``; ``setforce`` also takes ``NULL``; only
@@ -1361,7 +1384,7 @@ def _fix_force(cmd: Command, dimension: int) -> bool:
 
 # ---------------------------------------------------------------------- output
 @_judges("", "thermo")
-def _thermo(cmd: Command, dimension: int) -> bool:
+def _thermo(cmd: Command, world: _World) -> bool:
     """``thermo N`` (inumeric, >= 0) or ``thermo v_name``."""
     _exact(cmd, ("s",), "Illegal thermo command")
     if not cmd.args[0].startswith("v_") and _int(cmd, cmd.args[0]) < 0:
@@ -1379,7 +1402,7 @@ THERMO_KEYWORDS = frozenset({
 
 
 @_judges("", "thermo_style")
-def _thermo_style(cmd: Command, dimension: int) -> bool:
+def _thermo_style(cmd: Command, world: _World) -> bool:
     """``thermo_style one|multi`` (later words ignored) or ``custom keywords``.
 
     ``c_``/``f_`` columns depend on what the compute or fix computes: False. ``v_name``
@@ -1407,7 +1430,7 @@ def _thermo_style(cmd: Command, dimension: int) -> bool:
 
 
 @_judges("", "thermo_modify")
-def _thermo_modify(cmd: Command, dimension: int) -> bool:
+def _thermo_modify(cmd: Command, world: _World) -> bool:
     """``thermo_modify lost|norm|flush|line|format ...`` (``Thermo::modify_params``)."""
     illegal = "Illegal thermo_modify command"
     _at_least(cmd, 1, illegal)
@@ -1438,7 +1461,7 @@ def _thermo_modify(cmd: Command, dimension: int) -> bool:
 
 
 @_judges("", "restart")
-def _restart(cmd: Command, dimension: int) -> bool:
+def _restart(cmd: Command, world: _World) -> bool:
     """``restart 0`` or ``restart N|v_name file [file2]``."""
     illegal = "Illegal restart command"
     _at_least(cmd, 1, illegal)
@@ -1452,7 +1475,7 @@ def _restart(cmd: Command, dimension: int) -> bool:
 
 
 @_judges("", "write_restart")
-def _write_restart(cmd: Command, dimension: int) -> bool:
+def _write_restart(cmd: Command, world: _World) -> bool:
     """``write_restart file [region ID]``."""
     if len(cmd.args) not in (1, 3):
         raise refusal(cmd, "Illegal write_restart command")
@@ -1462,7 +1485,7 @@ def _write_restart(cmd: Command, dimension: int) -> bool:
 
 
 @_judges("", "write_data")
-def _write_data(cmd: Command, dimension: int) -> bool:
+def _write_data(cmd: Command, world: _World) -> bool:
     """``write_data file [pair ii|ij] [tag_offset N]``."""
     illegal = "Illegal write_data command"
     _at_least(cmd, 1, illegal)
@@ -1472,14 +1495,14 @@ def _write_data(cmd: Command, dimension: int) -> bool:
 
 # ---------------------------------------------------------------------- insertion
 @_judges("fix", "particletemplate/sphere")
-def _fix_template_sphere(cmd: Command, dimension: int) -> bool:
+def _fix_template_sphere(cmd: Command, world: _World) -> bool:
     """``fix ID group particletemplate/sphere seed [atom_type T] [density constant rho]
     [radius constant r] [volume_limit V] [relative yes|no] [region R] ...``.
 
     3.8.0 knows only the ``constant`` random style for radius and density.
     """
     args = cmd.args
-    if dimension != 3:
+    if world.dimension != 3:
         raise _fix_error(cmd, "this fix is for 3D simulations only")
     if len(args) < 4:
         raise _fix_error(cmd, "not enough arguments")
@@ -1525,7 +1548,7 @@ def _fix_template_sphere(cmd: Command, dimension: int) -> bool:
 
 @_judges("fix", "particledistribution/discrete", "particledistribution/discrete/numberbased",
          "particledistribution/discrete/massbased")
-def _fix_distribution(cmd: Command, dimension: int) -> bool:
+def _fix_distribution(cmd: Command, world: _World) -> bool:
     """``fix ID group particledistribution/discrete seed N template1 weight1 ...``.
 
     The templates must be ``particletemplate/*`` fixes (state); weights are read with atof.
@@ -1549,7 +1572,7 @@ def _fix_distribution(cmd: Command, dimension: int) -> bool:
 
 
 @_judges("fix", "insert/pack", "insert/rate/region", "insert/stream")
-def _fix_insert(cmd: Command, dimension: int) -> bool:
+def _fix_insert(cmd: Command, world: _World) -> bool:
     """``fix ID group insert/... seed S keywords``: the count, ``seed`` and the seed only."""
     args = cmd.args
     if len(args) < 7:
@@ -1574,7 +1597,7 @@ _SET_OTHER = frozenset({
 
 
 @_judges("", "set")
-def _set(cmd: Command, dimension: int) -> bool:
+def _set(cmd: Command, world: _World) -> bool:
     """``set atom|mol|type|group|region ID keyword value ...``.
 
     ``type``, positions, velocities, spins, ``mass``, ``diameter`` (>= 0) and ``density``
@@ -1612,7 +1635,7 @@ _GROUP_CONDITIONS = frozenset({"<", ">", "<=", ">=", "<>"})
 
 
 @_judges("", "group")
-def _group(cmd: Command, dimension: int) -> bool:
+def _group(cmd: Command, world: _World) -> bool:
     """``group ID region|type|molecule|id|variable|subtract|union|intersect|delete|
     initialize ...`` (``Group::assign``); the IDs it names are state."""
     illegal = "Illegal group command"
@@ -1651,7 +1674,7 @@ _VELOCITY_OPTIONS: dict[str, tuple[_Word, ...]] = {
 
 
 @_judges("", "velocity")
-def _velocity(cmd: Command, dimension: int) -> bool:
+def _velocity(cmd: Command, world: _World) -> bool:
     """``velocity group set vx vy vz [options]`` or ``velocity group zero linear|angular``.
 
     3.8.0 has no ``create``; ``setAngular``, ``ramp`` and ``zero angularIndividual`` are not
@@ -1676,15 +1699,15 @@ def _velocity(cmd: Command, dimension: int) -> bool:
     for word in args[2:5]:
         if word != "NULL":
             _float_or_variable(cmd, word)
-    if dimension == 2 and args[4].startswith("v_"):
+    if world.dimension == 2 and args[4].startswith("v_"):
         raise refusal(cmd, "Cannot set variable z velocity for 2d simulation")
-    if dimension == 2 and args[4] != "NULL" and _float(cmd, args[4]) != 0.0:
+    if world.dimension == 2 and args[4] != "NULL" and _float(cmd, args[4]) != 0.0:
         raise refusal(cmd, "Cannot set non-zero z velocity for 2d simulation")
     return True
 
 
 @_judges("", "displace_atoms")
-def _displace_atoms(cmd: Command, dimension: int) -> bool:
+def _displace_atoms(cmd: Command, world: _World) -> bool:
     """``displace_atoms group move dx dy dz [units box|lattice]``; ramp, random, rotate: False."""
     illegal = "Illegal displace_atoms command"
     args = cmd.args
@@ -1701,7 +1724,7 @@ def _displace_atoms(cmd: Command, dimension: int) -> bool:
 
 
 @_judges("", "delete_atoms")
-def _delete_atoms(cmd: Command, dimension: int) -> bool:
+def _delete_atoms(cmd: Command, world: _World) -> bool:
     """``delete_atoms group|region ID [compress yes|no] [mol yes|no]``; overlap, porosity: False."""
     illegal = "Illegal delete_atoms command"
     args = cmd.args
@@ -1731,7 +1754,7 @@ def _compute_words(cmd: Command) -> int:
 
 
 @_judges("compute", "ke", "erotate/sphere")
-def _compute_energy(cmd: Command, dimension: int) -> bool:
+def _compute_energy(cmd: Command, world: _World) -> bool:
     """``compute ID group ke|erotate/sphere [halfstep]``."""
     first = _compute_words(cmd)
     words = cmd.args[first:]
@@ -1744,7 +1767,7 @@ def _compute_energy(cmd: Command, dimension: int) -> bool:
 
 
 @_judges("compute", "contact/atom")
-def _compute_contact_atom(cmd: Command, dimension: int) -> bool:
+def _compute_contact_atom(cmd: Command, world: _World) -> bool:
     """``compute ID group contact/atom [skin d]`` (d read with atof; later words ignored)."""
     words = cmd.args[_compute_words(cmd):]
     if words:
@@ -1763,7 +1786,7 @@ _GRAN_LOCAL = frozenset({
 
 
 @_judges("compute", "pair/gran/local", "wall/gran/local")
-def _compute_gran_local(cmd: Command, dimension: int) -> bool:
+def _compute_gran_local(cmd: Command, world: _World) -> bool:
     """``compute ID group pair/gran/local|wall/gran/local [columns]``.
 
     Defining it after the first run is refused (state); wall/gran/local also needs an
@@ -1793,13 +1816,15 @@ _PROPERTY_ATOM_ALLOCATED = frozenset({
 
 
 @_judges("compute", "property/atom")
-def _compute_property_atom(cmd: Command, dimension: int) -> bool:
-    """``compute ID group property/atom keywords``."""
+def _compute_property_atom(cmd: Command, world: _World) -> bool:
+    """``compute ID group property/atom keywords`` (per-style ones as in ``dump custom``)."""
     words = cmd.args[_compute_words(cmd):]
     if not words:
         raise refusal(cmd, "Illegal compute property/atom command")
     judged = True
     for word in words:
+        if word in _allocated(world):
+            continue
         if word in _PROPERTY_ATOM_ALLOCATED or word.startswith(("i_", "d_")):
             judged = False
         elif word not in _PROPERTY_ATOM_ALWAYS:
@@ -1808,7 +1833,7 @@ def _compute_property_atom(cmd: Command, dimension: int) -> bool:
 
 
 @_judges("fix", "wall/gran")
-def _fix_wall_gran(cmd: Command, dimension: int) -> bool:
+def _fix_wall_gran(cmd: Command, world: _World) -> bool:
     """``fix ID group wall/gran model ... primitive type T style args | mesh n_meshes N
     meshes ...`` judged by :func:`parse_wall_gran` (the wall type's maximum is state)."""
     try:
@@ -1841,7 +1866,7 @@ _DUMP_MODIFY: dict[str, tuple[_Word, ...]] = {
 
 
 @_judges("", "dump_modify")
-def _dump_modify(cmd: Command, dimension: int) -> bool:
+def _dump_modify(cmd: Command, world: _World) -> bool:
     """``dump_modify ID keyword value ...``: the keywords every dump style reads.
 
     Other keywords go to the dump style's own parser (which style the ID has is state):
@@ -1864,7 +1889,7 @@ def _dump_modify(cmd: Command, dimension: int) -> bool:
 
 
 @_judges("fix", "check/timestep/gran")
-def _fix_check_timestep(cmd: Command, dimension: int) -> bool:
+def _fix_check_timestep(cmd: Command, world: _World) -> bool:
     """``fix ID group check/timestep/gran [check_every_time] N fR fH [warn|error yes|no]
     [vmax v]`` (N, fR, fH read with atoi/atof).
 
@@ -1893,7 +1918,7 @@ def _fix_check_timestep(cmd: Command, dimension: int) -> bool:
 
 
 @_judges("fix", "mesh/surface")
-def _fix_mesh_surface(cmd: Command, dimension: int) -> bool:
+def _fix_mesh_surface(cmd: Command, world: _World) -> bool:
     """``fix ID group mesh/surface file F ...``: the leading words only (the keywords and
     the file are not modelled here)."""
     if len(cmd.args) < 5:
