@@ -436,3 +436,15 @@ def test_advice_for_a_rolling_stiffness_beyond_float64() -> None:
            "stable: lower the rolling stiffness" in text
     row = next(line for line in text.splitlines() if line.strip().startswith("rolling rocking"))
     assert row.split()[3:7] == ["inf", "-", "0", "0"]  # omega, zeta, critical, safe
+
+
+def test_advice_for_a_speed_beyond_float64_squared() -> None:
+    """|v| 1e200 m/s: a RuntimeWarning (fatal under -W error) and an advice of "OK"."""
+    sim = rolling_sphere(v0=1e200)
+    with pytest.raises(InputError, match="a particle speed squares beyond float64"):
+        timestep.advise(sim)
+    assert timestep.advise(sim, impact_speed=1.0).modes  # a stated speed needs no |v|^2
+    reg = material()
+    gran = timestep.check_timestep_gran(reg, sim.particles, dt=1e-5, skin=0.002)
+    assert (gran.v_rel, gran.fraction_skin, gran.fraction_hertz) == (math.inf,) * 3  # no
+    # ZeroDivisionError: the Hertz time of an infinite impact speed is 0

@@ -324,7 +324,8 @@ def check_timestep_gran(
     y_self = np.diagonal(registry.youngs_effective())[types - 1]
     t_r = rayleigh_time(r, rho, y, nu)
     v = particles.v[:, idx]
-    vmax_sqr = float(np.max(v[0] * v[0] + v[1] * v[1] + v[2] * v[2], initial=0.0))
+    with np.errstate(over="ignore"):  # |v| above 1e154 m/s: inf, and so are the fractions
+        vmax_sqr = float(np.max(v[0] * v[0] + v[1] * v[1] + v[2] * v[2], initial=0.0))
     if vmax * vmax > vmax_sqr:
         vmax_sqr = vmax * vmax
     mesh_sqr = mesh_speed * mesh_speed
@@ -332,8 +333,8 @@ def check_timestep_gran(
     rayleigh = float(np.min(t_r, initial=_BIG))
     hertz_min = float(np.min(hertz_time(r, rho, y_self, v_rel), initial=_HERTZ_TIME_AT_REST))
     frac_skin = (v_rel * dt) / skin if skin > 0 else math.inf
-    return GranCheck(dt / rayleigh, dt / hertz_min, frac_skin, rayleigh, hertz_min, v_rel,
-                     float(np.min(r, initial=_BIG)), float(dt), float(skin))
+    return GranCheck(dt / rayleigh, _fraction(dt, hertz_min), frac_skin, rayleigh, hertz_min,
+                     v_rel, float(np.min(r, initial=_BIG)), float(dt), float(skin))
 
 
 # ----------------------------------------------------------------------------- critical steps
@@ -829,7 +830,8 @@ def advise(
     Raises
     ------
     InputError
-        For ``safety`` outside (0, 1] or a negative ``overlap`` / ``impact_speed``.
+        For ``safety`` outside (0, 1], a negative ``overlap`` / ``impact_speed``, or (without
+        ``overlap``) a particle speed whose square overflows float64.
 
     Notes
     -----
@@ -855,7 +857,11 @@ def advise(
         speed, how = 0.0, f"at the stated overlap {overlap:.3g} m"
         source = f"stated {overlap:.3g} m"
     else:
-        vmax = float(np.sqrt((p.v * p.v).sum(axis=0)).max(initial=0.0))
+        with np.errstate(over="ignore"):
+            vmax = float(np.sqrt((p.v * p.v).sum(axis=0)).max(initial=0.0))
+        if impact_speed is None and not math.isfinite(vmax):
+            raise InputError("a particle speed squares beyond float64 (|v| above about 1e154 "
+                             "m/s): no impact overlap, no advice for this state")
         if impact_speed is not None:
             speed, why = impact_speed, "stated"
         elif vmax > 0:
