@@ -1867,25 +1867,35 @@ _DUMP_MODIFY: dict[str, tuple[_Word, ...]] = {
 
 @_judges("", "dump_modify")
 def _dump_modify(cmd: Command, world: _World) -> bool:
-    """``dump_modify ID keyword value ...``: the keywords every dump style reads.
+    """``dump_modify ID keyword value ...``: the keywords every dump style reads, and sort.
 
     Other keywords go to the dump style's own parser (which style the ID has is state):
-    False from the first of them on.
+    False from the first of them on, as for ``format`` (its fields must match the columns).
     """
     illegal = "Illegal dump_modify command"
     _at_least(cmd, 1, illegal)
     args = cmd.args
     if len(args) == 1:
         raise refusal(cmd, illegal)
+    judged = True
     i = 1
     while i < len(args):
-        rules = _DUMP_MODIFY.get(args[i])
-        if rules is None:
+        key = args[i]
+        if key == "sort":  # read by the sort buffer after the dump style declines it
+            if i + 2 > len(args):
+                raise refusal(cmd, "Illegal sort buffer command")
+            if args[i + 1] not in ("off", "id") and _int(cmd, args[i + 1]) == 0:
+                raise refusal(cmd, illegal)
+        elif key == "format":
+            _at_least(cmd, i + 2, illegal)
+            judged = False  # one field per dump column: the dump's columns are state
+        elif key in _DUMP_MODIFY:
+            _at_least(cmd, i + 2, illegal)
+            _word(cmd, _DUMP_MODIFY[key][0], args[i + 1], illegal)
+        else:
             return False
-        _at_least(cmd, i + 2, illegal)
-        _word(cmd, rules[0], args[i + 1], illegal)
         i += 2
-    return True
+    return judged
 
 
 @_judges("fix", "check/timestep/gran")
