@@ -427,13 +427,25 @@ def _placeholder_values(style: str, n: int, source: Property | None) -> list[str
     return out
 
 
+#: Most values a suggested ``fix`` line spells out; a longer table is described instead.
+_SUGGEST_MAX_VALUES = 100
+
+
 def _suggest_line(
     fix_id: str, name: str, style: str, n: int, source: Property | None = None
 ) -> str:
-    """The ``fix`` line that defines ``name`` with ``style`` for ``n`` atom types."""
+    """The ``fix`` line that defines ``name`` with ``style`` for ``n`` atom types.
+
+    Past :data:`_SUGGEST_MAX_VALUES` values (a matrix of 11 types or more) the values are
+    described, not written, so that the advice costs nothing for thousands of types.
+    """
     head = f"fix {fix_id} all property/global {name} {style}"
     if _LAYOUT[style] == "matrix":
         head += f" {n}"
+    count = {"scalar": 1, "vector": n, "matrix": n * n}[_LAYOUT[style]]
+    if count > _SUGGEST_MAX_VALUES:
+        shape = f"{n}x{n}, row by row" if _LAYOUT[style] == "matrix" else "one per type"
+        return f"{head} <{count} values: {shape}>"
     return " ".join([head, *_placeholder_values(style, n, source)])
 
 
