@@ -1708,7 +1708,8 @@ def _velocity(cmd: Command, world: _World) -> bool:
 
 @_judges("", "displace_atoms")
 def _displace_atoms(cmd: Command, world: _World) -> bool:
-    """``displace_atoms group move dx dy dz [units box|lattice]``; ramp, random, rotate: False."""
+    """``displace_atoms group move dx dy dz | random dx dy dz seed [units box|lattice]``;
+    ramp and rotate give False."""
     illegal = "Illegal displace_atoms command"
     args = cmd.args
     _at_least(cmd, 2, illegal)
@@ -1716,10 +1717,12 @@ def _displace_atoms(cmd: Command, world: _World) -> bool:
     if first is None or first > len(args):
         raise refusal(cmd, illegal)
     _options(cmd, first, {"units": (frozenset({"box", "lattice"}),)}, illegal)
-    if args[1] != "move":
+    if args[1] not in ("move", "random"):
         return False
     for word in args[2:5]:
         _float(cmd, word)
+    if args[1] == "random":
+        _seed(cmd, args[5])
     return True
 
 
@@ -1937,3 +1940,44 @@ def _fix_mesh_surface(cmd: Command, world: _World) -> bool:
     if cmd.args[3] not in ("file", "fix"):
         raise _fix_error(cmd, "expecting keyword 'file' or 'fix'")
     return False
+
+
+_REDUCE_ATTRIBUTES = frozenset({"x", "y", "z", "vx", "vy", "vz", "fx", "fy", "fz"})
+
+
+@_judges("compute", "reduce")
+def _compute_reduce(cmd: Command, world: _World) -> bool:
+    """``compute ID group reduce sum|min|max|ave inputs [replace i j]...``.
+
+    Inputs are atom attributes (rho and p need an SPH atom style) or ``c_``/``f_``/``v_``
+    names, whose kind is state: False.
+    """
+    illegal = "Illegal compute reduce command"
+    args = cmd.args
+    first = _compute_words(cmd)
+    if len(args) < first + 2:
+        raise refusal(cmd, illegal)
+    mode = args[first]
+    if mode not in ("sum", "min", "max", "ave"):
+        raise refusal(cmd, illegal)
+    i = first + 1
+    judged = True
+    while i < len(args) and (args[i] in _REDUCE_ATTRIBUTES | {"rho", "p"}
+                             or args[i].startswith(("c_", "f_", "v_"))):
+        judged &= args[i] in _REDUCE_ATTRIBUTES
+        i += 1
+    count = i - first - 1
+    replaced: set[int] = set()
+    while i < len(args):
+        if args[i] != "replace" or i + 3 > len(args):
+            raise refusal(cmd, illegal)
+        if mode not in ("min", "max"):
+            raise refusal(cmd, "Compute reduce replace requires min or max mode")
+        col1, col2 = _c_atoi(args[i + 1]) - 1, _c_atoi(args[i + 2]) - 1
+        if not (0 <= col1 < count and 0 <= col2 < count) or col1 == col2:
+            raise refusal(cmd, illegal)
+        if col1 in replaced or col2 in replaced:
+            raise refusal(cmd, "Invalid replace values in compute reduce")
+        replaced.add(col1)
+        i += 3
+    return judged
