@@ -268,10 +268,7 @@ def test_recorded_liggghts_error_is_the_text(message: str) -> None:
 
 
 #: Texts whose LIGGGHTS deck epsd3 does not refuse with them yet (strict xfail: fix, then drop).
-KNOWN = {
-    "Create_box region does not support a bounding box":
-        "io/script.py says a side-out region is unsupported; LIGGGHTS refuses it with this text",
-}
+KNOWN: dict[str, str] = {}
 
 
 @pytest.mark.parametrize("message", [

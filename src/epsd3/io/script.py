@@ -845,8 +845,10 @@ class ScriptRunner:
         if self.atom_style is None:
             raise cmd.unsupported("atom_style granular must come before create_box for epsd3 "
                                   "(LIGGGHTS' default atom style 'atomic' has no radius)")
-        if len(cmd.args) == 1:
-            raise cmd.unsupported(f"create_box without a region (simulation_domain) is {_SUBSET}")
+        if len(cmd.args) == 1:  # 3.8.0 has no simulation_domain command to make that region
+            raise cmd.error("Create_box did not find region created by simulation_domain "
+                            "command. Ensure that the simulation_domain command preceedes the "
+                            "create_box command")
         if len(cmd.args) > 2 and cmd.args[2] == "bonds":
             raise cmd.unsupported(f"create_box ... bonds is {_SUBSET}")
         n = cmd.to_int(cmd.args[0])  # words after the region are ignored, as in LIGGGHTS
@@ -855,10 +857,10 @@ class ScriptRunner:
         region = self.regions.get(cmd.args[1])
         if region is None:
             raise cmd.error("Create_box region ID does not exist")
-        if not region.interior:
-            raise cmd.unsupported(f"a create_box region of side out is {_SUBSET}")
-        if np.any(np.abs(np.concatenate([region.lo, region.hi])) >= _BIG):
+        if not region.interior:  # side out: LIGGGHTS' region has no bounding box
             raise cmd.error("Create_box region does not support a bounding box")
+        if np.any(np.abs(np.concatenate([region.lo, region.hi])) >= _BIG):
+            raise cmd.unsupported(f"a create_box region reaching INF or EDGE is {_SUBSET}")
         self._make_box(cmd, region.lo.copy(), region.hi.copy(), n)
 
     def _make_box(self, cmd: Command, lo: np.ndarray, hi: np.ndarray, ntypes: int) -> None:
