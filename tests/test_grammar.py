@@ -226,6 +226,9 @@ CASES: list[tuple[str, str, str]] = [
     ("full", "timestep 1e-6 1", "refuse"),
     ("full", "timestep 1e-6s", "refuse"),
     ("full", "timestep 0.5.3", "ok"),
+    ("full", "mass 1 1.0", "open"),  # refused for the granular stage, see test_mass
+    ("full", "mass 1", "refuse"),
+    ("full", "mass 1 1.0 2", "refuse"),
     ("full", "dielectric 2", "ok"),
     ("full", "dielectric x", "refuse"),
     ("full", "suffix off", "ok"),
@@ -867,6 +870,12 @@ def test_never_anything_but_a_verdict(case, words, cut):
 def test_atom_style_columns(line, style, judged):
     """The "full" stage is granular: its recorded verdicts back the granular rows."""
     assert check_syntax(_command(line), atom_style=style) is judged
+
+
+def test_mass_of_granular_atoms():
+    truth = _recorded()[case_id("full", "mass 1 1.0")]
+    assert verdict("mass 1 1.0", atom_style="granular") == ("refuse", truth["error"])
+    assert verdict("mass 1 1.0", atom_style="atomic") == ("open", None)
 
 
 def _dispatch(cmd: Command) -> tuple[str, str]:

@@ -1981,3 +1981,12 @@ def _compute_reduce(cmd: Command, world: _World) -> bool:
         replaced.add(col1)
         i += 3
     return judged
+
+
+@_judges("", "mass")
+def _mass(cmd: Command, world: _World) -> bool:
+    """``mass I value``: per-type masses, which granular and sphere atoms do not have."""
+    _exact(cmd, ("s", "s"), "Illegal mass command")
+    if world.atom_style in ("granular", "sphere"):
+        raise refusal(cmd, "Cannot set mass for this atom style")
+    return False  # the type range and the value are judged against the atom style's types
