@@ -705,6 +705,8 @@ CASES: list[tuple[str, str, str]] = [
     ("full", "fix ms all mesh/surface file tri.stl type 1", "open"),
     ("full", "fix ms all mesh/surface file", "refuse"),
     ("full", "fix ms all mesh/surface files tri.stl type 1", "refuse"),
+    ("full", "fix mm all move/mesh mesh", "refuse"),
+    ("full", "fix mm all move/mesh mess m1 linear 0 0 1", "refuse"),
 ]
 
 

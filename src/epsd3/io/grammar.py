@@ -1990,3 +1990,14 @@ def _mass(cmd: Command, world: _World) -> bool:
     if world.atom_style in ("granular", "sphere"):
         raise refusal(cmd, "Cannot set mass for this atom style")
     return False  # the type range and the value are judged against the atom style's types
+
+
+@_judges("fix", "move/mesh")
+def _fix_move_mesh(cmd: Command, world: _World) -> bool:
+    """``fix ID group move/mesh mesh MESH style args``: the leading words only (the mesh is
+    state, the movement styles are not modelled here)."""
+    if len(cmd.args) < 6:
+        raise refusal(cmd, "Illegal fix move/mesh command, you need to specify a mesh")
+    if cmd.args[3] != "mesh":
+        raise refusal(cmd, "Illegal fix move/mesh command, expecting keyword 'mesh'")
+    return False
