@@ -723,7 +723,7 @@ def verdict(line: str, atom_style: str | None = None) -> tuple[str, str | None]:
     except LiggghtsRefusal as exc:
         message = str(exc).split(": ", 1)[1].split("\n", 1)[0]
         return "refuse", message
-    return ("ok" if judged else "open"), None
+    return ("ok" if judged is True else "open"), None  # STATE: the dry run judges the rest
 
 
 def case_id(stage: str, line: str) -> str:
@@ -799,17 +799,22 @@ def test_verdict_agrees_with_recorded_liggghts(stage, line, expected):
         assert _agrees(*verdict(line, atom_style="granular"), truth) is None
 
 
-@pytest.fixture(scope="module")
-def live_verdicts():
-    return run_all()
+#: Every LIVE_STRIDE-th case runs live in the default suite; the rest with ``-m slow``.
+LIVE_STRIDE = 10
+
+
+@functools.cache
+def _live(stage: str, line: str) -> dict[str, object]:
+    return run_liggghts(stage, line)
 
 
 @pytest.mark.liggghts
 @pytest.mark.skipif(LIGGGHTS is None, reason="the liggghts 3.8.0 binary is not on PATH")
-@pytest.mark.parametrize(("stage", "line", "expected"), CASES,
-                         ids=[case_id(s, line) for s, line, _ in CASES])
-def test_verdict_agrees_with_live_liggghts(stage, line, expected, live_verdicts):
-    truth = live_verdicts[case_id(stage, line)]
+@pytest.mark.parametrize(("stage", "line", "expected"), [
+    case if k % LIVE_STRIDE == 0 else pytest.param(*case, marks=pytest.mark.slow)
+    for k, case in enumerate(CASES)], ids=[case_id(s, line) for s, line, _ in CASES])
+def test_verdict_agrees_with_live_liggghts(stage, line, expected):
+    truth = _live(stage, line)
     assert truth == _recorded().get(case_id(stage, line)), "stale verdict file: regenerate"
     assert _agrees(expected, verdict(line)[1], truth) is None
 

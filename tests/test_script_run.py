@@ -27,7 +27,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from epsd3.errors import ParseError, UnsupportedError
+from epsd3.errors import LiggghtsRefusal, ParseError, UnsupportedError
 from epsd3.io.dump import Dump, format_box_bounds, parse_format_word
 from epsd3.io.script import run_script
 from refdata import REFERENCE, case, table
@@ -244,7 +244,7 @@ def line_of(text: str, needle: str) -> int:
 
 
 UNSUPPORTED = [  # (text to replace, replacement, the offending line, expected reason)
-    ("run 50000", "velocity all create 1.0 4928459\nrun 50000", "velocity",
+    ("run 50000", "velocity all set 0.1 0 0\nrun 50000", "velocity",
      "velocity: velocity create draws random numbers"),
     ("run 50000", "displace_atoms all random 0.1 0.1 0 15485863\nrun 50000", "displace_atoms",
      "displace_atoms: LIGGGHTS' random-number commands"),
@@ -268,8 +268,8 @@ UNSUPPORTED = [  # (text to replace, replacement, the offending line, expected r
     ("units si", "units lj", "units", "units lj is outside"),
     ("thermo 1000", "thermo 1000\nthermo_style multi", "thermo_style multi",
      "thermo_style multi"),
-    ("thermo_modify format float %.12g", "thermo_modify format float %.12g temp t",
-     "thermo_modify", "thermo_modify keyword 'temp'"),
+    ("thermo_modify format float %.12g", "thermo_modify format float %.12g line multi",
+     "thermo_modify", "thermo_modify line multi"),
     ("run 50000", "run 50000 upto", "run 50000", "run keyword 'upto'"),
     ("run 50000", "variable r atom random(0,1,10007)\nset group all diameter v_r\nrun 50000",
      "set group all diameter v_r", "random"),
@@ -291,6 +291,19 @@ def test_unsupported_commands_stop_with_file_line_and_reason(tmp_path: Path, old
     assert f"in.test:{number}:" in message, message
     assert reason in message, message
     assert text.splitlines()[number - 1].strip() in message  # the command is shown
+
+
+@pytest.mark.parametrize(("new", "message"), [
+    ("velocity all create 1.0 4928459", "Illegal velocity command"),  # 3.8.0 has no create
+    ("thermo_modify temp t", "Illegal thermo_modify command"),  # nor thermo_modify temp
+    ("frobnicate 1 2", "Unknown command: frobnicate 1 2"),
+])
+def test_what_liggghts_refuses_stops_with_its_own_message(tmp_path: Path, new: str,
+                                                          message: str) -> None:
+    text = edit(BASE, "run 50000", f"{new}\nrun 50000")
+    with pytest.raises(LiggghtsRefusal, match=message) as info:
+        run_text(tmp_path, text)
+    assert f"in.test:{line_of(text, new)}:" in str(info.value)
 
 
 @pytest.mark.parametrize(("old", "new", "reason"), [

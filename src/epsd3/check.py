@@ -352,7 +352,6 @@ class _Session:
         self.unknown: dict[str, None] = {}  # cannot-tell reasons, in order, once each
         self.refusals: list[Problem] = []  # from the words of a command, or the front end
         self.state_refusal: Problem | None = None  # the dry run's first refusal
-        self.seeds: dict[int, int] = {}  # seed -> line that first used it
 
     @property
     def context(self) -> ScriptRunner:
@@ -387,15 +386,16 @@ class _Session:
     # ------------------------------------------------------------------ backend
     def command(self, cmd: Command) -> None:
         """Judge one command (the front end's call)."""
-        judged = True
+        judged: bool | str = True
         try:
-            judged = grammar.check_syntax(cmd, self.runner.dimension)
-            if not judged:
+            judged = grammar.check_syntax(cmd, self.runner.dimension,
+                                          atom_style=self.runner.atom_style)
+            if judged is False or (judged == grammar.STATE and not self.following):
                 self._cannot(f"{_at(cmd)}: the arguments of `{_head(cmd)}` are not "
-                             "modelled by epsd3")
+                             "modelled by epsd3" + (" without the dry run's state"
+                                                    if judged else ""))
         except LiggghtsRefusal as exc:
             self._refuse(exc)  # the checker still follows it: its own message comes first
-        self._seeds(cmd)
         self.checker.handle(cmd)
         if not self.following:
             return
@@ -432,14 +432,6 @@ class _Session:
 
     def _cannot(self, reason: str) -> None:
         self.unknown.setdefault(reason.splitlines()[0], None)
-
-    def _seeds(self, cmd: Command) -> None:
-        """LIGGGHTS' rule that every random seed of the script is different."""
-        for seed, _what in grammar.seed_words(cmd):
-            first = self.seeds.setdefault(seed, cmd.line)
-            if first != cmd.line:
-                self._refuse(cmd.error(f"Random seeds must all be different (seed {seed} "
-                                       f"is used at line {first} too)"))
 
 
 def _grouped(reasons: tuple[str, ...]) -> list[str]:

@@ -32,7 +32,14 @@ from epsd3.io.liggghts import (
     parse_wall_gran,
 )
 
-__all__ = ["COMMANDS", "STYLES", "check_syntax", "refusal", "seed_words"]
+__all__ = [
+    "COMMANDS",
+    "STATE",
+    "STYLES",
+    "check_syntax",
+    "refusal",
+    "seed_words",
+]
 
 #: Commands dispatched by ``Input::execute_command`` itself.
 _BUILTIN = frozenset({
@@ -153,7 +160,13 @@ def refusal(cmd: Command, message: str) -> LiggghtsRefusal:
     return LiggghtsRefusal(message, path=cmd.path, line=cmd.line, text=cmd.text)
 
 
-def check_syntax(cmd: Command, dimension: int = 3, *, atom_style: str | None = None) -> bool:
+#: What :func:`check_syntax` returns when every word was judged but some name state (the
+#: IDs of computes, the columns of a dump...) that the dry run of ``epsd3 check`` follows.
+STATE = "state"
+
+
+def check_syntax(cmd: Command, dimension: int = 3, *,
+                 atom_style: str | None = None) -> bool | str:
     """Judge a command by its words alone, as LIGGGHTS 3.8.0 would.
 
     Parameters
@@ -169,9 +182,11 @@ def check_syntax(cmd: Command, dimension: int = 3, *, atom_style: str | None = N
 
     Returns
     -------
-    bool
+    bool or str
         True if every word was judged, so LIGGGHTS accepts the command's syntax for
-        certain; False if the command or style exists but its arguments are not modelled.
+        certain; :data:`STATE` if every word was judged but some name state that the dry
+        run follows (compute IDs and kinds, a dump's columns); False if the command or style
+        exists but its arguments are not modelled.
 
     Raises
     ------
@@ -1133,12 +1148,15 @@ def _dump_custom(cmd: Command, world: _World) -> bool:
     known = _DUMP_ALWAYS | _DUMP_ALLOCATED
     if any(c not in known and not c.startswith(("c_", "f_", "v_")) for c in columns):
         raise refusal(cmd, "Invalid attribute in dump custom command")
-    return all(c in _DUMP_ALWAYS | _allocated(world) for c in columns)
+    plain = [c for c in columns if not c.startswith(("c_", "v_"))]
+    if not all(c in _DUMP_ALWAYS | _allocated(world) for c in plain):
+        return False
+    return STATE if len(plain) < len(columns) else True
 
 
 @_judges("dump", "local")
 def _dump_local(cmd: Command, world: _World) -> bool:
-    """``dump ID group local N file index|c_ID|f_ID ...``; the computes are state."""
+    """``dump ID group local N file index|c_ID|f_ID ...``; the computes are state (STATE)."""
     columns = cmd.args[5:]
     if not columns:
         raise refusal(cmd, "No dump local arguments specified")
@@ -1146,7 +1164,7 @@ def _dump_local(cmd: Command, world: _World) -> bool:
         raise refusal(cmd, "Invalid attribute in dump local command")
     if all(c == "index" for c in columns):
         raise refusal(cmd, "Dump local attributes contain no compute or fix")
-    return False
+    return False if any(c.startswith("f_") for c in columns) else STATE
 
 
 @_judges("dump", "custom/vtk")
@@ -1420,7 +1438,7 @@ def _thermo_style(cmd: Command, world: _World) -> bool:
     judged = True
     for word in filter(None, words):
         if word.startswith(("c_", "f_")):
-            judged = False
+            judged = judged and STATE
         elif word.startswith("v_"):
             if "[" in word:
                 raise refusal(cmd, "Thermo custom variable cannot be indexed")
@@ -1453,7 +1471,7 @@ def _thermo_modify(cmd: Command, world: _World) -> bool:
             if kind not in ("int", "float"):
                 if _c_atoi(kind) < 1:
                     raise refusal(cmd, illegal)
-                judged = False  # the column must exist in the thermo style: state
+                judged = judged and STATE  # the column must exist in the thermo style
             i += 3
         else:
             raise refusal(cmd, illegal)
@@ -1891,7 +1909,7 @@ def _dump_modify(cmd: Command, world: _World) -> bool:
                 raise refusal(cmd, illegal)
         elif key == "format":
             _at_least(cmd, i + 2, illegal)
-            judged = False  # one field per dump column: the dump's columns are state
+            judged = judged and STATE  # one field per dump column: the dump's columns
         elif key in _DUMP_MODIFY:
             _at_least(cmd, i + 2, illegal)
             _word(cmd, _DUMP_MODIFY[key][0], args[i + 1], illegal)
@@ -1964,7 +1982,8 @@ def _compute_reduce(cmd: Command, world: _World) -> bool:
     judged = True
     while i < len(args) and (args[i] in _REDUCE_ATTRIBUTES | {"rho", "p"}
                              or args[i].startswith(("c_", "f_", "v_"))):
-        judged &= args[i] in _REDUCE_ATTRIBUTES
+        if args[i] not in _REDUCE_ATTRIBUTES:
+            judged = judged and (STATE if args[i].startswith(("c_", "v_")) else False)
         i += 1
     count = i - first - 1
     replaced: set[int] = set()

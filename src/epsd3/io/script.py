@@ -535,7 +535,7 @@ class ScriptRunner:
         self._cmd = cmd
         try:
             if not self.dry_run:  # epsd3 check judges the words itself, before the dry run
-                grammar.check_syntax(cmd, self.dimension)
+                grammar.check_syntax(cmd, self.dimension, atom_style=self.atom_style)
             handler = getattr(self, "_c_" + cmd.name.replace("/", "_"), None)
             if handler is None or cmd.name.startswith("_"):
                 why = _UNSUPPORTED.get(cmd.name, _SUBSET)
