@@ -236,8 +236,8 @@ class Dump:
             elif key == "format":
                 try:
                     self.set_format(value)
-                except ValueError as exc:
-                    raise cmd.error(f"dump_modify {self.dump_id} format: {exc}") from None
+                except ValueError as exc:  # LIGGGHTS prints whatever C makes of it
+                    raise cmd.unsupported(f"dump_modify {self.dump_id} format: {exc}") from None
             elif key == "sort":
                 if value == "off":
                     self.sort = None

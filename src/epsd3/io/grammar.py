@@ -235,10 +235,17 @@ def _judges(kind: str, *names: str) -> Callable[[_Validator], _Validator]:
     return register
 
 
-def _styled(cmd: Command, world: _World, kind: str, style: str, invalid: str) -> bool:
-    """Refuse an unknown style with LIGGGHTS' ``invalid`` text, else run its validator."""
+def _styled(cmd: Command, world: _World, kind: str, style: str, invalid: str,
+            named: str | None = None) -> bool:
+    """Refuse an unknown style with LIGGGHTS' ``invalid`` text, else run its validator.
+
+    ``named`` (``"Fix"``, ``"Compute"``): the first word is an ID that the base class
+    constructor checks before the style reads its arguments.
+    """
     if style not in STYLES[kind]:
         raise refusal(cmd, invalid)
+    if named is not None and not all(c.isalnum() or c == "_" for c in cmd.args[0]):
+        raise refusal(cmd, f"{named} ID must be alphanumeric or underscore characters")
     handler = _HANDLERS[kind].get(style)
     return handler(cmd, world) if handler else False
 
@@ -251,7 +258,7 @@ def _fix(cmd: Command, world: _World) -> bool:
     style = cmd.args[2]
     if style.startswith("mesh/surface") and style not in STYLES["fix"]:
         style = "mesh/surface"  # add_fix falls back to mesh/surface for any such prefix
-    return _styled(cmd, world, "fix", style, f'Invalid fix style: "{cmd.args[2]}"')
+    return _styled(cmd, world, "fix", style, f'Invalid fix style: "{cmd.args[2]}"', "Fix")
 
 
 @_judges("", "compute")
@@ -259,7 +266,7 @@ def _compute(cmd: Command, world: _World) -> bool:
     """``compute ID group style args`` (``Modify::add_compute``)."""
     if len(cmd.args) < 3:
         raise refusal(cmd, "Illegal compute command")
-    return _styled(cmd, world, "compute", cmd.args[2], "Invalid compute style")
+    return _styled(cmd, world, "compute", cmd.args[2], "Invalid compute style", "Compute")
 
 
 @_judges("", "pair_style")

@@ -1799,12 +1799,12 @@ class ScriptRunner:
                         parse_format_word(fmt, False)
                         th.format_float = fmt
                     else:
-                        col = cmd.to_int(which)
+                        col = c_atoi(which)  # atoi, as Thermo::modify_params
                         if not 1 <= col <= len(th.keywords):
                             raise cmd.error("Illegal thermo_modify command")
                         th.format_column[col - 1] = fmt
-                except ValueError as exc:
-                    raise cmd.error(f"thermo_modify format: {exc}") from None
+                except ValueError as exc:  # LIGGGHTS takes any format text here
+                    raise cmd.unsupported(f"thermo_modify format: {exc}") from None
                 i += 3
             elif key == "norm" and i + 1 < len(args) and args[i + 1] in ("yes", "no"):
                 th.norm, i = args[i + 1] == "yes", i + 2
@@ -1901,8 +1901,8 @@ class ScriptRunner:
                 fmt = th.format_int or "%8d"
             try:
                 out.append(parse_format_word(fmt, kind != "float"))
-            except ValueError as exc:
-                raise ParseError(f"thermo format for column {k + 1}: {exc}") from None
+            except ValueError as exc:  # LIGGGHTS prints whatever C makes of it
+                raise UnsupportedError(f"thermo format for column {k + 1}: {exc}") from None
         return out
 
     # ------------------------------------------------------------------ dumps
@@ -2223,7 +2223,8 @@ class ScriptRunner:
         except (Epsd3Error, OSError) as exc:
             if isinstance(exc, ParseError) and exc.line is not None:
                 raise
-            raise cmd.error(f"at step {sim.step_count}: {exc}") from exc
+            kind = cmd.unsupported if isinstance(exc, UnsupportedError) else cmd.error
+            raise kind(f"at step {sim.step_count}: {exc}") from exc
         finally:
             self._offset = 0
             self.step = sim.step_count
@@ -2252,7 +2253,8 @@ class ScriptRunner:
         except (Epsd3Error, OSError) as exc:
             if isinstance(exc, ParseError) and exc.line is not None:
                 raise
-            raise cmd.error(f"at step {first}: {exc}") from exc
+            kind = cmd.unsupported if isinstance(exc, UnsupportedError) else cmd.error
+            raise kind(f"at step {first}: {exc}") from exc
         finally:
             self._window = None
         if nsteps > 0 and self.thermo.lost == "error":
