@@ -295,3 +295,33 @@ def test_refused_agrees_with_liggghts(name, liggghts_verdicts):
 def test_differential_cases_cover_both_outcomes():
     refused = {name: check_text(differential_script(name)).refused for name in DIFFERENTIAL}
     assert 8 <= sum(refused.values()) <= len(refused) - 8
+
+
+# ---------------------------------------------------------------------- issue 16 defects
+def test_old_pair_style_is_refused_at_its_own_line():
+    text = edit(BASE, ("pair_style", "pair_style gran/hertz/history rolling_friction epsd3"))
+    report = check_text(text, path="in.old")
+    assert report.refused
+    first = min((p for p in report.problems if p.liggghts_refuses), key=lambda p: p.line)
+    assert first.line == 20 and first.message.startswith("Invalid pair style")  # where it stops
+
+
+def test_thousands_of_types_answer_with_short_tables_and_remedies():
+    report = check_text(edit(BASE, ("create_box", "create_box 3000 domain")), path="in.big")
+    assert report.refused
+    text = report.render()
+    assert "<9000000 values: 3000x3000, row by row>" in text  # not 9e6 placeholders
+    assert "more type pairs" in text and len(text) < 20_000
+    huge = check_text(edit(BASE, ("create_box", "create_box 100000000 domain")))
+    assert huge.verdict == "cannot tell" and "atom types" in huge.cannot_tell[0]
+
+
+def test_cannot_tell_names_each_command_and_never_claims_a_refusal():
+    text = edit(BASE, ("fix gravi", "fix ins all insert/pack seed 15485863 maxattempt 100 "
+                                    "insert_every once overlapcheck yes all_in yes "
+                                    "vel constant 0 0 0 region domain particles_in_region 10"))
+    report = check_text(text, path="in.ins")
+    assert report.verdict == "cannot tell", report.render()
+    line = next(k for k, t in enumerate(text.splitlines(), 1) if t.startswith("fix ins "))
+    assert any(f"in.ins:{line}:" in c and "fix insert/pack" in c for c in report.cannot_tell)
+    assert "CANNOT TELL" in report.render()

@@ -25,7 +25,7 @@ from epsd3.io.frontend import (
     strip_comment,
     substitute,
 )
-from epsd3.io.liggghts import MAX_ATOM_TYPES, MAX_SCRIPT_BYTES, ScriptFileError
+from epsd3.io.liggghts import MAX_ATOM_TYPES, MAX_SCRIPT_BYTES, ScriptFileError, read_script
 from epsd3.io.script import run_script
 from epsd3.io.variables import Variables
 
@@ -126,7 +126,7 @@ def test_include_is_read_relative_to_the_run_folder(tmp_path):
     seen = expand("include part.inc\nprint ${k}\n", tmp_path)
     assert seen[0][:2] == ("fix", ("m7", "all", "nve"))
     assert seen[-1][1] == ("2.25",)
-    with pytest.raises(ScriptFileError, match="Cannot open input script .*missing.inc"):
+    with pytest.raises(ScriptFileError, match=r"Cannot open input script .*missing\.inc"):
         expand("include missing.inc\n", tmp_path)
     with pytest.raises(ParseError, match="Cannot use include command within an if"):
         expand('if "1 > 0" then "include part.inc"\n', tmp_path)
@@ -151,7 +151,9 @@ def test_any_byte_is_read(tmp_path):
     deck = BASE.replace("run 90000", "run 0").encode().replace(b"# LIGGGHTS", b"# \xe9t\xe9 \xff",
                                                                1)
     (tmp_path / "in.latin").write_bytes(deck)
-    assert check_script(tmp_path / "in.latin").verdict in ("accept", "cannot tell")
+    assert check_script(tmp_path / "in.latin").verdict == "accept"
+    assert run_script(tmp_path / "in.latin", log=io.StringIO()).step == 0
+    assert read_script(tmp_path / "in.latin")[0].name == "atom_style"  # tradeoff reads so
 
 
 def test_oversized_and_endless_files_are_refused_before_reading(tmp_path):
@@ -170,7 +172,7 @@ def test_oversized_and_endless_files_are_refused_before_reading(tmp_path):
 def test_mistyped_registry_path_is_not_read_as_text():
     from epsd3.properties import PropertyRegistry
 
-    with pytest.raises(FileNotFoundError, match="in.mistyped"):
+    with pytest.raises(FileNotFoundError, match=r"in\.mistyped"):
         PropertyRegistry.from_liggghts("in.mistyped")
 
 
