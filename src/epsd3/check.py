@@ -304,10 +304,8 @@ def check_script(path: str | os.PathLike[str]) -> CheckReport:
     """
     text = decode_script(read_script_bytes(path))
     report = check_text(text, path=os.fspath(path), folder=Path(path).parent)
-    if report.verdict != "accept":
-        note = ("LIGGGHTS would refuse the script" if report.refused else
-                "epsd3 does not follow every command of the script")
-        return replace(report, timestep_note=note)
+    if report.refused:
+        return replace(report, timestep_note="LIGGGHTS would refuse the script")
     from epsd3.timestep import advise_script
 
     try:

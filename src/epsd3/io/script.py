@@ -691,7 +691,7 @@ class ScriptRunner:
             raise cmd.error("Illegal units command")
         if cmd.args[0] not in ("si", "cgs"):
             raise cmd.unsupported(f"units {cmd.args[0]} is {_SUBSET}: epsd3's contact laws use "
-                            "unit factors of 1 (use si or cgs)")
+                                  "unit factors of 1 (use si or cgs)")
         self.units = cmd.args[0]
 
     def _c_dimension(self, cmd: Command) -> None:
@@ -722,7 +722,7 @@ class ScriptRunner:
                 raise cmd.error("Both sides of boundary must be periodic")
             if pair[0] in "sm" or pair[1] in "sm":
                 raise cmd.unsupported("shrink-wrapped boundaries (s, m) are " + _SUBSET
-                                + ": use f with a box that holds the scene")
+                                      + ": use f with a box that holds the scene")
             if pair == "pp" and d < 2:
                 raise cmd.unsupported("periodic boundaries are " + _SUBSET + " (epsd3's stepper "
                                       "has no periodic images); only z may be periodic, in 2D")
@@ -1381,7 +1381,7 @@ class ScriptRunner:
         lo2, hi2 = type_bounds(cmd.args[1], self.ntypes)
         if (lo1, hi1, lo2, hi2) != (1, self.ntypes, 1, self.ntypes):
             raise cmd.unsupported("pair_coeff for a subset of the type pairs is " + _SUBSET
-                            + " (use pair_coeff * *)")
+                                  + " (use pair_coeff * *)")
         self.pair_coeff = True
 
     # ------------------------------------------------------------------ fixes
@@ -1421,7 +1421,7 @@ class ScriptRunner:
             if wall.primitive not in ("xplane", "yplane", "zplane"):
                 what = wall.primitive or "mesh"
                 raise cmd.unsupported(f"fix wall/gran {what} walls are {_SUBSET} (use primitive "
-                                "xplane, yplane or zplane)")
+                                      "xplane, yplane or zplane)")
             extra = [w for w in words if w in ("store_force", "store_force_contact",
                                                 "track_energy", "temperature", "contact_area")]
             if extra:
@@ -1923,7 +1923,7 @@ class ScriptRunner:
         fname = args[4]
         if "%" in fname or fname.endswith((".gz", ".bin")):
             raise cmd.unsupported(f"dump file {fname!r}: per-processor, gzipped and binary dumps "
-                            f"are {_SUBSET}")
+                                  f"are {_SUBSET}")
         columns = args[5:]
         if not columns:
             raise cmd.error(f"No dump {style} arguments specified")
@@ -1949,7 +1949,7 @@ class ScriptRunner:
                 raise cmd.error("Could not find dump custom compute ID")
             if comp.style != "contact/atom" or idx is not None:
                 raise cmd.unsupported("Dump custom compute does not compute per-atom info "
-                                "(epsd3: compute contact/atom)")
+                                      "(epsd3: compute contact/atom)")
         elif kind == "v":
             if ref not in self.variables:
                 raise cmd.error("Could not find dump custom variable name")
@@ -1965,7 +1965,7 @@ class ScriptRunner:
         m = _REF.match(w)
         if m is None or m.group(1) != "c":
             raise cmd.unsupported(f"Invalid attribute in dump local command: {w!r} ({_SUBSET} "
-                            "unless index or c_ID[N] of compute pair/gran/local)")
+                                  "unless index or c_ID[N] of compute pair/gran/local)")
         comp = self.computes.get(m.group(2))
         if comp is None:
             raise cmd.error("Could not find dump local compute ID")
@@ -2083,7 +2083,7 @@ class ScriptRunner:
         """Check the setup as LIGGGHTS does at a run, and build the stepper."""
         if self.pair_model is None:
             raise cmd.unsupported("pair_style gran is required for a run (epsd3 runs granular "
-                            "scenes only)")
+                                  "scenes only)")
         if not self.pair_coeff:
             raise cmd.error("All pair coeffs are not set")
         model = self.pair_model
@@ -2110,9 +2110,10 @@ class ScriptRunner:
             elif rec.style == "wall/gran":
                 wall = rec.data["wall"]
                 if rec.data["model"] != model:
-                    raise rec.cmd.unsupported(f"fix {rec.fix_id}: the wall's contact model differs "
-                                        "from pair_style gran's; epsd3's stepper uses one model "
-                                        "for pairs and walls (torsionTorque etc. must match)")
+                    raise rec.cmd.unsupported(f"fix {rec.fix_id}: the wall's contact model "
+                                              "differs from pair_style gran's; epsd3's stepper "
+                                              "uses one model for pairs and walls "
+                                              "(torsionTorque etc. must match)")
                 if not np.array_equal(mask, all_mask):
                     raise rec.cmd.unsupported(f"fix {rec.fix_id}: a wall/gran on a group other "
                                               "than all is " + _SUBSET)
