@@ -325,3 +325,20 @@ def test_cannot_tell_names_each_command_and_never_claims_a_refusal():
     line = next(k for k, t in enumerate(text.splitlines(), 1) if t.startswith("fix ins "))
     assert any(f"in.ins:{line}:" in c and "fix insert/pack" in c for c in report.cannot_tell)
     assert "CANNOT TELL" in report.render()
+
+
+def test_a_run_that_fails_at_a_step_is_not_accepted():
+    """Found by the live fuzz: a huge force throws atom 2 out of the box, and LIGGGHTS stops
+    with "Divide by 0 in variable formula" at a later step (was "accept"). check steps such a
+    small run for real (it evaluates v_f1x... at every step); a large one is "cannot tell"."""
+    deck = (DATA / "reference_scripts" / "in.pair_mixed_on").read_text()
+    deck = "\n".join(line for line in deck.splitlines() if not line.startswith("dump"))
+    bad = deck.replace("variable f1z equal v_F0*v_dz/v_rr", "variable f1z equal 1e5")
+    report = check_text(bad.replace("run 5000", "run 20"))
+    # LIGGGHTS then reads x[2] of a lost atom (undefined) and stops on a division by zero
+    assert report.verdict == "cannot tell", report.render()
+    assert any("no atom with ID 2" in c for c in report.cannot_tell)
+    big = check_text(bad.replace("run 5000", "run 100000"))
+    assert big.verdict == "cannot tell", big.render()
+    assert any("evaluates v_f1x" in c for c in big.cannot_tell)
+    assert check_text(deck.replace("run 5000", "run 20")).verdict == "accept"

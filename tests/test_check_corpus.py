@@ -16,11 +16,14 @@ hand-written decks of ``tests/data/decks``. Their LIGGGHTS verdicts are stored i
 
 from __future__ import annotations
 
+import random
 import shutil
 from collections import Counter
 from concurrent.futures import ThreadPoolExecutor
 
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import fuzz_decks
 import make_check_verdicts as mcv
@@ -126,3 +129,28 @@ def test_stored_verdicts_still_hold_live():
 @pytest.mark.skipif(LIGGGHTS is None, reason="the liggghts 3.8.0 binary is not on PATH")
 def test_all_stored_verdicts_hold_live():
     _assert_same(_rerun(sorted(CASES)))
+
+
+# ---------------------------------------------------------------------- fresh mutants, live
+@pytest.mark.liggghts
+@pytest.mark.skipif(LIGGGHTS is None, reason="the liggghts 3.8.0 binary is not on PATH")
+@settings(max_examples=25, deadline=None)
+@given(deck=st.sampled_from(sorted(fuzz_decks.base_decks())),
+       kind=st.sampled_from(sorted(fuzz_decks.MUTATIONS)),
+       seed=st.integers(0, 2**32 - 1), twice=st.booleans())
+def test_fresh_mutants_never_get_a_false_verdict_live(deck, kind, seed, twice):
+    """Hypothesis draws mutants the stored corpus does not have (one or two changes, any
+    seed) and asks the binary itself: check may say "cannot tell", never the wrong thing."""
+    rng = random.Random(seed)
+    lines = list(fuzz_decks.base_decks()[deck])
+    text = fuzz_decks.MUTATIONS[kind](lines, rng)
+    if twice:  # a second change on top of the first
+        again = text.decode("latin-1").split("\n")
+        text = fuzz_decks.MUTATIONS[rng.choice(sorted(fuzz_decks.MUTATIONS))](again, rng)
+    case = fuzz_decks.Case(f"{deck}:{kind}:fresh", deck, kind, text)
+    truth = mcv.liggghts_verdict(case, LIGGGHTS)
+    judgement = mcv.judge(case)
+    assert judgement.crash is None, judgement.crash
+    wrong = {"accept": "refuse", "refuse": "accept"}[
+        "refuse" if truth["refused"] else "accept"]
+    assert judgement.verdict != wrong, (judgement, truth, text.decode("latin-1"))

@@ -344,6 +344,7 @@ class _Session:
         self.path = path
         self.checker = _Checker(path, folder)
         self.runner = ScriptRunner(folder, name=path, log=io.StringIO(), dry_run=True)
+        self.runner.last_good = None  # a run it steps keeps its guard's state in memory
         self.variables = self.runner.variables
         self.frontend = Frontend(self, folder=folder)
         self.following = True  # the dry run still knows LIGGGHTS' state exactly

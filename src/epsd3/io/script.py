@@ -97,6 +97,11 @@ from epsd3.walls import PlaneWall
 __all__ = ["RunSummary", "ScriptResult", "ScriptRunner", "ThermoBlock", "run_script"]
 
 _BIG = 1.0e20
+#: Most particle-steps (steps x atoms) that the dry run of ``epsd3 check`` steps for real,
+#: when a run evaluates variables at its steps; a larger such run is "cannot tell".
+DRY_RUN_PARTICLE_STEPS = 20_000
+#: Most outputs of an ``every v_name`` schedule that the dry run evaluates in one run.
+DRY_RUN_OUTPUTS = 100_000
 #: Largest data file ``read_data`` reads, in bytes.
 MAX_DATA_BYTES = 1 << 30
 _SUBSET = "outside the subset of LIGGGHTS that epsd3 runs"
@@ -2079,8 +2084,12 @@ class ScriptRunner:
         self._need_box(cmd, "Run")
         self._run(cmd, n)
 
-    def _build(self, cmd: Command) -> Simulation:
-        """Check the setup as LIGGGHTS does at a run, and build the stepper."""
+    def _build(self, cmd: Command, *, mid_run: bool = False) -> Simulation:
+        """Check the setup as LIGGGHTS does at a run, and build the stepper.
+
+        ``mid_run``: a rebuild after atoms were lost during the run, where LIGGGHTS checks
+        nothing again (the atom types left may no longer start from 1).
+        """
         if self.pair_model is None:
             raise cmd.unsupported("pair_style gran is required for a run (epsd3 runs granular "
                                   "scenes only)")
@@ -2147,7 +2156,7 @@ class ScriptRunner:
             elif rec.style == "nve/sphere":
                 integrate = idx
         used = p.type.tolist() + [w.material_type for w in walls.values()]
-        if used and min(used) != 1:
+        if used and min(used) != 1 and not mid_run:  # LIGGGHTS checks at the run's init only
             raise cmd.error("Atom types must start from 1 for granular simulations")
         assert self.registry is not None
         skin = self.skin if self.skin is not None else _DEFAULT_SKIN.get(self.units, 0.001)
@@ -2178,8 +2187,17 @@ class ScriptRunner:
             self._lose_atoms(self._outside(self.p.x), cmd)  # Verlet::setup exchanges first
         sim = self._build(cmd)
         if self.dry_run:
-            self._dry_run(cmd, sim, nsteps)
-            return
+            names = self._variables_in_run() if nsteps > 0 else []
+            if not names:
+                self._dry_run(cmd, sim, nsteps)
+                return
+            work = nsteps * max(self.p.n, 1)
+            if self.stale or work > DRY_RUN_PARTICLE_STEPS:
+                raise CannotTell(
+                    f"{cmd.path}:{cmd.line}: run {nsteps} evaluates {names[0]} at its steps, "
+                    "and whether LIGGGHTS stops on a value there needs the run "
+                    f"({work} particle-steps; check steps at most {DRY_RUN_PARTICLE_STEPS})")
+            # small enough: step it for real (no file is written in a dry run)
         first, last = self.step, self.step + nsteps
         self.sim, self._window, self._offset = sim, (first, last), 0
         self._run_start = time.perf_counter()
@@ -2195,7 +2213,7 @@ class ScriptRunner:
             pairs, step = sim.pairs, sim.step
             builds = pairs.builds
             watch = self.on_step
-            check = Guard(sim, path=self.last_good).check
+            check = self._guard(sim)
             bar = ProgressBar(self.progress, first, last)
             tick = first + bar.every
             while sim.step_count < last:
@@ -2210,7 +2228,7 @@ class ScriptRunner:
                         if out.any():
                             sim = self._after_loss(sim, out, cmd)
                             pairs, step = sim.pairs, sim.step
-                            check = Guard(sim, path=self.last_good).check
+                            check = self._guard(sim)
                     if watch is not None:
                         watch(sim)
                 self._offset = 0
@@ -2224,7 +2242,10 @@ class ScriptRunner:
         except (Epsd3Error, OSError) as exc:
             if isinstance(exc, ParseError) and exc.line is not None:
                 raise
-            kind = cmd.unsupported if isinstance(exc, UnsupportedError) else cmd.error
+            # in a dry run only LIGGGHTS' own errors (formulas, lost atoms) are its verdict
+            unsupported = isinstance(exc, UnsupportedError) or (
+                self.dry_run and not isinstance(exc, ParseError))
+            kind = cmd.unsupported if unsupported else cmd.error
             raise kind(f"at step {sim.step_count}: {exc}") from exc
         finally:
             self._offset = 0
@@ -2240,6 +2261,54 @@ class ScriptRunner:
         self._thermo_blocks.append(ThermoBlock(self.thermo.keywords,
                                                tuple(f[0] for f in fields), tuple(rows)))
 
+    def _guard(self, sim: Simulation) -> Callable[[], None]:
+        """The check after each step: the guard, except in a dry run (LIGGGHTS has none,
+        and check must see what LIGGGHTS does with an unstable run)."""
+        return (lambda: None) if self.dry_run else Guard(sim, path=self.last_good).check
+
+    def _variables_in_run(self) -> list[str]:
+        """The ``v_`` names a run evaluates while it steps (each may fail at some step)."""
+        names = [f"v_{v}" for rec in self.fixes.values() if rec.style == "addforce"
+                 for kind, v in rec.data["parts"] if kind == "var"]
+        names += [w for w in self.thermo.keywords if w.startswith("v_")]
+        names += [c for dump in self.dumps.values() for c in dump.columns if c.startswith("v_")]
+        names += [w for comp in self.computes.values() for w in comp.cmd.args
+                  if w.startswith("v_")]
+        return names  # output schedules (every v_name) are checked by _dry_schedule
+
+    def _dry_schedule(self, cmd: Command, last: int) -> None:
+        """Evaluate ``every v_name`` output schedules at each output step up to ``last``.
+
+        Without the state: a schedule that reads positions or computes raises CannotTell;
+        one of the step alone is followed to the end of the run, LIGGGHTS' errors included.
+        """
+        saved = self.step, self.stale, self.sim
+        self.stale, self.sim = True, None
+        try:
+            schedules = [(d.next_step, lambda s, d=d: self._dump_next(d, s))
+                         for d in self.dumps.values() if d.every_variable is not None]
+            if self.thermo.every_variable is not None:
+                schedules.append((self._next_thermo, self._thermo_next))
+            for step, nxt in schedules:
+                for _ in range(DRY_RUN_OUTPUTS):
+                    if step > last:
+                        break
+                    self.step = step
+                    step = nxt(step)
+                else:
+                    raise CannotTell(f"{cmd.path}:{cmd.line}: more than {DRY_RUN_OUTPUTS} "
+                                     "outputs of an every-variable schedule in this run")
+        finally:
+            self.step, self.stale, self.sim = saved
+
+    def _thermo_next(self, step: int) -> int:
+        """The next thermo step of ``thermo_modify every v_name`` after ``step``."""
+        assert self.thermo.every_variable is not None
+        nxt = int(self.variables.evaluate(self.thermo.every_variable, self))
+        if nxt <= step:
+            raise ParseError("Thermo every variable returned a bad timestep")
+        return nxt
+
     def _dry_run(self, cmd: Command, sim: Simulation, nsteps: int) -> None:
         """``run N`` of a dry run: the setup step's checks and output values, no steps."""
         first, last = self.step, self.step + nsteps
@@ -2251,6 +2320,7 @@ class ScriptRunner:
                 raise cmd.unsupported(f"at step {first}: {exc}") from exc
             fields = self._thermo_fields()
             self._output_setup(first, last, fields, self._thermo_formats(fields), [])
+            self._dry_schedule(cmd, last)
         except (Epsd3Error, OSError) as exc:
             if isinstance(exc, ParseError) and exc.line is not None:
                 raise
@@ -2327,7 +2397,7 @@ class ScriptRunner:
             self._wall_hist[fid] = sim.wall_history[id(pw)]
         self._lose_atoms(out, cmd)
         step_count = sim.step_count
-        new = self._build(cmd)
+        new = self._build(cmd, mid_run=True)
         new.step_count = step_count
         self.sim = new
         return new

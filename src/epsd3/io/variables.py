@@ -1016,9 +1016,10 @@ class _Parser:
             try:
                 return float(ctx.atom_value(attribute, atom_id))
             except KeyError:
-                raise _EvalError("Invalid atom ID in variable formula", pos,
-                                 f"there is no atom with ID {atom_id} (LIGGGHTS 3.8.0 would read "
-                                 "an undefined value)") from None
+                raise _UnsupportedError(  # not LIGGGHTS' error: it reads what is there
+                    "Invalid atom ID in variable formula", pos,
+                    f"there is no atom with ID {atom_id} (LIGGGHTS 3.8.0 would read an "
+                    "undefined value)") from None
 
         return atom_value
 
@@ -1192,8 +1193,9 @@ class Formula:
             with np.errstate(all="ignore"):
                 return _evaluate(self._root, ctx, care)
         except _EvalError as failure:
-            raise FormulaError(failure.reason, variable=self.name, formula=self.text,
-                               position=failure.position, hint=failure.hint) from None
+            error = FormulaUnsupported if isinstance(failure, _UnsupportedError) else FormulaError
+            raise error(failure.reason, variable=self.name, formula=self.text,
+                        position=failure.position, hint=failure.hint) from None
 
 
 # ----------------------------------------------------------------------------- the store
