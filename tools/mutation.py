@@ -92,7 +92,8 @@ def _copy_tree(dest: Path, target: str, tests: list[str]) -> None:
     text += ("\n[tool.mutmut]\nsource_paths = [\"src\"]\n"
              f"only_mutate = [{json.dumps(target)}]\n"
              f"pytest_add_cli_args_test_selection = {json.dumps(tests)}\n"
-             "pytest_add_cli_args = [\"-p\", \"no:cacheprovider\", \"-q\", \"-m\", "
+             "pytest_add_cli_args = [\"-n\", \"0\", \"-p\", \"no:cacheprovider\", \"-q\", "
+             "\"-m\", "
              "\"not slow and not liggghts\"]\n")
     pyproject.write_text(text)
     with (dest / "tests" / "conftest.py").open("a") as f:
