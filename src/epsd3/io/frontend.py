@@ -503,25 +503,21 @@ class Frontend:
         if args[1] != "then":
             raise cmd.error("Illegal if command")
         first = 2
-        k = first
-        while k < len(args) and args[k] not in ("elif", "else"):
-            k += 1
-        if test != 0.0:
-            self._run_block(cmd, args[first:k])
-            return
-        while k < len(args):
-            if k + 2 > len(args):
-                raise cmd.error("Illegal if command")
-            if args[k] == "elif":
-                test, first = self._condition(cmd, args[k + 1]), k + 2
-            else:
-                test, first = 1.0, k + 1
-            k = first
-            while k < len(args) and args[k] not in ("elif", "else"):
-                k += 1
+        while True:  # the then block, then each elif/else block until one runs
+            last = first
+            while last < len(args) and args[last] not in ("elif", "else"):
+                last += 1
             if test != 0.0:
-                self._run_block(cmd, args[first:k])
+                self._run_block(cmd, args[first:last])
                 return
+            if last == len(args):
+                return
+            if last + 2 > len(args):
+                raise cmd.error("Illegal if command")
+            if args[last] == "elif":
+                test, first = self._condition(cmd, args[last + 1]), last + 2
+            else:
+                test, first = 1.0, last + 1
 
     def _condition(self, cmd: Command, text: str) -> float:
         expr = self._substituted(cmd, text)
