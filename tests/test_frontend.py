@@ -243,3 +243,19 @@ def test_print_of_immediates_and_loops_matches_liggghts(tmp_path):
                           cwd=tmp_path, capture_output=True, text=True, timeout=60, check=True)
     theirs = done.stdout.splitlines()[1:]
     assert expand(text)[-1][1] == tuple(theirs)
+
+
+def test_shell_mkdir_is_followed_and_other_shell_commands_are_not(tmp_path):
+    text = BASE.replace("run 90000", "run 0").replace("dump.traj", "post/dump.traj")
+    report = check_text(text, path="in.x", folder=tmp_path)
+    assert report.refused  # LIGGGHTS cannot open the dump file: post/ does not exist
+    assert any("Cannot open dump file" in p.message for p in report.problems)
+    made = text.replace("units si", "units si\nshell mkdir post")
+    assert check_text(made, path="in.x", folder=tmp_path).verdict == "accept"
+    assert not (tmp_path / "post").exists()  # check writes nothing, not even a folder
+    other = check_text(made.replace("shell mkdir post", "shell mkdir post\nshell rm x"),
+                       folder=tmp_path)
+    assert other.verdict == "cannot tell" and "shell rm" in other.cannot_tell[0]
+    (tmp_path / "in.x").write_text(made)
+    run_script(tmp_path / "in.x", log=io.StringIO())
+    assert (tmp_path / "post" / "dump.traj").exists()

@@ -419,6 +419,10 @@ class _Session:
             self._cannot(f"{_at(cmd)}: epsd3 failed to follow `{_head(cmd)}` "
                          f"({type(exc).__name__}: {exc}); please report this")
 
+    def make_folders(self, cmd: Command, names: tuple[str, ...]) -> None:
+        """``shell mkdir``: the dry run remembers the folders (nothing is made)."""
+        self.runner.make_folders(cmd, names)
+
     def clear(self, cmd: Command) -> None:
         """``clear``: the checker's state would start again; not followed."""
         raise CannotTell(f"{_at(cmd)}: clear starts a new simulation, which epsd3 check does "

@@ -15,7 +15,7 @@
   followed by a blank;
 - the control commands run here: ``variable``, ``next``, ``label``, ``jump`` (``SELF`` or
   another file, with a label), ``if``/``elif``/``else``, ``include``, ``print``, ``echo``,
-  ``log``, ``quit``, ``shell``, ``partition``, ``clear``, with LIGGGHTS' argument rules and
+  ``log``, ``quit``, ``shell mkdir``, ``partition``, ``clear``, with LIGGGHTS' argument rules and
   error texts; ``jump`` after an exhausted ``next`` is skipped.
 
 Limits (named, checked before anything large is read or allocated): a script file of at
@@ -79,6 +79,9 @@ class Backend(Protocol):
 
     def clear(self, cmd: Command) -> None:
         """``clear``: forget everything but the variables."""
+
+    def make_folders(self, cmd: Command, names: tuple[str, ...]) -> None:
+        """``shell mkdir NAMES``: make each folder (a failure is ignored, as LIGGGHTS does)."""
 
 
 # ----------------------------------------------------------------------------- lines
@@ -604,6 +607,11 @@ class Frontend:
     def _c_shell(self, cmd: Command) -> None:
         if not cmd.args:
             raise cmd.error("Illegal shell command")
+        if cmd.args[0] == "mkdir":  # the one shell command real decks use (shell mkdir post)
+            if len(cmd.args) < 2:
+                raise cmd.error("Illegal shell mkdir command")
+            self.backend.make_folders(cmd, cmd.args[1:])
+            return
         raise CannotTell(f"{cmd.path}:{cmd.line}: shell {cmd.args[0]} runs outside LIGGGHTS "
                          "and epsd3 does not run it")
 

@@ -54,6 +54,7 @@ Use ``sort id`` (custom) or ``sort N`` (local) for files that compare line by li
 
 from __future__ import annotations
 
+import contextlib
 import math
 import os
 import re
@@ -440,6 +441,7 @@ class ScriptRunner:
         self.folder = Path(folder)
         self.dry_run = dry_run
         self._processors_error: Command | None = None
+        self._folders: set[str] = set()  # made by shell mkdir in a dry run (normalised)
         self.stale = False  # a dry run skipped steps: the state is not LIGGGHTS' any more
         self.precision = precision
         self.name = name
@@ -524,6 +526,16 @@ class ScriptRunner:
         if cmd.substitutes:
             cmd = self._substitute(cmd)
         self.frontend.execute(cmd)
+
+    def make_folders(self, cmd: Command, names: tuple[str, ...]) -> None:
+        """``shell mkdir NAMES`` in the script's folder; a dry run only remembers them."""
+        for name in names:
+            path = resolve(self.folder, name)
+            if self.dry_run:
+                self._folders.add(os.path.normpath(path))
+                continue
+            with contextlib.suppress(OSError):  # mkdir(2), not recursive; failures ignored
+                path.mkdir()
 
     def clear(self, cmd: Command) -> None:
         """``clear`` is outside the subset: a new script is a new ``epsd3 run``."""
@@ -2409,7 +2421,8 @@ class ScriptRunner:
         for dump in self.dumps.values():
             if not self.dry_run:
                 dump.open()
-            elif "*" not in dump.filename and not dump.path.parent.is_dir():
+            elif ("*" not in dump.filename and not dump.path.parent.is_dir()
+                  and os.path.normpath(dump.path.parent) not in self._folders):
                 raise ParseError(f"Cannot open dump file (dump {dump.dump_id}: the folder of "
                                  f"{dump.filename} does not exist)")
             write = (dump.every_variable is None and step % dump.every == 0
