@@ -34,37 +34,38 @@ nav:
   - Mutation testing: mutation.md
   - API reference:
       - Overview: api/index.md
-      - Kernels:
-          - epsd3.kernels.rolling: api/kernels.rolling.md
-          - epsd3.kernels.normal: api/kernels.normal.md
-          - epsd3.kernels.tangential: api/kernels.tangential.md
-      - Properties and checks:
-          - epsd3.properties: api/properties.md
-          - epsd3.check: api/check.md
+      - Foundations:
           - epsd3.errors: api/errors.md
-      - Stepper:
-          - epsd3.particles: api/particles.md
-          - epsd3.walls: api/walls.md
-          - epsd3.neighbors: api/neighbors.md
-          - epsd3.contacts: api/contacts.md
-          - epsd3.model: api/model.md
-          - epsd3.integrate: api/integrate.md
-          - epsd3.simulation: api/simulation.md
-          - epsd3.checkpoint: api/checkpoint.md
-          - epsd3.guard: api/guard.md
-          - epsd3.memory: api/memory.md
-      - Scenes and experiments:
-          - epsd3.scenes: api/scenes.md
-          - epsd3.hysteresis: api/hysteresis.md
-          - epsd3.timestep: api/timestep.md
-          - epsd3.tradeoff: api/tradeoff.md
-      - Input scripts:
-          - epsd3.io.script: api/io.script.md
-          - epsd3.io.frontend: api/io.frontend.md
-          - epsd3.io.grammar: api/io.grammar.md
-          - epsd3.io.liggghts: api/io.liggghts.md
-          - epsd3.io.dump: api/io.dump.md
-          - epsd3.io.variables: api/io.variables.md
+      - "Layer 1: contact laws":
+          - epsd3.laws.normal: api/laws.normal.md
+          - epsd3.laws.rolling: api/laws.rolling.md
+          - epsd3.laws.tangential: api/laws.tangential.md
+      - "Layer 2: material tables":
+          - epsd3.material.properties: api/material.properties.md
+      - "Layer 3: the DEM stepper":
+          - epsd3.dem.checkpoint: api/dem.checkpoint.md
+          - epsd3.dem.contacts: api/dem.contacts.md
+          - epsd3.dem.guard: api/dem.guard.md
+          - epsd3.dem.integrate: api/dem.integrate.md
+          - epsd3.dem.memory: api/dem.memory.md
+          - epsd3.dem.model: api/dem.model.md
+          - epsd3.dem.neighbors: api/dem.neighbors.md
+          - epsd3.dem.particles: api/dem.particles.md
+          - epsd3.dem.simulation: api/dem.simulation.md
+          - epsd3.dem.stability: api/dem.stability.md
+          - epsd3.dem.walls: api/dem.walls.md
+      - "Layer 4: LIGGGHTS scripts":
+          - epsd3.liggghts.deck: api/liggghts.deck.md
+          - epsd3.liggghts.dump: api/liggghts.dump.md
+          - epsd3.liggghts.frontend: api/liggghts.frontend.md
+          - epsd3.liggghts.grammar: api/liggghts.grammar.md
+          - epsd3.liggghts.script: api/liggghts.script.md
+          - epsd3.liggghts.variables: api/liggghts.variables.md
+      - "Layer 5: analysis":
+          - epsd3.analysis.check: api/analysis.check.md
+          - epsd3.analysis.hysteresis: api/analysis.hysteresis.md
+          - epsd3.analysis.scenes: api/analysis.scenes.md
+          - epsd3.analysis.tradeoff: api/analysis.tradeoff.md
 
 hooks:
   - docs/_mkdocs/hooks.py

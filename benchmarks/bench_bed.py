@@ -26,7 +26,7 @@ import tempfile
 from collections.abc import Callable
 from pathlib import Path
 
-from epsd3.io.script import run_script
+from epsd3.liggghts.script import run_script
 
 BED = Path(__file__).resolve().parent / "bed"
 LOOP = re.compile(r"Loop time of ([0-9.eE+-]+) on \d+ procs for (\d+) steps with (\d+) atoms")

@@ -7,7 +7,7 @@ Run from the project root::
     python benchmarks/bench_kernel.py --sizes 1e5,1e6 --repeat 7 --json bench.json
 
 Every implementation gets the same seeded inputs and is checked against
-:func:`epsd3.kernels.rolling.epsd3` (1e-12 relative) before it is timed. The C
+:func:`epsd3.laws.rolling.epsd3` (1e-12 relative) before it is timed. The C
 loop (``benchmarks/epsd3_loop.c``) is compiled on the fly into
 ``benchmarks/_build/``; without a C compiler its rows are skipped. See
 ``benchmarks/README.md`` for the rows and the goals.
@@ -40,7 +40,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from epsd3.kernels.rolling import RollingResult, epsd3, pair_inputs
+from epsd3.laws.rolling import RollingResult, epsd3, pair_inputs
 
 #: Stiffness prefactor (``rollingStiffness``) and time step of every run.
 K_FAC = 2.25
@@ -63,7 +63,7 @@ Runner = Callable[[], Outputs]
 
 
 class Inputs(NamedTuple):
-    """The positional arguments of :func:`~epsd3.kernels.rolling.epsd3`, in its order.
+    """The positional arguments of :func:`~epsd3.laws.rolling.epsd3`, in its order.
 
     Attributes
     ----------
@@ -118,7 +118,7 @@ def make_inputs(m: int, seed: int = 20110269, sliding: float = 0.4) -> Inputs:
     Inputs
         Contiguous float64 arrays: glass-like spheres (2500 kg/m^3) with radii
         2e-3..2e-2 m (so ``r_eff`` 1e-3..1e-2 m, ``i_r`` from
-        :func:`~epsd3.kernels.rolling.pair_inputs`), ``kn`` 1e3..1e5 N/m,
+        :func:`~epsd3.laws.rolling.pair_inputs`), ``kn`` 1e3..1e5 N/m,
         ``|fn|`` 0.01..10 N with 10 % tensile, ``rmu`` 0..0.5, ``eta_r`` 0..1,
         ``|w|`` 0.1..30 rad/s, tangential history up to 1.1 times the cap.
     """
@@ -171,14 +171,14 @@ def epsd3_numpy(
     w, en, m_hist : ndarray, shape (m, 3)
         Relative angular velocity (rad/s), unit normal, stored torque (N m), one row per contact.
     kn, fn, r_eff, i_r, rmu, eta_r : ndarray, shape (m,)
-        As in :func:`~epsd3.kernels.rolling.epsd3`.
+        As in :func:`~epsd3.laws.rolling.epsd3`.
     k_fac, dt : float
         Stiffness prefactor and time step (s).
 
     Returns
     -------
     torque, m_hist, capped : ndarray, shapes (m, 3), (m, 3), (m,)
-        Same meaning as :class:`~epsd3.kernels.rolling.RollingResult`
+        Same meaning as :class:`~epsd3.laws.rolling.RollingResult`
         (torsion removed, history updated).
     """
     w_t = w - np.sum(w * en, axis=1)[:, np.newaxis] * en

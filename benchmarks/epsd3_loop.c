@@ -3,7 +3,7 @@
  * (LIGGGHTS-PUBLIC src/rolling_model_epsd3.h, calcRollTorque; spec section 5.3),
  * for benchmarks/bench_kernel.py only. Not part of the epsd3 package.
  *
- * Memory layout is that of epsd3.kernels.rolling.epsd3: vectors are three
+ * Memory layout is that of epsd3.laws.rolling.epsd3: vectors are three
  * contiguous component rows of m doubles each (x row, then y, then z), per-contact
  * scalars are arrays of m doubles, `capped` is m bytes (numpy bool).
  * Defaults only: torsionTorque off, history updated.

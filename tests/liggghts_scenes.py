@@ -15,12 +15,12 @@ from pathlib import Path
 
 import numpy as np
 
-from epsd3.model import ContactModel
-from epsd3.neighbors import NeighborSettings
-from epsd3.particles import Particles
-from epsd3.properties import PropertyRegistry
-from epsd3.simulation import Enforce2D, Gravity, Simulation
-from epsd3.walls import PlaneWall
+from epsd3.dem.model import ContactModel
+from epsd3.dem.neighbors import NeighborSettings
+from epsd3.dem.particles import Particles
+from epsd3.dem.simulation import Enforce2D, Gravity, Simulation
+from epsd3.dem.walls import PlaneWall
+from epsd3.material.properties import PropertyRegistry
 
 COLUMNS = ("x", "y", "z", "vx", "vy", "vz", "omegax", "omegay", "omegaz", "fx", "fy", "fz",
            "tqx", "tqy", "tqz")

@@ -145,7 +145,7 @@ def judge(case: Case) -> Judgement:
     reads them); the CLI reads the file itself. Any exception (``SystemExit`` included) is
     caught and reported in ``crash``.
     """
-    from epsd3.check import check_text
+    from epsd3.analysis.check import check_text
     from epsd3.cli import main
 
     verdict, cannot_tell, status, crash, reason = None, (), None, None, None

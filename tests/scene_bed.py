@@ -4,12 +4,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from epsd3.model import ContactModel
-from epsd3.neighbors import NeighborSettings
-from epsd3.particles import Particles
-from epsd3.properties import PropertyRegistry
-from epsd3.simulation import Gravity, Simulation
-from epsd3.walls import PlaneWall
+from epsd3.dem.model import ContactModel
+from epsd3.dem.neighbors import NeighborSettings
+from epsd3.dem.particles import Particles
+from epsd3.dem.simulation import Gravity, Simulation
+from epsd3.dem.walls import PlaneWall
+from epsd3.material.properties import PropertyRegistry
 
 DECK = """
 create_box 2 domain

@@ -1,7 +1,7 @@
 """Variants of the scenes of ``liggghts_scenes`` that its renderer cannot express.
 
 Three keys on top of a ``liggghts_scenes`` scene dictionary, each rendered twice (LIGGGHTS
-input script and epsd3 :class:`~epsd3.simulation.Simulation`):
+input script and epsd3 :class:`~epsd3.dem.simulation.Simulation`):
 
 ``tangential``
     ``"history"`` (default) or ``"no_history"``. LIGGGHTS' ``no_history`` is a viscous
@@ -29,10 +29,10 @@ from pathlib import Path
 import numpy as np
 
 import liggghts_scenes as scenes
-from epsd3.neighbors import NeighborSettings
-from epsd3.properties import PropertyRegistry
-from epsd3.simulation import Simulation
-from epsd3.walls import AXES, PlaneWall
+from epsd3.dem.neighbors import NeighborSettings
+from epsd3.dem.simulation import Simulation
+from epsd3.dem.walls import AXES, PlaneWall
+from epsd3.material.properties import PropertyRegistry
 
 GOLDEN = Path(__file__).parent / "data" / "variants"
 LIGGGHTS = shutil.which("liggghts")

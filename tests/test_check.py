@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from epsd3.check import check_script, check_text
+from epsd3.analysis.check import check_script, check_text
 
 DATA = Path(__file__).parent / "data"
 REFERENCE = sorted((DATA / "reference_scripts").glob("in.*"))

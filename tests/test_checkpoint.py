@@ -7,14 +7,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from epsd3.checkpoint import load_checkpoint, save_checkpoint, state_arrays
+from epsd3.dem.checkpoint import load_checkpoint, save_checkpoint, state_arrays
+from epsd3.dem.model import ContactModel
+from epsd3.dem.neighbors import NeighborSettings
+from epsd3.dem.particles import Particles
+from epsd3.dem.simulation import Gravity, Simulation, Trajectory
+from epsd3.dem.walls import PlaneWall
 from epsd3.errors import InputError
-from epsd3.model import ContactModel
-from epsd3.neighbors import NeighborSettings
-from epsd3.particles import Particles
-from epsd3.properties import PropertyRegistry
-from epsd3.simulation import Gravity, Simulation, Trajectory
-from epsd3.walls import PlaneWall
+from epsd3.material.properties import PropertyRegistry
 from scene_bed import DECK, bed
 
 

@@ -238,7 +238,8 @@ def test_demo_refuses_a_time_step_past_the_critical_one(capsys) -> None:
 
 def test_demo_runs_guarded(monkeypatch) -> None:
     """The demo's run (run_until_stopped) is watched by the guard after every step."""
-    from epsd3 import guard, scenes
+    from epsd3.analysis import scenes
+    from epsd3.dem import guard
 
     checked = []
     real = guard.Guard.check

@@ -7,7 +7,7 @@
 * Every relative link of ``docs/*.md``, ``examples/README.md`` and ``README.md`` points to a file
   that exists.
 * Every message that ``docs/properties.md`` quotes for a property check is what
-  :mod:`epsd3.properties` actually says for that case.
+  :mod:`epsd3.material.properties` actually says for that case.
 """
 
 from __future__ import annotations
@@ -56,9 +56,9 @@ def test_docs_build_strict(tmp_path: Path) -> None:
     assert done.returncode == 0, log
     assert "WARNING" not in log, log
     site = tmp_path / "site"
-    for page in ("index.html", "model/index.html", "api/kernels.rolling/index.html"):
+    for page in ("index.html", "model/index.html", "api/laws.rolling/index.html"):
         assert (site / page).is_file(), f"{page} was not built"
-    api = (site / "api" / "kernels.rolling" / "index.html").read_text(encoding="utf-8")
+    api = (site / "api" / "laws.rolling" / "index.html").read_text(encoding="utf-8")
     # the generated reference holds the kernel's parameters and its Notes equations
     assert "update_history" in api and 'class="arithmatex"' in api
     assert ":func:" not in api and ".. math::" not in api  # the Sphinx markup was converted

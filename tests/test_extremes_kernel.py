@@ -47,9 +47,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from epsd3.errors import InputError
-from epsd3.kernels.normal import hertz, hooke
-from epsd3.kernels.rolling import ROLLING_INERTIA_FACTOR, epsd3, pair_inputs, wall_inputs
-from epsd3.kernels.tangential import history
+from epsd3.laws.normal import hertz, hooke
+from epsd3.laws.rolling import ROLLING_INERTIA_FACTOR, epsd3, pair_inputs, wall_inputs
+from epsd3.laws.tangential import history
 from oracle import epsd3_scalar, history_scalar
 
 EPS = np.finfo(float).eps

@@ -4,7 +4,7 @@ Scenes: a sphere rolling on a plane (``rolling_sphere``, the reference run
 ``roll_plane_base``), a sphere dropped on the plane obliquely with spin (one impact that
 excites the normal, tangential and rolling modes at once), a pair of spheres colliding
 with radius ratios up to 1e3 and mass ratios up to 1e6, and the small bed of
-``tests/scene_bed.py`` settling. Critical time steps come from :func:`epsd3.timestep.advise`.
+``tests/scene_bed.py`` settling. Critical time steps come from :func:`epsd3.dem.stability.advise`.
 
 Energy
 ------
@@ -24,7 +24,7 @@ the critical time step:
   undamped mode of frequency ``omega`` and ``W = omega dt < 2`` the end-of-step energy
   oscillates by ``W^2/4`` of the mode's largest potential energy (``E`` of the exact
   invariant ``p^2/2 + omega^2 q^2 (1 - W^2/4) / 2``). The tests take ``W = 2 dt / dt_c``
-  with ``dt_c`` the critical time step of :func:`~epsd3.timestep.advise` at the largest
+  with ``dt_c`` the critical time step of :func:`~epsd3.dem.stability.advise` at the largest
   overlap of the scene: damping only lowers a critical step (``dt_c = (2/omega)(sqrt(1 +
   zeta^2) - zeta) <= 2/omega``), so this is at least ``omega dt`` of every mode.
 * The tangential and rolling springs are incremental: their stiffnesses follow the
@@ -58,17 +58,17 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-import epsd3.simulation as simulation_module
-from epsd3 import timestep
-from epsd3.checkpoint import load_checkpoint
+import epsd3.dem.simulation as simulation_module
+from epsd3.analysis.scenes import G, material, rolling_sphere
+from epsd3.dem import stability as timestep
+from epsd3.dem.checkpoint import load_checkpoint
+from epsd3.dem.model import ContactModel
+from epsd3.dem.neighbors import NeighborSettings
+from epsd3.dem.particles import INERTIA_FACTOR, Particles
+from epsd3.dem.simulation import Simulation
 from epsd3.errors import InstabilityError, TimestepWarning
-from epsd3.kernels.normal import hertz
-from epsd3.model import ContactModel
-from epsd3.neighbors import NeighborSettings
-from epsd3.particles import INERTIA_FACTOR, Particles
-from epsd3.properties import PropertyRegistry
-from epsd3.scenes import G, material, rolling_sphere
-from epsd3.simulation import Simulation
+from epsd3.laws.normal import hertz
+from epsd3.material.properties import PropertyRegistry
 from scene_bed import DECK, bed
 
 EPS = np.finfo(float).eps

@@ -16,13 +16,13 @@ import warnings
 import numpy as np
 import pytest
 
+from epsd3.analysis.scenes import material, rolling_sphere
+from epsd3.dem.model import ContactModel
+from epsd3.dem.neighbors import NeighborSettings
+from epsd3.dem.particles import Particles, mass_from_density
+from epsd3.dem.simulation import AddForce, Gravity, Simulation
+from epsd3.dem.walls import PlaneWall
 from epsd3.errors import InputError
-from epsd3.model import ContactModel
-from epsd3.neighbors import NeighborSettings
-from epsd3.particles import Particles, mass_from_density
-from epsd3.scenes import material, rolling_sphere
-from epsd3.simulation import AddForce, Gravity, Simulation
-from epsd3.walls import PlaneWall
 
 X = np.array([[0.0, 0.03, 0.06], [0.0, 0.0, 0.0], [0.02, 0.02, 0.02]])
 BASE = {"x": X, "radius": 0.01, "density": 2500.0}

@@ -14,9 +14,10 @@ from pathlib import Path
 
 import pytest
 
-from epsd3.check import check_script, check_text
+from epsd3.analysis.check import check_script, check_text
 from epsd3.errors import CannotTell, ParseError, UnsupportedError
-from epsd3.io.frontend import (
+from epsd3.liggghts.deck import MAX_ATOM_TYPES, MAX_SCRIPT_BYTES, ScriptFileError, read_script
+from epsd3.liggghts.frontend import (
     MAX_COMMANDS,
     Frontend,
     evaluate_boolean,
@@ -25,9 +26,8 @@ from epsd3.io.frontend import (
     strip_comment,
     substitute,
 )
-from epsd3.io.liggghts import MAX_ATOM_TYPES, MAX_SCRIPT_BYTES, ScriptFileError, read_script
-from epsd3.io.script import run_script
-from epsd3.io.variables import Variables
+from epsd3.liggghts.script import run_script
+from epsd3.liggghts.variables import Variables
 
 REFERENCE = Path(__file__).parent / "data" / "reference_scripts"
 BASE = (REFERENCE / "in.roll_plane_base").read_text()
@@ -170,7 +170,7 @@ def test_oversized_and_endless_files_are_refused_before_reading(tmp_path):
 
 
 def test_mistyped_registry_path_is_not_read_as_text():
-    from epsd3.properties import PropertyRegistry
+    from epsd3.material.properties import PropertyRegistry
 
     with pytest.raises(FileNotFoundError, match=r"in\.mistyped"):
         PropertyRegistry.from_liggghts("in.mistyped")

@@ -1,4 +1,4 @@
-"""The LIGGGHTS 3.8.0 command catalogue and argument validators (``epsd3.io.grammar``).
+"""The LIGGGHTS 3.8.0 command catalogue and argument validators (``epsd3.liggghts.grammar``).
 
 Every case is one command placed after a small base deck (so that no state error masks the
 syntax) with the verdict ``check_syntax`` must give: ``"ok"`` (True: LIGGGHTS accepts the
@@ -26,8 +26,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from epsd3.errors import LiggghtsRefusal
-from epsd3.io.grammar import _HANDLERS, COMMANDS, STYLES, check_syntax, seed_words
-from epsd3.io.liggghts import Command, parse_script
+from epsd3.liggghts.deck import Command, parse_script
+from epsd3.liggghts.grammar import _HANDLERS, COMMANDS, STYLES, check_syntax, seed_words
 
 LIGGGHTS = shutil.which("liggghts")
 VERDICTS = Path(__file__).parent / "data" / "grammar_verdicts.json"

@@ -9,15 +9,15 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from epsd3.checkpoint import load_checkpoint, restore_state
+from epsd3.analysis.scenes import rolling_sphere
+from epsd3.dem.checkpoint import load_checkpoint, restore_state
+from epsd3.dem.guard import Guard
+from epsd3.dem.model import ContactModel
+from epsd3.dem.particles import Particles
+from epsd3.dem.simulation import Simulation
 from epsd3.errors import InputError, InstabilityError, ParseError
-from epsd3.guard import Guard
-from epsd3.io.script import run_script
-from epsd3.model import ContactModel
-from epsd3.particles import Particles
-from epsd3.properties import PropertyRegistry
-from epsd3.scenes import rolling_sphere
-from epsd3.simulation import Simulation
+from epsd3.liggghts.script import run_script
+from epsd3.material.properties import PropertyRegistry
 from scene_bed import DECK
 
 DATA = Path(__file__).parent / "data" / "reference" / "roll_plane_base"
@@ -122,7 +122,7 @@ def test_the_state_kept_in_memory_only_is_in_the_error(tmp_path: Path,
     sim.setup()
     guard = Guard(sim, path=None)
     with pytest.raises(InstabilityError, match=r"is kept in memory only, as `state` of this "
-                       r"error \(epsd3.checkpoint.restore_state\)\.$") as info:
+                       r"error \(epsd3.dem.checkpoint.restore_state\)\.$") as info:
         for _ in range(300):
             sim.step()
             guard.check()

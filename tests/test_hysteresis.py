@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from epsd3.analysis.hysteresis import dissipation_per_cycle, hysteresis_loop, stiffness_and_cap
 from epsd3.errors import InputError
-from epsd3.hysteresis import dissipation_per_cycle, hysteresis_loop, stiffness_and_cap
 
 K_R, M_MAX = stiffness_and_cap(rmu=0.1, k_fac=2.25, kn=1e4, fn=1.0, radius=0.01)
 THETA_Y = M_MAX / K_R

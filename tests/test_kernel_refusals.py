@@ -29,9 +29,9 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from epsd3.errors import InputError
-from epsd3.kernels.normal import hertz, hooke
-from epsd3.kernels.rolling import epsd3
-from epsd3.kernels.tangential import history
+from epsd3.laws.normal import hertz, hooke
+from epsd3.laws.rolling import epsd3
+from epsd3.laws.tangential import history
 
 EN = np.array([[0.0, 0.6], [0.0, 0.0], [1.0, 0.8]])  # two unit normals
 ROLL = {"w": np.array([[1.0, -2.0], [0.5, 1.0], [0.0, 3.0]]), "en": EN,

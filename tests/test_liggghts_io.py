@@ -7,7 +7,7 @@ from pathlib import Path
 import pytest
 
 from epsd3.errors import ParseError
-from epsd3.io.liggghts import (
+from epsd3.liggghts.deck import (
     ContactModel,
     liggghts_float,
     liggghts_int,

@@ -1,10 +1,10 @@
 """The LIGGGHTS error texts that ``epsd3 run`` reproduces are a contract: one deck per text.
 
-For every ``cmd.error("...")`` text of ``src/epsd3/io/script.py`` that is LIGGGHTS 3.8.0's own
+For every ``cmd.error("...")`` text of ``src/epsd3/liggghts/script.py`` that is LIGGGHTS 3.8.0's own
 (found verbatim in its source), :data:`CASES` has a minimal deck that triggers it. Three
 checks per case:
 
-* :func:`epsd3.io.script.run_script` raises an epsd3 error whose message contains the text
+* :func:`epsd3.liggghts.script.run_script` raises an epsd3 error whose message contains the text
   (it may carry a ``file:line:`` prefix and the command after it);
 * the text equals the ``ERROR`` line LIGGGHTS printed for the same deck, recorded in
   ``tests/data/messages.json`` (``python tests/test_liggghts_messages.py --regenerate``);
@@ -28,7 +28,7 @@ from pathlib import Path
 import pytest
 
 from epsd3.errors import Epsd3Error
-from epsd3.io.script import run_script
+from epsd3.liggghts.script import run_script
 
 LIGGGHTS = shutil.which("liggghts")
 #: ``error->one`` aborts before stdout is flushed to a pipe: its ERROR line needs this.
@@ -243,8 +243,8 @@ def recorded() -> dict:
 
 
 def runner_texts() -> set[str]:
-    """The constant texts of ``cmd.error("...")`` in ``src/epsd3/io/script.py``."""
-    source = (Path(__file__).parents[1] / "src" / "epsd3" / "io" / "script.py").read_text()
+    """The constant texts of ``cmd.error("...")`` in ``src/epsd3/liggghts/script.py``."""
+    source = (Path(__file__).parents[1] / "src" / "epsd3" / "liggghts" / "script.py").read_text()
     return set(re.findall(r'cmd\.error\("([^"{}]*)"\)', source))
 
 

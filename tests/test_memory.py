@@ -1,4 +1,4 @@
-"""``epsd3.memory``: freed temporaries are reused instead of page-faulted again."""
+"""``epsd3.dem.memory``: freed temporaries are reused instead of page-faulted again."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ import sys
 
 import pytest
 
-from epsd3.memory import retain_freed_memory
+from epsd3.dem.memory import retain_freed_memory
 
 # 200 cycles of what a step does: temporaries of a few hundred kB, created and freed, with
 # a smaller block that outlives them; prints the minor page faults the cycles cost
@@ -15,7 +15,7 @@ _CYCLES = """
 import resource, sys
 import numpy as np
 if sys.argv[1] == "retain":
-    from epsd3.memory import retain_freed_memory
+    from epsd3.dem.memory import retain_freed_memory
     assert retain_freed_memory()
 def cycle():
     a = np.ones((3, 20000))

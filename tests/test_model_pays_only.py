@@ -1,6 +1,6 @@
 """A scene pays only for what it uses, and the shortcuts change no result.
 
-``epsd3.model`` skips the epsd3 kernel for contacts of type pairs with ``rmu = 0`` and
+``epsd3.dem.model`` skips the epsd3 kernel for contacts of type pairs with ``rmu = 0`` and
 runs it without its dashpot when every ``eta_r`` is 0. Each shortcut is compared here
 with the full evaluation forced on the same scene (every contact through the kernel,
 with the dashpot), step by step, by value (``assert_array_equal``: the skipped
@@ -15,9 +15,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from tests.scene_bed import DECK, bed
 
-from epsd3.kernels.rolling import epsd3
-from epsd3.model import MaterialTables
-from epsd3.properties import PropertyRegistry
+from epsd3.dem.model import MaterialTables
+from epsd3.laws.rolling import epsd3
+from epsd3.material.properties import PropertyRegistry
 
 
 def _deck(rmu: str, eta: str) -> str:

@@ -7,11 +7,11 @@ from hypothesis import given
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
-from epsd3.model import ContactModel
-from epsd3.neighbors import NeighborSettings, PairList, brute_force_pairs, find_pairs
-from epsd3.particles import Particles
-from epsd3.properties import PropertyRegistry
-from epsd3.simulation import Simulation
+from epsd3.dem.model import ContactModel
+from epsd3.dem.neighbors import NeighborSettings, PairList, brute_force_pairs, find_pairs
+from epsd3.dem.particles import Particles
+from epsd3.dem.simulation import Simulation
+from epsd3.material.properties import PropertyRegistry
 from scene_bed import DECK
 
 

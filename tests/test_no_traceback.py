@@ -21,10 +21,10 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from epsd3.analysis.hysteresis import hysteresis_loop
+from epsd3.analysis.scenes import rolling_sphere
 from epsd3.cli import EXIT_FILE, EXIT_INTERNAL, EXIT_INTERRUPTED, EXIT_STATUSES, main
 from epsd3.errors import InputError
-from epsd3.hysteresis import hysteresis_loop
-from epsd3.scenes import rolling_sphere
 
 DECK = (Path(__file__).parent / "data" / "reference" / "roll_plane_base"
         / "in.roll_plane_base").read_text().replace("run 90000", "run 5")

@@ -13,12 +13,12 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from epsd3.checkpoint import load_checkpoint, save_checkpoint
+from epsd3.analysis.scenes import rolling_sphere, run_until_stopped, stopping
+from epsd3.dem.checkpoint import load_checkpoint, save_checkpoint
 from epsd3.errors import InputError
-from epsd3.kernels.normal import hertz, hooke
-from epsd3.kernels.rolling import epsd3
-from epsd3.kernels.tangential import history
-from epsd3.scenes import rolling_sphere, run_until_stopped, stopping
+from epsd3.laws.normal import hertz, hooke
+from epsd3.laws.rolling import epsd3
+from epsd3.laws.tangential import history
 from scene_bed import bed
 
 F32_RTOL = 2e-6

@@ -23,7 +23,7 @@ from epsd3.errors import (
     PropertyError,
     ScriptNotFoundError,
 )
-from epsd3.properties import MODEL_PROPERTIES, PropertyRegistry
+from epsd3.material.properties import MODEL_PROPERTIES, PropertyRegistry
 
 REFERENCE = Path(__file__).parent / "data" / "reference_scripts"
 HERTZ_EPSD3 = ("hertz", "history", "epsd3")

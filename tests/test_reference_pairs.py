@@ -21,8 +21,8 @@ import math
 import numpy as np
 import pytest
 
-from epsd3.kernels.normal import hertz
-from epsd3.kernels.rolling import epsd3, pair_inputs
+from epsd3.laws.normal import hertz
+from epsd3.laws.rolling import epsd3, pair_inputs
 from refdata import case, table
 
 PAIR_CASES = ["pair_roll_off", "pair_torsion_on", "pair_mixed_on"]

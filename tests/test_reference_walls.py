@@ -21,8 +21,8 @@ import math
 import numpy as np
 import pytest
 
-from epsd3.kernels.normal import hertz, hooke
-from epsd3.kernels.rolling import epsd3, wall_inputs
+from epsd3.laws.normal import hertz, hooke
+from epsd3.laws.rolling import epsd3, wall_inputs
 from refdata import case, table
 
 WALL_CASES = ["roll_plane_base", "roll_plane_eta0", "roll_plane_hooke", "roll_plane_slip",

@@ -21,8 +21,8 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from epsd3.errors import InputError
-from epsd3.kernels import rolling
-from epsd3.kernels.rolling import ROLLING_INERTIA_FACTOR, epsd3, pair_inputs, wall_inputs
+from epsd3.laws import rolling
+from epsd3.laws.rolling import ROLLING_INERTIA_FACTOR, epsd3, pair_inputs, wall_inputs
 from oracle import epsd3_scalar
 
 TOL = 1e-12

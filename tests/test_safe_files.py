@@ -23,12 +23,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-import epsd3.io.dump
-from epsd3.checkpoint import load_checkpoint, save_checkpoint, state_arrays
+import epsd3.liggghts.dump
+from epsd3.analysis.scenes import rolling_sphere
+from epsd3.analysis.tradeoff import tradeoff
+from epsd3.dem.checkpoint import load_checkpoint, save_checkpoint, state_arrays
 from epsd3.errors import CheckpointError, Epsd3Error, InputError, InstabilityError, ParseError
-from epsd3.io.script import run_script
-from epsd3.scenes import rolling_sphere
-from epsd3.tradeoff import tradeoff
+from epsd3.liggghts.script import run_script
 from scene_bed import bed
 
 DATA = Path(__file__).parent / "data" / "reference" / "roll_plane_base"
@@ -210,7 +210,7 @@ def test_a_full_disk_keeps_whole_frames_and_the_script_line(
     full = tmp_path
     five = sum(len(f) for f in frames[:5])
     script = _script(full, run=20, dt="1e-05", dumps=True)
-    monkeypatch.setattr(epsd3.io.dump, "open", _open_on_full_disk(five + 100), raising=False)
+    monkeypatch.setattr(epsd3.liggghts.dump, "open", _open_on_full_disk(five + 100), raising=False)
     with pytest.raises(ParseError) as info:
         run_script(script, log=io.StringIO())
     text = str(info.value)
@@ -226,8 +226,8 @@ def test_an_interrupted_write_keeps_whole_frames(tmp_path: Path, monkeypatch: py
     the file holds the first 7 frames."""
     seven = sum(len(f) for f in frames[:7])
     script = _script(tmp_path, run=20, dt="1e-05", dumps=True)
-    monkeypatch.setattr(epsd3.io.dump, "open", _open_on_full_disk(seven + 10, KeyboardInterrupt()),
-                        raising=False)
+    monkeypatch.setattr(epsd3.liggghts.dump, "open",
+                        _open_on_full_disk(seven + 10, KeyboardInterrupt()), raising=False)
     with pytest.raises(KeyboardInterrupt):
         run_script(script, log=io.StringIO())
     assert (tmp_path / "dump.traj").read_text() == "".join(frames[:7])

@@ -1,4 +1,4 @@
-"""``epsd3 run``: LIGGGHTS input scripts executed by :func:`epsd3.io.script.run_script`.
+"""``epsd3 run``: LIGGGHTS input scripts executed by :func:`epsd3.liggghts.script.run_script`.
 
 Three kinds of evidence:
 
@@ -28,8 +28,8 @@ import numpy as np
 import pytest
 
 from epsd3.errors import LiggghtsRefusal, ParseError, UnsupportedError
-from epsd3.io.dump import Dump, format_box_bounds, parse_format_word
-from epsd3.io.script import run_script
+from epsd3.liggghts.dump import Dump, format_box_bounds, parse_format_word
+from epsd3.liggghts.script import run_script
 from refdata import REFERENCE, case, table
 
 SCRIPTS = Path(__file__).parent / "data" / "scripts"

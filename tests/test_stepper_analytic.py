@@ -1,6 +1,6 @@
 """The stepper against analytic limits and conservation laws, each bound beside its assert.
 
-Scenes come from :mod:`epsd3.scenes` (a sphere rolling on a ``zplane``, an incline, a disc
+Scenes come from :mod:`epsd3.analysis.scenes` (a sphere rolling on a ``zplane``, an incline, a disc
 in 2D) or are built here (two free spheres). Rolling at full mobilisation is exact
 rigid-body motion (constant forces, which velocity Verlet integrates exactly), so those
 tests hold to 1e-9 relative; the rest state their first-order effects. ``c_r = R - delta/2``
@@ -14,11 +14,11 @@ import math
 import numpy as np
 import pytest
 
-from epsd3 import scenes
-from epsd3.model import ContactModel
-from epsd3.particles import Particles
-from epsd3.properties import PropertyRegistry
-from epsd3.simulation import AddForce, Simulation, Trajectory
+from epsd3.analysis import scenes
+from epsd3.dem.model import ContactModel
+from epsd3.dem.particles import Particles
+from epsd3.dem.simulation import AddForce, Simulation, Trajectory
+from epsd3.material.properties import PropertyRegistry
 from refdata import case, table
 
 G, R, RMU, V0 = scenes.G, 0.01, 0.1, 0.5

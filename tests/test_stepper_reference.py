@@ -14,12 +14,12 @@ import math
 import numpy as np
 import pytest
 
-from epsd3.model import ContactModel
-from epsd3.neighbors import NeighborSettings
-from epsd3.particles import Particles
-from epsd3.properties import PropertyRegistry
-from epsd3.simulation import AddForce, Gravity, Simulation
-from epsd3.walls import PlaneWall
+from epsd3.dem.model import ContactModel
+from epsd3.dem.neighbors import NeighborSettings
+from epsd3.dem.particles import Particles
+from epsd3.dem.simulation import AddForce, Gravity, Simulation
+from epsd3.dem.walls import PlaneWall
+from epsd3.material.properties import PropertyRegistry
 from refdata import REFERENCE, case, table
 
 RTOL = 1e-9

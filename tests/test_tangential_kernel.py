@@ -23,9 +23,9 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from epsd3.errors import InputError
-from epsd3.kernels import tangential
-from epsd3.kernels.normal import hertz
-from epsd3.kernels.tangential import TangentialResult, history
+from epsd3.laws import tangential
+from epsd3.laws.normal import hertz
+from epsd3.laws.tangential import TangentialResult, history
 from oracle import history_scalar
 from refdata import case, table
 

@@ -24,16 +24,16 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 import make_timestep_golden as golden
-from epsd3 import timestep
-from epsd3.check import check_script
+from epsd3.analysis.check import check_script
+from epsd3.analysis.scenes import equilibrium_overlap, material, rolling_sphere
+from epsd3.dem import stability as timestep
+from epsd3.dem.model import ContactModel
+from epsd3.dem.particles import Particles
+from epsd3.dem.simulation import Gravity, Simulation
+from epsd3.dem.walls import PlaneWall
 from epsd3.errors import InputError, TimestepWarning
-from epsd3.io.script import run_script
-from epsd3.model import ContactModel
-from epsd3.particles import Particles
-from epsd3.properties import PropertyRegistry
-from epsd3.scenes import equilibrium_overlap, material, rolling_sphere
-from epsd3.simulation import Gravity, Simulation
-from epsd3.walls import PlaneWall
+from epsd3.liggghts.script import run_script
+from epsd3.material.properties import PropertyRegistry
 from refdata import REFERENCE
 
 GOLDEN = json.loads(golden.GOLDEN.read_text())

@@ -15,13 +15,8 @@ import json
 import numpy as np
 import pytest
 
-from epsd3 import scenes
-from epsd3.cli import main
-from epsd3.errors import InputError
-from epsd3.io.liggghts import parse_script, read_script
-from epsd3.io.script import ScriptRunner
-from epsd3.simulation import Simulation
-from epsd3.tradeoff import (
+from epsd3.analysis import scenes
+from epsd3.analysis.tradeoff import (
     ladder,
     parse_observables,
     parse_precisions,
@@ -30,6 +25,11 @@ from epsd3.tradeoff import (
     script_setup,
     tradeoff,
 )
+from epsd3.cli import main
+from epsd3.dem.simulation import Simulation
+from epsd3.errors import InputError
+from epsd3.liggghts.deck import parse_script, read_script
+from epsd3.liggghts.script import ScriptRunner
 from refdata import REFERENCE
 
 ROLL = REFERENCE / "roll_plane_base" / "in.roll_plane_base"
@@ -262,7 +262,7 @@ DEFAULT_ROW_KEYS = ["k_fac", "rolling", "dt", "dt_over_critical", "critical_dt",
 
 
 def _direct(make, dt: float, duration: float, precision: str):
-    """A run made without epsd3.tradeoff: the stop and the final state."""
+    """A run made without epsd3.analysis.tradeoff: the stop and the final state."""
     sim = make(dt=dt, precision=precision)
     traj = sim.run(round(duration / dt), guard=False)
     return scenes.stopping(traj), sim.particles

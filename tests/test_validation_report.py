@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from epsd3 import scenes
+from epsd3.analysis import scenes
 from epsd3.errors import InputError
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -1,4 +1,4 @@
-"""LIGGGHTS variable formulas (``epsd3.io.variables``), against LIGGGHTS 3.8.0's semantics.
+"""LIGGGHTS variable formulas (``epsd3.liggghts.variables``), against LIGGGHTS 3.8.0's semantics.
 
 The expected values of the tables were printed by the liggghts 3.8.0 binary; the test marked
 ``liggghts`` re-checks them (and the error messages) against the binary when it is installed.
@@ -21,7 +21,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from epsd3.errors import LiggghtsCompatibilityWarning, ParseError
-from epsd3.io.variables import Formula, FormulaError, Variables
+from epsd3.liggghts.variables import Formula, FormulaError, Variables
 
 LIGGGHTS = shutil.which("liggghts")
 STDBUF = shutil.which("stdbuf")  # LIGGGHTS' error->one() text is lost in its buffer otherwise

@@ -22,9 +22,9 @@ import pytest
 from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
-import epsd3.io.variables as variables
+import epsd3.liggghts.variables as variables
 from epsd3.errors import LiggghtsCompatibilityWarning, UnsupportedError
-from epsd3.io.variables import (
+from epsd3.liggghts.variables import (
     MAX_FORMULA_DEPTH,
     MAX_FORMULA_LENGTH,
     MAX_REFERENCE_DEPTH,

@@ -38,10 +38,10 @@ ROOT = Path(__file__).resolve().parents[1]
 #: (seconds, not minutes) and to include the kind of test that kills: transliterations,
 #: golden files and LIGGGHTS reference data.
 MODULES = {
-    "rolling": ("src/epsd3/kernels/rolling.py",
+    "rolling": ("src/epsd3/laws/rolling.py",
                 ["tests/test_rolling_kernel.py", "tests/test_reference_pairs.py"]),
-    "integrate": ("src/epsd3/integrate.py", ["tests/test_mutants.py"]),
-    "check": ("src/epsd3/check.py", ["tests/test_check.py"]),
+    "integrate": ("src/epsd3/dem/integrate.py", ["tests/test_mutants.py"]),
+    "check": ("src/epsd3/analysis/check.py", ["tests/test_check.py"]),
 }
 
 #: mutmut's verdicts (``mutmut.stats.status_by_exit_code``) that count as a kill.

@@ -1,7 +1,7 @@
 """Closed-form pieces the validation cases compare with.
 
 Everything here is written from the formulas (Ai et al. 2011; LIGGGHTS' Hertz and epsd3
-laws as ``docs/model.md`` and the Notes of :func:`epsd3.kernels.normal.hertz` state them), not
+laws as ``docs/model.md`` and the Notes of :func:`epsd3.laws.normal.hertz` state them), not
 from epsd3's kernels, so that a case compares the stepper with an independent statement.
 """
 
@@ -16,8 +16,8 @@ from numpy.typing import ArrayLike, NDArray
 from scipy.linalg import expm
 from scipy.optimize import OptimizeWarning, brentq, curve_fit
 
-from epsd3.particles import INERTIA_FACTOR
-from epsd3.simulation import Gravity, Simulation
+from epsd3.dem.particles import INERTIA_FACTOR
+from epsd3.dem.simulation import Gravity, Simulation
 
 __all__ = ["Contact", "DampedFit", "SphereOnPlane", "Windup", "fit_damped", "linear_response",
            "sphere_on_plane", "static_contact", "windup", "zero_crossing_frequency"]

@@ -16,7 +16,7 @@ import numpy as np
 if __name__ == "__main__":
     sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-from epsd3 import scenes
+from epsd3.analysis import scenes
 from validation.common import STORE, CaseReport, Check, Context, DeckRun, Frames, fmt, run_deck
 
 KEY = "bed"

@@ -3,7 +3,7 @@
 A case runs one or more LIGGGHTS input decks, ``validation/liggghts/<deck>/in.<deck>``. Each
 deck is run from the same file by both programs, each in a scratch copy of its folder:
 
-* by epsd3, with :func:`epsd3.io.script.run_script` (what ``epsd3 run in.<deck>`` does);
+* by epsd3, with :func:`epsd3.liggghts.script.run_script` (what ``epsd3 run in.<deck>`` does);
 * by ``liggghts -in in.<deck>`` when the binary is available. Its dump files and its thermo
   output are then stored next to the deck as CSV (``<dump stem>.csv``, ``thermo.csv``: one
   row per atom and dumped step, the printed digits copied verbatim) and the run is recorded
@@ -11,7 +11,7 @@ deck is run from the same file by both programs, each in a scratch copy of its f
   binary, or with ``--no-liggghts``, the stored files are used instead.
 
 Both runs are read back by the same code (:class:`Frames`) and measured by the same
-functions; the epsd3 :class:`~epsd3.simulation.Simulation` of the deck supplies the scene
+functions; the epsd3 :class:`~epsd3.dem.simulation.Simulation` of the deck supplies the scene
 (walls, gravity, property tables) to the measurements of either run.
 """
 
@@ -32,8 +32,8 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
-from epsd3.io.script import run_script
-from epsd3.simulation import Simulation, Trajectory
+from epsd3.dem.simulation import Simulation, Trajectory
+from epsd3.liggghts.script import run_script
 
 ROOT = Path(__file__).resolve().parent.parent
 STORE = ROOT / "validation" / "liggghts"
@@ -177,7 +177,7 @@ def write_csv(path: Path, columns: Sequence[str],
 
 
 def trajectory(frames: Frames, dt: float) -> Trajectory:
-    """A :class:`~epsd3.simulation.Trajectory` from dumped columns.
+    """A :class:`~epsd3.dem.simulation.Trajectory` from dumped columns.
 
     Components a deck does not dump (the motion of its scene has none) are zero;
     ``n_contacts`` is not dumped and is left at zero.

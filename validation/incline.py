@@ -7,7 +7,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from epsd3 import scenes
+from epsd3.analysis import scenes
 from validation.analytic import SphereOnPlane, fit_damped, sphere_on_plane
 from validation.common import CaseReport, Check, Context, DeckRun, Frames, fmt, run_deck, trajectory
 

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from epsd3 import scenes
+from epsd3.analysis import scenes
 from validation.analytic import (
     SphereOnPlane,
     fit_damped,
@@ -170,7 +170,7 @@ that is M q'' + C q' + K q = 0 with q = (x, θ), M = diag(m, I),
 
 with the Hertz constants at the static overlap: k_t = 8 G* √(R δ) = {fmt(con.kt, 'N/m')},
 γ_t = −2 √(5/6) β √(k_t m) = {fmt(con.gamma_t, 'N s/m')} (the Notes of
-`epsd3.kernels.normal.hertz`), k_r = k_fac k_n rmu² R² = {fmt(con.kr, 'N m/rad')},
+`epsd3.laws.normal.hertz`), k_r = k_fac k_n rmu² R² = {fmt(con.kr, 'N m/rad')},
 C_r = 2 η_r √(I_r k_r) with I_r = 1.4 m R² ([the model](model.md)). The eigenvalues
 λ = −σ ± i ω_d of the state matrix give two modes: a slow rocking mode and a fast tangential
 one (the sphere sliding on its tangential spring). With a rigid tangential spring

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from epsd3 import scenes
+from epsd3.analysis import scenes
 from validation.analytic import SphereOnPlane, Windup, sphere_on_plane, windup
 from validation.common import CaseReport, Check, Context, DeckRun, Frames, fmt, run_deck, trajectory
 
@@ -166,7 +166,7 @@ rolling without slip at v0 = {fmt(v0, 'm/s')} (ω_y = v0/R), with rmu = {fmt(sp.
 Deck: [`validation/liggghts/rolling/in.rolling`](../validation/liggghts/rolling/in.rolling).
 
 **Analytic solution** (Ai et al. 2011; the derivation is in the docstring of
-[`epsd3.scenes`](../src/epsd3/scenes.py)). At full mobilisation the epsd3 torque is the cap
+[`epsd3.analysis.scenes`](../src/epsd3/scenes.py)). At full mobilisation the epsd3 torque is the cap
 M_max = rmu R |F_n| = rmu R m g. Rolling without slip, with the tangential force acting at
 the lever arm c_r = R − δ/2, the centre decelerates at
 

@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from epsd3 import scenes
+from epsd3.analysis import scenes
 from validation.analytic import SphereOnPlane, Windup, sphere_on_plane, windup
 from validation.common import CaseReport, Check, Context, DeckRun, Frames, fmt, run_deck, trajectory
 
@@ -123,9 +123,9 @@ The sphere of case 1 is thrown on the plane sliding at v0 = {fmt(v0, 'm/s')} wit
 [`validation/liggghts/slip/in.slip`](../validation/liggghts/slip/in.slip).
 
 **Analytic solution** (`scenes.slip_end_time_estimate`, docstring of
-[`epsd3.scenes`](../src/epsd3/scenes.py)). While it slides, the Coulomb force μ m g slows the
-centre, v' = −μ g, and its moment about the centre, against the capped rolling torque, spins
-the sphere up, I ω' = c_r μ m g − rmu R m g. Slip ends when v = c_r ω:
+[`epsd3.analysis.scenes`](../src/epsd3/analysis/scenes.py)). While it slides, the Coulomb force
+μ m g slows the centre, v' = −μ g, and its moment about the centre, against the capped rolling
+torque, spins the sphere up, I ω' = c_r μ m g − rmu R m g. Slip ends when v = c_r ω:
 
     t_slip = v0 / (μ g + c_r (c_r μ m g − M_max)/I)
            ≈ v0 / (g (3.5 μ − 2.5 rmu)) = {fmt(mod.rigid, 's')},

@@ -19,7 +19,14 @@ advise, warn_if_unsafe, check_timestep_gran, tradeoff
     Time-step advice and the accuracy-cost trade-off (see ``docs/tradeoff.md``).
 """
 
-from epsd3.check import CheckReport, check_script
+from epsd3.analysis.check import CheckReport, check_script
+from epsd3.analysis.tradeoff import Tradeoff, tradeoff
+from epsd3.dem.model import ContactModel
+from epsd3.dem.neighbors import NeighborSettings
+from epsd3.dem.particles import Particles
+from epsd3.dem.simulation import AddForce, Enforce2D, Gravity, Simulation, Trajectory
+from epsd3.dem.stability import TimestepAdvice, advise, check_timestep_gran, warn_if_unsafe
+from epsd3.dem.walls import PlaneWall
 from epsd3.errors import (
     Epsd3Error,
     InputError,
@@ -29,15 +36,8 @@ from epsd3.errors import (
     PropertyError,
     TimestepWarning,
 )
-from epsd3.kernels.rolling import RollingInputs, RollingResult, epsd3, pair_inputs, wall_inputs
-from epsd3.model import ContactModel
-from epsd3.neighbors import NeighborSettings
-from epsd3.particles import Particles
-from epsd3.properties import PropertyRegistry
-from epsd3.simulation import AddForce, Enforce2D, Gravity, Simulation, Trajectory
-from epsd3.timestep import TimestepAdvice, advise, check_timestep_gran, warn_if_unsafe
-from epsd3.tradeoff import Tradeoff, tradeoff
-from epsd3.walls import PlaneWall
+from epsd3.laws.rolling import RollingInputs, RollingResult, epsd3, pair_inputs, wall_inputs
+from epsd3.material.properties import PropertyRegistry
 
 __version__ = "0.1.0"
 

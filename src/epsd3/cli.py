@@ -16,11 +16,11 @@ Subcommands
     Reads a LIGGGHTS input script and reports the rolling-friction property
     tables per type pair, derived constants and every problem LIGGGHTS would
     stop on; exit status 1 when LIGGGHTS would refuse the script. Also the
-    time-step advice for its scene (:mod:`epsd3.timestep`).
+    time-step advice for its scene (:mod:`epsd3.dem.stability`).
 ``epsd3 tradeoff SCRIPT``
     Runs a script at a ladder of time steps (and rollingStiffness values, rolling
     on/off, float64/float32) and prints error against cost as a Markdown table
-    (:mod:`epsd3.tradeoff`); ``--csv``, ``--json``, ``--plot``.
+    (:mod:`epsd3.analysis.tradeoff`); ``--csv``, ``--json``, ``--plot``.
 """
 
 from __future__ import annotations
@@ -40,12 +40,12 @@ import numpy as np
 
 from epsd3 import __version__
 from epsd3.errors import Epsd3Error, InputError, LiggghtsCompatibilityWarning, TimestepWarning
-from epsd3.io.liggghts import ScriptFileError
+from epsd3.liggghts.deck import ScriptFileError
 from epsd3.progress import ProgressBar, clear_before_output, clear_line
 
 if TYPE_CHECKING:
-    from epsd3.hysteresis import HysteresisLoop
-    from epsd3.simulation import Trajectory
+    from epsd3.analysis.hysteresis import HysteresisLoop
+    from epsd3.dem.simulation import Trajectory
 
 __all__ = [
     "EXIT_ACCEPT",
@@ -319,12 +319,12 @@ def _ratio(value: float, reference: float) -> str:
 
 
 #: Time step of ``epsd3 demo roll`` in s; everything else is a default of
-#: :func:`epsd3.scenes.rolling_sphere` (read from its signature, so the two cannot drift).
+#: :func:`epsd3.analysis.scenes.rolling_sphere` (read from its signature, so the two cannot drift).
 ROLL_DT = 1e-4
 
 
 def _rolling_sphere_defaults() -> dict:
-    from epsd3 import scenes
+    from epsd3.analysis import scenes
 
     return {k: p.default for k, p in inspect.signature(scenes.rolling_sphere).parameters.items()}
 
@@ -345,8 +345,8 @@ def _demo(args: argparse.Namespace) -> int:
 
 
 def _demo_roll(args: argparse.Namespace) -> int:
-    from epsd3 import scenes
-    from epsd3.timestep import advise
+    from epsd3.analysis import scenes
+    from epsd3.dem.stability import advise
 
     d = _rolling_sphere_defaults()
     v0 = d["v0"] if args.v0 is None else args.v0
@@ -438,7 +438,7 @@ def _plot_roll(traj: Trajectory, radius: float, v0: float, a_est: float, path: s
                "epsd3: a sphere rolling to rest on a plane")
 
 def _demo_loop(args: argparse.Namespace) -> int:
-    from epsd3.hysteresis import dissipation_per_cycle, hysteresis_loop, stiffness_and_cap
+    from epsd3.analysis.hysteresis import dissipation_per_cycle, hysteresis_loop, stiffness_and_cap
 
     args.eta_r = 0.0 if args.eta_r is None else args.eta_r
     args.steps_per_cycle = 2000 if args.steps_per_cycle is None else args.steps_per_cycle
@@ -513,14 +513,14 @@ def _save_plot(draw: Callable[[Any], None], path: str, xlabel: str, ylabel: str,
     print(f"  plot written to {path}")
 
 def _run(args: argparse.Namespace) -> int:
-    from epsd3.io.script import run_script
+    from epsd3.liggghts.script import run_script
 
     run_script(args.script, progress=not args.no_progress, precision=args.precision)
     return EXIT_ACCEPT
 
 
 def _check(args: argparse.Namespace) -> int:
-    from epsd3.check import check_script
+    from epsd3.analysis.check import check_script
 
     report = check_script(args.file)
     print(report.render(), end="")
@@ -528,7 +528,7 @@ def _check(args: argparse.Namespace) -> int:
 
 
 def _tradeoff(args: argparse.Namespace) -> int:
-    from epsd3.tradeoff import tradeoff
+    from epsd3.analysis.tradeoff import tradeoff
 
     if args.dt is not None and (args.ladder is not None or args.dt_min is not None):
         raise InputError("give either `--dt` or `--ladder`/`--dt-min`, not both")

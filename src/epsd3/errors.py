@@ -130,7 +130,7 @@ class ScriptNotFoundError(Epsd3Error, FileNotFoundError):
 class InstabilityError(Epsd3Error, FloatingPointError):
     """A run went unstable: a particle moved or turned too far in one step, or went NaN.
 
-    Raised by a guarded :meth:`epsd3.simulation.Simulation.run` (and ``epsd3 run``)
+    Raised by a guarded :meth:`epsd3.dem.simulation.Simulation.run` (and ``epsd3 run``)
     at the first step where it happens, before NaNs spread; the message names the
     step, the particle, the likely cause and where the last good state was saved.
 
@@ -143,11 +143,11 @@ class InstabilityError(Epsd3Error, FloatingPointError):
     last_good_step : int or None
         Step of the last state that passed the checks.
     path : str or None
-        The checkpoint file holding that state (:func:`epsd3.checkpoint.load_checkpoint`),
+        The checkpoint file holding that state (:func:`epsd3.dem.checkpoint.load_checkpoint`),
         None when it was kept in memory only or could not be written.
     state : dict of str to ndarray or None
-        That state itself (:func:`epsd3.checkpoint.restore_state` puts it back into the
-        simulation, :func:`epsd3.checkpoint.write_state` writes it).
+        That state itself (:func:`epsd3.dem.checkpoint.restore_state` puts it back into the
+        simulation, :func:`epsd3.dem.checkpoint.write_state` writes it).
     """
 
     def __init__(self, message: str, *, step: int, particle: int,
@@ -169,7 +169,7 @@ class TimestepWarning(UserWarning):
     """The time step exceeds the safe fraction of a contact mode's critical time step.
 
     The message names the mode, the type pair, the largest safe time step and the fix
-    (:func:`epsd3.timestep.warn_if_unsafe`).
+    (:func:`epsd3.dem.stability.warn_if_unsafe`).
     """
 
 
@@ -180,7 +180,7 @@ class LiggghtsRefusal(ParseError):  # noqa: N818 (the name the lead codes agains
 class CheckpointError(InputError):
     """A checkpoint file cannot be read or does not hold a valid state for the simulation.
 
-    Raised by :func:`epsd3.checkpoint.load_checkpoint` for a missing, truncated or tampered
+    Raised by :func:`epsd3.dem.checkpoint.load_checkpoint` for a missing, truncated or tampered
     file and for contents that are not a physical state (wrong names, shapes or dtypes, NaN
     or inf, masses or radii that are not positive, ...). The message names the file and
     the array.

@@ -1,0 +1,561 @@
+"""The explicit DEM stepper: LIGGGHTS' step order with ``fix nve/sphere``.
+
+One step (spec 7): ``initial_integrate`` of the integrated group; the neighbor decision
+(spec 6.1); force clear; pair forces with history update; the post-force fixes in their
+order (gravity, walls, external forces, as listed); ``final_integrate``. Every
+:meth:`Simulation.run` starts, like a LIGGGHTS ``run``, with a setup: a neighbor build
+and a force evaluation without history update that drives the first half-kick.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, fields
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from epsd3.dem.contacts import (
+    PairConstants,
+    coincident_centres,
+    cols,
+    pair_geometry,
+    wall_batch_geometry,
+    wall_geometry,
+)
+from epsd3.dem.guard import Guard
+from epsd3.dem.integrate import NveSphere
+from epsd3.dem.memory import retain_freed_memory
+from epsd3.dem.model import ContactModel, MaterialTables, contact_forces
+from epsd3.dem.neighbors import NeighborSettings, PairList
+from epsd3.dem.particles import Particles
+from epsd3.dem.stability import warn_if_unsafe
+from epsd3.dem.walls import PlaneWall
+from epsd3.errors import InputError
+from epsd3.material.properties import PropertyRegistry
+from epsd3.progress import ProgressBar
+
+__all__ = ["AddForce", "Enforce2D", "Fix", "Gravity", "Simulation", "Trajectory"]
+
+
+@dataclass(frozen=True)
+class Gravity:
+    """``fix gravity``: ``f += m g`` for the particles of ``group`` (all by default).
+
+    Parameters
+    ----------
+    acceleration : tuple of 3 floats
+        ``g`` in m/s^2 (LIGGGHTS: magnitude times the normalised direction).
+    group : tuple of int, optional
+        Particle indices.
+    """
+
+    acceleration: tuple[float, float, float]
+    group: tuple[int, ...] | None = None
+
+    def __post_init__(self) -> None:
+        _finite_vector("acceleration", self.acceleration)
+
+    @classmethod
+    def liggghts(cls, magnitude: float, direction: ArrayLike,
+                 group: tuple[int, ...] | None = None) -> Gravity:
+        """``fix ID group gravity MAG vector X Y Z``, with LIGGGHTS' arithmetic."""
+        d = np.asarray(direction, dtype=np.float64)
+        length = float(np.sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]))
+        if not (length > 0 and math.isfinite(length) and math.isfinite(magnitude)):
+            raise InputError(f"`acceleration` must be 3 finite numbers: the direction "
+                             f"{tuple(d.tolist())} must be finite and non-zero and the "
+                             f"magnitude {magnitude!r} finite")
+        return cls(tuple(float(magnitude * (c / length)) for c in d), group)
+
+
+@dataclass(frozen=True)
+class AddForce:
+    """``fix addforce``: a constant force, or one computed from the state every step.
+
+    Parameters
+    ----------
+    force : tuple of 3 floats, or callable
+        A constant force in N added to each particle of ``group``, or a function
+        ``force(sim) -> ndarray (3, n)`` in N for all particles (called in post_force).
+    group : tuple of int, optional
+        Particle indices (constant force only; all by default).
+    """
+
+    force: tuple[float, float, float] | Callable[[Simulation], NDArray[np.float64]]
+    group: tuple[int, ...] | None = None
+
+    def __post_init__(self) -> None:
+        if not callable(self.force):
+            _finite_vector("force", self.force)
+
+
+def _finite_vector(name: str, value: ArrayLike) -> None:
+    v = np.asarray(value, dtype=np.float64)
+    if v.shape != (3,) or not np.all(np.isfinite(v)):
+        raise InputError(f"`{name}` must be 3 finite numbers, got {value!r}")
+
+
+@dataclass(frozen=True)
+class Enforce2D:
+    """``fix enforce2d``: zero v_z, f_z, omega_x, omega_y, torque_x, torque_y.
+
+    LIGGGHTS applies it in post_force; define it after the other fixes, as there.
+    """
+
+
+#: The post-force fixes, applied in the order given (LIGGGHTS: script order).
+Fix = Gravity | PlaneWall | AddForce | Enforce2D
+
+
+@dataclass(frozen=True)
+class Trajectory:
+    """Recorded states, one row per recorded step.
+
+    Attributes
+    ----------
+    step : ndarray of int, shape (k,)
+    t : ndarray, shape (k,)
+        Time in s.
+    x, v, omega, force, torque : ndarray, shape (k, 3, n)
+        End-of-step state and the force/torque of that step's final half-kick.
+    n_contacts : ndarray of int, shape (k,)
+        Touching pair and wall contacts.
+    """
+
+    step: NDArray[np.int64]
+    t: NDArray[np.float64]
+    x: NDArray[np.float64]
+    v: NDArray[np.float64]
+    omega: NDArray[np.float64]
+    force: NDArray[np.float64]
+    torque: NDArray[np.float64]
+    n_contacts: NDArray[np.int64]
+
+    @classmethod
+    def stack(cls, rows: Sequence[tuple]) -> Trajectory:
+        """A trajectory from rows of :meth:`Simulation.snapshot`."""
+        return cls(*(np.array([r[f] for r in rows]) for f in range(len(fields(cls)))))
+
+    def save_npz(self, path: str | os.PathLike[str]) -> None:
+        """Write every array to an ``.npz`` file (``numpy.load`` reads it, no pickle)."""
+        np.savez(path, **{f.name: getattr(self, f.name) for f in fields(self)})
+
+    @classmethod
+    def load_npz(cls, path: str | os.PathLike[str]) -> Trajectory:
+        """Read a file written by :meth:`save_npz`."""
+        with np.load(path, allow_pickle=False) as data:
+            return cls(**{f.name: data[f.name] for f in fields(cls)})
+
+    def save_csv(self, path: str | os.PathLike[str], ids: ArrayLike | None = None) -> None:
+        """Write one row per recorded step and particle.
+
+        Columns: ``step, t, id, x, y, z, vx, vy, vz, omegax, omegay, omegaz, fx, fy, fz,
+        tqx, tqy, tqz`` (SI units), numbers with 17 significant digits.
+        """
+        k, _, n = self.x.shape
+        pid = np.arange(1, n + 1) if ids is None else np.asarray(ids)
+        cols = [np.repeat(self.step, n), np.repeat(self.t, n), np.tile(pid, k)]
+        for a in (self.x, self.v, self.omega, self.force, self.torque):
+            cols += [a[:, c, :].ravel() for c in range(3)]
+        header = ("step,t,id,x,y,z,vx,vy,vz,omegax,omegay,omegaz,fx,fy,fz,tqx,tqy,tqz")
+        fmt = ["%d", "%.17g", "%d"] + ["%.17g"] * 15
+        np.savetxt(path, np.column_stack(cols), delimiter=",", header=header, comments="",
+                   fmt=fmt)
+
+
+class Simulation:
+    """Spheres, planar walls, gravity and external forces under one contact model.
+
+    Parameters
+    ----------
+    particles : Particles
+    registry : PropertyRegistry
+        Its tables must satisfy the model (checked as LIGGGHTS checks at a run).
+    model : ContactModel
+    dt : float
+        Time step in s.
+    fixes : sequence of Gravity, PlaneWall, AddForce, Enforce2D
+        Post-force fixes, applied in this order after the pair forces (LIGGGHTS applies
+        ``fix gravity``, ``fix wall/gran``, ``fix addforce``, ``fix enforce2d`` in script
+        order).
+    integrate : array_like of int, optional
+        Indices of the particles ``fix nve/sphere`` moves (default all).
+    neighbor : NeighborSettings, optional
+        Skin and rebuild rule (default: skin 0.002 m, delay 0, every 1, check yes).
+    dimension : {3, 2}
+    precision : {"float64", "float32"}, default "float64"
+        Precision of the contact laws (normal, tangential, rolling). ``"float32"`` is
+        not LIGGGHTS: positions, velocities, geometry, histories and the sums over
+        contacts stay float64 and only the laws run in float32, for speed
+        (:meth:`MaterialTables.astype <epsd3.dem.model.MaterialTables.astype>`;
+        the gain and the error are measured in ``docs/performance.md``).
+    """
+
+    def __init__(
+        self,
+        particles: Particles,
+        registry: PropertyRegistry,
+        model: ContactModel,
+        *,
+        dt: float,
+        fixes: Sequence[Fix] = (),
+        integrate: ArrayLike | None = None,
+        neighbor: NeighborSettings | None = None,
+        dimension: int = 3,
+        precision: str = "float64",
+    ) -> None:
+        if not (np.isfinite(dt) and dt > 0):
+            raise InputError(f"`dt` must be positive and finite, got {dt!r}")
+        if dimension not in (2, 3):
+            raise InputError(f"`dimension` must be 2 or 3, got {dimension!r}")
+        retain_freed_memory()  # the step's temporaries are reused, not page-faulted again
+        particles.validate()  # it may have been changed since it was built
+        self.particles = particles
+        self.model = model
+        if precision not in ("float64", "float32"):
+            raise InputError(f"`precision` must be 'float64' or 'float32', got {precision!r}")
+        self.tables = MaterialTables.from_registry(registry, model).astype(precision)
+        ntypes = self.tables.y_eff.shape[0] - 1
+        self.fixes = tuple(fixes)
+        self.walls = tuple(f for f in self.fixes if isinstance(f, PlaneWall))
+        used = np.unique(particles.type).tolist() + [w.material_type for w in self.walls]
+        if max(used, default=1) > ntypes:
+            raise InputError(f"atom type {max(used)} exceeds the {ntypes} types of the registry")
+        self.dt = float(dt)
+        n = particles.n
+        self.group = np.arange(n) if integrate is None else np.asarray(integrate, np.int64)
+        self.integrator = NveSphere(particles, None if integrate is None else self.group,
+                                    self.dt, dimension)
+        self.dimension = dimension
+        self.neighbor = NeighborSettings() if neighbor is None else neighbor
+        self.pairs = PairList(self.neighbor, model.history_width)
+        self.wall_history = {id(w): np.zeros((model.history_width, n)) for w in self.walls}
+        # who touched each wall at the last evaluation; "everybody" at first, so that the
+        # first evaluation clears any history a separated particle was given
+        self.wall_touching = {id(w): np.ones(n, dtype=bool) for w in self.walls}
+        self._fix_plan = self._plan_fixes()
+        self._constants_of: np.ndarray | None = None  # the pairs.i _constants belong to
+        self._constants: PairConstants | None = None
+        self._timestep_checked = False  # TimestepWarning once, at the first setup
+        self.step_count = 0
+        self.n_contacts = 0
+
+    @property
+    def time(self) -> float:
+        """Simulated time in s."""
+        return self.step_count * self.dt
+
+    # ------------------------------------------------------------------ forces
+    def compute_forces(self, *, update_history: bool) -> None:
+        """Clear and recompute every force and torque (pairs, then fixes in order)."""
+        p = self.particles
+        n = p.n
+        p.force[...] = 0.0
+        p.torque[...] = 0.0
+        self.n_contacts = 0
+        pairs = self.pairs
+        if pairs.i.size:
+            const = self._listed_constants()
+            d = cols(p.x, pairs.i) - cols(p.x, pairs.j)
+            rsq = d[0] * d[0] + d[1] * d[1] + d[2] * d[2]
+            touch = np.flatnonzero(rsq < const.radsum_sq)
+            cdf = self.neighbor.contact_distance_factor
+            if self.neighbor.reset_on_separation:  # the named deviation: forget when apart
+                pairs.history[:, np.flatnonzero(rsq >= const.radsum_sq)] = 0.0
+            elif cdf > 1.0:  # surfacesClose: forget at the first step in the near shell
+                radsum = const.radsum
+                close = (rsq >= const.radsum_sq) & (rsq < cdf * cdf * radsum * radsum)
+                pairs.history[:, close] = 0.0
+            if touch.size:
+                m = touch.size
+                i, j = pairs.i.take(touch), pairs.j.take(touch)
+                c = const.take(touch)
+                geo = pair_geometry(p, i, j, c, cols(d, touch), rsq.take(touch))
+                hist = cols(pairs.history, touch)
+                out = contact_forces(self.model, self.tables, geo, c.itype, hist,
+                                     dt=self.dt, update_history=update_history)
+                pairs.history[:, touch] = hist
+                # contributions on i (list order), then on j, as one bincount per row
+                both = np.concatenate([i, j])
+                w = np.empty((6, 2 * m))
+                w[0:3, :m] = out.force_i
+                np.negative(out.force_i, out=w[0:3, m:])
+                w[3:6, :m] = out.torque_i
+                w[3:6, m:] = out.torque_j
+                for k in range(3):
+                    p.force[k] += np.bincount(both, w[k], n)
+                    p.torque[k] += np.bincount(both, w[3 + k], n)
+                self.n_contacts += touch.size
+        for kind, fix in self._fix_plan:
+            if kind == "walls":
+                self._wall_forces(fix, update_history)
+            elif isinstance(fix, Gravity):
+                g = np.asarray(fix.acceleration)[:, None]
+                if fix.group is None:  # all particles: the same sums without fancy indexing
+                    p.force += p.mass * g
+                else:
+                    idx = np.asarray(fix.group, np.int64)
+                    p.force[:, idx] += p.mass[idx] * g
+            elif isinstance(fix, AddForce):
+                if callable(fix.force):
+                    p.force += fix.force(self)
+                else:
+                    idx = np.arange(n) if fix.group is None else np.asarray(fix.group, np.int64)
+                    p.force[:, idx] += np.asarray(fix.force, dtype=np.float64)[:, None]
+            else:  # Enforce2D
+                p.v[2] = 0.0
+                p.force[2] = 0.0
+                p.omega[:2] = 0.0
+                p.torque[:2] = 0.0
+
+    def _listed_constants(self) -> PairConstants:
+        """The :class:`PairConstants` of the listed pairs, recomputed after every build."""
+        if self._constants_of is not self.pairs.i:  # a build or a checkpoint load replaced it
+            self._constants = PairConstants.of(self.particles, self.pairs.i, self.pairs.j,
+                                               dimension=self.dimension)
+            self._constants_of = self.pairs.i
+        return self._constants
+
+    def _plan_fixes(self) -> tuple[tuple[str, object], ...]:
+        """The fixes in order, runs of consecutive distinct walls grouped into one batch."""
+        plan: list[tuple[str, object]] = []
+        for fix in self.fixes:
+            if isinstance(fix, PlaneWall):
+                if plan and plan[-1][0] == "walls" and all(w is not fix for w in plan[-1][1]):
+                    plan[-1] = ("walls", (*plan[-1][1], fix))
+                else:
+                    plan.append(("walls", (fix,)))
+            else:
+                plan.append(("fix", fix))
+        return tuple(plan)
+
+    def _wall_forces(self, walls: tuple[PlaneWall, ...], update_history: bool) -> None:
+        """Consecutive walls in one contact batch; each wall's forces added in wall order.
+
+        Every contact is evaluated element-wise, so a batch gives each contact the bits
+        it gets alone; the forces of each wall are then added to the particles wall after
+        wall, as one fix after the other would.
+        """
+        p = self.particles
+        touches, gaps = [], []
+        for wall in walls:
+            gap = wall.gap(p.x, p.radius)
+            now = gap <= 0.0
+            touch = np.flatnonzero(now)
+            hist_all = self.wall_history[id(wall)]
+            was = self.wall_touching[id(wall)]
+            hist_all[:, np.flatnonzero(was & ~now)] = 0.0  # forget at the first separated step
+            self.wall_touching[id(wall)] = now
+            touches.append(touch)
+            gaps.append(gap.take(touch))
+        sizes = [t.size for t in touches]
+        total = sum(sizes)
+        if not total:
+            return
+        if len(walls) == 1:
+            idx, gap_c = touches[0], gaps[0]
+            hist = cols(self.wall_history[id(walls[0])], idx)
+        else:
+            idx, gap_c = np.concatenate(touches), np.concatenate(gaps)
+            hist = np.concatenate([cols(self.wall_history[id(w)], t)
+                                   for w, t in zip(walls, touches, strict=True)], axis=1)
+        geo = wall_batch_geometry(p, walls, touches, idx, gap_c, dimension=self.dimension)
+        out = contact_forces(self.model, self.tables, geo, p.type.take(idx), hist, dt=self.dt,
+                             update_history=update_history)
+        start = 0
+        for wall, touch, m in zip(walls, touches, sizes, strict=True):
+            if m:
+                sl = slice(start, start + m)
+                self.wall_history[id(wall)][:, touch] = hist[:, sl]
+                p.force[:, touch] += out.force_i[:, sl]
+                p.torque[:, touch] += out.torque_i[:, sl]
+                start += m
+        self.n_contacts += total
+
+    def pair_contacts(self) -> dict[str, np.ndarray]:
+        """Touching pairs re-evaluated now, without history update.
+
+        What LIGGGHTS ``compute pair/gran/local pos vel id force torque history
+        contactArea delta`` reports (spec 1 and the reference README): the current
+        (end-of-step) state, forces and torques on particle i including the epsd3 torque,
+        the stored histories, the geometric contact area and the overlap. Nothing in the
+        simulation changes.
+
+        Returns
+        -------
+        dict of str to ndarray
+            ``i``, ``j`` (indices), ``id_i``, ``id_j``, ``x_i``, ``x_j``, ``v_i``, ``v_j``,
+            ``force``, ``torque`` (each (3, m)), ``history`` (h, m), ``contact_area`` (m^2)
+            and ``delta`` (m), each column per contact, in neighbor-list order.
+        """
+        p, pairs = self.particles, self.pairs
+        const = self._listed_constants()
+        d = cols(p.x, pairs.i) - cols(p.x, pairs.j)
+        rsq = d[0] * d[0] + d[1] * d[1] + d[2] * d[2]
+        radsum = const.radsum
+        touch = np.flatnonzero(rsq < const.radsum_sq)
+        i, j = pairs.i[touch], pairs.j[touch]
+        c = const.take(touch)
+        geo = pair_geometry(p, i, j, c, cols(d, touch), rsq[touch])
+        hist = cols(pairs.history, touch)
+        out = contact_forces(self.model, self.tables, geo, c.itype, hist.copy(), dt=self.dt,
+                             update_history=False)
+        r = np.sqrt(rsq[touch])
+        ri, rj = p.radius[i], p.radius[j]
+        area = -np.pi / 4 * ((r - ri - rj) * (r + ri - rj) * (r - ri + rj) * (r + ri + rj)) / (
+            rsq[touch])
+        # LIGGGHTS sums each contact into zeroed records (+0.0 + ...), so it never reports -0;
+        # adding +0.0 does the same and changes nothing else
+        return {"i": i, "j": j, "id_i": p.id[i], "id_j": p.id[j], "x_i": p.x[:, i],
+                "x_j": p.x[:, j], "v_i": p.v[:, i], "v_j": p.v[:, j],
+                "force": out.force_i + 0.0, "torque": out.torque_i + 0.0, "history": hist,
+                "contact_area": area, "delta": radsum[touch] - r}
+
+    def wall_contacts(self) -> list[dict[str, np.ndarray]]:
+        """Particle-wall contacts re-evaluated now, without history update, per wall.
+
+        The wall counterpart of :meth:`pair_contacts` (LIGGGHTS' ``compute
+        wall/gran/local`` exists only for mesh walls): for each :class:`PlaneWall` in
+        fix order, the touching particles ``i`` and ``id``, the force and torque on each
+        (3, m), the epsd3 torque ``rolling`` (3, m) and its ``capped`` flags, the
+        ``sliding`` flags, the normal force ``fn``, the stored ``history`` (h, m) and the
+        overlap ``delta`` in m. Nothing in the simulation changes.
+        """
+        p = self.particles
+        result = []
+        for wall in self.walls:
+            gap = wall.gap(p.x, p.radius)
+            touch = np.flatnonzero(gap <= 0.0)
+            geo = wall_geometry(p, wall, touch, gap[touch], dimension=self.dimension)
+            hist = cols(self.wall_history[id(wall)], touch)
+            out = contact_forces(self.model, self.tables, geo, p.type[touch], hist.copy(),
+                                 dt=self.dt, update_history=False)
+            result.append({"i": touch, "id": p.id[touch], "force": out.force_i + 0.0,
+                           "torque": out.torque_i + 0.0, "rolling": out.rolling,
+                           "capped": out.capped, "sliding": out.sliding, "fn": out.fn,
+                           "history": hist, "delta": -gap[touch]})
+        return result
+
+    # ------------------------------------------------------------------ stepping
+    def setup(self) -> None:
+        """LIGGGHTS run setup: neighbor build, then forces without history update.
+
+        Before the first setup of a simulation, :func:`epsd3.dem.stability.warn_if_unsafe`
+        warns (:class:`~epsd3.errors.TimestepWarning`) when ``dt`` is above the safe
+        fraction of a contact mode's critical time step.
+
+        Raises
+        ------
+        InputError
+            Before anything is computed, naming the particle and the array: a position,
+            velocity, spin or history that is NaN or inf, or a radius or mass that is not
+            positive (:meth:`Particles.validate <epsd3.dem.particles.Particles.validate>`);
+            after the neighbor build, two particles with coincident centres (their
+            contact has no normal), naming both ids.
+        """
+        p = self.particles
+        p.validate()  # it may have been changed since the last run
+        self._check_histories()
+        if not self._timestep_checked:
+            self._timestep_checked = True
+            warn_if_unsafe(self, stacklevel=3)
+        self._constants_of = None  # particles may have been changed between runs
+        self.pairs.build(p.x, p.radius)
+        coincident = coincident_centres(p, self.pairs.i, self.pairs.j)
+        if coincident is not None:
+            raise InputError(coincident[1])
+        self.compute_forces(update_history=False)
+
+    def _check_histories(self) -> None:
+        """Refuse NaN or inf in the pair and wall histories (the particles validate their own)."""
+        pairs, ids = self.pairs, self.particles.id
+        bad = np.flatnonzero(~np.isfinite(pairs.history).all(axis=0))
+        if bad.size:
+            a, b = int(pairs.i[bad[0]]), int(pairs.j[bad[0]])
+            raise InputError(f"`pairs.history` holds NaN or inf for the pair of particles {a} "
+                             f"(id {int(ids[a])}) and {b} (id {int(ids[b])}); every history "
+                             f"must be finite (zero it, or load a good checkpoint)")
+        for k, wall in enumerate(self.walls):
+            bad = np.flatnonzero(~np.isfinite(self.wall_history[id(wall)]).all(axis=0))
+            if bad.size:
+                raise InputError(f"`wall_history` of wall {k} holds NaN or inf for particle "
+                                 f"{int(bad[0])} (id {int(ids[bad[0]])}); every history must "
+                                 f"be finite (zero it, or load a good checkpoint)")
+
+    def step(self) -> None:
+        """One velocity-Verlet step (after :meth:`setup`)."""
+        p = self.particles
+        self.integrator.initial_integrate()
+        if self.pairs.decide(p.x):
+            self.pairs.build(p.x, p.radius)
+        self.compute_forces(update_history=True)
+        self.integrator.final_integrate()
+        self.step_count += 1
+
+    def run(self, steps: int, *, record_every: int = 1, setup: bool = True,
+            progress: bool = False, guard: bool | str | os.PathLike[str] = True
+            ) -> Trajectory:
+        """A LIGGGHTS ``run``: setup, then ``steps`` steps, recording every k-th state.
+
+        Parameters
+        ----------
+        steps : int
+            Number of steps.
+        record_every : int, default 1
+            Record every k-th step (and the last one). The state before the first
+            step is recorded first.
+        setup : bool, default True
+            Do the LIGGGHTS run setup (neighbor build, forces without history update).
+            ``False`` continues exactly where the last step (or a loaded checkpoint)
+            left off, so that runs split anywhere give the bits of one long run, which
+            LIGGGHTS cannot do (its setup changes the forces of the next step).
+        progress : bool, default False
+            A progress bar on standard error when it is a terminal.
+        guard : bool or path-like, default True
+            Stop at the first step where a particle moves more than the smallest radius,
+            turns more than a radian or goes NaN, with the last good state (at most 100
+            steps old) written to a new file: ``epsd3-last-good-STEP.npz`` in the current
+            folder (``True``) or in the folder given, or the file name given (see
+            :class:`epsd3.dem.guard.Guard`). ``False`` runs unguarded.
+
+        Raises
+        ------
+        InstabilityError
+            When the guard sees the run go unstable (the message names the step, the
+            particle, the likely cause and the saved file).
+        InputError
+            When the setup finds a state that is not finite or two particles with
+            coincident centres (see :meth:`setup`).
+        """
+        if steps < 0 or record_every < 1:
+            raise InputError("`steps` must be >= 0 and `record_every` >= 1")
+        if setup:
+            self.setup()
+        elif self.pairs.builds == 0:
+            raise InputError("`setup=False` needs a simulation that was set up or loaded "
+                             "from a checkpoint")
+        rows = [self.snapshot()]
+        first = self.step_count
+        bar = ProgressBar(progress, first, first + steps)
+        watch = None
+        if guard is not False:
+            watch = Guard(self, path="." if guard is True else guard)
+        for k in range(1, steps + 1):
+            self.step()
+            if watch is not None:
+                watch.check()
+            if k % record_every == 0 or k == steps:
+                rows.append(self.snapshot())
+            if k % bar.every == 0:
+                bar.update(self.step_count)
+        bar.update(self.step_count, final=True)
+        return Trajectory.stack(rows)
+
+    def snapshot(self) -> tuple:
+        """The current state as one :class:`Trajectory` row (copies); see ``Trajectory.stack``."""
+        p = self.particles
+        return (self.step_count, self.time, p.x.copy(), p.v.copy(), p.omega.copy(),
+                p.force.copy(), p.torque.copy(), self.n_contacts)

@@ -1,0 +1,971 @@
+"""Time-step advice: LIGGGHTS' ``fix check/timestep/gran`` and the critical steps of a contact.
+
+Two kinds of numbers, side by side:
+
+* :func:`check_timestep_gran` returns the three fractions LIGGGHTS' ``fix
+  check/timestep/gran`` prints, ``[dt/t_R, dt/t_H, v_rel dt/skin]``, with the Rayleigh and
+  Hertz times computed operation for operation as ``src/fix_check_timestep_gran.cpp``
+  (spec section 8). They are rules of thumb: neither says when the stepper goes unstable.
+* :func:`advise` returns, per contact type pair, the critical time step of each mode that can
+  make the explicit stepper unstable, derived from the stepper's own update (velocity Verlet
+  with the dashpots fed the half-step velocities, the springs incremented with them):
+  the **normal** spring-dashpot, the **tangential spring with rotation** (the tangential spring
+  acts on the translation and on the rotation of both bodies; with epsd3 the rotation is in
+  turn restrained by the rolling spring and dashpot), the epsd3 **rolling rocking** and, with
+  ``torsionTorque on``, **torsion**. :func:`warn_if_unsafe` emits a
+  :class:`~epsd3.errors.TimestepWarning` when the time step exceeds a safe fraction of the
+  smallest of them.
+
+Notes
+-----
+**One mode.** A contact rate ``q' = u`` (overlap, slip, relative rotation) with stiffness ``k``,
+dashpot ``gamma`` and mobility ``A`` (inverse effective mass: ``u' = -A (k q + gamma u)``) is
+advanced by the stepper as ``q_{n+1} = q_n + h u_{n+1/2}``, ``u_{n+3/2} = u_{n+1/2} - h A (k
+q_{n+1} + gamma u_{n+1/2})`` (the half-kick, drift, force, half-kick of ``fix nve/sphere``: the
+dashpot sees the half-step velocity). The one-step map has determinant ``1 - c`` and trace
+``2 - W^2 - c`` with ``W = omega h``, ``omega = sqrt(A k)``, ``c = 2 zeta W``, ``zeta = A gamma /
+(2 omega)``; it is stable (Jury) iff ``W^2 + 4 zeta W < 4``, i.e.
+
+``h < dt_c = (2 / omega) (sqrt(1 + zeta^2) - zeta)``,
+
+``2/omega`` undamped, less with damping.
+
+**Normal.** ``k = dFn/d(delta)``, the tangent stiffness: ``S_n = 2 Y* sqrt(R* delta) = 1.5 k_n``
+for Hertz (the secant ``k_n`` would overestimate dt_c, by 17 % for the reference contact),
+``k_n`` for Hooke;
+``gamma = gamma_n`` of the normal model; ``A = 1/m_i + 1/m_j`` over the integrated bodies (a
+wall or a particle outside ``fix nve/sphere`` does not move). Hertz gives ``zeta_n = -sqrt(5/6)
+beta`` whatever the overlap.
+
+**Tangential spring with rotation.** The slip rate is ``vtr = v_i - v_j - (c_ri w_i + c_rj w_j) x
+e_n`` and the force ``F_t`` acts at the contact point (torques ``-c_r e_n x F_t``), so ``A_t =
+1/m_i + 1/m_j + c_ri^2/I_i + c_rj^2/I_j`` with ``I = c_I m R^2`` (``c_I`` = 0.4, 0.5 in 2D); ``k =
+k_t``, ``gamma = gamma_t``. A sphere on a wall has ``1/A_t = m I/(I + m c_r^2)`` (about 2m/7).
+With epsd3 below its cap the rotation also feels the rolling spring ``k_r`` and dashpot ``C_r``
+on ``w = w_i - w_j`` (wall: ``w_i c_r/r``, spec 2.3): the slip and the rolling rotation form a
+two-degree-of-freedom system ``u' = -A (K q + C u)``, ``K = diag(k_t, k_r)``, ``C = diag(gamma_t,
+C_r)``, ``A = B M^-1 G^T`` (B maps the body velocities to the two rates, G the two forces to
+the bodies). Its one-step map ``[[1, h], [-h A K, 1 - h^2 A K - h A C]]`` is solved numerically
+for the largest stable h. For the reference sphere-on-plane run ``roll_plane_base`` this gives
+1.064e-3 s (1.114e-3 s without the rolling restraint, i.e. at full mobilisation, where the epsd3
+dashpot is off); the test finds the stepper's own limit by bisection between these.
+
+**Rolling rocking.** ``omega_r = sqrt(k_r / I_r)`` with ``k_r = k_fac k_n rmu^2 R_r^2`` and
+epsd3's ``I_r`` (``1.4 m R^2`` on a wall: rocking about the contact point), and ``C_r = eta_r 2
+sqrt(I_r k_r)``, so ``zeta_r = eta_r``. **Torsion** (``torsionTorque on``): ``k_r`` and ``C_r``
+on the spin about the normal, ``A = 1/I_i + 1/I_j`` (spec README quirk 10: ``zeta = eta_r
+sqrt(I_r A)``).
+
+The overlap of each contact is the actual one where the type pair touches now; otherwise the
+stated ``overlap``, or the Hertz overlap of an impact at ``impact_speed`` (default: LIGGGHTS'
+``v_rel = 2 v_max``, 1 m/s when everything is at rest), using the smallest particles of the
+types. ``omega`` grows only as ``delta^(1/4)`` (Hertz), so the assumption matters little.
+
+References
+----------
+J. Ai, J.-F. Chen, J. M. Rotter, J. Y. Ooi, Assessment of rolling resistance models in
+discrete element simulations, Powder Technology 206 (2011) 269-282.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import warnings
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from epsd3.dem.neighbors import find_pairs
+from epsd3.dem.particles import INERTIA_FACTOR, Particles
+from epsd3.errors import InputError, TimestepWarning
+from epsd3.laws.normal import hertz, hooke
+from epsd3.laws.rolling import ROLLING_INERTIA_FACTOR, pair_constants
+from epsd3.material.properties import PropertyRegistry
+
+if TYPE_CHECKING:
+    from epsd3.dem.simulation import Simulation
+
+__all__ = [
+    "DEFAULT_IMPACT_SPEED",
+    "DEFAULT_SAFETY",
+    "MODE_NAMES",
+    "GranCheck",
+    "Mode",
+    "TimestepAdvice",
+    "advise",
+    "advise_script",
+    "check_timestep_gran",
+    "critical_dt",
+    "hertz_time",
+    "rayleigh_time",
+    "warn_if_unsafe",
+]
+
+#: Default safe fraction of the critical time step. The critical step of a mode is that of one
+#: contact; a particle pressed by z similar contacts has modes up to ``sqrt(z)`` times faster
+#: (Gershgorin: the row sums of its stiffness matrix are z times those of one contact), so its
+#: critical step is up to ``1/sqrt(z)`` of one contact's. Dense random packings have z up to
+#: about 6 (3.9 per particle on average in the settled reference pile ``pile_small_epsd3``,
+#: walls included); ``1/sqrt(6) = 0.41``, rounded down to 0.4. At 0.4 of the critical step a
+#: single contact is also well resolved (``omega dt < 0.8``: about 8 steps per period).
+DEFAULT_SAFETY = 0.4
+
+#: Impact speed in m/s assumed for the overlap of type pairs that do not touch yet, when every
+#: particle is at rest (LIGGGHTS' ``v_rel = 2 v_max`` is then 0).
+DEFAULT_IMPACT_SPEED = 1.0
+
+#: What each mode is called in reports and warnings.
+MODE_NAMES = {
+    "normal": "normal",
+    "tangential": "tangential spring with rotation",
+    "rolling": "rolling rocking",
+    "torsion": "torsion",
+}
+
+#: How to make each mode slower, besides a smaller time step.
+_REMEDY = {
+    "normal": "make the normal contact softer (lower youngsModulus; k_n ~ Y*)",
+    "tangential": "make the contact softer (lower youngsModulus; k_t ~ G* ~ Y) or drop the "
+                  "tangential dashpot (tangential_damping off)",
+    "rolling": "lower the rolling stiffness (rollingStiffness or coefficientRollingFriction, "
+               "k_r ~ k_fac rmu^2)",
+    "torsion": "lower the rolling stiffness (rollingStiffness or coefficientRollingFriction, "
+               "k_r ~ k_fac rmu^2), or turn torsionTorque off",
+}
+
+#: ``fix check/timestep/gran``: the Hertz time when ``v_rel`` is 0, and the start of the minimum.
+_HERTZ_TIME_AT_REST = 1000000.0
+_BIG = 1.0e20  # LIGGGHTS' BIG (src/domain_definitions.h), the start of the Rayleigh minimum
+_COMP_DOUBLE_PREC = 1e-13  # MathExtraLiggghts::compDouble(v_rel, 0.0)
+# Spectral radius above which the one-step map grows. Not 1 + eps: an almost free DOF
+# (rmu -> 0) gives a near-double eigenvalue 1 that eigvals resolves only to ~sqrt(eps).
+_STABLE = 1.0 + 1e-7
+
+
+# ----------------------------------------------------------------------------- LIGGGHTS check
+def rayleigh_time(radius: ArrayLike, density: ArrayLike, youngs_modulus: ArrayLike,
+                  poisson_ratio: ArrayLike) -> NDArray[np.float64]:
+    """Rayleigh time of each particle, in s, as ``fix check/timestep/gran`` computes it.
+
+    Parameters
+    ----------
+    radius, density : array_like, shape (n,)
+        In m and kg/m^3 (LIGGGHTS' per-atom ``density``).
+    youngs_modulus, poisson_ratio : array_like, shape (n,)
+        ``youngsModulus`` (Pa) and ``poissonsRatio`` of each particle's type.
+
+    Returns
+    -------
+    ndarray, shape (n,)
+        ``t_R = pi R sqrt(rho / G) / (0.1631 nu + 0.8766)`` with the shear modulus ``G = Y / (2
+        (1 + nu))``, in the order of operations of ``src/fix_check_timestep_gran.cpp``.
+    """
+    r, rho, y, nu = (np.asarray(a, dtype=np.float64) for a in
+                     (radius, density, youngs_modulus, poisson_ratio))
+    shear = y / (2.0 * (nu + 1.0))
+    return math.pi * r * np.sqrt(rho / shear) / (0.1631 * nu + 0.8766)
+
+
+def hertz_time(radius: ArrayLike, density: ArrayLike, y_eff: ArrayLike,
+               v_rel: float) -> NDArray[np.float64]:
+    """Hertz time of each particle's collision with itself, in s, as LIGGGHTS estimates it.
+
+    Parameters
+    ----------
+    radius, density : array_like, shape (n,)
+        In m and kg/m^3.
+    y_eff : array_like, shape (n,)
+        ``Y*`` of each particle's type with itself, ``Y / (2 (1 - nu^2))``, in Pa.
+    v_rel : float
+        The relative speed in m/s (LIGGGHTS: twice the largest particle speed).
+
+    Returns
+    -------
+    ndarray, shape (n,)
+        ``2.87 (m^2 / (R_h Y*^2 v_rel))^0.2`` with the full particle mass ``m = 4/3 pi R^3 rho``
+        and ``R_h = R/2`` (not the pair values the LIGGGHTS doc names, spec 10 item 13); 1e6 s
+        when ``v_rel`` is 0 (within 1e-13), as LIGGGHTS.
+    """
+    r, rho, e = (np.asarray(a, dtype=np.float64) for a in (radius, density, y_eff))
+    if -_COMP_DOUBLE_PREC < v_rel < _COMP_DOUBLE_PREC:
+        return np.full(r.shape, _HERTZ_TIME_AT_REST)
+    meff = 4.0 * r * r * r * math.pi / 3.0 * rho
+    reff = r / 2.0
+    return 2.87 * np.power(meff * meff / (reff * e * e * v_rel), 0.2)
+
+
+@dataclass(frozen=True)
+class GranCheck:
+    """What ``fix check/timestep/gran`` computes at one step.
+
+    Attributes
+    ----------
+    fraction_rayleigh, fraction_hertz, fraction_skin : float
+        The fix's vector ``f_ID[1..3]``: ``dt/t_R``, ``dt/t_H`` and ``v_rel dt / skin``.
+    rayleigh_time, hertz_time : float
+        The smallest Rayleigh and Hertz times over the group, s.
+    v_rel : float
+        ``max(2 v_max, v_max + v_mesh)`` in m/s.
+    r_min : float
+        Smallest radius of the group, m.
+    dt, skin : float
+        Time step (s) and neighbor skin (m).
+    """
+
+    fraction_rayleigh: float
+    fraction_hertz: float
+    fraction_skin: float
+    rayleigh_time: float
+    hertz_time: float
+    v_rel: float
+    r_min: float
+    dt: float
+    skin: float
+
+    @property
+    def vector(self) -> tuple[float, float, float]:
+        """``(f_ID[1], f_ID[2], f_ID[3])``."""
+        return (self.fraction_rayleigh, self.fraction_hertz, self.fraction_skin)
+
+    def warnings(self, rayleigh_limit: float = 0.2, hertz_limit: float = 0.2) -> list[str]:
+        """The WARNING texts the fix prints with ``f_r = rayleigh_limit``, ``f_h = hertz_limit``."""
+        out = []
+        if self.fraction_rayleigh > rayleigh_limit:
+            out.append(f"time-step is {self.fraction_rayleigh * 100.0:f} % of rayleigh time")
+        if self.fraction_hertz > hertz_limit:
+            out.append(f"time-step is {self.fraction_hertz * 100.0:f} % of hertz time")
+        if self.fraction_skin > 1:
+            out.append("time step too large or skin too small - particles may relatively "
+                       f"travel a distance of {self.v_rel * self.dt:f} per time-step, but skin "
+                       f"is {self.skin:f}")
+        if self.v_rel * self.dt > self.r_min:
+            out.append("time step way too large - particles relativley move further than the "
+                       "minimum radius in one step")
+        return out
+
+    def render(self) -> str:
+        """One line with the three fractions and what they are relative to."""
+        return (f"LIGGGHTS fix check/timestep/gran: dt/t_rayleigh = {self.fraction_rayleigh:.6g}"
+                f" (t_R = {self.rayleigh_time:.4g} s), dt/t_hertz = {self.fraction_hertz:.6g}"
+                f" (t_H = {self.hertz_time:.4g} s at v_rel = {self.v_rel:.4g} m/s), "
+                f"v_rel dt/skin = {self.fraction_skin:.6g}")
+
+
+def check_timestep_gran(
+    registry: PropertyRegistry,
+    particles: Particles,
+    *,
+    dt: float,
+    skin: float,
+    density: ArrayLike | None = None,
+    dimension: int = 3,
+    group: ArrayLike | None = None,
+    vmax: float = 0.0,
+    mesh_speed: float = 0.0,
+) -> GranCheck:
+    """LIGGGHTS' ``fix ID group check/timestep/gran nevery f_r f_h [vmax V]`` on a state.
+
+    Parameters
+    ----------
+    registry : PropertyRegistry
+        Needs ``youngsModulus`` and ``poissonsRatio`` (peratomtype).
+    particles : Particles
+        The state; LIGGGHTS evaluates the fix at the end of a step, so pass the end-of-step
+        velocities of the step whose values you want.
+    dt : float
+        Time step in s.
+    skin : float
+        Neighbor skin in m (``neighbor SKIN bin``).
+    density : array_like, shape (n,), optional
+        Per-particle density in kg/m^3; default ``mass / (4/3 pi R^3)`` (``mass / (pi R^2)``
+        with ``dimension=2``), which LIGGGHTS' ``set density`` inverts to 1e-16.
+    dimension : {3, 2}
+        Only used to derive the density from the mass.
+    group : array_like of int, optional
+        Particle indices of the fix's group (default all).
+    vmax : float
+        The fix's ``vmax`` keyword in m/s (a floor for the largest speed).
+    mesh_speed : float
+        Largest node speed of moving mesh walls in m/s (0: no moving mesh).
+
+    Returns
+    -------
+    GranCheck
+        ``.vector`` agrees with LIGGGHTS' printed ``f_ID[1..3]`` to 1e-12 (every operation in
+        the order of ``src/fix_check_timestep_gran.cpp``).
+
+    Raises
+    ------
+    InputError
+        For a non-positive ``dt``, a negative ``skin`` or a malformed ``density``.
+    """
+    if not (math.isfinite(dt) and dt > 0):
+        raise InputError(f"`dt` must be positive and finite, got {dt!r}")
+    if not (math.isfinite(skin) and skin >= 0):
+        raise InputError(f"`skin` must be >= 0 and finite, got {skin!r}")
+    if dimension not in (2, 3):
+        raise InputError(f"`dimension` must be 2 or 3, got {dimension!r}")
+    idx = np.arange(particles.n) if group is None else np.asarray(group, np.int64)
+    r = particles.radius[idx]
+    if density is None:
+        volume = (math.pi * r * r if dimension == 2 else 4.0 * math.pi / 3.0 * r * r * r)
+        rho = particles.mass[idx] / volume
+    else:
+        rho_all = np.asarray(density, dtype=np.float64)
+        if rho_all.shape != (particles.n,) or not np.all(np.isfinite(rho_all) & (rho_all > 0)):
+            raise InputError(f"`density` must hold {particles.n} positive finite values")
+        rho = rho_all[idx]
+    types = particles.type[idx]
+    y = registry.per_type("youngsModulus")[types - 1]
+    nu = registry.per_type("poissonsRatio")[types - 1]
+    y_self = np.diagonal(registry.youngs_effective())[types - 1]
+    t_r = rayleigh_time(r, rho, y, nu)
+    v = particles.v[:, idx]
+    with np.errstate(over="ignore"):  # |v| above 1e154 m/s: inf, and so are the fractions
+        vmax_sqr = float(np.max(v[0] * v[0] + v[1] * v[1] + v[2] * v[2], initial=0.0))
+    if vmax * vmax > vmax_sqr:
+        vmax_sqr = vmax * vmax
+    mesh_sqr = mesh_speed * mesh_speed
+    v_rel = max(2.0 * math.sqrt(vmax_sqr), math.sqrt(vmax_sqr) + math.sqrt(mesh_sqr))
+    rayleigh = float(np.min(t_r, initial=_BIG))
+    hertz_min = float(np.min(hertz_time(r, rho, y_self, v_rel), initial=_HERTZ_TIME_AT_REST))
+    frac_skin = (v_rel * dt) / skin if skin > 0 else math.inf
+    return GranCheck(dt / rayleigh, _fraction(dt, hertz_min), frac_skin, rayleigh, hertz_min,
+                     v_rel, float(np.min(r, initial=_BIG)), float(dt), float(skin))
+
+
+# ----------------------------------------------------------------------------- critical steps
+def critical_dt(omega: ArrayLike, zeta: ArrayLike) -> NDArray[np.float64]:
+    """Largest stable time step of one damped mode under the stepper, in s.
+
+    Parameters
+    ----------
+    omega : array_like
+        Undamped angular frequency ``sqrt(A k)`` in rad/s (0: no restoring force).
+    zeta : array_like
+        Damping ratio ``A gamma / (2 omega)``.
+
+    Returns
+    -------
+    ndarray
+        ``(2 / omega) (sqrt(1 + zeta^2) - zeta)``; infinite where ``omega`` is 0, 0 where it
+        is infinite (a spring or dashpot beyond float64: no step is stable).
+
+    Notes
+    -----
+    Above ``zeta = 1`` the difference is evaluated as ``1 / (sqrt(1 + zeta^2) + zeta)``: the
+    two terms cancel (to 0 from ``zeta`` about 1e8), a heavily damped mode would get a
+    critical step of 0. Up to ``zeta = 1`` the difference loses no digits and is kept.
+    """
+    w = np.asarray(omega, dtype=np.float64)
+    z = np.asarray(zeta, dtype=np.float64)
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        low = 2.0 / w * (np.sqrt(1.0 + z * z) - z)
+        high = 2.0 / (w * (np.hypot(1.0, z) + z))  # hypot: no overflow of zeta^2
+        out = np.where(z <= 1.0, low, high)
+    return np.where(w > 0, np.where(np.isinf(w), 0.0, out), np.inf)
+
+
+@dataclass(frozen=True)
+class Mode:
+    """The most critical contact of one mode and one type pair.
+
+    Attributes
+    ----------
+    kind : {"normal", "tangential", "rolling", "torsion"}
+        See :data:`MODE_NAMES`.
+    pair : tuple of int
+        ``(type_i, type_j)``; for a wall ``type_j`` is the wall's material type.
+    wall : bool
+        A particle-wall contact.
+    omega : float
+        Angular frequency in rad/s (for the coupled tangential mode: of its fastest eigenmode).
+    damping_ratio : float
+    critical_dt : float
+        Largest stable time step in s.
+    safe_dt : float
+        ``safety * critical_dt`` in s.
+    overlap : float
+        The overlap it was evaluated at, m.
+    source : str
+        Where the overlap comes from (actual contacts, an assumed impact, a stated overlap).
+    note : str
+        What else the number depends on.
+    """
+
+    kind: str
+    pair: tuple[int, int]
+    wall: bool
+    omega: float
+    damping_ratio: float
+    critical_dt: float
+    safe_dt: float
+    overlap: float
+    source: str
+    note: str = ""
+
+    @property
+    def name(self) -> str:
+        """The mode's name, e.g. ``"tangential spring with rotation"``."""
+        return MODE_NAMES[self.kind]
+
+    @property
+    def where(self) -> str:
+        """``"particle type 1 on wall type 1"`` or ``"particle types 1-2"``."""
+        a, b = self.pair
+        return f"particle type {a} on wall type {b}" if self.wall else f"particle types {a}-{b}"
+
+    @property
+    def label(self) -> str:
+        """Short type-pair label for tables: ``"1-wall1"`` or ``"1-2"``."""
+        a, b = self.pair
+        return f"{a}-wall{b}" if self.wall else f"{a}-{b}"
+
+
+@dataclass(frozen=True)
+class TimestepAdvice:
+    """Result of :func:`advise`.
+
+    Attributes
+    ----------
+    dt : float
+        The scene's time step in s.
+    safety : float
+        The safe fraction of each mode's critical time step.
+    modes : tuple of Mode
+        One per mode and type pair, most critical first.
+    assumptions : tuple of str
+        What was assumed where the state does not tell (overlaps of type pairs not in contact).
+    gran : GranCheck or None
+        LIGGGHTS' ``fix check/timestep/gran`` fractions on the same state, when a registry
+        was given.
+    """
+
+    dt: float
+    safety: float
+    modes: tuple[Mode, ...]
+    assumptions: tuple[str, ...] = ()
+    gran: GranCheck | None = None
+
+    @property
+    def binding(self) -> Mode | None:
+        """The mode with the smallest critical time step (None without contacts)."""
+        return self.modes[0] if self.modes else None
+
+    @property
+    def critical_dt(self) -> float:
+        """The binding mode's critical time step in s (inf without contacts)."""
+        return self.modes[0].critical_dt if self.modes else math.inf
+
+    @property
+    def safe_dt(self) -> float:
+        """The largest safe time step, ``safety * critical_dt``, in s."""
+        return self.safety * self.critical_dt
+
+    @property
+    def fraction(self) -> float:
+        """``dt / critical_dt`` (infinite when the critical time step is 0)."""
+        return _fraction(self.dt, self.critical_dt)
+
+    @property
+    def ok(self) -> bool:
+        """``dt <= safe_dt``."""
+        return self.dt <= self.safe_dt
+
+    def message(self) -> str:
+        """The verdict in one sentence, with the remedy when the step is unsafe."""
+        m = self.binding
+        if m is None:
+            return f"dt = {self.dt:.4g} s: no contact can form, no contact mode limits it"
+        if m.critical_dt == 0:
+            stiff = [x for x in self.modes if x.critical_dt == 0]
+            names = sorted({f"{x.name} ({x.where})" for x in stiff})
+            remedies = sorted({_REMEDY[x.kind] for x in stiff})
+            return (f"dt = {self.dt:.4g} s: the {' and the '.join(names)} mode"
+                    f"{'s have' if len(names) > 1 else ' has'} a stiffness or damping beyond "
+                    "the float64 range, so no time step is stable: "
+                    f"{'; or '.join(remedies)}")
+        head = (f"dt = {self.dt:.4g} s is {self.fraction:.3g} of the critical time step "
+                f"{m.critical_dt:.4g} s of the {m.name} mode ({m.where}, damping ratio "
+                f"{m.damping_ratio:.3g})")
+        if self.ok:
+            return (f"{head}; the largest safe dt ({self.safety:g} of it) is "
+                    f"{self.safe_dt:.4g} s: OK")
+        return (f"{head}, above the safe fraction {self.safety:g}: the largest safe time step is "
+                f"{self.safe_dt:.4g} s. Reduce the time step to at most {self.safe_dt:.4g} s "
+                f"(LIGGGHTS: timestep {self.safe_dt:.3g}), or {_REMEDY[m.kind]}")
+
+    def render(self) -> str:
+        """A table of the modes, the verdict, LIGGGHTS' fractions and the assumptions."""
+        out = [f"Timestep advice (dt = {self.dt:.4g} s, safe fraction {self.safety:g} of each "
+               "mode's critical time step):"]
+        if self.modes:
+            heads = ["mode", "type pair", "omega [rad/s]", "zeta", "critical dt [s]",
+                     "safe dt [s]", "dt/critical", "overlap [m]", "overlap from"]
+            rows = [heads] + [[m.name, m.label, f"{m.omega:.4g}",
+                               f"{m.damping_ratio:.3g}" if math.isfinite(m.damping_ratio) else "-",
+                               f"{m.critical_dt:.4g}", f"{m.safe_dt:.4g}",
+                               f"{_fraction(self.dt, m.critical_dt):.3g}", f"{m.overlap:.3g}",
+                               m.source]
+                              for m in self.modes]
+            widths = [max(len(r[k]) for r in rows) for k in range(len(heads))]
+            out += ["  " + "  ".join(c.ljust(w) for c, w in zip(r, widths, strict=True)).rstrip()
+                    for r in rows]
+            out += [f"  note ({m.name}, {m.label}): {m.note}" for m in self.modes if m.note]
+        out.append(f"  {'verdict' if self.ok else 'WARNING'}: {self.message()}")
+        if self.gran is not None:
+            out.append("  " + self.gran.render())
+        out += [f"  assumed: {a}" for a in self.assumptions]
+        return "\n".join(out) + "\n"
+
+
+def _fraction(dt: float, critical: float) -> float:
+    """``dt / critical`` in float64, infinite for a critical time step of 0."""
+    return dt / critical if critical > 0 else math.inf
+
+
+# ----------------------------------------------------------------------------- contacts
+@dataclass(frozen=True)
+class _Contacts:
+    """Per-contact inputs of the mode formulas (struct of arrays, m contacts)."""
+
+    ti: NDArray[np.int64]
+    tj: NDArray[np.int64]
+    wall: NDArray[np.bool_]
+    overlap: NDArray[np.float64]
+    r_eff: NDArray[np.float64]
+    m_eff: NDArray[np.float64]
+    cri: NDArray[np.float64]
+    crj: NDArray[np.float64]
+    roll_factor: NDArray[np.float64]  # w / omega_i of a wall (c_r / r), 1 for pairs
+    i_r: NDArray[np.float64]
+    inv_mi: NDArray[np.float64]
+    inv_mj: NDArray[np.float64]
+    inv_ii: NDArray[np.float64]
+    inv_ij: NDArray[np.float64]
+    source: NDArray[np.int64]  # index into the list of overlap sources
+
+    @staticmethod
+    def concat(parts: list[_Contacts]) -> _Contacts:
+        names = _Contacts.__dataclass_fields__
+        return _Contacts(**{k: np.concatenate([getattr(p, k) for p in parts]) for k in names})
+
+    def take(self, mask: np.ndarray) -> _Contacts:
+        """The contacts where ``mask`` is true."""
+        return _Contacts(**{k: getattr(self, k)[mask] for k in _Contacts.__dataclass_fields__})
+
+
+def _inverse_inertia(sim: Simulation) -> tuple[np.ndarray, np.ndarray]:
+    """``1/m`` and ``1/I`` of every particle; 0 for those ``fix nve/sphere`` does not move."""
+    p = sim.particles
+    moving = np.zeros(p.n, bool)
+    moving[sim.group] = True
+    inv_m = np.where(moving, 1.0 / p.mass, 0.0)
+    inv_i = np.where(moving, 1.0 / (INERTIA_FACTOR[sim.dimension] * p.mass * p.radius ** 2), 0.0)
+    return inv_m, inv_i
+
+
+def _contacts(sim: Simulation, i: np.ndarray, j: np.ndarray, tj: np.ndarray,
+              wall: np.ndarray, delta: np.ndarray, inv_m: np.ndarray, inv_i: np.ndarray,
+              source: int) -> _Contacts:
+    """Contacts of particles ``i`` with particles ``j`` (or with walls of type ``tj`` where
+    ``wall``) at the overlaps ``delta``.
+
+    LIGGGHTS' effective radius and mass (spec 2, 3.1), the lever arms ``R - delta/2``,
+    epsd3's rolling inertia (spec 5.2) and the wall factor ``c_r / (R - delta)`` of the
+    rolling rotation (spec 2.3).
+    """
+    p = sim.particles
+    jj = np.where(wall, i, j)  # a valid index where there is no particle j
+    ri, mi = p.radius[i], p.mass[i]
+    rj, mj = p.radius[jj], p.mass[jj]
+    r_pair, i_r_pair = pair_constants(ri, rj, mi, mj, dimension=sim.dimension)
+    r_eff = np.where(wall, ri, r_pair)
+    m_eff = np.where(wall, mi, mi * mj / (mi + mj))
+    i_r = np.where(wall, ROLLING_INERTIA_FACTOR[sim.dimension] * mi * ri * ri, i_r_pair)
+    cri = ri - 0.5 * delta
+    zero = np.zeros(i.size)
+    return _Contacts(p.type[i], tj, wall, delta, r_eff, m_eff, cri,
+                     np.where(wall, 0.0, rj - 0.5 * delta), np.where(wall, cri / (ri - delta), 1.0),
+                     i_r, inv_m[i], np.where(wall, zero, inv_m[jj]), inv_i[i],
+                     np.where(wall, zero, inv_i[jj]), np.full(i.size, source, np.int64))
+
+
+def _actual_contacts(sim: Simulation, inv_m: np.ndarray, inv_i: np.ndarray) -> _Contacts:
+    """Every touching pair and particle-wall contact of the current state (nothing changes)."""
+    p = sim.particles
+    i, j = find_pairs(p.x, p.radius, 0.0)
+    d = p.x[:, i] - p.x[:, j]
+    radsum = p.radius[i] + p.radius[j]
+    rsq = d[0] * d[0] + d[1] * d[1] + d[2] * d[2]
+    touch = rsq < radsum * radsum  # strict, as LIGGGHTS
+    i, j = i[touch], j[touch]
+    parts = [_contacts(sim, i, j, p.type[j], np.zeros(i.size, bool),
+                       radsum[touch] - np.sqrt(rsq[touch]), inv_m, inv_i, 0)]
+    for w in sim.walls:
+        gap = w.gap(p.x, p.radius)
+        idx = np.flatnonzero(gap <= 0.0)  # non-strict, as LIGGGHTS
+        parts.append(_contacts(sim, idx, idx, np.full(idx.size, w.material_type),
+                               np.ones(idx.size, bool), -gap[idx], inv_m, inv_i, 0))
+    return _Contacts.concat(parts)
+
+
+def _prospective_contacts(sim: Simulation, touching: set[tuple[int, int, bool]],
+                          inv_m: np.ndarray, inv_i: np.ndarray, overlap: float | None,
+                          speed: float) -> _Contacts:
+    """One contact per type pair that does not touch now: its two smallest moving particles.
+
+    The overlap is ``overlap`` if given, else the largest overlap of an impact at ``speed``
+    (Hertz: ``(15 m* v^2 / (16 Y* sqrt(R*)))^(2/5)``; Hooke: ``v sqrt(m*/k_n)``).
+    """
+    p = sim.particles
+    moving = inv_m > 0
+    order = np.lexsort((p.mass, ~moving))  # smallest mass first, moving particles first
+    by_type = {t: order[p.type[order] == t][:2] for t in np.unique(p.type).tolist()}
+    wall_types = sorted({w.material_type for w in sim.walls})
+    rows: list[tuple[int, int, int, bool]] = []  # (i, j, type_j, wall)
+    types = sorted(by_type)
+    for pos, a in enumerate(types):
+        first = int(by_type[a][0])
+        for b in types[pos:]:
+            if (a, b, False) in touching or (a == b and by_type[a].size < 2):
+                continue
+            j = int(by_type[b][1 if a == b else 0])
+            if moving[first] or moving[j]:
+                rows.append((first, j, b, False))
+        for wt in wall_types:
+            if (a, wt, True) not in touching and moving[first]:
+                rows.append((first, first, wt, True))
+    i, j, tj = (np.array([r[k] for r in rows], np.int64) for k in range(3))
+    wall = np.array([r[3] for r in rows], bool)
+    if overlap is not None or not rows:
+        delta = np.full(i.size, 0.0 if overlap is None else float(overlap))
+        return _contacts(sim, i, j, tj, wall, delta, inv_m, inv_i, 1)
+    base = _contacts(sim, i, j, tj, wall, np.zeros(i.size), inv_m, inv_i, 1)
+    tables = sim.tables
+    y = tables.y_eff[base.ti, tj]
+    if sim.model.normal == "hertz":
+        delta = (15.0 * base.m_eff * speed * speed / (16.0 * y * np.sqrt(base.r_eff))) ** 0.4
+    else:
+        kn = hooke(0.0, 0.0, base.r_eff, base.m_eff, y, tables.log_e[base.ti, tj],
+                   characteristic_velocity=tables.characteristic_velocity).kn
+        delta = speed * np.sqrt(base.m_eff / kn)
+    return _contacts(sim, i, j, tj, wall, delta, inv_m, inv_i, 1)
+
+
+# ----------------------------------------------------------------------------- modes
+@dataclass(frozen=True)
+class _ModeArrays:
+    """Per-contact stiffnesses, dampings, mobilities and the 1-DOF results of every mode."""
+
+    kt: np.ndarray
+    gt: np.ndarray
+    kr: np.ndarray
+    c_r: np.ndarray
+    a: dict[str, np.ndarray]  # mobility entries a11, a12, a21, a22
+    omega: dict[str, np.ndarray]
+    zeta: dict[str, np.ndarray]
+    dt: dict[str, np.ndarray]
+
+
+def _mode_arrays(sim: Simulation, c: _Contacts) -> _ModeArrays:
+    model, tables = sim.model, sim.tables
+    ti, tj = c.ti, c.tj
+    if model.normal == "hertz":
+        nr = hertz(c.overlap, 0.0, c.r_eff, c.m_eff, tables.y_eff[ti, tj], tables.g_eff[ti, tj],
+                   tables.beta[ti, tj], tangential_damping=model.tangential_damping)
+        s_n = 1.5 * nr.kn  # dFn/d(delta) = 2 Y* sqrt(R* delta), LIGGGHTS' Sn
+    else:
+        nr = hooke(c.overlap, 0.0, c.r_eff, c.m_eff, tables.y_eff[ti, tj], tables.log_e[ti, tj],
+                   characteristic_velocity=tables.characteristic_velocity,
+                   tangential_damping=model.tangential_damping)
+        s_n = nr.kn
+    omega: dict[str, np.ndarray] = {}
+    zeta: dict[str, np.ndarray] = {}
+
+    def one_dof(kind: str, mobility: np.ndarray, k: np.ndarray, gamma: np.ndarray) -> None:
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+            w = np.sqrt(mobility * k)
+            omega[kind] = w
+            zeta[kind] = np.where(w > 0, mobility * gamma / (2.0 * w), 0.0)
+
+    one_dof("normal", c.inv_mi + c.inv_mj, s_n, nr.gamman)
+    a11 = c.inv_mi + c.inv_mj + c.cri * c.cri * c.inv_ii + c.crj * c.crj * c.inv_ij
+    a12 = -c.cri * c.inv_ii + c.crj * c.inv_ij
+    a22 = c.roll_factor * (c.inv_ii + c.inv_ij)
+    if model.tangential is not None:
+        one_dof("tangential", a11, nr.kt, nr.gammat)
+    kr = c_r = np.zeros_like(c.overlap)
+    if model.rolling is not None:
+        rmu = tables.rmu[ti, tj]
+        with np.errstate(over="ignore", invalid="ignore"):  # rmu > 1e155: kr is inf
+            kr = tables.k_fac * nr.kn * rmu * rmu * c.r_eff * c.r_eff
+            c_r = tables.eta_r[ti, tj] * 2.0 * np.sqrt(c.i_r * kr)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            one_dof("rolling", 1.0 / c.i_r, kr, c_r)
+        if model.torsion_torque:
+            one_dof("torsion", a22, kr, c_r)
+    dts = {k: critical_dt(omega[k], zeta[k]) for k in omega}
+    return _ModeArrays(nr.kt, nr.gammat, kr, c_r,
+                       {"a11": a11, "a12": a12, "a21": c.roll_factor * a12, "a22": a22},
+                       omega, zeta, dts)
+
+
+def _one_step_maps(a: np.ndarray, k: np.ndarray, g: np.ndarray, h: np.ndarray) -> np.ndarray:
+    """The stepper's one-step maps ``[[1, h], [-h A K, 1 - h^2 A K - h A C]]``, shape (..., 4, 4).
+
+    ``a`` (m, 2, 2) mobilities, ``k`` and ``g`` (m, 2) diagonal stiffness and damping, ``h``
+    (m, s) time steps; the result is (m, s, 4, 4).
+    """
+    ak = a * k[:, None, :]
+    ag = a * g[:, None, :]
+    hh = h[:, :, None, None]
+    eye = np.eye(2)
+    t = np.empty((*h.shape, 4, 4))
+    t[..., :2, :2] = eye
+    t[..., :2, 2:] = hh * eye
+    t[..., 2:, :2] = -hh * ak[:, None]
+    t[..., 2:, 2:] = eye - hh * hh * ak[:, None] - hh * ag[:, None]
+    return t
+
+
+def _spectral_radius(a: np.ndarray, k: np.ndarray, g: np.ndarray, h: np.ndarray) -> np.ndarray:
+    return np.abs(np.linalg.eigvals(_one_step_maps(a, k, g, h))).max(axis=-1)
+
+
+def _coupled_tangential(a: np.ndarray, k: np.ndarray, g: np.ndarray, h1: np.ndarray
+                        ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Largest stable step of the slip + rolling system, and its fastest mode's omega, zeta.
+
+    ``h1`` (m,) is the uncoupled tangential critical step. The scan starts from ``h``, the
+    smaller of ``h1`` and the critical step of the rolling rotation alone (the second diagonal
+    entry; it is the smaller one for a rolling spring or dashpot far stiffer than the
+    tangential spring, e.g. rmu 1e20 or eta_r 1e10): a scan over ``[0.02, 4] h`` finds the
+    first unstable step, a bisection refines it to 1e-12 relative. Contacts without a finite
+    ``h1`` (zero overlap) give inf; if nothing is unstable up to ``4 h``, ``h``. A stiffness,
+    damping or mobility beyond float64 (rmu above about 1e155) gives 0, with omega inf and
+    zeta NaN.
+    """
+    dt = np.full(h1.size, np.inf)
+    w = np.zeros(h1.size)
+    z = np.zeros(h1.size)
+    finite = np.isfinite(a).all(axis=(1, 2)) & np.isfinite(k).all(axis=1) \
+        & np.isfinite(g).all(axis=1)
+    dt[~finite], w[~finite], z[~finite] = 0.0, np.inf, np.nan
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        w_roll = np.sqrt(a[:, 1, 1] * k[:, 1])
+        h_roll = critical_dt(w_roll, np.where(w_roll > 0, a[:, 1, 1] * g[:, 1] / (2 * w_roll), 0))
+    h_ref = np.minimum(h1, h_roll)
+    ok = np.flatnonzero(finite & np.isfinite(h1) & (h_ref > 0))
+    if not ok.size:
+        return dt, w, z
+    a, k, g, h = a[ok], k[ok], g[ok], h_ref[ok]
+    grid = h[:, None] * np.geomspace(0.02, 4.0, 64)[None, :]
+    unstable = _spectral_radius(a, k, g, grid) > _STABLE
+    found = unstable.any(axis=1)
+    first = unstable.argmax(axis=1)
+    rows = np.arange(h.size)
+    hi = np.where(found, grid[rows, first], h)
+    lo = np.where(found & (first > 0), grid[rows, np.maximum(first - 1, 0)], 0.0)
+    lo = np.where(found, lo, h)
+    todo = found.copy()
+    for _ in range(60):
+        if not todo.any():
+            break
+        mid = np.where(todo, 0.5 * (lo + hi), h)
+        bad = _spectral_radius(a, k, g, mid[:, None])[:, 0] > _STABLE
+        hi = np.where(todo & bad, mid, hi)
+        lo = np.where(todo & ~bad, mid, lo)
+        todo &= hi - lo > 1e-12 * hi
+    dt[ok] = lo
+    # the continuous system [[0, 1], [-A K, -A C]]: its fastest eigenvalue s gives omega, zeta
+    cont = np.zeros((h.size, 4, 4))
+    cont[:, :2, 2:] = np.eye(2)
+    cont[:, 2:, :2] = -a * k[:, None, :]
+    cont[:, 2:, 2:] = -a * g[:, None, :]
+    s = np.linalg.eigvals(cont)
+    fastest = s[rows, np.abs(s).argmax(axis=1)]
+    w[ok] = np.abs(fastest)
+    z[ok] = -fastest.real / np.abs(fastest)
+    return dt, w, z
+
+
+def advise(
+    sim: Simulation,
+    *,
+    safety: float = DEFAULT_SAFETY,
+    registry: PropertyRegistry | None = None,
+    density: ArrayLike | None = None,
+    overlap: float | None = None,
+    impact_speed: float | None = None,
+) -> TimestepAdvice:
+    """The critical time step of every contact mode and type pair of a scene.
+
+    Reads the scene's current state and changes nothing (no neighbor build, no force).
+
+    Parameters
+    ----------
+    sim : Simulation
+    safety : float, default :data:`DEFAULT_SAFETY`
+        Safe fraction of the critical time step, in (0, 1].
+    registry : PropertyRegistry, optional
+        The scene's properties; when given, LIGGGHTS' ``fix check/timestep/gran`` fractions
+        on the same state are added (``.gran``).
+    density : array_like, shape (n,), optional
+        Per-particle density (kg/m^3) for those fractions (default: from mass and radius).
+    overlap : float, optional
+        Overlap in m for the type pairs that do not touch now (default: an impact).
+    impact_speed : float, optional
+        Impact speed in m/s for those overlaps (default ``2 v_max``, or
+        :data:`DEFAULT_IMPACT_SPEED` when everything is at rest).
+
+    Returns
+    -------
+    TimestepAdvice
+        ``.binding`` is the limiting mode, ``.safe_dt`` the largest safe time step.
+
+    Raises
+    ------
+    InputError
+        For ``safety`` outside (0, 1], a negative ``overlap`` / ``impact_speed``, or (without
+        ``overlap``) a particle speed whose square overflows float64.
+
+    Notes
+    -----
+    See the module docstring for the equations. For each type pair the worst contact is
+    reported: the most critical of the touching contacts if the type pair touches now,
+    else a prospective contact of the two smallest moving particles of the two types.
+    """
+    if not (math.isfinite(safety) and 0 < safety <= 1):
+        raise InputError(f"`safety` must be in (0, 1], got {safety!r}")
+    if overlap is not None and not (math.isfinite(overlap) and overlap >= 0):
+        raise InputError(f"`overlap` must be >= 0 and finite (m), got {overlap!r}")
+    if impact_speed is not None and not (math.isfinite(impact_speed) and impact_speed >= 0):
+        raise InputError(f"`impact_speed` must be >= 0 and finite (m/s), got {impact_speed!r}")
+    p = sim.particles
+    inv_m, inv_i = _inverse_inertia(sim)
+    actual = _actual_contacts(sim, inv_m, inv_i)
+    actual = actual.take(actual.overlap > 0)  # at zero overlap a contact has no stiffness yet
+    touching = {(int(a), int(b), bool(w)) for a, b, w in
+                zip(actual.ti.tolist(), actual.tj.tolist(), actual.wall.tolist(), strict=True)}
+    touching |= {(b, a, w) for a, b, w in touching if not w}
+    assumptions = []
+    if overlap is not None:
+        speed, how = 0.0, f"at the stated overlap {overlap:.3g} m"
+        source = f"stated {overlap:.3g} m"
+    else:
+        with np.errstate(over="ignore"):
+            vmax = float(np.sqrt((p.v * p.v).sum(axis=0)).max(initial=0.0))
+        if impact_speed is None and not math.isfinite(vmax):
+            raise InputError("a particle speed squares beyond float64 (|v| above about 1e154 "
+                             "m/s): no impact overlap, no advice for this state")
+        if impact_speed is not None:
+            speed, why = impact_speed, "stated"
+        elif vmax > 0:
+            speed, why = 2.0 * vmax, "twice the largest particle speed, LIGGGHTS' v_rel"
+        else:
+            speed, why = DEFAULT_IMPACT_SPEED, "assumed: every particle is at rest"
+        how = f"at the largest overlap of an impact at {speed:.3g} m/s ({why})"
+        source = f"impact {speed:.3g} m/s"
+    prospective = _prospective_contacts(sim, touching, inv_m, inv_i, overlap, speed)
+    if prospective.ti.size:
+        assumptions.append(f"type pairs not in contact now are evaluated {how}, with their two "
+                           "smallest moving particles")
+    contacts = _Contacts.concat([actual, prospective])
+    sources = ["contact", source]
+    gran = None
+    if registry is not None:
+        gran = check_timestep_gran(registry, p, dt=sim.dt, skin=sim.neighbor.skin,
+                                   density=density, dimension=sim.dimension)
+    contacts = contacts.take((contacts.inv_mi + contacts.inv_mj) > 0)  # a body moves
+    if not contacts.ti.size:
+        return TimestepAdvice(sim.dt, safety, (), tuple(assumptions), gran)
+    arrays = _mode_arrays(sim, contacts)
+    lo, hi = np.minimum(contacts.ti, contacts.tj), np.maximum(contacts.ti, contacts.tj)
+    a_key = np.where(contacts.wall, contacts.ti, lo)
+    b_key = np.where(contacts.wall, contacts.tj, hi)
+    key = (a_key * (int(b_key.max()) + 1) + b_key) * 2 + contacts.wall
+    groups = [np.flatnonzero(key == k) for k in np.unique(key)]
+    coupled = sim.model.tangential is not None and sim.model.rolling is not None
+    if coupled:  # the slip + rolling system, for the worst contact of each type pair
+        reps = np.array([g[np.argmin(arrays.dt["tangential"][g])] for g in groups])
+        am = arrays.a
+        a = np.stack([np.stack([am["a11"][reps], am["a12"][reps]], axis=-1),
+                      np.stack([am["a21"][reps], am["a22"][reps]], axis=-1)], axis=-2)
+        k = np.stack([arrays.kt[reps], arrays.kr[reps]], axis=-1)
+        g = np.stack([arrays.gt[reps], arrays.c_r[reps]], axis=-1)
+        cdt, cw, cz = _coupled_tangential(a, k, g, arrays.dt["tangential"][reps])
+    modes = []
+    for n_group, g in enumerate(groups):
+        pair = (int(a_key[g[0]]), int(b_key[g[0]]))
+        wall = bool(contacts.wall[g[0]])
+        for kind in arrays.dt:
+            best = g[np.argmin(arrays.dt[kind][g])]
+            dt_c, w, z = (float(arrays.dt[kind][best]), float(arrays.omega[kind][best]),
+                          float(arrays.zeta[kind][best]))
+            note = ""
+            if kind == "tangential" and coupled:
+                best = reps[n_group]
+                note = (f"rotation restrained by the rolling spring and dashpot (below the cap);"
+                        f" {arrays.dt[kind][best]:.4g} s without them (full mobilisation, "
+                        f"zeta {arrays.zeta[kind][best]:.3g})")
+                dt_c, w, z = float(cdt[n_group]), float(cw[n_group]), float(cz[n_group])
+            if not math.isfinite(dt_c):
+                continue
+            count = int(np.count_nonzero(contacts.source[g] == 0))
+            src = (f"{count} contact{'s' if count != 1 else ''}" if contacts.source[best] == 0
+                   else sources[int(contacts.source[best])])
+            modes.append(Mode(kind, pair, wall, w, z, dt_c, safety * dt_c,
+                              float(contacts.overlap[best]), src, note))
+    modes.sort(key=lambda m: m.critical_dt)
+    return TimestepAdvice(sim.dt, safety, tuple(modes), tuple(assumptions), gran)
+
+
+def warn_if_unsafe(sim: Simulation, *, safety: float = DEFAULT_SAFETY,
+                   stacklevel: int = 2) -> TimestepAdvice:
+    """Warn with :class:`~epsd3.errors.TimestepWarning` if ``sim.dt`` is above the safe step.
+
+    Cheap and side-effect free (it reads the state, see :func:`advise`); meant to be called
+    before the first step.
+
+    Parameters
+    ----------
+    sim : Simulation
+    safety : float, default :data:`DEFAULT_SAFETY`
+        Safe fraction of the critical time step.
+    stacklevel : int
+        Passed to :func:`warnings.warn` (2: the caller's line).
+
+    Returns
+    -------
+    TimestepAdvice
+        The advice the decision was made on.
+    """
+    advice = advise(sim, safety=safety)
+    if not advice.ok:
+        warnings.warn(advice.message(), TimestepWarning, stacklevel=stacklevel)
+    return advice
+
+
+def advise_script(path: str | os.PathLike[str], *, safety: float = DEFAULT_SAFETY
+                  ) -> TimestepAdvice:
+    """:func:`advise` for the scene of a LIGGGHTS input script at its first ``run``.
+
+    The script is executed by :mod:`epsd3.liggghts.script` up to its first ``run``, which does only
+    the run setup (``run 0``): no step is taken and no dump file is written. LIGGGHTS'
+    ``fix check/timestep/gran`` fractions are computed on that state (LIGGGHTS evaluates them
+    at the end of each step, so its first printed values differ by one step of motion).
+
+    Raises
+    ------
+    ParseError
+        When the script cannot be executed by ``epsd3 run`` up to its first run.
+    """
+    from epsd3.analysis.tradeoff import script_setup
+
+    setup = script_setup(path)
+    return advise(setup.simulation, safety=safety, registry=setup.registry,
+                  density=setup.density)

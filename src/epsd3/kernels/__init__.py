@@ -1,1 +1,0 @@
-"""Pure NumPy per-contact laws, named by their LIGGGHTS keyword."""

@@ -1,0 +1,531 @@
+"""The ``rolling_friction epsd3`` torque of many contacts in one call.
+
+The elastic-plastic spring-dashpot model of Ai et al. (2011), exactly as
+LIGGGHTS-PUBLIC 3.8.0 evaluates it (``src/rolling_model_epsd3.h``,
+``calcRollTorque``). Vectors are stored as component rows, shape ``(3, m)``,
+one column per contact: that layout lets every NumPy call stream contiguous
+memory.
+
+Conventions
+-----------
+``en`` is the unit contact normal pointing from particle *j* to particle *i*
+(from the wall to the particle for wall contacts). The kernel returns the
+torque ``M``; LIGGGHTS applies ``-M`` to particle *i* and ``+M`` to *j* (a wall
+receives nothing).
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+from numpy.typing import ArrayLike, DTypeLike, NDArray
+
+from epsd3.errors import InputError
+from epsd3.laws.common import (
+    dot,
+    finite_float,
+    float_dtype,
+    nonfinite_contacts,
+    outputs,
+    overflow_error,
+    per_contact,
+    require_finite,
+    require_positive,
+    rows,
+)
+
+__all__ = [
+    "ROLLING_INERTIA_FACTOR",
+    "RollingInputs",
+    "RollingResult",
+    "epsd3",
+    "pair_constants",
+    "pair_inputs",
+    "wall_inputs",
+]
+
+#: Factor c of the rolling inertia ``I_r = c m R^2`` by dimension: 0.4 (sphere)
+#: or 0.5 (disc) about the centre plus 1 for the parallel axis through the contact.
+ROLLING_INERTIA_FACTOR = {3: 1.4, 2: 1.5}
+
+#: Contacts per block. The temporaries of a block stay in the core's L2 cache
+#: while the ~45 passes of the algorithm run over them; larger blocks would spill,
+#: smaller ones pay the ~0.3 us call overhead of each NumPy call too often.
+BLOCK = 16384
+
+# Constants as 0-d arrays of each precision: a NumPy call converts a Python float every
+# time (~0.15 us). (largest negative, 1, 2)
+_CONSTANTS = {np.dtype(t): (np.array(-np.finfo(t).max, t), np.array(1.0, t), np.array(2.0, t))
+              for t in (np.float64, np.float32)}
+
+
+class RollingResult(NamedTuple):
+    """What :func:`epsd3` returns.
+
+    Attributes
+    ----------
+    torque : ndarray, shape (3, m)
+        The rolling torque ``M`` in N m: ``-M`` acts on particle *i*, ``+M`` on *j*.
+        It includes the dashpot below full mobilisation.
+    m_hist : ndarray, shape (3, m)
+        The stored spring torque after this call, in N m (LIGGGHTS
+        ``r_torquex_old..z``): capped, without the dashpot. Equal to the input
+        history when ``update_history`` is false.
+    capped : ndarray of bool, shape (m,)
+        True where the contact is at full mobilisation (``|M| > M_max``, strict).
+    """
+
+    torque: NDArray[np.float64]
+    m_hist: NDArray[np.float64]
+    capped: NDArray[np.bool_]
+
+
+class RollingInputs(NamedTuple):
+    """Per-contact geometry that :func:`epsd3` needs, built by :func:`pair_inputs`
+    or :func:`wall_inputs`.
+
+    Attributes
+    ----------
+    w : ndarray, shape (3, m)
+        Relative angular velocity in rad/s.
+    r_eff : ndarray, shape (m,)
+        Effective rolling radius ``R_r`` in m.
+    i_r : ndarray, shape (m,)
+        Rolling inertia ``I_r`` in kg m^2.
+    """
+
+    w: NDArray[np.float64]
+    r_eff: NDArray[np.float64]
+    i_r: NDArray[np.float64]
+
+
+def epsd3(
+    w: ArrayLike,
+    en: ArrayLike,
+    m_hist: ArrayLike,
+    kn: ArrayLike,
+    fn: ArrayLike,
+    r_eff: ArrayLike,
+    i_r: ArrayLike,
+    rmu: ArrayLike,
+    eta_r: ArrayLike | None,
+    *,
+    k_fac: float,
+    dt: float,
+    torsion_torque: bool = False,
+    update_history: bool = True,
+    out: RollingResult | tuple[np.ndarray, np.ndarray, np.ndarray] | None = None,
+    check_finite: bool = True,
+    dtype: DTypeLike = np.float64,
+) -> RollingResult:
+    r"""Rolling torque, new spring history and mobilisation state of m contacts.
+
+    Parameters
+    ----------
+    w : array_like, shape (3, m)
+        Relative angular velocity in rad/s: ``omega_i - omega_j`` for a pair,
+        ``omega_i (R - delta/2)/(R - delta)`` for a wall (see :func:`wall_inputs`).
+        LIGGGHTS evaluates it at the half step.
+    en : array_like, shape (3, m)
+        Unit contact normal (from *j* to *i*, or from the wall to the particle).
+    m_hist : array_like, shape (3, m)
+        Stored spring torque in N m (zero for a new contact).
+    kn : array_like, shape (m,) or scalar
+        Normal stiffness in N/m from the normal model (Hertz: the secant
+        ``4/3 Y* sqrt(R* delta)``, 0 at zero overlap), ``>= 0``.
+    fn : array_like, shape (m,) or scalar
+        Signed normal force in N, including normal damping (positive repulsive).
+    r_eff : array_like, shape (m,) or scalar
+        Effective rolling radius ``R_r`` in m, ``>= 0``.
+    i_r : array_like, shape (m,) or scalar
+        Rolling inertia ``I_r`` in kg m^2, ``>= 0``.
+    rmu : array_like, shape (m,) or scalar
+        Coefficient of rolling friction (``coefficientRollingFriction``), dimensionless.
+    eta_r : array_like, shape (m,) or scalar, or None
+        Rolling viscous damping ratio (``coefficientRollingViscousDamping``).
+        None is a model without the dashpot: no damping arithmetic at all, the
+        values of ``eta_r = 0`` (up to the sign of a zero torque component).
+    k_fac : float
+        Stiffness prefactor (the scalar property ``rollingStiffness``), ``>= 0``.
+    dt : float
+        Time step in s.
+    torsion_torque : bool, default False
+        LIGGGHTS ``torsionTorque on``: keep the normal (torsion) part of ``w``.
+    update_history : bool, default True
+        False reproduces a LIGGGHTS run setup or ``compute pair/gran/local``:
+        the history is left unchanged, but the torque still includes this
+        call's spring increment.
+    out : RollingResult or tuple of three arrays, optional
+        Preallocated ``(torque, m_hist, capped)`` of shapes ``(3, m)``,
+        ``(3, m)``, ``(m,)`` and dtypes float64, float64, bool. ``out.m_hist``
+        may be the input ``m_hist`` itself (in-place history update); no other
+        output may share memory with an input. Results are bit-identical to
+        those of a call without ``out``.
+    check_finite : bool, default True
+        Refuse non-finite inputs and negative ``kn``, ``r_eff``, ``i_r``, naming the
+        argument and the first contacts, and results that overflow to NaN or inf
+        from finite inputs. Costs one pass over each input and over the torque
+        (two over ``kn``, ``r_eff``, ``i_r``); a stepper that validated its state
+        may pass False (the results are then not checked either).
+    dtype : {float64, float32}, default float64
+        The precision of the arithmetic and of the results (and of ``out``).
+        float32 is not LIGGGHTS (which computes in double): the same operations
+        rounded to about 6e-8 relative each, for speed (``docs/performance.md``).
+
+    Returns
+    -------
+    RollingResult
+        ``(torque, m_hist, capped)``.
+
+    Raises
+    ------
+    InputError
+        If an argument has the wrong shape; if ``dt <= 0``, or ``k_fac < 0``, or
+        either is not finite (always checked); with ``check_finite``: if an argument
+        holds NaN or inf, if ``kn``, ``r_eff`` or ``i_r`` is negative (each makes
+        ``sqrt(I_r k_r)`` or the scale factor NaN; zero is valid, as in LIGGGHTS, whose
+        Hertz ``kn`` is 0 at zero overlap), or if finite inputs overflow the result
+        (for example ``k_r dt w_t`` beyond 1.8e308): the message names the contact,
+        the quantity that overflowed and the inputs it is made of. A history updated
+        in place (``out.m_hist`` is ``m_hist``) already holds the results then.
+
+    Notes
+    -----
+    For each contact, in the order of LIGGGHTS ``calcRollTorque``:
+
+    .. math::
+
+        w_t &= w - (w \cdot e_n) e_n \quad (\text{unless torsionTorque on})\\
+        k_r &= k_{fac}\, k_n\, \mu_r^2 R_r^2\\
+        M &= M_{hist} + k_r\, \Delta t\, w_t\\
+        M_{max} &= |F_n| R_r \mu_r
+
+    If :math:`|M| > M_{max}` (full mobilisation) :math:`M \leftarrow M\,M_{max}/|M|`
+    and no dashpot acts. The history stores this spring torque (when updated).
+    Otherwise the dashpot :math:`C_r w_t`, :math:`C_r = \eta_r\, 2\sqrt{I_r k_r}`,
+    is added to the returned torque after the history was stored; the damped
+    total is not re-capped.
+
+    One deviation from LIGGGHTS, only where LIGGGHTS returns NaN: with a
+    negative ``rmu`` (which LIGGGHTS accepts) and a trial torque of exactly
+    zero, LIGGGHTS scales ``0`` by ``-inf``; epsd3 returns a zero torque.
+
+    References
+    ----------
+    J. Ai, J.-F. Chen, J. M. Rotter, J. Y. Ooi, "Assessment of rolling
+    resistance models in discrete element simulations", Powder Technology 206
+    (2011) 269-282, model type C (EPSD).
+    """
+    dtype = float_dtype(dtype)
+    w, en, m_hist = (rows(name, a, dtype)
+                     for name, a in (("w", w), ("en", en), ("m_hist", m_hist)))
+    m = w.shape[1]
+    for name, a in (("en", en), ("m_hist", m_hist)):
+        if a.shape[1] != m:
+            raise InputError(f"`{name}` has {a.shape[1]} contacts but `w` has {m}")
+    damped = eta_r is not None
+    scalars = {
+        name: per_contact(name, a, m, dtype)
+        for name, a in (("kn", kn), ("fn", fn), ("r_eff", r_eff), ("i_r", i_r), ("rmu", rmu),
+                        *((("eta_r", eta_r),) if damped else ()))
+    }
+    k_fac = finite_float("k_fac", k_fac, at_least=0.0, fix=_K_FAC_FIX)
+    dt = finite_float("dt", dt, positive=True)
+    if check_finite:
+        for name, a in (("w", w), ("en", en), ("m_hist", m_hist), *scalars.items()):
+            require_finite(name, a)
+        for name, fix in _NONNEGATIVE.items():
+            require_positive(at_least=0.0, fix=fix, **{name: scalars[name]})
+    torque_out, hist_out, capped_out = outputs(out, m, ("torque", "m_hist", "capped"), m_hist,
+                                               (w, en, m_hist, *scalars.values()), dtype)
+
+    if m:
+        k_fac_t, dt_t = np.array(k_fac, dtype), np.array(dt, dtype)
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore", under="ignore"):
+            _run_blocks(
+                w, en, m_hist, scalars, k_fac_t, dt_t, torsion_torque, update_history,
+                torque_out, hist_out, capped_out,
+            )
+        # The torque is not finite wherever the stored spring torque is not (it is
+        # the spring plus the dashpot), so this one pass covers both results.
+        if check_finite and (bad := nonfinite_contacts(torque_out)).size:
+            in_place = update_history and hist_out is m_hist
+            raise _overflow_error(bad, w, en, m_hist, scalars, k_fac_t, dt_t, torsion_torque,
+                                  in_place)
+    return RollingResult(torque_out, hist_out, capped_out)
+
+
+#: The fixes named when ``k_fac``, ``kn``, ``r_eff`` or ``i_r`` is negative.
+_K_FAC_FIX = ("pass the rollingStiffness property (LIGGGHTS requires >= 1 in SI units); a "
+              "negative prefactor makes k_r < 0 and the dashpot sqrt(I_r k_r) NaN")
+_NONNEGATIVE = {
+    "kn": "pass the normal model's stiffness (NormalResult.kn), which is never negative",
+    "r_eff": "pass the rolling radius R_i R_j/(R_i + R_j) of positive radii (pair_inputs, "
+             "wall_inputs)",
+    "i_r": "pass the rolling inertia c m R^2 of positive masses and radii (pair_inputs, "
+           "wall_inputs)",
+}
+
+
+def _overflow_error(
+    cols: np.ndarray,
+    w: np.ndarray,
+    en: np.ndarray,
+    m_hist: np.ndarray,
+    s: dict[str, np.ndarray],
+    k_fac: np.ndarray,
+    dt: np.ndarray,
+    torsion_torque: bool,
+    in_place: bool,
+) -> InputError:
+    """The error for contacts ``cols`` whose torque overflowed from finite inputs.
+
+    Re-evaluates the quantities of the Notes of :func:`epsd3` for the first of them,
+    in the kernel's precision, to name the first that is not finite.
+    """
+    k = int(cols[0])
+    wk, ek, hk = w[:, k], en[:, k], m_hist[:, k]
+    x = {name: a[k] for name, a in s.items()}
+    with np.errstate(all="ignore"):
+        wt = wk if torsion_torque else wk - ek * ((wk[0] * ek[0] + wk[1] * ek[1]) + wk[2] * ek[2])
+        kr = x["kn"] * k_fac * x["rmu"] * x["rmu"] * x["r_eff"] * x["r_eff"]
+        increment = wt * (kr * dt)
+        stages = [
+            ("w_t = w - (w.en) en (`w`, `en`)", wt),
+            ("k_r = k_fac kn rmu^2 r_eff^2 (`k_fac`, `kn`, `rmu`, `r_eff`)", kr),
+            ("the spring increment k_r dt w_t (`dt`, `w` and k_r)", increment),
+            ("the trial torque M = m_hist + k_r dt w_t (`m_hist` and the increment)",
+             hk + increment),
+        ]
+        if "eta_r" in x:
+            stages.append(("the dashpot C_r = eta_r 2 sqrt(i_r k_r) (`eta_r`, `i_r` and k_r)",
+                           x["eta_r"] * np.sqrt(x["i_r"] * kr) * 2))
+        # last: an infinite cap is harmless unless rmu < 0 (then it scales M by -1.8e308)
+        stages.append(("the cap M_max = |fn| r_eff rmu (`fn`, `r_eff`, `rmu`)",
+                       abs(x["fn"]) * x["r_eff"] * x["rmu"]))
+    note = ("; `m_hist` was updated in place and holds these results" if in_place else "")
+    return overflow_error("epsd3", cols, stages,
+                          "the damped torque M + C_r w_t (`eta_r`, `i_r`, `w`)", w.dtype, note)
+
+
+def _run_blocks(
+    w: np.ndarray,
+    en: np.ndarray,
+    m_hist: np.ndarray,
+    s: dict[str, np.ndarray],
+    k_fac: np.ndarray,
+    dt: np.ndarray,
+    torsion_torque: bool,
+    update_history: bool,
+    torque_out: np.ndarray,
+    hist_out: np.ndarray,
+    capped_out: np.ndarray,
+) -> None:
+    """Evaluate the algorithm block by block into preallocated temporaries."""
+    m = w.shape[1]
+    b = min(BLOCK, m)
+    t = w.dtype
+    largest_neg, one, two = _CONSTANTS[t]
+    wt_buf = np.empty((3, b), t)
+    vec = np.empty((3, b), t)  # trial torque M, then scratch
+    kr_buf, a_buf, f_buf = np.empty(b, t), np.empty(b, t), np.empty(b, t)
+    clamp_negative = bool(np.min(s["rmu"]) < 0.0)  # only rmu < 0 can give 0 * -inf
+    in_place = hist_out is m_hist
+
+    for lo in range(0, m, b):
+        hi = min(lo + b, m)
+        n = hi - lo
+        w_b, en_b, hist_b = w[:, lo:hi], en[:, lo:hi], m_hist[:, lo:hi]
+        kn, fn, r, ir, rmu = (s[k][lo:hi] for k in ("kn", "fn", "r_eff", "i_r", "rmu"))
+        kr, a, f, v = kr_buf[:n], a_buf[:n], f_buf[:n], vec[:, :n]
+        torque, hist, capped = torque_out[:, lo:hi], hist_out[:, lo:hi], capped_out[lo:hi]
+
+        # 1. torsion removal: w_t = w - (w . en) en
+        if torsion_torque:
+            wt = w_b
+        else:
+            wt = wt_buf[:, :n]
+            dot(w_b, en_b, out=a, scratch=f)
+            np.multiply(en_b, a, out=wt)
+            np.subtract(w_b, wt, out=wt)
+        # 2. k_r = k_fac kn rmu^2 R^2, multiplied in LIGGGHTS' order
+        np.multiply(kn, k_fac, out=kr)
+        np.multiply(kr, rmu, out=kr)
+        np.multiply(kr, rmu, out=kr)
+        np.multiply(kr, r, out=kr)
+        np.multiply(kr, r, out=kr)
+        # 3. trial torque M = M_hist + (dt k_r) w_t
+        np.multiply(kr, dt, out=a)
+        np.multiply(wt, a, out=v)
+        np.add(hist_b, v, out=v)
+        # 4. cap M_max = |Fn| R rmu; 5. scale factor min(M_max/|M|, 1) is < 1
+        # exactly when |M| > M_max (IEEE division is monotonic), so it doubles
+        # as the strict mobilisation test.
+        dot(v, v, out=a, scratch=f)
+        np.sqrt(a, out=a)
+        np.abs(fn, out=f)
+        np.multiply(f, r, out=f)
+        np.multiply(f, rmu, out=f)
+        np.divide(f, a, out=f)
+        np.fmin(f, one, out=f)  # fmin also maps 0/0 (M = 0, M_max = 0) to 1
+        if clamp_negative:
+            np.fmax(f, largest_neg, out=f)
+        np.less(f, one, out=capped)
+        # 6. the spring torque, stored as history (before the dashpot) when updated
+        spring = hist if update_history else v
+        np.multiply(v, f, out=spring)
+        if not update_history and not in_place:
+            hist[...] = hist_b
+        if "eta_r" not in s:  # no dashpot in the model
+            np.copyto(torque, spring)
+            continue
+        # dashpot C_r w_t with C_r = eta_r 2 sqrt(I_r k_r), only below the cap
+        eta = s["eta_r"][lo:hi]
+        np.multiply(ir, kr, out=a)
+        np.sqrt(a, out=a)
+        np.multiply(eta, a, out=a)
+        np.multiply(a, two, out=a)
+        np.equal(f, one, out=f)  # 1.0 below the cap, 0.0 at full mobilisation
+        np.multiply(a, f, out=a)
+        np.multiply(wt, a, out=torque)
+        np.add(spring, torque, out=torque)
+
+
+
+
+def pair_inputs(
+    omega_i: ArrayLike,
+    omega_j: ArrayLike,
+    radius_i: ArrayLike,
+    radius_j: ArrayLike,
+    mass_i: ArrayLike,
+    mass_j: ArrayLike,
+    *,
+    dimension: int = 3,
+    validate: bool = True,
+) -> RollingInputs:
+    r"""Relative rotation, rolling radius and inertia of particle-particle contacts.
+
+    Parameters
+    ----------
+    omega_i, omega_j : array_like, shape (3, m)
+        Angular velocities of the two particles in rad/s.
+    radius_i, radius_j : array_like, shape (m,)
+        Radii in m.
+    mass_i, mass_j : array_like, shape (m,)
+        Masses in kg.
+    dimension : {3, 2}, default 3
+        LIGGGHTS ``dimension``; sets the inertia factor c (1.4 or 1.5).
+    validate : bool, default True
+        Check shapes and positivity. A stepper whose particles were validated passes
+        False: the inputs are then used as given (float64 arrays of matching shapes).
+
+    Returns
+    -------
+    RollingInputs
+        ``w = omega_i - omega_j``, ``r_eff = R_i R_j/(R_i + R_j)`` and
+        ``i_r = c (m_i R_i^2)(m_j R_j^2)/(m_i R_i^2 + m_j R_j^2)``.
+
+    Notes
+    -----
+    Mirrors ``RollingModel<ROLLING_EPSD3>::surfacesIntersect`` of LIGGGHTS,
+    operation for operation. For spheres ``i_r`` equals the documented
+    :math:`(1/(I_i + m_i R_i^2) + 1/(I_j + m_j R_j^2))^{-1}`.
+    """
+    om_i, om_j, ri, rj, mi, mj = omega_i, omega_j, radius_i, radius_j, mass_i, mass_j
+    if validate:
+        om_i, om_j = rows("omega_i", omega_i), rows("omega_j", omega_j)
+        m = om_i.shape[1]
+        if om_j.shape[1] != m:
+            raise InputError(f"`omega_j` has {om_j.shape[1]} contacts but `omega_i` has {m}")
+        ri, rj, mi, mj = (
+            per_contact(name, a, m)
+            for name, a in (("radius_i", radius_i), ("radius_j", radius_j),
+                            ("mass_i", mass_i), ("mass_j", mass_j))
+        )
+        require_positive(radius_i=ri, radius_j=rj, mass_i=mi, mass_j=mj)
+        require_finite("omega_i", om_i)
+        require_finite("omega_j", om_j)
+    return RollingInputs(om_i - om_j, *pair_constants(ri, rj, mi, mj, dimension=dimension))
+
+
+def pair_constants(radius_i: np.ndarray, radius_j: np.ndarray, mass_i: np.ndarray,
+                   mass_j: np.ndarray, *, dimension: int = 3
+                   ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """``r_eff`` (m) and ``i_r`` (kg m^2) of :func:`pair_inputs`, without validation.
+
+    They depend on the two particles only, so a stepper computes them once per
+    neighbor-list build and gathers them per step.
+    """
+    ri, rj, mi, mj = radius_i, radius_j, mass_i, mass_j
+    a = mi * ri * ri
+    b = mj * rj * rj
+    return ri * rj / (ri + rj), _inertia_factor(dimension) * a * b / (a + b)
+
+
+def wall_inputs(
+    omega: ArrayLike,
+    radius: ArrayLike,
+    mass: ArrayLike,
+    overlap: ArrayLike,
+    *,
+    dimension: int = 3,
+    validate: bool = True,
+) -> RollingInputs:
+    r"""Relative rotation, rolling radius and inertia of particle-wall contacts.
+
+    Parameters
+    ----------
+    omega : array_like, shape (3, m)
+        Angular velocity of the particle in rad/s.
+    radius : array_like, shape (m,)
+        Particle radius R in m.
+    mass : array_like, shape (m,)
+        Particle mass in kg.
+    overlap : array_like, shape (m,)
+        Overlap with the wall, :math:`\delta_0 = R - d` in m (``d`` the distance
+        from the centre to the plane), ``0 <= overlap < R``.
+    dimension : {3, 2}, default 3
+        LIGGGHTS ``dimension``; sets the inertia factor c (1.4 or 1.5).
+    validate : bool, default True
+        As for :func:`pair_inputs`.
+
+    Returns
+    -------
+    RollingInputs
+        ``w = omega (R - overlap/2)/(R - overlap)``, ``r_eff = R``, ``i_r = c m R^2``.
+
+    Notes
+    -----
+    LIGGGHTS hands the wall rolling model the tangential model's lever-arm
+    vector ``wr = (R - delta/2) omega / r`` with ``r = R - delta`` (spec 2.3),
+    not ``omega``; the wall's own rotation never enters. Kept here because
+    LIGGGHTS results depend on it (a relative effect of order ``delta/2R``).
+    """
+    c = _inertia_factor(dimension)
+    om, rad, mass_, delta = omega, radius, mass, overlap
+    if validate:
+        om = rows("omega", omega)
+        m = om.shape[1]
+        rad, mass_, delta = (
+            per_contact(name, a, m)
+            for name, a in (("radius", radius), ("mass", mass), ("overlap", overlap))
+        )
+        require_positive(radius=rad, mass=mass_)
+        require_finite("omega", om)
+        if not np.all((delta >= 0) & (delta < rad)):  # False for NaN too
+            raise InputError("`overlap` must satisfy 0 <= overlap < radius for every contact")
+    cr = rad - 0.5 * delta
+    rinv = 1.0 / (rad - delta)
+    return RollingInputs(cr * om * rinv, rad, c * mass_ * rad * rad)
+
+
+# --- validation at the boundary -------------------------------------------------
+
+
+def _inertia_factor(dimension: int) -> float:
+    try:
+        return ROLLING_INERTIA_FACTOR[dimension]
+    except KeyError:
+        raise InputError(f"`dimension` must be 2 or 3, got {dimension!r}") from None
