@@ -45,6 +45,7 @@ nav:
       - "Layer 3: the DEM stepper":
           - epsd3.dem.checkpoint: api/dem.checkpoint.md
           - epsd3.dem.contacts: api/dem.contacts.md
+          - epsd3.dem.fixes: api/dem.fixes.md
           - epsd3.dem.guard: api/dem.guard.md
           - epsd3.dem.integrate: api/dem.integrate.md
           - epsd3.dem.memory: api/dem.memory.md

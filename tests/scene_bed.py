@@ -4,10 +4,11 @@ from __future__ import annotations
 
 import numpy as np
 
+from epsd3.dem.fixes import Gravity
 from epsd3.dem.model import ContactModel
 from epsd3.dem.neighbors import NeighborSettings
 from epsd3.dem.particles import Particles
-from epsd3.dem.simulation import Gravity, Simulation
+from epsd3.dem.simulation import Simulation
 from epsd3.dem.walls import PlaneWall
 from epsd3.material.properties import PropertyRegistry
 

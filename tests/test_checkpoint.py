@@ -8,10 +8,11 @@ import numpy as np
 import pytest
 
 from epsd3.dem.checkpoint import load_checkpoint, save_checkpoint, state_arrays
+from epsd3.dem.fixes import Gravity
 from epsd3.dem.model import ContactModel
 from epsd3.dem.neighbors import NeighborSettings
 from epsd3.dem.particles import Particles
-from epsd3.dem.simulation import Gravity, Simulation, Trajectory
+from epsd3.dem.simulation import Simulation, Trajectory
 from epsd3.dem.walls import PlaneWall
 from epsd3.errors import InputError
 from epsd3.material.properties import PropertyRegistry

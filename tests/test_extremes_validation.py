@@ -17,10 +17,11 @@ import numpy as np
 import pytest
 
 from epsd3.analysis.scenes import material, rolling_sphere
+from epsd3.dem.fixes import AddForce, Gravity
 from epsd3.dem.model import ContactModel
 from epsd3.dem.neighbors import NeighborSettings
 from epsd3.dem.particles import Particles, mass_from_density
-from epsd3.dem.simulation import AddForce, Gravity, Simulation
+from epsd3.dem.simulation import Simulation
 from epsd3.dem.walls import PlaneWall
 from epsd3.errors import InputError
 

@@ -15,9 +15,10 @@ import numpy as np
 import pytest
 
 from epsd3.analysis import scenes
+from epsd3.dem.fixes import AddForce
 from epsd3.dem.model import ContactModel
 from epsd3.dem.particles import Particles
-from epsd3.dem.simulation import AddForce, Simulation, Trajectory
+from epsd3.dem.simulation import Simulation, Trajectory
 from epsd3.material.properties import PropertyRegistry
 from refdata import case, table
 

@@ -14,10 +14,11 @@ import math
 import numpy as np
 import pytest
 
+from epsd3.dem.fixes import AddForce, Gravity
 from epsd3.dem.model import ContactModel
 from epsd3.dem.neighbors import NeighborSettings
 from epsd3.dem.particles import Particles
-from epsd3.dem.simulation import AddForce, Gravity, Simulation
+from epsd3.dem.simulation import Simulation
 from epsd3.dem.walls import PlaneWall
 from epsd3.material.properties import PropertyRegistry
 from refdata import REFERENCE, case, table

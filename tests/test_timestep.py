@@ -27,9 +27,10 @@ import make_timestep_golden as golden
 from epsd3.analysis.check import check_script
 from epsd3.analysis.scenes import equilibrium_overlap, material, rolling_sphere
 from epsd3.dem import stability as timestep
+from epsd3.dem.fixes import Gravity
 from epsd3.dem.model import ContactModel
 from epsd3.dem.particles import Particles
-from epsd3.dem.simulation import Gravity, Simulation
+from epsd3.dem.simulation import Simulation
 from epsd3.dem.walls import PlaneWall
 from epsd3.errors import InputError, TimestepWarning
 from epsd3.liggghts.script import run_script

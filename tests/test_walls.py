@@ -7,9 +7,10 @@ import math
 import numpy as np
 import pytest
 
+from epsd3.dem.fixes import Gravity
 from epsd3.dem.model import ContactModel
 from epsd3.dem.particles import Particles
-from epsd3.dem.simulation import Gravity, Simulation
+from epsd3.dem.simulation import Simulation
 from epsd3.dem.walls import PlaneWall
 from epsd3.errors import InputError
 from epsd3.material.properties import PropertyRegistry

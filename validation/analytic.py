@@ -16,8 +16,9 @@ from numpy.typing import ArrayLike, NDArray
 from scipy.linalg import expm
 from scipy.optimize import OptimizeWarning, brentq, curve_fit
 
+from epsd3.dem.fixes import Gravity
 from epsd3.dem.particles import INERTIA_FACTOR
-from epsd3.dem.simulation import Gravity, Simulation
+from epsd3.dem.simulation import Simulation
 
 __all__ = ["Contact", "DampedFit", "SphereOnPlane", "Windup", "fit_damped", "linear_response",
            "sphere_on_plane", "static_contact", "windup", "zero_crossing_frequency"]

@@ -21,10 +21,11 @@ advise, warn_if_unsafe, check_timestep_gran, tradeoff
 
 from epsd3.analysis.check import CheckReport, check_script
 from epsd3.analysis.tradeoff import Tradeoff, tradeoff
+from epsd3.dem.fixes import AddForce, Enforce2D, Gravity
 from epsd3.dem.model import ContactModel
 from epsd3.dem.neighbors import NeighborSettings
 from epsd3.dem.particles import Particles
-from epsd3.dem.simulation import AddForce, Enforce2D, Gravity, Simulation, Trajectory
+from epsd3.dem.simulation import Simulation, Trajectory
 from epsd3.dem.stability import TimestepAdvice, advise, check_timestep_gran, warn_if_unsafe
 from epsd3.dem.walls import PlaneWall
 from epsd3.errors import (

@@ -43,10 +43,11 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from epsd3.dem.fixes import AddForce, Enforce2D, Gravity
 from epsd3.dem.guard import Guard
 from epsd3.dem.model import ContactModel
 from epsd3.dem.particles import INERTIA_FACTOR, Particles
-from epsd3.dem.simulation import AddForce, Enforce2D, Gravity, Simulation, Trajectory
+from epsd3.dem.simulation import Simulation, Trajectory
 from epsd3.dem.walls import PlaneWall
 from epsd3.errors import InputError
 from epsd3.laws.normal import hooke

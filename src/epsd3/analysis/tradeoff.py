@@ -64,8 +64,9 @@ from typing import Any
 import numpy as np
 
 from epsd3.analysis.scenes import rolling_deceleration
+from epsd3.dem.fixes import Gravity
 from epsd3.dem.particles import INERTIA_FACTOR, Particles
-from epsd3.dem.simulation import Gravity, Simulation
+from epsd3.dem.simulation import Simulation
 from epsd3.dem.stability import DEFAULT_SAFETY, TimestepAdvice, advise
 from epsd3.dem.walls import PlaneWall
 from epsd3.errors import InputError, TimestepWarning

@@ -15,7 +15,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from epsd3.dem.particles import Particles
-from epsd3.dem.walls import PlaneWall
+from epsd3.dem.walls import Wall
 from epsd3.laws.rolling import pair_constants, wall_inputs
 
 __all__ = ["ContactGeometry", "PairConstants", "coincident_centres", "cols", "pair_geometry",
@@ -208,13 +208,13 @@ def coincident_centres(p: Particles, i: np.ndarray, j: np.ndarray) -> tuple[int,
                f"created or inserted at the same place)")
 
 
-def wall_geometry(p: Particles, wall: PlaneWall, idx: np.ndarray, gap: np.ndarray, *,
+def wall_geometry(p: Particles, wall: Wall, idx: np.ndarray, gap: np.ndarray, *,
                   dimension: int = 3) -> ContactGeometry:
     """Geometry of the particles ``idx`` touching ``wall`` (``gap`` their gaps, <= 0)."""
     return wall_batch_geometry(p, (wall,), [idx], idx, gap, dimension=dimension)
 
 
-def wall_batch_geometry(p: Particles, walls: tuple[PlaneWall, ...], touches: list[np.ndarray],
+def wall_batch_geometry(p: Particles, walls: tuple[Wall, ...], touches: list[np.ndarray],
                         idx: np.ndarray, gap: np.ndarray, *, dimension: int = 3
                         ) -> ContactGeometry:
     """:func:`wall_geometry` of several walls in one batch, contact for contact the same bits.
@@ -227,15 +227,18 @@ def wall_batch_geometry(p: Particles, walls: tuple[PlaneWall, ...], touches: lis
     overlap0 = -gap  # LIGGGHTS passes the sign-corrected gap as sidata.deltan
     delta = np.empty((3, m))
     jtype = np.empty(m, np.int64)
-    moving = False
+    v_wall = None  # the surface velocities, once a moving wall has contacts
     start = 0
     for wall, touch in zip(walls, touches, strict=True):
         sl = slice(start, start + touch.size)
         start += touch.size
         jtype[sl] = wall.material_type
-        moving = moving or wall.shear is not None
         if touch.size:
             delta[:, sl] = wall.centre_offset(p.x, touch)
+            if wall.shear is not None:
+                if v_wall is None:
+                    v_wall = np.zeros((3, m))
+                v_wall[:, sl] = wall.surface_velocity(p.x, touch)
     r = rad - overlap0
     rinv = 1.0 / r
     en = delta * rinv
@@ -244,9 +247,8 @@ def wall_batch_geometry(p: Particles, walls: tuple[PlaneWall, ...], touches: lis
     wr = cr * om
     wr *= rinv
     vr = cols(p.v, idx)
-    if moving:  # v - 0 is v to the bit, so only moving walls need the subtraction
-        vr -= np.repeat(np.stack([w.velocity for w in walls], axis=1),
-                        [t.size for t in touches], axis=1)
+    if v_wall is not None:  # v - 0 is v to the bit, so only moving walls need the subtraction
+        vr -= v_wall
     vn, vtr = _tangential_velocity(vr, en, delta, wr)
     i_r = wall_inputs(om, rad, mass, overlap0, dimension=dimension, validate=False).i_r
     return ContactGeometry(idx, np.full(m, -1, np.int64), jtype, en, delta, rad - r, vn, vtr,

@@ -9,9 +9,8 @@ and a force evaluation without history update that drives the first half-kick.
 
 from __future__ import annotations
 
-import math
 import os
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass, fields
 
 import numpy as np
@@ -25,6 +24,7 @@ from epsd3.dem.contacts import (
     wall_batch_geometry,
     wall_geometry,
 )
+from epsd3.dem.fixes import Fix
 from epsd3.dem.guard import Guard
 from epsd3.dem.integrate import NveSphere
 from epsd3.dem.memory import retain_freed_memory
@@ -32,82 +32,12 @@ from epsd3.dem.model import ContactModel, MaterialTables, contact_forces
 from epsd3.dem.neighbors import NeighborSettings, PairList
 from epsd3.dem.particles import Particles
 from epsd3.dem.stability import warn_if_unsafe
-from epsd3.dem.walls import PlaneWall
+from epsd3.dem.walls import Wall
 from epsd3.errors import InputError
 from epsd3.material.properties import PropertyRegistry
 from epsd3.progress import ProgressBar
 
-__all__ = ["AddForce", "Enforce2D", "Fix", "Gravity", "Simulation", "Trajectory"]
-
-
-@dataclass(frozen=True)
-class Gravity:
-    """``fix gravity``: ``f += m g`` for the particles of ``group`` (all by default).
-
-    Parameters
-    ----------
-    acceleration : tuple of 3 floats
-        ``g`` in m/s^2 (LIGGGHTS: magnitude times the normalised direction).
-    group : tuple of int, optional
-        Particle indices.
-    """
-
-    acceleration: tuple[float, float, float]
-    group: tuple[int, ...] | None = None
-
-    def __post_init__(self) -> None:
-        _finite_vector("acceleration", self.acceleration)
-
-    @classmethod
-    def liggghts(cls, magnitude: float, direction: ArrayLike,
-                 group: tuple[int, ...] | None = None) -> Gravity:
-        """``fix ID group gravity MAG vector X Y Z``, with LIGGGHTS' arithmetic."""
-        d = np.asarray(direction, dtype=np.float64)
-        length = float(np.sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]))
-        if not (length > 0 and math.isfinite(length) and math.isfinite(magnitude)):
-            raise InputError(f"`acceleration` must be 3 finite numbers: the direction "
-                             f"{tuple(d.tolist())} must be finite and non-zero and the "
-                             f"magnitude {magnitude!r} finite")
-        return cls(tuple(float(magnitude * (c / length)) for c in d), group)
-
-
-@dataclass(frozen=True)
-class AddForce:
-    """``fix addforce``: a constant force, or one computed from the state every step.
-
-    Parameters
-    ----------
-    force : tuple of 3 floats, or callable
-        A constant force in N added to each particle of ``group``, or a function
-        ``force(sim) -> ndarray (3, n)`` in N for all particles (called in post_force).
-    group : tuple of int, optional
-        Particle indices (constant force only; all by default).
-    """
-
-    force: tuple[float, float, float] | Callable[[Simulation], NDArray[np.float64]]
-    group: tuple[int, ...] | None = None
-
-    def __post_init__(self) -> None:
-        if not callable(self.force):
-            _finite_vector("force", self.force)
-
-
-def _finite_vector(name: str, value: ArrayLike) -> None:
-    v = np.asarray(value, dtype=np.float64)
-    if v.shape != (3,) or not np.all(np.isfinite(v)):
-        raise InputError(f"`{name}` must be 3 finite numbers, got {value!r}")
-
-
-@dataclass(frozen=True)
-class Enforce2D:
-    """``fix enforce2d``: zero v_z, f_z, omega_x, omega_y, torque_x, torque_y.
-
-    LIGGGHTS applies it in post_force; define it after the other fixes, as there.
-    """
-
-
-#: The post-force fixes, applied in the order given (LIGGGHTS: script order).
-Fix = Gravity | PlaneWall | AddForce | Enforce2D
+__all__ = ["Simulation", "Trajectory"]
 
 
 @dataclass(frozen=True)
@@ -177,10 +107,11 @@ class Simulation:
     model : ContactModel
     dt : float
         Time step in s.
-    fixes : sequence of Gravity, PlaneWall, AddForce, Enforce2D
-        Post-force fixes, applied in this order after the pair forces (LIGGGHTS applies
-        ``fix gravity``, ``fix wall/gran``, ``fix addforce``, ``fix enforce2d`` in script
-        order).
+    fixes : sequence of Fix
+        Post-force fixes and walls (:class:`~epsd3.dem.fixes.Fix`, e.g. ``Gravity``,
+        ``PlaneWall``, ``AddForce``, ``Enforce2D``), applied in this order after the pair
+        forces (LIGGGHTS applies ``fix gravity``, ``fix wall/gran``, ``fix addforce``,
+        ``fix enforce2d`` in script order).
     integrate : array_like of int, optional
         Indices of the particles ``fix nve/sphere`` moves (default all).
     neighbor : NeighborSettings, optional
@@ -220,7 +151,7 @@ class Simulation:
         self.tables = MaterialTables.from_registry(registry, model).astype(precision)
         ntypes = self.tables.y_eff.shape[0] - 1
         self.fixes = tuple(fixes)
-        self.walls = tuple(f for f in self.fixes if isinstance(f, PlaneWall))
+        self.walls: tuple[Wall, ...] = tuple(f for f in self.fixes if f.hook == "wall")
         used = np.unique(particles.type).tolist() + [w.material_type for w in self.walls]
         if max(used, default=1) > ntypes:
             raise InputError(f"atom type {max(used)} exceeds the {ntypes} types of the registry")
@@ -292,24 +223,8 @@ class Simulation:
         for kind, fix in self._fix_plan:
             if kind == "walls":
                 self._wall_forces(fix, update_history)
-            elif isinstance(fix, Gravity):
-                g = np.asarray(fix.acceleration)[:, None]
-                if fix.group is None:  # all particles: the same sums without fancy indexing
-                    p.force += p.mass * g
-                else:
-                    idx = np.asarray(fix.group, np.int64)
-                    p.force[:, idx] += p.mass[idx] * g
-            elif isinstance(fix, AddForce):
-                if callable(fix.force):
-                    p.force += fix.force(self)
-                else:
-                    idx = np.arange(n) if fix.group is None else np.asarray(fix.group, np.int64)
-                    p.force[:, idx] += np.asarray(fix.force, dtype=np.float64)[:, None]
-            else:  # Enforce2D
-                p.v[2] = 0.0
-                p.force[2] = 0.0
-                p.omega[:2] = 0.0
-                p.torque[:2] = 0.0
+            else:
+                fix.post_force(self)
 
     def _listed_constants(self) -> PairConstants:
         """The :class:`PairConstants` of the listed pairs, recomputed after every build."""
@@ -323,7 +238,7 @@ class Simulation:
         """The fixes in order, runs of consecutive distinct walls grouped into one batch."""
         plan: list[tuple[str, object]] = []
         for fix in self.fixes:
-            if isinstance(fix, PlaneWall):
+            if fix.hook == "wall":
                 if plan and plan[-1][0] == "walls" and all(w is not fix for w in plan[-1][1]):
                     plan[-1] = ("walls", (*plan[-1][1], fix))
                 else:
@@ -332,7 +247,7 @@ class Simulation:
                 plan.append(("fix", fix))
         return tuple(plan)
 
-    def _wall_forces(self, walls: tuple[PlaneWall, ...], update_history: bool) -> None:
+    def _wall_forces(self, walls: tuple[Wall, ...], update_history: bool) -> None:
         """Consecutive walls in one contact batch; each wall's forces added in wall order.
 
         Every contact is evaluated element-wise, so a batch gives each contact the bits
@@ -418,8 +333,8 @@ class Simulation:
         """Particle-wall contacts re-evaluated now, without history update, per wall.
 
         The wall counterpart of :meth:`pair_contacts` (LIGGGHTS' ``compute
-        wall/gran/local`` exists only for mesh walls): for each :class:`PlaneWall` in
-        fix order, the touching particles ``i`` and ``id``, the force and torque on each
+        wall/gran/local`` exists only for mesh walls): for each wall
+        (:class:`~epsd3.dem.walls.Wall`) in fix order, the touching particles ``i`` and ``id``, the force and torque on each
         (3, m), the epsd3 torque ``rolling`` (3, m) and its ``capped`` flags, the
         ``sliding`` flags, the normal force ``fn``, the stored ``history`` (h, m) and the
         overlap ``delta`` in m. Nothing in the simulation changes.

@@ -1,4 +1,9 @@
-"""Planar walls: the LIGGGHTS ``fix wall/gran ... primitive`` planes, and general planes.
+"""Walls: what any wall declares (:class:`Wall`), and the planar walls of LIGGGHTS.
+
+A wall is a fix with ``hook = "wall"`` that declares its geometry: the gap of each particle,
+the vector from its contact point to each touching centre, its surface velocity there and
+its material type. The contact model reads only that, as LAMMPS' ``fix wall/gran/region``
+reads only the contact geometry of its region, so any wall shape works with any law.
 
 A primitive ``xplane``/``yplane``/``zplane`` at an offset repels particles from both of
 its sides (``src/primitive_wall_definitions.h``). Contact is ``d <= 0`` (non-strict)
@@ -9,16 +14,52 @@ first step it is separated (spec 2.2 and 6.2).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import ClassVar, Protocol
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from epsd3.dem.fixes import Hook
 from epsd3.errors import InputError
 
-__all__ = ["AXES", "PlaneWall"]
+__all__ = ["AXES", "PlaneWall", "Wall"]
 
 #: LIGGGHTS primitive keyword -> axis index.
 AXES = {"xplane": 0, "yplane": 1, "zplane": 2}
+
+
+class Wall(Protocol):
+    """What the stepper needs of a wall (a fix with ``hook = "wall"``).
+
+    Attributes
+    ----------
+    hook : "wall"
+    material_type : int
+        The wall's atom type (from 1), which picks its row of the material tables.
+    shear : object or None
+        None for a wall at rest: its contacts then skip the surface velocity.
+
+    A wall also has three methods, each vectorised over particles:
+
+    ``gap(x, radius) -> ndarray (n,)``
+        Gap of every particle in m; a contact where it is ``<= 0``.
+    ``centre_offset(x, idx) -> ndarray (3, m)``
+        Vector from the contact point on the wall to the centres of the particles ``idx``
+        (in m); its direction is the contact normal.
+    ``surface_velocity(x, idx) -> ndarray (3, m)``
+        Velocity of the wall surface at those contacts, in m/s (read only when
+        ``shear`` is not None).
+    """
+
+    hook: ClassVar[Hook]
+    material_type: int
+    shear: object | None
+
+    def gap(self, x: np.ndarray, radius: np.ndarray) -> np.ndarray: ...
+
+    def centre_offset(self, x: np.ndarray, idx: np.ndarray) -> np.ndarray: ...
+
+    def surface_velocity(self, x: np.ndarray, idx: np.ndarray) -> np.ndarray: ...
 
 
 @dataclass(frozen=True)
@@ -48,6 +89,7 @@ class PlaneWall:
     arithmetic.
     """
 
+    hook: ClassVar[Hook] = "wall"
     plane: str
     offset: float = 0.0
     material_type: int = 1
@@ -97,6 +139,10 @@ class PlaneWall:
         if self.shear is not None:
             vel[self.shear[0]] = self.shear[1]
         return vel
+
+    def surface_velocity(self, x: np.ndarray, idx: np.ndarray) -> np.ndarray:
+        """:attr:`velocity` at the contacts of the particles ``idx``, shape (3, m), in m/s."""
+        return np.repeat(self.velocity[:, None], idx.size, axis=1)
 
     def gap(self, x: np.ndarray, radius: np.ndarray) -> np.ndarray:
         """Gap of every particle in m, ``|distance| - R``; contact where it is ``<= 0``.

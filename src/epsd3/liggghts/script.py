@@ -68,11 +68,12 @@ from typing import TextIO
 
 import numpy as np
 
+from epsd3.dem.fixes import AddForce, Enforce2D, Gravity
 from epsd3.dem.guard import Guard
 from epsd3.dem.model import ContactModel
 from epsd3.dem.neighbors import NeighborSettings, PairList
 from epsd3.dem.particles import Particles, mass_from_density
-from epsd3.dem.simulation import AddForce, Enforce2D, Gravity, Simulation
+from epsd3.dem.simulation import Simulation
 from epsd3.dem.walls import PlaneWall
 from epsd3.errors import CannotTell, Epsd3Error, InputError, ParseError, UnsupportedError
 from epsd3.liggghts import grammar
@@ -342,7 +343,7 @@ class _Compute:
 
 
 class _VariableForce:
-    """``fix addforce`` with variables: a callable for :class:`~epsd3.dem.simulation.AddForce`.
+    """``fix addforce`` with variables: a callable for :class:`~epsd3.dem.fixes.AddForce`.
 
     Atoms outside the group get ``-0.0`` added, IEEE's exact additive identity, so their
     forces keep every bit (also the sign of a zero) as in LIGGGHTS, which does not touch them.
