@@ -280,6 +280,30 @@ def test_negative_rmu_with_zero_trial_torque_gives_zero_not_nan() -> None:
     assert np.array_equal(res.torque, np.zeros((3, 1)))
 
 
+@pytest.mark.parametrize("dtype", [np.float64, np.float32])
+def test_rolling_stiffness_is_the_kernels_k_r_bit_for_bit(dtype: type) -> None:
+    """With ``w = e_x``, ``dt = 1``, no history, no dashpot and a cap far above the
+    trial torque, every step after k_r is exact, so the torque's x row *is* the k_r of
+    the kernel's buffered products."""
+    rng = np.random.default_rng(9)
+    m = 2000
+    kn = 10.0 ** rng.uniform(-3, 9, m)
+    rmu = np.where(rng.random(m) < 0.05, 0.0, 10.0 ** rng.uniform(-3, 0, m))
+    r_eff = 10.0 ** rng.uniform(-5, -1, m)
+    w = np.zeros((3, m))
+    w[0] = 1.0
+    en = rng.normal(size=(3, m))
+    for k_fac in (1.0, 2.25, float(10.0 ** rng.uniform(0, 2))):
+        res = epsd3(w, en / np.linalg.norm(en, axis=0), np.zeros((3, m)), kn, 1e30, r_eff,
+                    np.ones(m), rmu, None, k_fac=k_fac, dt=1.0, torsion_torque=True,
+                    dtype=dtype)
+        assert not res.capped.any()
+        expected = rolling.rolling_stiffness(k_fac, kn.astype(dtype), rmu.astype(dtype),
+                                             r_eff.astype(dtype))
+        assert expected.dtype == dtype
+        np.testing.assert_array_equal(res.torque[0], expected, strict=True)
+
+
 def test_scalar_parameters_broadcast() -> None:
     cs = [dict(w=(1.0, 2.0, 3.0), en=(0.0, 0.6, 0.8), m_hist=(0.0, 0.0, 0.0), kn=1e4, fn=1.0,
                r_eff=0.01, i_r=1e-6, rmu=0.1, eta_r=0.3)] * 3

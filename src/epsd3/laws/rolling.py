@@ -42,6 +42,7 @@ __all__ = [
     "epsd3",
     "pair_constants",
     "pair_inputs",
+    "rolling_stiffness",
     "wall_inputs",
 ]
 
@@ -58,6 +59,35 @@ BLOCK = 16384
 # time (~0.15 us). (largest negative, 1, 2)
 _CONSTANTS = {np.dtype(t): (np.array(-np.finfo(t).max, t), np.array(1.0, t), np.array(2.0, t))
               for t in (np.float64, np.float32)}
+
+
+def rolling_stiffness(k_fac: ArrayLike, kn: ArrayLike, rmu: ArrayLike,
+                      r_eff: ArrayLike) -> np.ndarray | float:
+    r"""The rolling spring stiffness :math:`k_r = k_{fac} k_n \mu_r^2 R_r^2` in N m/rad.
+
+    Multiplied left to right in the order of LIGGGHTS ``calcRollTorque`` (and of
+    :func:`epsd3`), so the result is bit for bit the stiffness the kernel uses for the
+    same inputs and precision: a caller that needs ``k_r`` itself (a time-step bound, an
+    analytic hysteresis loop) gets the kernel's value, not a rounding neighbour of it.
+
+    Parameters
+    ----------
+    k_fac : array_like
+        Stiffness prefactor (the scalar property ``rollingStiffness``), dimensionless.
+    kn : array_like
+        Normal stiffness in N/m.
+    rmu : array_like
+        Coefficient of rolling friction, dimensionless.
+    r_eff : array_like
+        Effective rolling radius ``R_r`` in m.
+
+    Returns
+    -------
+    ndarray or scalar
+        ``k_fac * kn * rmu * rmu * r_eff * r_eff``, broadcast over the arguments, in
+        N m/rad. No validation: the arguments are used as given.
+    """
+    return k_fac * kn * rmu * rmu * r_eff * r_eff
 
 
 class RollingResult(NamedTuple):
@@ -289,7 +319,7 @@ def _overflow_error(
     x = {name: a[k] for name, a in s.items()}
     with np.errstate(all="ignore"):
         wt = wk if torsion_torque else wk - ek * ((wk[0] * ek[0] + wk[1] * ek[1]) + wk[2] * ek[2])
-        kr = x["kn"] * k_fac * x["rmu"] * x["rmu"] * x["r_eff"] * x["r_eff"]
+        kr = rolling_stiffness(k_fac, x["kn"], x["rmu"], x["r_eff"])
         increment = wt * (kr * dt)
         stages = [
             ("w_t = w - (w.en) en (`w`, `en`)", wt),
@@ -349,7 +379,8 @@ def _run_blocks(
             dot(w_b, en_b, out=a, scratch=f)
             np.multiply(en_b, a, out=wt)
             np.subtract(w_b, wt, out=wt)
-        # 2. k_r = k_fac kn rmu^2 R^2, multiplied in LIGGGHTS' order
+        # 2. k_r = k_fac kn rmu^2 R^2, multiplied in LIGGGHTS' order: rolling_stiffness
+        #    in place (its first product commuted, which IEEE multiplication leaves exact)
         np.multiply(kn, k_fac, out=kr)
         np.multiply(kr, rmu, out=kr)
         np.multiply(kr, rmu, out=kr)
