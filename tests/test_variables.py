@@ -21,7 +21,8 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from epsd3.errors import LiggghtsCompatibilityWarning, ParseError
-from epsd3.liggghts.variables import Formula, FormulaError, Variables
+from epsd3.liggghts.formula import Formula, FormulaError
+from epsd3.liggghts.variables import Variables
 
 LIGGGHTS = shutil.which("liggghts")
 STDBUF = shutil.which("stdbuf")  # LIGGGHTS' error->one() text is lost in its buffer otherwise

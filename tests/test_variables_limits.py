@@ -22,15 +22,13 @@ import pytest
 from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
+import epsd3.liggghts.formula_tree as formula_tree
 import epsd3.liggghts.variables as variables
 from epsd3.errors import LiggghtsCompatibilityWarning, UnsupportedError
+from epsd3.liggghts.formula import Formula, FormulaError, FormulaUnsupported
+from epsd3.liggghts.formula_parser import MAX_FORMULA_DEPTH, MAX_FORMULA_LENGTH
 from epsd3.liggghts.variables import (
-    MAX_FORMULA_DEPTH,
-    MAX_FORMULA_LENGTH,
     MAX_REFERENCE_DEPTH,
-    Formula,
-    FormulaError,
-    FormulaUnsupported,
     SubstitutionError,
     Variables,
 )
@@ -473,7 +471,7 @@ def test_deep_trees_evaluate_as_the_recursive_oracle(tree, extra, inline):
     text = render(tree, extra)
     expected = outcome(lambda: reference(tree))
     with pytest.MonkeyPatch.context() as patch:
-        patch.setattr(variables, "_INLINE_HEIGHT", inline)
+        patch.setattr(formula_tree, "_INLINE_HEIGHT", inline)
         assert same(outcome(lambda: Formula.parse(text).evaluate(CTX)), expected), text
 
 
@@ -546,7 +544,7 @@ def test_atom_style_walk_matches_the_per_atom_oracle(tree, inline):
 
     expected = outcome(lambda: per_atom_reference(tree))
     with pytest.MonkeyPatch.context() as patch:
-        patch.setattr(variables, "_INLINE_HEIGHT", inline)
+        patch.setattr(formula_tree, "_INLINE_HEIGHT", inline)
         vector = outcome(lambda: Formula.parse(text(tree), style="atom").evaluate(AtomCtx()))
     if isinstance(expected, str):
         assert vector == expected, text(tree)

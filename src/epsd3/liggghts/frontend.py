@@ -38,7 +38,9 @@ from epsd3.liggghts.deck import (
     decode_script,
     read_script_bytes,
 )
-from epsd3.liggghts.variables import FormulaError, VariableContext, Variables
+from epsd3.liggghts.formula import FormulaError
+from epsd3.liggghts.formula_tree import VariableContext
+from epsd3.liggghts.variables import Variables
 
 __all__ = [
     "CONTROL_COMMANDS",

@@ -398,8 +398,8 @@ class _Thermo:
 class ScriptRunner:
     """The interpreter behind :func:`run_script`; one command at a time.
 
-    It implements the :class:`~epsd3.liggghts.variables.VariableContext` protocol, so formulas see
-    the current state.
+    It implements the :class:`~epsd3.liggghts.formula_tree.VariableContext` protocol, so
+    formulas see the current state.
 
     Parameters
     ----------
@@ -508,7 +508,7 @@ class ScriptRunner:
     @property
     def context(self) -> ScriptRunner:
         """The state formulas see: this runner
-        (:class:`~epsd3.liggghts.variables.VariableContext`)."""
+        (:class:`~epsd3.liggghts.formula_tree.VariableContext`)."""
         return self
 
     def execute(self, cmd: Command) -> None:

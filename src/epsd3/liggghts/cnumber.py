@@ -1,0 +1,88 @@
+"""C library number conversions as LIGGGHTS 3.8.0 gets them from glibc on x86-64.
+
+LIGGGHTS reads numbers in formulas and variable commands with ``atof`` and ``atoi``
+(``src/variable.cpp``, ``src/force.cpp`` ``Force::inumeric``) and writes values with
+``printf("%.15g")`` (``Variable::retrieve``) or ``"%.20g"`` (``Input::substitute`` of
+``$(expr)``). These functions give the same results for every input text, including the
+lenient cases: ``atof("1.2.3")`` is 1.2, ``atoi("99999999999")`` wraps to a 32-bit int and a
+negative NaN prints as ``-nan``.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+
+__all__ = ["atof", "atoi", "printf_g"]
+
+_ATOF = re.compile(
+    r"[ \t\n\v\f\r]*([+-]?(?:0[xX](?:[0-9a-fA-F]+\.?[0-9a-fA-F]*|\.[0-9a-fA-F]+)(?:[pP][+-]?\d+)?"
+    r"|(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?|inf(?:inity)?|nan))", re.IGNORECASE)
+_ATOI = re.compile(r"[ \t\n\v\f\r]*([+-]?)([0-9]*)")
+
+
+def atof(text: str) -> float:
+    """C's ``atof``: the longest leading number of ``text``, 0.0 if there is none.
+
+    Parameters
+    ----------
+    text : str
+        Any text; leading white space is skipped, decimal, hexadecimal (``0x1p3``), ``inf``
+        and ``nan`` numbers are read as ``strtod`` reads them.
+
+    Returns
+    -------
+    float
+        The number, or 0.0 when ``text`` does not start with one.
+    """
+    match = _ATOF.match(text)
+    if not match:
+        return 0.0
+    number = match.group(1)
+    if "x" in number.lower():
+        sign = -1.0 if number.startswith("-") else 1.0
+        body = number.lstrip("+-")
+        return sign * float.fromhex(body if "p" in body.lower() else body + "p0")
+    return float(number)
+
+
+def atoi(digits: str) -> int:
+    """C's ``atoi`` (glibc: ``(int) strtol``) of ``[+-]digits``, saturating and wrapping.
+
+    Parameters
+    ----------
+    digits : str
+        Any text; leading white space is skipped, then an optional sign and digits are read.
+
+    Returns
+    -------
+    int
+        ``strtol``'s value (saturated at the 64-bit range) cast to a 32-bit signed int; 0 when
+        there are no digits.
+    """
+    match = _ATOI.match(digits)
+    sign, body = match.groups() if match else ("", "")
+    body = body.lstrip("0") or "0"
+    value = int(body) if len(body) <= 19 else 1 << 63  # beyond strtol's range either way
+    value = min(value, (1 << 63) - 1) if sign != "-" else -min(value, 1 << 63)
+    return (value + (1 << 31)) % (1 << 32) - (1 << 31)
+
+
+def printf_g(value: float, digits: int) -> str:
+    """C's ``printf("%.<digits>g", value)`` as glibc writes it (``-nan`` for a negative NaN).
+
+    Parameters
+    ----------
+    value : float
+        The number to write.
+    digits : int
+        The precision: significant digits (15 for ``Variable::retrieve``, 20 for ``$(...)``).
+
+    Returns
+    -------
+    str
+        The text, e.g. ``"0.333333333333333"``, ``"inf"``, ``"-nan"``.
+    """
+    if math.isnan(value):
+        return "-nan" if math.copysign(1.0, value) < 0.0 else "nan"
+    return f"{value:.{digits}g}"
