@@ -62,6 +62,11 @@ nav:
           - epsd3.liggghts.grammar: api/liggghts.grammar.md
           - epsd3.liggghts.script: api/liggghts.script.md
           - epsd3.liggghts.variables: api/liggghts.variables.md
+          - epsd3.liggghts.formula: api/liggghts.formula.md
+          - epsd3.liggghts.formula_parser: api/liggghts.formula_parser.md
+          - epsd3.liggghts.formula_tree: api/liggghts.formula_tree.md
+          - epsd3.liggghts.formula_math: api/liggghts.formula_math.md
+          - epsd3.liggghts.cnumber: api/liggghts.cnumber.md
       - "Layer 5: analysis":
           - epsd3.analysis.check: api/analysis.check.md
           - epsd3.analysis.hysteresis: api/analysis.hysteresis.md
