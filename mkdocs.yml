@@ -36,12 +36,14 @@ nav:
       - Overview: api/index.md
       - Foundations:
           - epsd3.errors: api/errors.md
+          - epsd3.lexer: api/lexer.md
       - "Layer 1: contact laws":
           - epsd3.laws.normal: api/laws.normal.md
           - epsd3.laws.rolling: api/laws.rolling.md
           - epsd3.laws.tangential: api/laws.tangential.md
       - "Layer 2: material tables":
           - epsd3.material.properties: api/material.properties.md
+          - epsd3.material.liggghts_text: api/material.liggghts_text.md
       - "Layer 3: the DEM stepper":
           - epsd3.dem.checkpoint: api/dem.checkpoint.md
           - epsd3.dem.contacts: api/dem.contacts.md

@@ -12,7 +12,7 @@ from pathlib import Path
 
 import pytest
 
-from epsd3.liggghts.deck import parse_script
+from epsd3.lexer import parse_script
 
 BENCH = Path(__file__).resolve().parents[1] / "benchmarks"
 sys.path.insert(0, str(BENCH))

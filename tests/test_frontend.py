@@ -15,17 +15,16 @@ from pathlib import Path
 import pytest
 
 from epsd3.analysis.check import check_script, check_text
-from epsd3.errors import CannotTell, ParseError, UnsupportedError
-from epsd3.liggghts.deck import MAX_ATOM_TYPES, MAX_SCRIPT_BYTES, ScriptFileError, read_script
-from epsd3.liggghts.frontend import (
-    MAX_COMMANDS,
-    Frontend,
-    evaluate_boolean,
+from epsd3.errors import CannotTell, ParseError, ScriptFileError, UnsupportedError
+from epsd3.lexer import (
+    MAX_ATOM_TYPES,
+    MAX_SCRIPT_BYTES,
     logical_lines,
+    read_script,
     split_words,
     strip_comment,
-    substitute,
 )
+from epsd3.liggghts.frontend import MAX_COMMANDS, Frontend, evaluate_boolean, substitute
 from epsd3.liggghts.script import run_script
 from epsd3.liggghts.variables import Variables
 

@@ -26,7 +26,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from epsd3.errors import LiggghtsRefusal
-from epsd3.liggghts.deck import Command, parse_script
+from epsd3.lexer import Command, parse_script
 from epsd3.liggghts.grammar import _HANDLERS, COMMANDS, STYLES, check_syntax, seed_words
 
 LIGGGHTS = shutil.which("liggghts")

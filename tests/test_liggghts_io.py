@@ -7,18 +7,16 @@ from pathlib import Path
 import pytest
 
 from epsd3.errors import ParseError
-from epsd3.liggghts.deck import (
-    ContactModel,
+from epsd3.lexer import (
     liggghts_float,
     liggghts_int,
-    parse_pair_style,
-    parse_property_fix,
     parse_script,
-    parse_wall_gran,
     read_script,
     scan_script,
     type_bounds,
 )
+from epsd3.liggghts.deck import ContactModel, parse_pair_style, parse_wall_gran
+from epsd3.material.liggghts_text import parse_property_fix
 
 REFERENCE = Path(__file__).parent / "data" / "reference_scripts"
 

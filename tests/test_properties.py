@@ -21,8 +21,8 @@ from epsd3.errors import (
     MissingPropertyError,
     ParseError,
     PropertyError,
-    ScriptNotFoundError,
 )
+from epsd3.errors import ScriptFileError as ScriptNotFoundError
 from epsd3.material.properties import MODEL_PROPERTIES, PropertyRegistry
 
 REFERENCE = Path(__file__).parent / "data" / "reference_scripts"

@@ -28,7 +28,7 @@ from epsd3.analysis.tradeoff import (
 from epsd3.cli import main
 from epsd3.dem.simulation import Simulation
 from epsd3.errors import InputError
-from epsd3.liggghts.deck import parse_script, read_script
+from epsd3.lexer import parse_script, read_script
 from epsd3.liggghts.script import ScriptRunner
 from refdata import REFERENCE
 

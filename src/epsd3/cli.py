@@ -39,8 +39,13 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from epsd3 import __version__
-from epsd3.errors import Epsd3Error, InputError, LiggghtsCompatibilityWarning, TimestepWarning
-from epsd3.liggghts.deck import ScriptFileError
+from epsd3.errors import (
+    Epsd3Error,
+    InputError,
+    LiggghtsCompatibilityWarning,
+    ScriptFileError,
+    TimestepWarning,
+)
 from epsd3.progress import ProgressBar, clear_before_output, clear_line
 
 if TYPE_CHECKING:
@@ -128,12 +133,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     except InputError as err:  # an option's value (script values come as ParseError)
         _fail(f"error: {err}")
         return EXIT_FILE
-    except OSError as err:  # epsd3's own file errors included
-        _fail(f"error: {_os_message(err)}")
-        return EXIT_FILE
     except ScriptFileError as err:  # the script given cannot be read (an include's: its line)
         _fail(f"error: {err}")
         return EXIT_FILE if err.line is None else EXIT_REFUSE
+    except OSError as err:  # epsd3's own file errors included
+        _fail(f"error: {_os_message(err)}")
+        return EXIT_FILE
     except Epsd3Error as err:
         if isinstance(err.__cause__, BrokenPipeError):  # a script line that was printing
             _silence_stdout()

@@ -17,7 +17,7 @@ __all__ = [
     "OutputError",
     "ParseError",
     "PropertyError",
-    "ScriptNotFoundError",
+    "ScriptFileError",
     "TimestepWarning",
     "UnsupportedError",
 ]
@@ -123,8 +123,30 @@ class CannotTell(Exception):  # noqa: N818 (a verdict, not a failure)
     """
 
 
-class ScriptNotFoundError(Epsd3Error, FileNotFoundError):
-    """A path given to epsd3 names no existing file (``.filename`` is the path)."""
+class ScriptFileError(ParseError, FileNotFoundError):
+    """A script or included file cannot be read (missing, a folder, too large, unreadable).
+
+    A :class:`ParseError` located at the command that asked for the file (``include``,
+    ``jump``, ``read_data``; no line for the script itself), and a :class:`FileNotFoundError`
+    whose ``filename`` is the file, so that file-error handlers catch it too.
+
+    Parameters
+    ----------
+    message : str
+        ``Cannot open input script NAME: reason``.
+    filename : str
+        The file that cannot be read.
+    path, line, text : optional
+        As for :class:`ParseError`: where the file was asked for.
+    """
+
+    def __init__(self, message: str, *, filename: str, path: str | None = None,
+                 line: int | None = None, text: str | None = None) -> None:
+        super().__init__(message, path=path, line=line, text=text)
+        self.filename = filename
+
+    def __str__(self) -> str:  # OSError's would show "[Errno None] None: filename"
+        return str(self.args[0]) if self.args else ""
 
 
 class InstabilityError(Epsd3Error, FloatingPointError):

@@ -35,21 +35,12 @@ from typing import TYPE_CHECKING, NamedTuple
 import numpy as np
 
 from epsd3.errors import CannotTell, Epsd3Error, LiggghtsRefusal, ParseError, UnsupportedError
+from epsd3.lexer import MAX_ATOM_TYPES, Command, decode_script, read_script_bytes, type_bounds
 from epsd3.liggghts import grammar
-from epsd3.liggghts.deck import (
-    MAX_ATOM_TYPES,
-    Command,
-    ContactModel,
-    WallGran,
-    decode_script,
-    parse_pair_style,
-    parse_property_fix,
-    parse_wall_gran,
-    read_script_bytes,
-    type_bounds,
-)
+from epsd3.liggghts.deck import ContactModel, WallGran, parse_pair_style, parse_wall_gran
 from epsd3.liggghts.frontend import Frontend
 from epsd3.liggghts.script import ScriptRunner
+from epsd3.material.liggghts_text import parse_property_fix
 from epsd3.material.properties import MODEL_PROPERTIES, UNIT_STYLES, PropertyIssue, PropertyRegistry
 
 if TYPE_CHECKING:

@@ -70,7 +70,7 @@ from epsd3.dem.simulation import Simulation
 from epsd3.dem.stability import DEFAULT_SAFETY, TimestepAdvice, advise
 from epsd3.dem.walls import PlaneWall
 from epsd3.errors import InputError, TimestepWarning
-from epsd3.liggghts.deck import Command, read_script
+from epsd3.lexer import Command, read_script
 from epsd3.liggghts.script import ScriptRunner
 from epsd3.material.properties import LIGGGHTS_ROLLING_STIFFNESS, PropertyRegistry
 from epsd3.progress import ProgressBar
@@ -337,7 +337,7 @@ def prepare_commands(
     Parameters
     ----------
     commands : sequence of Command
-        As :func:`epsd3.liggghts.deck.read_script` returns them.
+        As :func:`epsd3.lexer.read_script` returns them.
     dt : float, optional
         The new first time step in s (the others are scaled alike, ``run N`` to the same
         simulated time).

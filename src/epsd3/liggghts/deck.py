@@ -1,499 +1,30 @@
-"""Reading LIGGGHTS input scripts and writing ``fix property/global`` lines.
+"""The contact model of ``pair_style gran`` and ``fix wall/gran`` commands, as data.
 
-The reader splits a script into commands exactly as LIGGGHTS 3.8.0 (``src/input.cpp``)
-does: a line whose last non-blank character is ``&`` continues on the next line (the
-``&`` is dropped, nothing is inserted, and this happens before comments are removed);
-``#`` starts a comment unless it is inside single or double quotes; a word that starts
-with a quote runs to the matching quote, which must be followed by a blank. Triple quotes
-(``\"\"\"...\"\"\"``, possibly over several lines) are read as one word as in current LAMMPS,
-and marked, because LIGGGHTS 3.8.0 refuses them. ``$x``/``${name}`` variables are not
-expanded; commands that use them are marked.
+:func:`parse_contact_model` selects the sub-models from the model keywords both commands
+share (``model hertz tangential history rolling_friction epsd3 ...``, as
+``Factory::select_model``), :func:`parse_pair_style` and :func:`parse_wall_gran` read the
+two commands (with the wall's own keywords and the sub-models' on/off settings) into a
+:class:`ContactModel` and a :class:`WallGran`. They raise :class:`~epsd3.errors.ParseError`
+with LIGGGHTS 3.8.0's own message for what LIGGGHTS refuses, including unknown keywords.
 
-On top of that, small parsers turn the commands epsd3 cares about into data:
-``fix ... property/global`` (:func:`parse_property_fix`), ``pair_style gran``
-(:func:`parse_pair_style`), ``fix ... wall/gran`` (:func:`parse_wall_gran`) and
-:func:`parse_contact_model` for the model keywords both share. They raise
-:class:`~epsd3.errors.ParseError` with LIGGGHTS' own message for what LIGGGHTS refuses,
-including unknown keywords.
+The words come from the one lexer, :mod:`epsd3.lexer`.
 """
 
 from __future__ import annotations
 
-import itertools
-import os
-import re
-import stat
-from collections.abc import Iterator
 from dataclasses import dataclass
-from pathlib import Path
 
-from epsd3.errors import ParseError, UnsupportedError
-from epsd3.material.properties import LIGGGHTS_ROLLING_STIFFNESS, STYLES, PropertyRegistry
+from epsd3.lexer import Command, c_atoi
 
 __all__ = [
     "LIGGGHTS_MODELS",
-    "MAX_ATOMS",
-    "MAX_ATOM_TYPES",
-    "MAX_SCRIPT_BYTES",
-    "Command",
+    "SUBMODEL_SETTINGS",
     "ContactModel",
-    "PropertyFix",
-    "ScriptFileError",
     "WallGran",
-    "c_atoi",
-    "decode_script",
-    "liggghts_float",
-    "liggghts_int",
     "parse_contact_model",
     "parse_pair_style",
-    "parse_property_fix",
-    "parse_script",
     "parse_wall_gran",
-    "read_script",
-    "read_script_bytes",
-    "registry_from_script",
-    "registry_to_text",
-    "scan_script",
-    "type_bounds",
 ]
-
-_BLANK = " \t\n\v\f\r"
-_TRIPLE = '"""'
-
-
-@dataclass(frozen=True)
-class Command:
-    """One command of an input script.
-
-    Attributes
-    ----------
-    name : str
-        The command word (``"fix"``, ``"pair_style"``, ...).
-    args : tuple of str
-        The following words, quotes removed.
-    line : int
-        1-based line on which the command starts.
-    text : str
-        The command as LIGGGHTS sees it: continuation lines joined, comment kept out.
-    path : str or None
-        The script's file name.
-    substitutes : bool
-        The command contains ``$`` variables (outside quotes), which epsd3 does not expand.
-    triple_quoted : bool
-        The command uses triple quotes, which LIGGGHTS 3.8.0 does not support.
-    """
-
-    name: str
-    args: tuple[str, ...]
-    line: int
-    text: str
-    path: str | None = None
-    substitutes: bool = False
-    triple_quoted: bool = False
-
-    def error(self, message: str) -> ParseError:
-        """A :class:`ParseError` for this command, with path, line and text."""
-        return ParseError(message, path=self.path, line=self.line, text=self.text)
-
-    def unsupported(self, message: str) -> UnsupportedError:
-        """An :class:`UnsupportedError` for this command: epsd3 does not follow it."""
-        return UnsupportedError(message, path=self.path, line=self.line, text=self.text)
-
-    def to_float(self, word: str) -> float:
-        """:func:`liggghts_float` of a word of this command; ParseError if not a number."""
-        try:
-            return liggghts_float(word)
-        except ValueError as exc:
-            raise self.error(f"{exc}: {word!r}") from None
-
-    def to_int(self, word: str) -> int:
-        """:func:`liggghts_int` of a word of this command; ParseError if not an integer."""
-        try:
-            return liggghts_int(word)
-        except ValueError as exc:
-            raise self.error(f"{exc}: {word!r}") from None
-
-
-#: Largest script (or included file) read, in bytes; real decks are a few kB.
-MAX_SCRIPT_BYTES = 16 * 1024 * 1024
-#: Most atom types epsd3 follows (its per-type-pair tables hold ntypes^2 values each).
-MAX_ATOM_TYPES = 10_000
-#: Most atoms epsd3 creates in one scene (checked before anything is allocated).
-MAX_ATOMS = 20_000_000
-
-
-class ScriptFileError(ParseError):
-    """A script or included file cannot be read (missing, a folder, too large, unreadable)."""
-
-
-def read_script_bytes(path: str | os.PathLike[str], *, limit: int = MAX_SCRIPT_BYTES,
-                      shown: str | None = None, line: int | None = None,
-                      text: str | None = None, kind: str = "input script") -> bytes:
-    """The bytes of a script file, refusing what cannot be a script before reading it all.
-
-    Parameters
-    ----------
-    path : path-like
-        The file.
-    limit : int
-        Largest size in bytes (:data:`MAX_SCRIPT_BYTES`).
-    shown, line, text : optional
-        File, line and command that asked for the file (``include``, ``jump``), for messages.
-    kind : str
-        What the file is, for messages (``"input script"``, ``"data file"``).
-
-    Raises
-    ------
-    ScriptFileError
-        Missing, a folder, unreadable, or larger than ``limit`` (also for endless devices such
-        as ``/dev/zero``, which are read only up to the limit).
-    """
-    name = os.fspath(path)
-
-    def fail(reason: str) -> ScriptFileError:
-        return ScriptFileError(f"Cannot open {kind} {name}: {reason}", path=shown,
-                               line=line, text=text)
-
-    try:
-        info = os.stat(name)
-    except OSError as exc:
-        raise fail(exc.strerror or type(exc).__name__) from None
-    if stat.S_ISDIR(info.st_mode):
-        raise fail("it is a folder")
-    if stat.S_ISREG(info.st_mode) and info.st_size > limit:
-        raise fail(f"{info.st_size} bytes, more than the {limit}-byte limit of epsd3")
-    try:
-        with open(name, "rb") as handle:
-            data = handle.read(limit + 1)
-    except OSError as exc:
-        raise fail(exc.strerror or type(exc).__name__) from None
-    if len(data) > limit:
-        raise fail(f"more than the {limit}-byte limit of epsd3 (is it a script?)")
-    return data
-
-
-def decode_script(data: bytes) -> str:
-    """Script bytes as text: UTF-8 if valid, else Latin-1 (one character per byte)."""
-    try:
-        return data.decode("utf-8")
-    except UnicodeDecodeError:
-        return data.decode("latin-1")
-
-
-def read_script(path: str | os.PathLike[str]) -> list[Command]:
-    """Read the commands of a script file.
-
-    Raises
-    ------
-    ParseError
-        At the first malformed line (unbalanced quotes, quote not followed by a blank).
-    """
-    return parse_script(decode_script(read_script_bytes(path)), path=os.fspath(path))
-
-
-def parse_script(text: str, *, path: str | None = None) -> list[Command]:
-    """Split script text into commands; raise the first :class:`ParseError`."""
-    commands, errors = scan_script(text, path=path)
-    if errors:
-        raise errors[0]
-    return commands
-
-
-def scan_script(text: str, *, path: str | None = None) -> tuple[list[Command], list[ParseError]]:
-    """Split script text into commands, collecting malformed lines instead of raising.
-
-    Parameters
-    ----------
-    text : str
-        The script.
-    path : str, optional
-        File name for messages.
-
-    Returns
-    -------
-    commands : list of Command
-        Every well-formed, non-empty command in order.
-    errors : list of ParseError
-        One per malformed command (LIGGGHTS would stop at the first).
-    """
-    commands: list[Command] = []
-    errors: list[ParseError] = []
-    pending: tuple[int, str] | None = None  # an open triple quote waiting for more lines
-    for start, logical in _logical_lines(text):
-        if pending is not None:
-            start, logical = pending[0], pending[1] + "\n" + logical
-        stripped, open_triple, substitutes = _strip_comment(logical)
-        if open_triple:
-            pending = (start, logical)
-            continue
-        pending = None
-        try:
-            words = _split_words(stripped)
-        except ValueError as exc:
-            errors.append(ParseError(str(exc), path=path, line=start, text=logical))
-            continue
-        if words:
-            commands.append(Command(
-                words[0], tuple(words[1:]), start, stripped.strip(_BLANK), path,
-                substitutes, _TRIPLE in stripped,
-            ))
-    if pending is not None:
-        errors.append(ParseError("Unbalanced quotes in input line", path=path, line=pending[0],
-                                 text=pending[1]))
-    return commands, errors
-
-
-def _logical_lines(text: str) -> Iterator[tuple[int, str]]:
-    """Physical lines joined at trailing ``&`` (``Input::file``), with starting line number."""
-    buf, start = "", 0
-    physical = text.split("\n")
-    if physical and physical[-1] == "":
-        physical.pop()
-    for number, raw in enumerate(physical, 1):
-        if not buf:
-            start = number
-        line = raw.rstrip(_BLANK)
-        if line.endswith("&") and number < len(physical):
-            buf += line[:-1]
-            continue
-        yield start, buf + line
-        buf = ""
-
-
-def _strip_comment(line: str) -> tuple[str, bool, bool]:
-    """Remove a ``#`` comment as ``Input::parse`` does.
-
-    Returns the text before the comment, whether a triple quote is left open, and whether a
-    ``$`` occurs outside quotes. The quote tracking is LIGGGHTS' own: any quote character
-    outside the current quote switches to it (so ``"it's # x"`` keeps the ``#``).
-    """
-    quote = ""
-    dollar = False
-    i = 0
-    while i < len(line):
-        if line.startswith(_TRIPLE, i) and quote in ("", _TRIPLE):
-            quote = "" if quote else _TRIPLE
-            i += 3
-            continue
-        c = line[i]
-        if quote == _TRIPLE:
-            pass
-        elif c == "#" and not quote:
-            return line[:i], False, dollar
-        elif c == quote:
-            quote = ""
-        elif c in "\"'":
-            quote = c
-        elif c == "$" and not quote:
-            dollar = True
-        i += 1
-    return line, quote == _TRIPLE, dollar
-
-
-def _split_words(line: str) -> list[str]:
-    """Words of a comment-free line, as ``Input::nextword`` (plus triple quotes)."""
-    words = []
-    i, n = 0, len(line)
-    while True:
-        while i < n and line[i] in _BLANK:
-            i += 1
-        if i == n:
-            return words
-        if line.startswith(_TRIPLE, i):
-            close, width = line.find(_TRIPLE, i + 3), 3
-        elif line[i] in "\"'":
-            close, width = line.find(line[i], i + 1), 1
-        else:
-            j = i
-            while j < n and line[j] not in _BLANK:
-                j += 1
-            words.append(line[i:j])
-            i = j
-            continue
-        if close < 0:
-            raise ValueError("Unbalanced quotes in input line")
-        end = close + width
-        if end < n and line[end] not in _BLANK:
-            raise ValueError("Input line quote not followed by whitespace")
-        words.append(line[i + width:close])
-        i = end
-
-
-# ---------------------------------------------------------------------- numbers
-_ATOF = re.compile(r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?")
-_ATOI = re.compile(r"[+-]?\d+")
-
-
-def liggghts_float(word: str) -> float:
-    """Read a number as LIGGGHTS' ``force->numeric`` does.
-
-    Only digits, ``+ - . e E`` are allowed; the value is what C's ``atof`` reads, i.e. the
-    longest leading number (``"0.5.3"`` is 0.5; ``"e"`` and ``""`` are 0.0).
-
-    Raises
-    ------
-    ValueError
-        With LIGGGHTS' message, for any other character.
-    """
-    if any(c not in "0123456789+-.eE" for c in word):
-        raise ValueError("Expected floating point parameter in input script or data file")
-    match = _ATOF.match(word)
-    return float(match.group()) if match else 0.0
-
-
-def liggghts_int(word: str) -> int:
-    """Read an integer as LIGGGHTS' ``force->inumeric`` (``atoi`` of digits and signs).
-
-    Raises
-    ------
-    ValueError
-        With LIGGGHTS' message, for any other character.
-    """
-    if any(c not in "0123456789+-" for c in word):
-        raise ValueError("Expected integer parameter in input script or data file")
-    return c_atoi(word)
-
-
-def c_atoi(word: str) -> int:
-    """C's ``atoi``: the leading integer, 0 if there is none."""
-    match = _ATOI.match(word.lstrip(_BLANK))
-    return int(match.group()) if match else 0
-
-
-def type_bounds(word: str, ntypes: int) -> tuple[int, int]:
-    """Type range ``(lo, hi)`` of ``*``, ``i``, ``i*``, ``*j`` or ``i*j`` (``Force::bounds``).
-
-    Not range-checked; LIGGGHTS requires ``1 <= lo`` and ``hi <= ntypes``.
-    """
-    if "*" not in word:
-        return c_atoi(word), c_atoi(word)
-    head, tail = word.split("*", 1)
-    return (c_atoi(head) if head else 1), (c_atoi(tail) if tail else ntypes)
-
-
-def _is_plain_number(word: str) -> bool:
-    """True if ``word`` is a whole number token (``atof`` reads all of it)."""
-    match = _ATOF.fullmatch(word)
-    return match is not None
-
-
-# ---------------------------------------------------------------------- property/global
-@dataclass(frozen=True)
-class PropertyFix:
-    """The words of ``fix ID group property/global NAME STYLE [nCols] v1 v2 ...``.
-
-    Attributes
-    ----------
-    fix_id, name, style : str
-        ``style`` as written (possibly an alias or unknown; the registry judges it).
-    n_cols : int or None
-        For matrix styles.
-    values : tuple of float
-        As LIGGGHTS reads them (empty for an unknown style, which LIGGGHTS refuses first).
-    line : int
-    inexact : tuple of str
-        Value words LIGGGHTS reads only partly (``"0.5.3"`` -> 0.5).
-    """
-
-    fix_id: str
-    name: str
-    style: str
-    n_cols: int | None
-    values: tuple[float, ...]
-    line: int
-    inexact: tuple[str, ...] = ()
-
-
-def parse_property_fix(cmd: Command) -> PropertyFix:
-    """Parse a ``fix ... property/global`` command (``FixPropertyGlobal`` constructor).
-
-    Raises
-    ------
-    ParseError
-        Too few words, or a value / nCols that is not a number.
-    """
-    args = cmd.args
-    if len(args) < 6:
-        raise cmd.error("Illegal fix property/global command, not enough arguments")
-    fix_id, name, style = args[0], args[3], args[4]
-    canonical = STYLES.get(style)
-    if canonical is None:
-        return PropertyFix(fix_id, name, style, None, (), cmd.line)
-    matrix = canonical in ("matrix", "peratomtypepair")
-    words = args[6:] if matrix else args[5:]
-    values = tuple(cmd.to_float(w) for w in words)
-    n_cols = cmd.to_int(args[5]) if matrix else None
-    inexact = tuple(w for w in words if not _is_plain_number(w))
-    return PropertyFix(fix_id, name, style, n_cols, values, cmd.line, inexact)
-
-
-_HEADER = re.compile(r"^#\s*epsd3 property registry: create_box (\d+), units (\w+)", re.M)
-
-
-def registry_to_text(registry: PropertyRegistry, *, liggghts_names: bool = False) -> str:
-    """LIGGGHTS text of a registry; see :meth:`PropertyRegistry.to_liggghts`."""
-    lines = [
-        f"# epsd3 property registry: create_box {registry.ntypes}, units {registry.units}"
-    ]
-    lines += ["soft_particles yes"] * registry.soft_particles
-    lines += ["hard_particles yes"] * registry.hard_particles
-    used = {p.fix_id for p in registry if p.fix_id}
-    free = (f"m{k}" for k in itertools.count(1) if f"m{k}" not in used)
-    for prop in registry:
-        name = prop.name
-        if liggghts_names and name == "coeffRollingStiffness" and prop.layout == "scalar":
-            if LIGGGHTS_ROLLING_STIFFNESS in registry:
-                registry.rolling_stiffness()  # raises PropertyError if the two differ
-                continue
-            name = LIGGGHTS_ROLLING_STIFFNESS
-        lines.append(prop.fix_line(prop.fix_id or next(free), name))
-    return "\n".join(lines) + "\n"
-
-
-def registry_from_script(source: str | os.PathLike[str]) -> PropertyRegistry:
-    """A registry from script text or file; see :meth:`PropertyRegistry.from_liggghts`.
-
-    ``source`` is a file name if it is path-like, names an existing file, or is one word
-    without blanks or newlines (a mistyped file name then raises :class:`ScriptFileError`
-    instead of being read as script text); anything else is script text.
-    """
-    if isinstance(source, os.PathLike) or ("\n" not in source and (
-            Path(source).is_file() or not any(c in _BLANK for c in source.strip()))):
-        path: str | None = os.fspath(source)
-        text = decode_script(read_script_bytes(source))
-    else:
-        path, text = None, source
-    commands = parse_script(text, path=path)
-    boxes = [c for c in commands if c.name == "create_box"]
-    units = [c for c in commands if c.name == "units"]
-    header = _HEADER.search(text)
-    if boxes:
-        ntypes = boxes[0].to_int(boxes[0].args[0]) if boxes[0].args else 0
-    elif header:
-        ntypes = int(header.group(1))
-    else:
-        raise ParseError(
-            "no create_box command, so the number of atom types is unknown; add "
-            "`create_box N region` (or the header line written by to_liggghts())",
-            path=path,
-        )
-    unit = units[0].args[0] if units and units[0].args else (header.group(2) if header else "lj")
-    registry = PropertyRegistry(ntypes, unit)
-    for cmd in commands:
-        if cmd.name in ("soft_particles", "hard_particles") and cmd.args:
-            setattr(registry, cmd.name, cmd.args[0] == "yes")
-        elif cmd.name == "fix" and len(cmd.args) > 2 and cmd.args[2] == "property/global":
-            if cmd.substitutes:
-                raise cmd.error("epsd3 does not expand $ variables in property values")
-            pf = parse_property_fix(cmd)
-            registry.set(pf.name, pf.style, pf.values, n_cols=pf.n_cols, fix_id=pf.fix_id,
-                         line=pf.line)
-        elif cmd.name == "unfix" and cmd.args:
-            for prop in registry:
-                if prop.fix_id == cmd.args[0]:
-                    registry.remove(prop.name)
-    return registry
-
 
 # ---------------------------------------------------------------------- contact models
 #: Sub-model keywords LIGGGHTS 3.8.0 knows (``liggghts -h``), per ``pair_style gran`` slot.
@@ -509,8 +40,11 @@ LIGGGHTS_MODELS: dict[str, frozenset[str]] = {
 }
 
 _ENERGY = ("computeElasticPotential", "computeDissipatedEnergy")
-#: on/off settings each sub-model registers (``registerSettings``), with their defaults.
-_SETTINGS: dict[tuple[str, str], dict[str, bool]] = {
+#: The on/off settings each sub-model registers (``registerSettings``), with their defaults,
+#: keyed by (slot, keyword) as in :attr:`ContactModel.submodels`. Only the sub-models whose
+#: settings are known are listed: for any other, :func:`parse_pair_style` accepts every
+#: ``keyword on|off`` pair unchecked and :mod:`epsd3.liggghts.grammar` leaves them unjudged.
+SUBMODEL_SETTINGS: dict[tuple[str, str], dict[str, bool]] = {
     ("model", "off"): {},
     ("model", "hertz"): dict.fromkeys(
         ("limitForce", "heating_normal_hertz", "heating_tracking", *_ENERGY,
@@ -564,7 +98,7 @@ class ContactModel:
         given = dict(self.settings)
         if name in given:
             return given[name]
-        return any(_SETTINGS.get(sm, {}).get(name, False) for sm in self.submodels)
+        return any(SUBMODEL_SETTINGS.get(sm, {}).get(name, False) for sm in self.submodels)
 
     def describe(self) -> str:
         """The model words as they would be written in a script."""
@@ -631,7 +165,7 @@ def _parse_settings(
     known: dict[str, bool] = {}
     complete = True
     for sm in model.submodels:
-        table = _SETTINGS.get(sm)
+        table = SUBMODEL_SETTINGS.get(sm)
         complete &= table is not None
         known |= table or {}
     out = []

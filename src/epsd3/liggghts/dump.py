@@ -37,7 +37,7 @@ from typing import BinaryIO
 import numpy as np
 
 from epsd3.errors import OutputError
-from epsd3.liggghts.deck import Command
+from epsd3.lexer import Command
 
 __all__ = ["CUSTOM_KEYWORDS", "Dump", "format_box_bounds", "parse_format_word", "resolve"]
 

@@ -4,43 +4,42 @@
 (``src/input.cpp``) and hands every command that is not an input-control command to a
 *backend* (the script runner, or the dry run behind ``epsd3 check``):
 
-- bytes: any byte is read (UTF-8 where the file is valid UTF-8, Latin-1 otherwise, so every
-  byte maps to one character); a NUL byte ends what C's ``strlen`` sees of a line and the next
-  physical line is appended to it, as ``fgets`` + ``strlen`` do;
-- a line whose last non-blank character is ``&`` continues on the next one;
-- ``#`` outside quotes starts a comment (LIGGGHTS' own quote tracking);
+- bytes, lines, comments and words as :mod:`epsd3.lexer` reads them (the one lexer: any
+  byte is read, ``&`` continues a line, ``#`` outside quotes starts a comment, a quoted word
+  runs to the next same quote);
 - ``$x``, ``${name}`` and ``$(expr)`` are substituted outside quotes (``Input::substitute``;
-  ``$(expr)`` is printed with ``%.20g``), once, before the line is split into words;
-- words are split at blanks, a quoted word runs to the next same quote, which must be
-  followed by a blank;
+  ``$(expr)`` is printed with ``%.20g``), once, after the comment is removed and before the
+  line is split into words;
 - the control commands run here: ``variable``, ``next``, ``label``, ``jump`` (``SELF`` or
   another file, with a label), ``if``/``elif``/``else``, ``include``, ``print``, ``echo``,
   ``log``, ``quit``, ``shell mkdir``, ``partition``, ``clear``, with LIGGGHTS' argument rules and
   error texts; ``jump`` after an exhausted ``next`` is skipped.
 
 Limits (named, checked before anything large is read or allocated): a script file of at
-most :data:`epsd3.liggghts.deck.MAX_SCRIPT_BYTES`, :data:`MAX_COMMANDS` executed commands
+most :data:`epsd3.lexer.MAX_SCRIPT_BYTES`, :data:`MAX_COMMANDS` executed commands
 (a loop that never ends), :data:`MAX_INCLUDE_DEPTH` nested files.
 """
 
 from __future__ import annotations
 
 import os
-import re
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Protocol, TextIO
 
 from epsd3.errors import CannotTell, ParseError, UnsupportedError
-from epsd3.liggghts.deck import (
+from epsd3.lexer import (
+    BLANK,
     Command,
+    c_atof,
     decode_script,
+    logical_lines,
     read_script_bytes,
+    split_words,
+    strip_comment,
 )
-from epsd3.liggghts.formula import FormulaError
-from epsd3.liggghts.formula_tree import VariableContext
-from epsd3.liggghts.variables import Variables
+from epsd3.liggghts.variables import FormulaError, VariableContext, Variables
 
 __all__ = [
     "CONTROL_COMMANDS",
@@ -49,9 +48,7 @@ __all__ = [
     "Backend",
     "Frontend",
     "evaluate_boolean",
-    "logical_lines",
-    "split_words",
-    "strip_comment",
+    "substitute",
 ]
 
 #: Most commands one script may execute (loops included) before epsd3 stops following it.
@@ -63,8 +60,6 @@ CONTROL_COMMANDS = frozenset({
     "clear", "echo", "if", "include", "jump", "label", "log", "next", "partition", "print",
     "quit", "shell", "variable",
 })
-
-_BLANK = " \t\n\v\f\r"  # C's isspace
 
 
 class Backend(Protocol):
@@ -86,94 +81,7 @@ class Backend(Protocol):
         """``shell mkdir NAMES``: make each folder (a failure is ignored, as LIGGGHTS does)."""
 
 
-# ----------------------------------------------------------------------------- lines
-def logical_lines(text: str) -> list[tuple[int, str]]:
-    """The lines ``Input::file`` hands to ``parse()``, each with its first physical line.
-
-    ``fgets`` + ``strlen``: a NUL ends the visible part of a physical line and the next
-    physical line is read onto it. A line whose last non-blank character is ``&`` is joined
-    with the next (the ``&`` dropped, nothing inserted); trailing blanks are removed, except
-    on a last line without newline, which LIGGGHTS hands over as it is.
-    """
-    physical = text.split("\n")
-    ended = [True] * (len(physical) - 1) + [False]
-    if physical[-1] == "":
-        physical.pop()
-        ended.pop()
-    out: list[tuple[int, str]] = []
-    buf, start, k = "", 0, 0
-    while k < len(physical):
-        raw, has_newline = physical[k], ended[k]
-        if not buf:
-            start = k + 1
-        k += 1
-        nul = raw.find("\0")
-        if nul >= 0:  # fgets read the whole line, strlen sees up to the NUL: read on
-            buf += raw[:nul]
-            if k < len(physical):
-                continue
-            out.append((start, buf))
-            break
-        if not has_newline:
-            out.append((start, buf + raw))
-            break
-        line = (buf + raw).rstrip(_BLANK)
-        if line.endswith("&"):
-            buf = line[:-1]
-            if k < len(physical):
-                continue
-            out.append((start, buf))
-            break
-        out.append((start, line))
-        buf = ""
-    return out
-
-
-def strip_comment(line: str) -> str:
-    """The line up to a ``#`` outside quotes (``Input::parse``' quote tracking)."""
-    quote = ""
-    for i, c in enumerate(line):
-        if c == "#" and not quote:
-            return line[:i]
-        if c == quote:
-            quote = ""
-        elif c in "\"'":
-            quote = c
-    return line
-
-
-def split_words(line: str) -> list[str]:
-    """Words as ``Input::nextword`` finds them, quotes removed.
-
-    Raises
-    ------
-    ValueError
-        ``Unbalanced quotes in input line`` or ``Input line quote not followed by
-        whitespace`` (LIGGGHTS' texts).
-    """
-    words: list[str] = []
-    i, n = 0, len(line)
-    while True:
-        while i < n and line[i] in _BLANK:
-            i += 1
-        if i == n:
-            return words
-        if line[i] in "\"'":
-            close = line.find(line[i], i + 1)
-            if close < 0:
-                raise ValueError("Unbalanced quotes in input line")
-            if close + 1 < n and line[close + 1] not in _BLANK:
-                raise ValueError("Input line quote not followed by whitespace")
-            words.append(line[i + 1:close])
-            i = close + 1
-            continue
-        j = i
-        while j < n and line[j] not in _BLANK:
-            j += 1
-        words.append(line[i:j])
-        i = j
-
-
+# ----------------------------------------------------------------------------- $
 def substitute(text: str, lookup: Callable[[str], str],
                immediate: Callable[[str], str]) -> str:
     """``$x``, ``${name}`` and ``$(expr)`` outside quotes replaced, as ``Input::substitute``.
@@ -249,7 +157,7 @@ def evaluate_boolean(text: str) -> float:
     s, i, args, ops, expect = text, 0, [], [], "arg"
     while True:
         c = s[i] if i < len(s) else "\0"
-        if c in _BLANK and c != "\0":
+        if c in BLANK and c != "\0":
             i += 1
             continue
         if c == "(":
@@ -277,7 +185,7 @@ def evaluate_boolean(text: str) -> float:
                     j += 1
                 while j < len(s) and s[j].isdigit():
                     j += 1
-            args.append(_c_atof(s[i:j]))
+            args.append(c_atof(s[i:j]))
             if len(args) > _BOOL_MAXLEVEL:
                 raise CannotTell("an if condition deeper than LIGGGHTS' four-level stack")
             i = j
@@ -332,12 +240,6 @@ def _reduce_boolean(op: str, args: list[float]) -> None:
     result = {"==": a == b, "!=": a != b, "<": a < b, "<=": a <= b, ">": a > b, ">=": a >= b,
               "&&": a != 0.0 and b != 0.0, "||": a != 0.0 or b != 0.0}[op]
     args.append(1.0 if result else 0.0)
-
-
-def _c_atof(word: str) -> float:
-    """C's ``atof`` of a token made of digits, ``.``, ``-`` and an exponent (0.0 if none)."""
-    match = re.match(r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?", word)
-    return float(match.group()) if match else 0.0
 
 
 # ----------------------------------------------------------------------------- front end
@@ -437,7 +339,7 @@ class Frontend:
         if self.commands > MAX_COMMANDS:
             raise CannotTell(f"{path}:{line}: more than {MAX_COMMANDS} commands executed "
                              "(an endless loop?); epsd3 stops following the script here")
-        self.execute(Command(words[0], tuple(words[1:]), line, stripped.strip(_BLANK), path))
+        self.execute(Command(words[0], tuple(words[1:]), line, stripped.strip(BLANK), path))
 
     def execute(self, cmd: Command) -> None:
         """Run one substituted command: a control command here, any other in the backend."""

@@ -22,11 +22,10 @@ from collections.abc import Callable
 from typing import NamedTuple
 
 from epsd3.errors import LiggghtsRefusal, ParseError
-from epsd3.liggghts.deck import _SETTINGS as _SUBMODEL_SETTINGS
+from epsd3.lexer import Command, liggghts_float
 from epsd3.liggghts.deck import (
-    Command,
+    SUBMODEL_SETTINGS,
     ContactModel,
-    liggghts_float,
     parse_contact_model,
     parse_pair_style,
     parse_wall_gran,
@@ -1236,7 +1235,7 @@ def _pair_gran(cmd: Command, world: _World) -> bool:
 
 def _tabulated(model: ContactModel) -> bool:
     """Every sub-model's settings are known to :func:`parse_pair_style`."""
-    return all(sub in _SUBMODEL_SETTINGS for sub in model.submodels)
+    return all(sub in SUBMODEL_SETTINGS for sub in model.submodels)
 
 
 def _type_word(cmd: Command, word: str) -> None:

@@ -76,24 +76,23 @@ from epsd3.dem.particles import Particles, mass_from_density
 from epsd3.dem.simulation import Simulation
 from epsd3.dem.walls import PlaneWall
 from epsd3.errors import CannotTell, Epsd3Error, InputError, ParseError, UnsupportedError
-from epsd3.liggghts import grammar
-from epsd3.liggghts.deck import (
+from epsd3.lexer import (
     MAX_ATOM_TYPES,
     MAX_ATOMS,
     Command,
     c_atoi,
     decode_script,
-    parse_pair_style,
-    parse_property_fix,
     parse_script,
-    parse_wall_gran,
     read_script_bytes,
     type_bounds,
 )
+from epsd3.liggghts import grammar
 from epsd3.liggghts.deck import ContactModel as ParsedModel
+from epsd3.liggghts.deck import parse_pair_style, parse_wall_gran
 from epsd3.liggghts.dump import CUSTOM_KEYWORDS, Dump, parse_format_word, resolve
 from epsd3.liggghts.frontend import Frontend
 from epsd3.liggghts.variables import Variables
+from epsd3.material.liggghts_text import parse_property_fix
 from epsd3.material.properties import PropertyRegistry
 from epsd3.progress import ProgressBar
 
@@ -432,7 +431,7 @@ class ScriptRunner:
 
     Examples
     --------
-    >>> from epsd3.liggghts.deck import parse_script
+    >>> from epsd3.lexer import parse_script
     >>> runner = ScriptRunner(".", log=io.StringIO())  # doctest: +SKIP
     >>> for cmd in parse_script(text): runner.execute(cmd)  # doctest: +SKIP
     """
@@ -512,7 +511,7 @@ class ScriptRunner:
         return self
 
     def execute(self, cmd: Command) -> None:
-        """Run one command as read by :func:`~epsd3.liggghts.deck.parse_script`.
+        """Run one command as read by :func:`~epsd3.lexer.parse_script`.
 
         ``$`` variables are substituted first; control commands (``variable``, ``if``,
         ``include``...) go to :attr:`frontend`. Scripts with loops and jumps need

@@ -32,7 +32,6 @@ LIGGGHTS, which :meth:`PropertyRegistry.issues` reports.
 
 from __future__ import annotations
 
-import errno
 import math
 import os
 import re
@@ -49,7 +48,7 @@ from epsd3.errors import (
     LiggghtsCompatibilityWarning,
     MissingPropertyError,
     PropertyError,
-    ScriptNotFoundError,
+    ScriptFileError,
 )
 
 __all__ = [
@@ -1259,7 +1258,7 @@ class PropertyRegistry:
         PropertyError
             With ``liggghts_names``, if rollingStiffness and coeffRollingStiffness differ.
         """
-        from epsd3.liggghts.deck import registry_to_text
+        from epsd3.material.liggghts_text import registry_to_text
 
         return registry_to_text(self, liggghts_names=liggghts_names)
 
@@ -1287,21 +1286,22 @@ class PropertyRegistry:
 
         Raises
         ------
-        ScriptNotFoundError
+        ScriptFileError
             For a path (or a ``str`` that looks like one, see ``source``) naming no file.
         ParseError
             Malformed lines, or no way to know the number of atom types.
         PropertyError
             A property LIGGGHTS (or epsd3) refuses at construction.
         """
-        from epsd3.liggghts.deck import registry_from_script
+        from epsd3.material.liggghts_text import registry_from_script
 
         if (isinstance(source, os.PathLike) or _looks_like_path(source)) \
                 and not os.path.exists(source):
-            raise ScriptNotFoundError(
-                errno.ENOENT, "no such file (PropertyRegistry.from_liggghts reads a str "
-                "without a newline that looks like a path as a path; give script text with a "
-                "newline)", os.fspath(source))
+            name = os.fspath(source)
+            raise ScriptFileError(
+                f"Cannot open input script {name}: no such file (PropertyRegistry.from_liggghts "
+                "reads a str without a newline that looks like a path as a path; give script "
+                "text with a newline)", filename=name)
         return registry_from_script(source)
 
 
