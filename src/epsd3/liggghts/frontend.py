@@ -39,7 +39,9 @@ from epsd3.lexer import (
     split_words,
     strip_comment,
 )
-from epsd3.liggghts.variables import FormulaError, VariableContext, Variables
+from epsd3.liggghts.formula import FormulaError
+from epsd3.liggghts.formula_tree import VariableContext
+from epsd3.liggghts.variables import Variables
 
 __all__ = [
     "CONTROL_COMMANDS",
