@@ -75,6 +75,7 @@ class _Level:
     deepest: int = 0
 
     def push(self, kind: str) -> None:
+        """Count one more pending operand (``kind`` "arg") or operator."""
         if kind == "arg":
             self.args += 1
         else:
@@ -110,6 +111,7 @@ class _Frame:
         self.i = self.start
 
     def push_arg(self, node: Node, after: int) -> None:
+        """Push operand ``node`` and go on after it, at ``after``, expecting an operator."""
         self.args.append(node)
         self.depth.push("arg")
         self.i, self.expect_arg = after, False
@@ -159,6 +161,7 @@ class Parser:
         self.scan()
 
     def fail(self, reason: str, position: int, hint: str | None = None) -> EvalError:
+        """The error to raise for ``reason`` at ``position``."""
         return EvalError(reason, position, hint)
 
     def scan(self) -> None:
@@ -211,6 +214,7 @@ class Parser:
             parent.push_arg(self.call(then), then.close + 1)
 
     def finish(self, frame: _Frame) -> Node:
+        """The one node a finished level leaves (its stack depths noted for the warning)."""
         self.deepest = max(self.deepest, frame.depth.deepest)
         if len(frame.args) != 1:  # cannot happen: every binary operator follows an operand
             raise self.fail(_SYNTAX, frame.start)
@@ -372,6 +376,7 @@ class Parser:
         return Node(self.keyword(word, i)), j
 
     def reference(self, word: str, i: int, j: int, end: int) -> tuple[Node, int]:
+        """``c_ID``, ``f_ID`` (up to two ``[i]``) or ``v_name`` (one ``[ID]``) at ``i``."""
         kind, name = word[0], word[2:]
         if not name:
             raise self.fail({"c": "Invalid compute ID in variable formula",
@@ -424,9 +429,11 @@ class Parser:
 
     # leaves ------------------------------------------------------------------------------
     def keyword(self, word: str, pos: int) -> Leaf:
+        """The leaf of thermo keyword ``word``."""
         return lambda ctx, care: read_keyword(ctx, word, pos)
 
     def atom_value(self, attribute: str, atom_id: int, pos: int) -> Leaf:
+        """The leaf of ``attribute[atom_id]``."""
         def atom_value(ctx: VariableContext, care: np.ndarray | None) -> Value:
             try:
                 return float(ctx.atom_value(attribute, atom_id))
@@ -439,10 +446,12 @@ class Parser:
         return atom_value
 
     def atom_vector(self, attribute: str, pos: int) -> Leaf:
+        """The leaf of per-atom vector ``attribute`` (atom-style formulas)."""
         return lambda ctx, care: read_atom_vector(ctx, attribute, pos)
 
     def producer(self, kind: str, name: str, index: int | tuple[int, int] | None,
                  pos: int) -> Leaf:
+        """The leaf of ``c_ID`` (``kind`` "c") or ``f_ID`` (``kind`` "f") with its index."""
         what = "compute" if kind == "c" else "fix"
         atom = self.atom
 
@@ -460,6 +469,7 @@ class Parser:
         return producer
 
     def variable(self, name: str, index: int | None, pos: int) -> Leaf:
+        """The leaf of ``v_name`` or ``v_name[index]``."""
         atom = self.atom
 
         def variable(ctx: VariableContext, care: np.ndarray | None) -> Value:
