@@ -43,6 +43,12 @@ nav:
           - epsd3.laws.tangential: api/laws.tangential.md
       - "Layer 2: material tables":
           - epsd3.material.properties: api/material.properties.md
+          - epsd3.material.table: api/material.table.md
+          - epsd3.material.requirements: api/material.requirements.md
+          - epsd3.material.mixing: api/material.mixing.md
+          - epsd3.material.checks: api/material.checks.md
+          - epsd3.material.issue: api/material.issue.md
+          - epsd3.material.suggest: api/material.suggest.md
           - epsd3.material.liggghts_text: api/material.liggghts_text.md
       - "Layer 3: the DEM stepper":
           - epsd3.dem.checkpoint: api/dem.checkpoint.md

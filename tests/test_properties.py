@@ -23,7 +23,8 @@ from epsd3.errors import (
     PropertyError,
 )
 from epsd3.errors import ScriptFileError as ScriptNotFoundError
-from epsd3.material.properties import MODEL_PROPERTIES, PropertyRegistry
+from epsd3.material.properties import PropertyRegistry
+from epsd3.material.requirements import MODEL_PROPERTIES
 
 REFERENCE = Path(__file__).parent / "data" / "reference_scripts"
 HERTZ_EPSD3 = ("hertz", "history", "epsd3")

@@ -41,7 +41,9 @@ from epsd3.liggghts.deck import ContactModel, WallGran, parse_pair_style, parse_
 from epsd3.liggghts.frontend import Frontend
 from epsd3.liggghts.script import ScriptRunner
 from epsd3.material.liggghts_text import parse_property_fix
-from epsd3.material.properties import MODEL_PROPERTIES, UNIT_STYLES, PropertyIssue, PropertyRegistry
+from epsd3.material.issue import PropertyIssue
+from epsd3.material.properties import UNIT_STYLES, PropertyRegistry
+from epsd3.material.requirements import MODEL_PROPERTIES
 
 if TYPE_CHECKING:
     from epsd3.dem.stability import TimestepAdvice

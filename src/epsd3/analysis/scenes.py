@@ -51,7 +51,8 @@ from epsd3.dem.simulation import Simulation, Trajectory
 from epsd3.dem.walls import PlaneWall
 from epsd3.errors import InputError
 from epsd3.laws.normal import hooke
-from epsd3.material.properties import LIGGGHTS_ROLLING_STIFFNESS, PropertyRegistry
+from epsd3.material.properties import PropertyRegistry
+from epsd3.material.requirements import LIGGGHTS_ROLLING_STIFFNESS
 
 __all__ = [
     "BedStatistics",

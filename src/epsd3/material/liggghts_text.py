@@ -28,7 +28,9 @@ from epsd3.lexer import (
     parse_script,
     read_script_bytes,
 )
-from epsd3.material.properties import LIGGGHTS_ROLLING_STIFFNESS, STYLES, PropertyRegistry
+from epsd3.material.properties import PropertyRegistry
+from epsd3.material.requirements import LIGGGHTS_ROLLING_STIFFNESS
+from epsd3.material.table import STYLES
 
 __all__ = ["PropertyFix", "parse_property_fix", "registry_from_script", "registry_to_text"]
 
