@@ -243,8 +243,11 @@ def recorded() -> dict:
 
 
 def runner_texts() -> set[str]:
-    """The constant texts of ``cmd.error("...")`` in ``src/epsd3/liggghts/script.py``."""
-    source = (Path(__file__).parents[1] / "src" / "epsd3" / "liggghts" / "script.py").read_text()
+    """The constant texts of ``cmd.error("...")`` in the runner: ``src/epsd3/liggghts/script.py``
+    and its command modules ``src/epsd3/liggghts/commands/*.py``."""
+    folder = Path(__file__).parents[1] / "src" / "epsd3" / "liggghts"
+    source = "".join(path.read_text() for path in [folder / "script.py",
+                                                   *sorted(folder.glob("commands/*.py"))])
     return set(re.findall(r'cmd\.error\("([^"{}]*)"\)', source))
 
 

@@ -1,0 +1,200 @@
+"""Dumps: ``dump custom``, ``dump local``, ``dump_modify`` and ``undump``, and their values.
+
+Mirrors LIGGGHTS 3.8.0's ``src/dump_custom.cpp`` (per-atom columns of atom style granular,
+``c_ID`` of ``compute contact/atom`` and atom-style ``v_name``) and ``src/dump_local.cpp``
+(``index`` and ``c_ID[N]`` of ``compute pair/gran/local``), as ``Output::add_dump`` and
+``Output::modify_dump`` (``src/output.cpp``) take them. The files themselves, their layout,
+``dump_modify`` keywords and formats are :class:`epsd3.liggghts.dump.Dump`'s; this module
+supplies the column values at a step. :mod:`epsd3.liggghts.commands.run` decides the steps.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from epsd3.errors import ParseError
+from epsd3.lexer import Command
+from epsd3.liggghts.commands import computes
+from epsd3.liggghts.commands.common import REF, SUBSET, Handler, id_group_style
+from epsd3.liggghts.dump import CUSTOM_KEYWORDS, Dump, resolve
+
+if TYPE_CHECKING:
+    from epsd3.liggghts.script import ScriptRunner
+
+
+def dump(runner: ScriptRunner, cmd: Command) -> None:
+    """``dump ID group custom|local N FILE columns``."""
+    args = cmd.args
+    if len(args) < 5:
+        raise cmd.error("Illegal dump command")
+    did, group, style = id_group_style(runner, cmd, "Dump")
+    if did in runner.dumps:
+        raise cmd.error("Reuse of dump ID")
+    if style not in ("custom", "local"):
+        raise cmd.unsupported(f"dump style {style} is {SUBSET} (use custom or local)")
+    every = cmd.to_int(args[3])
+    if every <= 0:
+        raise cmd.error("Illegal dump command: N must be > 0")
+    fname = args[4]
+    if "%" in fname or fname.endswith((".gz", ".bin")):
+        raise cmd.unsupported(f"dump file {fname!r}: per-processor, gzipped and binary dumps "
+                              f"are {SUBSET}")
+    columns = args[5:]
+    if not columns:
+        raise cmd.error(f"No dump {style} arguments specified")
+    ints = []
+    for w in columns:
+        if style == "custom":
+            ints.append(_custom_column(runner, cmd, w))
+        else:
+            ints.append(_local_column(runner, cmd, w))
+    runner.dumps[did] = Dump(did, group, style, every, fname, resolve(runner.folder, fname),
+                             tuple(columns), tuple(ints))
+
+
+def _custom_column(runner: ScriptRunner, cmd: Command, w: str) -> bool:
+    """Check a ``dump custom`` column; whether it is written as an integer."""
+    if w in CUSTOM_KEYWORDS:
+        return CUSTOM_KEYWORDS[w]
+    m = REF.match(w)
+    if m is None:
+        raise cmd.unsupported(f"dump custom attribute {w!r} is {SUBSET} or invalid")
+    kind, ref, idx = m.groups()
+    if kind == "c":
+        comp = runner.computes.get(ref)
+        if comp is None:
+            raise cmd.error("Could not find dump custom compute ID")
+        if comp.style != "contact/atom" or idx is not None:
+            raise cmd.unsupported("Dump custom compute does not compute per-atom info "
+                                  "(epsd3: compute contact/atom)")
+    elif kind == "v":
+        if ref not in runner.variables:
+            raise cmd.error("Could not find dump custom variable name")
+        if runner.variables.style(ref) != "atom":
+            raise cmd.error("Dump custom variable is not atom-style variable")
+    else:
+        raise cmd.unsupported("dump custom of fix values is " + SUBSET)
+    return False
+
+
+def _local_column(runner: ScriptRunner, cmd: Command, w: str) -> bool:
+    """Check a ``dump local`` column; whether it is written as an integer."""
+    if w == "index":
+        return True
+    m = REF.match(w)
+    if m is None or m.group(1) != "c":
+        raise cmd.unsupported(f"Invalid attribute in dump local command: {w!r} ({SUBSET} "
+                              "unless index or c_ID[N] of compute pair/gran/local)")
+    comp = runner.computes.get(m.group(2))
+    if comp is None:
+        raise cmd.error("Could not find dump local compute ID")
+    if comp.style != "pair/gran/local":
+        raise cmd.error("Dump local compute does not compute local info")
+    if m.group(3) is None:
+        raise cmd.error("Dump local compute does not calculate local vector")
+    hw = runner.pair_model.history_width if runner.pair_model is not None else 6
+    ncol = computes.pair_local_columns(comp.data["keys"], hw)
+    if not 1 <= int(m.group(3)) <= ncol:
+        raise cmd.error("Dump local compute vector is accessed out-of-range")
+    return False
+
+
+def dump_modify(runner: ScriptRunner, cmd: Command) -> None:
+    """``dump_modify ID keywords`` (:meth:`epsd3.liggghts.dump.Dump.modify`)."""
+    if len(cmd.args) < 2:
+        raise cmd.error("Illegal dump_modify command")
+    dump = runner.dumps.get(cmd.args[0])
+    if dump is None:
+        raise cmd.error("Could not find dump_modify ID")
+    dump.modify(cmd, cmd.args[1:])
+    if dump.every_variable is not None:
+        name = dump.every_variable
+        if name not in runner.variables or runner.variables.style(name) != "equal":
+            raise cmd.error("Variable name for dump every does not exist or is not "
+                            "equal-style")
+
+
+def undump(runner: ScriptRunner, cmd: Command) -> None:
+    """``undump ID``: close the file (it stays in the result's files)."""
+    if len(cmd.args) != 1 or cmd.args[0] not in runner.dumps:
+        raise cmd.error("Could not find undump ID")
+    dump = runner.dumps.pop(cmd.args[0])
+    dump.close()
+    runner.files += [f for f in dump.written if f not in runner.files]
+
+
+def _dump_values(runner: ScriptRunner, dump: Dump) -> tuple[list[np.ndarray], np.ndarray | None]:
+    """The column values of ``dump`` now, and the atom IDs of its rows (None for local)."""
+    p = runner.p
+    if dump.style == "local":
+        rows: dict[str, np.ndarray] = {}
+        cols = []
+        n_rows = None
+        for w in dump.columns:
+            if w == "index":
+                cols.append(None)
+                continue
+            m = REF.match(w)
+            assert m is not None
+            cid = m.group(2)
+            if cid not in rows:
+                comp = runner.computes.get(cid)
+                if comp is None:
+                    raise ParseError(f"Could not find dump local compute ID {cid}")
+                rows[cid] = computes.pair_local(runner, comp)
+            table = rows[cid]
+            n_rows = table.shape[0]
+            cols.append(table[:, int(m.group(3)) - 1])
+        n = n_rows or 0
+        return [np.arange(1, n + 1) if c is None else c for c in cols], None
+    sel = np.flatnonzero(runner.groups[dump.group])
+    assert runner.box_lo is not None and runner.box_hi is not None
+    prd = runner.box_hi - runner.box_lo
+    out = []
+    for w in dump.columns:
+        if w in ("id", "type", "mass", "density", "radius", "x", "y", "z", "vx", "vy",
+                 "vz", "fx", "fy", "fz", "omegax", "omegay", "omegaz", "tqx", "tqy", "tqz"):
+            out.append(runner.atom_vector(w)[sel])
+        elif w == "diameter":
+            out.append(2.0 * p.radius[sel])
+        elif w in ("xu", "yu", "zu"):
+            out.append(runner.atom_vector(w[0])[sel])
+        elif w in ("xs", "ys", "zs", "xsu", "ysu", "zsu"):
+            d = "xyz".index(w[0])
+            out.append((p.x[d, sel] - runner.box_lo[d]) / prd[d])
+        elif w in ("ix", "iy", "iz"):
+            out.append(np.zeros(sel.size, np.int64))
+        else:
+            m = REF.match(w)
+            assert m is not None
+            if m.group(1) == "c":
+                out.append(np.asarray(computes.value(runner, runner.computes[m.group(2)], None))[
+                    sel])
+            else:
+                out.append(np.asarray(runner.variables.evaluate(m.group(2), runner))[sel])
+    return out, p.id[sel]
+
+
+def write(runner: ScriptRunner, dump: Dump, step: int) -> None:
+    """Write one snapshot of ``dump`` at ``step`` (in a dry run: only compute its values)."""
+    assert runner.box_lo is not None and runner.box_hi is not None
+    values, ids = _dump_values(runner, dump)
+    if runner.dry_run:
+        return
+    dump.write(step, runner.boundary, runner.box_lo, runner.box_hi, values, ids)
+
+
+def next_step(runner: ScriptRunner, dump: Dump, step: int) -> int:
+    """The next output step of a ``dump_modify every v_name`` dump."""
+    assert dump.every_variable is not None
+    value = runner.variables.evaluate(dump.every_variable, runner)
+    nxt = int(value)  # static_cast<bigint>
+    if nxt <= step:
+        raise ParseError(f"Dump every variable returned a bad timestep ({nxt} at step "
+                         f"{step}, dump {dump.dump_id})")
+    return nxt
+
+
+COMMANDS: dict[str, Handler] = {"dump": dump, "dump_modify": dump_modify, "undump": undump}

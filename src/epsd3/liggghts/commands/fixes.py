@@ -1,0 +1,346 @@
+"""Fixes: ``fix`` and ``unfix``, one row of :data:`FIX_STYLES` per fix style.
+
+Mirrors LIGGGHTS 3.8.0's ``Modify::add_fix`` / ``Modify::delete_fix`` (``src/modify.cpp``: a
+fix ID given again replaces the fix, with the same style) and the constructors of the styles
+epsd3 runs: ``property/global`` (``src/fix_property_global.cpp``), ``gravity``
+(``src/fix_gravity.cpp``, ``MAG vector X Y Z``), ``wall/gran`` (``src/fix_wall_gran.cpp``,
+``primitive type T xplane|yplane|zplane P [shear D V]``), ``addforce``
+(``src/fix_addforce.cpp``, constants or equal-/atom-style ``v_name``), ``nve/sphere`` and
+``enforce2d``.
+
+A style is a :class:`FixStyle`: ``define`` checks the words at ``fix`` and keeps what the run
+needs in the record's ``data``; ``build`` makes the record's part of the stepper at each
+``run`` (:class:`StepperParts`: an :mod:`epsd3.dem.fixes` fix, a wall of
+:mod:`epsd3.dem.walls`, or the integrated atoms). A wall/gran primitive is a row of
+:data:`WALL_PRIMITIVES`: a new wall shape is one class in :mod:`epsd3.dem.walls` and one row
+there.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from epsd3.dem.fixes import AddForce, Enforce2D, Fix, Gravity
+from epsd3.dem.walls import PlaneWall, Wall
+from epsd3.lexer import Command
+from epsd3.liggghts.commands.common import (
+    RANDOM,
+    SUBSET,
+    Handler,
+    find_style,
+    id_group_style,
+)
+from epsd3.liggghts.commands.contact import contact_model
+from epsd3.liggghts.deck import WallGran, parse_wall_gran
+from epsd3.material.liggghts_text import parse_property_fix
+
+if TYPE_CHECKING:
+    from epsd3.dem.simulation import Simulation
+    from epsd3.liggghts.script import ScriptRunner
+
+
+@dataclass
+class FixRecord:
+    """A fix as the script defined it: ``fix ID group style words``, and what ``define`` kept."""
+
+    fix_id: str
+    group: str
+    style: str
+    cmd: Command
+    data: dict = field(default_factory=dict)
+
+
+@dataclass
+class StepperParts:
+    """What the fixes give the stepper of one run.
+
+    Attributes
+    ----------
+    fixes : list
+        The :class:`~epsd3.dem.fixes.Fix` objects (walls included), in the order of the fixes.
+    integrate : numpy.ndarray of int
+        The atoms ``fix nve/sphere`` integrates.
+    walls : dict of str to Wall
+        The walls by fix ID (their contact history is kept across runs).
+    """
+
+    fixes: list[Fix] = field(default_factory=list)
+    integrate: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
+    walls: dict[str, Wall] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class FixStyle:
+    """What the runner does with one fix style.
+
+    Attributes
+    ----------
+    define : callable
+        ``define(runner, rec, words)`` at ``fix``: check ``words`` (those after the style)
+        and keep in ``rec.data`` what ``build`` needs.
+    build : callable or None
+        ``build(runner, rec, parts)`` at ``run``: add the fix's part to ``parts``. None
+        for a fix whose effect is all at ``fix`` (``property/global``).
+    remove : callable or None
+        ``remove(runner, rec)`` when the fix is deleted or replaced.
+    """
+
+    define: Callable[[ScriptRunner, FixRecord, Sequence[str]], None]
+    build: Callable[[ScriptRunner, FixRecord, StepperParts], None] | None = None
+    remove: Callable[[ScriptRunner, FixRecord], None] | None = None
+
+
+def _group_indices(runner: ScriptRunner, rec: FixRecord) -> tuple[np.ndarray, tuple | None]:
+    """The atoms of the fix's group: their indices, and the same as a tuple (None for all)."""
+    mask = runner.groups[rec.group]
+    idx = np.flatnonzero(mask)
+    return idx, None if mask.all() else tuple(idx.tolist())
+
+
+# ----------------------------------------------------------------------------- property/global
+def _define_property(runner: ScriptRunner, rec: FixRecord, words: Sequence[str]) -> None:
+    assert runner.registry is not None
+    pf = parse_property_fix(rec.cmd)
+    old = runner.fixes.get(rec.fix_id)
+    if old is not None:
+        _remove_property(runner, old)
+    runner.registry.set(pf.name, pf.style, pf.values, n_cols=pf.n_cols, fix_id=rec.fix_id,
+                        line=rec.cmd.line)
+    rec.data["name"] = pf.name
+
+
+def _remove_property(runner: ScriptRunner, rec: FixRecord) -> None:
+    if runner.registry is not None and rec.data["name"] in runner.registry:
+        runner.registry.remove(rec.data["name"])
+
+
+# ----------------------------------------------------------------------------- gravity
+def _define_gravity(runner: ScriptRunner, rec: FixRecord, words: Sequence[str]) -> None:
+    cmd = rec.cmd
+    if len(words) != 5 or words[1] != "vector":
+        raise cmd.unsupported("fix gravity is supported as 'fix ID group gravity MAG "
+                              "vector X Y Z' (other styles and variables are " + SUBSET + ")")
+    if words[0].startswith("v_"):
+        raise cmd.unsupported("fix gravity with a variable magnitude is " + SUBSET)
+    rec.data["mag"] = cmd.to_float(words[0])
+    rec.data["dir"] = tuple(cmd.to_float(w) for w in words[2:5])
+
+
+def _build_gravity(runner: ScriptRunner, rec: FixRecord, parts: StepperParts) -> None:
+    _, group = _group_indices(runner, rec)
+    parts.fixes.append(Gravity.liggghts(rec.data["mag"], rec.data["dir"], group))
+
+
+# ----------------------------------------------------------------------------- wall/gran
+def plane_wall(wall: WallGran) -> Wall:
+    """``primitive type T xplane|yplane|zplane OFFSET [shear D V]``: a
+    :class:`~epsd3.dem.walls.PlaneWall`."""
+    shear = None
+    if wall.shear is not None:
+        shear = ("xyz".index(wall.shear[0]), wall.shear[1])
+    return PlaneWall(wall.primitive, wall.primitive_args[0], wall.wall_type, shear)
+
+
+#: ``fix wall/gran`` primitive keyword -> the wall it makes from the parsed fix.
+WALL_PRIMITIVES: dict[str, Callable[[WallGran], Wall]] = {
+    "xplane": plane_wall,
+    "yplane": plane_wall,
+    "zplane": plane_wall,
+}
+
+
+def _define_wall(runner: ScriptRunner, rec: FixRecord, words: Sequence[str]) -> None:
+    cmd = rec.cmd
+    wall = parse_wall_gran(cmd, runner.ntypes)
+    if wall.primitive not in WALL_PRIMITIVES:
+        what = wall.primitive or "mesh"
+        *first, last = WALL_PRIMITIVES
+        raise cmd.unsupported(f"fix wall/gran {what} walls are {SUBSET} (use primitive "
+                              f"{', '.join(first)} or {last})")
+    extra = [w for w in words if w in ("store_force", "store_force_contact",
+                                       "track_energy", "temperature", "contact_area")]
+    if extra:
+        raise cmd.unsupported(f"fix wall/gran keyword {extra[0]!r} is {SUBSET}")
+    rec.data["wall"] = wall
+    rec.data["model"] = contact_model(cmd, wall.model)
+
+
+def _build_wall(runner: ScriptRunner, rec: FixRecord, parts: StepperParts) -> None:
+    wall = rec.data["wall"]
+    if rec.data["model"] != runner.pair_model:
+        raise rec.cmd.unsupported(f"fix {rec.fix_id}: the wall's contact model differs from "
+                                  "pair_style gran's; epsd3's stepper uses one model for "
+                                  "pairs and walls (torsionTorque etc. must match)")
+    if not runner.groups[rec.group].all():
+        raise rec.cmd.unsupported(f"fix {rec.fix_id}: a wall/gran on a group other than all "
+                                  "is " + SUBSET)
+    made = WALL_PRIMITIVES[wall.primitive](wall)
+    parts.walls[rec.fix_id] = made
+    parts.fixes.append(made)
+
+
+# ----------------------------------------------------------------------------- addforce
+class VariableForce:
+    """``fix addforce`` with variables: a callable for :class:`~epsd3.dem.fixes.AddForce`.
+
+    Atoms outside the group get ``-0.0`` added, IEEE's exact additive identity, so their
+    forces keep every bit (also the sign of a zero) as in LIGGGHTS, which does not touch them.
+
+    Parameters
+    ----------
+    runner : ScriptRunner
+        Whose variables are evaluated.
+    index : numpy.ndarray of int
+        The atoms of the fix's group.
+    n : int
+        Number of atoms.
+    parts : sequence of (kind, value)
+        Per component: ``("const", F)`` in N, ``("equal", name)`` or ``("atom", name)``.
+    """
+
+    def __init__(self, runner: ScriptRunner, index: np.ndarray, n: int,
+                 parts: Sequence[tuple[str, float | str]]) -> None:
+        self.runner, self.index, self.parts = runner, index, tuple(parts)
+        self.buf = np.full((3, n), -0.0)
+        for k, (kind, value) in enumerate(self.parts):
+            if kind == "const":
+                self.buf[k, index] = value
+
+    def __call__(self, sim: Simulation) -> np.ndarray:
+        """The force (3, n) in N at the current state."""
+        runner, buf, index = self.runner, self.buf, self.index
+        with runner.variables.memoized():  # the state is fixed during post_force
+            for k, (kind, name) in enumerate(self.parts):
+                if kind == "equal":
+                    buf[k, index] = runner.variables.evaluate(str(name), runner)
+                elif kind == "atom":
+                    buf[k, index] = np.asarray(runner.variables.evaluate(str(name), runner))[
+                        index]
+        return buf
+
+
+def _define_addforce(runner: ScriptRunner, rec: FixRecord, words: Sequence[str]) -> None:
+    cmd = rec.cmd
+    if len(words) < 3:
+        raise cmd.error("Illegal fix addforce command")
+    if len(words) > 3:
+        raise cmd.unsupported(f"fix addforce keyword {words[3]!r} is {SUBSET}")
+    parts: list[tuple[str, float | str]] = []
+    for w in words[:3]:
+        if w.startswith("v_"):
+            parts.append(("var", w[2:]))
+        else:
+            parts.append(("const", cmd.to_float(w)))
+    rec.data["parts"] = parts
+
+
+def _build_addforce(runner: ScriptRunner, rec: FixRecord, parts: StepperParts) -> None:
+    components = []
+    for kind, value in rec.data["parts"]:
+        if kind == "var":
+            name = str(value)
+            if name not in runner.variables:
+                raise rec.cmd.error(f"Variable name {name} for fix addforce does not exist")
+            style = runner.variables.style(name)
+            if style not in ("equal", "atom"):
+                raise rec.cmd.error(f"Variable {name} for fix addforce is invalid style")
+            components.append((style, name))
+        else:
+            components.append((kind, value))
+    idx, group = _group_indices(runner, rec)
+    if all(k == "const" for k, _ in components):
+        parts.fixes.append(AddForce(tuple(float(v) for _, v in components), group))
+    else:
+        parts.fixes.append(AddForce(VariableForce(runner, idx, runner.p.n, components)))
+
+
+# ------------------------------------------------------------------ nve/sphere, enforce2d
+def _define_nve_sphere(runner: ScriptRunner, rec: FixRecord, words: Sequence[str]) -> None:
+    if words:
+        raise rec.cmd.unsupported(f"fix nve/sphere keyword {words[0]!r} is {SUBSET}")
+    others = [f.fix_id for f in runner.fixes.values()
+              if f.style == "nve/sphere" and f.fix_id != rec.fix_id]
+    if others:
+        raise rec.cmd.unsupported(f"a second integrator (besides fix {others[0]}) is " + SUBSET)
+
+
+def _build_nve_sphere(runner: ScriptRunner, rec: FixRecord, parts: StepperParts) -> None:
+    parts.integrate, _ = _group_indices(runner, rec)
+
+
+def _define_enforce2d(runner: ScriptRunner, rec: FixRecord, words: Sequence[str]) -> None:
+    cmd = rec.cmd
+    if words:
+        raise cmd.error("Illegal fix enforce2d command")
+    if runner.dimension != 2:
+        raise cmd.error("Cannot use fix enforce2d with 3d simulation")
+
+
+def _build_enforce2d(runner: ScriptRunner, rec: FixRecord, parts: StepperParts) -> None:
+    parts.fixes.append(Enforce2D())
+
+
+def _random(runner: ScriptRunner, rec: FixRecord, words: Sequence[str]) -> None:
+    """The insertion fixes: they draw random numbers, which epsd3 does not."""
+    raise rec.cmd.unsupported(f"fix {rec.style}: " + RANDOM)
+
+
+#: Fix style -> what the runner does with it. The insertion styles draw random numbers.
+FIX_STYLES: dict[str, FixStyle] = {
+    "property/global": FixStyle(_define_property, remove=_remove_property),
+    "gravity": FixStyle(_define_gravity, _build_gravity),
+    "wall/gran": FixStyle(_define_wall, _build_wall),
+    "addforce": FixStyle(_define_addforce, _build_addforce),
+    "nve/sphere": FixStyle(_define_nve_sphere, _build_nve_sphere),
+    "enforce2d": FixStyle(_define_enforce2d, _build_enforce2d),
+    **{style: FixStyle(_random) for style in (
+        "insert/pack", "insert/stream", "insert/rate/region", "particletemplate/sphere",
+        "particledistribution/discrete")},
+}
+
+
+# ----------------------------------------------------------------------------- commands
+def fix(runner: ScriptRunner, cmd: Command) -> None:
+    """``fix ID group style words``: define or replace a fix of :data:`FIX_STYLES`."""
+    if len(cmd.args) < 3:
+        raise cmd.error("Illegal fix command")
+    fix_id, group, style = id_group_style(runner, cmd, "Fix")
+    old = runner.fixes.get(fix_id)
+    if old is not None and old.style != style:
+        raise cmd.error("Replacing a fix, but new style != old style")
+    kind = find_style(FIX_STYLES, cmd, style)
+    rec = FixRecord(fix_id, group, style, cmd)
+    kind.define(runner, rec, cmd.args[3:])
+    if old is not None:  # a replaced wall starts without contact history
+        runner.wall_history.pop(fix_id, None)
+    runner.fixes[fix_id] = rec
+
+
+def unfix(runner: ScriptRunner, cmd: Command) -> None:
+    """``unfix ID``."""
+    if len(cmd.args) != 1:
+        raise cmd.error("Illegal unfix command")
+    rec = runner.fixes.pop(cmd.args[0], None)
+    if rec is None:
+        raise cmd.error("Could not find fix ID to delete")
+    remove = FIX_STYLES[rec.style].remove
+    if remove is not None:
+        remove(runner, rec)
+    runner.wall_history.pop(rec.fix_id, None)
+
+
+def stepper_parts(runner: ScriptRunner) -> StepperParts:
+    """The stepper's parts from every fix, in the order of the fixes (at ``run``)."""
+    parts = StepperParts()
+    for rec in runner.fixes.values():
+        build = FIX_STYLES[rec.style].build
+        if build is not None:
+            build(runner, rec, parts)
+    return parts
+
+
+COMMANDS: dict[str, Handler] = {"fix": fix, "unfix": unfix}

@@ -1,0 +1,429 @@
+"""``run N``: the run-init checks, the stepper, the run loop and its output schedule.
+
+Mirrors LIGGGHTS 3.8.0's ``src/run.cpp`` (``run N``), ``Verlet::setup`` / ``Verlet::run``
+(``src/verlet.cpp``: atoms leave a non-periodic box at a neighbor build, ``Comm::exchange``;
+``thermo_modify lost ignore|warn|error``), ``PairGran::init_style`` and
+``FixWallGran::init`` (the checks at the start of a run) and ``Output::setup`` /
+``Output::write`` (``src/output.cpp``: dumps at setup only on a multiple of their interval or
+with ``first yes``, thermo at setup, every N steps and on the last step of each run). The
+physics is :class:`~epsd3.dem.simulation.Simulation`, built from the runner's state and the
+fixes' parts (:func:`epsd3.liggghts.commands.fixes.stepper_parts`); the pair and wall
+contact histories carry over from one run to the next.
+
+In a dry run (``epsd3 check``) a run only sets up, unless it evaluates variables at its
+steps and is small (:data:`DRY_RUN_PARTICLE_STEPS`): then it is stepped for real.
+"""
+
+from __future__ import annotations
+
+import os
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from epsd3.dem.guard import Guard
+from epsd3.dem.neighbors import NeighborSettings
+from epsd3.dem.simulation import Simulation
+from epsd3.errors import CannotTell, Epsd3Error, ParseError, UnsupportedError
+from epsd3.lexer import Command, c_atoi
+from epsd3.liggghts.commands import dumps, thermo
+from epsd3.liggghts.commands.common import SUBSET, Handler
+from epsd3.liggghts.commands.fixes import stepper_parts
+from epsd3.liggghts.commands.run_settings import skin, step_size
+from epsd3.progress import ProgressBar
+
+if TYPE_CHECKING:
+    from epsd3.liggghts.script import ScriptRunner
+
+#: Most particle-steps (steps x atoms) that the dry run of ``epsd3 check`` steps for real,
+#: when a run evaluates variables at its steps; a larger such run is "cannot tell".
+DRY_RUN_PARTICLE_STEPS = 20_000
+#: Most outputs of an ``every v_name`` schedule that the dry run evaluates in one run.
+DRY_RUN_OUTPUTS = 100_000
+
+
+
+@dataclass(frozen=True)
+class ThermoBlock:
+    """The thermo output of one ``run``.
+
+    Attributes
+    ----------
+    keywords : tuple of str
+        The ``thermo_style`` words (``"step"``, ``"c_rke"``, ...).
+    header : tuple of str
+        LIGGGHTS' column names (``"Step"``, ``"rke"``, ...).
+    rows : tuple of tuple
+        One row per thermo output: ints for ``step``, ``atoms``, ``elapsed``, floats else,
+        in SI units.
+    """
+
+    keywords: tuple[str, ...]
+    header: tuple[str, ...]
+    rows: tuple[tuple[float, ...], ...]
+
+    def column(self, keyword: str) -> np.ndarray:
+        """All values of one keyword (as written in ``thermo_style``)."""
+        k = self.keywords.index(keyword)
+        return np.array([row[k] for row in self.rows])
+
+
+@dataclass(frozen=True)
+class RunSummary:
+    """One ``run N``: first step, number of steps, wall time (s), neighbor builds."""
+
+    first_step: int
+    steps: int
+    seconds: float
+    neighbor_builds: int
+
+
+
+def run(runner: ScriptRunner, cmd: Command) -> None:
+    """``run N``: check the setup, build the stepper, step N times with the outputs."""
+    if not cmd.args:
+        raise cmd.error("Illegal run command")
+    if len(cmd.args) > 1:
+        raise cmd.unsupported(f"run keyword {cmd.args[1]!r} is {SUBSET} (use plain run N)")
+    n = c_atoi(cmd.args[0])  # ATOBIGINT: "foo" is 0, "1e5" is 1
+    if not 0 <= n <= 2**31 - 1:
+        raise cmd.error("Invalid run command N value")
+    runner.need_box(cmd, "Run")
+    _run(runner, cmd, n)
+
+
+def _build(runner: ScriptRunner, cmd: Command, *, mid_run: bool = False) -> Simulation:
+    """Check the setup as LIGGGHTS does at a run, and build the stepper.
+
+    ``mid_run``: a rebuild after atoms were lost during the run, where LIGGGHTS checks
+    nothing again (the atom types left may no longer start from 1).
+    """
+    if runner.pair_model is None:
+        raise cmd.unsupported("pair_style gran is required for a run (epsd3 runs granular "
+                              "scenes only)")
+    if not runner.pair_coeff:
+        raise cmd.error("All pair coeffs are not set")
+    model = runner.pair_model
+    if model.tangential is not None and runner.newton_pair:
+        raise cmd.error("Pair granular with shear history requires newton pair off")
+    if not runner.comm_vel:
+        raise cmd.error("Pair granular requires ghost atoms store velocity: add "
+                        "`communicate single vel yes`")
+    p, n = runner.p, runner.p.n
+    bad = np.flatnonzero(~((p.radius > 0.0) & (p.mass > 0.0)))
+    if bad.size:
+        raise cmd.error(f"atom {int(p.id[bad[0]])} has radius {p.radius[bad[0]]!r} and "
+                        f"mass {p.mass[bad[0]]!r}: both must be > 0")
+    parts = stepper_parts(runner)
+    used = p.type.tolist() + [w.material_type for w in parts.walls.values()]
+    if used and min(used) != 1 and not mid_run:  # LIGGGHTS checks at the run's init only
+        raise cmd.error("Atom types must start from 1 for granular simulations")
+    assert runner.registry is not None
+    neighbor = NeighborSettings(skin=skin(runner), delay=runner.neigh["delay"],
+                                every=runner.neigh["every"], check=runner.neigh["check"],
+                                contact_distance_factor=runner.neigh["cdf"])
+    sim = Simulation(p, runner.registry, model, dt=step_size(runner), fixes=parts.fixes,
+                     integrate=parts.integrate, neighbor=neighbor, dimension=runner.dimension,
+                     precision=runner.precision)
+    old = runner.pairs
+    if old is not None and runner.pairs_generation == runner.pair_generation:
+        sim.pairs.i, sim.pairs.j, sim.pairs.history = old.i, old.j, old.history
+        sim.pairs.builds, sim.pairs.ago = old.builds, old.ago
+        if old.x_build.shape == p.x.shape:
+            sim.pairs.x_build = old.x_build
+    for fid, wall in parts.walls.items():
+        saved = runner.wall_history.get(fid)
+        if saved is not None and saved.shape[0] == model.history_width:
+            hist = sim.wall_history[id(wall)]
+            k = min(saved.shape[1], n)
+            hist[:, :k] = saved[:, :k]
+    sim.step_count = runner.step
+    runner.walls = parts.walls
+    return sim
+
+
+def _run(runner: ScriptRunner, cmd: Command, nsteps: int) -> None:
+    """Step ``nsteps`` (or set up only, in a dry run), writing thermo rows and dumps."""
+    if not runner.stale:
+        _lose_atoms(runner, _outside(runner, runner.p.x), cmd)  # Verlet::setup exchanges first
+    sim = _build(runner, cmd)
+    if runner.dry_run:
+        names = _variables_in_run(runner) if nsteps > 0 else []
+        if not names:
+            _dry_run(runner, cmd, sim, nsteps)
+            return
+        work = nsteps * max(runner.p.n, 1)
+        if runner.stale or work > DRY_RUN_PARTICLE_STEPS:
+            raise CannotTell(
+                f"{cmd.path}:{cmd.line}: run {nsteps} evaluates {names[0]} at its steps, "
+                "and whether LIGGGHTS stops on a value there needs the run "
+                f"({work} particle-steps; check steps at most {DRY_RUN_PARTICLE_STEPS})")
+        # small enough: step it for real (no file is written in a dry run)
+    first, last = runner.step, runner.step + nsteps
+    runner.sim, runner.window, runner.offset = sim, (first, last), 0
+    runner.run_start = time.perf_counter()
+    if runner.neigh["delay"] != 0:
+        runner.message("WARNING: neigh_modify delay is not 0 (LIGGGHTS' pair gran wants "
+                       "delay 0)")
+    try:
+        sim.setup()
+        fields = thermo.columns(runner)
+        formats = thermo.column_formats(runner, fields)
+        rows: list[tuple] = []
+        nxt = _output_setup(runner, first, last, fields, formats, rows)
+        pairs, step = sim.pairs, sim.step
+        builds = pairs.builds
+        watch = runner.on_step
+        check = _guard(runner, sim)
+        bar = ProgressBar(runner.progress, first, last)
+        tick = first + bar.every
+        while sim.step_count < last:
+            stop = min(nxt, last, tick)
+            runner.offset = 1
+            while sim.step_count < stop:
+                step()
+                check()
+                if pairs.builds != builds:
+                    builds = pairs.builds
+                    out = _outside(runner, sim.particles.x)
+                    if out.any():
+                        sim = _after_loss(runner, sim, out, cmd)
+                        pairs, step = sim.pairs, sim.step
+                        check = _guard(runner, sim)
+                if watch is not None:
+                    watch(sim)
+            runner.offset = 0
+            now = sim.step_count
+            if now == nxt:
+                nxt = _output_write(runner, now, last, fields, formats, rows)
+            if now >= tick:
+                bar.update(now)
+                tick = now + bar.every
+        bar.update(last, final=True)
+    except (Epsd3Error, OSError) as exc:
+        if isinstance(exc, ParseError) and exc.line is not None:
+            raise
+        # in a dry run only LIGGGHTS' own errors (formulas, lost atoms) are its verdict
+        unsupported = isinstance(exc, UnsupportedError) or (
+            runner.dry_run and not isinstance(exc, ParseError))
+        raise _failed(cmd, exc, sim.step_count, unsupported) from exc
+    finally:
+        runner.offset = 0
+        runner.step = sim.step_count
+        runner.window = None
+        _keep_history(runner, sim)
+    seconds = time.perf_counter() - runner.run_start
+    runner.message(f"Loop time of {seconds:g} on 1 procs for {nsteps} steps with "
+                   f"{runner.p.n} atoms")
+    runner.runs.append(RunSummary(first, nsteps, seconds, sim.pairs.builds))
+    runner.thermo_blocks.append(ThermoBlock(runner.thermo.keywords,
+                                            tuple(f[0] for f in fields), tuple(rows)))
+
+
+def _keep_history(runner: ScriptRunner, sim: Simulation) -> None:
+    """Keep the pair list and the wall histories of ``sim`` for the stepper built next."""
+    runner.pairs, runner.pairs_generation = sim.pairs, runner.pair_generation
+    for fid, wall in runner.walls.items():
+        runner.wall_history[fid] = sim.wall_history[id(wall)]
+
+
+def _failed(cmd: Command, exc: Exception, step: int, unsupported: bool) -> ParseError:
+    """The error of the ``run`` line for ``exc`` at ``step``: unsupported or LIGGGHTS'."""
+    kind = cmd.unsupported if unsupported else cmd.error
+    return kind(f"at step {step}: {exc}")
+
+
+def _guard(runner: ScriptRunner, sim: Simulation) -> Callable[[], None]:
+    """The check after each step: the guard, except in a dry run (LIGGGHTS has none,
+    and check must see what LIGGGHTS does with an unstable run)."""
+    return (lambda: None) if runner.dry_run else Guard(sim, path=runner.last_good).check
+
+
+def _variables_in_run(runner: ScriptRunner) -> list[str]:
+    """The ``v_`` names a run evaluates while it steps (each may fail at some step)."""
+    names = [f"v_{v}" for rec in runner.fixes.values() if rec.style == "addforce"
+             for kind, v in rec.data["parts"] if kind == "var"]
+    names += [w for w in runner.thermo.keywords if w.startswith("v_")]
+    names += [c for dump in runner.dumps.values() for c in dump.columns if c.startswith("v_")]
+    names += [w for comp in runner.computes.values() for w in comp.cmd.args
+              if w.startswith("v_")]
+    return names  # output schedules (every v_name) are checked by _dry_schedule
+
+
+def _dry_schedule(runner: ScriptRunner, cmd: Command, last: int) -> None:
+    """Evaluate ``every v_name`` output schedules at each output step up to ``last``.
+
+    Without the state: a schedule that reads positions or computes raises CannotTell;
+    one of the step alone is followed to the end of the run, LIGGGHTS' errors included.
+    """
+    saved = runner.step, runner.stale, runner.sim
+    runner.stale, runner.sim = True, None
+    try:
+        schedules = [(d.next_step, lambda s, d=d: dumps.next_step(runner, d, s))
+                     for d in runner.dumps.values() if d.every_variable is not None]
+        if runner.thermo.every_variable is not None:
+            schedules.append((runner.next_thermo, lambda s: thermo.next_step(runner, s)))
+        for step, nxt in schedules:
+            for _ in range(DRY_RUN_OUTPUTS):
+                if step > last:
+                    break
+                runner.step = step
+                step = nxt(step)
+            else:
+                raise CannotTell(f"{cmd.path}:{cmd.line}: more than {DRY_RUN_OUTPUTS} "
+                                 "outputs of an every-variable schedule in this run")
+    finally:
+        runner.step, runner.stale, runner.sim = saved
+
+
+def _dry_run(runner: ScriptRunner, cmd: Command, sim: Simulation, nsteps: int) -> None:
+    """``run N`` of a dry run: the setup step's checks and output values, no steps."""
+    first, last = runner.step, runner.step + nsteps
+    runner.sim, runner.window, runner.offset = sim, (first, last), 0
+    try:
+        try:
+            sim.setup()  # the scene's physics: an epsd3 error here is not LIGGGHTS' verdict
+        except Epsd3Error as exc:
+            raise cmd.unsupported(f"at step {first}: {exc}") from exc
+        fields = thermo.columns(runner)
+        _output_setup(runner, first, last, fields, thermo.column_formats(runner, fields), [])
+        _dry_schedule(runner, cmd, last)
+    except (Epsd3Error, OSError) as exc:
+        if isinstance(exc, ParseError) and exc.line is not None:
+            raise
+        raise _failed(cmd, exc, first, isinstance(exc, UnsupportedError)) from exc
+    finally:
+        runner.window = None
+    if nsteps > 0 and runner.thermo.lost == "error":
+        raise CannotTell(f"{cmd.path}:{cmd.line}: with thermo_modify lost error, whether "
+                         "LIGGGHTS stops depends on the run, which check does not step")
+    runner.stale = runner.stale or nsteps > 0
+    runner.step = last
+    runner.pairs, runner.pairs_generation = sim.pairs, runner.pair_generation
+
+
+def _outside(runner: ScriptRunner, x: np.ndarray) -> np.ndarray:
+    """Atoms outside the box in a non-periodic dimension (``Comm::exchange``: < lo, >= hi)."""
+    assert runner.box_lo is not None and runner.box_hi is not None
+    out = np.zeros(x.shape[1], bool)
+    for d in range(3):
+        if runner.boundary[2 * d] != "p":
+            out |= (x[d] < runner.box_lo[d]) | (x[d] >= runner.box_hi[d])
+    return out
+
+
+def _lose_atoms(runner: ScriptRunner, out: np.ndarray, cmd: Command) -> np.ndarray | None:
+    """Delete the atoms ``out`` as LIGGGHTS does at a neighbor build (``lost ignore``).
+
+    Returns the new index of every kept atom (old index order is kept), or None when
+    nothing is lost. ``thermo_modify lost error`` stops, ``warn`` warns once.
+    """
+    if not out.any():
+        return None
+    n_old = runner.p.n
+    if runner.thermo.lost == "error":
+        k = int(np.flatnonzero(out)[0])
+        raise ParseError(f"Lost atoms: original {n_old} current {n_old - int(out.sum())} "
+                         f"(atom {int(runner.p.id[k])} left the box at step {runner.now()})")
+    if runner.thermo.lost == "warn" and not runner.warned_lost:
+        runner.message(f"WARNING: Lost atoms: original {n_old} current "
+                       f"{n_old - int(out.sum())}")
+        runner.warned_lost = True
+    keep = ~out
+    runner.keep_atoms(keep)
+    new = np.cumsum(keep) - 1
+    if runner.pairs is not None and runner.pairs.i.size:
+        pl = runner.pairs
+        both = keep[pl.i] & keep[pl.j]
+        pl.i, pl.j = new[pl.i[both]], new[pl.j[both]]
+        pl.history = pl.history[:, both]
+        if pl.x_build.shape[1] == n_old:
+            pl.x_build = pl.x_build[:, keep]
+    for fid, hist in list(runner.wall_history.items()):
+        if hist.shape[1] == n_old:
+            runner.wall_history[fid] = hist[:, keep]
+    return new
+
+
+def _after_loss(runner: ScriptRunner, sim: Simulation, out: np.ndarray,
+                cmd: Command) -> Simulation:
+    """Atoms left the box at this step's neighbor build: delete them, go on stepping.
+
+    LIGGGHTS deletes them before that step's forces; here the step is complete, so the
+    forces of the other atoms differ only if a lost atom was touching one of them.
+    """
+    _keep_history(runner, sim)
+    _lose_atoms(runner, out, cmd)
+    step_count = sim.step_count
+    new = _build(runner, cmd, mid_run=True)
+    new.step_count = step_count
+    runner.sim = new
+    return new
+
+
+def _output_setup(runner: ScriptRunner, step: int, last: int, fields: list[thermo.Column],
+                  formats: list[str], rows: list[tuple]) -> int:
+    """``Output::setup``: dumps (interval multiple or ``first yes``), thermo header."""
+    nexts = []
+    for dump in runner.dumps.values():
+        if not runner.dry_run:
+            dump.open()
+        elif ("*" not in dump.filename and not dump.path.parent.is_dir()
+              and os.path.normpath(dump.path.parent) not in runner.folders):
+            raise ParseError(f"Cannot open dump file (dump {dump.dump_id}: the folder of "
+                             f"{dump.filename} does not exist)")
+        write = (dump.every_variable is None and step % dump.every == 0
+                 and dump.last_step != step) or (dump.last_step < 0 and dump.first)
+        if write:
+            dumps.write(runner, dump, step)
+        if dump.every_variable is None:
+            dump.next_step = (step // dump.every) * dump.every + dump.every
+        else:
+            dump.next_step = dumps.next_step(runner, dump, step)
+        nexts.append(dump.next_step)
+    runner.next_dump = min(nexts) if nexts else last + 1
+    head = "".join(("%14s " if kind == "float" else "%8s ") % h for h, kind, _, _ in fields)
+    runner.message(head)
+    thermo.write_row(runner, fields, formats, rows)
+    th = runner.thermo
+    if th.every_variable is not None:
+        runner.next_thermo = thermo.next_step(runner, step)
+    elif th.every:
+        runner.next_thermo = min((step // th.every) * th.every + th.every, last)
+    else:
+        runner.next_thermo = last
+    return min(runner.next_dump, runner.next_thermo)
+
+
+def _output_write(runner: ScriptRunner, step: int, last: int, fields: list[thermo.Column],
+                  formats: list[str], rows: list[tuple]) -> int:
+    """``Output::write`` at a step where some output is due."""
+    if runner.next_dump == step:
+        nexts = []
+        for dump in runner.dumps.values():
+            if dump.next_step == step:
+                if dump.last_step != step:
+                    dumps.write(runner, dump, step)
+                if dump.every_variable is None:
+                    dump.next_step += dump.every
+                else:
+                    dump.next_step = dumps.next_step(runner, dump, step)
+            nexts.append(dump.next_step)
+        runner.next_dump = min(nexts)
+    if runner.next_thermo == step:
+        thermo.write_row(runner, fields, formats, rows)
+        th = runner.thermo
+        if th.every_variable is not None:
+            nxt = thermo.next_step(runner, step)
+        elif th.every:
+            nxt = step + th.every
+        else:
+            nxt = last
+        runner.next_thermo = min(nxt, last)
+    return min(runner.next_dump, runner.next_thermo)
+
+
+COMMANDS: dict[str, Handler] = {"run": run}
