@@ -69,6 +69,19 @@ nav:
           - epsd3.liggghts.frontend: api/liggghts.frontend.md
           - epsd3.liggghts.grammar: api/liggghts.grammar.md
           - epsd3.liggghts.script: api/liggghts.script.md
+          - epsd3.liggghts.commands: api/liggghts.commands.md
+          - epsd3.liggghts.commands.common: api/liggghts.commands.common.md
+          - epsd3.liggghts.commands.setup: api/liggghts.commands.setup.md
+          - epsd3.liggghts.commands.box: api/liggghts.commands.box.md
+          - epsd3.liggghts.commands.read_data: api/liggghts.commands.read_data.md
+          - epsd3.liggghts.commands.groups: api/liggghts.commands.groups.md
+          - epsd3.liggghts.commands.contact: api/liggghts.commands.contact.md
+          - epsd3.liggghts.commands.fixes: api/liggghts.commands.fixes.md
+          - epsd3.liggghts.commands.run_settings: api/liggghts.commands.run_settings.md
+          - epsd3.liggghts.commands.computes: api/liggghts.commands.computes.md
+          - epsd3.liggghts.commands.thermo: api/liggghts.commands.thermo.md
+          - epsd3.liggghts.commands.dumps: api/liggghts.commands.dumps.md
+          - epsd3.liggghts.commands.run: api/liggghts.commands.run.md
           - epsd3.liggghts.variables: api/liggghts.variables.md
           - epsd3.liggghts.formula: api/liggghts.formula.md
           - epsd3.liggghts.formula_parser: api/liggghts.formula_parser.md
