@@ -414,6 +414,11 @@ def liggghts_float(word: str) -> float:
     ------
     ValueError
         With LIGGGHTS' message, for any other character.
+
+    Examples
+    --------
+    >>> liggghts_float("0.5.3"), liggghts_float("1e")
+    (0.5, 1.0)
     """
     return c_atof(_only(word, "0123456789+-.eE",
                         "Expected floating point parameter in input script or data file"))

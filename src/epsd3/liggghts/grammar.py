@@ -395,6 +395,18 @@ def _at_least(cmd: Command, n: int, illegal: str) -> None:
         raise refusal(cmd, illegal)
 
 
+def _illegal(cmd: Command, at_least: int = 0) -> str:
+    """LIGGGHTS' ``Illegal NAME command`` text of ``cmd``, once it has ``at_least`` words.
+
+    ``NAME`` is the command word, or ``fix STYLE`` / ``compute STYLE`` for a fix or compute
+    style's own validator. Fewer than ``at_least`` words (``narg < n``) are refused with it.
+    """
+    name = f"{cmd.name} {cmd.args[2]}" if cmd.name in ("fix", "compute") else cmd.name
+    illegal = f"Illegal {name} command"
+    _at_least(cmd, at_least, illegal)
+    return illegal
+
+
 # ---------------------------------------------------------------------- input control
 @_judges("", "variable")
 def _variable(cmd: Command, world: _World) -> bool:
@@ -436,7 +448,7 @@ def _jump(cmd: Command, world: _World) -> bool:
 @_judges("", "log", "thermo_log")
 def _log(cmd: Command, world: _World) -> bool:
     """``log file [append]`` (``thermo_log`` alike)."""
-    illegal = f"Illegal {cmd.name} command"
+    illegal = _illegal(cmd)
     if len(cmd.args) > 2 or (len(cmd.args) == 2 and cmd.args[1] != "append"):
         raise refusal(cmd, illegal)
     return bool(cmd.args)  # a bare ``log`` reads a missing word: not modelled
@@ -572,8 +584,7 @@ def _boundary(cmd: Command, world: _World) -> bool:
 @_judges("", "communicate")
 def _communicate(cmd: Command, world: _World) -> bool:
     """``communicate single|multi [group g] [cutoff d] [vel yes|no]``."""
-    illegal = "Illegal communicate command"
-    _at_least(cmd, 1, illegal)
+    illegal = _illegal(cmd, 1)
     _word(cmd, frozenset({"single", "multi"}), cmd.args[0], illegal)
     _options(cmd, 1, {"group": ("s",), "cutoff": (_nonnegative_cutoff,), "vel": (_YES_NO,)},
              illegal)
@@ -593,8 +604,7 @@ _PROC_MAPS = frozenset({"cart", "cart/reorder", "xyz", "xzy", "yxz", "yzx", "zxy
 @_judges("", "processors")
 def _processors(cmd: Command, world: _World) -> bool:
     """``processors Px Py Pz [keywords]`` in a serial run (one MPI rank, one partition)."""
-    illegal = "Illegal processors command"
-    _at_least(cmd, 3, illegal)
+    illegal = _illegal(cmd, 3)
     grid = [0 if w == "*" else _int(cmd, w) for w in cmd.args[:3]]
     if min(grid) < 0:
         raise refusal(cmd, illegal)
@@ -635,8 +645,7 @@ def _processors(cmd: Command, world: _World) -> bool:
 @_judges("", "atom_modify")
 def _atom_modify(cmd: Command, world: _World) -> bool:
     """``atom_modify map array|hash | first group | sort N binsize``."""
-    illegal = "Illegal atom_modify command"
-    _at_least(cmd, 1, illegal)
+    illegal = _illegal(cmd, 1)
     args = cmd.args
     i, first = 0, False
     while i < len(args):
@@ -663,7 +672,7 @@ def _atom_modify(cmd: Command, world: _World) -> bool:
 @_judges("", "neighbor")
 def _neighbor(cmd: Command, world: _World) -> bool:
     """``neighbor skin nsq|bin|multi``, skin >= 0."""
-    illegal = "Illegal neighbor command"
+    illegal = _illegal(cmd)
     _exact(cmd, ("f", frozenset({"nsq", "bin", "multi"})), illegal)
     if _float(cmd, cmd.args[0]) < 0.0:
         raise refusal(cmd, illegal)
@@ -681,7 +690,7 @@ def _positive_int(cmd: Command, word: str, illegal: str, low: int = 1) -> int:
 @_judges("", "neigh_modify")
 def _neigh_modify(cmd: Command, world: _World) -> bool:
     """``neigh_modify`` keywords (``Neighbor::modify_params``)."""
-    illegal = "Illegal neigh_modify command"
+    illegal = _illegal(cmd)
     args = cmd.args
     stateless = True
     i = 0
@@ -732,8 +741,7 @@ def _run(cmd: Command, world: _World) -> bool:
     N, start and stop are read with atoll (any word; ``1e5`` is 1). ``upto``, ``start`` and
     ``stop`` are judged against the current step, which is state: False when present.
     """
-    illegal = "Illegal run command"
-    _at_least(cmd, 1, illegal)
+    illegal = _illegal(cmd, 1)
     args = cmd.args
     upto = False
     bounds: list[int] = []
@@ -820,7 +828,7 @@ def _seed(cmd: Command, word: str) -> int:
 def _region_options(cmd: Command, first: int) -> None:
     """``Region::options`` from word ``first`` (``units``, ``side``, ``move``, ``rotate``,
     ``seed``, ``volume_limit``); the variables of move and rotate must exist (state)."""
-    illegal = "Illegal region command"
+    illegal = _illegal(cmd)
     args = cmd.args
     if first > len(args):
         raise refusal(cmd, illegal)  # options() is called with a negative count
@@ -981,9 +989,8 @@ def _dot(a: list[float], b: list[float]) -> float:
 @_judges("", "lattice")
 def _lattice(cmd: Command, world: _World) -> bool:
     """``lattice style scale [origin|orient|spacing|a1|a2|a3|basis ...]`` (``Lattice``)."""
-    illegal = "Illegal lattice command"
+    illegal = _illegal(cmd, 1)
     args = cmd.args
-    _at_least(cmd, 1, illegal)
     style = args[0]
     if style not in _LATTICES_2D | _LATTICES_3D | {"none", "custom"}:
         raise refusal(cmd, illegal)
@@ -1050,9 +1057,8 @@ def _create_atoms(cmd: Command, world: _World) -> bool:
 
     The type's upper bound, the region, the lattice and the basis count are state.
     """
-    illegal = "Illegal create_atoms command"
+    illegal = _illegal(cmd, 2)
     args = cmd.args
-    _at_least(cmd, 2, illegal)
     if _int(cmd, args[0]) <= 0:
         raise refusal(cmd, "Invalid atom type in create_atoms command")
     style = args[1]
@@ -1099,8 +1105,7 @@ def _create_atoms(cmd: Command, world: _World) -> bool:
 @_judges("", "read_data")
 def _read_data(cmd: Command, world: _World) -> bool:
     """``read_data file [add] [fix ID header section]...``; the file is read elsewhere."""
-    illegal = "Illegal read_data command"
-    _at_least(cmd, 1, illegal)
+    illegal = _illegal(cmd, 1)
     args = cmd.args
     i = 1
     while i < len(args):
@@ -1319,9 +1324,8 @@ def _fix_property_global(cmd: Command, world: _World) -> bool:
 @_judges("fix", "gravity")
 def _fix_gravity(cmd: Command, world: _World) -> bool:
     """``fix ID group gravity G chute|spherical|vector ...`` (values numeric or ``v_``)."""
-    illegal = "Illegal fix gravity command"
+    illegal = _illegal(cmd, 5)
     args = cmd.args
-    _at_least(cmd, 5, illegal)
     _float_or_variable(cmd, args[3])
     count = {"chute": 6, "spherical": 7, "vector": 8}.get(args[4])
     if count is None or len(args) != count:
@@ -1340,7 +1344,7 @@ def _fix_nve(cmd: Command, world: _World) -> bool:
 @_judges("fix", "nve/sphere")
 def _fix_nve_sphere(cmd: Command, world: _World) -> bool:
     """``fix ID group nve/sphere [update dipole]``; dipole needs atom attribute mu (state)."""
-    illegal = "Illegal fix nve/sphere command"
+    illegal = _illegal(cmd)
     args = cmd.args
     i = 3
     while i < len(args):
@@ -1364,8 +1368,7 @@ def _fix_no_args(cmd: Command, world: _World) -> bool:
 @_judges("fix", "viscous")
 def _fix_viscous(cmd: Command, world: _World) -> bool:
     """``fix ID group viscous gamma [scale type factor]...``; type >= 1 (its maximum is state)."""
-    illegal = "Illegal fix viscous command"
-    _at_least(cmd, 4, illegal)
+    illegal = _illegal(cmd, 4)
     _float(cmd, cmd.args[3])
     args = cmd.args
     i = 4
@@ -1388,8 +1391,7 @@ def _fix_force(cmd: Command, world: _World) -> bool:
     ``addforce`` has ``energy``.
     """
     style = cmd.args[2]
-    illegal = f"Illegal fix {style} command"
-    _at_least(cmd, 6, illegal)
+    illegal = _illegal(cmd, 6)
     for word in cmd.args[3:6]:
         if not (style == "setforce" and word == "NULL"):
             _float_or_variable(cmd, word)
@@ -1456,8 +1458,7 @@ def _thermo_style(cmd: Command, world: _World) -> bool:
 @_judges("", "thermo_modify")
 def _thermo_modify(cmd: Command, world: _World) -> bool:
     """``thermo_modify lost|norm|flush|line|format ...`` (``Thermo::modify_params``)."""
-    illegal = "Illegal thermo_modify command"
-    _at_least(cmd, 1, illegal)
+    illegal = _illegal(cmd, 1)
     args = cmd.args
     choices = {"lost": frozenset({"ignore", "warn", "error"}), "norm": _YES_NO,
                "flush": _YES_NO, "line": frozenset({"one", "multi"})}
@@ -1487,8 +1488,7 @@ def _thermo_modify(cmd: Command, world: _World) -> bool:
 @_judges("", "restart")
 def _restart(cmd: Command, world: _World) -> bool:
     """``restart 0`` or ``restart N|v_name file [file2]``."""
-    illegal = "Illegal restart command"
-    _at_least(cmd, 1, illegal)
+    illegal = _illegal(cmd, 1)
     every = None if cmd.args[0].startswith("v_") else _int(cmd, cmd.args[0])
     if every == 0:
         if len(cmd.args) != 1:
@@ -1511,8 +1511,7 @@ def _write_restart(cmd: Command, world: _World) -> bool:
 @_judges("", "write_data")
 def _write_data(cmd: Command, world: _World) -> bool:
     """``write_data file [pair ii|ij] [tag_offset N]``."""
-    illegal = "Illegal write_data command"
-    _at_least(cmd, 1, illegal)
+    illegal = _illegal(cmd, 1)
     _options(cmd, 1, {"pair": (frozenset({"ii", "ij"}),), "tag_offset": ("s",)}, illegal)
     return True
 
@@ -1627,9 +1626,8 @@ def _set(cmd: Command, world: _World) -> bool:
     ``type``, positions, velocities, spins, ``mass``, ``diameter`` (>= 0) and ``density``
     (> 0) are judged; a ``v_`` value or any other keyword gives False.
     """
-    illegal = "Illegal set command"
+    illegal = _illegal(cmd, 3)
     args = cmd.args
-    _at_least(cmd, 3, illegal)
     _word(cmd, frozenset({"atom", "mol", "type", "group", "region"}), args[0], illegal)
     judged = True
     i = 2
@@ -1662,9 +1660,8 @@ _GROUP_CONDITIONS = frozenset({"<", ">", "<=", ">=", "<>"})
 def _group(cmd: Command, world: _World) -> bool:
     """``group ID region|type|molecule|id|variable|subtract|union|intersect|delete|
     initialize ...`` (``Group::assign``); the IDs it names are state."""
-    illegal = "Illegal group command"
+    illegal = _illegal(cmd, 2)
     args = cmd.args
-    _at_least(cmd, 2, illegal)
     style = args[1]
     if style == "delete":
         return True
@@ -1704,9 +1701,8 @@ def _velocity(cmd: Command, world: _World) -> bool:
     3.8.0 has no ``create``; ``setAngular``, ``ramp`` and ``zero angularIndividual`` are not
     modelled (False).
     """
-    illegal = "Illegal velocity command"
+    illegal = _illegal(cmd, 2)
     args = cmd.args
-    _at_least(cmd, 2, illegal)
     style = args[1]
     first = {"set": 5, "setAngular": 5, "ramp": 8, "zero": 3}.get(style)
     if first is None:
@@ -1734,9 +1730,8 @@ def _velocity(cmd: Command, world: _World) -> bool:
 def _displace_atoms(cmd: Command, world: _World) -> bool:
     """``displace_atoms group move dx dy dz | random dx dy dz seed [units box|lattice]``;
     ramp and rotate give False."""
-    illegal = "Illegal displace_atoms command"
+    illegal = _illegal(cmd, 2)
     args = cmd.args
-    _at_least(cmd, 2, illegal)
     first = {"move": 5, "ramp": 8, "random": 6, "rotate": 9}.get(args[1])
     if first is None or first > len(args):
         raise refusal(cmd, illegal)
@@ -1753,9 +1748,8 @@ def _displace_atoms(cmd: Command, world: _World) -> bool:
 @_judges("", "delete_atoms")
 def _delete_atoms(cmd: Command, world: _World) -> bool:
     """``delete_atoms group|region ID [compress yes|no] [mol yes|no]``; overlap, porosity: False."""
-    illegal = "Illegal delete_atoms command"
+    illegal = _illegal(cmd, 1)
     args = cmd.args
-    _at_least(cmd, 1, illegal)
     if args[0] in ("overlap", "porosity"):
         return False
     if args[0] not in ("group", "region"):
@@ -1899,8 +1893,7 @@ def _dump_modify(cmd: Command, world: _World) -> bool:
     Other keywords go to the dump style's own parser (which style the ID has is state):
     False from the first of them on, as for ``format`` (its fields must match the columns).
     """
-    illegal = "Illegal dump_modify command"
-    _at_least(cmd, 1, illegal)
+    illegal = _illegal(cmd, 1)
     args = cmd.args
     if len(args) == 1:
         raise refusal(cmd, illegal)
@@ -1976,7 +1969,7 @@ def _compute_reduce(cmd: Command, world: _World) -> bool:
     Inputs are atom attributes (rho and p need an SPH atom style) or ``c_``/``f_``/``v_``
     names, whose kind is state: False.
     """
-    illegal = "Illegal compute reduce command"
+    illegal = _illegal(cmd)
     args = cmd.args
     first = _compute_words(cmd)
     if len(args) < first + 2:
