@@ -36,6 +36,7 @@ nav:
       - Overview: api/index.md
       - Foundations:
           - epsd3.errors: api/errors.md
+          - epsd3.validate: api/validate.md
           - epsd3.lexer: api/lexer.md
       - "Layer 1: contact laws":
           - epsd3.laws.normal: api/laws.normal.md

@@ -1,22 +1,24 @@
-"""Array helpers shared by the kernels: argument checks and LIGGGHTS-order dot products.
+"""What the kernels share: precision, LIGGGHTS-order dot products, batches and their errors.
 
-Kernels validate at their public boundary with these (the argument named in backticks)
-and compute 3-vector dot products with :func:`dot`, whose summation order is LIGGGHTS'
-for any memory layout. The checks never warn: a finite 1e308 is not an error, and the
-sums they take to find NaN and inf in one pass may overflow silently.
+The kernels take their arguments through :func:`batch` (the checks of
+:mod:`epsd3.validate`, the argument named in backticks), evaluate them in :func:`blocks`
+into the buffers of :func:`outputs`, compute 3-vector dot products with :func:`dot`, whose
+summation order is LIGGGHTS' for any memory layout, and explain results that overflowed
+with :func:`overflow_error`.
 """
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable, Iterator, Sequence
+from typing import NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike, DTypeLike
 
 from epsd3.errors import InputError
+from epsd3.validate import per_item, require_finite, rows, shown
 
-__all__ = ["dot", "finite_float", "float_dtype", "nonfinite_contacts", "outputs",
-           "overflow_error", "per_contact", "require_finite", "require_positive", "rows"]
+__all__ = ["Batch", "batch", "blocks", "dot", "float_dtype", "outputs", "overflow_error"]
 
 
 def float_dtype(dtype: DTypeLike) -> np.dtype:
@@ -43,110 +45,62 @@ def dot(a: np.ndarray, b: np.ndarray, *, out: np.ndarray, scratch: np.ndarray) -
     np.add(out, scratch, out=out)
 
 
-def _convert(name: str, a: ArrayLike, dtype: DTypeLike) -> np.ndarray:
-    """``a`` as an array of ``dtype``; refuses finite values that float32 cannot hold."""
-    if np.dtype(dtype) != np.float32:
-        return np.asarray(a, dtype=dtype)
-    with np.errstate(over="ignore"):
-        arr = np.asarray(a, dtype=np.float32)
-    if arr is not a and not _finite_sum(arr):
-        big = np.isinf(arr) & np.isfinite(np.asarray(a, dtype=np.float64))
-        if big.any():
-            raise InputError(f"`{name}` holds finite values beyond the float32 range "
-                             f"(|x| > 3.4e38); compute in float64 (dtype=np.float64)")
-    return arr
+class Batch(NamedTuple):
+    """A kernel's array arguments after the shape checks, in the kernel's precision.
 
-
-def rows(name: str, a: ArrayLike, dtype: DTypeLike = np.float64) -> np.ndarray:
-    arr = _convert(name, a, dtype)
-    if arr.ndim != 2 or arr.shape[0] != 3:
-        hint = " (transpose an (m, 3) array with .T)" if arr.ndim == 2 and arr.shape[1] == 3 else ""
-        raise InputError(f"`{name}` must have shape (3, m), got {arr.shape}{hint}")
-    return arr
-
-
-def per_contact(name: str, a: ArrayLike, m: int, dtype: DTypeLike = np.float64) -> np.ndarray:
-    arr = _convert(name, a, dtype)
-    if arr.ndim == 0:
-        return np.broadcast_to(arr, (m,))
-    if arr.shape != (m,):
-        raise InputError(f"`{name}` must be a scalar or have shape ({m},), got {arr.shape}")
-    return arr
-
-
-def finite_float(name: str, x: float, *, positive: bool = False, at_least: float | None = None,
-                 fix: str = "") -> float:
-    """``x`` as a float, finite and ``> 0`` if ``positive`` (``>= at_least`` if given).
-
-    Else an InputError naming ``name``, the value and, if given, the ``fix``.
+    Attributes
+    ----------
+    vectors : dict of str to ndarray, shape (3, m)
+        The vector arguments by name, in the order of the signature.
+    scalars : dict of str to ndarray, shape (m,)
+        The per-contact arguments by name (a scalar broadcast to m), in that order.
+    m : int
+        The number of contacts.
     """
-    value = float(x)
-    low_ok = (value > 0 if positive else True) and (at_least is None or value >= at_least)
-    if not (np.isfinite(value) and low_ok):
-        kind = ("positive and finite" if positive else
-                f">= {at_least:g} and finite" if at_least is not None else "finite")
-        raise InputError(f"`{name}` must be {kind}, got {x!r}" + (f"; {fix}" if fix else ""))
-    return value
+
+    vectors: dict[str, np.ndarray]
+    scalars: dict[str, np.ndarray]
+    m: int
+
+    def arrays(self) -> tuple[np.ndarray, ...]:
+        """Every argument array, vectors first."""
+        return (*self.vectors.values(), *self.scalars.values())
+
+    def require_finite(self) -> None:
+        """Refuse NaN and inf in any argument, naming the first that holds one."""
+        for name, a in (*self.vectors.items(), *self.scalars.items()):
+            require_finite(name, a)
 
 
-def _finite_sum(a: np.ndarray) -> bool:
-    """True if ``a`` holds no NaN or inf, decided by one summing pass without a temporary.
+def batch(vectors: Sequence[tuple[str, ArrayLike]], scalars: Sequence[tuple[str, ArrayLike]],
+          dtype: DTypeLike = np.float64) -> Batch:
+    """Convert and shape-check a kernel's ``(name, value)`` arguments.
 
-    NaN and inf propagate into the sum; a False may also be a sum of finite values that
-    overflowed (the caller then searches element-wise). Never warns.
+    Every vector must have shape (3, m), m being the first one's number of columns; every
+    scalar must be a scalar or of shape (m,). The messages name the argument.
     """
-    with np.errstate(over="ignore", invalid="ignore"):
-        return bool(np.isfinite(np.add.reduce(a, axis=None)))
+    vecs = {name: rows(name, a, dtype) for name, a in vectors}
+    (first, ref), *others = vecs.items()
+    m = ref.shape[1]
+    for name, a in others:
+        if a.shape[1] != m:
+            raise InputError(f"`{name}` has {a.shape[1]} contacts but `{first}` has {m}")
+    return Batch(vecs, {name: per_item(name, a, m, dtype) for name, a in scalars}, m)
 
 
-def nonfinite_contacts(a: np.ndarray) -> np.ndarray:
-    """Indices of the contacts (columns of a (3, m) array, elements of an (m,) one) that
-    hold NaN or inf; empty when every value is finite. One pass when all are finite."""
-    if _finite_sum(a):
-        return np.empty(0, dtype=np.intp)
-    ok = np.isfinite(a)
-    return np.flatnonzero(~ok.all(axis=0) if ok.ndim == 2 else ~ok)
+def blocks(m: int, size: int) -> Iterator[tuple[slice, int]]:
+    """The contacts ``0..m-1`` in consecutive blocks of at most ``size``: (columns, count).
 
-
-def _shown(cols: np.ndarray) -> str:
-    """The first five contact indices, comma-separated."""
-    return ", ".join(str(c) for c in cols[:5]) + (", ..." if cols.size > 5 else "")
-
-
-def require_finite(name: str, a: np.ndarray) -> None:
-    """``a`` free of NaN and inf, else an InputError naming ``name`` and the contacts."""
-    cols = nonfinite_contacts(a)
-    if cols.size:
-        raise InputError(
-            f"`{name}` holds NaN or inf at contact(s) {_shown(cols)}; every input must be finite"
-        )
-
-
-def require_positive(*, at_least: float | None = None, fix: str = "",
-                     **arrays: np.ndarray) -> None:
-    """Each array finite and ``> 0`` (``>= at_least`` if given), else an InputError.
-
-    The message names the argument, its first offending value and contacts, and the
-    ``fix`` if given. Two reductions per array when every value is valid (NaN makes
-    both comparisons false), no arithmetic on the values.
+    The vector kernels evaluate one block at a time into temporaries of ``size`` that stay
+    in the L2 cache.
     """
-    for name, a in arrays.items():
-        if np.size(a) == 0:
-            continue
-        lo, hi = np.min(a), np.max(a)
-        if (lo >= at_least if at_least is not None else lo > 0) and hi < np.inf:
-            continue
-        ok = np.isfinite(a) & ((a >= at_least) if at_least is not None else (a > 0))
-        flat = np.broadcast_to(a, np.shape(ok)).ravel()
-        bad = np.flatnonzero(~ok.ravel())
-        kind = "positive" if at_least is None else f">= {at_least:g}"
-        raise InputError(f"`{name}` must be {kind} and finite, got {float(flat[bad[0]])!r}; "
-                         f"check contact(s) {[int(k) for k in bad[:5]]}"
-                         + (f"; {fix}" if fix else ""))
+    for lo in range(0, m, size):
+        hi = min(lo + size, m)
+        yield slice(lo, hi), hi - lo
 
 
 def overflow_error(kernel: str, cols: np.ndarray, stages: Iterable[tuple[str, ArrayLike]],
-                   fallback: str, dtype: DTypeLike, note: str = "") -> InputError:
+                   fallback: str, dtype: DTypeLike, in_place: str = "") -> InputError:
     """The error for results that are NaN or inf although every input was finite.
 
     Parameters
@@ -164,17 +118,19 @@ def overflow_error(kernel: str, cols: np.ndarray, stages: Iterable[tuple[str, Ar
         What to name when every stage is finite (the last sum overflowed).
     dtype : float64 or float32
         The precision, for the range given in the message.
-    note : str, optional
-        Appended to the message.
+    in_place : str, optional
+        The name of the history argument that was updated in place (and so already holds
+        the results), if any; the message says so.
     """
     first = next((what for what, value in stages if not np.all(np.isfinite(value))), fallback)
     t = np.dtype(dtype)
     return InputError(
-        f"`{kernel}`: contact(s) {_shown(cols)} give NaN or inf from finite inputs; at contact "
+        f"`{kernel}`: contact(s) {shown(cols)} give NaN or inf from finite inputs; at contact "
         f"{int(cols[0])} {first} is the first quantity beyond the {t.name} range "
         f"(|x| <= {float(np.finfo(t).max):.3g}): these inputs are too large together; check "
         f"their units and magnitudes"
-        + (" or compute in float64 (dtype=np.float64)" if t == np.float32 else "") + note)
+        + (" or compute in float64 (dtype=np.float64)" if t == np.float32 else "")
+        + (f"; `{in_place}` was updated in place and holds these results" if in_place else ""))
 
 
 def outputs(

@@ -17,14 +17,8 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import ArrayLike, DTypeLike, NDArray
 
-from epsd3.laws.common import (
-    finite_float,
-    float_dtype,
-    nonfinite_contacts,
-    overflow_error,
-    require_finite,
-    require_positive,
-)
+from epsd3.laws.common import float_dtype, overflow_error
+from epsd3.validate import finite_float, nonfinite, require_finite, require_positive
 
 __all__ = ["NormalResult", "hertz", "hooke"]
 
@@ -126,9 +120,7 @@ def hertz(
     :math:`\gamma_t = -2\sqrt{5/6}\,\beta\sqrt{S_t m^*}`,
     :math:`F_n = k_n\delta - \gamma_n v_n` (units si or cgs: ``nktv2p = 1``).
     """
-    dtype = float_dtype(dtype)
-    delta, vn_, r, m, y, g, b = (np.asarray(a, dtype=dtype) for a in
-                                 (overlap, vn, r_eff, m_eff, y_eff, g_eff, beta))
+    delta, vn_, r, m, y, g, b = _arrays(dtype, overlap, vn, r_eff, m_eff, y_eff, g_eff, beta)
     if check_finite:
         _validate(delta, positive=dict(r_eff=r, m_eff=m, y_eff=y), g_eff=g, vn=vn_, beta=b)
 
@@ -140,10 +132,7 @@ def hertz(
         c = -2.0 * SQRT_FIVE_OVER_SIX * b
         gamman = c * np.sqrt(sn * m)
         gammat = c * np.sqrt(st * m) if tangential_damping else np.zeros_like(gamman)
-        fn = -gamman * vn_ + kn * delta
-        if limit_force:  # in place, unless every input was a scalar (fn a NumPy scalar)
-            fn = np.maximum(fn, 0.0, out=fn if isinstance(fn, np.ndarray) else None)
-        return NormalResult(fn, kn, st, gamman, gammat)
+        return NormalResult(_force(kn, delta, gamman, vn_, limit_force), kn, st, gamman, gammat)
 
     return _evaluate("hertz", evaluate, _HERTZ_FORMULAS, check_finite)
 
@@ -201,9 +190,7 @@ def hooke(
     :math:`\gamma_t = \gamma_n`, :math:`F_n = k_n\delta - \gamma_n v_n`.
     The ``viscous on`` variant is not implemented.
     """
-    dtype = float_dtype(dtype)
-    delta, vn_, r, m, y, le = (np.asarray(a, dtype=dtype) for a in
-                               (overlap, vn, r_eff, m_eff, y_eff, log_e))
+    delta, vn_, r, m, y, le = _arrays(dtype, overlap, vn, r_eff, m_eff, y_eff, log_e)
     if check_finite:
         _validate(delta, positive=dict(r_eff=r, m_eff=m, y_eff=y), vn=vn_, log_e=le)
     v = finite_float("characteristic_velocity", characteristic_velocity)
@@ -215,10 +202,7 @@ def hooke(
         le2 = le * le
         gamman = np.sqrt(4.0 * m * kn * le2 / (le2 + math.pi * math.pi))
         gammat = gamman.copy() if tangential_damping else np.zeros_like(gamman)
-        fn = -gamman * vn_ + kn * delta
-        if limit_force:  # in place, unless every input was a scalar (fn a NumPy scalar)
-            fn = np.maximum(fn, 0.0, out=fn if isinstance(fn, np.ndarray) else None)
-        return NormalResult(fn, kn, kt, gamman, gammat)
+        return NormalResult(_force(kn, delta, gamman, vn_, limit_force), kn, kt, gamman, gammat)
 
     return _evaluate("hooke", evaluate, _HOOKE_FORMULAS, check_finite)
 
@@ -242,6 +226,22 @@ _HOOKE_FORMULAS = {
 }
 
 
+def _arrays(dtype: DTypeLike, *inputs: ArrayLike) -> tuple[np.ndarray, ...]:
+    """The inputs of a law as arrays of its precision ``dtype`` (float64 or float32)."""
+    t = float_dtype(dtype)
+    return tuple(np.asarray(a, dtype=t) for a in inputs)
+
+
+def _force(kn: np.ndarray, delta: np.ndarray, gamman: np.ndarray, vn: np.ndarray,
+           limit_force: bool) -> np.ndarray:
+    """The signed normal force ``kn delta - gamman vn`` in N, in LIGGGHTS' order of
+    operations; with ``limit_force`` a tensile force is set to 0."""
+    fn = -gamman * vn + kn * delta
+    if limit_force:  # in place, unless every input was a scalar (fn a NumPy scalar)
+        fn = np.maximum(fn, 0.0, out=fn if isinstance(fn, np.ndarray) else None)
+    return fn
+
+
 def _evaluate(law: str, evaluate: Callable[[], NormalResult], formulas: dict[str, str],
               check_finite: bool) -> NormalResult:
     """``evaluate()``; with ``check_finite`` without floating-point warnings, refusing
@@ -251,7 +251,7 @@ def _evaluate(law: str, evaluate: Callable[[], NormalResult], formulas: dict[str
     with np.errstate(all="ignore"):
         res = evaluate()
     fields = np.broadcast_arrays(*res)
-    bad = reduce(np.union1d, (nonfinite_contacts(f.ravel()) for f in fields))
+    bad = reduce(np.union1d, (nonfinite(f.ravel()) for f in fields))
     if bad.size:
         k = int(bad[0])
         flat = dict(zip(NormalResult._fields, (f.ravel()[k] for f in fields), strict=True))

@@ -22,18 +22,8 @@ import numpy as np
 from numpy.typing import ArrayLike, DTypeLike, NDArray
 
 from epsd3.errors import InputError
-from epsd3.laws.common import (
-    dot,
-    finite_float,
-    float_dtype,
-    nonfinite_contacts,
-    outputs,
-    overflow_error,
-    per_contact,
-    require_finite,
-    require_positive,
-    rows,
-)
+from epsd3.laws.common import Batch, batch, blocks, dot, float_dtype, outputs, overflow_error
+from epsd3.validate import finite_float, nonfinite, require_finite, require_positive
 
 __all__ = [
     "ROLLING_INERTIA_FACTOR",
@@ -248,42 +238,29 @@ def epsd3(
     (2011) 269-282, model type C (EPSD).
     """
     dtype = float_dtype(dtype)
-    w, en, m_hist = (rows(name, a, dtype)
-                     for name, a in (("w", w), ("en", en), ("m_hist", m_hist)))
-    m = w.shape[1]
-    for name, a in (("en", en), ("m_hist", m_hist)):
-        if a.shape[1] != m:
-            raise InputError(f"`{name}` has {a.shape[1]} contacts but `w` has {m}")
-    damped = eta_r is not None
-    scalars = {
-        name: per_contact(name, a, m, dtype)
-        for name, a in (("kn", kn), ("fn", fn), ("r_eff", r_eff), ("i_r", i_r), ("rmu", rmu),
-                        *((("eta_r", eta_r),) if damped else ()))
-    }
+    args = batch((("w", w), ("en", en), ("m_hist", m_hist)),
+                 (("kn", kn), ("fn", fn), ("r_eff", r_eff), ("i_r", i_r), ("rmu", rmu),
+                  *((("eta_r", eta_r),) if eta_r is not None else ())), dtype)
     k_fac = finite_float("k_fac", k_fac, at_least=0.0, fix=_K_FAC_FIX)
     dt = finite_float("dt", dt, positive=True)
     if check_finite:
-        for name, a in (("w", w), ("en", en), ("m_hist", m_hist), *scalars.items()):
-            require_finite(name, a)
+        args.require_finite()
         for name, fix in _NONNEGATIVE.items():
-            require_positive(at_least=0.0, fix=fix, **{name: scalars[name]})
-    torque_out, hist_out, capped_out = outputs(out, m, ("torque", "m_hist", "capped"), m_hist,
-                                               (w, en, m_hist, *scalars.values()), dtype)
+            require_positive(at_least=0.0, fix=fix, **{name: args.scalars[name]})
+    hist_in = args.vectors["m_hist"]
+    res = RollingResult(*outputs(out, args.m, RollingResult._fields, hist_in, args.arrays(),
+                                 dtype))
 
-    if m:
+    if args.m:
         k_fac_t, dt_t = np.array(k_fac, dtype), np.array(dt, dtype)
-        with np.errstate(divide="ignore", invalid="ignore", over="ignore", under="ignore"):
-            _run_blocks(
-                w, en, m_hist, scalars, k_fac_t, dt_t, torsion_torque, update_history,
-                torque_out, hist_out, capped_out,
-            )
+        with np.errstate(all="ignore"):
+            _run_blocks(args, k_fac_t, dt_t, torsion_torque, update_history, res)
         # The torque is not finite wherever the stored spring torque is not (it is
         # the spring plus the dashpot), so this one pass covers both results.
-        if check_finite and (bad := nonfinite_contacts(torque_out)).size:
-            in_place = update_history and hist_out is m_hist
-            raise _overflow_error(bad, w, en, m_hist, scalars, k_fac_t, dt_t, torsion_torque,
-                                  in_place)
-    return RollingResult(torque_out, hist_out, capped_out)
+        if check_finite and (bad := nonfinite(res.torque)).size:
+            in_place = update_history and res.m_hist is hist_in
+            raise _overflow_error(bad, args, k_fac_t, dt_t, torsion_torque, in_place)
+    return res
 
 
 #: The fixes named when ``k_fac``, ``kn``, ``r_eff`` or ``i_r`` is negative.
@@ -298,25 +275,16 @@ _NONNEGATIVE = {
 }
 
 
-def _overflow_error(
-    cols: np.ndarray,
-    w: np.ndarray,
-    en: np.ndarray,
-    m_hist: np.ndarray,
-    s: dict[str, np.ndarray],
-    k_fac: np.ndarray,
-    dt: np.ndarray,
-    torsion_torque: bool,
-    in_place: bool,
-) -> InputError:
+def _overflow_error(cols: np.ndarray, args: Batch, k_fac: np.ndarray, dt: np.ndarray,
+                    torsion_torque: bool, in_place: bool) -> InputError:
     """The error for contacts ``cols`` whose torque overflowed from finite inputs.
 
     Re-evaluates the quantities of the Notes of :func:`epsd3` for the first of them,
     in the kernel's precision, to name the first that is not finite.
     """
     k = int(cols[0])
-    wk, ek, hk = w[:, k], en[:, k], m_hist[:, k]
-    x = {name: a[k] for name, a in s.items()}
+    wk, ek, hk = (a[:, k] for a in args.vectors.values())
+    x = {name: a[k] for name, a in args.scalars.items()}
     with np.errstate(all="ignore"):
         wt = wk if torsion_torque else wk - ek * ((wk[0] * ek[0] + wk[1] * ek[1]) + wk[2] * ek[2])
         kr = rolling_stiffness(k_fac, x["kn"], x["rmu"], x["r_eff"])
@@ -334,42 +302,30 @@ def _overflow_error(
         # last: an infinite cap is harmless unless rmu < 0 (then it scales M by -1.8e308)
         stages.append(("the cap M_max = |fn| r_eff rmu (`fn`, `r_eff`, `rmu`)",
                        abs(x["fn"]) * x["r_eff"] * x["rmu"]))
-    note = ("; `m_hist` was updated in place and holds these results" if in_place else "")
     return overflow_error("epsd3", cols, stages,
-                          "the damped torque M + C_r w_t (`eta_r`, `i_r`, `w`)", w.dtype, note)
+                          "the damped torque M + C_r w_t (`eta_r`, `i_r`, `w`)", wk.dtype,
+                          "m_hist" if in_place else "")
 
 
-def _run_blocks(
-    w: np.ndarray,
-    en: np.ndarray,
-    m_hist: np.ndarray,
-    s: dict[str, np.ndarray],
-    k_fac: np.ndarray,
-    dt: np.ndarray,
-    torsion_torque: bool,
-    update_history: bool,
-    torque_out: np.ndarray,
-    hist_out: np.ndarray,
-    capped_out: np.ndarray,
-) -> None:
+def _run_blocks(args: Batch, k_fac: np.ndarray, dt: np.ndarray, torsion_torque: bool,
+                update_history: bool, res: RollingResult) -> None:
     """Evaluate the algorithm block by block into preallocated temporaries."""
-    m = w.shape[1]
-    b = min(BLOCK, m)
+    w, en, m_hist = args.vectors.values()
+    s = args.scalars
+    b = min(BLOCK, args.m)
     t = w.dtype
     largest_neg, one, two = _CONSTANTS[t]
     wt_buf = np.empty((3, b), t)
     vec = np.empty((3, b), t)  # trial torque M, then scratch
     kr_buf, a_buf, f_buf = np.empty(b, t), np.empty(b, t), np.empty(b, t)
     clamp_negative = bool(np.min(s["rmu"]) < 0.0)  # only rmu < 0 can give 0 * -inf
-    in_place = hist_out is m_hist
+    in_place = res.m_hist is m_hist
 
-    for lo in range(0, m, b):
-        hi = min(lo + b, m)
-        n = hi - lo
-        w_b, en_b, hist_b = w[:, lo:hi], en[:, lo:hi], m_hist[:, lo:hi]
-        kn, fn, r, ir, rmu = (s[k][lo:hi] for k in ("kn", "fn", "r_eff", "i_r", "rmu"))
+    for cols, n in blocks(args.m, b):
+        w_b, en_b, hist_b = w[:, cols], en[:, cols], m_hist[:, cols]
+        kn, fn, r, ir, rmu = (s[k][cols] for k in ("kn", "fn", "r_eff", "i_r", "rmu"))
         kr, a, f, v = kr_buf[:n], a_buf[:n], f_buf[:n], vec[:, :n]
-        torque, hist, capped = torque_out[:, lo:hi], hist_out[:, lo:hi], capped_out[lo:hi]
+        torque, hist, capped = res.torque[:, cols], res.m_hist[:, cols], res.capped[cols]
 
         # 1. torsion removal: w_t = w - (w . en) en
         if torsion_torque:
@@ -412,7 +368,7 @@ def _run_blocks(
             np.copyto(torque, spring)
             continue
         # dashpot C_r w_t with C_r = eta_r 2 sqrt(I_r k_r), only below the cap
-        eta = s["eta_r"][lo:hi]
+        eta = s["eta_r"][cols]
         np.multiply(ir, kr, out=a)
         np.sqrt(a, out=a)
         np.multiply(eta, a, out=a)
@@ -466,16 +422,11 @@ def pair_inputs(
     """
     om_i, om_j, ri, rj, mi, mj = omega_i, omega_j, radius_i, radius_j, mass_i, mass_j
     if validate:
-        om_i, om_j = rows("omega_i", omega_i), rows("omega_j", omega_j)
-        m = om_i.shape[1]
-        if om_j.shape[1] != m:
-            raise InputError(f"`omega_j` has {om_j.shape[1]} contacts but `omega_i` has {m}")
-        ri, rj, mi, mj = (
-            per_contact(name, a, m)
-            for name, a in (("radius_i", radius_i), ("radius_j", radius_j),
-                            ("mass_i", mass_i), ("mass_j", mass_j))
-        )
-        require_positive(radius_i=ri, radius_j=rj, mass_i=mi, mass_j=mj)
+        args = batch((("omega_i", omega_i), ("omega_j", omega_j)),
+                     (("radius_i", radius_i), ("radius_j", radius_j),
+                      ("mass_i", mass_i), ("mass_j", mass_j)))
+        require_positive(**args.scalars)
+        (om_i, om_j), (ri, rj, mi, mj) = args.vectors.values(), args.scalars.values()
         require_finite("omega_i", om_i)
         require_finite("omega_j", om_j)
     return RollingInputs(om_i - om_j, *pair_constants(ri, rj, mi, mj, dimension=dimension))
@@ -537,12 +488,9 @@ def wall_inputs(
     c = _inertia_factor(dimension)
     om, rad, mass_, delta = omega, radius, mass, overlap
     if validate:
-        om = rows("omega", omega)
-        m = om.shape[1]
-        rad, mass_, delta = (
-            per_contact(name, a, m)
-            for name, a in (("radius", radius), ("mass", mass), ("overlap", overlap))
-        )
+        args = batch((("omega", omega),),
+                     (("radius", radius), ("mass", mass), ("overlap", overlap)))
+        (om,), (rad, mass_, delta) = args.vectors.values(), args.scalars.values()
         require_positive(radius=rad, mass=mass_)
         require_finite("omega", om)
         if not np.all((delta >= 0) & (delta < rad)):  # False for NaN too

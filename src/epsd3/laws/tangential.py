@@ -22,18 +22,8 @@ import numpy as np
 from numpy.typing import ArrayLike, DTypeLike, NDArray
 
 from epsd3.errors import InputError
-from epsd3.laws.common import (
-    dot,
-    finite_float,
-    float_dtype,
-    nonfinite_contacts,
-    outputs,
-    overflow_error,
-    per_contact,
-    require_finite,
-    require_positive,
-    rows,
-)
+from epsd3.laws.common import Batch, batch, blocks, dot, float_dtype, outputs, overflow_error
+from epsd3.validate import finite_float, nonfinite, require_positive
 
 __all__ = ["TangentialResult", "history"]
 
@@ -188,61 +178,44 @@ def history(
     with ``check_finite``.
     """
     dtype = float_dtype(dtype)
-    shear, vtr, en = (rows(name, a, dtype)
-                      for name, a in (("shear", shear), ("vtr", vtr), ("en", en)))
-    m = shear.shape[1]
-    for name, a in (("vtr", vtr), ("en", en)):
-        if a.shape[1] != m:
-            raise InputError(f"`{name}` has {a.shape[1]} contacts but `shear` has {m}")
-    scalars = {
-        name: per_contact(name, a, m, dtype)
-        for name, a in (("kt", kt), ("gammat", gammat), ("fn", fn), ("mu", mu))
-    }
+    args = batch((("shear", shear), ("vtr", vtr), ("en", en)),
+                 (("kt", kt), ("gammat", gammat), ("fn", fn), ("mu", mu)), dtype)
     dt = finite_float("dt", dt, positive=True)
     if check_finite:
-        for name, a in (("shear", shear), ("vtr", vtr), ("en", en), *scalars.items()):
-            require_finite(name, a)
-        require_positive(at_least=0.0, kt=scalars["kt"],
+        args.require_finite()
+        require_positive(at_least=0.0, kt=args.scalars["kt"],
                          fix="pass the normal model's stiffness (NormalResult.kt), which is "
                              "never negative")
-    ft_out, shear_out, sliding_out = outputs(out, m, ("ft", "shear", "sliding"), shear,
-                                             (shear, vtr, en, *scalars.values()), dtype)
+    shear_in = args.vectors["shear"]
+    res = TangentialResult(*outputs(out, args.m, TangentialResult._fields, shear_in,
+                                    args.arrays(), dtype))
 
-    if m:
+    if args.m:
         dt_t = np.array(dt, dtype)
-        with np.errstate(divide="ignore", invalid="ignore", over="ignore", under="ignore"):
-            _run_blocks(shear, vtr, en, scalars, dt_t, update_history,
-                        ft_out, shear_out, sliding_out)
+        with np.errstate(all="ignore"):
+            _run_blocks(args, dt_t, update_history, res)
         if check_finite:
             # a sliding contact may store a shear mu |Fn| / kt beyond the range beside a
             # finite force: both results are checked
-            bad = nonfinite_contacts(ft_out)
+            bad = nonfinite(res.ft)
             if update_history:
-                bad = np.union1d(bad, nonfinite_contacts(shear_out))
+                bad = np.union1d(bad, nonfinite(res.shear))
             if bad.size:
-                raise _overflow_error(bad, shear, vtr, en, scalars, dt_t, update_history,
-                                      update_history and shear_out is shear)
-    return TangentialResult(ft_out, shear_out, sliding_out)
+                raise _overflow_error(bad, args, dt_t, update_history,
+                                      update_history and res.shear is shear_in)
+    return res
 
 
-def _overflow_error(
-    cols: np.ndarray,
-    shear: np.ndarray,
-    vtr: np.ndarray,
-    en: np.ndarray,
-    p: dict[str, np.ndarray],
-    dt: np.ndarray,
-    update_history: bool,
-    in_place: bool,
-) -> InputError:
+def _overflow_error(cols: np.ndarray, args: Batch, dt: np.ndarray, update_history: bool,
+                    in_place: bool) -> InputError:
     """The error for contacts ``cols`` whose force or shear overflowed from finite inputs.
 
     Re-evaluates the quantities of the Notes of :func:`history` for the first of them,
     in the kernel's precision, to name the first that is not finite.
     """
     k = int(cols[0])
-    sk, vk, ek = shear[:, k], vtr[:, k], en[:, k]
-    kt, gammat, fn, mu = (p[name][k] for name in ("kt", "gammat", "fn", "mu"))
+    sk, vk, ek = (a[:, k] for a in args.vectors.values())
+    kt, gammat, fn, mu = (a[k] for a in args.scalars.values())
     with np.errstate(all="ignore"):
         stages = []
         if update_history:
@@ -254,42 +227,31 @@ def _overflow_error(
         stages += [("the spring force kt s (`kt` and the shear)", kt * sk),
                    ("the dashpot force gammat vtr (`gammat`, `vtr`)", gammat * vk),
                    ("the Coulomb limit mu |fn| (`mu`, `fn`)", mu * abs(fn))]
-    note = "; `shear` was updated in place and holds these results" if in_place else ""
     return overflow_error("history", cols, stages,
                           "the force -kt s - gammat vtr or the sliding shear mu |fn| / kt "
-                          "(`kt`, `gammat`, `mu`, `fn`)", shear.dtype, note)
+                          "(`kt`, `gammat`, `mu`, `fn`)", vk.dtype, "shear" if in_place else "")
 
 
-def _run_blocks(
-    shear: np.ndarray,
-    vtr: np.ndarray,
-    en: np.ndarray,
-    p: dict[str, np.ndarray],
-    dt: np.ndarray,
-    update_history: bool,
-    ft_out: np.ndarray,
-    shear_out: np.ndarray,
-    sliding_out: np.ndarray,
-) -> None:
+def _run_blocks(args: Batch, dt: np.ndarray, update_history: bool,
+                res: TangentialResult) -> None:
     """Evaluate the model block by block into preallocated temporaries."""
-    m = shear.shape[1]
-    b = min(BLOCK, m)
+    shear, vtr, en = args.vectors.values()
+    p = args.scalars
+    b = min(BLOCK, args.m)
     t = shear.dtype
     vec = np.empty((3, b), t)
     a_buf, c_buf, r_buf, nkt_buf = np.empty(b, t), np.empty(b, t), np.empty(b, t), np.empty(b, t)
     special_buf, scaled_buf = np.empty(b, dtype=bool), np.empty(b, dtype=bool)
     sel_buf = np.empty(b, dtype=np.int64 if t == np.float64 else np.int32)  # bits of a float
     negative_mu = bool(np.min(p["mu"]) < 0.0)  # only mu < 0 reaches the NaN cases
-    in_place = shear_out is shear
+    in_place = res.shear is shear
 
-    for lo in range(0, m, b):
-        hi = min(lo + b, m)
-        n = hi - lo
-        shear_b, vtr_b, en_b = shear[:, lo:hi], vtr[:, lo:hi], en[:, lo:hi]
-        kt, gammat, fn, mu = (p[k][lo:hi] for k in ("kt", "gammat", "fn", "mu"))
+    for cols, n in blocks(args.m, b):
+        shear_b, vtr_b, en_b = shear[:, cols], vtr[:, cols], en[:, cols]
+        kt, gammat, fn, mu = (p[k][cols] for k in ("kt", "gammat", "fn", "mu"))
         a, c, r, nkt, tmp = a_buf[:n], c_buf[:n], r_buf[:n], nkt_buf[:n], vec[:, :n]
         special_b, scaled_b, sel = special_buf[:n], scaled_buf[:n], sel_buf[:n]
-        ft, hist, sliding = ft_out[:, lo:hi], shear_out[:, lo:hi], sliding_out[lo:hi]
+        ft, hist, sliding = res.ft[:, cols], res.shear[:, cols], res.sliding[cols]
 
         # 1. increment and projection onto the tangent plane, written into the output
         if update_history:
