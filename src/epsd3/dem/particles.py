@@ -9,6 +9,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from epsd3.errors import InputError
+from epsd3.validate import PARTICLES, integers, per_item, require_finite, require_positive, rows
 
 __all__ = ["INERTIA_FACTOR", "Particles", "mass_from_density"]
 
@@ -117,30 +118,31 @@ class Particles:
         """
         if dimension not in INERTIA_FACTOR:
             raise InputError(f"`dimension` must be 2 or 3, got {dimension!r}")
-        pos = _rows("x", x)
+        pos = rows("x", x, count="n", copy=True)
         n = pos.shape[1]
-        rad = _vector("radius", radius, n)
+        rad = per_item("radius", radius, n, copy=True)
         if (density is None) == (mass is None):
             raise InputError("give exactly one of `density` and `mass`")
         if mass is None:
-            rho = _vector("density", density, n)
-            _require_positive("density", rho)
-            _require_positive("radius", rad)
+            rho = per_item("density", density, n, copy=True)
+            require_positive(density=rho, radius=rad, items=PARTICLES)
             with np.errstate(over="ignore", under="ignore"):
                 m = mass_from_density(rad, rho, dimension)
-            bad = ~(np.isfinite(m) & (m > 0))
-            if bad.any():
+            bad = np.flatnonzero(~(np.isfinite(m) & (m > 0)))
+            if bad.size:
+                k = bad[0]
                 raise InputError(
                     f"the mass from `radius` and `density` over- or underflows at "
-                    f"{_where(bad)} (radius {float(rad[bad][0])!r} m, density "
-                    f"{float(rho[bad][0])!r} kg/m^3, mass {float(m[bad][0])!r} kg); give `mass` "
+                    f"{PARTICLES.at(bad)} (radius {float(rad[k])!r} m, density "
+                    f"{float(rho[k])!r} kg/m^3, mass {float(m[k])!r} kg); give `mass` "
                     f"instead, or use units closer to 1")
         else:
-            m = _vector("mass", mass, n)
-        vel = np.zeros((3, n)) if v is None else _rows("v", v, n)
-        om = np.zeros((3, n)) if omega is None else _rows("omega", omega, n)
-        types = _integers("type", type, n)
-        ids = np.arange(1, n + 1, dtype=np.int64) if id is None else _integers("id", id, n)
+            m = per_item("mass", mass, n, copy=True)
+        vel = np.zeros((3, n)) if v is None else rows("v", v, n=n, count="n", copy=True)
+        om = np.zeros((3, n)) if omega is None else rows("omega", omega, n=n, count="n", copy=True)
+        types = integers("type", type, n, items=PARTICLES)
+        ids = (np.arange(1, n + 1, dtype=np.int64) if id is None
+               else integers("id", id, n, items=PARTICLES))
         p = cls(pos, vel, om, rad, m, types, ids)
         p.validate()
         return p
@@ -163,83 +165,23 @@ class Particles:
             a = getattr(self, name)
             if np.shape(a) != (3, n):
                 raise InputError(f"`{name}` must have shape (3, {n}), got {np.shape(a)}")
-            bad = ~np.isfinite(a).all(axis=0)
-            if bad.any():
-                raise InputError(f"`{name}` holds NaN or inf at {_where(bad)}; every "
-                                 f"position, velocity and angular velocity must be finite")
+            require_finite(name, a, items=PARTICLES,
+                           why="every position, velocity and angular velocity must be finite")
         for name in ("radius", "mass", "type", "id"):
             if np.shape(getattr(self, name)) != (n,):
                 raise InputError(f"`{name}` must have shape ({n},), got "
                                  f"{np.shape(getattr(self, name))}")
-        _require_positive("radius", self.radius)
-        _require_positive("mass", self.mass)
+        require_positive(radius=self.radius, mass=self.mass, items=PARTICLES)
         for name, why in (("type", "LIGGGHTS atom types start from 1"),
                           ("id", "LIGGGHTS atom ids start from 1")):
             a = getattr(self, name)
-            bad = a < 1
-            if bad.any():
-                raise InputError(f"`{name}` must be >= 1 ({why}); got {int(a[bad][0])} at "
-                                 f"{_where(bad)}")
+            bad = np.flatnonzero(a < 1)
+            if bad.size:
+                raise InputError(f"`{name}` must be >= 1 ({why}); got {int(a[bad[0]])} at "
+                                 f"{PARTICLES.at(bad)}")
         values, counts = np.unique(self.id, return_counts=True)
         if values.size != n:
             twice = values[counts > 1][0]
             raise InputError(f"`id` must hold {n} distinct integers; {int(twice)} is repeated "
-                             f"at {_where(self.id == twice)}")
+                             f"at {PARTICLES.at(np.flatnonzero(self.id == twice))}")
 
-
-def _where(bad: np.ndarray) -> str:
-    """``"particle index 3"`` or ``"particle indices 3, 5, 8, 9, 10, ..."`` of a mask."""
-    idx = np.flatnonzero(bad)
-    if idx.size == 1:
-        return f"particle index {idx[0]}"
-    shown = ", ".join(str(k) for k in idx[:5]) + (", ..." if idx.size > 5 else "")
-    return f"particle indices {shown}"
-
-
-def _require_positive(name: str, a: np.ndarray) -> None:
-    bad = ~(np.isfinite(a) & (a > 0))
-    if bad.any():
-        raise InputError(f"`{name}` must be positive and finite; got {float(a[bad][0])!r} at "
-                         f"{_where(bad)}")
-
-
-def _as_float(name: str, a: ArrayLike) -> np.ndarray:
-    try:
-        return np.array(a, dtype=np.float64)
-    except (TypeError, ValueError):
-        raise InputError(f"`{name}` must be numeric, got {a!r:.60}") from None
-
-
-def _rows(name: str, a: ArrayLike, n: int | None = None) -> np.ndarray:
-    arr = _as_float(name, a)
-    if arr.ndim != 2 or arr.shape[0] != 3 or (n is not None and arr.shape[1] != n):
-        want = "(3, n)" if n is None else f"(3, {n})"
-        hint = (" (transpose an (n, 3) array with .T)"
-                if arr.ndim == 2 and arr.shape[0] != 3 and arr.shape[1] == 3 else "")
-        raise InputError(f"`{name}` must have shape {want}, got {arr.shape}{hint}")
-    return np.ascontiguousarray(arr)
-
-
-def _vector(name: str, a: ArrayLike, n: int) -> np.ndarray:
-    arr = _as_float(name, a)
-    if arr.ndim == 0:
-        return np.full(n, float(arr))
-    if arr.shape != (n,):
-        raise InputError(f"`{name}` must be a scalar or have shape ({n},), got {arr.shape}")
-    return arr
-
-
-def _integers(name: str, a: ArrayLike, n: int) -> np.ndarray:
-    raw = np.asarray(a)
-    if raw.dtype.kind in "iu":  # already integers: no detour through float64
-        if raw.ndim == 0:
-            return np.full(n, int(raw), dtype=np.int64)
-        if raw.shape != (n,):
-            raise InputError(f"`{name}` must be a scalar or have shape ({n},), got {raw.shape}")
-        return raw.astype(np.int64)
-    arr = _vector(name, a, n)
-    bad = ~(np.isfinite(arr) & (arr == np.round(arr)) & (np.abs(arr) < 2.0**62))
-    if bad.any():
-        raise InputError(f"`{name}` must hold integers; got {float(arr[bad][0])!r} at "
-                         f"{_where(bad)}")
-    return arr.astype(np.int64)
