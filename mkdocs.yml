@@ -22,6 +22,7 @@ theme:
 nav:
   - Home: index.md
   - The model: model.md
+  - Architecture: architecture.md
   - Property tables: properties.md
   - epsd3 check: check.md
   - The check corpus: check_corpus.md
@@ -39,6 +40,8 @@ nav:
           - epsd3.validate: api/validate.md
           - epsd3.lexer: api/lexer.md
       - "Layer 1: contact laws":
+          - epsd3.laws.base: api/laws.base.md
+          - epsd3.laws.registry: api/laws.registry.md
           - epsd3.laws.normal: api/laws.normal.md
           - epsd3.laws.rolling: api/laws.rolling.md
           - epsd3.laws.tangential: api/laws.tangential.md
@@ -63,6 +66,7 @@ nav:
           - epsd3.dem.particles: api/dem.particles.md
           - epsd3.dem.simulation: api/dem.simulation.md
           - epsd3.dem.stability: api/dem.stability.md
+          - epsd3.dem.timestep_gran: api/dem.timestep_gran.md
           - epsd3.dem.walls: api/dem.walls.md
       - "Layer 4: LIGGGHTS scripts":
           - epsd3.liggghts.deck: api/liggghts.deck.md
@@ -90,6 +94,7 @@ nav:
           - epsd3.liggghts.formula_math: api/liggghts.formula_math.md
           - epsd3.liggghts.cnumber: api/liggghts.cnumber.md
       - "Layer 5: analysis":
+          - epsd3.analysis.advice: api/analysis.advice.md
           - epsd3.analysis.check: api/analysis.check.md
           - epsd3.analysis.hysteresis: api/analysis.hysteresis.md
           - epsd3.analysis.scenes: api/analysis.scenes.md
@@ -107,7 +112,11 @@ markdown_extensions:
   - pymdownx.arithmatex:
       generic: true
   - pymdownx.highlight
-  - pymdownx.superfences
+  - pymdownx.superfences:
+      custom_fences:
+        - name: mermaid
+          class: mermaid
+          format: !!python/name:pymdownx.superfences.fence_code_format
 
 extra_javascript:
   - _mkdocs/mathjax.js

@@ -17,7 +17,7 @@ step and the dumped state of the last step (the state of the earlier steps is in
 
     python tests/make_timestep_golden.py          # needs liggghts on PATH
 
-``tests/test_timestep.py`` compares :func:`epsd3.dem.stability.check_timestep_gran` with it, and
+``tests/test_timestep.py`` compares :func:`epsd3.dem.timestep_gran.check_timestep_gran` with it, and
 (when liggghts is on PATH) regenerates it in a temporary folder and compares the two.
 """
 

@@ -31,6 +31,7 @@ from epsd3.dem.fixes import Gravity
 from epsd3.dem.model import ContactModel
 from epsd3.dem.particles import Particles
 from epsd3.dem.simulation import Simulation
+from epsd3.dem.timestep_gran import check_timestep_gran
 from epsd3.dem.walls import PlaneWall
 from epsd3.errors import InputError, TimestepWarning
 from epsd3.liggghts.script import run_script
@@ -72,12 +73,12 @@ def test_fractions_reproduce_liggghts_printed_values(name: str) -> None:
     p, density = golden_particles(name)
     reg = PropertyRegistry.from_liggghts(deck(name))
     want = printed(name, case["state_step"])
-    got = timestep.check_timestep_gran(reg, p, dt=case["dt"], skin=case["skin"],
-                                       density=density)
+    got = check_timestep_gran(reg, p, dt=case["dt"], skin=case["skin"],
+                              density=density)
     np.testing.assert_allclose(got.vector, want, rtol=RTOL, atol=0)
     # the density from mass and radius (what a Simulation has) is as good: it inverts
     # LIGGGHTS' `set density` to 1e-16
-    derived = timestep.check_timestep_gran(reg, p, dt=case["dt"], skin=case["skin"])
+    derived = check_timestep_gran(reg, p, dt=case["dt"], skin=case["skin"])
     np.testing.assert_allclose(derived.vector, want, rtol=RTOL, atol=0)
 
 
@@ -86,7 +87,7 @@ def test_resting_state_gives_liggghts_hertz_time_of_a_million_seconds() -> None:
     assert printed("pair_torsion_on", 5)[1] == 1e-5 / 1e6
     p, density = golden_particles("pair_torsion_on")
     reg = PropertyRegistry.from_liggghts(deck("pair_torsion_on"))
-    got = timestep.check_timestep_gran(reg, p, dt=1e-5, skin=0.002, density=density)
+    got = check_timestep_gran(reg, p, dt=1e-5, skin=0.002, density=density)
     assert got.hertz_time == 1e6 and got.v_rel < 1e-13
 
 
@@ -98,8 +99,8 @@ def test_fractions_from_the_state_of_epsd3_run(name: str, tmp_path) -> None:
     sim = result.simulation
     assert sim is not None and sim.step_count == golden.STEPS
     reg = PropertyRegistry.from_liggghts(deck(name))
-    got = timestep.check_timestep_gran(reg, sim.particles, dt=sim.dt, skin=sim.neighbor.skin,
-                                       dimension=sim.dimension)
+    got = check_timestep_gran(reg, sim.particles, dt=sim.dt, skin=sim.neighbor.skin,
+                              dimension=sim.dimension)
     np.testing.assert_allclose(got.vector, printed(name, golden.STEPS), rtol=RTOL, atol=0)
 
 
@@ -116,14 +117,14 @@ def test_golden_file_is_what_liggghts_prints_now() -> None:
 def test_liggghts_warning_texts() -> None:
     p, density = golden_particles("roll_plane_base")
     reg = PropertyRegistry.from_liggghts(deck("roll_plane_base"))
-    check = timestep.check_timestep_gran(reg, p, dt=1e-3, skin=5e-4, density=density)
+    check = check_timestep_gran(reg, p, dt=1e-3, skin=5e-4, density=density)
     texts = check.warnings(0.2, 0.2)
     assert texts[0] == f"time-step is {check.fraction_rayleigh * 100:f} % of rayleigh time"
     assert any(t.startswith("time step too large or skin too small") for t in texts)
     with pytest.raises(InputError, match="`dt`"):
-        timestep.check_timestep_gran(reg, p, dt=0.0, skin=0.002)
+        check_timestep_gran(reg, p, dt=0.0, skin=0.002)
     with pytest.raises(InputError, match="`density`"):
-        timestep.check_timestep_gran(reg, p, dt=1e-5, skin=0.002, density=[1.0, 2.0])
+        check_timestep_gran(reg, p, dt=1e-5, skin=0.002, density=[1.0, 2.0])
 
 
 # ----------------------------------------------------------------------------- one mode
@@ -446,6 +447,6 @@ def test_advice_for_a_speed_beyond_float64_squared() -> None:
         timestep.advise(sim)
     assert timestep.advise(sim, impact_speed=1.0).modes  # a stated speed needs no |v|^2
     reg = material()
-    gran = timestep.check_timestep_gran(reg, sim.particles, dt=1e-5, skin=0.002)
+    gran = check_timestep_gran(reg, sim.particles, dt=1e-5, skin=0.002)
     assert (gran.v_rel, gran.fraction_skin, gran.fraction_hertz) == (math.inf,) * 3  # no
     # ZeroDivisionError: the Hertz time of an infinite impact speed is 0

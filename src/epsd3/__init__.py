@@ -17,30 +17,51 @@ Simulation, Particles, ContactModel, PlaneWall, Gravity, AddForce, Enforce2D, Ne
     The DEM stepper and the pieces of a scene (see ``docs/stepper.md``).
 advise, warn_if_unsafe, check_timestep_gran, tradeoff
     Time-step advice and the accuracy-cost trade-off (see ``docs/tradeoff.md``).
+
+The names are loaded on first use (PEP 562): ``import epsd3`` or ``import epsd3.laws.rolling``
+loads no script machinery, and each layer of ``docs/architecture.md`` only what it imports.
 """
 
-from epsd3.analysis.check import CheckReport, check_script
-from epsd3.analysis.tradeoff import Tradeoff, tradeoff
-from epsd3.dem.fixes import AddForce, Enforce2D, Gravity
-from epsd3.dem.model import ContactModel
-from epsd3.dem.neighbors import NeighborSettings
-from epsd3.dem.particles import Particles
-from epsd3.dem.simulation import Simulation, Trajectory
-from epsd3.dem.stability import TimestepAdvice, advise, check_timestep_gran, warn_if_unsafe
-from epsd3.dem.walls import PlaneWall
-from epsd3.errors import (
-    Epsd3Error,
-    InputError,
-    LiggghtsCompatibilityWarning,
-    MissingPropertyError,
-    ParseError,
-    PropertyError,
-    TimestepWarning,
-)
-from epsd3.laws.rolling import RollingInputs, RollingResult, epsd3, pair_inputs, wall_inputs
-from epsd3.material.properties import PropertyRegistry
+from __future__ import annotations
+
+import importlib
+from typing import TYPE_CHECKING, Any
 
 __version__ = "0.1.0"
+
+#: Public name -> the module that defines it.
+_HOME = {
+    "AddForce": "epsd3.dem.fixes",
+    "CheckReport": "epsd3.analysis.check",
+    "ContactModel": "epsd3.dem.model",
+    "Enforce2D": "epsd3.dem.fixes",
+    "Epsd3Error": "epsd3.errors",
+    "Gravity": "epsd3.dem.fixes",
+    "InputError": "epsd3.errors",
+    "LiggghtsCompatibilityWarning": "epsd3.errors",
+    "MissingPropertyError": "epsd3.errors",
+    "NeighborSettings": "epsd3.dem.neighbors",
+    "ParseError": "epsd3.errors",
+    "Particles": "epsd3.dem.particles",
+    "PlaneWall": "epsd3.dem.walls",
+    "PropertyError": "epsd3.errors",
+    "PropertyRegistry": "epsd3.material.properties",
+    "RollingInputs": "epsd3.laws.rolling",
+    "RollingResult": "epsd3.laws.rolling",
+    "Simulation": "epsd3.dem.simulation",
+    "TimestepAdvice": "epsd3.dem.stability",
+    "TimestepWarning": "epsd3.errors",
+    "Tradeoff": "epsd3.analysis.tradeoff",
+    "Trajectory": "epsd3.dem.simulation",
+    "advise": "epsd3.dem.stability",
+    "check_script": "epsd3.analysis.check",
+    "check_timestep_gran": "epsd3.dem.timestep_gran",
+    "epsd3": "epsd3.laws.rolling",
+    "pair_inputs": "epsd3.laws.rolling",
+    "tradeoff": "epsd3.analysis.tradeoff",
+    "wall_inputs": "epsd3.laws.rolling",
+    "warn_if_unsafe": "epsd3.dem.stability",
+}
 
 __all__ = [
     "AddForce",
@@ -75,3 +96,41 @@ __all__ = [
     "wall_inputs",
     "warn_if_unsafe",
 ]
+
+
+def __getattr__(name: str) -> Any:
+    """Import the module that defines ``name`` on first use (PEP 562)."""
+    home = _HOME.get(name)
+    if home is None:
+        raise AttributeError(f"module 'epsd3' has no attribute {name!r}")
+    value = getattr(importlib.import_module(home), name)
+    globals()[name] = value  # later lookups skip this function
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted([*globals(), *_HOME])
+
+
+if TYPE_CHECKING:  # what static checkers and IDEs see
+    from epsd3.analysis.check import CheckReport, check_script
+    from epsd3.analysis.tradeoff import Tradeoff, tradeoff
+    from epsd3.dem.fixes import AddForce, Enforce2D, Gravity
+    from epsd3.dem.model import ContactModel
+    from epsd3.dem.neighbors import NeighborSettings
+    from epsd3.dem.particles import Particles
+    from epsd3.dem.simulation import Simulation, Trajectory
+    from epsd3.dem.stability import TimestepAdvice, advise, warn_if_unsafe
+    from epsd3.dem.timestep_gran import check_timestep_gran
+    from epsd3.dem.walls import PlaneWall
+    from epsd3.errors import (
+        Epsd3Error,
+        InputError,
+        LiggghtsCompatibilityWarning,
+        MissingPropertyError,
+        ParseError,
+        PropertyError,
+        TimestepWarning,
+    )
+    from epsd3.laws.rolling import RollingInputs, RollingResult, epsd3, pair_inputs, wall_inputs
+    from epsd3.material.properties import PropertyRegistry

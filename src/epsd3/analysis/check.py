@@ -40,10 +40,10 @@ from epsd3.liggghts import grammar
 from epsd3.liggghts.deck import ContactModel, WallGran, parse_pair_style, parse_wall_gran
 from epsd3.liggghts.frontend import Frontend
 from epsd3.liggghts.script import ScriptRunner
-from epsd3.material.liggghts_text import parse_property_fix
 from epsd3.material.issue import PropertyIssue
+from epsd3.material.liggghts_text import parse_property_fix
 from epsd3.material.properties import UNIT_STYLES, PropertyRegistry
-from epsd3.material.requirements import MODEL_PROPERTIES
+from epsd3.material.requirements import model_spec
 
 if TYPE_CHECKING:
     from epsd3.dem.stability import TimestepAdvice
@@ -292,14 +292,15 @@ def check_script(path: str | os.PathLike[str]) -> CheckReport:
     CheckReport
         ``.refused`` tells whether LIGGGHTS 3.8.0 would stop with an ERROR;
         ``.problems`` lists every finding with line and remedy; ``.timestep`` is the
-        time-step advice for the scene at the first run (:func:`epsd3.dem.stability.advise_script`)
-        when ``epsd3 run`` can build it; ``.render()`` is the text report.
+        time-step advice for the scene at the first run
+        (:func:`epsd3.analysis.advice.advise_script`) when ``epsd3 run`` can build it;
+        ``.render()`` is the text report.
     """
     text = decode_script(read_script_bytes(path))
     report = check_text(text, path=os.fspath(path), folder=Path(path).parent)
     if report.refused:
         return replace(report, timestep_note="LIGGGHTS would refuse the script")
-    from epsd3.dem.stability import advise_script
+    from epsd3.analysis.advice import advise_script
 
     try:
         return replace(report, timestep=advise_script(path))
@@ -695,7 +696,7 @@ class _Checker:
         """Warnings for what epsd3 does not reproduce of a contact model."""
         model = use.model
         for slot, keyword in model.submodels:
-            if keyword not in MODEL_PROPERTIES and (slot, keyword) != ("surface", "default"):
+            if model_spec(keyword) is None and (slot, keyword) != ("surface", "default"):
                 self.warn(use.line, f"{slot} {keyword} is not implemented by epsd3; the "
                           f"properties it needs are not checked")
         if model.normal is None:
@@ -838,7 +839,7 @@ class _Checker:
         first_line: dict[str, int] = {}
         for use in uses:
             for _slot, keyword in use.model.submodels:
-                if keyword in MODEL_PROPERTIES and not (
+                if model_spec(keyword) is not None and not (
                     keyword == "hooke" and use.model.setting("viscous")
                 ):
                     models.append(keyword)

@@ -52,7 +52,7 @@ from epsd3.dem.walls import PlaneWall
 from epsd3.errors import InputError
 from epsd3.laws.normal import hooke
 from epsd3.material.properties import PropertyRegistry
-from epsd3.material.requirements import LIGGGHTS_ROLLING_STIFFNESS
+from epsd3.laws.rolling import LIGGGHTS_ROLLING_STIFFNESS
 
 __all__ = [
     "BedStatistics",

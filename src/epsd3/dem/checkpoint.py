@@ -272,7 +272,7 @@ def _check_meta(meta: np.ndarray | None, sim: Simulation, source: str) -> None:
 def _check_values(state: dict[str, np.ndarray], sim: Simulation, source: str) -> None:
     """Finite floats, positive radii and masses, valid types, ids, pairs and counters."""
     n = sim.particles.n
-    ntypes = sim.tables.y_eff.shape[0] - 1
+    ntypes = sim.tables.ntypes
 
     def refuse(name: str, bad: np.ndarray, what: str, unit: str = "particle index") -> None:
         idx = np.flatnonzero(bad.any(axis=tuple(range(bad.ndim - 1))))

@@ -1,18 +1,20 @@
-"""Which contact laws a scene uses, the tables they read, and their call order.
+"""The contact model of a scene, composed of sub-models from :mod:`epsd3.laws.registry`.
 
 :class:`ContactModel` mirrors ``pair_style gran model N tangential T rolling_friction R``
-with its keywords; :class:`MaterialTables` holds the per-type-pair constants it needs,
-built once from a :class:`~epsd3.material.properties.PropertyRegistry`; :func:`contact_forces`
+with its keywords; each keyword picks one row of the sub-model registry, whose class
+declares the properties it needs, the tables it reads, its history width and its kernel.
+:class:`MaterialTables` holds the per-type-pair tables the sub-models declare, built once
+from a :class:`~epsd3.material.properties.PropertyRegistry`; :func:`contact_forces`
 evaluates a batch of contacts in LIGGGHTS' order: surface (geometry, in
-:mod:`epsd3.dem.contacts`) -> normal -> tangential -> rolling (spec 1). A sub-model that is
+:mod:`epsd3.dem.contacts`) -> normal -> tangential -> rolling (spec 1). A slot that is
 ``None`` costs nothing: no history column, no table, no kernel call.
 """
 
 from __future__ import annotations
 
-import math
-from collections.abc import Callable
-from dataclasses import dataclass, fields, replace
+from collections.abc import Mapping
+from dataclasses import dataclass, replace
+from functools import cached_property
 from typing import NamedTuple
 
 import numpy as np
@@ -20,17 +22,12 @@ from numpy.typing import NDArray
 
 from epsd3.dem.contacts import ContactGeometry
 from epsd3.errors import InputError
+from epsd3.laws.base import NormalLaw, RollingLaw, SubModel, TangentialLaw
 from epsd3.laws.common import float_dtype
-from epsd3.laws.normal import NormalResult, hertz, hooke
-from epsd3.laws.rolling import epsd3
-from epsd3.laws.tangential import history
+from epsd3.laws.registry import SUB_MODELS, sub_model
 from epsd3.material.properties import PropertyRegistry
 
 __all__ = ["ContactForces", "ContactModel", "MaterialTables", "contact_forces"]
-
-NORMAL_MODELS = ("hertz", "hooke")
-TANGENTIAL_MODELS = ("history",)
-ROLLING_MODELS = ("epsd3",)
 
 
 @dataclass(frozen=True)
@@ -39,11 +36,12 @@ class ContactModel:
 
     Parameters
     ----------
-    normal : {"hertz", "hooke"}
-        ``model``.
-    tangential : {"history", None}
+    normal : str, default "hertz"
+        ``model``: a ``"normal"`` keyword of :data:`epsd3.laws.registry.SUB_MODELS`
+        (``"hertz"``, ``"hooke"``).
+    tangential : str or None, default "history"
         ``tangential``; None is no tangential force at all.
-    rolling : {"epsd3", None}
+    rolling : str or None, default "epsd3"
         ``rolling_friction``; None is no rolling resistance.
     torsion_torque : bool
         ``torsionTorque on`` of epsd3.
@@ -51,6 +49,11 @@ class ContactModel:
         ``tangential_damping`` (default on).
     limit_force : bool
         ``limitForce on``: tensile normal forces are set to 0.
+
+    Raises
+    ------
+    InputError
+        For a keyword that has no row in the registry (the message lists those there are).
     """
 
     normal: str = "hertz"
@@ -61,50 +64,101 @@ class ContactModel:
     limit_force: bool = False
 
     def __post_init__(self) -> None:
-        for name, value, allowed in (("normal", self.normal, NORMAL_MODELS),
-                                     ("tangential", self.tangential, (*TANGENTIAL_MODELS, None)),
-                                     ("rolling", self.rolling, (*ROLLING_MODELS, None))):
-            if value not in allowed:
-                raise InputError(f"`{name}` must be one of {allowed}, got {value!r}")
+        self.laws  # noqa: B018 - look the keywords up now: an unknown one fails here
         if self.torsion_torque and self.rolling is None:
             raise InputError("`torsion_torque` needs a rolling model (LIGGGHTS: torsionTorque "
                              "is a keyword of rolling_friction epsd3)")
 
+    @cached_property
+    def laws(self) -> tuple[SubModel, ...]:
+        """The sub-models of the filled slots, in LIGGGHTS' order (normal first)."""
+        return tuple(sub_model(slot, keyword) for slot, keyword in
+                     (("normal", self.normal), ("tangential", self.tangential),
+                      ("rolling", self.rolling)) if slot == "normal" or keyword is not None)
+
+    @property
+    def normal_law(self) -> NormalLaw:
+        """The sub-model of the ``model`` slot."""
+        return self.laws[0]
+
+    @property
+    def tangential_law(self) -> TangentialLaw | None:
+        """The sub-model of the ``tangential`` slot, None when the slot is empty."""
+        return next((law for law in self.laws if law.slot == "tangential"), None)
+
+    @property
+    def rolling_law(self) -> RollingLaw | None:
+        """The sub-model of the ``rolling_friction`` slot, None when the slot is empty."""
+        return next((law for law in self.laws if law.slot == "rolling"), None)
+
     @property
     def keywords(self) -> tuple[str, ...]:
         """The LIGGGHTS model keywords in use, as the registry's requirements know them."""
-        return tuple(k for k in (self.normal, self.tangential, self.rolling) if k is not None)
+        return tuple(law.keyword for law in self.laws)
 
     @property
     def history_width(self) -> int:
-        """Doubles of history per contact: 3 for tangential history, 3 for epsd3."""
-        return 3 * (self.tangential is not None) + 3 * (self.rolling is not None)
+        """Doubles of history per contact: the sum of the sub-models' widths."""
+        return sum(law.history_width for law in self.laws)
+
+    def history_rows(self, law: SubModel) -> slice:
+        """Rows of ``law``'s history in a history array (the widths before it, summed)."""
+        start = 0
+        for other in self.laws:
+            if other is law:
+                return slice(start, start + law.history_width)
+            start += other.history_width
+        raise InputError(f"{type(law).__name__} is not a sub-model of {self}")
 
     @property
     def rolling_slice(self) -> slice:
         """Rows of the rolling history in a history array."""
-        start = 3 if self.tangential is not None else 0
-        return slice(start, start + 3)
+        return self.history_rows(self.rolling_law)
+
+
+def _table_names() -> set[str]:
+    """Every table name some registered sub-model declares."""
+    return {name for cls in SUB_MODELS.values() for name in cls.table_names}
 
 
 @dataclass(frozen=True)
 class MaterialTables:
-    """Per-type-pair constants, indexed directly by 1-based types (row/column 0 unused)."""
+    """Per-type-pair tables of a scene's sub-models, indexed directly by 1-based types.
 
-    y_eff: NDArray[np.float64]
-    g_eff: NDArray[np.float64] | None
-    beta: NDArray[np.float64] | None
-    log_e: NDArray[np.float64] | None
-    mu: NDArray[np.float64] | None
-    rmu: NDArray[np.float64] | None
-    eta_r: NDArray[np.float64] | None
-    k_fac: float
-    characteristic_velocity: float
+    Attributes
+    ----------
+    ntypes : int
+        Number of atom types.
+    arrays : mapping of str to ndarray, shape (ntypes + 1, ntypes + 1)
+        The pair tables the sub-models declared (row and column 0 unused), e.g. ``y_eff``,
+        ``rmu``.
+    scalars : mapping of str to float
+        Their scalars, e.g. ``k_fac``.
+
+    A table is also an attribute: ``tables.rmu`` is ``tables.arrays["rmu"]``, and None when
+    the scene's sub-models do not read it (e.g. ``rmu`` without a rolling model).
+    """
+
+    ntypes: int
+    arrays: Mapping[str, NDArray[np.float64]]
+    scalars: Mapping[str, float]
+
+    def __getattr__(self, name: str) -> NDArray[np.float64] | float | None:
+        if name.startswith("_") or name in ("ntypes", "arrays", "scalars"):
+            raise AttributeError(name)  # not (yet) set: copy, pickle and init look these up
+        if name in self.arrays:
+            return self.arrays[name]
+        if name in self.scalars:
+            return self.scalars[name]
+        if name in _table_names():
+            return None
+        raise AttributeError(f"{type(self).__name__} has no table {name!r}; the sub-models "
+                             f"of this scene read {sorted([*self.arrays, *self.scalars])}")
 
     @property
     def dtype(self) -> np.dtype:
         """Precision of the contact arithmetic: float64 (LIGGGHTS) or float32 (:meth:`astype`)."""
-        return self.y_eff.dtype
+        return next(iter(self.arrays.values())).dtype
 
     def astype(self, dtype: np.dtype | type) -> MaterialTables:
         """These tables in ``dtype``: contacts are then evaluated in that precision.
@@ -114,26 +168,26 @@ class MaterialTables:
         tangential and rolling laws run in float32 (``docs/performance.md``).
         """
         dtype = float_dtype(dtype)
-        return replace(self, **{f.name: getattr(self, f.name).astype(dtype)
-                                for f in fields(self)
-                                if isinstance(getattr(self, f.name), np.ndarray)})
+        return replace(self, arrays={k: a.astype(dtype) for k, a in self.arrays.items()})
 
-    @property
+    @cached_property
     def rolling_pairs(self) -> str:
         """Which type pairs have rolling resistance: ``"all"``, ``"some"`` or ``"none"``.
 
-        A pair with ``rmu = 0`` has ``k_r = 0`` and ``M_max = 0``: its epsd3 torque and
+        A pair with ``rmu = 0`` has ``k_r = 0`` and ``M_max = 0``: its rolling torque and
         history are exactly zero, so its contacts skip the kernel.
         """
-        if self.rmu is None:
+        rmu = self.arrays.get("rmu")
+        if rmu is None:
             return "none"
-        live = self.rmu[1:, 1:] != 0.0
+        live = rmu[1:, 1:] != 0.0
         return "all" if live.all() else "some" if live.any() else "none"
 
-    @property
+    @cached_property
     def damped(self) -> bool:
         """True when some type pair has a rolling dashpot (``eta_r != 0``)."""
-        return self.eta_r is not None and bool(np.any(self.eta_r[1:, 1:] != 0.0))
+        eta_r = self.arrays.get("eta_r")
+        return eta_r is not None and bool(np.any(eta_r[1:, 1:] != 0.0))
 
     @classmethod
     def from_registry(cls, reg: PropertyRegistry, model: ContactModel) -> MaterialTables:
@@ -145,28 +199,21 @@ class MaterialTables:
             As :meth:`PropertyRegistry.require`, with the line to add.
         """
         reg.require(model.keywords)
-
-        def pad(table: np.ndarray) -> np.ndarray:
-            out = np.zeros((table.shape[0] + 1, table.shape[1] + 1))
-            out[1:, 1:] = table
-            return out
-
-        e = reg.pair_table("coefficientRestitution")
-        log_e = np.array([math.log(v) for v in e.ravel()]).reshape(e.shape)
-        hertzian = model.normal == "hertz"
-        return cls(
-            y_eff=pad(reg.youngs_effective()),
-            g_eff=pad(reg.shear_effective()) if hertzian else None,
-            beta=pad(reg.beta()) if hertzian else None,
-            log_e=None if hertzian else pad(log_e),
-            mu=pad(reg.pair_table("coefficientFriction")) if model.tangential else None,
-            rmu=pad(reg.pair_table("coefficientRollingFriction")) if model.rolling else None,
-            eta_r=(pad(reg.pair_table("coefficientRollingViscousDamping"))
-                   if model.rolling else None),
-            k_fac=reg.rolling_stiffness() if model.rolling else 0.0,
-            characteristic_velocity=(reg.scalar("characteristicVelocity")
-                                     if model.normal == "hooke" else 0.0),
-        )
+        arrays: dict[str, NDArray[np.float64]] = {}
+        scalars: dict[str, float] = {}
+        for law in model.laws:
+            built = law.tables(reg)
+            if sorted(built) != sorted(law.table_names):
+                raise InputError(f"{type(law).__name__}.tables() built {sorted(built)}, but its "
+                                 f"table_names declare {sorted(law.table_names)}: make them agree")
+            for name, value in built.items():
+                if isinstance(value, np.ndarray):
+                    out = np.zeros((value.shape[0] + 1, value.shape[1] + 1))
+                    out[1:, 1:] = value
+                    arrays[name] = out
+                else:
+                    scalars[name] = float(value)
+        return cls(reg.ntypes, arrays, scalars)
 
 
 class ContactForces(NamedTuple):
@@ -219,33 +266,21 @@ def contact_forces(
     dtype = tables.dtype
     if geo.en.dtype != dtype:  # float32 contact arithmetic
         geo = geo.astype(dtype)
-    pair = itype * tables.y_eff.shape[1] + geo.jtype  # flat index into the (n+1, n+1) tables
+    pair = itype * (tables.ntypes + 1) + geo.jtype  # flat index into the (n+1, n+1) tables
+    arrays = tables.arrays
 
-    def per_pair(table: np.ndarray) -> np.ndarray:
-        return table.ravel().take(pair)  # about 3x faster than table[itype, jtype]
+    def per_pair(name: str) -> np.ndarray:
+        return arrays[name].ravel().take(pair)  # about 3x faster than table[itype, jtype]
 
-    if model.normal == "hertz":
-        normal = hertz(geo.overlap, geo.vn, geo.r_eff, geo.m_eff, per_pair(tables.y_eff),
-                       per_pair(tables.g_eff), per_pair(tables.beta),
-                       tangential_damping=model.tangential_damping,
-                       limit_force=model.limit_force, dtype=dtype, check_finite=False)
-    else:
-        normal = hooke(geo.overlap, geo.vn, geo.r_eff, geo.m_eff, per_pair(tables.y_eff),
-                       per_pair(tables.log_e),
-                       characteristic_velocity=tables.characteristic_velocity,
-                       tangential_damping=model.tangential_damping,
-                       limit_force=model.limit_force, dtype=dtype, check_finite=False)
+    normal = model.normal_law.force(geo, per_pair, tables, model, dtype=dtype)
     en = geo.en
     force = normal.fn * en
-    torque_i = torque_j = None
     ft = sliding = rolling = capped = None
-    if model.tangential is not None:
-        shear = hist[0:3]
-        tang = history(shear, geo.vtr, en, normal.kt, normal.gammat, normal.fn,
-                       per_pair(tables.mu), dt=dt, update_history=update_history,
-                       check_finite=False, dtype=dtype)
-        hist[0:3] = tang.shear
-        ft, sliding = tang.ft, tang.sliding
+    tangential = model.tangential_law
+    if tangential is not None:
+        ft, sliding = tangential.force(geo, normal, per_pair, tables,
+                                       hist[model.history_rows(tangential)], dt=dt,
+                                       update_history=update_history, dtype=dtype)
         force += ft
         tor = np.empty_like(ft)
         tor[0] = en[1] * ft[2] - en[2] * ft[1]
@@ -253,64 +288,13 @@ def contact_forces(
         tor[2] = en[0] * ft[1] - en[1] * ft[0]
         torque_i = -geo.cri * tor
         torque_j = -geo.crj * tor
-    if torque_i is None:  # no tangential model: the torques start from zero
+    else:  # no tangential model: the torques start from zero
         torque_i, torque_j = np.zeros_like(force), np.zeros_like(force)
-    if model.rolling is not None:
-        rows = model.rolling_slice
-        rolling, capped = _rolling(model, tables, geo, per_pair, normal, hist[rows], dt=dt,
-                                   update_history=update_history)
+    roll = model.rolling_law
+    if roll is not None:
+        rolling, capped = roll.torque(geo, normal, per_pair, tables, model,
+                                      hist[model.history_rows(roll)], dt=dt,
+                                      update_history=update_history)
         torque_i -= rolling
         torque_j += rolling
     return ContactForces(force, torque_i, torque_j, normal.fn, ft, rolling, capped, sliding)
-
-
-def _rolling(model: ContactModel, tables: MaterialTables, geo: ContactGeometry,
-             per_pair: Callable[[np.ndarray], np.ndarray], normal: NormalResult,
-             hist: np.ndarray, *, dt: float, update_history: bool
-             ) -> tuple[np.ndarray, np.ndarray]:
-    """The epsd3 torque and capped flags; updates the rolling history ``hist`` in place.
-
-    Only contacts of type pairs with ``rmu != 0`` reach the kernel (the others have
-    a zero torque and history), and without any ``eta_r != 0`` the kernel runs
-    without its dashpot.
-    """
-    m = geo.i.size
-    which = tables.rolling_pairs
-    idx = None
-    rmu = per_pair(tables.rmu)
-    if which == "some":
-        live = rmu != 0.0
-        idx = np.flatnonzero(live)
-        if idx.size == m:
-            idx = None
-        elif idx.size == 0:
-            which = "none"
-    dtype = tables.dtype
-    if which == "none":
-        if update_history:
-            hist[...] = 0.0  # what the kernel leaves with rmu = 0
-        return np.zeros((3, m), dtype), np.zeros(m, dtype=bool)
-    eta_r = per_pair(tables.eta_r) if tables.damped else None
-    kn, fn, r_eff, i_r, w, en = normal.kn, normal.fn, geo.r_eff, geo.i_r, geo.w, geo.en
-    if idx is not None:
-        kn, fn, r_eff, i_r, rmu = (a.take(idx) for a in (kn, fn, r_eff, i_r, rmu))
-        eta_r = None if eta_r is None else eta_r.take(idx)
-        w, en, sub = (np.take(a, idx, axis=1) for a in (w, en, hist))
-    else:
-        sub = hist
-    sub = sub.astype(dtype, copy=False)  # a float32 copy of a float64 history
-    res = epsd3(w, en, sub, kn, fn, r_eff, i_r, rmu, eta_r, k_fac=tables.k_fac, dt=dt,
-                torsion_torque=model.torsion_torque, update_history=update_history,
-                out=(np.empty_like(w), sub, np.empty(w.shape[1], dtype=bool)),
-                check_finite=False, dtype=dtype)
-    if idx is None:
-        if sub is not hist:
-            hist[...] = sub
-        return res.torque, res.capped
-    hist[:, idx] = sub
-    if update_history:
-        hist[:, np.flatnonzero(~live)] = 0.0
-    torque, capped = np.zeros((3, m), dtype), np.zeros(m, dtype=bool)
-    torque[:, idx] = res.torque
-    capped[idx] = res.capped
-    return torque, capped

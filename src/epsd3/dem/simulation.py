@@ -149,7 +149,7 @@ class Simulation:
         if precision not in ("float64", "float32"):
             raise InputError(f"`precision` must be 'float64' or 'float32', got {precision!r}")
         self.tables = MaterialTables.from_registry(registry, model).astype(precision)
-        ntypes = self.tables.y_eff.shape[0] - 1
+        ntypes = self.tables.ntypes
         self.fixes = tuple(fixes)
         self.walls: tuple[Wall, ...] = tuple(f for f in self.fixes if f.hook == "wall")
         used = np.unique(particles.type).tolist() + [w.material_type for w in self.walls]
@@ -334,10 +334,10 @@ class Simulation:
 
         The wall counterpart of :meth:`pair_contacts` (LIGGGHTS' ``compute
         wall/gran/local`` exists only for mesh walls): for each wall
-        (:class:`~epsd3.dem.walls.Wall`) in fix order, the touching particles ``i`` and ``id``, the force and torque on each
-        (3, m), the epsd3 torque ``rolling`` (3, m) and its ``capped`` flags, the
-        ``sliding`` flags, the normal force ``fn``, the stored ``history`` (h, m) and the
-        overlap ``delta`` in m. Nothing in the simulation changes.
+        (:class:`~epsd3.dem.walls.Wall`) in fix order, the touching particles ``i`` and
+        ``id``, the force and torque on each (3, m), the epsd3 torque ``rolling`` (3, m)
+        and its ``capped`` flags, the ``sliding`` flags, the normal force ``fn``, the stored
+        ``history`` (h, m) and the overlap ``delta`` in m. Nothing in the simulation changes.
         """
         p = self.particles
         result = []

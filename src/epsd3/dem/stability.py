@@ -1,20 +1,14 @@
-"""Time-step advice: LIGGGHTS' ``fix check/timestep/gran`` and the critical steps of a contact.
+"""Time-step advice: the critical time step of each contact mode of a scene.
 
-Two kinds of numbers, side by side:
-
-* :func:`check_timestep_gran` returns the three fractions LIGGGHTS' ``fix
-  check/timestep/gran`` prints, ``[dt/t_R, dt/t_H, v_rel dt/skin]``, with the Rayleigh and
-  Hertz times computed operation for operation as ``src/fix_check_timestep_gran.cpp``
-  (spec section 8). They are rules of thumb: neither says when the stepper goes unstable.
-* :func:`advise` returns, per contact type pair, the critical time step of each mode that can
-  make the explicit stepper unstable, derived from the stepper's own update (velocity Verlet
-  with the dashpots fed the half-step velocities, the springs incremented with them):
-  the **normal** spring-dashpot, the **tangential spring with rotation** (the tangential spring
-  acts on the translation and on the rotation of both bodies; with epsd3 the rotation is in
-  turn restrained by the rolling spring and dashpot), the epsd3 **rolling rocking** and, with
-  ``torsionTorque on``, **torsion**. :func:`warn_if_unsafe` emits a
-  :class:`~epsd3.errors.TimestepWarning` when the time step exceeds a safe fraction of the
-  smallest of them.
+:func:`advise` returns, per contact type pair, the critical time step of each mode that can
+make the explicit stepper unstable, derived from the stepper's own update (velocity Verlet
+with the dashpots fed the half-step velocities, the springs incremented with them):
+the **normal** spring-dashpot, the **tangential spring with rotation** (the tangential spring
+acts on the translation and on the rotation of both bodies; with epsd3 the rotation is in
+turn restrained by the rolling spring and dashpot), the epsd3 **rolling rocking** and, with
+``torsionTorque on``, **torsion**. :func:`warn_if_unsafe` emits a
+:class:`~epsd3.errors.TimestepWarning` when the time step exceeds a safe fraction of the
+smallest of them.
 
 Notes
 -----
@@ -70,37 +64,33 @@ discrete element simulations, Powder Technology 206 (2011) 269-282.
 from __future__ import annotations
 
 import math
-import os
 import warnings
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from epsd3.dem.neighbors import find_pairs
-from epsd3.dem.particles import INERTIA_FACTOR, Particles
+from epsd3.dem.particles import INERTIA_FACTOR
+from epsd3.dem.timestep_gran import GranCheck, check_timestep_gran, time_fraction
 from epsd3.errors import InputError, TimestepWarning
-from epsd3.laws.normal import hertz, hooke
+from epsd3.laws.base import PerPair
 from epsd3.laws.rolling import ROLLING_INERTIA_FACTOR, pair_constants
 from epsd3.material.properties import PropertyRegistry
 
 if TYPE_CHECKING:
+    from epsd3.dem.model import MaterialTables
     from epsd3.dem.simulation import Simulation
 
 __all__ = [
     "DEFAULT_IMPACT_SPEED",
     "DEFAULT_SAFETY",
     "MODE_NAMES",
-    "GranCheck",
     "Mode",
     "TimestepAdvice",
     "advise",
-    "advise_script",
-    "check_timestep_gran",
     "critical_dt",
-    "hertz_time",
-    "rayleigh_time",
     "warn_if_unsafe",
 ]
 
@@ -136,205 +126,9 @@ _REMEDY = {
                "k_r ~ k_fac rmu^2), or turn torsionTorque off",
 }
 
-#: ``fix check/timestep/gran``: the Hertz time when ``v_rel`` is 0, and the start of the minimum.
-_HERTZ_TIME_AT_REST = 1000000.0
-_BIG = 1.0e20  # LIGGGHTS' BIG (src/domain_definitions.h), the start of the Rayleigh minimum
-_COMP_DOUBLE_PREC = 1e-13  # MathExtraLiggghts::compDouble(v_rel, 0.0)
 # Spectral radius above which the one-step map grows. Not 1 + eps: an almost free DOF
 # (rmu -> 0) gives a near-double eigenvalue 1 that eigvals resolves only to ~sqrt(eps).
 _STABLE = 1.0 + 1e-7
-
-
-# ----------------------------------------------------------------------------- LIGGGHTS check
-def rayleigh_time(radius: ArrayLike, density: ArrayLike, youngs_modulus: ArrayLike,
-                  poisson_ratio: ArrayLike) -> NDArray[np.float64]:
-    """Rayleigh time of each particle, in s, as ``fix check/timestep/gran`` computes it.
-
-    Parameters
-    ----------
-    radius, density : array_like, shape (n,)
-        In m and kg/m^3 (LIGGGHTS' per-atom ``density``).
-    youngs_modulus, poisson_ratio : array_like, shape (n,)
-        ``youngsModulus`` (Pa) and ``poissonsRatio`` of each particle's type.
-
-    Returns
-    -------
-    ndarray, shape (n,)
-        ``t_R = pi R sqrt(rho / G) / (0.1631 nu + 0.8766)`` with the shear modulus ``G = Y / (2
-        (1 + nu))``, in the order of operations of ``src/fix_check_timestep_gran.cpp``.
-    """
-    r, rho, y, nu = (np.asarray(a, dtype=np.float64) for a in
-                     (radius, density, youngs_modulus, poisson_ratio))
-    shear = y / (2.0 * (nu + 1.0))
-    return math.pi * r * np.sqrt(rho / shear) / (0.1631 * nu + 0.8766)
-
-
-def hertz_time(radius: ArrayLike, density: ArrayLike, y_eff: ArrayLike,
-               v_rel: float) -> NDArray[np.float64]:
-    """Hertz time of each particle's collision with itself, in s, as LIGGGHTS estimates it.
-
-    Parameters
-    ----------
-    radius, density : array_like, shape (n,)
-        In m and kg/m^3.
-    y_eff : array_like, shape (n,)
-        ``Y*`` of each particle's type with itself, ``Y / (2 (1 - nu^2))``, in Pa.
-    v_rel : float
-        The relative speed in m/s (LIGGGHTS: twice the largest particle speed).
-
-    Returns
-    -------
-    ndarray, shape (n,)
-        ``2.87 (m^2 / (R_h Y*^2 v_rel))^0.2`` with the full particle mass ``m = 4/3 pi R^3 rho``
-        and ``R_h = R/2`` (not the pair values the LIGGGHTS doc names, spec 10 item 13); 1e6 s
-        when ``v_rel`` is 0 (within 1e-13), as LIGGGHTS.
-    """
-    r, rho, e = (np.asarray(a, dtype=np.float64) for a in (radius, density, y_eff))
-    if -_COMP_DOUBLE_PREC < v_rel < _COMP_DOUBLE_PREC:
-        return np.full(r.shape, _HERTZ_TIME_AT_REST)
-    meff = 4.0 * r * r * r * math.pi / 3.0 * rho
-    reff = r / 2.0
-    return 2.87 * np.power(meff * meff / (reff * e * e * v_rel), 0.2)
-
-
-@dataclass(frozen=True)
-class GranCheck:
-    """What ``fix check/timestep/gran`` computes at one step.
-
-    Attributes
-    ----------
-    fraction_rayleigh, fraction_hertz, fraction_skin : float
-        The fix's vector ``f_ID[1..3]``: ``dt/t_R``, ``dt/t_H`` and ``v_rel dt / skin``.
-    rayleigh_time, hertz_time : float
-        The smallest Rayleigh and Hertz times over the group, s.
-    v_rel : float
-        ``max(2 v_max, v_max + v_mesh)`` in m/s.
-    r_min : float
-        Smallest radius of the group, m.
-    dt, skin : float
-        Time step (s) and neighbor skin (m).
-    """
-
-    fraction_rayleigh: float
-    fraction_hertz: float
-    fraction_skin: float
-    rayleigh_time: float
-    hertz_time: float
-    v_rel: float
-    r_min: float
-    dt: float
-    skin: float
-
-    @property
-    def vector(self) -> tuple[float, float, float]:
-        """``(f_ID[1], f_ID[2], f_ID[3])``."""
-        return (self.fraction_rayleigh, self.fraction_hertz, self.fraction_skin)
-
-    def warnings(self, rayleigh_limit: float = 0.2, hertz_limit: float = 0.2) -> list[str]:
-        """The WARNING texts the fix prints with ``f_r = rayleigh_limit``, ``f_h = hertz_limit``."""
-        out = []
-        if self.fraction_rayleigh > rayleigh_limit:
-            out.append(f"time-step is {self.fraction_rayleigh * 100.0:f} % of rayleigh time")
-        if self.fraction_hertz > hertz_limit:
-            out.append(f"time-step is {self.fraction_hertz * 100.0:f} % of hertz time")
-        if self.fraction_skin > 1:
-            out.append("time step too large or skin too small - particles may relatively "
-                       f"travel a distance of {self.v_rel * self.dt:f} per time-step, but skin "
-                       f"is {self.skin:f}")
-        if self.v_rel * self.dt > self.r_min:
-            out.append("time step way too large - particles relativley move further than the "
-                       "minimum radius in one step")
-        return out
-
-    def render(self) -> str:
-        """One line with the three fractions and what they are relative to."""
-        return (f"LIGGGHTS fix check/timestep/gran: dt/t_rayleigh = {self.fraction_rayleigh:.6g}"
-                f" (t_R = {self.rayleigh_time:.4g} s), dt/t_hertz = {self.fraction_hertz:.6g}"
-                f" (t_H = {self.hertz_time:.4g} s at v_rel = {self.v_rel:.4g} m/s), "
-                f"v_rel dt/skin = {self.fraction_skin:.6g}")
-
-
-def check_timestep_gran(
-    registry: PropertyRegistry,
-    particles: Particles,
-    *,
-    dt: float,
-    skin: float,
-    density: ArrayLike | None = None,
-    dimension: int = 3,
-    group: ArrayLike | None = None,
-    vmax: float = 0.0,
-    mesh_speed: float = 0.0,
-) -> GranCheck:
-    """LIGGGHTS' ``fix ID group check/timestep/gran nevery f_r f_h [vmax V]`` on a state.
-
-    Parameters
-    ----------
-    registry : PropertyRegistry
-        Needs ``youngsModulus`` and ``poissonsRatio`` (peratomtype).
-    particles : Particles
-        The state; LIGGGHTS evaluates the fix at the end of a step, so pass the end-of-step
-        velocities of the step whose values you want.
-    dt : float
-        Time step in s.
-    skin : float
-        Neighbor skin in m (``neighbor SKIN bin``).
-    density : array_like, shape (n,), optional
-        Per-particle density in kg/m^3; default ``mass / (4/3 pi R^3)`` (``mass / (pi R^2)``
-        with ``dimension=2``), which LIGGGHTS' ``set density`` inverts to 1e-16.
-    dimension : {3, 2}
-        Only used to derive the density from the mass.
-    group : array_like of int, optional
-        Particle indices of the fix's group (default all).
-    vmax : float
-        The fix's ``vmax`` keyword in m/s (a floor for the largest speed).
-    mesh_speed : float
-        Largest node speed of moving mesh walls in m/s (0: no moving mesh).
-
-    Returns
-    -------
-    GranCheck
-        ``.vector`` agrees with LIGGGHTS' printed ``f_ID[1..3]`` to 1e-12 (every operation in
-        the order of ``src/fix_check_timestep_gran.cpp``).
-
-    Raises
-    ------
-    InputError
-        For a non-positive ``dt``, a negative ``skin`` or a malformed ``density``.
-    """
-    if not (math.isfinite(dt) and dt > 0):
-        raise InputError(f"`dt` must be positive and finite, got {dt!r}")
-    if not (math.isfinite(skin) and skin >= 0):
-        raise InputError(f"`skin` must be >= 0 and finite, got {skin!r}")
-    if dimension not in (2, 3):
-        raise InputError(f"`dimension` must be 2 or 3, got {dimension!r}")
-    idx = np.arange(particles.n) if group is None else np.asarray(group, np.int64)
-    r = particles.radius[idx]
-    if density is None:
-        volume = (math.pi * r * r if dimension == 2 else 4.0 * math.pi / 3.0 * r * r * r)
-        rho = particles.mass[idx] / volume
-    else:
-        rho_all = np.asarray(density, dtype=np.float64)
-        if rho_all.shape != (particles.n,) or not np.all(np.isfinite(rho_all) & (rho_all > 0)):
-            raise InputError(f"`density` must hold {particles.n} positive finite values")
-        rho = rho_all[idx]
-    types = particles.type[idx]
-    y = registry.per_type("youngsModulus")[types - 1]
-    nu = registry.per_type("poissonsRatio")[types - 1]
-    y_self = np.diagonal(registry.youngs_effective())[types - 1]
-    t_r = rayleigh_time(r, rho, y, nu)
-    v = particles.v[:, idx]
-    with np.errstate(over="ignore"):  # |v| above 1e154 m/s: inf, and so are the fractions
-        vmax_sqr = float(np.max(v[0] * v[0] + v[1] * v[1] + v[2] * v[2], initial=0.0))
-    if vmax * vmax > vmax_sqr:
-        vmax_sqr = vmax * vmax
-    mesh_sqr = mesh_speed * mesh_speed
-    v_rel = max(2.0 * math.sqrt(vmax_sqr), math.sqrt(vmax_sqr) + math.sqrt(mesh_sqr))
-    rayleigh = float(np.min(t_r, initial=_BIG))
-    hertz_min = float(np.min(hertz_time(r, rho, y_self, v_rel), initial=_HERTZ_TIME_AT_REST))
-    frac_skin = (v_rel * dt) / skin if skin > 0 else math.inf
-    return GranCheck(dt / rayleigh, _fraction(dt, hertz_min), frac_skin, rayleigh, hertz_min,
-                     v_rel, float(np.min(r, initial=_BIG)), float(dt), float(skin))
 
 
 # ----------------------------------------------------------------------------- critical steps
@@ -468,7 +262,7 @@ class TimestepAdvice:
     @property
     def fraction(self) -> float:
         """``dt / critical_dt`` (infinite when the critical time step is 0)."""
-        return _fraction(self.dt, self.critical_dt)
+        return time_fraction(self.dt, self.critical_dt)
 
     @property
     def ok(self) -> bool:
@@ -508,7 +302,7 @@ class TimestepAdvice:
             rows = [heads] + [[m.name, m.label, f"{m.omega:.4g}",
                                f"{m.damping_ratio:.3g}" if math.isfinite(m.damping_ratio) else "-",
                                f"{m.critical_dt:.4g}", f"{m.safe_dt:.4g}",
-                               f"{_fraction(self.dt, m.critical_dt):.3g}", f"{m.overlap:.3g}",
+                               f"{time_fraction(self.dt, m.critical_dt):.3g}", f"{m.overlap:.3g}",
                                m.source]
                               for m in self.modes]
             widths = [max(len(r[k]) for r in rows) for k in range(len(heads))]
@@ -520,11 +314,6 @@ class TimestepAdvice:
             out.append("  " + self.gran.render())
         out += [f"  assumed: {a}" for a in self.assumptions]
         return "\n".join(out) + "\n"
-
-
-def _fraction(dt: float, critical: float) -> float:
-    """``dt / critical`` in float64, infinite for a critical time step of 0."""
-    return dt / critical if critical > 0 else math.inf
 
 
 # ----------------------------------------------------------------------------- contacts
@@ -645,15 +434,25 @@ def _prospective_contacts(sim: Simulation, touching: set[tuple[int, int, bool]],
         delta = np.full(i.size, 0.0 if overlap is None else float(overlap))
         return _contacts(sim, i, j, tj, wall, delta, inv_m, inv_i, 1)
     base = _contacts(sim, i, j, tj, wall, np.zeros(i.size), inv_m, inv_i, 1)
-    tables = sim.tables
-    y = tables.y_eff[base.ti, tj]
-    if sim.model.normal == "hertz":
-        delta = (15.0 * base.m_eff * speed * speed / (16.0 * y * np.sqrt(base.r_eff))) ** 0.4
-    else:
-        kn = hooke(0.0, 0.0, base.r_eff, base.m_eff, y, tables.log_e[base.ti, tj],
-                   characteristic_velocity=tables.characteristic_velocity).kn
-        delta = speed * np.sqrt(base.m_eff / kn)
+    delta = sim.model.normal_law.impact_overlap(base.m_eff, base.r_eff,
+                                                _per_pair(sim.tables, base.ti, tj),
+                                                sim.tables, speed)
     return _contacts(sim, i, j, tj, wall, delta, inv_m, inv_i, 1)
+
+
+def _per_pair(tables: MaterialTables, ti: np.ndarray, tj: np.ndarray) -> PerPair:
+    """The table lookup of the laws for contacts of types ``ti`` and ``tj``."""
+    pair = ti * (tables.ntypes + 1) + tj
+    return lambda name: tables.arrays[name].ravel().take(pair)
+
+
+class _AtRest(NamedTuple):
+    """The normal-law inputs of a contact at its overlap and at rest (``vn = 0``)."""
+
+    overlap: np.ndarray
+    vn: float
+    r_eff: np.ndarray
+    m_eff: np.ndarray
 
 
 # ----------------------------------------------------------------------------- modes
@@ -673,16 +472,11 @@ class _ModeArrays:
 
 def _mode_arrays(sim: Simulation, c: _Contacts) -> _ModeArrays:
     model, tables = sim.model, sim.tables
-    ti, tj = c.ti, c.tj
-    if model.normal == "hertz":
-        nr = hertz(c.overlap, 0.0, c.r_eff, c.m_eff, tables.y_eff[ti, tj], tables.g_eff[ti, tj],
-                   tables.beta[ti, tj], tangential_damping=model.tangential_damping)
-        s_n = 1.5 * nr.kn  # dFn/d(delta) = 2 Y* sqrt(R* delta), LIGGGHTS' Sn
-    else:
-        nr = hooke(c.overlap, 0.0, c.r_eff, c.m_eff, tables.y_eff[ti, tj], tables.log_e[ti, tj],
-                   characteristic_velocity=tables.characteristic_velocity,
-                   tangential_damping=model.tangential_damping)
-        s_n = nr.kn
+    per_pair = _per_pair(tables, c.ti, c.tj)
+    normal = model.normal_law
+    nr = normal.force(_AtRest(c.overlap, 0.0, c.r_eff, c.m_eff), per_pair, tables, model,
+                      dtype=np.float64, check_finite=True)
+    s_n = normal.slope(nr)
     omega: dict[str, np.ndarray] = {}
     zeta: dict[str, np.ndarray] = {}
 
@@ -699,11 +493,8 @@ def _mode_arrays(sim: Simulation, c: _Contacts) -> _ModeArrays:
     if model.tangential is not None:
         one_dof("tangential", a11, nr.kt, nr.gammat)
     kr = c_r = np.zeros_like(c.overlap)
-    if model.rolling is not None:
-        rmu = tables.rmu[ti, tj]
-        with np.errstate(over="ignore", invalid="ignore"):  # rmu > 1e155: kr is inf
-            kr = tables.k_fac * nr.kn * rmu * rmu * c.r_eff * c.r_eff
-            c_r = tables.eta_r[ti, tj] * 2.0 * np.sqrt(c.i_r * kr)
+    if model.rolling_law is not None:
+        kr, c_r = model.rolling_law.stiffness(nr.kn, c.r_eff, c.i_r, per_pair, tables)
         with np.errstate(divide="ignore", invalid="ignore"):
             one_dof("rolling", 1.0 / c.i_r, kr, c_r)
         if model.torsion_torque:
@@ -948,24 +739,3 @@ def warn_if_unsafe(sim: Simulation, *, safety: float = DEFAULT_SAFETY,
     if not advice.ok:
         warnings.warn(advice.message(), TimestepWarning, stacklevel=stacklevel)
     return advice
-
-
-def advise_script(path: str | os.PathLike[str], *, safety: float = DEFAULT_SAFETY
-                  ) -> TimestepAdvice:
-    """:func:`advise` for the scene of a LIGGGHTS input script at its first ``run``.
-
-    The script is executed by :mod:`epsd3.liggghts.script` up to its first ``run``, which does only
-    the run setup (``run 0``): no step is taken and no dump file is written. LIGGGHTS'
-    ``fix check/timestep/gran`` fractions are computed on that state (LIGGGHTS evaluates them
-    at the end of each step, so its first printed values differ by one step of motion).
-
-    Raises
-    ------
-    ParseError
-        When the script cannot be executed by ``epsd3 run`` up to its first run.
-    """
-    from epsd3.analysis.tradeoff import script_setup
-
-    setup = script_setup(path)
-    return advise(setup.simulation, safety=safety, registry=setup.registry,
-                  density=setup.density)

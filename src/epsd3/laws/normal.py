@@ -12,15 +12,24 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from functools import reduce
-from typing import NamedTuple
+from typing import ClassVar, NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike, DTypeLike, NDArray
 
+from epsd3.laws.base import (
+    Contacts,
+    MaterialSource,
+    NormalLaw,
+    Options,
+    PerPair,
+    Requirement,
+    Tables,
+)
 from epsd3.laws.common import float_dtype, overflow_error
 from epsd3.validate import finite_float, nonfinite, require_finite, require_positive
 
-__all__ = ["NormalResult", "hertz", "hooke"]
+__all__ = ["Hertz", "Hooke", "NormalResult", "hertz", "hooke"]
 
 #: The constant LIGGGHTS writes out as ``sqrtFiveOverSix``.
 SQRT_FIVE_OVER_SIX = 0.91287092917527685576161630466800355658790782499663875
@@ -271,3 +280,79 @@ def _validate(overlap: np.ndarray, *, positive: dict[str, np.ndarray],
         require_positive(g_eff=g_eff, at_least=0.0, fix=fix)
     for name, a in finite.items():
         require_finite(name, a)
+
+
+class Hertz(NormalLaw):
+    """``model hertz`` as a sub-model: :func:`hertz` with the tables it reads."""
+
+    keyword: ClassVar[str] = "hertz"
+    requires: ClassVar[tuple[Requirement, ...]] = (
+        Requirement("youngsModulus", "peratomtype", "model hertz"),
+        Requirement("poissonsRatio", "peratomtype", "model hertz"),
+        Requirement("coefficientRestitution", "peratomtypepair", "model hertz"),
+    )
+    table_names: ClassVar[tuple[str, ...]] = ("y_eff", "g_eff", "beta")
+
+    @classmethod
+    def tables(cls, source: MaterialSource) -> dict[str, NDArray[np.float64] | float]:
+        """Y*, G* and beta of each type pair (``src/normal_model_hertz.h``)."""
+        return {"y_eff": source.youngs_effective(), "g_eff": source.shear_effective(),
+                "beta": source.beta()}
+
+    def force(self, c: Contacts, per_pair: PerPair, tables: Tables, options: Options, *,
+              dtype: DTypeLike, check_finite: bool = False) -> NormalResult:
+        """:func:`hertz` of the contacts ``c``."""
+        return hertz(c.overlap, c.vn, c.r_eff, c.m_eff, per_pair("y_eff"), per_pair("g_eff"),
+                     per_pair("beta"), tangential_damping=options.tangential_damping,
+                     limit_force=options.limit_force, dtype=dtype, check_finite=check_finite)
+
+    def slope(self, result: NormalResult) -> NDArray[np.float64]:
+        """``dFn/d(delta) = 2 Y* sqrt(R* delta) = 1.5 k_n``, LIGGGHTS' ``Sn``."""
+        return 1.5 * result.kn
+
+    def impact_overlap(self, m_eff: NDArray[np.float64], r_eff: NDArray[np.float64],
+                       per_pair: PerPair, tables: Tables, speed: float) -> NDArray[np.float64]:
+        """``(15 m* v^2 / (16 Y* sqrt(R*)))^(2/5)``, the elastic Hertz impact."""
+        y = per_pair("y_eff")
+        return (15.0 * m_eff * speed * speed / (16.0 * y * np.sqrt(r_eff))) ** 0.4
+
+
+class Hooke(NormalLaw):
+    """``model hooke`` as a sub-model: :func:`hooke` with the tables it reads.
+
+    LIGGGHTS asks for coefficientRestitution under the caller name ``model hooke viscous``
+    even without ``viscous on``.
+    """
+
+    keyword: ClassVar[str] = "hooke"
+    requires: ClassVar[tuple[Requirement, ...]] = (
+        Requirement("youngsModulus", "peratomtype", "model hooke"),
+        Requirement("poissonsRatio", "peratomtype", "model hooke"),
+        Requirement("characteristicVelocity", "scalar", "model hooke"),
+        Requirement("coefficientRestitution", "peratomtypepair", "model hooke viscous"),
+    )
+    table_names: ClassVar[tuple[str, ...]] = ("y_eff", "log_e", "characteristic_velocity")
+
+    @classmethod
+    def tables(cls, source: MaterialSource) -> dict[str, NDArray[np.float64] | float]:
+        """Y*, ln e of each type pair and the characteristic velocity
+        (``src/normal_model_hooke.h``)."""
+        e = source.pair_table("coefficientRestitution")
+        log_e = np.array([math.log(v) for v in e.ravel()]).reshape(e.shape)
+        return {"y_eff": source.youngs_effective(), "log_e": log_e,
+                "characteristic_velocity": source.scalar("characteristicVelocity")}
+
+    def force(self, c: Contacts, per_pair: PerPair, tables: Tables, options: Options, *,
+              dtype: DTypeLike, check_finite: bool = False) -> NormalResult:
+        """:func:`hooke` of the contacts ``c``."""
+        return hooke(c.overlap, c.vn, c.r_eff, c.m_eff, per_pair("y_eff"), per_pair("log_e"),
+                     characteristic_velocity=tables.scalars["characteristic_velocity"],
+                     tangential_damping=options.tangential_damping,
+                     limit_force=options.limit_force, dtype=dtype, check_finite=check_finite)
+
+    def impact_overlap(self, m_eff: NDArray[np.float64], r_eff: NDArray[np.float64],
+                       per_pair: PerPair, tables: Tables, speed: float) -> NDArray[np.float64]:
+        """``v sqrt(m* / k_n)``, the linear spring's impact."""
+        kn = hooke(0.0, 0.0, r_eff, m_eff, per_pair("y_eff"), per_pair("log_e"),
+                   characteristic_velocity=tables.scalars["characteristic_velocity"]).kn
+        return speed * np.sqrt(m_eff / kn)

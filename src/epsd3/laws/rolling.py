@@ -16,17 +16,31 @@ receives nothing).
 
 from __future__ import annotations
 
-from typing import NamedTuple
+from typing import TYPE_CHECKING, ClassVar, NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike, DTypeLike, NDArray
 
 from epsd3.errors import InputError
+from epsd3.laws.base import (
+    Contacts,
+    MaterialSource,
+    Options,
+    PerPair,
+    Requirement,
+    RollingLaw,
+    Tables,
+)
 from epsd3.laws.common import Batch, batch, blocks, dot, float_dtype, outputs, overflow_error
 from epsd3.validate import finite_float, nonfinite, require_finite, require_positive
 
+if TYPE_CHECKING:  # only the type of the normal result the law reads
+    from epsd3.laws.normal import NormalResult
+
 __all__ = [
+    "LIGGGHTS_ROLLING_STIFFNESS",
     "ROLLING_INERTIA_FACTOR",
+    "Epsd3",
     "RollingInputs",
     "RollingResult",
     "epsd3",
@@ -35,6 +49,10 @@ __all__ = [
     "rolling_stiffness",
     "wall_inputs",
 ]
+
+#: The property LIGGGHTS 3.8.0 reads the epsd3 stiffness prefactor k_fac from (its
+#: documentation names it ``coeffRollingStiffness``, which the code does not read).
+LIGGGHTS_ROLLING_STIFFNESS = "rollingStiffness"
 
 #: Factor c of the rolling inertia ``I_r = c m R^2`` by dimension: 0.4 (sphere)
 #: or 0.5 (disc) about the centre plus 1 for the parallel axis through the contact.
@@ -508,3 +526,83 @@ def _inertia_factor(dimension: int) -> float:
         return ROLLING_INERTIA_FACTOR[dimension]
     except KeyError:
         raise InputError(f"`dimension` must be 2 or 3, got {dimension!r}") from None
+
+
+class Epsd3(RollingLaw):
+    """``rolling_friction epsd3`` as a sub-model: :func:`epsd3` with its tables and history.
+
+    Only contacts of type pairs with ``rmu != 0`` reach the kernel (the others have a zero
+    torque and history), and without any ``eta_r != 0`` the kernel runs without its dashpot.
+    """
+
+    keyword: ClassVar[str] = "epsd3"
+    requires: ClassVar[tuple[Requirement, ...]] = (
+        Requirement("coefficientRollingFriction", "peratomtypepair", "rolling_model epsd3"),
+        Requirement("coefficientRollingViscousDamping", "peratomtypepair",
+                    "rolling_model epsd3"),
+        Requirement(LIGGGHTS_ROLLING_STIFFNESS, "scalar", "rolling_model epsd3"),
+    )
+    table_names: ClassVar[tuple[str, ...]] = ("rmu", "eta_r", "k_fac")
+    history_width: ClassVar[int] = 3  # the spring torque M_k (3 doubles)
+
+    @classmethod
+    def tables(cls, source: MaterialSource) -> dict[str, NDArray[np.float64] | float]:
+        """rmu and eta_r of each type pair and the stiffness prefactor."""
+        return {"rmu": source.pair_table("coefficientRollingFriction"),
+                "eta_r": source.pair_table("coefficientRollingViscousDamping"),
+                "k_fac": source.rolling_stiffness()}
+
+    def torque(self, c: Contacts, normal: NormalResult, per_pair: PerPair, tables: Tables,
+               options: Options, hist: NDArray[np.float64], *, dt: float,
+               update_history: bool) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
+        """:func:`epsd3` of the contacts ``c`` whose type pair has rolling friction."""
+        m = c.w.shape[1]
+        which = tables.rolling_pairs
+        idx = None
+        rmu = per_pair("rmu")
+        if which == "some":
+            live = rmu != 0.0
+            idx = np.flatnonzero(live)
+            if idx.size == m:
+                idx = None
+            elif idx.size == 0:
+                which = "none"
+        dtype = tables.dtype
+        if which == "none":
+            if update_history:
+                hist[...] = 0.0  # what the kernel leaves with rmu = 0
+            return np.zeros((3, m), dtype), np.zeros(m, dtype=bool)
+        eta_r = per_pair("eta_r") if tables.damped else None
+        kn, fn, r_eff, i_r, w, en = normal.kn, normal.fn, c.r_eff, c.i_r, c.w, c.en
+        if idx is not None:
+            kn, fn, r_eff, i_r, rmu = (a.take(idx) for a in (kn, fn, r_eff, i_r, rmu))
+            eta_r = None if eta_r is None else eta_r.take(idx)
+            w, en, sub = (np.take(a, idx, axis=1) for a in (w, en, hist))
+        else:
+            sub = hist
+        sub = sub.astype(dtype, copy=False)  # a float32 copy of a float64 history
+        res = epsd3(w, en, sub, kn, fn, r_eff, i_r, rmu, eta_r, k_fac=tables.scalars["k_fac"],
+                    dt=dt, torsion_torque=options.torsion_torque,
+                    update_history=update_history,
+                    out=(np.empty_like(w), sub, np.empty(w.shape[1], dtype=bool)),
+                    check_finite=False, dtype=dtype)
+        if idx is None:
+            if sub is not hist:
+                hist[...] = sub
+            return res.torque, res.capped
+        hist[:, idx] = sub
+        if update_history:
+            hist[:, np.flatnonzero(~live)] = 0.0
+        torque, capped = np.zeros((3, m), dtype), np.zeros(m, dtype=bool)
+        torque[:, idx] = res.torque
+        capped[idx] = res.capped
+        return torque, capped
+
+    def stiffness(self, kn: NDArray[np.float64], r_eff: NDArray[np.float64],
+                  i_r: NDArray[np.float64], per_pair: PerPair, tables: Tables
+                  ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """``k_r`` (:func:`rolling_stiffness`) and ``C_r = eta_r 2 sqrt(I_r k_r)``."""
+        with np.errstate(over="ignore", invalid="ignore"):  # rmu > 1e155: kr is inf
+            kr = rolling_stiffness(tables.scalars["k_fac"], kn, per_pair("rmu"), r_eff)
+            c_r = per_pair("eta_r") * 2.0 * np.sqrt(i_r * kr)
+        return kr, c_r

@@ -16,16 +16,20 @@ torques ``-cri (en x Ft)`` to *i* and ``-crj (en x Ft)`` to *j* (the caller's jo
 
 from __future__ import annotations
 
-from typing import NamedTuple
+from typing import TYPE_CHECKING, ClassVar, NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike, DTypeLike, NDArray
 
 from epsd3.errors import InputError
+from epsd3.laws.base import Contacts, MaterialSource, PerPair, Requirement, Tables, TangentialLaw
 from epsd3.laws.common import Batch, batch, blocks, dot, float_dtype, outputs, overflow_error
 from epsd3.validate import finite_float, nonfinite, require_positive
 
-__all__ = ["TangentialResult", "history"]
+if TYPE_CHECKING:  # only the type of the normal result the law reads
+    from epsd3.laws.normal import NormalResult
+
+__all__ = ["History", "TangentialResult", "history"]
 
 #: Contacts per block: the ~25 passes over a block's temporaries stay in the L2 cache
 #: (the same trade-off as :data:`epsd3.laws.rolling.BLOCK`).
@@ -366,3 +370,28 @@ def _select(
     np.bitwise_xor(ai, bi, out=ai)
     np.bitwise_and(ai, mask, out=ai)
     np.bitwise_xor(ai, bi, out=out.view(mask.dtype))
+
+
+class History(TangentialLaw):
+    """``tangential history`` as a sub-model: :func:`history` with its shear history."""
+
+    keyword: ClassVar[str] = "history"
+    requires: ClassVar[tuple[Requirement, ...]] = (
+        Requirement("coefficientFriction", "peratomtypepair", "tangential_model history"),
+    )
+    table_names: ClassVar[tuple[str, ...]] = ("mu",)
+    history_width: ClassVar[int] = 3  # the shear displacement s (3 doubles)
+
+    @classmethod
+    def tables(cls, source: MaterialSource) -> dict[str, NDArray[np.float64] | float]:
+        """The friction coefficient of each type pair."""
+        return {"mu": source.pair_table("coefficientFriction")}
+
+    def force(self, c: Contacts, normal: NormalResult, per_pair: PerPair, tables: Tables,
+              hist: NDArray[np.float64], *, dt: float, update_history: bool,
+              dtype: DTypeLike) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
+        """:func:`history` of the contacts ``c``, its new shear written into ``hist``."""
+        tang = history(hist, c.vtr, c.en, normal.kt, normal.gammat, normal.fn, per_pair("mu"),
+                       dt=dt, update_history=update_history, check_finite=False, dtype=dtype)
+        hist[...] = tang.shear
+        return tang.ft, tang.sliding

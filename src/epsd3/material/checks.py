@@ -6,7 +6,7 @@ Two moments, as in LIGGGHTS 3.8.0:
   multiple of nCols, peratomtypepair square and exactly symmetric, no duplicate NAME;
 * at run init (:func:`model_issues`, :func:`count_issues`): peratomtype exactly ``ntypes``
   values, peratomtypepair exactly ``ntypes**2``, every property a contact model needs
-  (:data:`~epsd3.material.requirements.MODEL_PROPERTIES`) present with a usable style and
+  (:func:`~epsd3.material.requirements.model_spec`) present with a usable style and
   length, and the sanity ranges of ``src/global_properties.cpp``.
 
 Every problem is a :class:`~epsd3.material.issue.PropertyIssue`: LIGGGHTS' sentence first,
@@ -31,14 +31,11 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from epsd3.errors import InputError
+from epsd3.laws.base import Requirement
+from epsd3.laws.rolling import LIGGGHTS_ROLLING_STIFFNESS
 from epsd3.material.issue import PropertyIssue
 from epsd3.material.mixing import rolling_stiffness_name
-from epsd3.material.requirements import (
-    DOCUMENTED_ROLLING_STIFFNESS,
-    LIGGGHTS_ROLLING_STIFFNESS,
-    MODEL_PROPERTIES,
-    Requirement,
-)
+from epsd3.material.requirements import DOCUMENTED_ROLLING_STIFFNESS, known_models, model_spec
 from epsd3.material.suggest import free_fix_id, suggest_line
 from epsd3.material.table import LAYOUT, STYLES, Property, exact_text
 
@@ -318,7 +315,7 @@ def model_issues(
     tables : mapping of str to Property
         The tables by name.
     models : iterable of str
-        Model keywords of :data:`~epsd3.material.requirements.MODEL_PROPERTIES`, in
+        Model keywords of :func:`~epsd3.material.requirements.model_spec`, in
         LIGGGHTS' lookup order; a property shared by several models is checked once, for its
         first requester.
     n : int
@@ -340,16 +337,14 @@ def model_issues(
     Raises
     ------
     InputError
-        For a model keyword not in ``MODEL_PROPERTIES``.
+        For a model keyword without properties in the registry of sub-models.
     """
     out: list[PropertyIssue] = []
     seen: set[str] = set()
     for model in models:
-        spec = MODEL_PROPERTIES.get(model)
+        spec = model_spec(model)
         if spec is None:
-            raise InputError(
-                f"`models` has {model!r}; known: {', '.join(MODEL_PROPERTIES)}"
-            )
+            raise InputError(f"`models` has {model!r}; known: {', '.join(known_models())}")
         for req in spec.requires:
             if req.name in seen:
                 continue
@@ -412,7 +407,7 @@ def prefactor_issues(
     k = tables.get(LIGGGHTS_ROLLING_STIFFNESS)
     doc = tables.get(DOCUMENTED_ROLLING_STIFFNESS)
     doc = doc if doc is not None and doc.layout == "scalar" else None
-    req = next(r for r in MODEL_PROPERTIES["epsd3"].requires
+    req = next(r for r in model_spec("epsd3").requires
                if r.name == LIGGGHTS_ROLLING_STIFFNESS)
     if k is None and doc is not None:
         return [PropertyIssue(

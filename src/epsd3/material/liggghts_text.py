@@ -20,6 +20,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from epsd3.errors import ParseError
+from epsd3.laws.rolling import LIGGGHTS_ROLLING_STIFFNESS
 from epsd3.lexer import (
     BLANK,
     Command,
@@ -29,7 +30,6 @@ from epsd3.lexer import (
     read_script_bytes,
 )
 from epsd3.material.properties import PropertyRegistry
-from epsd3.material.requirements import LIGGGHTS_ROLLING_STIFFNESS
 from epsd3.material.table import STYLES
 
 __all__ = ["PropertyFix", "parse_property_fix", "registry_from_script", "registry_to_text"]

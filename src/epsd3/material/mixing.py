@@ -16,7 +16,8 @@ from collections.abc import Mapping
 import numpy as np
 
 from epsd3.errors import PropertyError
-from epsd3.material.requirements import DOCUMENTED_ROLLING_STIFFNESS, LIGGGHTS_ROLLING_STIFFNESS
+from epsd3.laws.rolling import LIGGGHTS_ROLLING_STIFFNESS
+from epsd3.material.requirements import DOCUMENTED_ROLLING_STIFFNESS
 from epsd3.material.table import Property
 
 __all__ = ["beta", "rolling_stiffness_name", "shear_effective", "youngs_effective"]

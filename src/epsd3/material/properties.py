@@ -48,9 +48,10 @@ from epsd3.errors import (
     PropertyError,
     ScriptFileError,
 )
+from epsd3.laws.base import Requirement
+from epsd3.laws.rolling import LIGGGHTS_ROLLING_STIFFNESS
 from epsd3.material import checks, mixing
 from epsd3.material.issue import PropertyIssue, raise_or_warn
-from epsd3.material.requirements import LIGGGHTS_ROLLING_STIFFNESS, Requirement
 from epsd3.material.table import Property
 
 __all__ = ["UNIT_STYLES", "PropertyRegistry"]
@@ -453,7 +454,7 @@ class PropertyRegistry:
         Parameters
         ----------
         models : iterable of str
-            Model keywords of :data:`~epsd3.material.requirements.MODEL_PROPERTIES`
+            Model keywords of :func:`~epsd3.material.requirements.model_spec`
             (``"hertz"``, ``"history"``, ``"epsd3"``, ...), in LIGGGHTS' lookup order (pair
             style first, then walls). A property shared by several models is checked once,
             for its first requester.
@@ -471,7 +472,7 @@ class PropertyRegistry:
         Raises
         ------
         InputError
-            For a model keyword not in ``MODEL_PROPERTIES``.
+            For a model keyword without properties in the registry of sub-models.
         """
         n = self._max_type(max_type)
         return checks.model_issues(

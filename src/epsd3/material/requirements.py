@@ -1,56 +1,36 @@
 """Which ``fix property/global`` tables each LIGGGHTS contact sub-model reads.
 
-:data:`MODEL_PROPERTIES` maps a sub-model keyword (``hertz``, ``history``, ``epsd3``, ...) to
-the properties it looks up at run init, in LIGGGHTS' lookup order, with the caller name its
-error messages give. :meth:`~epsd3.material.properties.PropertyRegistry.issues` checks a
-registry against it.
+The sub-models declare it themselves (:attr:`~epsd3.laws.base.SubModel.requires` of the rows
+of :mod:`epsd3.laws.registry`, plus the registry's ``CHECK_ONLY`` table for LIGGGHTS
+sub-models epsd3 checks but cannot run): :func:`model_spec` reads it from there, so a law
+registered from outside the package is checked like the built-in ones.
+:meth:`~epsd3.material.properties.PropertyRegistry.issues` checks a registry against it.
 
 Notes
 -----
-The table follows ``src/normal_model_hertz.h``, ``src/normal_model_hooke.h``,
+The declarations follow ``src/normal_model_hertz.h``, ``src/normal_model_hooke.h``,
 ``src/tangential_model_history.h``, ``src/tangential_model_no_history.h`` and
 ``src/rolling_model_{epsd3,epsd,epsd2,cdt}.h`` of LIGGGHTS-PUBLIC (identical in 3.8.0 for
 these features).
 
-The epsd3 stiffness prefactor is the scalar ``rollingStiffness`` in LIGGGHTS 3.8.0, although
-its documentation names it ``coeffRollingStiffness`` (which the code uses only as the
-peratomtypepair kR2kcMax of ``rolling_friction luding``).
+The epsd3 stiffness prefactor is the scalar ``rollingStiffness`` in LIGGGHTS 3.8.0
+(:data:`~epsd3.laws.rolling.LIGGGHTS_ROLLING_STIFFNESS`), although its documentation names it
+``coeffRollingStiffness`` (which the code uses only as the peratomtypepair kR2kcMax of
+``rolling_friction luding``).
 """
 
 from __future__ import annotations
 
 from typing import NamedTuple
 
-__all__ = [
-    "DOCUMENTED_ROLLING_STIFFNESS",
-    "LIGGGHTS_ROLLING_STIFFNESS",
-    "MODEL_PROPERTIES",
-    "ModelSpec",
-    "Requirement",
-]
+from epsd3.laws.base import Requirement
+from epsd3.laws.registry import LIGGGHTS_SLOTS, known, requirements
 
-#: The property the epsd3 model of LIGGGHTS 3.8.0 reads its stiffness prefactor from.
-LIGGGHTS_ROLLING_STIFFNESS = "rollingStiffness"
+__all__ = ["DOCUMENTED_ROLLING_STIFFNESS", "MODEL_PROPERTIES", "ModelSpec", "known_models",
+           "model_spec"]
+
 #: The name the LIGGGHTS epsd3 documentation gives that prefactor (LIGGGHTS does not read it).
 DOCUMENTED_ROLLING_STIFFNESS = "coeffRollingStiffness"
-
-
-class Requirement(NamedTuple):
-    """One property a contact model reads, as LIGGGHTS looks it up.
-
-    Attributes
-    ----------
-    name : str
-        LIGGGHTS property name.
-    style : str
-        ``"scalar"``, ``"peratomtype"`` or ``"peratomtypepair"``.
-    caller : str
-        The requester as LIGGGHTS names it in its messages (``"model hertz"``).
-    """
-
-    name: str
-    style: str
-    caller: str
 
 
 class ModelSpec(NamedTuple):
@@ -68,39 +48,18 @@ class ModelSpec(NamedTuple):
     requires: tuple[Requirement, ...]
 
 
-def _spec(slot: str, caller: str, *props: tuple[str, str]) -> ModelSpec:
-    return ModelSpec(slot, tuple(Requirement(n, s, caller) for n, s in props))
+def model_spec(keyword: str) -> ModelSpec | None:
+    """What the sub-model ``keyword`` reads, from the registry now; None for an unknown one."""
+    found = requirements(keyword)
+    return None if found is None else ModelSpec(LIGGGHTS_SLOTS[found[0]], found[1])
 
 
-_ELASTIC = (("youngsModulus", "peratomtype"), ("poissonsRatio", "peratomtype"))
-_RESTITUTION = ("coefficientRestitution", "peratomtypepair")
-_FRICTION = ("coefficientFriction", "peratomtypepair")
-_ROLL_FRICTION = ("coefficientRollingFriction", "peratomtypepair")
-_ROLL_DAMPING = ("coefficientRollingViscousDamping", "peratomtypepair")
-_CHAR_VELOCITY = ("characteristicVelocity", "scalar")
+def known_models() -> tuple[str, ...]:
+    """The keywords :func:`model_spec` knows, in LIGGGHTS' slot order."""
+    return known()
 
-#: Properties read by each supported LIGGGHTS contact sub-model, keyed by its keyword.
-#: hooke asks for coefficientRestitution under the caller name "model hooke viscous" even
-#: without ``viscous on``; no_history reports itself as "tangential_model history".
-MODEL_PROPERTIES: dict[str, ModelSpec] = {
-    "hertz": _spec("model", "model hertz", *_ELASTIC, _RESTITUTION),
-    "hooke": ModelSpec(
-        "model",
-        (
-            *_spec("model", "model hooke", *_ELASTIC, _CHAR_VELOCITY).requires,
-            Requirement(*_RESTITUTION, "model hooke viscous"),
-        ),
-    ),
-    "history": _spec("tangential", "tangential_model history", _FRICTION),
-    "no_history": _spec("tangential", "tangential_model history", _FRICTION),
-    "epsd3": _spec(
-        "rolling_friction",
-        "rolling_model epsd3",
-        _ROLL_FRICTION,
-        _ROLL_DAMPING,
-        (LIGGGHTS_ROLLING_STIFFNESS, "scalar"),
-    ),
-    "epsd": _spec("rolling_friction", "rolling_model epsd", _ROLL_FRICTION, _ROLL_DAMPING),
-    "epsd2": _spec("rolling_friction", "rolling_model epsd2", _ROLL_FRICTION),
-    "cdt": _spec("rolling_friction", "rolling_model cdt", _ROLL_FRICTION),
-}
+
+#: The built-in sub-models' specs, keyword -> ModelSpec (a snapshot at import; hooke asks for
+#: coefficientRestitution under the caller name "model hooke viscous" even without ``viscous
+#: on``; no_history reports itself as "tangential_model history").
+MODEL_PROPERTIES: dict[str, ModelSpec] = {k: model_spec(k) for k in known_models()}
