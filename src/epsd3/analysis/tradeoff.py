@@ -73,7 +73,7 @@ from epsd3.errors import InputError, TimestepWarning
 from epsd3.lexer import Command, read_script
 from epsd3.liggghts.script import ScriptRunner
 from epsd3.material.properties import PropertyRegistry
-from epsd3.material.requirements import LIGGGHTS_ROLLING_STIFFNESS
+from epsd3.laws.rolling import LIGGGHTS_ROLLING_STIFFNESS
 from epsd3.progress import ProgressBar
 
 __all__ = [
