@@ -373,8 +373,8 @@ def scan_script(text: str, *, path: str | None = None) -> tuple[list[Command], l
 
 
 # ---------------------------------------------------------------------- numbers
-_ATOF = re.compile(r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?")
-_ATOI = re.compile(r"[+-]?\d+")
+_ATOF = re.compile(r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?", re.ASCII)  # C's digits
+_ATOI = re.compile(r"[+-]?\d+", re.ASCII)
 
 
 def c_atof(word: str) -> float:

@@ -139,6 +139,7 @@ _BOOL_PRECEDENCE = {"done": 0, "||": 1, "&&": 2, "==": 3, "!=": 3, "<": 4, "<=":
                     ">=": 4, "!": 8}
 _BOOL_MAXLEVEL = 4  # LIGGGHTS' fixed stacks (variable.cpp MAXLEVEL)
 _BOOL_SYNTAX = "Invalid Boolean syntax in if command"
+_DIGITS = frozenset("0123456789")  # C's isdigit
 
 
 def evaluate_boolean(text: str) -> float:
@@ -174,18 +175,18 @@ def evaluate_boolean(text: str) -> float:
             work.append((s, j + 1, args, ops))
             s, i, args, ops, expect = s[i + 1:j], 0, [], [], "arg"
             continue
-        if c.isdigit() or c in ".-":
+        if c in _DIGITS or c in ".-":
             if expect == "op":
                 raise ParseError(_BOOL_SYNTAX)
             expect = "op"
             j = i + 1
-            while j < len(s) and (s[j].isdigit() or s[j] == "."):
+            while j < len(s) and (s[j] in _DIGITS or s[j] == "."):
                 j += 1
             if j < len(s) and s[j] in "eE":
                 j += 1
                 if j < len(s) and s[j] in "+-":
                     j += 1
-                while j < len(s) and s[j].isdigit():
+                while j < len(s) and s[j] in _DIGITS:
                     j += 1
             args.append(c_atof(s[i:j]))
             if len(args) > _BOOL_MAXLEVEL:

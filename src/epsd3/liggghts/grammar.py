@@ -18,11 +18,13 @@ modelled here.
 from __future__ import annotations
 
 import re
+import string
 from collections.abc import Callable
 from typing import NamedTuple
 
 from epsd3.errors import LiggghtsRefusal, ParseError
 from epsd3.lexer import Command, liggghts_float
+from epsd3.liggghts.cnumber import atoi
 from epsd3.liggghts.deck import (
     SUBMODEL_SETTINGS,
     ContactModel,
@@ -214,9 +216,9 @@ def seed_words(cmd: Command) -> list[tuple[int, str]]:
         return []
     style = cmd.args[2]
     if style.startswith(("particletemplate/", "particledistribution/discrete")):
-        return [(_c_atoi(cmd.args[3]), cmd.args[0])]
+        return [(atoi(cmd.args[3]), cmd.args[0])]
     if style.startswith("insert/") and len(cmd.args) > 4 and cmd.args[3] == "seed":
-        return [(_c_atoi(cmd.args[4]), cmd.args[0])]
+        return [(atoi(cmd.args[4]), cmd.args[0])]
     return []
 
 
@@ -234,6 +236,10 @@ def _judges(kind: str, *names: str) -> Callable[[_Validator], _Validator]:
     return register
 
 
+#: What ``Fix::Fix`` and ``Compute::Compute`` allow in an ID: C's ``isalnum`` (ASCII) and ``_``.
+_ID_CHARACTERS = frozenset(string.ascii_letters + string.digits + "_")
+
+
 def _styled(cmd: Command, world: _World, kind: str, style: str, invalid: str,
             named: str | None = None) -> bool:
     """Refuse an unknown style with LIGGGHTS' ``invalid`` text, else run its validator.
@@ -243,7 +249,7 @@ def _styled(cmd: Command, world: _World, kind: str, style: str, invalid: str,
     """
     if style not in STYLES[kind]:
         raise refusal(cmd, invalid)
-    if named is not None and not all(c.isalnum() or c == "_" for c in cmd.args[0]):
+    if named is not None and not all(c in _ID_CHARACTERS for c in cmd.args[0]):
         raise refusal(cmd, f"{named} ID must be alphanumeric or underscore characters")
     handler = _HANDLERS[kind].get(style)
     return handler(cmd, world) if handler else False
@@ -314,21 +320,11 @@ def _dump(cmd: Command, world: _World) -> bool:
 
 
 # ---------------------------------------------------------------------- numbers
-_LEADING_INT = re.compile(r"[ \t\n\v\f\r]*([+-]?\d+)")
-
-
-def _c_atoi(word: str) -> int:
-    """C's ``atoi`` on glibc: ``strtol`` (saturating at 64 bits) cast to a 32-bit int."""
-    match = _LEADING_INT.match(word)
-    value = max(min(int(match.group(1)), 2**63 - 1), -(2**63)) if match else 0
-    return (value + 2**31) % 2**32 - 2**31
-
-
 def _int(cmd: Command, word: str) -> int:
     """``force->inumeric``: only digits and signs (a trailing CR is dropped), then atoi."""
     if any(c not in "0123456789+-" for c in word.removesuffix("\r")):
         raise refusal(cmd, "Expected integer parameter in input script or data file")
-    return _c_atoi(word)
+    return atoi(word)
 
 
 def _float(cmd: Command, word: str) -> float:
@@ -504,10 +500,10 @@ def _bounds(cmd: Command, word: str, nmax: int, nmin: int = 1) -> tuple[int, int
     """``Force::bounds``: ``*``, ``i``, ``i*``, ``*j``, ``i*j`` read with atoi, within range."""
     head, star, tail = word.partition("*")
     if not star:
-        low = high = _c_atoi(word)
+        low = high = atoi(word)
     else:
-        low = _c_atoi(head) if head else nmin
-        high = _c_atoi(tail) if tail else nmax
+        low = atoi(head) if head else nmin
+        high = atoi(tail) if tail else nmax
     if low < nmin or high > nmax:
         raise refusal(cmd, "Numeric index is out of bounds")
     return low, high
@@ -770,6 +766,9 @@ def _run(cmd: Command, world: _World) -> bool:
     return not upto and not bounds
 
 
+_LEADING_INT = re.compile(r"[ \t\n\v\f\r]*([+-]?[0-9]+)")
+
+
 def _atoll(word: str) -> int:
     """C's ``atoll`` (``ATOBIGINT``): the leading integer, saturated at 64 bits."""
     match = _LEADING_INT.match(word)
@@ -777,7 +776,8 @@ def _atoll(word: str) -> int:
 
 
 _LEADING_FLOAT = re.compile(
-    r"[ \t\n\v\f\r]*([+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?|[+-]?(?:inf|nan))", re.I)
+    r"[ \t\n\v\f\r]*([+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?|[+-]?(?:inf|nan))",
+    re.IGNORECASE | re.ASCII)
 
 
 def _c_atof(word: str) -> float:
@@ -816,7 +816,7 @@ def _seed(cmd: Command, word: str) -> int:
         seed used).
     """
     wide = _atoll(word)
-    seed = _c_atoi(word)
+    seed = atoi(word)
     if seed != wide:
         raise refusal(cmd, f"Seed {wide} is larger than INT_MAX ({_INT_MAX})")
     if seed < 10000 or not _is_prime(seed):
@@ -1246,10 +1246,10 @@ def _tabulated(model: ContactModel) -> bool:
 def _type_word(cmd: Command, word: str) -> None:
     """A type range of ``Force::bounds``; a lower end below 1 is refused (the upper is state)."""
     head, star, tail = word.partition("*")
-    low = (_c_atoi(head) if head else 1) if star else _c_atoi(word)
+    low = (atoi(head) if head else 1) if star else atoi(word)
     if low < 1:
         raise refusal(cmd, "Numeric index is out of bounds")
-    if star and tail and _c_atoi(tail) < 1:
+    if star and tail and atoi(tail) < 1:
         raise refusal(cmd, "Numeric index is out of bounds")
 
 
@@ -1267,7 +1267,7 @@ def _pair_coeff(cmd: Command, world: _World) -> bool:
         raise refusal(cmd, "Numeric index is out of bounds")  # a missing word reads as 0
     for word in args:
         _type_word(cmd, word)
-    if "*" not in args[0] + args[1] and _c_atoi(args[0]) > _c_atoi(args[1]):
+    if "*" not in args[0] + args[1] and atoi(args[0]) > atoi(args[1]):
         raise refusal(cmd, "Incorrect args for pair coefficients")  # no pair i <= j is set
     return True
 
@@ -1476,7 +1476,7 @@ def _thermo_modify(cmd: Command, world: _World) -> bool:
             if kind == "int" and "d" not in args[i + 2]:
                 raise refusal(cmd, "Thermo_modify int format does not contain d character")
             if kind not in ("int", "float"):
-                if _c_atoi(kind) < 1:
+                if atoi(kind) < 1:
                     raise refusal(cmd, illegal)
                 judged = judged and STATE  # the column must exist in the thermo style
             i += 3
@@ -1546,7 +1546,7 @@ def _fix_template_sphere(cmd: Command, world: _World) -> bool:
                 raise _fix_error(cmd, f"not enough arguments for '{key}'")
             raise _fix_error(cmd, "not enough arguments")
         value = args[i + 1]
-        if key == "atom_type" and _c_atoi(value) < 1:
+        if key == "atom_type" and atoi(value) < 1:
             raise _fix_error(cmd, "invalid atom type (must be >=1)")
         if key == "relative" and value not in _YES_NO:
             raise _fix_error(cmd, "expecting 'yes' or 'no' after 'relative'")
@@ -1580,7 +1580,7 @@ def _fix_distribution(cmd: Command, world: _World) -> bool:
     if len(args) < 7:
         raise _fix_error(cmd, "not enough arguments")
     _seed(cmd, args[3])
-    count = _c_atoi(args[4])
+    count = atoi(args[4])
     if count < 1:
         raise _fix_error(cmd, "illegal number of templates")
     if len(args) != 5 + 2 * count:
@@ -1991,7 +1991,7 @@ def _compute_reduce(cmd: Command, world: _World) -> bool:
             raise refusal(cmd, illegal)
         if mode not in ("min", "max"):
             raise refusal(cmd, "Compute reduce replace requires min or max mode")
-        col1, col2 = _c_atoi(args[i + 1]) - 1, _c_atoi(args[i + 2]) - 1
+        col1, col2 = atoi(args[i + 1]) - 1, atoi(args[i + 2]) - 1
         if not (0 <= col1 < count and 0 <= col2 < count) or col1 == col2:
             raise refusal(cmd, illegal)
         if col1 in replaced or col2 in replaced:
