@@ -99,6 +99,11 @@ nav:
           - epsd3.analysis.hysteresis: api/analysis.hysteresis.md
           - epsd3.analysis.scenes: api/analysis.scenes.md
           - epsd3.analysis.tradeoff: api/analysis.tradeoff.md
+          - epsd3.analysis.tradeoff.analytic: api/analysis.tradeoff.analytic.md
+          - epsd3.analysis.tradeoff.observable: api/analysis.tradeoff.observable.md
+          - epsd3.analysis.tradeoff.report: api/analysis.tradeoff.report.md
+          - epsd3.analysis.tradeoff.runner: api/analysis.tradeoff.runner.md
+          - epsd3.analysis.tradeoff.script: api/analysis.tradeoff.script.md
 
 hooks:
   - docs/_mkdocs/hooks.py

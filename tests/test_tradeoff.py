@@ -16,15 +16,10 @@ import numpy as np
 import pytest
 
 from epsd3.analysis import scenes
-from epsd3.analysis.tradeoff import (
-    ladder,
-    parse_observables,
-    parse_precisions,
-    prepare_commands,
-    rolling_sphere_analytic,
-    script_setup,
-    tradeoff,
-)
+from epsd3.analysis.tradeoff.analytic import rolling_sphere_analytic
+from epsd3.analysis.tradeoff.observable import parse_observables
+from epsd3.analysis.tradeoff.runner import ladder, parse_precisions, tradeoff
+from epsd3.analysis.tradeoff.script import prepare_commands, script_setup
 from epsd3.cli import main
 from epsd3.dem.simulation import Simulation
 from epsd3.errors import InputError
