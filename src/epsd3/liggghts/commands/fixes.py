@@ -87,11 +87,14 @@ class FixStyle:
         for a fix whose effect is all at ``fix`` (``property/global``).
     remove : callable or None
         ``remove(runner, rec)`` when the fix is deleted or replaced.
+    variables : callable or None
+        ``variables(rec)``: the ``v_name`` words the fix evaluates at every step.
     """
 
     define: Callable[[ScriptRunner, FixRecord, Sequence[str]], None]
     build: Callable[[ScriptRunner, FixRecord, StepperParts], None] | None = None
     remove: Callable[[ScriptRunner, FixRecord], None] | None = None
+    variables: Callable[[FixRecord], list[str]] | None = None
 
 
 def _group_indices(runner: ScriptRunner, rec: FixRecord) -> tuple[np.ndarray, tuple | None]:
@@ -238,6 +241,10 @@ def _define_addforce(runner: ScriptRunner, rec: FixRecord, words: Sequence[str])
     rec.data["parts"] = parts
 
 
+def _addforce_variables(rec: FixRecord) -> list[str]:
+    return [f"v_{v}" for kind, v in rec.data["parts"] if kind == "var"]
+
+
 def _build_addforce(runner: ScriptRunner, rec: FixRecord, parts: StepperParts) -> None:
     components = []
     for kind, value in rec.data["parts"]:
@@ -294,7 +301,7 @@ FIX_STYLES: dict[str, FixStyle] = {
     "property/global": FixStyle(_define_property, remove=_remove_property),
     "gravity": FixStyle(_define_gravity, _build_gravity),
     "wall/gran": FixStyle(_define_wall, _build_wall),
-    "addforce": FixStyle(_define_addforce, _build_addforce),
+    "addforce": FixStyle(_define_addforce, _build_addforce, variables=_addforce_variables),
     "nve/sphere": FixStyle(_define_nve_sphere, _build_nve_sphere),
     "enforce2d": FixStyle(_define_enforce2d, _build_enforce2d),
     **{style: FixStyle(_random) for style in (
@@ -341,6 +348,14 @@ def stepper_parts(runner: ScriptRunner) -> StepperParts:
         if build is not None:
             build(runner, rec, parts)
     return parts
+
+
+
+def step_variables(runner: ScriptRunner) -> list[str]:
+    """The ``v_name`` words the fixes evaluate at every step, in the order of the fixes."""
+    return [name for rec in runner.fixes.values()
+            if (variables := FIX_STYLES[rec.style].variables) is not None
+            for name in variables(rec)]
 
 
 COMMANDS: dict[str, Handler] = {"fix": fix, "unfix": unfix}

@@ -31,7 +31,7 @@ from epsd3.errors import CannotTell, Epsd3Error, ParseError, UnsupportedError
 from epsd3.lexer import Command, c_atoi
 from epsd3.liggghts.commands import dumps, thermo
 from epsd3.liggghts.commands.common import SUBSET, Handler
-from epsd3.liggghts.commands.fixes import stepper_parts
+from epsd3.liggghts.commands.fixes import step_variables, stepper_parts
 from epsd3.liggghts.commands.run_settings import skin, step_size
 from epsd3.progress import ProgressBar
 
@@ -244,8 +244,7 @@ def _guard(runner: ScriptRunner, sim: Simulation) -> Callable[[], None]:
 
 def _variables_in_run(runner: ScriptRunner) -> list[str]:
     """The ``v_`` names a run evaluates while it steps (each may fail at some step)."""
-    names = [f"v_{v}" for rec in runner.fixes.values() if rec.style == "addforce"
-             for kind, v in rec.data["parts"] if kind == "var"]
+    names = step_variables(runner)
     names += [w for w in runner.thermo.keywords if w.startswith("v_")]
     names += [c for dump in runner.dumps.values() for c in dump.columns if c.startswith("v_")]
     names += [w for comp in runner.computes.values() for w in comp.cmd.args
