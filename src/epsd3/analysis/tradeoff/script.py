@@ -27,10 +27,10 @@ import numpy as np
 
 from epsd3.dem.simulation import Simulation
 from epsd3.errors import InputError, TimestepWarning
+from epsd3.laws.rolling import LIGGGHTS_ROLLING_STIFFNESS
 from epsd3.lexer import Command, read_script
 from epsd3.liggghts.script import ScriptRunner
 from epsd3.material.properties import PropertyRegistry
-from epsd3.laws.rolling import LIGGGHTS_ROLLING_STIFFNESS
 
 __all__ = ["ScriptSetup", "execute", "no_timestep_warning", "prepare_commands", "script_setup"]
 
