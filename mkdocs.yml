@@ -96,6 +96,9 @@ nav:
       - "Layer 5: analysis":
           - epsd3.analysis.advice: api/analysis.advice.md
           - epsd3.analysis.check: api/analysis.check.md
+          - epsd3.analysis.check.properties: api/analysis.check.properties.md
+          - epsd3.analysis.check.report: api/analysis.check.report.md
+          - epsd3.analysis.check.session: api/analysis.check.session.md
           - epsd3.analysis.hysteresis: api/analysis.hysteresis.md
           - epsd3.analysis.scenes: api/analysis.scenes.md
           - epsd3.analysis.tradeoff: api/analysis.tradeoff.md

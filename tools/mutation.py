@@ -3,7 +3,7 @@
 Run from the project root (``pip install ".[dev]"`` brings mutmut)::
 
     python tools/mutation.py                       # rolling kernel and integrator, all mutants
-    python tools/mutation.py check --sample 60     # 60 mutants of check.py drawn at random
+    python tools/mutation.py check --sample 60     # 60 mutants of the check's property checker
     python tools/mutation.py rolling --budget 600  # stop after 10 minutes
 
 Each module is mutated in a throw-away copy of the committed tree (``git archive HEAD``), so
@@ -41,7 +41,7 @@ MODULES = {
     "rolling": ("src/epsd3/laws/rolling.py",
                 ["tests/test_rolling_kernel.py", "tests/test_reference_pairs.py"]),
     "integrate": ("src/epsd3/dem/integrate.py", ["tests/test_mutants.py"]),
-    "check": ("src/epsd3/analysis/check.py", ["tests/test_check.py"]),
+    "check": ("src/epsd3/analysis/check/properties.py", ["tests/test_check.py"]),
 }
 
 #: mutmut's verdicts (``mutmut.stats.status_by_exit_code``) that count as a kill.

@@ -32,7 +32,7 @@ __version__ = "0.1.0"
 #: Public name -> the module that defines it.
 _HOME = {
     "AddForce": "epsd3.dem.fixes",
-    "CheckReport": "epsd3.analysis.check",
+    "CheckReport": "epsd3.analysis.check.report",
     "ContactModel": "epsd3.dem.model",
     "Enforce2D": "epsd3.dem.fixes",
     "Epsd3Error": "epsd3.errors",
@@ -113,7 +113,8 @@ def __dir__() -> list[str]:
 
 
 if TYPE_CHECKING:  # what static checkers and IDEs see
-    from epsd3.analysis.check import CheckReport, check_script
+    from epsd3.analysis.check import check_script
+    from epsd3.analysis.check.report import CheckReport
     from epsd3.analysis.tradeoff import Tradeoff, tradeoff
     from epsd3.dem.fixes import AddForce, Enforce2D, Gravity
     from epsd3.dem.model import ContactModel
