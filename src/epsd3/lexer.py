@@ -183,8 +183,10 @@ def logical_lines(text: str) -> list[tuple[int, str]]:
 
     ``fgets`` + ``strlen``: a NUL ends the visible part of a physical line and the next
     physical line is read onto it. A line whose last non-blank character is ``&`` is joined
-    with the next (the ``&`` dropped, nothing inserted); trailing blanks are removed, except
-    on a last line without newline, which LIGGGHTS hands over as it is.
+    with the next (the ``&`` dropped, nothing inserted); on the last line the ``&`` stays, as
+    the ``fgets`` that should read on finds the end of the file and leaves the buffer as it is
+    (LIGGGHTS 3.8.0 refuses ``print "x" &`` there). Trailing blanks are removed, except on a
+    last line without newline, which LIGGGHTS hands over as it is.
     """
     physical = text.split("\n")
     ended = [True] * (len(physical) - 1) + [False]
@@ -210,10 +212,10 @@ def logical_lines(text: str) -> list[tuple[int, str]]:
             break
         line = (buf + raw).rstrip(BLANK)
         if line.endswith("&"):
-            buf = line[:-1]
             if k < len(physical):
+                buf = line[:-1]
                 continue
-            out.append((start, buf))
+            out.append((start, line))  # at the end of the file fgets reads nothing: '&' stays
             break
         out.append((start, line))
         buf = ""
