@@ -26,7 +26,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from epsd3.errors import InputError
-from epsd3.laws.rolling import ROLLING_INERTIA_FACTOR, epsd3
+from epsd3.laws.rolling import ROLLING_INERTIA_FACTOR, epsd3, rolling_stiffness
 
 __all__ = ["MAX_LOOP_VALUES", "HysteresisLoop", "dissipation_per_cycle", "hysteresis_loop",
            "stiffness_and_cap"]
@@ -77,9 +77,10 @@ def stiffness_and_cap(
 ) -> tuple[float, float]:
     """Rolling stiffness ``k_r`` (N m/rad) and full-mobilisation torque ``M_max`` (N m).
 
-    ``k_r = k_fac kn rmu^2 R^2`` and ``M_max = |Fn| R rmu``, in LIGGGHTS' order.
+    ``k_r = k_fac kn rmu^2 R^2`` (:func:`~epsd3.laws.rolling.rolling_stiffness`, the kernel's
+    own) and ``M_max = |Fn| R rmu``, in LIGGGHTS' order.
     """
-    return k_fac * kn * rmu * rmu * radius * radius, abs(fn) * radius * rmu
+    return float(rolling_stiffness(k_fac, kn, rmu, radius)), abs(fn) * radius * rmu
 
 
 def dissipation_per_cycle(amplitude: ArrayLike, k_r: float, m_max: float) -> NDArray[np.float64]:
