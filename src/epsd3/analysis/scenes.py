@@ -39,6 +39,7 @@ import math
 import os
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -51,8 +52,8 @@ from epsd3.dem.simulation import Simulation, Trajectory
 from epsd3.dem.walls import PlaneWall
 from epsd3.errors import InputError
 from epsd3.laws.normal import hooke
-from epsd3.material.properties import PropertyRegistry
 from epsd3.laws.rolling import LIGGGHTS_ROLLING_STIFFNESS
+from epsd3.material.properties import PropertyRegistry
 
 __all__ = [
     "BedStatistics",
@@ -192,6 +193,7 @@ def rolling_sphere(
     rolling_stiffness: float = 2.25,
     dt: float = 1e-5,
     g: float = G,
+    theta: float = 0.0,
     normal: str = "hertz",
     characteristic_velocity: float = 1.0,
     dimension: int = 3,
@@ -199,10 +201,10 @@ def rolling_sphere(
 ) -> Simulation:
     """A sphere rolling on a ``zplane`` wall along +x (a disc on a ``yplane`` in 2D).
 
-    The sphere starts at the static equilibrium overlap under ``m g`` (no bounce) with
-    ``v = v0`` along x and the angular velocity ``omega`` about the rolling axis (y in
-    3D, -z in 2D, so that positive ``omega`` rolls forward), by default ``v0 / R``:
-    rolling without slip. ``omega=0`` is a sliding start.
+    The sphere starts at the static equilibrium overlap under the normal load ``m g cos
+    theta`` (no bounce) with ``v = v0`` along x and the angular velocity ``omega`` about the
+    rolling axis (y in 3D, -z in 2D, so that positive ``omega`` rolls forward), by default
+    ``v0 / R``: rolling without slip. ``omega=0`` is a sliding start.
 
     Parameters
     ----------
@@ -218,6 +220,9 @@ def rolling_sphere(
         Time step in s.
     g : float
         Gravity in m/s^2, towards the wall.
+    theta : float
+        Tilt of gravity in rad, in [0, pi/2), towards +x (see :func:`incline`); 0: normal
+        to the wall.
     normal : {"hertz", "hooke"}
         The normal contact model.
     characteristic_velocity : float
@@ -234,9 +239,11 @@ def rolling_sphere(
     """
     if dimension not in (2, 3):
         raise InputError(f"`dimension` must be 2 or 3, got {dimension!r}")
+    if not 0.0 <= theta < 0.5 * math.pi:
+        raise InputError(f"`theta` must be in [0, pi/2) rad, got {theta!r}")
     up = 2 if dimension == 3 else 1
-    gravity = [0.0, 0.0, 0.0]
-    gravity[up] = -1.0
+    gravity = [math.sin(theta), 0.0, 0.0]
+    gravity[up] = -math.cos(theta)
     return _scene(Gravity.liggghts(g, gravity), v0, omega, radius, density, dimension, dt,
                   normal, dict(youngs_modulus=youngs_modulus, poisson_ratio=poisson_ratio,
                                restitution=restitution, mu=mu, rmu=rmu, eta_r=eta_r,
@@ -246,25 +253,7 @@ def rolling_sphere(
                   precision=precision)
 
 
-def incline(
-    theta: float,
-    *,
-    v0: float = 0.0,
-    omega: float | None = None,
-    radius: float = 0.01,
-    density: float = 2500.0,
-    youngs_modulus: float = 1e7,
-    poisson_ratio: float = 0.3,
-    restitution: float = 0.5,
-    mu: float = 0.5,
-    rmu: float = 0.1,
-    eta_r: float = 0.3,
-    rolling_stiffness: float = 2.25,
-    dt: float = 1e-5,
-    g: float = G,
-    normal: str = "hertz",
-    characteristic_velocity: float = 1.0,
-) -> Simulation:
+def incline(theta: float, *, v0: float = 0.0, **scene: Any) -> Simulation:
     """A sphere on a ``zplane`` wall under gravity tilted by ``theta`` in the x-z plane.
 
     Gravity is ``g (sin theta, 0, -cos theta)`` (``fix gravity g vector sin 0 -cos``), so
@@ -278,21 +267,18 @@ def incline(
     ----------
     theta : float
         Incline angle in rad, in [0, pi/2).
-    v0, omega, ... : see :func:`rolling_sphere`.
+    v0 : float
+        Initial speed down the slope (+x) in m/s.
+    **scene
+        Any other keyword of :func:`rolling_sphere` (``omega``, ``radius``, the material,
+        ``dt``, ``g``, ...), with its default.
 
     Returns
     -------
     Simulation
+        :func:`rolling_sphere` with ``theta``.
     """
-    if not 0.0 <= theta < 0.5 * math.pi:
-        raise InputError(f"`theta` must be in [0, pi/2) rad, got {theta!r}")
-    gravity = Gravity.liggghts(g, (math.sin(theta), 0.0, -math.cos(theta)))
-    return _scene(gravity, v0, omega, radius, density, 3, dt, normal,
-                  dict(youngs_modulus=youngs_modulus, poisson_ratio=poisson_ratio,
-                       restitution=restitution, mu=mu, rmu=rmu, eta_r=eta_r,
-                       rolling_stiffness=rolling_stiffness,
-                       characteristic_velocity=(characteristic_velocity
-                                                if normal == "hooke" else None)))
+    return rolling_sphere(v0=v0, theta=theta, **scene)
 
 
 def _scene(gravity: Gravity, v0: float, omega: float | None, radius: float, density: float,
@@ -466,10 +452,10 @@ def wall_contact(sim: Simulation, traj: Trajectory) -> WallContact:
         if isinstance(f, Gravity) and (f.group is None or 0 in f.group):
             gvec += np.asarray(f.acceleration)
     x, v, w = traj.x[:, :, 0], traj.v[:, :, 0], traj.omega[:, :, 0]
-    side = np.where(x[:, wall.axis] > wall.offset, 1.0, -1.0)
-    n = np.zeros_like(x)
-    n[:, wall.axis] = side
-    overlap = radius - np.abs(x[:, wall.axis] - wall.offset)
+    # the geometry the wall declares, one row per recorded step: normal towards the centre
+    arm = wall.centre_offset(x.T, np.arange(x.shape[0])).T
+    n = arm / np.linalg.norm(arm, axis=1)[:, None]
+    overlap = -wall.gap(x.T, np.full(x.shape[0], radius))
     c_r = radius - 0.5 * overlap
     fc = traj.force[:, :, 0] - mass * gvec
     fn = np.einsum("ki,ki->k", fc, n)
