@@ -34,6 +34,10 @@ Config = tuple[float | None, bool | None, str]
 class TradeoffRun:
     """One run of the ladder.
 
+    One time step of one configuration: what it cost and the final value of every
+    observable. Its errors are not stored here; :meth:`Tradeoff.rows` derives them from the
+    values of this run, of the reference run and of the analytic solution.
+
     Attributes
     ----------
     dt : float
