@@ -59,14 +59,31 @@ class ComputeStyle:
     value : callable or None
         ``value(runner, rec, mask, index)``: the value now (``mask``: the group's atoms).
         None for a compute of local data only.
-    indexed : bool
-        Whether ``c_ID[i]`` exists (a global vector); else only ``c_ID``.
+    scalar : callable
+        ``scalar(rec)``: whether ``c_ID`` is a global scalar (thermo takes it).
+    vector : callable
+        ``vector(rec)``: the length of the global vector ``c_ID[i]`` (0: none).
+    extensive : callable
+        ``extensive(rec)``: whether ``thermo_modify norm yes`` divides it by the atom count.
+    per_atom : bool
+        Whether ``c_ID`` is a per-atom vector (``dump custom``, ``compute reduce``).
+    local : callable or None
+        ``local(runner, rec) -> ndarray (rows, columns)``: the local rows ``dump local``
+        writes; None for a compute without local data.
+    local_width : callable or None
+        ``local_width(runner, rec)``: the number of local columns, as ``dump local`` checks
+        ``c_ID[N]``.
     """
 
     define: Callable[[ScriptRunner, ComputeRecord, Sequence[str]], None]
     value: Callable[[ScriptRunner, ComputeRecord, np.ndarray, Index],
                     float | np.ndarray] | None = None
-    indexed: bool = False
+    scalar: Callable[[ComputeRecord], bool] = lambda rec: False
+    vector: Callable[[ComputeRecord], int] = lambda rec: 0
+    extensive: Callable[[ComputeRecord], bool] = lambda rec: False
+    per_atom: bool = False
+    local: Callable[[ScriptRunner, ComputeRecord], np.ndarray] | None = None
+    local_width: Callable[[ScriptRunner, ComputeRecord], int] | None = None
 
 
 # ----------------------------------------------------------------------------- energies
@@ -151,7 +168,7 @@ def _define_reduce(runner: ScriptRunner, rec: ComputeRecord, words: Sequence[str
             other = runner.computes.get(ref)
             if other is None:
                 raise cmd.error("Compute ID for compute reduce does not exist")
-            if other.style != "contact/atom" or idx:
+            if not COMPUTE_STYLES[other.style].per_atom or idx:
                 raise cmd.error("Compute reduce compute does not calculate a per-atom "
                                 "vector")
         elif ref not in runner.variables or runner.variables.style(ref) != "atom":
@@ -277,20 +294,40 @@ def pair_local(runner: ScriptRunner, rec: ComputeRecord) -> np.ndarray:
     return np.concatenate(cols, axis=0).T if cols else np.zeros((0, ncol))
 
 
+def _pair_local_width(runner: ScriptRunner, rec: ComputeRecord) -> int:
+    """Columns ``dump local`` may read (history of width 6 before any pair style)."""
+    hw = runner.pair_model.history_width if runner.pair_model is not None else 6
+    return pair_local_columns(rec.data["keys"], hw)
+
+
+def _always(rec: ComputeRecord) -> bool:
+    return True
+
+
 #: Compute style -> what the runner does with it.
 COMPUTE_STYLES: dict[str, ComputeStyle] = {
-    "erotate/sphere": ComputeStyle(_define_energy, _erotate_sphere),
-    "ke": ComputeStyle(_define_energy, _ke),
-    "contact/atom": ComputeStyle(_define_contact_atom, _contact_atom),
-    "reduce": ComputeStyle(_define_reduce, _reduce, indexed=True),
-    "pair/gran/local": ComputeStyle(_define_pair_local),
+    "erotate/sphere": ComputeStyle(_define_energy, _erotate_sphere, scalar=_always,
+                                   extensive=_always),
+    "ke": ComputeStyle(_define_energy, _ke, scalar=_always, extensive=_always),
+    "contact/atom": ComputeStyle(_define_contact_atom, _contact_atom, per_atom=True),
+    "reduce": ComputeStyle(_define_reduce, _reduce,
+                           scalar=lambda rec: len(rec.data["inputs"]) == 1,
+                           vector=lambda rec: len(rec.data["inputs"]),
+                           extensive=lambda rec: rec.data["mode"] == "sum"),
+    "pair/gran/local": ComputeStyle(_define_pair_local, local=pair_local,
+                                    local_width=_pair_local_width),
 }
+
+
+def style_of(rec: ComputeRecord) -> ComputeStyle:
+    """The :data:`COMPUTE_STYLES` row of a compute: what it offers thermo and dumps."""
+    return COMPUTE_STYLES[rec.style]
 
 
 def value(runner: ScriptRunner, rec: ComputeRecord, index: Index) -> float | np.ndarray:
     """``c_ID`` or ``c_ID[index]`` now; KeyError if the compute has no such value."""
     style = COMPUTE_STYLES[rec.style]
-    if style.value is None or (index is not None and not style.indexed):
+    if style.value is None or (index is not None and style.vector(rec) == 0):
         raise KeyError(rec.compute_id)
     mask = runner.groups.get(rec.group, np.ones(runner.p.n, bool))
     return style.value(runner, rec, mask, index)

@@ -66,7 +66,7 @@ def _custom_column(runner: ScriptRunner, cmd: Command, w: str) -> bool:
         comp = runner.computes.get(ref)
         if comp is None:
             raise cmd.error("Could not find dump custom compute ID")
-        if comp.style != "contact/atom" or idx is not None:
+        if not computes.style_of(comp).per_atom or idx is not None:
             raise cmd.unsupported("Dump custom compute does not compute per-atom info "
                                   "(epsd3: compute contact/atom)")
     elif kind == "v":
@@ -90,13 +90,12 @@ def _local_column(runner: ScriptRunner, cmd: Command, w: str) -> bool:
     comp = runner.computes.get(m.group(2))
     if comp is None:
         raise cmd.error("Could not find dump local compute ID")
-    if comp.style != "pair/gran/local":
+    width = computes.style_of(comp).local_width
+    if width is None:
         raise cmd.error("Dump local compute does not compute local info")
     if m.group(3) is None:
         raise cmd.error("Dump local compute does not calculate local vector")
-    hw = runner.pair_model.history_width if runner.pair_model is not None else 6
-    ncol = computes.pair_local_columns(comp.data["keys"], hw)
-    if not 1 <= int(m.group(3)) <= ncol:
+    if not 1 <= int(m.group(3)) <= width(runner, comp):
         raise cmd.error("Dump local compute vector is accessed out-of-range")
     return False
 
@@ -143,7 +142,9 @@ def _dump_values(runner: ScriptRunner, dump: Dump) -> tuple[list[np.ndarray], np
                 comp = runner.computes.get(cid)
                 if comp is None:
                     raise ParseError(f"Could not find dump local compute ID {cid}")
-                rows[cid] = computes.pair_local(runner, comp)
+                local = computes.style_of(comp).local
+                assert local is not None  # checked at the dump command
+                rows[cid] = local(runner, comp)
             table = rows[cid]
             n_rows = table.shape[0]
             cols.append(table[:, int(m.group(3)) - 1])

@@ -18,8 +18,9 @@ from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
+from epsd3.cnumber import atoi
 from epsd3.errors import ParseError, UnsupportedError
-from epsd3.lexer import Command, c_atoi
+from epsd3.lexer import Command
 from epsd3.liggghts.commands import computes
 from epsd3.liggghts.commands.common import SUBSET, Handler, csum
 from epsd3.liggghts.commands.run_settings import step_size
@@ -102,13 +103,10 @@ def thermo_style(runner: ScriptRunner, cmd: Command) -> None:
             comp = runner.computes.get(ref)
             if comp is None:
                 raise cmd.error("Could not find thermo custom compute ID")
-            scalar = comp.style in ("erotate/sphere", "ke") or (
-                comp.style == "reduce" and len(comp.data["inputs"]) == 1)
-            vector = comp.style == "reduce"
-            if idx is None and not scalar:
+            offers = computes.style_of(comp)
+            if idx is None and not offers.scalar(comp):
                 raise cmd.error("Thermo compute does not compute scalar")
-            if idx is not None and (not vector or not 1 <= int(idx) <= len(
-                    comp.data["inputs"])):
+            if idx is not None and not 1 <= int(idx) <= offers.vector(comp):
                 raise cmd.error("Thermo compute vector is accessed out-of-range or the "
                                 "compute does not compute a vector")
     runner.thermo.keywords = tuple(keywords)
@@ -135,7 +133,7 @@ def thermo_modify(runner: ScriptRunner, cmd: Command) -> None:
                     parse_format_word(fmt, False)
                     th.format_float = fmt
                 else:
-                    col = c_atoi(which)  # atoi, as Thermo::modify_params
+                    col = atoi(which)  # atoi, as Thermo::modify_params
                     if not 1 <= col <= len(th.keywords):
                         raise cmd.error("Illegal thermo_modify command")
                     th.format_column[col - 1] = fmt
@@ -206,8 +204,7 @@ def columns(runner: ScriptRunner) -> list[Column]:
             comp = runner.computes.get(name)
             if comp is None:
                 raise ParseError("Could not find thermo compute ID " + name)
-            ext = comp.style in ("erotate/sphere", "ke") or (
-                comp.style == "reduce" and comp.data["mode"] == "sum")
+            ext = computes.style_of(comp).extensive(comp)
             index = None if idx is None else int(idx)
             out.append(Column(head, "float",
                               (lambda c=comp, k=index: computes.value(runner, c, k)), ext))
