@@ -1,11 +1,15 @@
 """C library number conversions as LIGGGHTS 3.8.0 gets them from glibc on x86-64.
 
-LIGGGHTS reads numbers in formulas and variable commands with ``atof`` and ``atoi``
-(``src/variable.cpp``, ``src/force.cpp`` ``Force::inumeric``) and writes values with
-``printf("%.15g")`` (``Variable::retrieve``) or ``"%.20g"`` (``Input::substitute`` of
-``$(expr)``). These functions give the same results for every input text, including the
-lenient cases: ``atof("1.2.3")`` is 1.2, ``atoi("99999999999")`` wraps to a 32-bit int and a
-negative NaN prints as ``-nan``.
+The one set of them in epsd3, a foundation below the lexer (it imports nothing of epsd3).
+LIGGGHTS reads words with ``atof``, ``atoi`` and ``atoll`` (``ATOBIGINT``): behind
+``force->numeric`` and ``force->inumeric`` (``src/force.cpp``), in ``Force::bounds``, in the
+parsers that call them directly (``neigh_modify contact_distance_factor``, ``fix
+particletemplate/sphere``, ``run N``, ``thermo_modify format N``...) and in formulas
+(``src/variable.cpp``); it writes values with ``printf("%.15g")`` (``Variable::retrieve``) or
+``"%.20g"`` (``Input::substitute`` of ``$(expr)``). These functions give the same results
+for every input text, including the lenient cases: ``atof("1.2.3")`` is 1.2, ``atof("0x10")``
+is 16.0, ``atoi("99999999999")`` wraps to a 32-bit int, ``atoll`` saturates at 64 bits, only
+ASCII digits are digits (C's ``isdigit``) and a negative NaN prints as ``-nan``.
 """
 
 from __future__ import annotations
@@ -13,11 +17,11 @@ from __future__ import annotations
 import math
 import re
 
-__all__ = ["atof", "atoi", "printf_g"]
+__all__ = ["atof", "atoi", "atoll", "printf_g"]
 
 _ATOF = re.compile(
     r"[ \t\n\v\f\r]*([+-]?(?:0[xX](?:[0-9a-fA-F]+\.?[0-9a-fA-F]*|\.[0-9a-fA-F]+)(?:[pP][+-]?\d+)?"
-    r"|(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?|inf(?:inity)?|nan))", re.IGNORECASE)
+    r"|(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?|inf(?:inity)?|nan))", re.IGNORECASE | re.ASCII)
 _ATOI = re.compile(r"[ \t\n\v\f\r]*([+-]?)([0-9]*)")
 
 
@@ -46,6 +50,27 @@ def atof(text: str) -> float:
     return float(number)
 
 
+def atoll(digits: str) -> int:
+    """C's ``atoll`` (``strtoll``, LIGGGHTS' ``ATOBIGINT``) of ``[+-]digits``, saturating.
+
+    Parameters
+    ----------
+    digits : str
+        Any text; leading white space is skipped, then an optional sign and digits are read.
+
+    Returns
+    -------
+    int
+        The leading integer saturated at the 64-bit range; 0 when there are no digits
+        (``atoll("1e5")`` is 1).
+    """
+    match = _ATOI.match(digits)
+    sign, body = match.groups() if match else ("", "")
+    body = body.lstrip("0") or "0"
+    value = int(body) if len(body) <= 19 else 1 << 63  # beyond strtoll's range either way
+    return min(value, (1 << 63) - 1) if sign != "-" else -min(value, 1 << 63)
+
+
 def atoi(digits: str) -> int:
     """C's ``atoi`` (glibc: ``(int) strtol``) of ``[+-]digits``, saturating and wrapping.
 
@@ -57,15 +82,10 @@ def atoi(digits: str) -> int:
     Returns
     -------
     int
-        ``strtol``'s value (saturated at the 64-bit range) cast to a 32-bit signed int; 0 when
-        there are no digits.
+        ``strtol``'s value (:func:`atoll`: saturated at the 64-bit range) cast to a 32-bit
+        signed int; 0 when there are no digits.
     """
-    match = _ATOI.match(digits)
-    sign, body = match.groups() if match else ("", "")
-    body = body.lstrip("0") or "0"
-    value = int(body) if len(body) <= 19 else 1 << 63  # beyond strtol's range either way
-    value = min(value, (1 << 63) - 1) if sign != "-" else -min(value, 1 << 63)
-    return (value + (1 << 31)) % (1 << 32) - (1 << 31)
+    return (atoll(digits) + (1 << 31)) % (1 << 32) - (1 << 31)
 
 
 def printf_g(value: float, digits: int) -> str:

@@ -1,6 +1,7 @@
 """LIGGGHTS input text: lines, comments, words and numbers, as LIGGGHTS 3.8.0 reads them.
 
-The one lexer of epsd3, below every layer (it imports only :mod:`epsd3.errors`). It follows
+The one lexer of epsd3, below every layer (it imports only :mod:`epsd3.errors` and
+:mod:`epsd3.cnumber`). It follows
 ``src/input.cpp`` of LIGGGHTS 3.8.0:
 
 - bytes: a script is read whole, up to :data:`MAX_SCRIPT_BYTES` (:func:`read_script_bytes`),
@@ -15,7 +16,8 @@ The one lexer of epsd3, below every layer (it imports only :mod:`epsd3.errors`).
 - words (:func:`split_words`, ``Input::nextword``): split at blanks; a word that starts with
   a quote runs to the next same quote, which must be followed by a blank;
 - numbers (:func:`liggghts_float`, :func:`liggghts_int`): ``force->numeric`` and
-  ``force->inumeric``, LIGGGHTS' strict check of the characters, then C's ``atof``/``atoi``.
+  ``force->inumeric``, LIGGGHTS' strict check of the characters, then C's ``atof``/``atoi``
+  (:mod:`epsd3.cnumber`).
 
 :func:`scan_script` and :func:`parse_script` turn a whole text into :class:`Command` objects
 without running anything (``$`` variables are not expanded but marked; the LIGGGHTS front
@@ -31,6 +33,7 @@ import re
 import stat
 from dataclasses import dataclass
 
+from epsd3.cnumber import atof, atoi
 from epsd3.errors import ParseError, ScriptFileError, UnsupportedError
 
 __all__ = [
@@ -39,8 +42,6 @@ __all__ = [
     "MAX_ATOM_TYPES",
     "MAX_SCRIPT_BYTES",
     "Command",
-    "c_atof",
-    "c_atoi",
     "decode_script",
     "is_exact_float",
     "liggghts_float",
@@ -375,28 +376,12 @@ def scan_script(text: str, *, path: str | None = None) -> tuple[list[Command], l
 
 
 # ---------------------------------------------------------------------- numbers
-_ATOF = re.compile(r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?", re.ASCII)  # C's digits
-_ATOI = re.compile(r"[+-]?\d+", re.ASCII)
-
-
-def c_atof(word: str) -> float:
-    """C's ``atof`` of a decimal number: the longest leading number, 0.0 if there is none.
-
-    Leading blanks are skipped; ``"0.5.3"`` is 0.5, ``"e"`` and ``""`` are 0.0.
-    """
-    match = _ATOF.match(word.lstrip(BLANK))
-    return float(match.group()) if match else 0.0
-
-
-def c_atoi(word: str) -> int:
-    """C's ``atoi``: the leading integer, 0 if there is none (not wrapped to 32 bits)."""
-    match = _ATOI.match(word.lstrip(BLANK))
-    return int(match.group()) if match else 0
+_DECIMAL = re.compile(r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?", re.ASCII)  # C's digits
 
 
 def is_exact_float(word: str) -> bool:
-    """True if ``word`` is a whole number token (:func:`c_atof` reads all of it)."""
-    return _ATOF.fullmatch(word) is not None
+    """True if ``word`` is a whole decimal number token (C's ``atof`` reads all of it)."""
+    return _DECIMAL.fullmatch(word) is not None
 
 
 def _only(word: str, allowed: str, message: str) -> str:
@@ -422,28 +407,31 @@ def liggghts_float(word: str) -> float:
     >>> liggghts_float("0.5.3"), liggghts_float("1e")
     (0.5, 1.0)
     """
-    return c_atof(_only(word, "0123456789+-.eE",
+    return atof(_only(word, "0123456789+-.eE",
                         "Expected floating point parameter in input script or data file"))
 
 
 def liggghts_int(word: str) -> int:
     """Read an integer as LIGGGHTS' ``force->inumeric`` (``atoi`` of digits and signs).
 
+    The value wraps to 32 bits as glibc's ``atoi`` does (``"4294967297"`` is 1).
+
     Raises
     ------
     ValueError
         With LIGGGHTS' message, for any other character.
     """
-    return c_atoi(_only(word, "0123456789+-",
+    return atoi(_only(word, "0123456789+-",
                         "Expected integer parameter in input script or data file"))
 
 
 def type_bounds(word: str, ntypes: int) -> tuple[int, int]:
     """Type range ``(lo, hi)`` of ``*``, ``i``, ``i*``, ``*j`` or ``i*j`` (``Force::bounds``).
 
-    Not range-checked; LIGGGHTS requires ``1 <= lo`` and ``hi <= ntypes``.
+    Each end is read with C's ``atoi`` (wrapped to 32 bits). Not range-checked; LIGGGHTS
+    requires ``1 <= lo`` and ``hi <= ntypes``.
     """
     if "*" not in word:
-        return c_atoi(word), c_atoi(word)
+        return atoi(word), atoi(word)
     head, tail = word.split("*", 1)
-    return (c_atoi(head) if head else 1), (c_atoi(tail) if tail else ntypes)
+    return (atoi(head) if head else 1), (atoi(tail) if tail else ntypes)

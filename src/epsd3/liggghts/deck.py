@@ -14,7 +14,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from epsd3.lexer import Command, c_atoi
+from epsd3.cnumber import atoi
+from epsd3.lexer import Command
 
 __all__ = [
     "LIGGGHTS_MODELS",
@@ -308,7 +309,7 @@ def parse_wall_gran(cmd: Command, ntypes: int) -> WallGran:
             need(2, f"'{key}'")
             if not mesh:
                 raise cmd.error(f"{prefix}have to use keyword 'mesh' before using 'n_meshes'")
-            n_meshes = c_atoi(words[i + 1])
+            n_meshes = atoi(words[i + 1])
             i += 2
         elif key == "meshes":
             if not n_meshes:

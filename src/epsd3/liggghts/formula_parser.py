@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from epsd3.liggghts.cnumber import atof, atoi
+from epsd3.cnumber import atof, atoi
 from epsd3.liggghts.formula_math import (
     INVALID_MATH,
     MATH_ARGS,

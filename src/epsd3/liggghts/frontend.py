@@ -28,11 +28,11 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Protocol, TextIO
 
+from epsd3.cnumber import atof
 from epsd3.errors import CannotTell, ParseError, UnsupportedError
 from epsd3.lexer import (
     BLANK,
     Command,
-    c_atof,
     decode_script,
     logical_lines,
     read_script_bytes,
@@ -188,7 +188,7 @@ def evaluate_boolean(text: str) -> float:
                     j += 1
                 while j < len(s) and s[j] in _DIGITS:
                     j += 1
-            args.append(c_atof(s[i:j]))
+            args.append(atof(s[i:j]))
             if len(args) > _BOOL_MAXLEVEL:
                 raise CannotTell("an if condition deeper than LIGGGHTS' four-level stack")
             i = j

@@ -31,7 +31,7 @@ from pathlib import Path
 
 import numpy as np
 
-from epsd3.liggghts.cnumber import atof, atoi, printf_g
+from epsd3.cnumber import atof, atoi, printf_g
 from epsd3.liggghts.formula import Formula, FormulaError, FormulaUnsupported
 from epsd3.liggghts.formula_tree import InlineScope, Value, VariableContext
 

@@ -16,8 +16,9 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from epsd3.cnumber import atoi, atoll
 from epsd3.errors import ParseError
-from epsd3.lexer import MAX_ATOMS, Command, c_atoi, decode_script, read_script_bytes
+from epsd3.lexer import MAX_ATOMS, Command, decode_script, read_script_bytes
 from epsd3.liggghts.commands.box import make_box
 from epsd3.liggghts.commands.common import SUBSET, Handler
 from epsd3.liggghts.dump import resolve
@@ -61,7 +62,8 @@ def read_data(runner: ScriptRunner, cmd: Command) -> None:
         tail = " ".join(w for w in words if not re.fullmatch(r"[-+.0-9eE]+", w))
         nums = [w for w in words if re.fullmatch(r"[-+.0-9eE]+", w)]
         if tail in ("atoms", "atom types") and len(nums) == 1:
-            header[tail] = c_atoi(nums[0])  # sscanf("%d"): "1e400 atoms" is 1 atom
+            # sscanf: BIGINT_FORMAT for atoms, "%d" (an int) for types; "1e400 atoms" is 1 atom
+            header[tail] = (atoll if tail == "atoms" else atoi)(nums[0])
         elif tail in ("xlo xhi", "ylo yhi", "zlo zhi") and len(nums) == 2:
             header[tail.split()[0]] = float(nums[0])
             header[tail.split()[1]] = float(nums[1])

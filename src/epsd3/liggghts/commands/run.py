@@ -24,11 +24,12 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from epsd3.cnumber import atoll
 from epsd3.dem.guard import Guard
 from epsd3.dem.neighbors import NeighborSettings
 from epsd3.dem.simulation import Simulation
 from epsd3.errors import CannotTell, Epsd3Error, ParseError, UnsupportedError
-from epsd3.lexer import Command, c_atoi
+from epsd3.lexer import Command
 from epsd3.liggghts.commands import dumps, thermo
 from epsd3.liggghts.commands.common import SUBSET, Handler
 from epsd3.liggghts.commands.fixes import step_variables, stepper_parts
@@ -88,7 +89,7 @@ def run(runner: ScriptRunner, cmd: Command) -> None:
         raise cmd.error("Illegal run command")
     if len(cmd.args) > 1:
         raise cmd.unsupported(f"run keyword {cmd.args[1]!r} is {SUBSET} (use plain run N)")
-    n = c_atoi(cmd.args[0])  # ATOBIGINT: "foo" is 0, "1e5" is 1
+    n = atoll(cmd.args[0])  # ATOBIGINT: "foo" is 0, "1e5" is 1
     if not 0 <= n <= 2**31 - 1:
         raise cmd.error("Invalid run command N value")
     runner.need_box(cmd, "Run")
