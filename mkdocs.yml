@@ -39,6 +39,7 @@ nav:
           - epsd3.errors: api/errors.md
           - epsd3.validate: api/validate.md
           - epsd3.lexer: api/lexer.md
+          - epsd3.cnumber: api/cnumber.md
       - "Layer 1: contact laws":
           - epsd3.laws.base: api/laws.base.md
           - epsd3.laws.registry: api/laws.registry.md
@@ -73,6 +74,19 @@ nav:
           - epsd3.liggghts.dump: api/liggghts.dump.md
           - epsd3.liggghts.frontend: api/liggghts.frontend.md
           - epsd3.liggghts.grammar: api/liggghts.grammar.md
+          - epsd3.liggghts.grammar.names: api/liggghts.grammar.names.md
+          - epsd3.liggghts.grammar.words: api/liggghts.grammar.words.md
+          - epsd3.liggghts.grammar.seeds: api/liggghts.grammar.seeds.md
+          - epsd3.liggghts.grammar.control: api/liggghts.grammar.control.md
+          - epsd3.liggghts.grammar.setup: api/liggghts.grammar.setup.md
+          - epsd3.liggghts.grammar.regions: api/liggghts.grammar.regions.md
+          - epsd3.liggghts.grammar.atoms: api/liggghts.grammar.atoms.md
+          - epsd3.liggghts.grammar.contact: api/liggghts.grammar.contact.md
+          - epsd3.liggghts.grammar.fixes: api/liggghts.grammar.fixes.md
+          - epsd3.liggghts.grammar.computes: api/liggghts.grammar.computes.md
+          - epsd3.liggghts.grammar.output: api/liggghts.grammar.output.md
+          - epsd3.liggghts.grammar.dumps: api/liggghts.grammar.dumps.md
+          - epsd3.liggghts.grammar.run: api/liggghts.grammar.run.md
           - epsd3.liggghts.script: api/liggghts.script.md
           - epsd3.liggghts.commands: api/liggghts.commands.md
           - epsd3.liggghts.commands.common: api/liggghts.commands.common.md
@@ -92,7 +106,6 @@ nav:
           - epsd3.liggghts.formula_parser: api/liggghts.formula_parser.md
           - epsd3.liggghts.formula_tree: api/liggghts.formula_tree.md
           - epsd3.liggghts.formula_math: api/liggghts.formula_math.md
-          - epsd3.liggghts.cnumber: api/liggghts.cnumber.md
       - "Layer 5: analysis":
           - epsd3.analysis.advice: api/analysis.advice.md
           - epsd3.analysis.check: api/analysis.check.md

@@ -27,7 +27,8 @@ from hypothesis import strategies as st
 
 from epsd3.errors import LiggghtsRefusal
 from epsd3.lexer import Command, parse_script
-from epsd3.liggghts.grammar import _HANDLERS, COMMANDS, STYLES, check_syntax, seed_words
+from epsd3.liggghts.grammar import COMMANDS, STYLES, check_syntax, seed_words
+from epsd3.liggghts.grammar import HANDLERS as _HANDLERS
 
 LIGGGHTS = shutil.which("liggghts")
 VERDICTS = Path(__file__).parent / "data" / "grammar_verdicts.json"

@@ -1,0 +1,163 @@
+"""Judges of ``dump``, its styles and ``dump_modify``."""
+
+from __future__ import annotations
+
+from epsd3.lexer import Command
+from epsd3.liggghts.grammar.words import (
+    STATE,
+    YES_NO,
+    Judge,
+    Word,
+    World,
+    allocated,
+    at_least,
+    illegal_text,
+    inumeric,
+    judge_word,
+    positive_int,
+    refusal,
+    styled,
+)
+
+__all__ = ["JUDGES"]
+
+
+def _dump(cmd: Command, world: World) -> bool:
+    """``dump ID group style N file args`` (``Output::add_dump``)."""
+    if len(cmd.args) < 5:
+        raise refusal(cmd, "Illegal dump command")
+    if inumeric(cmd, cmd.args[3]) <= 0:
+        raise refusal(cmd, "Invalid dump frequency")
+    return styled(cmd, world, "dump", cmd.args[2], "Invalid dump style")
+
+
+#: ``dump custom`` columns any atom style has.
+_DUMP_ALWAYS = frozenset({
+    "id", "type", "element", "mass", "x", "y", "z", "xs", "ys", "zs", "xu", "yu", "zu", "xsu",
+    "ysu", "zsu", "ix", "iy", "iz", "vx", "vy", "vz", "fx", "fy", "fz",
+})
+
+
+#: Columns that need an atom property (refused as "Dumping an atom property/quantity that
+#: isn't allocated" by atom styles without it): which style is in force is state.
+_DUMP_ALLOCATED = frozenset({
+    "mol", "id_multisphere", "q", "density", "p", "rho", "mu", "mux", "muy", "muz", "radius",
+    "diameter", "omegax", "omegay", "omegaz", "angmomx", "angmomy", "angmomz", "tqx", "tqy",
+    "tqz", "spin", "eradius", "ervel", "erforce", "shapex", "shapey", "shapez", "roundness1",
+    "roundness2", "blockiness1", "blockiness2", "inertiax", "inertiay", "inertiaz", "quat1",
+    "quat2", "quat3", "quat4",
+})
+
+
+def _dump_custom(cmd: Command, world: World) -> bool:
+    """``dump ID group custom N file columns``: every column a known attribute.
+
+    ``c_``/``f_``/``v_`` columns depend on what they name, per-style properties on the atom
+    style (judged for granular and sphere): False where not known.
+    """
+    columns = cmd.args[5:]
+    if not columns:
+        raise refusal(cmd, "No dump custom arguments specified")
+    known = _DUMP_ALWAYS | _DUMP_ALLOCATED
+    if any(c not in known and not c.startswith(("c_", "f_", "v_")) for c in columns):
+        raise refusal(cmd, "Invalid attribute in dump custom command")
+    plain = [c for c in columns if not c.startswith(("c_", "v_"))]
+    if not all(c in _DUMP_ALWAYS | allocated(world) for c in plain):
+        return False
+    return STATE if len(plain) < len(columns) else True
+
+
+def _dump_local(cmd: Command, world: World) -> bool:
+    """``dump ID group local N file index|c_ID|f_ID ...``; the computes are state (STATE)."""
+    columns = cmd.args[5:]
+    if not columns:
+        raise refusal(cmd, "No dump local arguments specified")
+    if any(c != "index" and not c.startswith(("c_", "f_")) for c in columns):
+        raise refusal(cmd, "Invalid attribute in dump local command")
+    if all(c == "index" for c in columns):
+        raise refusal(cmd, "Dump local attributes contain no compute or fix")
+    return False if any(c.startswith("f_") for c in columns) else STATE
+
+
+def _dump_custom_vtk(cmd: Command, world: World) -> bool:
+    """``dump ID group custom/vtk N file columns``: at least one column (not judged)."""
+    if len(cmd.args) == 5:
+        raise refusal(cmd, "No dump custom/vtk arguments specified")
+    return False
+
+
+def _dump_mesh_stl(cmd: Command, world: World) -> bool:
+    """``dump ID group mesh/stl N file [binary*] [region ID] [all|local|ghost] [mesh IDs]``.
+
+    Any other word must name a ``fix mesh/surface`` or a ``region mesh/tet``: state.
+    """
+    args = cmd.args
+    i = 5
+    while i < len(args):
+        if args[i] == "region":
+            if len(args) < i + 2:
+                raise refusal(cmd, "Illegal dump mesh/stl command, not enough arguments")
+            i += 2
+        else:
+            i += 1
+    return True
+
+
+def _positive_or_variable(cmd: Command, word: str) -> None:
+    """``dump_modify every``: ``v_name`` or an inumeric > 0."""
+    if not word.startswith("v_"):
+        positive_int(cmd, word, "Illegal dump_modify command")
+
+
+def _non_negative(cmd: Command, word: str) -> None:
+    """``dump_modify pad``: an inumeric >= 0."""
+    positive_int(cmd, word, "Illegal dump_modify command", 0)
+
+
+_DUMP_MODIFY: dict[str, tuple[Word, ...]] = {
+    "append": (YES_NO,), "first": (YES_NO,), "flush": (YES_NO,),
+    "every": (_positive_or_variable,), "pad": (_non_negative,),
+}
+
+
+def _dump_modify(cmd: Command, world: World) -> bool:
+    """``dump_modify ID keyword value ...``: the keywords every dump style reads, and sort.
+
+    Other keywords go to the dump style's own parser (which style the ID has is state):
+    False from the first of them on, as for ``format`` (its fields must match the columns).
+    """
+    illegal = illegal_text(cmd, 1)
+    args = cmd.args
+    if len(args) == 1:
+        raise refusal(cmd, illegal)
+    judged = True
+    i = 1
+    while i < len(args):
+        key = args[i]
+        if key == "sort":  # read by the sort buffer after the dump style declines it
+            if i + 2 > len(args):
+                raise refusal(cmd, "Illegal sort buffer command")
+            if args[i + 1] not in ("off", "id") and inumeric(cmd, args[i + 1]) == 0:
+                raise refusal(cmd, illegal)
+        elif key == "format":
+            at_least(cmd, i + 2, illegal)
+            judged = judged and STATE  # one field per dump column: the dump's columns
+        elif key in _DUMP_MODIFY:
+            at_least(cmd, i + 2, illegal)
+            judge_word(cmd, _DUMP_MODIFY[key][0], args[i + 1], illegal)
+        else:
+            return False
+        i += 2
+    return judged
+
+
+#: The judges of this group: (kind, names, validator); kind "" for command words,
+#: else a key of :data:`~epsd3.liggghts.grammar.names.STYLES`.
+JUDGES: tuple[Judge, ...] = (
+    Judge("", ("dump",), _dump),
+    Judge("dump", ("custom",), _dump_custom),
+    Judge("dump", ("local",), _dump_local),
+    Judge("dump", ("custom/vtk",), _dump_custom_vtk),
+    Judge("dump", ("mesh/stl",), _dump_mesh_stl),
+    Judge("", ("dump_modify",), _dump_modify),
+)
