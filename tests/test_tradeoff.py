@@ -386,3 +386,25 @@ def test_default_output_has_no_precision_and_float32_alone_is_named() -> None:
             parse_precisions(bad)
         with pytest.raises(InputError, match="`precisions`"):
             tradeoff(make, **kw, precisions=bad)
+
+
+def test_a_general_plane_has_the_analytic_stop_of_the_primitive_plane_it_equals() -> None:
+    """The analytic solution reads the wall's declared geometry, so ``PlaneWall.through`` the
+    plane of the primitive ``zplane`` gives the same stop, to the bit: the signed distance
+    ``(x - p) . n`` of the general plane is the primitive's ``x_z - offset`` for n = e_z."""
+    from epsd3.dem.walls import PlaneWall
+
+    sim = scenes.rolling_sphere(v0=0.1)
+    want = rolling_sphere_analytic(sim)
+    (plane,) = sim.walls
+    assert want is not None and plane.plane == "zplane"
+    through = PlaneWall.through((0.0, 0.0, plane.offset), (0.0, 0.0, 1.0),
+                                material_type=plane.material_type)
+    general = Simulation(sim.particles, scenes.material(), sim.model, dt=sim.dt,
+                         fixes=[through if f is plane else f for f in sim.fixes])
+    assert rolling_sphere_analytic(general) == want
+    tilted = PlaneWall.through((0.0, 0.0, plane.offset), (0.0, 1e-3, 1.0),
+                               material_type=plane.material_type)
+    off_axis = Simulation(sim.particles, scenes.material(), sim.model, dt=sim.dt,
+                          fixes=[tilted if f is plane else f for f in sim.fixes])
+    assert rolling_sphere_analytic(off_axis) is None  # gravity is no longer normal to it
