@@ -46,13 +46,32 @@ HEX_ATOF = [
 ]
 ARABIC_ONE = "\u0661"  # ARABIC-INDIC DIGIT ONE: not a digit for C's isdigit
 STRING_DIGIT = f'variable a string {ARABIC_ONE}\nvariable b equal v_a+1\nprint "b=$b"\n'
+#: ``read_data`` reads "N atom types" with sscanf("%d"): 4294967297 is 1 type.
+DATA_WRAP = """\
+LIGGGHTS data file
+
+1 atoms
+4294967297 atom types
+
+-1 1 xlo xhi
+-1 1 ylo yhi
+-1 1 zlo zhi
+
+Atoms
+
+1 1 0.02 2500 0 0 0
+"""
+READ_WRAP = BOX.replace("region domain block -1 1 -1 1 -1 1 units box\ncreate_box 1 domain\n",
+                        'read_data data.x\nprint "read ok"\n')
 THERMO_WRAP = BOX + "thermo_style custom step atoms ke\nthermo_modify format 4294967299 %.12g\n"
 
 
-def liggghts(deck: str) -> str:
-    """Everything LIGGGHTS prints for ``deck`` (written as UTF-8)."""
+def liggghts(deck: str, data: str | None = None) -> str:
+    """Everything LIGGGHTS prints for ``deck`` (written as UTF-8), beside ``data.x``."""
     with tempfile.TemporaryDirectory() as tmp:
         (Path(tmp) / "in.deck").write_bytes(deck.encode("utf-8"))
+        if data is not None:
+            (Path(tmp) / "data.x").write_text(data)
         done = subprocess.run([LIGGGHTS, "-in", "in.deck", "-log", "none", "-echo", "none"],
                               cwd=tmp, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
                               timeout=60, check=False)
@@ -107,17 +126,33 @@ def test_inumeric_wraps_to_32_bits():
 
 
 def test_thermo_modify_column_is_read_with_atoi():
-    # Thermo::modify_params: atoi("4294967299") is column 3 (ke); epsd3 refused column 4294967299
+    # Thermo::modify_params: atoi("4294967299") is column 3 (ke); epsd3 read column 4294967299
+    # ("Illegal thermo_modify command", so check could not tell)
     deck = BASE.replace("thermo_modify format float %.12g", "thermo_modify format 4294967299 %.12g")
     assert deck != BASE
     report = check_text(deck, path="in.deck")
-    assert not report.refused, report.render()
+    assert report.verdict == "accept", report.render()
 
 
 @pytest.mark.liggghts
 @live
 def test_thermo_modify_column_wraps_in_liggghts():
     assert "ERROR" not in liggghts(THERMO_WRAP)
+
+
+def test_read_data_atom_types_wrap_to_32_bits(tmp_path):
+    # epsd3 read 4294967297 types and refused more than MAX_ATOM_TYPES
+    (tmp_path / "data.x").write_text(DATA_WRAP)
+    (tmp_path / "in.deck").write_text(READ_WRAP)
+    log = io.StringIO()
+    run_script(tmp_path / "in.deck", log=log)
+    assert "read ok" in log.getvalue().splitlines()
+
+
+@pytest.mark.liggghts
+@live
+def test_read_data_atom_types_wrap_in_liggghts():
+    assert "read ok" in liggghts(READ_WRAP, DATA_WRAP).splitlines()
 
 
 @pytest.mark.parametrize("line", HEX_ATOF)

@@ -77,7 +77,7 @@ def atoi(digits: str) -> int:
     Parameters
     ----------
     digits : str
-        Any text; leading white space is skipped, then an optional sign and digits are read.
+        Any text, read as :func:`atoll` reads it.
 
     Returns
     -------

@@ -1,4 +1,11 @@
-"""Judges of the box, lattice, atoms and groups (``create_box``, ``create_atoms``, ``set``...)."""
+"""Judges of the box, the lattice, atoms and groups.
+
+``create_box``, ``lattice``, ``create_atoms``, ``read_data`` (its words; the file is read by
+the runner), ``mass``, ``set``, ``group``, ``velocity``, ``displace_atoms`` and
+``delete_atoms``, as ``src/create_box.cpp``, ``lattice.cpp``, ``create_atoms.cpp``,
+``set.cpp``, ``group.cpp``, ``velocity.cpp``... of LIGGGHTS 3.8.0 read them. Type upper bounds,
+regions and group IDs are state, judged by the dry run.
+"""
 
 from __future__ import annotations
 
@@ -343,8 +350,7 @@ def _delete_atoms(cmd: Command, world: World) -> bool:
     return True
 
 
-#: The judges of this group: (kind, names, validator); kind "" for command words,
-#: else a key of :data:`~epsd3.liggghts.grammar.names.STYLES`.
+#: The judges of the box, lattice, atom and group commands.
 JUDGES: tuple[Judge, ...] = (
     Judge("", ("create_box",), _create_box),
     Judge("", ("lattice",), _lattice),

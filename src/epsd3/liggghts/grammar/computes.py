@@ -1,5 +1,10 @@
-"""Judges of ``compute`` and its styles (ke, contact/atom, pair/gran/local, property/atom,
-reduce)."""
+"""Judges of ``compute`` and its styles.
+
+``compute ID group style ...`` (``Modify::add_compute``, the ID checked by
+``Compute::Compute``, which also reads ``update_on_run_end``), and the styles epsd3 models:
+``ke``, ``erotate/sphere``, ``contact/atom``, ``pair/gran/local``, ``wall/gran/local``,
+``property/atom`` and ``reduce``.
+"""
 
 from __future__ import annotations
 
@@ -158,8 +163,7 @@ def _compute_reduce(cmd: Command, world: World) -> bool:
     return judged
 
 
-#: The judges of this group: (kind, names, validator); kind "" for command words,
-#: else a key of :data:`~epsd3.liggghts.grammar.names.STYLES`.
+#: The judges of ``compute`` and its styles.
 JUDGES: tuple[Judge, ...] = (
     Judge("", ("compute",), _compute),
     Judge("compute", ("ke", "erotate/sphere"), _compute_energy),

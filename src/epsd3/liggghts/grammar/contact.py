@@ -1,5 +1,10 @@
-"""Judges of the contact model: ``pair_style``, ``pair_style gran``, ``pair_coeff``,
-``fix wall/gran``."""
+"""Judges of the contact model: ``pair_style``, ``pair_coeff`` and ``fix wall/gran``.
+
+The granular model's words are judged by the deck parser
+(:func:`~epsd3.liggghts.deck.parse_pair_style`, :func:`~epsd3.liggghts.deck.parse_wall_gran`),
+whose messages are LIGGGHTS'; a model whose sub-model settings that parser does not tabulate
+gives False.
+"""
 
 from __future__ import annotations
 
@@ -106,8 +111,7 @@ def _fix_wall_gran(cmd: Command, world: World) -> bool:
     return tabulated(wall.model)
 
 
-#: The judges of this group: (kind, names, validator); kind "" for command words,
-#: else a key of :data:`~epsd3.liggghts.grammar.names.STYLES`.
+#: The judges of the contact-model commands and styles.
 JUDGES: tuple[Judge, ...] = (
     Judge("", ("pair_style",), _pair_style),
     Judge("pair", ("gran",), _pair_gran),

@@ -1,4 +1,10 @@
-"""Judges of the input-control commands (``print``, ``log``, ``shell``, ``if``...)."""
+"""Judges of the input-control commands.
+
+``variable``, ``clear``, ``quit``, ``echo``, ``include``, ``label``, ``jump``, ``log``,
+``next``, ``if``, ``partition``, ``print``, ``shell`` and the one-word commands
+(``timestep``, ``unfix``, ...), as ``Input::execute_command`` of LIGGGHTS 3.8.0 reads them.
+What they evaluate (variables, if conditions) is the front end's.
+"""
 
 from __future__ import annotations
 
@@ -112,8 +118,7 @@ def _bounds(cmd: Command, word: str, nmax: int, nmin: int = 1) -> tuple[int, int
     return low, high
 
 
-#: The judges of this group: (kind, names, validator); kind "" for command words,
-#: else a key of :data:`~epsd3.liggghts.grammar.names.STYLES`.
+#: The judges of the input-control commands.
 JUDGES: tuple[Judge, ...] = (
     Judge("", ("variable",), _variable),
     Judge("", ("clear", "quit"), _no_args),

@@ -1,4 +1,10 @@
-"""Judges of ``dump``, its styles and ``dump_modify``."""
+"""Judges of ``dump``, its styles and ``dump_modify``.
+
+``dump ID group style N file ...`` (``Output::add_dump``), the columns of ``custom``,
+``local``, ``custom/vtk`` and ``mesh/stl``, and the ``dump_modify`` keywords every dump style
+reads (``src/dump.cpp``). Columns that name computes, fixes or per-style atom properties are
+state (:data:`~epsd3.liggghts.grammar.words.STATE`) or not modelled.
+"""
 
 from __future__ import annotations
 
@@ -151,8 +157,7 @@ def _dump_modify(cmd: Command, world: World) -> bool:
     return judged
 
 
-#: The judges of this group: (kind, names, validator); kind "" for command words,
-#: else a key of :data:`~epsd3.liggghts.grammar.names.STYLES`.
+#: The judges of ``dump``, its styles and ``dump_modify``.
 JUDGES: tuple[Judge, ...] = (
     Judge("", ("dump",), _dump),
     Judge("dump", ("custom",), _dump_custom),

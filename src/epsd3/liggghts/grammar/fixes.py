@@ -1,4 +1,12 @@
-"""Judges of ``fix`` and its styles (property/global, gravity, nve/sphere, insertion...)."""
+"""Judges of ``fix`` and its styles.
+
+``fix ID group style ...`` (``Modify::add_fix``, the ID checked by ``Fix::Fix``) and the
+styles epsd3 models: ``property/global``, ``gravity``, ``nve``, ``nve/sphere``,
+``enforce2d``, ``freeze``, ``viscous``, ``addforce``, ``setforce``, the insertion fixes
+(``particletemplate/sphere``, ``particledistribution/discrete*``, ``insert/*``: their seeds),
+``check/timestep/gran``, ``mesh/surface`` and ``move/mesh`` (their leading words).
+``fix wall/gran`` is judged with the contact model (:mod:`~epsd3.liggghts.grammar.contact`).
+"""
 
 from __future__ import annotations
 
@@ -285,8 +293,7 @@ def _fix_move_mesh(cmd: Command, world: World) -> bool:
     return False
 
 
-#: The judges of this group: (kind, names, validator); kind "" for command words,
-#: else a key of :data:`~epsd3.liggghts.grammar.names.STYLES`.
+#: The judges of ``fix`` and its styles.
 JUDGES: tuple[Judge, ...] = (
     Judge("", ("fix",), _fix),
     Judge("fix", ("property/global", "custom_property/global"), _fix_property_global),

@@ -1,4 +1,10 @@
-"""The command words and styles of LIGGGHTS 3.8.0 (source and Debian binary)."""
+"""The command words and styles of LIGGGHTS 3.8.0.
+
+:data:`COMMANDS` are the words ``Input::execute_command`` runs (its own and the
+``CommandStyle`` classes); :data:`STYLES` the atom, pair, fix, compute, region and dump styles
+compiled into the Debian binary (``liggghts -h``), which wins where the 3.8.0 source registers
+more.
+"""
 
 from __future__ import annotations
 

@@ -1,4 +1,8 @@
-"""Judges of thermo output and restart files (``thermo_style``, ``restart``, ``write_data``...)."""
+"""Judges of thermo output and restart files.
+
+``thermo``, ``thermo_style``, ``thermo_modify`` (``src/thermo.cpp``), ``restart``,
+``write_restart`` and ``write_data``. A thermo column that names a compute or fix is state.
+"""
 
 from __future__ import annotations
 
@@ -122,8 +126,7 @@ def _write_data(cmd: Command, world: World) -> bool:
     return True
 
 
-#: The judges of this group: (kind, names, validator); kind "" for command words,
-#: else a key of :data:`~epsd3.liggghts.grammar.names.STYLES`.
+#: The judges of the thermo and restart commands.
 JUDGES: tuple[Judge, ...] = (
     Judge("", ("thermo",), _thermo),
     Judge("", ("thermo_style",), _thermo_style),

@@ -1,4 +1,9 @@
-"""Judges of ``region`` and its styles (block, prism, cylinder, sphere, plane)."""
+"""Judges of ``region`` and its styles.
+
+``region ID style ...`` or ``region ID delete`` (``Domain::add_region``), the keywords of
+``Region::options`` and the styles ``block``, ``prism``, ``cylinder``, ``sphere`` and
+``plane`` (their bounds read as LIGGGHTS reads them: numbers, ``INF``, ``EDGE``).
+"""
 
 from __future__ import annotations
 
@@ -153,8 +158,7 @@ def _region_plane(cmd: Command, world: World) -> bool:
     return True
 
 
-#: The judges of this group: (kind, names, validator); kind "" for command words,
-#: else a key of :data:`~epsd3.liggghts.grammar.names.STYLES`.
+#: The judges of ``region`` and its styles.
 JUDGES: tuple[Judge, ...] = (
     Judge("", ("region",), _region),
     Judge("region", ("block", "prism"), _region_box),

@@ -1,4 +1,8 @@
-"""Judge of ``run``."""
+"""Judge of ``run``.
+
+``run N [upto] [start N] [stop N] [pre yes|no] [post yes|no] [every M cmds]``
+(``src/run.cpp``); N and the bounds are read with ``atoll``.
+"""
 
 from __future__ import annotations
 
@@ -56,8 +60,7 @@ def _run(cmd: Command, world: World) -> bool:
     return not upto and not bounds
 
 
-#: The judges of this group: (kind, names, validator); kind "" for command words,
-#: else a key of :data:`~epsd3.liggghts.grammar.names.STYLES`.
+#: The judges of ``run``.
 JUDGES: tuple[Judge, ...] = (
     Judge("", ("run",), _run),
 )

@@ -1,4 +1,9 @@
-"""LIGGGHTS' random seeds: the prime rule and the seeds a command defines."""
+"""LIGGGHTS' random seeds: the prime rule and the seeds a command defines.
+
+``Random::Random`` (through ``MathExtraLiggghts::isPrime``) requires a seed > 10000 that is
+prime and fits a C ``int``; :func:`seed_words` lists the seeds of the insertion fixes, which
+LIGGGHTS also requires to be different.
+"""
 
 from __future__ import annotations
 

@@ -1,4 +1,9 @@
-"""Judges of the settings commands (``units``, ``boundary``, ``atom_style``, ``neighbor``...)."""
+"""Judges of the settings commands.
+
+``units``, ``dimension``, ``newton``, ``modify_timing``, ``soft_particles`` and its siblings,
+``reset_timestep``, ``boundary``, ``communicate``, ``processors`` (a serial run),
+``atom_style``, ``atom_modify``, ``neighbor`` and ``neigh_modify``.
+"""
 
 from __future__ import annotations
 
@@ -234,8 +239,7 @@ def _neigh_modify(cmd: Command, world: World) -> bool:
     return stateless
 
 
-#: The judges of this group: (kind, names, validator); kind "" for command words,
-#: else a key of :data:`~epsd3.liggghts.grammar.names.STYLES`.
+#: The judges of the settings commands.
 JUDGES: tuple[Judge, ...] = (
     Judge("", ("units",), _units),
     Judge("", ("dimension",), _dimension),
