@@ -88,7 +88,7 @@ def _print(cmd: Command, world: World) -> bool:
     """``print text [file|append f] [screen yes|no] [newline yes|no]``."""
     at_least(cmd, 1, "Illegal print command")
     options(cmd, 1, {"file": ("s",), "append": ("s",), "screen": (YES_NO,),
-                      "newline": (YES_NO,)}, "Illegal print command")
+                     "newline": (YES_NO,)}, "Illegal print command")
     return True
 
 

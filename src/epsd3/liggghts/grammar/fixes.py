@@ -55,8 +55,8 @@ def _fix_property_global(cmd: Command, world: World) -> bool:
     style = args[4]
     if style not in _PROPERTY_STYLES:
         raise fix_error(cmd, "Unknown style. Valid styles are scalar, vector, "
-                              "atomtype/peratomtype, matrix, or atomtypepair/peratomtypepair",
-                         "property/global")
+                             "atomtype/peratomtype, matrix, or atomtypepair/peratomtypepair",
+                        "property/global")
     matrix = _PROPERTY_STYLES[style]
     values = [numeric(cmd, w) for w in args[5 + matrix:]]
     if not matrix:
@@ -64,17 +64,17 @@ def _fix_property_global(cmd: Command, world: World) -> bool:
     cols = inumeric(cmd, args[5])
     if cols == 0 or len(values) % abs(cols):
         raise fix_error(cmd, "the number of default values must be a multiple of nCols.",
-                         "property/global")
+                        "property/global")
     rows = int(len(values) / cols)
     if style != "matrix":
         if rows != cols:
             raise fix_error(cmd, "per-atomtype property matrix must be symmetric, i.e. N atom "
-                                  "types require you to define N columns and N rows with N*N "
-                                  "total values", "property/global")
+                                 "types require you to define N columns and N rows with N*N "
+                                 "total values", "property/global")
         if any(values[i * cols + j] != values[j * cols + i]
                for i in range(rows) for j in range(cols)):
             raise fix_error(cmd, "per-atomtype property matrix must be symmetric",
-                             "property/global")
+                            "property/global")
     return True
 
 
@@ -277,7 +277,7 @@ def _fix_mesh_surface(cmd: Command, world: World) -> bool:
     the file are not modelled here)."""
     if len(cmd.args) < 5:
         raise fix_error(cmd, "not enough arguments - at least keyword 'file' and a filename "
-                              "are required.")
+                             "are required.")
     if cmd.args[3] not in ("file", "fix"):
         raise fix_error(cmd, "expecting keyword 'file' or 'fix'")
     return False

@@ -95,7 +95,7 @@ def _communicate(cmd: Command, world: World) -> bool:
     illegal = illegal_text(cmd, 1)
     judge_word(cmd, frozenset({"single", "multi"}), cmd.args[0], illegal)
     options(cmd, 1, {"group": ("s",), "cutoff": (_nonnegative_cutoff,), "vel": (YES_NO,)},
-             illegal)
+            illegal)
     # the group must exist and be atom_modify's first group: state, the checker's
     return "group" not in cmd.args[1::2]
 

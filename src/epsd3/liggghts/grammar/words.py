@@ -16,9 +16,8 @@ import string
 from collections.abc import Callable, Mapping
 from typing import NamedTuple
 
-from epsd3.cnumber import atoi
 from epsd3.errors import LiggghtsRefusal, ParseError
-from epsd3.lexer import Command, liggghts_float
+from epsd3.lexer import Command, liggghts_float, liggghts_int
 from epsd3.liggghts.grammar.names import STYLES
 
 
@@ -104,14 +103,15 @@ def styled(cmd: Command, world: World, kind: str, style: str, invalid: str,
 
 
 def inumeric(cmd: Command, word: str) -> int:
-    """``force->inumeric``: only digits and signs (a trailing CR is dropped), then atoi."""
-    if any(c not in "0123456789+-" for c in word.removesuffix("\r")):
-        raise refusal(cmd, "Expected integer parameter in input script or data file")
-    return atoi(word)
+    """``force->inumeric`` (:func:`~epsd3.lexer.liggghts_int`, a trailing CR dropped)."""
+    try:
+        return liggghts_int(word.removesuffix("\r"))
+    except ValueError as exc:
+        raise refusal(cmd, str(exc)) from None
 
 
 def numeric(cmd: Command, word: str) -> float:
-    """``force->numeric``: only digits, signs, ``.``, ``e``, ``E``, then atof."""
+    """``force->numeric`` (:func:`~epsd3.lexer.liggghts_float`, a trailing CR dropped)."""
     try:
         return liggghts_float(word.removesuffix("\r"))
     except ValueError as exc:
@@ -213,7 +213,7 @@ def bare(exc: ParseError, cmd: Command) -> str:
 
 #: Per-atom properties of atom styles granular and sphere (``AtomVecSphere``).
 SPHERE_COLUMNS = frozenset({"radius", "diameter", "density", "omegax", "omegay", "omegaz",
-                             "tqx", "tqy", "tqz"})
+                            "tqx", "tqy", "tqz"})
 
 
 def allocated(world: World) -> frozenset[str]:
