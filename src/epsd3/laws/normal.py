@@ -282,13 +282,18 @@ def _validate(overlap: np.ndarray, *, positive: dict[str, np.ndarray],
         require_finite(name, a)
 
 
+def _elastic(caller: str) -> tuple[Requirement, Requirement]:
+    """Young's modulus and Poisson's ratio per atom type, looked up first by both laws."""
+    return (Requirement("youngsModulus", "peratomtype", caller),
+            Requirement("poissonsRatio", "peratomtype", caller))
+
+
 class Hertz(NormalLaw):
     """``model hertz`` as a sub-model: :func:`hertz` with the tables it reads."""
 
     keyword: ClassVar[str] = "hertz"
     requires: ClassVar[tuple[Requirement, ...]] = (
-        Requirement("youngsModulus", "peratomtype", "model hertz"),
-        Requirement("poissonsRatio", "peratomtype", "model hertz"),
+        *_elastic("model hertz"),
         Requirement("coefficientRestitution", "peratomtypepair", "model hertz"),
     )
     table_names: ClassVar[tuple[str, ...]] = ("y_eff", "g_eff", "beta")
@@ -326,8 +331,7 @@ class Hooke(NormalLaw):
 
     keyword: ClassVar[str] = "hooke"
     requires: ClassVar[tuple[Requirement, ...]] = (
-        Requirement("youngsModulus", "peratomtype", "model hooke"),
-        Requirement("poissonsRatio", "peratomtype", "model hooke"),
+        *_elastic("model hooke"),
         Requirement("characteristicVelocity", "scalar", "model hooke"),
         Requirement("coefficientRestitution", "peratomtypepair", "model hooke viscous"),
     )
