@@ -27,6 +27,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from epsd3.errors import InputError
 from epsd3.laws.rolling import ROLLING_INERTIA_FACTOR, epsd3, rolling_stiffness
+from epsd3.validate import finite_float
 
 __all__ = ["MAX_LOOP_VALUES", "HysteresisLoop", "dissipation_per_cycle", "hysteresis_loop",
            "stiffness_and_cap"]
@@ -157,8 +158,7 @@ def hysteresis_loop(
         raise InputError("`amplitude` must be a 1-D array of positive finite rotations in rad")
     for name, value in (("rmu", rmu), ("k_fac", k_fac), ("kn", kn), ("radius", radius),
                         ("mass", mass), ("period", period)):
-        if not 0 < value < math.inf:
-            raise InputError(f"`{name}` must be positive and finite, got {value!r}")
+        finite_float(name, value, positive=True)
     if not (0 <= eta_r < math.inf and math.isfinite(fn)):
         raise InputError(f"`eta_r` must be >= 0 and `fn` finite, got {eta_r!r} and {fn!r}")
     try:

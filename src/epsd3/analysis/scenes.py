@@ -54,6 +54,7 @@ from epsd3.errors import InputError
 from epsd3.laws.normal import hooke
 from epsd3.laws.rolling import LIGGGHTS_ROLLING_STIFFNESS
 from epsd3.material.properties import PropertyRegistry
+from epsd3.validate import finite_float
 
 __all__ = [
     "BedStatistics",
@@ -157,8 +158,7 @@ def equilibrium_overlap(load: float, radius: float, mass: float, registry: Prope
         (or Hooke ``kn``) is not, or an unknown ``normal``.
     """
     for name, value in (("load", load), ("radius", radius), ("mass", mass)):
-        if not 0 < value < math.inf:
-            raise InputError(f"`{name}` must be positive and finite, got {value!r}")
+        finite_float(name, value, positive=True)
     if normal not in ("hertz", "hooke"):
         raise InputError(f"`normal` must be 'hertz' or 'hooke', got {normal!r}")
     with np.errstate(divide="ignore", over="ignore", invalid="ignore"):

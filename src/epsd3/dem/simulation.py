@@ -36,6 +36,7 @@ from epsd3.dem.walls import Wall
 from epsd3.errors import InputError
 from epsd3.material.properties import PropertyRegistry
 from epsd3.progress import ProgressBar
+from epsd3.validate import finite_float
 
 __all__ = ["Simulation", "Trajectory"]
 
@@ -138,8 +139,7 @@ class Simulation:
         dimension: int = 3,
         precision: str = "float64",
     ) -> None:
-        if not (np.isfinite(dt) and dt > 0):
-            raise InputError(f"`dt` must be positive and finite, got {dt!r}")
+        finite_float("dt", dt, positive=True)
         if dimension not in (2, 3):
             raise InputError(f"`dimension` must be 2 or 3, got {dimension!r}")
         retain_freed_memory()  # the step's temporaries are reused, not page-faulted again

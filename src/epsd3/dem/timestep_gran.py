@@ -18,6 +18,7 @@ from numpy.typing import ArrayLike, NDArray
 from epsd3.dem.particles import Particles
 from epsd3.errors import InputError
 from epsd3.material.properties import PropertyRegistry
+from epsd3.validate import finite_float
 
 __all__ = ["GranCheck", "check_timestep_gran", "hertz_time", "rayleigh_time", "time_fraction"]
 
@@ -188,8 +189,7 @@ def check_timestep_gran(
     InputError
         For a non-positive ``dt``, a negative ``skin`` or a malformed ``density``.
     """
-    if not (math.isfinite(dt) and dt > 0):
-        raise InputError(f"`dt` must be positive and finite, got {dt!r}")
+    finite_float("dt", dt, positive=True)
     if not (math.isfinite(skin) and skin >= 0):
         raise InputError(f"`skin` must be >= 0 and finite, got {skin!r}")
     if dimension not in (2, 3):

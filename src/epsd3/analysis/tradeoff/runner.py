@@ -229,8 +229,11 @@ def _steps(commands: list[Command] | None, dt: float, duration: float | None) ->
     if commands is None:
         assert duration is not None
         return max(1, round(duration / dt))
-    return sum(c.to_int(c.args[0]) for c in prepare_commands(commands, dt=dt)
-               if c.name == "run" and c.args)
+    # counted exactly (a rewritten N can exceed 64 bits; the runner then refuses it as
+    # LIGGGHTS does, but the ladder must be refused first, by its size)
+    return sum(int(w) if w.isascii() and w.isdigit() else c.to_int(w)
+               for c in prepare_commands(commands, dt=dt) if c.name == "run" and c.args
+               for w in c.args[:1])
 
 
 def _runs_past(commands: list[Command] | None, sim: Simulation, duration: float | None,

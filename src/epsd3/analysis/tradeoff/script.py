@@ -15,7 +15,6 @@ before its first step.
 from __future__ import annotations
 
 import io
-import math
 import os
 import warnings
 from collections.abc import Callable, Iterator, Sequence
@@ -31,6 +30,7 @@ from epsd3.laws.rolling import LIGGGHTS_ROLLING_STIFFNESS
 from epsd3.lexer import Command, read_script
 from epsd3.liggghts.script import ScriptRunner
 from epsd3.material.properties import PropertyRegistry
+from epsd3.validate import finite_float
 
 __all__ = ["ScriptSetup", "execute", "no_timestep_warning", "prepare_commands", "script_setup"]
 
@@ -67,8 +67,8 @@ def prepare_commands(
         If a command to rewrite uses ``$`` variables, the script sets no ``timestep`` before a
         run although ``dt`` is given, or has no ``rollingStiffness`` although ``k_fac`` is.
     """
-    if dt is not None and not (math.isfinite(dt) and dt > 0):
-        raise InputError(f"`dt` must be positive and finite, got {dt!r}")
+    if dt is not None:
+        finite_float("dt", dt, positive=True)
     out: list[Command] = []
     dropped: set[str] = set()
     scale: float | None = None
