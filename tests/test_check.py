@@ -342,3 +342,15 @@ def test_a_run_that_fails_at_a_step_is_not_accepted():
     assert big.verdict == "cannot tell", big.render()
     assert any("evaluates v_f1x" in c for c in big.cannot_tell)
     assert check_text(deck.replace("run 5000", "run 20")).verdict == "accept"
+
+
+@pytest.mark.parametrize("factor", ["0x2", "1.5abc"])
+def test_contact_distance_factor_is_read_with_atof_as_liggghts_reads_it(factor: str) -> None:
+    """src/neighbor.cpp reads it with atof: a hex number or trailing letters are accepted
+    (refusing them was a false refusal); below 1 it is refused, as LIGGGHTS does."""
+    accepted = check_text(edit(BASE, ("neigh_modify delay 0",
+                                      f"neigh_modify delay 0 contact_distance_factor {factor}")))
+    assert accepted.verdict == "accept", accepted.render()
+    refused = check_text(edit(BASE, ("neigh_modify delay 0",
+                                     "neigh_modify delay 0 contact_distance_factor 0x0.8")))
+    assert refused.verdict == "refuse", refused.render()

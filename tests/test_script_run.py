@@ -545,3 +545,29 @@ def test_progress_bar_only_on_a_terminal(tmp_path: Path, capsys, monkeypatch) ->
     run_script(shortened("rest_kick_small", 3000, tmp_path), progress=True, log=io.StringIO())
     shown = term.getvalue()
     assert shown.endswith("] 100.0% step 3000/3000 ETA    0.0 s\n") or shown == ""
+
+
+def test_group_id_ranges_are_read_as_liggghts_reads_them(tmp_path: Path) -> None:
+    """src/group.cpp reads each field of ``a:b:c`` with atoi after strtok(":"), which skips
+    empty fields: ``+`` is id 0 (an empty group, not a crash of epsd3), ``1::3`` is 1 to 3,
+    and a range without an end (``2:``) makes LIGGGHTS read atoi(NULL): epsd3 cannot tell."""
+    atoms = SMALL + "".join(f"create_atoms 1 single {0.04 * k - 0.06:.2f} 0 0 units box\n"
+                            for k in range(4))
+    run_text(tmp_path, atoms + """group none id +
+group span id 1::3
+group odd id 1:4:2
+set group none vx 1.0
+set group span vy 1.0
+set group odd vz 1.0
+fix integr all nve/sphere
+dump d all custom 1 dump.t id vx vy vz
+dump_modify d sort id
+run 0
+""")
+    (snap,) = parse_dump(tmp_path / "dump.t")
+    v = dict(zip(snap.columns, snap.data.T, strict=True))
+    assert v["id"].tolist() == [1, 2, 3, 4]
+    assert v["vx"].tolist() == [0, 0, 0, 0]  # id 0: nobody
+    assert v["vy"].tolist() == [1, 1, 1, 0] and v["vz"].tolist() == [1, 0, 1, 0]
+    with pytest.raises(UnsupportedError, match="has no end"):
+        run_text(tmp_path, atoms + "group open id 2:\n")

@@ -9,11 +9,11 @@ constants or atom-style ``v_name``; a new diameter or density sets the mass as
 
 from __future__ import annotations
 
-import re
 from typing import TYPE_CHECKING
 
 import numpy as np
 
+from epsd3.cnumber import atoi
 from epsd3.dem.particles import mass_from_density
 from epsd3.lexer import Command, type_bounds
 from epsd3.liggghts.commands.common import RANDOM, SUBSET, Handler
@@ -71,11 +71,12 @@ def group(runner: ScriptRunner, cmd: Command) -> None:
                 mask |= ops[args[2]](attr, b1)
         else:
             for word in args[2:]:
-                parts = word.split(":")
-                try:
-                    nums = [int(re.match(r"[+-]?\d*", w).group() or 0) for w in parts]
-                except AttributeError:
-                    raise cmd.error("Illegal group command") from None
+                # src/group.cpp: atoi of each field; strtok(":") skips empty fields
+                fields = [f for f in word.split(":") if f]
+                if ":" in word and len(fields) < 2:
+                    raise cmd.unsupported(f"the range {word!r} has no end: LIGGGHTS reads it "
+                                          "from a null pointer (atoi(NULL)) and crashes")
+                nums = [atoi(f) for f in fields] if ":" in word else [atoi(word)]
                 start, stop = nums[0], nums[1] if len(nums) > 1 else nums[0]
                 delta = nums[2] if len(nums) > 2 else 1
                 if delta == 0:

@@ -12,6 +12,7 @@ from __future__ import annotations
 import math
 from typing import TYPE_CHECKING
 
+from epsd3.cnumber import atof
 from epsd3.lexer import Command
 from epsd3.liggghts.commands.common import SUBSET, Handler
 
@@ -75,7 +76,7 @@ def neigh_modify(runner: ScriptRunner, cmd: Command) -> None:
         elif key == "check" and value in ("yes", "no"):
             runner.neigh["check"] = value == "yes"
         elif key == "contact_distance_factor":
-            cdf = cmd.to_float(value)
+            cdf = atof(value)  # src/neighbor.cpp: atof, so 0x2 is 2 and 1.5x is 1.5
             if cdf < 1.0:
                 raise cmd.error("Illegal neigh_modify command: contact_distance_factor "
                                 "must be >= 1")
