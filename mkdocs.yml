@@ -67,6 +67,7 @@ nav:
           - epsd3.dem.particles: api/dem.particles.md
           - epsd3.dem.simulation: api/dem.simulation.md
           - epsd3.dem.stability: api/dem.stability.md
+          - epsd3.dem.timestep_advice: api/dem.timestep_advice.md
           - epsd3.dem.timestep_gran: api/dem.timestep_gran.md
           - epsd3.dem.walls: api/dem.walls.md
       - "Layer 4: LIGGGHTS scripts":

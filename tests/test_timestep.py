@@ -31,6 +31,7 @@ from epsd3.dem.fixes import Gravity
 from epsd3.dem.model import ContactModel
 from epsd3.dem.particles import Particles
 from epsd3.dem.simulation import Simulation
+from epsd3.dem.timestep_advice import Mode
 from epsd3.dem.timestep_gran import check_timestep_gran
 from epsd3.dem.walls import PlaneWall
 from epsd3.errors import InputError, TimestepWarning
@@ -400,7 +401,7 @@ def test_critical_dt_of_a_heavily_damped_mode_does_not_cancel(omega: float, zeta
     assert float(timestep.critical_dt(math.inf, 0.3)) == 0.0  # an infinitely stiff spring
 
 
-def _coupled_limit(sim: Simulation, rolling: timestep.Mode) -> float:
+def _coupled_limit(sim: Simulation, rolling: Mode) -> float:
     """The slip + rolling critical step when the rolling spring dwarfs the tangential one: the
     rotation alone, mobility ``a22 = (c_r / (R - delta)) / I`` instead of epsd3's ``1 / I_r``."""
     r = float(sim.particles.radius[0])

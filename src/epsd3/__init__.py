@@ -49,7 +49,7 @@ _HOME = {
     "RollingInputs": "epsd3.laws.rolling",
     "RollingResult": "epsd3.laws.rolling",
     "Simulation": "epsd3.dem.simulation",
-    "TimestepAdvice": "epsd3.dem.stability",
+    "TimestepAdvice": "epsd3.dem.timestep_advice",
     "TimestepWarning": "epsd3.errors",
     "Tradeoff": "epsd3.analysis.tradeoff",
     "Trajectory": "epsd3.dem.simulation",
@@ -121,7 +121,8 @@ if TYPE_CHECKING:  # what static checkers and IDEs see
     from epsd3.dem.neighbors import NeighborSettings
     from epsd3.dem.particles import Particles
     from epsd3.dem.simulation import Simulation, Trajectory
-    from epsd3.dem.stability import TimestepAdvice, advise, warn_if_unsafe
+    from epsd3.dem.stability import advise, warn_if_unsafe
+    from epsd3.dem.timestep_advice import TimestepAdvice
     from epsd3.dem.timestep_gran import check_timestep_gran
     from epsd3.dem.walls import PlaneWall
     from epsd3.errors import (

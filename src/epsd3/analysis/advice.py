@@ -5,7 +5,8 @@ from __future__ import annotations
 import os
 
 from epsd3.analysis.tradeoff.script import script_setup
-from epsd3.dem.stability import DEFAULT_SAFETY, TimestepAdvice, advise
+from epsd3.dem.stability import DEFAULT_SAFETY, advise
+from epsd3.dem.timestep_advice import TimestepAdvice
 
 __all__ = ["advise_script"]
 

@@ -21,7 +21,7 @@ from epsd3.liggghts.deck import ContactModel, WallGran
 from epsd3.material.properties import PropertyRegistry
 
 if TYPE_CHECKING:
-    from epsd3.dem.stability import TimestepAdvice
+    from epsd3.dem.timestep_advice import TimestepAdvice
 
 __all__ = ["VERDICTS", "CheckReport", "ContactUse", "PairTables", "Problem", "bare_message",
            "refusal"]

@@ -20,7 +20,7 @@ from typing import Any
 import numpy as np
 
 from epsd3.analysis.tradeoff.observable import Observable
-from epsd3.dem.stability import TimestepAdvice
+from epsd3.dem.timestep_advice import TimestepAdvice
 
 __all__ = ["PRECISIONS", "Config", "Tradeoff", "TradeoffRun"]
 
@@ -104,8 +104,8 @@ class Tradeoff:
         Per configuration, ascending time steps.
     advice : dict
         :data:`Config` ``(k_fac, rolling, precision)`` -> the
-        :class:`~epsd3.dem.stability.TimestepAdvice` of that configuration (its binding mode gives
-        the critical time step; both precisions share that of the float64 scene).
+        :class:`~epsd3.dem.timestep_advice.TimestepAdvice` of that configuration (its binding
+        mode gives the critical time step; both precisions share that of the float64 scene).
     analytic : dict
         :data:`Config` -> the analytic values ({} when the scene has none).
     """
