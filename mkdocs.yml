@@ -109,11 +109,13 @@ nav:
           - epsd3.liggghts.formula_math: api/liggghts.formula_math.md
       - "Layer 5: analysis":
           - epsd3.analysis.advice: api/analysis.advice.md
+          - epsd3.analysis.analytic: api/analysis.analytic.md
           - epsd3.analysis.check: api/analysis.check.md
           - epsd3.analysis.check.properties: api/analysis.check.properties.md
           - epsd3.analysis.check.report: api/analysis.check.report.md
           - epsd3.analysis.check.session: api/analysis.check.session.md
           - epsd3.analysis.hysteresis: api/analysis.hysteresis.md
+          - epsd3.analysis.measure: api/analysis.measure.md
           - epsd3.analysis.scenes: api/analysis.scenes.md
           - epsd3.analysis.tradeoff: api/analysis.tradeoff.md
           - epsd3.analysis.tradeoff.analytic: api/analysis.tradeoff.analytic.md

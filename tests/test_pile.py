@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from epsd3.analysis import scenes
+from epsd3.analysis import measure
 from epsd3.dem.fixes import Gravity
 from epsd3.dem.model import ContactModel
 from epsd3.dem.neighbors import NeighborSettings
@@ -26,7 +26,7 @@ BOX = 0.035 * 0.035  # m^2, the walls' cross-section
 
 def bed_statistics(x: np.ndarray, radius: np.ndarray) -> dict[str, float]:
     """Height (mean of the 25 highest z + R), solid fraction below it, pair contacts/particle."""
-    s = scenes.bed_statistics(x, radius, area=BOX)
+    s = measure.bed_statistics(x, radius, area=BOX)
     return {"height": s.height, "solid_fraction": s.solid_fraction,
             "contacts_per_particle": s.coordination}
 

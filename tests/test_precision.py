@@ -13,7 +13,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from epsd3.analysis.scenes import rolling_sphere, run_until_stopped, stopping
+from epsd3.analysis.measure import stopping
+from epsd3.analysis.scenes import rolling_sphere, run_until_stopped
 from epsd3.dem.checkpoint import load_checkpoint, save_checkpoint
 from epsd3.errors import InputError
 from epsd3.laws.normal import hertz, hooke

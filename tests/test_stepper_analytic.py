@@ -14,7 +14,7 @@ import math
 import numpy as np
 import pytest
 
-from epsd3.analysis import scenes
+from epsd3.analysis import analytic, measure, scenes
 from epsd3.dem.fixes import AddForce
 from epsd3.dem.model import ContactModel
 from epsd3.dem.particles import Particles
@@ -52,16 +52,16 @@ def test_rolling_deceleration_at_full_mobilisation_is_the_rigid_body_value() -> 
     """
     sim = scenes.rolling_sphere()
     traj = sim.run(10000, record_every=10)
-    contact = scenes.wall_contact(sim, traj)
-    phase = scenes.mobilised_phase(sim, traj, settle=0.06)
+    contact = measure.wall_contact(sim, traj)
+    phase = measure.mobilised_phase(sim, traj, settle=0.06)
     window = (traj.t >= phase.t_start) & (traj.t <= phase.t_end)
     mass = float(sim.particles.mass[0])
-    exact = scenes.rolling_deceleration(RMU, R, phase.overlap)
+    exact = analytic.rolling_deceleration(RMU, R, phase.overlap)
     err = phase.deceleration / exact - 1.0
     err_roll = -phase.rolling_acceleration / exact - 1.0
     print(f"a = {phase.deceleration:.15f} m/s^2 over {phase.t_start:.4f}-{phase.t_end:.4f} s, "
           f"exact {exact:.15f}: {err:.1e}; rolling velocity: {err_roll:.1e}; "
-          f"(5/7) rmu g: {phase.deceleration / scenes.deceleration_estimate(RMU) - 1:.2e}")
+          f"(5/7) rmu g: {phase.deceleration / analytic.deceleration_estimate(RMU) - 1:.2e}")
     assert phase.t_end - phase.t_start > 0.03  # a real window, all of it capped:
     assert contact.capped[window].all()
     # the sphere stays at its static overlap: Fn = m g up to round-off of the Hertz law
@@ -89,7 +89,7 @@ def _stopping_band(sim: Simulation, traj: Trajectory) -> tuple[float, float]:
     """
     tables, omega0 = sim.tables, float(traj.omega[0, 1, 0])
     mass, delta = float(sim.particles.mass[0]), _static_overlap(traj)
-    t_first_capped = float(traj.t[np.argmax(scenes.wall_contact(sim, traj).capped)])
+    t_first_capped = float(traj.t[np.argmax(measure.wall_contact(sim, traj).capped)])
     c_r, inertia, i_r = R - 0.5 * delta, 0.4 * mass * R * R, 1.4 * mass * R * R
     rmu, eta_r, mu = float(tables.rmu[1, 1]), float(tables.eta_r[1, 1]), float(tables.mu[1, 1])
     s = math.sqrt(R * delta)
@@ -101,7 +101,7 @@ def _stopping_band(sim: Simulation, traj: Trajectory) -> tuple[float, float]:
     lost_max = c_rot * theta_y
     lost_min = c_rot * (theta_y - w0 * sim.dt) - m_max * t_first_capped
     l0 = mass * c_r * V0 + inertia * omega0
-    a = scenes.rolling_deceleration(rmu, R, delta)
+    a = analytic.rolling_deceleration(rmu, R, delta)
     slack = mu * mass * G / kt
 
     def x(lost: float) -> float:
@@ -120,9 +120,9 @@ def test_stopping_distance_within_the_uncapped_dashpot_band() -> None:
     rmu = 0.5
     sim = scenes.rolling_sphere(rmu=rmu)
     traj = scenes.run_until_stopped(sim, max_time=0.3, record_every=10)
-    stop = scenes.stopping(traj)
+    stop = measure.stopping(traj)
     lo, hi = _stopping_band(sim, traj)
-    est = scenes.stopping_distance_estimate(V0, rmu)
+    est = analytic.stopping_distance_estimate(V0, rmu)
     ratio = stop.distance / est
     print(f"x_stop = {stop.distance:.6f} m, 0.7 v0^2/(rmu g) = {est:.6f} m, ratio {ratio:.5f}; "
           f"band {lo / est:.5f}-{hi / est:.5f}")
@@ -145,7 +145,7 @@ def test_scenes_are_the_reference_runs(name: str, kw: dict) -> None:
     ours = sim.run(199)
     for field in ("x", "v", "omega", "force", "torque"):
         assert np.array_equal(getattr(ours, field), getattr(ref, field)[:200]), field
-    stop, res = scenes.stopping(ref), case(name)["results"]
+    stop, res = measure.stopping(ref), case(name)["results"]
     assert stop.time == res["t_first_v0crossing_s"]
     assert stop.distance == res["dist_at_first_v0crossing_m"]
 
@@ -155,10 +155,10 @@ def test_stopping_distance_of_roll_plane_base_is_liggghts() -> None:
     """The default scene run to its stop (70600 steps, ~20 s): LIGGGHTS' distance exactly."""
     sim = scenes.rolling_sphere()
     traj = sim.run(70600, record_every=200)  # the rows traj.csv holds past step 200
-    stop = scenes.stopping(traj)
+    stop = measure.stopping(traj)
     res = case("roll_plane_base")["results"]
     lo, hi = _stopping_band(sim, traj)
-    est = scenes.stopping_distance_estimate(V0, RMU)
+    est = analytic.stopping_distance_estimate(V0, RMU)
     print(f"x_stop = {stop.distance!r} m (LIGGGHTS {res['dist_at_first_v0crossing_m']!r}), "
           f"ratio {stop.distance / est:.6f}, band {lo / est:.5f}-{hi / est:.5f}")
     assert stop.distance == res["dist_at_first_v0crossing_m"]  # bit-identical stepper
@@ -179,7 +179,7 @@ def test_incline_below_rmu_holds_the_sphere_elastically() -> None:
     theta = math.atan(0.5 * RMU)
     sim = scenes.incline(theta)
     traj = sim.run(10000, record_every=10)
-    contact = scenes.wall_contact(sim, traj)
+    contact = measure.wall_contact(sim, traj)
     mass, delta = float(sim.particles.mass[0]), _static_overlap(traj)
     kn = 4.0 / 3.0 * float(sim.tables.y_eff[1, 1]) * math.sqrt(R * delta)
     k_r = 2.25 * kn * RMU * RMU * R * R
@@ -209,7 +209,7 @@ def test_incline_above_rmu_rolls_down_at_the_rigid_body_rate() -> None:
     theta = math.atan(3.0 * RMU)
     sim = scenes.incline(theta)
     traj = sim.run(8000, record_every=10)
-    phase = scenes.mobilised_phase(sim, traj, settle=0.05)
+    phase = measure.mobilised_phase(sim, traj, settle=0.05)
     c_r = R - 0.5 * phase.overlap
     exact = G * (c_r * c_r * math.sin(theta) - RMU * R * c_r * math.cos(theta)) / (
         0.4 * R * R + c_r * c_r)
@@ -235,9 +235,9 @@ def test_sliding_start_rolls_after_v0_over_g_35mu_minus_25rmu() -> None:
     """
     mu = 0.5
     sim = scenes.rolling_sphere(omega=0.0, mu=mu)
-    est = scenes.slip_end_time_estimate(V0, mu, RMU)
+    est = analytic.slip_end_time_estimate(V0, mu, RMU)
     traj = sim.run(int(1.3 * est / sim.dt))
-    t_roll = scenes.slip_end(sim, traj)
+    t_roll = measure.slip_end(sim, traj)
     c_r = R - 0.5 * _static_overlap(traj)
     rigid = V0 / (G * (mu + c_r * (mu * c_r - RMU * R) / (0.4 * R * R)))
     print(f"slip ends at {t_roll:.6f} s; v0/(g(3.5 mu - 2.5 rmu)) = {est:.6f} s "
@@ -334,10 +334,10 @@ def test_disc_rolling_deceleration_with_inertia_factors_half_and_one_and_a_half(
     """
     sim = scenes.rolling_sphere(dimension=2)
     traj = sim.run(3000, record_every=10)
-    contact = scenes.wall_contact(sim, traj)
-    phase = scenes.mobilised_phase(sim, traj)
-    exact = scenes.rolling_deceleration(RMU, R, phase.overlap, dimension=2)
-    estimate = scenes.deceleration_estimate(RMU, dimension=2)
+    contact = measure.wall_contact(sim, traj)
+    phase = measure.mobilised_phase(sim, traj)
+    exact = analytic.rolling_deceleration(RMU, R, phase.overlap, dimension=2)
+    estimate = analytic.deceleration_estimate(RMU, dimension=2)
     err = -phase.rolling_acceleration / exact - 1.0
     mass, delta = float(sim.particles.mass[0]), R - float(traj.x[0, 1, 0])
     kn = 4.0 / 3.0 * float(sim.tables.y_eff[1, 1]) * math.sqrt(R * delta)

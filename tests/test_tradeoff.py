@@ -15,7 +15,7 @@ import json
 import numpy as np
 import pytest
 
-from epsd3.analysis import scenes
+from epsd3.analysis import analytic, measure, scenes
 from epsd3.analysis.tradeoff.analytic import rolling_sphere_analytic
 from epsd3.analysis.tradeoff.observable import parse_observables
 from epsd3.analysis.tradeoff.runner import ladder, parse_precisions, tradeoff
@@ -88,9 +88,9 @@ def test_rolling_sphere_analytic_is_the_rigid_body_value() -> None:
     assert exact is not None
     # the classic 0.7 v0^2 / (rmu g) = 0.178389 m, less the lever arm and the initial slip of
     # roll_plane_base (omega = v0/R, not v0/c_r): 0.14 % smaller
-    classic = scenes.stopping_distance_estimate(0.5, 0.1)
+    classic = analytic.stopping_distance_estimate(0.5, 0.1)
     assert exact["stop"] == pytest.approx(classic, rel=2e-3) and exact["stop"] < classic
-    assert exact["stop_time"] == pytest.approx(0.5 / scenes.deceleration_estimate(0.1),
+    assert exact["stop_time"] == pytest.approx(0.5 / analytic.deceleration_estimate(0.1),
                                                rel=2e-3)
     # not a rolling sphere: two particles, or a sliding start, or no rolling resistance
     assert rolling_sphere_analytic(script_setup(PAIR).simulation) is None
@@ -102,7 +102,7 @@ def test_rolling_sphere_analytic_is_the_rigid_body_value() -> None:
 @pytest.mark.filterwarnings("ignore::epsd3.errors.TimestepWarning")  # 8e-4 s on purpose
 def test_factory_ladder_measures_the_stop_as_scenes_stopping_does() -> None:
     """rolling_sphere(v0=0.1) from Python: every run's stopping distance equals that of
-    scenes.run_until_stopped + scenes.stopping on the same scene (the same trajectory, the
+    scenes.run_until_stopped + measure.stopping on the same scene (the same trajectory, the
     same interpolation), and the table's errors are those values against the analytic."""
     make = functools.partial(scenes.rolling_sphere, v0=0.1)
     dts = [8e-4, 2e-4, 5e-5]
@@ -112,7 +112,7 @@ def test_factory_ladder_measures_the_stop_as_scenes_stopping_does() -> None:
     rows = result.rows()
     for run, row in zip(result.runs, rows, strict=True):
         traj = scenes.run_until_stopped(make(dt=run.dt), max_time=0.2)
-        stop = scenes.stopping(traj)
+        stop = measure.stopping(traj)
         assert stop is not None
         assert run.values["stop"][0] == pytest.approx(stop.distance, rel=1e-12)
         assert row["stop_err_analytic"] == pytest.approx((stop.distance - exact) / exact,
@@ -260,7 +260,7 @@ def _direct(make, dt: float, duration: float, precision: str):
     """A run made without epsd3.analysis.tradeoff: the stop and the final state."""
     sim = make(dt=dt, precision=precision)
     traj = sim.run(round(duration / dt), guard=False)
-    return scenes.stopping(traj), sim.particles
+    return measure.stopping(traj), sim.particles
 
 
 def _err(a: float, b: float) -> float:
@@ -297,7 +297,7 @@ def test_float32_error_against_float64_is_that_of_two_direct_runs() -> None:
         assert row["vx_err_float64"] == _err(float(p32.v[0, 0]), float(p64.v[0, 0]))
         w64, w32 = (float(np.sqrt((p.omega ** 2).sum())) for p in (p64, p32))
         assert row["omega_err_float64"] == _err(w32, w64)
-        # the stop: the tradeoff's interpolation and scenes.stopping's differ in operation
+        # the stop: the tradeoff's interpolation and measure.stopping's differ in operation
         # order, a few ulps (2e-16) of the distance each, so the error by < 1e-14
         assert row["stop_err_float64"] == pytest.approx(_err(s32.distance, s64.distance),
                                                         rel=0, abs=1e-14)

@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from epsd3.analysis import scenes
+from epsd3.analysis import analytic, measure
 from epsd3.errors import InputError
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -175,27 +175,27 @@ def test_damped_fit_and_zero_crossings_recover_a_damped_cosine() -> None:
 
 def test_incline_acceleration_limits() -> None:
     theta, rmu, radius, g = math.atan(0.2), 0.1, 0.01, 9.81
-    assert scenes.incline_acceleration(theta, rmu, radius) == pytest.approx(
+    assert analytic.incline_acceleration(theta, rmu, radius) == pytest.approx(
         g * (math.sin(theta) - rmu * math.cos(theta)) / 1.4, rel=1e-12)
-    assert scenes.incline_acceleration(0.0, rmu, radius, 2.7e-5) == pytest.approx(
-        -scenes.rolling_deceleration(rmu, radius, 2.7e-5), rel=1e-12)
+    assert analytic.incline_acceleration(0.0, rmu, radius, 2.7e-5) == pytest.approx(
+        -analytic.rolling_deceleration(rmu, radius, 2.7e-5), rel=1e-12)
     # discs: 1 + c_I = 1.5
-    assert scenes.incline_acceleration(theta, 0.0, radius, dimension=2) == pytest.approx(
+    assert analytic.incline_acceleration(theta, 0.0, radius, dimension=2) == pytest.approx(
         g * math.sin(theta) / 1.5, rel=1e-12)
 
 
 def test_bed_statistics_of_a_small_arrangement() -> None:
     r = np.array([0.002, 0.002, 0.003])
     x = np.array([[0.0, 0.0039, 0.02], [0.0, 0.0, 0.0], [0.002, 0.002, 0.003]])
-    s = scenes.bed_statistics(x, r, area=1e-3, top=2)
+    s = measure.bed_statistics(x, r, area=1e-3, top=2)
     assert s.coordination == pytest.approx(2.0 / 3.0)  # one touching pair among three
     assert s.height == pytest.approx((0.006 + 0.004) / 2)
     assert s.solid_fraction == pytest.approx(4.0 / 3.0 * np.pi * (r**3).sum() / (1e-3 * 0.005))
     x[0, 1] = 0.004  # exactly touching is not a contact (LIGGGHTS: r < R_i + R_j)
-    assert scenes.bed_statistics(x, r, area=1e-3, top=1).coordination == 0.0
+    assert measure.bed_statistics(x, r, area=1e-3, top=1).coordination == 0.0
     with pytest.raises(InputError, match="`area`"):
-        scenes.bed_statistics(x, r, area=0.0, top=1)
+        measure.bed_statistics(x, r, area=0.0, top=1)
     with pytest.raises(InputError, match="`top`"):
-        scenes.bed_statistics(x, r, area=1e-3)  # 25 of 3 spheres
+        measure.bed_statistics(x, r, area=1e-3)  # 25 of 3 spheres
     with pytest.raises(InputError, match="shape"):
-        scenes.bed_statistics(x[:, :2], r, area=1e-3, top=1)
+        measure.bed_statistics(x[:, :2], r, area=1e-3, top=1)

@@ -16,7 +16,7 @@ import numpy as np
 if __name__ == "__main__":
     sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-from epsd3.analysis import scenes
+from epsd3.analysis import measure
 from validation.common import STORE, CaseReport, Check, Context, DeckRun, Frames, fmt, run_deck
 
 KEY = "bed"
@@ -59,21 +59,21 @@ def write_data(path: Path) -> None:
 
 @dataclass(frozen=True)
 class Measured:
-    stats: scenes.BedStatistics | None  # the settled state (None: not reached in --quick)
+    stats: measure.BedStatistics | None  # the settled state (None: not reached in --quick)
     final: Frames | None
     t: np.ndarray                        # thermo times, s
     thermo: Frames
     atoms_end: float
 
 
-def measure(run: DeckRun, which: str) -> Measured:
+def measure_run(run: DeckRun, which: str) -> Measured:
     files = run.epsd3 if which == "epsd3" else run.liggghts
     thermo = files["thermo"]
     final = files["final"] if files["final"].step.size else None
     stats = None
     if final is not None:
         x = np.stack([final[c][-1] for c in ("x", "y", "z")])
-        stats = scenes.bed_statistics(x, final["radius"][-1], area=SIDE * SIDE)
+        stats = measure.bed_statistics(x, final["radius"][-1], area=SIDE * SIDE)
     return Measured(stats, final, thermo.step * run.dt, thermo, float(thermo["Atoms"][-1, 0]))
 
 
@@ -85,7 +85,7 @@ def _at(m: Measured, step: int, column: str) -> float | None:
 def run(ctx: Context) -> CaseReport:
     runs = [run_deck(n, ctx, quick_steps=QUICK) for n in DECKS]
     rmus = [float(r.sim.tables.rmu[1, 1]) for r in runs]
-    meas = [(measure(r, "epsd3"), measure(r, "liggghts")) for r in runs]
+    meas = [(measure_run(r, "epsd3"), measure_run(r, "liggghts")) for r in runs]
     n = runs[0].sim.particles.n
     checks: list[Check] = []
     why_stat = ("the settling is chaotic (round-off differences grow), so single trajectories "
@@ -144,7 +144,7 @@ written by [`validation/bed.py`](../validation/bed.py).
 
 There is no analytic solution; Ai et al. (2011) form a sandpile whose angle of repose grows
 with rolling resistance, and in a box the same mechanism shows as a looser bed: fewer contacts
-per sphere, lower solid fraction, higher bed. The measures (`scenes.bed_statistics`, applied to
+per sphere, lower solid fraction, higher bed. The measures (`measure.bed_statistics`, applied to
 both final states): the height is the mean of the 25 highest sphere tops z + R, the solid
 fraction the spheres' volume over the box cross-section times that height, the coordination
 twice the touching sphere pairs over the number of spheres (walls not counted).

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from epsd3.analysis import scenes
+from epsd3.analysis import analytic, measure
 from validation.analytic import SphereOnPlane, fit_damped, sphere_on_plane
 from validation.common import CaseReport, Check, Context, DeckRun, Frames, fmt, run_deck, trajectory
 
@@ -57,7 +57,7 @@ def measure_below(run: DeckRun, frames: Frames, guess: tuple[float, float]) -> B
     x = traj.x[:, 0, 0] - traj.x[0, 0, 0]
     late = traj.t >= SETTLE
     fit = fit_damped(traj.t[late], x[late], omega_d=guess[0], sigma=guess[1], offset=True)
-    con = scenes.wall_contact(sim, traj)
+    con = measure.wall_contact(sim, traj)
     ratio = np.linalg.norm(con.rolling_torque, axis=1) / con.m_max
     return Below(traj.t, x, fit.offset, int(con.capped.sum()), float(ratio.max()),
                  float(abs(traj.v[-1, 0, 0])))
@@ -66,11 +66,11 @@ def measure_below(run: DeckRun, frames: Frames, guess: tuple[float, float]) -> B
 def measure_above(run: DeckRun, frames: Frames) -> Above:
     sim = run.sim
     traj = trajectory(frames, run.dt)
-    phase = scenes.mobilised_phase(sim, traj, settle=SETTLE)
+    phase = measure.mobilised_phase(sim, traj, settle=SETTLE)
     if phase is None:
         raise RuntimeError(f"{run.name}: no capped phase")
-    con = scenes.wall_contact(sim, traj)
-    return Above(traj.t, scenes.rolling_velocity(sim, traj), phase.rolling_acceleration,
+    con = measure.wall_contact(sim, traj)
+    return Above(traj.t, measure.rolling_velocity(sim, traj), phase.rolling_acceleration,
                  phase.overlap, int(con.sliding.sum()), phase.t_start)
 
 
@@ -85,7 +85,7 @@ def run(ctx: Context) -> CaseReport:
     be, bl = (measure_below(below, f, guess) for f in (below.epsd3["traj"], below.liggghts["traj"]))
     ae, al = (measure_above(above, f) for f in (above.epsd3["traj"], above.liggghts["traj"]))
     theta = math.atan(tan_a)
-    exact = scenes.incline_acceleration(theta, sa.rmu, sa.radius, ae.overlap, math.hypot(
+    exact = analytic.incline_acceleration(theta, sa.rmu, sa.radius, ae.overlap, math.hypot(
         sa.g_normal, sa.g_tangent))
     approx = math.hypot(sa.g_normal, sa.g_tangent) * (
         math.sin(theta) - sa.rmu * math.cos(theta)) / 1.4
@@ -129,7 +129,7 @@ def run(ctx: Context) -> CaseReport:
 def _needed_mu(sp: SphereOnPlane, theta: float) -> float:
     """Friction over normal force when rolling down at the capped rate (no slip)."""
     g = math.hypot(sp.g_normal, sp.g_tangent)
-    a = scenes.incline_acceleration(theta, sp.rmu, sp.radius, sp.contact.overlap, g)
+    a = analytic.incline_acceleration(theta, sp.rmu, sp.radius, sp.contact.overlap, g)
     return (g * math.sin(theta) - a) / (g * math.cos(theta))
 
 
@@ -161,7 +161,7 @@ the contact point changes by the moment of gravity along the slope and by −M_m
     a = g sin θ c_r²/(c_I R² + c_r²) − rmu R g cos θ c_r/(c_I R² + c_r²)
       ≈ g (sin θ − rmu cos θ)/1.4 = {fmt(exact, 'm/s²')}
 
-(`scenes.incline_acceleration`, which adds the slope to `scenes.rolling_deceleration`).
+(`analytic.incline_acceleration`, which adds the slope to `analytic.rolling_deceleration`).
 """
 
 

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from epsd3.analysis import scenes
+from epsd3.analysis import measure
 from validation.analytic import (
     SphereOnPlane,
     fit_damped,
@@ -73,13 +73,13 @@ class Measured:
     m_ratio: float           # max |M| / M_max
 
 
-def measure(run: DeckRun, frames: Frames, guess: Modes) -> Measured:
+def measure_run(run: DeckRun, frames: Frames, guess: Modes) -> Measured:
     traj = trajectory(frames, run.dt)
     w = traj.omega[:, 1, 0]
     late = traj.t >= SETTLE
     wd, n = zero_crossing_frequency(traj.t[late], w[late])
     fit = fit_damped(traj.t[late], w[late], omega_d=guess.omega_d, sigma=guess.sigma)
-    con = scenes.wall_contact(run.sim, traj)
+    con = measure.wall_contact(run.sim, traj)
     ratio = float((np.linalg.norm(con.rolling_torque, axis=1) / con.m_max).max())
     return Measured(traj.t, w, wd, n, fit.sigma, fit.omega_d, fit.log_decrement, ratio)
 
@@ -92,7 +92,7 @@ def run(ctx: Context) -> CaseReport:
         sp = sphere_on_plane(r.sim)
         mo = modes(sp)
         w0 = float(r.epsd3["traj"]["omegay"][0, 0])
-        me, ml = (measure(r, f, mo) for f in (r.epsd3["traj"], r.liggghts["traj"]))
+        me, ml = (measure_run(r, f, mo) for f in (r.epsd3["traj"], r.liggghts["traj"]))
         model_w = linear_response(mo.state, [0.0, 0.0, 0.0, w0], me.t)[:, 3]
         late = me.t >= SETTLE
         dev = [float(np.abs(m.omega - model_w)[late].max() / abs(w0)) for m in (me, ml)]

@@ -139,12 +139,12 @@ def render(reports: list[CaseReport], ctx: Context, argv: list[str], total: floa
             "`epsd3.liggghts.script.run_script` (what `epsd3 run` does) and by `liggghts -in`, "
             "each in a scratch copy of the deck's "
             "folder; both dumps are read by the same code and measured by the same functions "
-            "(`epsd3.analysis.scenes` and [`validation/`](../validation/README.md)). "
+            "(`epsd3.analysis.measure` and [`validation/`](../validation/README.md)). "
             "The scene constants "
             "(walls, gravity, property tables) come from the epsd3 simulation of the deck.",
             "- Analytic values are computed from the formulas in "
             "[`validation/analytic.py`](../validation/analytic.py) and "
-            "`epsd3.analysis.scenes` with the "
+            "`epsd3.analysis.analytic` with the "
             "deck's parameters, not from epsd3's kernels.",
             "- LIGGGHTS' outputs (the dumps the decks write, as CSV with the printed digits, "
             "and the thermo output) are stored next to each deck, with the LIGGGHTS version, "

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from epsd3.analysis import scenes
+from epsd3.analysis import analytic, measure
 from validation.analytic import SphereOnPlane, Windup, sphere_on_plane, windup
 from validation.common import CaseReport, Check, Context, DeckRun, Frames, fmt, run_deck, trajectory
 
@@ -29,7 +29,7 @@ class Measured:
     overlap: float       # mean over the capped phase, m
     u0: float            # rolling velocity of the initial state, m/s
     intercept: float     # the capped phase's straight line u(t) at t = 0, m/s
-    stop: scenes.Stop | None
+    stop: measure.Stop | None
 
 
 @dataclass(frozen=True)
@@ -44,18 +44,18 @@ class Model:
     loss: float          # u0 minus the capped line's intercept
 
 
-def measure(run: DeckRun, frames: Frames) -> Measured:
+def measure_run(run: DeckRun, frames: Frames) -> Measured:
     sim = run.sim
     traj = trajectory(frames, run.dt)
-    u = scenes.rolling_velocity(sim, traj)
-    phase = scenes.mobilised_phase(sim, traj, settle=0.01)
+    u = measure.rolling_velocity(sim, traj)
+    phase = measure.mobilised_phase(sim, traj, settle=0.01)
     if phase is None:
         raise RuntimeError(f"{run.name}: no capped rolling phase")
     window = (traj.t >= phase.t_start) & (traj.t <= phase.t_end)
     _, intercept = np.polyfit(traj.t[window], u[window], 1)
     return Measured(traj.t, traj.v[:, 0, 0], traj.omega[:, 1, 0] * float(sim.particles.radius[0]),
                     -phase.rolling_acceleration, phase.overlap, float(u[0]), float(intercept),
-                    scenes.stopping(traj))
+                    measure.stopping(traj))
 
 
 def model(sp: SphereOnPlane, u0: float, overlap: float) -> Model:
@@ -65,7 +65,7 @@ def model(sp: SphereOnPlane, u0: float, overlap: float) -> Model:
     point (``J = I + m c_r^2``; ``rho = c_r/(R - delta)`` is LIGGGHTS' wall factor on the
     rolling rate) until ``rho k_r theta = M_max``; then ``u`` falls at the exact rate.
     """
-    a = scenes.rolling_deceleration(sp.rmu, sp.radius, overlap, sp.g_normal)
+    a = analytic.rolling_deceleration(sp.rmu, sp.radius, overlap, sp.g_normal)
     c, con = sp.lever, sp.contact
     w = windup(sp.ratio * con.kr, sp.ratio * con.cr, sp.rolling_inertia, u0 / c, con.m_max)
     u_end = c * w.rate
@@ -79,15 +79,15 @@ LABELS = {"rolling_eta0": "η_r = 0", "rolling_dt2": "dt = 2e-5 s", "rolling_dt4
 def run(ctx: Context) -> CaseReport:
     names = (BASE,) if ctx.quick else (BASE, *VARIANTS)
     runs = {n: run_deck(n, ctx, quick_steps=QUICK) for n in names}
-    measured = {n: (measure(r, r.epsd3["traj"]), measure(r, r.liggghts["traj"]))
+    measured = {n: (measure_run(r, r.epsd3["traj"]), measure_run(r, r.liggghts["traj"]))
                 for n, r in runs.items()}
     base = runs[BASE]
     sp = sphere_on_plane(base.sim)
     me, ml = measured[BASE]
     v0 = float(base.epsd3["traj"]["vx"][0, 0])
     mod = model(sp, me.u0, me.overlap)
-    rigid_a = scenes.deceleration_estimate(sp.rmu, sp.g_normal)
-    rigid_x = scenes.stopping_distance_estimate(v0, sp.rmu, sp.g_normal)
+    rigid_a = analytic.deceleration_estimate(sp.rmu, sp.g_normal)
+    rigid_x = analytic.stopping_distance_estimate(v0, sp.rmu, sp.g_normal)
     exact_x = v0 * v0 / (2.0 * mod.deceleration)
 
     def stop(m: Measured, what: str = "distance") -> float | None:
@@ -166,14 +166,14 @@ rolling without slip at v0 = {fmt(v0, 'm/s')} (ω_y = v0/R), with rmu = {fmt(sp.
 Deck: [`validation/liggghts/rolling/in.rolling`](../validation/liggghts/rolling/in.rolling).
 
 **Analytic solution** (Ai et al. 2011; the derivation is in the docstring of
-[`epsd3.analysis.scenes`](../src/epsd3/scenes.py)). At full mobilisation the epsd3 torque is the cap
-M_max = rmu R |F_n| = rmu R m g. Rolling without slip, with the tangential force acting at
-the lever arm c_r = R − δ/2, the centre decelerates at
+[`epsd3.analysis.analytic`](../src/epsd3/analysis/analytic.py)). At full mobilisation the
+epsd3 torque is the cap M_max = rmu R |F_n| = rmu R m g. Rolling without slip, with the
+tangential force acting at the lever arm c_r = R − δ/2, the centre decelerates at
 
     a = rmu R g c_r / (c_I R² + c_r²)  ≈  rmu g / (1 + c_I) = (5/7) rmu g  (c_I = 0.4),
 
-(`scenes.rolling_deceleration`, `scenes.deceleration_estimate`) and stops after
-x = v0² / (2a) ≈ 0.7 v0² / (rmu g) (`scenes.stopping_distance_estimate`).
+(`analytic.rolling_deceleration`, `analytic.deceleration_estimate`) and stops after
+x = v0² / (2a) ≈ 0.7 v0² / (rmu g) (`analytic.stopping_distance_estimate`).
 
 **Wind-up model** (derived here). The rigid solution assumes M = M_max from the first step.
 The spring starts at zero and needs θ_w = M_max/(ρ k_r) of rotation to reach the cap, with
@@ -188,7 +188,7 @@ About the contact point the tangential force has no moment, so with J = I + m c_
 
 solved exactly (matrix exponential) until ρ k_r θ = M_max; from then on the rigid law holds.
 Here u0 = (m c_r v + I ω)/(m c_r + I/c_r) is the rolling velocity of the initial state (the
-angular momentum about the contact point over that of rolling; `scenes.rolling_velocity`):
+angular momentum about the contact point over that of rolling; `measure.rolling_velocity`):
 {mod.windup.time * 1e3:.3g} ms of wind-up ({mod.windup.time / base.dt:.0f} steps) cost the
 rolling velocity Δu = {fmt(mod.loss, 'm/s')}, that is 2Δu/u0 = {200 * mod.loss / me_u0:.3g} % of
 the stopping distance. For small damping Δu ≈ c_r C_r θ_w / J = 2 η_r g √(m / (1.4 k_fac k_n))

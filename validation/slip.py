@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from epsd3.analysis import scenes
+from epsd3.analysis import analytic, measure
 from validation.analytic import SphereOnPlane, Windup, sphere_on_plane, windup
 from validation.common import CaseReport, Check, Context, DeckRun, Frames, fmt, run_deck, trajectory
 
@@ -30,11 +30,11 @@ class Measured:
     window: tuple[float, float]
 
 
-def measure(run: DeckRun, frames: Frames) -> Measured:
+def measure_run(run: DeckRun, frames: Frames) -> Measured:
     sim = run.sim
     traj = trajectory(frames, run.dt)
-    con = scenes.wall_contact(sim, traj)
-    t_end = scenes.slip_end(sim, traj)
+    con = measure.wall_contact(sim, traj)
+    t_end = measure.slip_end(sim, traj)
     if t_end is None:
         raise RuntimeError(f"{run.name}: the sphere never stops slipping")
     both = con.sliding & con.capped & (traj.t >= SKIP) & (traj.t < t_end)
@@ -63,7 +63,7 @@ class Model:
 
 def model(sp: SphereOnPlane, v0: float) -> Model:
     g, c, con = sp.g_normal, sp.lever, sp.contact
-    rigid = scenes.slip_end_time_estimate(v0, sp.mu, sp.rmu, g)
+    rigid = analytic.slip_end_time_estimate(v0, sp.mu, sp.rmu, g)
     dv = -sp.mu * g
     drive = c * sp.mu * sp.mass * g  # the sliding friction's moment about the centre
     dw = (drive - con.m_max) / sp.inertia
@@ -78,7 +78,7 @@ def run(ctx: Context) -> CaseReport:
     r = run_deck(DECK, ctx, quick_steps=QUICK)
     sp = sphere_on_plane(r.sim)
     v0 = float(r.epsd3["traj"]["vx"][0, 0])
-    me, ml = measure(r, r.epsd3["traj"]), measure(r, r.liggghts["traj"])
+    me, ml = measure_run(r, r.epsd3["traj"]), measure_run(r, r.liggghts["traj"])
     mod = model(sp, v0)
     checks = [
         Check("centre acceleration while sliding", "−μ g (Coulomb: μ |F_n|, |F_n| = m g)",
@@ -122,8 +122,8 @@ The sphere of case 1 is thrown on the plane sliding at v0 = {fmt(v0, 'm/s')} wit
 μ = {fmt(sp.mu)}, rmu = {fmt(sp.rmu)}, η_r = {fmt(sp.eta_r)}. Deck:
 [`validation/liggghts/slip/in.slip`](../validation/liggghts/slip/in.slip).
 
-**Analytic solution** (`scenes.slip_end_time_estimate`, docstring of
-[`epsd3.analysis.scenes`](../src/epsd3/analysis/scenes.py)). While it slides, the Coulomb force
+**Analytic solution** (`analytic.slip_end_time_estimate`, docstring of
+[`epsd3.analysis.analytic`](../src/epsd3/analysis/analytic.py)). While it slides, the Coulomb force
 μ m g slows the centre, v' = −μ g, and its moment about the centre, against the capped rolling
 torque, spins the sphere up, I ω' = c_r μ m g − rmu R m g. Slip ends when v = c_r ω:
 

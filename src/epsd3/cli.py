@@ -350,7 +350,7 @@ def _demo(args: argparse.Namespace) -> int:
 
 
 def _demo_roll(args: argparse.Namespace) -> int:
-    from epsd3.analysis import scenes
+    from epsd3.analysis import analytic, measure, scenes
     from epsd3.dem.stability import advise
 
     d = _rolling_sphere_defaults()
@@ -369,8 +369,8 @@ def _demo_roll(args: argparse.Namespace) -> int:
         raise InputError(f"`--dt`: {advice.message()}")
     radius = d["radius"]
     overlap = radius - float(sim.particles.x[2, 0])
-    a_est = scenes.deceleration_estimate(args.rmu, g)
-    x_est = scenes.stopping_distance_estimate(v0, args.rmu, g)
+    a_est = analytic.deceleration_estimate(args.rmu, g)
+    x_est = analytic.stopping_distance_estimate(v0, args.rmu, g)
     t_est = v0 / a_est if a_est > 0 else math.inf  # rmu below ~1e-323: a_est is 0
     max_time = 2.0 * t_est + 0.05
     if t_est < MIN_DEMO_STEPS * dt:
@@ -397,10 +397,10 @@ def _demo_roll(args: argparse.Namespace) -> int:
         sim, max_time=max_time, record_every=10,
         progress=lambda t: bar.update(min(round(t / dt), steps_est)))
     bar.update(steps_est, final=True)
-    stop = scenes.stopping(traj)
-    phase = scenes.mobilised_phase(sim, traj, settle=0.1 * t_est)
+    stop = measure.stopping(traj)
+    phase = measure.mobilised_phase(sim, traj, settle=0.1 * t_est)
     if phase is None:
-        phase = scenes.mobilised_phase(sim, traj)
+        phase = measure.mobilised_phase(sim, traj)
     print()
     print("                          simulated    analytic                     ratio")
     if stop is None:
@@ -415,15 +415,15 @@ def _demo_roll(args: argparse.Namespace) -> int:
     else:
         print(f"  deceleration [m/s^2]    {phase.deceleration:9.6f}   {a_est:9.6f}  (5/7) rmu g"
               f"        {phase.deceleration / a_est:.6f}")
-        exact = scenes.rolling_deceleration(args.rmu, radius, phase.overlap, g)
+        exact = analytic.rolling_deceleration(args.rmu, radius, phase.overlap, g)
         print()
         print(f"  Deceleration (mean over {phase.t_start:.3g}-{phase.t_end:.3g} s, rolling torque "
               f"at its cap rmu R m g): the rigid-body")
         print(f"  rmu R g c_r / (0.4 R^2 + c_r^2) = {exact:.6f} m/s^2, lever arm c_r = R - "
               f"delta/2 (ratio {phase.deceleration / exact:.9f}).")
         if stop is not None and eta_r > 0:
-            capped = scenes.wall_contact(sim, traj).capped
-            u1 = float(scenes.rolling_velocity(sim, traj)[np.argmax(capped)])
+            capped = measure.wall_contact(sim, traj).capped
+            u1 = float(measure.rolling_velocity(sim, traj)[np.argmax(capped)])
             print("  Distance: while the rolling spring loads to its cap, the rolling dashpot "
                   "acts uncapped (as in")
             print(f"  LIGGGHTS) and takes the rolling speed from {v0:g} to {u1:.4f} m/s.")

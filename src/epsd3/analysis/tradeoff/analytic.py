@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from epsd3.analysis.scenes import rolling_deceleration
+from epsd3.analysis.analytic import rolling_deceleration
 from epsd3.dem.fixes import Gravity
 from epsd3.dem.particles import INERTIA_FACTOR
 from epsd3.dem.simulation import Simulation
@@ -30,7 +30,7 @@ def rolling_sphere_analytic(sim: Simulation) -> dict[str, float] | None:
         its cap ``rmu R m g`` the rolling velocity ``u = (m c_r v + I (omega x n)) / (m c_r +
         I / c_r)`` (the angular momentum about the contact point over that of rolling; the
         tangential force has no moment about it) falls at
-        :func:`~epsd3.analysis.scenes.rolling_deceleration` ``a``, so the sphere stops after
+        :func:`~epsd3.analysis.analytic.rolling_deceleration` ``a``, so the sphere stops after
         ``u0^2 / (2 a)`` (``0.7 v0^2 / (rmu g)`` for ``delta << R``). None for any other scene.
     """
     p = sim.particles

@@ -7,7 +7,7 @@ Observables (``observables=`` of :func:`~epsd3.analysis.tradeoff.runner.tradeoff
 ``stop``          stopping distance in m: the travelled distance along the initial
                   velocity of the measured atom at the first zero crossing of that
                   velocity component (linear between the two steps, as
-                  :func:`epsd3.analysis.scenes.stopping`); analytic for a rolling sphere
+                  :func:`epsd3.analysis.measure.stopping`); analytic for a rolling sphere
 ``position``      final position of every atom (m); the error is the largest
                   deviation of any coordinate
 ``omega``         rest angular velocity: the largest final ``|omega|`` (rad/s);

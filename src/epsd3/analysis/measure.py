@@ -1,0 +1,335 @@
+"""Measurements of a recorded run: the wall contact, the stop, the mobilised phase, a bed.
+
+:func:`wall_contact` reconstructs the wall contact of a one-sphere scene (from
+:mod:`epsd3.analysis.scenes`) at every recorded step; :func:`stopping`,
+:func:`mobilised_phase`, :func:`rolling_velocity` and :func:`slip_end` read the motion from
+it; :func:`bed_statistics` measures a settled bed of spheres.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from epsd3.dem.fixes import AddForce, Gravity
+from epsd3.dem.particles import INERTIA_FACTOR
+from epsd3.dem.simulation import Simulation, Trajectory
+from epsd3.errors import InputError
+
+__all__ = [
+    "BedStatistics",
+    "MobilisedPhase",
+    "Stop",
+    "WallContact",
+    "bed_statistics",
+    "mobilised_phase",
+    "rolling_velocity",
+    "slip_end",
+    "stopping",
+    "wall_contact",
+]
+
+
+@dataclass(frozen=True)
+class WallContact:
+    """The wall contact of a one-sphere scene at every recorded step.
+
+    Reconstructed exactly from the recorded force and torque of each step (those of its
+    final half-kick): contact force = force - m g; the tangential torque is
+    ``-c_r (n x Ft)``; the rest of the torque is ``-M``, the epsd3 torque.
+
+    Attributes
+    ----------
+    normal : ndarray, shape (3,)
+        Unit wall normal towards the sphere.
+    overlap, lever_arm : ndarray, shape (k,)
+        ``delta`` and ``c_r = R - delta/2`` in m.
+    fn : ndarray, shape (k,)
+        Normal force in N (signed, with its dashpot).
+    ft : ndarray, shape (k, 3)
+        Tangential force in N.
+    rolling_torque : ndarray, shape (k, 3)
+        epsd3 torque M in N m (the sphere receives -M).
+    m_max : ndarray, shape (k,)
+        Its cap ``rmu R |Fn|`` in N m.
+    capped, sliding : ndarray of bool, shape (k,)
+        Full rolling mobilisation (``|M| = M_max``) and Coulomb sliding (``|Ft| = mu
+        |Fn|``), each to 1e-9 relative (the capped branches set the magnitude to the
+        cap to round-off; an uncapped value lands that close only by coincidence).
+    slip_velocity : ndarray, shape (k, 3)
+        Velocity of the sphere's material point at the contact, ``v - c_r omega x n``,
+        from the end-of-step state, in m/s.
+    """
+
+    normal: NDArray[np.float64]
+    overlap: NDArray[np.float64]
+    lever_arm: NDArray[np.float64]
+    fn: NDArray[np.float64]
+    ft: NDArray[np.float64]
+    rolling_torque: NDArray[np.float64]
+    m_max: NDArray[np.float64]
+    capped: NDArray[np.bool_]
+    sliding: NDArray[np.bool_]
+    slip_velocity: NDArray[np.float64]
+
+
+def wall_contact(sim: Simulation, traj: Trajectory) -> WallContact:
+    """The wall contact of a scene with one sphere, one plane wall and gravity.
+
+    Raises
+    ------
+    InputError
+        For scenes with more particles or walls, or with ``AddForce``.
+    """
+    if sim.particles.n != 1 or len(sim.walls) != 1 or any(
+            isinstance(f, AddForce) for f in sim.fixes):
+        raise InputError("`wall_contact` reads scenes of one sphere on one plane wall with "
+                         "gravity only")
+    p, wall = sim.particles, sim.walls[0]
+    radius, mass = float(p.radius[0]), float(p.mass[0])
+    gvec = np.zeros(3)
+    for f in sim.fixes:
+        if isinstance(f, Gravity) and (f.group is None or 0 in f.group):
+            gvec += np.asarray(f.acceleration)
+    x, v, w = traj.x[:, :, 0], traj.v[:, :, 0], traj.omega[:, :, 0]
+    # the geometry the wall declares, one row per recorded step: normal towards the centre
+    arm = wall.centre_offset(x.T, np.arange(x.shape[0])).T
+    n = arm / np.linalg.norm(arm, axis=1)[:, None]
+    overlap = -wall.gap(x.T, np.full(x.shape[0], radius))
+    c_r = radius - 0.5 * overlap
+    fc = traj.force[:, :, 0] - mass * gvec
+    fn = np.einsum("ki,ki->k", fc, n)
+    ft = fc - fn[:, None] * n
+    tq_t = -c_r[:, None] * np.cross(n, ft)
+    if sim.dimension == 2:  # enforce2d zeroes torque_x, torque_y after the contact
+        tq_t[:, :2] = 0.0
+    m_roll = tq_t - traj.torque[:, :, 0]
+    t1, t2 = int(p.type[0]), wall.material_type
+    tables = sim.tables
+    rmu = 0.0 if tables.rmu is None else float(tables.rmu[t1, t2])
+    mu = 0.0 if tables.mu is None else float(tables.mu[t1, t2])
+    m_max = rmu * radius * np.abs(fn)
+    tol = 1e-9
+    capped = (np.abs(np.linalg.norm(m_roll, axis=1) - m_max) <= tol * m_max) & (m_max > 0)
+    ft_max = mu * np.abs(fn)
+    sliding = (np.abs(np.linalg.norm(ft, axis=1) - ft_max) <= tol * ft_max) & (ft_max > 0)
+    slip = v - c_r[:, None] * np.cross(w, n)
+    return WallContact(n[0], overlap, c_r, fn, ft, m_roll, m_max, capped, sliding, slip)
+
+
+@dataclass(frozen=True)
+class Stop:
+    """Where and when the motion along an axis first stopped.
+
+    Attributes
+    ----------
+    time : float
+        In s, linearly interpolated between the two recorded rows around the zero
+        crossing of the velocity.
+    distance : float
+        Travelled distance in m from the first recorded row, interpolated alike.
+    index : int
+        The first recorded row at or past the stop.
+    """
+
+    time: float
+    distance: float
+    index: int
+
+
+def stopping(traj: Trajectory, *, axis: int = 0, particle: int = 0) -> Stop | None:
+    """The first zero crossing of the velocity along ``axis``; None if it never stops.
+
+    The interpolation is that of ``case.json`` → ``results`` of the LIGGGHTS reference
+    runs (``t_first_v0crossing_s``, ``dist_at_first_v0crossing_m``): applied to their
+    ``traj.csv`` rows it gives the recorded values.
+    """
+    u = traj.v[:, axis, particle]
+    sign = np.sign(u[0])
+    if sign == 0:
+        return None
+    past = np.flatnonzero(sign * u <= 0.0)
+    if past.size == 0:
+        return None
+    k = int(past[0])
+    frac = u[k - 1] / (u[k - 1] - u[k])
+    t = traj.t[k - 1] + frac * (traj.t[k] - traj.t[k - 1])
+    x = traj.x[:, axis, particle]
+    xc = x[k - 1] + frac * (x[k] - x[k - 1])
+    return Stop(float(t), float(sign * (xc - x[0])), k)
+
+
+@dataclass(frozen=True)
+class MobilisedPhase:
+    """Mean acceleration over the fully mobilised (capped) rolling phase.
+
+    Attributes
+    ----------
+    acceleration : float
+        ``(v(t_end) - v(t_start)) / (t_end - t_start)`` of the centre along the axis,
+        m/s^2. It carries the decaying oscillation of the tangential spring that starts
+        the phase; skip it with ``settle``.
+    rolling_acceleration : float
+        The same for the rolling velocity ``u = (m c_r v + I (omega x n)) / (m c_r + I /
+        c_r)``, the angular momentum about the contact point over that of rolling. It
+        equals v when rolling without slip, and the tangential force has no moment about
+        the contact point, so u changes only by the rolling torque (and gravity along
+        the plane): exact from the first capped step on, whatever the tangential spring
+        does.
+    t_start, t_end : float
+        The window in s.
+    overlap : float
+        Mean overlap in m over the window (for
+        :func:`~epsd3.analysis.analytic.rolling_deceleration`).
+    """
+
+    acceleration: float
+    rolling_acceleration: float
+    t_start: float
+    t_end: float
+    overlap: float
+
+    @property
+    def deceleration(self) -> float:
+        """``-acceleration``: positive for a sphere rolling to rest along +axis."""
+        return -self.acceleration
+
+
+def mobilised_phase(sim: Simulation, traj: Trajectory, *, axis: int = 0,
+                    settle: float = 0.0) -> MobilisedPhase | None:
+    """Mean acceleration over the longest run of capped rows, before any stop.
+
+    Parameters
+    ----------
+    sim, traj : the scene and its record (see :func:`wall_contact`).
+    axis : int
+        The coordinate of the motion.
+    settle : float
+        Seconds to skip at the start of the phase (the tangential spring's transient).
+
+    Returns
+    -------
+    MobilisedPhase or None
+        None when no two capped rows remain.
+    """
+    contact = wall_contact(sim, traj)
+    ok = contact.capped.copy()
+    stop = stopping(traj, axis=axis)
+    if stop is not None:
+        ok[stop.index:] = False
+    best, start = (0, 0), None
+    for k, flag in enumerate(np.append(ok, False)):
+        if flag and start is None:
+            start = k
+        elif not flag and start is not None:
+            if k - start > best[1] - best[0]:
+                best = (start, k)
+            start = None
+    a, b = best
+    if b - a >= 2:
+        a = int(np.searchsorted(traj.t, traj.t[a] + settle - 1e-12))
+    if b - 1 - a < 1:
+        return None
+    b -= 1
+    span = traj.t[b] - traj.t[a]
+    u = traj.v[:, axis, 0]
+    roll = rolling_velocity(sim, traj, axis=axis)
+    return MobilisedPhase(float((u[b] - u[a]) / span), float((roll[b] - roll[a]) / span),
+                          float(traj.t[a]), float(traj.t[b]),
+                          float(contact.overlap[a:b + 1].mean()))
+
+
+def rolling_velocity(sim: Simulation, traj: Trajectory, *, axis: int = 0) -> np.ndarray:
+    """``(m c_r v + I (omega x n)) / (m c_r + I / c_r)`` along ``axis`` per row, m/s.
+
+    The angular momentum about the contact point (the model's lever arm ``c_r`` below
+    the centre) divided by that of rolling at unit speed: v itself when rolling without
+    slip; only the rolling torque and forces at the centre (gravity) change it.
+    """
+    contact = wall_contact(sim, traj)
+    p = sim.particles
+    mass, radius = float(p.mass[0]), float(p.radius[0])
+    inertia = INERTIA_FACTOR[sim.dimension] * mass * radius * radius
+    c_r = contact.lever_arm
+    spin = np.cross(traj.omega[:, :, 0], contact.normal)[:, axis]
+    return (mass * c_r * traj.v[:, axis, 0] + inertia * spin) / (mass * c_r + inertia / c_r)
+
+
+def slip_end(sim: Simulation, traj: Trajectory, *, axis: int = 0) -> float | None:
+    """Time in s at which the contact point first stops slipping along ``axis``.
+
+    The first zero crossing of the slip velocity ``v - c_r omega x n`` (see
+    :class:`WallContact`), linearly interpolated between recorded rows; 0.0 when the
+    run starts without slip, None when it never stops slipping.
+    """
+    s = wall_contact(sim, traj).slip_velocity[:, axis]
+    sign = np.sign(s[0])
+    if sign == 0:
+        return 0.0
+    past = np.flatnonzero(sign * s <= 0.0)
+    if past.size == 0:
+        return None
+    k = int(past[0])
+    frac = s[k - 1] / (s[k - 1] - s[k])
+    return float(traj.t[k - 1] + frac * (traj.t[k] - traj.t[k - 1]))
+
+
+@dataclass(frozen=True)
+class BedStatistics:
+    """Bulk measures of a settled bed of spheres.
+
+    Attributes
+    ----------
+    height : float
+        Mean of the ``top`` highest sphere tops ``z + R``, in m.
+    solid_fraction : float
+        Sphere volume over ``area * height``.
+    coordination : float
+        Touching sphere pairs per sphere, ``2 * pairs / n`` (wall contacts not counted;
+        LIGGGHTS ``compute contact/atom`` averaged).
+    """
+
+    height: float
+    solid_fraction: float
+    coordination: float
+
+
+def bed_statistics(x: np.ndarray, radius: np.ndarray, *, area: float,
+                   top: int = 25) -> BedStatistics:
+    """Height, solid fraction and coordination of spheres settled on a floor at ``z = 0``.
+
+    Parameters
+    ----------
+    x : ndarray, shape (3, n)
+        Sphere centres in m.
+    radius : ndarray, shape (n,)
+        Radii in m.
+    area : float
+        Horizontal cross-section of the container in m^2.
+    top : int, default 25
+        How many of the highest spheres define the height.
+
+    Returns
+    -------
+    BedStatistics
+    """
+    from epsd3.dem.neighbors import find_pairs  # the broad phase (needed nowhere else here)
+
+    x = np.asarray(x, dtype=np.float64)
+    radius = np.asarray(radius, dtype=np.float64)
+    if x.ndim != 2 or x.shape[0] != 3 or radius.shape != (x.shape[1],):
+        raise InputError("`x` must have shape (3, n) and `radius` shape (n,)")
+    if not area > 0:
+        raise InputError(f"`area` must be positive, got {area!r}")
+    if not 1 <= top <= radius.size:
+        raise InputError(f"`top` must be in [1, {radius.size}] (the number of spheres), "
+                         f"got {top!r}")
+    height = float(np.sort(x[2] + radius)[-top:].mean())
+    solid = float((4.0 / 3.0 * np.pi * radius**3).sum())
+    i, j = find_pairs(x, radius, 0.0)
+    d = x[:, i] - x[:, j]
+    touching = np.einsum("ij,ij->j", d, d) < (radius[i] + radius[j]) ** 2
+    return BedStatistics(height, solid / (area * height),
+                         2.0 * int(touching.sum()) / radius.size)
