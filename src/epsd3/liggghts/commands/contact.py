@@ -13,6 +13,7 @@ from typing import TYPE_CHECKING
 
 from epsd3.dem.model import ContactModel
 from epsd3.errors import InputError
+from epsd3.laws.registry import keywords
 from epsd3.lexer import Command, type_bounds
 from epsd3.liggghts.commands.common import SUBSET, Handler
 from epsd3.liggghts.deck import ContactModel as ParsedModel
@@ -33,14 +34,14 @@ def pair_style(runner: ScriptRunner, cmd: Command) -> None:
 
 def contact_model(cmd: Command, parsed: ParsedModel) -> ContactModel:
     """The stepper's contact model of parsed model words (``pair_style`` or ``fix wall/gran``)."""
-    if parsed.normal not in ("hertz", "hooke"):
-        raise cmd.unsupported(f"model {parsed.normal} is {SUBSET} (use hertz or hooke)")
-    if parsed.tangential not in ("history", None):
-        raise cmd.unsupported(f"tangential {parsed.tangential} is {SUBSET} (use history)")
-    if parsed.cohesion is not None:
-        raise cmd.unsupported(f"cohesion {parsed.cohesion} is {SUBSET}")
-    if parsed.rolling not in ("epsd3", None):
-        raise cmd.unsupported(f"rolling_friction {parsed.rolling} is {SUBSET} (use epsd3)")
+    for word, slot, keyword in (("model", "normal", parsed.normal),
+                                ("tangential", "tangential", parsed.tangential),
+                                ("cohesion", "cohesion", parsed.cohesion),
+                                ("rolling_friction", "rolling", parsed.rolling)):
+        runs = keywords(slot)  # the rows of the sub-model registry (no cohesion slot yet)
+        if (keyword is not None or slot == "normal") and keyword not in runs:
+            use = f" (use {' or '.join(runs)})" if runs else ""
+            raise cmd.unsupported(f"{word} {keyword} is {SUBSET}{use}")
     if parsed.surface != "default":
         raise cmd.unsupported(f"surface {parsed.surface} is {SUBSET}")
     known = ("torsionTorque", "tangential_damping", "limitForce")
