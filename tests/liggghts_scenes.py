@@ -60,7 +60,8 @@ def _model_words(s: dict) -> tuple[str, str]:
         options += " tangential_damping off"
     if s.get("torsion"):
         options += " torsionTorque on"
-    return f"model {s['normal']} tangential history rolling_friction epsd3", options
+    rolling = s.get("rolling", "epsd3")
+    return f"model {s['normal']} tangential history rolling_friction {rolling}", options
 
 
 def liggghts_script(s: dict) -> str:
@@ -147,7 +148,8 @@ def simulation(s: dict) -> Simulation:
         fixes.append(PlaneWall("yplane" if dim == 2 else "zplane", s["wall"]))
     if dim == 2:
         fixes.append(Enforce2D())
-    model = ContactModel(s["normal"], "history", "epsd3", torsion_torque=bool(s.get("torsion")),
+    model = ContactModel(s["normal"], "history", s.get("rolling", "epsd3"),
+                         torsion_torque=bool(s.get("torsion")),
                          tangential_damping=s.get("tangential_damping", True),
                          limit_force=bool(s.get("limit_force")))
     return Simulation(p, reg, model, dt=s["dt"], fixes=fixes, dimension=dim,

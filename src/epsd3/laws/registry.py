@@ -7,7 +7,7 @@ row in :data:`SUB_MODELS` (or one :func:`register` call from outside the package
 advice their stability modes.
 
 LIGGGHTS has sub-models that epsd3 checks a deck for but cannot run yet (the rolling models
-``epsd``, ``epsd2`` and ``cdt``, and ``tangential no_history``): :data:`CHECK_ONLY` holds the
+``epsd2`` and ``cdt``, and ``tangential no_history``): :data:`CHECK_ONLY` holds the
 properties LIGGGHTS reads for them, so that ``epsd3 check`` names a missing one as LIGGGHTS
 does.
 """
@@ -17,7 +17,7 @@ from __future__ import annotations
 from epsd3.errors import InputError
 from epsd3.laws.base import SLOTS, Requirement, SubModel
 from epsd3.laws.normal import Hertz, Hooke
-from epsd3.laws.rolling import Epsd3
+from epsd3.laws.rolling import Epsd, Epsd3
 from epsd3.laws.tangential import History
 
 __all__ = ["CHECK_ONLY", "LIGGGHTS_SLOTS", "SUB_MODELS", "keywords", "known", "register",
@@ -32,6 +32,7 @@ SUB_MODELS: dict[tuple[str, str], type[SubModel]] = {
     ("normal", "hooke"): Hooke,
     ("tangential", "history"): History,
     ("rolling", "epsd3"): Epsd3,
+    ("rolling", "epsd"): Epsd,
 }
 
 
@@ -40,14 +41,12 @@ def _needs(caller: str, *props: tuple[str, str]) -> tuple[Requirement, ...]:
 
 
 _ROLL_FRICTION = ("coefficientRollingFriction", "peratomtypepair")
-_ROLL_DAMPING = ("coefficientRollingViscousDamping", "peratomtypepair")
 
 #: LIGGGHTS keyword -> (slot, what it reads) of the sub-models epsd3 checks but cannot run.
 #: ``no_history`` reports itself as ``tangential_model history`` in LIGGGHTS' messages.
 CHECK_ONLY: dict[str, tuple[str, tuple[Requirement, ...]]] = {
     "no_history": ("tangential", _needs("tangential_model history",
                                         ("coefficientFriction", "peratomtypepair"))),
-    "epsd": ("rolling", _needs("rolling_model epsd", _ROLL_FRICTION, _ROLL_DAMPING)),
     "epsd2": ("rolling", _needs("rolling_model epsd2", _ROLL_FRICTION)),
     "cdt": ("rolling", _needs("rolling_model cdt", _ROLL_FRICTION)),
 }

@@ -38,8 +38,10 @@ if TYPE_CHECKING:  # only the type of the normal result the law reads
     from epsd3.laws.normal import NormalResult
 
 __all__ = [
+    "EPSD_STIFFNESS",
     "LIGGGHTS_ROLLING_STIFFNESS",
     "ROLLING_INERTIA_FACTOR",
+    "Epsd",
     "Epsd3",
     "RollingInputs",
     "RollingResult",
@@ -606,3 +608,30 @@ class Epsd3(RollingLaw):
             kr = rolling_stiffness(tables.scalars["k_fac"], kn, per_pair("rmu"), r_eff)
             c_r = per_pair("eta_r") * 2.0 * np.sqrt(i_r * kr)
         return kr, c_r
+
+
+#: The stiffness prefactor ``rolling_friction epsd`` hard-codes (``src/rolling_model_epsd.h``:
+#: ``kr = 2.25*kn*rmu*rmu*reff*reff``); it reads no ``rollingStiffness``.
+EPSD_STIFFNESS = 2.25
+
+
+class Epsd(Epsd3):
+    """``rolling_friction epsd``: :class:`Epsd3` with the prefactor fixed at 2.25.
+
+    LIGGGHTS 3.8.0's ``src/rolling_model_epsd.h`` is epsd3's algorithm (history, cap,
+    dashpot switched off at full mobilisation, ``torsionTorque``) with ``k_r = 2.25 k_n rmu^2
+    R_r^2``: with ``rollingStiffness 2.25`` the two give identical bits (spec 5.5).
+    """
+
+    keyword: ClassVar[str] = "epsd"
+    requires: ClassVar[tuple[Requirement, ...]] = (
+        Requirement("coefficientRollingFriction", "peratomtypepair", "rolling_model epsd"),
+        Requirement("coefficientRollingViscousDamping", "peratomtypepair", "rolling_model epsd"),
+    )
+
+    @classmethod
+    def tables(cls, source: MaterialSource) -> dict[str, NDArray[np.float64] | float]:
+        """rmu and eta_r of each type pair, and the fixed prefactor :data:`EPSD_STIFFNESS`."""
+        return {"rmu": source.pair_table("coefficientRollingFriction"),
+                "eta_r": source.pair_table("coefficientRollingViscousDamping"),
+                "k_fac": EPSD_STIFFNESS}
