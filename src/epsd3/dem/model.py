@@ -22,7 +22,7 @@ from numpy.typing import NDArray
 
 from epsd3.dem.contacts import ContactGeometry
 from epsd3.errors import InputError
-from epsd3.laws.base import NormalLaw, RollingLaw, SubModel, TangentialLaw
+from epsd3.laws.base import NormalLaw, PerPair, RollingLaw, SubModel, TangentialLaw
 from epsd3.laws.common import float_dtype
 from epsd3.laws.registry import SUB_MODELS, sub_model
 from epsd3.material.properties import PropertyRegistry
@@ -81,12 +81,12 @@ class ContactModel:
         """The sub-model of the ``model`` slot."""
         return self.laws[0]
 
-    @property
+    @cached_property
     def tangential_law(self) -> TangentialLaw | None:
         """The sub-model of the ``tangential`` slot, None when the slot is empty."""
         return next((law for law in self.laws if law.slot == "tangential"), None)
 
-    @property
+    @cached_property
     def rolling_law(self) -> RollingLaw | None:
         """The sub-model of the ``rolling_friction`` slot, None when the slot is empty."""
         return next((law for law in self.laws if law.slot == "rolling"), None)
@@ -101,14 +101,20 @@ class ContactModel:
         """Doubles of history per contact: the sum of the sub-models' widths."""
         return sum(law.history_width for law in self.laws)
 
+    @cached_property
+    def _rows(self) -> dict[str, slice]:
+        """Slot -> rows of its law's history: the widths of the slots before it, summed."""
+        rows, start = {}, 0
+        for law in self.laws:
+            rows[law.slot] = slice(start, start + law.history_width)
+            start += law.history_width
+        return rows
+
     def history_rows(self, law: SubModel) -> slice:
         """Rows of ``law``'s history in a history array (the widths before it, summed)."""
-        start = 0
-        for other in self.laws:
-            if other is law:
-                return slice(start, start + law.history_width)
-            start += other.history_width
-        raise InputError(f"{type(law).__name__} is not a sub-model of {self}")
+        if law not in self.laws:
+            raise InputError(f"{type(law).__name__} is not a sub-model of {self}")
+        return self._rows[law.slot]
 
     @property
     def rolling_slice(self) -> slice:
@@ -154,6 +160,14 @@ class MaterialTables:
             return None
         raise AttributeError(f"{type(self).__name__} has no table {name!r}; the sub-models "
                              f"of this scene read {sorted([*self.arrays, *self.scalars])}")
+
+    def per_pair(self, itype: np.ndarray, jtype: np.ndarray) -> PerPair:
+        """The lookup the laws read their tables with, for contacts of types ``itype`` and
+        ``jtype``: ``per_pair(name)`` is ``arrays[name][itype, jtype]`` (as one flat ``take``,
+        about 3x faster than the fancy index)."""
+        pair = itype * (self.ntypes + 1) + jtype
+        arrays = self.arrays
+        return lambda name: arrays[name].ravel().take(pair)
 
     @property
     def dtype(self) -> np.dtype:
@@ -266,12 +280,7 @@ def contact_forces(
     dtype = tables.dtype
     if geo.en.dtype != dtype:  # float32 contact arithmetic
         geo = geo.astype(dtype)
-    pair = itype * (tables.ntypes + 1) + geo.jtype  # flat index into the (n+1, n+1) tables
-    arrays = tables.arrays
-
-    def per_pair(name: str) -> np.ndarray:
-        return arrays[name].ravel().take(pair)  # about 3x faster than table[itype, jtype]
-
+    per_pair = tables.per_pair(itype, geo.jtype)
     normal = model.normal_law.force(geo, per_pair, tables, model, dtype=dtype)
     en = geo.en
     force = normal.fn * en

@@ -76,12 +76,10 @@ from epsd3.dem.particles import INERTIA_FACTOR
 from epsd3.dem.timestep_advice import Mode, TimestepAdvice
 from epsd3.dem.timestep_gran import check_timestep_gran
 from epsd3.errors import InputError, TimestepWarning
-from epsd3.laws.base import PerPair
 from epsd3.laws.rolling import ROLLING_INERTIA_FACTOR, pair_constants
 from epsd3.material.properties import PropertyRegistry
 
 if TYPE_CHECKING:
-    from epsd3.dem.model import MaterialTables
     from epsd3.dem.simulation import Simulation
 
 __all__ = [
@@ -261,15 +259,9 @@ def _prospective_contacts(sim: Simulation, touching: set[tuple[int, int, bool]],
         return _contacts(sim, i, j, tj, wall, delta, inv_m, inv_i, 1)
     base = _contacts(sim, i, j, tj, wall, np.zeros(i.size), inv_m, inv_i, 1)
     delta = sim.model.normal_law.impact_overlap(base.m_eff, base.r_eff,
-                                                _per_pair(sim.tables, base.ti, tj),
+                                                sim.tables.per_pair(base.ti, tj),
                                                 sim.tables, speed)
     return _contacts(sim, i, j, tj, wall, delta, inv_m, inv_i, 1)
-
-
-def _per_pair(tables: MaterialTables, ti: np.ndarray, tj: np.ndarray) -> PerPair:
-    """The table lookup of the laws for contacts of types ``ti`` and ``tj``."""
-    pair = ti * (tables.ntypes + 1) + tj
-    return lambda name: tables.arrays[name].ravel().take(pair)
 
 
 class _AtRest(NamedTuple):
@@ -298,7 +290,7 @@ class _ModeArrays:
 
 def _mode_arrays(sim: Simulation, c: _Contacts) -> _ModeArrays:
     model, tables = sim.model, sim.tables
-    per_pair = _per_pair(tables, c.ti, c.tj)
+    per_pair = tables.per_pair(c.ti, c.tj)
     normal = model.normal_law
     nr = normal.force(_AtRest(c.overlap, 0.0, c.r_eff, c.m_eff), per_pair, tables, model,
                       dtype=np.float64, check_finite=True)
