@@ -1,9 +1,10 @@
-"""Measurements of a recorded run: the wall contact, the stop, the mobilised phase, a bed.
+"""Measurements of a recorded run: the wall contact, the stop, the mobilised phase, a bed, a heap.
 
 :func:`wall_contact` reconstructs the wall contact of a one-sphere scene (from
 :mod:`epsd3.analysis.scenes`) at every recorded step; :func:`stopping`,
 :func:`mobilised_phase`, :func:`rolling_velocity` and :func:`slip_end` read the motion from
-it; :func:`bed_statistics` measures a settled bed of spheres.
+it; :func:`bed_statistics` measures a settled bed of spheres and :func:`heap` the slope of
+a collapsed one.
 """
 
 from __future__ import annotations
@@ -20,10 +21,12 @@ from epsd3.errors import InputError
 
 __all__ = [
     "BedStatistics",
+    "Heap",
     "MobilisedPhase",
     "Stop",
     "WallContact",
     "bed_statistics",
+    "heap",
     "mobilised_phase",
     "rolling_velocity",
     "slip_end",
@@ -333,3 +336,74 @@ def bed_statistics(x: np.ndarray, radius: np.ndarray, *, area: float,
     touching = np.einsum("ij,ij->j", d, d) < (radius[i] + radius[j]) ** 2
     return BedStatistics(height, solid / (area * height),
                          2.0 * int(touching.sum()) / radius.size)
+
+
+@dataclass(frozen=True)
+class Heap:
+    """The free surface of spheres heaped against a wall at ``x = x0`` on a floor ``z = 0``.
+
+    Attributes
+    ----------
+    height : float
+        Top of the surface profile in m (the highest column).
+    angle : float
+        Slope of the surface in degrees, from a least-squares line through the column
+        heights of the sloping part (between 10 % and 90 % of ``height``).
+    runout : float
+        Distance in m from ``x0`` to the farthest sphere edge.
+    columns : int
+        Columns the slope was fitted over.
+    """
+
+    height: float
+    angle: float
+    runout: float
+    columns: int
+
+
+def heap(x: np.ndarray, radius: np.ndarray, *, x0: float = 0.0) -> Heap:
+    """Height, surface slope and run-out of a heap (e.g. a collapsed column).
+
+    The surface is the profile of the sphere tops ``z + R`` along x, in columns one mean
+    diameter wide from ``x0``: each column's height is its highest top. The angle is that
+    of the line fitted through the columns whose heights lie between 10 % and 90 % of the
+    highest (the wall-side plateau and the toe layer left out); it is the angle of repose of
+    a collapse test.
+
+    Parameters
+    ----------
+    x : ndarray, shape (3, n)
+        Sphere centres in m.
+    radius : ndarray, shape (n,)
+        Radii in m.
+    x0 : float
+        Position of the wall the heap leans on, in m.
+
+    Returns
+    -------
+    Heap
+
+    Raises
+    ------
+    InputError
+        For mismatched shapes, or a profile with fewer than two sloping columns (no slope
+        to fit: the spheres are still a column, or spread to a single layer).
+    """
+    x = np.asarray(x, dtype=np.float64)
+    radius = np.asarray(radius, dtype=np.float64)
+    if x.ndim != 2 or x.shape[0] != 3 or radius.shape != (x.shape[1],) or not radius.size:
+        raise InputError("`x` must have shape (3, n) and `radius` shape (n,), n >= 1")
+    width = 2.0 * float(radius.mean())
+    column = np.floor((x[0] - x0) / width).astype(np.int64).clip(0)
+    tops = np.full(int(column.max()) + 1, np.nan)
+    np.fmax.at(tops, column, x[2] + radius)
+    height = float(np.nanmax(tops))
+    centre = x0 + (np.arange(tops.size) + 0.5) * width
+    slope = np.flatnonzero((tops > 0.1 * height) & (tops < 0.9 * height))
+    if slope.size < 2:
+        raise InputError(f"the heap has {slope.size} sloping column(s) of width {width:.3g} m "
+                         "(between 10 % and 90 % of its height): no slope to fit; run the "
+                         "collapse longer or with more spheres")
+    fit = np.polyfit(centre[slope], tops[slope], 1)
+    return Heap(height, float(np.degrees(np.arctan(-fit[0]))),
+                float((x[0] + radius).max() - x0), int(slope.size))

@@ -24,6 +24,7 @@ import numpy as np
 from epsd3.dem.fixes import Enforce2D, Gravity
 from epsd3.dem.guard import Guard
 from epsd3.dem.model import ContactModel
+from epsd3.dem.neighbors import NeighborSettings
 from epsd3.dem.particles import Particles
 from epsd3.dem.simulation import Simulation, Trajectory
 from epsd3.dem.walls import PlaneWall
@@ -35,6 +36,7 @@ from epsd3.validate import finite_float
 
 __all__ = [
     "G",
+    "box_pile",
     "equilibrium_overlap",
     "incline",
     "material",
@@ -160,6 +162,7 @@ def rolling_sphere(
     characteristic_velocity: float = 1.0,
     dimension: int = 3,
     precision: str = "float64",
+    model: ContactModel | None = None,
 ) -> Simulation:
     """A sphere rolling on a ``zplane`` wall along +x (a disc on a ``yplane`` in 2D).
 
@@ -193,6 +196,10 @@ def rolling_sphere(
         2: a disc on a ``yplane`` with ``fix enforce2d`` after the other fixes.
     precision : {"float64", "float32"}
         Of the contact laws (:class:`~epsd3.dem.simulation.Simulation`); float64 is LIGGGHTS.
+    model : ContactModel, optional
+        The contact model of the sphere and the wall (default ``normal tangential history
+        rolling_friction epsd3``); its ``normal`` replaces the ``normal`` argument. The
+        material holds every table the registered models read, so any rolling model runs.
 
     Returns
     -------
@@ -206,8 +213,11 @@ def rolling_sphere(
     up = 2 if dimension == 3 else 1
     gravity = [math.sin(theta), 0.0, 0.0]
     gravity[up] = -math.cos(theta)
+    if model is None:
+        model = ContactModel(normal=normal, tangential="history", rolling="epsd3")
+    normal = model.normal
     return _scene(Gravity.liggghts(g, gravity), v0, omega, radius, density, dimension, dt,
-                  normal, dict(youngs_modulus=youngs_modulus, poisson_ratio=poisson_ratio,
+                  model, dict(youngs_modulus=youngs_modulus, poisson_ratio=poisson_ratio,
                                restitution=restitution, mu=mu, rmu=rmu, eta_r=eta_r,
                                rolling_stiffness=rolling_stiffness,
                                characteristic_velocity=(characteristic_velocity
@@ -244,8 +254,9 @@ def incline(theta: float, *, v0: float = 0.0, **scene: Any) -> Simulation:
 
 
 def _scene(gravity: Gravity, v0: float, omega: float | None, radius: float, density: float,
-           dimension: int, dt: float, normal: str, props: dict, *,
+           dimension: int, dt: float, model: ContactModel, props: dict, *,
            precision: str = "float64") -> Simulation:
+    normal = model.normal
     if normal not in ("hertz", "hooke"):
         raise InputError(f"`normal` must be 'hertz' or 'hooke', got {normal!r}")
     for name, value in (("v0", v0), ("omega", 0.0 if omega is None else omega)):
@@ -273,9 +284,79 @@ def _scene(gravity: Gravity, v0: float, omega: float | None, radius: float, dens
     fixes: list = [gravity, PlaneWall(plane, 0.0, 1)]
     if dimension == 2:
         fixes.append(Enforce2D())
-    model = ContactModel(normal=normal, tangential="history", rolling="epsd3")
     return Simulation(particles, reg, model, dt=dt, fixes=fixes, dimension=dimension,
                       precision=precision)
+
+
+#: The container of :func:`box_pile`: side of the square floor in m and lattice spacing.
+PILE_BOX = 0.035
+PILE_SPACING = 0.007
+
+
+def box_pile(
+    *,
+    model: ContactModel | None = None,
+    registry: PropertyRegistry | None = None,
+    layers: int = 16,
+    seed: int = 10007,
+    dt: float = 1e-5,
+    open_side: bool = False,
+    state: Particles | None = None,
+) -> Simulation:
+    """Spheres dropped into a 35 x 35 mm box, as the LIGGGHTS reference pile.
+
+    The construction of the reference run ``pile_small_epsd3`` (``tests/data/reference``):
+    radii uniform in [2, 3] mm, a simple cubic lattice of spacing 7 mm, 5 x 5 per layer with
+    the lattice origin at half a spacing, each sphere displaced by up to 0.3 mm in x and y,
+    density 2500 kg/m^3, five plane walls (floor ``z = 0`` and the four sides), gravity 9.81
+    m/s^2, neighbor skin 1 mm. The random numbers are NumPy's (``default_rng(seed)``), not
+    LIGGGHTS', so the packing is statistically, not bitwise, the reference one.
+
+    Parameters
+    ----------
+    model : ContactModel, optional
+        Default ``hertz tangential history rolling_friction epsd3``.
+    registry : PropertyRegistry, optional
+        Default the reference material: :func:`material` with ``youngs_modulus=5e6`` and
+        ``rmu=0.3``.
+    layers : int, default 16
+        Lattice layers of 25 spheres (16: the 400 spheres of the reference).
+    seed : int
+        Seed of the radii and the displacements.
+    dt : float
+        Time step in s.
+    open_side : bool, default False
+        Leave out the wall at ``x = 35 mm``: the packing then collapses into a heap.
+    state : Particles, optional
+        Start from these particles (e.g. a settled pile, to collapse it) instead of the
+        lattice; ``layers`` and ``seed`` are then unused.
+
+    Returns
+    -------
+    Simulation
+    """
+    if model is None:
+        model = ContactModel()
+    if registry is None:
+        registry = material(youngs_modulus=5e6, rmu=0.3)
+    if state is None:
+        if not (isinstance(layers, int) and layers >= 1):
+            raise InputError(f"`layers` must be an int >= 1, got {layers!r}")
+        rng = np.random.default_rng(seed)
+        k = np.arange(5)
+        ix, iy, iz = np.meshgrid(k, k, np.arange(layers), indexing="ij")
+        x = (np.stack([ix.ravel(), iy.ravel(), iz.ravel()]).astype(float) + 0.5) * PILE_SPACING
+        x[:2] += rng.uniform(-3e-4, 3e-4, size=(2, x.shape[1]))
+        state = Particles.spheres(x, rng.uniform(0.002, 0.003, size=x.shape[1]),
+                                  density=2500.0)
+    walls = [PlaneWall("xplane", 0.0, 1), PlaneWall("xplane", PILE_BOX, 1),
+             PlaneWall("yplane", 0.0, 1), PlaneWall("yplane", PILE_BOX, 1),
+             PlaneWall("zplane", 0.0, 1)]
+    if open_side:
+        del walls[1]
+    return Simulation(state, registry, model, dt=dt,
+                      fixes=[Gravity.liggghts(G, (0.0, 0.0, -1.0)), *walls],
+                      neighbor=NeighborSettings(skin=0.001))
 
 
 # ---------------------------------------------------------------------- running
