@@ -46,6 +46,8 @@ nav:
           - epsd3.laws.normal: api/laws.normal.md
           - epsd3.laws.rolling: api/laws.rolling.md
           - epsd3.laws.tangential: api/laws.tangential.md
+          - epsd3.laws.options: api/laws.options.md
+          - epsd3.laws.frame: api/laws.frame.md
       - "Layer 2: material tables":
           - epsd3.material.properties: api/material.properties.md
           - epsd3.material.table: api/material.table.md

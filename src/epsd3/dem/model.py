@@ -12,7 +12,7 @@ evaluates a batch of contacts in LIGGGHTS' order: surface (geometry, in
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, replace
 from functools import cached_property
 from typing import NamedTuple
@@ -24,15 +24,17 @@ from epsd3.dem.contacts import ContactGeometry
 from epsd3.errors import InputError
 from epsd3.laws.base import NormalLaw, PerPair, RollingLaw, SubModel, TangentialLaw
 from epsd3.laws.common import float_dtype
-from epsd3.laws.registry import SUB_MODELS, sub_model
+from epsd3.laws.frame import carry_with_frame
+from epsd3.laws.options import OPTIONS, Option, validated
+from epsd3.laws.registry import LIGGGHTS_SLOTS, SUB_MODELS, sub_model
 from epsd3.material.properties import PropertyRegistry
 
 __all__ = ["ContactForces", "ContactModel", "MaterialTables", "contact_forces"]
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, init=False, repr=False)
 class ContactModel:
-    """The contact law of a scene, by LIGGGHTS keyword.
+    """The contact law of a scene, by LIGGGHTS keyword, and its named options.
 
     Parameters
     ----------
@@ -43,31 +45,73 @@ class ContactModel:
         ``tangential``; None is no tangential force at all.
     rolling : str or None, default "epsd3"
         ``rolling_friction``; None is no rolling resistance.
-    torsion_torque : bool
-        ``torsionTorque on`` of epsd3.
-    tangential_damping : bool
-        ``tangential_damping`` (default on).
-    limit_force : bool
-        ``limitForce on``: tensile normal forces are set to 0.
+    options : mapping or iterable of (str, value), optional
+        Options by Python name, as the keywords below (which win); what
+        :func:`dataclasses.replace` passes.
+    **settings : bool or float
+        Any row of :data:`epsd3.laws.options.OPTIONS` by its Python name, each at its default
+        when not given (LIGGGHTS' behaviour; ``docs/model.md`` lists them):
+        LIGGGHTS' ``torsion_torque`` (``torsionTorque on`` of epsd3), ``tangential_damping``
+        (default True) and ``limit_force`` (``limitForce on``: tensile normal forces are set
+        to 0), and epsd3's ``objective_rolling_history``, ``objective_tangential_history``,
+        ``capped_rolling_damping``, ``rolling_damping_factor`` (f in [0, 1]) and
+        ``capped_tangential_damping``. Each is also an attribute (``model.torsion_torque``).
+
+    Attributes
+    ----------
+    options : tuple of (str, bool or float)
+        Every option's value, in the order of :data:`~epsd3.laws.options.OPTIONS`.
 
     Raises
     ------
     InputError
-        For a keyword that has no row in the registry (the message lists those there are).
+        For a keyword that has no row in the registry (the message lists those there are),
+        an unknown option, a value of the wrong type or out of range, or a non-default
+        option whose slot is empty or whose law does not honour it.
     """
 
-    normal: str = "hertz"
-    tangential: str | None = "history"
-    rolling: str | None = "epsd3"
-    torsion_torque: bool = False
-    tangential_damping: bool = True
-    limit_force: bool = False
+    normal: str
+    tangential: str | None
+    rolling: str | None
+    options: tuple[tuple[str, bool | float], ...]
 
-    def __post_init__(self) -> None:
+    def __init__(self, normal: str = "hertz", tangential: str | None = "history",
+                 rolling: str | None = "epsd3",
+                 options: Mapping[str, bool | float] | Iterable[tuple[str, bool | float]] = (),
+                 **settings: bool | float) -> None:
+        given = {**dict(options), **settings}
+        unknown = sorted(set(given) - set(OPTIONS))
+        if unknown:
+            raise InputError(f"unknown contact-model option(s) {unknown}; the options are "
+                             f"{list(OPTIONS)}")
+        values = {name: validated(opt, given[name]) if name in given else opt.default
+                  for name, opt in OPTIONS.items()}
+        for name, value in (("normal", normal), ("tangential", tangential),
+                            ("rolling", rolling), ("options", tuple(values.items())),
+                            *values.items()):
+            object.__setattr__(self, name, value)
         self.laws  # noqa: B018 - look the keywords up now: an unknown one fails here
-        if self.torsion_torque and self.rolling is None:
-            raise InputError("`torsion_torque` needs a rolling model (LIGGGHTS: torsionTorque "
-                             "is a keyword of rolling_friction epsd3)")
+        for name, value in values.items():
+            if value != OPTIONS[name].default:
+                self._check_option(OPTIONS[name])
+
+    def _check_option(self, opt: Option) -> None:
+        """Refuse a non-default option whose slot is empty or whose law ignores it."""
+        law = next((law for law in self.laws if law.slot == opt.slot), None)
+        if law is None:
+            raise InputError(f"`{opt.name}` needs a {opt.slot} model ({opt.keyword} is a "
+                             f"keyword of the {LIGGGHTS_SLOTS[opt.slot]} sub-model)")
+        if not (law.frame_history if opt.frame else opt.name in law.honours):
+            why = ("its history is not a frame vector" if opt.frame else
+                   f"it honours {sorted(law.honours) or 'no option'}")
+            raise InputError(f"`{opt.name}` is not an option of {LIGGGHTS_SLOTS[opt.slot]} "
+                             f"{law.keyword} ({why})")
+
+    def __repr__(self) -> str:
+        changed = "".join(f", {name}={value!r}" for name, value in self.options
+                          if value != OPTIONS[name].default)
+        return (f"ContactModel(normal={self.normal!r}, tangential={self.tangential!r}, "
+                f"rolling={self.rolling!r}{changed})")
 
     @cached_property
     def laws(self) -> tuple[SubModel, ...]:
@@ -98,8 +142,28 @@ class ContactModel:
 
     @property
     def history_width(self) -> int:
-        """Doubles of history per contact: the sum of the sub-models' widths."""
-        return sum(law.history_width for law in self.laws)
+        """Doubles of history per contact: the sum of the sub-models' widths, and 3 for the
+        previous contact normal when an objective option is on (:attr:`frame_rows`)."""
+        laws = sum(law.history_width for law in self.laws)
+        return laws + 3 if self.carried else laws
+
+    @cached_property
+    def carried(self) -> tuple[tuple[slice, bool], ...]:
+        """The frame-vector histories the objective options carry with the contact frame:
+        (rows, remove the normal part) per law, in slot order; empty when none is on."""
+        on = {opt.slot for name, value in self.options
+              if (opt := OPTIONS[name]).frame and value}
+        return tuple((self.history_rows(law), law.slot == "rolling" and not self.torsion_torque)
+                     for law in self.laws if law.slot in on)
+
+    @property
+    def frame_rows(self) -> slice | None:
+        """Rows of the previous contact normal (after the laws' rows), None when no
+        objective option is on: a model without them stores no normal."""
+        if not self.carried:
+            return None
+        start = sum(law.history_width for law in self.laws)
+        return slice(start, start + 3)
 
     @cached_property
     def _rows(self) -> dict[str, slice]:
@@ -277,6 +341,8 @@ def contact_forces(
     ``-cr (e_n x F_t)``), then rolling (``-M`` on i, ``+M`` on j). The laws run in
     the precision of the tables (:attr:`MaterialTables.dtype`); ``hist`` keeps its own.
     """
+    if model.carried:  # objective options: turn the stored springs with the contact frame
+        hist = _carry_with_frame(model, geo.en, hist, update_history)
     dtype = tables.dtype
     if geo.en.dtype != dtype:  # float32 contact arithmetic
         geo = geo.astype(dtype)
@@ -289,7 +355,8 @@ def contact_forces(
     if tangential is not None:
         ft, sliding = tangential.force(geo, normal, per_pair, tables,
                                        hist[model.history_rows(tangential)], dt=dt,
-                                       update_history=update_history, dtype=dtype)
+                                       update_history=update_history, dtype=dtype,
+                                       options=model)
         force += ft
         tor = np.empty_like(ft)
         tor[0] = en[1] * ft[2] - en[2] * ft[1]
@@ -307,3 +374,22 @@ def contact_forces(
         torque_i -= rolling
         torque_j += rolling
     return ContactForces(force, torque_i, torque_j, normal.fn, ft, rolling, capped, sliding)
+
+
+def _carry_with_frame(model: ContactModel, en: NDArray[np.float64], hist: np.ndarray,
+                      update_history: bool) -> np.ndarray:
+    """The histories of ``model.carried`` turned from each contact's previous normal to
+    ``en``, their normal part removed where asked (:func:`~epsd3.laws.frame.carry_with_frame`).
+
+    Updating, ``hist`` itself changes and stores ``en`` as the previous normal; otherwise a
+    copy is turned (a run setup or a contact dump leaves the history as it is).
+    """
+    if not update_history:
+        hist = hist.copy()
+    prev = hist[model.frame_rows]
+    en = en.astype(hist.dtype, copy=False)
+    for rows, project in model.carried:
+        carry_with_frame(hist[rows], prev, en, project=project)
+    if update_history:
+        prev[...] = en
+    return hist

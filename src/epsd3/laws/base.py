@@ -13,6 +13,9 @@ nothing. Each sub-model is a class that declares, as LAMMPS' granular sub-models
   builds from them once per scene;
 - :attr:`~SubModel.history_width`, the doubles of history it keeps per contact (the
   offsets of a model's sub-models are summed, never written out);
+- :attr:`~SubModel.honours`, the model options its kernel honours, and
+  :attr:`~SubModel.frame_history`, whether its history is a frame vector (which the
+  objective options of :mod:`epsd3.laws.options` carry with the contact frame);
 - what the time-step advice of :mod:`epsd3.dem.stability` needs of its stability modes:
   :meth:`NormalLaw.slope` and :meth:`NormalLaw.impact_overlap` for the normal mode, the
   normal result's ``kt``/``gammat`` for the tangential one, :meth:`RollingLaw.stiffness` for
@@ -105,7 +108,11 @@ class Tables(Protocol):
 
 
 class Options(Protocol):
-    """The switches of a contact model a sub-model may read (keywords of ``pair_style gran``)."""
+    """The switches of a contact model a sub-model may read (keywords of ``pair_style gran``).
+
+    Every row of :data:`epsd3.laws.options.OPTIONS` is an attribute (``options.NAME``); the
+    three below are LIGGGHTS' own.
+    """
 
     tangential_damping: bool
     limit_force: bool
@@ -143,6 +150,12 @@ class SubModel(ABC):
     requires: ClassVar[tuple[Requirement, ...]] = ()
     table_names: ClassVar[tuple[str, ...]] = ()
     history_width: ClassVar[int] = 0
+    #: The options of :data:`epsd3.laws.options.OPTIONS` this sub-model's kernel honours
+    #: (``ContactModel`` refuses a non-default option that its slot's law does not).
+    honours: ClassVar[frozenset[str]] = frozenset()
+    #: True when the history rows are one 3-vector in the global frame (a spring), which
+    #: the model's objective options carry with the contact frame before the law runs.
+    frame_history: ClassVar[bool] = False
 
     @classmethod
     def tables(cls, source: MaterialSource) -> dict[str, NDArray[np.float64] | float]:
@@ -186,9 +199,11 @@ class TangentialLaw(SubModel):
     @abstractmethod
     def force(self, c: Contacts, normal: NormalResult, per_pair: PerPair, tables: Tables,
               hist: NDArray[np.float64], *, dt: float, update_history: bool,
-              dtype: DTypeLike) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
+              dtype: DTypeLike, options: Options | None = None
+              ) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
         """Tangential force on i (3, m) in N and the sliding flags (m,), in ``dtype``;
-        updates ``hist`` (its :attr:`history_width` rows) in place."""
+        updates ``hist`` (its :attr:`history_width` rows) in place. ``options``: the
+        model's switches (None: every option at its default)."""
 
 
 class RollingLaw(SubModel):

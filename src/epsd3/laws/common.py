@@ -18,7 +18,8 @@ from numpy.typing import ArrayLike, DTypeLike
 from epsd3.errors import InputError
 from epsd3.validate import per_item, require_finite, rows, shown
 
-__all__ = ["Batch", "batch", "blocks", "dot", "float_dtype", "outputs", "overflow_error"]
+__all__ = ["Batch", "batch", "blocks", "cap_norm", "dot", "float_dtype", "outputs",
+           "overflow_error"]
 
 
 def float_dtype(dtype: DTypeLike) -> np.dtype:
@@ -43,6 +44,21 @@ def dot(a: np.ndarray, b: np.ndarray, *, out: np.ndarray, scratch: np.ndarray) -
     np.add(out, scratch, out=out)
     np.multiply(a[2], b[2], out=scratch)
     np.add(out, scratch, out=out)
+
+
+def cap_norm(v: np.ndarray, limit: np.ndarray, *, norm: np.ndarray, ratio: np.ndarray) -> None:
+    """Scale the columns of ``v`` (3, n) in place to ``|v| <= |limit|`` (``limit`` (n,)).
+
+    The factor is ``min(|limit| / |v|, 1)`` (1 for a zero column); ``norm`` and ``ratio`` are
+    (n,) scratch buffers. The capped length is ``|limit|`` to about two roundings. Used by the
+    capped-damping options of the tangential and rolling kernels.
+    """
+    dot(v, v, out=norm, scratch=ratio)
+    np.sqrt(norm, out=norm)
+    np.abs(limit, out=ratio)
+    np.divide(ratio, norm, out=ratio)
+    np.fmin(ratio, 1.0, out=ratio)  # fmin also maps 0/0 (v = 0, limit = 0) to 1
+    np.multiply(v, ratio, out=v)
 
 
 class Batch(NamedTuple):

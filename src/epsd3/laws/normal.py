@@ -297,6 +297,7 @@ class Hertz(NormalLaw):
         Requirement("coefficientRestitution", "peratomtypepair", "model hertz"),
     )
     table_names: ClassVar[tuple[str, ...]] = ("y_eff", "g_eff", "beta")
+    honours: ClassVar[frozenset[str]] = frozenset({"tangential_damping", "limit_force"})
 
     @classmethod
     def tables(cls, source: MaterialSource) -> dict[str, NDArray[np.float64] | float]:
@@ -336,6 +337,7 @@ class Hooke(NormalLaw):
         Requirement("coefficientRestitution", "peratomtypepair", "model hooke viscous"),
     )
     table_names: ClassVar[tuple[str, ...]] = ("y_eff", "log_e", "characteristic_velocity")
+    honours: ClassVar[frozenset[str]] = frozenset({"tangential_damping", "limit_force"})
 
     @classmethod
     def tables(cls, source: MaterialSource) -> dict[str, NDArray[np.float64] | float]:

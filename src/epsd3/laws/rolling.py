@@ -31,7 +31,16 @@ from epsd3.laws.base import (
     RollingLaw,
     Tables,
 )
-from epsd3.laws.common import Batch, batch, blocks, dot, float_dtype, outputs, overflow_error
+from epsd3.laws.common import (
+    Batch,
+    batch,
+    blocks,
+    cap_norm,
+    dot,
+    float_dtype,
+    outputs,
+    overflow_error,
+)
 from epsd3.validate import finite_float, nonfinite, require_finite, require_positive
 
 if TYPE_CHECKING:  # only the type of the normal result the law reads
@@ -158,6 +167,8 @@ def epsd3(
     out: RollingResult | tuple[np.ndarray, np.ndarray, np.ndarray] | None = None,
     check_finite: bool = True,
     dtype: DTypeLike = np.float64,
+    cap_damping: bool = False,
+    damping_factor: float = 0.0,
 ) -> RollingResult:
     r"""Rolling torque, new spring history and mobilisation state of m contacts.
 
@@ -212,6 +223,13 @@ def epsd3(
         The precision of the arithmetic and of the results (and of ``out``).
         float32 is not LIGGGHTS (which computes in double): the same operations
         rounded to about 6e-8 relative each, for speed (``docs/performance.md``).
+    cap_damping : bool, default False
+        epsd3's ``capped_rolling_damping``: scale the returned torque (spring plus dashpot)
+        down to ``|M| <= |M_max|``. False is LIGGGHTS (the damped total is not capped).
+        The stored spring torque is the same either way.
+    damping_factor : float, default 0.0
+        epsd3's ``rolling_damping_factor``: Ai et al.'s f, in [0, 1], the dashpot at full
+        mobilisation is ``f C_r w_t``. 0 is LIGGGHTS (no dashpot there).
 
     Returns
     -------
@@ -247,6 +265,12 @@ def epsd3(
     is added to the returned torque after the history was stored; the damped
     total is not re-capped.
 
+    With ``damping_factor`` f the dashpot at full mobilisation is :math:`f C_r w_t`
+    (Ai et al.'s model type C: :math:`M_d = -C_r \dot\theta_r` below the limit,
+    :math:`-f C_r \dot\theta_r` at it); with ``cap_damping`` the returned total is scaled to
+    :math:`|M| \le |M_{max}|` (after the dashpot, so with both options the dashpot at full
+    mobilisation is capped away wherever it loads the spring further).
+
     One deviation from LIGGGHTS, only where LIGGGHTS returns NaN: with a
     negative ``rmu`` (which LIGGGHTS accepts) and a trial torque of exactly
     zero, LIGGGHTS scales ``0`` by ``-inf``; epsd3 returns a zero torque.
@@ -263,6 +287,9 @@ def epsd3(
                   *((("eta_r", eta_r),) if eta_r is not None else ())), dtype)
     k_fac = finite_float("k_fac", k_fac, at_least=0.0, fix=_K_FAC_FIX)
     dt = finite_float("dt", dt, positive=True)
+    damping_factor = finite_float("damping_factor", damping_factor, at_least=0.0)
+    if damping_factor > 1.0:
+        raise InputError(f"`damping_factor` must be in [0, 1], got {damping_factor!r}")
     if check_finite:
         args.require_finite()
         for name, fix in _NONNEGATIVE.items():
@@ -274,7 +301,8 @@ def epsd3(
     if args.m:
         k_fac_t, dt_t = np.array(k_fac, dtype), np.array(dt, dtype)
         with np.errstate(all="ignore"):
-            _run_blocks(args, k_fac_t, dt_t, torsion_torque, update_history, res)
+            _run_blocks(args, k_fac_t, dt_t, torsion_torque, update_history, res,
+                        cap_damping, np.array(damping_factor, dtype))
         # The torque is not finite wherever the stored spring torque is not (it is
         # the spring plus the dashpot), so this one pass covers both results.
         if check_finite and (bad := nonfinite(res.torque)).size:
@@ -328,8 +356,13 @@ def _overflow_error(cols: np.ndarray, args: Batch, k_fac: np.ndarray, dt: np.nda
 
 
 def _run_blocks(args: Batch, k_fac: np.ndarray, dt: np.ndarray, torsion_torque: bool,
-                update_history: bool, res: RollingResult) -> None:
-    """Evaluate the algorithm block by block into preallocated temporaries."""
+                update_history: bool, res: RollingResult, cap_damping: bool = False,
+                damping_factor: np.ndarray | None = None) -> None:
+    """Evaluate the algorithm block by block into preallocated temporaries.
+
+    ``cap_damping`` and a non-zero ``damping_factor`` (0-d, the kernel's dtype) are the
+    options of :func:`epsd3`; off, the loop is LIGGGHTS' operation for operation.
+    """
     w, en, m_hist = args.vectors.values()
     s = args.scalars
     b = min(BLOCK, args.m)
@@ -338,6 +371,9 @@ def _run_blocks(args: Batch, k_fac: np.ndarray, dt: np.ndarray, torsion_torque: 
     wt_buf = np.empty((3, b), t)
     vec = np.empty((3, b), t)  # trial torque M, then scratch
     kr_buf, a_buf, f_buf = np.empty(b, t), np.empty(b, t), np.empty(b, t)
+    damped_cap = cap_damping and "eta_r" in s  # without a dashpot the spring is capped
+    limit_buf = np.empty(b, t) if damped_cap else None
+    factor = damping_factor if damping_factor is not None and damping_factor != 0 else None
     clamp_negative = bool(np.min(s["rmu"]) < 0.0)  # only rmu < 0 can give 0 * -inf
     in_place = res.m_hist is m_hist
 
@@ -374,6 +410,9 @@ def _run_blocks(args: Batch, k_fac: np.ndarray, dt: np.ndarray, torsion_torque: 
         np.abs(fn, out=f)
         np.multiply(f, r, out=f)
         np.multiply(f, rmu, out=f)
+        if limit_buf is not None:
+            limit = limit_buf[:n]
+            np.copyto(limit, f)
         np.divide(f, a, out=f)
         np.fmin(f, one, out=f)  # fmin also maps 0/0 (M = 0, M_max = 0) to 1
         if clamp_negative:
@@ -394,9 +433,13 @@ def _run_blocks(args: Batch, k_fac: np.ndarray, dt: np.ndarray, torsion_torque: 
         np.multiply(eta, a, out=a)
         np.multiply(a, two, out=a)
         np.equal(f, one, out=f)  # 1.0 below the cap, 0.0 at full mobilisation
+        if factor is not None:  # Ai et al.'s f at full mobilisation (f <= 1)
+            np.maximum(f, factor, out=f)
         np.multiply(a, f, out=a)
         np.multiply(wt, a, out=torque)
         np.add(spring, torque, out=torque)
+        if limit_buf is not None:  # spring plus dashpot within M_max
+            cap_norm(torque, limit, norm=a, ratio=f)
 
 
 
@@ -546,6 +589,9 @@ class Epsd3(RollingLaw):
     )
     table_names: ClassVar[tuple[str, ...]] = ("rmu", "eta_r", "k_fac")
     history_width: ClassVar[int] = 3  # the spring torque M_k (3 doubles)
+    honours: ClassVar[frozenset[str]] = frozenset(
+        {"torsion_torque", "capped_rolling_damping", "rolling_damping_factor"})
+    frame_history: ClassVar[bool] = True  # M_k is a vector in the global frame
 
     @classmethod
     def tables(cls, source: MaterialSource) -> dict[str, NDArray[np.float64] | float]:
@@ -587,7 +633,9 @@ class Epsd3(RollingLaw):
                     dt=dt, torsion_torque=options.torsion_torque,
                     update_history=update_history,
                     out=(np.empty_like(w), sub, np.empty(w.shape[1], dtype=bool)),
-                    check_finite=False, dtype=dtype)
+                    check_finite=False, dtype=dtype,
+                    cap_damping=options.capped_rolling_damping,
+                    damping_factor=options.rolling_damping_factor)
         if idx is None:
             if sub is not hist:
                 hist[...] = sub

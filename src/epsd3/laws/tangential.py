@@ -22,8 +22,25 @@ import numpy as np
 from numpy.typing import ArrayLike, DTypeLike, NDArray
 
 from epsd3.errors import InputError
-from epsd3.laws.base import Contacts, MaterialSource, PerPair, Requirement, Tables, TangentialLaw
-from epsd3.laws.common import Batch, batch, blocks, dot, float_dtype, outputs, overflow_error
+from epsd3.laws.base import (
+    Contacts,
+    MaterialSource,
+    Options,
+    PerPair,
+    Requirement,
+    Tables,
+    TangentialLaw,
+)
+from epsd3.laws.common import (
+    Batch,
+    batch,
+    blocks,
+    cap_norm,
+    dot,
+    float_dtype,
+    outputs,
+    overflow_error,
+)
 from epsd3.validate import finite_float, nonfinite, require_positive
 
 if TYPE_CHECKING:  # only the type of the normal result the law reads
@@ -75,6 +92,7 @@ def history(
     out: TangentialResult | tuple[np.ndarray, np.ndarray, np.ndarray] | None = None,
     check_finite: bool = True,
     dtype: DTypeLike = np.float64,
+    cap_damping: bool = False,
 ) -> TangentialResult:
     r"""Tangential force, new shear history and sliding state of m contacts.
 
@@ -117,6 +135,10 @@ def history(
     dtype : {float64, float32}, default float64
         The precision of the arithmetic, the results and ``out`` (float32 is not
         LIGGGHTS; see :func:`epsd3.laws.rolling.epsd3`).
+    cap_damping : bool, default False
+        epsd3's ``capped_tangential_damping``: scale the returned force (spring plus
+        dashpot) down to ``|Ft| <= |mu Fn|``. False is LIGGGHTS (the damped force of a
+        sticking contact is not capped). The stored shear is the same either way.
 
     Returns
     -------
@@ -197,7 +219,7 @@ def history(
     if args.m:
         dt_t = np.array(dt, dtype)
         with np.errstate(all="ignore"):
-            _run_blocks(args, dt_t, update_history, res)
+            _run_blocks(args, dt_t, update_history, res, cap_damping)
         if check_finite:
             # a sliding contact may store a shear mu |Fn| / kt beyond the range beside a
             # finite force: both results are checked
@@ -237,8 +259,9 @@ def _overflow_error(cols: np.ndarray, args: Batch, dt: np.ndarray, update_histor
 
 
 def _run_blocks(args: Batch, dt: np.ndarray, update_history: bool,
-                res: TangentialResult) -> None:
-    """Evaluate the model block by block into preallocated temporaries."""
+                res: TangentialResult, cap_damping: bool = False) -> None:
+    """Evaluate the model block by block into preallocated temporaries; with
+    ``cap_damping`` each block's force is then scaled to ``|Ft| <= |mu Fn|``."""
     shear, vtr, en = args.vectors.values()
     p = args.scalars
     b = min(BLOCK, args.m)
@@ -282,6 +305,8 @@ def _run_blocks(args: Batch, dt: np.ndarray, update_history: bool,
         np.multiply(vtr_b, gammat, out=tmp)
         if not sliding.any():
             np.subtract(ft, tmp, out=ft)
+            if cap_damping:  # Ft_max is in c
+                cap_norm(ft, c, norm=a, ratio=r)
             continue  # the history is s
         # 4. sliding: Ft = (-kt s) Ft_max/Ft_shear, no dashpot, and when updated the
         # history -Ft/kt = Ft/(-kt) (exactly). With mu < 0 the ratio may be
@@ -323,6 +348,8 @@ def _run_blocks(args: Batch, dt: np.ndarray, update_history: bool,
                 _select(scaled, tmp, hist, out=hist, mask=sel)
         if special is not None:
             _infinite_ratio(special, s, nkt, a, c, ft, hist if update_history else None)
+        if cap_damping:
+            cap_norm(ft, c, norm=a, ratio=r)
 
 
 def _infinite_ratio(
@@ -381,6 +408,8 @@ class History(TangentialLaw):
     )
     table_names: ClassVar[tuple[str, ...]] = ("mu",)
     history_width: ClassVar[int] = 3  # the shear displacement s (3 doubles)
+    honours: ClassVar[frozenset[str]] = frozenset({"capped_tangential_damping"})
+    frame_history: ClassVar[bool] = True  # s is a vector in the global frame
 
     @classmethod
     def tables(cls, source: MaterialSource) -> dict[str, NDArray[np.float64] | float]:
@@ -389,9 +418,12 @@ class History(TangentialLaw):
 
     def force(self, c: Contacts, normal: NormalResult, per_pair: PerPair, tables: Tables,
               hist: NDArray[np.float64], *, dt: float, update_history: bool,
-              dtype: DTypeLike) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
+              dtype: DTypeLike, options: Options | None = None
+              ) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
         """:func:`history` of the contacts ``c``, its new shear written into ``hist``."""
+        cap = options is not None and options.capped_tangential_damping
         tang = history(hist, c.vtr, c.en, normal.kt, normal.gammat, normal.fn, per_pair("mu"),
-                       dt=dt, update_history=update_history, check_finite=False, dtype=dtype)
+                       dt=dt, update_history=update_history, check_finite=False, dtype=dtype,
+                       cap_damping=cap)
         hist[...] = tang.shear
         return tang.ft, tang.sliding
