@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import math
 import os
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from typing import Any
 
 import numpy as np
@@ -160,6 +160,7 @@ def rolling_sphere(
     characteristic_velocity: float = 1.0,
     dimension: int = 3,
     precision: str = "float64",
+    options: Mapping[str, bool | float] | None = None,
 ) -> Simulation:
     """A sphere rolling on a ``zplane`` wall along +x (a disc on a ``yplane`` in 2D).
 
@@ -193,6 +194,10 @@ def rolling_sphere(
         2: a disc on a ``yplane`` with ``fix enforce2d`` after the other fixes.
     precision : {"float64", "float32"}
         Of the contact laws (:class:`~epsd3.dem.simulation.Simulation`); float64 is LIGGGHTS.
+    options : mapping of str to bool or float, optional
+        Options of the :class:`~epsd3.dem.model.ContactModel` by Python name
+        (:data:`epsd3.laws.options.OPTIONS`), e.g. ``{"capped_rolling_damping": True}``;
+        by default none (LIGGGHTS).
 
     Returns
     -------
@@ -212,7 +217,7 @@ def rolling_sphere(
                                rolling_stiffness=rolling_stiffness,
                                characteristic_velocity=(characteristic_velocity
                                                         if normal == "hooke" else None)),
-                  precision=precision)
+                  precision=precision, options=options)
 
 
 def incline(theta: float, *, v0: float = 0.0, **scene: Any) -> Simulation:
@@ -245,7 +250,8 @@ def incline(theta: float, *, v0: float = 0.0, **scene: Any) -> Simulation:
 
 def _scene(gravity: Gravity, v0: float, omega: float | None, radius: float, density: float,
            dimension: int, dt: float, normal: str, props: dict, *,
-           precision: str = "float64") -> Simulation:
+           precision: str = "float64",
+           options: Mapping[str, bool | float] | None = None) -> Simulation:
     if normal not in ("hertz", "hooke"):
         raise InputError(f"`normal` must be 'hertz' or 'hooke', got {normal!r}")
     for name, value in (("v0", v0), ("omega", 0.0 if omega is None else omega)):
@@ -273,7 +279,8 @@ def _scene(gravity: Gravity, v0: float, omega: float | None, radius: float, dens
     fixes: list = [gravity, PlaneWall(plane, 0.0, 1)]
     if dimension == 2:
         fixes.append(Enforce2D())
-    model = ContactModel(normal=normal, tangential="history", rolling="epsd3")
+    model = ContactModel(normal=normal, tangential="history", rolling="epsd3",
+                         options=options or {})
     return Simulation(particles, reg, model, dt=dt, fixes=fixes, dimension=dimension,
                       precision=precision)
 

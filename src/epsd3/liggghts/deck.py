@@ -6,6 +6,9 @@ share (``model hertz tangential history rolling_friction epsd3 ...``, as
 two commands (with the wall's own keywords and the sub-models' on/off settings) into a
 :class:`ContactModel` and a :class:`WallGran`. They raise :class:`~epsd3.errors.ParseError`
 with LIGGGHTS 3.8.0's own message for what LIGGGHTS refuses, including unknown keywords.
+With ``epsd3=True`` (what ``epsd3 run`` reads) they also take the keywords of epsd3's own
+options (the rows of :data:`epsd3.laws.options.OPTIONS` that LIGGGHTS does not know), which
+LIGGGHTS refuses as unknown keywords.
 
 The words come from the one lexer, :mod:`epsd3.lexer`.
 """
@@ -15,6 +18,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from epsd3.cnumber import atoi
+from epsd3.errors import InputError
+from epsd3.laws.options import Option, by_keyword, validated
 from epsd3.lexer import Command
 
 __all__ = [
@@ -79,6 +84,9 @@ class ContactModel:
         Surface model, ``"default"`` unless given.
     settings : tuple of (str, bool)
         The on/off keywords given, in order (a later one wins, as in LIGGGHTS).
+    options : tuple of (str, bool or float)
+        The keywords of epsd3's own options given (only read with ``epsd3=True``), in order,
+        with their values (a later one wins).
     """
 
     normal: str | None
@@ -87,6 +95,7 @@ class ContactModel:
     rolling: str | None
     surface: str = "default"
     settings: tuple[tuple[str, bool], ...] = ()
+    options: tuple[tuple[str, bool | float], ...] = ()
 
     @property
     def submodels(self) -> tuple[tuple[str, str], ...]:
@@ -105,6 +114,8 @@ class ContactModel:
         """The model words as they would be written in a script."""
         words = [f"{s} {k}" for s, k in self.submodels if (s, k) != ("surface", "default")]
         words += [f"{k} {'on' if v else 'off'}" for k, v in self.settings]
+        words += [f"{k} {('on' if v else 'off') if isinstance(v, bool) else f'{v:g}'}"
+                  for k, v in self.options]
         return " ".join(words)
 
 
@@ -156,12 +167,15 @@ def parse_contact_model(cmd: Command, words: tuple[str, ...]) -> tuple[ContactMo
 
 
 def _parse_settings(
-    cmd: Command, model: ContactModel, words: tuple[str, ...], prefix: str = ""
+    cmd: Command, model: ContactModel, words: tuple[str, ...], prefix: str = "",
+    epsd3: bool = False,
 ) -> ContactModel:
     """Parse on/off keywords as ``Settings::parseArguments``.
 
     When a sub-model is not tabulated here (a LIGGGHTS model epsd3 does not implement),
-    any ``keyword on|off`` pair is accepted unchecked.
+    any ``keyword on|off`` pair is accepted unchecked. With ``epsd3`` the keywords of
+    epsd3's own options are read too (``on|off`` or a number); without, they are unknown
+    keywords, as for LIGGGHTS (which knows none of them), tabulated sub-models or not.
     """
     known: dict[str, bool] = {}
     complete = True
@@ -170,9 +184,17 @@ def _parse_settings(
         complete &= table is not None
         known |= table or {}
     out = []
+    extra: list[tuple[str, bool | float]] = []
     i = 0
     while i < len(words):
         key = words[i]
+        option = by_keyword(key)
+        if option is not None and not option.liggghts:
+            if not epsd3:
+                raise cmd.error(f"{prefix}Unknown argument or wrong keyword order: '{key}'")
+            extra.append((key, _option_value(cmd, option, words[i + 1:i + 2], prefix)))
+            i += 2
+            continue
         if complete and key not in known:
             raise cmd.error(f"{prefix}Unknown argument or wrong keyword order: '{key}'")
         if i + 1 == len(words):
@@ -184,11 +206,31 @@ def _parse_settings(
         out.append((key, value == "on"))
         i += 2
     return ContactModel(model.normal, model.tangential, model.cohesion, model.rolling,
-                        model.surface, tuple(out))
+                        model.surface, tuple(out), tuple(extra))
 
 
-def parse_pair_style(cmd: Command) -> ContactModel:
+def _option_value(cmd: Command, option: Option, value: tuple[str, ...],
+                  prefix: str) -> bool | float:
+    """The value word of an epsd3 option: ``on|off`` or a number in its bounds."""
+    what = f"{prefix}while parsing '{option.keyword}' argument: "
+    if isinstance(option.default, bool):
+        if not value or value[0] not in ("on", "off"):
+            raise cmd.error(f"{what}expected 'on' or 'off', got {' '.join(value)!r} (epsd3 "
+                            f"option `{option.name}`)")
+        return value[0] == "on"
+    if not value:
+        raise cmd.error(f"{what}missing value (epsd3 option `{option.name}`, a number)")
+    try:
+        return validated(option, cmd.to_float(value[0]))
+    except InputError as exc:
+        raise cmd.error(f"{what}{exc}") from None
+
+
+def parse_pair_style(cmd: Command, *, epsd3: bool = False) -> ContactModel:
     """The contact model of ``pair_style gran ...``.
+
+    ``epsd3``: also read the keywords of epsd3's own options (``epsd3 run``); without,
+    they are refused as LIGGGHTS refuses them.
 
     Raises
     ------
@@ -199,7 +241,7 @@ def parse_pair_style(cmd: Command) -> ContactModel:
         raise cmd.error(f"pair_style {' '.join(cmd.args[:1])} is not 'gran'")
     words = cmd.args[1:]
     model, used = parse_contact_model(cmd, words)
-    return _parse_settings(cmd, model, words[used:])
+    return _parse_settings(cmd, model, words[used:], epsd3=epsd3)
 
 
 @dataclass(frozen=True)
@@ -238,7 +280,7 @@ _YES_NO_WALL = ("store_force", "store_force_contact", "allow_special_domain_peri
                 "store_force_contact_stress")
 
 
-def parse_wall_gran(cmd: Command, ntypes: int) -> WallGran:
+def parse_wall_gran(cmd: Command, ntypes: int, *, epsd3: bool = False) -> WallGran:
     """Parse ``fix ID group wall/gran <model words> <wall words> <settings>``.
 
     Follows ``FixWallGran::FixWallGran``: model words, then wall keywords (``primitive type T
@@ -250,6 +292,8 @@ def parse_wall_gran(cmd: Command, ntypes: int) -> WallGran:
     cmd : Command
     ntypes : int
         The ``create_box`` count, for the wall type check.
+    epsd3 : bool, default False
+        Also read the keywords of epsd3's own options, as :func:`parse_pair_style`.
 
     Raises
     ------
@@ -330,7 +374,7 @@ def parse_wall_gran(cmd: Command, ntypes: int) -> WallGran:
             i += 3 if words[i + 1] == "constant" else 2
         else:
             break
-    model = _parse_settings(cmd, model, words[i:], prefix)
+    model = _parse_settings(cmd, model, words[i:], prefix, epsd3)
     if primitive is None and not mesh:
         raise cmd.error(f"{prefix}Need to use define style 'mesh' or 'primitive'")
     if mesh and not meshes:

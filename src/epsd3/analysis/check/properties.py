@@ -20,8 +20,9 @@ import numpy as np
 
 from epsd3.analysis.check.report import CheckReport, ContactUse, PairTables, Problem, bare_message
 from epsd3.errors import CannotTell, ParseError
+from epsd3.laws.options import OPTIONS, by_keyword
 from epsd3.lexer import MAX_ATOM_TYPES, Command, type_bounds
-from epsd3.liggghts.deck import parse_pair_style, parse_wall_gran
+from epsd3.liggghts.deck import SUBMODEL_SETTINGS, ContactModel, parse_pair_style, parse_wall_gran
 from epsd3.material.issue import PropertyIssue
 from epsd3.material.liggghts_text import parse_property_fix
 from epsd3.material.properties import UNIT_STYLES, PropertyRegistry
@@ -29,8 +30,9 @@ from epsd3.material.requirements import model_spec
 
 __all__ = ["PropertyChecker"]
 
-#: Settings whose effect epsd3 reproduces; any other non-default setting is reported.
-_SUPPORTED_SETTINGS = frozenset({"torsionTorque", "limitForce", "tangential_damping",
+#: Settings whose effect epsd3 reproduces (LIGGGHTS' rows of the options registry, and
+#: ``ktToKnUser``); any other non-default setting is reported.
+_SUPPORTED_SETTINGS = frozenset({*(o.keyword for o in OPTIONS.values() if o.liggghts),
                                  "ktToKnUser"})
 
 
@@ -221,7 +223,8 @@ class PropertyChecker:
         if cmd.args[2] != "wall/gran":
             self.warn(cmd.line, f"fix {cmd.args[2]} is not checked by epsd3 (only wall/gran)")
             return
-        wall = parse_wall_gran(cmd, self.registry.ntypes)
+        wall = parse_wall_gran(cmd, self.registry.ntypes, epsd3=True)
+        self._epsd3_options(cmd, wall.model, lambda: parse_wall_gran(cmd, self.registry.ntypes))
         for mesh in wall.meshes:
             style = self.fixes.get(mesh)
             if style is None or not style.startswith("mesh/surface"):
@@ -258,8 +261,36 @@ class PropertyChecker:
             self.warn(cmd.line, f"pair_style {' '.join(cmd.args[:1])} is not checked by epsd3 "
                       f"(only pair_style gran)")
             return
-        self.pair = ContactUse("pair_style gran", cmd.line, parse_pair_style(cmd))
+        self.pair = ContactUse("pair_style gran", cmd.line, parse_pair_style(cmd, epsd3=True))
+        self._epsd3_options(cmd, self.pair.model, lambda: parse_pair_style(cmd))
         self._model_notes(self.pair)
+
+    def _epsd3_options(self, cmd: Command, model: ContactModel,
+                       liggghts_parse: Callable[[], object]) -> None:
+        """Report the first epsd3 option of a contact model: LIGGGHTS refuses its keyword.
+
+        The message is what the parse as LIGGGHTS reads the words gives (LIGGGHTS stops at
+        the first unknown keyword); certain when every sub-model's settings are tabulated,
+        otherwise an earlier keyword LIGGGHTS does not know may be named first (a warning).
+        """
+        if not model.options:
+            return
+        keyword = model.options[0][0]
+        option = by_keyword(keyword)
+        assert option is not None
+        try:
+            liggghts_parse()
+        except ParseError as err:
+            message = bare_message(err)
+        else:  # the parse as LIGGGHTS refuses every epsd3 keyword
+            raise AssertionError(f"{keyword} was accepted as a LIGGGHTS keyword")
+        remedy = (f"`{keyword}` is an epsd3 option (ContactModel `{option.name}`): `epsd3 run` "
+                  "honours it, LIGGGHTS 3.8.0 has no such keyword; remove it to run the deck "
+                  "with LIGGGHTS")
+        if all(sub in SUBMODEL_SETTINGS for sub in model.submodels):
+            self.refuse(cmd, message, remedy)
+        else:
+            self.warn(cmd.line, f"LIGGGHTS 3.8.0 refuses `{keyword}`, an epsd3 option", remedy)
 
     def _model_notes(self, use: ContactUse) -> None:
         """Warnings for what epsd3 does not reproduce of a contact model."""

@@ -13,6 +13,7 @@ from typing import TYPE_CHECKING
 
 from epsd3.dem.model import ContactModel
 from epsd3.errors import InputError
+from epsd3.laws.options import OPTIONS, by_keyword
 from epsd3.laws.registry import keywords
 from epsd3.lexer import Command, type_bounds
 from epsd3.liggghts.commands.common import SUBSET, Handler
@@ -25,7 +26,7 @@ if TYPE_CHECKING:
 
 def pair_style(runner: ScriptRunner, cmd: Command) -> None:
     """``pair_style gran model ... [tangential ...] [rolling_friction ...] [settings]``."""
-    parsed = parse_pair_style(cmd)
+    parsed = parse_pair_style(cmd, epsd3=True)
     runner.pair_model = contact_model(cmd, parsed)
     runner.pair_parsed = parsed
     runner.pair_generation += 1
@@ -33,7 +34,9 @@ def pair_style(runner: ScriptRunner, cmd: Command) -> None:
 
 
 def contact_model(cmd: Command, parsed: ParsedModel) -> ContactModel:
-    """The stepper's contact model of parsed model words (``pair_style`` or ``fix wall/gran``)."""
+    """The stepper's contact model of parsed model words (``pair_style`` or ``fix wall/gran``):
+    the sub-models and every option of :data:`~epsd3.laws.options.OPTIONS` (LIGGGHTS'
+    settings and epsd3's own keywords)."""
     for word, slot, keyword in (("model", "normal", parsed.normal),
                                 ("tangential", "tangential", parsed.tangential),
                                 ("cohesion", "cohesion", parsed.cohesion),
@@ -44,15 +47,14 @@ def contact_model(cmd: Command, parsed: ParsedModel) -> ContactModel:
             raise cmd.unsupported(f"{word} {keyword} is {SUBSET}{use}")
     if parsed.surface != "default":
         raise cmd.unsupported(f"surface {parsed.surface} is {SUBSET}")
-    known = ("torsionTorque", "tangential_damping", "limitForce")
+    known = {opt.keyword: opt.name for opt in OPTIONS.values() if opt.liggghts}
     for key, on in parsed.settings:
         if key not in known and on:
             raise cmd.unsupported(f"{key} on is {SUBSET}")
+    options = {name: parsed.setting(key) for key, name in known.items()}
+    options.update((by_keyword(key).name, value) for key, value in parsed.options)
     try:
-        return ContactModel(parsed.normal, parsed.tangential, parsed.rolling,
-                            torsion_torque=parsed.setting("torsionTorque"),
-                            tangential_damping=parsed.setting("tangential_damping"),
-                            limit_force=parsed.setting("limitForce"))
+        return ContactModel(parsed.normal, parsed.tangential, parsed.rolling, **options)
     except InputError as exc:
         raise cmd.error(str(exc)) from None
 

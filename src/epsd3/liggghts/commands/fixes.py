@@ -158,7 +158,7 @@ WALL_PRIMITIVES: dict[str, Callable[[WallGran], Wall]] = {
 
 def _define_wall(runner: ScriptRunner, rec: FixRecord, words: Sequence[str]) -> None:
     cmd = rec.cmd
-    wall = parse_wall_gran(cmd, runner.ntypes)
+    wall = parse_wall_gran(cmd, runner.ntypes, epsd3=True)
     if wall.primitive not in WALL_PRIMITIVES:
         what = wall.primitive or "mesh"
         *first, last = WALL_PRIMITIVES

@@ -47,7 +47,7 @@ def _pair_gran(cmd: Command, world: World) -> bool:
     may not be LIGGGHTS': False).
     """
     try:
-        model = parse_pair_style(cmd)
+        model = parse_pair_style(cmd, epsd3=world.epsd3)
     except ParseError as exc:
         message = bare(exc, cmd)
         try:
@@ -100,7 +100,7 @@ def _fix_wall_gran(cmd: Command, world: World) -> bool:
     """``fix ID group wall/gran model ... primitive type T style args | mesh n_meshes N
     meshes ...`` judged by :func:`parse_wall_gran` (the wall type's maximum is state)."""
     try:
-        wall = parse_wall_gran(cmd, INT_MAX)
+        wall = parse_wall_gran(cmd, INT_MAX, epsd3=world.epsd3)
     except ParseError as exc:
         message = bare(exc, cmd)
         if "max type as defined in create_box" in message:
