@@ -26,6 +26,7 @@ import numpy as np
 
 from epsd3.dem.simulation import Simulation
 from epsd3.errors import InputError, TimestepWarning
+from epsd3.laws.options import OPTIONS
 from epsd3.laws.rolling import LIGGGHTS_ROLLING_STIFFNESS
 from epsd3.lexer import Command, read_script
 from epsd3.liggghts.script import ScriptRunner
@@ -35,6 +36,9 @@ from epsd3.validate import finite_float
 __all__ = ["ScriptSetup", "execute", "no_timestep_warning", "prepare_commands", "script_setup"]
 
 _OUTPUT = ("dump", "dump_modify", "undump")
+#: The words ``--rolling off`` removes with their values: the slot and its options' keywords.
+_ROLLING_WORDS = frozenset({"rolling_friction",
+                            *(o.keyword for o in OPTIONS.values() if o.slot == "rolling")})
 
 
 def prepare_commands(
@@ -57,7 +61,8 @@ def prepare_commands(
     k_fac : float, optional
         The new ``rollingStiffness``.
     rolling : bool, optional
-        False removes ``rolling_friction`` and ``torsionTorque`` from the contact models.
+        False removes ``rolling_friction`` and the keywords of the rolling options
+        (``torsionTorque``, ``cappedRollingDamping``, ...) from the contact models.
     first_run_only : bool
         Stop at the first ``run``, which becomes ``run 0`` (the run setup only).
 
@@ -116,7 +121,7 @@ def prepare_commands(
                 name == "fix" and len(args) > 2 and args[2].startswith("wall/gran"))):
             words, kept, k = list(args), [], 0
             while k < len(words):
-                if words[k] in ("rolling_friction", "torsionTorque") and k + 1 < len(words):
+                if words[k] in _ROLLING_WORDS and k + 1 < len(words):
                     k += 2
                     continue
                 kept.append(words[k])
