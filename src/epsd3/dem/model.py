@@ -7,7 +7,10 @@ declares the properties it needs, the tables it reads, its history width and its
 from a :class:`~epsd3.material.properties.PropertyRegistry`; :func:`contact_forces`
 evaluates a batch of contacts in LIGGGHTS' order: surface (geometry, in
 :mod:`epsd3.dem.contacts`) -> normal -> tangential -> rolling (spec 1). A slot that is
-``None`` costs nothing: no history column, no table, no kernel call.
+``None`` costs nothing: no history column, no table, no kernel call. The model's options are
+the rows of :mod:`epsd3.laws.options`; the objective ones are carried out here, before the
+laws run, on the history of each law that declares
+:attr:`~epsd3.laws.base.SubModel.frame_history`.
 """
 
 from __future__ import annotations
@@ -50,12 +53,10 @@ class ContactModel:
         :func:`dataclasses.replace` passes.
     **settings : bool or float
         Any row of :data:`epsd3.laws.options.OPTIONS` by its Python name, each at its default
-        when not given (LIGGGHTS' behaviour; ``docs/model.md`` lists them):
-        LIGGGHTS' ``torsion_torque`` (``torsionTorque on`` of epsd3), ``tangential_damping``
-        (default True) and ``limit_force`` (``limitForce on``: tensile normal forces are set
-        to 0), and epsd3's ``objective_rolling_history``, ``objective_tangential_history``,
-        ``capped_rolling_damping``, ``rolling_damping_factor`` (f in [0, 1]) and
-        ``capped_tangential_damping``. Each is also an attribute (``model.torsion_torque``).
+        when not given (LIGGGHTS' behaviour): LIGGGHTS' ``torsion_torque`` (``torsionTorque
+        on``), ``tangential_damping`` (default True) and ``limit_force`` (``limitForce on``),
+        and epsd3's own (``docs/model.md``, "Options", lists them all). Each is also an
+        attribute (``model.torsion_torque``).
 
     Attributes
     ----------
