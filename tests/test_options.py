@@ -49,7 +49,7 @@ def test_every_option_is_documented_in_the_model_and_check_pages() -> None:
     model_md = (ROOT / "docs" / "model.md").read_text()
     check_md = (ROOT / "docs" / "check.md").read_text()
     for name, opt in OPTIONS.items():
-        assert f"`{name}`" in model_md and f"`{opt.keyword}`" in model_md, name
+        assert f"`{name}`" in model_md and f"`{opt.keyword}" in model_md, name  # `kw on`
         if not opt.liggghts:
             assert f"`{opt.keyword}`" in check_md, name
     assert "reset_on_separation" in model_md
