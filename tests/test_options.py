@@ -372,3 +372,23 @@ def test_every_option_on_runs_pairs_and_walls_and_keeps_the_previous_normal(tmp_
     sim.run(50, guard=False, setup=False)
     again.run(50, guard=False, setup=False)
     assert np.array_equal(sim.particles.x, again.particles.x)
+
+
+def test_carry_with_frame_in_blocks_is_the_same_per_contact() -> None:
+    """Each contact's result is independent of its neighbours and of the block it falls in
+    (BLOCK + 3 contacts: two blocks), and an empty batch is left alone."""
+    from epsd3.laws.frame import BLOCK
+
+    rng = np.random.default_rng(3)
+    m = BLOCK + 3
+    old, new = rng.normal(size=(3, m)), rng.normal(size=(3, m))
+    old /= np.linalg.norm(old, axis=0)
+    new /= np.linalg.norm(new, axis=0)
+    vec = rng.normal(size=(3, m))
+    whole = vec.copy()
+    carry_with_frame(whole, old, new, project=True)
+    for k in (0, BLOCK - 1, BLOCK, m - 1):
+        one = vec[:, k:k + 1].copy()
+        carry_with_frame(one, old[:, k:k + 1], new[:, k:k + 1], project=True)
+        assert np.array_equal(one, whole[:, k:k + 1])
+    carry_with_frame(np.empty((3, 0)), np.empty((3, 0)), np.empty((3, 0)))

@@ -14,7 +14,11 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-from epsd3.laws.common import dot
+from epsd3.laws.common import blocks, dot
+
+#: Contacts per block, as the kernels' (:data:`epsd3.laws.rolling.BLOCK`): the temporaries
+#: of a block stay in the L2 cache.
+BLOCK = 16384
 
 __all__ = ["carry_with_frame"]
 
@@ -51,14 +55,26 @@ def carry_with_frame(vec: NDArray[np.floating], en_old: NDArray[np.floating],
     m = vec.shape[1]
     if m == 0:
         return
+    b = min(BLOCK, m)
     t = vec.dtype
-    w, scratch = np.empty(m, t), np.empty(m, t)
+    bufs = (np.empty(b, t), np.empty(b, t), np.empty(b, t),
+            np.empty((3, b), t), np.empty((3, b), t), np.empty((3, b), t))
+    for cols, n in blocks(m, b):
+        _rotate(vec[:, cols], en_old[:, cols], en[:, cols], project,
+                *(x[..., :n] for x in bufs))
+
+
+def _rotate(vec: np.ndarray, en_old: np.ndarray, en: np.ndarray, project: bool, w: np.ndarray,
+            norm: np.ndarray, scratch: np.ndarray, u: np.ndarray, tt: np.ndarray,
+            uxt: np.ndarray) -> None:
+    """One block of :func:`carry_with_frame`, into the given temporaries."""
     dot(en_old, en, out=w, scratch=scratch)
     w += 1.0
-    u = np.cross(en_old, en, axis=0)
-    norm2 = w * w
-    norm2 += u[0] * u[0] + u[1] * u[1] + u[2] * u[2]
-    flip = np.flatnonzero(norm2 < np.finfo(t).tiny)
+    _cross(en_old, en, out=u, scratch=scratch)
+    dot(u, u, out=norm, scratch=scratch)
+    np.multiply(w, w, out=scratch)
+    norm += scratch  # |q|^2 = (1 + c)^2 + |v|^2 = 2 (1 + c)
+    flip = np.flatnonzero(norm < np.finfo(vec.dtype).tiny)
     if flip.size:  # opposite normals: a half-turn about an axis normal to en_old
         a = en_old[:, flip]
         axis = np.zeros_like(a)
@@ -66,14 +82,26 @@ def carry_with_frame(vec: NDArray[np.floating], en_old: NDArray[np.floating],
         perp = np.cross(a, axis, axis=0)
         u[:, flip] = perp
         w[flip] = 0.0
-        norm2[flip] = (perp * perp).sum(axis=0)
-    np.sqrt(norm2, out=norm2)
-    np.divide(w, norm2, out=w)
-    np.divide(u, norm2, out=u)
-    tt = np.cross(u, vec, axis=0)
-    tt *= 2.0
-    vec += w * tt
-    vec += np.cross(u, tt, axis=0)
+        norm[flip] = (perp * perp).sum(axis=0)
+    np.sqrt(norm, out=norm)
+    np.divide(w, norm, out=w)
+    np.divide(u, norm, out=u)
+    _cross(u, vec, out=tt, scratch=scratch)
+    tt *= 2.0  # t = 2 u x h
+    _cross(u, tt, out=uxt, scratch=scratch)
+    vec += uxt
+    np.multiply(tt, w, out=tt)
+    vec += tt  # h' = h + w t + u x t
     if project:
         dot(vec, en, out=w, scratch=scratch)
-        vec -= en * w
+        np.multiply(en, w, out=tt)
+        vec -= tt
+
+
+def _cross(a: np.ndarray, b: np.ndarray, *, out: np.ndarray, scratch: np.ndarray) -> None:
+    """Column-wise ``out = a x b`` of (3, m) arrays (``np.cross`` with ``axis=0`` copies its
+    operands and is about 5x slower)."""
+    for k, (i, j) in enumerate(((1, 2), (2, 0), (0, 1))):
+        np.multiply(a[i], b[j], out=out[k])
+        np.multiply(a[j], b[i], out=scratch)
+        np.subtract(out[k], scratch, out=out[k])
