@@ -12,7 +12,7 @@ evaluates a batch of contacts in LIGGGHTS' order: surface (geometry, in
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, replace
 from functools import cached_property
 from typing import NamedTuple
@@ -270,12 +270,15 @@ def contact_forces(
     *,
     dt: float,
     update_history: bool,
+    record: Callable[..., None] | None = None,
 ) -> ContactForces:
     """Forces and torques of a batch of contacts; updates ``hist`` (h, m) in place.
 
     The order is LIGGGHTS': normal, then tangential (force and its torque
     ``-cr (e_n x F_t)``), then rolling (``-M`` on i, ``+M`` on j). The laws run in
     the precision of the tables (:attr:`MaterialTables.dtype`); ``hist`` keeps its own.
+    ``record``, when given, is called as ``record(geo, normal, per_pair, hist, forces)``
+    after the laws (the energy ledger, :mod:`epsd3.dem.energy`).
     """
     dtype = tables.dtype
     if geo.en.dtype != dtype:  # float32 contact arithmetic
@@ -306,4 +309,7 @@ def contact_forces(
                                       update_history=update_history)
         torque_i -= rolling
         torque_j += rolling
-    return ContactForces(force, torque_i, torque_j, normal.fn, ft, rolling, capped, sliding)
+    out = ContactForces(force, torque_i, torque_j, normal.fn, ft, rolling, capped, sliding)
+    if record is not None:
+        record(geo, normal, per_pair, hist, out)
+    return out

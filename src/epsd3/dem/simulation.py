@@ -24,6 +24,7 @@ from epsd3.dem.contacts import (
     wall_batch_geometry,
     wall_geometry,
 )
+from epsd3.dem.energy import EnergyLedger, EnergyRecord
 from epsd3.dem.fixes import Fix
 from epsd3.dem.guard import Guard
 from epsd3.dem.integrate import NveSphere
@@ -54,6 +55,8 @@ class Trajectory:
         End-of-step state and the force/torque of that step's final half-kick.
     n_contacts : ndarray of int, shape (k,)
         Touching pair and wall contacts.
+    energy : EnergyRecord or None
+        The energy ledger at the recorded steps (``Simulation(..., energy=True)``), else None.
     """
 
     step: NDArray[np.int64]
@@ -64,21 +67,25 @@ class Trajectory:
     force: NDArray[np.float64]
     torque: NDArray[np.float64]
     n_contacts: NDArray[np.int64]
+    energy: EnergyRecord | None = None
 
     @classmethod
-    def stack(cls, rows: Sequence[tuple]) -> Trajectory:
-        """A trajectory from rows of :meth:`Simulation.snapshot`."""
-        return cls(*(np.array([r[f] for r in rows]) for f in range(len(fields(cls)))))
+    def stack(cls, rows: Sequence[tuple], energy: EnergyRecord | None = None) -> Trajectory:
+        """A trajectory from rows of :meth:`Simulation.snapshot` (and its energy ledger)."""
+        return cls(*(np.array([r[f] for r in rows]) for f in range(len(rows[0]))), energy)
 
     def save_npz(self, path: str | os.PathLike[str]) -> None:
         """Write every array to an ``.npz`` file (``numpy.load`` reads it, no pickle)."""
-        np.savez(path, **{f.name: getattr(self, f.name) for f in fields(self)})
+        ledger = {} if self.energy is None else self.energy.arrays()
+        np.savez(path, **{f.name: getattr(self, f.name) for f in fields(self)
+                          if f.name != "energy"}, **ledger)
 
     @classmethod
     def load_npz(cls, path: str | os.PathLike[str]) -> Trajectory:
         """Read a file written by :meth:`save_npz`."""
         with np.load(path, allow_pickle=False) as data:
-            return cls(**{f.name: data[f.name] for f in fields(cls)})
+            return cls(**{f.name: data[f.name] for f in fields(cls) if f.name != "energy"},
+                       energy=EnergyRecord.from_arrays(data))
 
     def save_csv(self, path: str | os.PathLike[str], ids: ArrayLike | None = None) -> None:
         """Write one row per recorded step and particle.
@@ -124,6 +131,10 @@ class Simulation:
         contacts stay float64 and only the laws run in float32, for speed
         (:meth:`MaterialTables.astype <epsd3.dem.model.MaterialTables.astype>`;
         the gain and the error are measured in ``docs/performance.md``).
+    energy : bool, default False
+        Keep the energy ledger (:mod:`epsd3.dem.energy`, ``docs/energy.md``) in
+        :attr:`energy`, and with it :attr:`Trajectory.energy`. Off, it costs nothing;
+        either way the trajectory has the same bits.
     """
 
     def __init__(
@@ -138,6 +149,7 @@ class Simulation:
         neighbor: NeighborSettings | None = None,
         dimension: int = 3,
         precision: str = "float64",
+        energy: bool = False,
     ) -> None:
         finite_float("dt", dt, positive=True)
         if dimension not in (2, 3):
@@ -173,6 +185,7 @@ class Simulation:
         self._timestep_checked = False  # TimestepWarning once, at the first setup
         self.step_count = 0
         self.n_contacts = 0
+        self.energy = EnergyLedger(self) if energy else None
 
     @property
     def time(self) -> float:
@@ -187,6 +200,9 @@ class Simulation:
         p.force[...] = 0.0
         p.torque[...] = 0.0
         self.n_contacts = 0
+        ledger = self.energy
+        if ledger is not None:
+            ledger.clear()
         pairs = self.pairs
         if pairs.i.size:
             const = self._listed_constants()
@@ -207,7 +223,8 @@ class Simulation:
                 geo = pair_geometry(p, i, j, c, cols(d, touch), rsq.take(touch))
                 hist = cols(pairs.history, touch)
                 out = contact_forces(self.model, self.tables, geo, c.itype, hist,
-                                     dt=self.dt, update_history=update_history)
+                                     dt=self.dt, update_history=update_history,
+                                     record=None if ledger is None else ledger.pairs)
                 pairs.history[:, touch] = hist
                 # contributions on i (list order), then on j, as one bincount per row
                 both = np.concatenate([i, j])
@@ -223,6 +240,8 @@ class Simulation:
         for kind, fix in self._fix_plan:
             if kind == "walls":
                 self._wall_forces(fix, update_history)
+            elif ledger is not None:
+                ledger.post_force(fix)
             else:
                 fix.post_force(self)
 
@@ -279,7 +298,9 @@ class Simulation:
                                    for w, t in zip(walls, touches, strict=True)], axis=1)
         geo = wall_batch_geometry(p, walls, touches, idx, gap_c, dimension=self.dimension)
         out = contact_forces(self.model, self.tables, geo, p.type.take(idx), hist, dt=self.dt,
-                             update_history=update_history)
+                             update_history=update_history,
+                             record=None if self.energy is None else self.energy.walls(
+                                 walls, touches))
         start = 0
         for wall, touch, m in zip(walls, touches, sizes, strict=True):
             if m:
@@ -383,6 +404,8 @@ class Simulation:
         if coincident is not None:
             raise InputError(coincident[1])
         self.compute_forces(update_history=False)
+        if self.energy is not None:
+            self.energy.begin(setup=True)
 
     def _check_histories(self) -> None:
         """Refuse NaN or inf in the pair and wall histories (the particles validate their own)."""
@@ -409,6 +432,8 @@ class Simulation:
         self.compute_forces(update_history=True)
         self.integrator.final_integrate()
         self.step_count += 1
+        if self.energy is not None:
+            self.energy.end_step()
 
     def run(self, steps: int, *, record_every: int = 1, setup: bool = True,
             progress: bool = False, guard: bool | str | os.PathLike[str] = True
@@ -452,7 +477,12 @@ class Simulation:
         elif self.pairs.builds == 0:
             raise InputError("`setup=False` needs a simulation that was set up or loaded "
                              "from a checkpoint")
+        elif self.energy is not None:
+            self.energy.begin(setup=False)
+        ledger = self.energy
         rows = [self.snapshot()]
+        if ledger is not None:
+            ledger.mark()
         first = self.step_count
         bar = ProgressBar(progress, first, first + steps)
         watch = None
@@ -464,10 +494,12 @@ class Simulation:
                 watch.check()
             if k % record_every == 0 or k == steps:
                 rows.append(self.snapshot())
+                if ledger is not None:
+                    ledger.mark()
             if k % bar.every == 0:
                 bar.update(self.step_count)
         bar.update(self.step_count, final=True)
-        return Trajectory.stack(rows)
+        return Trajectory.stack(rows, None if ledger is None else ledger.record())
 
     def snapshot(self) -> tuple:
         """The current state as one :class:`Trajectory` row (copies); see ``Trajectory.stack``."""

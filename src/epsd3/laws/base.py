@@ -16,7 +16,13 @@ nothing. Each sub-model is a class that declares, as LAMMPS' granular sub-models
 - what the time-step advice of :mod:`epsd3.dem.stability` needs of its stability modes:
   :meth:`NormalLaw.slope` and :meth:`NormalLaw.impact_overlap` for the normal mode, the
   normal result's ``kt``/``gammat`` for the tangential one, :meth:`RollingLaw.stiffness` for
-  the rolling and torsion modes.
+  the rolling and torsion modes;
+- what the energy ledger of :mod:`epsd3.dem.energy` needs of it (defaults that fit every law
+  of LIGGGHTS 3.8.0): :attr:`NormalLaw.stress_strain_exponent` and
+  :meth:`NormalLaw.elastic_force` / :meth:`NormalLaw.elastic_energy`, and the spring part and
+  stored energy of a tangential or rolling history (:meth:`TangentialLaw.energy_split`,
+  :meth:`TangentialLaw.stored_energy`, :meth:`RollingLaw.energy_split`,
+  :meth:`RollingLaw.stored_energy`).
 
 The methods receive the contacts as a :class:`Contacts` (any object with those arrays,
 e.g. :class:`epsd3.dem.contacts.ContactGeometry`), the per-contact values of the tables as a
@@ -156,6 +162,10 @@ class NormalLaw(SubModel):
     """The ``model`` slot: normal force, and the stiffnesses the other slots scale from."""
 
     slot: ClassVar[str] = "normal"
+    #: ``p`` of the elastic force ``kn delta ~ delta^p`` (LIGGGHTS' ``stressStrainExponent``:
+    #: 1.5 for Hertz, 1 for Hooke). The secant ``kn``, and with it ``kt`` and ``k_r``, scale
+    #: as ``delta^(p - 1)``: the energy ledger books the stored energy their change makes.
+    stress_strain_exponent: ClassVar[float] = 1.0
 
     @abstractmethod
     def force(self, c: Contacts, per_pair: PerPair, tables: Tables, options: Options, *,
@@ -171,6 +181,16 @@ class NormalLaw(SubModel):
         """``dFn/d(delta)`` of the elastic part in N/m (LIGGGHTS' ``Sn`` for Hertz)."""
         return result.kn
 
+    def elastic_force(self, c: Contacts, result: NormalResult) -> NDArray[np.float64]:
+        """Elastic part of the normal force in N, ``kn delta`` (LIGGGHTS'
+        ``computeDissipatedEnergy``: the rest of ``Fn`` is the dashpot's)."""
+        return result.kn * c.overlap
+
+    def elastic_energy(self, c: Contacts, result: NormalResult) -> NDArray[np.float64]:
+        """Elastic energy in J stored at the overlap, ``kn delta^2 / (p + 1)``: Hertz
+        ``2/5 kn delta^2`` with the secant kn, Hooke ``1/2 kn delta^2``."""
+        return result.kn * c.overlap * c.overlap / (self.stress_strain_exponent + 1.0)
+
     @abstractmethod
     def impact_overlap(self, m_eff: NDArray[np.float64], r_eff: NDArray[np.float64],
                        per_pair: PerPair, tables: Tables, speed: float
@@ -182,6 +202,9 @@ class TangentialLaw(SubModel):
     """The ``tangential`` slot: the tangential force of each contact."""
 
     slot: ClassVar[str] = "tangential"
+    #: ``d ln U / d ln kt`` at fixed history: a displacement history stores ``kt |s|^2 / 2``,
+    #: which grows with kt (energy ledger).
+    energy_stiffness_exponent: ClassVar[float] = 1.0
 
     @abstractmethod
     def force(self, c: Contacts, normal: NormalResult, per_pair: PerPair, tables: Tables,
@@ -190,11 +213,32 @@ class TangentialLaw(SubModel):
         """Tangential force on i (3, m) in N and the sliding flags (m,), in ``dtype``;
         updates ``hist`` (its :attr:`history_width` rows) in place."""
 
+    def energy_split(self, ft: NDArray[np.float64], hist: NDArray[np.float64],
+                     normal: NormalResult) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """Spring and dashpot parts (3, m) in N of the force ``ft`` on i, from the history
+        ``hist`` after the step: spring ``-kt s``, dashpot ``ft`` minus it. Without a
+        history both are 0, and the whole force is slip for the ledger."""
+        if self.history_width != 3:
+            zero = np.zeros_like(ft)
+            return zero, zero
+        spring = -normal.kt * hist
+        return spring, ft - spring
+
+    def stored_energy(self, hist: NDArray[np.float64], normal: NormalResult
+                      ) -> NDArray[np.float64]:
+        """Energy in J of the spring (m,), ``kt |s|^2 / 2`` (0 without a history)."""
+        if self.history_width != 3:
+            return np.zeros(hist.shape[1])
+        return 0.5 * normal.kt * (hist[0] * hist[0] + hist[1] * hist[1] + hist[2] * hist[2])
+
 
 class RollingLaw(SubModel):
     """The ``rolling_friction`` slot: the rolling-resistance torque of each contact."""
 
     slot: ClassVar[str] = "rolling"
+    #: ``d ln U / d ln k_r`` at fixed history: a torque history stores ``|M|^2 / (2 k_r)``,
+    #: which falls as k_r grows (energy ledger).
+    energy_stiffness_exponent: ClassVar[float] = -1.0
 
     @abstractmethod
     def torque(self, c: Contacts, normal: NormalResult, per_pair: PerPair, tables: Tables,
@@ -209,3 +253,24 @@ class RollingLaw(SubModel):
                   ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """Rolling stiffness ``k_r`` in N m/rad and dashpot ``C_r`` in N m s/rad below the
         cap, for the stability modes."""
+
+    def energy_split(self, torque: NDArray[np.float64], hist: NDArray[np.float64]
+                     ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """Spring and dashpot parts (3, m) in N m of the torque M, from the history after
+        the step: spring the stored torque, dashpot M minus it (0 at full mobilisation).
+        Without a history both are 0: the whole torque is slip (plastic) for the ledger."""
+        if self.history_width != 3:
+            zero = np.zeros_like(torque)
+            return zero, zero
+        return hist, torque - hist
+
+    def stored_energy(self, c: Contacts, normal: NormalResult, per_pair: PerPair,
+                      tables: Tables, hist: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Energy in J of the spring (m,), ``|M_hist|^2 / (2 k_r)`` with k_r of
+        :meth:`stiffness` (0 where k_r is 0, and without a history)."""
+        if self.history_width != 3:
+            return np.zeros(hist.shape[1])
+        kr = self.stiffness(normal.kn, c.r_eff, c.i_r, per_pair, tables)[0]
+        msq = hist[0] * hist[0] + hist[1] * hist[1] + hist[2] * hist[2]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            return np.where(kr > 0.0, 0.5 * msq / kr, 0.0)

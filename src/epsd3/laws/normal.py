@@ -297,6 +297,7 @@ class Hertz(NormalLaw):
         Requirement("coefficientRestitution", "peratomtypepair", "model hertz"),
     )
     table_names: ClassVar[tuple[str, ...]] = ("y_eff", "g_eff", "beta")
+    stress_strain_exponent: ClassVar[float] = 1.5  # Fn ~ delta^1.5 (stressStrainExponent)
 
     @classmethod
     def tables(cls, source: MaterialSource) -> dict[str, NDArray[np.float64] | float]:
