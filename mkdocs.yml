@@ -27,6 +27,7 @@ nav:
   - epsd3 check: check.md
   - The check corpus: check_corpus.md
   - The stepper: stepper.md
+  - Energy ledger: energy.md
   - Fidelity to LIGGGHTS: fidelity.md
   - Validation report: validation.md
   - Stability at the extremes: stability.md
@@ -58,6 +59,7 @@ nav:
       - "Layer 3: the DEM stepper":
           - epsd3.dem.checkpoint: api/dem.checkpoint.md
           - epsd3.dem.contacts: api/dem.contacts.md
+          - epsd3.dem.energy: api/dem.energy.md
           - epsd3.dem.fixes: api/dem.fixes.md
           - epsd3.dem.guard: api/dem.guard.md
           - epsd3.dem.integrate: api/dem.integrate.md

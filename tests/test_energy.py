@@ -5,13 +5,16 @@ of any trajectory changed by the ledger."""
 
 from __future__ import annotations
 
+import io
 import math
 from dataclasses import fields
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 import liggghts_scenes as ls
+from epsd3.analysis.check import check_script
 from epsd3.analysis.scenes import equilibrium_overlap, material, rolling_sphere
 from epsd3.dem.energy import (
     DISSIPATION_TERMS,
@@ -27,8 +30,11 @@ from epsd3.dem.particles import Particles
 from epsd3.dem.simulation import Simulation, Trajectory
 from epsd3.dem.walls import PlaneWall
 from epsd3.errors import InputError
+from epsd3.liggghts.script import run_script
 from scene_bed import bed
 from test_pile import pile_simulation
+
+DECKS = Path(__file__).parent / "data" / "reference"
 
 
 def _with_dt(sim: Simulation, dt: float) -> Simulation:
@@ -276,3 +282,46 @@ def test_books_need_a_setup() -> None:
     sim = _ledgered(_pair(1e-5))
     with pytest.raises(InputError, match="setup"):
         sim.step()
+
+
+def _ledger_deck(tmp_path, ledger: bool = True) -> Path:
+    """The reference deck roll_plane_base, 3000 steps, with ledger keywords in its thermo."""
+    text = (DECKS / "roll_plane_base" / "in.roll_plane_base").read_text()
+    if ledger:
+        text = text.replace("thermo_style custom step atoms ke c_rke",
+                            "thermo_style custom step ke ledger_energy ledger_rolling_slip "
+                            "ledger_rolling_dashpot ledger_residual ledger_bound")
+        assert "ledger_energy" in text
+    text = text.replace("run 90000", "run 3000")
+    assert "run 3000" in text
+    path = tmp_path / f"in.ledger{int(ledger)}"
+    path.write_text(text)
+    return path
+
+
+def test_epsd3_run_prints_the_ledger_in_thermo(tmp_path) -> None:
+    """The thermo columns are the ledger of the Python API's same scene, to the bit."""
+    result = run_script(_ledger_deck(tmp_path), log=io.StringIO())
+    block = result.thermo[-1]
+    assert block.keywords[2:] == ("ledger_energy", "ledger_rolling_slip",
+                                  "ledger_rolling_dashpot", "ledger_residual", "ledger_bound")
+    residual, bound = block.column("ledger_residual"), block.column("ledger_bound")
+    assert np.all(np.abs(residual) <= bound)
+    assert block.column("ledger_rolling_slip")[-1] > 0.0
+    sim = result.simulation
+    assert sim.energy is not None
+    assert block.column("ledger_rolling_slip")[-1] == sim.energy.value("rolling_slip")
+    # without ledger keywords the run keeps no ledger
+    plain = run_script(_ledger_deck(tmp_path, ledger=False), log=io.StringIO())
+    assert plain.simulation.energy is None
+
+
+def test_epsd3_check_says_liggghts_refuses_ledger_keywords(tmp_path) -> None:
+    path = _ledger_deck(tmp_path)
+    report = check_script(path)
+    assert report.refused
+    [problem] = report.errors
+    assert problem.liggghts_refuses and problem.line == 29 and problem.path == str(path)
+    # LIGGGHTS' own text first (thermo.cpp:819, checked with the live binary), then why
+    assert problem.message.startswith("Invalid keyword in thermo_style custom command")
+    assert "ledger_energy is a keyword of epsd3's energy ledger" in problem.message

@@ -339,7 +339,8 @@ class ScriptRunner:
         """
         try:
             if not self.dry_run:  # epsd3 check judges the words itself, before the dry run
-                grammar.check_syntax(cmd, self.dimension, atom_style=self.atom_style)
+                grammar.check_syntax(cmd, self.dimension, atom_style=self.atom_style,
+                                     epsd3=True)
             # a name with "/" finds the command spelt with "_", as the runner always did
             # (LIGGGHTS refuses it as unknown; epsd3 check reports that and follows on)
             handler = COMMANDS.get(cmd.name.replace("/", "_"))

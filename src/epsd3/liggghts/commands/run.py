@@ -128,7 +128,7 @@ def _build(runner: ScriptRunner, cmd: Command, *, mid_run: bool = False) -> Simu
                                 contact_distance_factor=runner.neigh["cdf"])
     sim = Simulation(p, runner.registry, model, dt=step_size(runner), fixes=parts.fixes,
                      integrate=parts.integrate, neighbor=neighbor, dimension=runner.dimension,
-                     precision=runner.precision)
+                     precision=runner.precision, energy=thermo.uses_ledger(runner))
     old = runner.pairs
     if old is not None and runner.pairs_generation == runner.pair_generation:
         sim.pairs.i, sim.pairs.j, sim.pairs.history = old.i, old.j, old.history

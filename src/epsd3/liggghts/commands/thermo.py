@@ -4,7 +4,10 @@ Mirrors LIGGGHTS 3.8.0's ``src/thermo.cpp``: the keywords (``step elapsed elaplo
 cpu atoms ke vol lx ly lz xlo xhi ylo yhi zlo zhi``, ``c_ID``, ``c_ID[N]``, ``v_name``,
 ``v_name[N]``), ``thermo_style one|custom``, ``thermo_modify format|norm|lost|flush|line``,
 the header and the formats (``%8d`` and ``%14.8g`` unless modified) and the ``norm`` of
-extensive values. ``thermo N`` or ``thermo v_name`` sets when rows are written
+extensive values. epsd3 adds the ``ledger_*`` keywords of its energy ledger
+(:data:`~epsd3.liggghts.grammar.output.LEDGER_KEYWORDS`, in J: ``ledger_rolling_slip``,
+``ledger_residual``, ...), which turn the ledger on for the run; LIGGGHTS refuses them.
+``thermo N`` or ``thermo v_name`` sets when rows are written
 (:mod:`epsd3.liggghts.commands.run` writes them).
 """
 
@@ -25,6 +28,7 @@ from epsd3.liggghts.commands import computes
 from epsd3.liggghts.commands.common import SUBSET, Handler, csum
 from epsd3.liggghts.commands.run_settings import step_size
 from epsd3.liggghts.dump import parse_format_word
+from epsd3.liggghts.grammar.output import LEDGER_KEYWORDS
 
 if TYPE_CHECKING:
     from epsd3.liggghts.script import ScriptRunner
@@ -91,7 +95,7 @@ def thermo_style(runner: ScriptRunner, cmd: Command) -> None:
     else:
         raise cmd.error("Illegal thermo_style command")
     for w in keywords:
-        if w in THERMO_NAMES:
+        if w in THERMO_NAMES or w in LEDGER_KEYWORDS:
             continue
         m = re.match(r"^([cfv])_([^\[]+)(?:\[(\d+)\])?$", w)
         if m is None:
@@ -191,6 +195,10 @@ def columns(runner: ScriptRunner) -> list[Column]:
     """The columns of ``thermo_style``, whose values are read at each output."""
     out = []
     for w in runner.thermo.keywords:
+        if w in LEDGER_KEYWORDS:  # the value accumulated since the run's setup, J
+            name = w.removeprefix("ledger_")
+            out.append(Column(w, "float", (lambda n=name: runner.sim.energy.value(n)), True))
+            continue
         if w in THERMO_NAMES:
             head, kind = THERMO_NAMES[w]
             out.append(Column(head, kind, (lambda w=w: keyword_value(runner, w)), w == "ke"))
@@ -219,6 +227,11 @@ def columns(runner: ScriptRunner) -> list[Column]:
                 out.append(Column(head, "float",
                                   (lambda n=name: runner.variables.evaluate(n, runner)), False))
     return out
+
+
+def uses_ledger(runner: ScriptRunner) -> bool:
+    """True when ``thermo_style`` asks for a ``ledger_*`` keyword (the run keeps the ledger)."""
+    return any(w in LEDGER_KEYWORDS for w in runner.thermo.keywords)
 
 
 def _index_of_id(runner: ScriptRunner, atom_id: int) -> int:

@@ -98,7 +98,7 @@ HANDLERS: dict[str, dict[str, Validator]] = _compose(
 
 
 def check_syntax(cmd: Command, dimension: int = 3, *,
-                 atom_style: str | None = None) -> bool | str:
+                 atom_style: str | None = None, epsd3: bool = False) -> bool | str:
     """Judge a command by its words alone, as LIGGGHTS 3.8.0 would.
 
     Parameters
@@ -111,6 +111,10 @@ def check_syntax(cmd: Command, dimension: int = 3, *,
         The ``atom_style`` in force, when known: with ``granular`` or ``sphere`` the
         per-atom columns of those styles (radius, diameter, density, omega, torque) are
         judged in ``dump custom`` and ``compute property/atom`` instead of giving False.
+    epsd3 : bool, default False
+        Accept the keywords of epsd3's own contact-model options (:mod:`epsd3.laws.options`)
+        in ``pair_style gran`` and ``fix wall/gran``, as ``epsd3 run`` does; without, they are
+        refused with LIGGGHTS' message.
 
     Returns
     -------
@@ -128,4 +132,4 @@ def check_syntax(cmd: Command, dimension: int = 3, *,
     if cmd.name not in COMMANDS:
         raise refusal(cmd, f"Unknown command: {cmd.text}")
     handler = HANDLERS[""].get(cmd.name)
-    return handler(cmd, World(dimension, atom_style, HANDLERS)) if handler else False
+    return handler(cmd, World(dimension, atom_style, HANDLERS, epsd3)) if handler else False

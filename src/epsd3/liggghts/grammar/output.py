@@ -7,6 +7,7 @@
 from __future__ import annotations
 
 from epsd3.cnumber import atoi
+from epsd3.dem.energy import VALUE_NAMES
 from epsd3.lexer import Command
 from epsd3.liggghts.grammar.words import (
     STATE,
@@ -22,7 +23,11 @@ from epsd3.liggghts.grammar.words import (
     refusal,
 )
 
-__all__ = ["JUDGES", "THERMO_KEYWORDS"]
+__all__ = ["JUDGES", "LEDGER_KEYWORDS", "THERMO_KEYWORDS"]
+
+#: ``thermo_style custom`` keywords of epsd3's energy ledger (``docs/energy.md``): ``epsd3
+#: run`` prints them, LIGGGHTS 3.8.0 refuses them.
+LEDGER_KEYWORDS = frozenset(f"ledger_{name}" for name in VALUE_NAMES)
 
 
 def _thermo(cmd: Command, world: World) -> bool:
@@ -46,7 +51,9 @@ def _thermo_style(cmd: Command, world: World) -> bool:
     """``thermo_style one|multi`` (later words ignored) or ``custom keywords``.
 
     ``c_``/``f_`` columns depend on what the compute or fix computes: False. ``v_name``
-    must be an equal-style variable (state) and cannot be indexed.
+    must be an equal-style variable (state) and cannot be indexed. The ``ledger_*``
+    keywords of epsd3's energy ledger are refused as LIGGGHTS refuses them, with a note,
+    unless the world is epsd3's (``epsd3 run``).
     """
     at_least(cmd, 1, "Illegal thermo_style command")
     style = cmd.args[0]
@@ -64,7 +71,11 @@ def _thermo_style(cmd: Command, world: World) -> bool:
         elif word.startswith("v_"):
             if "[" in word:
                 raise refusal(cmd, "Thermo custom variable cannot be indexed")
-        elif word not in THERMO_KEYWORDS:
+        elif word in LEDGER_KEYWORDS and not world.epsd3:
+            raise refusal(cmd, f"Invalid keyword in thermo_style custom command ({word} is a "
+                               "keyword of epsd3's energy ledger: `epsd3 run` prints it, "
+                               "LIGGGHTS 3.8.0 does not know it)")
+        elif word not in THERMO_KEYWORDS and word not in LEDGER_KEYWORDS:
             raise refusal(cmd, "Invalid keyword in thermo_style custom command")
     return judged
 

@@ -34,11 +34,15 @@ class World(NamedTuple):
         The composed judges by kind and name (:data:`epsd3.liggghts.grammar.HANDLERS`), with
         which a styled command (``fix``, ``compute``, ``dump``...) hands its words to the
         judge of its style (:func:`styled`).
+    epsd3 : bool
+        Accept the keywords of epsd3's own contact-model options (``epsd3 run``); False
+        refuses them as LIGGGHTS does (``epsd3 check``).
     """
 
     dimension: int
     atom_style: str | None
     judges: Mapping[str, Mapping[str, Validator]]
+    epsd3: bool = False
 
 
 #: A judge: ``(cmd, world) -> True | STATE | False``, or it raises LiggghtsRefusal.
