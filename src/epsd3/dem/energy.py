@@ -24,9 +24,11 @@ derives it), so the closure
 
 ``residual = (E_now - E_0) + dissipated - supplied``
 
-is the integrator's own error: ``dt^2/8 (A_0 - A_now) + dt^2/4 (G_now - G_0)`` (``A = sum
-|F|^2/m + |tau|^2/I``, ``G = sum g.F``), plus the trapezoid error of the normal springs,
-bounded per contact and step by ``p(p-1)/12 Fe/delta^2 |d delta|^3`` (``p`` the
+is the integrator's own error: ``dt^2/8 (A_0 - A_now) + dt^2/4 (Q_now - Q_0)`` (``A = sum
+|F|^2/m + |tau|^2/I``, ``Q = sum F.a`` of gravity and the springs; the tangential and
+rolling springs' part is added to their slip), plus the trapezoid error of the normal
+springs along the path, bounded per contact and step by ``p(p-1)/12 Fe/delta^2 |d
+delta|^3`` (``p`` the
 stress-strain exponent) and, for the steps a contact starts or ends in, by ``Fe(delta +
 |d delta|) |d delta|``. :attr:`EnergyRecord.bound` is that sum plus round-off; it shrinks
 as ``dt^2`` at a fixed simulated time.
@@ -172,6 +174,7 @@ class _Batch(NamedTuple):
     stiffening_t: NDArray[np.float64] | None  # d(stored U)/d(delta) at fixed history, J/m
     stiffening_r: NDArray[np.float64] | None
     stored: tuple[float, float, float]  # normal, tangential, rolling, J
+    size: float  # sum |Fe| r, J: the round-off of the stored normal energy is eps times this
 
 
 def _dot(a: NDArray[np.float64], b: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -217,8 +220,12 @@ class EnergyLedger:
         self._last = dict.fromkeys(FLOW_TERMS, 0.0)
         self._error = self._scale = self._residual = 0.0
         self._state0 = dict(self._state)
-        self._ends0 = 0.0
+        self._ends0 = self._size0 = 0.0
         self._rows = []
+
+    def _size(self) -> float:
+        """What the round-off of the stored normal energy scales with now, J."""
+        return sum(b.size for b in self._batches)
 
     # ------------------------------------------------------------- during the forces
     def clear(self) -> None:
@@ -290,7 +297,7 @@ class EnergyLedger:
         self._batches.append(_Batch(
             geo.i, None if geo.is_wall else geo.j, geo.en, geo.cri, geo.crj, v_wall,
             geo.overlap, f_el, out.fn, ft, ft_s, ft_d, torque, m_s, m_d, stiff_t, stiff_r,
-            (stored[0], stored[1], stored[2])))
+            (stored[0], stored[1], stored[2]), float((np.abs(f_el) * (geo.cri + geo.crj)).sum())))
 
     # ------------------------------------------------------------- after the step
     def _rates_now(self) -> dict[str, float]:
@@ -311,9 +318,15 @@ class EnergyLedger:
                 lever, w = b.cri * om_i + b.crj * om_j, om_i - om_j
             vn = _dot(vr, b.en)
             u = vr - _cross(lever, b.en)  # relative velocity of the contact points
+            # what the powers' round-off scales with: |force| times the velocities subtracted
+            speed = np.abs(vi).sum(axis=0) + b.cri * np.abs(om_i).sum(axis=0)
+            spin = np.abs(om_i).sum(axis=0)
+            if b.j is not None:
+                speed += np.abs(cols(p.v, b.j)).sum(axis=0) + b.crj * np.abs(om_j).sum(axis=0)
+                spin += np.abs(om_j).sum(axis=0)
             r["normal_spring"] -= float((b.f_el * vn).sum())
             r["normal_dashpot"] -= float(((b.fn - b.f_el) * vn).sum())
-            scale = np.abs(b.fn * vn)
+            scale = (np.abs(b.fn) + np.abs(b.f_el)) * speed
             force = b.fn * b.en
             if b.ft is not None:
                 spring = -_dot(b.ft_spring, u)
@@ -321,7 +334,8 @@ class EnergyLedger:
                 r["tangential_dashpot"] -= float(_dot(b.ft_dashpot, u).sum())
                 rest = b.ft - b.ft_spring - b.ft_dashpot
                 r["tangential_rest"] -= float(_dot(rest, u).sum())
-                scale = scale + np.abs(_dot(b.ft, u)) + np.abs(spring)
+                scale = scale + (np.abs(b.ft).sum(axis=0) + np.abs(b.ft_spring).sum(axis=0)
+                                 ) * speed
                 force = force + b.ft
             if b.torque is not None:
                 spring = _dot(b.m_spring, w)
@@ -331,7 +345,8 @@ class EnergyLedger:
                 r["rolling_rest"] += float(_dot(rest, w).sum())
                 if b.j is None:  # the law takes M.wr, the sphere gives M.omega
                     r["rolling_wall_lever"] += float(_dot(b.torque, w - om_i).sum())
-                scale = scale + np.abs(_dot(b.torque, w)) + np.abs(spring)
+                scale = scale + (np.abs(b.torque).sum(axis=0)
+                                 + np.abs(b.m_spring).sum(axis=0)) * spin
             if b.stiffening_t is not None:  # d delta/dt = -vn
                 r["tangential_stiffening"] -= float((b.stiffening_t * vn).sum())
             if b.stiffening_r is not None:
@@ -367,20 +382,50 @@ class EnergyLedger:
         }
         return state
 
-    def _ends(self) -> float:
-        """``dt^2/8 A - dt^2/4 G`` now: the end terms of the Verlet energy identity, J."""
+    def _force_acceleration(self) -> dict[str, float]:
+        """``F . a`` now of each force whose energy the ledger stores, W/s.
+
+        ``a`` is the acceleration the force's power is taken with (``F/m``, ``tau/I`` of the
+        integrated particles; relative at a contact): gravity and the normal springs
+        (``"state"``), the tangential and the rolling springs. For each, the trapezoid of
+        the power at the step ends exceeds the trapezoid along the path by ``dt^2/4 (F.a)``
+        at the run's end minus at its start (a telescoping term of velocity Verlet).
+        """
+        p = self.sim.particles
+        acc, ang = p.force / p.mass, p.torque / self._inertia
+        acc[:, self._frozen] = 0.0
+        ang[:, self._frozen] = 0.0
+        fa = {"state": 0.0, "tangential": 0.0, "rolling": 0.0}
+        for grav, grp in self._gravity:
+            fa["state"] += float((p.mass[grp] * (grav @ acc[:, grp])).sum())
+        for b in self._batches:
+            a_i, al_i = cols(acc, b.i), cols(ang, b.i)
+            if b.j is None:
+                rel, lever, spin = a_i, b.cri * al_i, al_i * (b.cri / (b.cri - 0.5 * b.overlap))
+            else:
+                al_j = cols(ang, b.j)
+                rel = a_i - cols(acc, b.j)
+                lever, spin = b.cri * al_i + b.crj * al_j, al_i - al_j
+            fa["state"] += float((b.f_el * _dot(b.en, rel)).sum())
+            if b.ft_spring is not None:
+                fa["tangential"] += float(_dot(b.ft_spring, rel - _cross(lever, b.en)).sum())
+            if b.m_spring is not None:
+                fa["rolling"] -= float(_dot(b.m_spring, spin).sum())
+        return fa
+
+    def _ends(self, fa: dict[str, float] | None = None) -> float:
+        """``dt^2/8 A - dt^2/4 sum F.a`` now: the end terms of the Verlet energy identity, J.
+
+        ``A = sum |F|^2/m + |tau|^2/I`` (kinetic energy) and ``F.a`` of
+        :meth:`_force_acceleration`.
+        """
         p, sim = self.sim.particles, self.sim
         g = sim.group
         f, tau = cols(p.force, g), cols(p.torque, g)
         a = float((_dot(f, f) / p.mass[g]).sum() + (_dot(tau, tau) / self._inertia[g]).sum())
-        moving = np.zeros(p.n, dtype=bool)
-        moving[g] = True
-        gf = 0.0
-        for acc, grp in self._gravity:
-            grp = grp[moving[grp]]
-            gf += float((acc @ p.force[:, grp]).sum())
+        fa = self._force_acceleration() if fa is None else fa
         dt = sim.dt
-        return dt * dt / 8.0 * a - dt * dt / 4.0 * gf
+        return dt * dt / 8.0 * a - dt * dt / 4.0 * sum(fa.values())
 
     def begin(self, *, setup: bool) -> None:
         """Open the books of a run: after a run setup (``setup=True``) from its forces and
@@ -393,23 +438,27 @@ class EnergyLedger:
         """
         if setup:
             self._rates, self._state = self._rates_now(), self._state_now()
+            self._fa = self._force_acceleration()
         elif self._rates is None:
             raise InputError("the energy ledger continues the books of an earlier run or "
                              "setup of this simulation: run with `setup=True` first")
         self._zero_books()
         self._ends0 = self._ends()
+        self._size0 = self._size()
 
     def end_step(self) -> None:
         """Book the step that just ended (after ``final_integrate``)."""
         if self._rates is None:
             raise InputError("the energy ledger books steps after a setup: call "
                              "`setup()` (or `run`) before `step()`")
-        rates, state = self._rates_now(), self._state_now()
-        prev, half = self._rates, 0.5 * self.sim.dt
+        rates, state, fa = self._rates_now(), self._state_now(), self._force_acceleration()
+        dt = self.sim.dt
+        prev, half = self._rates, 0.5 * dt
         inc = {k: half * (prev[k] + rates[k]) for k in _RATES}
         for law in ("tangential", "rolling"):
             key = f"elastic_{law}"
-            inc[f"{law}_slip"] = (inc[f"{law}_spring"] + inc[f"{law}_rest"]
+            along = 0.25 * dt * dt * (fa[law] - self._fa[law])  # trapezoid along the path
+            inc[f"{law}_slip"] = (inc[f"{law}_spring"] + inc[f"{law}_rest"] + along
                                   + inc[f"{law}_stiffening"] - (state[key] - self._state[key]))
         step = {k: inc[k] for k in FLOW_TERMS}
         denergy = sum(state[k] - self._state[k] for k in STATE_TERMS)
@@ -419,12 +468,12 @@ class EnergyLedger:
         self._scale += inc["scale"] + sum(abs(v) for v in step.values())
         for k in FLOW_TERMS:
             self._total[k] += step[k]
-        self._last, self._rates, self._state = step, rates, state
+        self._last, self._rates, self._state, self._fa = step, rates, state, fa
 
     def bound(self) -> float:
         """The bound on ``|residual|`` now, J (module docstring)."""
         size = sum(abs(v) for v in self._state.values()) + sum(
-            abs(v) for v in self._state0.values())
+            abs(v) for v in self._state0.values()) + self._size0 + self._size()
         roundoff = 16.0 * np.finfo(float).eps * (self._scale + size)
         return abs(self._ends() - self._ends0) + self._error + float(roundoff)
 
