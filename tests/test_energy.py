@@ -9,6 +9,7 @@ import io
 import math
 from dataclasses import fields
 from pathlib import Path
+from typing import ClassVar
 
 import numpy as np
 import pytest
@@ -30,6 +31,8 @@ from epsd3.dem.particles import Particles
 from epsd3.dem.simulation import Simulation, Trajectory
 from epsd3.dem.walls import PlaneWall
 from epsd3.errors import InputError
+from epsd3.laws import registry
+from epsd3.laws.base import Requirement, RollingLaw
 from epsd3.liggghts.script import run_script
 from scene_bed import bed
 from test_pile import pile_simulation
@@ -325,3 +328,48 @@ def test_epsd3_check_says_liggghts_refuses_ledger_keywords(tmp_path) -> None:
     # LIGGGHTS' own text first (thermo.cpp:819, checked with the live binary), then why
     assert problem.message.startswith("Invalid keyword in thermo_style custom command")
     assert "ledger_energy is a keyword of epsd3's energy ledger" in problem.message
+
+
+class _PlasticRolling(RollingLaw):
+    """A toy rolling law without history, as ``cdt``: ``M = rmu kn delta R w/|w|``."""
+
+    keyword: ClassVar[str] = "test_plastic"
+    requires: ClassVar[tuple[Requirement, ...]] = (
+        Requirement("coefficientRollingFriction", "peratomtypepair", "rolling_model test"),)
+    table_names: ClassVar[tuple[str, ...]] = ("rmu",)
+
+    @classmethod
+    def tables(cls, source):
+        return {"rmu": source.pair_table("coefficientRollingFriction")}
+
+    def torque(self, c, normal, per_pair, tables, options, hist, *, dt, update_history):
+        size = np.sqrt((c.w * c.w).sum(axis=0))
+        unit = np.divide(c.w, size, out=np.zeros_like(c.w), where=size > 0)
+        return per_pair("rmu") * normal.kn * c.overlap * c.r_eff * unit, size > 0
+
+    def stiffness(self, kn, r_eff, i_r, per_pair, tables):
+        return np.zeros_like(kn), np.zeros_like(kn)
+
+
+def test_a_rolling_law_without_history_books_all_its_work_as_slip(monkeypatch) -> None:
+    """The split is generic: a law with no history (``cdt``) has no spring and no dashpot,
+    so everything its torque takes is rolling slip; the books still close."""
+    monkeypatch.setitem(registry.SUB_MODELS, ("rolling", "test_plastic"), _PlasticRolling)
+    scene = rolling_sphere(v0=0.0, omega=0.0, dt=1e-5)
+    p = scene.particles
+    p.omega[2] = 30.0  # spinning about the vertical, sitting on the plane
+    p.omega[0] = 20.0
+    sim = Simulation(p, material(), ContactModel("hertz", None, "test_plastic",
+                                                 torsion_torque=True), dt=1e-5, energy=True,
+                     fixes=[Gravity((0.0, 0.0, -9.81)), PlaneWall("zplane", 0.0)])
+    e = sim.run(3000, record_every=100, guard=False).energy
+    assert np.all(e.total["rolling_spring"] == 0.0) and np.all(e.total["rolling_dashpot"] == 0)
+    assert np.all(e.state["elastic_rolling"] == 0.0)
+    spin_loss = e.state["kinetic_rotational"][0] - e.state["kinetic_rotational"][-1]
+    assert spin_loss > 0.0
+    assert np.all(np.abs(e.residual) <= e.bound)
+    # the law books its slip with its own w_r = omega cr/r; less the wall lever, it is the
+    # spin's loss (nothing else acts on the spin), to the closure: |residual| <= bound, 3e-13
+    # of the loss here
+    slip = e.total["rolling_slip"][-1] - e.total["rolling_wall_lever"][-1]
+    assert abs(slip - spin_loss) <= e.bound[-1]
