@@ -15,7 +15,7 @@ laws run, on the history of each law that declares
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Mapping
+from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass, replace
 from functools import cached_property
 from typing import NamedTuple
@@ -335,12 +335,15 @@ def contact_forces(
     *,
     dt: float,
     update_history: bool,
+    record: Callable[..., None] | None = None,
 ) -> ContactForces:
     """Forces and torques of a batch of contacts; updates ``hist`` (h, m) in place.
 
     The order is LIGGGHTS': normal, then tangential (force and its torque
     ``-cr (e_n x F_t)``), then rolling (``-M`` on i, ``+M`` on j). The laws run in
     the precision of the tables (:attr:`MaterialTables.dtype`); ``hist`` keeps its own.
+    ``record``, when given, is called as ``record(geo, normal, per_pair, hist, forces)``
+    after the laws (the energy ledger, :mod:`epsd3.dem.energy`).
     """
     if model.carried:  # objective options: turn the stored springs with the contact frame
         hist = _carry_with_frame(model, geo.en, hist, update_history)
@@ -374,7 +377,10 @@ def contact_forces(
                                       update_history=update_history)
         torque_i -= rolling
         torque_j += rolling
-    return ContactForces(force, torque_i, torque_j, normal.fn, ft, rolling, capped, sliding)
+    out = ContactForces(force, torque_i, torque_j, normal.fn, ft, rolling, capped, sliding)
+    if record is not None:
+        record(geo, normal, per_pair, hist, out)
+    return out
 
 
 def _carry_with_frame(model: ContactModel, en: NDArray[np.float64], hist: np.ndarray,

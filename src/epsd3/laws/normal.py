@@ -298,6 +298,7 @@ class Hertz(NormalLaw):
     )
     table_names: ClassVar[tuple[str, ...]] = ("y_eff", "g_eff", "beta")
     honours: ClassVar[frozenset[str]] = frozenset({"tangential_damping", "limit_force"})
+    stress_strain_exponent: ClassVar[float] = 1.5  # Fn ~ delta^1.5 (stressStrainExponent)
 
     @classmethod
     def tables(cls, source: MaterialSource) -> dict[str, NDArray[np.float64] | float]:
