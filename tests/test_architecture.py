@@ -110,8 +110,8 @@ class RollingSpring(RollingLaw):
             hist[...] = theta
         return per_pair("k_spring") * theta, np.zeros(c.w.shape[1], dtype=bool)
 
-    def stiffness(self, kn, r_eff, i_r, per_pair, tables):
-        return per_pair("k_spring"), np.zeros_like(kn)
+    def stiffness(self, normal, r_eff, i_r, per_pair, tables):
+        return per_pair("k_spring"), np.zeros_like(r_eff)
 
 
 @dataclass(frozen=True)

@@ -5,8 +5,8 @@ Powder Technology 206 (2011) 269-282, exactly as LIGGGHTS-PUBLIC 3.8.0 computes 
 
 Main entry points
 -----------------
-epsd3
-    The vectorised per-contact rolling-torque kernel.
+epsd3, epsd2, cdt
+    The vectorised per-contact rolling-torque kernels of the LIGGGHTS rolling models.
 pair_inputs, wall_inputs
     Relative rotation, rolling radius and inertia of pair and wall contacts.
 PropertyRegistry
@@ -32,6 +32,7 @@ __version__ = "0.1.0"
 #: Public name -> the module that defines it.
 _HOME = {
     "AddForce": "epsd3.dem.fixes",
+    "CdtResult": "epsd3.laws.rolling_cdt",
     "CheckReport": "epsd3.analysis.check.report",
     "ContactModel": "epsd3.dem.model",
     "Enforce2D": "epsd3.dem.fixes",
@@ -54,8 +55,10 @@ _HOME = {
     "Tradeoff": "epsd3.analysis.tradeoff",
     "Trajectory": "epsd3.dem.simulation",
     "advise": "epsd3.dem.stability",
+    "cdt": "epsd3.laws.rolling_cdt",
     "check_script": "epsd3.analysis.check",
     "check_timestep_gran": "epsd3.dem.timestep_gran",
+    "epsd2": "epsd3.laws.rolling_epsd2",
     "epsd3": "epsd3.laws.rolling",
     "pair_inputs": "epsd3.laws.rolling",
     "tradeoff": "epsd3.analysis.tradeoff",
@@ -65,6 +68,7 @@ _HOME = {
 
 __all__ = [
     "AddForce",
+    "CdtResult",
     "CheckReport",
     "ContactModel",
     "Enforce2D",
@@ -88,8 +92,10 @@ __all__ = [
     "Trajectory",
     "__version__",
     "advise",
+    "cdt",
     "check_script",
     "check_timestep_gran",
+    "epsd2",
     "epsd3",
     "pair_inputs",
     "tradeoff",
@@ -135,4 +141,6 @@ if TYPE_CHECKING:  # what static checkers and IDEs see
         TimestepWarning,
     )
     from epsd3.laws.rolling import RollingInputs, RollingResult, epsd3, pair_inputs, wall_inputs
+    from epsd3.laws.rolling_cdt import CdtResult, cdt
+    from epsd3.laws.rolling_epsd2 import epsd2
     from epsd3.material.properties import PropertyRegistry

@@ -312,7 +312,7 @@ def _mode_arrays(sim: Simulation, c: _Contacts) -> _ModeArrays:
         one_dof("tangential", a11, nr.kt, nr.gammat)
     kr = c_r = np.zeros_like(c.overlap)
     if model.rolling_law is not None:
-        kr, c_r = model.rolling_law.stiffness(nr.kn, c.r_eff, c.i_r, per_pair, tables)
+        kr, c_r = model.rolling_law.stiffness(nr, c.r_eff, c.i_r, per_pair, tables)
         with np.errstate(divide="ignore", invalid="ignore"):
             one_dof("rolling", 1.0 / c.i_r, kr, c_r)
         if model.torsion_torque:

@@ -118,7 +118,7 @@ class Contacts(Protocol):
     ``overlap`` (m,) in m, ``vn`` (m,) normal relative velocity in m/s, ``vtr`` (3, m)
     tangential relative velocity in m/s, ``en`` (3, m) unit normal from j to i, ``r_eff``
     (m,) in m, ``m_eff`` (m,) in kg, ``w`` (3, m) relative rotation in rad/s and ``i_r`` (m,)
-    rolling inertia in kg m^2.
+    rolling inertia in kg m^2; ``is_wall`` is True for a batch of particle-wall contacts.
     """
 
     overlap: NDArray[np.float64]
@@ -129,6 +129,7 @@ class Contacts(Protocol):
     m_eff: NDArray[np.float64]
     w: NDArray[np.float64]
     i_r: NDArray[np.float64]
+    is_wall: bool
 
 
 class SubModel(ABC):
@@ -204,8 +205,9 @@ class RollingLaw(SubModel):
         (m,), in the tables' precision; updates ``hist`` in place."""
 
     @abstractmethod
-    def stiffness(self, kn: NDArray[np.float64], r_eff: NDArray[np.float64],
+    def stiffness(self, normal: NormalResult, r_eff: NDArray[np.float64],
                   i_r: NDArray[np.float64], per_pair: PerPair, tables: Tables
                   ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """Rolling stiffness ``k_r`` in N m/rad and dashpot ``C_r`` in N m s/rad below the
-        cap, for the stability modes."""
+        cap, for the stability modes, from the normal model's result of contacts at rest
+        (epsd3 scales ``normal.kn``, epsd2 ``normal.kt``)."""

@@ -18,7 +18,8 @@ from numpy.typing import ArrayLike, DTypeLike
 from epsd3.errors import InputError
 from epsd3.validate import per_item, require_finite, rows, shown
 
-__all__ = ["Batch", "batch", "blocks", "dot", "float_dtype", "outputs", "overflow_error"]
+__all__ = ["Batch", "batch", "blocks", "dot", "float_dtype", "normal_part", "outputs",
+           "overflow_error"]
 
 
 def float_dtype(dtype: DTypeLike) -> np.dtype:
@@ -43,6 +44,18 @@ def dot(a: np.ndarray, b: np.ndarray, *, out: np.ndarray, scratch: np.ndarray) -
     np.add(out, scratch, out=out)
     np.multiply(a[2], b[2], out=scratch)
     np.add(out, scratch, out=out)
+
+
+def normal_part(x: np.ndarray, en: np.ndarray, *, out: np.ndarray, a: np.ndarray,
+                scratch: np.ndarray) -> None:
+    """``out = en (x . en)`` of two (3, n) arrays, the part of ``x`` along the unit normal.
+
+    LIGGGHTS removes it as ``x - en (x . en)`` (``wr_n``, ``r_torque_n`` of the rolling
+    models): the caller subtracts ``out`` from ``x``. ``a`` and ``scratch`` are (n,) buffers
+    (``a`` holds the dot product afterwards); ``out`` must not share memory with ``x``.
+    """
+    dot(x, en, out=a, scratch=scratch)
+    np.multiply(en, a, out=out)
 
 
 class Batch(NamedTuple):

@@ -6,10 +6,9 @@ row in :data:`SUB_MODELS` (or one :func:`register` call from outside the package
 :mod:`epsd3.material` read their :attr:`~epsd3.laws.base.SubModel.requires`, and the time-step
 advice their stability modes.
 
-LIGGGHTS has sub-models that epsd3 checks a deck for but cannot run yet (the rolling models
-``epsd2`` and ``cdt``, and ``tangential no_history``): :data:`CHECK_ONLY` holds the
-properties LIGGGHTS reads for them, so that ``epsd3 check`` names a missing one as LIGGGHTS
-does.
+LIGGGHTS has sub-models that epsd3 checks a deck for but cannot run yet (``tangential
+no_history``): :data:`CHECK_ONLY` holds the properties LIGGGHTS reads for them, so that
+``epsd3 check`` names a missing one as LIGGGHTS does.
 """
 
 from __future__ import annotations
@@ -18,6 +17,8 @@ from epsd3.errors import InputError
 from epsd3.laws.base import SLOTS, Requirement, SubModel
 from epsd3.laws.normal import Hertz, Hooke
 from epsd3.laws.rolling import Epsd, Epsd3
+from epsd3.laws.rolling_cdt import Cdt
+from epsd3.laws.rolling_epsd2 import Epsd2
 from epsd3.laws.tangential import History
 
 __all__ = ["CHECK_ONLY", "LIGGGHTS_SLOTS", "SUB_MODELS", "keywords", "known", "register",
@@ -33,6 +34,8 @@ SUB_MODELS: dict[tuple[str, str], type[SubModel]] = {
     ("tangential", "history"): History,
     ("rolling", "epsd3"): Epsd3,
     ("rolling", "epsd"): Epsd,
+    ("rolling", "epsd2"): Epsd2,
+    ("rolling", "cdt"): Cdt,
 }
 
 
@@ -40,15 +43,11 @@ def _needs(caller: str, *props: tuple[str, str]) -> tuple[Requirement, ...]:
     return tuple(Requirement(name, style, caller) for name, style in props)
 
 
-_ROLL_FRICTION = ("coefficientRollingFriction", "peratomtypepair")
-
 #: LIGGGHTS keyword -> (slot, what it reads) of the sub-models epsd3 checks but cannot run.
 #: ``no_history`` reports itself as ``tangential_model history`` in LIGGGHTS' messages.
 CHECK_ONLY: dict[str, tuple[str, tuple[Requirement, ...]]] = {
     "no_history": ("tangential", _needs("tangential_model history",
                                         ("coefficientFriction", "peratomtypepair"))),
-    "epsd2": ("rolling", _needs("rolling_model epsd2", _ROLL_FRICTION)),
-    "cdt": ("rolling", _needs("rolling_model cdt", _ROLL_FRICTION)),
 }
 
 _INSTANCES: dict[type[SubModel], SubModel] = {}

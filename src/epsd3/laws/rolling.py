@@ -600,12 +600,12 @@ class Epsd3(RollingLaw):
         capped[idx] = res.capped
         return torque, capped
 
-    def stiffness(self, kn: NDArray[np.float64], r_eff: NDArray[np.float64],
+    def stiffness(self, normal: NormalResult, r_eff: NDArray[np.float64],
                   i_r: NDArray[np.float64], per_pair: PerPair, tables: Tables
                   ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """``k_r`` (:func:`rolling_stiffness`) and ``C_r = eta_r 2 sqrt(I_r k_r)``."""
         with np.errstate(over="ignore", invalid="ignore"):  # rmu > 1e155: kr is inf
-            kr = rolling_stiffness(tables.scalars["k_fac"], kn, per_pair("rmu"), r_eff)
+            kr = rolling_stiffness(tables.scalars["k_fac"], normal.kn, per_pair("rmu"), r_eff)
             c_r = per_pair("eta_r") * 2.0 * np.sqrt(i_r * kr)
         return kr, c_r
 
