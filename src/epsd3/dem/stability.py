@@ -48,7 +48,13 @@ dashpot is off); the test finds the stepper's own limit by bisection between the
 epsd3's ``I_r`` (``1.4 m R^2`` on a wall: rocking about the contact point), and ``C_r = eta_r 2
 sqrt(I_r k_r)``, so ``zeta_r = eta_r``. **Torsion** (``torsionTorque on``): ``k_r`` and ``C_r``
 on the spin about the normal, ``A = 1/I_i + 1/I_j`` (spec README quirk 10: ``zeta = eta_r
-sqrt(I_r A)``).
+sqrt(I_r A)``). ``epsd`` is epsd3 with ``k_fac = 2.25``. ``epsd2`` has ``k_r = k_t R_r^2`` (the
+normal model's ``k_t``) and no dashpot, so ``zeta_r = 0``: its rocking step is the undamped
+``2 sqrt(I_r / k_r)``. ``cdt`` has neither (``k_r = C_r = 0``): it adds no rolling or torsion
+mode, and the tangential mode is that of full mobilisation. Its torque has the constant size
+``M = rmu k_n delta R_r`` and reverses with ``w``, so it cannot grow from step to step and no
+time step makes it unstable; what the time step sets is the chatter of a contact at rest,
+whose ``w`` flips sign every step with ``|w|`` up to about ``M dt / I`` (``docs/model.md``).
 
 The overlap of each contact is the actual one where the type pair touches now; otherwise the
 stated ``overlap``, or the Hertz overlap of an impact at ``impact_speed`` (default: LIGGGHTS'
@@ -493,6 +499,10 @@ def advise(
     if not contacts.ti.size:
         return TimestepAdvice(sim.dt, safety, (), tuple(assumptions), gran)
     arrays = _mode_arrays(sim, contacts)
+    law = sim.model.rolling_law
+    if law is not None and not (np.any(arrays.kr) or np.any(arrays.c_r)):
+        assumptions.append(f"rolling_friction {law.keyword} gives k_r = C_r = 0 for every "
+                           "contact, so it adds no rolling or torsion mode")
     lo, hi = np.minimum(contacts.ti, contacts.tj), np.maximum(contacts.ti, contacts.tj)
     a_key = np.where(contacts.wall, contacts.ti, lo)
     b_key = np.where(contacts.wall, contacts.tj, hi)
@@ -518,9 +528,13 @@ def advise(
             note = ""
             if kind == "tangential" and coupled:
                 best = reps[n_group]
-                note = (f"rotation restrained by the rolling spring and dashpot (below the cap);"
-                        f" {arrays.dt[kind][best]:.4g} s without them (full mobilisation, "
+                what = ("spring and dashpot", "them") if arrays.c_r[best] else ("spring", "it")
+                note = (f"rotation restrained by the rolling {what[0]} (below the cap);"
+                        f" {arrays.dt[kind][best]:.4g} s without {what[1]} (full mobilisation, "
                         f"zeta {arrays.zeta[kind][best]:.3g})")
+                if arrays.kr[best] == 0 and arrays.c_r[best] == 0:
+                    note = ("no rolling spring or dashpot restrains the rotation (k_r = C_r = 0, "
+                            "as at full mobilisation)")
                 dt_c, w, z = float(cdt[n_group]), float(cw[n_group]), float(cz[n_group])
             if not math.isfinite(dt_c):
                 continue

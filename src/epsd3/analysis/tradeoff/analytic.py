@@ -10,7 +10,13 @@ from epsd3.dem.particles import INERTIA_FACTOR
 from epsd3.dem.simulation import Simulation
 from epsd3.dem.walls import PlaneWall
 
-__all__ = ["rolling_sphere_analytic"]
+__all__ = ["MOBILISED_AT_RMU_FN_R", "rolling_sphere_analytic"]
+
+#: The rolling models whose torque at full mobilisation is ``rmu R_r`` times the normal force,
+#: so that a rigid sphere rolls to rest at :func:`~epsd3.analysis.analytic.rolling_deceleration`:
+#: epsd3, epsd and epsd2 cap their spring at ``rmu |Fn| R_r``, cdt applies ``rmu kn delta R_r``,
+#: the elastic part of ``Fn``, which equals it in steady rolling (``vn = 0``).
+MOBILISED_AT_RMU_FN_R = ("epsd3", "epsd", "epsd2", "cdt")
 
 
 def rolling_sphere_analytic(sim: Simulation) -> dict[str, float] | None:
@@ -19,9 +25,9 @@ def rolling_sphere_analytic(sim: Simulation) -> dict[str, float] | None:
     The scene must be one particle touching one plane wall at rest (a
     :class:`~epsd3.dem.walls.PlaneWall`, primitive or general: the contact normal and the
     overlap are those of its declared geometry, ``centre_offset`` and ``gap``), with gravity
-    normal to the wall and towards it as the only other fix, the epsd3 rolling model, a
-    velocity along the wall and an angular velocity about the rolling axis with a slip
-    ``|v - c_r omega x n|`` below 1 % of ``|v|``.
+    normal to the wall and towards it as the only other fix, a rolling model of
+    :data:`MOBILISED_AT_RMU_FN_R`, a velocity along the wall and an angular velocity about the
+    rolling axis with a slip ``|v - c_r omega x n|`` below 1 % of ``|v|``.
 
     Returns
     -------
@@ -37,7 +43,7 @@ def rolling_sphere_analytic(sim: Simulation) -> dict[str, float] | None:
     gravities = [f for f in sim.fixes if isinstance(f, Gravity)]
     others = [f for f in sim.fixes if f.hook != "wall" and not isinstance(f, Gravity)]
     if (p.n != 1 or len(sim.walls) != 1 or others or len(gravities) != 1
-            or sim.model.rolling != "epsd3" or sim.walls[0].shear is not None
+            or sim.model.rolling not in MOBILISED_AT_RMU_FN_R or sim.walls[0].shear is not None
             or gravities[0].group not in (None, (0,)) or 0 not in sim.group):
         return None
     wall = sim.walls[0]

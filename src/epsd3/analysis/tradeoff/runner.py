@@ -37,6 +37,7 @@ from epsd3.analysis.tradeoff.script import (
 from epsd3.dem.simulation import Simulation
 from epsd3.dem.stability import DEFAULT_SAFETY, advise
 from epsd3.errors import InputError
+from epsd3.laws.rolling import LIGGGHTS_ROLLING_STIFFNESS
 from epsd3.lexer import Command, read_script
 from epsd3.progress import ProgressBar
 
@@ -177,6 +178,13 @@ def tradeoff(
 
     # the critical step and the analytic values are the scene's: those of float64
     base = {(k, r): build(None, (k, r, "float64")) for k, r in pairs}
+    for (k, _), sim in base.items():
+        law = sim.model.rolling_law
+        if k is not None and law is not None and LIGGGHTS_ROLLING_STIFFNESS not in {
+                req.name for req in law.requires}:
+            raise InputError(f"`k_facs`: rolling_friction {law.keyword} reads no "
+                             f"{LIGGGHTS_ROLLING_STIFFNESS} (only epsd3 does), so every "
+                             "k_fac would run the same model; leave k_facs out")
     advice = {c: advise(base[c[:2]], safety=safety) for c in configs}
     analytic = {}
     for c in configs:
