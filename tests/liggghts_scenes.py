@@ -190,6 +190,17 @@ def sphere_on_plane(*, v=(0.3, 0.1, 0.0), omega=(1.0, 20.0, 3.0), rmu=0.1, eta_r
     return s
 
 
+#: Centre height (m) of the sphere of :func:`sphere_on_plane` at rest on the plane under gravity:
+#: the equilibrium overlap of the reference run ``rest_kick_small`` (validation/kick.py).
+REST_HEIGHT = 0.009973008924843728
+
+
+def kicked_sphere(*, omega=(0.0, 0.02, 0.0), **extra) -> dict:
+    """The sphere of :func:`sphere_on_plane` at rest in its equilibrium overlap, kicked into
+    rocking by a small spin (the reference run ``rest_kick_small``)."""
+    return sphere_on_plane(v=(0.0, 0.0, 0.0), omega=omega, height=REST_HEIGHT, **extra)
+
+
 def pair_on_plane(*, steps=600, dimension=3, **extra) -> dict:
     """Two types: a sphere resting on the plane and a smaller one resting on it, off-centre."""
     if dimension == 2:

@@ -1,0 +1,117 @@
+"""Regenerate the LIGGGHTS 3.8.0 dumps of ``tests/data/rolling_models`` (rolling models cdt, epsd2).
+
+Run from the project root with ``liggghts`` (3.8.0) on PATH::
+
+    python tests/make_rolling_models.py
+
+Each deck of :func:`decks` is a reference script of ``tests/data/reference`` with its
+``rolling_friction epsd3`` replaced by the model, the epsd3-only properties removed (cdt and
+epsd2 read only ``coefficientRollingFriction``) and the run shortened: a sphere rolling on a
+plane (``roll_plane_base``), a sphere kicked at rest (``rest_kick_small``) and a two-sphere
+pair with a mixed spin, with and without ``torsionTorque`` (``pair_mixed_on``). LIGGGHTS runs
+it in a scratch folder; the script and its dumps (trajectory and, for the pair,
+``compute pair/gran/local`` with the history columns) are stored gzip-compressed in
+``<model>_<scene>/``. ``tests/test_rolling_models.py`` runs the same script with ``epsd3
+run`` and compares every column with these files, on any machine.
+"""
+
+from __future__ import annotations
+
+import gzip
+import re
+import shutil
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).parent
+OUT = ROOT / "data" / "rolling_models"
+REFERENCE = ROOT / "data" / "reference"
+
+MODELS = ("cdt", "epsd2")
+#: scene -> (reference case, steps, torsionTorque kept). The runs are short but reach the
+#: regimes that matter: the rolling sphere's first 3000 steps hold the spin-up from its
+#: initial slip and steady rolling at the cap; the kicked sphere's rocking (epsd2) or
+#: chatter (cdt); the pair's contact twists and rolls while the central force holds it.
+SCENES = {
+    "roll": ("roll_plane_base", 3000, False),
+    "kick": ("rest_kick_small", 3000, False),
+    "pair": ("pair_mixed_on", 1500, False),
+    "pair_torsion": ("pair_mixed_on", 1500, True),
+}
+#: Lines of the reference scripts that only epsd3 reads.
+EPSD3_ONLY = ("coefficientRollingViscousDamping", "rollingStiffness")
+
+
+def deck(model: str, scene: str) -> str:
+    """The input script of ``model`` in ``scene``."""
+    case, steps, torsion = SCENES[scene]
+    text = (REFERENCE / case / f"in.{case}").read_text()
+    text = "".join(line for line in text.splitlines(keepends=True)
+                   if not any(name in line for name in EPSD3_ONLY))
+    text = text.replace("rolling_friction epsd3", f"rolling_friction {model}")
+    if not torsion:
+        text = text.replace(" torsionTorque on", "")
+    text, n = re.subn(r"^run \d+$", f"run {steps}", text, flags=re.M)
+    assert n == 1 and f"rolling_friction {model}" in text
+    if model == "cdt":  # no history of its own: pair/gran/local has 26 columns, not 29
+        text = re.sub(r" c_pgl\[2[7-9]\]", "", text)
+        text = text.replace(" %.17g" * 28 + '"', " %.17g" * 25 + '"')
+    return f"# {model} in {scene}: written by tests/make_rolling_models.py\n" + text
+
+
+def dump_names(scene: str) -> tuple[str, ...]:
+    """The dump files the deck of ``scene`` writes."""
+    return ("dump.atoms", "dump.contacts") if scene.startswith("pair") else ("dump.traj",)
+
+
+def parse_dump(text: str) -> dict[int, np.ndarray]:
+    """Step -> rows (n, columns) of a LIGGGHTS text dump (``dump custom`` or ``local``)."""
+    lines = text.splitlines()
+    out, i = {}, 0
+    while i < len(lines):
+        assert lines[i] == "ITEM: TIMESTEP", lines[i]
+        n = int(lines[i + 3])
+        rows = lines[i + 9:i + 9 + n]
+        width = len(lines[i + 8].split()) - 2
+        out[int(lines[i + 1])] = np.array([[float(w) for w in r.split()] for r in rows],
+                                          dtype=np.float64).reshape(n, width)
+        i += 9 + n
+    return out
+
+
+def stored(model: str, scene: str, name: str) -> str:
+    """The text of a stored LIGGGHTS dump."""
+    return gzip.decompress((OUT / f"{model}_{scene}" / f"{name}.gz").read_bytes()).decode()
+
+
+def main() -> int:
+    liggghts = shutil.which("liggghts")
+    if liggghts is None:
+        print("liggghts is not on PATH (apt-get install liggghts)", file=sys.stderr)
+        return 1
+    for model in MODELS:
+        for scene in SCENES:
+            folder = OUT / f"{model}_{scene}"
+            folder.mkdir(parents=True, exist_ok=True)
+            text = deck(model, scene)
+            (folder / "in.deck").write_text(text)
+            with tempfile.TemporaryDirectory() as tmp:
+                (Path(tmp) / "in.deck").write_text(text)
+                done = subprocess.run([liggghts, "-in", "in.deck", "-log", "none"], cwd=tmp,
+                                      capture_output=True, text=True, timeout=600)
+                if done.returncode != 0 or "ERROR" in done.stdout:
+                    print(done.stdout[-2000:], file=sys.stderr)
+                    return 1
+                for name in dump_names(scene):
+                    data = (Path(tmp) / name).read_bytes()
+                    (folder / f"{name}.gz").write_bytes(gzip.compress(data, mtime=0))
+            print(f"{model} {scene}: stored {', '.join(dump_names(scene))}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
