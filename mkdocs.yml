@@ -45,6 +45,8 @@ nav:
           - epsd3.laws.registry: api/laws.registry.md
           - epsd3.laws.normal: api/laws.normal.md
           - epsd3.laws.rolling: api/laws.rolling.md
+          - epsd3.laws.rolling_cdt: api/laws.rolling_cdt.md
+          - epsd3.laws.rolling_epsd2: api/laws.rolling_epsd2.md
           - epsd3.laws.tangential: api/laws.tangential.md
       - "Layer 2: material tables":
           - epsd3.material.properties: api/material.properties.md
