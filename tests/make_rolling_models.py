@@ -7,8 +7,9 @@ Run from the project root with ``liggghts`` (3.8.0) on PATH::
 Each deck of :func:`decks` is a reference script of ``tests/data/reference`` with its
 ``rolling_friction epsd3`` replaced by the model, the epsd3-only properties removed (cdt and
 epsd2 read only ``coefficientRollingFriction``) and the run shortened: a sphere rolling on a
-plane (``roll_plane_base``), a sphere kicked at rest (``rest_kick_small``) and a two-sphere
-pair with a mixed spin, with and without ``torsionTorque`` (``pair_mixed_on``). LIGGGHTS runs
+plane (``roll_plane_base``; once more with a spin about all three axes), a sphere kicked at
+rest (``rest_kick_small``) and a two-sphere pair with a mixed spin, with and without
+``torsionTorque`` (``pair_mixed_on``). LIGGGHTS runs
 it in a scratch folder; the script and its dumps (trajectory and, for the pair,
 ``compute pair/gran/local`` with the history columns) are stored gzip-compressed in
 ``<model>_<scene>/``. ``tests/test_rolling_models.py`` runs the same script with ``epsd3
@@ -41,7 +42,12 @@ SCENES = {
     "kick": ("rest_kick_small", 3000, False),
     "pair": ("pair_mixed_on", 1500, False),
     "pair_torsion": ("pair_mixed_on", 1500, True),
+    "spin": ("roll_plane_base", 3000, False),
 }
+#: scene -> (line text, replacement): the spinning sphere rolls with a spin about all three
+#: axes, so that w on the wall has three components (with one, cdt's wall and pair orders of
+#: multiplication give the same bits and the binary could not tell them apart).
+EDITS = {"spin": ("omegax 0.0 omegay 50.0 omegaz 0.0", "omegax 5.0 omegay 50.0 omegaz 8.0")}
 #: Lines of the reference scripts that only epsd3 reads.
 EPSD3_ONLY = ("coefficientRollingViscousDamping", "rollingStiffness")
 
@@ -55,6 +61,10 @@ def deck(model: str, scene: str) -> str:
     text = text.replace("rolling_friction epsd3", f"rolling_friction {model}")
     if not torsion:
         text = text.replace(" torsionTorque on", "")
+    if scene in EDITS:
+        old, new = EDITS[scene]
+        assert old in text
+        text = text.replace(old, new)
     text, n = re.subn(r"^run \d+$", f"run {steps}", text, flags=re.M)
     assert n == 1 and f"rolling_friction {model}" in text
     if model == "cdt":  # no history of its own: pair/gran/local has 26 columns, not 29

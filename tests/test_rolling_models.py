@@ -54,8 +54,10 @@ EPS = np.finfo(np.float64).eps
 #: Rounding allowance of a norm bound: |x| is sqrt of a 3-term sum (<= 2 eps), the factor
 #: M_max/|M| one division (eps/2), each scaled component one product (eps/2): 4 eps, doubled.
 NORM_TOL = 8 * EPS
-#: The differential tolerance of issue 11: 1e-12 of each column's range. Both sides do the
-#: same IEEE operations in the same order, so the measured deviation is 0 (identical bits).
+#: The differential contract of issue 11: 1e-12 of each column's range. Both sides do the
+#: same IEEE operations in the same order, so the runs are identical bits, and the tests ask
+#: for that: an order of multiplication changed (cdt's wall order for the pair's) moves a
+#: column by ~1e-16 of its range only, far inside the contract.
 DIFF_TOL = 1e-12
 
 
@@ -414,6 +416,7 @@ def test_epsd3_run_reproduces_the_stored_liggghts_dumps(model: str, scene: str,
         err = column_deviation(parse_dump(stored(model, scene, name)), dump)
         print(f"{model} {scene} {name}: {err:.1e} of each column's range")
         assert err <= DIFF_TOL
+        assert err == 0.0  # identical bits, see DIFF_TOL
 
 
 def test_the_stored_runs_exercise_the_models() -> None:
@@ -442,11 +445,12 @@ def test_liggghts_live_reproduces_the_stored_dumps_and_epsd3_run(model: str, sce
         for name in dump_names(scene):
             text = (Path(tmp) / name).read_text()
             assert text == stored(model, scene, name)  # LIGGGHTS' reruns are byte-identical
-            assert column_deviation(parse_dump(text), ours[name]) <= DIFF_TOL
+            assert column_deviation(parse_dump(text), ours[name]) == 0.0  # see DIFF_TOL
 
 STEPPER_SCENES = {
     "rolling": lambda **kw: sphere_on_plane(steps=400, v=(0.5, 0.0, 0.0),
                                             omega=(0.0, 50.0, 0.0), **kw),
+    "spinning": lambda **kw: sphere_on_plane(steps=400, **kw),  # w about all three axes
     "kicked": lambda **kw: kicked_sphere(steps=400, **kw),
     "pair": lambda **kw: pair_on_plane(steps=400, **kw),
 }
@@ -466,3 +470,4 @@ def test_python_stepper_matches_liggghts(model: str, name: str, torsion: bool) -
     err = column_deviation(dict(enumerate(ref)), dict(enumerate(got)))
     print(f"{model} {name} torsion={torsion}: {err:.1e}")
     assert err <= DIFF_TOL
+    assert err == 0.0  # identical bits, see DIFF_TOL
