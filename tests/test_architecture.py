@@ -189,7 +189,8 @@ def test_a_law_and_a_wall_from_outside_run_through_simulation(spring_law: type) 
 
 
 def test_an_unregistered_keyword_names_the_registered_ones() -> None:
-    with pytest.raises(InputError, match=r"`rolling` must be one of \('epsd3', 'epsd', 'epsd2', 'cdt'\)"):
+    with pytest.raises(InputError,
+                       match=r"`rolling` must be one of \('epsd3', 'epsd', 'epsd2', 'cdt'\)"):
         ContactModel(rolling="test_spring")
 
 
