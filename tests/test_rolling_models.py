@@ -227,13 +227,15 @@ def test_cdt_caps_removes_torsion_and_is_antisymmetric(cs: list[dict], wall: boo
     res = call_cdt(a, wall=wall)
     size = a["rmu"] * a["kn"] * a["overlap"] * a["r_eff"]
     mag = np.sqrt((res.torque ** 2).sum(axis=0))
-    assert np.all(mag <= size * (1 + NORM_TOL))
-    assert np.all(np.abs((res.torque * a["en"]).sum(axis=0)) <= NORM_TOL * size)
+    normal = size > 1e-140  # below ~1e-154 squares underflow, and the norms with them
+    assert np.all(mag[normal] <= size[normal] * (1 + NORM_TOL))
+    assert np.all(np.abs((res.torque * a["en"]).sum(axis=0))[normal] <= NORM_TOL * size[normal])
+    assert np.all(np.abs(res.torque[:, size == 0.0]) < 1e-150)  # (products in another order)
     full = call_cdt(a, wall=wall, torsion_torque=True)
     fmag = np.sqrt((full.torque ** 2).sum(axis=0))
     moving = np.sqrt((a["w"] ** 2).sum(axis=0)) > 0
-    normal = moving & (size > 1e-140)  # below ~1e-154 squares underflow, so does |M|
-    np.testing.assert_allclose(fmag[normal], size[normal], rtol=NORM_TOL)
+    normal &= np.abs(a["w"]).max(axis=0) > 1e-150  # |w| itself exact to rounding
+    np.testing.assert_allclose(fmag[moving & normal], size[moving & normal], rtol=NORM_TOL)
     assert np.all(res.torque[:, ~moving] == 0.0) and np.all(full.torque[:, ~moving] == 0.0)
     # i <-> j: w -> -w, en -> -en gives exactly -M (the torque on j is +M)
     swapped = epsd3.cdt(-a["w"], -a["en"], a["kn"], a["overlap"], a["r_eff"], a["rmu"],
@@ -247,9 +249,12 @@ def test_epsd2_caps_and_is_antisymmetric(cs: list[dict], torsion: bool) -> None:
     res = call_epsd2(a, torsion_torque=torsion)
     cap = np.abs(a["fn"]) * a["r_eff"] * a["rmu"]
     mag = np.sqrt((res.torque ** 2).sum(axis=0))
-    assert np.all(mag <= np.maximum(cap * (1 + NORM_TOL), 0.0))
-    at_cap = res.capped & (cap > 1e-140)  # below ~1e-154 squares underflow, so does |M|
-    np.testing.assert_allclose(mag[at_cap], cap[at_cap], rtol=NORM_TOL)
+    normal = cap > 1e-140  # below ~1e-154 squares underflow, and the norms with them
+    assert np.all(mag[normal] <= cap[normal] * (1 + NORM_TOL))
+    # no torque at a zero cap, unless |M| squares below the range (LIGGGHTS then sees
+    # |M| = 0, not above the cap, and keeps M)
+    assert np.all(np.abs(res.torque[:, cap == 0.0]) < 1e-150)
+    np.testing.assert_allclose(mag[res.capped & normal], cap[res.capped & normal], rtol=NORM_TOL)
     # i <-> j: the pair stored from j's side has -M_hist (newton flag 1), -w, -en: exactly -M
     swapped = epsd3.epsd2(-a["w"], -a["en"], -a["m_hist"], a["kt"], a["fn"], a["r_eff"],
                           a["rmu"], dt=1e-5, torsion_torque=torsion)
@@ -259,7 +264,8 @@ def test_epsd2_caps_and_is_antisymmetric(cs: list[dict], torsion: bool) -> None:
     if not torsion:
         inc = call_epsd2({**a, "m_hist": np.zeros_like(a["m_hist"])})
         scale = a["kt"] * a["r_eff"] ** 2 * 1e-5 * np.abs(a["w"]).sum(axis=0)
-        assert np.all(np.abs((inc.torque * a["en"]).sum(axis=0)) <= NORM_TOL * scale)
+        ok = scale > 1e-140  # subnormal products lose their relative precision
+        assert np.all(np.abs((inc.torque * a["en"]).sum(axis=0))[ok] <= NORM_TOL * scale[ok])
 
 
 def test_out_buffers_and_float32_and_refusals() -> None:
@@ -342,8 +348,10 @@ def test_check_message_is_the_binarys(model: str, tmp_path: Path) -> None:
                      if "coefficientRollingFriction" not in line)
     (tmp_path / "in.deck").write_text(text)
     done = subprocess.run([LIGGGHTS, "-in", "in.deck", "-log", "none"], cwd=tmp_path,
-                          capture_output=True, text=True, timeout=60)
-    error = next(line for line in done.stdout.splitlines() if line.startswith("ERROR"))
+                          capture_output=True, timeout=60)
+    # LIGGGHTS' output may hold stray non-UTF-8 bytes (seen once after the ERROR line)
+    out = done.stdout.decode("utf-8", "replace")
+    error = next(line for line in out.splitlines() if line.startswith("ERROR"))
     message = check_text(text, path="in.deck").problems[0].message
     assert error.startswith(f"ERROR: {message} (")
 
