@@ -110,8 +110,8 @@ class RollingSpring(RollingLaw):
             hist[...] = theta
         return per_pair("k_spring") * theta, np.zeros(c.w.shape[1], dtype=bool)
 
-    def stiffness(self, kn, r_eff, i_r, per_pair, tables):
-        return per_pair("k_spring"), np.zeros_like(kn)
+    def stiffness(self, normal, r_eff, i_r, per_pair, tables):
+        return per_pair("k_spring"), np.zeros_like(r_eff)
 
 
 @dataclass(frozen=True)
@@ -189,7 +189,8 @@ def test_a_law_and_a_wall_from_outside_run_through_simulation(spring_law: type) 
 
 
 def test_an_unregistered_keyword_names_the_registered_ones() -> None:
-    with pytest.raises(InputError, match=r"`rolling` must be one of \('epsd3', 'epsd'\)"):
+    with pytest.raises(InputError,
+                       match=r"`rolling` must be one of \('epsd3', 'epsd', 'epsd2', 'cdt'\)"):
         ContactModel(rolling="test_spring")
 
 

@@ -348,8 +348,8 @@ class _PlasticRolling(RollingLaw):
         unit = np.divide(c.w, size, out=np.zeros_like(c.w), where=size > 0)
         return per_pair("rmu") * normal.kn * c.overlap * c.r_eff * unit, size > 0
 
-    def stiffness(self, kn, r_eff, i_r, per_pair, tables):
-        return np.zeros_like(kn), np.zeros_like(kn)
+    def stiffness(self, normal, r_eff, i_r, per_pair, tables):
+        return np.zeros_like(normal.kn), np.zeros_like(normal.kn)
 
 
 def test_a_rolling_law_without_history_books_all_its_work_as_slip(monkeypatch) -> None:

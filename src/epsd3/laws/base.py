@@ -131,7 +131,7 @@ class Contacts(Protocol):
     ``overlap`` (m,) in m, ``vn`` (m,) normal relative velocity in m/s, ``vtr`` (3, m)
     tangential relative velocity in m/s, ``en`` (3, m) unit normal from j to i, ``r_eff``
     (m,) in m, ``m_eff`` (m,) in kg, ``w`` (3, m) relative rotation in rad/s and ``i_r`` (m,)
-    rolling inertia in kg m^2.
+    rolling inertia in kg m^2; ``is_wall`` is True for a batch of particle-wall contacts.
     """
 
     overlap: NDArray[np.float64]
@@ -142,6 +142,7 @@ class Contacts(Protocol):
     m_eff: NDArray[np.float64]
     w: NDArray[np.float64]
     i_r: NDArray[np.float64]
+    is_wall: bool
 
 
 class SubModel(ABC):
@@ -263,11 +264,12 @@ class RollingLaw(SubModel):
         (m,), in the tables' precision; updates ``hist`` in place."""
 
     @abstractmethod
-    def stiffness(self, kn: NDArray[np.float64], r_eff: NDArray[np.float64],
+    def stiffness(self, normal: NormalResult, r_eff: NDArray[np.float64],
                   i_r: NDArray[np.float64], per_pair: PerPair, tables: Tables
                   ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """Rolling stiffness ``k_r`` in N m/rad and dashpot ``C_r`` in N m s/rad below the
-        cap, for the stability modes."""
+        cap, for the stability modes, from the normal model's result of contacts at rest
+        (epsd3 scales ``normal.kn``, epsd2 ``normal.kt``)."""
 
     def energy_split(self, torque: NDArray[np.float64], hist: NDArray[np.float64]
                      ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
@@ -285,7 +287,7 @@ class RollingLaw(SubModel):
         :meth:`stiffness` (0 where k_r is 0, and without a history)."""
         if self.history_width != 3:
             return np.zeros(hist.shape[1])
-        kr = self.stiffness(normal.kn, c.r_eff, c.i_r, per_pair, tables)[0]
+        kr = self.stiffness(normal, c.r_eff, c.i_r, per_pair, tables)[0]
         msq = hist[0] * hist[0] + hist[1] * hist[1] + hist[2] * hist[2]
         with np.errstate(divide="ignore", invalid="ignore"):
             return np.where(kr > 0.0, 0.5 * msq / kr, 0.0)

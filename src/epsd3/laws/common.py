@@ -18,7 +18,8 @@ from numpy.typing import ArrayLike, DTypeLike
 from epsd3.errors import InputError
 from epsd3.validate import per_item, require_finite, rows, shown
 
-__all__ = ["Batch", "batch", "blocks", "cap_norm", "dot", "float_dtype", "outputs",
+__all__ = ["Batch", "batch", "blocks", "cap_norm", "dot", "float_dtype", "normal_part",
+           "outputs",
            "overflow_error"]
 
 
@@ -59,6 +60,18 @@ def cap_norm(v: np.ndarray, limit: np.ndarray, *, norm: np.ndarray, ratio: np.nd
     np.divide(ratio, norm, out=ratio)
     np.fmin(ratio, 1.0, out=ratio)  # fmin also maps 0/0 (v = 0, limit = 0) to 1
     np.multiply(v, ratio, out=v)
+
+
+def normal_part(x: np.ndarray, en: np.ndarray, *, out: np.ndarray, a: np.ndarray,
+                scratch: np.ndarray) -> None:
+    """``out = en (x . en)`` of two (3, n) arrays, the part of ``x`` along the unit normal.
+
+    LIGGGHTS removes it as ``x - en (x . en)`` (``wr_n``, ``r_torque_n`` of the rolling
+    models): the caller subtracts ``out`` from ``x``. ``a`` and ``scratch`` are (n,) buffers
+    (``a`` holds the dot product afterwards); ``out`` must not share memory with ``x``.
+    """
+    dot(x, en, out=a, scratch=scratch)
+    np.multiply(en, a, out=out)
 
 
 class Batch(NamedTuple):
