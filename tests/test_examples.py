@@ -21,6 +21,9 @@ import pytest
 EXAMPLES_DIR = Path(__file__).parents[1] / "examples"
 SCRIPTS = sorted(EXAMPLES_DIR.glob("*.py"))
 NOTEBOOKS = sorted(EXAMPLES_DIR.glob("*.ipynb"))
+#: Seconds a script may take: a guard against a hang, far above their run times (the longest,
+#: compare_rolling_models.py, takes about 80 s alone on one core).
+TIMEOUT = 400
 #: The first cell run in every notebook: which interpreter, and warnings are errors.
 PROLOGUE = "import sys, warnings\nwarnings.simplefilter('error')\nprint(sys.executable)"
 
@@ -39,7 +42,7 @@ def test_readme_lists_every_example() -> None:
 @pytest.mark.parametrize("script", SCRIPTS, ids=lambda p: p.name)
 def test_example_runs(script: Path, tmp_path: Path) -> None:
     done = subprocess.run([sys.executable, "-W", "error", str(script)], cwd=tmp_path,
-                          capture_output=True, text=True, timeout=120,
+                          capture_output=True, text=True, timeout=TIMEOUT,
                           env={**os.environ, "MPLBACKEND": "Agg"})
     assert done.returncode == 0, done.stderr
     assert done.stdout.strip()

@@ -163,6 +163,7 @@ def rolling_sphere(
     dimension: int = 3,
     precision: str = "float64",
     model: ContactModel | None = None,
+    energy: bool = False,
 ) -> Simulation:
     """A sphere rolling on a ``zplane`` wall along +x (a disc on a ``yplane`` in 2D).
 
@@ -200,6 +201,8 @@ def rolling_sphere(
         The contact model of the sphere and the wall (default ``normal tangential history
         rolling_friction epsd3``); its ``normal`` replaces the ``normal`` argument. The
         material holds every table the registered models read, so any rolling model runs.
+    energy : bool, default False
+        Keep the energy ledger (:mod:`epsd3.dem.energy`) in ``Simulation.energy``.
 
     Returns
     -------
@@ -222,7 +225,7 @@ def rolling_sphere(
                                rolling_stiffness=rolling_stiffness,
                                characteristic_velocity=(characteristic_velocity
                                                         if normal == "hooke" else None)),
-                  precision=precision)
+                  precision=precision, energy=energy)
 
 
 def incline(theta: float, *, v0: float = 0.0, **scene: Any) -> Simulation:
@@ -255,7 +258,7 @@ def incline(theta: float, *, v0: float = 0.0, **scene: Any) -> Simulation:
 
 def _scene(gravity: Gravity, v0: float, omega: float | None, radius: float, density: float,
            dimension: int, dt: float, model: ContactModel, props: dict, *,
-           precision: str = "float64") -> Simulation:
+           precision: str = "float64", energy: bool = False) -> Simulation:
     normal = model.normal
     if normal not in ("hertz", "hooke"):
         raise InputError(f"`normal` must be 'hertz' or 'hooke', got {normal!r}")
@@ -285,7 +288,7 @@ def _scene(gravity: Gravity, v0: float, omega: float | None, radius: float, dens
     if dimension == 2:
         fixes.append(Enforce2D())
     return Simulation(particles, reg, model, dt=dt, fixes=fixes, dimension=dimension,
-                      precision=precision)
+                      precision=precision, energy=energy)
 
 
 #: The container of :func:`box_pile`: side of the square floor in m and lattice spacing.
@@ -302,6 +305,7 @@ def box_pile(
     dt: float = 1e-5,
     open_side: bool = False,
     state: Particles | None = None,
+    energy: bool = False,
 ) -> Simulation:
     """Spheres dropped into a 35 x 35 mm box, as the LIGGGHTS reference pile.
 
@@ -330,6 +334,8 @@ def box_pile(
     state : Particles, optional
         Start from these particles (e.g. a settled pile, to collapse it) instead of the
         lattice; ``layers`` and ``seed`` are then unused.
+    energy : bool, default False
+        Keep the energy ledger (:mod:`epsd3.dem.energy`) in ``Simulation.energy``.
 
     Returns
     -------
@@ -356,7 +362,7 @@ def box_pile(
         del walls[1]
     return Simulation(state, registry, model, dt=dt,
                       fixes=[Gravity.liggghts(G, (0.0, 0.0, -1.0)), *walls],
-                      neighbor=NeighborSettings(skin=0.001))
+                      neighbor=NeighborSettings(skin=0.001), energy=energy)
 
 
 # ---------------------------------------------------------------------- running
