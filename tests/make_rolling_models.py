@@ -1,12 +1,13 @@
-"""Regenerate the LIGGGHTS 3.8.0 dumps of ``tests/data/rolling_models`` (rolling models cdt, epsd2).
+"""Regenerate the LIGGGHTS 3.8.0 dumps of ``tests/data/rolling_models`` (cdt, epsd2, epsd).
 
 Run from the project root with ``liggghts`` (3.8.0) on PATH::
 
     python tests/make_rolling_models.py
 
 Each deck of :func:`decks` is a reference script of ``tests/data/reference`` with its
-``rolling_friction epsd3`` replaced by the model, the epsd3-only properties removed (cdt and
-epsd2 read only ``coefficientRollingFriction``) and the run shortened: a sphere rolling on a
+``rolling_friction epsd3`` replaced by the model, the properties it does not read removed (cdt
+and epsd2 read only ``coefficientRollingFriction``, epsd no ``rollingStiffness``: its prefactor
+is 2.25) and the run shortened: a sphere rolling on a
 plane (``roll_plane_base``; once more with a spin about all three axes), a sphere kicked at
 rest (``rest_kick_small``) and a two-sphere pair with a mixed spin, with and without
 ``torsionTorque`` (``pair_mixed_on``). LIGGGHTS runs
@@ -32,7 +33,7 @@ ROOT = Path(__file__).parent
 OUT = ROOT / "data" / "rolling_models"
 REFERENCE = ROOT / "data" / "reference"
 
-MODELS = ("cdt", "epsd2")
+MODELS = ("cdt", "epsd2", "epsd")
 #: scene -> (reference case, steps, torsionTorque kept). The runs are short but reach the
 #: regimes that matter: the rolling sphere's first 3000 steps hold the spin-up from its
 #: initial slip and steady rolling at the cap; the kicked sphere's rocking (epsd2) or
@@ -48,8 +49,10 @@ SCENES = {
 #: axes, so that w on the wall has three components (with one, cdt's wall and pair orders of
 #: multiplication give the same bits and the binary could not tell them apart).
 EDITS = {"spin": ("omegax 0.0 omegay 50.0 omegaz 0.0", "omegax 5.0 omegay 50.0 omegaz 8.0")}
-#: Lines of the reference scripts that only epsd3 reads.
-EPSD3_ONLY = ("coefficientRollingViscousDamping", "rollingStiffness")
+#: model -> the properties of the reference scripts it does not read (their lines are removed).
+UNREAD = {"cdt": ("coefficientRollingViscousDamping", "rollingStiffness"),
+          "epsd2": ("coefficientRollingViscousDamping", "rollingStiffness"),
+          "epsd": ("rollingStiffness",)}
 
 
 def deck(model: str, scene: str) -> str:
@@ -57,7 +60,7 @@ def deck(model: str, scene: str) -> str:
     case, steps, torsion = SCENES[scene]
     text = (REFERENCE / case / f"in.{case}").read_text()
     text = "".join(line for line in text.splitlines(keepends=True)
-                   if not any(name in line for name in EPSD3_ONLY))
+                   if not any(name in line for name in UNREAD[model]))
     text = text.replace("rolling_friction epsd3", f"rolling_friction {model}")
     if not torsion:
         text = text.replace(" torsionTorque on", "")
