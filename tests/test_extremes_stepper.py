@@ -407,8 +407,9 @@ def record_rolling(monkeypatch: pytest.MonkeyPatch) -> list[tuple[np.ndarray, ..
     calls: list[tuple[np.ndarray, ...]] = []
     original = simulation_module.contact_forces
 
-    def recording(model, tables, geo, itype, hist, *, dt, update_history):
-        out = original(model, tables, geo, itype, hist, dt=dt, update_history=update_history)
+    def recording(model, tables, geo, itype, hist, *, dt, update_history, record=None):
+        out = original(model, tables, geo, itype, hist, dt=dt, update_history=update_history,
+                       record=record)
         if update_history and model.rolling is not None:
             calls.append((out.fn.copy(), hist[model.rolling_slice].copy(), out.capped.copy(),
                           tables.rmu[itype, geo.jtype], geo.r_eff.copy()))
