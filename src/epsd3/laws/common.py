@@ -18,8 +18,8 @@ from numpy.typing import ArrayLike, DTypeLike
 from epsd3.errors import InputError
 from epsd3.validate import per_item, require_finite, rows, shown
 
-__all__ = ["Batch", "batch", "blocks", "cap_norm", "dot", "float_dtype", "normal_part",
-           "outputs",
+__all__ = ["Batch", "batch", "blocks", "cap_norm", "dot", "float_dtype", "mobilisation",
+           "normal_part", "outputs",
            "overflow_error"]
 
 
@@ -45,6 +45,29 @@ def dot(a: np.ndarray, b: np.ndarray, *, out: np.ndarray, scratch: np.ndarray) -
     np.add(out, scratch, out=out)
     np.multiply(a[2], b[2], out=scratch)
     np.add(out, scratch, out=out)
+
+
+def mobilisation(v: np.ndarray, fn: np.ndarray, r_eff: np.ndarray, rmu: np.ndarray, *,
+                 out: np.ndarray, norm: np.ndarray, one: np.ndarray,
+                 largest_neg: np.ndarray | None = None) -> None:
+    """``out = min(M_max / |v|, 1)`` with ``M_max = |fn| r_eff rmu``: the scale factor of the
+    rolling cap of LIGGGHTS' spring models (epsd, epsd2, epsd3), in their order of operations.
+
+    IEEE division is monotonic, so ``out < 1`` exactly where ``|v| > M_max`` (strict): the
+    factor doubles as the full-mobilisation test; ``fmin`` maps 0/0 (``v = 0``, ``M_max =
+    0``) to 1. ``largest_neg`` (the dtype's most negative number), given when some ``rmu`` is
+    negative, keeps a zero ``v`` from being scaled by ``-inf``. ``v`` is (3, n), the others
+    (n,); ``out`` and ``norm`` are (n,) buffers and ``norm`` holds ``|v|`` afterwards.
+    """
+    dot(v, v, out=norm, scratch=out)
+    np.sqrt(norm, out=norm)
+    np.abs(fn, out=out)
+    np.multiply(out, r_eff, out=out)
+    np.multiply(out, rmu, out=out)
+    np.divide(out, norm, out=out)
+    np.fmin(out, one, out=out)
+    if largest_neg is not None:
+        np.fmax(out, largest_neg, out=out)
 
 
 def cap_norm(v: np.ndarray, limit: np.ndarray, *, norm: np.ndarray, ratio: np.ndarray) -> None:

@@ -36,8 +36,9 @@ from epsd3.laws.common import (
     batch,
     blocks,
     cap_norm,
-    dot,
     float_dtype,
+    mobilisation,
+    normal_part,
     outputs,
     overflow_error,
 )
@@ -388,8 +389,7 @@ def _run_blocks(args: Batch, k_fac: np.ndarray, dt: np.ndarray, torsion_torque: 
             wt = w_b
         else:
             wt = wt_buf[:, :n]
-            dot(w_b, en_b, out=a, scratch=f)
-            np.multiply(en_b, a, out=wt)
+            normal_part(w_b, en_b, out=wt, a=a, scratch=f)
             np.subtract(w_b, wt, out=wt)
         # 2. k_r = k_fac kn rmu^2 R^2, multiplied in LIGGGHTS' order: rolling_stiffness
         #    in place (its first product commuted, which IEEE multiplication leaves exact)
@@ -402,21 +402,15 @@ def _run_blocks(args: Batch, k_fac: np.ndarray, dt: np.ndarray, torsion_torque: 
         np.multiply(kr, dt, out=a)
         np.multiply(wt, a, out=v)
         np.add(hist_b, v, out=v)
-        # 4. cap M_max = |Fn| R rmu; 5. scale factor min(M_max/|M|, 1) is < 1
-        # exactly when |M| > M_max (IEEE division is monotonic), so it doubles
-        # as the strict mobilisation test.
-        dot(v, v, out=a, scratch=f)
-        np.sqrt(a, out=a)
-        np.abs(fn, out=f)
-        np.multiply(f, r, out=f)
-        np.multiply(f, rmu, out=f)
-        if limit_buf is not None:
+        # 4. cap M_max = |Fn| R rmu; 5. scale factor f = min(M_max/|M|, 1), < 1 exactly at
+        #    full mobilisation
+        mobilisation(v, fn, r, rmu, out=f, norm=a, one=one,
+                     largest_neg=largest_neg if clamp_negative else None)
+        if limit_buf is not None:  # M_max again, the same operations
             limit = limit_buf[:n]
-            np.copyto(limit, f)
-        np.divide(f, a, out=f)
-        np.fmin(f, one, out=f)  # fmin also maps 0/0 (M = 0, M_max = 0) to 1
-        if clamp_negative:
-            np.fmax(f, largest_neg, out=f)
+            np.abs(fn, out=limit)
+            np.multiply(limit, r, out=limit)
+            np.multiply(limit, rmu, out=limit)
         np.less(f, one, out=capped)
         # 6. the spring torque, stored as history (before the dashpot) when updated
         spring = hist if update_history else v

@@ -29,8 +29,8 @@ from epsd3.laws.common import (
     Batch,
     batch,
     blocks,
-    dot,
     float_dtype,
+    mobilisation,
     normal_part,
     outputs,
     overflow_error,
@@ -194,15 +194,8 @@ def _run_blocks(args: Batch, dt: np.ndarray, torsion_torque: bool, update_histor
         np.add(hist_b, v, out=v)
         # 4. M_max = |Fn| reff rmu; the factor min(M_max/|M|, 1) is < 1 exactly when
         # |M| > M_max (202-212), as in epsd3's kernel
-        dot(v, v, out=a, scratch=f)
-        np.sqrt(a, out=a)
-        np.abs(fn, out=f)
-        np.multiply(f, r, out=f)
-        np.multiply(f, rmu, out=f)
-        np.divide(f, a, out=f)
-        np.fmin(f, one, out=f)  # also maps 0/0 (M = 0, M_max = 0) to 1
-        if clamp_negative:
-            np.fmax(f, largest_neg, out=f)
+        mobilisation(v, fn, r, rmu, out=f, norm=a, one=one,
+                     largest_neg=largest_neg if clamp_negative else None)
         np.less(f, one, out=capped)
         np.multiply(v, f, out=torque)
         # 5. the history: the capped-or-not torque, when updated (217-224)
