@@ -28,6 +28,7 @@ nav:
   - The check corpus: check_corpus.md
   - The stepper: stepper.md
   - Energy ledger: energy.md
+  - Comparing the rolling models: rolling_models.md
   - Fidelity to LIGGGHTS: fidelity.md
   - Validation report: validation.md
   - Stability at the extremes: stability.md
