@@ -20,7 +20,6 @@ import io
 import math
 import shutil
 import subprocess
-import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -443,17 +442,15 @@ def test_the_stored_runs_exercise_the_models() -> None:
 @pytest.mark.liggghts
 @live
 @pytest.mark.parametrize(("model", "scene"), CASES)
-def test_liggghts_live_reproduces_the_stored_dumps_and_epsd3_run(model: str, scene: str,
-                                                                 tmp_path: Path) -> None:
-    ours = run_deck(model, scene, tmp_path)
-    with tempfile.TemporaryDirectory() as tmp:
-        (Path(tmp) / "in.deck").write_text(deck(model, scene))
-        subprocess.run([LIGGGHTS, "-in", "in.deck", "-log", "none"], cwd=tmp, check=True,
-                       capture_output=True, timeout=300)
-        for name in dump_names(scene):
-            text = (Path(tmp) / name).read_text()
-            assert text == stored(model, scene, name)  # LIGGGHTS' reruns are byte-identical
-            assert column_deviation(parse_dump(text), ours[name]) == 0.0  # see DIFF_TOL
+def test_liggghts_live_reproduces_the_stored_dumps(model: str, scene: str,
+                                                  tmp_path: Path) -> None:
+    """The binary rewrites the stored dumps byte for byte, so epsd3 run, which reproduces the
+    stored dumps to the bit (above), reproduces the live binary too."""
+    (tmp_path / "in.deck").write_text(deck(model, scene))
+    subprocess.run([LIGGGHTS, "-in", "in.deck", "-log", "none"], cwd=tmp_path, check=True,
+                   capture_output=True, timeout=300)
+    for name in dump_names(scene):
+        assert (tmp_path / name).read_text() == stored(model, scene, name)
 
 STEPPER_SCENES = {
     "rolling": lambda **kw: sphere_on_plane(steps=400, v=(0.5, 0.0, 0.0),
