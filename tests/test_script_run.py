@@ -270,7 +270,7 @@ UNSUPPORTED = [  # (text to replace, replacement, the offending line, expected r
      "thermo_style multi"),
     ("thermo_modify format float %.12g", "thermo_modify format float %.12g line multi",
      "thermo_modify", "thermo_modify line multi"),
-    ("run 50000", "run 50000 upto", "run 50000", "run keyword 'upto'"),
+    ("run 50000", "run 50000 upto every 10 NULL", "run 50000", "run keyword 'every'"),
     ("run 50000", "variable r atom random(0,1,10007)\nset group all diameter v_r\nrun 50000",
      "set group all diameter v_r", "random"),
     ("neigh_modify delay 0", "neigh_modify delay 0 exclude type 1 1", "neigh_modify",
@@ -517,6 +517,25 @@ def test_variable_substitution_and_several_runs_continue_the_step(tmp_path: Path
     assert [(r.first_step, r.steps) for r in result.runs] == [(0, 30), (30, 30)]
     steps = [s.step for s in parse_dump(tmp_path / "dump.traj")]
     assert steps == [0, 10, 20, 30, 40, 50, 60]  # step 30 not written again at the 2nd setup
+
+
+def test_run_upto_ends_at_its_step_and_continues_the_bits(tmp_path: Path) -> None:
+    """``run N upto`` runs until step N (``src/run.cpp``: nsteps = N - ntimestep), so ``run 30``
+    then ``run 60 upto`` is ``run 30`` twice, to the bit; a step already passed is refused
+    with LIGGGHTS' message."""
+    base = edit(BASE, "dump_modify d1 every v_nextout first yes", "dump_modify d1 every 10")
+    for sub in ("twice", "upto", "past"):
+        (tmp_path / sub).mkdir()
+    twice = run_text(tmp_path / "twice", edit(base, "run 50000", "run 30\nrun 30\n"))
+    upto = run_text(tmp_path / "upto", edit(base, "run 50000", "run 30\nrun 60 upto\n"))
+    assert upto.step == twice.step == 60
+    assert [(r.first_step, r.steps) for r in upto.runs] == [(0, 30), (30, 30)]
+    assert (tmp_path / "upto" / "dump.traj").read_bytes() == (
+        tmp_path / "twice" / "dump.traj").read_bytes()
+    text = edit(base, "run 50000", "run 30\nrun 20 upto\n")
+    with pytest.raises(ParseError, match="Invalid run command upto value") as info:
+        run_text(tmp_path / "past", text)
+    assert f"in.test:{line_of(text, 'run 20 upto')}:" in str(info.value)
 
 
 def test_format_helpers() -> None:

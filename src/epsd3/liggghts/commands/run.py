@@ -84,14 +84,20 @@ class RunSummary:
 
 
 def run(runner: ScriptRunner, cmd: Command) -> None:
-    """``run N``: check the setup, build the stepper, step N times with the outputs."""
+    """``run N [upto]``: check the setup, build the stepper, step N times (``upto``: until
+    step N) with the outputs, as ``Run::command`` (``src/run.cpp``)."""
     if not cmd.args:
         raise cmd.error("Illegal run command")
-    if len(cmd.args) > 1:
-        raise cmd.unsupported(f"run keyword {cmd.args[1]!r} is {SUBSET} (use plain run N)")
+    upto = cmd.args[1:2] == ("upto",)
+    extra = cmd.args[2:] if upto else cmd.args[1:]
+    if extra:
+        raise cmd.unsupported(f"run keyword {extra[0]!r} is {SUBSET} (use run N or "
+                              "run N upto)")
     n = atoll(cmd.args[0])  # ATOBIGINT: "foo" is 0, "1e5" is 1
+    if upto:  # N is the last step: the run is N minus the current step long
+        n -= runner.step
     if not 0 <= n <= 2**31 - 1:
-        raise cmd.error("Invalid run command N value")
+        raise cmd.error(f"Invalid run command {'upto' if upto else 'N'} value")
     runner.need_box(cmd, "Run")
     _run(runner, cmd, n)
 
