@@ -18,9 +18,19 @@ from numpy.typing import ArrayLike, DTypeLike
 from epsd3.errors import InputError
 from epsd3.validate import per_item, require_finite, rows, shown
 
-__all__ = ["Batch", "batch", "blocks", "cap_norm", "dot", "float_dtype", "mobilisation",
-           "normal_part", "outputs",
-           "overflow_error"]
+__all__ = [
+    "Batch",
+    "batch",
+    "blocks",
+    "cap_norm",
+    "dot",
+    "float_dtype",
+    "mobilisation",
+    "normal_part",
+    "outputs",
+    "overflow_error",
+    "tangential_part",
+]
 
 
 def float_dtype(dtype: DTypeLike) -> np.dtype:
@@ -45,6 +55,18 @@ def dot(a: np.ndarray, b: np.ndarray, *, out: np.ndarray, scratch: np.ndarray) -
     np.add(out, scratch, out=out)
     np.multiply(a[2], b[2], out=scratch)
     np.add(out, scratch, out=out)
+
+
+def tangential_part(x: np.ndarray, en: np.ndarray, *, keep_normal: bool, out: np.ndarray,
+                    a: np.ndarray, scratch: np.ndarray) -> np.ndarray:
+    """``x - en (x . en)`` of two (3, n) arrays into ``out`` (LIGGGHTS' torsion removal of the
+    rolling rate), or ``x`` itself when ``keep_normal`` (``torsionTorque on``); ``a`` and
+    ``scratch`` are (n,) buffers, as for :func:`normal_part`."""
+    if keep_normal:
+        return x
+    normal_part(x, en, out=out, a=a, scratch=scratch)
+    np.subtract(x, out, out=out)
+    return out
 
 
 def mobilisation(v: np.ndarray, fn: np.ndarray, r_eff: np.ndarray, rmu: np.ndarray, *,

@@ -38,9 +38,9 @@ from epsd3.laws.common import (
     cap_norm,
     float_dtype,
     mobilisation,
-    normal_part,
     outputs,
     overflow_error,
+    tangential_part,
 )
 from epsd3.validate import finite_float, nonfinite, require_finite, require_positive
 
@@ -385,12 +385,8 @@ def _run_blocks(args: Batch, k_fac: np.ndarray, dt: np.ndarray, torsion_torque: 
         torque, hist, capped = res.torque[:, cols], res.m_hist[:, cols], res.capped[cols]
 
         # 1. torsion removal: w_t = w - (w . en) en
-        if torsion_torque:
-            wt = w_b
-        else:
-            wt = wt_buf[:, :n]
-            normal_part(w_b, en_b, out=wt, a=a, scratch=f)
-            np.subtract(w_b, wt, out=wt)
+        wt = tangential_part(w_b, en_b, keep_normal=torsion_torque, out=wt_buf[:, :n], a=a,
+                             scratch=f)
         # 2. k_r = k_fac kn rmu^2 R^2, multiplied in LIGGGHTS' order: rolling_stiffness
         #    in place (its first product commuted, which IEEE multiplication leaves exact)
         np.multiply(kn, k_fac, out=kr)

@@ -31,9 +31,9 @@ from epsd3.laws.common import (
     blocks,
     float_dtype,
     mobilisation,
-    normal_part,
     outputs,
     overflow_error,
+    tangential_part,
 )
 from epsd3.laws.rolling import BLOCK, RollingResult
 from epsd3.validate import finite_float, nonfinite, require_positive
@@ -180,12 +180,8 @@ def _run_blocks(args: Batch, dt: np.ndarray, torsion_torque: bool, update_histor
         kr, a, f, v = kr_buf[:n], a_buf[:n], f_buf[:n], vec[:, :n]
         torque, hist, capped = res.torque[:, cols], res.m_hist[:, cols], res.capped[cols]
         # 1. w_t = w - (w . en) en (lines 174-190)
-        if torsion_torque:
-            wt = w_b
-        else:
-            wt = wt_buf[:, :n]
-            normal_part(w_b, en_b, out=wt, a=a, scratch=f)
-            np.subtract(w_b, wt, out=wt)
+        wt = tangential_part(w_b, en_b, keep_normal=torsion_torque, out=wt_buf[:, :n], a=a,
+                             scratch=f)
         # 2. k_r = kt reff reff (193); 3. M = M_hist + w_t (dt k_r) (195-199)
         np.multiply(kt, r, out=kr)
         np.multiply(kr, r, out=kr)
