@@ -109,6 +109,7 @@ CASES: dict[str, str] = {
     "Illegal region block command": "region r1 block 1 0 0 1 0 1 units box\n",
     "Reuse of region ID": ("region r1 block 0 1 0 1 0 1 units box\n"
                            "region r1 block 0 1 0 1 0 1 units box\n"),
+    "Delete region ID does not exist": "region nosuch delete\n",
     "Cannot use region INF or EDGE when box does not exist":
         "region r1 block INF 1 0 1 0 1 units box\n",
     "Illegal create_box command": HEAD + "create_box\n",

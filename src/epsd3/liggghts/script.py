@@ -77,7 +77,7 @@ from epsd3.errors import CannotTell, Epsd3Error, InputError, ParseError, Unsuppo
 from epsd3.lexer import Command, parse_script
 from epsd3.liggghts import grammar
 from epsd3.liggghts.commands import COMMANDS, computes, thermo
-from epsd3.liggghts.commands.box import Lattice, Region
+from epsd3.liggghts.commands.box import Lattice
 from epsd3.liggghts.commands.common import RANDOM, SUBSET
 from epsd3.liggghts.commands.computes import ComputeRecord
 from epsd3.liggghts.commands.fixes import FixRecord
@@ -86,6 +86,7 @@ from epsd3.liggghts.commands.thermo import ThermoSettings
 from epsd3.liggghts.deck import ContactModel as ParsedModel
 from epsd3.liggghts.dump import Dump, resolve
 from epsd3.liggghts.frontend import Frontend
+from epsd3.liggghts.regions import Region
 from epsd3.liggghts.variables import Variables
 from epsd3.material.properties import PropertyRegistry
 

@@ -18,32 +18,11 @@ import numpy as np
 from epsd3.lexer import MAX_ATOM_TYPES, MAX_ATOMS, Command
 from epsd3.liggghts.commands.common import BIG, RANDOM, SUBSET, Handler
 from epsd3.liggghts.commands.setup import PERIODIC
+from epsd3.liggghts.regions import make_region
 from epsd3.material.properties import PropertyRegistry
 
 if TYPE_CHECKING:
     from epsd3.liggghts.script import ScriptRunner
-
-
-@dataclass
-class Region:
-    """``region ID block xlo xhi ylo yhi zlo zhi``, in box units (m).
-
-    Attributes
-    ----------
-    lo, hi : numpy.ndarray, shape (3,)
-        The corners (``INF`` is :data:`~epsd3.liggghts.commands.common.BIG`).
-    interior : bool
-        ``side in`` (True) or ``side out``.
-    """
-
-    lo: np.ndarray
-    hi: np.ndarray
-    interior: bool = True
-
-    def match(self, x: np.ndarray) -> np.ndarray:
-        """Points (3, n) inside (``RegBlock::inside``, bounds included) or outside."""
-        inside = np.all((x >= self.lo[:, None]) & (x <= self.hi[:, None]), axis=0)
-        return inside if self.interior else ~inside
 
 
 @dataclass
@@ -120,49 +99,24 @@ LATTICE_BASIS = {
 
 
 def region(runner: ScriptRunner, cmd: Command) -> None:
-    """``region ID block xlo xhi ylo yhi zlo zhi [units box|lattice] [side in|out]``."""
+    """``region ID STYLE args [keywords]`` or ``region ID delete`` (``Domain::add_region``);
+    the styles are :data:`~epsd3.liggghts.regions.REGION_STYLES`."""
     args = cmd.args
     if len(args) < 2:
         raise cmd.error("Illegal region command")
-    if args[1] != "block":
-        raise cmd.unsupported(f"region style {args[1]} is {SUBSET} (use block)")
-    if len(args) < 8:
-        raise cmd.error("Illegal region command")
+    if args[1] == "delete":
+        if args[0] not in runner.regions:
+            raise cmd.error("Delete region ID does not exist")
+        del runner.regions[args[0]]
+        return
     if args[0] in runner.regions:
         raise cmd.error("Reuse of region ID")
-    scale, interior = False, True
-    i = 8
-    while i < len(args):
-        if i + 1 >= len(args):
-            raise cmd.error("Illegal region command")
-        if args[i] == "units" and args[i + 1] in ("box", "lattice"):
-            scale = args[i + 1] == "lattice"
-        elif args[i] == "side" and args[i + 1] in ("in", "out"):
-            interior = args[i + 1] == "in"
-        else:
-            raise cmd.unsupported(f"region keyword {args[i]!r} is {SUBSET} or malformed")
-        i += 2
-    bounds = []
-    for k, word in enumerate(args[2:8]):
-        if word in ("INF", "EDGE"):
-            if runner.box_lo is None:
-                raise cmd.error("Cannot use region INF or EDGE when box does not exist")
-            edge = (runner.box_lo if k % 2 == 0 else runner.box_hi)[k // 2]
-            bounds.append((-BIG if k % 2 == 0 else BIG) if word == "INF" else edge)
-        else:
-            v = cmd.to_float(word)
-            if scale:
-                sp = runner.lattice.spacing if runner.lattice is not None else np.ones(3)
-                v *= float(sp[k // 2])
-            bounds.append(v)
-    lo, hi = np.array(bounds[0::2]), np.array(bounds[1::2])
-    if np.any(lo > hi):
-        raise cmd.error("Illegal region block command")
-    runner.regions[args[0]] = Region(lo, hi, interior)
+    spacing = runner.lattice.spacing if runner.lattice is not None else np.ones(3)
+    runner.regions[args[0]] = make_region(cmd, runner, spacing)
 
 
 def create_box(runner: ScriptRunner, cmd: Command) -> None:
-    """``create_box N region-ID`` (the region a finite block, ``side in``)."""
+    """``create_box N region-ID``: the box is the region's bounding box (``side in``)."""
     if runner.box_lo is not None:
         raise cmd.error("Cannot create_box after simulation box is defined")
     if not cmd.args:
@@ -182,11 +136,12 @@ def create_box(runner: ScriptRunner, cmd: Command) -> None:
     reg = runner.regions.get(cmd.args[1])
     if reg is None:
         raise cmd.error("Create_box region ID does not exist")
-    if not reg.interior:  # side out: LIGGGHTS' region has no bounding box
+    if reg.extent is None:  # side out: LIGGGHTS' region has no bounding box
         raise cmd.error("Create_box region does not support a bounding box")
-    if np.any(np.abs(np.concatenate([reg.lo, reg.hi])) >= BIG):
+    lo, hi = reg.extent
+    if np.any(np.abs(np.concatenate([lo, hi])) >= BIG):
         raise cmd.unsupported(f"a create_box region reaching INF or EDGE is {SUBSET}")
-    make_box(runner, cmd, reg.lo.copy(), reg.hi.copy(), n)
+    make_box(runner, cmd, lo.copy(), hi.copy(), n)
 
 
 def make_box(runner: ScriptRunner, cmd: Command, lo: np.ndarray, hi: np.ndarray,

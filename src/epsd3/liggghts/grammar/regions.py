@@ -7,6 +7,8 @@
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 from epsd3.lexer import Command
 from epsd3.liggghts.grammar.seeds import random_seed
 from epsd3.liggghts.grammar.words import (
@@ -20,7 +22,10 @@ from epsd3.liggghts.grammar.words import (
     styled,
 )
 
-__all__ = ["JUDGES"]
+__all__ = ["DEFAULT_SEED", "JUDGES", "RegionOptions", "region_options"]
+
+#: The seed of a region's ``RanPark`` without ``seed`` (``Region::options``).
+DEFAULT_SEED = 3012211
 
 
 def _region(cmd: Command, world: World) -> bool:
@@ -34,7 +39,32 @@ def _region(cmd: Command, world: World) -> bool:
     return styled(cmd, world, "region", cmd.args[1], "Invalid region style")
 
 
-def _region_options(cmd: Command, first: int) -> None:
+class RegionOptions(NamedTuple):
+    """The keywords of ``Region::options`` as LIGGGHTS reads them.
+
+    Attributes
+    ----------
+    interior : bool
+        ``side in`` (the default) or ``side out``.
+    lattice_units : bool
+        ``units lattice`` (the bounds scaled by the lattice spacings) or ``units box`` (the
+        default in LIGGGHTS 3.8.0).
+    seed : int
+        The seed of the region's own ``RanPark`` (``seed S``; 3012211 by default).
+    volume_limit : float
+        ``volume_limit V`` (m^3): the least volume ``Region::volume_mc`` accepts (1e-10).
+    dynamic : bool
+        Whether ``move`` or ``rotate`` was given.
+    """
+
+    interior: bool = True
+    lattice_units: bool = False
+    seed: int = DEFAULT_SEED
+    volume_limit: float = 1.0e-10
+    dynamic: bool = False
+
+
+def region_options(cmd: Command, first: int) -> RegionOptions:
     """``Region::options`` from word ``first`` (``units``, ``side``, ``move``, ``rotate``,
     ``seed``, ``volume_limit``); the variables of move and rotate must exist (state)."""
     illegal = illegal_text(cmd)
@@ -43,34 +73,40 @@ def _region_options(cmd: Command, first: int) -> None:
         raise refusal(cmd, illegal)  # options() is called with a negative count
     i = first
     rotation: list[float] = []
+    found: dict[str, bool | int | float] = {}
     while i < len(args):
         key = args[i]
         if key in ("units", "side", "seed", "volume_limit"):
             at_least(cmd, i + 2, illegal)
             if key == "units":
                 judge_word(cmd, frozenset({"box", "lattice"}), args[i + 1], illegal)
+                found["lattice_units"] = args[i + 1] == "lattice"
             elif key == "side":
                 judge_word(cmd, frozenset({"in", "out"}), args[i + 1], illegal)
+                found["interior"] = args[i + 1] == "in"
             elif key == "seed":
-                random_seed(cmd, args[i + 1])
+                found["seed"] = random_seed(cmd, args[i + 1])
             else:
-                numeric(cmd, args[i + 1])
+                found["volume_limit"] = numeric(cmd, args[i + 1])
             i += 2
         elif key == "move":
             at_least(cmd, i + 4, illegal)
             if any(w != "NULL" and not w.startswith("v_") for w in args[i + 1:i + 4]):
                 raise refusal(cmd, illegal)
+            found["dynamic"] = True
             i += 4
         elif key == "rotate":
             at_least(cmd, i + 8, illegal)
             if not args[i + 1].startswith("v_"):
                 raise refusal(cmd, illegal)
             rotation = [numeric(cmd, w) for w in args[i + 2:i + 8]]
+            found["dynamic"] = True
             i += 8
         else:
             raise refusal(cmd, illegal)
     if rotation and _norm2(rotation[3:]) == 0.0:
         raise refusal(cmd, "Region cannot have 0 length rotation vector")
+    return RegionOptions()._replace(**found)
 
 
 _BIG = 1.0e20
@@ -104,7 +140,7 @@ def _ordered(pairs: list[tuple[float | None, float | None]], strict: bool) -> bo
 def _region_box(cmd: Command, world: World) -> bool:
     """``region ID block xlo xhi ylo yhi zlo zhi`` and ``prism ... xy xz yz``."""
     prism = cmd.args[1] == "prism"
-    _region_options(cmd, 11 if prism else 8)
+    region_options(cmd, 11 if prism else 8)
     bounds = [_bound(cmd, w, -1 if k % 2 == 0 else 1) for k, w in enumerate(cmd.args[2:8])]
     pairs = list(zip(bounds[0::2], bounds[1::2], strict=True))
     ordered = _ordered(pairs, strict=prism)
@@ -123,7 +159,7 @@ def _region_box(cmd: Command, world: World) -> bool:
 
 def _region_cylinder(cmd: Command, world: World) -> bool:
     """``region ID cylinder x|y|z c1 c2 radius lo hi``; radius > 0 (or a variable)."""
-    _region_options(cmd, 8)
+    region_options(cmd, 8)
     args = cmd.args
     if args[2] not in ("x", "y", "z"):
         raise refusal(cmd, "Illegal region cylinder command")
@@ -139,7 +175,7 @@ def _region_cylinder(cmd: Command, world: World) -> bool:
 
 def _region_sphere(cmd: Command, world: World) -> bool:
     """``region ID sphere x y z radius``; radius >= 0 (or a variable)."""
-    _region_options(cmd, 6)
+    region_options(cmd, 6)
     for word in cmd.args[2:5]:
         numeric(cmd, word)
     if cmd.args[5].startswith("v_"):
@@ -151,7 +187,7 @@ def _region_sphere(cmd: Command, world: World) -> bool:
 
 def _region_plane(cmd: Command, world: World) -> bool:
     """``region ID plane px py pz nx ny nz``; the normal must not be zero."""
-    _region_options(cmd, 8)
+    region_options(cmd, 8)
     values = [numeric(cmd, w) for w in cmd.args[2:8]]
     if _norm2(values[3:]) == 0.0:
         raise refusal(cmd, "Illegal region plane command")

@@ -1,0 +1,343 @@
+"""Regions (:mod:`epsd3.liggghts.regions`) against LIGGGHTS 3.8.0 and against geometry.
+
+* ``create_atoms ... region``, ``group region`` and ``set region`` on lattices whose points
+  fall on the regions' bounds: ``epsd3 run`` writes LIGGGHTS' dumps byte for byte (the dumps
+  of ``tests/make_regions.py`` in ``tests/data/regions``; live with ``liggghts`` on PATH);
+* the points ``fix insert/pack`` inserts without overlap check are the region's own random
+  points after ``reset_random`` and ``volume_mc``: the region API draws them bit for bit;
+* properties (hypothesis): the cut tests against distances computed independently, the
+  inclusions between them, the random points inside what they promise.
+"""
+
+from __future__ import annotations
+
+import gzip
+import io
+import shutil
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import make_regions
+from epsd3.errors import LiggghtsRefusal, ParseError, UnsupportedError
+from epsd3.lexer import parse_script
+from epsd3.liggghts.grammar.regions import RegionOptions
+from epsd3.liggghts.regions import BIG, Block, Cylinder, Region, make_region
+from epsd3.liggghts.script import run_script
+
+DATA = Path(__file__).parent / "data" / "regions"
+LIGGGHTS = shutil.which("liggghts")
+DECKS = make_regions.decks()
+CREATE = sorted(name for name in DECKS if name.startswith("create_"))
+INSERT = sorted(name for name in DECKS if name.startswith("insert_"))
+
+
+class Box:
+    """A :class:`~epsd3.liggghts.regions.Domain`: the decks' box, messages kept."""
+
+    def __init__(self, lo: float = -0.1, hi: float = 0.1) -> None:
+        self.box_lo = np.full(3, lo)
+        self.box_hi = np.full(3, hi)
+        self.messages: list[str] = []
+
+    def message(self, text: str) -> None:
+        self.messages.append(text)
+
+
+def stored(case: str, name: str) -> bytes:
+    return gzip.decompress((DATA / case / f"{name}.gz").read_bytes())
+
+
+def region_of(text: str, domain: Box | None = None, spacing=(1.0, 1.0, 1.0)) -> Region:
+    """The region of a ``region ...`` line."""
+    (cmd,) = parse_script(text)
+    return make_region(cmd, domain or Box(), np.array(spacing, dtype=np.float64))
+
+
+def run_epsd3(tmp_path: Path, case: str) -> Path:
+    deck = tmp_path / "in.case"
+    deck.write_text(DECKS[case])
+    run_script(deck, log=io.StringIO())
+    return tmp_path
+
+
+def test_stored_decks_are_the_generators() -> None:
+    """The stored deck of each case is the one the generator writes (regenerate if not)."""
+    for case, text in DECKS.items():
+        assert (DATA / case / "in.case").read_text() == text, case
+
+
+@pytest.mark.parametrize("case", CREATE)
+def test_create_atoms_group_and_set_region_are_liggghts_bytes(tmp_path: Path,
+                                                              case: str) -> None:
+    """The created atoms (ids, types after ``set region``, x y z in %.17g) and the ids of
+    ``group region``: LIGGGHTS' files byte for byte."""
+    out = run_epsd3(tmp_path, case)
+    for name in ("atoms.dump", "group.dump"):
+        assert (out / name).read_bytes() == stored(case, name), name
+
+
+@pytest.mark.liggghts
+@pytest.mark.skipif(LIGGGHTS is None, reason="liggghts not on PATH")
+@pytest.mark.parametrize("case", CREATE)
+def test_create_atoms_live(tmp_path: Path, case: str) -> None:
+    """The same decks run by the binary today: its files are epsd3's."""
+    ours, theirs = tmp_path / "epsd3", tmp_path / "liggghts"
+    ours.mkdir()
+    theirs.mkdir()
+    run_epsd3(ours, case)
+    (theirs / "in.case").write_text(DECKS[case])
+    subprocess.run([LIGGGHTS, "-in", "in.case"], cwd=theirs, capture_output=True, check=True)
+    for name in ("atoms.dump", "group.dump"):
+        assert (ours / name).read_bytes() == (theirs / name).read_bytes(), name
+
+
+def inserted(dump: bytes) -> np.ndarray:
+    """The positions (n, 3) of the last snapshot of an ``id x y z`` dump, by id."""
+    last = dump.decode().split("ITEM: ATOMS id x y z \n")[-1]
+    rows = [line.split() for line in last.splitlines() if line.strip()]
+    return np.array([[float(v) for v in row[1:]] for row in rows])
+
+
+@pytest.mark.parametrize("case", INSERT)
+def test_insertion_points_are_the_regions_random_points(case: str) -> None:
+    """``fix insert/pack`` (``overlapcheck no``): ``reset_random(seed + 12)``, ``volume_mc``
+    with ``ntry_mc`` points, then one ``generate_random`` (``all_in no``) or
+    ``generate_random_shrinkby_cut`` (``all_in yes``) point per sphere, in the subdomain:
+    LIGGGHTS' positions bit for bit."""
+    region_words, all_in, radius = make_regions.INSERT[case.removeprefix("insert_")]
+    box = Box()
+    region = region_of(f"region R {region_words}", box)
+    region.reset_random(49979687 + 12)
+    assert box.messages == ["INFO: Resetting random generator for region R"]
+    volume = region.volume_mc(5000, all_in == "yes", radius)
+    assert volume > 0.0 and region.volume_local == volume  # serial: the ratio is one
+    draw = ((lambda: region.generate_random_shrinkby_cut(radius, True)) if all_in == "yes"
+            else (lambda: region.generate_random(True)))
+    ours = np.array([draw() for _ in range(30)])
+    assert np.array_equal(ours, inserted(stored(case, "insert.dump")))
+
+
+# ------------------------------------------------------------------------- the API itself
+def test_extent_and_side() -> None:
+    block = region_of("region b block -1 2 -3 4 -5 6")
+    assert block.extent is not None
+    assert block.extent[0].tolist() == [-1, -3, -5] and block.extent[1].tolist() == [2, 4, 6]
+    assert region_of("region b block -1 2 -3 4 -5 6 side out").extent is None
+    cyl = region_of("region c cylinder y 1 2 0.5 -1 3")
+    assert cyl.extent is not None
+    assert cyl.extent[0].tolist() == [0.5, -1, 1.5] and cyl.extent[1].tolist() == [1.5, 3, 2.5]
+    x = np.array([[0.0, 2.0, 2.0000000000000004], [0.0, 4.0, 0.0], [0.0, -5.0, 0.0]])
+    assert block.match(x).tolist() == [True, True, False]  # bounds included
+    out = region_of("region b block -1 2 -3 4 -5 6 side out")
+    assert out.match(x).tolist() == [False, False, True]
+
+
+def test_units_lattice_scales_the_radius_by_x_whatever_the_axis() -> None:
+    """``RegCylinder`` multiplies the radius by ``xscale`` for every axis (LIGGGHTS' code)."""
+    cyl = region_of("region c cylinder z 1 1 2 0 1 units lattice", spacing=(3.0, 5.0, 7.0))
+    assert isinstance(cyl, Cylinder)
+    assert (cyl.c1, cyl.c2, cyl.radius, cyl.lo, cyl.hi) == (3.0, 5.0, 6.0, 0.0, 7.0)
+    plain = region_of("region c cylinder z 1 1 2 0 1", spacing=(3.0, 5.0, 7.0))
+    assert isinstance(plain, Cylinder) and plain.radius == 2.0  # units box is the default
+
+
+def test_inf_and_edge() -> None:
+    block = region_of("region b block INF EDGE -1 1 EDGE 0.05", Box(-0.1, 0.1))
+    assert isinstance(block, Block)
+    assert block.lo.tolist() == [-BIG, -1.0, -0.1] and block.hi.tolist() == [0.1, 1.0, 0.05]
+    box = Box()
+    box.box_lo = box.box_hi = None
+    with pytest.raises(LiggghtsRefusal, match="Cannot use region INF or EDGE when box does "
+                                               "not exist"):
+        region_of("region b block INF 1 0 1 0 1", box)
+
+
+@pytest.mark.parametrize(("line", "message"), [
+    ("region b block 1 0 0 1 0 1", "Illegal region block command"),
+    ("region c cylinder w 0 0 1 0 1", "Illegal region cylinder command"),
+    ("region c cylinder z 0 0 0 0 1", "Illegal region cylinder command"),
+    ("region c cylinder z 0 0 -1 0 1", "Illegal region cylinder command"),
+    ("region b block 0 1 0 1 0 1 side up", "Illegal region command"),
+    ("region b block 0 1 0 1 0", "Illegal region command"),
+    ("region b block 0 1 0 1 0 1 seed 12", "random seed value is > 10000 and a prime"),
+    ("region b block 0 1 0 x 0 1", "Expected floating point parameter"),
+])
+def test_liggghts_refusals(line: str, message: str) -> None:
+    with pytest.raises(LiggghtsRefusal, match=message):
+        region_of(line)
+
+
+@pytest.mark.parametrize(("line", "message"), [
+    ("region b block 0 1 0 1 0 1 move v_a NULL NULL", "moving region"),
+    ("region c cylinder z 0 0 v_r 0 1", "variable radius"),
+    ("region p plane 0 0 0 0 0 1", "region style plane"),
+])
+def test_refused_as_outside_the_subset(line: str, message: str) -> None:
+    with pytest.raises(UnsupportedError, match=message):
+        region_of(line)
+
+
+def test_seed_keyword_and_reset() -> None:
+    default = region_of("region b block 0 1 0 1 0 1")
+    assert default.random.seed == 3012211
+    seeded = region_of("region b block 0 1 0 1 0 1 seed 15485863")
+    assert seeded.random.seed == 15485863
+    first = seeded.generate_random()
+    seeded.reset_random(15485863)
+    assert np.array_equal(seeded.generate_random(), first)
+
+
+def test_random_points_need_a_bounding_box_and_room() -> None:
+    out = region_of("region b block 0 1 0 1 0 1 side out")
+    with pytest.raises(LiggghtsRefusal, match="incomputable bounding box"):
+        out.generate_random()
+    with pytest.raises(LiggghtsRefusal, match="Region needs to have existing bounding box"):
+        out.volume_mc(1000, False, 0.0)
+    small = region_of("region b block 0 0.01 0 1 0 1")
+    with pytest.raises(LiggghtsRefusal, match="smaller than twice the particle cutoff"):
+        small.generate_random_shrinkby_cut(0.006)
+    beside = region_of("region b block 0.2 0.3 0 0.05 0 0.05", Box())
+    with pytest.raises(LiggghtsRefusal, match="wrong sub-domain"):
+        beside.generate_random(True)
+    with pytest.raises(LiggghtsRefusal, match="increase the 'volume_limit'"):
+        beside.volume_mc(1000, False, 0.0)  # no point in the box
+    tiny = region_of("region b block 0 1e-4 0 1e-4 0 1e-4", Box())
+    with pytest.raises(LiggghtsRefusal, match="decrease the 'volume_limit'"):
+        tiny.volume_mc(1000, False, 0.0)
+    assert region_of("region b block 0 1e-4 0 1e-4 0 1e-4 volume_limit 1e-13",
+                     Box()).volume_mc(1000, False, 0.0) == pytest.approx(1e-12)
+
+
+def test_subdomain_draws_stay_in_the_box() -> None:
+    """With ``subdomain`` the draw box is the bounding box cut by the simulation box."""
+    region = region_of("region b block -1 0.05 -0.05 0.05 -0.05 0.05", Box())
+    points = np.array([region.generate_random(True) for _ in range(200)]).T
+    assert points[0].min() >= -0.1 and points[0].max() <= 0.05
+    assert points[0].min() < -0.09  # the whole of the cut box is drawn from
+
+
+def test_bbox_extends_outside_box() -> None:
+    lo, hi = np.full(3, -0.1), np.full(3, 0.1)
+    assert not region_of("region b block -0.1 0.1 -0.1 0.1 -0.1 0.1").bbox_extends_outside_box(
+        lo, hi)
+    # within SMALL (1e-8) of the box: still inside
+    assert not region_of("region b block -0.1 0.100000005 -0.1 0.1 -0.1 0.1"
+                         ).bbox_extends_outside_box(lo, hi)
+    assert region_of("region b block -0.1 0.10000002 -0.1 0.1 -0.1 0.1"
+                     ).bbox_extends_outside_box(lo, hi)
+    assert region_of("region c cylinder z 0 0 0.11 -0.1 0.1").bbox_extends_outside_box(lo, hi)
+
+
+def test_volume_mc_converges_to_the_volume() -> None:
+    """A cylinder of radius 0.05 and length 0.1: pi r^2 l within 5 binomial sigmas (the
+    seed is fixed: this checks the estimator, not luck)."""
+    n = 20000
+    region = region_of("region c cylinder z 0 0 0.05 -0.05 0.05", Box())
+    exact = np.pi * 0.05**2 * 0.1
+    box = 0.1**3
+    p = exact / box
+    assert abs(region.volume_mc(n, False, 0.0) - exact) < 5 * box * np.sqrt(p * (1 - p) / n)
+    # with a cut, the local volume counts only the points farther than it from the surface
+    # but LIGGGHTS rescales it to the global one in a serial run
+    region.volume_mc(n, True, 0.01)
+    assert region.volume_local == pytest.approx(exact, rel=0.05)
+
+
+# ------------------------------------------------------------------------- properties
+def _block_distance_inside(x: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+    return np.minimum(x - lo[:, None], hi[:, None] - x).min(axis=0)
+
+
+def _block_distance_outside(x: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+    gap = np.maximum(np.maximum(lo[:, None] - x, x - hi[:, None]), 0.0)
+    return np.sqrt((gap * gap).sum(axis=0))
+
+
+def _cylinder_distances(x: np.ndarray, r: float, lo: float, hi: float
+                        ) -> tuple[np.ndarray, np.ndarray]:
+    """Distance to the surface of a z cylinder on the axis 0, 0: (inside, outside)."""
+    rho = np.hypot(x[0], x[1])
+    inside = np.minimum(np.minimum(r - rho, x[2] - lo), hi - x[2])
+    radial = np.maximum(rho - r, 0.0)
+    axial = np.maximum(np.maximum(lo - x[2], x[2] - hi), 0.0)
+    return inside, np.hypot(radial, axial)
+
+
+coordinates = st.lists(st.floats(-0.2, 0.2), min_size=3, max_size=3)
+points = st.lists(coordinates, min_size=1, max_size=30).map(lambda p: np.array(p).T)
+cuts = st.floats(0.001, 0.08)
+
+#: Away from a tie between a distance and the cut: the independent distances differ from
+#: LIGGGHTS' expressions by round-off (float64, a few ulp of 0.1 m).
+TIE = 1e-12
+
+
+@settings(max_examples=200, deadline=None)
+@given(points, cuts, st.booleans())
+def test_block_cut_tests_are_distances(x: np.ndarray, cut: float, interior: bool) -> None:
+    lo, hi = np.array([-0.1, -0.05, -0.12]), np.array([0.08, 0.1, 0.03])
+    block = Block("b", lo, hi, RegionOptions(interior=interior))
+    inside = block.inside(x)
+    d_in = _block_distance_inside(x, lo, hi)
+    d_out = _block_distance_outside(x, lo, hi)
+    sure = np.where(inside, np.abs(d_in - cut), np.abs(d_out - cut)) > TIE
+    near_in = inside & (d_in < cut)
+    near_out = ~inside & (d_out < cut)
+    assert np.array_equal(block.surface_interior(x, cut)[sure], near_in[sure])
+    assert np.array_equal((block.surface_exterior(x, cut) & ~inside)[sure], near_out[sure])
+    shrunk, grown, matched = (block.match_shrinkby_cut(x, cut), block.match_expandby_cut(x, cut),
+                              block.match(x))
+    assert np.all(matched[shrunk]) and np.all(grown[matched])  # shrunk <= region <= grown
+    if interior:
+        assert np.array_equal(shrunk[sure], (inside & (d_in >= cut))[sure])
+        assert np.array_equal(grown[sure], (inside | near_out)[sure])
+
+
+@settings(max_examples=200, deadline=None)
+@given(points, cuts, st.booleans())
+def test_cylinder_cut_tests_are_distances(x: np.ndarray, cut: float, interior: bool) -> None:
+    r, lo, hi = 0.07, -0.1, 0.05
+    cyl = Cylinder("c", "z", 0.0, 0.0, r, lo, hi, RegionOptions(interior=interior))
+    inside = cyl.inside(x)
+    d_in, d_out = _cylinder_distances(x, r, lo, hi)
+    sure = np.where(inside, np.abs(d_in - cut), np.abs(d_out - cut)) > TIE
+    on_axis = np.hypot(x[0], x[1]) == 0.0  # LIGGGHTS: no contact with the curved surface
+    sure &= ~on_axis
+    assert np.array_equal(cyl.surface_interior(x, cut)[sure], (inside & (d_in < cut))[sure])
+    assert np.array_equal((cyl.surface_exterior(x, cut) & ~inside)[sure],
+                          (~inside & (d_out < cut))[sure])
+    shrunk, grown, matched = cyl.match_shrinkby_cut(x, cut), cyl.match_expandby_cut(x, cut), \
+        cyl.match(x)
+    assert np.all(matched[shrunk]) and np.all(grown[matched])
+
+
+@settings(max_examples=30, deadline=None)
+@given(st.sampled_from(["block -0.05 0.04 -0.03 0.03 -0.02 0.06",
+                        "cylinder y 0.01 -0.01 0.04 -0.05 0.02",
+                        "cylinder x 0 0 0.09 -0.3 0.3"]),
+       st.floats(0.001, 0.01), st.booleans())
+def test_random_points_keep_their_promise(words: str, cut: float, subdomain: bool) -> None:
+    region = region_of(f"region r {words}", Box())
+    for _ in range(20):
+        p = region.generate_random(subdomain)[:, None]
+        assert region.match(p)[0]
+        p = region.generate_random_shrinkby_cut(cut, subdomain)[:, None]
+        assert region.match_shrinkby_cut(p, cut)[0]
+        p = region.generate_random_expandby_cut(cut, subdomain)[:, None]
+        assert region.match_expandby_cut(p, cut)[0]
+        if subdomain:
+            assert np.all(np.abs(p) <= 0.1)
+
+
+def test_region_delete_and_reuse(tmp_path: Path) -> None:
+    head = DECKS["create_block_in"].split("lattice")[0]
+    deck = tmp_path / "in.t"
+    deck.write_text(head + "region r block 0 1 0 1 0 1\nregion r delete\n"
+                    "region r cylinder z 0 0 1 0 1\nregion r delete\nregion r delete\n")
+    with pytest.raises(ParseError, match=r"in.t:\d+: Delete region ID does not exist"):
+        run_script(deck, log=io.StringIO())
