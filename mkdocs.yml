@@ -112,6 +112,7 @@ nav:
           - epsd3.liggghts.variables: api/liggghts.variables.md
           - epsd3.liggghts.formula: api/liggghts.formula.md
           - epsd3.liggghts.random_numbers: api/liggghts.random_numbers.md
+          - epsd3.liggghts.region_core: api/liggghts.region_core.md
           - epsd3.liggghts.regions: api/liggghts.regions.md
           - epsd3.liggghts.formula_parser: api/liggghts.formula_parser.md
           - epsd3.liggghts.formula_tree: api/liggghts.formula_tree.md

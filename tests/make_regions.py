@@ -6,9 +6,9 @@ Run from the project root with ``liggghts`` (3.8.0) on PATH::
 
 Two kinds of deck, written by :func:`decks` (epsd3's own; only the region line changes):
 
-* ``create_*``: ``create_atoms 1 region R`` on a lattice whose points fall on the region's
-  bounds (LIGGGHTS includes them), then ``group g region R2`` and ``set region R2 type 2``
-  with a second region of the same style; LIGGGHTS' dumps ``atoms.dump`` (id type x y z,
+* ``create_*``: ``create_atoms 1 region R`` (``create_all_in_*``: with ``all_in D``) on a
+  lattice whose points fall on the region's bounds (LIGGGHTS includes them), then ``group g
+  region R2`` and ``set region R2 type 2`` with a second region of the same style; LIGGGHTS' dumps ``atoms.dump`` (id type x y z,
   ``%.17g``) and ``group.dump`` (the ids of g) are stored. ``tests/test_regions.py`` runs the
   deck with ``epsd3 run`` and compares the files byte for byte.
 * ``insert_*``: ``fix insert/pack`` into region R with ``overlapcheck no`` (every candidate
@@ -70,10 +70,39 @@ CREATE = {
                            "cylinder x 1 1 2 INF EDGE units lattice"),
     "cylinder_y_inf": ("lattice bcc 0.02", "cylinder y 0.01 -0.01 0.04 INF 0.02",
                        "cylinder y 0.0 0.0 0.03 EDGE INF side out"),
+    "sphere_in": ("lattice sc 0.01", "sphere 0.01 0 0 0.03", "sphere 0 0 0 0.025 side out"),
+    "sphere_out_lattice": ("lattice sc 0.01 spacing 2.0 1.0 1.0",
+                           "sphere 0 0 0 2 units lattice side out",
+                           "sphere 1 1 1 1.5 units lattice"),
+    "sphere_zero": ("lattice sc 0.01", "sphere 0 0 0 0", "sphere 0.01 0 0 0.01 side out"),
+    "cone_z_in": ("lattice sc 0.01", "cone z 0 0 0.05 0.01 -0.05 0.05",
+                  "cone z 0.01 0 0 0.04 -0.04 0.04"),
+    "cone_x_out": ("lattice sc 0.01", "cone x 0 0 0.02 0.06 -0.06 0.04 side out",
+                   "cone x 0 0.01 0.05 0.0 -0.05 0.05"),
+    "cone_y_inf": ("lattice sc 0.01", "cone y 0 0 0.05 0.02 -0.05 INF",
+                   "cone y 0.01 0.01 0.01 0.05 INF 0.0"),
+    "cone_edge_lattice": ("lattice sc 0.01 spacing 1.0 2.0 3.0",
+                          "cone z 0 0 5 1 EDGE 2 units lattice",
+                          "cone x 0 0 2 4 EDGE INF units lattice side out"),
+}
+#: case -> (region R, all_in distance): ``create_atoms 1 region R all_in D`` on ``lattice sc
+#: 0.01`` (``match_shrinkby_cut``: the surface tests of every style, distances equal to D
+#: included), with R2 the half x <= 0 of the box.
+ALL_IN = {
+    "block": ("block -0.035 0.05 -0.02 0.03 -0.05 0.0", 0.01),
+    "block_out": ("block -0.05 0.05 -0.05 0.06 -0.07 0.07 side out", 0.015),
+    "cylinder": ("cylinder z 0.0 0.0 0.05 -0.03 0.04", 0.01),
+    "cylinder_out": ("cylinder y 0.01 0.0 0.04 -0.06 0.05 side out", 0.02),
+    "sphere": ("sphere 0.01 0 0 0.05", 0.02),
+    "sphere_out": ("sphere 0 0.01 0 0.06 side out", 0.01),
+    "cone": ("cone z 0 0 0.05 0.01 -0.05 0.05", 0.01),
+    "cone_out": ("cone x 0 0 0.02 0.06 -0.06 0.04 side out", 0.015),
+    # a radius 0 at one end: LIGGGHTS' surface_exterior meets 0/0 and finds no contact
+    "cone_zero_out": ("cone z 0 0 0.06 0.0 -0.05 0.05 side out", 0.02),
 }
 
 CREATE_BODY = """region R {region}
-create_atoms 1 region R
+create_atoms 1 region R{keywords}
 region R2 {region2}
 group g region R2
 set region R2 type 2
@@ -92,6 +121,10 @@ INSERT = {
     "block_seed": ("block -0.05 0.04 -0.03 0.03 -0.02 0.09 seed 67867967", "yes", 0.004),
     "cylinder": ("cylinder z 0.0 0.0 0.05 -0.03 0.04", "no", 0.004),
     "cylinder_all_in": ("cylinder x 0.01 0.0 0.03 -0.09 0.1", "yes", 0.006),
+    "sphere": ("sphere 0.01 -0.02 0.0 0.05", "no", 0.004),
+    "sphere_all_in": ("sphere 0.01 -0.02 0.0 0.05 seed 86028121", "yes", 0.01),
+    "cone": ("cone z 0.0 0.0 0.06 0.01 -0.05 0.08", "no", 0.004),
+    "cone_all_in": ("cone y 0.0 0.01 0.01 0.07 -0.06 0.06", "yes", 0.005),
 }
 
 INSERT_BODY = """region R {region}
@@ -116,7 +149,11 @@ def decks() -> dict[str, str]:
     out = {}
     for name, (lattice, region, region2) in CREATE.items():
         out[f"create_{name}"] = HEAD + lattice + "\n" + CREATE_BODY.format(
-            region=region, region2=region2)
+            region=region, region2=region2, keywords="")
+    for name, (region, distance) in ALL_IN.items():
+        out[f"create_all_in_{name}"] = HEAD + "lattice sc 0.01\n" + CREATE_BODY.format(
+            region=region, region2="block -0.1 0.0 -0.1 0.1 -0.1 0.1",
+            keywords=f" all_in {distance}")
     for name, (region, all_in, radius) in INSERT.items():
         out[f"insert_{name}"] = HEAD + INSERT_BODY.format(
             region=region, template=TEMPLATE.format(radius=radius),

@@ -364,7 +364,7 @@ CASES: list[tuple[str, str, str]] = [
     ("full", "region r2 plane 0 0 0 0 0 0", "refuse"),
     ("full", "region r2 plane 0 0 0 0 0", "refuse"),
     ("full", "region r2 plane 0 0 0 0 0 1 side in x", "refuse"),
-    ("full", "region r2 cone z 0 0 0.1 0.2 0 1", "open"),
+    ("full", "region r2 cone z 0 0 0.1 0.2 0 1", "ok"),
     # box and atoms
     ("region", "create_box 1 box", "ok"),
     ("region", "create_box 1 box extra", "ok"),  # words after the region are ignored

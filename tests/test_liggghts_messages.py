@@ -110,6 +110,10 @@ CASES: dict[str, str] = {
     "Reuse of region ID": ("region r1 block 0 1 0 1 0 1 units box\n"
                            "region r1 block 0 1 0 1 0 1 units box\n"),
     "Delete region ID does not exist": "region nosuch delete\n",
+    "Illegal region cylinder command": "region c cylinder w 0 0 1 0 1\n",
+    "Illegal region sphere command": "region s sphere 0 0 0 -1\n",
+    "Illegal radius in region cone command": "region c cone z 0 0 0 0 0 1\n",
+    "Illegal cone length in region cone command": "region c cone z 0 0 1 0 1 1\n",
     "Cannot use region INF or EDGE when box does not exist":
         "region r1 block INF 1 0 1 0 1 units box\n",
     "Illegal create_box command": HEAD + "create_box\n",
@@ -137,6 +141,10 @@ CASES: dict[str, str] = {
     "Illegal create_atoms command": BOX + "create_atoms 1\n",
     "Invalid atom type in create_atoms command": BOX + "create_atoms 2 single 0 0 0 units box\n",
     "Create_atoms region ID does not exist": BOX + "lattice sc 0.01\ncreate_atoms 1 region no\n",
+    "Illegal create_atoms command, 'all_in' > 0 required":
+        BOX + "lattice sc 0.01\nregion r block 0 1 0 1 0 1\ncreate_atoms 1 region r all_in 0\n",
+    "Illegal create_atoms command, 'all_in' can only be used together with region":
+        BOX + "lattice sc 0.01\ncreate_atoms 1 box all_in 0.01\n",
     "Invalid basis setting in create_atoms command":
         BOX + "lattice sc 0.01\ncreate_atoms 1 box basis 2 1\n",
     "Cannot create atoms with undefined lattice": BOX + "create_atoms 1 box\n",

@@ -25,8 +25,9 @@ from hypothesis import strategies as st
 import make_regions
 from epsd3.errors import LiggghtsRefusal, ParseError, UnsupportedError
 from epsd3.lexer import parse_script
+from epsd3.liggghts.grammar import check_syntax
 from epsd3.liggghts.grammar.regions import RegionOptions
-from epsd3.liggghts.regions import BIG, Block, Cylinder, Region, make_region
+from epsd3.liggghts.regions import BIG, Block, Cone, Cylinder, Region, Sphere, make_region
 from epsd3.liggghts.script import run_script
 
 DATA = Path(__file__).parent / "data" / "regions"
@@ -114,8 +115,8 @@ def test_insertion_points_are_the_regions_random_points(case: str) -> None:
     region = region_of(f"region R {region_words}", box)
     region.reset_random(49979687 + 12)
     assert box.messages == ["INFO: Resetting random generator for region R"]
-    volume = region.volume_mc(5000, all_in == "yes", radius)
-    assert volume > 0.0 and region.volume_local == volume  # serial: the ratio is one
+    volume, local = region.volume_mc(5000, all_in == "yes", radius)
+    assert volume > 0.0 and local == volume  # serial: the ratio is one (here to the bit)
     draw = ((lambda: region.generate_random_shrinkby_cut(radius, True)) if all_in == "yes"
             else (lambda: region.generate_random(True)))
     ours = np.array([draw() for _ in range(30)])
@@ -141,7 +142,7 @@ def test_units_lattice_scales_the_radius_by_x_whatever_the_axis() -> None:
     """``RegCylinder`` multiplies the radius by ``xscale`` for every axis (LIGGGHTS' code)."""
     cyl = region_of("region c cylinder z 1 1 2 0 1 units lattice", spacing=(3.0, 5.0, 7.0))
     assert isinstance(cyl, Cylinder)
-    assert (cyl.c1, cyl.c2, cyl.radius, cyl.lo, cyl.hi) == (3.0, 5.0, 6.0, 0.0, 7.0)
+    assert (cyl.c1, cyl.c2, cyl.radius, cyl.axis_lo, cyl.axis_hi) == (3.0, 5.0, 6.0, 0.0, 7.0)
     plain = region_of("region c cylinder z 1 1 2 0 1", spacing=(3.0, 5.0, 7.0))
     assert isinstance(plain, Cylinder) and plain.radius == 2.0  # units box is the default
 
@@ -187,20 +188,20 @@ def test_seed_keyword_and_reset() -> None:
     assert default.random.seed == 3012211
     seeded = region_of("region b block 0 1 0 1 0 1 seed 15485863")
     assert seeded.random.seed == 15485863
-    first = seeded.generate_random()
+    first = seeded.generate_random(False)
     seeded.reset_random(15485863)
-    assert np.array_equal(seeded.generate_random(), first)
+    assert np.array_equal(seeded.generate_random(False), first)
 
 
 def test_random_points_need_a_bounding_box_and_room() -> None:
     out = region_of("region b block 0 1 0 1 0 1 side out")
     with pytest.raises(LiggghtsRefusal, match="incomputable bounding box"):
-        out.generate_random()
+        out.generate_random(False)
     with pytest.raises(LiggghtsRefusal, match="Region needs to have existing bounding box"):
         out.volume_mc(1000, False, 0.0)
     small = region_of("region b block 0 0.01 0 1 0 1")
     with pytest.raises(LiggghtsRefusal, match="smaller than twice the particle cutoff"):
-        small.generate_random_shrinkby_cut(0.006)
+        small.generate_random_shrinkby_cut(0.006, False)
     beside = region_of("region b block 0.2 0.3 0 0.05 0 0.05", Box())
     with pytest.raises(LiggghtsRefusal, match="wrong sub-domain"):
         beside.generate_random(True)
@@ -210,7 +211,7 @@ def test_random_points_need_a_bounding_box_and_room() -> None:
     with pytest.raises(LiggghtsRefusal, match="decrease the 'volume_limit'"):
         tiny.volume_mc(1000, False, 0.0)
     assert region_of("region b block 0 1e-4 0 1e-4 0 1e-4 volume_limit 1e-13",
-                     Box()).volume_mc(1000, False, 0.0) == pytest.approx(1e-12)
+                     Box()).volume_mc(1000, False, 0.0)[0] == pytest.approx(1e-12)
 
 
 def test_subdomain_draws_stay_in_the_box() -> None:
@@ -241,11 +242,12 @@ def test_volume_mc_converges_to_the_volume() -> None:
     exact = np.pi * 0.05**2 * 0.1
     box = 0.1**3
     p = exact / box
-    assert abs(region.volume_mc(n, False, 0.0) - exact) < 5 * box * np.sqrt(p * (1 - p) / n)
+    volume, local = region.volume_mc(n, False, 0.0)
+    assert abs(volume - exact) < 5 * box * np.sqrt(p * (1 - p) / n) and local == volume
     # with a cut, the local volume counts only the points farther than it from the surface
-    # but LIGGGHTS rescales it to the global one in a serial run
-    region.volume_mc(n, True, 0.01)
-    assert region.volume_local == pytest.approx(exact, rel=0.05)
+    # but LIGGGHTS rescales it to the global one in a serial run (to an ulp)
+    volume, local = region.volume_mc(n, True, 0.01)
+    assert local == pytest.approx(volume, rel=4e-16, abs=0)
 
 
 # ------------------------------------------------------------------------- properties
@@ -316,10 +318,73 @@ def test_cylinder_cut_tests_are_distances(x: np.ndarray, cut: float, interior: b
     assert np.all(matched[shrunk]) and np.all(grown[matched])
 
 
+@settings(max_examples=200, deadline=None)
+@given(points, cuts, st.booleans())
+def test_sphere_cut_tests_are_distances(x: np.ndarray, cut: float, interior: bool) -> None:
+    centre, r = np.array([0.01, -0.02, 0.03]), 0.09
+    sphere = Sphere("s", centre, r, RegionOptions(interior=interior))
+    rho = np.sqrt(((x - centre[:, None]) ** 2).sum(axis=0))
+    inside = sphere.inside(x)
+    sure = (np.abs(np.abs(rho - r) - cut) > TIE) & (rho > 0.0)
+    assert np.array_equal(sphere.surface_interior(x, cut)[sure],
+                          (inside & (r - rho < cut))[sure])
+    assert np.array_equal((sphere.surface_exterior(x, cut) & ~inside)[sure],
+                          (~inside & (rho - r < cut))[sure])
+    shrunk, grown = sphere.match_shrinkby_cut(x, cut), sphere.match_expandby_cut(x, cut)
+    assert np.all(sphere.match(x)[shrunk]) and np.all(grown[sphere.match(x)])
+
+
+def _segment_distance(p: np.ndarray, a: tuple[float, float], b: tuple[float, float]
+                      ) -> np.ndarray:
+    """Distance of 2-d points p (2, n) to the segment a-b."""
+    a_, b_ = np.array(a)[:, None], np.array(b)[:, None]
+    length2 = ((b_ - a_) ** 2).sum()
+    t = np.clip(((p - a_) * (b_ - a_)).sum(axis=0) / length2, 0.0, 1.0) if length2 else 0.0
+    return np.sqrt(((p - (a_ + t * (b_ - a_))) ** 2).sum(axis=0))
+
+
+@settings(max_examples=200, deadline=None)
+@given(points, cuts, st.sampled_from([(0.02, 0.08), (0.09, 0.0), (0.0, 0.07), (0.05, 0.05)]))
+def test_cone_cut_tests_are_distances(x: np.ndarray, cut: float,
+                                      radii: tuple[float, float]) -> None:
+    """In the meridian half plane through each point (rho, z) the cone is a trapezoid: its
+    slanted side and the two ends are the surface the distances are measured to.
+
+    Where an end has radius 0, LIGGGHTS' ``surface_exterior`` projects onto a segment of
+    length 0 (t = 0/0, NaN) and ``closest`` keeps the NaN point: the nearest point is then
+    the last segment's (the upper end's, radius 0 below) or NaN (radius 0 above: no contact
+    ever). ``create_all_in_cone_zero_out`` shows the binary doing so."""
+    (rlo, rhi), lo, hi = radii, -0.1, 0.06
+    cone = Cone("c", "z", 0.0, 0.0, rlo, rhi, lo, hi)
+    rho = np.hypot(x[0], x[1])
+    half = np.stack([rho, x[2]])
+    slant = _segment_distance(half, (rlo, lo), (rhi, hi))
+    ends = np.minimum(_segment_distance(half, (0.0, lo), (rlo, lo)),
+                      _segment_distance(half, (0.0, hi), (rhi, hi)))
+    inside = cone.inside(x)
+    d_in = np.minimum(slant, np.minimum(x[2] - lo, hi - x[2]))
+    d_out = np.minimum(slant, ends)
+    if rhi == 0.0:
+        d_out = np.full_like(d_out, np.inf)
+    elif rlo == 0.0:
+        d_out = _segment_distance(half, (0.0, hi), (rhi, hi))
+    sure = np.where(inside, np.abs(d_in - cut), np.abs(d_out - cut)) > TIE
+    # on the axis LIGGGHTS skips the slanted surface (and divides by 0); next to it (rho
+    # below 1e-150) del * radius underflows and its rim points are off by more than TIE
+    sure &= rho > 1e-150
+    assert np.array_equal(cone.surface_interior(x, cut)[sure], (inside & (d_in < cut))[sure])
+    assert np.array_equal((cone.surface_exterior(x, cut) & ~inside)[sure],
+                          (~inside & (d_out < cut))[sure])
+    shrunk, grown = cone.match_shrinkby_cut(x, cut), cone.match_expandby_cut(x, cut)
+    assert np.all(cone.match(x)[shrunk]) and np.all(grown[cone.match(x)])
+
+
 @settings(max_examples=30, deadline=None)
 @given(st.sampled_from(["block -0.05 0.04 -0.03 0.03 -0.02 0.06",
                         "cylinder y 0.01 -0.01 0.04 -0.05 0.02",
-                        "cylinder x 0 0 0.09 -0.3 0.3"]),
+                        "cylinder x 0 0 0.09 -0.3 0.3",
+                        "sphere 0.02 0 0 0.05",
+                        "cone x 0.0 0.01 0.01 0.07 -0.06 0.06"]),
        st.floats(0.001, 0.01), st.booleans())
 def test_random_points_keep_their_promise(words: str, cut: float, subdomain: bool) -> None:
     region = region_of(f"region r {words}", Box())
@@ -341,3 +406,55 @@ def test_region_delete_and_reuse(tmp_path: Path) -> None:
                     "region r cylinder z 0 0 1 0 1\nregion r delete\nregion r delete\n")
     with pytest.raises(ParseError, match=r"in.t:\d+: Delete region ID does not exist"):
         run_script(deck, log=io.StringIO())
+
+
+def test_lattice_none_scales_units_lattice(tmp_path: Path) -> None:
+    """``lattice none S`` has no atoms but spacings S: ``create_atoms single ... units
+    lattice`` and regions in lattice units use them (1.0 before any lattice). LIGGGHTS 3.8.0
+    wrote ``1 1 0.01 0 0`` and ``2 1 0.02 0.040000000000000001 0`` for this deck, with
+    "2 atoms in group g"."""
+    head = DECKS["create_block_in"].split("lattice")[0]
+    deck = tmp_path / "in.t"
+    deck.write_text(head + "create_atoms 1 single 0.01 0 0 units lattice\nlattice none 2.0\n"
+                    "create_atoms 1 single 0.01 0.02 0 units lattice\n"
+                    "region R block 0 0.015 -1 1 -1 1 units lattice\ngroup g region R\n"
+                    "set group all diameter 0.001 density 2500\n"
+                    "dump d all custom 1 none.dump id type x y z\n"
+                    'dump_modify d sort id format "%d %d %.17g %.17g %.17g"\nrun 0\n')
+    log = io.StringIO()
+    run_script(deck, log=log)
+    rows = (tmp_path / "none.dump").read_text().splitlines()[-2:]
+    assert rows == ["1 1 0.01 0 0 ", "2 1 0.02 0.040000000000000001 0 "]
+    assert "2 atoms in group g" in log.getvalue()
+    deck.write_text(head + "lattice none 2.0\ncreate_atoms 1 box\n")
+    with pytest.raises(ParseError, match="Cannot create atoms with undefined lattice"):
+        run_script(deck, log=io.StringIO())
+
+
+@pytest.mark.parametrize(("line", "verdict"), [
+    ("region c cone z 0 0 0.05 0.01 -0.05 0.05", True),
+    ("region c cone x 0 0 0.05 0.01 -0.05 0.05 side out seed 15485863", True),
+    ("region c cone z 0 0 0.05 0.01 -0.05 0.05 units lattice", False),  # scaled: dry run
+    ("region c cone z 0 0 0.05 0.01 -0.05 INF", False),  # INF, EDGE: the box decides
+    ("region c cone z 0 0 0.05 0.01 EDGE 0.05", False),
+])
+def test_check_judges_cone_words(line: str, verdict: bool) -> None:
+    (cmd,) = parse_script(line)
+    assert check_syntax(cmd) is verdict
+
+
+@pytest.mark.parametrize(("line", "message"), [
+    ("region c cone w 0 0 0.05 0.01 -0.05 0.05", "Illegal region cylinder command"),
+    ("region c cone z 0 0 -0.05 0.01 -0.05 0.05", "Illegal radius in region cone command"),
+    ("region c cone z 0 0 0 0 -0.05 0.05", "Illegal radius in region cone command"),
+    ("region c cone z 0 0 0.05 0.01 0.05 0.05", "Illegal cone length in region cone command"),
+    ("region c cone z 0 0 0.05 0.01 0 EDGE", "Expected floating point parameter"),
+    ("region c cone z 0 0 0.05 0.01 0 1 side", "Illegal region command"),
+])
+def test_check_and_run_refuse_cone_words_alike(line: str, message: str) -> None:
+    """The grammar (``epsd3 check``) and the region constructor give LIGGGHTS' message."""
+    (cmd,) = parse_script(line)
+    with pytest.raises(LiggghtsRefusal, match=message):
+        check_syntax(cmd)
+    with pytest.raises(LiggghtsRefusal, match=message):
+        region_of(line)

@@ -1,10 +1,9 @@
 """Regions: LIGGGHTS 3.8.0's ``region`` styles, with the region API its commands call.
 
-:class:`Region` mirrors ``src/region.cpp``: ``match`` (``inside`` XOR ``side``), the cut
-tests built on ``surface_interior`` and ``surface_exterior`` (``match_cut``,
-``match_shrinkby_cut``, ``match_expandby_cut``), the region's own ``RanPark`` (seed 3012211
-or ``seed S``) and the random points and Monte Carlo volume the insertion fixes draw from it,
-in LIGGGHTS' order of draws. Each style is one class and one row of :data:`REGION_STYLES`:
+:class:`~epsd3.liggghts.region_core.Region` (``src/region.cpp``, re-exported here) holds the
+API the commands call (``match``, the cut tests, the region's random points and volume); each
+style is one class, with its ``inside``, ``surface_interior`` and ``surface_exterior``, and
+one row of :data:`REGION_STYLES`:
 
 =============  ==========================================================  ==================
 style          words (after ``region ID``)                                 LIGGGHTS source
@@ -16,358 +15,32 @@ style          words (after ``region ID``)                                 LIGGG
 =============  ==========================================================  ==================
 
 Bounds may be ``INF`` (:data:`BIG`) or ``EDGE`` (the box's) where LIGGGHTS allows them;
-``units lattice`` scales them by the lattice spacings (and the radii by the x spacing, as
-LIGGGHTS does); ``side out`` inverts ``match`` and drops the bounding box. The moving and
-rotating regions (``move``, ``rotate``) and variable radii (``v_name``) are refused.
-
-Every test is vectorised over points ``x`` of shape (3, n) and evaluates LIGGGHTS'
-expressions in its order, so the verdicts are its verdicts, bit for bit, at the boundaries.
+``units lattice`` scales them by the lattice spacings (the radii as LIGGGHTS does: by the x
+spacing, a cone along x by the y one); ``side out`` inverts ``match`` and drops the bounding
+box. The moving and rotating regions (``move``, ``rotate``) and variable radii (``v_name``)
+are refused.
 """
 
 from __future__ import annotations
 
-from abc import ABC, abstractmethod
-from typing import ClassVar, Protocol
-
 import numpy as np
 
-from epsd3.errors import LiggghtsRefusal
 from epsd3.lexer import Command
-from epsd3.liggghts.grammar.regions import RegionOptions, region_options
-from epsd3.liggghts.grammar.words import numeric, refusal
-from epsd3.liggghts.random_numbers import ParkMiller
+from epsd3.liggghts.grammar.regions import RegionOptions
+from epsd3.liggghts.region_core import BIG, SIDE_IN, Domain, Region, RegionWords
 
-__all__ = ["BIG", "REGION_STYLES", "Block", "Cylinder", "Domain", "Region", "make_region"]
-
-#: LIGGGHTS' ``BIG`` (``domain_definitions.h``): the bound of an ``INF`` side.
-BIG = 1.0e20
-#: ``region.cpp``'s ``SMALL``: how far inside its box a bounding box is tested (m).
-SMALL = 1.0e-8
-#: ``domain.h``'s ``SMALL_DMBRDR``: the padding of a subdomain that touches the box (m).
-SMALL_DMBRDR = 1.0e-8
-#: The keywords' defaults: ``side in``, ``units box``, seed 3012211.
-SIDE_IN = RegionOptions()
-
-_NO_BBOX = "Impossible to generate random points on region with incomputable bounding box"
-_VOLUME = ("Unable to calculate region volume. Possible sources of error: \n"
-           "   (a) region volume is too small or out of domain (you may want to {} the "
-           "'volume_limit' in the input script)\n"
-           "   (b) particles for insertion are too large when using all_in yes\n"
-           "   (c) region is 2d, but should be 3d")
-
-
-class Domain(Protocol):
-    """What a region reads of the simulation: the box (m) and the screen.
-
-    The script runner is one; ``box_lo`` and ``box_hi`` are None until the box exists.
-    """
-
-    box_lo: np.ndarray | None
-    box_hi: np.ndarray | None
-
-    def message(self, text: str) -> None:
-        """Write one line to the screen/log."""
-
-
-def _in_box(x: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
-    """``Domain::is_in_domain`` of points (3, n): the closed box."""
-    return np.all((x >= lo[:, None]) & (x <= hi[:, None]), axis=0)
-
-
-class Region(ABC):
-    """One LIGGGHTS region (``class Region``), shape given by the subclass.
-
-    Parameters
-    ----------
-    name : str
-        The region ID.
-    options : RegionOptions
-        ``side``, ``units``, ``seed`` and ``volume_limit``, as ``Region::options`` read them
-        (the shape arguments of the subclass are already scaled).
-    domain : Domain, optional
-        The box, for ``volume_mc``, the ``subdomain`` point draws and ``reset_random``'s
-        message; without one those calls have no box to test against.
-
-    Attributes
-    ----------
-    interior : bool
-        ``side in`` (True) or ``side out``.
-    extent : tuple of numpy.ndarray or None
-        ``(lo, hi)``, shape (3,) each, the bounding box (m); None where LIGGGHTS has
-        ``bboxflag`` 0 (every ``side out`` region).
-    random : ParkMiller
-        The region's own generator.
-    volume_limit : float
-        The least volume ``volume_mc`` accepts (m^3).
-    volume_local : float
-        The local volume of the last :meth:`volume_mc` (m^3; LIGGGHTS' ``vol_local``, in a
-        serial run ``vol_local * (vol_global / vol_local)``), NaN before one.
-    """
-
-    #: The style word.
-    style: ClassVar[str]
-    #: The words of ``region ID style ...`` before the keywords.
-    nargs: ClassVar[int]
-
-    def __init__(self, name: str, options: RegionOptions = SIDE_IN,
-                 domain: Domain | None = None) -> None:
-        self.name = name
-        self.interior = options.interior
-        self.volume_limit = options.volume_limit
-        self.seed = options.seed
-        self.random = ParkMiller(options.seed)
-        self.domain = domain
-        self.extent: tuple[np.ndarray, np.ndarray] | None = None
-        self.volume_local = float("nan")
-
-    def _set_extent(self, lo: list[float], hi: list[float]) -> None:
-        """The bounding box of a ``side in`` region (``bboxflag`` 1)."""
-        if self.interior:
-            self.extent = (np.array(lo, dtype=np.float64), np.array(hi, dtype=np.float64))
-
-    @classmethod
-    @abstractmethod
-    def from_words(cls, words: RegionWords) -> Region:
-        """The region of ``region ID style ...`` (the style constructor's checks)."""
-
-    @abstractmethod
-    def inside(self, x: np.ndarray) -> np.ndarray:
-        """``inside()``: points (3, n) inside or on the surface, bool (n,)."""
-
-    @abstractmethod
-    def surface_interior(self, x: np.ndarray, cut: float) -> np.ndarray:
-        """Whether ``surface_interior(x, cut)`` finds a contact: inside (or on the surface)
-        and nearer than ``cut`` (m) to an inner surface; bool (n,)."""
-
-    @abstractmethod
-    def surface_exterior(self, x: np.ndarray, cut: float) -> np.ndarray:
-        """Whether ``surface_exterior(x, cut)`` finds a contact: outside (or on the surface)
-        and nearer than ``cut`` (m) to the outer surface; bool (n,)."""
-
-    def match(self, x: np.ndarray) -> np.ndarray:
-        """``Region::match``: ``inside`` for ``side in``, its negation for ``side out``.
-
-        Parameters
-        ----------
-        x : numpy.ndarray, shape (3, n)
-            Points (m).
-
-        Returns
-        -------
-        numpy.ndarray of bool, shape (n,)
-        """
-        inside = self.inside(x)
-        return inside if self.interior else ~inside
-
-    def _surface(self, x: np.ndarray, cut: float, own: bool) -> np.ndarray:
-        """The side's own surface test (``own``) or the other one."""
-        if self.interior == own:
-            return self.surface_interior(x, cut)
-        return self.surface_exterior(x, cut)
-
-    def match_cut(self, x: np.ndarray, cut: float) -> np.ndarray:
-        """``Region::match_cut``: matched and within ``cut`` (m) of the surface."""
-        return self._surface(x, cut, True)
-
-    def match_shrinkby_cut(self, x: np.ndarray, cut: float) -> np.ndarray:
-        """``Region::match_shrinkby_cut``: matched and not within ``cut`` (m) of the
-        surface (the region shrunk by ``cut``)."""
-        return self.match(x) & ~self._surface(x, cut, True)
-
-    def match_expandby_cut(self, x: np.ndarray, cut: float) -> np.ndarray:
-        """``Region::match_expandby_cut``: matched, or unmatched within ``cut`` (m) of the
-        surface (the region grown by ``cut``)."""
-        return self.match(x) | self._surface(x, cut, False)
-
-    def reset_random(self, seed: int) -> None:
-        """``Region::reset_random``: restart the generator at ``seed`` (serial: no shift),
-        with LIGGGHTS' screen line."""
-        if self.domain is not None:
-            self.domain.message(f"INFO: Resetting random generator for region {self.name}")
-        self.random.reset(seed)
-
-    def _box(self) -> tuple[np.ndarray, np.ndarray]:
-        """The box of the domain."""
-        if self.domain is None or self.domain.box_lo is None or self.domain.box_hi is None:
-            raise LiggghtsRefusal(f"region {self.name} is used before the box exists")
-        return self.domain.box_lo, self.domain.box_hi
-
-    def rand_bounds(self, subdomain: bool = False) -> tuple[list[float], list[float]]:
-        """``Region::rand_bounds``: the box random points are drawn in (m).
-
-        ``subdomain`` intersects the bounding box with this process's subdomain, which in a
-        serial run is the simulation box.
-        """
-        if self.extent is None:
-            raise LiggghtsRefusal(_NO_BBOX)
-        lo, hi = [float(v) for v in self.extent[0]], [float(v) for v in self.extent[1]]
-        if subdomain:
-            box_lo, box_hi = self._box()
-            lo = [max(e, float(b)) for e, b in zip(lo, box_lo, strict=True)]
-            hi = [min(e, float(b)) for e, b in zip(hi, box_hi, strict=True)]
-            if any(a >= b for a, b in zip(lo, hi, strict=True)):
-                raise LiggghtsRefusal("Impossible to generate random points on wrong "
-                                      "sub-domain")
-        return lo, hi
-
-    def _draw(self, lo: list[float], diff: list[float]) -> np.ndarray:
-        """One candidate point, x then y then z, as the rejection loops draw it."""
-        u = self.random.uniform
-        x = lo[0] + u() * diff[0]
-        y = lo[1] + u() * diff[1]
-        z = lo[2] + u() * diff[2]
-        return np.array([x, y, z])
-
-    def _generate(self, subdomain: bool, accept, check_size: float | None = None
-                  ) -> np.ndarray:
-        """Draw points in the random bounds until ``accept((3, 1) point)`` holds."""
-        lo, hi = self.rand_bounds(subdomain)
-        diff = [b - a for a, b in zip(lo, hi, strict=True)]
-        if check_size is not None:
-            assert self.extent is not None
-            elo, ehi = self.extent
-            if any(float(ehi[d] - elo[d]) < 2.0 * check_size for d in range(3)):
-                raise LiggghtsRefusal(
-                    "Impossible to generate random points within region - region too small "
-                    "(smaller than twice the particle cutoff)")
-        while True:
-            pos = self._draw(lo, diff)
-            if accept(pos[:, None])[0]:
-                return pos
-
-    def generate_random(self, subdomain: bool = False) -> np.ndarray:
-        """``Region::generate_random``: a random point of the region (m), shape (3,).
-
-        Parameters
-        ----------
-        subdomain : bool, default False
-            Draw in the part of the bounding box inside the simulation box (LIGGGHTS'
-            ``subdomain_flag``; the insertion fixes pass True).
-        """
-        return self._generate(subdomain, self.match)
-
-    def generate_random_shrinkby_cut(self, cut: float, subdomain: bool = False) -> np.ndarray:
-        """``Region::generate_random_shrinkby_cut``: a random point of the region farther
-        than ``cut`` (m) from its surface, shape (3,)."""
-        return self._generate(subdomain, lambda p: self.match(p) & ~self.match_cut(p, cut),
-                              check_size=cut)
-
-    def generate_random_expandby_cut(self, cut: float, subdomain: bool = False) -> np.ndarray:
-        """``Region::generate_random_expandby_cut``: a random point of the region grown by
-        ``cut`` (m), shape (3,)."""
-        return self._generate(subdomain, lambda p: self.match_expandby_cut(p, cut))
-
-    def volume_mc(self, n_test: int, cut_flag: bool, cut: float) -> float:
-        """``Region::volume_mc``: the region's volume by ``n_test`` random points (m^3).
-
-        The points are drawn in the bounding box (x, y, z each); those outside the simulation
-        box are dropped, the others counted if they match. With ``cut_flag`` the local
-        volume (:attr:`volume_local`) counts only points farther than ``cut`` (m) from the
-        surface. LIGGGHTS' errors when no point matched or the volume is below
-        ``volume_limit``.
-
-        Returns
-        -------
-        float
-            LIGGGHTS' ``vol_global``.
-        """
-        if self.extent is None:
-            raise LiggghtsRefusal("Unable to calculate region volume. Region needs to have "
-                                  "existing bounding box")
-        box_lo, box_hi = self._box()
-        elo, ehi = (float(v) for v in self.extent[0]), (float(v) for v in self.extent[1])
-        lo, hi = list(elo), list(ehi)
-        diff = [b - a for a, b in zip(lo, hi, strict=True)]
-        u = self.random.uniform
-        draws = np.array([u() for _ in range(3 * n_test)]).reshape(n_test, 3).T
-        pos = np.array(lo)[:, None] + draws * np.array(diff)[:, None]
-        in_domain = _in_box(pos, box_lo, box_hi)
-        pos = pos[:, in_domain]
-        matched = self.match(pos)
-        n_global = int(np.count_nonzero(matched))
-        sub_lo, sub_hi = box_lo - SMALL_DMBRDR, box_hi + SMALL_DMBRDR
-        local = matched & np.all((pos >= sub_lo[:, None]) & (pos < sub_hi[:, None]), axis=0)
-        if cut_flag:
-            local &= ~self.match_cut(pos, cut)
-        n_local = int(np.count_nonzero(local))
-        if n_global == 0:
-            raise LiggghtsRefusal(_VOLUME.format("increase"))
-        vol_bbox = diff[0] * diff[1] * diff[2]
-        vol_global = float(n_global) / float(n_test) * vol_bbox
-        vol_local = np.float64(float(n_local) / float(n_test) * vol_bbox)
-        if vol_local < self.volume_limit:
-            raise LiggghtsRefusal(_VOLUME.format("decrease") + "\n")
-        with np.errstate(divide="ignore", invalid="ignore"):
-            self.volume_local = float(vol_local * (vol_global / vol_local))
-        return vol_global
-
-    def bbox_extends_outside_box(self, box_lo: np.ndarray, box_hi: np.ndarray) -> bool:
-        """``Region::bbox_extends_outside_box``: whether the bounding box shrunk by
-        :data:`SMALL` has a corner outside the box ``box_lo``-``box_hi`` (m)."""
-        if self.extent is None:
-            raise LiggghtsRefusal(f"region {self.name} has no bounding box (side out): "
-                                  "LIGGGHTS reads undefined extents here")
-        lo, hi = self.extent[0] + SMALL, self.extent[1] - SMALL
-        corners = np.stack([lo, hi], axis=1)
-        return not bool(np.all(_in_box(corners, box_lo, box_hi)))
-
-
-class RegionWords:
-    """The words of ``region ID style ...`` as the style constructors read them.
-
-    Parameters
-    ----------
-    cmd : Command
-        The command.
-    domain : Domain
-        The box (``INF`` and ``EDGE``) and the region's domain.
-    spacing : numpy.ndarray, shape (3,)
-        The lattice spacings (``xlattice ylattice zlattice``, m).
-    """
-
-    def __init__(self, cmd: Command, domain: Domain, spacing: np.ndarray,
-                 nargs: int) -> None:
-        self.cmd = cmd
-        self.args = cmd.args
-        self.name = cmd.args[0]
-        self.domain = domain
-        self.options = region_options(cmd, nargs)
-        if self.options.dynamic:
-            raise cmd.unsupported("region move and rotate (a moving region) are outside the "
-                                  "subset of LIGGGHTS that epsd3 runs")
-        self.scale = spacing if self.options.lattice_units else np.ones(3)
-
-    def error(self, message: str) -> LiggghtsRefusal:
-        """LIGGGHTS' ``message`` for this command."""
-        return refusal(self.cmd, message)
-
-    def number(self, k: int) -> float:
-        """Word ``k`` as ``force->numeric`` reads it (unscaled)."""
-        word = self.args[k]
-        if word.startswith("v_"):
-            raise self.cmd.unsupported("a region with a variable radius (v_name) is outside "
-                                       "the subset of LIGGGHTS that epsd3 runs")
-        return numeric(self.cmd, word)
-
-    def scaled(self, k: int, dim: int) -> float:
-        """Word ``k`` times the scale of dimension ``dim`` (``xscale*numeric(...)``)."""
-        return float(self.scale[dim]) * self.number(k)
-
-    def bound(self, k: int, dim: int, side: int, word: str | None = None) -> float:
-        """A bound of dimension ``dim``: a scaled number, ``INF`` (``side`` * BIG) or
-        ``EDGE`` (the box's); ``word`` overrides the word tested for INF/EDGE."""
-        test = self.args[k] if word is None else word
-        if test not in ("INF", "EDGE"):
-            return self.scaled(k, dim)
-        if self.domain.box_lo is None or self.domain.box_hi is None:
-            raise self.error("Cannot use region INF or EDGE when box does not exist")
-        if self.args[k] == "INF":
-            return side * BIG
-        return float((self.domain.box_lo if side < 0 else self.domain.box_hi)[dim])
+__all__ = ["BIG", "REGION_STYLES", "Block", "Cone", "Cylinder", "Domain", "Region", "Sphere",
+           "make_region"]
 
 
 #: The axis word of a cylinder or cone: (axis, first and second other dimension).
 _AXES = {"x": (0, 1, 2), "y": (1, 0, 2), "z": (2, 0, 1)}
+
+
+def _squared(d: np.ndarray) -> np.ndarray:
+    """|d|^2 of vectors (3, n), summed x, y, z (NaN and inf as C has them)."""
+    with np.errstate(all="ignore"):
+        return d[0] * d[0] + d[1] * d[1] + d[2] * d[2]
 
 
 class Block(Region):
@@ -418,12 +91,70 @@ class Block(Region):
         far = np.any((x <= lo - cut) | (x >= hi + cut), axis=0)
         strictly_in = np.all((x > lo) & (x < hi), axis=0)
         nearest = np.where(x < lo, lo, np.where(x > hi, hi, x))
-        d = x - nearest
-        r = np.sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2])
-        return ~far & ~strictly_in & (r < cut)
+        return ~far & ~strictly_in & (np.sqrt(_squared(x - nearest)) < cut)
 
 
-class Cylinder(Region):
+class _Axial(Region):
+    """What a cylinder and a cone share: an axis along x, y or z through (c1, c2) in the other
+    two dimensions (xyz order), from ``axis_lo`` to ``axis_hi`` (m; ``INF`` is -BIG / BIG),
+    and a bounding box reaching ``reach`` (m) from the axis."""
+
+    def __init__(self, name: str, axis: str, c1: float, c2: float, lo: float, hi: float,
+                 reach: float, options: RegionOptions, domain: Domain | None) -> None:
+        super().__init__(name, options, domain)
+        self.axis = axis
+        self.c1, self.c2, self.axis_lo, self.axis_hi = c1, c2, lo, hi
+        a, d1, d2 = _AXES[axis]
+        elo, ehi = [0.0] * 3, [0.0] * 3
+        elo[a], ehi[a] = lo, hi
+        elo[d1], ehi[d1] = c1 - reach, c1 + reach
+        elo[d2], ehi[d2] = c2 - reach, c2 + reach
+        self._set_extent(elo, ehi)
+
+    @staticmethod
+    def _axis_words(words: RegionWords) -> tuple[str, float, float]:
+        """The axis word (LIGGGHTS' cylinder message for both styles) and c1, c2 scaled."""
+        axis = words.args[2]
+        if axis not in _AXES:
+            raise words.error("Illegal region cylinder command")
+        _, d1, d2 = _AXES[axis]
+        return axis, words.scaled(3, d1), words.scaled(4, d2)
+
+    def _radial(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """(coordinate along the axis, del1, del2, distance from the axis)."""
+        a, d1, d2 = _AXES[self.axis]
+        del1 = x[d1] - self.c1
+        del2 = x[d2] - self.c2
+        return x[a], del1, del2, np.sqrt(del1 * del1 + del2 * del2)
+
+    def _between(self, xa: np.ndarray, strict: bool = False) -> np.ndarray:
+        """lo <= axial <= hi (``strict``: lo < axial < hi)."""
+        if strict:
+            return (xa > self.axis_lo) & (xa < self.axis_hi)
+        return (xa >= self.axis_lo) & (xa <= self.axis_hi)
+
+    def _near_ends(self, xa: np.ndarray, cut: float) -> np.ndarray:
+        """Nearer than ``cut`` to an end plane, from inside."""
+        return (xa - self.axis_lo < cut) | (self.axis_hi - xa < cut)
+
+    def _far(self, xa: np.ndarray, r: np.ndarray, reach: float, cut: float) -> np.ndarray:
+        """The early ``return 0`` of ``surface_exterior``: farther than ``cut`` outside."""
+        return (r >= reach + cut) | (xa <= self.axis_lo - cut) | (xa >= self.axis_hi + cut)
+
+    def _rim(self, del1: np.ndarray, del2: np.ndarray, r: np.ndarray, radius: float,
+             end: np.ndarray | float) -> np.ndarray:
+        """The points at distance ``radius`` from the axis in the direction of x, at axial
+        position ``end``, (3, n)."""
+        a, d1, d2 = _AXES[self.axis]
+        p = np.empty((3, r.size))
+        p[a] = end
+        with np.errstate(all="ignore"):  # r = 0 or subnormal: C's inf and NaN
+            p[d1] = self.c1 + del1 * radius / r
+            p[d2] = self.c2 + del2 * radius / r
+        return p
+
+
+class Cylinder(_Axial):
     """``region ID cylinder x|y|z c1 c2 radius lo hi`` (``RegCylinder``).
 
     Parameters
@@ -436,7 +167,7 @@ class Cylinder(Region):
     radius : float
         The radius (m), > 0.
     lo, hi : float
-        The ends along the axis (m; ``INF`` is -BIG / BIG).
+        The ends along the axis (m), kept as ``axis_lo`` and ``axis_hi``.
     options, domain
         As :class:`Region`.
     """
@@ -447,74 +178,212 @@ class Cylinder(Region):
     def __init__(self, name: str, axis: str, c1: float, c2: float, radius: float, lo: float,
                  hi: float, options: RegionOptions = SIDE_IN,
                  domain: Domain | None = None) -> None:
-        super().__init__(name, options, domain)
-        self.axis = axis
-        self.c1, self.c2, self.radius, self.lo, self.hi = c1, c2, radius, lo, hi
-        a, d1, d2 = _AXES[axis]
-        elo, ehi = [0.0] * 3, [0.0] * 3
-        elo[a], ehi[a] = lo, hi
-        elo[d1], ehi[d1] = c1 - radius, c1 + radius
-        elo[d2], ehi[d2] = c2 - radius, c2 + radius
-        self._set_extent(elo, ehi)
+        super().__init__(name, axis, c1, c2, lo, hi, radius, options, domain)
+        self.radius = radius
 
     @classmethod
     def from_words(cls, words: RegionWords) -> Cylinder:
         """``RegCylinder::RegCylinder``: axis, centre, radius (scaled by the x spacing
         whatever the axis, as LIGGGHTS does), the ends, then ``radius > 0``."""
-        axis = words.args[2]
-        if axis not in _AXES:
-            raise words.error("Illegal region cylinder command")
-        a, d1, d2 = _AXES[axis]
-        c1, c2 = words.scaled(3, d1), words.scaled(4, d2)
+        axis, c1, c2 = cls._axis_words(words)
+        a = _AXES[axis][0]
         radius = words.scaled(5, 0)
         lo, hi = words.bound(6, a, -1), words.bound(7, a, 1)
         if radius <= 0.0:
             raise words.error("Illegal region cylinder command")
         return cls(words.name, axis, c1, c2, radius, lo, hi, words.options, words.domain)
 
-    def _radial(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """(coordinate along the axis, del1, del2, distance from the axis)."""
-        a, d1, d2 = _AXES[self.axis]
-        del1 = x[d1] - self.c1
-        del2 = x[d2] - self.c2
-        return x[a], del1, del2, np.sqrt(del1 * del1 + del2 * del2)
-
     def inside(self, x: np.ndarray) -> np.ndarray:
         """``RegCylinder::inside``: dist <= radius and lo <= axial <= hi."""
         xa, _, _, dist = self._radial(x)
-        return (dist <= self.radius) & (xa >= self.lo) & (xa <= self.hi)
+        return (dist <= self.radius) & self._between(xa)
 
     def surface_interior(self, x: np.ndarray, cut: float) -> np.ndarray:
         """``RegCylinder::surface_interior``: inside and near the curved surface (not on the
         axis) or an end."""
         xa, _, _, r = self._radial(x)
-        inside = (r <= self.radius) & (xa >= self.lo) & (xa <= self.hi)
-        near = (((self.radius - r) < cut) & (r > 0.0)) | (xa - self.lo < cut) \
-            | (self.hi - xa < cut)
-        return inside & near
+        inside = (r <= self.radius) & self._between(xa)
+        curved = ((self.radius - r) < cut) & (r > 0.0)
+        return inside & (curved | self._near_ends(xa, cut))
 
     def surface_exterior(self, x: np.ndarray, cut: float) -> np.ndarray:
         """``RegCylinder::surface_exterior``: outside or on the surface, the nearest point
         of the cylinder (curved surface, end or rim) nearer than ``cut``."""
-        a, d1, d2 = _AXES[self.axis]
+        a = _AXES[self.axis][0]
         xa, del1, del2, r = self._radial(x)
-        far = (r >= self.radius + cut) | (xa <= self.lo - cut) | (xa >= self.hi + cut)
-        strictly_in = (r < self.radius) & (xa > self.lo) & (xa < self.hi)
-        out = r > self.radius
-        nearest = np.empty_like(x)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            nearest[d1] = np.where(out, self.c1 + del1 * self.radius / r, x[d1])
-            nearest[d2] = np.where(out, self.c2 + del2 * self.radius / r, x[d2])
-        nearest[a] = np.where(xa < self.lo, self.lo, np.where(xa > self.hi, self.hi, xa))
-        d = x - nearest
-        dist = np.sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2])
-        return ~far & ~strictly_in & (dist < cut)
+        far = self._far(xa, r, self.radius, cut)
+        strictly_in = (r < self.radius) & self._between(xa, strict=True)
+        lo, hi = self.axis_lo, self.axis_hi
+        nearest = np.where(r > self.radius, self._rim(del1, del2, r, self.radius, 0.0), x)
+        nearest[a] = np.where(xa < lo, lo, np.where(xa > hi, hi, xa))
+        return ~far & ~strictly_in & (np.sqrt(_squared(x - nearest)) < cut)
+
+
+class Sphere(Region):
+    """``region ID sphere x y z radius`` (``RegSphere``).
+
+    Parameters
+    ----------
+    name : str
+    centre : array_like, shape (3,)
+        The centre (m).
+    radius : float
+        The radius (m), >= 0.
+    options, domain
+        As :class:`Region`.
+    """
+
+    style = "sphere"
+    nargs = 6
+
+    def __init__(self, name: str, centre, radius: float, options: RegionOptions = SIDE_IN,
+                 domain: Domain | None = None) -> None:
+        super().__init__(name, options, domain)
+        self.centre = np.array(centre, dtype=np.float64)
+        self.radius = radius
+        self._set_extent([c - radius for c in self.centre], [c + radius for c in self.centre])
+
+    @classmethod
+    def from_words(cls, words: RegionWords) -> Sphere:
+        """``RegSphere::RegSphere``: the centre, the radius (x-scaled), then ``radius >= 0``."""
+        centre = [words.scaled(2 + d, d) for d in range(3)]
+        radius = words.scaled(5, 0)
+        if radius < 0.0:
+            raise words.error("Illegal region sphere command")
+        return cls(words.name, centre, radius, words.options, words.domain)
+
+    def _distance(self, x: np.ndarray) -> np.ndarray:
+        """Distance from the centre."""
+        return np.sqrt(_squared(x - self.centre[:, None]))
+
+    def inside(self, x: np.ndarray) -> np.ndarray:
+        """``RegSphere::inside``: r <= radius."""
+        return self._distance(x) <= self.radius
+
+    def surface_interior(self, x: np.ndarray, cut: float) -> np.ndarray:
+        """``RegSphere::surface_interior``: inside, not the centre, radius - r < cut."""
+        r = self._distance(x)
+        return (r <= self.radius) & (r != 0.0) & (self.radius - r < cut)
+
+    def surface_exterior(self, x: np.ndarray, cut: float) -> np.ndarray:
+        """``RegSphere::surface_exterior``: r >= radius and r - radius < cut."""
+        r = self._distance(x)
+        return (r >= self.radius) & (r - self.radius < cut)
+
+
+def _point_on_segment(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
+    """``RegCone::point_on_line_segment``: the point of segment a-b nearest to c, (3, n)."""
+    with np.errstate(all="ignore"):  # rims at infinity (x on or next to the axis): C's NaN
+        ba = b - a
+        ca = c - a
+        t = (ca[0] * ba[0] + ca[1] * ba[1] + ca[2] * ba[2]) \
+            / (ba[0] * ba[0] + ba[1] * ba[1] + ba[2] * ba[2])
+        return np.where(t <= 0.0, a, np.where(t >= 1.0, b, a + t * ba))
+
+
+class Cone(_Axial):
+    """``region ID cone x|y|z c1 c2 radlo radhi lo hi`` (``RegCone``): a truncated cone.
+
+    Parameters
+    ----------
+    name, axis, c1, c2
+        As :class:`Cylinder`.
+    radiuslo, radiushi : float
+        The radii at ``lo`` and ``hi`` (m), >= 0, not both 0.
+    lo, hi : float
+        The ends along the axis (m), lo != hi, kept as ``axis_lo`` and ``axis_hi``.
+    options, domain
+        As :class:`Region`.
+    """
+
+    style = "cone"
+    nargs = 9
+
+    def __init__(self, name: str, axis: str, c1: float, c2: float, radiuslo: float,
+                 radiushi: float, lo: float, hi: float, options: RegionOptions = SIDE_IN,
+                 domain: Domain | None = None) -> None:
+        maxradius = radiuslo if radiuslo > radiushi else radiushi
+        super().__init__(name, axis, c1, c2, lo, hi, maxradius, options, domain)
+        self.radiuslo, self.radiushi, self.maxradius = radiuslo, radiushi, maxradius
+
+    @classmethod
+    def from_words(cls, words: RegionWords) -> Cone:
+        """``RegCone::RegCone``, its quirks included: the radii are scaled by the y spacing
+        for an x axis and by the x spacing otherwise; the upper end is read as INF or EDGE
+        whenever the *lower* one is EDGE, and then (for a y axis even when it says INF) it
+        is the box's upper bound."""
+        axis, c1, c2 = cls._axis_words(words)
+        a = _AXES[axis][0]
+        rdim = 1 if axis == "x" else 0
+        radiuslo, radiushi = words.scaled(5, rdim), words.scaled(6, rdim)
+        lo = words.bound(7, a, -1)
+        if words.args[8] == "INF" or words.args[7] == "EDGE":
+            edge = words.edge(a, 1)
+            hi = BIG if words.args[8] == "INF" and axis != "y" else edge
+        else:
+            hi = words.scaled(8, a)
+        if radiuslo < 0.0 or radiushi < 0.0 or (radiuslo == 0.0 and radiushi == 0.0):
+            raise words.error("Illegal radius in region cone command")
+        if hi == lo:
+            raise words.error("Illegal cone length in region cone command")
+        return cls(words.name, axis, c1, c2, radiuslo, radiushi, lo, hi, words.options,
+                   words.domain)
+
+    def _current(self, xa: np.ndarray) -> np.ndarray:
+        """The radius at axial position ``xa`` (``currentradius``)."""
+        return self.radiuslo + (xa - self.axis_lo) * (self.radiushi - self.radiuslo) \
+            / (self.axis_hi - self.axis_lo)
+
+    def _on_axis(self, end: float, n: int) -> np.ndarray:
+        """The axis point at ``end``, (3, n)."""
+        a, d1, d2 = _AXES[self.axis]
+        p = np.empty((3, n))
+        p[a], p[d1], p[d2] = end, self.c1, self.c2
+        return p
+
+    def inside(self, x: np.ndarray) -> np.ndarray:
+        """``RegCone::inside``: dist <= the radius at the axial position, lo <= it <= hi."""
+        xa, _, _, dist = self._radial(x)
+        return (dist <= self._current(xa)) & self._between(xa)
+
+    def surface_interior(self, x: np.ndarray, cut: float) -> np.ndarray:
+        """``RegCone::surface_interior``: inside and near the slanted surface (measured to
+        the generatrix through x; not on the axis) or an end."""
+        xa, del1, del2, r = self._radial(x)
+        inside = (r <= self._current(xa)) & self._between(xa)
+        xs = _point_on_segment(self._rim(del1, del2, r, self.radiuslo, self.axis_lo),
+                               self._rim(del1, del2, r, self.radiushi, self.axis_hi), x)
+        slant = (r > 0.0) & (np.sqrt(_squared(x - xs)) < cut)
+        return inside & (slant | self._near_ends(xa, cut))
+
+    def surface_exterior(self, x: np.ndarray, cut: float) -> np.ndarray:
+        """``RegCone::surface_exterior``: outside or on the surface, the nearest of the three
+        outer segments of the half trapezoid through x (slant, lower end, upper end) nearer
+        than ``cut``."""
+        xa, del1, del2, r = self._radial(x)
+        far = self._far(xa, r, self.maxradius, cut)
+        strictly_in = (r < self._current(xa)) & self._between(xa, strict=True)
+        n = r.size
+        corner1 = self._rim(del1, del2, r, self.radiuslo, self.axis_lo)
+        corner2 = self._rim(del1, del2, r, self.radiushi, self.axis_hi)
+        nearest = np.zeros((3, n))
+        distsq = np.full(n, BIG)
+        for a, b in ((corner1, corner2), (corner1, self._on_axis(self.axis_lo, n)),
+                     (corner2, self._on_axis(self.axis_hi, n))):
+            xp = _point_on_segment(a, b, x)
+            rsq = _squared(x - xp)
+            closer = ~(rsq >= distsq)  # RegCone::closest, NaN included
+            nearest = np.where(closer, xp, nearest)
+            distsq = np.where(closer, rsq, distsq)
+        return ~far & ~strictly_in & (np.sqrt(_squared(x - nearest)) < cut)
 
 
 #: The region styles epsd3 runs: one class each.
 REGION_STYLES: dict[str, type[Region]] = {
     "block": Block,
     "cylinder": Cylinder,
+    "sphere": Sphere,
+    "cone": Cone,
 }
 
 

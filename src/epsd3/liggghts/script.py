@@ -19,9 +19,12 @@ setup                  ``units si|cgs``, ``dimension 2|3``, ``atom_style granula
                        ``boundary`` (``f``; ``p`` only for z in 2D), ``newton off|on``,
                        ``communicate single|multi [vel yes|no] [cutoff X]``,
                        ``atom_modify map|sort|id``, ``soft_particles``, ``hard_particles``
-box and atoms          ``region ID block ... [units box|lattice] [side in|out]``,
+box and atoms          ``region ID block|cylinder|sphere|cone ... [units box|lattice]
+                       [side in|out] [seed S] [volume_limit V]`` (bounds ``INF``, ``EDGE``;
+                       not ``move``, ``rotate``, ``v_`` radii), ``region ID delete``,
                        ``create_box N region``, ``lattice STYLE SCALE [origin|orient|
-                       spacing]``, ``create_atoms T single|box|region ... [units] [basis]``,
+                       spacing]``, ``create_atoms T single|box|region ... [units] [basis]
+                       [all_in D]``,
                        ``read_data FILE`` (Atoms and Velocities sections of atom style
                        granular), ``set atom|type|group|region`` (``type x y z vx vy vz
                        omegax omegay omegaz mass diameter density``, constants or atom-style

@@ -111,8 +111,12 @@ def region(runner: ScriptRunner, cmd: Command) -> None:
         return
     if args[0] in runner.regions:
         raise cmd.error("Reuse of region ID")
-    spacing = runner.lattice.spacing if runner.lattice is not None else np.ones(3)
-    runner.regions[args[0]] = make_region(cmd, runner, spacing)
+    runner.regions[args[0]] = make_region(cmd, runner, lattice_spacing(runner))
+
+
+def lattice_spacing(runner: ScriptRunner) -> np.ndarray:
+    """``xlattice ylattice zlattice`` (m): LIGGGHTS' lattice is ``none 1.0`` until one is set."""
+    return runner.lattice.spacing if runner.lattice is not None else np.ones(3)
 
 
 def create_box(runner: ScriptRunner, cmd: Command) -> None:
@@ -178,7 +182,11 @@ def lattice(runner: ScriptRunner, cmd: Command) -> None:
     if style == "none":
         if len(args) != 2:
             raise cmd.error("Illegal lattice command")
-        runner.lattice = None
+        scale = cmd.to_float(args[1])  # no atoms, but the spacing of units lattice
+        if scale <= 0.0:
+            raise cmd.error("Illegal lattice command")
+        runner.lattice = Lattice("none", scale, np.zeros((0, 3)), np.eye(3), np.eye(3),
+                                 np.zeros(3), np.full(3, scale))
         return
     if style not in LATTICE_BASIS:
         raise cmd.unsupported(f"lattice style {style} is {SUBSET} or illegal")
@@ -236,7 +244,9 @@ def lattice(runner: ScriptRunner, cmd: Command) -> None:
 
 
 def create_atoms(runner: ScriptRunner, cmd: Command) -> None:
-    """``create_atoms T single X Y Z|box|region ID [units box|lattice] [basis M T] [remap]``."""
+    """``create_atoms T single X Y Z|box|region ID [units box|lattice] [basis M T] [remap]
+    [all_in D]`` (``all_in``: only the points of the region farther than D from its surface,
+    ``match_shrinkby_cut``)."""
     runner.need_box(cmd, "Create_atoms")
     args = cmd.args
     if len(args) < 2:
@@ -260,7 +270,7 @@ def create_atoms(runner: ScriptRunner, cmd: Command) -> None:
         i = 2
     else:
         raise cmd.error("Illegal create_atoms command")
-    scale = False
+    scale, all_in = False, None
     nbasis = 0 if runner.lattice is None else len(runner.lattice.basis)
     basistype = [itype] * nbasis
     while i < len(args):
@@ -275,34 +285,41 @@ def create_atoms(runner: ScriptRunner, cmd: Command) -> None:
             i += 3
         elif key == "remap" and i + 1 < len(args) and args[i + 1] in ("yes", "no"):
             i += 2
+        elif key == "all_in" and i + 1 < len(args):
+            all_in, i = cmd.to_float(args[i + 1]), i + 2
+            if all_in <= 0.0:
+                raise cmd.error("Illegal create_atoms command, 'all_in' > 0 required")
         else:
             raise cmd.unsupported(f"create_atoms keyword {key!r} is {SUBSET} or malformed")
+    if all_in is not None and style != "region":
+        raise cmd.error("Illegal create_atoms command, 'all_in' can only be used together "
+                        "with region")
     assert runner.box_lo is not None and runner.box_hi is not None
     lo, hi = runner.box_lo.copy(), runner.box_hi.copy()
     if style == "single":
         if scale:
-            if runner.lattice is None:
-                raise cmd.error("Use of create_atoms with undefined lattice")
-            xone = xone * runner.lattice.spacing
+            xone = xone * lattice_spacing(runner)
         if np.all((xone >= lo) & (xone < hi)):
             runner.add_atoms(xone[:, None], np.array([itype]))
         else:
             runner.message("Created 0 atoms")
         return
-    if runner.lattice is None:
+    if nbasis == 0:
         raise cmd.error("Cannot create atoms with undefined lattice")
     for d in range(3):  # periodic: the insertion box is shifted by EPSILON
         if runner.boundary[2 * d] == "p":
             eps = (hi[d] - lo[d]) * 1.0e-6
             lo[d] -= eps
             hi[d] -= 2.0 * eps
-    x, types = _lattice_points(runner, cmd, args[2] if style == "region" else None, basistype)
+    x, types = _lattice_points(runner, cmd, args[2] if style == "region" else None, basistype,
+                               all_in)
     inside = np.all((x >= lo[:, None]) & (x < hi[:, None]), axis=0)
     runner.add_atoms(x[:, inside], types[inside])
 
 
 def _lattice_points(runner: ScriptRunner, cmd: Command, region_id: str | None,
-                    basistype: list[int]) -> tuple[np.ndarray, np.ndarray]:
+                    basistype: list[int], all_in: float | None = None
+                    ) -> tuple[np.ndarray, np.ndarray]:
     """``CreateAtoms::add_lattice``: candidate points in LIGGGHTS' loop order."""
     lat = runner.lattice
     assert lat is not None and runner.box_lo is not None and runner.box_hi is not None
@@ -331,7 +348,8 @@ def _lattice_points(runner: ScriptRunner, cmd: Command, region_id: str | None,
     types = np.tile(np.array(basistype, dtype=np.int64), cells.shape[1])
     x = np.stack(lat.lattice2box(lx, ly, lz))
     if region_id is not None:
-        keep = runner.regions[region_id].match(x)
+        reg = runner.regions[region_id]
+        keep = reg.match(x) if all_in is None else reg.match_shrinkby_cut(x, all_in)
         x, types = x[:, keep], types[keep]
     return x, types
 

@@ -1,8 +1,8 @@
 """Judges of ``region`` and its styles.
 
 ``region ID style ...`` or ``region ID delete`` (``Domain::add_region``), the keywords of
-``Region::options`` and the styles ``block``, ``prism``, ``cylinder``, ``sphere`` and
-``plane`` (their bounds read as LIGGGHTS reads them: numbers, ``INF``, ``EDGE``).
+``Region::options`` and the styles ``block``, ``prism``, ``cylinder``, ``sphere``, ``cone``
+and ``plane`` (their bounds read as LIGGGHTS reads them: numbers, ``INF``, ``EDGE``).
 """
 
 from __future__ import annotations
@@ -185,6 +185,29 @@ def _region_sphere(cmd: Command, world: World) -> bool:
     return True
 
 
+def _region_cone(cmd: Command, world: World) -> bool:
+    """``region ID cone x|y|z c1 c2 radlo radhi lo hi`` (``RegCone``): its axis message is
+    the cylinder's; the upper end is read as INF/EDGE whenever the lower one is EDGE. The
+    radius and length checks are judged here in box units with the ends given as numbers
+    (else the dry run judges them: they come after the box check and the scaling)."""
+    options = region_options(cmd, 9)
+    args = cmd.args
+    if args[2] not in ("x", "y", "z"):
+        raise refusal(cmd, "Illegal region cylinder command")
+    numeric(cmd, args[3])
+    numeric(cmd, args[4])
+    radiuslo, radiushi = numeric(cmd, args[5]), numeric(cmd, args[6])
+    lo = _bound(cmd, args[7], -1)
+    hi = None if args[8] == "INF" or args[7] == "EDGE" else numeric(cmd, args[8])
+    if options.lattice_units or "INF" in args[7:9] or "EDGE" in args[7:9]:
+        return False
+    if radiuslo < 0.0 or radiushi < 0.0 or (radiuslo == 0.0 and radiushi == 0.0):
+        raise refusal(cmd, "Illegal radius in region cone command")
+    if hi == lo:
+        raise refusal(cmd, "Illegal cone length in region cone command")
+    return True
+
+
 def _region_plane(cmd: Command, world: World) -> bool:
     """``region ID plane px py pz nx ny nz``; the normal must not be zero."""
     region_options(cmd, 8)
@@ -200,5 +223,6 @@ JUDGES: tuple[Judge, ...] = (
     Judge("region", ("block", "prism"), _region_box),
     Judge("region", ("cylinder",), _region_cylinder),
     Judge("region", ("sphere",), _region_sphere),
+    Judge("region", ("cone",), _region_cone),
     Judge("region", ("plane",), _region_plane),
 )
