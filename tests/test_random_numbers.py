@@ -14,6 +14,7 @@ import shutil
 import subprocess
 from pathlib import Path
 
+import numpy as np
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
@@ -119,3 +120,16 @@ def test_live_liggghts_draws_the_same_numbers(tmp_path):
     assert printed == {"R": PRINTED_R, "G": PRINTED_G}
     rows = (tmp_path / "atoms.dump").read_text().splitlines()[9:]
     assert "\n".join(r.strip() for r in rows) + "\n" == DUMP
+
+
+@pytest.mark.parametrize("seed", [1, 3012211, 15485863, 2147483646])
+def test_park_miller_uniforms_and_skip_are_the_scalar_draws(seed: int) -> None:
+    """``uniforms(n)`` gives the n numbers of n ``uniform()`` calls, bit for bit, and leaves
+    the same state; ``skip(n)`` the state after them."""
+    one, many, skipped = ParkMiller(seed), ParkMiller(seed), ParkMiller(seed)
+    for n in (1, 2, 3, 7, 64, 1000):
+        scalar = np.array([one.uniform() for _ in range(n)])
+        assert np.array_equal(many.uniforms(n), scalar)
+        skipped.skip(n)
+        assert many.seed == one.seed == skipped.seed
+    assert many.uniforms(0).size == 0 and many.seed == one.seed

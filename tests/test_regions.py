@@ -245,9 +245,10 @@ def test_volume_mc_converges_to_the_volume() -> None:
     volume, local = region.volume_mc(n, False, 0.0)
     assert abs(volume - exact) < 5 * box * np.sqrt(p * (1 - p) / n) and local == volume
     # with a cut, the local volume counts only the points farther than it from the surface
-    # but LIGGGHTS rescales it to the global one in a serial run (to an ulp)
+    # but LIGGGHTS rescales it to the global one in a serial run: x * (y / x) is y within
+    # two roundings (2 ulp)
     volume, local = region.volume_mc(n, True, 0.01)
-    assert local == pytest.approx(volume, rel=4e-16, abs=0)
+    assert local == pytest.approx(volume, rel=2 * 2.0**-52, abs=0)
 
 
 # ------------------------------------------------------------------------- properties

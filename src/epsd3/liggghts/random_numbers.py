@@ -24,6 +24,8 @@ import math
 import struct
 from abc import ABC, abstractmethod
 
+import numpy as np
+
 __all__ = ["Marsaglia", "ParkMiller"]
 
 _IA = 16807
@@ -97,6 +99,30 @@ class ParkMiller(_Gaussian):
             raise ValueError(f"Invalid seed for Park random # generator: {seed}")
         self.seed = int(seed)
         self._second = None
+
+    def uniforms(self, n: int) -> np.ndarray:
+        """The next ``n`` numbers of :meth:`uniform` at once, as a float64 array.
+
+        The same numbers in the same order: the k-th state is ``16807**k * seed mod
+        (2**31 - 1)``, computed exactly in int64 (each factor is below 2**31), and each number
+        is ``AM * state`` as in ``uniform``. For the many draws of a Monte Carlo volume.
+        """
+        if n <= 0:
+            return np.zeros(0)
+        powers = np.empty(n, dtype=np.int64)
+        powers[0] = _IA
+        filled = 1
+        while filled < n:  # powers[j] = 16807**(j + 1) mod IM, doubling the filled part
+            take = min(filled, n - filled)
+            powers[filled:filled + take] = powers[:take] * powers[filled - 1] % _IM
+            filled += take
+        states = powers * self.seed % _IM
+        self.seed = int(states[-1])
+        return states.astype(np.float64) * _AM
+
+    def skip(self, n: int) -> None:
+        """Advance the state by ``n`` draws of :meth:`uniform` without making them."""
+        self.seed = self.seed * pow(_IA, n, _IM) % _IM
 
     def reset_from(self, base: int, point: tuple[float, float, float]) -> None:
         """Re-seed from a seed and a point, as ``RanPark::reset(int ibase, double *coord)``.

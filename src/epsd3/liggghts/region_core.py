@@ -36,6 +36,8 @@ BIG = 1.0e20
 SMALL = 1.0e-8
 #: ``domain.h``'s ``SMALL_DMBRDR``: the padding of a subdomain that touches the box (m).
 SMALL_DMBRDR = 1.0e-8
+#: The candidates of a random point tested at once: first, and at most (growing by 4).
+_FIRST_BATCH, _LAST_BATCH = 8, 4096
 #: The keywords' defaults: ``side in``, ``units box``, seed 3012211.
 SIDE_IN = RegionOptions()
 
@@ -102,7 +104,6 @@ class Region(ABC):
         self.name = name
         self.interior = options.interior
         self.volume_limit = options.volume_limit
-        self.seed = options.seed
         self.random = ParkMiller(options.seed)
         self.domain = domain
         self.extent: tuple[np.ndarray, np.ndarray] | None = None
@@ -197,17 +198,19 @@ class Region(ABC):
                                       "sub-domain")
         return lo, hi
 
-    def _draw(self, lo: list[float], diff: list[float]) -> np.ndarray:
-        """One candidate point, x then y then z, as the rejection loops draw it."""
-        u = self.random.uniform
-        x = lo[0] + u() * diff[0]
-        y = lo[1] + u() * diff[1]
-        z = lo[2] + u() * diff[2]
-        return np.array([x, y, z])
+    def _candidates(self, lo: list[float], diff: list[float], n: int) -> np.ndarray:
+        """The next ``n`` candidate points (3, n): each ``lo + uniform() * diff``, x then y
+        then z, as the rejection loops and ``volume_mc`` draw them."""
+        draws = self.random.uniforms(3 * n).reshape(n, 3).T
+        return np.array(lo)[:, None] + draws * np.array(diff)[:, None]
 
     def _generate(self, subdomain: bool, accept, check_size: float | None = None
                   ) -> np.ndarray:
-        """Draw points in the random bounds until ``accept((3, 1) point)`` holds."""
+        """Draw points in the random bounds until ``accept`` (of points (3, n)) holds.
+
+        The candidates are drawn in batches and tested at once; the generator is then set
+        just after the first accepted one, so its state is the one-at-a-time loop's.
+        """
         lo, hi = self.rand_bounds(subdomain)
         diff = [b - a for a, b in zip(lo, hi, strict=True)]
         if check_size is not None:
@@ -217,10 +220,16 @@ class Region(ABC):
                 raise LiggghtsRefusal(
                     "Impossible to generate random points within region - region too small "
                     "(smaller than twice the particle cutoff)")
+        batch = _FIRST_BATCH
         while True:
-            pos = self._draw(lo, diff)
-            if accept(pos[:, None])[0]:
-                return pos
+            start = self.random.seed
+            pos = self._candidates(lo, diff, batch)
+            hits = np.flatnonzero(accept(pos))
+            if hits.size:
+                self.random.seed = start
+                self.random.skip(3 * (int(hits[0]) + 1))
+                return pos[:, hits[0]].copy()
+            batch = min(4 * batch, _LAST_BATCH)
 
     def generate_random(self, subdomain: bool = True) -> np.ndarray:
         """``Region::generate_random``: a random point of the region (m), shape (3,).
@@ -263,12 +272,9 @@ class Region(ABC):
             raise LiggghtsRefusal("Unable to calculate region volume. Region needs to have "
                                   "existing bounding box")
         box_lo, box_hi = self._box()
-        elo, ehi = (float(v) for v in self.extent[0]), (float(v) for v in self.extent[1])
-        lo, hi = list(elo), list(ehi)
+        lo, hi = [float(v) for v in self.extent[0]], [float(v) for v in self.extent[1]]
         diff = [b - a for a, b in zip(lo, hi, strict=True)]
-        u = self.random.uniform
-        draws = np.array([u() for _ in range(3 * n_test)]).reshape(n_test, 3).T
-        pos = np.array(lo)[:, None] + draws * np.array(diff)[:, None]
+        pos = self._candidates(lo, diff, n_test)
         in_domain = _in_box(pos, box_lo, box_hi)
         pos = pos[:, in_domain]
         matched = self.match(pos)
