@@ -459,3 +459,15 @@ def test_check_and_run_refuse_cone_words_alike(line: str, message: str) -> None:
         check_syntax(cmd)
     with pytest.raises(LiggghtsRefusal, match=message):
         region_of(line)
+
+
+def test_create_box_takes_the_regions_bounding_box(tmp_path: Path) -> None:
+    """``create_box`` on a cylinder: LIGGGHTS 3.8.0 printed "Created orthogonal box =
+    (-0.04 -0.07 -0.03) to (0.06 0.03 0.04)" for this deck (its extent)."""
+    head = DECKS["create_block_in"].split("region domain")[0]
+    deck = tmp_path / "in.t"
+    deck.write_text(head + "region domain cylinder z 0.01 -0.02 0.05 -0.03 0.04 units box\n"
+                    "create_box 1 domain\n")
+    log = io.StringIO()
+    run_script(deck, log=log)
+    assert "Created orthogonal box = (-0.04 -0.07 -0.03) to (0.06 0.03 0.04)" in log.getvalue()
