@@ -104,6 +104,20 @@ class Trajectory:
                    fmt=fmt)
 
 
+def _members(wall: Wall, n: int) -> np.ndarray | None:
+    """The mask of the particles ``wall`` acts on (its ``group``), None for all."""
+    group = getattr(wall, "group", None)
+    if group is None:
+        return None
+    mask = np.zeros(n, bool)
+    idx = np.asarray(group, np.int64)
+    if idx.size and idx.max() >= n:
+        raise InputError(f"a wall's `group` holds particle index {int(idx.max())}, but there "
+                         f"are {n} particles")
+    mask[idx] = True
+    return mask
+
+
 class Simulation:
     """Spheres, planar walls, gravity and external forces under one contact model.
 
@@ -179,6 +193,7 @@ class Simulation:
         # who touched each wall at the last evaluation; "everybody" at first, so that the
         # first evaluation clears any history a separated particle was given
         self.wall_touching = {id(w): np.ones(n, dtype=bool) for w in self.walls}
+        self._wall_members = {id(w): _members(w, n) for w in self.walls}
         self._fix_plan = self._plan_fixes()
         self._constants_of: np.ndarray | None = None  # the pairs.i _constants belong to
         self._constants: PairConstants | None = None
@@ -278,10 +293,16 @@ class Simulation:
         for wall in walls:
             gap = wall.gap(p.x, p.radius)
             now = gap <= 0.0
+            members = self._wall_members[id(wall)]
+            was = self.wall_touching[id(wall)]
+            if members is None:
+                forget = was & ~now
+            else:  # LIGGGHTS skips the atoms outside the group: no contact, no reset
+                now &= members
+                forget = was & ~now & members
             touch = np.flatnonzero(now)
             hist_all = self.wall_history[id(wall)]
-            was = self.wall_touching[id(wall)]
-            hist_all[:, np.flatnonzero(was & ~now)] = 0.0  # forget at the first separated step
+            hist_all[:, np.flatnonzero(forget)] = 0.0  # forget at the first separated step
             self.wall_touching[id(wall)] = now
             touches.append(touch)
             gaps.append(gap.take(touch))
@@ -364,7 +385,8 @@ class Simulation:
         result = []
         for wall in self.walls:
             gap = wall.gap(p.x, p.radius)
-            touch = np.flatnonzero(gap <= 0.0)
+            members = self._wall_members[id(wall)]
+            touch = np.flatnonzero(gap <= 0.0 if members is None else (gap <= 0.0) & members)
             geo = wall_geometry(p, wall, touch, gap[touch], dimension=self.dimension)
             hist = cols(self.wall_history[id(wall)], touch)
             out = contact_forces(self.model, self.tables, geo, p.type[touch], hist.copy(),

@@ -76,7 +76,7 @@ from epsd3.dem.walls import Wall
 from epsd3.errors import CannotTell, Epsd3Error, InputError, ParseError, UnsupportedError
 from epsd3.lexer import Command, parse_script
 from epsd3.liggghts import grammar
-from epsd3.liggghts.commands import COMMANDS, computes, thermo
+from epsd3.liggghts.commands import COMMANDS, computes, fixes, thermo
 from epsd3.liggghts.commands.box import Lattice, Region
 from epsd3.liggghts.commands.common import RANDOM, SUBSET
 from epsd3.liggghts.commands.computes import ComputeRecord
@@ -433,8 +433,10 @@ class ScriptRunner:
         return computes.value(self, comp, index)
 
     def fix(self, fix_id: str, index: int | tuple[int, int] | None) -> float | np.ndarray:
-        """No supported fix provides global or per-atom values."""
-        raise KeyError(fix_id)
+        """``f_ID[i]`` of the fixes with a global vector (``check/timestep/gran``)."""
+        if isinstance(index, tuple):
+            raise KeyError(fix_id)
+        return fixes.fix_vector(self, fix_id, index)
 
     def run_window(self) -> tuple[int, int] | None:
         """First and last step of the current run."""

@@ -24,8 +24,10 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from epsd3.cnumber import atof, atoi
 from epsd3.dem.fixes import AddForce, Enforce2D, Fix, Gravity
-from epsd3.dem.walls import PlaneWall, Wall
+from epsd3.dem.timestep_gran import check_timestep_gran
+from epsd3.dem.walls import CylinderWall, PlaneWall, Wall
 from epsd3.lexer import Command
 from epsd3.liggghts.commands.common import (
     RANDOM,
@@ -89,12 +91,17 @@ class FixStyle:
         ``remove(runner, rec)`` when the fix is deleted or replaced.
     variables : callable or None
         ``variables(rec)``: the ``v_name`` words the fix evaluates at every step.
+    end_of_step : callable or None
+        ``end_of_step(runner, rec, sim)`` after every step that is a multiple of
+        ``rec.data["every"]``, before the output of that step (``Modify::end_of_step``).
+        Such a fix offers its values ``f_ID[i]`` as ``rec.data["vector"]``.
     """
 
     define: Callable[[ScriptRunner, FixRecord, Sequence[str]], None]
     build: Callable[[ScriptRunner, FixRecord, StepperParts], None] | None = None
     remove: Callable[[ScriptRunner, FixRecord], None] | None = None
     variables: Callable[[FixRecord], list[str]] | None = None
+    end_of_step: Callable[[ScriptRunner, FixRecord, Simulation], None] | None = None
 
 
 def _group_indices(runner: ScriptRunner, rec: FixRecord) -> tuple[np.ndarray, tuple | None]:
@@ -139,20 +146,36 @@ def _build_gravity(runner: ScriptRunner, rec: FixRecord, parts: StepperParts) ->
 
 
 # ----------------------------------------------------------------------------- wall/gran
-def plane_wall(wall: WallGran) -> Wall:
+def _shear(wall: WallGran) -> tuple[int, float] | None:
+    """``shear D V`` as ``(axis index, V)``."""
+    return None if wall.shear is None else ("xyz".index(wall.shear[0]), wall.shear[1])
+
+
+def plane_wall(wall: WallGran, group: tuple[int, ...] | None) -> Wall:
     """``primitive type T xplane|yplane|zplane OFFSET [shear D V]``: a
-    :class:`~epsd3.dem.walls.PlaneWall`."""
-    shear = None
-    if wall.shear is not None:
-        shear = ("xyz".index(wall.shear[0]), wall.shear[1])
-    return PlaneWall(wall.primitive, wall.primitive_args[0], wall.wall_type, shear)
+    :class:`~epsd3.dem.walls.PlaneWall` acting on ``group`` (indices, None for all)."""
+    assert wall.primitive is not None and wall.wall_type is not None
+    return PlaneWall(wall.primitive, wall.primitive_args[0], wall.wall_type, _shear(wall),
+                     group=group)
 
 
-#: ``fix wall/gran`` primitive keyword -> the wall it makes from the parsed fix.
-WALL_PRIMITIVES: dict[str, Callable[[WallGran], Wall]] = {
+def cylinder_wall(wall: WallGran, group: tuple[int, ...] | None) -> Wall:
+    """``primitive type T xcylinder|ycylinder|zcylinder R C1 C2 [shear D V]``: a
+    :class:`~epsd3.dem.walls.CylinderWall` acting on ``group`` (indices, None for all)."""
+    assert wall.primitive is not None and wall.wall_type is not None
+    return CylinderWall(wall.primitive, *wall.primitive_args, wall.wall_type, _shear(wall),
+                        group)
+
+
+#: ``fix wall/gran`` primitive keyword -> the wall it makes from the parsed fix and the
+#: indices of the fix's group (None for all).
+WALL_PRIMITIVES: dict[str, Callable[[WallGran, tuple[int, ...] | None], Wall]] = {
     "xplane": plane_wall,
     "yplane": plane_wall,
     "zplane": plane_wall,
+    "xcylinder": cylinder_wall,
+    "ycylinder": cylinder_wall,
+    "zcylinder": cylinder_wall,
 }
 
 
@@ -178,10 +201,8 @@ def _build_wall(runner: ScriptRunner, rec: FixRecord, parts: StepperParts) -> No
         raise rec.cmd.unsupported(f"fix {rec.fix_id}: the wall's contact model differs from "
                                   "pair_style gran's; epsd3's stepper uses one model for "
                                   "pairs and walls (torsionTorque etc. must match)")
-    if not runner.groups[rec.group].all():
-        raise rec.cmd.unsupported(f"fix {rec.fix_id}: a wall/gran on a group other than all "
-                                  "is " + SUBSET)
-    made = WALL_PRIMITIVES[wall.primitive](wall)
+    _, group = _group_indices(runner, rec)
+    made = WALL_PRIMITIVES[wall.primitive](wall, group)
     parts.walls[rec.fix_id] = made
     parts.fixes.append(made)
 
@@ -291,6 +312,89 @@ def _build_enforce2d(runner: ScriptRunner, rec: FixRecord, parts: StepperParts) 
     parts.fixes.append(Enforce2D())
 
 
+# ----------------------------------------------------------------------- check/timestep/gran
+#: ``src/fix_check_timestep_gran.cpp``: the line of its ``error->fix_error`` (the warning is
+#: on the line two below) for each check, keyed by a part of the message.
+_CHECK_LINES = {"rayleigh time": 198, "hertz time": 206, "but skin is": 215,
+                "minimum radius": 224}
+
+
+def _define_check_timestep(runner: ScriptRunner, rec: FixRecord, words: Sequence[str]) -> None:
+    """``fix ID group check/timestep/gran [check_every_time] N fR fH [warn|error yes|no]
+    [vmax V]``, read as ``FixCheckTimestepGran::FixCheckTimestepGran`` (atoi, atof)."""
+    cmd = rec.cmd
+    if len(words) < 3:
+        raise cmd.error("Illegal fix check/timestep/gran command, not enough arguments")
+    first = 1 if words[0] == "check_every_time" else 0
+    if first + 3 > len(words):
+        raise cmd.unsupported("fix check/timestep/gran check_every_time needs N fR fH after "
+                              "it (LIGGGHTS 3.8.0 reads past its arguments)")
+    every = atoi(words[first])
+    if every <= 0:
+        raise cmd.unsupported(f"fix check/timestep/gran every {every}: LIGGGHTS 3.8.0 "
+                              "crashes (division by zero at the first step); use N >= 1")
+    prefix = f"Fix check/timestep/gran (id {rec.fix_id}): "
+    flags = {"warn": True, "error": False}
+    vmax, i = 0.0, first + 3
+    while i < len(words):
+        key = words[i]
+        if key not in ("warn", "error", "vmax"):
+            raise cmd.unsupported(f"fix check/timestep/gran keyword {key!r}: LIGGGHTS 3.8.0 "
+                                  "loops forever on an unknown keyword (use warn, error, vmax)")
+        if i + 2 > len(words):
+            raise cmd.error(f"{prefix}not enough arguments for '{key}'")
+        if key == "vmax":
+            vmax = cmd.to_float(words[i + 1])
+        elif words[i + 1] in ("yes", "no"):
+            flags[key] = words[i + 1] == "yes"
+        else:
+            raise cmd.error(f"{prefix}expecting 'yes' or 'no' after '{key}'")
+        i += 2
+    rec.data.update(every=every, limits=(atof(words[first + 1]), atof(words[first + 2])),
+                    vmax=vmax, vector=(0.0, 0.0, 0.0), **flags)
+
+
+def _check_timestep_end_of_step(runner: ScriptRunner, rec: FixRecord, sim: Simulation) -> None:
+    """``FixCheckTimestepGran::end_of_step``: the fractions, and LIGGGHTS' warnings or error."""
+    assert runner.registry is not None
+    idx, group = _group_indices(runner, rec)
+    gran = check_timestep_gran(runner.registry, sim.particles, dt=sim.dt,
+                               skin=sim.neighbor.skin, density=runner.density,
+                               group=None if group is None else idx, vmax=rec.data["vmax"])
+    rec.data["vector"] = gran.vector
+    if not (rec.data["warn"] or rec.data["error"]):
+        return
+    for text in gran.warnings(*rec.data["limits"]):
+        line = next(n for part, n in _CHECK_LINES.items() if part in text)
+        if rec.data["error"]:
+            raise rec.cmd.error(f"Fix check/timestep/gran (id {rec.fix_id}): {text} "
+                                f"(./src/fix_check_timestep_gran.cpp:{line})")
+        runner.message(f"WARNING: {text} (./src/fix_check_timestep_gran.cpp:{line + 2})")
+
+
+def end_of_step_fixes(runner: ScriptRunner) -> list[tuple[int, Callable[[Simulation], None]]]:
+    """``(every, call(sim))`` of each fix with an end-of-step action, in the order of the
+    fixes."""
+    out = []
+    for rec in runner.fixes.values():
+        action = FIX_STYLES[rec.style].end_of_step
+        if action is not None:
+            out.append((rec.data["every"],
+                        lambda sim, a=action, r=rec: a(runner, r, sim)))
+    return out
+
+
+def fix_vector(runner: ScriptRunner, fix_id: str, index: int | None) -> float:
+    """``f_ID[i]`` (1-based) of a fix that offers a global vector; KeyError without one."""
+    rec = runner.fixes.get(fix_id)
+    if rec is None or "vector" not in rec.data:
+        raise KeyError(fix_id)
+    vector = rec.data["vector"]
+    if index is None or not 1 <= index <= len(vector):
+        raise KeyError(fix_id)
+    return float(vector[index - 1])
+
+
 def _random(runner: ScriptRunner, rec: FixRecord, words: Sequence[str]) -> None:
     """The insertion fixes: they draw random numbers, which epsd3 does not."""
     raise rec.cmd.unsupported(f"fix {rec.style}: " + RANDOM)
@@ -304,6 +408,8 @@ FIX_STYLES: dict[str, FixStyle] = {
     "addforce": FixStyle(_define_addforce, _build_addforce, variables=_addforce_variables),
     "nve/sphere": FixStyle(_define_nve_sphere, _build_nve_sphere),
     "enforce2d": FixStyle(_define_enforce2d, _build_enforce2d),
+    "check/timestep/gran": FixStyle(_define_check_timestep,
+                                    end_of_step=_check_timestep_end_of_step),
     **{style: FixStyle(_random) for style in (
         "insert/pack", "insert/stream", "insert/rate/region", "particletemplate/sphere",
         "particledistribution/discrete")},

@@ -32,7 +32,7 @@ from epsd3.errors import CannotTell, Epsd3Error, ParseError, UnsupportedError
 from epsd3.lexer import Command
 from epsd3.liggghts.commands import dumps, thermo
 from epsd3.liggghts.commands.common import SUBSET, Handler
-from epsd3.liggghts.commands.fixes import step_variables, stepper_parts
+from epsd3.liggghts.commands.fixes import end_of_step_fixes, step_variables, stepper_parts
 from epsd3.liggghts.commands.run_settings import skin, step_size
 from epsd3.progress import ProgressBar
 
@@ -184,6 +184,7 @@ def _run(runner: ScriptRunner, cmd: Command, nsteps: int) -> None:
         pairs, step = sim.pairs, sim.step
         builds = pairs.builds
         watch = runner.on_step
+        ends = end_of_step_fixes(runner)
         check = _guard(runner, sim)
         bar = ProgressBar(runner.progress, first, last)
         tick = first + bar.every
@@ -200,6 +201,9 @@ def _run(runner: ScriptRunner, cmd: Command, nsteps: int) -> None:
                         sim = _after_loss(runner, sim, out, cmd)
                         pairs, step = sim.pairs, sim.step
                         check = _guard(runner, sim)
+                for every, action in ends:  # Modify::end_of_step, before the output
+                    if sim.step_count % every == 0:
+                        action(sim)
                 if watch is not None:
                     watch(sim)
             runner.offset = 0

@@ -24,7 +24,7 @@ import numpy as np
 from epsd3.cnumber import atoi
 from epsd3.errors import ParseError, UnsupportedError
 from epsd3.lexer import Command
-from epsd3.liggghts.commands import computes
+from epsd3.liggghts.commands import computes, fixes
 from epsd3.liggghts.commands.common import SUBSET, Handler, csum
 from epsd3.liggghts.commands.run_settings import step_size
 from epsd3.liggghts.dump import parse_format_word
@@ -102,7 +102,13 @@ def thermo_style(runner: ScriptRunner, cmd: Command) -> None:
             raise cmd.unsupported(f"thermo_style keyword {w!r} is {SUBSET} or invalid")
         kind, ref, idx = m.group(1), m.group(2), m.group(3)
         if kind == "f":
-            raise cmd.error(f"thermo_style {w}: no supported fix computes thermo values")
+            rec = runner.fixes.get(ref)
+            if rec is None:
+                raise cmd.error("Could not find thermo custom fix ID")
+            size = len(rec.data.get("vector", ()))
+            if idx is None or not 1 <= int(idx) <= size:
+                raise cmd.unsupported(f"thermo_style {w}: fix {ref} offers no such value in "
+                                      "epsd3 (f_ID[i] of fix check/timestep/gran only)")
         if kind == "c":
             comp = runner.computes.get(ref)
             if comp is None:
@@ -216,6 +222,9 @@ def columns(runner: ScriptRunner) -> list[Column]:
             index = None if idx is None else int(idx)
             out.append(Column(head, "float",
                               (lambda c=comp, k=index: computes.value(runner, c, k)), ext))
+        elif kind == "f":  # extensive, as fix check/timestep/gran's extvector = 1
+            out.append(Column(head, "float", (lambda n=name, k=int(idx): fixes.fix_vector(
+                runner, n, k)), True))
         else:
             if name not in runner.variables:
                 raise ParseError("Could not find thermo variable name " + name)
