@@ -298,10 +298,10 @@ class CylinderWall:
         dy, dz, dist = self._radial(np.take(x, idx, axis=1))
         outside = dist > self.radius
         on_axis = dist < _ON_AXIS
-        with np.errstate(divide="ignore", invalid="ignore"):
+        with np.errstate(divide="ignore", invalid="ignore"):  # on the axis: set below
             fact = np.where(outside, dist - self.radius, self.radius - dist) / dist
-        dy *= fact
-        dz *= fact
+            dy *= fact
+            dz *= fact
         inside = ~outside  # LIGGGHTS' delta is +dy*fact inside and -dy*fact outside; negated
         dy[inside] = -dy[inside]
         dz[inside] = -dz[inside]
