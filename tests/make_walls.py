@@ -9,9 +9,11 @@ Each deck of :data:`DECKS` is written by :func:`deck` (epsd3's own scenes, after
 of the LIGGGHTS-PUBLIC tutorials): spheres created on a lattice inside a ``zcylinder`` on a
 floor and sent at its wall by ``set`` (inside contact; once at rest, once spinning), spheres
 dropped on the outside of an ``xcylinder`` and of a spinning ``ycylinder``, walls that act on
-one group only, and ``fix check/timestep/gran`` with its warnings in the thermo output.
-LIGGGHTS runs each in a scratch folder; the deck, its trajectory dump and the thermo section
-of its screen output are stored gzip-compressed in ``<name>/``. ``tests/test_cylinder_walls.py``
+one group only (once with an atom lost mid-run, which moves the group's atoms to other
+indices), and ``fix check/timestep/gran`` with its warnings in the thermo output.
+LIGGGHTS runs each in a scratch folder; the deck, its trajectory dump and (for the decks of
+:data:`SCREEN`) the thermo section of its screen output are stored gzip-compressed in
+``<name>/``. ``tests/test_cylinder_walls.py``
 runs the same decks with ``epsd3 run`` and compares them with these files, on any machine.
 """
 
@@ -118,6 +120,23 @@ fix floor all wall/gran {model} primitive type 1 zplane 0.0
 fix shelf heavy wall/gran {model} primitive type 2 zplane 0.01
 fix ring heavy wall/gran {model} primitive type 2 zcylinder 0.012 0.0 0.0
 """, 6000, 50),
+    # (c) the same, with atom 1 (not in the group) thrown out of the top of the box: at its
+    # loss the group's atoms move to other indices and the walls must follow them
+    "group_walls_lost": ("hertz/cdt", """\
+lattice sc 0.007
+region blk block -0.008 0.008 -0.008 0.008 0.012 0.02 units box
+create_atoms 1 region blk
+set group all diameter 0.004 density 2500 vx 0.3 vy 0.1
+set atom 1 vz 2.5
+set atom 2 type 2
+set atom 7 type 2
+set atom 9 type 2 omegax 8.0
+group heavy type 2
+fix grav all gravity 9.81 vector 0.0 0.0 -1.0
+fix floor all wall/gran {model} primitive type 1 zplane 0.0
+fix shelf heavy wall/gran {model} primitive type 2 zplane 0.01
+fix ring heavy wall/gran {model} primitive type 2 zcylinder 0.012 0.0 0.0
+""", 6000, 50),
     # (d) fix check/timestep/gran: its fractions in the thermo output and its warnings (the
     # Hertz limit is set low enough to be passed while the spheres are fast)
     "check_timestep": ("hertz/epsd3", """\
@@ -135,6 +154,9 @@ thermo_modify format float %.17g
 thermo 500
 """, 5000, 250),
 }
+
+#: The decks whose thermo output is stored (the others print the CPU time).
+SCREEN = ("check_timestep",)
 
 
 def deck(name: str) -> str:
@@ -178,8 +200,9 @@ def main() -> int:
             if done.returncode != 0 or "ERROR" in done.stdout:
                 print(done.stdout[-2000:], file=sys.stderr)
                 return 1
-            outputs = {"dump.traj": (Path(tmp) / "dump.traj").read_bytes(),
-                       "screen": thermo_section(done.stdout).encode()}
+            outputs = {"dump.traj": (Path(tmp) / "dump.traj").read_bytes()}
+            if name in SCREEN:
+                outputs["screen"] = thermo_section(done.stdout).encode()
             for file, data in outputs.items():
                 (folder / f"{file}.gz").write_bytes(gzip.compress(data, mtime=0))
         print(f"{name}: stored {', '.join(outputs)}")

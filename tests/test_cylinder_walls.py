@@ -30,12 +30,12 @@ from epsd3.dem.fixes import Gravity
 from epsd3.dem.model import ContactModel
 from epsd3.dem.particles import Particles
 from epsd3.dem.simulation import Simulation
-from epsd3.dem.walls import CylinderWall
+from epsd3.dem.walls import CylinderWall, PlaneWall
 from epsd3.errors import InputError, ParseError, UnsupportedError
 from epsd3.liggghts.script import run_script
 from epsd3.material.properties import PropertyRegistry
 from make_rolling_models import parse_dump
-from make_walls import DECKS, deck, stored, thermo_section
+from make_walls import DECKS, SCREEN, deck, stored, thermo_section
 from test_rolling_models import DIFF_TOL, column_deviation
 
 LIGGGHTS = shutil.which("liggghts")
@@ -88,7 +88,7 @@ def test_epsd3_run_reproduces_the_stored_liggghts_runs(name: str, tmp_path: Path
     print(f"{name}: {err:.1e} of each column's range")
     assert err <= DIFF_TOL
     assert err == 0.0
-    if name == "check_timestep":
+    if name in SCREEN:
         _assert_same_screen(stored(name, "screen"), screen)
 
 
@@ -104,7 +104,7 @@ def test_epsd3_run_reproduces_liggghts_live(name: str, tmp_path: Path) -> None:
     done = subprocess.run([LIGGGHTS, "-in", "in.deck", "-log", "none"], cwd=theirs,
                           capture_output=True, text=True, timeout=300, check=True)
     assert column_deviation(parse_dump((theirs / "dump.traj").read_text()), dump) == 0.0
-    if name == "check_timestep":
+    if name in SCREEN:
         _assert_same_screen(thermo_section(done.stdout), screen)
 
 
@@ -116,7 +116,8 @@ def _frames(name: str) -> np.ndarray:
 
 def test_the_stored_runs_exercise_the_walls() -> None:
     """What the decks are for happens in LIGGGHTS' runs: spheres press on the inside of the
-    tubes and on the outside of the rods, and the group's walls hold only the group."""
+    tubes and on the outside of the rods, and the group's walls hold only the group, also
+    after an atom created before the group's atoms is lost."""
     f = _frames("zcylinder_inside")  # columns: id type x y z vx vy vz ...
     r = 0.0025
     reach = np.hypot(f[:, :, 2] - 0.001, f[:, :, 3] + 0.002) + r - 0.02
@@ -125,11 +126,14 @@ def test_the_stored_runs_exercise_the_walls() -> None:
     rod = np.hypot(f[:, :, 3] + 0.012, f[:, :, 4] - 0.01) - 0.004 - 0.002
     roller = np.hypot(f[:, :, 4] - 0.012, f[:, :, 2] - 0.015) - 0.005 - 0.002  # z is c1
     assert (rod <= 0).any() and (roller <= 0).any()
-    last = _frames("group_walls")[-1]
-    heavy = last[:, 1] == 2
-    assert heavy.sum() == 3
-    assert np.all(last[heavy, 4] > 0.01)  # on the shelf
-    assert np.all(last[~heavy, 4] < 0.01)  # fell through it to the floor
+    for name, n in (("group_walls", 9), ("group_walls_lost", 8)):
+        dump = parse_dump(stored(name, "dump.traj"))
+        last = dump[max(dump)]
+        heavy = last[:, 1] == 2
+        assert last.shape[0] == n and heavy.sum() == 3
+        assert np.all(last[heavy, 4] > 0.01)  # on the shelf
+        assert np.all(last[~heavy, 4] < 0.01)  # fell through it to the floor
+    assert 1 not in last[:, 0]  # atom 1 left the box, before the group's atoms 2, 7, 9
 
 
 def test_wiggle_is_refused_as_liggghts_3_8_0_refuses_it(tmp_path: Path) -> None:
@@ -335,3 +339,24 @@ def test_a_sphere_rolls_to_and_fro_inside_a_tube_with_the_pendulum_period() -> N
     period = 2.0 * float(np.diff(t).mean())
     assert len(t) >= 2
     assert period == pytest.approx(2 * math.pi * math.sqrt(7 * length / (5 * G)), rel=2e-3)
+
+
+def test_a_wall_acts_on_its_group_only_and_leaves_the_others_history() -> None:
+    """``fix ID group wall/gran``: ``if(!(mask[iPart] & groupbit)) continue`` comes before
+    the contact test, so a particle outside the group passes through the wall and its wall
+    history (kept, e.g., from a run when it was in the group) is left as it is."""
+    p = Particles.spheres([[0.0, 0.05], [0.0, 0.0], [0.0099, 0.0099]], R, density=RHO)
+    tube = CylinderWall("zcylinder", 0.2, group=(0,))
+    floor = PlaneWall("zplane", 0.0, group=(0,))
+    sim = Simulation(p, _registry(), ContactModel("hertz", "history", None), dt=2e-5,
+                     fixes=[Gravity((0.0, 0.0, -G)), floor, tube])
+    kept = np.array([1e-7, -2e-7, 3e-7])
+    sim.wall_history[id(floor)][:, 1] = kept
+    sim.run(500)
+    assert sim.particles.x[2, 0] == pytest.approx(R, abs=1e-4)  # on the floor (overlap 4e-5)
+    t = 500 * 2e-5  # fell through it freely (velocity Verlet is exact under constant g)
+    assert sim.particles.x[2, 1] == pytest.approx(0.0099 - 0.5 * G * t * t, rel=1e-12)
+    assert np.array_equal(sim.wall_history[id(floor)][:, 1], kept)
+    with pytest.raises(InputError, match="group"):
+        Simulation(p, _registry(), ContactModel("hertz", "history", None), dt=2e-5,
+                   fixes=[PlaneWall("zplane", 0.0, group=(5,))])

@@ -13,7 +13,8 @@ PropertyRegistry
     ``fix property/global`` tables under their LIGGGHTS names, with LIGGGHTS' checks.
 check_script
     What ``epsd3 check`` reports on a LIGGGHTS input script.
-Simulation, Particles, ContactModel, PlaneWall, Gravity, AddForce, Enforce2D, NeighborSettings
+Simulation, Particles, ContactModel, PlaneWall, CylinderWall, Gravity, AddForce, Enforce2D,
+NeighborSettings
     The DEM stepper and the pieces of a scene (see ``docs/stepper.md``).
 advise, warn_if_unsafe, check_timestep_gran, tradeoff
     Time-step advice and the accuracy-cost trade-off (see ``docs/tradeoff.md``).
@@ -35,6 +36,7 @@ _HOME = {
     "CdtResult": "epsd3.laws.rolling_cdt",
     "CheckReport": "epsd3.analysis.check.report",
     "ContactModel": "epsd3.dem.model",
+    "CylinderWall": "epsd3.dem.walls",
     "Enforce2D": "epsd3.dem.fixes",
     "Epsd3Error": "epsd3.errors",
     "Gravity": "epsd3.dem.fixes",
@@ -71,6 +73,7 @@ __all__ = [
     "CdtResult",
     "CheckReport",
     "ContactModel",
+    "CylinderWall",
     "Enforce2D",
     "Epsd3Error",
     "Gravity",
@@ -130,7 +133,7 @@ if TYPE_CHECKING:  # what static checkers and IDEs see
     from epsd3.dem.stability import advise, warn_if_unsafe
     from epsd3.dem.timestep_advice import TimestepAdvice
     from epsd3.dem.timestep_gran import check_timestep_gran
-    from epsd3.dem.walls import PlaneWall
+    from epsd3.dem.walls import CylinderWall, PlaneWall
     from epsd3.errors import (
         Epsd3Error,
         InputError,

@@ -28,10 +28,12 @@ box and atoms          ``region ID block ... [units box|lattice] [side in|out]``
                        ``v_name``), ``group`` (``id type region variable union subtract
                        intersect delete``)
 contact law            ``fix property/global``, ``pair_style gran``, ``pair_coeff * *``
-fixes                  ``fix wall/gran ... primitive type T x|y|zplane P [shear D V]``,
+fixes                  ``fix ID group wall/gran ... primitive type T x|y|zplane P`` or
+                       ``x|y|zcylinder R C1 C2``, ``[shear D V]`` (any group),
                        ``fix gravity MAG vector X Y Z``, ``fix addforce FX FY FZ``
                        (constants, equal- or atom-style ``v_name``), ``fix nve/sphere``,
-                       ``fix enforce2d``, ``unfix``
+                       ``fix enforce2d``, ``fix check/timestep/gran N fR fH [warn|error
+                       yes|no] [vmax V]`` (its warnings, ``f_ID[1..3]``), ``unfix``
 run control            ``timestep``, ``neighbor SKIN bin|nsq``, ``neigh_modify delay every
                        check contact_distance_factor``, ``variable``, ``run N``
 output                 ``compute erotate/sphere|ke|contact/atom|reduce|pair/gran/local``,

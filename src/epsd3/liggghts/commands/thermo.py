@@ -1,8 +1,9 @@
 """Thermo output: ``thermo``, ``thermo_style`` and ``thermo_modify``, and the rows they make.
 
 Mirrors LIGGGHTS 3.8.0's ``src/thermo.cpp``: the keywords (``step elapsed elaplong dt time
-cpu atoms ke vol lx ly lz xlo xhi ylo yhi zlo zhi``, ``c_ID``, ``c_ID[N]``, ``v_name``,
-``v_name[N]``), ``thermo_style one|custom``, ``thermo_modify format|norm|lost|flush|line``,
+cpu atoms ke vol lx ly lz xlo xhi ylo yhi zlo zhi``, ``c_ID``, ``c_ID[N]``, ``f_ID[N]`` of the
+fixes with a global vector, ``v_name``, ``v_name[N]``), ``thermo_style one|custom``,
+``thermo_modify format|norm|lost|flush|line``,
 the header and the formats (``%8d`` and ``%14.8g`` unless modified) and the ``norm`` of
 extensive values. epsd3 adds the ``ledger_*`` keywords of its energy ledger
 (:data:`~epsd3.liggghts.grammar.output.LEDGER_KEYWORDS`, in J: ``ledger_rolling_slip``,
