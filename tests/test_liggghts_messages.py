@@ -186,6 +186,9 @@ CASES: dict[str, str] = {
     "Illegal thermo_style command": ATOM + "thermo_style\n",
     "Illegal thermo_modify command": ATOM + "thermo_modify\n",
     "Could not find thermo custom compute ID": ATOM + "thermo_style custom step c_nosuch\nrun 1\n",
+    "Could not find thermo custom fix ID": ATOM + "thermo_style custom step f_nosuch[1]\nrun 1\n",
+    "Illegal fix check/timestep/gran command, not enough arguments":
+        ATOM + "fix ts all check/timestep/gran 10 0.1\n",
     "Thermo compute does not compute scalar":
         ATOM + "compute c1 all contact/atom\nthermo_style custom step c_c1\nrun 1\n",
     "Illegal dump command": ATOM + "dump d all custom\n",
