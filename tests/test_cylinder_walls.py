@@ -360,3 +360,17 @@ def test_a_wall_acts_on_its_group_only_and_leaves_the_others_history() -> None:
     with pytest.raises(InputError, match="group"):
         Simulation(p, _registry(), ContactModel("hertz", "history", None), dt=2e-5,
                    fixes=[PlaneWall("zplane", 0.0, group=(5,))])
+
+
+def test_the_cylinder_wall_deck_of_the_survey_gets_past_its_walls(tmp_path: Path) -> None:
+    """``tests/data/decks/in.cylinder_wall`` (a zcylinder filled by ``insert/pack``): its
+    walls are accepted; it runs, or stops at a later command (the insertion) with the reason."""
+    source = Path(__file__).parent / "data" / "decks" / "in.cylinder_wall"
+    text = source.read_text()
+    (tmp_path / "in.cylinder_wall").write_text(text)
+    walls = [k for k, line in enumerate(text.splitlines(), 1) if "wall/gran" in line]
+    assert any("zcylinder" in text.splitlines()[k - 1] for k in walls)
+    try:
+        run_script(tmp_path / "in.cylinder_wall", log=io.StringIO())
+    except (ParseError, UnsupportedError) as exc:
+        assert exc.line is not None and exc.line > max(walls), str(exc)
