@@ -30,6 +30,7 @@ from epsd3.dem.fixes import Gravity
 from epsd3.dem.model import ContactModel
 from epsd3.dem.particles import Particles
 from epsd3.dem.simulation import Simulation
+from epsd3.dem.stability import advise
 from epsd3.dem.walls import CylinderWall, PlaneWall
 from epsd3.errors import InputError, ParseError, UnsupportedError
 from epsd3.liggghts.script import run_script
@@ -374,3 +375,17 @@ def test_the_cylinder_wall_deck_of_the_survey_gets_past_its_walls(tmp_path: Path
         run_script(tmp_path / "in.cylinder_wall", log=io.StringIO())
     except (ParseError, UnsupportedError) as exc:
         assert exc.line is not None and exc.line > max(walls), str(exc)
+
+
+def test_time_step_advice_counts_a_walls_contacts_in_its_group_only() -> None:
+    """``advise`` reads the contacts of the current state: a sphere pressed 1 mm into a
+    wall that does not act on it has no contact there, so the advice falls back to an
+    assumed impact (and says so)."""
+    def advice(group: tuple[int, ...] | None) -> tuple[str, ...]:
+        p = Particles.spheres([[0.0], [0.0], [0.009]], R, density=RHO)
+        sim = Simulation(p, _registry(), ContactModel("hertz", "history", None), dt=1e-5,
+                         fixes=[PlaneWall("zplane", 0.0, group=group)])
+        return advise(sim).assumptions
+
+    assert advice(None) == () and advice((0,)) == ()
+    assert "not in contact now" in advice(())[0]

@@ -33,7 +33,7 @@ from epsd3.dem.model import ContactModel, MaterialTables, contact_forces
 from epsd3.dem.neighbors import NeighborSettings, PairList
 from epsd3.dem.particles import Particles
 from epsd3.dem.stability import warn_if_unsafe
-from epsd3.dem.walls import Wall
+from epsd3.dem.walls import Wall, group_mask
 from epsd3.errors import InputError
 from epsd3.material.properties import PropertyRegistry
 from epsd3.progress import ProgressBar
@@ -102,20 +102,6 @@ class Trajectory:
         fmt = ["%d", "%.17g", "%d"] + ["%.17g"] * 15
         np.savetxt(path, np.column_stack(cols), delimiter=",", header=header, comments="",
                    fmt=fmt)
-
-
-def _members(wall: Wall, n: int) -> np.ndarray | None:
-    """The mask of the particles ``wall`` acts on (its ``group``), None for all."""
-    group = getattr(wall, "group", None)
-    if group is None:
-        return None
-    mask = np.zeros(n, bool)
-    idx = np.asarray(group, np.int64)
-    if idx.size and idx.max() >= n:
-        raise InputError(f"a wall's `group` holds particle index {int(idx.max())}, but there "
-                         f"are {n} particles")
-    mask[idx] = True
-    return mask
 
 
 class Simulation:
@@ -193,7 +179,7 @@ class Simulation:
         # who touched each wall at the last evaluation; "everybody" at first, so that the
         # first evaluation clears any history a separated particle was given
         self.wall_touching = {id(w): np.ones(n, dtype=bool) for w in self.walls}
-        self._wall_members = {id(w): _members(w, n) for w in self.walls}
+        self._wall_members = {id(w): group_mask(w, n) for w in self.walls}
         self._fix_plan = self._plan_fixes()
         self._constants_of: np.ndarray | None = None  # the pairs.i _constants belong to
         self._constants: PairConstants | None = None

@@ -81,6 +81,7 @@ from epsd3.dem.neighbors import find_pairs
 from epsd3.dem.particles import INERTIA_FACTOR
 from epsd3.dem.timestep_advice import Mode, TimestepAdvice
 from epsd3.dem.timestep_gran import check_timestep_gran
+from epsd3.dem.walls import group_mask
 from epsd3.errors import InputError, TimestepWarning
 from epsd3.laws.rolling import ROLLING_INERTIA_FACTOR, pair_constants
 from epsd3.material.properties import PropertyRegistry
@@ -226,7 +227,9 @@ def _actual_contacts(sim: Simulation, inv_m: np.ndarray, inv_i: np.ndarray) -> _
                        radsum[touch] - np.sqrt(rsq[touch]), inv_m, inv_i, 0)]
     for w in sim.walls:
         gap = w.gap(p.x, p.radius)
-        idx = np.flatnonzero(gap <= 0.0)  # non-strict, as LIGGGHTS
+        touch = gap <= 0.0  # non-strict, as LIGGGHTS
+        members = group_mask(w, p.n)
+        idx = np.flatnonzero(touch if members is None else touch & members)
         parts.append(_contacts(sim, idx, idx, np.full(idx.size, w.material_type),
                                np.ones(idx.size, bool), -gap[idx], inv_m, inv_i, 0))
     return _Contacts.concat(parts)

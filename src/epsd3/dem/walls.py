@@ -25,7 +25,7 @@ from numpy.typing import ArrayLike, NDArray
 from epsd3.dem.fixes import Hook
 from epsd3.errors import InputError
 
-__all__ = ["AXES", "CYLINDER_AXES", "CylinderWall", "PlaneWall", "Wall"]
+__all__ = ["AXES", "CYLINDER_AXES", "CylinderWall", "PlaneWall", "Wall", "group_mask"]
 
 #: LIGGGHTS primitive keyword -> axis index.
 AXES = {"xplane": 0, "yplane": 1, "zplane": 2}
@@ -70,6 +70,26 @@ class Wall(Protocol):
     def centre_offset(self, x: np.ndarray, idx: np.ndarray) -> np.ndarray: ...
 
     def surface_velocity(self, x: np.ndarray, idx: np.ndarray) -> np.ndarray: ...
+
+
+def group_mask(wall: Wall, n: int) -> np.ndarray | None:
+    """The mask (n,) of the particles ``wall`` acts on (its ``group``), None for all.
+
+    Raises
+    ------
+    InputError
+        If the group names a particle index >= ``n``.
+    """
+    group = getattr(wall, "group", None)
+    if group is None:
+        return None
+    idx = np.asarray(group, np.int64)
+    if idx.size and idx.max() >= n:
+        raise InputError(f"a wall's `group` holds particle index {int(idx.max())}, but there "
+                         f"are {n} particles")
+    mask = np.zeros(n, bool)
+    mask[idx] = True
+    return mask
 
 
 def _check_common(wall: PlaneWall | CylinderWall) -> None:
