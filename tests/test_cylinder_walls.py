@@ -389,3 +389,12 @@ def test_time_step_advice_counts_a_walls_contacts_in_its_group_only() -> None:
 
     assert advice(None) == () and advice((0,)) == ()
     assert "not in contact now" in advice(())[0]
+
+
+def test_thermo_of_an_unfixed_check_stops_as_liggghts(tmp_path: Path) -> None:
+    """``unfix`` of the fix a ``thermo_style`` reads: LIGGGHTS stops at the next run's init
+    with "Could not find thermo fix ID"."""
+    text = deck("check_timestep").replace("run 5000", "run 500\nunfix ts\nrun 500")
+    (tmp_path / "in.deck").write_text(text)
+    with pytest.raises(ParseError, match="Could not find thermo fix ID ts"):
+        run_script(tmp_path / "in.deck", log=io.StringIO())

@@ -224,6 +224,9 @@ def columns(runner: ScriptRunner) -> list[Column]:
             out.append(Column(head, "float",
                               (lambda c=comp, k=index: computes.value(runner, c, k)), ext))
         elif kind == "f":  # extensive, as fix check/timestep/gran's extvector = 1
+            rec = runner.fixes.get(name)
+            if rec is None or "vector" not in rec.data:  # unfixed or replaced since
+                raise ParseError("Could not find thermo fix ID " + name)
             out.append(Column(head, "float", (lambda n=name, k=int(idx): fixes.fix_vector(
                 runner, n, k)), True))
         else:
