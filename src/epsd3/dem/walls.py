@@ -307,7 +307,9 @@ class CylinderWall:
             Radii in m.
         """
         _, _, dist = self._radial(x)
-        gap = np.where(dist > self.radius, dist - self.radius, self.radius - dist)
+        # dist - R outside, R - dist inside: |dist - R| is either difference exactly
+        gap = np.subtract(dist, self.radius)
+        np.abs(gap, out=gap)
         gap -= radius
         gap[dist < _ON_AXIS] = 0.0
         return gap
@@ -319,7 +321,7 @@ class CylinderWall:
         outside = dist > self.radius
         on_axis = dist < _ON_AXIS
         with np.errstate(divide="ignore", invalid="ignore"):  # on the axis: set below
-            fact = np.where(outside, dist - self.radius, self.radius - dist) / dist
+            fact = np.abs(dist - self.radius) / dist
             dy *= fact
             dz *= fact
         inside = ~outside  # LIGGGHTS' delta is +dy*fact inside and -dy*fact outside; negated
