@@ -31,10 +31,12 @@ box and atoms          ``region ID block|cylinder|sphere|cone ... [units box|lat
                        ``v_name``), ``group`` (``id type region variable union subtract
                        intersect delete``)
 contact law            ``fix property/global``, ``pair_style gran``, ``pair_coeff * *``
-fixes                  ``fix wall/gran ... primitive type T x|y|zplane P [shear D V]``,
+fixes                  ``fix ID group wall/gran ... primitive type T x|y|zplane P`` or
+                       ``x|y|zcylinder R C1 C2``, ``[shear D V]`` (any group),
                        ``fix gravity MAG vector X Y Z``, ``fix addforce FX FY FZ``
                        (constants, equal- or atom-style ``v_name``), ``fix nve/sphere``,
-                       ``fix enforce2d``, ``unfix``
+                       ``fix enforce2d``, ``fix check/timestep/gran N fR fH [warn|error
+                       yes|no] [vmax V]`` (its warnings, ``f_ID[1..3]``), ``unfix``
 run control            ``timestep``, ``neighbor SKIN bin|nsq``, ``neigh_modify delay every
                        check contact_distance_factor``, ``variable``, ``run N``
 output                 ``compute erotate/sphere|ke|contact/atom|reduce|pair/gran/local``,
@@ -79,7 +81,7 @@ from epsd3.dem.walls import Wall
 from epsd3.errors import CannotTell, Epsd3Error, InputError, ParseError, UnsupportedError
 from epsd3.lexer import Command, parse_script
 from epsd3.liggghts import grammar
-from epsd3.liggghts.commands import COMMANDS, computes, thermo
+from epsd3.liggghts.commands import COMMANDS, computes, fixes, thermo
 from epsd3.liggghts.commands.box import Lattice
 from epsd3.liggghts.commands.common import RANDOM, SUBSET
 from epsd3.liggghts.commands.computes import ComputeRecord
@@ -437,8 +439,10 @@ class ScriptRunner:
         return computes.value(self, comp, index)
 
     def fix(self, fix_id: str, index: int | tuple[int, int] | None) -> float | np.ndarray:
-        """No supported fix provides global or per-atom values."""
-        raise KeyError(fix_id)
+        """``f_ID[i]`` of the fixes with a global vector (``check/timestep/gran``)."""
+        if isinstance(index, tuple):
+            raise KeyError(fix_id)
+        return fixes.fix_vector(self, fix_id, index)
 
     def run_window(self) -> tuple[int, int] | None:
         """First and last step of the current run."""
