@@ -244,10 +244,10 @@ def line_of(text: str, needle: str) -> int:
 
 
 UNSUPPORTED = [  # (text to replace, replacement, the offending line, expected reason)
-    ("run 50000", "velocity all set 0.1 0 0\nrun 50000", "velocity",
-     "velocity: velocity create draws random numbers"),
-    ("run 50000", "displace_atoms all random 0.1 0.1 0 15485863\nrun 50000", "displace_atoms",
-     "displace_atoms: LIGGGHTS' random-number commands"),
+    ("run 50000", "delete_atoms group all mol yes\nrun 50000", "delete_atoms",
+     "atom style granular has no molecule IDs"),
+    ("run 50000", "run 0\ndelete_atoms group all\nrun 50000", "delete_atoms",
+     "LIGGGHTS sorts its atoms spatially"),
     ("fix integr all nve/sphere", "fix integr all nve/sphere update dipole", "fix integr",
      "fix nve/sphere keyword 'update'"),
     ("fix integr all nve/sphere", "fix integr all nve", "fix integr", "fix style nve is outside"),
@@ -271,8 +271,9 @@ UNSUPPORTED = [  # (text to replace, replacement, the offending line, expected r
     ("thermo_modify format float %.12g", "thermo_modify format float %.12g line multi",
      "thermo_modify", "thermo_modify line multi"),
     ("run 50000", "run 50000 upto every 10 NULL", "run 50000", "run keyword 'every'"),
-    ("run 50000", "variable r atom random(0,1,10007)\nset group all diameter v_r\nrun 50000",
-     "set group all diameter v_r", "random"),
+    ("run 50000", "variable r atom 0.01*(random(1,2,10007)+random(1,2,10007))\n"
+     "set group all diameter v_r\nrun 50000", "set group all diameter v_r",
+     "random()/normal() drawing twice for one atom"),
     ("neigh_modify delay 0", "neigh_modify delay 0 exclude type 1 1", "neigh_modify",
      "neigh_modify keyword 'exclude'"),
     ("gravity 9.81 vector 0.0 0.0 -1.0", "gravity 9.81 spherical 0 0", "fix gravi",

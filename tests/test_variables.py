@@ -347,8 +347,11 @@ ERRORS = [  # (formula, LIGGGHTS' message); all but the last five checked agains
     ("v_nosuch", "Invalid variable name in variable formula"),
     ("c_nosuch", "Invalid compute ID in variable formula"),
     # epsd3's own refusals and checks (LIGGGHTS evaluates these or reads garbage)
-    ("random(0,1,12345)", "random() is not supported by epsd3"),
-    ("normal(0,1,12345)", "normal() is not supported by epsd3"),
+    # LIGGGHTS' seed rule for the generator random() and normal() make (12345 = 3*5*823)
+    ("random(0,1,12345)", "Random number generation: It is required that the random seed "
+                          "value is > 10000 and a prime number."),
+    ("normal(0,1,-3)", "Invalid math function in variable formula"),
+    ("normal(0,-1,10007)", "Invalid math function in variable formula"),
     ("count(all)", "count() is not supported by epsd3"),
     ("sum(c_t)", "sum() is not supported by epsd3"),
     ("x[7]", "Invalid atom ID in variable formula"),
@@ -374,8 +377,8 @@ def test_error_positions_and_hints():
     with pytest.raises(FormulaError) as info:
         ev("2 + 1/(x[1]-0.25)")
     assert info.value.position == 5 and info.value.formula == "2 + 1/(x[1]-0.25)"
-    with pytest.raises(FormulaError, match="data file"):
-        Formula.parse("random(0,1,5)")
+    with pytest.raises(FormulaError, match="The random seed used was 5"):
+        Variables().compute_equal("random(0,1,5)", Ctx(ATOMS))
     with pytest.raises(FormulaError, match="LIGGGHTS calls the radius r"):
         Formula.parse("radius", style="atom")
     with pytest.raises(FormulaError, match="takes 2 argument"):
@@ -636,8 +639,9 @@ def liggghts_error(case: tuple[str, str, str]) -> str | None:
     text, _, style = case
     use = '"E $(v_e[1])"' if style == "atom" else '"E ${e}"'
     out = run_liggghts(BASE + f'variable e {style} "{text}"\nprint {use}\n')
-    match = re.search(r"ERROR(?: on proc \d+)?: (.*?) \(", out)
-    return match.group(1) if match else ("refused" if "E " not in out else None)
+    match = re.search(r"ERROR(?: on proc \d+)?: (.*?) \(", out, re.DOTALL)
+    # the seed rule's message runs over several lines: its first one is compared
+    return match.group(1).split("\n")[0] if match else ("refused" if "E " not in out else None)
 
 
 @pytest.mark.liggghts

@@ -286,7 +286,7 @@ def test_kept_and_replaced_definitions(tmp_path):
 def test_atomfile_is_unsupported_not_refused():
     error = refusal(lambda: Variables().define("a", "atomfile", "f.txt"))
     assert isinstance(error, FormulaUnsupported) and isinstance(error, UnsupportedError)
-    error = refusal(lambda: Formula.parse("random(1,2,12345)"))
+    error = refusal(lambda: Formula.parse("count(all)"))
     assert isinstance(error, FormulaUnsupported)
     assert not isinstance(refusal(lambda: Formula.parse("1+")), UnsupportedError)
 

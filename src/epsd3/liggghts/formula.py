@@ -41,9 +41,12 @@ Scalar parts are computed with Python's :mod:`math` functions, which call the sa
 LIGGGHTS, so an equal-style formula gives LIGGGHTS' bits; NumPy's vectorised ``exp``, ``pow``
 etc. can differ from it in the last bit.
 
+``random()`` and ``normal()`` draw from LIGGGHTS' two generators of the script's variables,
+number for number (:mod:`~epsd3.liggghts.formula_random`; refused where two calls would draw
+for one atom in one atom-style evaluation, whose order LIGGGHTS' compiler decides).
+
 Refused with :class:`FormulaUnsupported` (an :class:`~epsd3.errors.UnsupportedError`:
-LIGGGHTS accepts them): ``random()`` and ``normal()`` (epsd3 keeps no random state: start the
-scene from a data file), group, region and special functions (``count()``, ``xcm()``,
+LIGGGHTS accepts them): group, region and special functions (``count()``, ``xcm()``,
 ``sum()``, ``gmask()``, ...) and ``atomfile`` variables.
 Accepted with a :class:`~epsd3.errors.LiggghtsCompatibilityWarning` because LIGGGHTS 3.8.0 gets
 them wrong: ``!`` in an atom-style formula (LIGGGHTS: "Invalid syntax"), ``swiggle()`` in an
@@ -133,7 +136,7 @@ class FormulaError(ParseError):
 class FormulaUnsupported(FormulaError, UnsupportedError):  # noqa: N818 (an UnsupportedError)
     """A formula or variable style LIGGGHTS accepts but epsd3 does not evaluate.
 
-    ``random()``, group and special functions, ``atomfile`` variables: ``epsd3 check`` makes
+    Group and special functions, ``atomfile`` variables: ``epsd3 check`` makes
     "cannot tell" of it, never "LIGGGHTS would refuse".
     """
 
@@ -160,17 +163,18 @@ class Formula:
     """A parsed ``equal``- or ``atom``-style formula, evaluated as often as needed.
 
     Build it with :meth:`parse`. Attributes: ``text`` (the formula), ``name`` (the variable,
-    for messages), ``style`` (``"equal"`` or ``"atom"``) and ``references``, the names of the
-    variables it refers to with ``v_``.
+    for messages), ``style`` (``"equal"`` or ``"atom"``), ``references``, the names of the
+    variables it refers to with ``v_``, and ``draws``, its ``random()`` and ``normal()`` calls.
     """
 
-    __slots__ = ("_root", "name", "references", "style", "text")
+    __slots__ = ("_root", "draws", "name", "references", "style", "text")
 
     def __init__(self) -> None:  # use Formula.parse
         self.text = ""
         self.name: str | None = None
         self.style = "equal"
         self.references: frozenset[str] = frozenset()
+        self.draws = 0
         self._root = Node(lambda ctx, care: 0.0)
 
     @classmethod
@@ -195,7 +199,7 @@ class Formula:
         FormulaError
             With LIGGGHTS' message (``"Invalid syntax in variable formula"``, ...), the
             variable's name and a caret under the position; also for what epsd3 refuses
-            (``random()``, group functions).
+            (group functions).
 
         Warns
         -----
@@ -213,6 +217,7 @@ class Formula:
         formula = cls()
         formula.text, formula.name, formula.style = text, name, style
         formula.references = frozenset(parser.references)
+        formula.draws = parser.draws
         formula._root = root
         who = f"variable {name}" if name else "formula"
         if parser.deepest > _MAXLEVEL:

@@ -25,6 +25,7 @@ from epsd3.liggghts.formula_math import (
     math_function,
     unary_operator,
 )
+from epsd3.liggghts.formula_random import DRAW_FUNCTIONS, draw_function
 from epsd3.liggghts.formula_tree import (
     EvalError,
     InlineScope,
@@ -142,6 +143,8 @@ class Parser:
         hold 4).
     not_at, swiggle_at : int or None
         Where an atom-style formula first uses ``!`` and ``swiggle()``.
+    draws : int
+        The ``random()`` and ``normal()`` calls in the formula.
 
     Raises
     ------
@@ -156,6 +159,7 @@ class Parser:
         self.deepest = 0
         self.not_at: int | None = None
         self.swiggle_at: int | None = None
+        self.draws = 0
         self.match: dict[int, int] = {}  # '(' -> its ')'
         self.commas: dict[int, list[int]] = {}  # '(' -> the first two commas at its level
         self.scan()
@@ -370,7 +374,7 @@ class Parser:
         if word == "radius":
             raise self.fail("Invalid thermo keyword in variable formula", i,
                             "LIGGGHTS calls the radius r (r, r[ID])")
-        if word in MATH_ARGS or word in ("random", "normal"):
+        if word in MATH_ARGS or word in DRAW_FUNCTIONS:
             raise self.fail("Invalid thermo keyword in variable formula", i,
                             f"write {word}(...) with nothing between the name and '('")
         return Node(self.keyword(word, i)), j
@@ -396,12 +400,7 @@ class Parser:
     def function(self, word: str, i: int, j: int, end: int) -> _Call:
         """Math function ``word`` at ``i`` (its '(' at ``j``), its arguments still to parse."""
         close = self.matching(j, end)
-        if word in ("random", "normal"):
-            raise UnsupportedEvalError(
-                f"{word}() is not supported by epsd3", i, "epsd3 keeps no random-number state, "
-                "so a scene cannot be built from random values; start it from a data file "
-                "(read_data) written by the LIGGGHTS run that drew them")
-        if word not in MATH_ARGS:
+        if word not in MATH_ARGS and word not in DRAW_FUNCTIONS:
             if word in _GROUP_FUNCTIONS or word in _SPECIAL_FUNCTIONS:
                 kind = "group/region" if word in _GROUP_FUNCTIONS else "special"
                 raise UnsupportedEvalError(f"{word}() is not supported by epsd3", i,
@@ -420,9 +419,13 @@ class Parser:
     def call(self, call: _Call) -> Node:
         """The node of a math function whose arguments are parsed."""
         word, args = call.word, call.args
-        if len(args) != MATH_ARGS[word]:
-            raise self.fail(INVALID_MATH, call.at, f"{word}() takes {MATH_ARGS[word]} "
+        wanted = DRAW_FUNCTIONS.get(word) or MATH_ARGS[word]
+        if len(args) != wanted:
+            raise self.fail(INVALID_MATH, call.at, f"{word}() takes {wanted} "
                                                     f"argument(s), not {len(args)}")
+        if word in DRAW_FUNCTIONS:
+            self.draws += 1
+            return Node(combine=draw_function(word, call.at, self.atom), kids=tuple(args))
         if word == "swiggle" and self.atom and self.swiggle_at is None:
             self.swiggle_at = call.at
         return Node(combine=math_function(word, call.at), kids=tuple(args))

@@ -76,9 +76,9 @@ from epsd3.dem.walls import Wall
 from epsd3.errors import CannotTell, Epsd3Error, InputError, ParseError, UnsupportedError
 from epsd3.lexer import Command, parse_script
 from epsd3.liggghts import grammar
-from epsd3.liggghts.commands import COMMANDS, computes, thermo
+from epsd3.liggghts.commands import COMMANDS, atoms, computes, thermo
 from epsd3.liggghts.commands.box import Lattice, Region
-from epsd3.liggghts.commands.common import RANDOM, SUBSET
+from epsd3.liggghts.commands.common import SUBSET
 from epsd3.liggghts.commands.computes import ComputeRecord
 from epsd3.liggghts.commands.fixes import FixRecord
 from epsd3.liggghts.commands.run import RunSummary, ThermoBlock
@@ -93,10 +93,6 @@ __all__ = ["RunSummary", "ScriptResult", "ScriptRunner", "ThermoBlock", "run_scr
 
 #: Reasons for LIGGGHTS commands epsd3 knows but does not run.
 _UNSUPPORTED = {
-    "velocity": "velocity create draws random numbers and the other styles are outside the "
-                "subset of epsd3: use set ... vx vy vz or the Velocities section of read_data",
-    "displace_atoms": "outside the subset of epsd3: use set ... x y z",
-    "delete_atoms": "outside the subset of epsd3",
     **{c: "restart and data-file output are outside the subset of epsd3 (read_data is supported)"
        for c in ("write_restart", "read_restart", "write_data", "write_dump", "restart")},
     "reset_timestep": "outside the subset of epsd3: the timestep runs on across runs",
@@ -346,9 +342,10 @@ class ScriptRunner:
             handler = COMMANDS.get(cmd.name.replace("/", "_"))
             if handler is None:
                 why = _UNSUPPORTED.get(cmd.name, SUBSET)
-                if cmd.name == "displace_atoms" and "random" in cmd.args:
-                    why = RANDOM
                 raise cmd.unsupported(f"{cmd.name}: {why}")
+            # LIGGGHTS sorts the atoms at a run's setup: per-atom draws need its order
+            self.variables.random.atom_order_known = cmd.name != "run" and \
+                atoms.local_order_known(self)
             handler(self, cmd)
         except UnsupportedError as exc:
             if exc.line is None:

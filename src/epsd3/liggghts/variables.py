@@ -9,7 +9,9 @@ the texts ``${name}``, ``$x`` (:meth:`Variables.retrieve`) and ``$(expr)``
 (:meth:`Variables.immediate`) become. The formulas of ``equal`` and ``atom`` variables are
 :class:`~epsd3.liggghts.formula.Formula` objects, evaluated against a
 :class:`~epsd3.liggghts.formula_tree.VariableContext` whose ``v_`` references this store
-answers.
+answers. The store keeps LIGGGHTS' two generators of ``random()`` and ``normal()``
+(:class:`~epsd3.liggghts.formula_random.FormulaRandom`, :attr:`Variables.random`), so every
+formula of the script draws from them as in LIGGGHTS.
 
 Limits (each refusal a :class:`~epsd3.liggghts.formula.FormulaUnsupported` naming it):
 
@@ -33,6 +35,7 @@ import numpy as np
 
 from epsd3.cnumber import atof, atoi, printf_g
 from epsd3.liggghts.formula import Formula, FormulaError, FormulaUnsupported
+from epsd3.liggghts.formula_random import FormulaRandom
 from epsd3.liggghts.formula_tree import InlineScope, Value, VariableContext
 
 __all__ = ["MAX_REFERENCE_DEPTH", "MAX_VARIABLE_FILE_BYTES", "SubstitutionError", "Variables"]
@@ -139,6 +142,11 @@ class Variables:
         default the current directory.
     environ : mapping, optional
         The environment ``getenv`` variables read; default ``os.environ``.
+
+    Attributes
+    ----------
+    random : FormulaRandom
+        ``randomequal`` and ``randomatom`` of LIGGGHTS' ``Variable`` class.
     """
 
     def __init__(self, directory: str | os.PathLike[str] | None = None,
@@ -148,6 +156,7 @@ class Variables:
         self._directory = Path(directory) if directory is not None else None
         self._environ = os.environ if environ is None else environ
         self._next_universe = 1  # the counter in LIGGGHTS' tmp.lammps.variable file
+        self.random = FormulaRandom()
 
     def __contains__(self, name: object) -> bool:
         return name in self._entries
@@ -406,6 +415,8 @@ class Variables:
         key = (name, "full")
         if self._memo is not None and entry.style == "equal" and key in self._memo:
             return self._memo[key]
+        if entry.style == "atom":
+            self.random.begin_atom_pass()
         value = self._formula(entry).evaluate(_Scope(ctx, self, (name,)), group=group)
         if self._memo is not None and entry.style == "equal":
             self._memo[key] = value
@@ -440,7 +451,12 @@ class Variables:
         For callers that know the state cannot change meanwhile (one post-force call of
         ``fix addforce``, whose six components share ``v_dx``, ``v_rr``...). The values
         are the bits of the unmemoized evaluation; nothing is kept after the block.
+        A script with a formula that draws random numbers is not memoized: LIGGGHTS draws
+        again at every evaluation.
         """
+        if any(e.formula is not None and e.formula.draws for e in self._entries.values()):
+            yield
+            return
         self._memo = {}
         try:
             yield
@@ -565,3 +581,7 @@ class _Scope(InlineScope):
 
     def run_window(self) -> tuple[int, int] | None:
         return self.ctx.run_window()
+
+    def random_state(self) -> FormulaRandom:
+        """The store's generators, which ``random()`` and ``normal()`` draw from."""
+        return self.store.random

@@ -11,6 +11,7 @@ its group's module and a row in that module's table; a new group is a module and
 from __future__ import annotations
 
 from epsd3.liggghts.commands import (
+    atoms,
     box,
     computes,
     contact,
@@ -26,8 +27,8 @@ from epsd3.liggghts.commands import (
 from epsd3.liggghts.commands.common import Handler
 
 #: The command groups, in the order of a typical script.
-GROUPS = (setup, box, read_data, groups, contact, fixes, run_settings, computes, thermo, dumps,
-          run)
+GROUPS = (setup, box, read_data, groups, atoms, contact, fixes, run_settings, computes, thermo,
+          dumps, run)
 
 #: Every command the runner knows, name -> handler.
 COMMANDS: dict[str, Handler] = {name: handler for group in GROUPS

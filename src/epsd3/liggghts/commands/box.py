@@ -2,9 +2,10 @@
 
 Mirrors LIGGGHTS 3.8.0's ``src/region_block.cpp`` (``region ID block``, with ``units`` and
 ``side``), ``src/create_box.cpp``, ``src/lattice.cpp`` (orthogonal orient vectors, ``origin``,
-``spacing``) and ``src/create_atoms.cpp`` (``single``, ``box``, ``region``; ``basis`` and
-``units``), in their order of operations so that the atoms are created at the same bits and
-in the same order. :func:`make_box` is the box half of ``create_box`` that ``read_data`` shares.
+``spacing``) and ``src/create_atoms.cpp`` (``single``, ``box``, ``region``, ``random``;
+``basis`` and ``units``), in their order of operations so that the atoms are created at the
+same bits and in the same order. :func:`make_box` is the box half of ``create_box`` that
+``read_data`` shares.
 """
 
 from __future__ import annotations
@@ -16,8 +17,10 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from epsd3.lexer import MAX_ATOM_TYPES, MAX_ATOMS, Command
-from epsd3.liggghts.commands.common import BIG, RANDOM, SUBSET, Handler
+from epsd3.liggghts.commands.common import BIG, SUBSET, Handler
 from epsd3.liggghts.commands.setup import PERIODIC
+from epsd3.liggghts.grammar.seeds import random_seed
+from epsd3.liggghts.random_numbers import ParkMiller
 from epsd3.material.properties import PropertyRegistry
 
 if TYPE_CHECKING:
@@ -291,7 +294,8 @@ def create_atoms(runner: ScriptRunner, cmd: Command) -> None:
         raise cmd.error("Invalid atom type in create_atoms command")
     style = args[1]
     if style == "random":
-        raise cmd.unsupported("create_atoms random: " + RANDOM)
+        _create_random(runner, cmd, itype)
+        return
     if style == "single":
         if len(args) < 5:
             raise cmd.error("Illegal create_atoms command")
@@ -344,6 +348,54 @@ def create_atoms(runner: ScriptRunner, cmd: Command) -> None:
     x, types = _lattice_points(runner, cmd, args[2] if style == "region" else None, basistype)
     inside = np.all((x >= lo[:, None]) & (x < hi[:, None]), axis=0)
     runner.add_atoms(x[:, inside], types[inside])
+
+
+def _create_random(runner: ScriptRunner, cmd: Command, itype: int) -> None:
+    """``create_atoms T random N SEED REGION|NULL [keywords]`` (``CreateAtoms::add_random``).
+
+    LIGGGHTS 3.8.0 seeds its Park-Miller generator with the *count* word N, not SEED (its
+    constructor copies ``arg[2]``); each atom draws x, y, z in the box (cut to the region's
+    extent) until the point is in the region.
+    """
+    args = cmd.args
+    if len(args) < 5:
+        raise cmd.error("Illegal create_atoms command")
+    count = cmd.to_int(args[2])
+    reg = None
+    if args[4] != "NULL":
+        reg = runner.regions.get(args[4])
+        if reg is None:
+            raise cmd.error("Create_atoms region ID does not exist")
+    i = 5
+    while i < len(args):
+        if args[i] in ("units", "remap") and i + 1 < len(args):
+            i += 2
+        elif args[i] == "basis" and i + 2 < len(args):
+            i += 3
+        else:
+            raise cmd.unsupported(f"create_atoms keyword {args[i]!r} is {SUBSET} or malformed")
+    if count < 0:
+        raise cmd.error("Illegal create_atoms command")
+    park = ParkMiller(random_seed(cmd, args[2]))
+    assert runner.box_lo is not None and runner.box_hi is not None
+    lo, hi = runner.box_lo.copy(), runner.box_hi.copy()
+    zmid = lo[2] + 0.5 * (hi[2] - lo[2])
+    if reg is not None and reg.interior:  # the region's bounding box (bboxflag)
+        lo, hi = np.maximum(lo, reg.lo), np.minimum(hi, reg.hi)
+    if np.any(lo > hi):
+        raise cmd.error("No overlap of box and region for create_atoms")
+    points = []
+    for _ in range(count):
+        while True:
+            xone = [float(lo[d] + park.uniform() * (hi[d] - lo[d])) for d in range(3)]
+            if runner.dimension == 2:
+                xone[2] = float(zmid)
+            if reg is None or bool(reg.match(np.array(xone)[:, None])[0]):
+                break
+        if all(runner.box_lo[d] <= xone[d] < runner.box_hi[d] for d in range(3)):
+            points.append(xone)
+    x = np.array(points, dtype=np.float64).reshape(-1, 3).T.copy()
+    runner.add_atoms(x, np.full(x.shape[1], itype, dtype=np.int64))
 
 
 def _lattice_points(runner: ScriptRunner, cmd: Command, region_id: str | None,

@@ -4,7 +4,8 @@ Mirrors LIGGGHTS 3.8.0's ``src/group.cpp`` (``group ID region|id|type|variable|u
 subtract|intersect|delete``, at most 32 groups) and ``src/set.cpp`` (``set atom|type|group|
 region ID`` with ``type x y z vx vy vz omegax omegay omegaz mass diameter density``,
 constants or atom-style ``v_name``; a new diameter or density sets the mass as
-``AtomVecSphere`` does).
+``AtomVecSphere`` does; ``type/fraction``, whose draw for each atom depends only on the seed
+and the atom's position, ``Set::setrandom``).
 """
 
 from __future__ import annotations
@@ -16,7 +17,8 @@ import numpy as np
 from epsd3.cnumber import atoi
 from epsd3.dem.particles import mass_from_density
 from epsd3.lexer import Command, type_bounds
-from epsd3.liggghts.commands.common import RANDOM, SUBSET, Handler
+from epsd3.liggghts.commands.common import SUBSET, Handler
+from epsd3.liggghts.random_numbers import ParkMiller
 
 if TYPE_CHECKING:
     from epsd3.liggghts.script import ScriptRunner
@@ -125,8 +127,13 @@ def set_values(runner: ScriptRunner, cmd: Command) -> None:
                "omegaz": (p.omega, 2)}
     while i < len(args):
         key = args[i]
-        if key in ("type/fraction", "dipole/random", "quat/random"):
-            raise cmd.unsupported(f"set {key}: " + RANDOM)
+        if key in ("dipole/random", "quat/random"):
+            raise cmd.unsupported(f"set {key} is {SUBSET}: atom style granular has no dipole "
+                                  "or quaternion")
+        if key == "type/fraction":
+            _type_fraction(runner, cmd, sel, args[i + 1:i + 4])
+            i += 4
+            continue
         if key not in (*vectors, "type", "mass", "diameter", "density"):
             raise cmd.unsupported(f"set keyword {key!r} is {SUBSET}")
         if i + 1 >= len(args):
@@ -179,6 +186,29 @@ def set_values(runner: ScriptRunner, cmd: Command) -> None:
         runner.message(f"  {sel.size} settings made for {key}")
         i += 2
     runner.index_of = None
+
+
+def _type_fraction(runner: ScriptRunner, cmd: Command, sel: np.ndarray,
+                   words: tuple[str, ...]) -> None:
+    """``type/fraction T F SEED``: each selected atom becomes type T if its own draw, from the
+    Park-Miller generator re-seeded by SEED and the atom's position, is at most F
+    (``Set::setrandom``)."""
+    if len(words) < 3:
+        raise cmd.error("Illegal set command")
+    newtype, fraction, seed = cmd.to_int(words[0]), cmd.to_float(words[1]), cmd.to_int(words[2])
+    if not 0 < newtype <= runner.ntypes or not 0.0 <= fraction <= 1.0:
+        raise cmd.error("Invalid value in set command")
+    if seed <= 0:
+        raise cmd.error("Invalid random number seed in set command")
+    runner.need_state("set type/fraction")
+    park = ParkMiller(12345787)  # LIGGGHTS' placeholder seed, reset for every atom
+    x, count = runner.p.x, 0
+    for i in sel.tolist():
+        park.reset_from(seed, (float(x[0, i]), float(x[1, i]), float(x[2, i])))
+        if park.uniform() <= fraction:
+            runner.p.type[i] = newtype
+            count += 1
+    runner.message(f"  {count} settings made for type/fraction")
 
 
 def _selection(runner: ScriptRunner, cmd: Command, style: str, ident: str) -> np.ndarray:

@@ -13,17 +13,18 @@ from epsd3.liggghts.grammar.words import (
     refusal,
 )
 
-__all__ = ["INT_MAX", "random_seed", "seed_words"]
+__all__ = ["INT_MAX", "SEED_RULE", "is_prime", "random_seed", "seed_words"]
 
 
 INT_MAX = 2**31 - 1
 
 
-_SEED_RULE = ("Random number generation: It is required that the random seed value is > 10000 "
+#: The first line of LIGGGHTS' message for a seed that breaks its rule.
+SEED_RULE = ("Random number generation: It is required that the random seed value is > 10000 "
               "and a prime number.")
 
 
-def _is_prime(value: int) -> bool:
+def is_prime(value: int) -> bool:
     """Trial division, as ``MathExtraLiggghts::isPrime`` (values below 2**31)."""
     if value < 4:
         return value >= 2
@@ -50,8 +51,8 @@ def random_seed(cmd: Command, word: str) -> int:
     seed = atoi(word)
     if seed != wide:
         raise refusal(cmd, f"Seed {wide} is larger than INT_MAX ({INT_MAX})")
-    if seed < 10000 or not _is_prime(seed):
-        raise refusal(cmd, f"{_SEED_RULE} The random seed used was {seed}")
+    if seed < 10000 or not is_prime(seed):
+        raise refusal(cmd, f"{SEED_RULE} The random seed used was {seed}")
     return seed
 
 
