@@ -39,9 +39,8 @@ def messages(report) -> list[str]:
 def test_reference_scripts_check_clean(path):
     report = check_script(path)
     assert report.problems == (), report.render()
-    # the pile draws its diameters with random(), which epsd3 does not evaluate
-    expected = "cannot tell" if path.name == "in.pile_small_epsd3" else "accept"
-    assert report.verdict == expected, report.render()
+    # the pile draws its diameters with random(), which the dry run follows (issue 10)
+    assert report.verdict == "accept", report.render()
     assert report.tables is not None and report.tables.k_fac == 2.25
 
 

@@ -23,9 +23,11 @@ import math
 from typing import TYPE_CHECKING
 
 import numpy as np
+from scipy.spatial import cKDTree
 
 from epsd3.lexer import Command
 from epsd3.liggghts.commands.common import SUBSET, Handler, csum
+from epsd3.liggghts.commands.run_settings import skin
 from epsd3.liggghts.grammar.seeds import random_seed
 from epsd3.liggghts.random_numbers import Marsaglia, ParkMiller
 
@@ -270,7 +272,7 @@ def _velocity_zero(runner: ScriptRunner, cmd: Command, mask: np.ndarray) -> None
         return
     if sel.size == 0:
         raise cmd.error("Cannot zero momentum of no atoms")
-    runner.need_state("velocity zero")
+    # on a dry run's stale state this is stale too, and whatever reads it says so
     m, x, v = p.mass[sel], p.x[:, sel], p.v[:, sel]
     total = csum(m)
     if what == "linear":
@@ -334,6 +336,7 @@ def delete_atoms(runner: ScriptRunner, cmd: Command) -> None:
                               f"{' with compress yes' if compress else ''}: {AFTER_RUN}, "
                               "and which atoms go (or which IDs the others get) depends on it")
     p = runner.p
+    n_old = p.n
     if args[0] == "group":
         doomed = _group(runner, cmd, args[1], "delete_atoms").copy()
     elif args[0] == "overlap":
@@ -348,8 +351,7 @@ def delete_atoms(runner: ScriptRunner, cmd: Command) -> None:
             gen = Marsaglia(random_seed(cmd, args[3]))  # RanMars(arg[3], true): seed + rank 0
             doomed &= np.array([bool(inside) and gen.uniform() <= fraction
                                 for inside in doomed.tolist()], dtype=bool)
-    n_old = p.n
-    order = _fill_from_last(doomed)
+    order = fill_from_last(doomed)
     _reorder(runner, order)
     if compress:
         runner.p.id[:] = np.arange(1, order.size + 1)
@@ -372,7 +374,7 @@ def _delete_options(cmd: Command, words: tuple[str, ...]) -> bool:
     return compress
 
 
-def _fill_from_last(doomed: np.ndarray) -> np.ndarray:
+def fill_from_last(doomed: np.ndarray) -> np.ndarray:
     """The old indices of the atoms kept, in LIGGGHTS' order after ``DeleteAtoms::command``:
     each deleted atom's slot gets the last atom, which is then looked at in turn."""
     slots = list(range(doomed.size))
@@ -406,12 +408,18 @@ def _reorder(runner: ScriptRunner, order: np.ndarray) -> None:
 
 
 def _overlap(runner: ScriptRunner, cmd: Command) -> np.ndarray:
-    """``overlap CUT group1 group2``: atom after atom, an atom of group1 goes if an atom of
-    group2 not yet deleted is closer than CUT (``DeleteAtoms::delete_overlap``)."""
+    """``overlap CUT group1 group2`` (``DeleteAtoms::delete_overlap``).
+
+    LIGGGHTS first moves the atoms to their processors (``Comm::exchange``: in a serial run,
+    dimension after dimension, each atom outside a non-periodic box is dropped and its slot
+    filled with the last atom), then goes through the atoms in order: an atom of group1 goes
+    if an atom of group2 not yet deleted is closer than CUT.
+    """
     args = cmd.args
     cut = cmd.to_float(args[1])
-    g1 = _group(runner, cmd, args[2], "delete_atoms")
-    g2 = _group(runner, cmd, args[3], "delete_atoms")
+    g1_name, g2_name = args[2], args[3]
+    for name in (g1_name, g2_name):
+        _group(runner, cmd, name, "delete_atoms")
     runner.message("System init for delete_atoms ...")
     if runner.pair_model is None:
         raise cmd.error("Delete_atoms requires a pair style be defined")
@@ -419,18 +427,34 @@ def _overlap(runner: ScriptRunner, cmd: Command) -> np.ndarray:
         raise cmd.unsupported("delete_atoms overlap with periodic boundaries is " + SUBSET)
     runner.need_state("delete_atoms overlap")
     p = runner.p
-    reach = 2.0 * float(p.radius.max(initial=0.0)) + (runner.skin or 0.0)
-    if cut > reach:  # granular pair styles cut at twice the largest radius, plus the skin
-        raise cmd.error("Delete_atoms cutoff > neighbor cutoff")
-    x = p.x
-    cutsq = cut * cut
-    doomed = np.zeros(p.n, bool)
-    for i in np.flatnonzero(g1).tolist():
-        d = x - x[:, i:i + 1]
-        rsq = d[0] * d[0] + d[1] * d[1] + d[2] * d[2]
-        near = (rsq < cutsq) & g2 & ~doomed
-        near[i] = False
-        doomed[i] = bool(near.any())
+    # every pair closer than this is in LIGGGHTS' neighbor list, whatever the types
+    sure = 2.0 * float(p.radius.min(initial=0.0)) * runner.neigh["cdf"] + skin(runner)
+    if cut > sure:
+        raise cmd.unsupported(f"delete_atoms overlap {cut:g}: above {sure:g} m (twice the "
+                              "smallest radius plus the skin) whether LIGGGHTS' neighbor list "
+                              "holds a pair depends on its per-type cutoffs, which epsd3 does "
+                              "not model")
+    assert runner.box_lo is not None and runner.box_hi is not None
+    for d in range(3):  # Comm::exchange
+        row = runner.p.x[d]
+        _reorder(runner, fill_from_last((row < runner.box_lo[d]) | (row >= runner.box_hi[d])))
+    x = runner.p.x
+    g1, g2 = runner.groups[g1_name], runner.groups[g2_name]
+    # candidates from a k-d tree with a margin, then LIGGGHTS' own test on each pair
+    pairs = cKDTree(x.T).query_pairs(cut * (1.0 + 1e-9) + 1e-300, output_type="ndarray")
+    i, j = np.concatenate([pairs[:, 0], pairs[:, 1]]), np.concatenate([pairs[:, 1], pairs[:, 0]])
+    dx, dy, dz = (x[k, i] - x[k, j] for k in range(3))
+    close = dx * dx + dy * dy + dz * dz < cut * cut
+    i, j = i[close], j[close]
+    order = np.argsort(i, kind="stable")
+    i, j = i[order], j[order]
+    starts = np.searchsorted(i, np.arange(x.shape[1] + 1))
+    partners = np.where(g2[j], j, -1)
+    doomed = np.zeros(x.shape[1], bool)
+    for atom in np.flatnonzero(g1).tolist():
+        js = partners[starts[atom]:starts[atom + 1]]
+        js = js[js >= 0]
+        doomed[atom] = bool(js.size) and not bool(doomed[js].all())
     return doomed
 
 

@@ -319,11 +319,12 @@ def fix(runner: ScriptRunner, cmd: Command) -> None:
     old = runner.fixes.get(fix_id)
     if old is not None and old.style != style:
         raise cmd.error("Replacing a fix, but new style != old style")
+    if old is not None and style == "wall/gran":  # seen with 3.8.0, with or without atoms
+        raise cmd.error("LIGGGHTS 3.8.0 crashes (segmentation fault) when a fix wall/gran is "
+                        "given again with the same ID: unfix it first or use a new ID")
     kind = find_style(FIX_STYLES, cmd, style)
     rec = FixRecord(fix_id, group, style, cmd)
     kind.define(runner, rec, cmd.args[3:])
-    if old is not None:  # a replaced wall starts without contact history
-        runner.wall_history.pop(fix_id, None)
     runner.fixes[fix_id] = rec
 
 

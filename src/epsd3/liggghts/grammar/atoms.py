@@ -12,6 +12,7 @@ from __future__ import annotations
 from epsd3.lexer import Command
 from epsd3.liggghts.grammar.seeds import random_seed
 from epsd3.liggghts.grammar.words import (
+    STATE,
     YES_NO,
     Judge,
     Word,
@@ -215,11 +216,12 @@ _SET_OTHER = frozenset({
 })
 
 
-def _set(cmd: Command, world: World) -> bool:
+def _set(cmd: Command, world: World) -> bool | str:
     """``set atom|mol|type|group|region ID keyword value ...``.
 
-    ``type``, positions, velocities, spins, ``mass``, ``diameter`` (>= 0) and ``density``
-    (> 0) are judged; a ``v_`` value or any other keyword gives False.
+    ``type``, positions, velocities, spins, ``mass``, ``diameter`` (>= 0), ``density``
+    (> 0) and ``type/fraction`` are judged; a ``v_`` value (its variable and values) and the
+    new type's bound are state (:data:`STATE`); any other keyword gives False.
     """
     illegal = illegal_text(cmd, 3)
     args = cmd.args
@@ -228,6 +230,16 @@ def _set(cmd: Command, world: World) -> bool:
     i = 2
     while i < len(args):
         key = args[i]
+        if key == "type/fraction":
+            at_least(cmd, i + 4, illegal)
+            inumeric(cmd, args[i + 1])
+            if not 0.0 <= numeric(cmd, args[i + 2]) <= 1.0:
+                raise refusal(cmd, "Invalid value in set command")
+            if inumeric(cmd, args[i + 3]) <= 0:
+                raise refusal(cmd, "Invalid random number seed in set command")
+            judged = STATE
+            i += 4
+            continue
         if key in _SET_OTHER or key.startswith(("i_", "d_", "property/atom")):
             return False
         if key != "type" and key not in _SET_REAL:
@@ -235,7 +247,7 @@ def _set(cmd: Command, world: World) -> bool:
         at_least(cmd, i + 2, illegal)
         value = args[i + 1]
         if value.startswith("v_"):
-            judged = False
+            judged = STATE
         elif key == "type":
             inumeric(cmd, value)
         else:
@@ -291,8 +303,7 @@ _VELOCITY_OPTIONS: dict[str, tuple[Word, ...]] = {
 def _velocity(cmd: Command, world: World) -> bool:
     """``velocity group set vx vy vz [options]`` or ``velocity group zero linear|angular``.
 
-    3.8.0 has no ``create``; ``setAngular``, ``ramp`` and ``zero angularIndividual`` are not
-    modelled (False).
+    3.8.0 has no ``create``; ``setAngular`` is not modelled (False).
     """
     illegal = illegal_text(cmd, 2)
     args = cmd.args
@@ -306,7 +317,19 @@ def _velocity(cmd: Command, world: World) -> bool:
     if style == "zero":
         if args[2] not in ("linear", "angular", "angularIndividual"):
             raise refusal(cmd, illegal)
-        return args[2] != "angularIndividual"
+        return True
+    if style == "ramp":
+        if args[2] not in ("vx", "vy", "vz"):
+            raise refusal(cmd, illegal)
+        if args[2] == "vz" and world.dimension == 2:
+            raise refusal(cmd, "Velocity ramp in z for a 2d problem")
+        for word in args[3:5]:
+            numeric(cmd, word)
+        if args[5] not in ("x", "y", "z"):
+            raise refusal(cmd, illegal)
+        for word in args[6:8]:
+            numeric(cmd, word)
+        return True
     if style != "set":
         return False
     for word in args[2:5]:
@@ -320,29 +343,47 @@ def _velocity(cmd: Command, world: World) -> bool:
 
 
 def _displace_atoms(cmd: Command, world: World) -> bool:
-    """``displace_atoms group move dx dy dz | random dx dy dz seed [units box|lattice]``;
-    ramp and rotate give False."""
+    """``displace_atoms group move dx dy dz | ramp D lo hi C clo chi | random dx dy dz seed |
+    rotate Px Py Pz Rx Ry Rz theta [units box|lattice]``."""
     illegal = illegal_text(cmd, 2)
     args = cmd.args
     first = {"move": 5, "ramp": 8, "random": 6, "rotate": 9}.get(args[1])
     if first is None or first > len(args):
         raise refusal(cmd, illegal)
     options(cmd, first, {"units": (frozenset({"box", "lattice"}),)}, illegal)
-    if args[1] not in ("move", "random"):
-        return False
-    for word in args[2:5]:
+    if args[1] == "ramp":
+        for k, word in ((2, args[2]), (5, args[5])):
+            if word not in ("x", "y", "z"):
+                raise refusal(cmd, "Illegal displace_atoms ramp command")
+            for value in args[k + 1:k + 3]:
+                numeric(cmd, value)
+        return True
+    for word in args[2:first]:
         numeric(cmd, word)
     if args[1] == "random":
         random_seed(cmd, args[5])
+    if args[1] == "rotate":
+        axis = [numeric(cmd, w) for w in args[5:8]]
+        if world.dimension == 2 and (axis[0] != 0.0 or axis[1] != 0.0):
+            raise refusal(cmd, "Invalid displace_atoms rotate axis for 2d")
+        if axis == [0.0, 0.0, 0.0]:
+            raise refusal(cmd, "Zero length rotation vector with displace_atoms")
     return True
 
 
 def _delete_atoms(cmd: Command, world: World) -> bool:
-    """``delete_atoms group|region ID [compress yes|no] [mol yes|no]``; overlap, porosity: False."""
+    """``delete_atoms group|region ID | porosity ID F SEED [compress yes|no] [mol yes|no]``;
+    overlap (its cutoff against the neighbor cutoff) gives False."""
     illegal = illegal_text(cmd, 1)
     args = cmd.args
-    if args[0] in ("overlap", "porosity"):
+    if args[0] == "overlap":
         return False
+    if args[0] == "porosity":
+        at_least(cmd, 4, illegal)
+        numeric(cmd, args[2])
+        random_seed(cmd, args[3])
+        options(cmd, 4, {"compress": (YES_NO,), "mol": (YES_NO,)}, illegal)
+        return True
     if args[0] not in ("group", "region"):
         raise refusal(cmd, illegal)
     at_least(cmd, 2, illegal)
