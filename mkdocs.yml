@@ -102,6 +102,7 @@ nav:
           - epsd3.liggghts.commands.box: api/liggghts.commands.box.md
           - epsd3.liggghts.commands.read_data: api/liggghts.commands.read_data.md
           - epsd3.liggghts.commands.groups: api/liggghts.commands.groups.md
+          - epsd3.liggghts.commands.atoms: api/liggghts.commands.atoms.md
           - epsd3.liggghts.commands.contact: api/liggghts.commands.contact.md
           - epsd3.liggghts.commands.fixes: api/liggghts.commands.fixes.md
           - epsd3.liggghts.commands.run_settings: api/liggghts.commands.run_settings.md
@@ -112,6 +113,7 @@ nav:
           - epsd3.liggghts.variables: api/liggghts.variables.md
           - epsd3.liggghts.formula: api/liggghts.formula.md
           - epsd3.liggghts.random_numbers: api/liggghts.random_numbers.md
+          - epsd3.liggghts.formula_random: api/liggghts.formula_random.md
           - epsd3.liggghts.formula_parser: api/liggghts.formula_parser.md
           - epsd3.liggghts.formula_tree: api/liggghts.formula_tree.md
           - epsd3.liggghts.formula_math: api/liggghts.formula_math.md

@@ -21,12 +21,15 @@ setup                  ``units si|cgs``, ``dimension 2|3``, ``atom_style granula
                        ``atom_modify map|sort|id``, ``soft_particles``, ``hard_particles``
 box and atoms          ``region ID block ... [units box|lattice] [side in|out]``,
                        ``create_box N region``, ``lattice STYLE SCALE [origin|orient|
-                       spacing]``, ``create_atoms T single|box|region ... [units] [basis]``,
-                       ``read_data FILE`` (Atoms and Velocities sections of atom style
-                       granular), ``set atom|type|group|region`` (``type x y z vx vy vz
+                       spacing]``, ``create_atoms T single|box|region|random ... [units]
+                       [basis]``, ``read_data FILE`` (Atoms and Velocities sections of atom
+                       style granular), ``set atom|type|group|region`` (``type x y z vx vy vz
                        omegax omegay omegaz mass diameter density``, constants or atom-style
-                       ``v_name``), ``group`` (``id type region variable union subtract
-                       intersect delete``)
+                       ``v_name``; ``type/fraction``), ``group`` (``id type region variable
+                       union subtract intersect delete``), ``displace_atoms move|ramp|random|
+                       rotate [units box|lattice]``, ``velocity set|ramp|zero [sum] [units]``
+                       (3.8.0 has no ``create``), ``delete_atoms group|region|overlap|porosity
+                       [compress yes|no]``
 contact law            ``fix property/global``, ``pair_style gran``, ``pair_coeff * *``
 fixes                  ``fix wall/gran ... primitive type T x|y|zplane P [shear D V]``,
                        ``fix gravity MAG vector X Y Z``, ``fix addforce FX FY FZ``
@@ -40,9 +43,13 @@ output                 ``compute erotate/sphere|ke|contact/atom|reduce|pair/gran
                        ``dump local``, ``dump_modify``, ``undump``
 =====================  ============================================================
 
-``$x`` / ``${name}`` are substituted as LIGGGHTS does. LIGGGHTS' random-number commands
-(``random()``, ``displace_atoms random``, ``create_atoms random``, ``velocity``) are outside
-the subset: start such scenes from ``read_data``.
+``$x`` / ``${name}`` are substituted as LIGGGHTS does. The commands that draw random numbers
+(``random()`` and ``normal()`` of variables, ``displace_atoms random``, ``set type/fraction``,
+``create_atoms random``, ``delete_atoms porosity``) draw LIGGGHTS' numbers
+(:mod:`~epsd3.liggghts.random_numbers`), so such a scene is LIGGGHTS' bits. What depends on
+LIGGGHTS' local atom order (atom-style draws, ``delete_atoms`` with ``compress yes``,
+``overlap`` and ``porosity``) is followed until the first run, and refused after it: LIGGGHTS
+sorts its atoms spatially at each run's setup (:mod:`epsd3.liggghts.commands.atoms`).
 
 Atoms that leave a non-periodic box are deleted at the next neighbor build, as LIGGGHTS does
 (``thermo_modify lost ignore`` is LIGGGHTS 3.8.0's default; ``lost error`` stops, ``lost warn``
