@@ -163,3 +163,17 @@ def test_hand_written_decks_run_and_check_accepts(deck: str, tmp_path: Path) -> 
     result = run_script(tmp_path / f"in.{deck}", log=io.StringIO())
     assert result.runs and result.simulation is not None
     assert check_script(tmp_path / f"in.{deck}").verdict == "accept"  # LIGGGHTS runs them
+
+
+def test_draws_after_skipped_steps_are_cannot_tell_for_check(tmp_path: Path) -> None:
+    """The equal-style generator goes on across a run: ``epsd3 run`` prints LIGGGHTS' value,
+    while ``epsd3 check``, which does not step the run, cannot tell what it would draw."""
+    deck, _ = mrc.CASES["velocity"]
+    text = deck.replace("\nrun 0\n", '\nrun 100\nvariable q equal random(0,1,10007)\n'
+                        'print "Q ${q}"\n')
+    (tmp_path / "in.q").write_text(text)
+    log = io.StringIO()
+    run_script(tmp_path / "in.q", log=log)
+    assert "Q 0.711863160133362\n" in log.getvalue()  # LIGGGHTS 3.8.0 printed this line
+    report = check_script(tmp_path / "in.q")
+    assert report.verdict == "cannot tell" and "random()" in report.cannot_tell[0]

@@ -21,6 +21,8 @@ order in which the C++ compiler evaluates the operands, so epsd3 refuses it
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 
 from epsd3.liggghts.formula_math import INVALID_MATH
@@ -52,14 +54,19 @@ class FormulaRandom:
         Whether the atoms' index order is LIGGGHTS' local order (set by the script runner);
         if not, an atom-style draw for more than one atom is refused, since which atom gets
         which number follows that order.
+    before_draw : callable or None
+        Called before every draw; the dry run of ``epsd3 check`` raises
+        :class:`~epsd3.errors.CannotTell` there once it has skipped steps, in which LIGGGHTS
+        may have drawn.
     """
 
-    __slots__ = ("_last", "atom", "atom_order_known", "equal")
+    __slots__ = ("_last", "atom", "atom_order_known", "before_draw", "equal")
 
     def __init__(self) -> None:
         self.equal: Marsaglia | None = None
         self.atom: Marsaglia | None = None
         self.atom_order_known = True
+        self.before_draw: Callable[[], None] | None = None
         self._last = -1  # the highest atom index drawn for in this atom-style evaluation
 
     def begin_atom_pass(self) -> None:
@@ -72,6 +79,8 @@ class FormulaRandom:
         ``seed`` goes through ``static_cast<int>``, ``sprintf("%d")`` and ``Random::Random``
         (the prime rule, always an error in LIGGGHTS 3.8.0) as in LIGGGHTS.
         """
+        if self.before_draw is not None:
+            self.before_draw()
         made = self.atom if atom else self.equal
         if made is not None:
             return made

@@ -266,6 +266,8 @@ class ScriptRunner:
         self.fixes: dict[str, FixRecord] = {}
         self.computes: dict[str, ComputeRecord] = {}
         self.variables = Variables(self.folder)
+        # LIGGGHTS may have drawn in the steps a dry run skipped
+        self.variables.random.before_draw = lambda: self.need_state("random() or normal()")
         self.dt: float | None = None
         self.atime = 0.0
         self.atimestep = 0

@@ -58,6 +58,24 @@ def _scales(runner: ScriptRunner, cmd: Command, words: tuple[str, ...]) -> np.nd
     return np.ones(3)  # box, or LIGGGHTS' default lattice "none 1.0"
 
 
+def clamped_fraction(x: np.ndarray, lo: float, hi: float) -> np.ndarray:
+    """``(x - lo)/(hi - lo)`` clamped to [0, 1] by LIGGGHTS' ``MAX`` and ``MIN`` macros (a NaN
+    of ``lo == hi`` becomes 0, as the C comparisons make it)."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        fraction = (x - lo) / (hi - lo)
+    fraction = np.where(fraction > 0.0, fraction, 0.0)
+    return np.where(fraction < 1.0, fraction, 1.0)
+
+
+def park_miller(cmd: Command, seed: int) -> ParkMiller:
+    """A :class:`ParkMiller` generator for a command's seed (``RanPark(lmp, word)``)."""
+    try:
+        return ParkMiller(seed)
+    except ValueError:  # 2**31 - 1 passes LIGGGHTS' prime rule; RanPark then draws only 0
+        raise cmd.unsupported(f"the seed {seed} (2**31 - 1) makes LIGGGHTS' Park-Miller "
+                              "generator degenerate: use another prime seed") from None
+
+
 def _axis(cmd: Command, word: str) -> int:
     if word not in ("x", "y", "z"):
         raise cmd.error(f"Illegal {cmd.name} ramp command")
@@ -85,13 +103,11 @@ def displace_atoms(runner: ScriptRunner, cmd: Command) -> None:
         d_lo, d_hi = (scale[d_dim] * cmd.to_float(w) for w in args[3:5])
         c_dim = _axis(cmd, args[5])
         c_lo, c_hi = (scale[c_dim] * cmd.to_float(w) for w in args[6:8])
-        fraction = (x[c_dim, sel] - c_lo) / (c_hi - c_lo)
-        fraction = np.minimum(np.maximum(fraction, 0.0), 1.0)
-        x[d_dim, sel] += d_lo + fraction * (d_hi - d_lo)
+        x[d_dim, sel] += d_lo + clamped_fraction(x[c_dim, sel], c_lo, c_hi) * (d_hi - d_lo)
     elif args[1] == "random":
         delta = [scale[d] * cmd.to_float(args[2 + d]) for d in range(3)]
         seed = random_seed(cmd, args[5])  # RanPark(lmp, arg[5]): atoi and the prime rule
-        park = ParkMiller(seed)
+        park = ParkMiller(1)  # re-seeded for every atom
         for i in sel.tolist():
             park.reset_from(seed, (float(x[0, i]), float(x[1, i]), float(x[2, i])))
             for d in range(3):
@@ -251,9 +267,7 @@ def _velocity_ramp(runner: ScriptRunner, cmd: Command, mask: np.ndarray, scale: 
     c_dim = "xyz".index(args[5])
     c_lo, c_hi = (scale[c_dim] * cmd.to_float(w) for w in args[6:8])
     sel = np.flatnonzero(mask)
-    fraction = (runner.p.x[c_dim, sel] - c_lo) / (c_hi - c_lo)
-    fraction = np.minimum(np.maximum(fraction, 0.0), 1.0)
-    ramp = v_lo + fraction * (v_hi - v_lo)
+    ramp = v_lo + clamped_fraction(runner.p.x[c_dim, sel], c_lo, c_hi) * (v_hi - v_lo)
     if add:
         runner.p.v[v_dim, sel] += ramp
     else:
@@ -348,7 +362,10 @@ def delete_atoms(runner: ScriptRunner, cmd: Command) -> None:
         doomed = runner.regions[args[1]].match(p.x)
         if args[0] == "porosity":
             fraction = cmd.to_float(args[2])
-            gen = Marsaglia(random_seed(cmd, args[3]))  # RanMars(arg[3], true): seed + rank 0
+            seed = random_seed(cmd, args[3])  # RanMars(arg[3], true): the seed + rank 0
+            if seed > 900000000:
+                raise cmd.error("Invalid seed for Marsaglia random # generator")
+            gen = Marsaglia(seed)
             doomed &= np.array([bool(inside) and gen.uniform() <= fraction
                                 for inside in doomed.tolist()], dtype=bool)
     order = fill_from_last(doomed)

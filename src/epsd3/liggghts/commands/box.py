@@ -17,10 +17,10 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from epsd3.lexer import MAX_ATOM_TYPES, MAX_ATOMS, Command
+from epsd3.liggghts.commands.atoms import park_miller
 from epsd3.liggghts.commands.common import BIG, SUBSET, Handler
 from epsd3.liggghts.commands.setup import PERIODIC
 from epsd3.liggghts.grammar.seeds import random_seed
-from epsd3.liggghts.random_numbers import ParkMiller
 from epsd3.material.properties import PropertyRegistry
 
 if TYPE_CHECKING:
@@ -376,7 +376,7 @@ def _create_random(runner: ScriptRunner, cmd: Command, itype: int) -> None:
             raise cmd.unsupported(f"create_atoms keyword {args[i]!r} is {SUBSET} or malformed")
     if count < 0:
         raise cmd.error("Illegal create_atoms command")
-    park = ParkMiller(random_seed(cmd, args[2]))
+    park = park_miller(cmd, random_seed(cmd, args[2]))
     assert runner.box_lo is not None and runner.box_hi is not None
     lo, hi = runner.box_lo.copy(), runner.box_hi.copy()
     zmid = lo[2] + 0.5 * (hi[2] - lo[2])
