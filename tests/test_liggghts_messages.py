@@ -206,6 +206,34 @@ CASES: dict[str, str] = {
         ATOM + "compute p all pair/gran/local pos\ndump d all local 1 dump.a c_p[99]\nrun 1\n",
     "Illegal run command": ATOM + "run\n",
     "Invalid run command N value": ATOM + "run -1\n",
+    # atoms moved, given velocities and deleted (issue 10)
+    "Illegal displace_atoms command": ATOM + "displace_atoms all foo 1 2 3\n",
+    "Zero length rotation vector with displace_atoms":
+        ATOM + "displace_atoms all rotate 0 0 0 0 0 0 90\n",
+    "Invalid displace_atoms rotate axis for 2d":
+        TWO_D + "create_atoms 1 single 0 0 0 units box\ndisplace_atoms all rotate 0 0 0 1 0 0 90\n",
+    "Illegal velocity command": ATOM + "velocity all create 1.0 10007\n",
+    "Velocity command with no atoms existing": BOX + "velocity all set 0 0 0\n",
+    "Variable name for velocity set does not exist": ATOM + "velocity all set v_nope 0 0\n",
+    "Variable for velocity set is invalid style":
+        ATOM + "variable s string hello\nvelocity all set v_s 0 0\n",
+    "Cannot set non-zero z velocity for 2d simulation":
+        TWO_D + "create_atoms 1 single 0 0 0 units box\nvelocity all set 0 0 1\n",
+    "Cannot set variable z velocity for 2d simulation":
+        TWO_D + "create_atoms 1 single 0 0 0 units box\nvariable w equal 1\n"
+        "velocity all set 0 0 v_w\n",
+    "Velocity ramp in z for a 2d problem":
+        TWO_D + "create_atoms 1 single 0 0 0 units box\nvelocity all ramp vz 0 1 x 0 1\n",
+    "Cannot zero momentum of no atoms": ATOM + "group none type 2\nvelocity none zero linear\n",
+    "Illegal delete_atoms command": ATOM + "delete_atoms foo\n",
+    "Could not find delete_atoms region ID": ATOM + "delete_atoms region nosuch\n",
+    "Delete_atoms requires a pair style be defined":
+        BOX + "create_atoms 1 single 0 0 0 units box\ndelete_atoms overlap 0.001 all all\n",
+    "Invalid seed for Marsaglia random # generator":
+        ATOM + "region r block -1 1 -1 1 -1 1 units box\ndelete_atoms porosity r 0.5 1000000007\n",
+    "Invalid random number seed in set command": ATOM + "set group all type/fraction 1 0.5 0\n",
+    "No overlap of box and region for create_atoms":
+        BOX + "region far block 1 2 1 2 1 2 units box\ncreate_atoms 1 random 10007 15485863 far\n",
 }
 
 
