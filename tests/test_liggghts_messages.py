@@ -232,6 +232,7 @@ CASES: dict[str, str] = {
     "Invalid seed for Marsaglia random # generator":
         ATOM + "region r block -1 1 -1 1 -1 1 units box\ndelete_atoms porosity r 0.5 1000000007\n",
     "Invalid random number seed in set command": ATOM + "set group all type/fraction 1 0.5 0\n",
+    "Cannot set this attribute for this atom style": ATOM + "set group all quat/random 10007\n",
     "No overlap of box and region for create_atoms":
         BOX + "region far block 1 2 1 2 1 2 units box\ncreate_atoms 1 random 10007 15485863 far\n",
 }

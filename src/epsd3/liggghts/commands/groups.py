@@ -127,9 +127,14 @@ def set_values(runner: ScriptRunner, cmd: Command) -> None:
                "omegaz": (p.omega, 2)}
     while i < len(args):
         key = args[i]
-        if key in ("dipole/random", "quat/random"):
-            raise cmd.unsupported(f"set {key} is {SUBSET}: atom style granular has no dipole "
-                                  "or quaternion")
+        if key in ("dipole/random", "quat/random"):  # granular atoms have neither
+            words = 2 if key == "dipole/random" else 1
+            if i + words >= len(args):
+                raise cmd.error("Illegal set command")
+            cmd.to_int(args[i + 1])
+            if words == 2:
+                cmd.to_float(args[i + 2])
+            raise cmd.error("Cannot set this attribute for this atom style")
         if key == "type/fraction":
             _type_fraction(runner, cmd, sel, args[i + 1:i + 4])
             i += 4
