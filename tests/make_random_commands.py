@@ -14,7 +14,8 @@ written with ``%.17g``:
   at the run's setup, and the dump is *not* sorted, so its rows are that order;
 - ``velocity``: ``velocity set`` from atom-style ``random()`` / ``normal()`` variables and an
   equal-style ``random()``, ``ramp`` (box and lattice units, ``sum yes``), ``zero linear``,
-  ``zero angular``;
+  ``zero angular``, and a ``||`` whose right side draws only for the atoms its left side does
+  not decide;
 - ``bed``: the setup of ``benchmarks/bed/in.make_bed`` (``set type/fraction``,
   ``displace_atoms random``; 9,522 atoms), with a dump and ``run 0`` instead of its run.
 
@@ -108,6 +109,8 @@ velocity right ramp vx -0.1 0.1 z 0.0 0.04
 velocity right zero linear
 velocity left zero angular
 velocity all set NULL NULL 0.02 sum yes units lattice
+variable sc atom 0.01*((x<0.03)||(random(0,1,32452867)>0.5))
+velocity all set NULL v_sc NULL sum yes
 dump d all custom 1 velocity.dump id type x y z vx vy vz
 dump_modify d sort id format "%d %d %.17g %.17g %.17g %.17g %.17g %.17g"
 run 0

@@ -69,7 +69,7 @@ def test_dump_is_liggghts_byte_for_byte(case: str, tmp_path: Path) -> None:
 
 @pytest.mark.liggghts
 @pytest.mark.skipif(LIGGGHTS is None, reason="the liggghts 3.8.0 binary is not on PATH")
-@pytest.mark.parametrize("case", ["atoms", "velocity"])
+@pytest.mark.parametrize("case", sorted(mrc.CASES))
 def test_dump_is_liggghts_byte_for_byte_live(case: str, tmp_path: Path) -> None:
     live = tmp_path / "liggghts"
     live.mkdir()
