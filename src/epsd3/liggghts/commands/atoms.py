@@ -344,27 +344,35 @@ def delete_atoms(runner: ScriptRunner, cmd: Command) -> None:
         raise cmd.error("Illegal delete_atoms command")
     if len(args) < first:
         raise cmd.error("Illegal delete_atoms command")
-    compress = _delete_options(cmd, args[first:])
-    if (compress or args[0] in ("overlap", "porosity")) and not local_order_known(runner):
-        raise cmd.unsupported(f"delete_atoms {args[0]}"
-                              f"{' with compress yes' if compress else ''}: {AFTER_RUN}, "
-                              "and which atoms go (or which IDs the others get) depends on it")
-    p = runner.p
+    kind, p = args[0], runner.p
     n_old = p.n
-    if args[0] == "group":
-        doomed = _group(runner, cmd, args[1], "delete_atoms").copy()
-    elif args[0] == "overlap":
-        doomed = _overlap(runner, cmd)
+    if kind == "group":  # each style reads its words, then the options (DeleteAtoms::options)
+        _group(runner, cmd, args[1], "delete_atoms")
+    elif kind == "overlap":
+        cut = cmd.to_float(args[1])
+        for name in args[2:4]:
+            _group(runner, cmd, name, "delete_atoms")
     else:
         if args[1] not in runner.regions:
             raise cmd.error("Could not find delete_atoms region ID")
-        runner.need_state(f"delete_atoms {args[0]} {args[1]}")
-        doomed = runner.regions[args[1]].match(p.x)
-        if args[0] == "porosity":
+        if kind == "porosity":
             fraction = cmd.to_float(args[2])
             seed = random_seed(cmd, args[3])  # RanMars(arg[3], true): the seed + rank 0
             if seed > 900000000:
                 raise cmd.error("Invalid seed for Marsaglia random # generator")
+    compress = _delete_options(cmd, args[first:])
+    if (compress or kind in ("overlap", "porosity")) and not local_order_known(runner):
+        raise cmd.unsupported(f"delete_atoms {kind}"
+                              f"{' with compress yes' if compress else ''}: {AFTER_RUN}, "
+                              "and which atoms go (or which IDs the others get) depends on it")
+    if kind == "group":
+        doomed = runner.groups[args[1]].copy()
+    elif kind == "overlap":
+        doomed = _overlap(runner, cmd, cut, args[2], args[3])
+    else:
+        runner.need_state(f"delete_atoms {kind} {args[1]}")
+        doomed = runner.regions[args[1]].match(p.x)
+        if kind == "porosity":
             gen = Marsaglia(seed)
             doomed &= np.array([bool(inside) and gen.uniform() <= fraction
                                 for inside in doomed.tolist()], dtype=bool)
@@ -424,7 +432,8 @@ def _reorder(runner: ScriptRunner, order: np.ndarray) -> None:
             runner.wall_history[fid] = hist[:, order]
 
 
-def _overlap(runner: ScriptRunner, cmd: Command) -> np.ndarray:
+def _overlap(runner: ScriptRunner, cmd: Command, cut: float, g1_name: str,
+             g2_name: str) -> np.ndarray:
     """``overlap CUT group1 group2`` (``DeleteAtoms::delete_overlap``).
 
     LIGGGHTS first moves the atoms to their processors (``Comm::exchange``: in a serial run,
@@ -432,11 +441,6 @@ def _overlap(runner: ScriptRunner, cmd: Command) -> np.ndarray:
     filled with the last atom), then goes through the atoms in order: an atom of group1 goes
     if an atom of group2 not yet deleted is closer than CUT.
     """
-    args = cmd.args
-    cut = cmd.to_float(args[1])
-    g1_name, g2_name = args[2], args[3]
-    for name in (g1_name, g2_name):
-        _group(runner, cmd, name, "delete_atoms")
     runner.message("System init for delete_atoms ...")
     if runner.pair_model is None:
         raise cmd.error("Delete_atoms requires a pair style be defined")
@@ -444,8 +448,16 @@ def _overlap(runner: ScriptRunner, cmd: Command) -> np.ndarray:
         raise cmd.unsupported("delete_atoms overlap with periodic boundaries is " + SUBSET)
     runner.need_state("delete_atoms overlap")
     p = runner.p
-    # every pair closer than this is in LIGGGHTS' neighbor list, whatever the types
+    integrated = np.zeros(p.n, bool)
+    for rec in runner.fixes.values():
+        if rec.style == "nve/sphere":
+            integrated |= runner.groups[rec.group]
+    # for integrated atoms every pair closer than this is in LIGGGHTS' neighbor list, whatever
+    # the types (PairGran::init_one: the types' largest radii, without frozen/frozen pairs)
     sure = 2.0 * float(p.radius.min(initial=0.0)) * runner.neigh["cdf"] + skin(runner)
+    if not integrated.all():
+        raise cmd.unsupported("delete_atoms overlap with atoms outside fix nve/sphere: their "
+                              "neighbor cutoff in LIGGGHTS depends on which atoms are frozen")
     if cut > sure:
         raise cmd.unsupported(f"delete_atoms overlap {cut:g}: above {sure:g} m (twice the "
                               "smallest radius plus the skin) whether LIGGGHTS' neighbor list "
