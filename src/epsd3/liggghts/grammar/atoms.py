@@ -232,12 +232,11 @@ def _set(cmd: Command, world: World) -> bool | str:
         key = args[i]
         if key == "type/fraction":
             at_least(cmd, i + 4, illegal)
-            inumeric(cmd, args[i + 1])
-            if not 0.0 <= numeric(cmd, args[i + 2]) <= 1.0:
+            newtype, fraction = inumeric(cmd, args[i + 1]), numeric(cmd, args[i + 2])
+            inumeric(cmd, args[i + 3])
+            if newtype <= 0 or not 0.0 <= fraction <= 1.0:
                 raise refusal(cmd, "Invalid value in set command")
-            if inumeric(cmd, args[i + 3]) <= 0:
-                raise refusal(cmd, "Invalid random number seed in set command")
-            judged = STATE
+            judged = STATE  # the type's bound, then the seed (> 0), are checked by the runner
             i += 4
             continue
         if key in _SET_OTHER or key.startswith(("i_", "d_", "property/atom")):
