@@ -114,7 +114,7 @@ def displace_atoms(runner: ScriptRunner, cmd: Command) -> None:
                 x[d, i] += delta[d] * 2.0 * (park.uniform() - 0.5)
     else:
         _rotate(runner, cmd, sel, scale)
-    _remap(runner)
+    _remap(runner, cmd)
     runner.index_of = runner.views = None
 
 
@@ -140,7 +140,7 @@ def _rotate(runner: ScriptRunner, cmd: Command, sel: np.ndarray, scale: np.ndarr
         x[k, sel] = point[k] + c[k] + (a[k] * cosine + b[k] * sine)
 
 
-def _remap(runner: ScriptRunner) -> None:
+def _remap(runner: ScriptRunner, cmd: Command) -> None:
     """``Domain::remap`` of every atom: back into the box in each periodic dimension."""
     assert runner.box_lo is not None and runner.box_hi is not None
     x = runner.p.x
@@ -150,6 +150,10 @@ def _remap(runner: ScriptRunner) -> None:
         lo, hi = runner.box_lo[d], runner.box_hi[d]
         period = hi - lo
         row = x[d]
+        if np.any(np.abs(row - lo) > 1e6 * period):  # also inf; NaN compares false
+            raise cmd.unsupported("displace_atoms moved an atom more than a million box "
+                                  "lengths in a periodic dimension: LIGGGHTS' remap() would "
+                                  "loop over the periods (forever for inf)")
         while np.any(row < lo):
             row[row < lo] += period
         while np.any(row >= hi):
