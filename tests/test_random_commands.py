@@ -177,3 +177,18 @@ def test_draws_after_skipped_steps_are_cannot_tell_for_check(tmp_path: Path) -> 
     assert "Q 0.711863160133362\n" in log.getvalue()  # LIGGGHTS 3.8.0 printed this line
     report = check_script(tmp_path / "in.q")
     assert report.verdict == "cannot tell" and "random()" in report.cannot_tell[0]
+
+
+def test_displace_remaps_into_a_periodic_box(tmp_path: Path) -> None:
+    """A 2D box, periodic in z: z = 0.015 beyond hi = 0.01 comes back one period down, with
+    LIGGGHTS' bits (its dump of this deck: -0.005000000000000001)."""
+    text = (mrc._HEAD.format(sort="").replace("units si\n", "units si\ndimension 2\n")
+            .replace("boundary f f f", "boundary f f p").replace("0.0 0.1 units box\ncreate",
+                                                                 "-0.01 0.01 units box\ncreate")
+            + "create_atoms 1 single 0.05 0.05 0 units box\nset group all diameter 0.004\n"
+            "fix e2 all enforce2d\ndisplace_atoms all move 0 0 0.015\n"
+            'dump d all custom 1 p.dump id z\ndump_modify d format "%d %.17g"\nrun 0\n')
+    rows = (run_deck(tmp_path, text) / "p.dump").read_text().splitlines()
+    assert rows[-1].split() == ["1", "-0.005000000000000001"]
+    with pytest.raises(UnsupportedError, match="million box lengths"):
+        run_deck(tmp_path, text.replace("0 0 0.015", "0 0 1e400"))
