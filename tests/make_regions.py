@@ -8,7 +8,8 @@ Two kinds of deck, written by :func:`decks` (epsd3's own; only the region line c
 
 * ``create_*``: ``create_atoms 1 region R`` (``create_all_in_*``: with ``all_in D``) on a
   lattice whose points fall on the region's bounds (LIGGGHTS includes them), then ``group g
-  region R2`` and ``set region R2 type 2`` with a second region of the same style; LIGGGHTS' dumps ``atoms.dump`` (id type x y z,
+  region R2`` and ``set region R2 type 2`` with a second region of the same style; LIGGGHTS'
+  dumps ``atoms.dump`` (id type x y z,
   ``%.17g``) and ``group.dump`` (the ids of g) are stored. ``tests/test_regions.py`` runs the
   deck with ``epsd3 run`` and compares the files byte for byte.
 * ``insert_*``: ``fix insert/pack`` into region R with ``overlapcheck no`` (every candidate

@@ -23,13 +23,15 @@ box and atoms          ``region ID block|cylinder|sphere|cone ... [units box|lat
                        [side in|out] [seed S] [volume_limit V]`` (bounds ``INF``, ``EDGE``;
                        not ``move``, ``rotate``, ``v_`` radii), ``region ID delete``,
                        ``create_box N region``, ``lattice STYLE SCALE [origin|orient|
-                       spacing]``, ``create_atoms T single|box|region ... [units] [basis]
-                       [all_in D]``,
-                       ``read_data FILE`` (Atoms and Velocities sections of atom style
-                       granular), ``set atom|type|group|region`` (``type x y z vx vy vz
+                       spacing]``, ``create_atoms T single|box|region|random ... [units]
+                       [basis] [all_in D]``, ``read_data FILE`` (Atoms and Velocities sections of
+                       atom style granular), ``set atom|type|group|region`` (``type x y z vx vy vz
                        omegax omegay omegaz mass diameter density``, constants or atom-style
-                       ``v_name``), ``group`` (``id type region variable union subtract
-                       intersect delete``)
+                       ``v_name``; ``type/fraction``), ``group`` (``id type region variable
+                       union subtract intersect delete``), ``displace_atoms move|ramp|random|
+                       rotate [units box|lattice]``, ``velocity set|ramp|zero [sum] [units]``
+                       (3.8.0 has no ``create``), ``delete_atoms group|region|overlap|porosity
+                       [compress yes|no]``
 contact law            ``fix property/global``, ``pair_style gran``, ``pair_coeff * *``
 fixes                  ``fix ID group wall/gran ... primitive type T x|y|zplane P`` or
                        ``x|y|zcylinder R C1 C2``, ``[shear D V]`` (any group),
@@ -45,9 +47,13 @@ output                 ``compute erotate/sphere|ke|contact/atom|reduce|pair/gran
                        ``dump local``, ``dump_modify``, ``undump``
 =====================  ============================================================
 
-``$x`` / ``${name}`` are substituted as LIGGGHTS does. LIGGGHTS' random-number commands
-(``random()``, ``displace_atoms random``, ``create_atoms random``, ``velocity``) are outside
-the subset: start such scenes from ``read_data``.
+``$x`` / ``${name}`` are substituted as LIGGGHTS does. The commands that draw random numbers
+(``random()`` and ``normal()`` of variables, ``displace_atoms random``, ``set type/fraction``,
+``create_atoms random``, ``delete_atoms porosity``) draw LIGGGHTS' numbers
+(:mod:`~epsd3.liggghts.random_numbers`), so such a scene is LIGGGHTS' bits. What depends on
+LIGGGHTS' local atom order (atom-style draws, ``delete_atoms`` with ``compress yes``,
+``overlap`` and ``porosity``) is followed until the first run, and refused after it: LIGGGHTS
+sorts its atoms spatially at each run's setup (:mod:`epsd3.liggghts.commands.atoms`).
 
 Atoms that leave a non-periodic box are deleted at the next neighbor build, as LIGGGHTS does
 (``thermo_modify lost ignore`` is LIGGGHTS 3.8.0's default; ``lost error`` stops, ``lost warn``
@@ -81,9 +87,9 @@ from epsd3.dem.walls import Wall
 from epsd3.errors import CannotTell, Epsd3Error, InputError, ParseError, UnsupportedError
 from epsd3.lexer import Command, parse_script
 from epsd3.liggghts import grammar
-from epsd3.liggghts.commands import COMMANDS, computes, fixes, thermo
+from epsd3.liggghts.commands import COMMANDS, atoms, computes, fixes, thermo
 from epsd3.liggghts.commands.box import Lattice
-from epsd3.liggghts.commands.common import RANDOM, SUBSET
+from epsd3.liggghts.commands.common import SUBSET
 from epsd3.liggghts.commands.computes import ComputeRecord
 from epsd3.liggghts.commands.fixes import FixRecord
 from epsd3.liggghts.commands.run import RunSummary, ThermoBlock
@@ -99,10 +105,6 @@ __all__ = ["RunSummary", "ScriptResult", "ScriptRunner", "ThermoBlock", "run_scr
 
 #: Reasons for LIGGGHTS commands epsd3 knows but does not run.
 _UNSUPPORTED = {
-    "velocity": "velocity create draws random numbers and the other styles are outside the "
-                "subset of epsd3: use set ... vx vy vz or the Velocities section of read_data",
-    "displace_atoms": "outside the subset of epsd3: use set ... x y z",
-    "delete_atoms": "outside the subset of epsd3",
     **{c: "restart and data-file output are outside the subset of epsd3 (read_data is supported)"
        for c in ("write_restart", "read_restart", "write_data", "write_dump", "restart")},
     "reset_timestep": "outside the subset of epsd3: the timestep runs on across runs",
@@ -269,6 +271,8 @@ class ScriptRunner:
         self.fixes: dict[str, FixRecord] = {}
         self.computes: dict[str, ComputeRecord] = {}
         self.variables = Variables(self.folder)
+        # LIGGGHTS may have drawn in the steps a dry run skipped
+        self.variables.random.before_draw = lambda: self.need_state("random() or normal()")
         self.dt: float | None = None
         self.atime = 0.0
         self.atimestep = 0
@@ -352,9 +356,10 @@ class ScriptRunner:
             handler = COMMANDS.get(cmd.name.replace("/", "_"))
             if handler is None:
                 why = _UNSUPPORTED.get(cmd.name, SUBSET)
-                if cmd.name == "displace_atoms" and "random" in cmd.args:
-                    why = RANDOM
                 raise cmd.unsupported(f"{cmd.name}: {why}")
+            # LIGGGHTS sorts the atoms at a run's setup: per-atom draws need its order
+            self.variables.random.atom_order_known = cmd.name != "run" and \
+                atoms.local_order_known(self)
             handler(self, cmd)
         except UnsupportedError as exc:
             if exc.line is None:
