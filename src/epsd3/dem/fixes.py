@@ -1,13 +1,18 @@
 """Post-force fixes: ``fix gravity``, ``fix addforce``, ``fix enforce2d``, and what a fix is.
 
 A fix is anything with a :attr:`~Fix.hook` and the method that hook names, as a LIGGGHTS
-fix has a mask of the integration stages it joins (``src/fix.h``). Two hooks exist:
+fix has a mask of the integration stages it joins (``src/fix.h``). Three hooks exist:
 
 ``"post_force"``
     ``fix.post_force(sim)`` runs after the pair forces, in the order the fixes were given.
 ``"wall"``
     A wall (:class:`~epsd3.dem.walls.Wall`): :class:`~epsd3.dem.simulation.Simulation`
     evaluates its contacts with the scene's contact model at that place in the order.
+``"pre_exchange"``
+    LIGGGHTS' ``pre_exchange`` (an insertion): ``fix.setup(sim)`` at the end of each run
+    setup; at a step that equals ``fix.next_reneighbor`` (an int) the neighbor list is
+    rebuilt, and before every rebuild, after the drift, ``fix.pre_exchange(sim)`` runs and
+    may add particles (:meth:`~epsd3.dem.simulation.Simulation.add_particles`).
 
 A new fix is one class here (or anywhere: :class:`Fix` is a protocol) and one row in the
 script runner's table of fix styles.
@@ -31,7 +36,7 @@ if TYPE_CHECKING:  # the same layer: a fix reads the simulation it is applied to
 __all__ = ["AddForce", "Enforce2D", "Fix", "Gravity", "Hook"]
 
 #: The integration stages a fix can join.
-Hook = Literal["post_force", "wall"]
+Hook = Literal["post_force", "wall", "pre_exchange"]
 
 
 class Fix(Protocol):
@@ -39,10 +44,11 @@ class Fix(Protocol):
 
     Attributes
     ----------
-    hook : {"post_force", "wall"}
+    hook : {"post_force", "wall", "pre_exchange"}
         Where in the step the fix acts. A ``"post_force"`` fix also has
         ``post_force(sim) -> None``, which changes ``sim.particles`` in place; a
-        ``"wall"`` fix is a :class:`~epsd3.dem.walls.Wall`.
+        ``"wall"`` fix is a :class:`~epsd3.dem.walls.Wall`; a ``"pre_exchange"`` fix has
+        ``next_reneighbor``, ``setup(sim)`` and ``pre_exchange(sim)`` (module notes).
     """
 
     hook: ClassVar[Hook]

@@ -67,13 +67,18 @@ class Guard:
         self.sim = sim
         self.every = int(every)
         self.path = None if path is None else Path(path)
+        self._size()
+        self._good: dict[str, np.ndarray] | None = None
+        self._good_step: int | None = None
+        self.keep()
+
+    def _size(self) -> None:
+        """The smallest moving radius and the buffers, for the particles there are now."""
+        sim = self.sim
         moving = sim.particles.radius[sim.group]
         self._r_min = float(moving.min()) if moving.size else np.inf
         self._abs = np.empty_like(sim.particles.v)  # |v| and |omega|, reused every step
         self._finite = np.empty(sim.particles.x.shape, bool)  # isfinite(x), reused
-        self._good: dict[str, np.ndarray] | None = None
-        self._good_step: int | None = None
-        self.keep()
 
     def keep(self) -> None:
         """Copy the current state as the last good one."""
@@ -84,6 +89,8 @@ class Guard:
         """Raise :class:`~epsd3.errors.InstabilityError` if the last step went wrong."""
         sim = self.sim
         p, dt = sim.particles, sim.dt
+        if self._abs.shape != p.v.shape:  # particles were added (Simulation.add_particles)
+            self._size()
         v_max = np.max(np.abs(p.v, out=self._abs), initial=0.0)  # NaN propagates
         w_max = np.max(np.abs(p.omega, out=self._abs), initial=0.0)
         # each comparison is False for NaN; positions last (a NaN there spreads to nothing)

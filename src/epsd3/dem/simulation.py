@@ -164,6 +164,7 @@ class Simulation:
         ntypes = self.tables.ntypes
         self.fixes = tuple(fixes)
         self.walls: tuple[Wall, ...] = tuple(f for f in self.fixes if f.hook == "wall")
+        self._pre_exchange = tuple(f for f in self.fixes if f.hook == "pre_exchange")
         used = np.unique(particles.type).tolist() + [w.material_type for w in self.walls]
         if max(used, default=1) > ntypes:
             raise InputError(f"atom type {max(used)} exceeds the {ntypes} types of the registry")
@@ -262,7 +263,7 @@ class Simulation:
                     plan[-1] = ("walls", (*plan[-1][1], fix))
                 else:
                     plan.append(("walls", (fix,)))
-            else:
+            elif fix.hook == "post_force":
                 plan.append(("fix", fix))
         return tuple(plan)
 
@@ -404,6 +405,8 @@ class Simulation:
         if coincident is not None:
             raise InputError(coincident[1])
         self.compute_forces(update_history=False)
+        for fix in self._pre_exchange:  # Modify::setup, after the setup forces
+            fix.setup(self)
         if self.energy is not None:
             self.energy.begin(setup=True)
 
@@ -423,11 +426,101 @@ class Simulation:
                                  f"{int(bad[0])} (id {int(ids[bad[0]])}); every history must "
                                  f"be finite (zero it, or load a good checkpoint)")
 
+    def add_particles(self, new: Particles) -> None:
+        """Append particles, as LIGGGHTS' ``create_atom`` appends them to the local arrays.
+
+        Meant for a ``"pre_exchange"`` fix (an insertion), which runs after the drift of a
+        step and before its neighbor build: the new particles take that step's forces and
+        final half-kick only, as in LIGGGHTS. Called between steps, they take the whole next
+        step. Either way the next step rebuilds the neighbor list (the positions of the last
+        build no longer match), as LIGGGHTS' ``next_reneighbor`` forces it. The new
+        particles start without wall contact history and are integrated; the fixes stay
+        (:meth:`set_fixes` replaces them, e.g. for groups that grew).
+
+        Parameters
+        ----------
+        new : Particles
+            The particles to append (their ``id`` must be new).
+
+        Raises
+        ------
+        InputError
+            If the energy ledger is on (it does not follow particles that appear), or if a
+            new particle's type exceeds the registry's or its id is taken (nothing is
+            changed then).
+        """
+        if self.energy is not None:
+            raise InputError("the energy ledger cannot follow particles added during a run; "
+                             "run without `energy=True`")
+        if new.n and int(new.type.max()) > self.tables.ntypes:
+            raise InputError(f"atom type {int(new.type.max())} exceeds the "
+                             f"{self.tables.ntypes} types of the registry")
+        p, k = self.particles, new.n
+        taken = np.intersect1d(p.id, new.id)
+        if taken.size:
+            raise InputError(f"the new particles' `id` {int(taken[0])} is taken")
+        n_old = p.n
+        for name in ("x", "v", "omega", "force", "torque"):
+            setattr(p, name, np.concatenate([getattr(p, name), getattr(new, name)], axis=1))
+        for name in ("radius", "mass", "type", "id"):
+            setattr(p, name, np.concatenate([getattr(p, name), getattr(new, name)]))
+        width = self.model.history_width
+        for wall in self.walls:
+            key = id(wall)
+            self.wall_history[key] = np.concatenate([self.wall_history[key],
+                                                     np.zeros((width, k))], axis=1)
+            self.wall_touching[key] = np.concatenate([self.wall_touching[key],
+                                                      np.zeros(k, bool)])
+        self._integrate(np.concatenate([self.group, np.arange(n_old, n_old + k)]))
+        self._constants_of = None
+
+    def set_fixes(self, fixes: Sequence[Fix], *, integrate: ArrayLike | None = None) -> None:
+        """Replace the fixes and the integrated particles, within a run.
+
+        Parameters
+        ----------
+        fixes : sequence of Fix
+            As for the constructor. The walls must be the same walls in the same order
+            (e.g. rebuilt from the same script lines): their contact histories carry over.
+        integrate : array_like of int, optional
+            Indices of the particles ``fix nve/sphere`` moves (default all).
+
+        Raises
+        ------
+        InputError
+            If the number of walls changes.
+        """
+        fixes = tuple(fixes)
+        walls = tuple(f for f in fixes if f.hook == "wall")
+        if len(walls) != len(self.walls):
+            raise InputError(f"`fixes` must keep the {len(self.walls)} walls (it has "
+                             f"{len(walls)}): their contact histories carry over")
+        for store in (self.wall_history, self.wall_touching):
+            kept = [store.pop(id(old)) for old in self.walls]
+            store.update({id(w): a for w, a in zip(walls, kept, strict=True)})
+        self.fixes, self.walls = fixes, walls
+        self._pre_exchange = tuple(f for f in fixes if f.hook == "pre_exchange")
+        self._fix_plan = self._plan_fixes()
+        self._integrate(np.arange(self.particles.n) if integrate is None else integrate)
+
+    def _integrate(self, group: ArrayLike) -> None:
+        """``fix nve/sphere`` on the particles ``group`` (indices) from now on."""
+        self.group = np.asarray(group, np.int64)
+        self.integrator = NveSphere(self.particles, self.group, self.dt, self.dimension)
+
     def step(self) -> None:
-        """One velocity-Verlet step (after :meth:`setup`)."""
+        """One velocity-Verlet step (after :meth:`setup`).
+
+        A ``"pre_exchange"`` fix whose ``next_reneighbor`` is this step forces the neighbor
+        build (``Neighbor::decide``); at every build the ``pre_exchange`` fixes run first,
+        after the drift, and may add particles (:meth:`add_particles`).
+        """
         p = self.particles
         self.integrator.initial_integrate()
-        if self.pairs.decide(p.x):
+        step = self.step_count + 1
+        if any(f.next_reneighbor == step for f in self._pre_exchange) or self.pairs.decide(p.x):
+            for fix in self._pre_exchange:
+                fix.pre_exchange(self)
             self.pairs.build(p.x, p.radius)
         self.compute_forces(update_history=True)
         self.integrator.final_integrate()
