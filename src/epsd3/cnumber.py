@@ -8,7 +8,8 @@ particletemplate/sphere``, ``run N``, ``thermo_modify format N``...) and in form
 (``src/variable.cpp``); it writes values with ``printf("%.15g")`` (``Variable::retrieve``) or
 ``"%.20g"`` (``Input::substitute`` of ``$(expr)``). These functions give the same results
 for every input text, including the lenient cases: ``atof("1.2.3")`` is 1.2, ``atof("0x10")``
-is 16.0, ``atoi("99999999999")`` wraps to a 32-bit int, ``atoll`` saturates at 64 bits, only
+is 16.0, ``atoi("99999999999")`` wraps to a 32-bit int (and ``static_cast<int>`` of a
+double out of range is ``INT_MIN``, :func:`int_cast`), ``atoll`` saturates at 64 bits, only
 ASCII digits are digits (C's ``isdigit``) and a negative NaN prints as ``-nan``.
 """
 
@@ -17,7 +18,7 @@ from __future__ import annotations
 import math
 import re
 
-__all__ = ["atof", "atoi", "atoll", "printf_g"]
+__all__ = ["atof", "atoi", "atoll", "int_cast", "printf_g"]
 
 _ATOF = re.compile(
     r"[ \t\n\v\f\r]*([+-]?(?:0[xX](?:[0-9a-fA-F]+\.?[0-9a-fA-F]*|\.[0-9a-fA-F]+)(?:[pP][+-]?\d+)?"
@@ -86,6 +87,17 @@ def atoi(digits: str) -> int:
         signed int; 0 when there are no digits.
     """
     return (atoll(digits) + (1 << 31)) % (1 << 32) - (1 << 31)
+
+
+def int_cast(value: float) -> int:
+    """C++'s ``static_cast<int>(double)`` as x86-64 computes it (``cvttsd2si``).
+
+    Truncation toward zero; a value outside the 32-bit range, inf or NaN gives
+    ``INT_MIN`` (-2147483648), the "integer indefinite" of the instruction.
+    """
+    if not math.isfinite(value) or not -2147483649.0 < value < 2147483648.0:
+        return -(1 << 31)
+    return int(value)
 
 
 def printf_g(value: float, digits: int) -> str:
