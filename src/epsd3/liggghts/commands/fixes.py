@@ -27,8 +27,8 @@ import numpy as np
 from epsd3.dem.fixes import AddForce, Enforce2D, Fix, Gravity
 from epsd3.dem.walls import PlaneWall, Wall
 from epsd3.lexer import Command
+from epsd3.liggghts.commands import fix_insert
 from epsd3.liggghts.commands.common import (
-    RANDOM,
     SUBSET,
     Handler,
     find_style,
@@ -66,11 +66,14 @@ class StepperParts:
         The atoms ``fix nve/sphere`` integrates.
     walls : dict of str to Wall
         The walls by fix ID (their contact history is kept across runs).
+    types : list of int
+        The atom types the fixes will add (insertion), for the run's type checks.
     """
 
     fixes: list[Fix] = field(default_factory=list)
     integrate: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
     walls: dict[str, Wall] = field(default_factory=dict)
+    types: list[int] = field(default_factory=list)
 
 
 @dataclass(frozen=True)
@@ -291,12 +294,7 @@ def _build_enforce2d(runner: ScriptRunner, rec: FixRecord, parts: StepperParts) 
     parts.fixes.append(Enforce2D())
 
 
-def _random(runner: ScriptRunner, rec: FixRecord, words: Sequence[str]) -> None:
-    """The insertion fixes: they draw random numbers, which epsd3 does not."""
-    raise rec.cmd.unsupported(f"fix {rec.style}: " + RANDOM)
-
-
-#: Fix style -> what the runner does with it. The insertion styles draw random numbers.
+#: Fix style -> what the runner does with it (the insertion styles: :mod:`.fix_insert`).
 FIX_STYLES: dict[str, FixStyle] = {
     "property/global": FixStyle(_define_property, remove=_remove_property),
     "gravity": FixStyle(_define_gravity, _build_gravity),
@@ -304,9 +302,13 @@ FIX_STYLES: dict[str, FixStyle] = {
     "addforce": FixStyle(_define_addforce, _build_addforce, variables=_addforce_variables),
     "nve/sphere": FixStyle(_define_nve_sphere, _build_nve_sphere),
     "enforce2d": FixStyle(_define_enforce2d, _build_enforce2d),
-    **{style: FixStyle(_random) for style in (
-        "insert/pack", "insert/stream", "insert/rate/region", "particletemplate/sphere",
-        "particledistribution/discrete")},
+    "particletemplate/sphere": FixStyle(fix_insert.define_template),
+    **{style: FixStyle(fix_insert.define_distribution) for style in (
+        "particledistribution/discrete", "particledistribution/discrete/massbased",
+        "particledistribution/discrete/numberbased")},
+    "insert/pack": FixStyle(fix_insert.define_insert, fix_insert.build_insert),
+    "insert/rate/region": FixStyle(fix_insert.define_insert, fix_insert.build_insert),
+    "insert/stream": FixStyle(fix_insert.define_stream),
 }
 
 

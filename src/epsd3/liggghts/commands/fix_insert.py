@@ -1,0 +1,182 @@
+"""The insertion fix styles: their rows of ``FIX_STYLES`` and their part of the stepper.
+
+``particletemplate/sphere`` (:func:`~epsd3.liggghts.particle_templates.parse_template`),
+``particledistribution/discrete`` with ``/massbased`` and ``/numberbased``
+(:func:`~epsd3.liggghts.particle_templates.parse_distribution`), ``insert/pack`` and
+``insert/rate/region`` (:mod:`epsd3.liggghts.insert_settings`,
+:class:`~epsd3.liggghts.insertion.Insertion`). At a run an insertion fix becomes an
+:class:`InsertionHook`, a ``"pre_exchange"`` fix of the stepper: it hands the
+:class:`~epsd3.liggghts.insertion.Insertion` the atoms after the drift of its steps and turns
+the spheres placed into atoms, as ``ParticleToInsert::insert`` and ``Atom::tag_extend`` do:
+at the end of the arrays, with the next free IDs (every atom renumbered in array order with
+``compress_tags yes``), in group ``all``, the insertion's, the distribution's and the
+template's groups (``additional_group`` too), the fixes rebuilt for the groups that grew.
+
+``insert/stream`` is refused: its ``insertion_face`` is a ``fix mesh/surface``, and meshes
+are not followed by epsd3 (their own issue).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import TYPE_CHECKING, ClassVar
+
+import numpy as np
+
+from epsd3.dem.fixes import Hook
+from epsd3.dem.particles import Particles
+from epsd3.liggghts.commands import thermo
+from epsd3.liggghts.commands.common import SUBSET
+from epsd3.liggghts.grammar.words import fix_error, refusal
+from epsd3.liggghts.insert_settings import parse_insert
+from epsd3.liggghts.insertion import Box, Inserted, Insertion
+from epsd3.liggghts.particle_templates import parse_distribution, parse_template
+
+if TYPE_CHECKING:
+    from epsd3.dem.simulation import Simulation
+    from epsd3.liggghts.commands.fixes import FixRecord, StepperParts
+    from epsd3.liggghts.script import ScriptRunner
+
+__all__ = [
+    "InsertionHook",
+    "build_insert",
+    "define_distribution",
+    "define_insert",
+    "define_stream",
+    "define_template",
+]
+
+
+def define_template(runner: ScriptRunner, rec: FixRecord, words: Sequence[str]) -> None:
+    """``fix ID group particletemplate/sphere ...``."""
+    rec.data["template"] = parse_template(rec.cmd, rec.group, regions=runner.regions,
+                                          groups=runner.groups, fixes=runner.fixes)
+
+
+def define_distribution(runner: ScriptRunner, rec: FixRecord, words: Sequence[str]) -> None:
+    """``fix ID group particledistribution/discrete[/massbased|/numberbased] ...``."""
+    templates = {fid: other.data.get("template") for fid, other in runner.fixes.items()}
+    rec.data["distribution"] = dist = parse_distribution(rec.cmd, rec.group, templates)
+    for text in dist.warnings:
+        runner.message(f"WARNING: {text}")
+
+
+def define_insert(runner: ScriptRunner, rec: FixRecord, words: Sequence[str]) -> None:
+    """``fix ID group insert/pack|insert/rate/region seed S ...``."""
+    distributions = {fid: other.data.get("distribution")
+                     for fid, other in runner.fixes.items()}
+    settings = parse_insert(rec.cmd, step=runner.step, dt=runner.dt,
+                            distributions=distributions, regions=runner.regions)
+    rec.data["insertion"] = Insertion(rec.cmd, settings, None, runner.ntypes)
+
+
+def define_stream(runner: ScriptRunner, rec: FixRecord, words: Sequence[str]) -> None:
+    """``fix ID group insert/stream ...``: refused (its insertion face is a mesh)."""
+    raise rec.cmd.unsupported(
+        "fix insert/stream inserts through its insertion_face, a fix mesh/surface, and meshes "
+        f"are {SUBSET}; insert into a region at the face with fix insert/rate/region instead")
+
+
+def build_insert(runner: ScriptRunner, rec: FixRecord, parts: StepperParts) -> None:
+    """At a run: ``FixInsert::init``'s checks, and the :class:`InsertionHook`."""
+    ins: Insertion = rec.data["insertion"]
+    cmd, s = rec.cmd, ins.settings
+    if runner.dimension != 3:
+        raise fix_error(cmd, "Can use fix insert for 3d simulations only")
+    if 0 < ins.next_reneighbor < runner.step:
+        raise fix_error(cmd, "'start' step can not be before current step")
+    types = [t.atom_type for t in s.distribution.templates]
+    if max(types) > runner.ntypes:
+        raise refusal(cmd, "Please increase the number of atom types in the 'create_box' "
+                           "command to match the number of atom types you use in the "
+                           "simulation")
+    if s.overlapcheck and "p" in runner.boundary:
+        raise cmd.unsupported(f"fix {rec.style} with overlapcheck yes and a periodic boundary "
+                              "is not followed by epsd3 (LIGGGHTS checks the overlap with "
+                              "periodic images as they were at the step before)")
+    if thermo.uses_ledger(runner):
+        raise cmd.unsupported(f"fix {rec.style} with the energy ledger (thermo ledger_*): the "
+                              "ledger does not follow inserted particles")
+    if s.region is not None:
+        if s.region not in runner.regions:
+            raise fix_error(cmd, "regions used by this command must not be deleted")
+        ins.region = runner.regions[s.region]
+    parts.fixes.append(InsertionHook(runner, rec))
+    parts.types += types
+
+
+class InsertionHook:
+    """An insertion fix in the stepper: ``hook = "pre_exchange"`` (see :mod:`epsd3.dem.fixes`).
+
+    Parameters
+    ----------
+    runner : ScriptRunner
+        Whose atoms, groups and log the insertion changes.
+    rec : FixRecord
+        The fix (its :class:`~epsd3.liggghts.insertion.Insertion` in ``rec.data``).
+    """
+
+    hook: ClassVar[Hook] = "pre_exchange"
+
+    def __init__(self, runner: ScriptRunner, rec: FixRecord) -> None:
+        self.runner, self.rec = runner, rec
+        self.insertion: Insertion = rec.data["insertion"]
+
+    @property
+    def next_reneighbor(self) -> int:
+        """The step of the next insertion (``Fix::next_reneighbor``)."""
+        return self.insertion.next_reneighbor
+
+    def _box(self) -> Box:
+        runner = self.runner
+        assert runner.box_lo is not None and runner.box_hi is not None
+        return Box(runner.box_lo, runner.box_hi, runner.boundary)
+
+    def _log(self) -> None:
+        for text in self.insertion.messages:
+            self.runner.message(text)
+        self.insertion.messages.clear()
+
+    def setup(self, sim: Simulation) -> None:
+        """``FixInsert::setup`` at the run's setup."""
+        try:
+            self.insertion.setup(self._box(), sim.dt)
+        finally:
+            self._log()
+
+    def pre_exchange(self, sim: Simulation) -> None:
+        """``FixInsert::pre_exchange``: insert, if this step is an insertion step."""
+        p = sim.particles
+        try:
+            placed = self.insertion.pre_exchange(sim.step_count + 1, p.x, p.radius, p.mass,
+                                                 self._box())
+        finally:
+            self._log()
+        if placed is not None and placed.templates:
+            self._create(sim, placed)
+
+    def _create(self, sim: Simulation, placed: Inserted) -> None:
+        """The spheres placed become atoms (``ParticleToInsert::insert``, ``tag_extend``)."""
+        runner, ins, p = self.runner, self.insertion, sim.particles
+        templates = placed.templates
+        k = len(templates)
+        if ins.settings.compress_tags:  # every tag zeroed, then all given anew
+            runner.message(f"FixInsertStream: resetting tags @ step {sim.step_count + 1}. ")
+            p.id = np.arange(1, p.n + 1, dtype=np.int64)
+        start = int(p.id.max()) if p.n else 0
+        new = Particles.spheres(placed.x, [t.radius for t in templates],
+                                mass=[t.mass for t in templates], v=placed.v,
+                                omega=placed.omega, type=[t.atom_type for t in templates],
+                                id=np.arange(start + 1, start + 1 + k))
+        sim.add_particles(new)
+        runner.density = np.concatenate([runner.density, [t.density for t in templates]])
+        joined = {"all", self.rec.group, ins.settings.distribution.group}
+        for name, mask in runner.groups.items():
+            member = [name in joined or name in t.groups for t in templates]
+            runner.groups[name] = np.concatenate([mask, np.array(member, bool)])
+        runner.index_of = runner.views = None
+        # the fixes again, for the groups that grew (fixes imports this module)
+        from epsd3.liggghts.commands.fixes import stepper_parts
+        parts = stepper_parts(runner)
+        sim.set_fixes(parts.fixes, integrate=parts.integrate)
+        runner.walls = parts.walls

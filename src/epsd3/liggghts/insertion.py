@@ -1,0 +1,447 @@
+"""Insertion into a region as LIGGGHTS 3.8.0 does it: ``fix insert/pack``, ``insert/rate/region``.
+
+Mirrors ``FixInsert::setup`` and ``FixInsert::pre_exchange`` (``src/fix_insert.cpp``) with
+the region parts of ``FixInsertPack`` (``src/fix_insert_pack.cpp``) and
+``FixInsertRateRegion`` (``src/fix_insert_rate_region.cpp``), in a serial run:
+
+- at the first run's setup (``setup``): the region's generator is reset to the fix's seed
+  + 12 and the region's volume is measured by Monte Carlo (``volume_mc``, ``ntry_mc``
+  points), the schedule is computed and LIGGGHTS' ``INFO`` line is written;
+- at each insertion step (``pre_exchange``, after the drift of that step): the number to
+  insert (what the region lacks for insert/pack, ``particlerate * insert_every * dt`` plus
+  a draw for insert/rate/region), the spheres of each template
+  (:meth:`~epsd3.liggghts.particle_templates.Distribution.randomize_list`), then for each
+  sphere, largest first, random points of the region (the region's generator; away from
+  its surface with ``all_in yes``; not within a radius of the box) until one overlaps
+  nothing (:class:`~epsd3.liggghts.region_neighbor_list.RegionNeighborList`, against the
+  atoms near the region and the spheres placed so far), with the velocity drawn per attempt
+  (the fix's generator). The spheres placed become atoms at the end of the arrays, with
+  the next free IDs, and LIGGGHTS' two ``INFO`` lines are written.
+
+Three generators are drawn from, each as LIGGGHTS draws it: the fix's
+(:attr:`Insertion.random`: rounding of the counts, ``vel uniform|gaussian``, ``orientation
+random``), the distribution's and the region's. A run on one process is reproduced:
+``distribute_ninsert_this`` then gives every sphere to the one process and draws nothing.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from epsd3.cnumber import int_cast
+from epsd3.lexer import Command
+from epsd3.liggghts.commands.common import csum
+from epsd3.liggghts.grammar.words import fix_error, refusal
+from epsd3.liggghts.insert_settings import InsertSettings
+from epsd3.liggghts.particle_templates import SphereTemplate
+from epsd3.liggghts.random_numbers import ParkMiller
+from epsd3.liggghts.region_neighbor_list import RegionNeighborList
+
+__all__ = ["Box", "Inserted", "Insertion"]
+
+#: ``SEED_OFFSET`` of the region's generator.
+SEED_OFFSET = 12
+#: ``Region``'s ``SMALL``: the margin of ``bbox_extends_outside_box``.
+_REGION_SMALL = 1e-8
+_EXCEEDED = ("WARNING: INFO: Particle insertion: Number of particles to insert was slightly "
+             "exceeded by random process")
+
+
+@dataclass(frozen=True)
+class Box:
+    """The simulation box at an insertion.
+
+    Attributes
+    ----------
+    lo, hi : numpy.ndarray, shape (3,)
+        Its corners in m (the sub-domain of the one process).
+    boundary : str
+        Six letters, ``"ffffff"`` etc. (lower and upper face per dimension).
+    """
+
+    lo: np.ndarray
+    hi: np.ndarray
+    boundary: str
+
+    @property
+    def changes(self) -> bool:
+        """``domain->box_change``: a shrink-wrapped face (``s`` or ``m``)."""
+        return any(c in "sm" for c in self.boundary)
+
+    def contains(self, x: np.ndarray) -> bool:
+        """``Domain::is_in_domain`` of a point (3,): faces included."""
+        return bool(np.all(x >= self.lo) and np.all(x <= self.hi))
+
+    def border_distance(self, x: np.ndarray) -> float:
+        """``Domain::dist_subbox_borders``: the distance to the nearest face, in m."""
+        return float(min(np.min(np.abs(self.lo - x)), np.min(np.abs(self.hi - x))))
+
+
+@dataclass(frozen=True)
+class Inserted:
+    """The spheres one insertion created, in creation order.
+
+    Attributes
+    ----------
+    x, v, omega : numpy.ndarray, shape (3, k)
+        Position (m), velocity (m/s), angular velocity (rad/s).
+    templates : list of SphereTemplate
+        The template of each (type, radius, density, mass, groups).
+    """
+
+    x: np.ndarray
+    v: np.ndarray
+    omega: np.ndarray
+    templates: list[SphereTemplate]
+
+
+@dataclass
+class Insertion:
+    """One insertion fix and its state across runs.
+
+    Parameters
+    ----------
+    cmd : Command
+        The ``fix`` command (its errors name it).
+    settings : InsertSettings
+    region : object
+        The insertion region (:mod:`epsd3.liggghts.regions`: ``match``, ``extent``,
+        ``random``, ``generate_random``, ``volume_mc``...).
+    ntypes : int
+        Atom types of the box (``maxrad`` is over the templates of types 1..ntypes).
+
+    Attributes
+    ----------
+    random : ParkMiller
+        The fix's generator.
+    next_reneighbor : int
+        The next insertion step (0 or -1 when there is none).
+    messages : list of str
+        Lines for the log, taken by the caller after each call.
+    """
+
+    cmd: Command
+    settings: InsertSettings
+    region: object
+    ntypes: int
+    random: ParkMiller = field(init=False)
+    next_reneighbor: int = field(init=False)
+    messages: list[str] = field(default_factory=list)
+    ninserted: int = 0
+    massinserted: float = 0.0
+    most_recent: int = -1
+    final_ins_step: int = -1
+    ninsert_per: float = 0.0
+    region_volume: float = 0.0
+    region_volume_local: float = 0.0
+    insertion_ratio: float = 0.0
+    is_set_up: bool = False
+
+    def __post_init__(self) -> None:
+        self.random = ParkMiller(self.settings.seed)
+        self.next_reneighbor = self.settings.first_ins_step
+        self.maxrad = self.settings.distribution.max_radius_of_types(self.ntypes)
+
+    @property
+    def pack(self) -> bool:
+        """insert/pack (the region's content is the target), else insert/rate/region."""
+        return self.cmd.args[2] == "insert/pack"
+
+    def _error(self, message: str) -> Exception:
+        return fix_error(self.cmd, message)
+
+    # ------------------------------------------------------------------ setup
+    def setup(self, box: Box, dt: float) -> None:
+        """``FixInsert::setup`` at a run's setup (the first one only); ``dt`` in s."""
+        if self.is_set_up:
+            return
+        self.is_set_up = True
+        s, d = self.settings, self.settings.distribution
+        if self.region is None:
+            raise self._error("must define an insertion region")
+        self._volume(box, reset=True)
+        bad = self.region_volume <= 0.0 or self.region_volume_local < 0.0
+        if self.pack:
+            bad = bad or (self.region_volume_local - self.region_volume) / self.region_volume > 1e-3
+        else:
+            bad = bad or self.region_volume_local > self.region_volume + 2.0 ** -52
+        if bad:
+            raise refusal(self.cmd, "Fix insert: Region volume calculation with MC failed")
+        if s.insert_every < 0:
+            raise self._error("must define 'insert_every'")
+        if self.pack:
+            if s.ninsert > 0 or s.massinsert > 0.0:
+                raise self._error("specifying 'nparticles' or 'mass' not allowed")
+            if s.nflowrate > 0.0 or s.massflowrate > 0.0:
+                raise self._error("specifying 'nflowrate' or 'massflowrate' not allowed")
+            if (s.volumefraction > 0.0) + (s.ntotal_region > 0) + (s.masstotal_region > 0.0) != 1:
+                raise self._error("must define exactly one keyword out of "
+                                  "'volumefraction_region', 'particles_in_region', and "
+                                  "'mass_in_region'")
+        else:
+            if s.insert_every == 0:
+                raise self._error("'insert_every' = once not allowed")
+            if s.nflowrate > 0.0 and s.massflowrate > 0.0:
+                raise self._error("both 'nflowrate' and 'massflowrate' not allowed")
+            if s.ninsert == 0 and s.ninsert_exists:
+                if s.massinsert <= 0.0:
+                    raise self._error("must define either 'nparticles' or 'mass'")
+                s.ninsert = int_cast(s.massinsert / d.mass)
+            if s.nflowrate == 0.0:
+                if s.massflowrate == 0.0:
+                    raise self._error("must define either 'massrate' or 'particlerate'")
+                s.nflowrate = s.massflowrate / d.mass
+            else:
+                s.massflowrate = s.nflowrate * d.mass
+            self.ninsert_per = s.nflowrate * (float(s.insert_every) * dt)
+            if s.ninsert_exists:
+                s.massinsert = float(s.ninsert) * d.mass
+        self._schedule()
+
+    def _volume(self, box: Box, *, reset: bool) -> None:
+        """``calc_region_volume_local``: the region's volume by Monte Carlo."""
+        if reset:
+            self.region.random.reset(self.settings.seed + SEED_OFFSET)
+        self._inside(box, error=False)
+        self.region_volume, self.region_volume_local = self.region.volume_mc(
+            self.settings.ntry_mc, self.settings.all_in, self.settings.distribution.max_radius)
+
+    def _schedule(self) -> None:
+        """The last insertion step and LIGGGHTS' first INFO line (``print_stats_start``)."""
+        s, fix_id = self.settings, self.cmd.args[0]
+        if s.ninsert_exists:
+            if s.ninsert <= self.ninsert_per:
+                self.final_ins_step = s.first_ins_step
+            else:
+                self.final_ins_step = int_cast(
+                    s.first_ins_step + int_cast(float(s.ninsert) / self.ninsert_per)
+                    * float(s.insert_every))
+            if self.final_ins_step < 0:
+                raise self._error("Particle insertion: Overflow - need too long for particle "
+                                  "insertion. Please decrease # particles to insert or "
+                                  "increase insertion rate")
+            if s.ninsert < 0:
+                raise self._error("Particle insertion: Overflow - too many particles for "
+                                  "particle insertion. Please decrease # particles to insert.")
+            self.messages += [
+                f"INFO: Particle insertion {fix_id}: {self.ninsert_per:f} particles every "
+                f"{s.insert_every} steps - particle rate {s.nflowrate:f}, (mass rate "
+                f"{s.massflowrate:e})",
+                f"      {s.ninsert} particles (mass {s.massinsert:e}) within "
+                f"{self.final_ins_step - s.first_ins_step} steps"]
+        elif s.massflowrate > 0.0:
+            self.messages.append(
+                f"INFO: Particle insertion {fix_id}: {self.ninsert_per:f} particles every "
+                f"{s.insert_every} steps - particle rate {s.nflowrate:f}, (mass rate "
+                f"{s.massflowrate:e})")
+        else:
+            self.messages.append(f"INFO: Particle insertion {fix_id}: inserting every "
+                                 f"{s.insert_every} steps")
+
+    # ------------------------------------------------------------------ insertion
+    def pre_exchange(self, step: int, x: np.ndarray, radius: np.ndarray, mass: np.ndarray,
+                     box: Box) -> Inserted | None:
+        """``FixInsert::pre_exchange`` at ``step``: the spheres inserted, or None.
+
+        Parameters
+        ----------
+        step : int
+            The current step (``update->ntimestep``).
+        x : numpy.ndarray, shape (3, n)
+            Positions of the atoms after this step's drift, in m.
+        radius, mass : numpy.ndarray, shape (n,)
+            In m and kg.
+        box : Box
+        """
+        if self.next_reneighbor != step or self.most_recent == step:
+            return None
+        self.most_recent = step
+        s, d = self.settings, self.settings.distribution
+        n = self._count(x, radius, mass, box)
+        if s.ninsert_exists and self.ninserted + n >= s.ninsert:
+            n = max(s.ninsert - self.ninserted, 0)
+            s.exact = True
+        n = self._share(n, box)
+        todo = d.randomize_list(n, s.exact)
+        n = len(todo)
+        if n == 0:
+            if s.nflowrate > 0.0 or s.massflowrate > 0.0:
+                self.messages.append("WARNING: Particle insertion: Inserting no particle - "
+                                     "check particle insertion settings")
+            if s.insert_every and (not s.ninsert_exists or self.ninserted < s.ninsert):
+                self.next_reneighbor += s.insert_every
+            elif s.insert_every == 0:
+                self.next_reneighbor = -1
+            return None
+        extent = float(np.min(box.hi - box.lo))
+        if extent < 2.2 * d.max_radius:
+            dim = "xyz"[int(np.argmin(box.hi - box.lo))]
+            self.messages.append(
+                "WARNING: Particle insertion on proc 0: sub-domain is smaller than the "
+                "bounding radius of insert particles to insert: ")
+            self.messages.append(f"Max. bounding sphere diameter is {2.0 * d.max_radius:f}, "
+                                 f"sub-domain extent in {dim} direction is only {extent:f} ")
+        exceeded = s.ninsert_exists and self.ninserted + n > s.ninsert
+        if exceeded:
+            self.messages.append(_EXCEEDED)
+        near = self._near(x, radius, box) if s.overlapcheck else None
+        placed = self._place(todo, near, box)
+        if exceeded:  # LIGGGHTS warns again after the insertion
+            self.messages.append(_EXCEEDED)
+        mass_this = 0.0
+        for template in placed.templates:
+            mass_this += template.mass
+        self.ninserted += len(placed.templates)
+        self.massinserted += mass_this
+        if s.verbose:
+            self.messages += [
+                f"INFO: Particle insertion {self.cmd.args[0]}: inserted "
+                f"{len(placed.templates)} particle templates (mass {mass_this:e}) at step "
+                f"{step}",
+                f" - a total of {self.ninserted} particle templates (mass "
+                f"{self.massinserted:e}) inserted so far."]
+        if len(placed.templates) < n:
+            self.messages.append("WARNING: Particle insertion: Less insertions than requested")
+        if s.insert_every and (not s.ninsert_exists or self.ninserted < s.ninsert):
+            self.next_reneighbor += s.insert_every
+        else:
+            self.next_reneighbor = 0
+        return placed
+
+    def _inside(self, box: Box, *, error: bool) -> None:
+        """Refuse a region that extends outside the box; LIGGGHTS' error if ``error`` and a
+        face is fixed (``bbox_extends_outside_box``, with its margin)."""
+        lo, hi = (np.asarray(c, np.float64) for c in self.region.extent)
+        if box.contains(lo) and box.contains(hi):
+            return
+        outside = not (box.contains(lo + _REGION_SMALL) and box.contains(hi - _REGION_SMALL))
+        if error and outside and "f" in box.boundary:
+            raise self._error("Insertion region extends outside simulation box and a fixed "
+                              "boundary is used.Please use non-fixed boundaries in this case "
+                              "only")
+        raise self.cmd.unsupported(
+            f"fix {self.cmd.args[2]}: the insertion region {self.settings.region} extends "
+            "outside the box, which epsd3 does not follow (LIGGGHTS clips it to the box)")
+
+    def _count(self, x: np.ndarray, radius: np.ndarray, mass: np.ndarray, box: Box) -> int:
+        """``calc_ninsert_this``: how many spheres this insertion is for."""
+        s, d = self.settings, self.settings.distribution
+        if not self.pack:  # FixInsertRateRegion, then FixInsert's
+            self._inside(box, error=True)
+            if self.ninsert_per == 0.0:
+                raise self._error("ninsert_per == 0.")
+            n = int_cast(self.ninsert_per + self.random.uniform())
+            if s.ninsert_exists and self.ninserted + n > s.ninsert:
+                n = s.ninsert - self.ninserted
+            return n
+        self._inside(box, error=s.warn_region)
+        inside = np.flatnonzero(self.region.match(x))
+        r = radius[inside]
+        vol_region = csum(4.0 * math.pi / 3.0 * r * r * r)
+        mass_region = csum(mass[inside])
+        if s.volumefraction > 0.0:
+            n = int_cast((s.volumefraction * self.region_volume - vol_region) / d.volume
+                         + self.random.uniform())
+            ratio = vol_region / (s.volumefraction * self.region_volume)
+        elif s.ntotal_region > 0:
+            n = s.ntotal_region - inside.size
+            ratio = float(inside.size) / float(s.ntotal_region)
+        else:
+            n = int_cast((s.masstotal_region - mass_region) / d.mass + self.random.uniform())
+            ratio = mass_region / s.masstotal_region
+        if n < -200000:
+            raise self._error("overflow in particle number calculation: inserting too many "
+                              "particles in one step")
+        self.insertion_ratio = min(max(ratio, 0.0), 1.0)
+        return max(n, 0)
+
+    def _share(self, n: int, box: Box) -> int:
+        """``distribute_ninsert_this`` on one process: its ``insertion_fraction`` of ``n``."""
+        if box.changes:
+            self._volume(box, reset=False)
+        fraction = self.region_volume_local / self.region_volume
+        if not self.settings.exact:
+            return int_cast(fraction * float(n) + self.random.uniform())
+        if fraction < 0.02:  # the fractions below 2 % / nprocs are cancelled
+            raise refusal(self.cmd, "Internal error distributing particles to processes")
+        return n  # fraction / fraction is 1: all of them, and no draw
+
+    def _near(self, x: np.ndarray, radius: np.ndarray, box: Box) -> RegionNeighborList:
+        """``load_xnear``: the atoms near the region, in a list over its bounding box."""
+        lo, hi = (np.asarray(c, np.float64) for c in self.region.extent)
+        lo, hi = np.maximum(lo, box.lo), np.minimum(hi, box.hi)  # shrinkToSubbox
+        extend = 2 * self.maxrad
+        near = RegionNeighborList(lo - extend, hi + extend, self.maxrad)
+        if x.shape[1]:
+            cut = self.maxrad if self.settings.all_in else radius + self.maxrad
+            keep = np.flatnonzero(self.region.match_expandby_cut(x, cut) & near.contains(x))
+            near.insert(x[:, keep], radius[keep])
+        return near
+
+    def _maxtry(self, n: int) -> int:
+        """``calc_maxtry``: attempts for ``n`` spheres, more when the region is fuller."""
+        attempts = n * self.settings.maxattempt
+        if not self.pack or self.insertion_ratio >= 1.0:
+            return attempts
+        return int_cast(float(attempts) / (1.0 - self.insertion_ratio))
+
+    def _velocity(self) -> np.ndarray:
+        """``generate_random_velocity`` (and the draws of ``orientation random``)."""
+        s, rng = self.settings, self.random
+        v = np.array(s.v_insert, np.float64)
+        if s.velocity == "uniform":
+            for k in range(3):
+                v[k] = s.v_insert[k] + s.v_fluct[k] * 2.0 * (rng.uniform() - 0.50)
+        elif s.velocity == "gaussian":
+            for k in range(3):
+                v[k] = s.v_insert[k] + s.v_fluct[k] * rng.gaussian()
+        if s.quat_random:  # MathExtraLiggghts::random_unit_quat: a sphere needs no quaternion
+            rng.uniform(), rng.uniform(), rng.uniform()
+        return v
+
+    def _point(self, radius: float) -> np.ndarray:
+        """A random point of the region (away from its surface by ``radius`` with all_in)."""
+        if self.settings.all_in:
+            return np.asarray(self.region.generate_random_shrinkby_cut(radius), np.float64)
+        return np.asarray(self.region.generate_random(), np.float64)
+
+    def _place(self, todo: list[SphereTemplate], near: RegionNeighborList | None,
+               box: Box) -> Inserted:
+        """``x_v_omega``: a position and velocity for each sphere, largest first."""
+        s = self.settings
+        xs: list[np.ndarray] = []
+        vs: list[np.ndarray] = []
+        if near is None:  # no overlap check: every sphere at its first point
+            for template in todo:
+                pos = self._point(template.radius)
+                vs.append(self._velocity())
+                if not pos.any():
+                    raise refusal(self.cmd, "FixInsertPack::x_v_omega() illegal position")
+                xs.append(pos)
+        else:
+            ntry, maxtry = 0, self._maxtry(len(todo))
+            while ntry < maxtry and len(xs) < len(todo):
+                r = todo[len(xs)].radius
+                while ntry < maxtry:
+                    while True:
+                        pos = self._point(r)
+                        ntry += 1
+                        if not (s.check_border and ntry < maxtry
+                                and box.border_distance(pos) < r):
+                            break
+                    if ntry == maxtry:
+                        break
+                    v = self._velocity()
+                    if not near.has_overlap(pos, r):
+                        near.insert(pos, r)
+                        xs.append(pos)
+                        vs.append(v)
+                        break
+        k = len(xs)
+        omega = np.repeat(np.asarray(s.omega, np.float64)[:, None], k, axis=1)
+        return Inserted(np.array(xs).T.reshape(3, k), np.array(vs).T.reshape(3, k), omega,
+                        todo[:k])
+
