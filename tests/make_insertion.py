@@ -8,9 +8,9 @@ Each ``tests/data/insertion/<name>/in.deck`` inserts spheres as LIGGGHTS' public
 (written for epsd3 after reading them, not copied): ``fix particletemplate/sphere``, ``fix
 particledistribution/discrete`` and ``fix insert/pack`` or ``insert/rate/region``, over plane
 walls, then a run of several thousand steps (:data:`DECKS` says what each one shows).
-LIGGGHTS runs it in a scratch folder; its trajectory dump (``dump custom`` sorted by id, 17
-digits) and the insertion lines of its log (``INFO`` and warnings) are stored
-gzip-compressed beside the deck. ``tests/test_insertion.py`` runs the same decks with
+LIGGGHTS runs it in a scratch folder; its dumps (``dump custom`` sorted by id, 17 digits, at
+the insertion steps among others) and the insertion lines of its log (``INFO`` and warnings)
+are stored gzip-compressed beside the deck. ``tests/test_insertion.py`` runs the same decks with
 ``epsd3 run`` and compares with them, on any machine.
 """
 
@@ -90,11 +90,13 @@ def main() -> int:
             if done.returncode != 0 or "ERROR" in done.stdout:
                 print(done.stdout[-2000:], file=sys.stderr)
                 return 1
-            dump = (Path(tmp) / "dump.traj").read_bytes()
-            (folder / "dump.traj.gz").write_bytes(gzip.compress(dump, mtime=0))
+            dumps = sorted(p.name for p in Path(tmp).glob("dump.*"))
+            for dump in dumps:
+                data = (Path(tmp) / dump).read_bytes()
+                (folder / f"{dump}.gz").write_bytes(gzip.compress(data, mtime=0))
             info = log_lines((Path(tmp) / "log.liggghts").read_text())
             (folder / "log.info.gz").write_bytes(gzip.compress(info.encode(), mtime=0))
-        print(f"{name}: stored dump.traj, log.info")
+        print(f"{name}: stored {', '.join(dumps)}, log.info")
     return 0
 
 
