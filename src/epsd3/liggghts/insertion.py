@@ -39,13 +39,12 @@ from epsd3.liggghts.insert_settings import InsertSettings
 from epsd3.liggghts.particle_templates import SphereTemplate
 from epsd3.liggghts.random_numbers import ParkMiller
 from epsd3.liggghts.region_neighbor_list import RegionNeighborList
+from epsd3.liggghts.regions import Region
 
 __all__ = ["Box", "Inserted", "Insertion"]
 
 #: ``SEED_OFFSET`` of the region's generator.
 SEED_OFFSET = 12
-#: ``Region``'s ``SMALL``: the margin of ``bbox_extends_outside_box``.
-_REGION_SMALL = 1e-8
 _EXCEEDED = ("WARNING: INFO: Particle insertion: Number of particles to insert was slightly "
              "exceeded by random process")
 
@@ -70,10 +69,6 @@ class Box:
     def changes(self) -> bool:
         """``domain->box_change``: a shrink-wrapped face (``s`` or ``m``)."""
         return any(c in "sm" for c in self.boundary)
-
-    def contains(self, x: np.ndarray) -> bool:
-        """``Domain::is_in_domain`` of a point (3,): faces included."""
-        return bool(np.all(x >= self.lo) and np.all(x <= self.hi))
 
     def border_distance(self, x: np.ndarray) -> float:
         """``Domain::dist_subbox_borders``: the distance to the nearest face, in m."""
@@ -107,9 +102,8 @@ class Insertion:
     cmd : Command
         The ``fix`` command (its errors name it).
     settings : InsertSettings
-    region : object
-        The insertion region (:mod:`epsd3.liggghts.regions`: ``match``, ``extent``,
-        ``random``, ``generate_random``, ``volume_mc``...).
+    region : Region or None
+        The insertion region (set at each run: LIGGGHTS finds it again at ``init``).
     ntypes : int
         Atom types of the box (``maxrad`` is over the templates of types 1..ntypes).
 
@@ -125,7 +119,7 @@ class Insertion:
 
     cmd: Command
     settings: InsertSettings
-    region: object
+    region: Region | None
     ntypes: int
     random: ParkMiller = field(init=False)
     next_reneighbor: int = field(init=False)
@@ -154,7 +148,7 @@ class Insertion:
         return fix_error(self.cmd, message)
 
     # ------------------------------------------------------------------ setup
-    def setup(self, box: Box, dt: float) -> None:
+    def setup(self, dt: float) -> None:
         """``FixInsert::setup`` at a run's setup (the first one only); ``dt`` in s."""
         if self.is_set_up:
             return
@@ -162,7 +156,7 @@ class Insertion:
         s, d = self.settings, self.settings.distribution
         if self.region is None:
             raise self._error("must define an insertion region")
-        self._volume(box, reset=True)
+        self._volume(reset=True)
         bad = self.region_volume <= 0.0 or self.region_volume_local < 0.0
         if self.pack:
             bad = bad or (self.region_volume_local - self.region_volume) / self.region_volume > 1e-3
@@ -201,13 +195,13 @@ class Insertion:
                 s.massinsert = float(s.ninsert) * d.mass
         self._schedule()
 
-    def _volume(self, box: Box, *, reset: bool) -> None:
-        """``calc_region_volume_local``: the region's volume by Monte Carlo."""
+    def _volume(self, *, reset: bool) -> None:
+        """``calc_region_volume_local``: the region's volume by Monte Carlo (m^3)."""
         if reset:
-            self.region.random.reset(self.settings.seed + SEED_OFFSET)
-        self._inside(box, error=False)
-        self.region_volume, self.region_volume_local = self.region.volume_mc(
+            self.region.reset_random(self.settings.seed + SEED_OFFSET)
+        self.region_volume = self.region.volume_mc(
             self.settings.ntry_mc, self.settings.all_in, self.settings.distribution.max_radius)
+        self.region_volume_local = self.region.volume_local
 
     def _schedule(self) -> None:
         """The last insertion step and LIGGGHTS' first INFO line (``print_stats_start``)."""
@@ -311,33 +305,27 @@ class Insertion:
             self.next_reneighbor = 0
         return placed
 
-    def _inside(self, box: Box, *, error: bool) -> None:
-        """Refuse a region that extends outside the box; LIGGGHTS' error if ``error`` and a
-        face is fixed (``bbox_extends_outside_box``, with its margin)."""
-        lo, hi = (np.asarray(c, np.float64) for c in self.region.extent)
-        if box.contains(lo) and box.contains(hi):
-            return
-        outside = not (box.contains(lo + _REGION_SMALL) and box.contains(hi - _REGION_SMALL))
-        if error and outside and "f" in box.boundary:
+    def _outside(self, box: Box) -> None:
+        """LIGGGHTS' error for a region that extends outside the box at a fixed face."""
+        lo, hi = box.lo, box.hi
+        if "f" in box.boundary and self.region.bbox_extends_outside_box(lo, hi):
             raise self._error("Insertion region extends outside simulation box and a fixed "
                               "boundary is used.Please use non-fixed boundaries in this case "
                               "only")
-        raise self.cmd.unsupported(
-            f"fix {self.cmd.args[2]}: the insertion region {self.settings.region} extends "
-            "outside the box, which epsd3 does not follow (LIGGGHTS clips it to the box)")
 
     def _count(self, x: np.ndarray, radius: np.ndarray, mass: np.ndarray, box: Box) -> int:
         """``calc_ninsert_this``: how many spheres this insertion is for."""
         s, d = self.settings, self.settings.distribution
         if not self.pack:  # FixInsertRateRegion, then FixInsert's
-            self._inside(box, error=True)
+            self._outside(box)
             if self.ninsert_per == 0.0:
                 raise self._error("ninsert_per == 0.")
             n = int_cast(self.ninsert_per + self.random.uniform())
             if s.ninsert_exists and self.ninserted + n > s.ninsert:
                 n = s.ninsert - self.ninserted
             return n
-        self._inside(box, error=s.warn_region)
+        if s.warn_region:
+            self._outside(box)
         inside = np.flatnonzero(self.region.match(x))
         r = radius[inside]
         vol_region = csum(4.0 * math.pi / 3.0 * r * r * r)
@@ -361,7 +349,7 @@ class Insertion:
     def _share(self, n: int, box: Box) -> int:
         """``distribute_ninsert_this`` on one process: its ``insertion_fraction`` of ``n``."""
         if box.changes:
-            self._volume(box, reset=False)
+            self._volume(reset=False)
         fraction = self.region_volume_local / self.region_volume
         if not self.settings.exact:
             return int_cast(fraction * float(n) + self.random.uniform())
@@ -405,8 +393,8 @@ class Insertion:
     def _point(self, radius: float) -> np.ndarray:
         """A random point of the region (away from its surface by ``radius`` with all_in)."""
         if self.settings.all_in:
-            return np.asarray(self.region.generate_random_shrinkby_cut(radius), np.float64)
-        return np.asarray(self.region.generate_random(), np.float64)
+            return self.region.generate_random_shrinkby_cut(radius, subdomain=True)
+        return self.region.generate_random(subdomain=True)
 
     def _place(self, todo: list[SphereTemplate], near: RegionNeighborList | None,
                box: Box) -> Inserted:

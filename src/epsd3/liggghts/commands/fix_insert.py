@@ -140,7 +140,7 @@ class InsertionHook:
     def setup(self, sim: Simulation) -> None:
         """``FixInsert::setup`` at the run's setup."""
         try:
-            self.insertion.setup(self._box(), sim.dt)
+            self.insertion.setup(sim.dt)
         finally:
             self._log()
 
