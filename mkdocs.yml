@@ -104,6 +104,7 @@ nav:
           - epsd3.liggghts.commands.groups: api/liggghts.commands.groups.md
           - epsd3.liggghts.commands.contact: api/liggghts.commands.contact.md
           - epsd3.liggghts.commands.fixes: api/liggghts.commands.fixes.md
+          - epsd3.liggghts.commands.fix_insert: api/liggghts.commands.fix_insert.md
           - epsd3.liggghts.commands.run_settings: api/liggghts.commands.run_settings.md
           - epsd3.liggghts.commands.computes: api/liggghts.commands.computes.md
           - epsd3.liggghts.commands.thermo: api/liggghts.commands.thermo.md
@@ -113,6 +114,10 @@ nav:
           - epsd3.liggghts.formula: api/liggghts.formula.md
           - epsd3.liggghts.random_numbers: api/liggghts.random_numbers.md
           - epsd3.liggghts.regions: api/liggghts.regions.md
+          - epsd3.liggghts.particle_templates: api/liggghts.particle_templates.md
+          - epsd3.liggghts.insert_settings: api/liggghts.insert_settings.md
+          - epsd3.liggghts.insertion: api/liggghts.insertion.md
+          - epsd3.liggghts.region_neighbor_list: api/liggghts.region_neighbor_list.md
           - epsd3.liggghts.formula_parser: api/liggghts.formula_parser.md
           - epsd3.liggghts.formula_tree: api/liggghts.formula_tree.md
           - epsd3.liggghts.formula_math: api/liggghts.formula_math.md

@@ -249,11 +249,17 @@ def test_live_liggghts_stops_as_stored(name, tmp_path):
         assert f"ERROR: {message} (" in log
 
 
-def test_insert_stream_is_refused_with_the_reason(tmp_path):
-    text = _variant("fix ins all insert/stream seed 32452867 distributiontemplate mix "
-                    "nparticles 10 massrate 0.1 insert_every 100 vel constant 0 0 -1")
-    (tmp_path / "in.deck").write_text(text)
-    with pytest.raises(UnsupportedError, match="insertion_face, a fix mesh/surface"):
+@pytest.mark.parametrize(("fix", "reason"), [
+    ("fix ins all insert/stream seed 32452867 distributiontemplate mix nparticles 10 massrate "
+     "0.1 insert_every 100 vel constant 0 0 -1", "insertion_face, a fix mesh/surface"),
+    (f"fix ins all insert/pack {_OK} set_property p 1 insert_every once region fill "
+     "volumefraction_region 0.1", "set_property"),
+    (f"fix ins all insert/pack {_OK} compress_tags yes insert_every once region fill "
+     "volumefraction_region 0.1", "local"),
+])
+def test_what_epsd3_does_not_follow_is_refused_with_the_reason(fix, reason, tmp_path):
+    (tmp_path / "in.deck").write_text(_variant(fix))
+    with pytest.raises(UnsupportedError, match=reason):
         run_script(tmp_path / "in.deck", log=io.StringIO())
 
 

@@ -11,7 +11,7 @@ the seeds of the insertion, of its distribution and of the distribution's templa
 differ.
 
 What epsd3 does not follow is refused here: ``set_property`` (it needs a ``fix
-property/atom``).
+property/atom``) and ``compress_tags yes`` (it renumbers the atoms in LIGGGHTS' local order).
 """
 
 from __future__ import annotations
@@ -56,9 +56,9 @@ class InsertSettings:
         Steps between insertions, 0 for ``once``, -1 if not given.
     first_ins_step : int
         ``start``: the first insertion step (the step after the fix by default).
-    overlapcheck, all_in, exact, verbose, compress_tags : bool
+    overlapcheck, all_in, exact, verbose : bool
         ``overlapcheck`` (yes), ``all_in`` (no), ``random_distribute exact`` (yes, else
-        ``uncorrelated``), ``verbose`` (yes), ``compress_tags`` (no).
+        ``uncorrelated``), ``verbose`` (yes).
     velocity : {"constant", "uniform", "gaussian"}
         ``vel`` style, with ``v_insert`` and ``v_fluct`` (m/s).
     omega : tuple of float
@@ -85,7 +85,6 @@ class InsertSettings:
     all_in: bool = False
     exact: bool = True
     verbose: bool = True
-    compress_tags: bool = False
     velocity: str = "constant"
     v_insert: tuple[float, float, float] = (0.0, 0.0, 0.0)
     v_fluct: tuple[float, float, float] = (0.0, 0.0, 0.0)
@@ -156,6 +155,13 @@ def parse_insert(cmd: Command, *, step: int, dt: float | None,
         elif key == "set_property":
             raise cmd.unsupported(f"fix {style} keyword set_property is {SUBSET} (it sets a "
                                   "fix property/atom)")
+        elif key == "compress_tags":
+            if w[1] not in ("yes", "no"):
+                raise error("expecting 'yes' or 'no' after 'compress_tags'")
+            if w[1] == "yes":
+                raise cmd.unsupported(f"fix {style} compress_tags yes is {SUBSET}: it "
+                                      "renumbers every atom in LIGGGHTS' local (spatially "
+                                      "sorted) order")
         else:
             _COMMON[key](values, w, error, dt, step)
         i += len(w)
@@ -255,8 +261,7 @@ def _start(values: dict, w: list[str], error, dt, step) -> None:
 def _flag(name: str, yes: str = "yes", no: str = "no") -> Callable:
     def read(values: dict, w: list[str], error, dt, step) -> None:
         if w[1] not in (yes, no):
-            raise error("expecting 'yes' or 'no' after 'compress_tags'"
-                        if w[0] == "compress_tags" else "")
+            raise error("")
         values[name] = w[1] == yes
     return read
 
@@ -291,8 +296,7 @@ def _int(name: str) -> Callable:
     return read
 
 
-#: ``FixInsert``'s keywords and their readers (``distributiontemplate`` and
-#: ``set_property`` are read by :func:`parse_insert` itself).
+#: ``FixInsert``'s keywords and their readers (None: read by :func:`parse_insert` itself).
 _COMMON: dict[str, Callable | None] = {
     "distributiontemplate": None, "set_property": None,
     "maxattempt": _int("maxattempt"), "nparticles": _count, "mass": _count,
@@ -300,7 +304,7 @@ _COMMON: dict[str, Callable | None] = {
     "insert_every": _every, "every": _every, "start": _start,
     "overlapcheck": _flag("overlapcheck"), "all_in": _flag("all_in"),
     "random_distribute": _flag("exact", "exact", "uncorrelated"),
-    "verbose": _flag("verbose"), "compress_tags": _flag("compress_tags"), "vel": _vel,
+    "verbose": _flag("verbose"), "compress_tags": None, "vel": _vel,
     "omega": _omega, "orientation": _orientation,
 }
 

@@ -32,6 +32,12 @@ fixes                  ``fix wall/gran ... primitive type T x|y|zplane P [shear 
                        ``fix gravity MAG vector X Y Z``, ``fix addforce FX FY FZ``
                        (constants, equal- or atom-style ``v_name``), ``fix nve/sphere``,
                        ``fix enforce2d``, ``unfix``
+insertion              ``fix particletemplate/sphere SEED atom_type T density constant RHO
+                       radius constant R [additional_group G]``, ``fix
+                       particledistribution/discrete[/massbased|/numberbased]``, ``fix
+                       insert/pack`` and ``insert/rate/region`` (every keyword of 3.8.0 but
+                       ``set_property``; bit for bit, see ``docs/fidelity.md``);
+                       ``insert/stream`` is refused (its face is a mesh)
 run control            ``timestep``, ``neighbor SKIN bin|nsq``, ``neigh_modify delay every
                        check contact_distance_factor``, ``variable``, ``run N``
 output                 ``compute erotate/sphere|ke|contact/atom|reduce|pair/gran/local``,
@@ -40,9 +46,9 @@ output                 ``compute erotate/sphere|ke|contact/atom|reduce|pair/gran
                        ``dump local``, ``dump_modify``, ``undump``
 =====================  ============================================================
 
-``$x`` / ``${name}`` are substituted as LIGGGHTS does. LIGGGHTS' random-number commands
-(``random()``, ``displace_atoms random``, ``create_atoms random``, ``velocity``) are outside
-the subset: start such scenes from ``read_data``.
+``$x`` / ``${name}`` are substituted as LIGGGHTS does. LIGGGHTS' random-number commands other
+than the insertion fixes (``random()``, ``displace_atoms random``, ``create_atoms random``,
+``velocity``) are outside the subset: start such scenes from ``read_data``.
 
 Atoms that leave a non-periodic box are deleted at the next neighbor build, as LIGGGHTS does
 (``thermo_modify lost ignore`` is LIGGGHTS 3.8.0's default; ``lost error`` stops, ``lost warn``

@@ -8,9 +8,9 @@
 :class:`InsertionHook`, a ``"pre_exchange"`` fix of the stepper: it hands the
 :class:`~epsd3.liggghts.insertion.Insertion` the atoms after the drift of its steps and turns
 the spheres placed into atoms, as ``ParticleToInsert::insert`` and ``Atom::tag_extend`` do:
-at the end of the arrays, with the next free IDs (every atom renumbered in array order with
-``compress_tags yes``), in group ``all``, the insertion's, the distribution's and the
-template's groups (``additional_group`` too), the fixes rebuilt for the groups that grew.
+at the end of the arrays, with the next free IDs, in group ``all``, the insertion's, the
+distribution's and the template's groups (``additional_group`` too), the fixes rebuilt for
+the groups that grew.
 
 ``insert/stream`` is refused: its ``insertion_face`` is a ``fix mesh/surface``, and meshes
 are not followed by epsd3 (their own issue).
@@ -160,9 +160,6 @@ class InsertionHook:
         runner, ins, p = self.runner, self.insertion, sim.particles
         templates = placed.templates
         k = len(templates)
-        if ins.settings.compress_tags:  # every tag zeroed, then all given anew
-            runner.message(f"FixInsertStream: resetting tags @ step {sim.step_count + 1}. ")
-            p.id = np.arange(1, p.n + 1, dtype=np.int64)
         start = int(p.id.max()) if p.n else 0
         new = Particles.spheres(placed.x, [t.radius for t in templates],
                                 mass=[t.mass for t in templates], v=placed.v,
