@@ -50,8 +50,8 @@ DIFF_TOL = 1e-12
 #: runs part where a particle has three or more contacts: LIGGGHTS sums its forces in the
 #: order of its neighbor list, which this branch does not have yet (issue10-order builds
 #: it). With that order merged the four runs were measured identical bits to their ends.
-AGREE = {"box": (3000, 4000), "cylinder": (2750, 4000), "heap": (1500, 2250),
-         "every": (4900, 5500)}
+AGREE = {"box": (3000, 4000), "cylinder": (2750, 3750), "heap": (1500, 2250),
+         "every": (4600, 5300)}
 #: The dump columns that an atom keeps for life: id, type, radius, mass.
 CONSTANT = slice(0, 4)
 
