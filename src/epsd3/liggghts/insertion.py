@@ -72,7 +72,9 @@ class Box:
 
     def border_distance(self, x: np.ndarray) -> float:
         """``Domain::dist_subbox_borders``: the distance to the nearest face, in m."""
-        return float(min(np.min(np.abs(self.lo - x)), np.min(np.abs(self.hi - x))))
+        c = x.tolist()
+        return min(abs(b - p) for face in (self.lo, self.hi)
+                   for b, p in zip(face.tolist(), c, strict=True))
 
 
 @dataclass(frozen=True)

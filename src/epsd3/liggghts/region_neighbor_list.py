@@ -19,6 +19,10 @@ __all__ = ["RegionNeighborList"]
 _SMALL = 1.0e-6
 #: Most bins before the failsafe bin size (``max_bins``).
 _MAX_BINS = 8_000_000
+#: The 27 bins a candidate is checked against, its own first and the corners last (the
+#: verdict is the same in any order; a near overlap is found sooner).
+_STENCIL = sorted(((i, j, k) for i in (-1, 0, 1) for j in (-1, 0, 1) for k in (-1, 0, 1)),
+                  key=lambda d: d[0] * d[0] + d[1] * d[1] + d[2] * d[2])
 
 
 class RegionNeighborList:
@@ -35,6 +39,7 @@ class RegionNeighborList:
     def __init__(self, lo: np.ndarray, hi: np.ndarray, maxrad: float) -> None:
         self.lo = np.array(lo, dtype=np.float64)
         self.hi = np.array(hi, dtype=np.float64)
+        self._lo, self._hi = self.lo.tolist(), self.hi.tolist()
         extent = [float(h - low) for low, h in zip(self.lo, self.hi, strict=True)]
         optimal = 4 * maxrad
         inverse = 1.0 / optimal
@@ -51,13 +56,12 @@ class RegionNeighborList:
             if count <= _MAX_BINS:
                 break
             inverse = 1.0 / (max(extent) / 100.0)
-        self.x = np.zeros((3, 0))
-        self.radius = np.zeros(0)
-        self.bins = np.zeros((3, 0), np.int64)
+        self.bins: dict[tuple[int, int, int], list[tuple[float, float, float, float]]] = {}
+        self.count = 0
 
     def __len__(self) -> int:
         """Spheres in the list (``count()``)."""
-        return int(self.radius.size)
+        return self.count
 
     def contains(self, x: np.ndarray) -> np.ndarray:
         """Points (3, n) in the bounding box, faces included (``isInBoundingBox``)."""
@@ -75,24 +79,37 @@ class RegionNeighborList:
             out[d] = np.where(c >= hi, above, np.where(c >= lo, inside, below))
         return out
 
+    def _bin_of(self, x: tuple[float, float, float]) -> tuple[int, int, int]:
+        """``coord2bin`` of one point, in Python floats (the same operations as :meth:`_bin`)."""
+        out = []
+        for c, lo, hi, inv, n in zip(x, self._lo, self._hi, self.bininv, self.nbin,
+                                     strict=True):
+            if c >= hi:
+                out.append(int((c - hi) * inv) + n)
+            elif c >= lo:
+                out.append(min(int((c - lo) * inv), n - 1))
+            else:
+                out.append(int((c - lo) * inv) - 1)
+        return out[0], out[1], out[2]
+
     def insert(self, x: np.ndarray, radius: np.ndarray) -> None:
         """Add spheres: centres (3, k) in m and radii (k,) in m."""
         x = np.asarray(x, np.float64).reshape(3, -1)
-        self.x = np.concatenate([self.x, x], axis=1)
-        self.radius = np.concatenate([self.radius, np.asarray(radius, np.float64).ravel()])
-        self.bins = np.concatenate([self.bins, self._bin(x)], axis=1)
+        radius = np.asarray(radius, np.float64).ravel()
+        for (i, j, k), (x0, x1, x2), r in zip(self._bin(x).T.tolist(), x.T.tolist(),
+                                              radius.tolist(), strict=True):
+            self.bins.setdefault((i, j, k), []).append((x0, x1, x2, r))
+        self.count += radius.size
 
     def has_overlap(self, x: np.ndarray, radius: float) -> bool:
         """Whether a sphere at ``x`` (3,) of ``radius`` (m) touches one in the stencil."""
-        if not self.radius.size:
-            return False
-        here = self._bin(x.reshape(3, 1))
-        near = np.flatnonzero(np.all(np.abs(self.bins - here) <= 1, axis=0))
-        if not near.size:
-            return False
-        d0 = x[0] - self.x[0, near]
-        d1 = x[1] - self.x[1, near]
-        d2 = x[2] - self.x[2, near]
-        rsq = d0 * d0 + d1 * d1 + d2 * d2
-        radsum = radius + self.radius[near]
-        return bool(np.any(rsq <= radsum * radsum))
+        x0, x1, x2 = (float(c) for c in x)
+        i, j, k = self._bin_of((x0, x1, x2))
+        bins = self.bins
+        for di, dj, dk in _STENCIL:
+            for y0, y1, y2, r in bins.get((i + di, j + dj, k + dk), ()):
+                d0, d1, d2 = x0 - y0, x1 - y1, x2 - y2
+                radsum = radius + r
+                if d0 * d0 + d1 * d1 + d2 * d2 <= radsum * radsum:
+                    return True
+        return False
