@@ -115,6 +115,9 @@ class Insertion:
         The fix's generator.
     next_reneighbor : int
         The next insertion step (0 or -1 when there is none).
+    maxrad : float
+        The largest insertion radius of the types of the box, m (``FixInsert::maxrad``: the
+        overlap list's bins and cuts).
     messages : list of str
         Lines for the log, taken by the caller after each call.
     """
