@@ -113,6 +113,7 @@ nav:
           - epsd3.liggghts.variables: api/liggghts.variables.md
           - epsd3.liggghts.formula: api/liggghts.formula.md
           - epsd3.liggghts.random_numbers: api/liggghts.random_numbers.md
+          - epsd3.liggghts.region_core: api/liggghts.region_core.md
           - epsd3.liggghts.regions: api/liggghts.regions.md
           - epsd3.liggghts.particle_templates: api/liggghts.particle_templates.md
           - epsd3.liggghts.insert_settings: api/liggghts.insert_settings.md
