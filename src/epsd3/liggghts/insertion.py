@@ -204,9 +204,8 @@ class Insertion:
         """``calc_region_volume_local``: the region's volume by Monte Carlo (m^3)."""
         if reset:
             self.region.reset_random(self.settings.seed + SEED_OFFSET)
-        self.region_volume = self.region.volume_mc(
+        self.region_volume, self.region_volume_local = self.region.volume_mc(
             self.settings.ntry_mc, self.settings.all_in, self.settings.distribution.max_radius)
-        self.region_volume_local = self.region.volume_local
 
     def _schedule(self) -> None:
         """The last insertion step and LIGGGHTS' first INFO line (``print_stats_start``)."""
