@@ -5,7 +5,8 @@ Three kinds of evidence:
 
 * ``epsd3 run`` on the decks of ``tests/data/insertion`` (a box, a cylinder region, a heap with
   ``run N upto``, insertion every N steps) against LIGGGHTS' dumps and log lines, stored by
-  ``tests/make_insertion.py`` (and, when ``liggghts`` is on PATH, made again live): the
+  ``tests/make_insertion.py`` (and, when ``liggghts`` is on PATH, made again live), and on
+  the insertion decks of ``tests/data/regions`` (every region style, byte for byte): the
   inserted positions, radii, densities, masses, types, ids and velocities are LIGGGHTS' bits
   at every insertion step, the trajectories stay identical bits for thousands of steps and
   the atoms' constants (id, type, radius, mass) for the whole runs;
@@ -17,6 +18,7 @@ Three kinds of evidence:
 
 from __future__ import annotations
 
+import gzip
 import io
 import re
 import shutil
@@ -124,6 +126,21 @@ def test_live_liggghts_gives_the_stored_runs(name, tmp_path):
     for dump in sorted(tmp_path.glob("dump.*")):
         assert dump.read_text() == stored(name, dump.name)
     assert log_lines((tmp_path / "log.liggghts").read_text()) == stored(name, "log.info")
+
+
+REGION_DECKS = sorted(p.name for p in (OUT.parent / "regions").glob("insert_*"))
+
+
+@pytest.mark.parametrize("case", REGION_DECKS)
+def test_region_decks_insert_liggghts_file(case, tmp_path):
+    """The insertion decks of ``tests/data/regions`` (``overlapcheck no`` into each region
+    style, ``all_in`` yes and no; stored by ``tests/make_regions.py``) run end to end: the
+    dump is LIGGGHTS' file byte for byte."""
+    folder = OUT.parent / "regions" / case
+    shutil.copy(folder / "in.case", tmp_path)
+    run_script(tmp_path / "in.case", log=io.StringIO())
+    expected = gzip.decompress((folder / "insert.dump.gz").read_bytes())
+    assert (tmp_path / "insert.dump").read_bytes() == expected
 
 
 # ---------------------------------------------------------------------------- LIGGGHTS' errors
