@@ -105,6 +105,7 @@ nav:
           - epsd3.liggghts.commands.atoms: api/liggghts.commands.atoms.md
           - epsd3.liggghts.commands.contact: api/liggghts.commands.contact.md
           - epsd3.liggghts.commands.fixes: api/liggghts.commands.fixes.md
+          - epsd3.liggghts.commands.fix_insert: api/liggghts.commands.fix_insert.md
           - epsd3.liggghts.commands.run_settings: api/liggghts.commands.run_settings.md
           - epsd3.liggghts.commands.computes: api/liggghts.commands.computes.md
           - epsd3.liggghts.commands.thermo: api/liggghts.commands.thermo.md
@@ -116,6 +117,10 @@ nav:
           - epsd3.liggghts.region_core: api/liggghts.region_core.md
           - epsd3.liggghts.regions: api/liggghts.regions.md
           - epsd3.liggghts.formula_random: api/liggghts.formula_random.md
+          - epsd3.liggghts.particle_templates: api/liggghts.particle_templates.md
+          - epsd3.liggghts.insert_settings: api/liggghts.insert_settings.md
+          - epsd3.liggghts.insertion: api/liggghts.insertion.md
+          - epsd3.liggghts.region_neighbor_list: api/liggghts.region_neighbor_list.md
           - epsd3.liggghts.formula_parser: api/liggghts.formula_parser.md
           - epsd3.liggghts.formula_tree: api/liggghts.formula_tree.md
           - epsd3.liggghts.formula_math: api/liggghts.formula_math.md

@@ -39,6 +39,12 @@ fixes                  ``fix ID group wall/gran ... primitive type T x|y|zplane 
                        (constants, equal- or atom-style ``v_name``), ``fix nve/sphere``,
                        ``fix enforce2d``, ``fix check/timestep/gran N fR fH [warn|error
                        yes|no] [vmax V]`` (its warnings, ``f_ID[1..3]``), ``unfix``
+insertion              ``fix particletemplate/sphere SEED atom_type T density constant RHO
+                       radius constant R [additional_group G]``, ``fix
+                       particledistribution/discrete[/massbased|/numberbased]``, ``fix
+                       insert/pack`` and ``insert/rate/region`` (every keyword of 3.8.0 but
+                       ``set_property``; bit for bit, see ``docs/fidelity.md``);
+                       ``insert/stream`` is refused (its face is a mesh)
 run control            ``timestep``, ``neighbor SKIN bin|nsq``, ``neigh_modify delay every
                        check contact_distance_factor``, ``variable``, ``run N``
 output                 ``compute erotate/sphere|ke|contact/atom|reduce|pair/gran/local``,
