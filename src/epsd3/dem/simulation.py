@@ -479,6 +479,9 @@ class Simulation:
                                                      np.zeros((width, k))], axis=1)
             self.wall_touching[key] = np.concatenate([self.wall_touching[key],
                                                       np.zeros(k, bool)])
+            members = self._wall_members[key]  # a wall's group gains no one by insertion
+            if members is not None:
+                self._wall_members[key] = np.concatenate([members, np.zeros(k, bool)])
         self._integrate(np.concatenate([self.group, np.arange(n_old, n_old + k)]))
         self._constants_of = None
 
@@ -507,6 +510,7 @@ class Simulation:
             kept = [store.pop(id(old)) for old in self.walls]
             store.update({id(w): a for w, a in zip(walls, kept, strict=True)})
         self.fixes, self.walls = fixes, walls
+        self._wall_members = {id(w): group_mask(w, self.particles.n) for w in walls}
         self._pre_exchange = tuple(f for f in fixes if f.hook == "pre_exchange")
         self._fix_plan = self._plan_fixes()
         self._integrate(np.arange(self.particles.n) if integrate is None else integrate)
