@@ -1,9 +1,18 @@
 """Pair neighbor list with a skin, rebuilt by the LIGGGHTS rule, carrying contact histories.
 
 LIGGGHTS keeps pair histories in the neighbor list (spec 6.1): a pair that separates
-keeps its history until the next rebuild; a rebuild keeps the history of a listed pair
-only if it touches at that moment (``rsq < (cdf radsum)^2``), otherwise it starts from
-zero. Pairs are stored once, ``i < j`` (particle indices), sorted by ``i * n + j``.
+keeps its history until the next rebuild; a rebuild keeps the history of a pair only if
+it was in contact since the last build (its contact flag) and touches at that moment
+(``rsq < (cdf radsum)^2``), otherwise it starts from zero.
+
+Pairs are stored once each, in LIGGGHTS' order (``granular_bin_no_newton``,
+``src/neigh_gran.cpp``, with :mod:`epsd3.dem.ordering`): ``i`` is the atom that comes first
+in the local order, the pairs are grouped by ``i`` in local order, and the neighbors of an
+``i`` follow the stencil order of their bins, then the local order. When a new local order
+turns a pair round, its history is negated, as ``FixContactHistory::pre_exchange`` stores
+it for the partner (every history value of epsd3's laws has LIGGGHTS' newton flag 1).
+Without a :class:`~epsd3.dem.ordering.LocalOrder`, pairs are ``i < j`` (particle indices),
+sorted by ``i * n + j``.
 """
 
 from __future__ import annotations
@@ -14,9 +23,10 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.spatial import cKDTree
 
+from epsd3.dem.ordering import LocalOrder, NeighborBins, neighbor_cutoff, stencil_rank
 from epsd3.errors import InputError
 
-__all__ = ["NeighborSettings", "PairList", "brute_force_pairs", "find_pairs"]
+__all__ = ["NeighborSettings", "PairList", "brute_force_pairs", "find_pairs", "liggghts_order"]
 
 
 @dataclass(frozen=True)
@@ -39,6 +49,10 @@ class NeighborSettings:
     reset_on_separation : bool, default False
         Not LIGGGHTS: zero a pair's history at the first step it does not touch, as
         walls do, so that results do not depend on the skin (spec 10 item 5).
+    insert_radius : float, default 0.0
+        The largest radius in m of the particles an insertion will add during the run:
+        LIGGGHTS counts it in the neighbor cutoff (``PairGran::init_style``), and with it
+        the bin sizes that fix the summation order (:mod:`epsd3.dem.ordering`).
     """
 
     skin: float = 0.002
@@ -47,6 +61,7 @@ class NeighborSettings:
     check: bool = True
     contact_distance_factor: float = 1.0
     reset_on_separation: bool = False
+    insert_radius: float = 0.0
 
     def __post_init__(self) -> None:
         if not (self.skin >= 0 and np.isfinite(self.skin)):
@@ -55,6 +70,14 @@ class NeighborSettings:
             raise InputError("`delay` must be >= 0 and `every` >= 1")
         if not self.contact_distance_factor >= 1.0:
             raise InputError("`contact_distance_factor` must be >= 1")
+        if not (self.insert_radius >= 0 and np.isfinite(self.insert_radius)):
+            raise InputError(f"`insert_radius` must be >= 0 and finite, got "
+                             f"{self.insert_radius!r}")
+
+    def cutoff(self, radius: np.ndarray) -> float:
+        """LIGGGHTS' neighbor cutoff in m for particles of radii ``radius`` (m)."""
+        rmax = max(float(radius.max()) if radius.size else 0.0, self.insert_radius)
+        return neighbor_cutoff(rmax, self.skin, self.contact_distance_factor)
 
 
 @dataclass(eq=False)
@@ -64,9 +87,12 @@ class PairList:
     Attributes
     ----------
     i, j : ndarray of int, shape (k,)
-        Particle indices, ``i < j``.
+        Particle indices (creation order), in LIGGGHTS' pair order.
     history : ndarray, shape (h, k)
         The model's history columns per pair (h = 0 without history).
+    flag : ndarray of bool, shape (k,)
+        LIGGGHTS' contact flag: the pair touched (or, with a contact distance factor above
+        1, came near) at a force evaluation since the build, or kept its history there.
     x_build : ndarray, shape (3, n)
         Positions at the last build (for the displacement test).
     builds : int
@@ -80,6 +106,7 @@ class PairList:
     i: NDArray[np.int64] = field(default_factory=lambda: np.zeros(0, np.int64))
     j: NDArray[np.int64] = field(default_factory=lambda: np.zeros(0, np.int64))
     history: NDArray[np.float64] = field(init=False)
+    flag: NDArray[np.bool_] = field(default_factory=lambda: np.zeros(0, bool))
     x_build: NDArray[np.float64] = field(default_factory=lambda: np.zeros((3, 0)))
     builds: int = 0
     ago: int = 0
@@ -103,43 +130,97 @@ class PairList:
         dsq = d[0] * d[0] + d[1] * d[1] + d[2] * d[2]
         return bool(np.any(dsq > 0.25 * s.skin * s.skin))
 
-    def build(self, x: np.ndarray, radius: np.ndarray) -> None:
-        """Find the pairs within ``R_i + R_j + skin`` and carry the histories over."""
+    def build(self, x: np.ndarray, radius: np.ndarray, order: LocalOrder | None = None,
+              bins: NeighborBins | None = None) -> None:
+        """Find the pairs within ``cdf (R_i + R_j) + skin`` and carry the histories over.
+
+        With ``order`` (and ``bins``), the pairs are oriented and listed in LIGGGHTS' order
+        (:func:`liggghts_order`); a pair turned round gets its history negated.
+        """
         n = radius.shape[0]
         cdf = self.settings.contact_distance_factor
-        i, j = find_pairs(x, radius, self.settings.skin)
-        key_new = i * n + j
-        old_key = self.i * n + self.j
-        new_hist = np.zeros((self.history_width, key_new.size))
-        if self.history_width and old_key.size and key_new.size:
-            pos = np.searchsorted(old_key, key_new)
-            pos_c = np.minimum(pos, old_key.size - 1)
-            listed = old_key[pos_c] == key_new
+        i, j = find_pairs(x, radius, self.settings.skin, cdf)
+        if order is not None:
+            i, j = liggghts_order(i, j, x, order, bins)
+        new_hist = np.zeros((self.history_width, i.size))
+        flag = np.zeros(i.size, bool)
+        if self.i.size and i.size:
+            old_key = np.minimum(self.i, self.j) * n + np.maximum(self.i, self.j)
+            sorter = np.argsort(old_key, kind="stable")
+            old_sorted = old_key[sorter]
+            key_new = np.minimum(i, j) * n + np.maximum(i, j)
+            pos = np.minimum(np.searchsorted(old_sorted, key_new), old_key.size - 1)
+            old = sorter[pos]
             d = x[:, i] - x[:, j]
             rsq = d[0] * d[0] + d[1] * d[1] + d[2] * d[2]
-            radsum = radius[i] + radius[j]
-            touching = rsq < (cdf * radsum) ** 2
-            keep = listed & touching
-            new_hist[:, keep] = self.history[:, pos_c[keep]]
-        self.i, self.j, self.history = i, j, new_hist
+            radsum = (radius[i] + radius[j]) * cdf
+            # a pair with a non-zero history has its flag in LIGGGHTS (contact set both)
+            had = self.flag | (self.history != 0.0).any(axis=0)
+            flag = (old_sorted[pos] == key_new) & had[old] & (rsq < radsum * radsum)
+            if self.history_width:
+                same = flag & (self.i[old] == i)
+                turned = flag & ~same
+                new_hist[:, same] = self.history[:, old[same]]
+                new_hist[:, turned] = -self.history[:, old[turned]]
+        self.i, self.j, self.history, self.flag = i, j, new_hist, flag
         self.x_build = x.copy()
         self.builds += 1
         self.ago = 0
 
+    def remap(self, new: np.ndarray) -> None:
+        """Renumber the particles after a deletion: ``new[a]`` is the new index of ``a``,
+        -1 for a deleted particle, whose pairs go (the others keep their order)."""
+        if self.i.size:
+            both = (new[self.i] >= 0) & (new[self.j] >= 0)
+            self.i, self.j = new[self.i[both]], new[self.j[both]]
+            self.history, self.flag = self.history[:, both], self.flag[both]
+        if self.x_build.shape[1] == new.size:
+            self.x_build = self.x_build[:, new >= 0]
 
-def find_pairs(x: np.ndarray, radius: np.ndarray, skin: float) -> tuple[np.ndarray, np.ndarray]:
-    """Pairs ``i < j`` with ``|x_i - x_j| <= R_i + R_j + skin``, sorted by (i, j)."""
+
+def liggghts_order(i: np.ndarray, j: np.ndarray, x: np.ndarray, order: LocalOrder,
+                   bins: NeighborBins | None) -> tuple[np.ndarray, np.ndarray]:
+    """Pairs ``(i, j)`` oriented and ordered as ``granular_bin_no_newton`` lists them.
+
+    For each atom i in local order, the bins of its stencil in stencil order, in each bin
+    the atoms in local order, those after i only: so a pair's ``i`` is the atom earlier in
+    the local order, and the pairs sort by (local position of i, stencil rank of the bin
+    offset from i to j, local position of j). Without ``bins`` every atom is in one bin.
+    """
+    pos = order.position()
+    pi, pj = pos[i], pos[j]
+    turn = pi > pj
+    a, b = np.where(turn, j, i), np.where(turn, i, j)
+    pa, pb = np.where(turn, pj, pi), np.where(turn, pi, pj)
+    n = max(pos.size, 1)
+    if bins is None or a.size == 0:
+        key = pa * n + pb
+    else:
+        cell = bins.coord2bin(x)
+        rank = stencil_rank(cell[:, b] - cell[:, a])
+        key = (pa * (int(rank.max()) + 1) + rank) * n + pb
+    idx = np.argsort(key, kind="stable")
+    return a[idx], b[idx]
+
+
+def find_pairs(x: np.ndarray, radius: np.ndarray, skin: float, cdf: float = 1.0
+               ) -> tuple[np.ndarray, np.ndarray]:
+    """Pairs ``i < j`` with ``|x_i - x_j| <= cdf (R_i + R_j) + skin``, sorted by (i, j).
+
+    The test is LIGGGHTS': ``rsq <= (radsum + skin)^2`` with ``radsum = (R_i + R_j) cdf``.
+    """
     n = radius.shape[0]
     if n < 2:
         return np.zeros(0, np.int64), np.zeros(0, np.int64)
     tree = cKDTree(x.T)
-    pairs = tree.query_pairs(2.0 * float(radius.max()) + skin, output_type="ndarray")
+    reach = (2.0 * float(radius.max()) * cdf + skin) * (1.0 + 1e-12)  # the tree's round-off
+    pairs = tree.query_pairs(reach, output_type="ndarray")
     if pairs.size == 0:
         return np.zeros(0, np.int64), np.zeros(0, np.int64)
     i, j = np.minimum(pairs[:, 0], pairs[:, 1]), np.maximum(pairs[:, 0], pairs[:, 1])
     d = x[:, i] - x[:, j]
     rsq = d[0] * d[0] + d[1] * d[1] + d[2] * d[2]
-    cut = radius[i] + radius[j] + skin
+    cut = (radius[i] + radius[j]) * cdf + skin
     keep = rsq <= cut * cut
     order = np.argsort(i[keep] * n + j[keep], kind="stable")
     return i[keep][order].astype(np.int64), j[keep][order].astype(np.int64)

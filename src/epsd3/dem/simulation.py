@@ -31,6 +31,7 @@ from epsd3.dem.integrate import NveSphere
 from epsd3.dem.memory import retain_freed_memory
 from epsd3.dem.model import ContactModel, MaterialTables, contact_forces
 from epsd3.dem.neighbors import NeighborSettings, PairList
+from epsd3.dem.ordering import LocalOrder, NeighborBins
 from epsd3.dem.particles import Particles
 from epsd3.dem.stability import warn_if_unsafe
 from epsd3.dem.walls import Wall
@@ -135,6 +136,10 @@ class Simulation:
         Keep the energy ledger (:mod:`epsd3.dem.energy`, ``docs/energy.md``) in
         :attr:`energy`, and with it :attr:`Trajectory.energy`. Off, it costs nothing;
         either way the trajectory has the same bits.
+    order : LocalOrder, optional
+        LIGGGHTS' local atom order, with the box and ``atom_modify sort``
+        (:mod:`epsd3.dem.ordering`): it orders the pair list and so every sum of forces and
+        torques. By default the creation order, unsorted, in one neighbor bin.
     """
 
     def __init__(
@@ -150,6 +155,7 @@ class Simulation:
         dimension: int = 3,
         precision: str = "float64",
         energy: bool = False,
+        order: LocalOrder | None = None,
     ) -> None:
         finite_float("dt", dt, positive=True)
         if dimension not in (2, 3):
@@ -175,6 +181,11 @@ class Simulation:
         self.dimension = dimension
         self.neighbor = NeighborSettings() if neighbor is None else neighbor
         self.pairs = PairList(self.neighbor, model.history_width)
+        self.order = LocalOrder(n) if order is None else order
+        if self.order.n != n:
+            raise InputError(f"`order` holds {self.order.n} atoms, the particles {n}")
+        self._bins: NeighborBins | None = None
+        self._setup_bins()
         self.wall_history = {id(w): np.zeros((model.history_width, n)) for w in self.walls}
         # who touched each wall at the last evaluation; "everybody" at first, so that the
         # first evaluation clears any history a separated particle was given
@@ -216,6 +227,7 @@ class Simulation:
                 radsum = const.radsum
                 close = (rsq >= const.radsum_sq) & (rsq < cdf * cdf * radsum * radsum)
                 pairs.history[:, close] = 0.0
+                pairs.flag[close] = True  # the normal model's surfacesClose sets it
             if touch.size:
                 m = touch.size
                 i, j = pairs.i.take(touch), pairs.j.take(touch)
@@ -226,13 +238,16 @@ class Simulation:
                                      dt=self.dt, update_history=update_history,
                                      record=None if ledger is None else ledger.pairs)
                 pairs.history[:, touch] = hist
-                # contributions on i (list order), then on j, as one bincount per row
-                both = np.concatenate([i, j])
+                pairs.flag[touch] = True
+                # LIGGGHTS' pair loop adds f[i] then f[j], pair after pair: one bincount per
+                # row over the interleaved contributions adds them in that order
+                both = np.empty(2 * m, np.int64)
+                both[0::2], both[1::2] = i, j
                 w = np.empty((6, 2 * m))
-                w[0:3, :m] = out.force_i
-                np.negative(out.force_i, out=w[0:3, m:])
-                w[3:6, :m] = out.torque_i
-                w[3:6, m:] = out.torque_j
+                w[0:3, 0::2] = out.force_i
+                np.negative(out.force_i, out=w[0:3, 1::2])
+                w[3:6, 0::2] = out.torque_i
+                w[3:6, 1::2] = out.torque_j
                 for k in range(3):
                     p.force[k] += np.bincount(both, w[k], n)
                     p.torque[k] += np.bincount(both, w[3 + k], n)
@@ -399,13 +414,21 @@ class Simulation:
             self._timestep_checked = True
             warn_if_unsafe(self, stacklevel=3)
         self._constants_of = None  # particles may have been changed between runs
-        self.pairs.build(p.x, p.radius)
+        self._setup_bins()
+        self.order.sort_atoms(p.x, self._cutneighmax, self.step_count, self.dimension)
+        self.pairs.build(p.x, p.radius, self.order, self._bins)
         coincident = coincident_centres(p, self.pairs.i, self.pairs.j)
         if coincident is not None:
             raise InputError(coincident[1])
         self.compute_forces(update_history=False)
         if self.energy is not None:
             self.energy.begin(setup=True)
+
+    def _setup_bins(self) -> None:
+        """LIGGGHTS' neighbor cutoff (``PairGran::init_one``, from the radii at the run's
+        start) and the neighbor bins of the box (``Neighbor::setup_bins``)."""
+        self._cutneighmax = self.neighbor.cutoff(self.particles.radius)
+        self._bins = self.order.bins(self._cutneighmax, self.dimension)
 
     def _check_histories(self) -> None:
         """Refuse NaN or inf in the pair and wall histories (the particles validate their own)."""
@@ -428,7 +451,10 @@ class Simulation:
         p = self.particles
         self.integrator.initial_integrate()
         if self.pairs.decide(p.x):
-            self.pairs.build(p.x, p.radius)
+            if self.order.sort_due(self.step_count + 1):
+                self.order.sort_atoms(p.x, self._cutneighmax, self.step_count + 1,
+                                      self.dimension)
+            self.pairs.build(p.x, p.radius, self.order, self._bins)
         self.compute_forces(update_history=True)
         self.integrator.final_integrate()
         self.step_count += 1

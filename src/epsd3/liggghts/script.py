@@ -70,6 +70,7 @@ import numpy as np
 
 from epsd3.dem.model import ContactModel
 from epsd3.dem.neighbors import PairList
+from epsd3.dem.ordering import LocalOrder, SortSettings
 from epsd3.dem.particles import Particles, mass_from_density
 from epsd3.dem.simulation import Simulation
 from epsd3.dem.walls import Wall
@@ -253,6 +254,8 @@ class ScriptRunner:
         self.p = Particles(np.zeros((3, 0)), np.zeros((3, 0)), np.zeros((3, 0)), np.zeros(0),
                            np.zeros(0), np.zeros(0, np.int64), np.zeros(0, np.int64))
         self.density = np.zeros(0)
+        self.order = LocalOrder(0)  # LIGGGHTS' local order of the atoms (dem.ordering)
+        self.sort = SortSettings()  # atom_modify sort
         self.groups: dict[str, np.ndarray] = {"all": np.zeros(0, bool)}
         self.index_of: dict[int, int] | None = None
         self.views: dict[str, np.ndarray] | None = None
@@ -500,14 +503,22 @@ class ScriptRunner:
         self.p.force[:, :p.n] = p.force
         self.p.torque[:, :p.n] = p.torque
         self.density = np.concatenate([self.density, rho])
+        self.order.append(k)
         for name, mask in self.groups.items():
             self.groups[name] = np.concatenate([mask, np.full(k, name == "all")])
         self.index_of = self.views = None
         self.message(f"Created {k} atoms")
 
-    def keep_atoms(self, keep: np.ndarray) -> None:
+    def keep_atoms(self, keep: np.ndarray, passes: tuple[np.ndarray, ...] | None = None
+                   ) -> None:
         """Delete the atoms where ``keep`` (boolean, per atom) is False; the others keep
-        their order, groups and values."""
+        their creation order, groups and values.
+
+        LIGGGHTS' local order loses them as its deletion ``passes`` do (boolean masks,
+        :meth:`LocalOrder.delete <epsd3.dem.ordering.LocalOrder.delete>`; by default one
+        pass over the deleted atoms, as ``delete_atoms``).
+        """
+        self.order.delete(*((~keep,) if passes is None else passes))
         p = self.p
         q = Particles(p.x[:, keep].copy(), p.v[:, keep].copy(), p.omega[:, keep].copy(),
                       p.radius[keep].copy(), p.mass[keep].copy(), p.type[keep].copy(),

@@ -150,7 +150,8 @@ def _dump_values(runner: ScriptRunner, dump: Dump) -> tuple[list[np.ndarray], np
             cols.append(table[:, int(m.group(3)) - 1])
         n = n_rows or 0
         return [np.arange(1, n + 1) if c is None else c for c in cols], None
-    sel = np.flatnonzero(runner.groups[dump.group])
+    local = runner.order.index  # LIGGGHTS writes its atoms in local order (sort id reorders)
+    sel = local[runner.groups[dump.group][local]]
     assert runner.box_lo is not None and runner.box_hi is not None
     prd = runner.box_hi - runner.box_lo
     out = []

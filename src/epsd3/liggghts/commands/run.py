@@ -132,12 +132,16 @@ def _build(runner: ScriptRunner, cmd: Command, *, mid_run: bool = False) -> Simu
     neighbor = NeighborSettings(skin=skin(runner), delay=runner.neigh["delay"],
                                 every=runner.neigh["every"], check=runner.neigh["check"],
                                 contact_distance_factor=runner.neigh["cdf"])
+    order = runner.order
+    order.lo, order.hi, order.sort = runner.box_lo, runner.box_hi, runner.sort
     sim = Simulation(p, runner.registry, model, dt=step_size(runner), fixes=parts.fixes,
                      integrate=parts.integrate, neighbor=neighbor, dimension=runner.dimension,
-                     precision=runner.precision, energy=thermo.uses_ledger(runner))
+                     precision=runner.precision, energy=thermo.uses_ledger(runner),
+                     order=order)
     old = runner.pairs
     if old is not None and runner.pairs_generation == runner.pair_generation:
         sim.pairs.i, sim.pairs.j, sim.pairs.history = old.i, old.j, old.history
+        sim.pairs.flag = old.flag
         sim.pairs.builds, sim.pairs.ago = old.builds, old.ago
         if old.x_build.shape == p.x.shape:
             sim.pairs.x_build = old.x_build
@@ -312,12 +316,13 @@ def _dry_run(runner: ScriptRunner, cmd: Command, sim: Simulation, nsteps: int) -
 
 
 def _outside(runner: ScriptRunner, x: np.ndarray) -> np.ndarray:
-    """Atoms outside the box in a non-periodic dimension (``Comm::exchange``: < lo, >= hi)."""
+    """Atoms outside the box in each non-periodic dimension, shape (3, n) (``Comm::exchange``:
+    < lo, >= hi, one row per dimension, x first)."""
     assert runner.box_lo is not None and runner.box_hi is not None
-    out = np.zeros(x.shape[1], bool)
+    out = np.zeros(x.shape, bool)
     for d in range(3):
         if runner.boundary[2 * d] != "p":
-            out |= (x[d] < runner.box_lo[d]) | (x[d] >= runner.box_hi[d])
+            out[d] = (x[d] < runner.box_lo[d]) | (x[d] >= runner.box_hi[d])
     return out
 
 
@@ -327,27 +332,23 @@ def _lose_atoms(runner: ScriptRunner, out: np.ndarray, cmd: Command) -> np.ndarr
     Returns the new index of every kept atom (old index order is kept), or None when
     nothing is lost. ``thermo_modify lost error`` stops, ``warn`` warns once.
     """
-    if not out.any():
+    lost = out.any(axis=0)
+    if not lost.any():
         return None
     n_old = runner.p.n
     if runner.thermo.lost == "error":
-        k = int(np.flatnonzero(out)[0])
-        raise ParseError(f"Lost atoms: original {n_old} current {n_old - int(out.sum())} "
+        k = int(np.flatnonzero(lost)[0])
+        raise ParseError(f"Lost atoms: original {n_old} current {n_old - int(lost.sum())} "
                          f"(atom {int(runner.p.id[k])} left the box at step {runner.now()})")
     if runner.thermo.lost == "warn" and not runner.warned_lost:
         runner.message(f"WARNING: Lost atoms: original {n_old} current "
-                       f"{n_old - int(out.sum())}")
+                       f"{n_old - int(lost.sum())}")
         runner.warned_lost = True
-    keep = ~out
-    runner.keep_atoms(keep)
-    new = np.cumsum(keep) - 1
-    if runner.pairs is not None and runner.pairs.i.size:
-        pl = runner.pairs
-        both = keep[pl.i] & keep[pl.j]
-        pl.i, pl.j = new[pl.i[both]], new[pl.j[both]]
-        pl.history = pl.history[:, both]
-        if pl.x_build.shape[1] == n_old:
-            pl.x_build = pl.x_build[:, keep]
+    keep = ~lost
+    runner.keep_atoms(keep, tuple(out))  # Comm::exchange: one pass per dimension
+    new = np.where(keep, np.cumsum(keep) - 1, -1)
+    if runner.pairs is not None:
+        runner.pairs.remap(new)
     for fid, hist in list(runner.wall_history.items()):
         if hist.shape[1] == n_old:
             runner.wall_history[fid] = hist[:, keep]

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
+from epsd3.dem.ordering import SortSettings
 from epsd3.lexer import Command
 from epsd3.liggghts.commands.common import SUBSET, Handler
 
@@ -114,8 +115,10 @@ def atom_modify(runner: ScriptRunner, cmd: Command) -> None:
                 raise cmd.unsupported("atom_modify id no is " + SUBSET)
             i += 2
         elif key == "sort" and i + 2 < len(args):
-            cmd.to_int(args[i + 1])
-            cmd.to_float(args[i + 2])
+            every, binsize = cmd.to_int(args[i + 1]), cmd.to_float(args[i + 2])
+            if every < 0 or binsize < 0.0:
+                raise cmd.error("Illegal atom_modify command")
+            runner.sort = SortSettings(every, binsize)  # the local order (dem.ordering)
             i += 3
         else:
             raise cmd.unsupported(f"atom_modify keyword {key!r} is {SUBSET} or malformed")
