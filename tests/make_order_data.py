@@ -10,6 +10,9 @@
   :data:`EVERY` steps up to :data:`STEPS`, sorted by id, with ``%.17g``;
 - ``pile_order.npz``: LIGGGHTS' dumps of that deck as float64 arrays (``step``, and
   ``frames`` of shape (k, n, 16): id, x, y, z, vx, vy, vz, omegax.., fx.., tqx..);
+- ``pile_local.dump`` and ``pile_unsorted.dump``: LIGGGHTS' ``dump local`` of ``compute
+  pair/gran/local`` and a ``dump custom`` without ``sort``, of :func:`local_deck`: rows in
+  LIGGGHTS' pair order and local atom order;
 - ``bed_order.npz``: the same of the 9,513-sphere bed of ``benchmarks/bed`` after its 1000
   steps (:func:`bed_deck`: its deck with one dump at the last step).
 
@@ -107,6 +110,21 @@ def read_dump(path: Path) -> tuple[np.ndarray, np.ndarray]:
     return np.array(steps, np.int64), np.array(frames)
 
 
+LOCAL_STEPS = 4000
+
+
+def local_deck() -> str:
+    """The pile deck for :data:`LOCAL_STEPS` steps with the unsorted dumps, at its ends."""
+    extra = (f"compute pl all pair/gran/local id force history\n"
+             f"dump dl all local {LOCAL_STEPS} pile_local.dump c_pl[1] c_pl[2] c_pl[4] "
+             f"c_pl[5] c_pl[6] c_pl[7] c_pl[8] c_pl[9]\n"
+             f"dump_modify dl format \"%g %g{' %.17g' * 6}\"\n"
+             f"dump dc all custom {LOCAL_STEPS} pile_unsorted.dump id x y z fx\n"
+             f"dump_modify dc format \"%d{' %.17g' * 4}\"\n")
+    text = deck_text(steps=LOCAL_STEPS, every=LOCAL_STEPS)
+    return text.replace(f"run {LOCAL_STEPS}", extra + f"run {LOCAL_STEPS}")
+
+
 BED = HERE.parent / "benchmarks" / "bed"
 BED_STEPS = 1000
 
@@ -119,14 +137,17 @@ def bed_deck() -> str:
     return text.replace(f"run {BED_STEPS}", dump + f"run {BED_STEPS}")
 
 
-def _liggghts(exe: str, deck: str, name: str, files: list[Path], dump: str
-              ) -> tuple[np.ndarray, np.ndarray]:
+def _liggghts(exe: str, deck: str, name: str, files: list[Path], dump: str,
+              keep: tuple[str, ...] = ()) -> tuple[np.ndarray, np.ndarray]:
+    """Run ``deck`` in a scratch folder; read ``dump``, copy the files ``keep`` to OUT."""
     with tempfile.TemporaryDirectory() as tmp:
         for f in files:
             shutil.copy(f, tmp)
         (Path(tmp) / name).write_text(deck)
         subprocess.run([exe, "-in", name, "-log", "none"], cwd=tmp, check=True,
                        capture_output=True)
+        for k in keep:
+            shutil.copy(Path(tmp) / k, OUT / k)
         return read_dump(Path(tmp) / dump)
 
 
@@ -142,6 +163,9 @@ def main() -> int:
                              "pile.dump")
     np.savez_compressed(OUT / "pile_order.npz", step=step, frames=frames)
     print(f"wrote {OUT / 'pile_order.npz'}: steps {step.tolist()}")
+    _liggghts(exe, local_deck(), "in.pile_local", [OUT / "pile.data"], "pile.dump",
+              ("pile_local.dump", "pile_unsorted.dump"))
+    print(f"wrote {OUT / 'pile_local.dump'} and {OUT / 'pile_unsorted.dump'}")
     step, frames = _liggghts(exe, bed_deck(), "in.bench_bed", [BED / "bed10k.data"],
                              "bed.dump")
     keep = step == BED_STEPS

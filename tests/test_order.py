@@ -21,7 +21,7 @@ from epsd3.dem.neighbors import NeighborSettings, PairList, find_pairs, liggghts
 from epsd3.dem.ordering import LocalOrder, NeighborBins, SortSettings, neighbor_cutoff
 from epsd3.liggghts.script import run_script
 from make_order_data import (BED, BED_STEPS, COLUMNS, OUT, PILE, bed_deck, deck_text,
-                             read_dump)
+                             local_deck, read_dump)
 
 LIGGGHTS = shutil.which("liggghts")
 
@@ -46,6 +46,14 @@ def test_pile_is_liggghts_bits_well_past_the_first_three_contact_particle(
     assert np.array_equal(got_step, step)
     for k, s in enumerate(step):  # bit for bit: the sums are LIGGGHTS' own
         assert np.array_equal(got[k], frames[k]), f"step {s}"
+
+
+def test_unsorted_dumps_list_rows_in_liggghts_order(tmp_path: Path) -> None:
+    """``dump local`` of ``compute pair/gran/local`` (pair order, i first in the local order)
+    and ``dump custom`` without ``sort`` (local order): LIGGGHTS' files, byte for byte."""
+    _run(tmp_path, local_deck(), "in.pile_local", [OUT / "pile.data"], "pile.dump")
+    for name in ("pile_local.dump", "pile_unsorted.dump"):
+        assert (tmp_path / name).read_text() == (OUT / name).read_text(), name
 
 
 @pytest.mark.slow

@@ -2,16 +2,17 @@
 
 A checkpoint holds every array the next step reads: the particles (including the
 forces and torques of the last step, which drive the next half-kick), the pair list
-with its histories and its last-build positions, the wall histories, the step counter
-and the neighbor-decision counter. Resuming with ``run(steps, setup=False)`` gives the
+with its histories, contact flags and last-build positions, LIGGGHTS' local atom order
+(:mod:`epsd3.dem.ordering`), the wall histories, the step counter, the neighbor-decision
+counter and the next sort step. Resuming with ``run(steps, setup=False)`` gives the
 same bits as the uninterrupted run. The file is a plain ``.npz``; loading never
 executes code from it (``allow_pickle=False``).
 
 Loading trusts nothing in the file: every array must be there under its name, with the
 shape and dtype the simulation gives it (checked from the ``.npy`` headers before any
 data is read, so a tampered header cannot make it allocate), finite, with positive
-radii and masses, types of the registry, distinct ids and a sorted pair list of valid
-indices; anything else raises one :class:`~epsd3.errors.CheckpointError` naming the
+radii and masses, types of the registry, distinct ids, a permutation for the local order and a pair list of valid
+indices in LIGGGHTS' order; anything else raises one :class:`~epsd3.errors.CheckpointError` naming the
 file and the array, and the simulation is left as it was.
 """
 
@@ -36,7 +37,7 @@ if TYPE_CHECKING:  # the simulation uses this module for its last good state
 __all__ = ["create_state_file", "load_checkpoint", "restore_state", "save_checkpoint",
            "state_arrays", "write_state"]
 
-FORMAT = "epsd3-checkpoint-1"
+FORMAT = "epsd3-checkpoint-2"  # 2: the local order and the contact flags
 _PARTICLE_FIELDS = ("x", "v", "omega", "force", "torque", "radius", "mass", "type", "id")
 #: Flags of a file that must be new: never an existing file, never through a symlink.
 _CREATE = (os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_NOFOLLOW", 0)
@@ -74,9 +75,10 @@ def state_arrays(sim: Simulation, *, copy: bool = False) -> dict[str, np.ndarray
     arrays = {f"particles.{f}": getattr(p, f) for f in _PARTICLE_FIELDS}
     arrays.update({
         "pairs.i": pairs.i, "pairs.j": pairs.j, "pairs.history": pairs.history,
-        "pairs.x_build": pairs.x_build,
-        "counters": np.array([sim.step_count, sim.n_contacts, pairs.builds, pairs.ago],
-                             dtype=np.int64),
+        "pairs.x_build": pairs.x_build, "pairs.flag": pairs.flag,
+        "order.index": sim.order.index,
+        "counters": np.array([sim.step_count, sim.n_contacts, pairs.builds, pairs.ago,
+                              sim.order.next_sort], dtype=np.int64),
     })
     for k, wall in enumerate(sim.walls):
         arrays[f"wall.{k}"] = sim.wall_history[id(wall)]
@@ -195,7 +197,8 @@ def restore_state(sim: Simulation, state: dict[str, np.ndarray], *,
         getattr(p, f)[...] = state[f"particles.{f}"]
     pairs.i, pairs.j = state["pairs.i"].copy(), state["pairs.j"].copy()
     pairs.history, pairs.x_build = state["pairs.history"].copy(), state["pairs.x_build"].copy()
-    sim.step_count, sim.n_contacts, pairs.builds, pairs.ago = (
+    pairs.flag, sim.order.index = state["pairs.flag"].copy(), state["order.index"].copy()
+    sim.step_count, sim.n_contacts, pairs.builds, pairs.ago, sim.order.next_sort = (
         int(c) for c in state["counters"])
     for k, wall in enumerate(sim.walls):
         sim.wall_history[id(wall)][...] = state[f"wall.{k}"]
@@ -213,7 +216,8 @@ def _layout(sim: Simulation, m: int) -> dict[str, tuple[tuple[tuple[int, ...], .
                  "pairs.i": (((m,),), _I64), "pairs.j": (((m,),), _I64),
                  "pairs.history": (((h, m),), _F64),
                  "pairs.x_build": (((3, n), (3, 0)), _F64),  # (3, 0) before the first build
-                 "counters": (((4,),), _I64)})
+                 "pairs.flag": (((m,),), _BOOL), "order.index": (((n,),), _I64),
+                 "counters": (((5,),), _I64)})
     for k in range(len(sim.walls)):
         spec[f"wall.{k}"] = (((h, n),), _F64)
         spec[f"wall_touching.{k}"] = (((n,),), _BOOL)
@@ -295,14 +299,20 @@ def _check_values(state: dict[str, np.ndarray], sim: Simulation, source: str) ->
     twice = np.zeros(n, bool)
     twice[order[1:]] = ids[order[1:]] == ids[order[:-1]]
     refuse("particles.id", twice, "repeats an id")
+    local = state["order.index"]
+    refuse("order.index", ~np.isin(np.arange(n), local),
+           "is not a permutation of the particles (one is missing)")
     i, j = state["pairs.i"], state["pairs.j"]
-    refuse("pairs.i", (i < 0) | (i >= j), "is not a particle index below `pairs.j`", "pair")
-    refuse("pairs.j", j >= n, f"is not a particle index (0..{n - 1})", "pair")
-    key = i * n + j
-    refuse("pairs.i", np.diff(key) <= 0, "breaks the order of the pair list (sorted by i, j)",
-           "pair")
+    refuse("pairs.i", (i < 0) | (i >= n), f"is not a particle index (0..{n - 1})", "pair")
+    refuse("pairs.j", (j < 0) | (j >= n), f"is not a particle index (0..{n - 1})", "pair")
+    pos = np.empty(n, np.int64)
+    pos[local] = np.arange(n)
+    pi, pj = pos[np.clip(i, 0, n - 1)], pos[np.clip(j, 0, n - 1)]
+    refuse("pairs.i", (pi >= pj) | (np.diff(pi, prepend=0) < 0),
+           "breaks the order of the pair list (i before j in the local order, pairs grouped "
+           "by i in local order)", "pair")
     refuse("counters", state["counters"] < 0, "is negative (step, contacts, builds, "
-           "steps since the build)", "entry")
+           "steps since the build, next sort)", "entry")
 
 
 def _read_npz(zf: zipfile.ZipFile, sim: Simulation, source: str) -> dict[str, np.ndarray]:
