@@ -64,6 +64,7 @@ nav:
       - "Layer 3: the DEM stepper":
           - epsd3.dem.checkpoint: api/dem.checkpoint.md
           - epsd3.dem.contacts: api/dem.contacts.md
+          - epsd3.dem.domain: api/dem.domain.md
           - epsd3.dem.energy: api/dem.energy.md
           - epsd3.dem.fixes: api/dem.fixes.md
           - epsd3.dem.guard: api/dem.guard.md
@@ -71,6 +72,7 @@ nav:
           - epsd3.dem.memory: api/dem.memory.md
           - epsd3.dem.model: api/dem.model.md
           - epsd3.dem.neighbors: api/dem.neighbors.md
+          - epsd3.dem.ordering: api/dem.ordering.md
           - epsd3.dem.particles: api/dem.particles.md
           - epsd3.dem.simulation: api/dem.simulation.md
           - epsd3.dem.stability: api/dem.stability.md

@@ -35,7 +35,8 @@ OUT = HERE / "data" / "order"
 PILE = HERE / "data" / "reference" / "pile_small_epsd3"
 STEPS = 6000
 EVERY = 1000
-COLUMNS = ("id x y z vx vy vz omegax omegay omegaz fx fy fz tqx tqy tqz").split()
+COLUMNS = ["id", "x", "y", "z", "vx", "vy", "vz", "omegax", "omegay", "omegaz", "fx", "fy",
+           "fz", "tqx", "tqy", "tqz"]
 
 
 def write_data(path: Path) -> None:
@@ -55,6 +56,9 @@ def write_data(path: Path) -> None:
                      f"{col['x'][k]:.17g} {col['y'][k]:.17g} {col['z'][k]:.17g}")
     path.write_text("\n".join(lines) + "\n")
 
+
+#: The contact model of every wall of the decks.
+WALL = "wall/gran model hertz tangential history rolling_friction epsd3 primitive type 1"
 
 DECK = """# the 400-sphere reference pile from its exact initial state (tests/make_order_data.py)
 atom_style granular
@@ -77,11 +81,11 @@ pair_style gran model hertz tangential history rolling_friction epsd3
 pair_coeff * *
 timestep 1e-05
 fix gravi all gravity 9.81 vector 0.0 0.0 -1.0
-fix wx0 all wall/gran model hertz tangential history rolling_friction epsd3 primitive type 1 xplane 0.0
-fix wx1 all wall/gran model hertz tangential history rolling_friction epsd3 primitive type 1 xplane 0.035
-fix wy0 all wall/gran model hertz tangential history rolling_friction epsd3 primitive type 1 yplane 0.0
-fix wy1 all wall/gran model hertz tangential history rolling_friction epsd3 primitive type 1 yplane 0.035
-fix wz0 all wall/gran model hertz tangential history rolling_friction epsd3 primitive type 1 zplane 0.0
+fix wx0 all {wall} xplane 0.0
+fix wx1 all {wall} xplane 0.035
+fix wy0 all {wall} yplane 0.0
+fix wy1 all {wall} yplane 0.035
+fix wz0 all {wall} zplane 0.0
 fix integr all nve/sphere
 thermo 1000
 dump d all custom {every} pile.dump {columns}
@@ -92,7 +96,7 @@ run {steps}
 
 def deck_text(steps: int = STEPS, every: int = EVERY) -> str:
     """The deck, dumping every ``every`` steps for ``steps`` steps."""
-    return DECK.format(every=every, steps=steps, columns=" ".join(COLUMNS),
+    return DECK.format(every=every, steps=steps, columns=" ".join(COLUMNS), wall=WALL,
                        formats=" %.17g" * (len(COLUMNS) - 1))
 
 

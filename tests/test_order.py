@@ -20,8 +20,17 @@ import pytest
 from epsd3.dem.neighbors import NeighborSettings, PairList, find_pairs, liggghts_order
 from epsd3.dem.ordering import LocalOrder, NeighborBins, SortSettings, neighbor_cutoff
 from epsd3.liggghts.script import run_script
-from make_order_data import (BED, BED_STEPS, COLUMNS, OUT, PILE, bed_deck, deck_text,
-                             local_deck, read_dump)
+from make_order_data import (
+    BED,
+    BED_STEPS,
+    COLUMNS,
+    OUT,
+    PILE,
+    bed_deck,
+    deck_text,
+    local_deck,
+    read_dump,
+)
 
 LIGGGHTS = shutil.which("liggghts")
 
@@ -150,9 +159,9 @@ def test_pair_order_is_liggghts_neighbor_loop(seed: int) -> None:
     lo, hi = np.zeros(3), np.array([0.03, 0.02, 0.025])
     x = rng.uniform(lo[:, None] + 0.001, hi[:, None] - 0.001, (3, n))
     radius = rng.uniform(0.0008, 0.0015, n)
-    order = LocalOrder(n, lo, hi, SortSettings(1000, 0.0))
+    order = LocalOrder(n, SortSettings(1000, 0.0))
     cut = neighbor_cutoff(float(radius.max()), skin)
-    order.sort_atoms(x, cut, 0)
+    order.sort_atoms(x, lo, hi, cut, 0)
     order.index = order.index[rng.permutation(n)]  # any local order, e.g. after deletions
     bins = NeighborBins.of(lo, hi, cut)
     i, j = liggghts_order(*find_pairs(x, radius, skin), x, order, bins)
@@ -163,12 +172,12 @@ def test_pair_order_is_liggghts_neighbor_loop(seed: int) -> None:
 
 def test_sort_is_stable_by_bin_and_waits_for_the_next_multiple() -> None:
     x = np.array([[0.9, 0.1, 0.15, 0.6], [0.1] * 4, [0.1] * 4])
-    order = LocalOrder(4, np.zeros(3), np.ones(3), SortSettings(1000, 0.5))
-    order.sort_atoms(x, 1.0, 2500)
+    order = LocalOrder(4, SortSettings(1000, 0.5))
+    order.sort_atoms(x, np.zeros(3), np.ones(3), 1.0, 2500)
     assert order.index.tolist() == [1, 2, 0, 3]  # bins 1 | 0 | 0 | 1, stable in each bin
     assert order.next_sort == 3000 and not order.sort_due(2999) and order.sort_due(3000)
-    off = LocalOrder(4, np.zeros(3), np.ones(3), SortSettings(0, 0.0))
-    off.sort_atoms(x, 1.0, 0)
+    off = LocalOrder(4, SortSettings(0, 0.0))
+    off.sort_atoms(x, np.zeros(3), np.ones(3), 1.0, 0)
     assert off.index.tolist() == [0, 1, 2, 3] and not off.sort_due(10**9)
 
 

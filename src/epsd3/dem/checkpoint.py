@@ -11,9 +11,10 @@ executes code from it (``allow_pickle=False``).
 Loading trusts nothing in the file: every array must be there under its name, with the
 shape and dtype the simulation gives it (checked from the ``.npy`` headers before any
 data is read, so a tampered header cannot make it allocate), finite, with positive
-radii and masses, types of the registry, distinct ids, a permutation for the local order and a pair list of valid
-indices in LIGGGHTS' order; anything else raises one :class:`~epsd3.errors.CheckpointError` naming the
-file and the array, and the simulation is left as it was.
+radii and masses, types of the registry, distinct ids, a permutation for the local order
+and a pair list of valid indices in LIGGGHTS' order; anything else raises one
+:class:`~epsd3.errors.CheckpointError` naming the file and the array, and the simulation
+is left as it was.
 """
 
 from __future__ import annotations
@@ -75,14 +76,16 @@ def state_arrays(sim: Simulation, *, copy: bool = False) -> dict[str, np.ndarray
     arrays = {f"particles.{f}": getattr(p, f) for f in _PARTICLE_FIELDS}
     arrays.update({
         "pairs.i": pairs.i, "pairs.j": pairs.j, "pairs.history": pairs.history,
-        "pairs.x_build": pairs.x_build, "pairs.flag": pairs.flag,
-        "order.index": sim.order.index,
+        "pairs.x_build": pairs.x_build, "pairs.flag": pairs.flag, "pairs.shift": pairs.shift,
+        "particles.image": p.image, "order.index": sim.order.index,
         "counters": np.array([sim.step_count, sim.n_contacts, pairs.builds, pairs.ago,
                               sim.order.next_sort], dtype=np.int64),
     })
     for k, wall in enumerate(sim.walls):
         arrays[f"wall.{k}"] = sim.wall_history[id(wall)]
         arrays[f"wall_touching.{k}"] = sim.wall_touching[id(wall)]
+    if sim.domain is not None:  # a shrink-wrapped box moves
+        arrays["domain.box"] = np.stack([sim.domain.lo, sim.domain.hi])
     if copy:
         arrays = {k: a.copy() for k, a in arrays.items()}
     meta = {"format": FORMAT, "fingerprint": _fingerprint(sim)}
@@ -198,6 +201,12 @@ def restore_state(sim: Simulation, state: dict[str, np.ndarray], *,
     pairs.i, pairs.j = state["pairs.i"].copy(), state["pairs.j"].copy()
     pairs.history, pairs.x_build = state["pairs.history"].copy(), state["pairs.x_build"].copy()
     pairs.flag, sim.order.index = state["pairs.flag"].copy(), state["order.index"].copy()
+    p.image[...] = state["particles.image"]
+    if sim.domain is not None:
+        sim.domain.lo[...], sim.domain.hi[...] = state["domain.box"]
+        pairs.prd = sim.domain.prd
+    pairs.shift = state["pairs.shift"].copy()
+    pairs.index_ghosts(p.n)
     sim.step_count, sim.n_contacts, pairs.builds, pairs.ago, sim.order.next_sort = (
         int(c) for c in state["counters"])
     for k, wall in enumerate(sim.walls):
@@ -216,8 +225,11 @@ def _layout(sim: Simulation, m: int) -> dict[str, tuple[tuple[tuple[int, ...], .
                  "pairs.i": (((m,),), _I64), "pairs.j": (((m,),), _I64),
                  "pairs.history": (((h, m),), _F64),
                  "pairs.x_build": (((3, n), (3, 0)), _F64),  # (3, 0) before the first build
-                 "pairs.flag": (((m,),), _BOOL), "order.index": (((n,),), _I64),
+                 "pairs.flag": (((m,),), _BOOL), "pairs.shift": (((3, m),), _I64),
+                 "particles.image": (((3, n),), _I64), "order.index": (((n,),), _I64),
                  "counters": (((5,),), _I64)})
+    if sim.domain is not None:
+        spec["domain.box"] = (((2, 3),), _F64)
     for k in range(len(sim.walls)):
         spec[f"wall.{k}"] = (((h, n),), _F64)
         spec[f"wall_touching.{k}"] = (((n,),), _BOOL)
@@ -308,7 +320,8 @@ def _check_values(state: dict[str, np.ndarray], sim: Simulation, source: str) ->
     pos = np.empty(n, np.int64)
     pos[local] = np.arange(n)
     pi, pj = pos[np.clip(i, 0, n - 1)], pos[np.clip(j, 0, n - 1)]
-    refuse("pairs.i", (pi >= pj) | (np.diff(pi, prepend=0) < 0),
+    local_pair = ~state["pairs.shift"].any(axis=0)  # a ghost j comes after every atom
+    refuse("pairs.i", ((pi >= pj) & local_pair) | (np.diff(pi, prepend=0) < 0),
            "breaks the order of the pair list (i before j in the local order, pairs grouped "
            "by i in local order)", "pair")
     refuse("counters", state["counters"] < 0, "is negative (step, contacts, builds, "

@@ -23,6 +23,7 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.spatial import cKDTree
 
+from epsd3.dem.domain import Ghosts
 from epsd3.dem.ordering import LocalOrder, NeighborBins, neighbor_cutoff, stencil_rank
 from epsd3.errors import InputError
 
@@ -93,6 +94,18 @@ class PairList:
     flag : ndarray of bool, shape (k,)
         LIGGGHTS' contact flag: the pair touched (or, with a contact distance factor above
         1, came near) at a force evaluation since the build, or kept its history there.
+    shift : ndarray of int, shape (3, k)
+        For a pair with a periodic image of ``j`` (a ghost), the box lengths added to
+        ``x_j`` per dimension; zero for the others. Such a pair acts on ``i`` only (its
+        mirror, listed with ``j``'s own ghost pair, acts on ``j``).
+    ghost : ndarray of int
+        The pairs with a ghost ``j`` (where ``shift`` is not zero).
+    ghost_shift : ndarray, shape (3, len(ghost))
+        Their ``shift`` times the box lengths, in m.
+    j_sum : ndarray of int, shape (k,)
+        Where the force on ``j`` goes in the sums: ``j``, or n (dropped) for a ghost.
+    prd : ndarray, shape (3,)
+        The box lengths at the last build with ghosts, in m.
     x_build : ndarray, shape (3, n)
         Positions at the last build (for the displacement test).
     builds : int
@@ -107,6 +120,11 @@ class PairList:
     j: NDArray[np.int64] = field(default_factory=lambda: np.zeros(0, np.int64))
     history: NDArray[np.float64] = field(init=False)
     flag: NDArray[np.bool_] = field(default_factory=lambda: np.zeros(0, bool))
+    shift: NDArray[np.int64] = field(default_factory=lambda: np.zeros((3, 0), np.int64))
+    ghost: NDArray[np.int64] = field(default_factory=lambda: np.zeros(0, np.int64))
+    ghost_shift: NDArray[np.float64] = field(default_factory=lambda: np.zeros((3, 0)))
+    j_sum: NDArray[np.int64] = field(default_factory=lambda: np.zeros(0, np.int64))
+    prd: NDArray[np.float64] = field(default_factory=lambda: np.zeros(3))
     x_build: NDArray[np.float64] = field(default_factory=lambda: np.zeros((3, 0)))
     builds: int = 0
     ago: int = 0
@@ -131,41 +149,87 @@ class PairList:
         return bool(np.any(dsq > 0.25 * s.skin * s.skin))
 
     def build(self, x: np.ndarray, radius: np.ndarray, order: LocalOrder | None = None,
-              bins: NeighborBins | None = None) -> None:
+              bins: NeighborBins | None = None, ghosts: Ghosts | None = None,
+              prd: np.ndarray | None = None) -> None:
         """Find the pairs within ``cdf (R_i + R_j) + skin`` and carry the histories over.
 
         With ``order`` (and ``bins``), the pairs are oriented and listed in LIGGGHTS' order
-        (:func:`liggghts_order`); a pair turned round gets its history negated.
+        (:func:`liggghts_order`). ``ghosts`` (with the box lengths ``prd``) are the periodic
+        images, after the atoms in the local order; a pair of an atom with a ghost is
+        listed by the atom. The history of a new pair (i, j) is what
+        ``FixContactHistory::pre_exchange`` stored for i about j: the old pair's, negated
+        if it was listed as (j, i), if it had its contact flag and touches now.
         """
         n = radius.shape[0]
         cdf = self.settings.contact_distance_factor
-        i, j = find_pairs(x, radius, self.settings.skin, cdf)
+        g = 0 if ghosts is None else ghosts.size
+        if g:
+            assert ghosts is not None and prd is not None
+            xa = np.concatenate([x, ghosts.positions(x, prd)], axis=1)
+            ra = np.concatenate([radius, radius.take(ghosts.owner)])
+        else:
+            xa, ra = x, radius
+        i, j = find_pairs(xa, ra, self.settings.skin, cdf)
+        if g:
+            local = i < n  # i < j: ghost-ghost pairs are nobody's
+            i, j = i[local], j[local]
         if order is not None:
-            i, j = liggghts_order(i, j, x, order, bins)
+            i, j = liggghts_order(i, j, xa, order, bins, g)
+        is_ghost = j >= n
+        shift = np.zeros((3, i.size), np.int64)
+        jo = j
+        if g:
+            assert ghosts is not None and prd is not None
+            jo = np.where(is_ghost, ghosts.owner[np.where(is_ghost, j - n, 0)], j)
+            shift[:, is_ghost] = ghosts.shift[:, j[is_ghost] - n]
         new_hist = np.zeros((self.history_width, i.size))
         flag = np.zeros(i.size, bool)
-        if self.i.size and i.size:
-            old_key = np.minimum(self.i, self.j) * n + np.maximum(self.i, self.j)
-            sorter = np.argsort(old_key, kind="stable")
-            old_sorted = old_key[sorter]
-            key_new = np.minimum(i, j) * n + np.maximum(i, j)
-            pos = np.minimum(np.searchsorted(old_sorted, key_new), old_key.size - 1)
-            old = sorter[pos]
-            d = x[:, i] - x[:, j]
+        had = self.flag | (self.history != 0.0).any(axis=0)  # non-zero history: flag set
+        old = np.flatnonzero(had)
+        if old.size and i.size:
+            mirror = old[~self.shift[:, old].any(axis=0)]  # the partner's copy, if local
+            keys = np.concatenate([self.i[old] * n + self.j[old],
+                                   self.j[mirror] * n + self.i[mirror]])
+            seq = np.concatenate([2 * old, 2 * mirror + 1])  # pre_exchange's loop order
+            sorter = np.lexsort((seq, keys))  # the first entry of a key is found first
+            keys = keys[sorter]
+            key_new = i * n + jo
+            pos = np.minimum(np.searchsorted(keys, key_new), keys.size - 1)
+            d = xa[:, i] - xa[:, j]
             rsq = d[0] * d[0] + d[1] * d[1] + d[2] * d[2]
-            radsum = (radius[i] + radius[j]) * cdf
-            # a pair with a non-zero history has its flag in LIGGGHTS (contact set both)
-            had = self.flag | (self.history != 0.0).any(axis=0)
-            flag = (old_sorted[pos] == key_new) & had[old] & (rsq < radsum * radsum)
-            if self.history_width:
-                same = flag & (self.i[old] == i)
-                turned = flag & ~same
-                new_hist[:, same] = self.history[:, old[same]]
-                new_hist[:, turned] = -self.history[:, old[turned]]
-        self.i, self.j, self.history, self.flag = i, j, new_hist, flag
+            radsum = (ra[i] + ra[j]) * cdf
+            flag = (keys[pos] == key_new) & (rsq < radsum * radsum)
+            if self.history_width and flag.any():
+                entry = sorter[pos[flag]]
+                h = self.history[:, np.concatenate([old, mirror])[entry]]
+                turned = entry >= old.size
+                h[:, turned] = -h[:, turned]  # newton flag 1: stored negated for the partner
+                new_hist[:, flag] = h
+        self.i, self.j, self.history, self.flag, self.shift = i, jo, new_hist, flag, shift
+        if prd is not None:
+            self.prd = np.asarray(prd, np.float64).copy()
+        self.index_ghosts(n)
         self.x_build = x.copy()
         self.builds += 1
         self.ago = 0
+
+    def index_ghosts(self, n: int) -> None:
+        """``ghost``, ``ghost_shift`` and ``j_sum`` from ``shift`` (n particles)."""
+        self.ghost = np.flatnonzero(self.shift.any(axis=0))
+        if self.ghost.size:
+            self.ghost_shift = self.shift[:, self.ghost] * self.prd[:, None]
+            self.j_sum = self.j.copy()
+            self.j_sum[self.ghost] = n
+        else:
+            self.ghost_shift = np.zeros((3, 0))
+            self.j_sum = self.j
+
+    def take_over(self, other: PairList) -> None:
+        """Continue ``other``'s list (pairs, histories, flags, images, counters), as a new
+        run continues the last one's."""
+        for name in ("i", "j", "history", "flag", "shift", "ghost", "ghost_shift", "j_sum",
+                     "prd", "builds", "ago"):
+            setattr(self, name, getattr(other, name))
 
     def remap(self, new: np.ndarray) -> None:
         """Renumber the particles after a deletion: ``new[a]`` is the new index of ``a``,
@@ -174,20 +238,26 @@ class PairList:
             both = (new[self.i] >= 0) & (new[self.j] >= 0)
             self.i, self.j = new[self.i[both]], new[self.j[both]]
             self.history, self.flag = self.history[:, both], self.flag[both]
+            self.shift = self.shift[:, both]
+            self.index_ghosts(int((new >= 0).sum()))
         if self.x_build.shape[1] == new.size:
             self.x_build = self.x_build[:, new >= 0]
 
 
 def liggghts_order(i: np.ndarray, j: np.ndarray, x: np.ndarray, order: LocalOrder,
-                   bins: NeighborBins | None) -> tuple[np.ndarray, np.ndarray]:
+                   bins: NeighborBins | None, ghosts: int = 0
+                   ) -> tuple[np.ndarray, np.ndarray]:
     """Pairs ``(i, j)`` oriented and ordered as ``granular_bin_no_newton`` lists them.
 
     For each atom i in local order, the bins of its stencil in stencil order, in each bin
     the atoms in local order, those after i only: so a pair's ``i`` is the atom earlier in
     the local order, and the pairs sort by (local position of i, stencil rank of the bin
-    offset from i to j, local position of j). Without ``bins`` every atom is in one bin.
+    offset from i to j, local position of j). Indices from n on are ``ghosts`` periodic
+    images, after the atoms in the local order. Without ``bins`` every atom is in one bin.
     """
     pos = order.position()
+    if ghosts:
+        pos = np.concatenate([pos, np.arange(pos.size, pos.size + ghosts)])
     pi, pj = pos[i], pos[j]
     turn = pi > pj
     a, b = np.where(turn, j, i), np.where(turn, i, j)

@@ -17,6 +17,8 @@ order comes from two things this module reproduces (LIGGGHTS-PUBLIC 3.8.0, seria
   order (``granular_bin_no_newton``, ``src/neigh_gran.cpp``).
 
 The stepper keeps its arrays in creation order; :class:`LocalOrder` holds the permutation.
+Sorting and binning need the box (:class:`~epsd3.dem.domain.Domain`); without one, the
+stepper never sorts and puts every atom in one bin.
 """
 
 from __future__ import annotations
@@ -137,8 +139,6 @@ class LocalOrder:
     ----------
     n : int
         Number of atoms (local order = creation order at first).
-    lo, hi : array_like, shape (3,), optional
-        The box in m; without it nothing is binned (no sort, one neighbor bin).
     sort : SortSettings, optional
         ``atom_modify sort`` (LIGGGHTS' default: every 1000 steps, half the cutoff).
 
@@ -151,17 +151,12 @@ class LocalOrder:
     """
 
     n: int
-    lo: np.ndarray | None = None
-    hi: np.ndarray | None = None
     sort: SortSettings = field(default_factory=SortSettings)
     index: NDArray[np.int64] = field(init=False)
     next_sort: int = 0
 
     def __post_init__(self) -> None:
         self.index = np.arange(self.n, dtype=np.int64)
-        if self.lo is not None:
-            self.lo = np.asarray(self.lo, np.float64)
-            self.hi = np.asarray(self.hi, np.float64)
 
     def position(self) -> NDArray[np.int64]:
         """``position[a]``: the local position of the atom of creation index ``a``."""
@@ -169,31 +164,26 @@ class LocalOrder:
         pos[self.index] = np.arange(self.index.size)
         return pos
 
-    def bins(self, cutneighmax: float, dimension: int = 3) -> NeighborBins | None:
-        """The neighbor bins of the box (None without a box)."""
-        if self.lo is None:
-            return None
-        return NeighborBins.of(self.lo, self.hi, cutneighmax, dimension)
-
     def sort_due(self, step: int) -> bool:
         """True when a neighbor build at ``step`` sorts (``ntimestep >= nextsort``)."""
-        return self.lo is not None and self.sort.every > 0 and step >= self.next_sort
+        return self.sort.every > 0 and step >= self.next_sort
 
-    def sort_atoms(self, x: np.ndarray, cutneighmax: float, step: int, dimension: int = 3
-                   ) -> None:
+    def sort_atoms(self, x: np.ndarray, lo: np.ndarray, hi: np.ndarray, cutneighmax: float,
+                   step: int, dimension: int = 3) -> None:
         """``Atom::sort`` at ``step``: order the atoms by sort bin, stable within a bin.
 
-        Sort bins of ``binsize`` (or half ``cutneighmax``) fill the box; ``x`` (3, n) is in
-        creation order. Nothing moves with one bin; ``next_sort`` advances either way.
+        Sort bins of ``binsize`` (or half ``cutneighmax``) fill the box ``lo``, ``hi``;
+        ``x`` (3, n) is in creation order. Nothing moves with one bin; ``next_sort``
+        advances either way.
         """
         every = self.sort.every
-        if self.lo is None or every <= 0:
+        if every <= 0:
             return
         self.next_sort = (step // every) * every + every
         size = self.sort.binsize if self.sort.binsize > 0.0 else 0.5 * cutneighmax
         if size == 0.0:
             raise InputError("Atom sorting has bin size = 0.0")
-        span = self.hi - self.lo
+        span = hi - lo
         nbin = np.maximum((span * (1.0 / size)).astype(np.int64), 1)
         if dimension == 2:
             nbin[2] = 1
@@ -201,7 +191,7 @@ class LocalOrder:
             return
         inv = nbin / span
         xl = x[:, self.index]
-        c = np.trunc((xl - self.lo[:, None]) * inv[:, None]).astype(np.int64)
+        c = np.trunc((xl - lo[:, None]) * inv[:, None]).astype(np.int64)
         c = np.clip(c, 0, (nbin - 1)[:, None])
         ibin = (c[2] * nbin[1] + c[1]) * nbin[0] + c[0]
         self.index = self.index[np.argsort(ibin, kind="stable")]

@@ -52,6 +52,9 @@ class Particles:
         LIGGGHTS atom id (1..n by default).
     force, torque : ndarray, shape (3, n)
         Force (N) and torque (N m) of the last force evaluation.
+    image : ndarray of int, shape (3, n)
+        Periodic image flags: the box lengths each particle was wrapped by
+        (:meth:`Domain.pbc <epsd3.dem.domain.Domain.pbc>`; LIGGGHTS' ``ix iy iz``).
     """
 
     x: NDArray[np.float64]
@@ -63,11 +66,13 @@ class Particles:
     id: NDArray[np.int64]
     force: NDArray[np.float64] = field(init=False)
     torque: NDArray[np.float64] = field(init=False)
+    image: NDArray[np.int64] = field(init=False)
 
     def __post_init__(self) -> None:
         n = self.radius.shape[0]
         self.force = np.zeros((3, n))
         self.torque = np.zeros((3, n))
+        self.image = np.zeros((3, n), np.int64)
 
     @property
     def n(self) -> int:

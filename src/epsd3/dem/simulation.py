@@ -24,6 +24,7 @@ from epsd3.dem.contacts import (
     wall_batch_geometry,
     wall_geometry,
 )
+from epsd3.dem.domain import Domain, Ghosts
 from epsd3.dem.energy import EnergyLedger, EnergyRecord
 from epsd3.dem.fixes import Fix
 from epsd3.dem.guard import Guard
@@ -137,9 +138,14 @@ class Simulation:
         :attr:`energy`, and with it :attr:`Trajectory.energy`. Off, it costs nothing;
         either way the trajectory has the same bits.
     order : LocalOrder, optional
-        LIGGGHTS' local atom order, with the box and ``atom_modify sort``
-        (:mod:`epsd3.dem.ordering`): it orders the pair list and so every sum of forces and
-        torques. By default the creation order, unsorted, in one neighbor bin.
+        LIGGGHTS' local atom order with ``atom_modify sort`` (:mod:`epsd3.dem.ordering`): it
+        orders the pair list and so every sum of forces and torques. By default the
+        creation order.
+    domain : Domain, optional
+        The box and its boundaries (:mod:`epsd3.dem.domain`): with it, the atoms are
+        sorted and binned as LIGGGHTS does, periodic dimensions wrap positions and image
+        atoms across the boundary, shrink-wrapped sides follow the atoms. Without it the
+        space is open and every atom is in one neighbor bin (pairs ``i < j`` by index).
     """
 
     def __init__(
@@ -156,6 +162,7 @@ class Simulation:
         precision: str = "float64",
         energy: bool = False,
         order: LocalOrder | None = None,
+        domain: Domain | None = None,
     ) -> None:
         finite_float("dt", dt, positive=True)
         if dimension not in (2, 3):
@@ -184,7 +191,9 @@ class Simulation:
         self.order = LocalOrder(n) if order is None else order
         if self.order.n != n:
             raise InputError(f"`order` holds {self.order.n} atoms, the particles {n}")
+        self.domain = domain
         self._bins: NeighborBins | None = None
+        self._ghosts: Ghosts | None = None
         self._setup_bins()
         self.wall_history = {id(w): np.zeros((model.history_width, n)) for w in self.walls}
         # who touched each wall at the last evaluation; "everybody" at first, so that the
@@ -217,7 +226,7 @@ class Simulation:
         pairs = self.pairs
         if pairs.i.size:
             const = self._listed_constants()
-            d = cols(p.x, pairs.i) - cols(p.x, pairs.j)
+            d = self._pair_deltas()
             rsq = d[0] * d[0] + d[1] * d[1] + d[2] * d[2]
             touch = np.flatnonzero(rsq < const.radsum_sq)
             cdf = self.neighbor.contact_distance_factor
@@ -242,15 +251,16 @@ class Simulation:
                 # LIGGGHTS' pair loop adds f[i] then f[j], pair after pair: one bincount per
                 # row over the interleaved contributions adds them in that order
                 both = np.empty(2 * m, np.int64)
-                both[0::2], both[1::2] = i, j
+                both[0::2], both[1::2] = i, pairs.j_sum.take(touch)  # ghosts: to bin n
                 w = np.empty((6, 2 * m))
                 w[0:3, 0::2] = out.force_i
                 np.negative(out.force_i, out=w[0:3, 1::2])
                 w[3:6, 0::2] = out.torque_i
                 w[3:6, 1::2] = out.torque_j
+                nb = n + 1 if pairs.ghost.size else n
                 for k in range(3):
-                    p.force[k] += np.bincount(both, w[k], n)
-                    p.torque[k] += np.bincount(both, w[3 + k], n)
+                    p.force[k] += np.bincount(both, w[k], nb)[:n]
+                    p.torque[k] += np.bincount(both, w[3 + k], nb)[:n]
                 self.n_contacts += touch.size
         for kind, fix in self._fix_plan:
             if kind == "walls":
@@ -259,6 +269,17 @@ class Simulation:
                 ledger.post_force(fix)
             else:
                 fix.post_force(self)
+
+    def _pair_deltas(self) -> np.ndarray:
+        """``x_i - x_j`` (3, k) of the listed pairs, ``x_j`` of a ghost pair its periodic
+        image ``x_j + shift prd`` (as LIGGGHTS' ghost positions are sent)."""
+        p, pairs = self.particles, self.pairs
+        d = cols(p.x, pairs.i) - cols(p.x, pairs.j)
+        g = pairs.ghost
+        if g.size:
+            d[:, g] = cols(p.x, pairs.i.take(g)) - (cols(p.x, pairs.j.take(g))
+                                                    + pairs.ghost_shift)
+        return d
 
     def _listed_constants(self) -> PairConstants:
         """The :class:`PairConstants` of the listed pairs, recomputed after every build."""
@@ -344,16 +365,25 @@ class Simulation:
         """
         p, pairs = self.particles, self.pairs
         const = self._listed_constants()
-        d = cols(p.x, pairs.i) - cols(p.x, pairs.j)
+        d = self._pair_deltas()
         rsq = d[0] * d[0] + d[1] * d[1] + d[2] * d[2]
         radsum = const.radsum
-        touch = np.flatnonzero(rsq < const.radsum_sq)
+        # LIGGGHTS lists a pair across a periodic boundary twice, and reports the copy of
+        # the atom with the larger id (ComputePairGranLocal::add_pair)
+        seen = np.ones(rsq.size, bool)
+        if pairs.ghost.size:
+            g = pairs.ghost
+            seen[g] = p.id[pairs.i[g]] > p.id[pairs.j[g]]
+        touch = np.flatnonzero((rsq < const.radsum_sq) & seen)
         i, j = pairs.i[touch], pairs.j[touch]
         c = const.take(touch)
         geo = pair_geometry(p, i, j, c, cols(d, touch), rsq[touch])
         hist = cols(pairs.history, touch)
         out = contact_forces(self.model, self.tables, geo, c.itype, hist.copy(), dt=self.dt,
                              update_history=False)
+        x_j = p.x[:, j]
+        if pairs.ghost.size:  # the periodic image a ghost pair sees
+            x_j = x_j + pairs.shift[:, touch] * pairs.prd[:, None]
         r = np.sqrt(rsq[touch])
         ri, rj = p.radius[i], p.radius[j]
         area = -np.pi / 4 * ((r - ri - rj) * (r + ri - rj) * (r - ri + rj) * (r + ri + rj)) / (
@@ -361,7 +391,7 @@ class Simulation:
         # LIGGGHTS sums each contact into zeroed records (+0.0 + ...), so it never reports -0;
         # adding +0.0 does the same and changes nothing else
         return {"i": i, "j": j, "id_i": p.id[i], "id_j": p.id[j], "x_i": p.x[:, i],
-                "x_j": p.x[:, j], "v_i": p.v[:, i], "v_j": p.v[:, j],
+                "x_j": x_j, "v_i": p.v[:, i], "v_j": p.v[:, j],
                 "force": out.force_i + 0.0, "torque": out.torque_i + 0.0, "history": hist,
                 "contact_area": area, "delta": radsum[touch] - r}
 
@@ -414,9 +444,7 @@ class Simulation:
             self._timestep_checked = True
             warn_if_unsafe(self, stacklevel=3)
         self._constants_of = None  # particles may have been changed between runs
-        self._setup_bins()
-        self.order.sort_atoms(p.x, self._cutneighmax, self.step_count, self.dimension)
-        self.pairs.build(p.x, p.radius, self.order, self._bins)
+        self._rebuild(self.step_count, setup=True)
         coincident = coincident_centres(p, self.pairs.i, self.pairs.j)
         if coincident is not None:
             raise InputError(coincident[1])
@@ -428,7 +456,30 @@ class Simulation:
         """LIGGGHTS' neighbor cutoff (``PairGran::init_one``, from the radii at the run's
         start) and the neighbor bins of the box (``Neighbor::setup_bins``)."""
         self._cutneighmax = self.neighbor.cutoff(self.particles.radius)
-        self._bins = self.order.bins(self._cutneighmax, self.dimension)
+        dom = self.domain
+        self._bins = None if dom is None else NeighborBins.of(
+            dom.lo, dom.hi, self._cutneighmax, self.dimension)
+
+    def _rebuild(self, step: int, *, setup: bool = False) -> None:
+        """A neighbor build at ``step`` as ``Verlet::setup`` / ``Verlet::run`` does it:
+        wrap the periodic dimensions, shrink-wrap the box (new bins), sort the atoms (at a
+        setup, or when due), make the ghost images, build the list."""
+        p, dom = self.particles, self.domain
+        if dom is None:
+            self.pairs.build(p.x, p.radius, self.order)
+            return
+        dom.pbc(p.x, p.image)
+        if dom.shrink:
+            dom.reset_box(p.x)
+        if setup or dom.shrink:
+            self._setup_bins()
+        if setup or self.order.sort_due(step):
+            self.order.sort_atoms(p.x, dom.lo, dom.hi, self._cutneighmax, step,
+                                  self.dimension)
+        ghosts = None
+        if dom.periodic.any():
+            ghosts = dom.ghosts(p.x, p.radius, self._cutneighmax, self.neighbor.skin)
+        self.pairs.build(p.x, p.radius, self.order, self._bins, ghosts, dom.prd)
 
     def _check_histories(self) -> None:
         """Refuse NaN or inf in the pair and wall histories (the particles validate their own)."""
@@ -451,10 +502,7 @@ class Simulation:
         p = self.particles
         self.integrator.initial_integrate()
         if self.pairs.decide(p.x):
-            if self.order.sort_due(self.step_count + 1):
-                self.order.sort_atoms(p.x, self._cutneighmax, self.step_count + 1,
-                                      self.dimension)
-            self.pairs.build(p.x, p.radius, self.order, self._bins)
+            self._rebuild(self.step_count + 1)
         self.compute_forces(update_history=True)
         self.integrator.final_integrate()
         self.step_count += 1

@@ -16,9 +16,10 @@ Supported commands (anything else stops with the file name, line, command and re
 
 =====================  ============================================================
 setup                  ``units si|cgs``, ``dimension 2|3``, ``atom_style granular|sphere``,
-                       ``boundary`` (``f``; ``p`` only for z in 2D), ``newton off|on``,
+                       ``boundary p|f|s|m`` per side (periodic images, shrink-wrap),
+                       ``newton off|on``,
                        ``communicate single|multi [vel yes|no] [cutoff X]``,
-                       ``atom_modify map|sort|id``, ``soft_particles``, ``hard_particles``
+                       ``atom_modify map|sort N binsize|id``, ``soft_particles``, ``hard_particles``
 box and atoms          ``region ID block ... [units box|lattice] [side in|out]``,
                        ``create_box N region``, ``lattice STYLE SCALE [origin|orient|
                        spacing]``, ``create_atoms T single|box|region ... [units] [basis]``,
@@ -49,11 +50,10 @@ Atoms that leave a non-periodic box are deleted at the next neighbor build, as L
 warns once); LIGGGHTS deletes them before that step's forces, epsd3 after, which differs only
 if the leaving atom still touched another one.
 
-What differs from LIGGGHTS, and cannot show in the reference scenes: dumps without
-``dump_modify sort`` list atoms in creation order (LIGGGHTS reorders its atoms spatially at
-every run setup and every 1000 steps), and ``dump local`` lists contacts by particle index,
-with ``i`` the atom created first (LIGGGHTS follows its neighbor bins and the spatial order).
-Use ``sort id`` (custom) or ``sort N`` (local) for files that compare line by line.
+Atoms are summed, listed and dumped in LIGGGHTS' local order (``atom_modify sort``, deletions
+by moving the last atom into the hole; :mod:`epsd3.dem.ordering`): dumps without
+``dump_modify sort`` list the rows LIGGGHTS lists, in its order, and ``dump local`` lists the
+contacts in its pair order, ``i`` first in the local order.
 """
 
 from __future__ import annotations
@@ -68,6 +68,7 @@ from typing import TextIO
 
 import numpy as np
 
+from epsd3.dem.domain import Domain
 from epsd3.dem.model import ContactModel
 from epsd3.dem.neighbors import PairList
 from epsd3.dem.ordering import LocalOrder, SortSettings
@@ -255,6 +256,7 @@ class ScriptRunner:
                            np.zeros(0), np.zeros(0, np.int64), np.zeros(0, np.int64))
         self.density = np.zeros(0)
         self.order = LocalOrder(0)  # LIGGGHTS' local order of the atoms (dem.ordering)
+        self.domain: Domain | None = None  # the box and its boundaries, from create_box
         self.sort = SortSettings()  # atom_modify sort
         self.groups: dict[str, np.ndarray] = {"all": np.zeros(0, bool)}
         self.index_of: dict[int, int] | None = None
@@ -502,6 +504,7 @@ class ScriptRunner:
             np.concatenate([p.id, ids.astype(np.int64)]))
         self.p.force[:, :p.n] = p.force
         self.p.torque[:, :p.n] = p.torque
+        self.p.image[:, :p.n] = p.image
         self.density = np.concatenate([self.density, rho])
         self.order.append(k)
         for name, mask in self.groups.items():
@@ -525,6 +528,7 @@ class ScriptRunner:
                       p.id[keep].copy())
         q.force[...] = p.force[:, keep]
         q.torque[...] = p.torque[:, keep]
+        q.image[...] = p.image[:, keep]
         self.p = q
         self.density = self.density[keep].copy()
         for name in self.groups:

@@ -15,9 +15,9 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from epsd3.dem.domain import Domain
 from epsd3.lexer import MAX_ATOM_TYPES, MAX_ATOMS, Command
 from epsd3.liggghts.commands.common import BIG, RANDOM, SUBSET, Handler
-from epsd3.liggghts.commands.setup import PERIODIC
 from epsd3.material.properties import PropertyRegistry
 
 if TYPE_CHECKING:
@@ -204,10 +204,8 @@ def make_box(runner: ScriptRunner, cmd: Command, lo: np.ndarray, hi: np.ndarray,
                               f"{MAX_ATOM_TYPES} (its type-pair tables hold ntypes^2 values)")
     if runner.dimension == 2 and runner.boundary[4:6] != "pp":
         raise cmd.error("Cannot run 2d simulation with nonperiodic Z dimension")
-    periodic = [d for d in range(3) if runner.boundary[2 * d] == "p"]
-    if periodic and (periodic != [2] or runner.dimension != 2):
-        raise cmd.unsupported(PERIODIC)
-    runner.box_lo, runner.box_hi, runner.ntypes = lo, hi, ntypes
+    runner.domain = Domain.create(lo, hi, runner.boundary, runner.dimension)  # s sides move
+    runner.box_lo, runner.box_hi, runner.ntypes = runner.domain.lo, runner.domain.hi, ntypes
     runner.registry = PropertyRegistry(ntypes, runner.units, runner.soft_particles,
                                        runner.hard_particles)
     runner.message("Created orthogonal box = ({:g} {:g} {:g}) to ({:g} {:g} {:g})".format(

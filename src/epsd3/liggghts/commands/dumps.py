@@ -161,13 +161,14 @@ def _dump_values(runner: ScriptRunner, dump: Dump) -> tuple[list[np.ndarray], np
             out.append(runner.atom_vector(w)[sel])
         elif w == "diameter":
             out.append(2.0 * p.radius[sel])
-        elif w in ("xu", "yu", "zu"):
-            out.append(runner.atom_vector(w[0])[sel])
+        elif w in ("xu", "yu", "zu"):  # unwrapped: x + ix xprd (DumpCustom::pack_xu)
+            d = "xyz".index(w[0])
+            out.append(runner.atom_vector(w[0])[sel] + p.image[d, sel] * prd[d])
         elif w in ("xs", "ys", "zs", "xsu", "ysu", "zsu"):
             d = "xyz".index(w[0])
             out.append((p.x[d, sel] - runner.box_lo[d]) / prd[d])
         elif w in ("ix", "iy", "iz"):
-            out.append(np.zeros(sel.size, np.int64))
+            out.append(p.image["xyz".index(w[1]), sel])
         else:
             m = REF.match(w)
             assert m is not None

@@ -132,17 +132,14 @@ def _build(runner: ScriptRunner, cmd: Command, *, mid_run: bool = False) -> Simu
     neighbor = NeighborSettings(skin=skin(runner), delay=runner.neigh["delay"],
                                 every=runner.neigh["every"], check=runner.neigh["check"],
                                 contact_distance_factor=runner.neigh["cdf"])
-    order = runner.order
-    order.lo, order.hi, order.sort = runner.box_lo, runner.box_hi, runner.sort
+    runner.order.sort = runner.sort
     sim = Simulation(p, runner.registry, model, dt=step_size(runner), fixes=parts.fixes,
                      integrate=parts.integrate, neighbor=neighbor, dimension=runner.dimension,
                      precision=runner.precision, energy=thermo.uses_ledger(runner),
-                     order=order)
+                     order=runner.order, domain=runner.domain)
     old = runner.pairs
     if old is not None and runner.pairs_generation == runner.pair_generation:
-        sim.pairs.i, sim.pairs.j, sim.pairs.history = old.i, old.j, old.history
-        sim.pairs.flag = old.flag
-        sim.pairs.builds, sim.pairs.ago = old.builds, old.ago
+        sim.pairs.take_over(old)
         if old.x_build.shape == p.x.shape:
             sim.pairs.x_build = old.x_build
     for fid, wall in parts.walls.items():
@@ -316,14 +313,10 @@ def _dry_run(runner: ScriptRunner, cmd: Command, sim: Simulation, nsteps: int) -
 
 
 def _outside(runner: ScriptRunner, x: np.ndarray) -> np.ndarray:
-    """Atoms outside the box in each non-periodic dimension, shape (3, n) (``Comm::exchange``:
-    < lo, >= hi, one row per dimension, x first)."""
-    assert runner.box_lo is not None and runner.box_hi is not None
-    out = np.zeros(x.shape, bool)
-    for d in range(3):
-        if runner.boundary[2 * d] != "p":
-            out[d] = (x[d] < runner.box_lo[d]) | (x[d] >= runner.box_hi[d])
-    return out
+    """Atoms outside a fixed side of the box, per dimension (3, n) (``Comm::exchange``:
+    < lo, >= hi, one row per dimension, x first; :meth:`Domain.lost`)."""
+    assert runner.domain is not None
+    return runner.domain.lost(x)
 
 
 def _lose_atoms(runner: ScriptRunner, out: np.ndarray, cmd: Command) -> np.ndarray | None:

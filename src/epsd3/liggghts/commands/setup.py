@@ -18,11 +18,6 @@ from epsd3.liggghts.commands.common import SUBSET, Handler
 if TYPE_CHECKING:
     from epsd3.liggghts.script import ScriptRunner
 
-#: Why a periodic boundary other than z in 2D stops the script.
-PERIODIC = ("periodic boundaries are " + SUBSET + " (epsd3's stepper has no periodic images); "
-            "only z may be periodic, in 2D")
-
-
 def units(runner: ScriptRunner, cmd: Command) -> None:
     """``units si|cgs`` (epsd3's contact laws use unit factors of 1)."""
     if runner.box_lo is not None:
@@ -54,7 +49,8 @@ def atom_style(runner: ScriptRunner, cmd: Command) -> None:
 
 
 def boundary(runner: ScriptRunner, cmd: Command) -> None:
-    """``boundary X Y Z``: ``f`` everywhere, ``p`` only for z (checked at the box in 2D)."""
+    """``boundary X Y Z``: ``p``, ``f``, ``s`` or ``m`` per side (``Domain::set_boundary``;
+    the stepper's :class:`~epsd3.dem.domain.Domain`)."""
     if runner.box_lo is not None:
         raise cmd.error("Boundary command after simulation box is defined")
     if len(cmd.args) != 3 or any(len(w) not in (1, 2) for w in cmd.args):
@@ -66,11 +62,6 @@ def boundary(runner: ScriptRunner, cmd: Command) -> None:
         pair = letters[2 * d:2 * d + 2]
         if ("p" in pair) and pair != "pp":
             raise cmd.error("Both sides of boundary must be periodic")
-        if pair[0] in "sm" or pair[1] in "sm":
-            raise cmd.unsupported("shrink-wrapped boundaries (s, m) are " + SUBSET
-                                  + ": use f with a box that holds the scene")
-        if pair == "pp" and d < 2:
-            raise cmd.unsupported(PERIODIC)
     runner.boundary = letters
 
 
