@@ -263,8 +263,6 @@ UNSUPPORTED = [  # (text to replace, replacement, the offending line, expected r
      "rolling_friction luding is outside"),
     ("primitive type 1 zplane 0.0", "primitive type 1 zcylinder 0.1 0 0", "fix zwall",
      "zcylinder walls are outside"),
-    ("boundary f f f", "boundary p p f", "boundary", "periodic boundaries are outside"),
-    ("boundary f f f", "boundary f f m", "boundary", "shrink-wrapped"),
     ("units si", "units lj", "units", "units lj is outside"),
     ("thermo 1000", "thermo 1000\nthermo_style multi", "thermo_style multi",
      "thermo_style multi"),

@@ -205,6 +205,9 @@ class Simulation:
         self._timestep_checked = False  # TimestepWarning once, at the first setup
         self.step_count = 0
         self.n_contacts = 0
+        if energy and domain is not None and domain.periodic.any():
+            raise InputError("the energy ledger does not follow periodic images (each contact "
+                             "across a periodic boundary is computed twice); run without it")
         self.energy = EnergyLedger(self) if energy else None
 
     @property
@@ -251,7 +254,8 @@ class Simulation:
                 # LIGGGHTS' pair loop adds f[i] then f[j], pair after pair: one bincount per
                 # row over the interleaved contributions adds them in that order
                 both = np.empty(2 * m, np.int64)
-                both[0::2], both[1::2] = i, pairs.j_sum.take(touch)  # ghosts: to bin n
+                both[0::2] = i
+                both[1::2] = j if pairs.j_sum is pairs.j else pairs.j_sum.take(touch)  # ghost: n
                 w = np.empty((6, 2 * m))
                 w[0:3, 0::2] = out.force_i
                 np.negative(out.force_i, out=w[0:3, 1::2])
