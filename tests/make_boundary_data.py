@@ -8,6 +8,10 @@ from the ``BOX BOUNDS`` lines):
 - ``shear_cell.npz``: :data:`SHEAR_DECK`, 64 spheres on a lattice in a box periodic in x
   and y, on a floor, under a lid moving in x (``shear``), :data:`SHEAR_STEPS` steps; the
   dump has the image flags and the unwrapped positions;
+- ``shear_local.dump`` and ``shear_unsorted.dump``: :func:`shear_local_deck`'s ``dump local``
+  of ``compute pair/gran/local`` (contacts across the boundary reported once, positions
+  remapped into the box, the images' velocities of the half step) and an unsorted
+  ``dump custom``, as LIGGGHTS writes them;
 - ``pile_sss.npz`` and ``pile_mmm.npz``: the 400-sphere pile of ``tests/make_order_data.py``
   with ``boundary s s s`` and ``m m m`` (the box shrink-wrapped at every neighbor build,
   which moves the neighbor and sort bins), :data:`PILE_STEPS` steps.
@@ -74,6 +78,20 @@ run {SHEAR_STEPS}
 """
 
 
+LOCAL_STEPS = 3000
+
+
+def shear_local_deck() -> str:
+    """The shear cell for :data:`LOCAL_STEPS` steps with the contact and unsorted dumps."""
+    cols = " ".join(f"c_pl[{k}]" for k in range(1, 19))
+    form = " ".join(["%.17g"] * 6 + ["%g"] * 3 + ["%.17g"] * 9)
+    extra = (f"compute pl all pair/gran/local pos id force history\n"
+             f"dump dl all local 1500 shear_local.dump {cols}\n"
+             f"dump_modify dl format \"{form}\"\n"
+             f"dump du all custom 1500 shear_unsorted.dump id x y z ix iy iz\n")
+    return SHEAR_DECK.replace(f"run {SHEAR_STEPS}", extra + f"run {LOCAL_STEPS}")
+
+
 def pile_deck(boundary: str) -> str:
     """The pile deck with ``boundary`` (e.g. ``"s s s"``) for :data:`PILE_STEPS` steps."""
     text = deck_text(steps=PILE_STEPS, every=PILE_EVERY)
@@ -88,16 +106,18 @@ def read_boxes(path: Path) -> np.ndarray:
                      for k in starts])
 
 
-def run_liggghts(exe: str, deck: str, files: tuple[Path, ...], dump: str
-                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def run_liggghts(exe: str, deck: str, files: tuple[Path, ...], dump: str,
+                 keep: tuple[str, ...] = ()) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """LIGGGHTS' dump ``dump`` of ``deck`` run in a scratch folder with ``files``: steps,
-    frames and boxes."""
+    frames and boxes; the files ``keep`` are copied to :data:`OUT`."""
     with tempfile.TemporaryDirectory() as tmp:
         for f in files:
             shutil.copy(f, tmp)
         (Path(tmp) / "in.deck").write_text(deck)
         subprocess.run([exe, "-in", "in.deck", "-log", "none"], cwd=tmp, check=True,
                        capture_output=True)
+        for k in keep:
+            shutil.copy(Path(tmp) / k, OUT / k)
         return (*read_dump(Path(tmp) / dump), read_boxes(Path(tmp) / dump))
 
 
@@ -109,12 +129,14 @@ def main() -> int:
     OUT.mkdir(parents=True, exist_ok=True)
     step, frames, _ = run_liggghts(exe, SHEAR_DECK, (), "shear.dump")
     np.savez_compressed(OUT / "shear_cell.npz", step=step, frames=frames)
+    run_liggghts(exe, shear_local_deck(), (), "shear.dump",
+                 ("shear_local.dump", "shear_unsorted.dump"))
     for letters in ("s s s", "m m m"):
         step, frames, boxes = run_liggghts(exe, pile_deck(letters), (ORDER / "pile.data",),
                                            "pile.dump")
         name = f"pile_{letters.replace(' ', '')}.npz"
         np.savez_compressed(OUT / name, step=step, frames=frames, boxes=boxes)
-    print(f"wrote {sorted(p.name for p in OUT.glob('*.npz'))}")
+    print(f"wrote {sorted(p.name for p in OUT.iterdir())}")
     return 0
 
 

@@ -27,7 +27,14 @@ from epsd3.dem.simulation import Simulation
 from epsd3.errors import InputError, ParseError
 from epsd3.liggghts.script import run_script
 from epsd3.material.properties import PropertyRegistry
-from make_boundary_data import OUT, SHEAR_DECK, pile_deck, read_boxes, run_liggghts
+from make_boundary_data import (
+    OUT,
+    SHEAR_DECK,
+    pile_deck,
+    read_boxes,
+    run_liggghts,
+    shear_local_deck,
+)
 from make_order_data import OUT as ORDER
 from make_order_data import read_dump
 
@@ -65,6 +72,19 @@ def test_matches_stored_liggghts_dumps(tmp_path: Path, case: str) -> None:
     assert _deviation(got, frames) <= TOLERANCE
     if boxes is not None:  # the shrink-wrapped box, as the dump prints it (%g)
         assert np.allclose(got_boxes, boxes, rtol=1e-5, atol=0.0)
+
+
+def test_contact_dump_across_the_periodic_boundary_is_liggghts_file(tmp_path: Path) -> None:
+    """``dump local`` of ``compute pair/gran/local`` and an unsorted ``dump custom`` of the
+    shear cell: LIGGGHTS' files byte for byte (one row per contact across the boundary,
+    positions remapped into the box, the images' half-step velocities in the forces)."""
+    (tmp_path / "in.deck").write_text(shear_local_deck())
+    with open(tmp_path / "log.txt", "w") as log:
+        run_script(tmp_path / "in.deck", log=log)
+    for name in ("shear_local.dump", "shear_unsorted.dump"):
+        assert (tmp_path / name).read_text() == (OUT / name).read_text(), name
+    rows = [line.split() for line in (OUT / "shear_local.dump").read_text().splitlines()]
+    assert any(len(r) == 18 and r[8] == "1" for r in rows)  # contacts across the boundary
 
 
 def test_the_shear_cell_crosses_the_periodic_boundary() -> None:

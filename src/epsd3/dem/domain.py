@@ -146,6 +146,19 @@ class Domain:
             x[d] = np.where(above, np.maximum(xd - prd, lo), xd)
             image[d] += above.astype(np.int64) - below
 
+    def remap(self, x: np.ndarray) -> NDArray[np.float64]:
+        """``Domain::remap`` of positions ``x`` (3, m): a copy moved by whole box lengths
+        into ``lo <= x < hi`` in the periodic dimensions (what contact dumps report)."""
+        x = np.array(x, np.float64)
+        for d in np.flatnonzero(self.periodic):
+            lo, hi, prd = self.lo[d], self.hi[d], self.hi[d] - self.lo[d]
+            while (low := x[d] < lo).any():
+                x[d, low] += prd
+            while (high := x[d] >= hi).any():
+                x[d, high] -= prd
+            np.maximum(x[d], lo, out=x[d])
+        return x
+
     def lost(self, x: np.ndarray) -> NDArray[np.bool_]:
         """Atoms outside a fixed side, per dimension (3, n) (``Comm::exchange``: < lo,
         >= hi); shrink-wrapped and periodic sides lose nothing."""

@@ -12,6 +12,7 @@ from __future__ import annotations
 import os
 from collections.abc import Sequence
 from dataclasses import dataclass, fields
+from types import SimpleNamespace
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -24,7 +25,7 @@ from epsd3.dem.contacts import (
     wall_batch_geometry,
     wall_geometry,
 )
-from epsd3.dem.domain import Domain, Ghosts
+from epsd3.dem.domain import Domain
 from epsd3.dem.energy import EnergyLedger, EnergyRecord
 from epsd3.dem.fixes import Fix
 from epsd3.dem.guard import Guard
@@ -193,7 +194,7 @@ class Simulation:
             raise InputError(f"`order` holds {self.order.n} atoms, the particles {n}")
         self.domain = domain
         self._bins: NeighborBins | None = None
-        self._ghosts: Ghosts | None = None
+        self._ghost_vel: tuple[np.ndarray, np.ndarray] | None = None
         self._setup_bins()
         self.wall_history = {id(w): np.zeros((model.history_width, n)) for w in self.walls}
         # who touched each wall at the last evaluation; "everybody" at first, so that the
@@ -266,6 +267,9 @@ class Simulation:
                     p.force[k] += np.bincount(both, w[k], nb)[:n]
                     p.torque[k] += np.bincount(both, w[3 + k], nb)[:n]
                 self.n_contacts += touch.size
+        if pairs.ghost.size:  # what the ghost images carry until the next step
+            owners = pairs.j.take(pairs.ghost)
+            self._ghost_vel = (cols(p.v, owners), cols(p.omega, owners))
         for kind, fix in self._fix_plan:
             if kind == "walls":
                 self._wall_forces(fix, update_history)
@@ -364,8 +368,9 @@ class Simulation:
         -------
         dict of str to ndarray
             ``i``, ``j`` (indices), ``id_i``, ``id_j``, ``x_i``, ``x_j``, ``v_i``, ``v_j``,
-            ``force``, ``torque`` (each (3, m)), ``history`` (h, m), ``contact_area`` (m^2)
-            and ``delta`` (m), each column per contact, in neighbor-list order.
+            ``force``, ``torque`` (each (3, m)), ``history`` (h, m), ``contact_area`` (m^2),
+            ``delta`` (m) and ``periodic`` (j is a periodic image; ``x_j`` is the image's
+            position), each column per contact, in neighbor-list order.
         """
         p, pairs = self.particles, self.pairs
         const = self._listed_constants()
@@ -381,7 +386,18 @@ class Simulation:
         touch = np.flatnonzero((rsq < const.radsum_sq) & seen)
         i, j = pairs.i[touch], pairs.j[touch]
         c = const.take(touch)
-        geo = pair_geometry(p, i, j, c, cols(d, touch), rsq[touch])
+        src, jg = p, j
+        at = np.flatnonzero(np.isin(touch, pairs.ghost)) if pairs.ghost.size else touch[:0]
+        if at.size and self._ghost_vel is not None:
+            # LIGGGHTS' ghost images keep the v and omega of the last force evaluation (the
+            # half step) until the next step's communication: a contact dump sees those
+            k = np.searchsorted(pairs.ghost, touch[at])
+            src = SimpleNamespace(v=np.concatenate([p.v, self._ghost_vel[0][:, k]], axis=1),
+                                  omega=np.concatenate([p.omega, self._ghost_vel[1][:, k]],
+                                                       axis=1))
+            jg = j.copy()
+            jg[at] = p.n + np.arange(at.size)
+        geo = pair_geometry(src, i, jg, c, cols(d, touch), rsq[touch])
         hist = cols(pairs.history, touch)
         out = contact_forces(self.model, self.tables, geo, c.itype, hist.copy(), dt=self.dt,
                              update_history=False)
@@ -397,7 +413,8 @@ class Simulation:
         return {"i": i, "j": j, "id_i": p.id[i], "id_j": p.id[j], "x_i": p.x[:, i],
                 "x_j": x_j, "v_i": p.v[:, i], "v_j": p.v[:, j],
                 "force": out.force_i + 0.0, "torque": out.torque_i + 0.0, "history": hist,
-                "contact_area": area, "delta": radsum[touch] - r}
+                "contact_area": area, "delta": radsum[touch] - r,
+                "periodic": pairs.shift[:, touch].any(axis=0)}
 
     def wall_contacts(self) -> list[dict[str, np.ndarray]]:
         """Particle-wall contacts re-evaluated now, without history update, per wall.

@@ -261,14 +261,15 @@ def pair_local(runner: ScriptRunner, rec: ComputeRecord) -> np.ndarray:
     f, tq = got["force"][:, keep], got["torque"][:, keep]
     cols: list[np.ndarray] = []
     for k in keys:
-        if k == "pos":
-            cols += [x_i, x_j]
+        if k == "pos":  # remapped into the box, as ComputePairGranLocal::add_pair does
+            dom = runner.domain
+            cols += [x_i, x_j] if dom is None else [dom.remap(x_i), dom.remap(x_j)]
         elif k == "vel":
             cols += [got["v_i"][:, keep], got["v_j"][:, keep]]
         elif k == "id":
             cols.append(np.stack([got["id_i"][keep].astype(np.float64),
                                   got["id_j"][keep].astype(np.float64),
-                                  np.zeros(int(keep.sum()))]))
+                                  got["periodic"][keep].astype(np.float64)]))
         elif k == "force":
             cols.append(f)
         elif k == "torque":
