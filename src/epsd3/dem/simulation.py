@@ -12,6 +12,7 @@ from __future__ import annotations
 import os
 from collections.abc import Sequence
 from dataclasses import dataclass, fields
+from types import SimpleNamespace
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -24,6 +25,7 @@ from epsd3.dem.contacts import (
     wall_batch_geometry,
     wall_geometry,
 )
+from epsd3.dem.domain import Domain
 from epsd3.dem.energy import EnergyLedger, EnergyRecord
 from epsd3.dem.fixes import Fix
 from epsd3.dem.guard import Guard
@@ -31,6 +33,7 @@ from epsd3.dem.integrate import NveSphere
 from epsd3.dem.memory import retain_freed_memory
 from epsd3.dem.model import ContactModel, MaterialTables, contact_forces
 from epsd3.dem.neighbors import NeighborSettings, PairList
+from epsd3.dem.ordering import LocalOrder, NeighborBins
 from epsd3.dem.particles import Particles
 from epsd3.dem.stability import warn_if_unsafe
 from epsd3.dem.walls import Wall, group_mask
@@ -135,6 +138,15 @@ class Simulation:
         Keep the energy ledger (:mod:`epsd3.dem.energy`, ``docs/energy.md``) in
         :attr:`energy`, and with it :attr:`Trajectory.energy`. Off, it costs nothing;
         either way the trajectory has the same bits.
+    order : LocalOrder, optional
+        LIGGGHTS' local atom order with ``atom_modify sort`` (:mod:`epsd3.dem.ordering`): it
+        orders the pair list and so every sum of forces and torques. By default the
+        creation order.
+    domain : Domain, optional
+        The box and its boundaries (:mod:`epsd3.dem.domain`): with it, the atoms are
+        sorted and binned as LIGGGHTS does, periodic dimensions wrap positions and image
+        atoms across the boundary, shrink-wrapped sides follow the atoms. Without it the
+        space is open and every atom is in one neighbor bin (pairs ``i < j`` by index).
     """
 
     def __init__(
@@ -150,6 +162,8 @@ class Simulation:
         dimension: int = 3,
         precision: str = "float64",
         energy: bool = False,
+        order: LocalOrder | None = None,
+        domain: Domain | None = None,
     ) -> None:
         finite_float("dt", dt, positive=True)
         if dimension not in (2, 3):
@@ -176,6 +190,13 @@ class Simulation:
         self.dimension = dimension
         self.neighbor = NeighborSettings() if neighbor is None else neighbor
         self.pairs = PairList(self.neighbor, model.history_width)
+        self.order = LocalOrder(n) if order is None else order
+        if self.order.n != n:
+            raise InputError(f"`order` holds {self.order.n} atoms, the particles {n}")
+        self.domain = domain
+        self._bins: NeighborBins | None = None
+        self._ghost_vel: tuple[np.ndarray, np.ndarray] | None = None
+        self._setup_bins()
         self.wall_history = {id(w): np.zeros((model.history_width, n)) for w in self.walls}
         # who touched each wall at the last evaluation; "everybody" at first, so that the
         # first evaluation clears any history a separated particle was given
@@ -187,6 +208,9 @@ class Simulation:
         self._timestep_checked = False  # TimestepWarning once, at the first setup
         self.step_count = 0
         self.n_contacts = 0
+        if energy and domain is not None and domain.periodic.any():
+            raise InputError("the energy ledger does not follow periodic images (each contact "
+                             "across a periodic boundary is computed twice); run without it")
         self.energy = EnergyLedger(self) if energy else None
 
     @property
@@ -208,7 +232,7 @@ class Simulation:
         pairs = self.pairs
         if pairs.i.size:
             const = self._listed_constants()
-            d = cols(p.x, pairs.i) - cols(p.x, pairs.j)
+            d = self._pair_deltas()
             rsq = d[0] * d[0] + d[1] * d[1] + d[2] * d[2]
             touch = np.flatnonzero(rsq < const.radsum_sq)
             cdf = self.neighbor.contact_distance_factor
@@ -218,6 +242,7 @@ class Simulation:
                 radsum = const.radsum
                 close = (rsq >= const.radsum_sq) & (rsq < cdf * cdf * radsum * radsum)
                 pairs.history[:, close] = 0.0
+                pairs.flag[close] = True  # the normal model's surfacesClose sets it
             if touch.size:
                 m = touch.size
                 i, j = pairs.i.take(touch), pairs.j.take(touch)
@@ -228,17 +253,25 @@ class Simulation:
                                      dt=self.dt, update_history=update_history,
                                      record=None if ledger is None else ledger.pairs)
                 pairs.history[:, touch] = hist
-                # contributions on i (list order), then on j, as one bincount per row
-                both = np.concatenate([i, j])
+                pairs.flag[touch] = True
+                # LIGGGHTS' pair loop adds f[i] then f[j], pair after pair: one bincount per
+                # row over the interleaved contributions adds them in that order
+                both = np.empty(2 * m, np.int64)
+                both[0::2] = i
+                both[1::2] = j if pairs.j_sum is pairs.j else pairs.j_sum.take(touch)  # ghost: n
                 w = np.empty((6, 2 * m))
-                w[0:3, :m] = out.force_i
-                np.negative(out.force_i, out=w[0:3, m:])
-                w[3:6, :m] = out.torque_i
-                w[3:6, m:] = out.torque_j
+                w[0:3, 0::2] = out.force_i
+                np.negative(out.force_i, out=w[0:3, 1::2])
+                w[3:6, 0::2] = out.torque_i
+                w[3:6, 1::2] = out.torque_j
+                nb = n + 1 if pairs.ghost.size else n
                 for k in range(3):
-                    p.force[k] += np.bincount(both, w[k], n)
-                    p.torque[k] += np.bincount(both, w[3 + k], n)
+                    p.force[k] += np.bincount(both, w[k], nb)[:n]
+                    p.torque[k] += np.bincount(both, w[3 + k], nb)[:n]
                 self.n_contacts += touch.size
+        if pairs.ghost.size:  # what the ghost images carry until the next step
+            owners = pairs.j.take(pairs.ghost)
+            self._ghost_vel = (cols(p.v, owners), cols(p.omega, owners))
         for kind, fix in self._fix_plan:
             if kind == "walls":
                 self._wall_forces(fix, update_history)
@@ -246,6 +279,17 @@ class Simulation:
                 ledger.post_force(fix)
             else:
                 fix.post_force(self)
+
+    def _pair_deltas(self) -> np.ndarray:
+        """``x_i - x_j`` (3, k) of the listed pairs, ``x_j`` of a ghost pair its periodic
+        image ``x_j + shift prd`` (as LIGGGHTS' ghost positions are sent)."""
+        p, pairs = self.particles, self.pairs
+        d = cols(p.x, pairs.i) - cols(p.x, pairs.j)
+        g = pairs.ghost
+        if g.size:
+            d[:, g] = cols(p.x, pairs.i.take(g)) - (cols(p.x, pairs.j.take(g))
+                                                    + pairs.ghost_shift)
+        return d
 
     def _listed_constants(self) -> PairConstants:
         """The :class:`PairConstants` of the listed pairs, recomputed after every build."""
@@ -332,21 +376,42 @@ class Simulation:
         -------
         dict of str to ndarray
             ``i``, ``j`` (indices), ``id_i``, ``id_j``, ``x_i``, ``x_j``, ``v_i``, ``v_j``,
-            ``force``, ``torque`` (each (3, m)), ``history`` (h, m), ``contact_area`` (m^2)
-            and ``delta`` (m), each column per contact, in neighbor-list order.
+            ``force``, ``torque`` (each (3, m)), ``history`` (h, m), ``contact_area`` (m^2),
+            ``delta`` (m) and ``periodic`` (j is a periodic image; ``x_j`` is the image's
+            position), each column per contact, in neighbor-list order.
         """
         p, pairs = self.particles, self.pairs
         const = self._listed_constants()
-        d = cols(p.x, pairs.i) - cols(p.x, pairs.j)
+        d = self._pair_deltas()
         rsq = d[0] * d[0] + d[1] * d[1] + d[2] * d[2]
         radsum = const.radsum
-        touch = np.flatnonzero(rsq < const.radsum_sq)
+        # LIGGGHTS lists a pair across a periodic boundary twice, and reports the copy of
+        # the atom with the larger id (ComputePairGranLocal::add_pair)
+        seen = np.ones(rsq.size, bool)
+        if pairs.ghost.size:
+            g = pairs.ghost
+            seen[g] = p.id[pairs.i[g]] > p.id[pairs.j[g]]
+        touch = np.flatnonzero((rsq < const.radsum_sq) & seen)
         i, j = pairs.i[touch], pairs.j[touch]
         c = const.take(touch)
-        geo = pair_geometry(p, i, j, c, cols(d, touch), rsq[touch])
+        src, jg = p, j
+        at = np.flatnonzero(np.isin(touch, pairs.ghost)) if pairs.ghost.size else touch[:0]
+        if at.size and self._ghost_vel is not None:
+            # LIGGGHTS' ghost images keep the v and omega of the last force evaluation (the
+            # half step) until the next step's communication: a contact dump sees those
+            k = np.searchsorted(pairs.ghost, touch[at])
+            src = SimpleNamespace(v=np.concatenate([p.v, self._ghost_vel[0][:, k]], axis=1),
+                                  omega=np.concatenate([p.omega, self._ghost_vel[1][:, k]],
+                                                       axis=1))
+            jg = j.copy()
+            jg[at] = p.n + np.arange(at.size)
+        geo = pair_geometry(src, i, jg, c, cols(d, touch), rsq[touch])
         hist = cols(pairs.history, touch)
         out = contact_forces(self.model, self.tables, geo, c.itype, hist.copy(), dt=self.dt,
                              update_history=False)
+        x_j = p.x[:, j]
+        if pairs.ghost.size:  # the periodic image a ghost pair sees
+            x_j = x_j + pairs.shift[:, touch] * pairs.prd[:, None]
         r = np.sqrt(rsq[touch])
         ri, rj = p.radius[i], p.radius[j]
         area = -np.pi / 4 * ((r - ri - rj) * (r + ri - rj) * (r - ri + rj) * (r + ri + rj)) / (
@@ -354,9 +419,10 @@ class Simulation:
         # LIGGGHTS sums each contact into zeroed records (+0.0 + ...), so it never reports -0;
         # adding +0.0 does the same and changes nothing else
         return {"i": i, "j": j, "id_i": p.id[i], "id_j": p.id[j], "x_i": p.x[:, i],
-                "x_j": p.x[:, j], "v_i": p.v[:, i], "v_j": p.v[:, j],
+                "x_j": x_j, "v_i": p.v[:, i], "v_j": p.v[:, j],
                 "force": out.force_i + 0.0, "torque": out.torque_i + 0.0, "history": hist,
-                "contact_area": area, "delta": radsum[touch] - r}
+                "contact_area": area, "delta": radsum[touch] - r,
+                "periodic": pairs.shift[:, touch].any(axis=0)}
 
     def wall_contacts(self) -> list[dict[str, np.ndarray]]:
         """Particle-wall contacts re-evaluated now, without history update, per wall.
@@ -408,7 +474,7 @@ class Simulation:
             self._timestep_checked = True
             warn_if_unsafe(self, stacklevel=3)
         self._constants_of = None  # particles may have been changed between runs
-        self.pairs.build(p.x, p.radius)
+        self._rebuild(self.step_count, setup=True)
         coincident = coincident_centres(p, self.pairs.i, self.pairs.j)
         if coincident is not None:
             raise InputError(coincident[1])
@@ -417,6 +483,35 @@ class Simulation:
             fix.setup(self)
         if self.energy is not None:
             self.energy.begin(setup=True)
+
+    def _setup_bins(self) -> None:
+        """LIGGGHTS' neighbor cutoff (``PairGran::init_one``, from the radii at the run's
+        start) and the neighbor bins of the box (``Neighbor::setup_bins``)."""
+        self._cutneighmax = self.neighbor.cutoff(self.particles.radius)
+        dom = self.domain
+        self._bins = None if dom is None else NeighborBins.of(
+            dom.lo, dom.hi, self._cutneighmax, self.dimension)
+
+    def _rebuild(self, step: int, *, setup: bool = False) -> None:
+        """A neighbor build at ``step`` as ``Verlet::setup`` / ``Verlet::run`` does it:
+        wrap the periodic dimensions, shrink-wrap the box (new bins), sort the atoms (at a
+        setup, or when due), make the ghost images, build the list."""
+        p, dom = self.particles, self.domain
+        if dom is None:
+            self.pairs.build(p.x, p.radius, self.order)
+            return
+        dom.pbc(p.x, p.image)
+        if dom.shrink:
+            dom.reset_box(p.x)
+        if setup or dom.shrink:
+            self._setup_bins()
+        if setup or self.order.sort_due(step):
+            self.order.sort_atoms(p.x, dom.lo, dom.hi, self._cutneighmax, step,
+                                  self.dimension)
+        ghosts = None
+        if dom.periodic.any():
+            ghosts = dom.ghosts(p.x, p.radius, self._cutneighmax, self.neighbor.skin)
+        self.pairs.build(p.x, p.radius, self.order, self._bins, ghosts, dom.prd)
 
     def _check_histories(self) -> None:
         """Refuse NaN or inf in the pair and wall histories (the particles validate their own)."""
@@ -468,10 +563,11 @@ class Simulation:
         if taken.size:
             raise InputError(f"the new particles' `id` {int(taken[0])} is taken")
         n_old = p.n
-        for name in ("x", "v", "omega", "force", "torque"):
+        for name in ("x", "v", "omega", "force", "torque", "image"):
             setattr(p, name, np.concatenate([getattr(p, name), getattr(new, name)], axis=1))
         for name in ("radius", "mass", "type", "id"):
             setattr(p, name, np.concatenate([getattr(p, name), getattr(new, name)]))
+        self.order.append(k)  # LIGGGHTS' create_atom: at the end of the local arrays
         width = self.model.history_width
         for wall in self.walls:
             key = id(wall)
@@ -531,9 +627,9 @@ class Simulation:
         self.integrator.initial_integrate()
         step = self.step_count + 1
         if any(f.next_reneighbor == step for f in self._pre_exchange) or self.pairs.decide(p.x):
-            for fix in self._pre_exchange:
+            for fix in self._pre_exchange:  # Modify::pre_exchange, before pbc, sort and build
                 fix.pre_exchange(self)
-            self.pairs.build(p.x, p.radius)
+            self._rebuild(step)
         self.compute_forces(update_history=True)
         self.integrator.final_integrate()
         self.step_count += 1

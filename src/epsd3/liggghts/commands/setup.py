@@ -11,16 +11,12 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
+from epsd3.dem.ordering import SortSettings
 from epsd3.lexer import Command
 from epsd3.liggghts.commands.common import SUBSET, Handler
 
 if TYPE_CHECKING:
     from epsd3.liggghts.script import ScriptRunner
-
-#: Why a periodic boundary other than z in 2D stops the script.
-PERIODIC = ("periodic boundaries are " + SUBSET + " (epsd3's stepper has no periodic images); "
-            "only z may be periodic, in 2D")
-
 
 def units(runner: ScriptRunner, cmd: Command) -> None:
     """``units si|cgs`` (epsd3's contact laws use unit factors of 1)."""
@@ -53,7 +49,8 @@ def atom_style(runner: ScriptRunner, cmd: Command) -> None:
 
 
 def boundary(runner: ScriptRunner, cmd: Command) -> None:
-    """``boundary X Y Z``: ``f`` everywhere, ``p`` only for z (checked at the box in 2D)."""
+    """``boundary X Y Z``: ``p``, ``f``, ``s`` or ``m`` per side (``Domain::set_boundary``;
+    the stepper's :class:`~epsd3.dem.domain.Domain`)."""
     if runner.box_lo is not None:
         raise cmd.error("Boundary command after simulation box is defined")
     if len(cmd.args) != 3 or any(len(w) not in (1, 2) for w in cmd.args):
@@ -65,11 +62,6 @@ def boundary(runner: ScriptRunner, cmd: Command) -> None:
         pair = letters[2 * d:2 * d + 2]
         if ("p" in pair) and pair != "pp":
             raise cmd.error("Both sides of boundary must be periodic")
-        if pair[0] in "sm" or pair[1] in "sm":
-            raise cmd.unsupported("shrink-wrapped boundaries (s, m) are " + SUBSET
-                                  + ": use f with a box that holds the scene")
-        if pair == "pp" and d < 2:
-            raise cmd.unsupported(PERIODIC)
     runner.boundary = letters
 
 
@@ -114,8 +106,10 @@ def atom_modify(runner: ScriptRunner, cmd: Command) -> None:
                 raise cmd.unsupported("atom_modify id no is " + SUBSET)
             i += 2
         elif key == "sort" and i + 2 < len(args):
-            cmd.to_int(args[i + 1])
-            cmd.to_float(args[i + 2])
+            every, binsize = cmd.to_int(args[i + 1]), cmd.to_float(args[i + 2])
+            if every < 0 or binsize < 0.0:
+                raise cmd.error("Illegal atom_modify command")
+            runner.sort = SortSettings(every, binsize)  # the local order (dem.ordering)
             i += 3
         else:
             raise cmd.unsupported(f"atom_modify keyword {key!r} is {SUBSET} or malformed")
