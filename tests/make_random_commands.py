@@ -117,6 +117,28 @@ run 0
 """
 
 
+#: After a run: LIGGGHTS has sorted its atoms (the displacement moves them across the sort
+#: bins), and the atom-style draws, ``delete_atoms porosity`` and ``compress yes`` follow that
+#: local order; the unsorted dump lists the rows in it.
+AFTER_RUN = _HEAD.format(sort="") + """\
+lattice sc 0.01 origin 0.5 0.5 0.5
+region fill block 0.0 0.1 0.0 0.1 0.0 0.03 units box
+create_atoms 1 region fill
+set group all diameter 0.004 density 2500
+displace_atoms all random 0.004 0.004 0.004 15485863 units box
+run 0
+variable d atom random(0.003,0.004,32452843)
+set group all diameter v_d
+variable u atom normal(0,0.1,49979687)
+velocity all set v_u 0.0 0.0 units box
+region hole block 0.0 0.05 0.0 0.1 0.0 0.1 units box
+delete_atoms porosity hole 0.4 67867967
+dump d all custom 1 after_run.dump id type radius mass x y z vx
+dump_modify d format "%d %d %.17g %.17g %.17g %.17g %.17g %.17g"
+run 0
+"""
+
+
 def bed_deck() -> str:
     """``benchmarks/bed/in.make_bed`` up to its run, then a dump of the setup and ``run 0``."""
     head = BED.read_text().split("\nrun 30000")[0]
@@ -127,7 +149,7 @@ def bed_deck() -> str:
 
 #: case -> (deck, the dump it writes).
 CASES = {"atoms": (ATOMS, "atoms.dump"), "velocity": (VELOCITY, "velocity.dump"),
-         "bed": (bed_deck(), "bed.dump")}
+         "bed": (bed_deck(), "bed.dump"), "after_run": (AFTER_RUN, "after_run.dump")}
 
 
 def run_liggghts(case: str, folder: Path) -> str:

@@ -26,8 +26,8 @@ import pytest
 
 import make_random_commands as mrc
 from epsd3.analysis.check import check_script
+from epsd3.dem.ordering import LocalOrder
 from epsd3.errors import UnsupportedError
-from epsd3.liggghts.commands.atoms import fill_from_last
 from epsd3.liggghts.formula import FormulaError
 from epsd3.liggghts.script import run_script
 from epsd3.liggghts.variables import Variables
@@ -93,9 +93,15 @@ def test_fill_from_last_is_liggghts_deletion_order() -> None:
     # atoms 0..6, delete 1, 2 and 6: slot 1 gets 6 (deleted, so looked at again), then 5;
     # slot 2 gets 4 -> kept in the order 0 5 4 3
     doomed = np.array([False, True, True, False, False, False, True])
-    assert fill_from_last(doomed).tolist() == [0, 5, 4, 3]
-    assert fill_from_last(np.zeros(3, bool)).tolist() == [0, 1, 2]
-    assert fill_from_last(np.ones(3, bool)).tolist() == []
+
+    def kept(flags: np.ndarray) -> list[int]:  # old creation indices, in the new local order
+        order = LocalOrder(flags.size)
+        order.delete(flags)
+        return np.flatnonzero(~flags)[order.index].tolist()
+
+    assert kept(doomed) == [0, 5, 4, 3]
+    assert kept(np.zeros(3, bool)) == [0, 1, 2]
+    assert kept(np.ones(3, bool)) == []
 
 
 BOX = mrc._HEAD.format(sort="") + """\
@@ -109,11 +115,8 @@ set group all diameter 0.004 density 2500
 @pytest.mark.parametrize(("extra", "reason"), [
     ("variable d atom 0.002+0.001*(random(0,1,10007)+random(0,1,10007))\n"
      "set group all diameter v_d\n", "drawing twice for one atom"),
-    ("run 0\nvariable d atom random(0.002,0.003,10007)\nset group all diameter v_d\n",
-     "epsd3 follows that order only before the first run"),
-    ("run 0\ndelete_atoms group all\n", "LIGGGHTS sorts its atoms spatially"),
-    ("variable u atom normal(0,1,10007)\nrun 0\nvelocity all set v_u 0 0\n",
-     "epsd3 follows that order only"),
+    ("variable u atom normal(0,1,10007)\ndump d all custom 1 u.dump id v_u\nrun 1\n",
+     "epsd3 follows that order between runs"),
     ("delete_atoms overlap 0.01 all all\n", "depends on its per-type cutoffs"),
 ])
 def test_what_epsd3_refuses_rather_than_guess(tmp_path: Path, extra: str, reason: str) -> None:

@@ -246,8 +246,6 @@ def line_of(text: str, needle: str) -> int:
 UNSUPPORTED = [  # (text to replace, replacement, the offending line, expected reason)
     ("run 50000", "delete_atoms group all mol yes\nrun 50000", "delete_atoms",
      "atom style granular has no molecule IDs"),
-    ("run 50000", "run 0\ndelete_atoms group all\nrun 50000", "delete_atoms",
-     "LIGGGHTS sorts its atoms spatially"),
     ("fix integr all nve/sphere", "fix integr all nve/sphere update dipole", "fix integr",
      "fix nve/sphere keyword 'update'"),
     ("fix integr all nve/sphere", "fix integr all nve", "fix integr", "fix style nve is outside"),

@@ -50,22 +50,24 @@ class FormulaRandom:
     ----------
     equal, atom : Marsaglia or None
         Made by the first draw of their style.
-    atom_order_known : bool
-        Whether the atoms' index order is LIGGGHTS' local order (set by the script runner);
-        if not, an atom-style draw for more than one atom is refused, since which atom gets
-        which number follows that order.
+    local_order : ndarray of int or None
+        The atoms (creation indices) in LIGGGHTS' local order, set by the script runner
+        (:class:`~epsd3.dem.ordering.LocalOrder`): atom-style draws go atom after atom in
+        that order. None (the default: creation order) where the runner cannot follow it
+        (within a run), and then a draw for more than one atom is refused.
     before_draw : callable or None
         Called before every draw; the dry run of ``epsd3 check`` raises
         :class:`~epsd3.errors.CannotTell` there once it has skipped steps, in which LIGGGHTS
         may have drawn.
     """
 
-    __slots__ = ("_last", "atom", "atom_order_known", "before_draw", "equal")
+    __slots__ = ("_last", "atom", "before_draw", "equal", "local_order", "order_known")
 
     def __init__(self) -> None:
         self.equal: Marsaglia | None = None
         self.atom: Marsaglia | None = None
-        self.atom_order_known = True
+        self.local_order: np.ndarray | None = None
+        self.order_known = True
         self.before_draw: Callable[[], None] | None = None
         self._last = -1  # the highest atom index drawn for in this atom-style evaluation
 
@@ -148,16 +150,20 @@ def draw_function(name: str, pos: int, atom: bool) -> Combine:
         if gaussian and np.any(np.asarray(hi) < 0.0):
             raise EvalError(INVALID_MATH, pos, "normal() needs sigma >= 0")
         out = np.zeros(n)
-        if where.size > 1 and not state.atom_order_known:
+        if where.size > 1 and not state.order_known:
             raise UnsupportedEvalError(
                 f"{name}() in an atom-style formula here", pos,
-                "LIGGGHTS draws for the atoms in its local order, which it sorts spatially at "
-                "each run's setup (atom_modify sort); epsd3 follows that order only before "
-                "the first run")
+                "LIGGGHTS draws for the atoms in its local order, which it sorts spatially "
+                "during a run (atom_modify sort); epsd3 follows that order between runs")
         if where.size:
             state.claim(int(where[0]), int(where[-1]), pos)
             draw = gen.gaussian if gaussian else gen.uniform
             values = np.array([draw() for _ in range(where.size)])
+            local = state.local_order
+            if local is not None and local.size == n:  # the draws in LIGGGHTS' order
+                rank = np.empty(n, np.int64)
+                rank[local] = np.arange(n)
+                values[np.argsort(rank[where], kind="stable")] = values.copy()
             out[where] = lo + hi * values if gaussian else values * (hi - lo) + lo
         return out
 

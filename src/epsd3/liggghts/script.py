@@ -96,7 +96,7 @@ from epsd3.dem.walls import Wall
 from epsd3.errors import CannotTell, Epsd3Error, InputError, ParseError, UnsupportedError
 from epsd3.lexer import Command, parse_script
 from epsd3.liggghts import grammar
-from epsd3.liggghts.commands import COMMANDS, atoms, computes, fixes, thermo
+from epsd3.liggghts.commands import COMMANDS, computes, fixes, thermo
 from epsd3.liggghts.commands.box import Lattice
 from epsd3.liggghts.commands.common import SUBSET
 from epsd3.liggghts.commands.computes import ComputeRecord
@@ -369,9 +369,9 @@ class ScriptRunner:
             if handler is None:
                 why = _UNSUPPORTED.get(cmd.name, SUBSET)
                 raise cmd.unsupported(f"{cmd.name}: {why}")
-            # LIGGGHTS sorts the atoms at a run's setup: per-atom draws need its order
-            self.variables.random.atom_order_known = cmd.name != "run" and \
-                atoms.local_order_known(self)
+            # per-atom draws follow LIGGGHTS' local order, known between runs
+            self.variables.random.order_known = cmd.name != "run"
+            self.variables.random.local_order = self.order.index
             handler(self, cmd)
         except UnsupportedError as exc:
             if exc.line is None:
@@ -554,3 +554,22 @@ class ScriptRunner:
         for name in self.groups:
             self.groups[name] = self.groups[name][keep].copy()
         self.index_of = self.views = None
+
+    def delete_atoms(self, keep: np.ndarray, passes: tuple[np.ndarray, ...] | None = None
+                     ) -> np.ndarray:
+        """:meth:`keep_atoms`, and the listed pairs and wall histories follow the atoms kept.
+
+        Returns
+        -------
+        ndarray of int, shape (n_old,)
+            The new index of each old atom, -1 for a deleted one.
+        """
+        n_old = self.p.n
+        self.keep_atoms(keep, passes)
+        new = np.where(keep, np.cumsum(keep) - 1, -1)
+        if self.pairs is not None:
+            self.pairs.remap(new)
+        for fid, hist in list(self.wall_history.items()):
+            if hist.shape[1] == n_old:
+                self.wall_history[fid] = hist[:, keep]
+        return new

@@ -35,15 +35,6 @@ if TYPE_CHECKING:
     from epsd3.liggghts.script import ScriptRunner
 
 #: Why an order-dependent command is refused after a run.
-AFTER_RUN = ("LIGGGHTS sorts its atoms spatially at each run's setup (atom_modify sort), and "
-             "epsd3 follows LIGGGHTS' local atom order only until the first run")
-
-
-def local_order_known(runner: ScriptRunner) -> bool:
-    """Whether epsd3's atom order is LIGGGHTS' local order (before the first run)."""
-    return runner.sim is None and not runner.runs
-
-
 def _scales(runner: ScriptRunner, cmd: Command, words: tuple[str, ...]) -> np.ndarray:
     """``units box|lattice`` of the trailing options: the lattice spacings or ones."""
     lattice = False
@@ -365,10 +356,6 @@ def delete_atoms(runner: ScriptRunner, cmd: Command) -> None:
             if seed > 900000000:
                 raise cmd.error("Invalid seed for Marsaglia random # generator")
     compress = _delete_options(cmd, args[first:])
-    if (compress or kind in ("overlap", "porosity")) and not local_order_known(runner):
-        raise cmd.unsupported(f"delete_atoms {kind}"
-                              f"{' with compress yes' if compress else ''}: {AFTER_RUN}, "
-                              "and which atoms go (or which IDs the others get) depends on it")
     if kind == "group":
         doomed = runner.groups[args[1]].copy()
     elif kind == "overlap":
@@ -377,14 +364,15 @@ def delete_atoms(runner: ScriptRunner, cmd: Command) -> None:
         runner.need_state(f"delete_atoms {kind} {args[1]}")
         doomed = runner.regions[args[1]].match(p.x)
         if kind == "porosity":
-            gen = Marsaglia(seed)
-            doomed &= np.array([bool(inside) and gen.uniform() <= fraction
-                                for inside in doomed.tolist()], dtype=bool)
-    order = fill_from_last(doomed)
-    _reorder(runner, order)
-    if compress:
-        runner.p.id[:] = np.arange(1, order.size + 1)
-    runner.message(f"Deleted {n_old - order.size} atoms, new total = {order.size}")
+            gen = Marsaglia(seed)  # one draw per atom in the region, in the local order
+            local = runner.order.index
+            doomed[local] = [bool(inside) and gen.uniform() <= fraction
+                             for inside in doomed[local].tolist()]
+    runner.delete_atoms(~doomed)
+    n = runner.p.n
+    if compress:  # the IDs 1..n in LIGGGHTS' local order
+        runner.p.id[runner.order.index] = np.arange(1, n + 1)
+    runner.message(f"Deleted {n_old - n} atoms, new total = {n}")
 
 
 def _delete_options(cmd: Command, words: tuple[str, ...]) -> bool:
@@ -401,39 +389,6 @@ def _delete_options(cmd: Command, words: tuple[str, ...]) -> bool:
                                   "molecule IDs (LIGGGHTS reads a null array there)")
         i += 2
     return compress
-
-
-def fill_from_last(doomed: np.ndarray) -> np.ndarray:
-    """The old indices of the atoms kept, in LIGGGHTS' order after ``DeleteAtoms::command``:
-    each deleted atom's slot gets the last atom, which is then looked at in turn."""
-    slots = list(range(doomed.size))
-    flags = doomed.tolist()
-    i, n = 0, len(slots)
-    while i < n:
-        if flags[i]:
-            slots[i], flags[i] = slots[n - 1], flags[n - 1]
-            n -= 1
-        else:
-            i += 1
-    return np.array(slots[:n], dtype=np.int64)
-
-
-def _reorder(runner: ScriptRunner, order: np.ndarray) -> None:
-    """Keep the atoms ``order`` (old indices) in that order, with their contact histories."""
-    n_old = runner.p.n
-    runner.keep_atoms(order)
-    new = np.full(n_old, -1, dtype=np.int64)
-    new[order] = np.arange(order.size)
-    pl = runner.pairs
-    if pl is not None and pl.i.size:
-        both = (new[pl.i] >= 0) & (new[pl.j] >= 0)
-        pl.i, pl.j = new[pl.i[both]], new[pl.j[both]]
-        pl.history = pl.history[:, both]
-        if pl.x_build.shape[1] == n_old:
-            pl.x_build = pl.x_build[:, order]
-    for fid, hist in list(runner.wall_history.items()):
-        if hist.shape[1] == n_old:
-            runner.wall_history[fid] = hist[:, order]
 
 
 def _overlap(runner: ScriptRunner, cmd: Command, cut: float, g1_name: str,
@@ -468,9 +423,9 @@ def _overlap(runner: ScriptRunner, cmd: Command, cut: float, g1_name: str,
                               "holds a pair depends on its per-type cutoffs, which epsd3 does "
                               "not model")
     assert runner.box_lo is not None and runner.box_hi is not None
-    for d in range(3):  # Comm::exchange
-        row = runner.p.x[d]
-        _reorder(runner, fill_from_last((row < runner.box_lo[d]) | (row >= runner.box_hi[d])))
+    x = runner.p.x  # Comm::exchange: the atoms outside the box, one pass per dimension
+    out = (x < runner.box_lo[:, None]) | (x >= runner.box_hi[:, None])
+    runner.delete_atoms(~out.any(axis=0), tuple(out))
     x = runner.p.x
     g1, g2 = runner.groups[g1_name], runner.groups[g2_name]
     # candidates from a k-d tree with a margin, then LIGGGHTS' own test on each pair
@@ -484,7 +439,8 @@ def _overlap(runner: ScriptRunner, cmd: Command, cut: float, g1_name: str,
     starts = np.searchsorted(i, np.arange(x.shape[1] + 1))
     partners = np.where(g2[j], j, -1)
     doomed = np.zeros(x.shape[1], bool)
-    for atom in np.flatnonzero(g1).tolist():
+    local = runner.order.index
+    for atom in local[g1[local]].tolist():  # atom after atom in the local order
         js = partners[starts[atom]:starts[atom + 1]]
         js = js[js >= 0]
         doomed[atom] = bool(js.size) and not bool(doomed[js].all())

@@ -349,15 +349,7 @@ def _lose_atoms(runner: ScriptRunner, out: np.ndarray, cmd: Command) -> np.ndarr
         runner.message(f"WARNING: Lost atoms: original {n_old} current "
                        f"{n_old - int(lost.sum())}")
         runner.warned_lost = True
-    keep = ~lost
-    runner.keep_atoms(keep, tuple(out))  # Comm::exchange: one pass per dimension
-    new = np.where(keep, np.cumsum(keep) - 1, -1)
-    if runner.pairs is not None:
-        runner.pairs.remap(new)
-    for fid, hist in list(runner.wall_history.items()):
-        if hist.shape[1] == n_old:
-            runner.wall_history[fid] = hist[:, keep]
-    return new
+    return runner.delete_atoms(~lost, tuple(out))  # Comm::exchange: one pass per dimension
 
 
 def _after_loss(runner: ScriptRunner, sim: Simulation, out: np.ndarray,
