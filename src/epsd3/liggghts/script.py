@@ -60,8 +60,8 @@ output                 ``compute erotate/sphere|ke|contact/atom|reduce|pair/gran
 ``create_atoms random``, ``delete_atoms porosity``) draw LIGGGHTS' numbers
 (:mod:`~epsd3.liggghts.random_numbers`), so such a scene is LIGGGHTS' bits. What depends on
 LIGGGHTS' local atom order (atom-style draws, ``delete_atoms`` with ``compress yes``,
-``overlap`` and ``porosity``) is followed until the first run, and refused after it: LIGGGHTS
-sorts its atoms spatially at each run's setup (:mod:`epsd3.liggghts.commands.atoms`).
+``overlap`` and ``porosity``) follows that order (:mod:`epsd3.dem.ordering`) between runs; an
+atom-style draw within a run is refused.
 
 Atoms that leave a non-periodic box are deleted at the next neighbor build, as LIGGGHTS does
 (``thermo_modify lost ignore`` is LIGGGHTS 3.8.0's default; ``lost error`` stops, ``lost warn``

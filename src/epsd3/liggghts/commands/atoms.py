@@ -12,9 +12,9 @@ LIGGGHTS.
 atom's position (``RanPark::reset(seed, x)``), so what each atom draws does not depend on the
 atom order. ``delete_atoms`` fills each deleted atom's slot with the last atom
 (``AtomVec::copy(nlocal-1, i)``), and ``compress yes`` then numbers the atoms 1, 2, ... in that
-order (``Atom::tag_extend``); ``overlap`` and ``porosity`` decide atom after atom. These need
-LIGGGHTS' local order, which epsd3 knows until the first run: LIGGGHTS sorts its atoms
-spatially at each run's setup (``atom_modify sort``), so after a run they are refused.
+order (``Atom::tag_extend``); ``overlap`` and ``porosity`` decide atom after atom. They go
+through LIGGGHTS' local order (:class:`~epsd3.dem.ordering.LocalOrder`, which follows its
+spatial sorts and deletions).
 """
 
 from __future__ import annotations
@@ -34,7 +34,6 @@ from epsd3.liggghts.random_numbers import Marsaglia, ParkMiller
 if TYPE_CHECKING:
     from epsd3.liggghts.script import ScriptRunner
 
-#: Why an order-dependent command is refused after a run.
 def _scales(runner: ScriptRunner, cmd: Command, words: tuple[str, ...]) -> np.ndarray:
     """``units box|lattice`` of the trailing options: the lattice spacings or ones."""
     lattice = False
