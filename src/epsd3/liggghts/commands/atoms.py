@@ -34,6 +34,7 @@ from epsd3.liggghts.random_numbers import Marsaglia, ParkMiller
 if TYPE_CHECKING:
     from epsd3.liggghts.script import ScriptRunner
 
+
 def _scales(runner: ScriptRunner, cmd: Command, words: tuple[str, ...]) -> np.ndarray:
     """``units box|lattice`` of the trailing options: the lattice spacings or ones."""
     lattice = False
