@@ -25,6 +25,7 @@ nav:
   - Architecture: architecture.md
   - Property tables: properties.md
   - epsd3 check: check.md
+  - LIGGGHTS commands: commands.md
   - The check corpus: check_corpus.md
   - The stepper: stepper.md
   - Energy ledger: energy.md
@@ -80,6 +81,7 @@ nav:
       - "Layer 4: LIGGGHTS scripts":
           - epsd3.liggghts.deck: api/liggghts.deck.md
           - epsd3.liggghts.dump: api/liggghts.dump.md
+          - epsd3.liggghts.dump_vtk: api/liggghts.dump_vtk.md
           - epsd3.liggghts.frontend: api/liggghts.frontend.md
           - epsd3.liggghts.grammar: api/liggghts.grammar.md
           - epsd3.liggghts.grammar.names: api/liggghts.grammar.names.md
@@ -104,11 +106,13 @@ nav:
           - epsd3.liggghts.commands.groups: api/liggghts.commands.groups.md
           - epsd3.liggghts.commands.contact: api/liggghts.commands.contact.md
           - epsd3.liggghts.commands.fixes: api/liggghts.commands.fixes.md
+          - epsd3.liggghts.commands.fix_print: api/liggghts.commands.fix_print.md
           - epsd3.liggghts.commands.run_settings: api/liggghts.commands.run_settings.md
           - epsd3.liggghts.commands.computes: api/liggghts.commands.computes.md
           - epsd3.liggghts.commands.thermo: api/liggghts.commands.thermo.md
           - epsd3.liggghts.commands.dumps: api/liggghts.commands.dumps.md
           - epsd3.liggghts.commands.run: api/liggghts.commands.run.md
+          - epsd3.liggghts.commands.write_data: api/liggghts.commands.write_data.md
           - epsd3.liggghts.variables: api/liggghts.variables.md
           - epsd3.liggghts.formula: api/liggghts.formula.md
           - epsd3.liggghts.random_numbers: api/liggghts.random_numbers.md

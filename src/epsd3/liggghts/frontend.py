@@ -269,6 +269,9 @@ class Frontend:
         Where LIGGGHTS runs (``include``/``jump`` files and relative paths are found here).
     log : text stream, optional
         Where ``print`` writes (nothing if None).
+    writes_files : bool, default False
+        ``print ... file|append F`` writes F (in ``folder``); without, such a ``print``
+        raises :class:`~epsd3.errors.CannotTell` (``epsd3 check`` writes nothing).
 
     Attributes
     ----------
@@ -281,6 +284,7 @@ class Frontend:
     backend: Backend
     folder: Path = field(default_factory=lambda: Path("."))
     log: TextIO | None = None
+    writes_files: bool = False
     commands: int = 0
     quit: bool = False
     _stack: list[_Source] = field(default_factory=list)
@@ -471,14 +475,19 @@ class Frontend:
             raise cmd.error("Illegal print command")
         message = self._substituted(cmd, cmd.args[0])
         screen, end, k = True, "\n", 1
+        target: tuple[str, str] | None = None
         while k < len(cmd.args):
             key = cmd.args[k]
             if key not in ("file", "append", "screen", "newline") or k + 2 > len(cmd.args):
                 raise cmd.error("Illegal print command")
             value = cmd.args[k + 1]
             if key in ("file", "append"):
-                raise CannotTell(f"{cmd.path}:{cmd.line}: print {key} writes a file, "
-                                 "which epsd3 does not do")
+                if not self.writes_files:
+                    raise CannotTell(f"{cmd.path}:{cmd.line}: print {key} writes a file, "
+                                     "which epsd3 check does not do")
+                target = (value, "w" if key == "file" else "a")  # the last one counts
+                k += 2
+                continue
             if value not in ("yes", "no"):
                 raise cmd.error("Illegal print command")
             if key == "screen":
@@ -488,6 +497,12 @@ class Frontend:
             k += 2
         if screen and self.log is not None:
             self.log.write(message + end)
+        if target is not None:
+            try:
+                with open(Path(self.folder) / target[0], target[1]) as out:
+                    out.write(message + end)
+            except OSError:
+                raise cmd.error(f"Cannot open print file {target[0]}") from None
 
     def _c_echo(self, cmd: Command) -> None:
         if len(cmd.args) != 1 or cmd.args[0] not in ("none", "screen", "log", "both"):

@@ -76,7 +76,7 @@ from epsd3.dem.walls import Wall
 from epsd3.errors import CannotTell, Epsd3Error, InputError, ParseError, UnsupportedError
 from epsd3.lexer import Command, parse_script
 from epsd3.liggghts import grammar
-from epsd3.liggghts.commands import COMMANDS, computes, thermo
+from epsd3.liggghts.commands import COMMANDS, computes, fix_print, thermo
 from epsd3.liggghts.commands.box import Lattice, Region
 from epsd3.liggghts.commands.common import RANDOM, SUBSET
 from epsd3.liggghts.commands.computes import ComputeRecord
@@ -97,8 +97,13 @@ _UNSUPPORTED = {
                 "subset of epsd3: use set ... vx vy vz or the Velocities section of read_data",
     "displace_atoms": "outside the subset of epsd3: use set ... x y z",
     "delete_atoms": "outside the subset of epsd3",
-    **{c: "restart and data-file output are outside the subset of epsd3 (read_data is supported)"
-       for c in ("write_restart", "read_restart", "write_data", "write_dump", "restart")},
+    **{c: "LIGGGHTS' binary restart files are outside the subset of epsd3: to continue a "
+          "scene in another script, write_data FILE here and read_data FILE there "
+          "(positions and velocities to the bit, contacts start afresh), or in Python "
+          "save_checkpoint and load_checkpoint of epsd3.dem.checkpoint, which resume bit "
+          "for bit (Simulation.run(..., setup=False))"
+       for c in ("write_restart", "read_restart", "restart")},
+    "write_dump": "outside the subset of epsd3: define the dump with dump custom and run 0",
     "reset_timestep": "outside the subset of epsd3: the timestep runs on across runs",
 }
 
@@ -274,6 +279,8 @@ class ScriptRunner:
         self.sim: Simulation | None = None
         self.offset = 0  # +1 while forces of the next step are computed (LIGGGHTS' ntimestep)
         self.window: tuple[int, int] | None = None
+        self.bounds: tuple[int, int] | None = None  # start and stop of the current run
+        self.first_update = False  # a run has been set up (LIGGGHTS' update->first_update)
         self.run_start = 0.0
         self.pairs: PairList | None = None
         self.pairs_generation = -1
@@ -287,7 +294,8 @@ class ScriptRunner:
         self.next_thermo = 0
         self.on_step: Callable[[Simulation], None] | None = None
         self.last_good: Path | None = self.folder
-        self.frontend = Frontend(self, folder=self.folder, log=self.log)
+        self.frontend = Frontend(self, folder=self.folder, log=self.log,
+                                 writes_files=not dry_run)
 
     # ------------------------------------------------------------------ public
     @property
@@ -362,9 +370,10 @@ class ScriptRunner:
             raise cmd.error(str(exc)) from exc
 
     def close(self) -> None:
-        """Close every dump file."""
+        """Close every dump file and the files of the print fixes."""
         for dump in self.dumps.values():
             dump.close()
+        fix_print.close_all(self)
 
     def result(self, path: str | os.PathLike[str]) -> ScriptResult:
         """The :class:`ScriptResult` so far."""
@@ -426,7 +435,7 @@ class ScriptRunner:
     def compute(self, compute_id: str, index: int | tuple[int, int] | None
                 ) -> float | np.ndarray:
         """``c_ID``, ``c_ID[i]`` for the computes epsd3 provides."""
-        comp = self.computes.get(compute_id)
+        comp = computes.find(self, compute_id)
         if comp is None:
             raise KeyError(compute_id)
         self.need_state(f"c_{compute_id}")
@@ -437,8 +446,8 @@ class ScriptRunner:
         raise KeyError(fix_id)
 
     def run_window(self) -> tuple[int, int] | None:
-        """First and last step of the current run."""
-        return self.window
+        """First and last step of the current run (``run ... start N stop M``: N and M)."""
+        return self.bounds
 
     # ------------------------------------------------------------------ state helpers
     def now(self) -> int:

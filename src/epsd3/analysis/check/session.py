@@ -61,6 +61,7 @@ class _Session:
         self.runner.last_good = None  # a run it steps keeps its guard's state in memory
         self.variables = self.runner.variables
         self.frontend = Frontend(self, folder=folder)
+        self.runner.frontend = self.frontend  # run ... every M: its commands are judged too
         self.following = True  # the dry run still knows LIGGGHTS' state exactly
         self.unknown: dict[str, None] = {}  # cannot-tell reasons, in order, once each
         self.refusals: list[Problem] = []  # from the words of a command, or the front end

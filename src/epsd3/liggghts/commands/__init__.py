@@ -22,12 +22,13 @@ from epsd3.liggghts.commands import (
     run_settings,
     setup,
     thermo,
+    write_data,
 )
 from epsd3.liggghts.commands.common import Handler
 
 #: The command groups, in the order of a typical script.
 GROUPS = (setup, box, read_data, groups, contact, fixes, run_settings, computes, thermo, dumps,
-          run)
+          run, write_data)
 
 #: Every command the runner knows, name -> handler.
 COMMANDS: dict[str, Handler] = {name: handler for group in GROUPS

@@ -109,6 +109,54 @@ def _ke(runner: ScriptRunner, rec: ComputeRecord, mask: np.ndarray, index: Index
     return csum(e[mask]) * 0.5
 
 
+# ----------------------------------------------------------------------------- temp
+#: LIGGGHTS' ``force->boltz`` and ``force->mvv2e`` by unit style (``Update::set_units``).
+_BOLTZ_MVV2E = {"si": (1.3806504e-23, 1.0), "cgs": (1.3806504e-16, 1.0)}
+#: The computes every LIGGGHTS run has (``Output::Output``): ID -> style.
+THERMO_COMPUTES = {"thermo_temp": "temp", "thermo_kin_eng": "ke"}
+
+
+def _define_temp(runner: ScriptRunner, rec: ComputeRecord, words: Sequence[str]) -> None:
+    if words:
+        raise rec.cmd.error("Illegal compute temp command")
+    rec.data.setdefault("extra", None)  # None: the dimension (Compute::Compute)
+    rec.data.setdefault("dynamic", False)
+    rec.data["tfactor"] = 0.0
+
+
+def _dof_factor(runner: ScriptRunner, rec: ComputeRecord, mask: np.ndarray) -> float:
+    """``ComputeTemp::dof_compute``: ``mvv2e / (dof boltz)``, 0 when dof <= 0.
+
+    dof is the dimension times the group's atoms, less ``extra`` (the dimension by
+    default); the fixes epsd3 runs remove no degrees of freedom.
+    """
+    extra = rec.data["extra"]
+    dof = float(runner.dimension * int(mask.sum()))
+    dof -= float(runner.dimension if extra is None else extra)
+    boltz, mvv2e = _BOLTZ_MVV2E.get(runner.units, (1.0, 1.0))
+    return mvv2e / (dof * boltz) if dof > 0.0 else 0.0
+
+
+def _temp(runner: ScriptRunner, rec: ComputeRecord, mask: np.ndarray, index: Index) -> float:
+    """``ComputeTemp::compute_scalar`` (K): ``sum m v^2`` times the dof factor, which is
+    the one of the run's setup unless ``compute_modify ID dynamic yes`` (then now's)."""
+    if index is not None:
+        raise KeyError(rec.compute_id)  # the kinetic tensor is outside the subset
+    p = runner.p
+    v = p.v
+    t = csum(((v[0] * v[0] + v[1] * v[1] + v[2] * v[2]) * p.mass)[mask])
+    factor = _dof_factor(runner, rec, mask) if rec.data["dynamic"] else rec.data["tfactor"]
+    return t * factor
+
+
+def setup(runner: ScriptRunner) -> None:
+    """``Compute::setup`` at a run's setup: the temperature computes count their dof."""
+    for rec in all_computes(runner).values():
+        if rec.style == "temp":
+            mask = runner.groups.get(rec.group, np.ones(runner.p.n, bool))
+            rec.data["tfactor"] = _dof_factor(runner, rec, mask)
+
+
 # ----------------------------------------------------------------------------- contact/atom
 def _define_contact_atom(runner: ScriptRunner, rec: ComputeRecord,
                          words: Sequence[str]) -> None:
@@ -309,6 +357,7 @@ COMPUTE_STYLES: dict[str, ComputeStyle] = {
     "erotate/sphere": ComputeStyle(_define_energy, _erotate_sphere, scalar=_always,
                                    extensive=_always),
     "ke": ComputeStyle(_define_energy, _ke, scalar=_always, extensive=_always),
+    "temp": ComputeStyle(_define_temp, _temp, scalar=_always),
     "contact/atom": ComputeStyle(_define_contact_atom, _contact_atom, per_atom=True),
     "reduce": ComputeStyle(_define_reduce, _reduce,
                            scalar=lambda rec: len(rec.data["inputs"]) == 1,
@@ -333,13 +382,31 @@ def value(runner: ScriptRunner, rec: ComputeRecord, index: Index) -> float | np.
     return style.value(runner, rec, mask, index)
 
 
+def all_computes(runner: ScriptRunner) -> dict[str, ComputeRecord]:
+    """The script's computes and the two every LIGGGHTS run has (:data:`THERMO_COMPUTES`),
+    which are made the first time they are asked for."""
+    for cid, style in THERMO_COMPUTES.items():
+        if cid not in runner.computes:
+            cmd = Command("compute", (cid, "all", style), 0, f"compute {cid} all {style}",
+                          runner.name)
+            rec = ComputeRecord(cid, "all", style, cmd)
+            COMPUTE_STYLES[style].define(runner, rec, ())
+            runner.computes[cid] = rec
+    return runner.computes
+
+
+def find(runner: ScriptRunner, compute_id: str) -> ComputeRecord | None:
+    """The compute ``compute_id`` (a :data:`THERMO_COMPUTES` one included), or None."""
+    return all_computes(runner).get(compute_id)
+
+
 # ----------------------------------------------------------------------------- commands
 def compute(runner: ScriptRunner, cmd: Command) -> None:
     """``compute ID group style words`` of :data:`COMPUTE_STYLES`."""
     if len(cmd.args) < 3:
         raise cmd.error("Illegal compute command")
     cid, group, style = id_group_style(runner, cmd, "Compute")
-    if cid in runner.computes:
+    if find(runner, cid) is not None:
         raise cmd.error("Reuse of compute ID")
     kind = find_style(COMPUTE_STYLES, cmd, style)
     rec = ComputeRecord(cid, group, style, cmd)
@@ -354,4 +421,34 @@ def uncompute(runner: ScriptRunner, cmd: Command) -> None:
     del runner.computes[cmd.args[0]]
 
 
-COMMANDS: dict[str, Handler] = {"compute": compute, "uncompute": uncompute}
+def compute_modify(runner: ScriptRunner, cmd: Command) -> None:
+    """``compute_modify ID extra N|dynamic yes|no|thermo yes|no ...``
+    (``Modify::modify_compute``, ``Compute::modify_params``): ``extra`` and ``dynamic``
+    change the dof of a temperature compute, ``thermo`` nothing epsd3 computes."""
+    if len(cmd.args) < 2:
+        raise cmd.error("Illegal compute_modify command")
+    rec = find(runner, cmd.args[0])
+    if rec is None:
+        raise cmd.error("Could not find compute_modify ID")
+    if rec.compute_id == "thermo_temp":
+        runner.message("WARNING: Changing thermo_temp compute object. This object is "
+                       "deprecated and will be removed in the future.")
+    words, i, changes = cmd.args[1:], 0, {}
+    while i < len(words):
+        key = words[i]
+        if key not in ("extra", "dynamic", "thermo") or i + 2 > len(words):
+            raise cmd.error("Illegal compute_modify command")
+        value = words[i + 1]
+        if key == "extra":
+            changes["extra"] = cmd.to_int(value)  # force->inumeric
+        elif value not in ("yes", "no"):
+            raise cmd.error("Illegal compute_modify command")
+        elif key == "dynamic":
+            changes["dynamic"] = value == "yes"
+        i += 2
+    if rec.style == "temp":  # the other styles keep the values but do not read them
+        rec.data.update(changes)
+
+
+COMMANDS: dict[str, Handler] = {"compute": compute, "uncompute": uncompute,
+                                "compute_modify": compute_modify}

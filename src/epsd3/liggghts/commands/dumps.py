@@ -1,4 +1,5 @@
-"""Dumps: ``dump custom``, ``dump local``, ``dump_modify`` and ``undump``, and their values.
+"""Dumps: ``dump custom``, ``local``, ``custom/vtk`` and ``atom/vtk`` (the VTK files are
+:mod:`epsd3.liggghts.dump_vtk`'s), ``dump_modify`` and ``undump``, and their values.
 
 Mirrors LIGGGHTS 3.8.0's ``src/dump_custom.cpp`` (per-atom columns of atom style granular,
 ``c_ID`` of ``compute contact/atom`` and atom-style ``v_name``) and ``src/dump_local.cpp``
@@ -19,25 +20,33 @@ from epsd3.lexer import Command
 from epsd3.liggghts.commands import computes
 from epsd3.liggghts.commands.common import REF, SUBSET, Handler, id_group_style
 from epsd3.liggghts.dump import CUSTOM_KEYWORDS, Dump, resolve
+from epsd3.liggghts.dump_vtk import ATOM_VTK_COLUMNS, VtkDump, vtk_format
 
 if TYPE_CHECKING:
     from epsd3.liggghts.script import ScriptRunner
 
 
+#: The dump styles epsd3 writes.
+DUMP_STYLES = ("custom", "local", "custom/vtk", "atom/vtk")
+
+
 def dump(runner: ScriptRunner, cmd: Command) -> None:
-    """``dump ID group custom|local N FILE columns``."""
+    """``dump ID group custom|local|custom/vtk|atom/vtk N FILE columns``."""
     args = cmd.args
     if len(args) < 5:
         raise cmd.error("Illegal dump command")
     did, group, style = id_group_style(runner, cmd, "Dump")
     if did in runner.dumps:
         raise cmd.error("Reuse of dump ID")
-    if style not in ("custom", "local"):
-        raise cmd.unsupported(f"dump style {style} is {SUBSET} (use custom or local)")
+    if style not in DUMP_STYLES:
+        raise cmd.unsupported(f"dump style {style} is {SUBSET} (use {', '.join(DUMP_STYLES)})")
     every = cmd.to_int(args[3])
     if every <= 0:
         raise cmd.error("Illegal dump command: N must be > 0")
     fname = args[4]
+    if style.endswith("/vtk"):
+        runner.dumps[did] = _vtk_dump(runner, cmd, style, every)
+        return
     if "%" in fname or fname.endswith((".gz", ".bin")):
         raise cmd.unsupported(f"dump file {fname!r}: per-processor, gzipped and binary dumps "
                               f"are {SUBSET}")
@@ -54,6 +63,23 @@ def dump(runner: ScriptRunner, cmd: Command) -> None:
                              tuple(columns), tuple(ints))
 
 
+def _vtk_dump(runner: ScriptRunner, cmd: Command, style: str, every: int) -> VtkDump:
+    """``dump ID group custom/vtk N FILE columns`` or ``dump ID group atom/vtk N FILE``."""
+    fname = cmd.args[4]
+    if style == "atom/vtk":
+        if len(cmd.args) != 5:
+            raise cmd.error("Illegal dump command")
+        columns = ATOM_VTK_COLUMNS
+    else:
+        if len(cmd.args) == 5:
+            raise cmd.error("No dump custom/vtk arguments specified")
+        columns = ("x", "y", "z", *cmd.args[5:])
+    kind = vtk_format(cmd, style, fname)
+    ints = tuple(_custom_column(runner, cmd, w) for w in columns)
+    return VtkDump(cmd.args[0], cmd.args[1], style, every, fname,
+                   resolve(runner.folder, fname), columns, ints, format=kind)
+
+
 def _custom_column(runner: ScriptRunner, cmd: Command, w: str) -> bool:
     """Check a ``dump custom`` column; whether it is written as an integer."""
     if w in CUSTOM_KEYWORDS:
@@ -63,7 +89,7 @@ def _custom_column(runner: ScriptRunner, cmd: Command, w: str) -> bool:
         raise cmd.unsupported(f"dump custom attribute {w!r} is {SUBSET} or invalid")
     kind, ref, idx = m.groups()
     if kind == "c":
-        comp = runner.computes.get(ref)
+        comp = computes.find(runner, ref)
         if comp is None:
             raise cmd.error("Could not find dump custom compute ID")
         if not computes.style_of(comp).per_atom or idx is not None:

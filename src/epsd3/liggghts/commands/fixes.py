@@ -27,6 +27,7 @@ import numpy as np
 from epsd3.dem.fixes import AddForce, Enforce2D, Fix, Gravity
 from epsd3.dem.walls import PlaneWall, Wall
 from epsd3.lexer import Command
+from epsd3.liggghts.commands import fix_print
 from epsd3.liggghts.commands.common import (
     RANDOM,
     SUBSET,
@@ -304,6 +305,7 @@ FIX_STYLES: dict[str, FixStyle] = {
     "addforce": FixStyle(_define_addforce, _build_addforce, variables=_addforce_variables),
     "nve/sphere": FixStyle(_define_nve_sphere, _build_nve_sphere),
     "enforce2d": FixStyle(_define_enforce2d, _build_enforce2d),
+    "print": FixStyle(fix_print.define, remove=fix_print.close, variables=fix_print.variables),
     **{style: FixStyle(_random) for style in (
         "insert/pack", "insert/stream", "insert/rate/region", "particletemplate/sphere",
         "particledistribution/discrete")},

@@ -30,7 +30,7 @@ from epsd3.dem.neighbors import NeighborSettings
 from epsd3.dem.simulation import Simulation
 from epsd3.errors import CannotTell, Epsd3Error, ParseError, UnsupportedError
 from epsd3.lexer import Command
-from epsd3.liggghts.commands import dumps, thermo
+from epsd3.liggghts.commands import computes, dumps, fix_print, thermo
 from epsd3.liggghts.commands.common import SUBSET, Handler
 from epsd3.liggghts.commands.fixes import step_variables, stepper_parts
 from epsd3.liggghts.commands.run_settings import skin, step_size
@@ -83,23 +83,123 @@ class RunSummary:
 
 
 
-def run(runner: ScriptRunner, cmd: Command) -> None:
-    """``run N [upto]``: check the setup, build the stepper, step N times (``upto``: until
-    step N) with the outputs, as ``Run::command`` (``src/run.cpp``)."""
-    if not cmd.args:
+@dataclass(frozen=True)
+class RunOptions:
+    """The keywords of one ``run`` command, as ``Run::command`` reads them.
+
+    Attributes
+    ----------
+    steps : int
+        The steps of the whole run (``upto`` resolved against the current step).
+    start, stop : int or None
+        ``start N`` / ``stop N``: the steps that ``ramp()`` and the other run-relative
+        formulas count from and to (the run's own first and last step when None).
+    pre, post : bool
+        ``pre no`` skips the setup (force recompute, neighbor build, run-init checks) of
+        every run after the script's first and of every chunk after the first; ``post``
+        only changes LIGGGHTS' timing summary, which epsd3 does not print.
+    every : int
+        ``every M``: the run is split into chunks of M steps (0: one run).
+    commands : tuple of str
+        The commands run after each chunk (none for ``NULL``).
+    """
+
+    steps: int
+    start: int | None = None
+    stop: int | None = None
+    pre: bool = True
+    post: bool = True
+    every: int = 0
+    commands: tuple[str, ...] = ()
+
+
+def parse_run(runner: ScriptRunner, cmd: Command) -> RunOptions:
+    """The words of ``run N [upto] [start N] [stop N] [pre yes|no] [post yes|no] [every M
+    cmds]`` checked as ``Run::command`` (``src/run.cpp``) checks them, against the current
+    step: its messages, in its order."""
+    args = cmd.args
+    if not args:
         raise cmd.error("Illegal run command")
-    upto = cmd.args[1:2] == ("upto",)
-    extra = cmd.args[2:] if upto else cmd.args[1:]
-    if extra:
-        raise cmd.unsupported(f"run keyword {extra[0]!r} is {SUBSET} (use run N or "
-                              "run N upto)")
-    n = atoll(cmd.args[0])  # ATOBIGINT: "foo" is 0, "1e5" is 1
+    runner.need_box(cmd, "Run")
+    n = atoll(args[0])  # ATOBIGINT: "foo" is 0, "1e5" is 1
+    upto, start, stop, pre, post, every, commands = False, None, None, True, True, 0, ()
+    i = 1
+    while i < len(args):
+        key = args[i]
+        if key == "upto":
+            upto, i = True, i + 1
+            continue
+        if key not in ("start", "stop", "pre", "post", "every") or i + 2 > len(args) or (
+                key == "every" and i + 3 > len(args)):
+            raise cmd.error("Illegal run command")
+        value = args[i + 1]
+        if key in ("pre", "post"):
+            if value not in ("yes", "no"):
+                raise cmd.error("Illegal run command")
+            pre, post = (value == "yes", post) if key == "pre" else (pre, value == "yes")
+        elif key == "start":
+            start = atoll(value)
+        elif key == "stop":
+            stop = atoll(value)
+        else:  # every M: all the remaining words are commands
+            every = cmd.to_int(value)  # force->inumeric
+            if every <= 0:
+                raise cmd.error("Illegal run command")
+            commands = args[i + 2:]
+            if commands == ("NULL",):
+                commands = ()
+            break
+        i += 2
     if upto:  # N is the last step: the run is N minus the current step long
         n -= runner.step
-    if not 0 <= n <= 2**31 - 1:
+    if not 0 <= n <= 2**31 - 1:  # MAXSMALLINT
         raise cmd.error(f"Invalid run command {'upto' if upto else 'N'} value")
-    runner.need_box(cmd, "Run")
-    _run(runner, cmd, n)
+    if start is not None:
+        if start < 0:
+            raise cmd.error("Invalid run command start/stop value")
+        if start > runner.step:
+            raise cmd.error("Run command start value is after start of run")
+    if stop is not None:
+        if stop < 0:
+            raise cmd.error("Invalid run command start/stop value")
+        if stop < runner.step + n:
+            raise cmd.error("Run command stop value is before end of run")
+    return RunOptions(n, start, stop, pre, post, every, tuple(commands))
+
+
+def run(runner: ScriptRunner, cmd: Command) -> None:
+    """``run N [upto] [start N] [stop N] [pre no|yes] [post no|yes] [every M cmds]``:
+    check the setup, build the stepper, step with the outputs, as ``Run::command``
+    (``src/run.cpp``); ``every M`` runs chunks of M steps, each a run of its own, and the
+    commands after each (through the front end, so ``$`` is substituted then)."""
+    opts = parse_run(runner, cmd)
+    if not opts.every:
+        _run(runner, cmd, opts.steps, pre=opts.pre or not runner.first_update,
+             bounds=(opts.start, opts.stop))
+        return
+    left, chunk = opts.steps, 0
+    while left > 0 or chunk == 0:
+        n = min(left, opts.every)
+        _run(runner, cmd, n, pre=opts.pre or chunk == 0 or not runner.first_update,
+             bounds=(opts.start, opts.stop))
+        for text in opts.commands:
+            runner.frontend.one(text, cmd.line, cmd.path or "<script>")
+            if runner.frontend.quit:
+                break
+        left -= n
+        chunk += 1
+        if runner.frontend.quit:
+            break
+
+
+def init_system(runner: ScriptRunner, cmd: Command) -> None:
+    """``lmp->init()`` and ``Comm::exchange`` outside a run (``write_data``): the checks of
+    a run's setup where a pair style is defined, and atoms outside a non-periodic box are
+    lost."""
+    if runner.pair_model is not None:
+        _build(runner, cmd)
+    if not runner.stale:
+        _lose_atoms(runner, _outside(runner, runner.p.x), cmd)
 
 
 def _build(runner: ScriptRunner, cmd: Command, *, mid_run: bool = False) -> Simulation:
@@ -152,15 +252,34 @@ def _build(runner: ScriptRunner, cmd: Command, *, mid_run: bool = False) -> Simu
     return sim
 
 
-def _run(runner: ScriptRunner, cmd: Command, nsteps: int) -> None:
-    """Step ``nsteps`` (or set up only, in a dry run), writing thermo rows and dumps."""
-    if not runner.stale:
+def _run(runner: ScriptRunner, cmd: Command, nsteps: int, *, pre: bool = True,
+         bounds: tuple[int | None, int | None] = (None, None)) -> None:
+    """Step ``nsteps`` (or set up only, in a dry run), writing thermo rows and dumps.
+
+    ``pre`` False (``run ... pre no`` after the first run): no setup, as ``Run::command``
+    then calls only ``Output::setup``; the forces of the last step are kept. ``bounds``:
+    ``start`` and ``stop`` of the run (the run's own first and last step when None).
+    """
+    if pre and not runner.stale:
         _lose_atoms(runner, _outside(runner, runner.p.x), cmd)  # Verlet::setup exchanges first
-    sim = _build(runner, cmd)
+    try:
+        sim = _build(runner, cmd)
+    except ParseError as exc:
+        if pre:
+            raise
+        # LIGGGHTS checks nothing without the setup: what it then does is not followed
+        raise cmd.unsupported(f"run ... pre no after a change that LIGGGHTS' run setup "
+                              f"would check ({exc}) is {SUBSET}") from exc
+    first = runner.step
+    runner.bounds = (first if bounds[0] is None else bounds[0],
+                     first + nsteps if bounds[1] is None else bounds[1])
+    if pre:
+        computes.setup(runner)
+    runner.first_update = True
     if runner.dry_run:
         names = _variables_in_run(runner) if nsteps > 0 else []
         if not names:
-            _dry_run(runner, cmd, sim, nsteps)
+            _dry_run(runner, cmd, sim, nsteps, pre=pre)
             return
         work = nsteps * max(runner.p.n, 1)
         if runner.stale or work > DRY_RUN_PARTICLE_STEPS:
@@ -176,11 +295,14 @@ def _run(runner: ScriptRunner, cmd: Command, nsteps: int) -> None:
         runner.message("WARNING: neigh_modify delay is not 0 (LIGGGHTS' pair gran wants "
                        "delay 0)")
     try:
-        sim.setup()
+        if pre:
+            sim.setup()
         fields = thermo.columns(runner)
         formats = thermo.column_formats(runner, fields)
         rows: list[tuple] = []
         nxt = _output_setup(runner, first, last, fields, formats, rows)
+        printed = fix_print.next_step(runner, first)
+        nxt = nxt if printed is None else min(nxt, printed)
         pairs, step = sim.pairs, sim.step
         builds = pairs.builds
         watch = runner.on_step
@@ -204,8 +326,13 @@ def _run(runner: ScriptRunner, cmd: Command, nsteps: int) -> None:
                     watch(sim)
             runner.offset = 0
             now = sim.step_count
+            if now == printed:  # end_of_step, before the step's output
+                fix_print.end_of_step(runner, now)
+                printed = fix_print.next_step(runner, now)
             if now == nxt:
                 nxt = _output_write(runner, now, last, fields, formats, rows)
+            if printed is not None:
+                nxt = min(nxt, printed)
             if now >= tick:
                 bar.update(now)
                 tick = now + bar.every
@@ -220,7 +347,7 @@ def _run(runner: ScriptRunner, cmd: Command, nsteps: int) -> None:
     finally:
         runner.offset = 0
         runner.step = sim.step_count
-        runner.window = None
+        runner.window = runner.bounds = None
         _keep_history(runner, sim)
     seconds = time.perf_counter() - runner.run_start
     runner.message(f"Loop time of {seconds:g} on 1 procs for {nsteps} steps with "
@@ -285,13 +412,15 @@ def _dry_schedule(runner: ScriptRunner, cmd: Command, last: int) -> None:
         runner.step, runner.stale, runner.sim = saved
 
 
-def _dry_run(runner: ScriptRunner, cmd: Command, sim: Simulation, nsteps: int) -> None:
+def _dry_run(runner: ScriptRunner, cmd: Command, sim: Simulation, nsteps: int, *,
+             pre: bool = True) -> None:
     """``run N`` of a dry run: the setup step's checks and output values, no steps."""
     first, last = runner.step, runner.step + nsteps
     runner.sim, runner.window, runner.offset = sim, (first, last), 0
     try:
         try:
-            sim.setup()  # the scene's physics: an epsd3 error here is not LIGGGHTS' verdict
+            if pre:  # the scene's physics: an epsd3 error here is not LIGGGHTS' verdict
+                sim.setup()
         except Epsd3Error as exc:
             raise cmd.unsupported(f"at step {first}: {exc}") from exc
         fields = thermo.columns(runner)
@@ -302,7 +431,7 @@ def _dry_run(runner: ScriptRunner, cmd: Command, sim: Simulation, nsteps: int) -
             raise
         raise _failed(cmd, exc, first, isinstance(exc, UnsupportedError)) from exc
     finally:
-        runner.window = None
+        runner.window = runner.bounds = None
     if nsteps > 0 and runner.thermo.lost == "error":
         raise CannotTell(f"{cmd.path}:{cmd.line}: with thermo_modify lost error, whether "
                          "LIGGGHTS stops depends on the run, which check does not step")

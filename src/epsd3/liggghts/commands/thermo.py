@@ -104,7 +104,7 @@ def thermo_style(runner: ScriptRunner, cmd: Command) -> None:
         if kind == "f":
             raise cmd.error(f"thermo_style {w}: no supported fix computes thermo values")
         if kind == "c":
-            comp = runner.computes.get(ref)
+            comp = computes.find(runner, ref)
             if comp is None:
                 raise cmd.error("Could not find thermo custom compute ID")
             offers = computes.style_of(comp)
@@ -209,7 +209,7 @@ def columns(runner: ScriptRunner) -> list[Column]:
         assert m is not None
         name, idx = m.group(1), m.group(2)
         if kind == "c":
-            comp = runner.computes.get(name)
+            comp = computes.find(runner, name)
             if comp is None:
                 raise ParseError("Could not find thermo compute ID " + name)
             ext = computes.style_of(comp).extensive(comp)

@@ -2,8 +2,8 @@
 
 ``compute ID group style ...`` (``Modify::add_compute``, the ID checked by
 ``Compute::Compute``, which also reads ``update_on_run_end``), and the styles epsd3 models:
-``ke``, ``erotate/sphere``, ``contact/atom``, ``pair/gran/local``, ``wall/gran/local``,
-``property/atom`` and ``reduce``.
+``ke``, ``erotate/sphere``, ``temp``, ``contact/atom``, ``pair/gran/local``,
+``wall/gran/local``, ``property/atom`` and ``reduce``; and ``compute_modify``.
 """
 
 from __future__ import annotations
@@ -163,10 +163,28 @@ def _compute_reduce(cmd: Command, world: World) -> bool:
     return judged
 
 
+def _compute_temp(cmd: Command, world: World) -> bool:
+    """``compute ID group temp``: no words of its own (``ComputeTemp``)."""
+    if cmd.args[_compute_words(cmd):]:
+        raise refusal(cmd, "Illegal compute temp command")
+    return True
+
+
+def _compute_modify(cmd: Command, world: World) -> bool | str:
+    """``compute_modify ID keyword value ...`` (``Modify::modify_compute``): the ID and then
+    the keywords (``Compute::modify_params``) are judged by the dry run, which knows the IDs
+    (:func:`epsd3.liggghts.commands.computes.compute_modify`)."""
+    if len(cmd.args) < 2:
+        raise refusal(cmd, "Illegal compute_modify command")
+    return STATE
+
+
 #: The judges of ``compute`` and its styles.
 JUDGES: tuple[Judge, ...] = (
     Judge("", ("compute",), _compute),
     Judge("compute", ("ke", "erotate/sphere"), _compute_energy),
+    Judge("compute", ("temp",), _compute_temp),
+    Judge("", ("compute_modify",), _compute_modify),
     Judge("compute", ("contact/atom",), _compute_contact_atom),
     Judge("compute", ("pair/gran/local", "wall/gran/local"), _compute_gran_local),
     Judge("compute", ("property/atom",), _compute_property_atom),

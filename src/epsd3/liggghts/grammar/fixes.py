@@ -4,7 +4,7 @@
 styles epsd3 models: ``property/global``, ``gravity``, ``nve``, ``nve/sphere``,
 ``enforce2d``, ``freeze``, ``viscous``, ``addforce``, ``setforce``, the insertion fixes
 (``particletemplate/sphere``, ``particledistribution/discrete*``, ``insert/*``: their seeds),
-``check/timestep/gran``, ``mesh/surface`` and ``move/mesh`` (their leading words).
+``check/timestep/gran``, ``print``, ``mesh/surface`` and ``move/mesh`` (their leading words).
 ``fix wall/gran`` is judged with the contact model (:mod:`~epsd3.liggghts.grammar.contact`).
 """
 
@@ -15,6 +15,7 @@ from epsd3.lexer import Command
 from epsd3.liggghts.grammar.names import STYLES
 from epsd3.liggghts.grammar.seeds import random_seed
 from epsd3.liggghts.grammar.words import (
+    STATE,
     YES_NO,
     Judge,
     World,
@@ -25,11 +26,24 @@ from epsd3.liggghts.grammar.words import (
     illegal_text,
     inumeric,
     numeric,
+    options,
     refusal,
     styled,
 )
 
 __all__ = ["JUDGES"]
+
+
+def _fix_print(cmd: Command, world: World) -> bool | str:
+    """``fix ID group print N string [file|append F] [screen yes|no] [title T]``
+    (``FixPrint``); whether the file can be opened is judged by the dry run."""
+    illegal = "Illegal fix print command"
+    at_least(cmd, 5, illegal)
+    if inumeric(cmd, cmd.args[3]) <= 0:
+        raise refusal(cmd, illegal)
+    options(cmd, 5, {"file": ("s",), "append": ("s",), "screen": (YES_NO,),
+                     "title": ("s",)}, illegal)
+    return STATE if {"file", "append"} & set(cmd.args[5::2]) else True
 
 
 def _fix(cmd: Command, world: World) -> bool:
@@ -309,6 +323,7 @@ JUDGES: tuple[Judge, ...] = (
           _fix_distribution),
     Judge("fix", ("insert/pack", "insert/rate/region", "insert/stream"), _fix_insert),
     Judge("fix", ("check/timestep/gran",), _fix_check_timestep),
+    Judge("fix", ("print",), _fix_print),
     Judge("fix", ("mesh/surface",), _fix_mesh_surface),
     Judge("fix", ("move/mesh",), _fix_move_mesh),
 )

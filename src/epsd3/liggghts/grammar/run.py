@@ -9,6 +9,7 @@ from __future__ import annotations
 from epsd3.cnumber import atoll
 from epsd3.lexer import Command
 from epsd3.liggghts.grammar.words import (
+    STATE,
     YES_NO,
     Judge,
     World,
@@ -25,11 +26,13 @@ __all__ = ["JUDGES"]
 _MAX_STEPS = 2**31 - 1  # MAXSMALLINT
 
 
-def _run(cmd: Command, world: World) -> bool:
+def _run(cmd: Command, world: World) -> bool | str:
     """``run N [upto] [start N] [stop N] [pre yes|no] [post yes|no] [every M cmds]``.
 
     N, start and stop are read with atoll (any word; ``1e5`` is 1). ``upto``, ``start`` and
-    ``stop`` are judged against the current step, which is state: False when present.
+    ``stop`` are judged against the current step, which the dry run follows
+    (:func:`epsd3.liggghts.commands.run.parse_run`): :data:`STATE` when present. The
+    commands of ``every`` are judged one by one when the dry run executes them.
     """
     illegal = illegal_text(cmd, 1)
     args = cmd.args
@@ -50,14 +53,14 @@ def _run(cmd: Command, world: World) -> bool:
         elif key == "every":
             at_least(cmd, i + 3, illegal)
             positive_int(cmd, args[i + 1], illegal)
-            return False  # the commands it runs are not judged here
+            break  # the remaining words are commands
         else:
             raise refusal(cmd, illegal)
     if not upto and not 0 <= atoll(args[0]) <= _MAX_STEPS:
         raise refusal(cmd, "Invalid run command N value")
     if any(b < 0 for b in bounds):
         raise refusal(cmd, "Invalid run command start/stop value")
-    return not upto and not bounds
+    return STATE if upto or bounds else True
 
 
 #: The judges of ``run``.
