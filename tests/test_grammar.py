@@ -27,7 +27,7 @@ from hypothesis import strategies as st
 
 from epsd3.errors import LiggghtsRefusal
 from epsd3.lexer import Command, parse_script
-from epsd3.liggghts.grammar import COMMANDS, STYLES, check_syntax, seed_words
+from epsd3.liggghts.grammar import COMMANDS, STATE, STYLES, check_syntax, seed_words
 from epsd3.liggghts.grammar import HANDLERS as _HANDLERS
 
 LIGGGHTS = shutil.which("liggghts")
@@ -136,7 +136,15 @@ CASES: list[tuple[str, str, str]] = [
     ("full", "dump d2 all local 10 d2.dump index", "refuse"),
     ("full", "dump d2 all local 10 d2.dump index x", "refuse"),
     ("full", "dump d2 all custom/vtk 10 d2.vtk", "refuse"),
-    ("full", "dump d2 all custom/vtk 10 d2.vtk id x", "open"),
+    ("full", "dump d2 all custom/vtk 10 d2.vtk id x", "ok"),
+    ("full", "dump d2 all custom/vtk 10 d2.vtu particle_properties id vx vy vz", "ok"),
+    ("full", "dump d2 all custom/vtk 10 d2.pvtp id", "ok"),
+    ("full", "dump d2 all custom/vtk 10 d2.vtk id c_foo", "open"),
+    ("full", "dump d2 all custom/vtk 10 d2.vtx id", "refuse"),
+    ("full", "dump d2 all custom/vtk 10 d2.vt id", "refuse"),
+    ("full", "dump d2 all custom/vtk 10 d2 id", "refuse"),
+    ("full", "dump d2 all atom/vtk 10 d2.vtk", "ok"),
+    ("full", "dump d2 all atom/vtk 10 d2.vtk id", "refuse"),
     ("full", "dump d2 all mesh/stl 10 d2.stl", "ok"),
     ("full", "dump d2 all mesh/stl 10 d2.stl region", "refuse"),
     ("full", "dump d2 all custom x d2.dump id", "refuse"),
@@ -317,7 +325,22 @@ CASES: list[tuple[str, str, str]] = [
     ("full", "run 10 upto", "open"),
     ("full", "run 10 start -1", "refuse"),
     ("full", "run 10 start 0 stop 10", "open"),
-    ("full", "run 10 every 5 NULL", "open"),
+    ("full", "run 10 every 5 NULL", "ok"),
+    ("full", "run 10 every 5 \"print hi\" \"print ho\"", "ok"),
+    ("full", "run 10 every 0 NULL", "refuse"),
+    ("full", "run 10 pre no post yes", "ok"),
+    ("full", "run 10 pre maybe", "refuse"),
+    ("full", "compute t all temp", "ok"),
+    ("full", "compute t all temp extra", "refuse"),
+    ("full", "compute_modify thermo_temp dynamic yes", "open"),
+    ("full", "compute_modify thermo_temp", "refuse"),
+    ("full", "fix p all print 10 hello", "ok"),
+    ("full", "fix p all print 10 \"x y\" screen no title t", "ok"),
+    ("full", "fix p all print 10 x file out.txt", "open"),
+    ("full", "fix p all print 0 x", "refuse"),
+    ("full", "fix p all print 10", "refuse"),
+    ("full", "fix p all print 10 x screen maybe", "refuse"),
+    ("full", "fix p all print 10 x title", "refuse"),
     ("full", "run 10 every 0 NULL", "refuse"),
     ("full", "run 10 every 5", "refuse"),
     # regions
@@ -856,11 +879,11 @@ _WORDS = sorted({w for _, line, _ in CASES for w in line.split()} | {"", "-", "1
 @given(st.sampled_from(CASES), st.lists(st.sampled_from(_WORDS), max_size=12),
        st.integers(0, 12))
 def test_never_anything_but_a_verdict(case, words, cut):
-    """Any words after a real command word give True, False or a LiggghtsRefusal."""
+    """Any words after a real command word give True, False, STATE or a LiggghtsRefusal."""
     head = case[1].split()[:1 + cut % 4]
     cmd = Command(head[0], tuple(head[1:] + words), 1, " ".join(head + words))
     try:
-        assert check_syntax(cmd) in (True, False)
+        assert check_syntax(cmd) in (True, False, STATE)
         check_syntax(cmd, dimension=2)
     except LiggghtsRefusal:
         pass

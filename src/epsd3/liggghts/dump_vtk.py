@@ -40,7 +40,7 @@ from epsd3.errors import UnsupportedError
 from epsd3.lexer import Command
 from epsd3.liggghts.dump import Dump
 
-__all__ = ["ATOM_VTK_COLUMNS", "VtkDump", "vtk_format"]
+__all__ = ["ATOM_VTK_COLUMNS", "VtkDump", "custom_arrays", "vtk_file_type"]
 
 #: The per-atom keywords in the order of ``DumpParticle``'s enumeration (``src/
 #: dump_particle.cpp``), which orders the point-data arrays; ``c_`` and ``v_`` come after.
@@ -49,8 +49,9 @@ _ORDER = ("id", "type", "mass", "xs", "ys", "zs", "xu", "yu", "zu", "xsu", "ysu"
           "omegax", "omegay", "omegaz", "tqx", "tqy", "tqz", "density")
 #: The first words of the triples that make one vector array (``identify_vectors``).
 _VECTOR_STARTS = frozenset({"xs", "xu", "xsu", "ix", "vx", "fx", "omegax", "tqx"})
-#: The extensions of ``DumpCustomVTK``: format. The parallel ``.pvtp``/``.pvtu`` are not.
-_FORMATS = {".vtk": "legacy", ".vtp": "polydata", ".vtu": "unstructured"}
+#: The extensions of ``DumpCustomVTK``: format (epsd3 writes all but the parallel ones).
+_FORMATS = {".vtk": "legacy", ".vtp": "polydata", ".vtu": "unstructured",
+            ".pvtp": "parallel polydata", ".pvtu": "parallel unstructured"}
 #: The columns ``dump atom/vtk`` reads, positions first (``DumpATOMVTK::pack``).
 ATOM_VTK_COLUMNS = ("x", "y", "z", "radius", "mass", "id", "type", "vx", "vy", "vz",
                     "omegax", "omegay", "omegaz", "fx", "fy", "fz")
@@ -61,27 +62,34 @@ _ATOM_ARRAYS = (("radii", 0, 1, False), ("id", 2, 1, True), ("type", 3, 1, True)
                 ("force", 10, 3, False))
 
 
-def vtk_format(cmd: Command, style: str, filename: str) -> str:
-    """The format of a ``custom/vtk`` file name, or LIGGGHTS' error (``identify_file_type``)."""
+def vtk_file_type(style: str, filename: str) -> str:
+    """The format of a VTK dump's file name (``DumpVTK::identify_file_type``).
+
+    Returns one of :data:`_FORMATS`' values (``"legacy"``, ``"polydata"``,
+    ``"unstructured"``, or ``"parallel ..."`` for ``.pvtp``/``.pvtu``); ``dump atom/vtk``
+    writes an XML unstructured grid whatever the extension.
+
+    Raises
+    ------
+    ValueError
+        With LIGGGHTS' message for a name it refuses.
+    """
     if style == "atom/vtk":
         if "%" in filename:
-            raise cmd.error("Invalid dump filename")
+            raise ValueError("Invalid dump filename")
         return "unstructured"
     allowed = " Allowed file extensions for this dump style are: .vtk .vtu .pvtu .vtp .pvtp"
     if "%" in filename:
-        raise cmd.error(f"dump {style}: It is no longer allowed to enable parallel writing by "
-                        "setting the % character, please see the documentation for help."
-                        + allowed)
+        raise ValueError(f"dump {style}: It is no longer allowed to enable parallel writing by "
+                         "setting the % character, please see the documentation for help."
+                         + allowed)
     dot = filename.rfind(".")
     suffix = filename[dot:] if dot >= 0 else ""
-    if suffix in (".pvtp", ".pvtu"):
-        raise cmd.unsupported(f"dump {style} {suffix} (a file per MPI rank) is outside the "
-                              "subset of epsd3 (a serial run): use .vtp or .vtu")
     if suffix in _FORMATS:
         return _FORMATS[suffix]
     kind = "serial writing" if len(suffix) == 4 else "parallel writing" if len(
         suffix) == 5 else "writing of VTK file"
-    raise cmd.error(f"dump {style}: Could not find allowed filetype for {kind}." + allowed)
+    raise ValueError(f"dump {style}: Could not find allowed filetype for {kind}." + allowed)
 
 
 def _vtk() -> ModuleType:

@@ -20,7 +20,7 @@ from epsd3.lexer import Command
 from epsd3.liggghts.commands import computes
 from epsd3.liggghts.commands.common import REF, SUBSET, Handler, id_group_style
 from epsd3.liggghts.dump import CUSTOM_KEYWORDS, Dump, resolve
-from epsd3.liggghts.dump_vtk import ATOM_VTK_COLUMNS, VtkDump, vtk_format
+from epsd3.liggghts.dump_vtk import ATOM_VTK_COLUMNS, VtkDump, vtk_file_type
 
 if TYPE_CHECKING:
     from epsd3.liggghts.script import ScriptRunner
@@ -73,8 +73,15 @@ def _vtk_dump(runner: ScriptRunner, cmd: Command, style: str, every: int) -> Vtk
     else:
         if len(cmd.args) == 5:
             raise cmd.error("No dump custom/vtk arguments specified")
-        columns = ("x", "y", "z", *cmd.args[5:])
-    kind = vtk_format(cmd, style, fname)
+        words = cmd.args[5:]
+        columns = ("x", "y", "z", *(words[1:] if words[0] == "particle_properties" else words))
+    try:
+        kind = vtk_file_type(style, fname)
+    except ValueError as exc:
+        raise cmd.error(str(exc)) from None
+    if kind.startswith("parallel"):
+        raise cmd.unsupported(f"dump {style} {fname}: a file per MPI rank is {SUBSET} (a "
+                              "serial run): use .vtp or .vtu")
     ints = tuple(_custom_column(runner, cmd, w) for w in columns)
     return VtkDump(cmd.args[0], cmd.args[1], style, every, fname,
                    resolve(runner.folder, fname), columns, ints, format=kind)

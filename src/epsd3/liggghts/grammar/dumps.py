@@ -1,7 +1,8 @@
 """Judges of ``dump``, its styles and ``dump_modify``.
 
 ``dump ID group style N file ...`` (``Output::add_dump``), the columns of ``custom``,
-``local``, ``custom/vtk`` and ``mesh/stl``, and the ``dump_modify`` keywords every dump style
+``local``, ``custom/vtk`` (and the file names of ``custom/vtk`` and ``atom/vtk``) and
+``mesh/stl``, and the ``dump_modify`` keywords every dump style
 reads (``src/dump.cpp``). Columns that name computes, fixes or per-style atom properties are
 state (:data:`~epsd3.liggghts.grammar.words.STATE`) or not modelled.
 """
@@ -9,6 +10,7 @@ state (:data:`~epsd3.liggghts.grammar.words.STATE`) or not modelled.
 from __future__ import annotations
 
 from epsd3.lexer import Command
+from epsd3.liggghts.dump_vtk import vtk_file_type
 from epsd3.liggghts.grammar.words import (
     STATE,
     YES_NO,
@@ -85,11 +87,36 @@ def _dump_local(cmd: Command, world: World) -> bool:
     return False if any(c.startswith("f_") for c in columns) else STATE
 
 
-def _dump_custom_vtk(cmd: Command, world: World) -> bool:
-    """``dump ID group custom/vtk N file columns``: at least one column (not judged)."""
+def _vtk_file(cmd: Command) -> None:
+    """The file name of a VTK dump, as ``DumpVTK::identify_file_type`` judges it."""
+    try:
+        vtk_file_type(cmd.args[2], cmd.args[4])
+    except ValueError as exc:
+        raise refusal(cmd, str(exc)) from None
+
+
+def _dump_custom_vtk(cmd: Command, world: World) -> bool | str:
+    """``dump ID group custom/vtk N file [particle_properties] columns``
+    (``DumpCustomVTK``, ``DumpParticle::parse_parameters``): the file extension, then the
+    columns as ``dump custom``'s where known; others are not modelled (False)."""
     if len(cmd.args) == 5:
         raise refusal(cmd, "No dump custom/vtk arguments specified")
-    return False
+    _vtk_file(cmd)
+    columns = cmd.args[5:]
+    if columns[0] == "particle_properties":
+        columns = columns[1:]
+    plain = [c for c in columns if not c.startswith(("c_", "v_"))]
+    if not all(c in _DUMP_ALWAYS | allocated(world) for c in plain):
+        return False
+    return STATE if len(plain) < len(columns) else True
+
+
+def _dump_atom_vtk(cmd: Command, world: World) -> bool:
+    """``dump ID group atom/vtk N file`` (``DumpATOMVTK``): no other words."""
+    if len(cmd.args) != 5:
+        raise refusal(cmd, "Illegal dump command")
+    _vtk_file(cmd)
+    return True
 
 
 def _dump_mesh_stl(cmd: Command, world: World) -> bool:
@@ -163,6 +190,7 @@ JUDGES: tuple[Judge, ...] = (
     Judge("dump", ("custom",), _dump_custom),
     Judge("dump", ("local",), _dump_local),
     Judge("dump", ("custom/vtk",), _dump_custom_vtk),
+    Judge("dump", ("atom/vtk",), _dump_atom_vtk),
     Judge("dump", ("mesh/stl",), _dump_mesh_stl),
     Judge("", ("dump_modify",), _dump_modify),
 )
