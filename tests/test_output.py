@@ -379,9 +379,10 @@ def test_runner_without_vtk_names_the_extra(monkeypatch: pytest.MonkeyPatch,
         run_deck(tmp_path, BASE + "dump v all custom/vtk 10 v.vtk id\nrun 0\n")
 
 
-def test_command_record_of_builtin_computes() -> None:
+def test_command_record_of_builtin_computes(tmp_path: Path) -> None:
     """thermo_temp and thermo_kin_eng exist before any compute; defining one is reuse."""
-    runner = ScriptRunner(".", log=io.StringIO())
+    (tmp_path / "post").mkdir()
+    runner = ScriptRunner(tmp_path, log=io.StringIO())
     runner.frontend.run_text(BASE)
     with pytest.raises(ParseError, match="Reuse of compute ID"):
         runner.command(Command("compute", ("thermo_temp", "all", "temp"), 1,
