@@ -387,3 +387,13 @@ def test_command_record_of_builtin_computes(tmp_path: Path) -> None:
     with pytest.raises(ParseError, match="Reuse of compute ID"):
         runner.command(Command("compute", ("thermo_temp", "all", "temp"), 1,
                                "compute thermo_temp all temp"))
+
+
+def test_write_dump_is_one_frame_of_the_same_dump(tmp_path: Path) -> None:
+    """``write_dump`` writes what a ``dump`` of the same columns writes at that step."""
+    fmt = '"%d %.17g %.17g %.17g"'
+    run_deck(tmp_path, BASE + f"dump d all custom 20 d.dump id x vx omegay\n"
+             f"dump_modify d sort id format {fmt}\nrun 20\n"
+             f"write_dump all custom w_*.dump id x vx omegay modify sort id format {fmt}\n")
+    frames = (tmp_path / "d.dump").read_text().split("ITEM: TIMESTEP\n")
+    assert (tmp_path / "w_20.dump").read_text() == "ITEM: TIMESTEP\n" + frames[2]

@@ -270,8 +270,6 @@ UNSUPPORTED = [  # (text to replace, replacement, the offending line, expected r
      "thermo_style multi"),
     ("thermo_modify format float %.12g", "thermo_modify format float %.12g line multi",
      "thermo_modify", "thermo_modify line multi"),
-    ("run 50000", "write_dump all custom dump.x id\nrun 50000", "write_dump",
-     "write_dump: outside the subset of epsd3: define the dump with dump custom"),
     ("run 50000", "write_restart grains.restart\nrun 50000", "write_restart",
      "write_data FILE here and read_data FILE there"),
     ("run 50000", "variable r atom random(0,1,10007)\nset group all diameter v_r\nrun 50000",

@@ -31,14 +31,23 @@ contact law            ``fix property/global``, ``pair_style gran``, ``pair_coef
 fixes                  ``fix wall/gran ... primitive type T x|y|zplane P [shear D V]``,
                        ``fix gravity MAG vector X Y Z``, ``fix addforce FX FY FZ``
                        (constants, equal- or atom-style ``v_name``), ``fix nve/sphere``,
-                       ``fix enforce2d``, ``unfix``
+                       ``fix enforce2d``, ``fix print N STRING [file|append F] [screen]
+                       [title]``, ``unfix``
 run control            ``timestep``, ``neighbor SKIN bin|nsq``, ``neigh_modify delay every
-                       check contact_distance_factor``, ``variable``, ``run N``
-output                 ``compute erotate/sphere|ke|contact/atom|reduce|pair/gran/local``,
-                       ``uncompute``, ``thermo``, ``thermo_style custom|one``,
-                       ``thermo_modify format|norm|lost|flush|line one``, ``dump custom``,
-                       ``dump local``, ``dump_modify``, ``undump``
+                       check contact_distance_factor``, ``variable``, ``run N [upto]
+                       [start N] [stop N] [pre no|yes] [post no|yes] [every M cmds|NULL]``,
+                       ``label``/``jump``/``next``/``if``, ``print [file|append]``, ``echo``
+output                 ``compute erotate/sphere|ke|temp|contact/atom|reduce|pair/gran/local``
+                       (``thermo_temp`` and ``thermo_kin_eng`` predefined),
+                       ``compute_modify ID extra|dynamic|thermo``, ``uncompute``,
+                       ``thermo``, ``thermo_style custom|one``, ``thermo_modify
+                       format|norm|lost|flush|line one``, ``dump custom``, ``dump local``,
+                       ``dump custom/vtk`` and ``atom/vtk`` (:mod:`epsd3.liggghts.dump_vtk`),
+                       ``dump_modify``, ``undump``, ``write_data``
 =====================  ============================================================
+
+The same list with every option, and the refused commands with their reasons, is
+``docs/commands.md``.
 
 ``$x`` / ``${name}`` are substituted as LIGGGHTS does. LIGGGHTS' random-number commands
 (``random()``, ``displace_atoms random``, ``create_atoms random``, ``velocity``) are outside
@@ -103,7 +112,6 @@ _UNSUPPORTED = {
           "save_checkpoint and load_checkpoint of epsd3.dem.checkpoint, which resume bit "
           "for bit (Simulation.run(..., setup=False))"
        for c in ("write_restart", "read_restart", "restart")},
-    "write_dump": "outside the subset of epsd3: define the dump with dump custom and run 0",
     "reset_timestep": "outside the subset of epsd3: the timestep runs on across runs",
 }
 

@@ -32,21 +32,47 @@ DUMP_STYLES = ("custom", "local", "custom/vtk", "atom/vtk")
 
 def dump(runner: ScriptRunner, cmd: Command) -> None:
     """``dump ID group custom|local|custom/vtk|atom/vtk N FILE columns``."""
-    args = cmd.args
-    if len(args) < 5:
+    if len(cmd.args) < 5:
         raise cmd.error("Illegal dump command")
-    did, group, style = id_group_style(runner, cmd, "Dump")
-    if did in runner.dumps:
+    runner.need_box(cmd, "Dump")
+    if cmd.args[0] in runner.dumps:
         raise cmd.error("Reuse of dump ID")
+    runner.dumps[cmd.args[0]] = _make_dump(runner, cmd)
+
+
+def write_dump(runner: ScriptRunner, cmd: Command) -> None:
+    """``write_dump group style FILE columns [modify keywords]`` (``WriteDump::command``):
+    one snapshot now, of a dump that is gone afterwards."""
+    args = cmd.args
+    if len(args) < 3:
+        raise cmd.error("Illegal write_dump command")
+    k = args.index("modify") if "modify" in args else len(args)
+    words = ("WRITE_DUMP", args[0], args[1], "0", *args[2:k])
+    made = _make_dump(runner, Command("dump", words, cmd.line, cmd.text, cmd.path), every=1)
+    if k < len(args):
+        made.modify(cmd, args[k + 1:])
+    if not runner.dry_run:
+        made.open()
+    try:
+        write(runner, made, runner.step)
+    finally:
+        made.close()
+    runner.files += [f for f in made.written if f not in runner.files]
+
+
+def _make_dump(runner: ScriptRunner, cmd: Command, every: int | None = None) -> Dump:
+    """The dump of ``dump ID group style N FILE columns`` (``every``: instead of N)."""
+    args = cmd.args
+    did, group, style = id_group_style(runner, cmd, "Dump")
     if style not in DUMP_STYLES:
         raise cmd.unsupported(f"dump style {style} is {SUBSET} (use {', '.join(DUMP_STYLES)})")
-    every = cmd.to_int(args[3])
-    if every <= 0:
-        raise cmd.error("Illegal dump command: N must be > 0")
+    if every is None:
+        every = cmd.to_int(args[3])
+        if every <= 0:
+            raise cmd.error("Illegal dump command: N must be > 0")
     fname = args[4]
     if style.endswith("/vtk"):
-        runner.dumps[did] = _vtk_dump(runner, cmd, style, every)
-        return
+        return _vtk_dump(runner, cmd, style, every)
     if "%" in fname or fname.endswith((".gz", ".bin")):
         raise cmd.unsupported(f"dump file {fname!r}: per-processor, gzipped and binary dumps "
                               f"are {SUBSET}")
@@ -59,8 +85,8 @@ def dump(runner: ScriptRunner, cmd: Command) -> None:
             ints.append(_custom_column(runner, cmd, w))
         else:
             ints.append(_local_column(runner, cmd, w))
-    runner.dumps[did] = Dump(did, group, style, every, fname, resolve(runner.folder, fname),
-                             tuple(columns), tuple(ints))
+    return Dump(did, group, style, every, fname, resolve(runner.folder, fname),
+                tuple(columns), tuple(ints))
 
 
 def _vtk_dump(runner: ScriptRunner, cmd: Command, style: str, every: int) -> VtkDump:
@@ -231,4 +257,5 @@ def next_step(runner: ScriptRunner, dump: Dump, step: int) -> int:
     return nxt
 
 
-COMMANDS: dict[str, Handler] = {"dump": dump, "dump_modify": dump_modify, "undump": undump}
+COMMANDS: dict[str, Handler] = {"dump": dump, "dump_modify": dump_modify, "undump": undump,
+                                "write_dump": write_dump}

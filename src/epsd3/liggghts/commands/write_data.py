@@ -22,7 +22,6 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from epsd3 import __version__
 from epsd3.cnumber import atoi
 from epsd3.lexer import Command
 from epsd3.liggghts.commands import run
@@ -73,8 +72,8 @@ def data_text(runner: ScriptRunner, offset: int = 0) -> str:
     """The data file of the runner's state, as ``WriteData::write`` writes it."""
     assert runner.box_lo is not None and runner.box_hi is not None
     p = runner.p
-    lines = [f"LAMMPS data file via write_data, version epsd3 {__version__} (LIGGGHTS-PUBLIC "
-             f"3.8.0 layout), timestep = {runner.step}", "", f"{p.n} atoms",
+    lines = [f"LAMMPS data file via write_data, version epsd3 (LIGGGHTS-PUBLIC 3.8.0 "
+             f"layout), timestep = {runner.step}", "", f"{p.n} atoms",
              f"{runner.ntypes} atom types", ""]
     for d, axis in enumerate("xyz"):
         lines.append(f"{runner.box_lo[d]:<1.16e} {runner.box_hi[d]:<1.16e} {axis}lo {axis}hi")
