@@ -397,3 +397,27 @@ def test_write_dump_is_one_frame_of_the_same_dump(tmp_path: Path) -> None:
              f"write_dump all custom w_*.dump id x vx omegay modify sort id format {fmt}\n")
     frames = (tmp_path / "d.dump").read_text().split("ITEM: TIMESTEP\n")
     assert (tmp_path / "w_20.dump").read_text() == "ITEM: TIMESTEP\n" + frames[2]
+
+
+DECKS = Path(__file__).parent / "data" / "decks"
+
+
+@pytest.mark.parametrize(("deck", "last_line"), [("in.ke_loop", "done"),
+                                                 ("in.processors_serial", None)])
+def test_pattern_decks_run(tmp_path: Path, deck: str, last_line: str | None) -> None:
+    """The hand-written decks of these patterns run to their end."""
+    shutil.copy(DECKS / deck, tmp_path / deck)
+    log = io.StringIO()
+    result = run_script(tmp_path / deck, log=log)
+    assert result.runs
+    if last_line is not None:
+        assert log.getvalue().splitlines()[-1] == last_line
+
+
+def test_restart_commands_name_the_alternatives(tmp_path: Path) -> None:
+    shutil.copy(DECKS / "in.write_restart", tmp_path / "in.write_restart")
+    with pytest.raises(UnsupportedError) as info:
+        run_script(tmp_path / "in.write_restart", log=io.StringIO())
+    message = str(info.value)
+    assert "in.write_restart:27: restart:" in message
+    assert "write_data FILE" in message and "save_checkpoint" in message
