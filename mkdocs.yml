@@ -112,6 +112,7 @@ nav:
           - epsd3.liggghts.commands.thermo: api/liggghts.commands.thermo.md
           - epsd3.liggghts.commands.dumps: api/liggghts.commands.dumps.md
           - epsd3.liggghts.commands.run: api/liggghts.commands.run.md
+          - epsd3.liggghts.commands.run_options: api/liggghts.commands.run_options.md
           - epsd3.liggghts.commands.write_data: api/liggghts.commands.write_data.md
           - epsd3.liggghts.variables: api/liggghts.variables.md
           - epsd3.liggghts.formula: api/liggghts.formula.md

@@ -114,6 +114,7 @@ def test_read_data_of_write_data_is_the_state_to_the_bit(tmp_path: Path) -> None
     run_deck(tmp_path, text)
     runner = ScriptRunner(tmp_path, log=io.StringIO())
     runner.frontend.run_text(header + "read_data state.data\n")
+    runner.close()
     frame = parse_dump((STORED / "dump.traj").read_text())[1800]
     p = runner.p
     for k, arr in enumerate((p.x, p.v, p.omega)):
@@ -383,10 +384,13 @@ def test_command_record_of_builtin_computes(tmp_path: Path) -> None:
     """thermo_temp and thermo_kin_eng exist before any compute; defining one is reuse."""
     (tmp_path / "post").mkdir()
     runner = ScriptRunner(tmp_path, log=io.StringIO())
-    runner.frontend.run_text(BASE)
-    with pytest.raises(ParseError, match="Reuse of compute ID"):
-        runner.command(Command("compute", ("thermo_temp", "all", "temp"), 1,
-                               "compute thermo_temp all temp"))
+    try:
+        runner.frontend.run_text(BASE)
+        with pytest.raises(ParseError, match="Reuse of compute ID"):
+            runner.command(Command("compute", ("thermo_temp", "all", "temp"), 1,
+                                   "compute thermo_temp all temp"))
+    finally:
+        runner.close()  # the fix print file of BASE
 
 
 def test_write_dump_is_one_frame_of_the_same_dump(tmp_path: Path) -> None:

@@ -31,7 +31,7 @@ def _run(cmd: Command, world: World) -> bool | str:
 
     N, start and stop are read with atoll (any word; ``1e5`` is 1). ``upto``, ``start`` and
     ``stop`` are judged against the current step, which the dry run follows
-    (:func:`epsd3.liggghts.commands.run.parse_run`): :data:`STATE` when present. The
+    (:func:`epsd3.liggghts.commands.run_options.parse_run`): :data:`STATE` when present. The
     commands of ``every`` are judged one by one when the dry run executes them.
     """
     illegal = illegal_text(cmd, 1)
