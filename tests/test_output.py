@@ -393,6 +393,16 @@ def test_command_record_of_builtin_computes(tmp_path: Path) -> None:
         runner.close()  # the fix print file of BASE
 
 
+def test_write_dump_makes_its_folders_as_liggghts(tmp_path: Path) -> None:
+    """``Dump::Dump`` makes the folders of the file name (LIGGGHTS 3.8.0 writes
+    ``new/x.dump`` where there was no ``new``), and epsd3 check accepts it."""
+    text = BASE + "write_dump all custom new/x.dump id x\n"
+    run_deck(tmp_path / "run", text)
+    assert (tmp_path / "run" / "new" / "x.dump").read_text().startswith("ITEM: TIMESTEP\n0\n")
+    (tmp_path / "check" / "post").mkdir(parents=True)
+    assert check_text(text, path="in.deck", folder=tmp_path / "check").verdict == "accept"
+
+
 def test_write_dump_is_one_frame_of_the_same_dump(tmp_path: Path) -> None:
     """``write_dump`` writes what a ``dump`` of the same columns writes at that step."""
     fmt = '"%d %.17g %.17g %.17g"'

@@ -52,7 +52,7 @@ def write_dump(runner: ScriptRunner, cmd: Command) -> None:
     if k < len(args):
         made.modify(cmd, args[k + 1:])
     if not runner.dry_run:
-        made.open()
+        made.open()  # the folders of the name are made, as Dump::Dump makes them
     try:
         write(runner, made, runner.step)
     finally:

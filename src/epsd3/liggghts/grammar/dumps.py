@@ -184,6 +184,23 @@ def _dump_modify(cmd: Command, world: World) -> bool:
     return judged
 
 
+def _write_dump(cmd: Command, world: World) -> bool | str:
+    """``write_dump group style file args [modify keywords]`` (``WriteDump::command``): the
+    dump ``WRITE_DUMP group style 0 file args`` judged by its style, then the keywords after
+    ``modify`` as ``dump_modify``'s."""
+    if len(cmd.args) < 3:
+        raise refusal(cmd, "Illegal write_dump command")
+    args = cmd.args
+    k = args.index("modify") if "modify" in args else len(args)
+    dump = Command("dump", ("WRITE_DUMP", args[0], args[1], "0", *args[2:k]), cmd.line,
+                   cmd.text, cmd.path)
+    judged = styled(dump, world, "dump", args[1], "Invalid dump style")
+    if k < len(args) and judged:
+        judged = _dump_modify(Command("dump_modify", ("WRITE_DUMP", *args[k + 1:]), cmd.line,
+                                      cmd.text, cmd.path), world) and judged
+    return judged
+
+
 #: The judges of ``dump``, its styles and ``dump_modify``.
 JUDGES: tuple[Judge, ...] = (
     Judge("", ("dump",), _dump),
@@ -193,4 +210,5 @@ JUDGES: tuple[Judge, ...] = (
     Judge("dump", ("atom/vtk",), _dump_atom_vtk),
     Judge("dump", ("mesh/stl",), _dump_mesh_stl),
     Judge("", ("dump_modify",), _dump_modify),
+    Judge("", ("write_dump",), _write_dump),
 )
