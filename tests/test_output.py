@@ -435,3 +435,40 @@ def test_restart_commands_name_the_alternatives(tmp_path: Path) -> None:
     message = str(info.value)
     assert "in.write_restart:27: restart:" in message
     assert "write_data FILE" in message and "save_checkpoint" in message
+
+
+THERMO_DECK = BASE + """compute t2 all temp
+compute_modify t2 extra 1
+thermo_style custom step atoms ke c_thermo_temp c_t2 c_thermo_kin_eng
+thermo_modify norm yes format float %.17g
+thermo 25
+run 50
+"""
+
+
+def _thermo_rows(screen: str) -> list[str]:
+    return [line for line in screen.splitlines() if line.startswith("    ")]
+
+
+def test_temperatures_are_intensive_and_count_extra(tmp_path: Path) -> None:
+    """``norm yes`` divides ke and thermo_kin_eng by the atoms, not the temperatures; each
+    temperature is 2 ke N / (dof k_B), dof = 3 N - extra (3 by default)."""
+    rows = [line.split() for line in _thermo_rows(run_deck(tmp_path, THERMO_DECK))[1:]]
+    assert len(rows) == 3
+    for row in rows:  # rel 1e-15: a few ulps, LIGGGHTS multiplies by 1/(dof k_B) instead
+        ke, t, t2, kin = (float(w) for w in row[2:6])
+        assert kin == ke
+        assert t == pytest.approx(2.0 * ke * 2 / (3.0 * 1.3806504e-23), rel=1e-15)
+        assert t2 == pytest.approx(2.0 * ke * 2 / (5.0 * 1.3806504e-23), rel=1e-15)
+
+
+@pytest.mark.liggghts
+@live
+def test_temperatures_are_the_binarys(tmp_path: Path) -> None:
+    ours = _thermo_rows(run_deck(tmp_path / "ours", THERMO_DECK))
+    (tmp_path / "theirs" / "post").mkdir(parents=True)
+    (tmp_path / "theirs" / "in.deck").write_text(THERMO_DECK)
+    done = subprocess.run([LIGGGHTS, "-in", "in.deck", "-log", "none"],
+                          cwd=tmp_path / "theirs", capture_output=True, text=True, timeout=60,
+                          check=True)
+    assert _thermo_rows(done.stdout)[-3:] == ours[-3:]
