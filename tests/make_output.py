@@ -9,7 +9,8 @@ fix print, thermo, run keywords, VTK dumps, write_data) is run by LIGGGHTS in a 
 folder, and what it writes is stored in ``NAME/``: every file of :func:`outputs` (the
 ``%.17g`` trajectory dump, the fix print file, the data files, the VTK files) and
 ``screen.txt``, the lines the deck prints itself (``print``, ``run every``'s commands) and
-the thermo rows, without LIGGGHTS' timings. ``tests/test_output.py`` runs the same decks
+the thermo rows, without LIGGGHTS' timings. ``in.echo``'s screen (``echo screen``: the
+lines and their substitutions) is stored as ``echo.txt``, without the banner line. ``tests/test_output.py`` runs the same decks
 with ``epsd3 run`` and compares with these files, on any machine.
 """
 
@@ -84,6 +85,11 @@ def main() -> int:
                 shutil.copy(work / rel, target / rel)
             (target / "screen.txt").write_text("\n".join(screen_lines(done.stdout)) + "\n")
         print(f"{name}: {len(outputs(target))} files")
+    with tempfile.TemporaryDirectory() as tmp:  # echo: the screen without the banner line
+        shutil.copy(OUT / "in.echo", Path(tmp) / "in.echo")
+        done = subprocess.run([liggghts, "-in", "in.echo", "-log", "none"], cwd=tmp,
+                              check=True, capture_output=True, text=True, timeout=60)
+        (OUT / "echo.txt").write_text(done.stdout.split("\n", 1)[1])
     return 0
 
 

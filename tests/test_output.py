@@ -472,3 +472,22 @@ def test_temperatures_are_the_binarys(tmp_path: Path) -> None:
                           cwd=tmp_path / "theirs", capture_output=True, text=True, timeout=60,
                           check=True)
     assert _thermo_rows(done.stdout)[-3:] == ours[-3:]
+
+
+def test_echo_writes_lines_and_substitutions_as_liggghts(tmp_path: Path) -> None:
+    """``echo screen``: each line as read, then after each substitution, if blocks and
+    continued lines included; ``echo none`` stops it (``echo.txt``: the binary's screen,
+    its banner line removed)."""
+    shutil.copy(OUT / "in.echo", tmp_path / "in.echo")
+    log = io.StringIO()
+    run_script(tmp_path / "in.echo", log=log)
+    assert log.getvalue() == (OUT / "echo.txt").read_text()
+
+
+@pytest.mark.liggghts
+@live
+def test_echo_is_the_binarys(tmp_path: Path) -> None:
+    shutil.copy(OUT / "in.echo", tmp_path / "in.echo")
+    done = subprocess.run([LIGGGHTS, "-in", "in.echo", "-log", "none"], cwd=tmp_path,
+                          capture_output=True, text=True, timeout=60, check=True)
+    assert done.stdout.split("\n", 1)[1] == (OUT / "echo.txt").read_text()

@@ -85,11 +85,14 @@ class Backend(Protocol):
 
 # ----------------------------------------------------------------------------- $
 def substitute(text: str, lookup: Callable[[str], str],
-               immediate: Callable[[str], str]) -> str:
+               immediate: Callable[[str], str],
+               progress: Callable[[str], None] | None = None) -> str:
     """``$x``, ``${name}`` and ``$(expr)`` outside quotes replaced, as ``Input::substitute``.
 
     The quote state is two independent toggles (a ``'`` inside ``"..."`` toggles the
     single-quote state too, as in LIGGGHTS). Substituted text is not scanned again.
+    ``progress``, if given, is called with the line after each substitution (what
+    LIGGGHTS echoes with ``echo screen``: the text so far and the rest).
 
     Raises
     ------
@@ -124,6 +127,8 @@ def substitute(text: str, lookup: Callable[[str], str],
             else:
                 out.append(lookup(nxt))
                 i += 2
+            if progress is not None:
+                progress("".join(out) + text[i:])
             continue
         if c == '"':
             in_double = not in_double
@@ -272,6 +277,10 @@ class Frontend:
     writes_files : bool, default False
         ``print ... file|append F`` writes F (in ``folder``); without, such a ``print``
         raises :class:`~epsd3.errors.CannotTell` (``epsd3 check`` writes nothing).
+    echo : bool, default False
+        ``echo screen|both`` is in force: every line read, and each step of its
+        substitution, is written to ``log`` first (``Input::file``, ``Input::one``,
+        ``Input::substitute``).
 
     Attributes
     ----------
@@ -285,6 +294,7 @@ class Frontend:
     folder: Path = field(default_factory=lambda: Path("."))
     log: TextIO | None = None
     writes_files: bool = False
+    echo: bool = False
     commands: int = 0
     quit: bool = False
     _stack: list[_Source] = field(default_factory=list)
@@ -329,9 +339,12 @@ class Frontend:
         """Parse and run one line (``Input::parse`` then ``execute_command``)."""
         stripped = strip_comment(raw)
         where = {"path": path, "line": line, "text": raw}
+        echo = self._echo if self.echo and self._label is None and self.log else None
+        if echo is not None:
+            echo(raw)
         if self._label is None:
             try:
-                stripped = substitute(stripped, self._retrieve, self._immediate)
+                stripped = substitute(stripped, self._retrieve, self._immediate, echo)
             except ParseError as exc:
                 raise _located(exc, **where) from None
         try:
@@ -507,6 +520,11 @@ class Frontend:
     def _c_echo(self, cmd: Command) -> None:
         if len(cmd.args) != 1 or cmd.args[0] not in ("none", "screen", "log", "both"):
             raise cmd.error("Illegal echo command")
+        self.echo = cmd.args[0] in ("screen", "both")  # epsd3's log is LIGGGHTS' screen
+
+    def _echo(self, text: str) -> None:
+        assert self.log is not None
+        self.log.write(text + "\n")
 
     def _c_log(self, cmd: Command) -> None:
         if len(cmd.args) > 2 or (len(cmd.args) == 2 and cmd.args[1] != "append"):
