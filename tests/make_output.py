@@ -10,8 +10,9 @@ folder, and what it writes is stored in ``NAME/``: every file of :func:`outputs`
 ``%.17g`` trajectory dump, the fix print file, the data files, the VTK files) and
 ``screen.txt``, the lines the deck prints itself (``print``, ``run every``'s commands) and
 the thermo rows, without LIGGGHTS' timings. ``in.echo``'s screen (``echo screen``: the
-lines and their substitutions) is stored as ``echo.txt``, without the banner line. ``tests/test_output.py`` runs the same decks
-with ``epsd3 run`` and compares with these files, on any machine.
+lines and their substitutions) is stored as ``echo.txt``, without the banner line.
+``tests/test_output.py`` runs the same decks with ``epsd3 run`` and compares with these
+files, on any machine.
 """
 
 from __future__ import annotations

@@ -491,3 +491,15 @@ def test_echo_is_the_binarys(tmp_path: Path) -> None:
     done = subprocess.run([LIGGGHTS, "-in", "in.echo", "-log", "none"], cwd=tmp_path,
                           capture_output=True, text=True, timeout=60, check=True)
     assert done.stdout.split("\n", 1)[1] == (OUT / "echo.txt").read_text()
+
+
+@pytest.mark.parametrize(("words", "runs"), [
+    ("* * *", True), ("1 * 1 map xyz", True), ("1 1 1 grid onelevel map cart", True),
+    ("* * * file procs.txt", False), ("1 1 1 grid numa", False)])
+def test_processors_of_a_serial_run(tmp_path: Path, words: str, runs: bool) -> None:
+    text = BASE.replace("processors * * *", f"processors {words}") + "run 1\n"
+    if runs:
+        run_deck(tmp_path, text)
+    else:
+        with pytest.raises(UnsupportedError, match="a serial run"):
+            run_deck(tmp_path, text)

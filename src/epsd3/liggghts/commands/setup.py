@@ -122,7 +122,8 @@ def atom_modify(runner: ScriptRunner, cmd: Command) -> None:
 
 
 def processors(runner: ScriptRunner, cmd: Command) -> None:
-    """One process: ``processors * * *`` or a grid of 1 x 1 x 1.
+    """One process: ``processors * * *`` or a grid of 1 x 1 x 1, ``[grid onelevel]
+    [map STYLE]`` (the layout of one process is the same for every map).
 
     The grammar judges the words; any other grid is LIGGGHTS' "Specified processors !=
     physical processors" at the box, so it is remembered until then.
@@ -130,8 +131,12 @@ def processors(runner: ScriptRunner, cmd: Command) -> None:
     grid = [w for w in cmd.args[:3] if w != "*"]
     if any(w.isdigit() and int(w) != 1 for w in grid):
         runner.processors_error = cmd
-    elif len(cmd.args) > 3:
-        raise cmd.unsupported(f"processors keywords are {SUBSET} (a serial run)")
+        return
+    words = cmd.args[3:]
+    for key, value in zip(words[::2], words[1::2], strict=False):
+        if not (key == "map" or (key == "grid" and value == "onelevel")):
+            raise cmd.unsupported(f"processors {key} {value} is {SUBSET} (a serial run: "
+                                  "grid onelevel and map are followed)")
 
 
 def soft_particles(runner: ScriptRunner, cmd: Command) -> None:
