@@ -26,7 +26,7 @@ from pathlib import Path
 ROOT = Path(__file__).parent
 OUT = ROOT / "data" / "output"
 #: The decks, by name (``in.NAME`` in :data:`OUT`).
-DECKS = ("roll_sweep",)
+DECKS = ("roll_sweep", "vtk_columns")
 #: Screen lines of LIGGGHTS' or epsd3's own bookkeeping (not the deck's output) start so.
 _OWN = ("Loop time", "WARNING", "LIGGGHTS", "Created", "Setting atom", "System init",
         "Reading", "Setting up", "Memory", "Neighbor list", "Dangerous", "Total #", "Ave ",

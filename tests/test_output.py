@@ -311,7 +311,7 @@ def test_vtk_arrays_are_in_liggghts_order() -> None:
                             "c_n", "v_e", "fx", "ix", "iy", "iz", "x"))
     assert [(a.name, a.integer) for a in arrays] == [
         ("id", True), ("type", True), ("i", True), ("v", False), ("fx", False),
-        ("radius", False), ("omegax", False), ("c_n", False), ("v_e", False)]
+        ("radius", False), ("omegax", False), ("c_n", False), ("e", False)]
     assert arrays[3].columns == (5, 6, 4)  # vx vy vz, where they are among the columns
 
 
@@ -503,3 +503,33 @@ def test_processors_of_a_serial_run(tmp_path: Path, words: str, runs: bool) -> N
     else:
         with pytest.raises(UnsupportedError, match="a serial run"):
             run_deck(tmp_path, text)
+
+
+def test_vtk_columns_binary_and_compressed_files_are_liggghts_bytes(tmp_path: Path) -> None:
+    """Repeated words, image flags (``i``), scaled positions (a vector named ``""``, which
+    VTK writes as ``unknown``), ``c_`` and ``v_`` arrays, ``binary yes`` with a ``label``,
+    and a zlib-compressed ``.vtu`` (binary, so its bytes are VTK-version-proof): every
+    stored file of LIGGGHTS, byte for byte; meshio reads the compressed one."""
+    stored = OUT / "vtk_columns"
+    run_deck(tmp_path, (OUT / "in.vtk_columns").read_text())
+    assert outputs(tmp_path) == outputs(stored)
+    for rel in outputs(stored):
+        assert (tmp_path / rel).read_bytes() == (stored / rel).read_bytes(), rel
+    legacy = (stored / "post" / "packing_10.vtk").read_text()
+    assert "\nunknown 3 2 double\n" in legacy and "\ne 1 2 double\n" in legacy
+    assert (stored / "post" / "b_10.vtk").read_bytes().split(b"\n")[1] == b"hello"
+    grid = meshio.read(tmp_path / "post" / "c_10.vtu")
+    assert grid.point_data["v"].shape == (2, 3)
+    traj = np.array(grid.point_data["v"])
+    assert traj[1, 0] == pytest.approx(-0.1, abs=1e-3)  # the second sphere, set vx -0.1
+
+
+@pytest.mark.liggghts
+@live
+def test_liggghts_live_writes_the_stored_vtk_columns(tmp_path: Path) -> None:
+    shutil.copy(OUT / "in.vtk_columns", tmp_path / "in.deck")
+    (tmp_path / "post").mkdir()
+    subprocess.run([LIGGGHTS, "-in", "in.deck", "-log", "none"], cwd=tmp_path, check=True,
+                   capture_output=True, timeout=300)
+    for rel in outputs(OUT / "vtk_columns"):
+        assert (tmp_path / rel).read_bytes() == (OUT / "vtk_columns" / rel).read_bytes(), rel

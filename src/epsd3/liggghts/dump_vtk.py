@@ -9,9 +9,10 @@ values are.
 ``dump ID group custom/vtk N FILE columns``: the file extension picks the format: ``.vtk``
 legacy polydata, ``.vtp`` XML polydata, ``.vtu`` XML unstructured grid (one vertex cell per
 atom in each). The positions are the points, always, in single precision (``vtkPoints``);
-every other column is a point-data array named by its word, integer (``id``, ``type``,
-``ix iy iz``) or double, in LIGGGHTS' order: the per-atom keywords in the order of
-``DumpParticle``'s enumeration, then ``c_ID`` and ``v_name`` in the order written. Three
+every other column is a point-data array named by its word (``v_name`` by ``name``),
+integer (``id``, ``type``, ``ix iy iz``) or double, in LIGGGHTS' order: the per-atom keywords
+in the order of ``DumpParticle``'s enumeration, then ``c_ID`` and ``v_name`` in the order
+written. Three
 components given together (``vx vy vz``, ``fx fy fz``, ``omegax omegay omegaz``, ``tqx tqy
 tqz``, ``xu yu zu``, ``xs ys zs``, ``xsu ysu zsu``, ``ix iy iz``) make one vector array
 named by the word up to its first ``x`` (``v``, ``f``, ``omega``). Each output also writes
@@ -151,7 +152,7 @@ def custom_arrays(columns: Sequence[str]) -> tuple[_Array, ...]:
                                  integer))
         else:
             arrays.append(_Array(word, (first[word],), integer))
-    arrays += [_Array(columns[k - 3], (k,), False) for k in refs]
+    arrays += [_Array(columns[k - 3].removeprefix("v_"), (k,), False) for k in refs]
     return tuple(arrays)
 
 
