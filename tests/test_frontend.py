@@ -245,10 +245,13 @@ def test_print_of_immediates_and_loops_matches_liggghts(tmp_path):
 
 
 def test_shell_mkdir_is_followed_and_other_shell_commands_are_not(tmp_path):
-    text = BASE.replace("run 90000", "run 0").replace("dump.traj", "post/dump.traj")
+    text = BASE.replace("run 90000", "fix p all print 10 x file post/p.txt\nrun 0").replace(
+        "dump.traj", "post/dump.traj")  # Dump::Dump makes post/, FixPrint only fopens
     report = check_text(text, path="in.x", folder=tmp_path)
-    assert report.refused  # LIGGGHTS cannot open the dump file: post/ does not exist
-    assert any("Cannot open dump file" in p.message for p in report.problems)
+    assert report.refused  # LIGGGHTS cannot open the print file: post/ does not exist
+    assert any("Cannot open fix print file" in p.message for p in report.problems)
+    assert check_text(text.replace(" file post/p.txt", ""), path="in.x",
+                      folder=tmp_path).verdict == "accept"  # the dump alone makes post/
     made = text.replace("units si", "units si\nshell mkdir post")
     assert check_text(made, path="in.x", folder=tmp_path).verdict == "accept"
     assert not (tmp_path / "post").exists()  # check writes nothing, not even a folder

@@ -533,3 +533,16 @@ def test_liggghts_live_writes_the_stored_vtk_columns(tmp_path: Path) -> None:
                    capture_output=True, timeout=300)
     for rel in outputs(OUT / "vtk_columns"):
         assert (tmp_path / rel).read_bytes() == (OUT / "vtk_columns" / rel).read_bytes(), rel
+
+
+@pytest.mark.liggghts
+@live
+def test_the_binary_makes_the_folders_of_dumps(tmp_path: Path) -> None:
+    """What the two tests above rely on: Dump::Dump makes every folder of the file name."""
+    (tmp_path / "post").mkdir()
+    (tmp_path / "in.deck").write_text(BASE + "dump n all custom 5 new/sub/d.dump id\n"
+                                      "write_dump all custom other/w.dump id\nrun 5\n")
+    subprocess.run([LIGGGHTS, "-in", "in.deck", "-log", "none"], cwd=tmp_path, check=True,
+                   capture_output=True, timeout=60)
+    assert (tmp_path / "new" / "sub" / "d.dump").exists()
+    assert (tmp_path / "other" / "w.dump").exists()

@@ -18,7 +18,6 @@ steps and is small (:data:`DRY_RUN_PARTICLE_STEPS`): then it is stepped for real
 
 from __future__ import annotations
 
-import os
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -422,12 +421,8 @@ def _output_setup(runner: ScriptRunner, step: int, last: int, fields: list[therm
     """``Output::setup``: dumps (interval multiple or ``first yes``), thermo header."""
     nexts = []
     for dump in runner.dumps.values():
-        if not runner.dry_run:
+        if not runner.dry_run:  # the folders of the name are made, as Dump::Dump does
             dump.open()
-        elif ("*" not in dump.filename and not dump.path.parent.is_dir()
-              and os.path.normpath(dump.path.parent) not in runner.folders):
-            raise ParseError(f"Cannot open dump file (dump {dump.dump_id}: the folder of "
-                             f"{dump.filename} does not exist)")
         write = (dump.every_variable is None and step % dump.every == 0
                  and dump.last_step != step) or (dump.last_step < 0 and dump.first)
         if write:
