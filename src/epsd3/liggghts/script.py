@@ -19,20 +19,33 @@ setup                  ``units si|cgs``, ``dimension 2|3``, ``atom_style granula
                        ``boundary`` (``f``; ``p`` only for z in 2D), ``newton off|on``,
                        ``communicate single|multi [vel yes|no] [cutoff X]``,
                        ``atom_modify map|sort|id``, ``soft_particles``, ``hard_particles``
-box and atoms          ``region ID block ... [units box|lattice] [side in|out]``,
+box and atoms          ``region ID block|cylinder|sphere|cone ... [units box|lattice]
+                       [side in|out] [seed S] [volume_limit V]`` (bounds ``INF``, ``EDGE``;
+                       not ``move``, ``rotate``, ``v_`` radii), ``region ID delete``,
                        ``create_box N region``, ``lattice STYLE SCALE [origin|orient|
-                       spacing]``, ``create_atoms T single|box|region ... [units] [basis]``,
-                       ``read_data FILE`` (Atoms and Velocities sections of atom style
-                       granular), ``set atom|type|group|region`` (``type x y z vx vy vz
+                       spacing]``, ``create_atoms T single|box|region|random ... [units]
+                       [basis] [all_in D]``, ``read_data FILE`` (Atoms and Velocities sections of
+                       atom style granular), ``set atom|type|group|region`` (``type x y z vx vy vz
                        omegax omegay omegaz mass diameter density``, constants or atom-style
-                       ``v_name``), ``group`` (``id type region variable union subtract
-                       intersect delete``)
+                       ``v_name``; ``type/fraction``), ``group`` (``id type region variable
+                       union subtract intersect delete``), ``displace_atoms move|ramp|random|
+                       rotate [units box|lattice]``, ``velocity set|ramp|zero [sum] [units]``
+                       (3.8.0 has no ``create``), ``delete_atoms group|region|overlap|porosity
+                       [compress yes|no]``
 contact law            ``fix property/global``, ``pair_style gran``, ``pair_coeff * *``
-fixes                  ``fix wall/gran ... primitive type T x|y|zplane P [shear D V]``,
+fixes                  ``fix ID group wall/gran ... primitive type T x|y|zplane P`` or
+                       ``x|y|zcylinder R C1 C2``, ``[shear D V]`` (any group),
                        ``fix gravity MAG vector X Y Z``, ``fix addforce FX FY FZ``
                        (constants, equal- or atom-style ``v_name``), ``fix nve/sphere``,
-                       ``fix enforce2d``, ``fix print N STRING [file|append F] [screen]
-                       [title]``, ``unfix``
+                       ``fix enforce2d``, ``fix check/timestep/gran N fR fH [warn|error
+                       yes|no] [vmax V]`` (its warnings, ``f_ID[1..3]``), ``fix print N
+                       STRING [file|append F] [screen] [title]``, ``unfix``
+insertion              ``fix particletemplate/sphere SEED atom_type T density constant RHO
+                       radius constant R [additional_group G]``, ``fix
+                       particledistribution/discrete[/massbased|/numberbased]``, ``fix
+                       insert/pack`` and ``insert/rate/region`` (every keyword of 3.8.0 but
+                       ``set_property``; bit for bit, see ``docs/fidelity.md``);
+                       ``insert/stream`` is refused (its face is a mesh)
 run control            ``timestep``, ``neighbor SKIN bin|nsq``, ``neigh_modify delay every
                        check contact_distance_factor``, ``variable``, ``run N [upto]
                        [start N] [stop N] [pre no|yes] [post no|yes] [every M cmds|NULL]``,
@@ -49,9 +62,13 @@ output                 ``compute erotate/sphere|ke|temp|contact/atom|reduce|pair
 The same list with every option, and the refused commands with their reasons, is
 ``docs/commands.md``.
 
-``$x`` / ``${name}`` are substituted as LIGGGHTS does. LIGGGHTS' random-number commands
-(``random()``, ``displace_atoms random``, ``create_atoms random``, ``velocity``) are outside
-the subset: start such scenes from ``read_data``.
+``$x`` / ``${name}`` are substituted as LIGGGHTS does. The commands that draw random numbers
+(``random()`` and ``normal()`` of variables, ``displace_atoms random``, ``set type/fraction``,
+``create_atoms random``, ``delete_atoms porosity``) draw LIGGGHTS' numbers
+(:mod:`~epsd3.liggghts.random_numbers`), so such a scene is LIGGGHTS' bits. What depends on
+LIGGGHTS' local atom order (atom-style draws, ``delete_atoms`` with ``compress yes``,
+``overlap`` and ``porosity``) is followed until the first run, and refused after it: LIGGGHTS
+sorts its atoms spatially at each run's setup (:mod:`epsd3.liggghts.commands.atoms`).
 
 Atoms that leave a non-periodic box are deleted at the next neighbor build, as LIGGGHTS does
 (``thermo_modify lost ignore`` is LIGGGHTS 3.8.0's default; ``lost error`` stops, ``lost warn``
@@ -85,9 +102,9 @@ from epsd3.dem.walls import Wall
 from epsd3.errors import CannotTell, Epsd3Error, InputError, ParseError, UnsupportedError
 from epsd3.lexer import Command, parse_script
 from epsd3.liggghts import grammar
-from epsd3.liggghts.commands import COMMANDS, computes, fix_print, thermo
-from epsd3.liggghts.commands.box import Lattice, Region
-from epsd3.liggghts.commands.common import RANDOM, SUBSET
+from epsd3.liggghts.commands import COMMANDS, atoms, computes, fix_print, fixes, thermo
+from epsd3.liggghts.commands.box import Lattice
+from epsd3.liggghts.commands.common import SUBSET
 from epsd3.liggghts.commands.computes import ComputeRecord
 from epsd3.liggghts.commands.fixes import FixRecord
 from epsd3.liggghts.commands.run import RunSummary, ThermoBlock
@@ -95,6 +112,7 @@ from epsd3.liggghts.commands.thermo import ThermoSettings
 from epsd3.liggghts.deck import ContactModel as ParsedModel
 from epsd3.liggghts.dump import Dump, resolve
 from epsd3.liggghts.frontend import Frontend
+from epsd3.liggghts.regions import Region
 from epsd3.liggghts.variables import Variables
 from epsd3.material.properties import PropertyRegistry
 
@@ -102,10 +120,6 @@ __all__ = ["RunSummary", "ScriptResult", "ScriptRunner", "ThermoBlock", "run_scr
 
 #: Reasons for LIGGGHTS commands epsd3 knows but does not run.
 _UNSUPPORTED = {
-    "velocity": "velocity create draws random numbers and the other styles are outside the "
-                "subset of epsd3: use set ... vx vy vz or the Velocities section of read_data",
-    "displace_atoms": "outside the subset of epsd3: use set ... x y z",
-    "delete_atoms": "outside the subset of epsd3",
     **{c: "LIGGGHTS' binary restart files are outside the subset of epsd3: to continue a "
           "scene in another script, write_data FILE here and read_data FILE there "
           "(positions and velocities to the bit, contacts start afresh), or in Python "
@@ -276,6 +290,8 @@ class ScriptRunner:
         self.fixes: dict[str, FixRecord] = {}
         self.computes: dict[str, ComputeRecord] = {}
         self.variables = Variables(self.folder)
+        # LIGGGHTS may have drawn in the steps a dry run skipped
+        self.variables.random.before_draw = lambda: self.need_state("random() or normal()")
         self.dt: float | None = None
         self.atime = 0.0
         self.atimestep = 0
@@ -362,9 +378,10 @@ class ScriptRunner:
             handler = COMMANDS.get(cmd.name.replace("/", "_"))
             if handler is None:
                 why = _UNSUPPORTED.get(cmd.name, SUBSET)
-                if cmd.name == "displace_atoms" and "random" in cmd.args:
-                    why = RANDOM
                 raise cmd.unsupported(f"{cmd.name}: {why}")
+            # LIGGGHTS sorts the atoms at a run's setup: per-atom draws need its order
+            self.variables.random.atom_order_known = cmd.name != "run" and \
+                atoms.local_order_known(self)
             handler(self, cmd)
         except UnsupportedError as exc:
             if exc.line is None:
@@ -450,8 +467,10 @@ class ScriptRunner:
         return computes.value(self, comp, index)
 
     def fix(self, fix_id: str, index: int | tuple[int, int] | None) -> float | np.ndarray:
-        """No supported fix provides global or per-atom values."""
-        raise KeyError(fix_id)
+        """``f_ID[i]`` of the fixes with a global vector (``check/timestep/gran``)."""
+        if isinstance(index, tuple):
+            raise KeyError(fix_id)
+        return fixes.fix_vector(self, fix_id, index)
 
     def run_window(self) -> tuple[int, int] | None:
         """First and last step of the current run (``run ... start N stop M``: N and M)."""

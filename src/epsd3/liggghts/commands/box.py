@@ -2,9 +2,10 @@
 
 Mirrors LIGGGHTS 3.8.0's ``src/region_block.cpp`` (``region ID block``, with ``units`` and
 ``side``), ``src/create_box.cpp``, ``src/lattice.cpp`` (orthogonal orient vectors, ``origin``,
-``spacing``) and ``src/create_atoms.cpp`` (``single``, ``box``, ``region``; ``basis`` and
-``units``), in their order of operations so that the atoms are created at the same bits and
-in the same order. :func:`make_box` is the box half of ``create_box`` that ``read_data`` shares.
+``spacing``) and ``src/create_atoms.cpp`` (``single``, ``box``, ``region``, ``random``;
+``basis`` and ``units``), in their order of operations so that the atoms are created at the
+same bits and in the same order. :func:`make_box` is the box half of ``create_box`` that
+``read_data`` shares.
 """
 
 from __future__ import annotations
@@ -16,34 +17,15 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from epsd3.lexer import MAX_ATOM_TYPES, MAX_ATOMS, Command
-from epsd3.liggghts.commands.common import BIG, RANDOM, SUBSET, Handler
+from epsd3.liggghts.commands.atoms import park_miller
+from epsd3.liggghts.commands.common import BIG, SUBSET, Handler
 from epsd3.liggghts.commands.setup import PERIODIC
+from epsd3.liggghts.grammar.seeds import random_seed
+from epsd3.liggghts.regions import make_region
 from epsd3.material.properties import PropertyRegistry
 
 if TYPE_CHECKING:
     from epsd3.liggghts.script import ScriptRunner
-
-
-@dataclass
-class Region:
-    """``region ID block xlo xhi ylo yhi zlo zhi``, in box units (m).
-
-    Attributes
-    ----------
-    lo, hi : numpy.ndarray, shape (3,)
-        The corners (``INF`` is :data:`~epsd3.liggghts.commands.common.BIG`).
-    interior : bool
-        ``side in`` (True) or ``side out``.
-    """
-
-    lo: np.ndarray
-    hi: np.ndarray
-    interior: bool = True
-
-    def match(self, x: np.ndarray) -> np.ndarray:
-        """Points (3, n) inside (``RegBlock::inside``, bounds included) or outside."""
-        inside = np.all((x >= self.lo[:, None]) & (x <= self.hi[:, None]), axis=0)
-        return inside if self.interior else ~inside
 
 
 @dataclass
@@ -120,49 +102,28 @@ LATTICE_BASIS = {
 
 
 def region(runner: ScriptRunner, cmd: Command) -> None:
-    """``region ID block xlo xhi ylo yhi zlo zhi [units box|lattice] [side in|out]``."""
+    """``region ID STYLE args [keywords]`` or ``region ID delete`` (``Domain::add_region``);
+    the styles are :data:`~epsd3.liggghts.regions.REGION_STYLES`."""
     args = cmd.args
     if len(args) < 2:
         raise cmd.error("Illegal region command")
-    if args[1] != "block":
-        raise cmd.unsupported(f"region style {args[1]} is {SUBSET} (use block)")
-    if len(args) < 8:
-        raise cmd.error("Illegal region command")
+    if args[1] == "delete":
+        if args[0] not in runner.regions:
+            raise cmd.error("Delete region ID does not exist")
+        del runner.regions[args[0]]
+        return
     if args[0] in runner.regions:
         raise cmd.error("Reuse of region ID")
-    scale, interior = False, True
-    i = 8
-    while i < len(args):
-        if i + 1 >= len(args):
-            raise cmd.error("Illegal region command")
-        if args[i] == "units" and args[i + 1] in ("box", "lattice"):
-            scale = args[i + 1] == "lattice"
-        elif args[i] == "side" and args[i + 1] in ("in", "out"):
-            interior = args[i + 1] == "in"
-        else:
-            raise cmd.unsupported(f"region keyword {args[i]!r} is {SUBSET} or malformed")
-        i += 2
-    bounds = []
-    for k, word in enumerate(args[2:8]):
-        if word in ("INF", "EDGE"):
-            if runner.box_lo is None:
-                raise cmd.error("Cannot use region INF or EDGE when box does not exist")
-            edge = (runner.box_lo if k % 2 == 0 else runner.box_hi)[k // 2]
-            bounds.append((-BIG if k % 2 == 0 else BIG) if word == "INF" else edge)
-        else:
-            v = cmd.to_float(word)
-            if scale:
-                sp = runner.lattice.spacing if runner.lattice is not None else np.ones(3)
-                v *= float(sp[k // 2])
-            bounds.append(v)
-    lo, hi = np.array(bounds[0::2]), np.array(bounds[1::2])
-    if np.any(lo > hi):
-        raise cmd.error("Illegal region block command")
-    runner.regions[args[0]] = Region(lo, hi, interior)
+    runner.regions[args[0]] = make_region(cmd, runner, lattice_spacing(runner))
+
+
+def lattice_spacing(runner: ScriptRunner) -> np.ndarray:
+    """``xlattice ylattice zlattice`` (m): LIGGGHTS' lattice is ``none 1.0`` until one is set."""
+    return runner.lattice.spacing if runner.lattice is not None else np.ones(3)
 
 
 def create_box(runner: ScriptRunner, cmd: Command) -> None:
-    """``create_box N region-ID`` (the region a finite block, ``side in``)."""
+    """``create_box N region-ID``: the box is the region's bounding box (``side in``)."""
     if runner.box_lo is not None:
         raise cmd.error("Cannot create_box after simulation box is defined")
     if not cmd.args:
@@ -182,11 +143,12 @@ def create_box(runner: ScriptRunner, cmd: Command) -> None:
     reg = runner.regions.get(cmd.args[1])
     if reg is None:
         raise cmd.error("Create_box region ID does not exist")
-    if not reg.interior:  # side out: LIGGGHTS' region has no bounding box
+    if reg.extent is None:  # side out: LIGGGHTS' region has no bounding box
         raise cmd.error("Create_box region does not support a bounding box")
-    if np.any(np.abs(np.concatenate([reg.lo, reg.hi])) >= BIG):
+    lo, hi = reg.extent
+    if np.any(np.abs(np.concatenate([lo, hi])) >= BIG):
         raise cmd.unsupported(f"a create_box region reaching INF or EDGE is {SUBSET}")
-    make_box(runner, cmd, reg.lo.copy(), reg.hi.copy(), n)
+    make_box(runner, cmd, lo.copy(), hi.copy(), n)
 
 
 def make_box(runner: ScriptRunner, cmd: Command, lo: np.ndarray, hi: np.ndarray,
@@ -223,7 +185,11 @@ def lattice(runner: ScriptRunner, cmd: Command) -> None:
     if style == "none":
         if len(args) != 2:
             raise cmd.error("Illegal lattice command")
-        runner.lattice = None
+        scale = cmd.to_float(args[1])  # no atoms, but the spacing of units lattice
+        if scale <= 0.0:
+            raise cmd.error("Illegal lattice command")
+        runner.lattice = Lattice("none", scale, np.zeros((0, 3)), np.eye(3), np.eye(3),
+                                 np.zeros(3), np.full(3, scale))
         return
     if style not in LATTICE_BASIS:
         raise cmd.unsupported(f"lattice style {style} is {SUBSET} or illegal")
@@ -281,7 +247,9 @@ def lattice(runner: ScriptRunner, cmd: Command) -> None:
 
 
 def create_atoms(runner: ScriptRunner, cmd: Command) -> None:
-    """``create_atoms T single X Y Z|box|region ID [units box|lattice] [basis M T] [remap]``."""
+    """``create_atoms T single X Y Z|box|region ID [units box|lattice] [basis M T] [remap]
+    [all_in D]`` (``all_in``: only the points of the region farther than D from its surface,
+    ``match_shrinkby_cut``)."""
     runner.need_box(cmd, "Create_atoms")
     args = cmd.args
     if len(args) < 2:
@@ -291,7 +259,8 @@ def create_atoms(runner: ScriptRunner, cmd: Command) -> None:
         raise cmd.error("Invalid atom type in create_atoms command")
     style = args[1]
     if style == "random":
-        raise cmd.unsupported("create_atoms random: " + RANDOM)
+        _create_random(runner, cmd, itype)
+        return
     if style == "single":
         if len(args) < 5:
             raise cmd.error("Illegal create_atoms command")
@@ -305,7 +274,7 @@ def create_atoms(runner: ScriptRunner, cmd: Command) -> None:
         i = 2
     else:
         raise cmd.error("Illegal create_atoms command")
-    scale = False
+    scale, all_in = False, None
     nbasis = 0 if runner.lattice is None else len(runner.lattice.basis)
     basistype = [itype] * nbasis
     while i < len(args):
@@ -320,34 +289,90 @@ def create_atoms(runner: ScriptRunner, cmd: Command) -> None:
             i += 3
         elif key == "remap" and i + 1 < len(args) and args[i + 1] in ("yes", "no"):
             i += 2
+        elif key == "all_in" and i + 1 < len(args):
+            all_in, i = cmd.to_float(args[i + 1]), i + 2
+            if all_in <= 0.0:
+                raise cmd.error("Illegal create_atoms command, 'all_in' > 0 required")
         else:
             raise cmd.unsupported(f"create_atoms keyword {key!r} is {SUBSET} or malformed")
+    if all_in is not None and style != "region":
+        raise cmd.error("Illegal create_atoms command, 'all_in' can only be used together "
+                        "with region")
     assert runner.box_lo is not None and runner.box_hi is not None
     lo, hi = runner.box_lo.copy(), runner.box_hi.copy()
     if style == "single":
         if scale:
-            if runner.lattice is None:
-                raise cmd.error("Use of create_atoms with undefined lattice")
-            xone = xone * runner.lattice.spacing
+            xone = xone * lattice_spacing(runner)
         if np.all((xone >= lo) & (xone < hi)):
             runner.add_atoms(xone[:, None], np.array([itype]))
         else:
             runner.message("Created 0 atoms")
         return
-    if runner.lattice is None:
+    if nbasis == 0:
         raise cmd.error("Cannot create atoms with undefined lattice")
     for d in range(3):  # periodic: the insertion box is shifted by EPSILON
         if runner.boundary[2 * d] == "p":
             eps = (hi[d] - lo[d]) * 1.0e-6
             lo[d] -= eps
             hi[d] -= 2.0 * eps
-    x, types = _lattice_points(runner, cmd, args[2] if style == "region" else None, basistype)
+    x, types = _lattice_points(runner, cmd, args[2] if style == "region" else None, basistype,
+                               all_in)
     inside = np.all((x >= lo[:, None]) & (x < hi[:, None]), axis=0)
     runner.add_atoms(x[:, inside], types[inside])
 
 
+def _create_random(runner: ScriptRunner, cmd: Command, itype: int) -> None:
+    """``create_atoms T random N SEED REGION|NULL [keywords]`` (``CreateAtoms::add_random``).
+
+    LIGGGHTS 3.8.0 seeds its Park-Miller generator with the *count* word N, not SEED (its
+    constructor copies ``arg[2]``); each atom draws x, y, z in the box (cut to the region's
+    extent) until the point is in the region.
+    """
+    args = cmd.args
+    if len(args) < 5:
+        raise cmd.error("Illegal create_atoms command")
+    count = cmd.to_int(args[2])
+    reg = None
+    if args[4] != "NULL":
+        reg = runner.regions.get(args[4])
+        if reg is None:
+            raise cmd.error("Create_atoms region ID does not exist")
+    i = 5
+    while i < len(args):
+        if args[i] in ("units", "remap") and i + 1 < len(args):
+            i += 2
+        elif args[i] == "basis" and i + 2 < len(args):
+            i += 3
+        else:
+            raise cmd.unsupported(f"create_atoms keyword {args[i]!r} is {SUBSET} or malformed")
+    if count < 0:
+        raise cmd.error("Illegal create_atoms command")
+    park = park_miller(cmd, random_seed(cmd, args[2]))
+    assert runner.box_lo is not None and runner.box_hi is not None
+    lo, hi = runner.box_lo.copy(), runner.box_hi.copy()
+    zmid = lo[2] + 0.5 * (hi[2] - lo[2])
+    extent = reg.extent if reg is not None else None  # None: LIGGGHTS' bboxflag 0
+    if extent is not None:
+        lo, hi = np.maximum(lo, extent[0]), np.minimum(hi, extent[1])
+    if np.any(lo > hi):
+        raise cmd.error("No overlap of box and region for create_atoms")
+    points = []
+    for _ in range(count):
+        while True:
+            xone = [float(lo[d] + park.uniform() * (hi[d] - lo[d])) for d in range(3)]
+            if runner.dimension == 2:
+                xone[2] = float(zmid)
+            if reg is None or bool(reg.match(np.array(xone)[:, None])[0]):
+                break
+        if all(runner.box_lo[d] <= xone[d] < runner.box_hi[d] for d in range(3)):
+            points.append(xone)
+    x = np.array(points, dtype=np.float64).reshape(-1, 3).T.copy()
+    runner.add_atoms(x, np.full(x.shape[1], itype, dtype=np.int64))
+
+
 def _lattice_points(runner: ScriptRunner, cmd: Command, region_id: str | None,
-                    basistype: list[int]) -> tuple[np.ndarray, np.ndarray]:
+                    basistype: list[int], all_in: float | None = None
+                    ) -> tuple[np.ndarray, np.ndarray]:
     """``CreateAtoms::add_lattice``: candidate points in LIGGGHTS' loop order."""
     lat = runner.lattice
     assert lat is not None and runner.box_lo is not None and runner.box_hi is not None
@@ -376,7 +401,8 @@ def _lattice_points(runner: ScriptRunner, cmd: Command, region_id: str | None,
     types = np.tile(np.array(basistype, dtype=np.int64), cells.shape[1])
     x = np.stack(lat.lattice2box(lx, ly, lz))
     if region_id is not None:
-        keep = runner.regions[region_id].match(x)
+        reg = runner.regions[region_id]
+        keep = reg.match(x) if all_in is None else reg.match_shrinkby_cut(x, all_in)
         x, types = x[:, keep], types[keep]
     return x, types
 

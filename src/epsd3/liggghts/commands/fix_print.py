@@ -6,9 +6,9 @@ Mirrors LIGGGHTS 3.8.0's ``src/fix_print.cpp``: the file is opened (``file``: tr
 every step that is a multiple of N, after the step's final integration and before the
 step's dumps and thermo (``FixPrint::end_of_step``), the string is substituted (``$x``,
 ``${name}``, ``$(expr)``, as the ``print`` command does) and written, with a newline, to the
-screen (``screen yes``, the default) and to the file. The run loop
-(:mod:`epsd3.liggghts.commands.run`) asks :func:`next_step` when the next one is due and
-calls :func:`end_of_step` then. A dry run (``epsd3 check``) opens no file.
+screen (``screen yes``, the default) and to the file. The run loop calls :func:`end_of_step`
+through the fix style's ``end_of_step`` (:class:`epsd3.liggghts.commands.fixes.FixStyle`).
+A dry run (``epsd3 check``) opens no file.
 """
 
 from __future__ import annotations
@@ -22,10 +22,11 @@ from epsd3.cnumber import atoi
 from epsd3.liggghts.dump import resolve
 
 if TYPE_CHECKING:
+    from epsd3.dem.simulation import Simulation
     from epsd3.liggghts.commands.fixes import FixRecord
     from epsd3.liggghts.script import ScriptRunner
 
-__all__ = ["close", "close_all", "define", "end_of_step", "next_step", "variables"]
+__all__ = ["close", "close_all", "define", "end_of_step", "variables"]
 
 #: ``$x``, ``${name}`` and ``$(expr)`` in the string: what it evaluates at each output.
 _SUBSTITUTED = re.compile(r"\$\{[^}]*\}|\$\([^)]*\)|\$[A-Za-z0-9_]")
@@ -88,31 +89,23 @@ def close(runner: ScriptRunner, rec: FixRecord) -> None:
         rec.data["stream"] = None
 
 
-def _printing(runner: ScriptRunner) -> list[FixRecord]:
-    return [rec for rec in runner.fixes.values() if rec.style == "print"]
-
-
-def next_step(runner: ScriptRunner, step: int) -> int | None:
-    """The first step after ``step`` at which a print fix writes (None: there is none)."""
-    steps = [(step // rec.data["every"] + 1) * rec.data["every"] for rec in _printing(runner)]
-    return min(steps) if steps else None
-
-
-def end_of_step(runner: ScriptRunner, step: int) -> None:
-    """Write the string of every print fix due at ``step``, in the order of the fixes."""
-    for rec in _printing(runner):
-        if step % rec.data["every"]:
-            continue
+def end_of_step(runner: ScriptRunner, rec: FixRecord, sim: Simulation) -> None:
+    """``FixPrint::end_of_step``: write the string, substituted now (the step just made)."""
+    offset, runner.offset = runner.offset, 0  # formulas see the step that ended
+    try:
         text = runner.frontend._substituted(rec.cmd, rec.data["text"])
-        if rec.data["screen"]:
-            runner.message(text)
-        stream = rec.data["stream"]
-        if stream is not None:
-            stream.write(text + "\n")
-            stream.flush()
+    finally:
+        runner.offset = offset
+    if rec.data["screen"]:
+        runner.message(text)
+    stream = rec.data["stream"]
+    if stream is not None:
+        stream.write(text + "\n")
+        stream.flush()
 
 
 def close_all(runner: ScriptRunner) -> None:
     """Close the files of every print fix (at the end of the script)."""
-    for rec in _printing(runner):
-        close(runner, rec)
+    for rec in runner.fixes.values():
+        if rec.style == "print":
+            close(runner, rec)

@@ -4,9 +4,11 @@ Mirrors LIGGGHTS 3.8.0's ``Modify::add_fix`` / ``Modify::delete_fix`` (``src/mod
 fix ID given again replaces the fix, with the same style) and the constructors of the styles
 epsd3 runs: ``property/global`` (``src/fix_property_global.cpp``), ``gravity``
 (``src/fix_gravity.cpp``, ``MAG vector X Y Z``), ``wall/gran`` (``src/fix_wall_gran.cpp``,
-``primitive type T xplane|yplane|zplane P [shear D V]``), ``addforce``
-(``src/fix_addforce.cpp``, constants or equal-/atom-style ``v_name``), ``nve/sphere`` and
-``enforce2d``.
+``primitive type T xplane|yplane|zplane P`` or ``xcylinder|ycylinder|zcylinder R C1 C2``, ``[shear
+D V]``, on any group), ``addforce`` (``src/fix_addforce.cpp``, constants or equal-/atom-style
+``v_name``), ``nve/sphere``, ``enforce2d`` and ``check/timestep/gran``
+(``src/fix_check_timestep_gran.cpp``: its fractions at the end of every N-th step, LIGGGHTS'
+warnings, ``f_ID[1..3]``).
 
 A style is a :class:`FixStyle`: ``define`` checks the words at ``fix`` and keeps what the run
 needs in the record's ``data``; ``build`` makes the record's part of the stepper at each
@@ -24,12 +26,13 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from epsd3.cnumber import atof, atoi
 from epsd3.dem.fixes import AddForce, Enforce2D, Fix, Gravity
-from epsd3.dem.walls import PlaneWall, Wall
+from epsd3.dem.timestep_gran import check_timestep_gran
+from epsd3.dem.walls import CylinderWall, PlaneWall, Wall
 from epsd3.lexer import Command
-from epsd3.liggghts.commands import fix_print
+from epsd3.liggghts.commands import fix_insert, fix_print
 from epsd3.liggghts.commands.common import (
-    RANDOM,
     SUBSET,
     Handler,
     find_style,
@@ -67,11 +70,14 @@ class StepperParts:
         The atoms ``fix nve/sphere`` integrates.
     walls : dict of str to Wall
         The walls by fix ID (their contact history is kept across runs).
+    types : list of int
+        The atom types the fixes will add (insertion), for the run's type checks.
     """
 
     fixes: list[Fix] = field(default_factory=list)
     integrate: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
     walls: dict[str, Wall] = field(default_factory=dict)
+    types: list[int] = field(default_factory=list)
 
 
 @dataclass(frozen=True)
@@ -90,12 +96,17 @@ class FixStyle:
         ``remove(runner, rec)`` when the fix is deleted or replaced.
     variables : callable or None
         ``variables(rec)``: the ``v_name`` words the fix evaluates at every step.
+    end_of_step : callable or None
+        ``end_of_step(runner, rec, sim)`` after every step that is a multiple of
+        ``rec.data["every"]``, before the output of that step (``Modify::end_of_step``).
+        Such a fix offers its values ``f_ID[i]`` as ``rec.data["vector"]``.
     """
 
     define: Callable[[ScriptRunner, FixRecord, Sequence[str]], None]
     build: Callable[[ScriptRunner, FixRecord, StepperParts], None] | None = None
     remove: Callable[[ScriptRunner, FixRecord], None] | None = None
     variables: Callable[[FixRecord], list[str]] | None = None
+    end_of_step: Callable[[ScriptRunner, FixRecord, Simulation], None] | None = None
 
 
 def _group_indices(runner: ScriptRunner, rec: FixRecord) -> tuple[np.ndarray, tuple | None]:
@@ -140,20 +151,36 @@ def _build_gravity(runner: ScriptRunner, rec: FixRecord, parts: StepperParts) ->
 
 
 # ----------------------------------------------------------------------------- wall/gran
-def plane_wall(wall: WallGran) -> Wall:
+def _shear(wall: WallGran) -> tuple[int, float] | None:
+    """``shear D V`` as ``(axis index, V)``."""
+    return None if wall.shear is None else ("xyz".index(wall.shear[0]), wall.shear[1])
+
+
+def plane_wall(wall: WallGran, group: tuple[int, ...] | None) -> Wall:
     """``primitive type T xplane|yplane|zplane OFFSET [shear D V]``: a
-    :class:`~epsd3.dem.walls.PlaneWall`."""
-    shear = None
-    if wall.shear is not None:
-        shear = ("xyz".index(wall.shear[0]), wall.shear[1])
-    return PlaneWall(wall.primitive, wall.primitive_args[0], wall.wall_type, shear)
+    :class:`~epsd3.dem.walls.PlaneWall` acting on ``group`` (indices, None for all)."""
+    assert wall.primitive is not None and wall.wall_type is not None
+    return PlaneWall(wall.primitive, wall.primitive_args[0], wall.wall_type, _shear(wall),
+                     group=group)
 
 
-#: ``fix wall/gran`` primitive keyword -> the wall it makes from the parsed fix.
-WALL_PRIMITIVES: dict[str, Callable[[WallGran], Wall]] = {
+def cylinder_wall(wall: WallGran, group: tuple[int, ...] | None) -> Wall:
+    """``primitive type T xcylinder|ycylinder|zcylinder R C1 C2 [shear D V]``: a
+    :class:`~epsd3.dem.walls.CylinderWall` acting on ``group`` (indices, None for all)."""
+    assert wall.primitive is not None and wall.wall_type is not None
+    return CylinderWall(wall.primitive, *wall.primitive_args, wall.wall_type, _shear(wall),
+                        group)
+
+
+#: ``fix wall/gran`` primitive keyword -> the wall it makes from the parsed fix and the
+#: indices of the fix's group (None for all).
+WALL_PRIMITIVES: dict[str, Callable[[WallGran, tuple[int, ...] | None], Wall]] = {
     "xplane": plane_wall,
     "yplane": plane_wall,
     "zplane": plane_wall,
+    "xcylinder": cylinder_wall,
+    "ycylinder": cylinder_wall,
+    "zcylinder": cylinder_wall,
 }
 
 
@@ -179,10 +206,8 @@ def _build_wall(runner: ScriptRunner, rec: FixRecord, parts: StepperParts) -> No
         raise rec.cmd.unsupported(f"fix {rec.fix_id}: the wall's contact model differs from "
                                   "pair_style gran's; epsd3's stepper uses one model for "
                                   "pairs and walls (torsionTorque etc. must match)")
-    if not runner.groups[rec.group].all():
-        raise rec.cmd.unsupported(f"fix {rec.fix_id}: a wall/gran on a group other than all "
-                                  "is " + SUBSET)
-    made = WALL_PRIMITIVES[wall.primitive](wall)
+    _, group = _group_indices(runner, rec)
+    made = WALL_PRIMITIVES[wall.primitive](wall, group)
     parts.walls[rec.fix_id] = made
     parts.fixes.append(made)
 
@@ -292,12 +317,90 @@ def _build_enforce2d(runner: ScriptRunner, rec: FixRecord, parts: StepperParts) 
     parts.fixes.append(Enforce2D())
 
 
-def _random(runner: ScriptRunner, rec: FixRecord, words: Sequence[str]) -> None:
-    """The insertion fixes: they draw random numbers, which epsd3 does not."""
-    raise rec.cmd.unsupported(f"fix {rec.style}: " + RANDOM)
+# ----------------------------------------------------------------------- check/timestep/gran
+#: ``src/fix_check_timestep_gran.cpp``: the line of its ``error->fix_error`` (the warning is
+#: on the line two below) for each check, keyed by a part of the message.
+_CHECK_LINES = {"rayleigh time": 198, "hertz time": 206, "but skin is": 215,
+                "minimum radius": 224}
 
 
-#: Fix style -> what the runner does with it. The insertion styles draw random numbers.
+def _define_check_timestep(runner: ScriptRunner, rec: FixRecord, words: Sequence[str]) -> None:
+    """``fix ID group check/timestep/gran [check_every_time] N fR fH [warn|error yes|no]
+    [vmax V]``, read as ``FixCheckTimestepGran::FixCheckTimestepGran`` (atoi, atof)."""
+    cmd = rec.cmd
+    if len(words) < 3:
+        raise cmd.error("Illegal fix check/timestep/gran command, not enough arguments")
+    first = 1 if words[0] == "check_every_time" else 0
+    if first + 3 > len(words):
+        raise cmd.unsupported("fix check/timestep/gran check_every_time needs N fR fH after "
+                              "it (LIGGGHTS 3.8.0 reads past its arguments)")
+    every = atoi(words[first])
+    if every <= 0:
+        raise cmd.unsupported(f"fix check/timestep/gran every {every}: LIGGGHTS 3.8.0 "
+                              "crashes (division by zero at the first step); use N >= 1")
+    prefix = f"Fix check/timestep/gran (id {rec.fix_id}): "
+    flags = {"warn": True, "error": False}
+    vmax, i = 0.0, first + 3
+    while i < len(words):
+        key = words[i]
+        if key not in ("warn", "error", "vmax"):
+            raise cmd.unsupported(f"fix check/timestep/gran keyword {key!r}: LIGGGHTS 3.8.0 "
+                                  "loops forever on an unknown keyword (use warn, error, vmax)")
+        if i + 2 > len(words):
+            raise cmd.error(f"{prefix}not enough arguments for '{key}'")
+        if key == "vmax":
+            vmax = cmd.to_float(words[i + 1])
+        elif words[i + 1] in ("yes", "no"):
+            flags[key] = words[i + 1] == "yes"
+        else:
+            raise cmd.error(f"{prefix}expecting 'yes' or 'no' after '{key}'")
+        i += 2
+    rec.data.update(every=every, limits=(atof(words[first + 1]), atof(words[first + 2])),
+                    vmax=vmax, vector=(0.0, 0.0, 0.0), **flags)
+
+
+def _check_timestep_end_of_step(runner: ScriptRunner, rec: FixRecord, sim: Simulation) -> None:
+    """``FixCheckTimestepGran::end_of_step``: the fractions, and LIGGGHTS' warnings or error."""
+    assert runner.registry is not None
+    idx, group = _group_indices(runner, rec)
+    gran = check_timestep_gran(runner.registry, sim.particles, dt=sim.dt,
+                               skin=sim.neighbor.skin, density=runner.density,
+                               group=None if group is None else idx, vmax=rec.data["vmax"])
+    rec.data["vector"] = gran.vector
+    if not (rec.data["warn"] or rec.data["error"]):
+        return
+    for text in gran.warnings(*rec.data["limits"]):
+        line = next(n for part, n in _CHECK_LINES.items() if part in text)
+        if rec.data["error"]:
+            raise rec.cmd.error(f"Fix check/timestep/gran (id {rec.fix_id}): {text} "
+                                f"(./src/fix_check_timestep_gran.cpp:{line})")
+        runner.message(f"WARNING: {text} (./src/fix_check_timestep_gran.cpp:{line + 2})")
+
+
+def end_of_step_fixes(runner: ScriptRunner) -> list[tuple[int, Callable[[Simulation], None]]]:
+    """``(every, call(sim))`` of each fix with an end-of-step action, in the order of the
+    fixes."""
+    out = []
+    for rec in runner.fixes.values():
+        action = FIX_STYLES[rec.style].end_of_step
+        if action is not None:
+            out.append((rec.data["every"],
+                        lambda sim, a=action, r=rec: a(runner, r, sim)))
+    return out
+
+
+def fix_vector(runner: ScriptRunner, fix_id: str, index: int | None) -> float:
+    """``f_ID[i]`` (1-based) of a fix that offers a global vector; KeyError without one."""
+    rec = runner.fixes.get(fix_id)
+    if rec is None or "vector" not in rec.data:
+        raise KeyError(fix_id)
+    vector = rec.data["vector"]
+    if index is None or not 1 <= index <= len(vector):
+        raise KeyError(fix_id)
+    return float(vector[index - 1])
+
+
+#: Fix style -> what the runner does with it (the insertion styles: :mod:`.fix_insert`).
 FIX_STYLES: dict[str, FixStyle] = {
     "property/global": FixStyle(_define_property, remove=_remove_property),
     "gravity": FixStyle(_define_gravity, _build_gravity),
@@ -305,10 +408,17 @@ FIX_STYLES: dict[str, FixStyle] = {
     "addforce": FixStyle(_define_addforce, _build_addforce, variables=_addforce_variables),
     "nve/sphere": FixStyle(_define_nve_sphere, _build_nve_sphere),
     "enforce2d": FixStyle(_define_enforce2d, _build_enforce2d),
-    "print": FixStyle(fix_print.define, remove=fix_print.close, variables=fix_print.variables),
-    **{style: FixStyle(_random) for style in (
-        "insert/pack", "insert/stream", "insert/rate/region", "particletemplate/sphere",
-        "particledistribution/discrete")},
+    "check/timestep/gran": FixStyle(_define_check_timestep,
+                                    end_of_step=_check_timestep_end_of_step),
+    "particletemplate/sphere": FixStyle(fix_insert.define_template),
+    **{style: FixStyle(fix_insert.define_distribution) for style in (
+        "particledistribution/discrete", "particledistribution/discrete/massbased",
+        "particledistribution/discrete/numberbased")},
+    "insert/pack": FixStyle(fix_insert.define_insert, fix_insert.build_insert),
+    "insert/rate/region": FixStyle(fix_insert.define_insert, fix_insert.build_insert),
+    "insert/stream": FixStyle(fix_insert.define_stream),
+    "print": FixStyle(fix_print.define, remove=fix_print.close, variables=fix_print.variables,
+                      end_of_step=fix_print.end_of_step),
 }
 
 
@@ -321,11 +431,12 @@ def fix(runner: ScriptRunner, cmd: Command) -> None:
     old = runner.fixes.get(fix_id)
     if old is not None and old.style != style:
         raise cmd.error("Replacing a fix, but new style != old style")
+    if old is not None and style == "wall/gran":  # seen with 3.8.0, with or without atoms
+        raise cmd.error("LIGGGHTS 3.8.0 crashes (segmentation fault) when a fix wall/gran is "
+                        "given again with the same ID: unfix it first or use a new ID")
     kind = find_style(FIX_STYLES, cmd, style)
     rec = FixRecord(fix_id, group, style, cmd)
     kind.define(runner, rec, cmd.args[3:])
-    if old is not None:  # a replaced wall starts without contact history
-        runner.wall_history.pop(fix_id, None)
     runner.fixes[fix_id] = rec
 
 

@@ -30,9 +30,9 @@ from epsd3.dem.neighbors import NeighborSettings
 from epsd3.dem.simulation import Simulation
 from epsd3.errors import CannotTell, Epsd3Error, ParseError, UnsupportedError
 from epsd3.lexer import Command
-from epsd3.liggghts.commands import computes, dumps, fix_print, thermo
+from epsd3.liggghts.commands import computes, dumps, thermo
 from epsd3.liggghts.commands.common import SUBSET, Handler
-from epsd3.liggghts.commands.fixes import step_variables, stepper_parts
+from epsd3.liggghts.commands.fixes import end_of_step_fixes, step_variables, stepper_parts
 from epsd3.liggghts.commands.run_options import parse_run
 from epsd3.liggghts.commands.run_settings import skin, step_size
 from epsd3.progress import ProgressBar
@@ -142,7 +142,7 @@ def _build(runner: ScriptRunner, cmd: Command, *, mid_run: bool = False) -> Simu
         raise cmd.error(f"atom {int(p.id[bad[0]])} has radius {p.radius[bad[0]]!r} and "
                         f"mass {p.mass[bad[0]]!r}: both must be > 0")
     parts = stepper_parts(runner)
-    used = p.type.tolist() + [w.material_type for w in parts.walls.values()]
+    used = p.type.tolist() + [w.material_type for w in parts.walls.values()] + parts.types
     if used and min(used) != 1 and not mid_run:  # LIGGGHTS checks at the run's init only
         raise cmd.error("Atom types must start from 1 for granular simulations")
     assert runner.registry is not None
@@ -218,11 +218,10 @@ def _run(runner: ScriptRunner, cmd: Command, nsteps: int, *, pre: bool = True,
         formats = thermo.column_formats(runner, fields)
         rows: list[tuple] = []
         nxt = _output_setup(runner, first, last, fields, formats, rows)
-        printed = fix_print.next_step(runner, first)
-        nxt = nxt if printed is None else min(nxt, printed)
         pairs, step = sim.pairs, sim.step
         builds = pairs.builds
         watch = runner.on_step
+        ends = end_of_step_fixes(runner)
         check = _guard(runner, sim)
         bar = ProgressBar(runner.progress, first, last)
         tick = first + bar.every
@@ -239,17 +238,15 @@ def _run(runner: ScriptRunner, cmd: Command, nsteps: int, *, pre: bool = True,
                         sim = _after_loss(runner, sim, out, cmd)
                         pairs, step = sim.pairs, sim.step
                         check = _guard(runner, sim)
+                for every, action in ends:  # Modify::end_of_step, before the output
+                    if sim.step_count % every == 0:
+                        action(sim)
                 if watch is not None:
                     watch(sim)
             runner.offset = 0
             now = sim.step_count
-            if now == printed:  # end_of_step, before the step's output
-                fix_print.end_of_step(runner, now)
-                printed = fix_print.next_step(runner, now)
             if now == nxt:
                 nxt = _output_write(runner, now, last, fields, formats, rows)
-            if printed is not None:
-                nxt = min(nxt, printed)
             if now >= tick:
                 bar.update(now)
                 tick = now + bar.every
