@@ -40,7 +40,8 @@ fixes                  ``fix ID group wall/gran ... primitive type T x|y|zplane 
                        ``fix gravity MAG vector X Y Z``, ``fix addforce FX FY FZ``
                        (constants, equal- or atom-style ``v_name``), ``fix nve/sphere``,
                        ``fix enforce2d``, ``fix check/timestep/gran N fR fH [warn|error
-                       yes|no] [vmax V]`` (its warnings, ``f_ID[1..3]``), ``unfix``
+                       yes|no] [vmax V]`` (its warnings, ``f_ID[1..3]``), ``fix print N
+                       STRING [file|append F] [screen] [title]``, ``unfix``
 insertion              ``fix particletemplate/sphere SEED atom_type T density constant RHO
                        radius constant R [additional_group G]``, ``fix
                        particledistribution/discrete[/massbased|/numberbased]``, ``fix
@@ -48,12 +49,20 @@ insertion              ``fix particletemplate/sphere SEED atom_type T density co
                        ``set_property``; bit for bit, see ``docs/fidelity.md``);
                        ``insert/stream`` is refused (its face is a mesh)
 run control            ``timestep``, ``neighbor SKIN bin|nsq``, ``neigh_modify delay every
-                       check contact_distance_factor``, ``variable``, ``run N``
-output                 ``compute erotate/sphere|ke|contact/atom|reduce|pair/gran/local``,
-                       ``uncompute``, ``thermo``, ``thermo_style custom|one``,
-                       ``thermo_modify format|norm|lost|flush|line one``, ``dump custom``,
-                       ``dump local``, ``dump_modify``, ``undump``
+                       check contact_distance_factor``, ``variable``, ``run N [upto]
+                       [start N] [stop N] [pre no|yes] [post no|yes] [every M cmds|NULL]``,
+                       ``label``/``jump``/``next``/``if``, ``print [file|append]``, ``echo``
+output                 ``compute erotate/sphere|ke|temp|contact/atom|reduce|pair/gran/local``
+                       (``thermo_temp`` and ``thermo_kin_eng`` predefined),
+                       ``compute_modify ID extra|dynamic|thermo``, ``uncompute``,
+                       ``thermo``, ``thermo_style custom|one``, ``thermo_modify
+                       format|norm|lost|flush|line one``, ``dump custom``, ``dump local``,
+                       ``dump custom/vtk`` and ``atom/vtk`` (:mod:`epsd3.liggghts.dump_vtk`),
+                       ``dump_modify``, ``undump``, ``write_data``
 =====================  ============================================================
+
+The same list with every option, and the refused commands with their reasons, is
+``docs/commands.md``.
 
 ``$x`` / ``${name}`` are substituted as LIGGGHTS does. The commands that draw random numbers
 (``random()`` and ``normal()`` of variables, ``displace_atoms random``, ``set type/fraction``,
@@ -96,7 +105,7 @@ from epsd3.dem.walls import Wall
 from epsd3.errors import CannotTell, Epsd3Error, InputError, ParseError, UnsupportedError
 from epsd3.lexer import Command, parse_script
 from epsd3.liggghts import grammar
-from epsd3.liggghts.commands import COMMANDS, computes, fixes, thermo
+from epsd3.liggghts.commands import COMMANDS, computes, fix_print, fixes, thermo
 from epsd3.liggghts.commands.box import Lattice
 from epsd3.liggghts.commands.common import SUBSET
 from epsd3.liggghts.commands.computes import ComputeRecord
@@ -114,8 +123,12 @@ __all__ = ["RunSummary", "ScriptResult", "ScriptRunner", "ThermoBlock", "run_scr
 
 #: Reasons for LIGGGHTS commands epsd3 knows but does not run.
 _UNSUPPORTED = {
-    **{c: "restart and data-file output are outside the subset of epsd3 (read_data is supported)"
-       for c in ("write_restart", "read_restart", "write_data", "write_dump", "restart")},
+    **{c: "LIGGGHTS' binary restart files are outside the subset of epsd3: to continue a "
+          "scene in another script, write_data FILE here and read_data FILE there "
+          "(positions and velocities to the bit, contacts start afresh), or in Python "
+          "save_checkpoint and load_checkpoint of epsd3.dem.checkpoint, which resume bit "
+          "for bit (Simulation.run(..., setup=False))"
+       for c in ("write_restart", "read_restart", "restart")},
     "reset_timestep": "outside the subset of epsd3: the timestep runs on across runs",
 }
 
@@ -296,6 +309,8 @@ class ScriptRunner:
         self.sim: Simulation | None = None
         self.offset = 0  # +1 while forces of the next step are computed (LIGGGHTS' ntimestep)
         self.window: tuple[int, int] | None = None
+        self.bounds: tuple[int, int] | None = None  # start and stop of the current run
+        self.first_update = False  # a run has been set up (LIGGGHTS' update->first_update)
         self.run_start = 0.0
         self.pairs: PairList | None = None
         self.pairs_generation = -1
@@ -309,7 +324,8 @@ class ScriptRunner:
         self.next_thermo = 0
         self.on_step: Callable[[Simulation], None] | None = None
         self.last_good: Path | None = self.folder
-        self.frontend = Frontend(self, folder=self.folder, log=self.log)
+        self.frontend = Frontend(self, folder=self.folder, log=self.log,
+                                 writes_files=not dry_run)
 
     # ------------------------------------------------------------------ public
     @property
@@ -385,9 +401,10 @@ class ScriptRunner:
             raise cmd.error(str(exc)) from exc
 
     def close(self) -> None:
-        """Close every dump file."""
+        """Close every dump file and the files of the print fixes."""
         for dump in self.dumps.values():
             dump.close()
+        fix_print.close_all(self)
 
     def result(self, path: str | os.PathLike[str]) -> ScriptResult:
         """The :class:`ScriptResult` so far."""
@@ -449,7 +466,7 @@ class ScriptRunner:
     def compute(self, compute_id: str, index: int | tuple[int, int] | None
                 ) -> float | np.ndarray:
         """``c_ID``, ``c_ID[i]`` for the computes epsd3 provides."""
-        comp = self.computes.get(compute_id)
+        comp = computes.find(self, compute_id)
         if comp is None:
             raise KeyError(compute_id)
         self.need_state(f"c_{compute_id}")
@@ -462,8 +479,8 @@ class ScriptRunner:
         return fixes.fix_vector(self, fix_id, index)
 
     def run_window(self) -> tuple[int, int] | None:
-        """First and last step of the current run."""
-        return self.window
+        """First and last step of the current run (``run ... start N stop M``: N and M)."""
+        return self.bounds
 
     # ------------------------------------------------------------------ state helpers
     def now(self) -> int:

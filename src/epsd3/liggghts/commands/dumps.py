@@ -1,4 +1,5 @@
-"""Dumps: ``dump custom``, ``dump local``, ``dump_modify`` and ``undump``, and their values.
+"""Dumps: ``dump custom``, ``local``, ``custom/vtk`` and ``atom/vtk`` (the VTK files are
+:mod:`epsd3.liggghts.dump_vtk`'s), ``dump_modify`` and ``undump``, and their values.
 
 Mirrors LIGGGHTS 3.8.0's ``src/dump_custom.cpp`` (per-atom columns of atom style granular,
 ``c_ID`` of ``compute contact/atom`` and atom-style ``v_name``) and ``src/dump_local.cpp``
@@ -19,25 +20,59 @@ from epsd3.lexer import Command
 from epsd3.liggghts.commands import computes
 from epsd3.liggghts.commands.common import REF, SUBSET, Handler, id_group_style
 from epsd3.liggghts.dump import CUSTOM_KEYWORDS, Dump, resolve
+from epsd3.liggghts.dump_vtk import ATOM_VTK_COLUMNS, VtkDump, vtk_file_type
 
 if TYPE_CHECKING:
     from epsd3.liggghts.script import ScriptRunner
 
 
+#: The dump styles epsd3 writes.
+DUMP_STYLES = ("custom", "local", "custom/vtk", "atom/vtk")
+
+
 def dump(runner: ScriptRunner, cmd: Command) -> None:
-    """``dump ID group custom|local N FILE columns``."""
-    args = cmd.args
-    if len(args) < 5:
+    """``dump ID group custom|local|custom/vtk|atom/vtk N FILE columns``."""
+    if len(cmd.args) < 5:
         raise cmd.error("Illegal dump command")
-    did, group, style = id_group_style(runner, cmd, "Dump")
-    if did in runner.dumps:
+    runner.need_box(cmd, "Dump")
+    if cmd.args[0] in runner.dumps:
         raise cmd.error("Reuse of dump ID")
-    if style not in ("custom", "local"):
-        raise cmd.unsupported(f"dump style {style} is {SUBSET} (use custom or local)")
-    every = cmd.to_int(args[3])
-    if every <= 0:
-        raise cmd.error("Illegal dump command: N must be > 0")
+    runner.dumps[cmd.args[0]] = _make_dump(runner, cmd)
+
+
+def write_dump(runner: ScriptRunner, cmd: Command) -> None:
+    """``write_dump group style FILE columns [modify keywords]`` (``WriteDump::command``):
+    one snapshot now, of a dump that is gone afterwards."""
+    args = cmd.args
+    if len(args) < 3:
+        raise cmd.error("Illegal write_dump command")
+    k = args.index("modify") if "modify" in args else len(args)
+    words = ("WRITE_DUMP", args[0], args[1], "0", *args[2:k])
+    made = _make_dump(runner, Command("dump", words, cmd.line, cmd.text, cmd.path), every=1)
+    if k < len(args):
+        made.modify(cmd, args[k + 1:])
+    if not runner.dry_run:
+        made.open()  # the folders of the name are made, as Dump::Dump makes them
+    try:
+        write(runner, made, runner.step)
+    finally:
+        made.close()
+    runner.files += [f for f in made.written if f not in runner.files]
+
+
+def _make_dump(runner: ScriptRunner, cmd: Command, every: int | None = None) -> Dump:
+    """The dump of ``dump ID group style N FILE columns`` (``every``: instead of N)."""
+    args = cmd.args
+    did, group, style = id_group_style(runner, cmd, "Dump")
+    if style not in DUMP_STYLES:
+        raise cmd.unsupported(f"dump style {style} is {SUBSET} (use {', '.join(DUMP_STYLES)})")
+    if every is None:
+        every = cmd.to_int(args[3])
+        if every <= 0:
+            raise cmd.error("Illegal dump command: N must be > 0")
     fname = args[4]
+    if style.endswith("/vtk"):
+        return _vtk_dump(runner, cmd, style, every)
     if "%" in fname or fname.endswith((".gz", ".bin")):
         raise cmd.unsupported(f"dump file {fname!r}: per-processor, gzipped and binary dumps "
                               f"are {SUBSET}")
@@ -50,8 +85,32 @@ def dump(runner: ScriptRunner, cmd: Command) -> None:
             ints.append(_custom_column(runner, cmd, w))
         else:
             ints.append(_local_column(runner, cmd, w))
-    runner.dumps[did] = Dump(did, group, style, every, fname, resolve(runner.folder, fname),
-                             tuple(columns), tuple(ints))
+    return Dump(did, group, style, every, fname, resolve(runner.folder, fname),
+                tuple(columns), tuple(ints))
+
+
+def _vtk_dump(runner: ScriptRunner, cmd: Command, style: str, every: int) -> VtkDump:
+    """``dump ID group custom/vtk N FILE columns`` or ``dump ID group atom/vtk N FILE``."""
+    fname = cmd.args[4]
+    if style == "atom/vtk":
+        if len(cmd.args) != 5:
+            raise cmd.error("Illegal dump command")
+        columns = ATOM_VTK_COLUMNS
+    else:
+        if len(cmd.args) == 5:
+            raise cmd.error("No dump custom/vtk arguments specified")
+        words = cmd.args[5:]
+        columns = ("x", "y", "z", *(words[1:] if words[0] == "particle_properties" else words))
+    try:
+        kind = vtk_file_type(style, fname)
+    except ValueError as exc:
+        raise cmd.error(str(exc)) from None
+    if kind.startswith("parallel"):
+        raise cmd.unsupported(f"dump {style} {fname}: a file per MPI rank is {SUBSET} (a "
+                              "serial run): use .vtp or .vtu")
+    ints = tuple(_custom_column(runner, cmd, w) for w in columns)
+    return VtkDump(cmd.args[0], cmd.args[1], style, every, fname,
+                   resolve(runner.folder, fname), columns, ints, format=kind)
 
 
 def _custom_column(runner: ScriptRunner, cmd: Command, w: str) -> bool:
@@ -63,7 +122,7 @@ def _custom_column(runner: ScriptRunner, cmd: Command, w: str) -> bool:
         raise cmd.unsupported(f"dump custom attribute {w!r} is {SUBSET} or invalid")
     kind, ref, idx = m.groups()
     if kind == "c":
-        comp = runner.computes.get(ref)
+        comp = computes.find(runner, ref)
         if comp is None:
             raise cmd.error("Could not find dump custom compute ID")
         if not computes.style_of(comp).per_atom or idx is not None:
@@ -200,4 +259,5 @@ def next_step(runner: ScriptRunner, dump: Dump, step: int) -> int:
     return nxt
 
 
-COMMANDS: dict[str, Handler] = {"dump": dump, "dump_modify": dump_modify, "undump": undump}
+COMMANDS: dict[str, Handler] = {"dump": dump, "dump_modify": dump_modify, "undump": undump,
+                                "write_dump": write_dump}

@@ -31,7 +31,7 @@ from epsd3.dem.fixes import AddForce, Enforce2D, Fix, Gravity
 from epsd3.dem.timestep_gran import check_timestep_gran
 from epsd3.dem.walls import CylinderWall, PlaneWall, Wall
 from epsd3.lexer import Command
-from epsd3.liggghts.commands import fix_insert
+from epsd3.liggghts.commands import fix_insert, fix_print
 from epsd3.liggghts.commands.common import (
     SUBSET,
     Handler,
@@ -417,6 +417,8 @@ FIX_STYLES: dict[str, FixStyle] = {
     "insert/pack": FixStyle(fix_insert.define_insert, fix_insert.build_insert),
     "insert/rate/region": FixStyle(fix_insert.define_insert, fix_insert.build_insert),
     "insert/stream": FixStyle(fix_insert.define_stream),
+    "print": FixStyle(fix_print.define, remove=fix_print.close, variables=fix_print.variables,
+                      end_of_step=fix_print.end_of_step),
 }
 
 

@@ -1,6 +1,8 @@
 """``run N``: the run-init checks, the stepper, the run loop and its output schedule.
 
-Mirrors LIGGGHTS 3.8.0's ``src/run.cpp`` (``run N``), ``Verlet::setup`` / ``Verlet::run``
+Mirrors LIGGGHTS 3.8.0's ``src/run.cpp`` (``run N`` and its keywords, read by
+:mod:`epsd3.liggghts.commands.run_options`: ``pre no`` skips the setup, ``every M`` runs chunks
+and commands, ``start``/``stop`` bound ``ramp()``), ``Verlet::setup`` / ``Verlet::run``
 (``src/verlet.cpp``: atoms leave a non-periodic box at a neighbor build, ``Comm::exchange``;
 ``thermo_modify lost ignore|warn|error``), ``PairGran::init_style`` and
 ``FixWallGran::init`` (the checks at the start of a run) and ``Output::setup`` /
@@ -16,7 +18,6 @@ steps and is small (:data:`DRY_RUN_PARTICLE_STEPS`): then it is stepped for real
 
 from __future__ import annotations
 
-import os
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -24,15 +25,15 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from epsd3.cnumber import atoll
 from epsd3.dem.guard import Guard
 from epsd3.dem.neighbors import NeighborSettings
 from epsd3.dem.simulation import Simulation
 from epsd3.errors import CannotTell, Epsd3Error, ParseError, UnsupportedError
 from epsd3.lexer import Command
-from epsd3.liggghts.commands import dumps, thermo
+from epsd3.liggghts.commands import computes, dumps, thermo
 from epsd3.liggghts.commands.common import SUBSET, Handler
 from epsd3.liggghts.commands.fixes import end_of_step_fixes, step_variables, stepper_parts
+from epsd3.liggghts.commands.run_options import parse_run
 from epsd3.liggghts.commands.run_settings import skin, step_size
 from epsd3.progress import ProgressBar
 
@@ -84,22 +85,38 @@ class RunSummary:
 
 
 def run(runner: ScriptRunner, cmd: Command) -> None:
-    """``run N [upto]``: check the setup, build the stepper, step N times (``upto``: until
-    step N) with the outputs, as ``Run::command`` (``src/run.cpp``)."""
-    if not cmd.args:
-        raise cmd.error("Illegal run command")
-    upto = cmd.args[1:2] == ("upto",)
-    extra = cmd.args[2:] if upto else cmd.args[1:]
-    if extra:
-        raise cmd.unsupported(f"run keyword {extra[0]!r} is {SUBSET} (use run N or "
-                              "run N upto)")
-    n = atoll(cmd.args[0])  # ATOBIGINT: "foo" is 0, "1e5" is 1
-    if upto:  # N is the last step: the run is N minus the current step long
-        n -= runner.step
-    if not 0 <= n <= 2**31 - 1:
-        raise cmd.error(f"Invalid run command {'upto' if upto else 'N'} value")
-    runner.need_box(cmd, "Run")
-    _run(runner, cmd, n)
+    """``run N [upto] [start N] [stop N] [pre no|yes] [post no|yes] [every M cmds]``:
+    check the setup, build the stepper, step with the outputs, as ``Run::command``
+    (``src/run.cpp``); ``every M`` runs chunks of M steps, each a run of its own, and the
+    commands after each (through the front end, so ``$`` is substituted then)."""
+    opts = parse_run(runner, cmd)
+    if not opts.every:
+        _run(runner, cmd, opts.steps, pre=opts.pre or not runner.first_update,
+             bounds=(opts.start, opts.stop))
+        return
+    left, chunk = opts.steps, 0
+    while left > 0 or chunk == 0:
+        n = min(left, opts.every)
+        _run(runner, cmd, n, pre=opts.pre or chunk == 0 or not runner.first_update,
+             bounds=(opts.start, opts.stop))
+        for text in opts.commands:
+            runner.frontend.one(text, cmd.line, cmd.path or "<script>")
+            if runner.frontend.quit:
+                break
+        left -= n
+        chunk += 1
+        if runner.frontend.quit:
+            break
+
+
+def init_system(runner: ScriptRunner, cmd: Command) -> None:
+    """``lmp->init()`` and ``Comm::exchange`` outside a run (``write_data``): the checks of
+    a run's setup where a pair style is defined, and atoms outside a non-periodic box are
+    lost."""
+    if runner.pair_model is not None:
+        _build(runner, cmd)
+    if not runner.stale:
+        _lose_atoms(runner, _outside(runner, runner.p.x), cmd)
 
 
 def _build(runner: ScriptRunner, cmd: Command, *, mid_run: bool = False) -> Simulation:
@@ -161,15 +178,34 @@ def _future_radius(runner: ScriptRunner) -> float:
                 for rec in runner.fixes.values() if "distribution" in rec.data), default=0.0)
 
 
-def _run(runner: ScriptRunner, cmd: Command, nsteps: int) -> None:
-    """Step ``nsteps`` (or set up only, in a dry run), writing thermo rows and dumps."""
-    if not runner.stale:
+def _run(runner: ScriptRunner, cmd: Command, nsteps: int, *, pre: bool = True,
+         bounds: tuple[int | None, int | None] = (None, None)) -> None:
+    """Step ``nsteps`` (or set up only, in a dry run), writing thermo rows and dumps.
+
+    ``pre`` False (``run ... pre no`` after the first run): no setup, as ``Run::command``
+    then calls only ``Output::setup``; the forces of the last step are kept. ``bounds``:
+    ``start`` and ``stop`` of the run (the run's own first and last step when None).
+    """
+    if pre and not runner.stale:
         _lose_atoms(runner, _outside(runner, runner.p.x), cmd)  # Verlet::setup exchanges first
-    sim = _build(runner, cmd)
+    try:
+        sim = _build(runner, cmd)
+    except ParseError as exc:
+        if pre:
+            raise
+        # LIGGGHTS checks nothing without the setup: what it then does is not followed
+        raise cmd.unsupported(f"run ... pre no after a change that LIGGGHTS' run setup "
+                              f"would check ({exc}) is {SUBSET}") from exc
+    first = runner.step
+    runner.bounds = (first if bounds[0] is None else bounds[0],
+                     first + nsteps if bounds[1] is None else bounds[1])
+    if pre:
+        computes.setup(runner)
+    runner.first_update = True
     if runner.dry_run:
         names = _variables_in_run(runner) if nsteps > 0 else []
         if not names:
-            _dry_run(runner, cmd, sim, nsteps)
+            _dry_run(runner, cmd, sim, nsteps, pre=pre)
             return
         work = nsteps * max(runner.p.n, 1)
         if runner.stale or work > DRY_RUN_PARTICLE_STEPS:
@@ -185,7 +221,8 @@ def _run(runner: ScriptRunner, cmd: Command, nsteps: int) -> None:
         runner.message("WARNING: neigh_modify delay is not 0 (LIGGGHTS' pair gran wants "
                        "delay 0)")
     try:
-        sim.setup()
+        if pre:
+            sim.setup()
         fields = thermo.columns(runner)
         formats = thermo.column_formats(runner, fields)
         rows: list[tuple] = []
@@ -233,7 +270,7 @@ def _run(runner: ScriptRunner, cmd: Command, nsteps: int) -> None:
     finally:
         runner.offset = 0
         runner.step = sim.step_count
-        runner.window = None
+        runner.window = runner.bounds = None
         _keep_history(runner, sim)
     seconds = time.perf_counter() - runner.run_start
     runner.message(f"Loop time of {seconds:g} on 1 procs for {nsteps} steps with "
@@ -298,13 +335,15 @@ def _dry_schedule(runner: ScriptRunner, cmd: Command, last: int) -> None:
         runner.step, runner.stale, runner.sim = saved
 
 
-def _dry_run(runner: ScriptRunner, cmd: Command, sim: Simulation, nsteps: int) -> None:
+def _dry_run(runner: ScriptRunner, cmd: Command, sim: Simulation, nsteps: int, *,
+             pre: bool = True) -> None:
     """``run N`` of a dry run: the setup step's checks and output values, no steps."""
     first, last = runner.step, runner.step + nsteps
     runner.sim, runner.window, runner.offset = sim, (first, last), 0
     try:
         try:
-            sim.setup()  # the scene's physics: an epsd3 error here is not LIGGGHTS' verdict
+            if pre:  # the scene's physics: an epsd3 error here is not LIGGGHTS' verdict
+                sim.setup()
         except Epsd3Error as exc:
             raise cmd.unsupported(f"at step {first}: {exc}") from exc
         fields = thermo.columns(runner)
@@ -315,7 +354,7 @@ def _dry_run(runner: ScriptRunner, cmd: Command, sim: Simulation, nsteps: int) -
             raise
         raise _failed(cmd, exc, first, isinstance(exc, UnsupportedError)) from exc
     finally:
-        runner.window = None
+        runner.window = runner.bounds = None
     if nsteps > 0 and runner.thermo.lost == "error":
         raise CannotTell(f"{cmd.path}:{cmd.line}: with thermo_modify lost error, whether "
                          "LIGGGHTS stops depends on the run, which check does not step")
@@ -373,12 +412,8 @@ def _output_setup(runner: ScriptRunner, step: int, last: int, fields: list[therm
     """``Output::setup``: dumps (interval multiple or ``first yes``), thermo header."""
     nexts = []
     for dump in runner.dumps.values():
-        if not runner.dry_run:
+        if not runner.dry_run:  # the folders of the name are made, as Dump::Dump does
             dump.open()
-        elif ("*" not in dump.filename and not dump.path.parent.is_dir()
-              and os.path.normpath(dump.path.parent) not in runner.folders):
-            raise ParseError(f"Cannot open dump file (dump {dump.dump_id}: the folder of "
-                             f"{dump.filename} does not exist)")
         write = (dump.every_variable is None and step % dump.every == 0
                  and dump.last_step != step) or (dump.last_step < 0 and dump.first)
         if write:

@@ -111,7 +111,7 @@ def thermo_style(runner: ScriptRunner, cmd: Command) -> None:
                 raise cmd.unsupported(f"thermo_style {w}: fix {ref} offers no such value in "
                                       "epsd3 (f_ID[i] of fix check/timestep/gran only)")
         if kind == "c":
-            comp = runner.computes.get(ref)
+            comp = computes.find(runner, ref)
             if comp is None:
                 raise cmd.error("Could not find thermo custom compute ID")
             offers = computes.style_of(comp)
@@ -216,7 +216,7 @@ def columns(runner: ScriptRunner) -> list[Column]:
         assert m is not None
         name, idx = m.group(1), m.group(2)
         if kind == "c":
-            comp = runner.computes.get(name)
+            comp = computes.find(runner, name)
             if comp is None:
                 raise ParseError("Could not find thermo compute ID " + name)
             ext = computes.style_of(comp).extensive(comp)
