@@ -225,6 +225,16 @@ CASES: dict[str, str] = {
     "Invalid displace_atoms rotate axis for 2d":
         TWO_D + "create_atoms 1 single 0 0 0 units box\ndisplace_atoms all rotate 0 0 0 1 0 0 90\n",
     "Illegal velocity command": ATOM + "velocity all create 1.0 10007\n",
+    "Could not find compute_modify ID": ATOM + "compute_modify nosuch dynamic yes\n",
+    "Illegal compute temp command": ATOM + "compute t all temp extra\n",
+    "Illegal compute_modify command": ATOM + "compute_modify thermo_temp dynamic\n",
+    "Illegal fix print command": ATOM + "fix p all print 10\n",
+    "Illegal write_data command": ATOM + "write_data\n",
+    "Illegal write_dump command": ATOM + "write_dump all\n",
+    "Invalid run command start/stop value": ATOM + "run 10 start -5\n",
+    "No dump custom/vtk arguments specified": ATOM + "dump d all custom/vtk 1 a.vtk\n",
+    "Run command start value is after start of run": ATOM + "run 10 start 5\n",
+    "Run command stop value is before end of run": ATOM + "run 10 stop 5\n",
     "Velocity command with no atoms existing": BOX + "velocity all set 0 0 0\n",
     "Variable name for velocity set does not exist": ATOM + "velocity all set v_nope 0 0\n",
     "Variable for velocity set is invalid style":
