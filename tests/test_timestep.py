@@ -384,9 +384,13 @@ def test_epsd3_check_prints_the_advice() -> None:
     text = report.render()
     assert "Timestep advice (dt = 1e-05 s" in text
     assert "LIGGGHTS fix check/timestep/gran: dt/t_rayleigh = 0.0115554" in text
+    # the pile's radii come from random(): check draws LIGGGHTS' numbers, so its advice is for
+    # the smallest sphere LIGGGHTS made (initial.csv's), to the bit
     pile = check_script(deck("pile_small_epsd3"))
-    assert pile.timestep is None and "random" in pile.timestep_note
-    assert "Timestep advice: not available" in pile.render()
+    radii = np.loadtxt(deck("pile_small_epsd3").parent / "initial.csv", delimiter=",",
+                       skiprows=1, usecols=2)
+    assert pile.timestep is not None and pile.timestep.gran.r_min == radii.min()
+    assert "Timestep advice (dt = 1e-05 s" in pile.render()
 
 
 # ----------------------------------------------------------------------------- extremes
