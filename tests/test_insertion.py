@@ -8,8 +8,8 @@ Three kinds of evidence:
   ``tests/make_insertion.py`` (and, when ``liggghts`` is on PATH, made again live), and on
   the insertion decks of ``tests/data/regions`` (every region style, byte for byte): the
   inserted positions, radii, densities, masses, types, ids and velocities are LIGGGHTS' bits
-  at every insertion step, the trajectories stay identical bits for thousands of steps and
-  the atoms' constants (id, type, radius, mass) for the whole runs;
+  at every insertion step, and the whole trajectories (5,000 to 6,000 steps after the first
+  insertion) are identical bits;
 * LIGGGHTS' errors for the words and the settings, message for message, and ``epsd3 check``
   never refusing a deck LIGGGHTS runs nor accepting one it refuses;
 * the parts: the distribution's fractions and draws, the overlap list against a brute-force
@@ -46,16 +46,6 @@ from make_insertion import DECKS, OUT, log_lines, parse_dump, stored
 LIGGGHTS = shutil.which("liggghts")
 live = pytest.mark.skipif(LIGGGHTS is None, reason="the liggghts binary is not on PATH "
                           "(apt-get install liggghts)")
-#: The differential contract of issue 10: 1e-12 of each column's range.
-DIFF_TOL = 1e-12
-#: deck -> (last dumped step with identical bits, last step within DIFF_TOL), measured. The
-#: runs part where a particle has three or more contacts: LIGGGHTS sums its forces in the
-#: order of its neighbor list, which this branch does not have yet (issue10-order builds
-#: it). With that order merged the four runs were measured identical bits to their ends.
-AGREE = {"box": (3000, 4000), "cylinder": (2750, 3750), "heap": (1500, 2250),
-         "every": (4600, 5300)}
-#: The dump columns that an atom keeps for life: id, type, radius, mass.
-CONSTANT = slice(0, 4)
 
 
 def _run(name: str, folder: Path) -> tuple[str, dict[str, dict[int, np.ndarray]]]:
@@ -93,25 +83,20 @@ def test_every_insertion_step_is_liggghts_bits(name, runs):
         file = "dump.first" if name == "heap" else "dump.traj"
         ref = parse_dump(stored(name, file))
         assert step in ref, f"{name}: insertion step {step} is not dumped"
-        if step <= AGREE[name][0]:
-            np.testing.assert_array_equal(dumps[file][step], ref[step])
+        np.testing.assert_array_equal(dumps[file][step], ref[step])
 
 
 @pytest.mark.parametrize("name", list(DECKS))
-def test_trajectory_agrees_then_constants_to_the_end(name, runs):
+def test_trajectory_is_liggghts_bits_to_the_end(name, runs):
+    # LIGGGHTS' local order, neighbor order and per-atom sums (epsd3.dem.ordering) keep even
+    # the particles with three and more contacts at LIGGGHTS' bits, so the contract's 1e-12
+    # of each column's range is met with 0
     _, dumps = runs[name]
-    bits, close = AGREE[name]
     for file, mine in dumps.items():
         ref = parse_dump(stored(name, file))
         assert mine.keys() == ref.keys()
         for step, rows in ref.items():
-            assert mine[step].shape == rows.shape, (file, step)
-            np.testing.assert_array_equal(mine[step][:, CONSTANT], rows[:, CONSTANT])
-            if step <= bits:
-                np.testing.assert_array_equal(mine[step], rows)
-            elif step <= close:
-                scale = np.ptp(np.concatenate([mine[step], rows]), axis=0)
-                assert np.all(np.abs(mine[step] - rows) <= DIFF_TOL * scale), (file, step)
+            np.testing.assert_array_equal(mine[step], rows, err_msg=f"{file} step {step}")
     assert max(ref) - min(_insertion_steps(name)) >= 5000  # the runs are long enough
 
 
