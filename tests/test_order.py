@@ -33,6 +33,8 @@ from make_order_data import (
 )
 
 LIGGGHTS = shutil.which("liggghts")
+#: The stored reference case (a copy of ``../shared/reference/pile_small_epsd3``).
+REFERENCE = Path(__file__).parent / "data" / "reference" / "pile_small_epsd3"
 
 
 def _run(tmp_path: Path, deck: str, name: str, files: list[Path], dump: str
@@ -74,6 +76,22 @@ def test_pile_whole_run_is_liggghts_bits(tmp_path: Path) -> None:
     final = np.loadtxt(PILE / "final.csv", delimiter=",", skiprows=1)
     want = final[np.argsort(final[:, 0])][:, [head.index(c) for c in COLUMNS]]
     assert np.array_equal(got[-1], want)
+
+
+@pytest.mark.slow
+def test_pile_from_its_own_deck_is_liggghts_bits(tmp_path: Path) -> None:
+    """The reference deck itself: ``create_atoms`` on a lattice, ``random()`` diameters,
+    ``displace_atoms random``, ``run 0`` and ``run 60000``; LIGGGHTS' final.csv, every bit."""
+    deck = REFERENCE / "in.pile_small_epsd3"
+    shutil.copy(deck, tmp_path)
+    with open(tmp_path / "log.txt", "w") as log:
+        run_script(tmp_path / deck.name, log=log)
+    got = np.loadtxt(tmp_path / "final.dump", skiprows=9)
+    head = (REFERENCE / "final.csv").read_text().splitlines()[0].split(",")
+    final = np.loadtxt(REFERENCE / "final.csv", delimiter=",", skiprows=1)
+    assert head == ["id", "type", "radius", "mass", "x", "y", "z", "vx", "vy", "vz", "omegax",
+                    "omegay", "omegaz", "fx", "fy", "fz", "tqx", "tqy", "tqz", "c_cat"]
+    assert np.array_equal(got, final[np.argsort(final[:, 0])])
 
 
 @pytest.mark.slow
