@@ -86,7 +86,8 @@ def test_pile_from_its_own_deck_is_liggghts_bits(tmp_path: Path) -> None:
     shutil.copy(deck, tmp_path)
     with open(tmp_path / "log.txt", "w") as log:
         run_script(tmp_path / deck.name, log=log)
-    got = np.loadtxt(tmp_path / "final.dump", skiprows=9)
+    text = (tmp_path / "final.dump").read_text()  # steps 0 and 60000: the last frame
+    got = np.loadtxt(text[text.rindex("ITEM: ATOMS"):].splitlines()[1:], ndmin=2)
     head = (REFERENCE / "final.csv").read_text().splitlines()[0].split(",")
     final = np.loadtxt(REFERENCE / "final.csv", delimiter=",", skiprows=1)
     assert head == ["id", "type", "radius", "mass", "x", "y", "z", "vx", "vy", "vz", "omegax",
