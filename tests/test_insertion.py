@@ -113,6 +113,26 @@ def test_live_liggghts_gives_the_stored_runs(name, tmp_path):
     assert log_lines((tmp_path / "log.liggghts").read_text()) == stored(name, "log.info")
 
 
+@live
+@pytest.mark.liggghts
+def test_shrink_wrapped_box_insertions_are_liggghts_bits_live(tmp_path):
+    """With ``boundary f f m`` LIGGGHTS measures the region's volume again at every insertion
+    (the box changes): the insert-every deck, 16 insertions over 6,000 steps, in both."""
+    deck = (OUT / "every" / "in.deck").read_text()
+    assert "boundary f f f\n" in deck
+    deck = deck.replace("boundary f f f\n", "boundary f f m\n")
+    for who in ("epsd3", "liggghts"):
+        (tmp_path / who).mkdir()
+        (tmp_path / who / "in.deck").write_text(deck)
+    subprocess.run([LIGGGHTS, "-in", "in.deck", "-log", "none"], cwd=tmp_path / "liggghts",
+                   capture_output=True, timeout=600, check=True)
+    run_script(tmp_path / "epsd3" / "in.deck", log=io.StringIO())
+    theirs = sorted((tmp_path / "liggghts").glob("dump.*"))
+    assert theirs
+    for dump in theirs:
+        assert (tmp_path / "epsd3" / dump.name).read_bytes() == dump.read_bytes(), dump.name
+
+
 REGION_DECKS = sorted(p.name for p in (OUT.parent / "regions").glob("insert_*"))
 
 

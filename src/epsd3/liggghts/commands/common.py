@@ -27,9 +27,6 @@ Handler = Callable[["ScriptRunner", Command], None]
 
 #: The reason given for a command or keyword epsd3 does not run.
 SUBSET = "outside the subset of LIGGGHTS that epsd3 runs"
-#: The reason given for LIGGGHTS' commands that draw random numbers.
-RANDOM = ("LIGGGHTS' random-number commands are outside the subset of epsd3 (it keeps no "
-          "random state): generate the initial state elsewhere and start from read_data")
 #: LIGGGHTS' ``BIG``: the bound of an ``INF`` region and the empty min/max of a reduction.
 BIG = 1.0e20
 #: ``c_ID``, ``f_ID``, ``v_name`` with an optional ``[N]``: (kind, name, index).
