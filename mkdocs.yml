@@ -71,6 +71,7 @@ nav:
           - epsd3.dem.guard: api/dem.guard.md
           - epsd3.dem.integrate: api/dem.integrate.md
           - epsd3.dem.memory: api/dem.memory.md
+          - epsd3.dem.mesh: api/dem.mesh.md
           - epsd3.dem.model: api/dem.model.md
           - epsd3.dem.neighbors: api/dem.neighbors.md
           - epsd3.dem.ordering: api/dem.ordering.md

@@ -16,6 +16,8 @@ check_script
 Simulation, Particles, ContactModel, PlaneWall, CylinderWall, Gravity, AddForce, Enforce2D,
 NeighborSettings
     The DEM stepper and the pieces of a scene (see ``docs/stepper.md``).
+TriangleMesh
+    A LIGGGHTS ``fix mesh/surface`` mesh: geometry and topology (see ``docs/mesh.md``).
 advise, warn_if_unsafe, check_timestep_gran, tradeoff
     Time-step advice and the accuracy-cost trade-off (see ``docs/tradeoff.md``).
 
@@ -56,6 +58,7 @@ _HOME = {
     "TimestepWarning": "epsd3.errors",
     "Tradeoff": "epsd3.analysis.tradeoff",
     "Trajectory": "epsd3.dem.simulation",
+    "TriangleMesh": "epsd3.dem.mesh",
     "advise": "epsd3.dem.stability",
     "cdt": "epsd3.laws.rolling_cdt",
     "check_script": "epsd3.analysis.check",
@@ -93,6 +96,7 @@ __all__ = [
     "TimestepWarning",
     "Tradeoff",
     "Trajectory",
+    "TriangleMesh",
     "__version__",
     "advise",
     "cdt",
@@ -126,6 +130,7 @@ if TYPE_CHECKING:  # what static checkers and IDEs see
     from epsd3.analysis.check.report import CheckReport
     from epsd3.analysis.tradeoff import Tradeoff, tradeoff
     from epsd3.dem.fixes import AddForce, Enforce2D, Gravity
+    from epsd3.dem.mesh import TriangleMesh
     from epsd3.dem.model import ContactModel
     from epsd3.dem.neighbors import NeighborSettings
     from epsd3.dem.particles import Particles
