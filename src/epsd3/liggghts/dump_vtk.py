@@ -53,6 +53,9 @@ _VECTOR_STARTS = frozenset({"xs", "xu", "xsu", "ix", "vx", "fx", "omegax", "tqx"
 #: The extensions of ``DumpCustomVTK``: format (epsd3 writes all but the parallel ones).
 _FORMATS = {".vtk": "legacy", ".vtp": "polydata", ".vtu": "unstructured",
             ".pvtp": "parallel polydata", ".pvtu": "parallel unstructured"}
+#: The extensions a style allows where they are not all of :data:`_FORMATS` (``dump
+#: mesh/vtk``: ``DumpMeshVTK::DumpMeshVTK``), in LIGGGHTS' order.
+_ALLOWED = {"mesh/vtk": ".vtk .vtp .pvtp"}
 #: The columns ``dump atom/vtk`` reads, positions first (``DumpATOMVTK::pack``).
 ATOM_VTK_COLUMNS = ("x", "y", "z", "radius", "mass", "id", "type", "vx", "vy", "vz",
                     "omegax", "omegay", "omegaz", "fx", "fy", "fz")
@@ -79,14 +82,15 @@ def vtk_file_type(style: str, filename: str) -> str:
         if "%" in filename:
             raise ValueError("Invalid dump filename")
         return "unstructured"
-    allowed = " Allowed file extensions for this dump style are: .vtk .vtu .pvtu .vtp .pvtp"
+    allowed = " Allowed file extensions for this dump style are: " + _ALLOWED.get(
+        style, ".vtk .vtu .pvtu .vtp .pvtp")
     if "%" in filename:
         raise ValueError(f"dump {style}: It is no longer allowed to enable parallel writing by "
                          "setting the % character, please see the documentation for help."
                          + allowed)
     dot = filename.rfind(".")
     suffix = filename[dot:] if dot >= 0 else ""
-    if suffix in _FORMATS:
+    if suffix in _FORMATS and suffix in allowed.split():
         return _FORMATS[suffix]
     kind = "serial writing" if len(suffix) == 4 else "parallel writing" if len(
         suffix) == 5 else "writing of VTK file"

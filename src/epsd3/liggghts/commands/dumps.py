@@ -17,17 +17,18 @@ import numpy as np
 
 from epsd3.errors import ParseError
 from epsd3.lexer import Command
-from epsd3.liggghts.commands import computes
+from epsd3.liggghts.commands import computes, dump_mesh
 from epsd3.liggghts.commands.common import REF, SUBSET, Handler, id_group_style
 from epsd3.liggghts.dump import CUSTOM_KEYWORDS, Dump, resolve
+from epsd3.liggghts.dump_mesh import MESH_DUMP_STYLES, MeshStlDump, MeshVtkDump
 from epsd3.liggghts.dump_vtk import ATOM_VTK_COLUMNS, VtkDump, vtk_file_type
 
 if TYPE_CHECKING:
     from epsd3.liggghts.script import ScriptRunner
 
 
-#: The dump styles epsd3 writes.
-DUMP_STYLES = ("custom", "local", "custom/vtk", "atom/vtk")
+#: The dump styles epsd3 writes (the mesh dumps: :mod:`.dump_mesh`).
+DUMP_STYLES = ("custom", "local", "custom/vtk", "atom/vtk", *MESH_DUMP_STYLES)
 
 
 def dump(runner: ScriptRunner, cmd: Command) -> None:
@@ -71,6 +72,8 @@ def _make_dump(runner: ScriptRunner, cmd: Command, every: int | None = None) -> 
         if every <= 0:
             raise cmd.error("Illegal dump command: N must be > 0")
     fname = args[4]
+    if style in MESH_DUMP_STYLES:
+        return dump_mesh.make_mesh_dump(runner, cmd, MESH_DUMP_STYLES[style], every)
     if style.endswith("/vtk"):
         return _vtk_dump(runner, cmd, style, every)
     if "%" in fname or fname.endswith((".gz", ".bin")):
@@ -241,6 +244,9 @@ def _dump_values(runner: ScriptRunner, dump: Dump) -> tuple[list[np.ndarray], np
 
 def write(runner: ScriptRunner, dump: Dump, step: int) -> None:
     """Write one snapshot of ``dump`` at ``step`` (in a dry run: only compute its values)."""
+    if isinstance(dump, (MeshStlDump, MeshVtkDump)):
+        dump_mesh.write_mesh_dump(runner, dump, step)
+        return
     assert runner.box_lo is not None and runner.box_hi is not None
     values, ids = _dump_values(runner, dump)
     if runner.dry_run:

@@ -31,7 +31,7 @@ from epsd3.dem.fixes import AddForce, Enforce2D, Fix, Gravity
 from epsd3.dem.timestep_gran import check_timestep_gran
 from epsd3.dem.walls import CylinderWall, PlaneWall, Wall
 from epsd3.lexer import Command
-from epsd3.liggghts.commands import fix_insert, fix_print
+from epsd3.liggghts.commands import fix_insert, fix_mesh, fix_print
 from epsd3.liggghts.commands.common import (
     SUBSET,
     Handler,
@@ -419,6 +419,8 @@ FIX_STYLES: dict[str, FixStyle] = {
     "insert/stream": FixStyle(fix_insert.define_stream),
     "print": FixStyle(fix_print.define, remove=fix_print.close, variables=fix_print.variables,
                       end_of_step=fix_print.end_of_step),
+    **{style: FixStyle(fix_mesh.define_mesh, remove=fix_mesh.remove_mesh)
+       for style in fix_mesh.MESH_STYLES},
 }
 
 
@@ -434,7 +436,10 @@ def fix(runner: ScriptRunner, cmd: Command) -> None:
     if old is not None and style == "wall/gran":  # seen with 3.8.0, with or without atoms
         raise cmd.error("LIGGGHTS 3.8.0 crashes (segmentation fault) when a fix wall/gran is "
                         "given again with the same ID: unfix it first or use a new ID")
-    kind = find_style(FIX_STYLES, cmd, style)
+    if style.startswith("mesh/surface") and style not in FIX_STYLES:
+        kind = FIX_STYLES["mesh/surface"]  # Modify::add_fix: mesh/surface/MODULE (refused)
+    else:
+        kind = find_style(FIX_STYLES, cmd, style)
     rec = FixRecord(fix_id, group, style, cmd)
     kind.define(runner, rec, cmd.args[3:])
     runner.fixes[fix_id] = rec

@@ -1,0 +1,311 @@
+"""Meshes: ``fix ID group mesh/surface file F type T ...`` and ``mesh/surface/planar``.
+
+Mirrors the constructors of LIGGGHTS 3.8.0's ``FixMesh`` and ``FixMeshSurface``
+(``src/fix_mesh.cpp``, ``src/fix_mesh_surface.cpp``), which read the words in three rounds,
+each a loop that stops at the first word it does not know:
+
+1. ``type T``, ``verbose yes|no``, ``region ID``, ``heal auto_remove_duplicates|no``,
+   ``precision P`` (0 to 0.001 m), ``element_exclusion_list read FILE``;
+2. the file is read (:func:`epsd3.dem.stl.read_stl`), then ``move DX DY DZ``, ``rotate axis
+   AX AY AZ angle PHI`` and ``scale F`` act on the nodes as they come, in the command's order
+   (:mod:`epsd3.dem.mesh_transforms`), and ``temperature T``;
+3. ``curvature DEG`` (0 to 60 degrees), ``curvature_tolerant yes|no``; a word left over is
+   "unknown keyword or wrong keyword order".
+
+The file name is resolved against the deck's folder, as ``read_data``'s. The mesh is a
+:class:`epsd3.dem.mesh.TriangleMesh` in ``rec.data["mesh"]`` (the same object for every run,
+so that a mover's changes stay), which ``fix wall/gran ... mesh`` and the mesh dumps read.
+
+Refused, each with its reason (:data:`REFUSED`): the mesh modules (``mesh/surface/stress``,
+``.../stress/servo``, ``.../liquidtransfer``: wall stresses, servo walls and liquid transfer
+are outside the subset), meshes made by another fix (``file`` replaced by ``fix``),
+``extrude_planar``, ``surface_vel`` and ``surface_ang_vel`` (a conveyor velocity of a mesh at
+rest), ``mass_temperature`` (heat transfer), ``min_feature_length`` and
+``element_exclusion_list write`` (the list LIGGGHTS writes comes from its mesh repair
+heuristics), and VTK mesh files.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from epsd3.cnumber import atof
+from epsd3.dem.mesh import TriangleMesh
+from epsd3.dem.mesh_transforms import MIN_AXIS, move_nodes, rotate_nodes, scale_nodes
+from epsd3.dem.stl import EPSILON_PRECISION, read_stl
+from epsd3.errors import InputError, ScriptFileError
+from epsd3.lexer import Command, liggghts_int, read_script_bytes
+from epsd3.liggghts.commands.common import SUBSET
+from epsd3.liggghts.dump import resolve
+
+if TYPE_CHECKING:
+    from epsd3.liggghts.commands.fixes import FixRecord
+    from epsd3.liggghts.script import ScriptRunner
+
+__all__ = ["MESH_STYLES", "REFUSED", "define_mesh", "mesh_fixes", "mesh_of"]
+
+#: The fix styles of a mesh epsd3 builds.
+MESH_STYLES = ("mesh/surface", "mesh/surface/planar")
+#: The mesh modules of a ``mesh/surface/MODULE`` style (``MeshModuleStyle``), refused.
+_MODULES = {
+    "stress": "the wall stresses of mesh/surface/stress (its forces, torques and wear per "
+              "element)",
+    "servo": "the servo-controlled wall of mesh/surface/stress/servo",
+    "liquidtransfer": "the liquid transfer of mesh/surface/liquidtransfer",
+}
+#: Keywords LIGGGHTS accepts that epsd3 does not follow, with the reason.
+REFUSED = {
+    "surface_vel": "a conveyor velocity of a mesh at rest (move the mesh with fix move/mesh)",
+    "surface_ang_vel": "a rotating-surface velocity of a mesh at rest (move the mesh with "
+                       "fix move/mesh)",
+    "extrude_planar": "the extrusion of a planar mesh into another mesh",
+    "mass_temperature": "the wall temperature that heat transfer integrates",
+    "min_feature_length": "LIGGGHTS' mesh repair (it needs element_exclusion_list write)",
+}
+
+
+def _fix_error(rec: FixRecord, text: str):
+    """LIGGGHTS' ``error->fix_error``: ``Fix STYLE (id ID): text``."""
+    return rec.cmd.error(f"Fix {rec.style} (id {rec.fix_id}): {text}")
+
+
+def _refuse(rec: FixRecord, key: str, why: str):
+    return rec.cmd.unsupported(f"fix {rec.style} {key}: {why} is {SUBSET}")
+
+
+def _check_style(rec: FixRecord) -> None:
+    """``FixMeshSurface``'s reading of the style name: ``mesh``, ``surface``, ``planar`` (on
+    its own) and the mesh modules."""
+    parts = rec.style.split("/")
+    for part in parts:
+        if part in ("mesh", "surface", "planar"):
+            continue
+        if part in _MODULES:
+            raise _refuse(rec, f"style {rec.style}", _MODULES[part])
+        raise _fix_error(rec, f"unknown keyword in style definition: {rec.style} ({part})")
+
+
+def _exclusions(runner: ScriptRunner, rec: FixRecord, name: str) -> list[int]:
+    """The numbers of an ``element_exclusion_list read FILE`` (``handle_exclusion_list``: one
+    integer per line, read with ``force->inumeric``; LIGGGHTS sorts them)."""
+    path = resolve(runner.folder, name)
+    try:
+        data = read_script_bytes(path, shown=rec.cmd.path, line=rec.cmd.line,
+                                 text=rec.cmd.text, kind="element exclusion list")
+    except ScriptFileError:
+        raise rec.cmd.error("Fix mesh: can not open file for 'element_exclusion_list' for "
+                            "reading") from None
+    out = []
+    for number, raw in enumerate(data.decode("latin-1").splitlines(), start=1):
+        try:
+            out.append(liggghts_int(raw.strip()))
+        except ValueError as exc:
+            raise rec.cmd.error(f"{exc} (line {number} of the element_exclusion_list "
+                                f"{path}: {raw!r})") from None
+    return sorted(out)
+
+
+class _Words:
+    """The words after the style, with LIGGGHTS' cursor ``iarg_``."""
+
+    def __init__(self, rec: FixRecord, words: Sequence[str]) -> None:
+        self.rec, self.words, self.i = rec, list(words), 0
+
+    def more(self) -> bool:
+        return self.i < len(self.words)
+
+    def key(self) -> str:
+        return self.words[self.i]
+
+    def need(self, k: int, what: str = "") -> None:
+        """``narg < iarg_ + k``: LIGGGHTS' "not enough arguments" (``what`` after it)."""
+        if self.i + k > len(self.words):
+            raise _fix_error(self.rec, "not enough arguments" + what)
+
+    def value_of(self, key: str) -> str:
+        """The word after ``key``, which LIGGGHTS reads without counting (past the end)."""
+        if self.i + 2 > len(self.words):
+            raise self.rec.cmd.unsupported(f"fix {self.rec.style} '{key}' needs a value "
+                                           "(LIGGGHTS 3.8.0 reads past the command's end)")
+        return self.words[self.i + 1]
+
+    def value(self, k: int) -> str:
+        return self.words[self.i + k]
+
+    def number(self, k: int) -> float:
+        return self.rec.cmd.to_float(self.words[self.i + k])
+
+
+def define_mesh(runner: ScriptRunner, rec: FixRecord, words: Sequence[str]) -> None:
+    """``fix ID group mesh/surface[/planar] file F type T [keywords]``: read, transform and
+    build the mesh (see the module docstring)."""
+    cmd = rec.cmd
+    if len(words) < 2:
+        raise _fix_error(rec, "not enough arguments - at least keyword 'file' and a filename "
+                              "are required.")
+    _check_style(rec)
+    if words[0] == "fix":
+        raise _refuse(rec, "fix", "a mesh made by another fix (extrude_planar)")
+    if words[0] != "file":
+        raise _fix_error(rec, "expecting keyword 'file' or 'fix'")
+    w = _Words(rec, words)
+    w.i = 2
+    mesh_type, precision, heal = -1, 0.0, False
+    exclusions: list[int] = []
+    keep = None
+    while w.more():  # FixMesh, round 1
+        key = w.key()
+        if key == "type":
+            mesh_type = cmd.to_int(w.value_of(key))
+            if mesh_type < 1:
+                raise _fix_error(rec, "'type' > 0 required")
+            w.i += 2
+        elif key in ("verbose", "heal"):
+            w.need(2, f" for '{key}'")
+            accepted = ("yes", "no") if key == "verbose" else ("auto_remove_duplicates", "no")
+            if w.value(1) not in accepted:
+                raise _fix_error(rec, f"expecing '{accepted[0]}' or 'no' for '{key}'")
+            heal = heal or w.value(1) == "auto_remove_duplicates"
+            w.i += 2
+        elif key == "region":
+            w.need(2, " for 'region'")
+            region = runner.regions.get(w.value(1))
+            if region is None:
+                raise _fix_error(rec, "Region ID does not exist")
+            keep = region.match
+            w.i += 2
+        elif key == "precision":
+            w.need(2)
+            precision = w.number(1)
+            if precision < 0.0 or precision > 0.001:
+                raise _fix_error(rec, "0 < precision < 0.001 required")
+            w.i += 2
+        elif key == "element_exclusion_list":
+            w.need(3)
+            mode = w.value(1)
+            if mode not in ("read", "write"):
+                raise _fix_error(rec, "expecing 'read' or 'write' after "
+                                      "'element_exclusion_list'")
+            if mode == "write":
+                raise _refuse(rec, "element_exclusion_list write",
+                              "the list of LIGGGHTS' mesh repair heuristics")
+            exclusions = _exclusions(runner, rec, w.value(2))
+            w.i += 3
+        elif key == "min_feature_length":
+            raise _refuse(rec, key, REFUSED[key])
+        else:
+            break
+    facets = read_stl(_mesh_path(runner, rec, words[1]),
+                      precision=precision or EPSILON_PRECISION, exclusions=exclusions,
+                      heal=heal, keep=keep, shown=cmd.path, line=cmd.line, text=cmd.text)
+    nodes = facets.nodes.copy()
+    temperature = None
+    while w.more():  # FixMesh, round 2
+        key = w.key()
+        if key == "move":
+            w.need(4)
+            move_nodes(nodes, (w.number(1), w.number(2), w.number(3)))
+            w.i += 4
+        elif key == "rotate":
+            w.need(7)
+            if w.value(1) != "axis":
+                raise _fix_error(rec, "expecting keyword 'axis' after keyword 'rotate'")
+            if w.value(5) != "angle":
+                raise _fix_error(rec, "expecting keyword 'angle' after axis definition")
+            axis = (w.number(2), w.number(3), w.number(4))
+            if float(np.sqrt(axis[0] * axis[0] + axis[1] * axis[1] + axis[2] * axis[2])) \
+                    < MIN_AXIS:
+                raise _fix_error(rec, "illegal magnitude of rotation axis")
+            rotate_nodes(nodes, axis, w.number(6))
+            w.i += 7
+        elif key == "scale":
+            w.need(2)
+            scale_nodes(nodes, w.number(1))
+            w.i += 2
+        elif key == "temperature":  # atof; only heat transfer (and dump mesh/vtk) reads it
+            temperature = atof(w.value_of(key))
+            w.i += 2
+        elif key == "mass_temperature":
+            raise _refuse(rec, key, REFUSED[key])
+        else:
+            break
+    if mesh_type == -1:
+        raise _fix_error(rec, "expecting keyword 'type'")
+    curvature: float | None = None
+    tolerant = False
+    while w.more():  # FixMeshSurface
+        key = w.key()
+        if key == "curvature":
+            w.need(2, " for 'curvature'")
+            curvature = w.number(1)
+            if curvature <= 0.0 or curvature > 60.0:
+                raise _fix_error(rec, "0° < curvature < 60° required")
+            w.i += 2
+        elif key == "curvature_tolerant":
+            w.need(2, " for 'curvature_tolerant'")
+            if w.value(1) not in ("yes", "no"):
+                raise _fix_error(rec, "expecting 'yes' or 'no' after 'curvature_tolerant'")
+            tolerant = w.value(1) == "yes"
+            w.i += 2
+        elif key in REFUSED:
+            raise _refuse(rec, key, REFUSED[key])
+        else:
+            break
+    if w.more():
+        raise _fix_error(rec, f"unknown keyword or wrong keyword order: {w.key()}")
+    assert runner.box_lo is not None and runner.box_hi is not None
+    try:
+        mesh = TriangleMesh(nodes, material_type=mesh_type, curvature=curvature,
+                            curvature_tolerant=tolerant,
+                            precision=precision or EPSILON_PRECISION,
+                            line_numbers=facets.lines, name=rec.fix_id,
+                            box=(runner.box_lo, runner.box_hi))
+    except InputError as exc:
+        raise cmd.error(str(exc)) from None
+    rec.data.update(mesh=mesh, temperature=temperature)
+
+
+def _mesh_path(runner: ScriptRunner, rec: FixRecord, name: str):
+    """The mesh file, with ``InputMeshTri::meshtrifile``'s checks of its name."""
+    if len(name) < 5:
+        raise rec.cmd.error("Illegal command, file name too short for input of triangular "
+                            "mesh")
+    ext = name[-3:]
+    if ext in ("vtk", "VTK"):
+        raise _refuse(rec, "file " + name, "a legacy-VTK mesh file (epsd3 reads STL meshes; "
+                                           "convert it to STL)")
+    if ext not in ("stl", "STL"):
+        raise rec.cmd.error("Illegal command, need either an STL file or a VTK file as input "
+                            "for triangular mesh.")
+    return resolve(runner.folder, name)
+
+
+def mesh_fixes(runner: ScriptRunner) -> list[FixRecord]:
+    """The mesh fixes of the script, in the order of the fixes."""
+    return [rec for rec in runner.fixes.values() if rec.style in MESH_STYLES]
+
+
+def mesh_of(runner: ScriptRunner, cmd: Command, fix_id: str, prefix: str) -> TriangleMesh:
+    """The mesh of ``fix_id`` for another command (``fix wall/gran``, a mesh dump), with
+    ``FixWallGran``'s errors (``prefix`` starts them) when there is none."""
+    rec = runner.fixes.get(fix_id)
+    if rec is None:
+        raise cmd.error(prefix + "could not find fix mesh id you provided")
+    if not rec.style.startswith("mesh/surface"):
+        raise cmd.error(prefix + "the fix belonging to the id you provided is not of type mesh")
+    return rec.data["mesh"]
+
+
+def remove_mesh(runner: ScriptRunner, rec: FixRecord) -> None:
+    """``unfix`` of a mesh (``FixMeshSurface::pre_delete``): refused while a wall or a dump
+    uses it."""
+    if any(rec.fix_id in getattr(d, "meshes", ()) for d in runner.dumps.values()):
+        raise _fix_error(rec, "can not unfix while dump command is active on mesh")
+    for other in runner.fixes.values():
+        wall = other.data.get("wall") if other.style == "wall/gran" else None
+        if wall is not None and rec.fix_id in wall.meshes:
+            raise _fix_error(rec, "can not unfix while fix wall/gran command is active on "
+                                  "mesh; need to unfix fix wall/gran first, then mesh")
