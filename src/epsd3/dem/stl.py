@@ -29,7 +29,7 @@ import numpy as np
 import trimesh
 
 from epsd3.cnumber import atof
-from epsd3.errors import ParseError
+from epsd3.errors import ParseError, UnsupportedError
 from epsd3.lexer import read_script_bytes
 
 __all__ = ["EPSILON_PRECISION", "MAX_STL_BYTES", "StlFacets", "equal_nodes", "read_stl"]
@@ -147,8 +147,9 @@ def _ascii_facets(name: str, data: bytes) -> tuple[list[list[list[float]]], list
             if not loop:
                 raise fail("Vertex found outside a loop.")
             if len(words) < 4:
-                raise _error(name, "an STL vertex needs three coordinates (LIGGGHTS reads "
-                                   "past the line's end)", number, raw)
+                raise UnsupportedError("an STL vertex with fewer than three coordinates: "
+                                       "LIGGGHTS 3.8.0 reads past the line's end",
+                                       path=name, line=number, text=raw)
             vertices.append([atof(w) for w in words[1:4]])
             if len(vertices) > 3:
                 raise fail("Can not have more than 3 vertices in a facet (only triangular "
@@ -247,12 +248,27 @@ def read_stl(path: str | os.PathLike[str], *, precision: float = EPSILON_PRECISI
     Raises
     ------
     ParseError
-        A file that cannot be opened (``Cannot open mesh file``), a name that is not an STL
-        file, and LIGGGHTS' ``Corrupt or unknown STL file`` errors, with the file's line.
+        With LIGGGHTS' messages, in its order (``InputMeshTri::meshtrifile``, whose first
+        check, a name shorter than five characters, is the caller's: it reads the name as
+        written): a file that cannot be opened (``Cannot open mesh file``), a name that ends
+        neither in ``stl`` nor ``vtk`` (in either case), and the ``Corrupt or unknown STL
+        file`` errors, with the file's line.
+    UnsupportedError
+        A legacy-VTK mesh file (``.vtk``), which LIGGGHTS also reads.
     """
     name = os.fspath(path)
+
+    def refuse(message: str, cls: type[ParseError] = ParseError) -> ParseError:
+        return cls(message, path=shown, line=line, text=text)
+
     data = read_script_bytes(path, limit=MAX_STL_BYTES, shown=shown, line=line, text=text,
                              kind="mesh file")
+    if name[-3:] in ("vtk", "VTK"):
+        raise refuse(f"mesh file {name}: legacy-VTK meshes are not read by epsd3 (it reads "
+                     "STL meshes; convert the file to STL)", UnsupportedError)
+    if name[-3:] not in ("stl", "STL"):
+        raise refuse("Illegal command, need either an STL file or a VTK file as input for "
+                     "triangular mesh.")
     first = data.split(b"\n", 1)[0].split(b"#", 1)[0].split()
     binary = bool(first) and first[0] != b"solid"
     if binary:

@@ -147,6 +147,10 @@ def define_mesh(runner: ScriptRunner, rec: FixRecord, words: Sequence[str]) -> N
         raise _fix_error(rec, "not enough arguments - at least keyword 'file' and a filename "
                               "are required.")
     _check_style(rec)
+    if set(runner.boundary) & set("sm"):
+        raise cmd.unsupported(f"fix {rec.style} in a shrink-wrapped box (boundary s or m): "
+                              "LIGGGHTS widens the box to the mesh nodes (FixMesh::box_extent)"
+                              f", which is {SUBSET}; use boundary f")
     if words[0] == "fix":
         raise _refuse(rec, "fix", "a mesh made by another fix (extrude_planar)")
     if words[0] != "file":
@@ -265,21 +269,40 @@ def define_mesh(runner: ScriptRunner, rec: FixRecord, words: Sequence[str]) -> N
                             box=(runner.box_lo, runner.box_hi))
     except InputError as exc:
         raise cmd.error(str(exc)) from None
+    if rec.style != "mesh/surface/planar":  # a planar mesh is not parallelised
+        _lost_elements(runner, rec, mesh)
     rec.data.update(mesh=mesh, temperature=temperature)
 
 
+#: ``SMALL_DMBRDR`` of ``src/domain.h``: the padding of the box in ``is_in_subdomain`` (m).
+_SMALL_DMBRDR = 1.0e-8
+
+
+def _lost_elements(runner: ScriptRunner, rec: FixRecord, mesh: TriangleMesh) -> None:
+    """``MultiNodeMeshParallel::initialSetup``: elements whose centre is outside the box
+    (``Domain::is_in_subdomain``, padded by :data:`_SMALL_DMBRDR`) are lost, an error."""
+    assert runner.box_lo is not None and runner.box_hi is not None
+    lo, hi = runner.box_lo - _SMALL_DMBRDR, runner.box_hi + _SMALL_DMBRDR
+    inside = ((mesh.center >= lo) & (mesh.center < hi)).all(axis=1)
+    lost = int((~inside).sum())
+    if not lost:
+        return
+    com = mesh.center.sum(axis=0) / mesh.ntri
+    box = " ".join(f"{a} from {runner.box_lo[d]:f} to {runner.box_hi[d]:f}"
+                   for d, a in enumerate("xyz"))
+    what = f"All {lost}" if lost == mesh.ntri else f"{lost}"
+    raise rec.cmd.error(
+        f"Mesh (id {rec.fix_id}): {what} mesh elements have been lost / left the domain. "
+        f"Please use 'boundary m m m' or scale/translate/rotate the mesh or change its "
+        f"dynamics. FYI: center of mass of mesh including scale/tranlate/rotate is "
+        f"{com[0]:f} / {com[1]:f} / {com[2]:f}, simulation box {box}")
+
+
 def _mesh_path(runner: ScriptRunner, rec: FixRecord, name: str):
-    """The mesh file, with ``InputMeshTri::meshtrifile``'s checks of its name."""
+    """The mesh file (``InputMeshTri::meshtrifile`` first checks the name's length)."""
     if len(name) < 5:
         raise rec.cmd.error("Illegal command, file name too short for input of triangular "
                             "mesh")
-    ext = name[-3:]
-    if ext in ("vtk", "VTK"):
-        raise _refuse(rec, "file " + name, "a legacy-VTK mesh file (epsd3 reads STL meshes; "
-                                           "convert it to STL)")
-    if ext not in ("stl", "STL"):
-        raise rec.cmd.error("Illegal command, need either an STL file or a VTK file as input "
-                            "for triangular mesh.")
     return resolve(runner.folder, name)
 
 
