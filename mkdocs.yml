@@ -72,6 +72,8 @@ nav:
           - epsd3.dem.integrate: api/dem.integrate.md
           - epsd3.dem.memory: api/dem.memory.md
           - epsd3.dem.mesh: api/dem.mesh.md
+          - epsd3.dem.mesh_contact: api/dem.mesh_contact.md
+          - epsd3.dem.mesh_wall: api/dem.mesh_wall.md
           - epsd3.dem.model: api/dem.model.md
           - epsd3.dem.neighbors: api/dem.neighbors.md
           - epsd3.dem.ordering: api/dem.ordering.md

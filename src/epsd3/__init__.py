@@ -16,8 +16,9 @@ check_script
 Simulation, Particles, ContactModel, PlaneWall, CylinderWall, Gravity, AddForce, Enforce2D,
 NeighborSettings
     The DEM stepper and the pieces of a scene (see ``docs/stepper.md``).
-TriangleMesh
-    A LIGGGHTS ``fix mesh/surface`` mesh: geometry and topology (see ``docs/mesh.md``).
+TriangleMesh, MeshWall
+    A LIGGGHTS ``fix mesh/surface`` mesh (geometry and topology) and ``fix wall/gran ... mesh``
+    (see ``docs/mesh.md``).
 advise, warn_if_unsafe, check_timestep_gran, tradeoff
     Time-step advice and the accuracy-cost trade-off (see ``docs/tradeoff.md``).
 
@@ -44,6 +45,7 @@ _HOME = {
     "Gravity": "epsd3.dem.fixes",
     "InputError": "epsd3.errors",
     "LiggghtsCompatibilityWarning": "epsd3.errors",
+    "MeshWall": "epsd3.dem.mesh_wall",
     "MissingPropertyError": "epsd3.errors",
     "NeighborSettings": "epsd3.dem.neighbors",
     "ParseError": "epsd3.errors",
@@ -82,6 +84,7 @@ __all__ = [
     "Gravity",
     "InputError",
     "LiggghtsCompatibilityWarning",
+    "MeshWall",
     "MissingPropertyError",
     "NeighborSettings",
     "ParseError",
@@ -131,6 +134,7 @@ if TYPE_CHECKING:  # what static checkers and IDEs see
     from epsd3.analysis.tradeoff import Tradeoff, tradeoff
     from epsd3.dem.fixes import AddForce, Enforce2D, Gravity
     from epsd3.dem.mesh import TriangleMesh
+    from epsd3.dem.mesh_wall import MeshWall
     from epsd3.dem.model import ContactModel
     from epsd3.dem.neighbors import NeighborSettings
     from epsd3.dem.particles import Particles

@@ -19,7 +19,7 @@ from epsd3.dem.walls import Wall
 from epsd3.laws.rolling import pair_constants, wall_inputs
 
 __all__ = ["ContactGeometry", "PairConstants", "coincident_centres", "cols", "pair_geometry",
-           "wall_batch_geometry", "wall_geometry"]
+           "wall_batch_geometry", "wall_contact_geometry", "wall_geometry"]
 
 
 def cols(a: np.ndarray, idx: np.ndarray) -> np.ndarray:
@@ -223,8 +223,6 @@ def wall_batch_geometry(p: Particles, walls: tuple[Wall, ...], touches: list[np.
     concatenation and gaps in wall order.
     """
     m = idx.size
-    rad, mass = p.radius.take(idx), p.mass.take(idx)
-    overlap0 = -gap  # LIGGGHTS passes the sign-corrected gap as sidata.deltan
     delta = np.empty((3, m))
     jtype = np.empty(m, np.int64)
     v_wall = None  # the surface velocities, once a moving wall has contacts
@@ -239,6 +237,20 @@ def wall_batch_geometry(p: Particles, walls: tuple[Wall, ...], touches: list[np.
                 if v_wall is None:
                     v_wall = np.zeros((3, m))
                 v_wall[:, sl] = wall.surface_velocity(p.x, touch)
+    return wall_contact_geometry(p, idx, gap, delta, jtype, v_wall, dimension=dimension)
+
+
+def wall_contact_geometry(p: Particles, idx: np.ndarray, gap: np.ndarray, delta: np.ndarray,
+                          jtype: np.ndarray, v_wall: np.ndarray | None, *, dimension: int = 3
+                          ) -> ContactGeometry:
+    """Geometry of particle-wall contacts from what the wall resolved (``fix_wall_gran_base.h``).
+
+    ``idx`` are the touching particles, ``gap`` their gaps (m, <= 0), ``delta`` (3, m) the
+    vectors from the contact points to the centres (m), ``jtype`` the walls' material types
+    and ``v_wall`` (3, m) the wall velocities at the contacts in m/s (None: at rest).
+    """
+    rad, mass = p.radius.take(idx), p.mass.take(idx)
+    overlap0 = -gap  # LIGGGHTS passes the sign-corrected gap as sidata.deltan
     r = rad - overlap0
     rinv = 1.0 / r
     en = delta * rinv
@@ -251,5 +263,5 @@ def wall_batch_geometry(p: Particles, walls: tuple[Wall, ...], touches: list[np.
         vr -= v_wall
     vn, vtr = _tangential_velocity(vr, en, delta, wr)
     i_r = wall_inputs(om, rad, mass, overlap0, dimension=dimension, validate=False).i_r
-    return ContactGeometry(idx, np.full(m, -1, np.int64), jtype, en, delta, rad - r, vn, vtr,
-                           cr, cr, rad, mass, wr, i_r)
+    return ContactGeometry(idx, np.full(idx.size, -1, np.int64), jtype, en, delta, rad - r, vn,
+                           vtr, cr, cr, rad, mass, wr, i_r)

@@ -179,7 +179,9 @@ class Simulation:
         self.fixes = tuple(fixes)
         self.walls: tuple[Wall, ...] = tuple(f for f in self.fixes if f.hook == "wall")
         self._pre_exchange = tuple(f for f in self.fixes if f.hook == "pre_exchange")
+        self.mesh_walls = tuple(f for f in self.fixes if f.hook == "mesh_wall")
         used = np.unique(particles.type).tolist() + [w.material_type for w in self.walls]
+        used += [t for w in self.mesh_walls for t in w.material_types]
         if max(used, default=1) > ntypes:
             raise InputError(f"atom type {max(used)} exceeds the {ntypes} types of the registry")
         self.dt = float(dt)
@@ -202,6 +204,7 @@ class Simulation:
         # first evaluation clears any history a separated particle was given
         self.wall_touching = {id(w): np.ones(n, dtype=bool) for w in self.walls}
         self._wall_members = {id(w): group_mask(w, n) for w in self.walls}
+        self._attach_mesh_walls(energy)
         self._fix_plan = self._plan_fixes()
         self._constants_of: np.ndarray | None = None  # the pairs.i _constants belong to
         self._constants: PairConstants | None = None
@@ -275,6 +278,8 @@ class Simulation:
         for kind, fix in self._fix_plan:
             if kind == "walls":
                 self._wall_forces(fix, update_history)
+            elif kind == "mesh":
+                self.n_contacts += fix.contact_forces(self, update_history=update_history)
             elif ledger is not None:
                 ledger.post_force(fix)
             else:
@@ -310,7 +315,29 @@ class Simulation:
                     plan.append(("walls", (fix,)))
             elif fix.hook == "post_force":
                 plan.append(("fix", fix))
+            elif fix.hook == "mesh_wall":
+                plan.append(("mesh", fix))
         return tuple(plan)
+
+    def _attach_mesh_walls(self, energy: bool) -> None:
+        """Give each mesh wall its contact state (refused with the energy ledger or a periodic
+        box: LIGGGHTS wraps mesh elements across periodic boundaries, epsd3 does not)."""
+        if not self.mesh_walls:
+            return
+        if energy:
+            raise InputError("the energy ledger does not follow mesh walls; run without "
+                             "`energy=True`")
+        if self.domain is not None and self.domain.periodic.any():
+            raise InputError("mesh walls in a periodic box are not supported (LIGGGHTS wraps "
+                             "the triangles across the boundary); use boundary f or s there")
+        for wall in self.mesh_walls:
+            wall.attach(self.particles.n, self.model.history_width)
+
+    def _build_mesh_lists(self, *, setup: bool) -> None:
+        """The meshes' part of a neighbor build (:meth:`MeshWall.build
+        <epsd3.dem.mesh_wall.MeshWall.build>`), after the pair list's."""
+        for wall in self.mesh_walls:
+            wall.build(self, setup=setup)
 
     def _wall_forces(self, walls: tuple[Wall, ...], update_history: bool) -> None:
         """Consecutive walls in one contact batch; each wall's forces added in wall order.
@@ -475,6 +502,7 @@ class Simulation:
             warn_if_unsafe(self, stacklevel=3)
         self._constants_of = None  # particles may have been changed between runs
         self._rebuild(self.step_count, setup=True)
+        self._build_mesh_lists(setup=True)
         coincident = coincident_centres(p, self.pairs.i, self.pairs.j)
         if coincident is not None:
             raise InputError(coincident[1])
@@ -578,6 +606,8 @@ class Simulation:
             members = self._wall_members[key]  # a wall's group gains no one by insertion
             if members is not None:
                 self._wall_members[key] = np.concatenate([members, np.zeros(k, bool)])
+        for mesh_wall in self.mesh_walls:
+            mesh_wall.grow(k)
         self._integrate(np.concatenate([self.group, np.arange(n_old, n_old + k)]))
         self._constants_of = None
 
@@ -602,6 +632,13 @@ class Simulation:
         if len(walls) != len(self.walls):
             raise InputError(f"`fixes` must keep the {len(self.walls)} walls (it has "
                              f"{len(walls)}): their contact histories carry over")
+        mesh_walls = tuple(f for f in fixes if f.hook == "mesh_wall")
+        if len(mesh_walls) != len(self.mesh_walls):
+            raise InputError(f"`fixes` must keep the {len(self.mesh_walls)} mesh walls (it has "
+                             f"{len(mesh_walls)}): their contact histories carry over")
+        for new, old in zip(mesh_walls, self.mesh_walls, strict=True):
+            new.adopt(old)
+        self.mesh_walls = mesh_walls
         for store in (self.wall_history, self.wall_touching):
             kept = [store.pop(id(old)) for old in self.walls]
             store.update({id(w): a for w, a in zip(walls, kept, strict=True)})
@@ -626,10 +663,15 @@ class Simulation:
         p = self.particles
         self.integrator.initial_integrate()
         step = self.step_count + 1
-        if any(f.next_reneighbor == step for f in self._pre_exchange) or self.pairs.decide(p.x):
+        forced = self._pre_exchange + self.mesh_walls  # fixes with next_reneighbor
+        if any(f.next_reneighbor == step for f in forced) or self.pairs.decide(p.x):
             for fix in self._pre_exchange:  # Modify::pre_exchange, before pbc, sort and build
                 fix.pre_exchange(self)
             self._rebuild(step)
+            self._build_mesh_lists(setup=False)
+        else:  # FixMesh::pre_force: a moving mesh may force the next step's build
+            for mesh_wall in self.mesh_walls:
+                mesh_wall.decide(step, self.neighbor.skin)
         self.compute_forces(update_history=True)
         self.integrator.final_integrate()
         self.step_count += 1

@@ -1,0 +1,418 @@
+"""``fix wall/gran ... mesh n_meshes N meshes ...``: granular walls made of triangle meshes.
+
+:class:`MeshWall` reproduces LIGGGHTS 3.8.0's ``FixWallGran::post_force_mesh`` with its two
+helpers per mesh, ``FixNeighlistMesh`` (which particles each triangle may touch, found at
+every neighbor build) and ``FixContactHistoryMesh`` (a history per particle-triangle
+contact, in per-particle slots):
+
+* at every neighbor build: the slots are compacted (``sort_contacts``), a moving mesh
+  recomputes its surface properties and remembers its nodes, each triangle lists the
+  particles near it (``resolveTriSphereNeighbuild`` with a threshold of half the skin, the
+  whole skin for a moving mesh; candidates from a k-d tree of the particles, never a loop
+  over all triangles), and a contact whose triangle no longer lists the particle is
+  dropped (``cleanUpContactJumps``);
+* at every force evaluation, mesh after mesh: every contact is marked for deletion; the
+  triangles are visited in order and each listed particle's contact resolved
+  (:func:`~epsd3.dem.mesh_contact.resolve_tri_sphere`); a touching one (or one nearer than
+  ``(cdf - 1) R`` with a contact distance factor) is handed to ``handleContact``, which finds
+  its slot, or refuses a face contact when a coplanar neighbour triangle already has a
+  contact of this particle in this step, or opens a slot (a face contact copying the history
+  of a coplanar neighbour's slot); the forces follow with the wall velocity interpolated
+  from the node velocities; unmarked contacts are deleted (``cleanUpContacts``).
+
+The decisions of ``handleContact`` depend on the order of the contacts of one particle
+(triangle order), so they run as a loop over the rank of a contact within its particle,
+vectorised over the particles; the forces are added in LIGGGHTS' loop order (per mesh, per
+triangle, per contact).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, ClassVar
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.spatial import cKDTree
+
+from epsd3.dem.contacts import cols, wall_contact_geometry
+from epsd3.dem.fixes import Hook
+from epsd3.dem.mesh import TriangleMesh
+from epsd3.dem.mesh_contact import FACE, resolve_tri_sphere
+from epsd3.dem.model import contact_forces
+from epsd3.errors import InputError
+
+if TYPE_CHECKING:  # the same layer: the wall reads the simulation it is applied to
+    from epsd3.dem.simulation import Simulation
+
+__all__ = ["MeshContacts", "MeshWall", "neighbuild"]
+
+
+def neighbuild(mesh: TriangleMesh, tri: np.ndarray, x: np.ndarray, max_dist: np.ndarray
+               ) -> np.ndarray:
+    """``TriMesh::resolveTriSphereNeighbuild``: may a sphere near ``tri`` touch it?
+
+    True unless the centre is farther than ``max_dist`` (m; ``cdf R + threshold``) from the
+    triangle's plane or from the inside of one of its edge planes. ``x`` is (3, m).
+    """
+    sn = mesh.surface_normal[tri].T
+    d = x - mesh.center[tri].T
+    d_norm = np.abs(sn[0] * d[0] + sn[1] * d[1] + sn[2] * d[2])
+    ok = ~(d_norm > max_dist)
+    d_para_max = max_dist * max_dist
+    for k in range(3):
+        en = mesh.edge_norm[tri, k].T
+        v = x - mesh.nodes[tri, k].T
+        dk = en[0] * v[0] + en[1] * v[1] + en[2] * v[2]
+        ok &= ~((dk > 0) & (dk * dk > d_para_max))
+    return ok
+
+
+def _coplanar(mesh: TriangleMesh, u: np.ndarray, t: np.ndarray) -> np.ndarray:
+    """``areCoplanarNodeNeighs(u, t)`` element-wise (broadcast), from the sorted pair keys."""
+    keys = mesh.coplanar_keys
+    key = u * mesh.ntri + t
+    if not keys.size:
+        return np.zeros(key.shape, bool)
+    pos = np.minimum(np.searchsorted(keys, key), keys.size - 1)
+    return keys[pos] == key
+
+
+@dataclass(eq=False)
+class MeshContacts:
+    """The state of one mesh of a :class:`MeshWall` (``FixContactHistoryMesh`` and lists).
+
+    Attributes
+    ----------
+    tri, atom : ndarray of int, shape (k,)
+        The candidate (triangle, particle) pairs of the last build, by triangle.
+    partner : ndarray of int, shape (n, s)
+        Per particle, the triangle of each contact slot, -1 for an empty slot.
+    history : ndarray, shape (n, s, h)
+        The model's history per slot.
+    nodes_build : ndarray, shape (ntri, 3, 3)
+        The mesh nodes at the last build (LIGGGHTS' ``nodesLastRe``).
+    """
+
+    tri: NDArray[np.int64]
+    atom: NDArray[np.int64]
+    partner: NDArray[np.int64]
+    history: NDArray[np.float64]
+    nodes_build: NDArray[np.float64]
+    keys: NDArray[np.int64] = field(init=False)
+
+    def __post_init__(self) -> None:
+        self.keys = self.tri * self.partner.shape[0] + self.atom
+
+    @classmethod
+    def empty(cls, mesh: TriangleMesh, n: int, width: int) -> MeshContacts:
+        """No candidate, no contact, for ``n`` particles and history ``width``."""
+        return cls(np.zeros(0, np.int64), np.zeros(0, np.int64), np.full((n, 1), -1, np.int64),
+                   np.zeros((n, 1, width)), mesh.nodes.copy())
+
+    def grow(self, k: int) -> None:
+        """Room for ``k`` new particles (no contact)."""
+        s, h = self.partner.shape[1], self.history.shape[2]
+        self.partner = np.concatenate([self.partner, np.full((k, s), -1, np.int64)])
+        self.history = np.concatenate([self.history, np.zeros((k, s, h))])
+        self.keys = self.tri * self.partner.shape[0] + self.atom
+
+    def widen(self) -> None:
+        """One more slot per particle (LIGGGHTS sizes them by the candidates: always room)."""
+        n, _, h = self.history.shape
+        self.partner = np.concatenate([self.partner, np.full((n, 1), -1, np.int64)], axis=1)
+        self.history = np.concatenate([self.history, np.zeros((n, 1, h))], axis=1)
+
+    def compact(self) -> None:
+        """``sort_contacts``: swap the first empty slot with the last filled one, repeatedly."""
+        s = self.partner.shape[1]
+        while True:
+            filled = self.partner >= 0
+            first_empty = np.where((~filled).any(axis=1), np.argmax(~filled, axis=1), -1)
+            last_filled = np.where(filled.any(axis=1), s - 1 - np.argmax(filled[:, ::-1], axis=1),
+                                   -1)
+            rows = np.flatnonzero((first_empty > -1) & (last_filled > -1)
+                                  & (first_empty < last_filled))
+            if not rows.size:
+                return
+            a, b = first_empty[rows], last_filled[rows]
+            self._swap(rows, a, b)
+
+    def _swap(self, rows: np.ndarray, a: np.ndarray, b: np.ndarray) -> None:
+        pa, pb = self.partner[rows, a], self.partner[rows, b]
+        self.partner[rows, a], self.partner[rows, b] = pb, pa
+        ha, hb = self.history[rows, a].copy(), self.history[rows, b].copy()
+        self.history[rows, a], self.history[rows, b] = hb, ha
+
+    def drop_unlisted(self) -> None:
+        """``cleanUpContactJumps``: drop the contacts whose triangle no longer lists the
+        particle, each swapped with the last contact of its particle.
+
+        A contact exists only if it touched at the last step, and a touching particle is
+        always listed, so this finds nothing in practice; the loop runs over the particles
+        that have such a contact only.
+        """
+        n = self.partner.shape[0]
+        filled = self.partner >= 0
+        key = self.partner * n + np.arange(n)[:, None]
+        listed = np.isin(key, self.keys)
+        for row in np.flatnonzero((filled & ~listed).any(axis=1)):
+            count = int(filled[row].sum())
+            k = 0
+            while k < count:
+                if listed[row, k]:
+                    k += 1
+                    continue
+                self.partner[row, k] = -1
+                self.history[row, k] = 0.0
+                last = count - 1
+                self.partner[row, [k, last]] = self.partner[row, [last, k]]
+                self.history[row, [k, last]] = self.history[row, [last, k]]
+                listed[row, [k, last]] = listed[row, [last, k]]
+                count -= 1
+
+
+@dataclass(eq=False)
+class MeshWall:
+    """``fix ID group wall/gran <model> ... mesh n_meshes N meshes M1 ... MN``.
+
+    Parameters
+    ----------
+    meshes : tuple of TriangleMesh
+        The meshes in the order of the ``meshes`` list (their forces are added mesh after
+        mesh). Each mesh's ``material_type`` picks its material row.
+    group : tuple of int, optional
+        Indices of the particles the meshes act on (all by default). LIGGGHTS lists the
+        particles whose group mask matches the mesh fix's group bitmask OR-ed with the wall
+        fix's group *index* (``FixMeshSurface::createWallNeighList``), so with a mesh in
+        group ``all`` every particle is listed whatever the wall's group: the deck front end
+        passes that set.
+
+    Notes
+    -----
+    The :class:`~epsd3.dem.simulation.Simulation` calls :meth:`attach` once, :meth:`build`
+    at every neighbor build, :meth:`contact_forces` in fix order and :meth:`decide` on the
+    other steps; the contact state (:class:`MeshContacts`, one per mesh) lives here.
+    """
+
+    hook: ClassVar[Hook] = "mesh_wall"
+    meshes: tuple[TriangleMesh, ...]
+    group: tuple[int, ...] | None = None
+    next_reneighbor: int = field(default=-1, init=False)
+    states: list[MeshContacts] = field(default_factory=list, init=False)
+
+    def __post_init__(self) -> None:
+        self.meshes = tuple(self.meshes)
+        if not self.meshes or not all(isinstance(m, TriangleMesh) for m in self.meshes):
+            raise InputError("`meshes` must be a non-empty tuple of TriangleMesh")
+        if len({id(m) for m in self.meshes}) != len(self.meshes):
+            raise InputError("`meshes` lists one mesh twice")
+        if self.group is not None:
+            idx = np.asarray(self.group)
+            if idx.ndim != 1 or (idx.size and (idx.dtype.kind not in "iu" or idx.min() < 0)):
+                raise InputError("`group` must be a tuple of particle indices (integers >= 0)")
+            self.group = tuple(int(k) for k in idx)
+
+    @property
+    def material_types(self) -> tuple[int, ...]:
+        """The meshes' material types."""
+        return tuple(m.material_type for m in self.meshes)
+
+    def attach(self, n: int, width: int) -> None:
+        """Empty contact state for ``n`` particles and a history of ``width`` doubles."""
+        if self.group is not None and self.group and max(self.group) >= n:
+            raise InputError(f"the mesh wall's `group` holds particle index {max(self.group)}, "
+                             f"but there are {n} particles")
+        self.states = [MeshContacts.empty(m, n, width) for m in self.meshes]
+        self._members = None
+        if self.group is not None:
+            self._members = np.zeros(n, bool)
+            self._members[list(self.group)] = True
+
+    def adopt(self, old: MeshWall) -> None:
+        """Carry over the contact state of ``old`` (a wall of the same meshes, e.g. rebuilt
+        from the same script lines between runs)."""
+        if old is self:
+            return
+        if len(old.meshes) != len(self.meshes) or any(
+                a.ntri != b.ntri for a, b in zip(old.meshes, self.meshes, strict=True)):
+            raise InputError("a mesh wall replacing another must have the same meshes")
+        n, _, width = old.states[0].history.shape
+        self.attach(n, width)
+        self.states, self.next_reneighbor = old.states, old.next_reneighbor
+
+    def grow(self, k: int) -> None:
+        """``k`` particles were appended (they join no group, as in LIGGGHTS' insertion)."""
+        for st in self.states:
+            st.grow(k)
+        if self._members is not None:
+            self._members = np.concatenate([self._members, np.zeros(k, bool)])
+
+    # ------------------------------------------------------------------ neighbor build
+    def build(self, sim: Simulation, *, setup: bool) -> None:
+        """What a neighbor build does to the meshes (module notes), in LIGGGHTS' fix order."""
+        p = sim.particles
+        skin = sim.neighbor.skin
+        cdf = sim.neighbor.contact_distance_factor
+        for mesh, st in zip(self.meshes, self.states, strict=True):
+            st.compact()  # FixContactHistoryMesh::pre_exchange
+            if setup or mesh.moving:  # FixMesh: pbcExchangeBorders -> refreshOwned
+                mesh.refresh()
+                st.nodes_build = mesh.nodes.copy()
+            threshold = skin if mesh.moving else 0.5 * skin
+            st.tri, st.atom = self._candidates(mesh, p.x, p.radius, cdf, threshold)
+            st.keys = st.tri * p.n + st.atom
+            st.drop_unlisted()
+        self.next_reneighbor = -1
+
+    def _candidates(self, mesh: TriangleMesh, x: np.ndarray, radius: np.ndarray, cdf: float,
+                    threshold: float) -> tuple[np.ndarray, np.ndarray]:
+        """``FixNeighlistMesh::handleTriangle`` of every triangle, from a k-d tree."""
+        idx = np.arange(x.shape[1]) if self._members is None else np.flatnonzero(self._members)
+        if not idx.size:
+            return np.zeros(0, np.int64), np.zeros(0, np.int64)
+        reach = float(radius[idx].max()) * cdf + threshold
+        atoms = cKDTree(x[:, idx].T)
+        tris = cKDTree(mesh.center)
+        pairs = tris.sparse_distance_matrix(atoms, float(mesh.r_bound.max()) + reach,
+                                            output_type="ndarray")
+        tri, atom = pairs["i"].astype(np.int64), idx[pairs["j"]]
+        near = pairs["v"] <= mesh.r_bound[tri] + radius[atom] * cdf + threshold
+        tri, atom = tri[near], atom[near]
+        ok = neighbuild(mesh, tri, cols(x, atom), radius[atom] * cdf + threshold)
+        tri, atom = tri[ok], atom[ok]
+        order = np.lexsort((atom, tri))
+        return tri[order], atom[order]
+
+    def decide(self, step: int, skin: float) -> None:
+        """``FixMesh::pre_force`` on a step without build: a moving mesh whose nodes moved
+        more than half the skin since the last build forces a build at the next step."""
+        for mesh, st in zip(self.meshes, self.states, strict=True):
+            if not mesh.moving:
+                continue
+            d = mesh.nodes - st.nodes_build
+            dsq = d[..., 0] * d[..., 0] + d[..., 1] * d[..., 1] + d[..., 2] * d[..., 2]
+            if np.any(dsq > 0.25 * skin * skin):
+                self.next_reneighbor = step + 1
+
+    # ------------------------------------------------------------------ forces
+    def contact_forces(self, sim: Simulation, *, update_history: bool) -> int:
+        """``post_force_mesh``: every mesh's contacts, forces added in loop order.
+
+        Returns the number of touching contacts.
+        """
+        total = 0
+        for mesh, st in zip(self.meshes, self.states, strict=True):
+            total += self._mesh_forces(sim, mesh, st, update_history)
+        return total
+
+    def _mesh_forces(self, sim: Simulation, mesh: TriangleMesh, st: MeshContacts,
+                     update_history: bool) -> int:
+        p = sim.particles
+        count = 0
+        keep = None
+        if st.tri.size:
+            res = resolve_tri_sphere(mesh, st.tri, cols(p.x, st.atom), p.radius.take(st.atom))
+            rad = p.radius.take(st.atom)
+            cdm = sim.neighbor.contact_distance_factor - 1.0
+            near = np.flatnonzero((res.gap <= 0.0) | (res.gap < cdm * rad))
+            if near.size:
+                # room for every near contact in a new slot (LIGGGHTS sizes the slots by
+                # the candidates; new slots go at the first empty one either way)
+                free = (st.partner < 0).sum(axis=1)
+                need = np.bincount(st.atom.take(near), minlength=p.n) - free
+                for _ in range(int(need.max())):
+                    st.widen()
+                keep = np.zeros(st.partner.shape, bool)  # markAllContacts
+                count = self._handle(sim, mesh, st, keep, res, near, update_history)
+        if keep is None:
+            keep = np.zeros(st.partner.shape, bool)
+        gone = ~keep & (st.partner >= 0)  # cleanUpContacts
+        st.partner[gone] = -1
+        st.history[gone] = 0.0
+        return count
+
+    def _handle(self, sim: Simulation, mesh: TriangleMesh, st: MeshContacts,
+                keep: np.ndarray, res, near: np.ndarray, update_history: bool) -> int:
+        """``handleContact`` of the near contacts in loop order, then their forces."""
+        p = sim.particles
+        atom, tri = st.atom.take(near), st.tri.take(near)
+        face = res.barysign.take(near) == FACE
+        slot = np.full(near.size, -1, np.int64)
+        accepted = np.zeros(near.size, bool)
+        # rank of each contact among its particle's, in loop order
+        order = np.argsort(atom, kind="stable")
+        sizes = np.bincount(atom, minlength=p.n)
+        starts = np.cumsum(sizes) - sizes
+        rank = np.empty(near.size, np.int64)
+        rank[order] = np.arange(near.size) - starts[atom[order]]
+        for r in range(int(rank.max()) + 1):
+            c = np.flatnonzero(rank == r)
+            self._handle_rank(mesh, st, keep, atom[c], tri[c], face[c], c, slot, accepted)
+        acc = np.flatnonzero(accepted)
+        a_acc, s_acc = atom[acc], slot[acc]
+        hist = st.history[a_acc, s_acc].T.copy()  # (h, m): the slots after handleContact
+        gap = res.gap.take(near)[acc]
+        touching = gap <= 0.0
+        if not touching.all():  # surfacesClose: a near contact forgets its history
+            hist[:, ~touching] = 0.0
+        t_idx = np.flatnonzero(touching)
+        m = t_idx.size
+        if m:
+            k = near[acc[t_idx]]
+            idx = st.atom.take(k)
+            v_wall = None
+            if mesh.moving:  # the mesh has node velocities ("v"): barycentric interpolation
+                b = res.bary[:, k]
+                nv = mesh.node_v[st.tri.take(k)]  # (m, node, xyz)
+                v_wall = (b[0][:, None] * nv[:, 0] + b[1][:, None] * nv[:, 1]
+                          + b[2][:, None] * nv[:, 2]).T
+            geo = wall_contact_geometry(p, idx, res.gap.take(k), -res.delta[:, k],
+                                        np.full(m, mesh.material_type, np.int64), v_wall,
+                                        dimension=sim.dimension)
+            h_t = hist[:, t_idx]
+            out = contact_forces(sim.model, sim.tables, geo, p.type.take(idx), h_t, dt=sim.dt,
+                                 update_history=update_history)
+            hist[:, t_idx] = h_t
+            for d in range(3):  # f[i] += ..., contact after contact (loop order)
+                np.add.at(p.force[d], idx, out.force_i[d])
+                np.add.at(p.torque[d], idx, out.torque_i[d])
+        st.history[a_acc, s_acc] = hist.T
+        return m
+
+    @staticmethod
+    def _handle_rank(mesh: TriangleMesh, st: MeshContacts, keep: np.ndarray, a: np.ndarray,
+                     t: np.ndarray, face: np.ndarray, c: np.ndarray, slot: np.ndarray,
+                     accepted: np.ndarray) -> None:
+        """``handleContact`` for one contact of each of the particles ``a`` (distinct)."""
+        part = st.partner[a]  # (q, s)
+        mine = part == t[:, None]
+        have = mine.any(axis=1)
+        s_have = np.argmax(mine, axis=1)
+        # coplanar node-neighbour triangles among the other slots
+        others = (part >= 0) & ~mine
+        cop = others & _coplanar(mesh, np.where(others, part, 0), t[:, None])
+        already = (cop & keep[a]).any(axis=1)
+        refuse = ~have & face & already
+        new = ~have & ~refuse
+        hv = np.flatnonzero(have)
+        keep[a[hv], s_have[hv]] = True
+        slot[c[hv]] = s_have[hv]
+        accepted[c[hv]] = True
+        nw = np.flatnonzero(new)
+        if not nw.size:
+            return
+        empty = st.partner[a[nw]] < 0  # room was made before the loop
+        s_new = np.argmax(empty, axis=1)
+        an = a[nw]
+        st.partner[an, s_new] = t[nw]
+        keep[an, s_new] = True
+        st.history[an, s_new] = 0.0
+        # a face contact copies the history of the last coplanar slot (checkCoplanarContactHistory)
+        fc = np.flatnonzero(face[nw] & cop[nw].any(axis=1))
+        if fc.size:
+            rows = cop[nw[fc]]
+            last = rows.shape[1] - 1 - np.argmax(rows[:, ::-1], axis=1)
+            st.history[an[fc], s_new[fc]] = st.history[an[fc], last]
+        slot[c[nw]] = s_new
+        accepted[c[nw]] = True
