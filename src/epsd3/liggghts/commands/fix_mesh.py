@@ -35,6 +35,7 @@ import numpy as np
 from epsd3.cnumber import atof
 from epsd3.dem.mesh import TriangleMesh
 from epsd3.dem.mesh_transforms import MIN_AXIS, move_nodes, rotate_nodes, scale_nodes
+from epsd3.dem.mesh_wall import MeshWall
 from epsd3.dem.stl import EPSILON_PRECISION, read_stl
 from epsd3.errors import InputError, ScriptFileError
 from epsd3.lexer import Command, liggghts_int, read_script_bytes
@@ -43,9 +44,11 @@ from epsd3.liggghts.dump import resolve
 
 if TYPE_CHECKING:
     from epsd3.liggghts.commands.fixes import FixRecord
+    from epsd3.liggghts.deck import WallGran
     from epsd3.liggghts.script import ScriptRunner
 
-__all__ = ["MESH_STYLES", "REFUSED", "define_mesh", "mesh_fixes", "mesh_of"]
+__all__ = ["MESH_STYLES", "REFUSED", "carry_mesh_histories", "check_wall_meshes",
+           "define_mesh", "mesh_fixes", "mesh_of", "mesh_wall", "remove_mesh"]
 
 #: The fix styles of a mesh epsd3 builds.
 MESH_STYLES = ("mesh/surface", "mesh/surface/planar")
@@ -332,3 +335,72 @@ def remove_mesh(runner: ScriptRunner, rec: FixRecord) -> None:
         if wall is not None and rec.fix_id in wall.meshes:
             raise _fix_error(rec, "can not unfix while fix wall/gran command is active on "
                                   "mesh; need to unfix fix wall/gran first, then mesh")
+
+
+# ----------------------------------------------------------------------------- wall/gran mesh
+def check_wall_meshes(runner: ScriptRunner, rec: FixRecord, wall: WallGran) -> None:
+    """``fix wall/gran ... mesh n_meshes N meshes ID...``: each ID a mesh fix
+    (``FixWallGran::FixWallGran``), no mesh twice, no primitive beside them."""
+    cmd = rec.cmd
+    prefix = f"Fix wall/gran (id {rec.fix_id}): "
+    for fix_id in wall.meshes:
+        mesh_of(runner, cmd, fix_id, prefix)
+    if wall.primitive is not None:
+        raise cmd.unsupported("fix wall/gran with both 'mesh' and 'primitive' (LIGGGHTS 3.8.0 "
+                              "then builds a primitive wall with the mesh's lists): use one")
+    if len(set(wall.meshes)) != len(wall.meshes):
+        raise cmd.unsupported("fix wall/gran listing one mesh twice (LIGGGHTS 3.8.0 then "
+                              "shares one neighbor list between the two): list it once")
+
+
+def _group_index(runner: ScriptRunner, name: str) -> int:
+    """The LIGGGHTS group index of ``name`` (``all`` is 0; the groups in the order made)."""
+    return list(runner.groups).index(name)
+
+
+def mesh_wall(runner: ScriptRunner, rec: FixRecord) -> MeshWall:
+    """The :class:`~epsd3.dem.mesh_wall.MeshWall` of a ``fix wall/gran ... mesh`` for a run.
+
+    Its particles are those LIGGGHTS' ``FixNeighlistMesh`` lists: those whose group mask
+    meets the mesh fix's group bit OR-ed with the wall fix's group *index*
+    (``FixMeshSurface::createWallNeighList``); epsd3 refuses meshes of different groups in
+    one wall.
+    """
+    wall = rec.data["wall"]
+    recs = [runner.fixes[m] for m in wall.meshes]
+    if len({r.group for r in recs}) > 1:
+        raise rec.cmd.unsupported("fix wall/gran over meshes of different groups (each "
+                                  "lists other particles) is " + SUBSET)
+    meshes = tuple(r.data["mesh"] for r in recs)
+    big = max(m.material_type for m in meshes)
+    if big > runner.ntypes:
+        raise rec.cmd.error("Please increase the number of atom types in the 'create_box' "
+                            "command to match the number of atom types you use in the "
+                            "simulation")
+    bits = (1 << _group_index(runner, recs[0].group)) | _group_index(runner, rec.group)
+    listed = np.zeros(runner.p.n, bool)
+    for k, name in enumerate(runner.groups):
+        if bits >> k & 1:
+            listed |= runner.groups[name]
+    group = None if listed.all() else tuple(np.flatnonzero(listed).tolist())
+    made = MeshWall(meshes, group=group)
+    rec.data["previous"], rec.data["mesh_wall"] = rec.data.get("mesh_wall"), made
+    return made
+
+
+def carry_mesh_histories(runner: ScriptRunner, cmd: Command) -> None:
+    """Hand the contact histories of the mesh walls of the last run to this run's (after
+    the :class:`~epsd3.dem.simulation.Simulation` attached them)."""
+    for rec in runner.fixes.values():
+        old, new = rec.data.get("previous"), rec.data.get("mesh_wall")
+        if old is None or new is None or not old.states:
+            continue
+        grown = new.states[0].history.shape[0] - old.states[0].history.shape[0]
+        if grown < 0:
+            raise cmd.unsupported(f"fix {rec.fix_id}: atoms deleted between runs while a mesh "
+                                  "wall keeps their contact histories is " + SUBSET)
+        if new.states[0].history.shape[2] != old.states[0].history.shape[2]:
+            continue  # another contact model: LIGGGHTS' histories start anew
+        old.grow(grown)
+        new.adopt(old)
+        rec.data["previous"] = None

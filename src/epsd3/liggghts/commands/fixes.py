@@ -187,7 +187,9 @@ WALL_PRIMITIVES: dict[str, Callable[[WallGran, tuple[int, ...] | None], Wall]] =
 def _define_wall(runner: ScriptRunner, rec: FixRecord, words: Sequence[str]) -> None:
     cmd = rec.cmd
     wall = parse_wall_gran(cmd, runner.ntypes, epsd3=True)
-    if wall.primitive not in WALL_PRIMITIVES:
+    if wall.meshes:
+        fix_mesh.check_wall_meshes(runner, rec, wall)
+    elif wall.primitive not in WALL_PRIMITIVES:
         what = wall.primitive or "mesh"
         *first, last = WALL_PRIMITIVES
         raise cmd.unsupported(f"fix wall/gran {what} walls are {SUBSET} (use primitive "
@@ -206,6 +208,9 @@ def _build_wall(runner: ScriptRunner, rec: FixRecord, parts: StepperParts) -> No
         raise rec.cmd.unsupported(f"fix {rec.fix_id}: the wall's contact model differs from "
                                   "pair_style gran's; epsd3's stepper uses one model for "
                                   "pairs and walls (torsionTorque etc. must match)")
+    if wall.meshes:
+        parts.fixes.append(fix_mesh.mesh_wall(runner, rec))
+        return
     _, group = _group_indices(runner, rec)
     made = WALL_PRIMITIVES[wall.primitive](wall, group)
     parts.walls[rec.fix_id] = made

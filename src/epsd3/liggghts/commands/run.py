@@ -30,7 +30,7 @@ from epsd3.dem.neighbors import NeighborSettings
 from epsd3.dem.simulation import Simulation
 from epsd3.errors import CannotTell, Epsd3Error, ParseError, UnsupportedError
 from epsd3.lexer import Command
-from epsd3.liggghts.commands import computes, dumps, thermo
+from epsd3.liggghts.commands import computes, dumps, fix_mesh, thermo
 from epsd3.liggghts.commands.common import SUBSET, Handler
 from epsd3.liggghts.commands.fixes import end_of_step_fixes, step_variables, stepper_parts
 from epsd3.liggghts.commands.run_options import parse_run
@@ -166,6 +166,7 @@ def _build(runner: ScriptRunner, cmd: Command, *, mid_run: bool = False) -> Simu
             hist = sim.wall_history[id(wall)]
             k = min(saved.shape[1], n)
             hist[:, :k] = saved[:, :k]
+    fix_mesh.carry_mesh_histories(runner, cmd)
     sim.step_count = runner.step
     runner.walls = parts.walls
     return sim
