@@ -1,7 +1,7 @@
 """STL files as LIGGGHTS 3.8.0's ``fix mesh/surface`` reads them (``src/input_mesh_tri.cpp``).
 
-LIGGGHTS decides the format from the first line: a file whose first line does not start
-with the word ``solid`` is binary (80-byte header, a 32-bit facet count, 50 bytes per facet
+LIGGGHTS decides the format from the first line (up to its first NUL byte, as a C string
+ends): a file whose first line does not start with the word ``solid`` is binary (80-byte header, a 32-bit facet count, 50 bytes per facet
 of float32 normal and corners, widened to double), any other is ASCII, read line by line
 (``#`` starts a comment; ``solid``/``endsolid``, ``facet normal``/``endfacet``,
 ``outer loop``/``endloop`` and ``vertex X Y Z`` read with ``atof``, each misplaced keyword an
@@ -9,6 +9,8 @@ error naming it). The binary data is read with trimesh (``trimesh.exchange.stl``
 text follows LIGGGHTS' own line reader, since trimesh's ASCII reader is case-insensitive,
 merges solids by name, tells binary from ASCII by the file length and keeps no line numbers,
 and LIGGGHTS identifies facets by their line (``element_exclusion_list``, its messages).
+A binary file whose header starts with a NUL byte or the word ``solid`` is thus read as
+ASCII, as LIGGGHTS reads it (usually to an empty mesh, refused at the first run).
 
 Each facet then passes LIGGGHTS' filters in its order (``InputMeshTri`` and
 ``MultiNodeMesh::addElement``): the exclusion list (facet lines of an ASCII file, facet
@@ -97,10 +99,11 @@ def _ascii_facets(name: str, data: bytes) -> tuple[list[list[list[float]]], list
     vertices: list[list[float]] = []
     facet_line = 0
     for number, raw in enumerate(data.decode("latin-1").split("\n"), start=1):
-        text = raw.rstrip()
+        text = raw.split("\0", 1)[0].rstrip()  # a C string ends at its first NUL
         if text.endswith("&"):
-            raise _error(name, "a line ending in '&' continues on the next in LIGGGHTS; "
-                               "epsd3 does not join STL lines: remove the '&'", number, raw)
+            raise UnsupportedError("an STL line ending in '&', which LIGGGHTS joins with the "
+                                   "next: epsd3 does not join STL lines (remove the '&')",
+                                   path=name, line=number, text=raw)
         words = text.split("#", 1)[0].split()
         if not words:
             continue
@@ -269,7 +272,7 @@ def read_stl(path: str | os.PathLike[str], *, precision: float = EPSILON_PRECISI
     if name[-3:] not in ("stl", "STL"):
         raise refuse("Illegal command, need either an STL file or a VTK file as input for "
                      "triangular mesh.")
-    first = data.split(b"\n", 1)[0].split(b"#", 1)[0].split()
+    first = data.split(b"\n", 1)[0].split(b"\0", 1)[0].split(b"#", 1)[0].split()
     binary = bool(first) and first[0] != b"solid"
     if binary:
         nodes = _binary_facets(name, data)

@@ -354,8 +354,12 @@ def parse_wall_gran(cmd: Command, ntypes: int, *, epsd3: bool = False) -> WallGr
             if not mesh:
                 raise cmd.error(f"{prefix}have to use keyword 'mesh' before using 'n_meshes'")
             n_meshes = atoi(words[i + 1])
+            if n_meshes < 1:
+                raise cmd.error(f"{prefix}'n_meshes' > 0 required")
             i += 2
         elif key == "meshes":
+            if not mesh:
+                raise cmd.error(f"{prefix}have to use keyword 'mesh' before using 'meshes'")
             if not n_meshes:
                 raise cmd.error(f"{prefix}have to define 'n_meshes' before 'meshes'")
             need(1 + n_meshes, f"'{key}'")

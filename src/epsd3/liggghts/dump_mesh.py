@@ -9,19 +9,21 @@ after the other, each with its surface normal. The files are written with trimes
 prints them with ``%g``, six digits), or ``binary`` (float32, and LIGGGHTS' 80-byte header
 ``STL File written by LIGGGHTS``), the same bytes as LIGGGHTS' when the values are.
 
-``dump ID group mesh/vtk N FILE [output face] [MESH ...] FIELD ...``
+``dump ID group mesh/vtk N FILE [output face|interpolate|original] [MESH ...] FIELD ...``
 (``src/dump_mesh_vtk.cpp``, ``src/dump_mesh.cpp``): VTK polydata written with the VTK library,
-as LIGGGHTS writes it: three single-precision points per triangle, one triangle cell each,
-and the fields as cell data in LIGGGHTS' order: ``id`` (``meshid``, int), ``vel`` (``v``:
-the node velocities of a mesh that a ``fix move/mesh`` moves, averaged onto the cell by VTK's
-``vtkPointDataToCellData`` as LIGGGHTS' ``output face`` does), ``temp`` (``Temp``: the
-``temperature`` of the mesh, where given), ``owner`` (the MPI rank, 0), ``area``,
-``aedges``/``acorners`` (``active_edges``/``active_corners``: how many of the triangle's
-edges and corners are active), ``index`` and ``nneighs``. ``stress``, ``stresscomponents``,
-``wear``, ``liquid`` and ``distaa`` are accepted and write nothing, as LIGGGHTS writes
-nothing for them on meshes without the stress, liquid-transfer or planar data (the stress
-and liquid modules are refused at ``fix mesh/surface``; ``distaa`` of a
-``mesh/surface/planar`` mesh is refused here). ``.vtk`` is legacy polydata, ``.vtp`` XML.
+as LIGGGHTS writes it (the same bytes): three single-precision points per triangle, one
+triangle cell each, the meshes one after the other, and the fields as cell data in LIGGGHTS'
+order: ``id`` (``meshid``, int), ``vel`` (``v``: the node velocities of a mesh that a ``fix
+move/mesh`` moves, averaged onto the cell by VTK's ``vtkPointDataToCellData`` as LIGGGHTS'
+``output face`` does; ``interpolate`` moves the cell data onto the points instead,
+``original`` keeps both), ``owner`` (the MPI rank, 0), ``area``, ``aedges``/``acorners``
+(``active_edges``/``active_corners``: how many of the triangle's edges and corners are
+active), ``index`` and ``nneighs``. ``stress``, ``stresscomponents``, ``wear``, ``liquid``,
+``distaa`` and ``temp`` write nothing for meshes without stress, liquid-transfer, planar or
+temperature data, as in LIGGGHTS (the stress and liquid modules are refused at ``fix
+mesh/surface``; ``distaa`` of a ``mesh/surface/planar`` mesh and ``temp`` of a mesh with a
+``temperature`` are refused by the dump command: LIGGGHTS reads the one temperature past its
+end for every element but the first). ``.vtk`` is legacy polydata, ``.vtp`` XML.
 """
 
 from __future__ import annotations
@@ -49,7 +51,7 @@ STL_HEADER = b"STL File written by LIGGGHTS".ljust(80)
 #: the array name epsd3 writes (None: LIGGGHTS writes nothing for the meshes epsd3 makes).
 VTK_FIELDS: dict[str, str | None] = {
     "stress": None, "stresscomponents": None, "id": "meshid", "vel": "v", "wear": None,
-    "temp": "Temp", "owner": "owner", "area": "area", "aedges": "active_edges",
+    "temp": None, "owner": "owner", "area": "area", "aedges": "active_edges",
     "acorners": "active_corners", "index": "index", "nneighs": "nneighs", "distaa": None,
     "liquid": None,
 }
@@ -149,20 +151,39 @@ class MeshVtkDump(VtkDump):
     def write_meshes(self, step: int, meshes: Sequence[TriangleMesh],
                      extra: Sequence[dict]) -> None:
         """Write one output; ``extra`` holds per mesh ``moving`` (bool: it has node
-        velocities) and ``temperature`` (float or None)."""
+        velocities).
+
+        The meshes are merged as ``DumpMeshVTK::write_data`` merges its blocks: the points
+        and triangles one mesh after the other, each array named by any mesh made of every
+        mesh's values (zeros for a mesh without it), in the order the names first appear.
+        """
         vtk = _vtk()
         from vtkmodules.util.numpy_support import numpy_to_vtk
 
-        blocks = [self._block(vtk, numpy_to_vtk, m, e) for m, e in zip(meshes, extra,
-                                                                       strict=True)]
-        if len(blocks) == 1:
-            data = blocks[0]
-        else:
-            append = vtk.vtkAppendPolyData()
-            for b in blocks:
-                append.AddInputData(b)
-            append.Update()
-            data = append.GetOutput()
+        n = sum(m.ntri for m in meshes)
+        nodes = np.concatenate([np.zeros((0, 3, 3)), *(m.nodes for m in meshes)])
+        points = vtk.vtkPoints()
+        points.SetData(numpy_to_vtk(np.ascontiguousarray(
+            nodes.reshape(-1, 3).astype(np.float32)), deep=True))
+        cells = vtk.vtkCellArray()  # InsertNextCell's storage: 64-bit offsets, connectivity
+        cells.SetData(_int64_array(vtk, np.arange(0, 3 * n + 1, 3)),
+                      _int64_array(vtk, np.arange(3 * n)))
+        data = vtk.vtkPolyData()
+        data.SetPoints(points)
+        data.SetPolys(cells)
+        blocks = [self._arrays(m, e) for m, e in zip(meshes, extra, strict=True)]
+        for kind, target, size in (("cell", data.GetCellData(), 1),
+                                   ("point", data.GetPointData(), 3)):
+            names: dict[str, tuple] = {}
+            for block in blocks:
+                for name, values in block[kind].items():
+                    names.setdefault(name, values.shape[1:] + (values.dtype,))
+            for name, (*width, dtype) in names.items():
+                parts = [b[kind].get(name, np.zeros((size * m.ntri, *width), dtype))
+                         for b, m in zip(blocks, meshes, strict=True)]
+                arr = numpy_to_vtk(np.ascontiguousarray(np.concatenate(parts)), deep=True)
+                arr.SetName(name)
+                target.AddArray(arr)
         if self.mode != "original":  # DumpMeshVTK::write_data
             if self.mode == "face":
                 converter = vtk.vtkPointDataToCellData()
@@ -183,39 +204,21 @@ class MeshVtkDump(VtkDump):
             self.written.append(path)
         self.last_step = step
 
-    def _block(self, vtk, numpy_to_vtk, mesh: TriangleMesh, extra: dict):
-        """The polydata of one mesh (``DumpMesh::prepare_mbSet``)."""
+    def _arrays(self, mesh: TriangleMesh, extra: dict) -> dict[str, dict[str, np.ndarray]]:
+        """The cell and point arrays of one mesh by name (``DumpMesh::prepare_mbSet``)."""
         n = mesh.ntri
-        points = vtk.vtkPoints()
-        points.SetData(numpy_to_vtk(np.ascontiguousarray(
-            mesh.nodes.reshape(-1, 3).astype(np.float32)), deep=True))
-        cells = vtk.vtkCellArray()
-        cells.SetData(_int64_array(vtk, np.arange(0, 3 * n + 1, 3)),
-                      _int64_array(vtk, np.arange(3 * n)))
-        data = vtk.vtkPolyData()
-        data.SetPoints(points)
-        data.SetPolys(cells)
-        cell_values = {
+        values = {
             "id": lambda: mesh.ids.astype(np.int32),
-            "temp": lambda: np.full(n, extra["temperature"]),
             "owner": lambda: np.zeros(n, np.int32),
-            "area": lambda: mesh.area,
+            "area": lambda: np.asarray(mesh.area, np.float64),
             "aedges": lambda: mesh.edge_active.sum(axis=1).astype(np.int32),
             "acorners": lambda: mesh.corner_active.sum(axis=1).astype(np.int32),
             "index": lambda: np.arange(n, dtype=np.int32),
             "nneighs": lambda: mesh.n_neighs.astype(np.int32),
         }
-        for word in VTK_FIELDS:
-            name = VTK_FIELDS[word]
-            if word not in self.fields or name is None or word == "vel":
-                continue
-            if word == "temp" and extra["temperature"] is None:
-                continue
-            arr = numpy_to_vtk(np.ascontiguousarray(cell_values[word]()), deep=True)
-            arr.SetName(name)
-            data.GetCellData().AddArray(arr)
+        cell = {VTK_FIELDS[w]: values[w]() for w in VTK_FIELDS
+                if w in self.fields and w in values}
+        point = {}
         if "vel" in self.fields and extra["moving"]:
-            arr = numpy_to_vtk(np.ascontiguousarray(mesh.node_v.reshape(-1, 3)), deep=True)
-            arr.SetName("v")
-            data.GetPointData().AddArray(arr)
-        return data
+            point["v"] = np.asarray(mesh.node_v, np.float64).reshape(-1, 3)
+        return {"cell": cell, "point": point}

@@ -16,6 +16,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
+from epsd3.errors import ParseError
 from epsd3.lexer import Command
 from epsd3.liggghts.commands.common import SUBSET
 from epsd3.liggghts.commands.fix_mesh import mesh_fixes
@@ -71,9 +72,6 @@ def make_mesh_dump(runner: ScriptRunner, cmd: Command, style: str,
         raise cmd.unsupported(f"dump {style} {fname}: a file per MPI rank is {SUBSET}")
     meshes: list[str] = []
     if style == "mesh/stl":
-        if "*" not in fname:  # DumpMeshSTL::init_style
-            raise cmd.error("You should use a filename like 'dump*.stl' for the 'mesh/stl' "
-                            "command to produce one file per time-step")
         binary, region, ghost, i = False, None, False, 0
         while i < len(words):
             word = words[i]
@@ -134,13 +132,25 @@ def make_mesh_dump(runner: ScriptRunner, cmd: Command, style: str,
                                   for m in meshes):
         raise cmd.unsupported("dump mesh/vtk distaa: the nearest active edges of a "
                               f"mesh/surface/planar mesh are {SUBSET}")
+    if "temp" in fields and any(runner.fixes[m].data["temperature"] is not None
+                                for m in meshes):
+        raise cmd.unsupported("dump mesh/vtk temp of a mesh with a temperature: LIGGGHTS "
+                              "3.8.0 reads its one temperature past the end for every element "
+                              "but the first (DumpMesh::getGeneralRefs)")
     return MeshVtkDump(did, group, style, every, fname, resolve(runner.folder, fname),
                        (), (), format=kind, meshes=tuple(meshes), fields=tuple(fields),
                        mode=mode)
 
 
 def write_mesh_dump(runner: ScriptRunner, dump: MeshStlDump | MeshVtkDump, step: int) -> None:
-    """Write one output of a mesh dump (nothing in a dry run)."""
+    """Write one output of a mesh dump (nothing in a dry run).
+
+    A ``mesh/stl`` file name without ``*`` is refused here, at the first output of a run,
+    as LIGGGHTS refuses it at the run's setup (``DumpMeshSTL::init_style``).
+    """
+    if isinstance(dump, MeshStlDump) and not dump.multifile:
+        raise ParseError("You should use a filename like 'dump*.stl' for the 'mesh/stl' "
+                         f"command to produce one file per time-step (dump {dump.dump_id})")
     if runner.dry_run:
         return
     recs = [runner.fixes[m] for m in dump.meshes]

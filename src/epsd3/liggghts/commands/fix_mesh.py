@@ -264,37 +264,45 @@ def define_mesh(runner: ScriptRunner, rec: FixRecord, words: Sequence[str]) -> N
     if w.more():
         raise _fix_error(rec, f"unknown keyword or wrong keyword order: {w.key()}")
     assert runner.box_lo is not None and runner.box_hi is not None
-    try:
+    mesh, setup_error = None, None
+    try:  # what TriangleMesh refuses, LIGGGHTS refuses at the setup of the first run
         mesh = TriangleMesh(nodes, material_type=mesh_type, curvature=curvature,
                             curvature_tolerant=tolerant,
                             precision=precision or EPSILON_PRECISION,
                             line_numbers=facets.lines, name=rec.fix_id,
                             box=(runner.box_lo, runner.box_hi))
+        if rec.style != "mesh/surface/planar":  # a planar mesh is not parallelised
+            setup_error = _lost_elements(runner, rec, mesh)
     except InputError as exc:
-        raise cmd.error(str(exc)) from None
-    if rec.style != "mesh/surface/planar":  # a planar mesh is not parallelised
-        _lost_elements(runner, rec, mesh)
-    rec.data.update(mesh=mesh, temperature=temperature)
+        setup_error = str(exc)
+    rec.data.update(mesh=mesh, temperature=temperature, setup_error=setup_error)
+
+
+def build_mesh(runner: ScriptRunner, rec: FixRecord, parts: object) -> None:
+    """At ``run``: LIGGGHTS' ``FixMesh::initialSetup`` refuses the mesh now, if at all."""
+    if rec.data["setup_error"] is not None:
+        raise rec.cmd.error(rec.data["setup_error"])
 
 
 #: ``SMALL_DMBRDR`` of ``src/domain.h``: the padding of the box in ``is_in_subdomain`` (m).
 _SMALL_DMBRDR = 1.0e-8
 
 
-def _lost_elements(runner: ScriptRunner, rec: FixRecord, mesh: TriangleMesh) -> None:
+def _lost_elements(runner: ScriptRunner, rec: FixRecord, mesh: TriangleMesh) -> str | None:
     """``MultiNodeMeshParallel::initialSetup``: elements whose centre is outside the box
-    (``Domain::is_in_subdomain``, padded by :data:`_SMALL_DMBRDR`) are lost, an error."""
+    (``Domain::is_in_subdomain``, padded by :data:`_SMALL_DMBRDR`) are lost, an error (its
+    message, None when none is lost)."""
     assert runner.box_lo is not None and runner.box_hi is not None
     lo, hi = runner.box_lo - _SMALL_DMBRDR, runner.box_hi + _SMALL_DMBRDR
     inside = ((mesh.center >= lo) & (mesh.center < hi)).all(axis=1)
     lost = int((~inside).sum())
     if not lost:
-        return
+        return None
     com = mesh.center.sum(axis=0) / mesh.ntri
     box = " ".join(f"{a} from {runner.box_lo[d]:f} to {runner.box_hi[d]:f}"
                    for d, a in enumerate("xyz"))
     what = f"All {lost}" if lost == mesh.ntri else f"{lost}"
-    raise rec.cmd.error(
+    return (
         f"Mesh (id {rec.fix_id}): {what} mesh elements have been lost / left the domain. "
         f"Please use 'boundary m m m' or scale/translate/rotate the mesh or change its "
         f"dynamics. FYI: center of mass of mesh including scale/tranlate/rotate is "

@@ -424,7 +424,7 @@ FIX_STYLES: dict[str, FixStyle] = {
     "insert/stream": FixStyle(fix_insert.define_stream),
     "print": FixStyle(fix_print.define, remove=fix_print.close, variables=fix_print.variables,
                       end_of_step=fix_print.end_of_step),
-    **{style: FixStyle(fix_mesh.define_mesh, remove=fix_mesh.remove_mesh)
+    **{style: FixStyle(fix_mesh.define_mesh, fix_mesh.build_mesh, remove=fix_mesh.remove_mesh)
        for style in fix_mesh.MESH_STYLES},
 }
 

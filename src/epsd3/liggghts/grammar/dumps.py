@@ -119,7 +119,7 @@ def _dump_atom_vtk(cmd: Command, world: World) -> bool:
     return True
 
 
-def _dump_mesh_stl(cmd: Command, world: World) -> bool:
+def _dump_mesh_stl(cmd: Command, world: World) -> bool | str:
     """``dump ID group mesh/stl N file [binary*] [region ID] [all|local|ghost] [mesh IDs]``.
 
     Any other word must name a ``fix mesh/surface`` or a ``region mesh/tet``: state.
@@ -133,7 +133,13 @@ def _dump_mesh_stl(cmd: Command, world: World) -> bool:
             i += 2
         else:
             i += 1
-    return True
+    return STATE
+
+
+def _dump_mesh_vtk(cmd: Command, world: World) -> bool | str:
+    """``dump ID group mesh/vtk N file [output face|interpolate|original] [mesh IDs] fields``
+    (``DumpMeshVTK``): which words are meshes is state, which the dry run follows."""
+    return STATE
 
 
 def _positive_or_variable(cmd: Command, word: str) -> None:
@@ -208,7 +214,8 @@ JUDGES: tuple[Judge, ...] = (
     Judge("dump", ("local",), _dump_local),
     Judge("dump", ("custom/vtk",), _dump_custom_vtk),
     Judge("dump", ("atom/vtk",), _dump_atom_vtk),
-    Judge("dump", ("mesh/stl",), _dump_mesh_stl),
+    Judge("dump", ("mesh/stl", "stl"), _dump_mesh_stl),
+    Judge("dump", ("mesh/vtk", "mesh/gran/VTK"), _dump_mesh_vtk),
     Judge("", ("dump_modify",), _dump_modify),
     Judge("", ("write_dump",), _write_dump),
 )

@@ -286,15 +286,16 @@ def _fix_check_timestep(cmd: Command, world: World) -> bool:
     return True
 
 
-def _fix_mesh_surface(cmd: Command, world: World) -> bool:
-    """``fix ID group mesh/surface file F ...``: the leading words only (the keywords and
-    the file are not modelled here)."""
+def _fix_mesh_surface(cmd: Command, world: World) -> bool | str:
+    """``fix ID group mesh/surface file F ...``: the leading words here; the keywords and
+    the file are state, which the dry run reads as ``epsd3 run`` does
+    (:mod:`epsd3.liggghts.commands.fix_mesh`)."""
     if len(cmd.args) < 5:
         raise fix_error(cmd, "not enough arguments - at least keyword 'file' and a filename "
                              "are required.")
     if cmd.args[3] not in ("file", "fix"):
         raise fix_error(cmd, "expecting keyword 'file' or 'fix'")
-    return False
+    return STATE
 
 
 def _fix_move_mesh(cmd: Command, world: World) -> bool:
