@@ -1,23 +1,25 @@
 """STL files as LIGGGHTS 3.8.0's ``fix mesh/surface`` reads them (``src/input_mesh_tri.cpp``).
 
 LIGGGHTS decides the format from the first line (up to its first NUL byte, as a C string
-ends): a file whose first line does not start with the word ``solid`` is binary (80-byte header, a 32-bit facet count, 50 bytes per facet
-of float32 normal and corners, widened to double), any other is ASCII, read line by line
-(``#`` starts a comment; ``solid``/``endsolid``, ``facet normal``/``endfacet``,
-``outer loop``/``endloop`` and ``vertex X Y Z`` read with ``atof``, each misplaced keyword an
-error naming it). The binary data is read with trimesh (``trimesh.exchange.stl``); the ASCII
-text follows LIGGGHTS' own line reader, since trimesh's ASCII reader is case-insensitive,
-merges solids by name, tells binary from ASCII by the file length and keeps no line numbers,
-and LIGGGHTS identifies facets by their line (``element_exclusion_list``, its messages).
-A binary file whose header starts with a NUL byte or the word ``solid`` is thus read as
-ASCII, as LIGGGHTS reads it (usually to an empty mesh, refused at the first run).
+ends): a file whose first line does not start with the word ``solid`` is binary (80-byte
+header, a 32-bit facet count, 50 bytes per facet of float32 normal and corners, widened to
+double), any other is ASCII, read line by line (``#`` starts a comment; ``solid``/
+``endsolid``, ``facet normal``/``endfacet``, ``outer loop``/``endloop`` and ``vertex X Y Z``
+read with ``atof``, each misplaced keyword an error naming it). The binary data is read with
+trimesh (``trimesh.exchange.stl``); the ASCII text follows LIGGGHTS' own line reader, since
+trimesh's ASCII reader is case-insensitive, merges solids by name, tells binary from ASCII by
+the file length and keeps no line numbers, and LIGGGHTS identifies facets by their line
+(``element_exclusion_list``, its messages). A binary file whose header starts with a NUL
+byte or the word ``solid`` is thus read as ASCII, as LIGGGHTS reads it (usually to an empty
+mesh, refused at the first run).
 
 Each facet then passes LIGGGHTS' filters in its order (``InputMeshTri`` and
 ``MultiNodeMesh::addElement``): the exclusion list (facet lines of an ASCII file, facet
 numbers from 1 of a binary one, walked with LIGGGHTS' cursor), the ``region`` (all three
 corners), the degenerate test (two corners equal to ``precision`` in every coordinate, the
 facet dropped silently) and, with ``heal auto_remove_duplicates``, the duplicate test
-(all three corners shared with an earlier facet).
+(all three corners shared with an earlier facet). These act on the nodes as read, before
+``scale``, ``move`` and ``rotate``.
 """
 
 from __future__ import annotations

@@ -177,7 +177,7 @@ class MeshVtkDump(VtkDump):
             names: dict[str, tuple] = {}
             for block in blocks:
                 for name, values in block[kind].items():
-                    names.setdefault(name, values.shape[1:] + (values.dtype,))
+                    names.setdefault(name, (*values.shape[1:], values.dtype))
             for name, (*width, dtype) in names.items():
                 parts = [b[kind].get(name, np.zeros((size * m.ntri, *width), dtype))
                          for b, m in zip(blocks, meshes, strict=True)]
