@@ -95,6 +95,25 @@ region domain block -0.1 0.1 -0.1 0.1 -0.01 0.01 units box
 create_box 1 domain
 """
 
+def stl(*tris: tuple, name: str = "p.stl") -> str:
+    """``print`` lines that write an ASCII STL of the triangles ``tris`` (both LIGGGHTS and
+    epsd3 write the file, next to the deck)."""
+    out = [f'print "solid a" file {name}']
+    for t in tris:
+        out += [f'print "facet normal 0 0 1" append {name}', f'print "outer loop" append {name}']
+        out += [f'print "vertex {x} {y} {z}" append {name}' for x, y, z in t]
+        out += [f'print "endloop" append {name}', f'print "endfacet" append {name}']
+    return "\n".join([*out, f'print "endsolid a" append {name}']) + "\n"
+
+
+#: Two triangles of a square in the box's z = -0.05 plane, written by :func:`stl`.
+SQUARE = stl(((-0.05, -0.05, -0.05), (0.05, -0.05, -0.05), (0.05, 0.05, -0.05)),
+             ((-0.05, -0.05, -0.05), (0.05, 0.05, -0.05), (-0.05, 0.05, -0.05)))
+MESH = "fix m all mesh/surface file p.stl type 1"
+MESH_WALL = ("fix w all wall/gran model hertz tangential history rolling_friction epsd3 mesh "
+             "n_meshes 1 meshes m\n")
+
+
 #: Message -> deck. Only texts found verbatim in the LIGGGHTS-PUBLIC 3.8.0 source.
 CASES: dict[str, str] = {
     # before the box
@@ -257,6 +276,97 @@ CASES: dict[str, str] = {
     "Cannot set this attribute for this atom style": ATOM + "set group all quat/random 10007\n",
     "No overlap of box and region for create_atoms":
         BOX + "region far block 1 2 1 2 1 2 units box\ncreate_atoms 1 random 10007 15485863 far\n",
+    # fix mesh/surface, wall/gran mesh, dump mesh/stl and mesh/vtk
+    "Cannot open mesh file nosuch.stl": BOX + "fix m all mesh/surface file nosuch.stl type 1\n",
+    "Illegal command, file name too short for input of triangular mesh":
+        BOX + "fix m all mesh/surface file a.st type 1\n",
+    "Illegal command, need either an STL file or a VTK file as input for triangular mesh.":
+        BOX + SQUARE + 'print "x" file p.txt\nfix m all mesh/surface file p.txt type 1\n',
+    "Fix mesh/surface (id m): not enough arguments - at least keyword 'file' and a filename are "
+    "required.": BOX + "fix m all mesh/surface file\n",
+    "Fix mesh/surface (id m): expecting keyword 'file' or 'fix'":
+        BOX + "fix m all mesh/surface flie p.stl type 1\n",
+    "Fix mesh/surface (id m): expecting keyword 'type'": BOX + SQUARE + MESH[:-7] + "\n",
+    "Fix mesh/surface (id m): 'type' > 0 required": BOX + SQUARE + MESH[:-1] + "0\n",
+    "Fix mesh/surface (id m): expecing 'yes' or 'no' for 'verbose'":
+        BOX + SQUARE + MESH + " verbose maybe\n",
+    "Fix mesh/surface (id m): expecing 'auto_remove_duplicates' or 'no' for 'heal'":
+        BOX + SQUARE + MESH + " heal maybe\n",
+    "Fix mesh/surface (id m): 0 < precision < 0.001 required":
+        BOX + SQUARE + MESH + " precision 0.1\n",
+    "Fix mesh/surface (id m): Region ID does not exist": BOX + SQUARE + MESH + " region no\n",
+    "Fix mesh: can not open file for 'element_exclusion_list' for reading":
+        BOX + SQUARE + MESH + " element_exclusion_list read nosuch.txt\n",
+    "Fix mesh/surface (id m): expecing 'read' or 'write' after 'element_exclusion_list'":
+        BOX + SQUARE + MESH + " element_exclusion_list maybe x.txt\n",
+    "Fix mesh/surface (id m): not enough arguments": BOX + SQUARE + MESH + " move 1 2\n",
+    "Fix mesh/surface (id m): expecting keyword 'axis' after keyword 'rotate'":
+        BOX + SQUARE + MESH + " rotate axes 1 0 0 angle 3\n",
+    "Fix mesh/surface (id m): expecting keyword 'angle' after axis definition":
+        BOX + SQUARE + MESH + " rotate axis 1 0 0 angel 3\n",
+    "Fix mesh/surface (id m): illegal magnitude of rotation axis":
+        BOX + SQUARE + MESH + " rotate axis 0 0 0 angle 3\n",
+    "Fix mesh/surface (id m): expecting 'yes' or 'no' after 'curvature_tolerant'":
+        BOX + SQUARE + MESH + " curvature_tolerant maybe\n",
+    "Fix mesh/surface (id m): unknown keyword or wrong keyword order: scale":
+        BOX + SQUARE + MESH + " curvature 10 scale 2\n",
+    "Fix mesh/surface/planar (id m): unknown keyword or wrong keyword order: foo":
+        BOX + SQUARE + "fix m all mesh/surface/planar file p.stl type 1 foo\n",
+    "Fix mesh/surface/foo (id m): unknown keyword in style definition: mesh/surface/foo (foo)":
+        BOX + SQUARE + "fix m all mesh/surface/foo file p.stl type 1\n",
+    "Corrupt or unknown STL file: New facet begins without closing prior facet.":
+        BOX + 'print "solid a" file p.stl\nprint "facet normal 0 0 1" append p.stl\n'
+        'print "facet normal 0 0 1" append p.stl\n' + MESH + "\n",
+    "Corrupt or unknown STL file: Number of vertices not equal to three (no triangle).":
+        BOX + 'print "solid a" file p.stl\nprint "facet normal 0 0 1" append p.stl\n'
+        'print "outer loop" append p.stl\nprint "endloop" append p.stl\n'
+        'print "endfacet" append p.stl\n' + MESH + "\n",
+    "Mesh error - root causes: (a) mesh empty or (b) dimensions too small - use different unit "
+    "system": ATOM + stl() + MESH + "\nrun 1\n",
+    "Mesh (id m): All 2 mesh elements have been lost / left the domain.":
+        ATOM + SQUARE + MESH + " move 1 0 0\nrun 1\n",
+    "Mesh (id m): 1 mesh elements have been lost / left the domain.":
+        ATOM + stl(((-0.05, -0.05, -0.05), (0.05, -0.05, -0.05), (0.05, 0.05, -0.05)),
+                   ((0.5, 0.5, 0), (0.6, 0.5, 0), (0.6, 0.6, 0))) + MESH + "\nrun 1\n",
+    "Mesh m: elements 1 and 0 (lines 9 and 2) are duplicate":
+        ATOM + stl(((-0.05, -0.05, -0.05), (0.05, -0.05, -0.05), (0.05, 0.05, -0.05)),
+                   ((-0.05, -0.05, -0.05), (0.05, -0.05, -0.05), (0.05, 0.05, -0.05)))
+        + MESH + "\nrun 1\n",
+    "Fix wall/gran (id w): could not find fix mesh id you provided":
+        ATOM + MESH_WALL.replace("meshes m", "meshes nosuch"),
+    "Fix wall/gran (id w): the fix belonging to the id you provided is not of type mesh":
+        ATOM + MESH_WALL.replace("meshes m", "meshes m1"),
+    "Fix wall/gran (id w): 'n_meshes' > 0 required": ATOM + MESH_WALL.replace("n_meshes 1",
+                                                                              "n_meshes 0"),
+    "Fix wall/gran (id w): have to use keyword 'mesh' before using 'n_meshes'":
+        ATOM + MESH_WALL.replace(" mesh n_meshes", " n_meshes"),
+    "Fix wall/gran (id w): not enough arguments": ATOM + SQUARE + MESH + "\n"
+        + MESH_WALL.replace("n_meshes 1", "n_meshes 2"),
+    "Please increase the number of atom types in the 'create_box' command to match the number "
+    "of atom types you use in the simulation":
+        ATOM + SQUARE + MESH[:-1] + "3\n" + MESH_WALL + "run 1\n",
+    "Fix mesh/surface (id m): can not unfix while dump command is active on mesh":
+        BOX + SQUARE + MESH + "\ndump d all mesh/stl 1 x*.stl\nunfix m\n",
+    "Fix mesh/surface (id m): can not unfix while fix wall/gran command is active on mesh; need "
+    "to unfix fix wall/gran first, then mesh": ATOM + SQUARE + MESH + "\n" + MESH_WALL
+        + "unfix m\n",
+    "You should use a filename like 'dump*.stl' for the 'mesh/stl' command to produce one file "
+    "per time-step": ATOM + SQUARE + MESH + "\ndump d all mesh/stl 1 x.stl\nrun 0\n",
+    "Illegal dump mesh/stl command, unknown keyword or mesh":
+        BOX + SQUARE + MESH + "\ndump d all mesh/stl 1 x*.stl foo\n",
+    "Illegal dump mesh/stl command, not enough arguments":
+        BOX + SQUARE + MESH + "\ndump d all mesh/stl 1 x*.stl region\n",
+    "Illegal dump mesh/stl command, region ID does not exist":
+        BOX + SQUARE + MESH + "\ndump d all mesh/stl 1 x*.stl region nosuch\n",
+    "Dump mesh/vtk: No dump quantity selected":
+        BOX + SQUARE + MESH + "\ndump d all mesh/vtk 1 x*.vtk\n",
+    "Dump mesh/vtk: wrong argument for 'output'":
+        BOX + SQUARE + MESH + "\ndump d all mesh/vtk 1 x*.vtk output foo id\n",
+    "Dump mesh/vtk: not enough arguments for 'interpolate'":
+        BOX + SQUARE + MESH + "\ndump d all mesh/vtk 1 x*.vtk output\n",
+    "dump mesh/vtk: Could not find allowed filetype for serial writing. Allowed file extensions "
+    "for this dump style are: .vtk .vtp .pvtp":
+        BOX + SQUARE + MESH + "\ndump d all mesh/vtk 1 x*.vtu id\n",
 }
 
 

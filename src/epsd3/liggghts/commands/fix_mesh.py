@@ -205,9 +205,16 @@ def define_mesh(runner: ScriptRunner, rec: FixRecord, words: Sequence[str]) -> N
             raise _refuse(rec, key, REFUSED[key])
         else:
             break
-    facets = read_stl(_mesh_path(runner, rec, words[1]),
-                      precision=precision or EPSILON_PRECISION, exclusions=exclusions,
-                      heal=heal, keep=keep, shown=cmd.path, line=cmd.line, text=cmd.text)
+    path = _mesh_path(runner, rec, words[1])
+    try:
+        facets = read_stl(path, precision=precision or EPSILON_PRECISION,
+                          exclusions=exclusions, heal=heal, keep=keep, shown=cmd.path,
+                          line=cmd.line, text=cmd.text)
+    except ScriptFileError as exc:  # LIGGGHTS names the file as the deck does
+        reason = str(exc).rsplit(": ", 1)[-1]
+        raise ScriptFileError(f"Cannot open mesh file {words[1]} ({path}: {reason})",
+                              filename=str(path), path=cmd.path, line=cmd.line,
+                              text=cmd.text) from None
     nodes = facets.nodes.copy()
     temperature = None
     while w.more():  # FixMesh, round 2
