@@ -74,12 +74,14 @@ nav:
           - epsd3.dem.mesh: api/dem.mesh.md
           - epsd3.dem.mesh_contact: api/dem.mesh_contact.md
           - epsd3.dem.mesh_wall: api/dem.mesh_wall.md
+          - epsd3.dem.mesh_transforms: api/dem.mesh_transforms.md
           - epsd3.dem.model: api/dem.model.md
           - epsd3.dem.neighbors: api/dem.neighbors.md
           - epsd3.dem.ordering: api/dem.ordering.md
           - epsd3.dem.particles: api/dem.particles.md
           - epsd3.dem.simulation: api/dem.simulation.md
           - epsd3.dem.stability: api/dem.stability.md
+          - epsd3.dem.stl: api/dem.stl.md
           - epsd3.dem.timestep_advice: api/dem.timestep_advice.md
           - epsd3.dem.timestep_gran: api/dem.timestep_gran.md
           - epsd3.dem.walls: api/dem.walls.md
@@ -87,6 +89,7 @@ nav:
           - epsd3.liggghts.deck: api/liggghts.deck.md
           - epsd3.liggghts.dump: api/liggghts.dump.md
           - epsd3.liggghts.dump_vtk: api/liggghts.dump_vtk.md
+          - epsd3.liggghts.dump_mesh: api/liggghts.dump_mesh.md
           - epsd3.liggghts.frontend: api/liggghts.frontend.md
           - epsd3.liggghts.grammar: api/liggghts.grammar.md
           - epsd3.liggghts.grammar.names: api/liggghts.grammar.names.md
@@ -114,10 +117,12 @@ nav:
           - epsd3.liggghts.commands.fixes: api/liggghts.commands.fixes.md
           - epsd3.liggghts.commands.fix_print: api/liggghts.commands.fix_print.md
           - epsd3.liggghts.commands.fix_insert: api/liggghts.commands.fix_insert.md
+          - epsd3.liggghts.commands.fix_mesh: api/liggghts.commands.fix_mesh.md
           - epsd3.liggghts.commands.run_settings: api/liggghts.commands.run_settings.md
           - epsd3.liggghts.commands.computes: api/liggghts.commands.computes.md
           - epsd3.liggghts.commands.thermo: api/liggghts.commands.thermo.md
           - epsd3.liggghts.commands.dumps: api/liggghts.commands.dumps.md
+          - epsd3.liggghts.commands.dump_mesh: api/liggghts.commands.dump_mesh.md
           - epsd3.liggghts.commands.run: api/liggghts.commands.run.md
           - epsd3.liggghts.commands.run_options: api/liggghts.commands.run_options.md
           - epsd3.liggghts.commands.write_data: api/liggghts.commands.write_data.md

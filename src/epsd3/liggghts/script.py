@@ -48,6 +48,13 @@ insertion              ``fix particletemplate/sphere SEED atom_type T density co
                        insert/pack`` and ``insert/rate/region`` (every keyword of 3.8.0 but
                        ``set_property``; bit for bit, see ``docs/fidelity.md``);
                        ``insert/stream`` is refused (its face is a mesh)
+meshes                 ``fix mesh/surface|mesh/surface/planar file F type T`` (ASCII or
+                       binary STL; ``scale``, ``move``, ``rotate``, ``curvature``,
+                       ``curvature_tolerant``, ``precision``, ``heal``, ``region``,
+                       ``element_exclusion_list read``, ``verbose``, ``temperature``:
+                       :mod:`~epsd3.liggghts.commands.fix_mesh`), ``fix wall/gran ... mesh
+                       n_meshes N meshes ...``, ``dump mesh/stl`` and ``mesh/vtk``
+                       (:mod:`~epsd3.liggghts.dump_mesh`)
 run control            ``timestep``, ``neighbor SKIN bin|nsq``, ``neigh_modify delay every
                        check contact_distance_factor``, ``variable``, ``run N [upto]
                        [start N] [stop N] [pre no|yes] [post no|yes] [every M cmds|NULL]``,

@@ -5,7 +5,8 @@ fix ID given again replaces the fix, with the same style) and the constructors o
 epsd3 runs: ``property/global`` (``src/fix_property_global.cpp``), ``gravity``
 (``src/fix_gravity.cpp``, ``MAG vector X Y Z``), ``wall/gran`` (``src/fix_wall_gran.cpp``,
 ``primitive type T xplane|yplane|zplane P`` or ``xcylinder|ycylinder|zcylinder R C1 C2``, ``[shear
-D V]``, on any group), ``addforce`` (``src/fix_addforce.cpp``, constants or equal-/atom-style
+D V]``, on any group; ``mesh n_meshes N meshes ...`` over the meshes of
+:mod:`.fix_mesh`, which also holds ``mesh/surface``), ``addforce`` (``src/fix_addforce.cpp``, constants or equal-/atom-style
 ``v_name``), ``nve/sphere``, ``enforce2d`` and ``check/timestep/gran``
 (``src/fix_check_timestep_gran.cpp``: its fractions at the end of every N-th step, LIGGGHTS'
 warnings, ``f_ID[1..3]``).
