@@ -1,0 +1,126 @@
+"""Mesh walls against LIGGGHTS 3.8.0: whole runs of the scenes of ``tests/make_mesh_wall.py``.
+
+Each scene runs through the Python API: the triangles read back from the scene's ASCII STL
+with trimesh (``process=False``, doubles as written), a :class:`TriangleMesh` and a
+:class:`MeshWall` (or the ``zplane`` primitive), the spheres of ``create_atoms``/``set``.
+The trajectory is compared with LIGGGHTS' dump at every dumped step (every 50 of
+6000-8000): the stored dump always, a fresh LIGGGHTS run when ``liggghts`` is on PATH.
+"""
+
+from __future__ import annotations
+
+import gzip
+import io
+import shutil
+import sys
+import tempfile
+from pathlib import Path
+
+import numpy as np
+import pytest
+import trimesh
+
+sys.path.insert(0, str(Path(__file__).parent))
+import make_mesh_wall as scenes  # noqa: E402
+from liggghts_scenes import parse_dump  # noqa: E402
+
+from epsd3.dem.fixes import Gravity
+from epsd3.dem.mesh import TriangleMesh
+from epsd3.dem.mesh_wall import MeshWall
+from epsd3.dem.model import ContactModel
+from epsd3.dem.neighbors import NeighborSettings
+from epsd3.dem.particles import Particles
+from epsd3.dem.simulation import Simulation
+from epsd3.dem.walls import PlaneWall
+from epsd3.material.properties import PropertyRegistry
+
+NAMES = tuple(scenes.SCENES)
+
+
+def stl_nodes(text: str) -> np.ndarray:
+    """The triangles (k, 3, 3) of an ASCII STL, in file order, read with trimesh."""
+    mesh = trimesh.load(io.BytesIO(text.encode()), file_type="stl", process=False)
+    return np.asarray(mesh.vertices, dtype=np.float64)[np.asarray(mesh.faces)]
+
+
+def twin(name: str, stl: str | None) -> Simulation:
+    """The Python-API twin of scene ``name`` (``stl``: the text of its mesh file)."""
+    s = scenes.SCENES[name]
+    sp = s["spheres"]
+    p = Particles.spheres(np.array([q["x"] for q in sp], float).T,
+                          [0.5 * q["diameter"] for q in sp],
+                          density=[q["density"] for q in sp],
+                          v=np.array([q["v"] for q in sp], float).T,
+                          omega=np.array([q["omega"] for q in sp], float).T)
+    wall = (PlaneWall("zplane", 0.0, material_type=2) if stl is None
+            else MeshWall((TriangleMesh(stl_nodes(stl), material_type=2, name="cad"),)))
+    fixes = [Gravity.liggghts(9.81, (0.0, 0.0, -1.0)), wall]
+    if "floor" in s:
+        fixes.append(PlaneWall("zplane", s["floor"], material_type=2))
+    reg = PropertyRegistry.from_liggghts(scenes.deck(name))
+    return Simulation(p, reg, ContactModel("hertz", "history", s["rolling"]), dt=scenes.DT,
+                      fixes=fixes,
+                      neighbor=NeighborSettings(skin=0.001))
+
+
+def python_frames(name: str, stl: str | None) -> tuple[np.ndarray, np.ndarray]:
+    """Steps and (k, n, 15) rows of the twin, at the dumped steps."""
+    traj = twin(name, stl).run(scenes.SCENES[name]["steps"], record_every=scenes.DUMP_EVERY)
+    frames = np.concatenate([traj.x, traj.v, traj.omega, traj.force, traj.torque], axis=1)
+    return traj.step, frames.transpose(0, 2, 1)
+
+
+def compare(ref_steps: np.ndarray, ref: np.ndarray, steps: np.ndarray, got: np.ndarray
+            ) -> float:
+    """Largest deviation, in units of each column's range over the run (per sphere)."""
+    assert np.array_equal(ref_steps, steps)
+    ref = ref[:, :, 1:]  # the dump's type column
+    span = ref.max(axis=0) - ref.min(axis=0)
+    span[span == 0] = 1.0
+    return float((np.abs(got - ref) / span).max())
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_stored_liggghts_run(name: str) -> None:
+    """Every dumped number of the twin equals LIGGGHTS' (stored dump): identical bits.
+
+    The tolerance is 0: the scenes have no pair contacts, so each sphere's forces are its
+    wall contacts and gravity summed in LIGGGHTS' order."""
+    stl = None if scenes.SCENES[name]["mesh"] is None else scenes.stored(name, "mesh.stl")
+    ref_steps, ref = parse_dump(scenes.stored(name, "dump.traj"))
+    steps, got = python_frames(name, stl)
+    assert compare(ref_steps, ref, steps, got) == 0.0
+
+
+def test_flat_mesh_is_the_plane() -> None:
+    """The flat square gives LIGGGHTS the bits of the zplane (stored dumps), and the twin
+    too: LIGGGHTS' face contact of a horizontal triangle is the plane's arithmetic."""
+    flat = parse_dump(scenes.stored("flat", "dump.traj"))[1]
+    plane = parse_dump(scenes.stored("flat_plane", "dump.traj"))[1]
+    assert np.array_equal(flat, plane)
+
+
+@pytest.mark.liggghts
+@pytest.mark.parametrize("name", NAMES)
+def test_live_liggghts_run(name: str) -> None:
+    """The same comparison against a fresh run of the ``liggghts`` on PATH."""
+    liggghts = shutil.which("liggghts")
+    if liggghts is None:
+        pytest.skip("liggghts is not on PATH")
+    with tempfile.TemporaryDirectory() as tmp:
+        dump = scenes.run_liggghts(name, liggghts, Path(tmp))
+        stl = None
+        if scenes.SCENES[name]["mesh"] is not None:
+            stl = (Path(tmp) / "mesh.stl").read_text()
+    ref_steps, ref = parse_dump(dump)
+    steps, got = python_frames(name, stl)
+    assert compare(ref_steps, ref, steps, got) == 0.0
+
+
+def test_stored_files_are_the_generator_s() -> None:
+    """The stored decks and meshes are what the generator writes now (no stale data)."""
+    for name in NAMES:
+        assert scenes.stored(name, "in.deck") == scenes.deck(name)
+        if scenes.SCENES[name]["mesh"] is not None:
+            assert scenes.stored(name, "mesh.stl") == scenes.stl_text(scenes.SCENES[name]["mesh"])
+    assert gzip  # the stored files are gzip (read by scenes.stored)
