@@ -172,7 +172,7 @@ def deck(name: str) -> str:
         out.append(f"fix walls all wall/gran {words} mesh n_meshes 1 meshes cad")
     if "floor" in s:
         out.append(f"fix floor all wall/gran {words} primitive type 2 zplane {s['floor']!r}")
-    for k, sp in enumerate(s["spheres"], start=1):
+    for sp in s["spheres"]:
         out.append("create_atoms 1 single " + " ".join(f"{c!r}" for c in sp["x"]) + " units box")
     for k, sp in enumerate(s["spheres"], start=1):
         vel = " ".join(f"{w} {c!r}" for w, c in zip(("vx", "vy", "vz"), sp["v"], strict=True))

@@ -9,10 +9,8 @@ The trajectory is compared with LIGGGHTS' dump at every dumped step (every 50 of
 
 from __future__ import annotations
 
-import gzip
 import io
 import shutil
-import sys
 import tempfile
 from pathlib import Path
 
@@ -20,10 +18,7 @@ import numpy as np
 import pytest
 import trimesh
 
-sys.path.insert(0, str(Path(__file__).parent))
-import make_mesh_wall as scenes  # noqa: E402
-from liggghts_scenes import parse_dump  # noqa: E402
-
+import make_mesh_wall as scenes
 from epsd3.dem.fixes import Gravity
 from epsd3.dem.mesh import TriangleMesh
 from epsd3.dem.mesh_wall import MeshWall
@@ -33,6 +28,7 @@ from epsd3.dem.particles import Particles
 from epsd3.dem.simulation import Simulation
 from epsd3.dem.walls import PlaneWall
 from epsd3.material.properties import PropertyRegistry
+from liggghts_scenes import parse_dump
 
 NAMES = tuple(scenes.SCENES)
 
@@ -123,4 +119,3 @@ def test_stored_files_are_the_generator_s() -> None:
         assert scenes.stored(name, "in.deck") == scenes.deck(name)
         if scenes.SCENES[name]["mesh"] is not None:
             assert scenes.stored(name, "mesh.stl") == scenes.stl_text(scenes.SCENES[name]["mesh"])
-    assert gzip  # the stored files are gzip (read by scenes.stored)
