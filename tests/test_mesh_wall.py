@@ -19,6 +19,7 @@ import pytest
 import trimesh
 
 import make_mesh_wall as scenes
+from epsd3.dem.checkpoint import load_checkpoint, restore_state, save_checkpoint
 from epsd3.dem.fixes import Gravity
 from epsd3.dem.mesh import TriangleMesh
 from epsd3.dem.mesh_wall import MeshWall
@@ -27,6 +28,7 @@ from epsd3.dem.neighbors import NeighborSettings
 from epsd3.dem.particles import Particles
 from epsd3.dem.simulation import Simulation
 from epsd3.dem.walls import PlaneWall
+from epsd3.errors import CheckpointError
 from epsd3.material.properties import PropertyRegistry
 from liggghts_scenes import parse_dump
 
@@ -119,3 +121,27 @@ def test_stored_files_are_the_generator_s() -> None:
         assert scenes.stored(name, "in.deck") == scenes.deck(name)
         if scenes.SCENES[name]["mesh"] is not None:
             assert scenes.stored(name, "mesh.stl") == scenes.stl_text(scenes.SCENES[name]["mesh"])
+
+
+def test_checkpoint_resumes_bit_for_bit(tmp_path: Path) -> None:
+    """A checkpoint of the patch scene at step 1500 (contacts handed over between coplanar
+    triangles before and after it, the lists rebuilt on both sides) resumes to the bits of
+    the uninterrupted run, and a damaged mesh state is refused."""
+    stl = scenes.stored("patch", "mesh.stl")
+    whole = twin("patch", stl)
+    ref = whole.run(3000, record_every=100)
+    first = twin("patch", stl)
+    first.run(1500)
+    save_checkpoint(first, tmp_path / "state.npz")
+    resumed = twin("patch", stl)
+    load_checkpoint(resumed, tmp_path / "state.npz")
+    builds = resumed.pairs.builds
+    rest = resumed.run(1500, setup=False, record_every=100)
+    assert resumed.pairs.builds > builds
+    for name in ("x", "v", "omega", "force", "torque"):
+        assert np.array_equal(getattr(rest, name), getattr(ref, name)[15:]), name
+    with np.load(tmp_path / "state.npz") as data:
+        arrays = dict(data)
+    arrays["mesh_wall.0.0.partner"][0, 0] = 99
+    with pytest.raises(CheckpointError, match=r"mesh wall 0: `0\.partner` names a triangle"):
+        restore_state(twin("patch", stl), arrays)

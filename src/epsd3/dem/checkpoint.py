@@ -3,8 +3,9 @@
 A checkpoint holds every array the next step reads: the particles (including the
 forces and torques of the last step, which drive the next half-kick), the pair list
 with its histories, contact flags and last-build positions, LIGGGHTS' local atom order
-(:mod:`epsd3.dem.ordering`), the wall histories, the step counter, the neighbor-decision
-counter and the next sort step. Resuming with ``run(steps, setup=False)`` gives the
+(:mod:`epsd3.dem.ordering`), the wall histories, the mesh walls' state (mesh nodes, node
+velocities and cached geometry, candidate lists, contact slots and their histories), the step
+counter, the neighbor-decision counter and the next sort step. Resuming with ``run(steps, setup=False)`` gives the
 same bits as the uninterrupted run. The file is a plain ``.npz``; loading never
 executes code from it (``allow_pickle=False``).
 
@@ -62,7 +63,8 @@ def _fingerprint(sim: Simulation) -> dict:
         "neighbor": asdict(sim.neighbor),
         "walls": [repr(w) for w in sim.walls],
         "group": sim.group.tolist() if sim.group.size < 10_000 else int(sim.group.size),
-    }
+    } | ({"mesh_walls": [[[m.name, m.ntri, m.material_type] for m in w.meshes]
+                         for w in sim.mesh_walls]} if sim.mesh_walls else {})
 
 
 def state_arrays(sim: Simulation, *, copy: bool = False) -> dict[str, np.ndarray]:
@@ -84,6 +86,9 @@ def state_arrays(sim: Simulation, *, copy: bool = False) -> dict[str, np.ndarray
     for k, wall in enumerate(sim.walls):
         arrays[f"wall.{k}"] = sim.wall_history[id(wall)]
         arrays[f"wall_touching.{k}"] = sim.wall_touching[id(wall)]
+    for k, mesh_wall in enumerate(sim.mesh_walls):
+        arrays.update({f"mesh_wall.{k}.{name}": a
+                       for name, a in mesh_wall.state_arrays().items()})
     if sim.domain is not None:  # a shrink-wrapped box moves
         arrays["domain.box"] = np.stack([sim.domain.lo, sim.domain.hi])
     if copy:
@@ -212,11 +217,21 @@ def restore_state(sim: Simulation, state: dict[str, np.ndarray], *,
     for k, wall in enumerate(sim.walls):
         sim.wall_history[id(wall)][...] = state[f"wall.{k}"]
         sim.wall_touching[id(wall)] = state[f"wall_touching.{k}"].copy()
+    for k, mesh_wall in enumerate(sim.mesh_walls):
+        mesh_wall.restore(_mesh_part(state, k))
 
 
 # ----------------------------------------------------------------------------- checks
-def _layout(sim: Simulation, m: int) -> dict[str, tuple[tuple[tuple[int, ...], ...], np.dtype]]:
-    """Every array of a state of ``sim`` with ``m`` listed pairs: allowed shapes, dtype."""
+def _mesh_part(state: dict, k: int) -> dict:
+    """The entries of mesh wall ``k`` in a state (or its layout), without their prefix."""
+    prefix = f"mesh_wall.{k}."
+    return {name.removeprefix(prefix): a for name, a in state.items() if name.startswith(prefix)}
+
+
+def _layout(sim: Simulation, m: int, found: dict | None = None
+            ) -> dict[str, tuple[tuple[tuple[int, ...], ...], np.dtype]]:
+    """Every array of a state of ``sim`` with ``m`` listed pairs: allowed shapes, dtype (the
+    mesh walls' contact counts read from the shapes ``found``, within their bounds)."""
     n, h = sim.particles.n, sim.model.history_width
     spec: dict[str, tuple[tuple[tuple[int, ...], ...], np.dtype]] = {
         f"particles.{f}": (((3, n),), _F64) for f in ("x", "v", "omega", "force", "torque")}
@@ -233,6 +248,9 @@ def _layout(sim: Simulation, m: int) -> dict[str, tuple[tuple[tuple[int, ...], .
     for k in range(len(sim.walls)):
         spec[f"wall.{k}"] = (((h, n),), _F64)
         spec[f"wall_touching.{k}"] = (((n,),), _BOOL)
+    for k, mesh_wall in enumerate(sim.mesh_walls):
+        spec.update({f"mesh_wall.{k}.{name}": v for name, v in mesh_wall.layout(
+            _mesh_part(found or {}, k), n, h).items()})
     return spec
 
 
@@ -245,7 +263,7 @@ def _check_layout(found: dict[str, tuple[tuple[int, ...], np.dtype]], sim: Simul
         raise CheckpointError(f"{source}: `pairs.i` has shape {tuple(pair_shape)}, expected "
                               f"(m,) with at most {n * (n - 1) // 2} pairs of {n} particles; "
                               f"the file is damaged or was changed: use another checkpoint")
-    spec = _layout(sim, pair_shape[0])
+    spec = _layout(sim, pair_shape[0], found)
     missing = [k for k in spec if k not in found]
     extra = [k for k in found if k not in spec and k != "meta"]
     if missing or extra:
@@ -324,6 +342,11 @@ def _check_values(state: dict[str, np.ndarray], sim: Simulation, source: str) ->
     refuse("pairs.i", ((pi >= pj) & local_pair) | (np.diff(pi, prepend=0) < 0),
            "breaks the order of the pair list (i before j in the local order, pairs grouped "
            "by i in local order)", "pair")
+    for k, mesh_wall in enumerate(sim.mesh_walls):
+        wrong = mesh_wall.check_state(_mesh_part(state, k))
+        if wrong is not None:
+            raise CheckpointError(f"{source}: mesh wall {k}: {wrong}; the file is damaged or "
+                                  f"was changed: use another checkpoint")
     refuse("counters", state["counters"] < 0, "is negative (step, contacts, builds, "
            "steps since the build, next sort)", "entry")
 

@@ -47,6 +47,13 @@ if TYPE_CHECKING:  # the same layer: the wall reads the simulation it is applied
 
 __all__ = ["MeshContacts", "MeshWall", "neighbuild"]
 
+#: The mesh arrays a checkpoint keeps: what a mover changes, and the cached geometry it may
+#: rotate between builds.
+_MESH_FIELDS = ("nodes", "node_v", "center", "r_bound", "edge_vec", "edge_len",
+                "surface_normal", "edge_norm", "area", "obtuse_index")
+_I64 = np.dtype(np.int64)
+_F64 = np.dtype(np.float64)
+
 
 def neighbuild(mesh: TriangleMesh, tri: np.ndarray, x: np.ndarray, max_dist: np.ndarray
                ) -> np.ndarray:
@@ -247,6 +254,68 @@ class MeshWall:
             st.grow(k)
         if self._members is not None:
             self._members = np.concatenate([self._members, np.zeros(k, bool)])
+
+    # ------------------------------------------------------------------ checkpoints
+    def state_arrays(self) -> dict[str, np.ndarray]:
+        """Every array the next step reads, by name (for :mod:`epsd3.dem.checkpoint`)."""
+        out = {"next": np.array([self.next_reneighbor], np.int64)}
+        for q, (mesh, st) in enumerate(zip(self.meshes, self.states, strict=True)):
+            out.update({f"{q}.{f}": getattr(mesh, f) for f in _MESH_FIELDS})
+            out.update({f"{q}.moving": np.array([mesh.moving]), f"{q}.tri": st.tri,
+                        f"{q}.atom": st.atom, f"{q}.partner": st.partner,
+                        f"{q}.history": st.history, f"{q}.nodes_build": st.nodes_build})
+        return out
+
+    def layout(self, found: dict[str, tuple[tuple[int, ...], np.dtype]], n: int, width: int
+               ) -> dict[str, tuple[tuple[tuple[int, ...], ...], np.dtype]]:
+        """Allowed shapes and dtype of each array of :meth:`state_arrays`, the candidate and
+        slot counts taken from ``found`` (name -> shape, dtype) within their bounds."""
+        spec: dict[str, tuple[tuple[tuple[int, ...], ...], np.dtype]] = {
+            "next": (((1,),), _I64)}
+        for q, mesh in enumerate(self.meshes):
+            t = mesh.ntri
+            k = found.get(f"{q}.tri", ((0,),))[0]
+            k = k[0] if len(k) == 1 and k[0] <= t * n else 0
+            shp = found.get(f"{q}.partner", ((n, 1),))[0]
+            s = shp[1] if len(shp) == 2 and 1 <= shp[1] <= t + 1 else 1
+            for f in ("nodes", "node_v", "edge_vec", "edge_norm", "nodes_build"):
+                spec[f"{q}.{f}"] = (((t, 3, 3),), _F64)
+            for f in ("center", "surface_normal", "edge_len"):
+                spec[f"{q}.{f}"] = (((t, 3),), _F64)
+            spec.update({f"{q}.r_bound": (((t,),), _F64), f"{q}.area": (((t,),), _F64),
+                         f"{q}.moving": (((1,),), np.dtype(np.bool_)),
+                         f"{q}.tri": (((k,),), _I64), f"{q}.atom": (((k,),), _I64),
+                         f"{q}.partner": (((n, s),), _I64),
+                         f"{q}.history": (((n, s, width),), _F64)})
+            spec[f"{q}.obtuse_index"] = (((t,),), _I64)
+        return spec
+
+    def check_state(self, state: dict[str, np.ndarray]) -> str | None:
+        """What is wrong with the integer arrays of a state (laid out as :meth:`layout`),
+        else None."""
+        for q, mesh in enumerate(self.meshes):
+            tri, atom, partner = state[f"{q}.tri"], state[f"{q}.atom"], state[f"{q}.partner"]
+            n = partner.shape[0]
+            if ((tri < 0) | (tri >= mesh.ntri) | (atom < 0) | (atom >= n)).any():
+                return f"`{q}.tri`/`{q}.atom` name a triangle or particle that does not exist"
+            key = tri * n + atom
+            if (np.diff(key) <= 0).any():
+                return f"`{q}.tri`/`{q}.atom` are not sorted by triangle and particle"
+            if ((partner < -1) | (partner >= mesh.ntri)).any():
+                return f"`{q}.partner` names a triangle that does not exist"
+        return None
+
+    def restore(self, state: dict[str, np.ndarray]) -> None:
+        """Put a state of :meth:`state_arrays` (checked) back."""
+        self.next_reneighbor = int(state["next"][0])
+        for q, (mesh, st) in enumerate(zip(self.meshes, self.states, strict=True)):
+            for f in _MESH_FIELDS:
+                setattr(mesh, f, state[f"{q}.{f}"].copy())
+            mesh.moving = bool(state[f"{q}.moving"][0])
+            st.tri, st.atom = state[f"{q}.tri"].copy(), state[f"{q}.atom"].copy()
+            st.partner, st.history = state[f"{q}.partner"].copy(), state[f"{q}.history"].copy()
+            st.nodes_build = state[f"{q}.nodes_build"].copy()
+            st.keys = st.tri * st.partner.shape[0] + st.atom
 
     # ------------------------------------------------------------------ neighbor build
     def build(self, sim: Simulation, *, setup: bool) -> None:
