@@ -127,6 +127,18 @@ SCENES: dict[str, dict] = {
     "obtuse": {"mesh": _obtuse(), "rolling": "epsd3", "steps": 6000, "floor": -0.015,
                "spheres": [_sphere((-0.017, 0.003, 0.0075), (0.0, 0.0, -0.05)),
                            _sphere((0.033, 0.003, 0.0075), (0.0, 0.0, -0.05))]},
+    # a conveyor: fix mesh/surface surface_vel on the convex fold (the velocity projected on
+    # each face, at its magnitude), the wall velocity interpolated from the node velocities
+    "conveyor": {"mesh": _square(-0.012), "rolling": "epsd3", "steps": 6000,
+                 "surface_vel": (0.15, -0.05, 0.02),
+                 "spheres": [_sphere((0.012, -0.018, 0.0051), (-0.25, 0.3, 0.0)),
+                             _sphere((-0.03, 0.01, 0.002), (0.1, 0.0, 0.0))]},
+    # the pyramid with neigh_modify contact_distance_factor 1.2: a near contact keeps its slot
+    # with a zeroed history (surfacesClose) instead of being deleted
+    "pyramid_cdf": {"mesh": _pyramid(), "rolling": "epsd3", "steps": 6000, "cdf": 1.2,
+                    "spheres": [_sphere((0.0012, 0.0009, 0.0185), (0.0, 0.0, -0.1)),
+                                _sphere((0.015, 0.0155, 0.0142), (0.0, 0.0, 0.0),
+                                        (0.0, 0.0, 5.0), diameter=0.008)]},
     # (c) four spheres rolling across the coplanar edges and nodes of a flat patch
     "patch": {"mesh": _patch(), "rolling": "cdt", "steps": 8000,
               "spheres": [_sphere((-0.025, -0.025, 0.0051), (0.35, 0.2, 0.0)),
@@ -162,13 +174,17 @@ def deck(name: str) -> str:
     """The input script of scene ``name``."""
     s = SCENES[name]
     words = model_words(s)
-    out = [f"# {name}: written by tests/make_mesh_wall.py", HEAD.rstrip("\n"),
+    head = HEAD if "cdf" not in s else HEAD.replace(
+        "neigh_modify delay 0", f"neigh_modify delay 0 contact_distance_factor {s['cdf']!r}")
+    out = [f"# {name}: written by tests/make_mesh_wall.py", head.rstrip("\n"),
            f"pair_style gran {words}", "pair_coeff * *", f"timestep {DT}",
            "fix grav all gravity 9.81 vector 0.0 0.0 -1.0"]
     if s["mesh"] is None:
         out.append(f"fix floor all wall/gran {words} primitive type 2 zplane 0.0")
     else:
-        out.append("fix cad all mesh/surface file mesh.stl type 2")
+        vel = ("" if "surface_vel" not in s
+               else " surface_vel " + " ".join(f"{c!r}" for c in s["surface_vel"]))
+        out.append(f"fix cad all mesh/surface file mesh.stl type 2{vel}")
         out.append(f"fix walls all wall/gran {words} mesh n_meshes 1 meshes cad")
     if "floor" in s:
         out.append(f"fix floor all wall/gran {words} primitive type 2 zplane {s['floor']!r}")

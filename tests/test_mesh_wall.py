@@ -50,15 +50,33 @@ def twin(name: str, stl: str | None) -> Simulation:
                           density=[q["density"] for q in sp],
                           v=np.array([q["v"] for q in sp], float).T,
                           omega=np.array([q["omega"] for q in sp], float).T)
-    wall = (PlaneWall("zplane", 0.0, material_type=2) if stl is None
-            else MeshWall((TriangleMesh(stl_nodes(stl), material_type=2, name="cad"),)))
+    if stl is None:
+        wall = PlaneWall("zplane", 0.0, material_type=2)
+    else:
+        mesh = TriangleMesh(stl_nodes(stl), material_type=2, name="cad")
+        if "surface_vel" in s:
+            mesh.node_v[...] = surface_velocity(mesh, s["surface_vel"])[:, None, :]
+        wall = MeshWall((mesh,))
     fixes = [Gravity.liggghts(9.81, (0.0, 0.0, -1.0)), wall]
     if "floor" in s:
         fixes.append(PlaneWall("zplane", s["floor"], material_type=2))
     reg = PropertyRegistry.from_liggghts(scenes.deck(name))
     return Simulation(p, reg, ContactModel("hertz", "history", s["rolling"]), dt=scenes.DT,
-                      fixes=fixes,
-                      neighbor=NeighborSettings(skin=0.001))
+                      fixes=fixes, neighbor=NeighborSettings(
+                          skin=0.001, contact_distance_factor=s.get("cdf", 1.0)))
+
+
+def surface_velocity(mesh: TriangleMesh, vel: tuple[float, float, float]) -> np.ndarray:
+    """``FixMeshSurface::setVel``: ``vel`` minus its normal part, scaled back to ``|vel|``,
+    per element (ntri, 3), in LIGGGHTS' arithmetic (what the deck front end will set)."""
+    v = np.asarray(vel, float)
+    mag = np.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
+    n = mesh.surface_normal
+    scp = v[0] * n[:, 0] + v[1] * n[:, 1] + v[2] * n[:, 2]
+    out = v - n * scp[:, None]
+    m = np.sqrt(out[:, 0] * out[:, 0] + out[:, 1] * out[:, 1] + out[:, 2] * out[:, 2])
+    out = (1.0 / m)[:, None] * out
+    return out * mag
 
 
 def python_frames(name: str, stl: str | None) -> tuple[np.ndarray, np.ndarray]:

@@ -431,7 +431,7 @@ class MeshWall:
             k = near[acc[t_idx]]
             idx = st.atom.take(k)
             v_wall = None
-            if mesh.moving:  # the mesh has node velocities ("v"): barycentric interpolation
+            if mesh.moving or mesh.node_v.any():  # LIGGGHTS' "v": barycentric interpolation
                 b = res.bary[:, k]
                 nv = mesh.node_v[st.tri.take(k)]  # (m, node, xyz)
                 v_wall = (b[0][:, None] * nv[:, 0] + b[1][:, None] * nv[:, 1]
