@@ -5,9 +5,9 @@ forces and torques of the last step, which drive the next half-kick), the pair l
 with its histories, contact flags and last-build positions, LIGGGHTS' local atom order
 (:mod:`epsd3.dem.ordering`), the wall histories, the mesh walls' state (mesh nodes, node
 velocities and cached geometry, candidate lists, contact slots and their histories), the step
-counter, the neighbor-decision counter and the next sort step. Resuming with ``run(steps, setup=False)`` gives the
-same bits as the uninterrupted run. The file is a plain ``.npz``; loading never
-executes code from it (``allow_pickle=False``).
+counter, the neighbor-decision counter and the next sort step. Resuming with
+``run(steps, setup=False)`` gives the same bits as the uninterrupted run. The file is a
+plain ``.npz``; loading never executes code from it (``allow_pickle=False``).
 
 Loading trusts nothing in the file: every array must be there under its name, with the
 shape and dtype the simulation gives it (checked from the ``.npy`` headers before any
