@@ -2,7 +2,7 @@
 
 Run from the project root with ``liggghts`` (3.8.0) on PATH::
 
-    python tests/make_mesh_commands.py
+    python tests/make_mesh_commands.py [NAME ...]
 
 Each ``tests/data/mesh_commands/<name>/`` holds a deck and its STL files (written here, for
 epsd3, after reading the public tutorials' patterns) and what LIGGGHTS wrote for it, gzip-
@@ -86,6 +86,23 @@ DECKS = {
         "run 6000\n",
         "a sphere dropped onto a rotated, scaled and moved two-triangle STL square, bouncing "
         "then rolling with rolling friction: its trajectory depends on every bit of the nodes"),
+    "conveyor": (
+        "fix belt all mesh/surface file square.stl type 1 scale 1.1 move 0.002 -0.001 -0.03 "
+        "rotate axis 0.3 -1 0.2 angle 7.1 surface_vel 0.15 -0.05 0.02\n"
+        "fix wall all wall/gran model hertz tangential history rolling_friction epsd3 mesh "
+        "n_meshes 1 meshes belt\n"
+        "fix grav all gravity 9.81 vector 0 0 -1\n"
+        "create_atoms 1 single 0.0 0.0 -0.0245 units box\n"
+        "set atom 1 diameter 0.01 density 2500\n"
+        "fix integr all nve/sphere\n"
+        "dump d all custom 50 traj.dump id x y z vx vy vz fx fy fz omegax omegay omegaz\n"
+        "dump_modify d sort id format \"%d %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g "
+        "%.17g %.17g %.17g %.17g\"\n"
+        "dump v all mesh/vtk 3000 belt*.vtk vel id\n"
+        "run 6000\n",
+        "a sphere dropped on a conveyor (surface_vel) of a scaled, moved and rotated STL square: "
+        "the node velocities from the normal LIGGGHTS holds at post_create (of the nodes as "
+        "read, turned by the rotation)"),
 }
 
 
@@ -132,6 +149,8 @@ def main() -> None:
     if shutil.which("liggghts") is None:
         sys.exit("liggghts (3.8.0) must be on PATH")
     for name, (body, _) in DECKS.items():
+        if sys.argv[1:] and name not in sys.argv[1:]:
+            continue
         folder = OUT / name
         if folder.exists():
             shutil.rmtree(folder)

@@ -267,7 +267,7 @@ def test_fix_mesh_surface_errors(tmp_path: Path, words: str, message: str) -> No
 
 @pytest.mark.parametrize(("words", "reason"), [
     ("mesh/surface/stress file plate.stl type 1", "wall stresses"),
-    ("mesh/surface file plate.stl type 1 surface_vel 1 0 0", "conveyor"),
+    ("mesh/surface file plate.stl type 1 surface_vel v_a 0 0", "variables"),
     ("mesh/surface file plate.stl type 1 element_exclusion_list write x.txt", "repair"),
     ("mesh/surface fix other type 1", "another fix"),
     ("mesh/surface file plate.vtk type 1", "legacy-VTK"),

@@ -25,7 +25,7 @@ import math
 import numpy as np
 
 __all__ = ["DEG_TO_RAD_LIGGGHTS", "move_nodes", "quaternion_product", "rotate_nodes",
-           "rotation_quaternion", "scale_nodes"]
+           "rotation_quaternion", "scale_nodes", "turn"]
 
 #: ``FixMesh::rotateMesh``'s pi (eight digits, not ``M_PI``).
 DEG_TO_RAD_LIGGGHTS = 3.14159265
@@ -79,13 +79,18 @@ def quaternion_product(a: np.ndarray, b: np.ndarray) -> np.ndarray:
                      a0 * b3 + b0 * a3 + a1 * b2 - a2 * b1], axis=-1)
 
 
+def turn(vectors: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """``MathExtraLiggghts::vec_quat_rotate``: ``vectors`` (..., 3) turned in place by the
+    quaternion ``q`` as ``q (0, v) q*``."""
+    conj = q * np.array([1.0, -1.0, -1.0, -1.0])
+    vec = np.concatenate([np.zeros((*vectors.shape[:-1], 1)), vectors], axis=-1)
+    turned = quaternion_product(quaternion_product(q, vec), conj)
+    vectors[...] = turned[..., 1:]
+    return vectors
+
+
 def rotate_nodes(nodes: np.ndarray, axis: tuple[float, float, float],
                  degrees: float) -> np.ndarray:
     """``rotate axis AX AY AZ angle PHI``: every node turned by :func:`rotation_quaternion`
-    as ``MathExtraLiggghts::vec_quat_rotate`` turns it."""
-    q = rotation_quaternion(axis, degrees)
-    conj = q * np.array([1.0, -1.0, -1.0, -1.0])
-    vec = np.concatenate([np.zeros((*nodes.shape[:-1], 1)), nodes], axis=-1)
-    turned = quaternion_product(quaternion_product(q, vec), conj)
-    nodes[...] = turned[..., 1:]
-    return nodes
+    (:func:`turn`)."""
+    return turn(nodes, rotation_quaternion(axis, degrees))

@@ -156,6 +156,6 @@ def write_mesh_dump(runner: ScriptRunner, dump: MeshStlDump | MeshVtkDump, step:
     recs = [runner.fixes[m] for m in dump.meshes]
     moving = {rec.cmd.args[4] for rec in runner.fixes.values()
               if rec.style == "move/mesh" and len(rec.cmd.args) > 4}
-    extra = [{"moving": rec.fix_id in moving, "temperature": rec.data.get("temperature")}
+    extra = [{"moving": rec.fix_id in moving or rec.data["surface_vel"] is not None}
              for rec in recs]
     dump.write_meshes(step, [rec.data["mesh"] for rec in recs], extra)

@@ -9,7 +9,8 @@ each a loop that stops at the first word it does not know:
 2. the file is read (:func:`epsd3.dem.stl.read_stl`), then ``move DX DY DZ``, ``rotate axis
    AX AY AZ angle PHI`` and ``scale F`` act on the nodes as they come, in the command's order
    (:mod:`epsd3.dem.mesh_transforms`), and ``temperature T``;
-3. ``curvature DEG`` (0 to 60 degrees), ``curvature_tolerant yes|no``; a word left over is
+3. ``surface_vel VX VY VZ`` (constants: the node velocities of a conveyor at rest),
+   ``curvature DEG`` (0 to 60 degrees), ``curvature_tolerant yes|no``; a word left over is
    "unknown keyword or wrong keyword order".
 
 The file name is resolved against the deck's folder, as ``read_data``'s. The mesh is a
@@ -19,8 +20,8 @@ so that a mover's changes stay), which ``fix wall/gran ... mesh`` and the mesh d
 Refused, each with its reason (:data:`REFUSED`): the mesh modules (``mesh/surface/stress``,
 ``.../stress/servo``, ``.../liquidtransfer``: wall stresses, servo walls and liquid transfer
 are outside the subset), meshes made by another fix (``file`` replaced by ``fix``),
-``extrude_planar``, ``surface_vel`` and ``surface_ang_vel`` (a conveyor velocity of a mesh at
-rest), ``mass_temperature`` (heat transfer), ``min_feature_length`` and
+``extrude_planar``, ``surface_vel`` from variables and ``surface_ang_vel`` (a rotating-surface
+velocity of a mesh at rest), ``mass_temperature`` (heat transfer), ``min_feature_length`` and
 ``element_exclusion_list write`` (the list LIGGGHTS writes comes from its mesh repair
 heuristics), and VTK mesh files.
 """
@@ -34,7 +35,13 @@ import numpy as np
 
 from epsd3.cnumber import atof
 from epsd3.dem.mesh import TriangleMesh
-from epsd3.dem.mesh_transforms import MIN_AXIS, move_nodes, rotate_nodes, scale_nodes
+from epsd3.dem.mesh_transforms import (
+    MIN_AXIS,
+    move_nodes,
+    rotation_quaternion,
+    scale_nodes,
+    turn,
+)
 from epsd3.dem.mesh_wall import MeshWall
 from epsd3.dem.stl import EPSILON_PRECISION, read_stl
 from epsd3.errors import InputError, ScriptFileError
@@ -61,7 +68,6 @@ _MODULES = {
 }
 #: Keywords LIGGGHTS accepts that epsd3 does not follow, with the reason.
 REFUSED = {
-    "surface_vel": "a conveyor velocity of a mesh at rest (move the mesh with fix move/mesh)",
     "surface_ang_vel": "a rotating-surface velocity of a mesh at rest (move the mesh with "
                        "fix move/mesh)",
     "extrude_planar": "the extrusion of a planar mesh into another mesh",
@@ -217,6 +223,7 @@ def define_mesh(runner: ScriptRunner, rec: FixRecord, words: Sequence[str]) -> N
                               text=cmd.text) from None
     nodes = facets.nodes.copy()
     temperature = None
+    rotations: list[np.ndarray] = []
     while w.more():  # FixMesh, round 2
         key = w.key()
         if key == "move":
@@ -233,7 +240,8 @@ def define_mesh(runner: ScriptRunner, rec: FixRecord, words: Sequence[str]) -> N
             if float(np.sqrt(axis[0] * axis[0] + axis[1] * axis[1] + axis[2] * axis[2])) \
                     < MIN_AXIS:
                 raise _fix_error(rec, "illegal magnitude of rotation axis")
-            rotate_nodes(nodes, axis, w.number(6))
+            rotations.append(rotation_quaternion(axis, w.number(6)))
+            turn(nodes, rotations[-1])
             w.i += 7
         elif key == "scale":
             w.need(2)
@@ -250,9 +258,16 @@ def define_mesh(runner: ScriptRunner, rec: FixRecord, words: Sequence[str]) -> N
         raise _fix_error(rec, "expecting keyword 'type'")
     curvature: float | None = None
     tolerant = False
+    surface_vel: tuple[float, float, float] | None = None
     while w.more():  # FixMeshSurface
         key = w.key()
-        if key == "curvature":
+        if key == "surface_vel":
+            w.need(4)
+            if any(v.startswith("v_") for v in w.words[w.i + 1:w.i + 4]):
+                raise _refuse(rec, key + " v_name", "a surface velocity from variables")
+            surface_vel = (w.number(1), w.number(2), w.number(3))
+            w.i += 4
+        elif key == "curvature":
             w.need(2, " for 'curvature'")
             curvature = w.number(1)
             if curvature <= 0.0 or curvature > 60.0:
@@ -280,9 +295,39 @@ def define_mesh(runner: ScriptRunner, rec: FixRecord, words: Sequence[str]) -> N
                             box=(runner.box_lo, runner.box_hi))
         if rec.style != "mesh/surface/planar":  # a planar mesh is not parallelised
             setup_error = _lost_elements(runner, rec, mesh)
+        if surface_vel is not None:
+            kept = np.isin(facets.lines, mesh.line_numbers)
+            mesh.node_v[...] = _conveyor(mesh, facets.nodes[kept], rotations,
+                                         surface_vel)[:, None, :]
     except InputError as exc:
         setup_error = str(exc)
-    rec.data.update(mesh=mesh, temperature=temperature, setup_error=setup_error)
+    rec.data.update(mesh=mesh, temperature=temperature, setup_error=setup_error,
+                    surface_vel=surface_vel)
+
+
+def _conveyor(mesh: TriangleMesh, read: np.ndarray, rotations: Sequence[np.ndarray],
+              vel: tuple[float, float, float]) -> np.ndarray:
+    """``surface_vel``: the node velocity of each element (``FixMeshSurface::setVel`` at
+    ``post_create``): ``vel`` less its part along the element's normal, scaled back to
+    ``|vel|``. The normal is the one LIGGGHTS holds then: that of the nodes as read
+    (``calcSurfPropertiesOfNewElement``), turned by each ``rotate`` (``move`` and ``scale``
+    leave it), computed by :meth:`TriangleMesh.refresh` from those nodes."""
+    nodes = mesh.nodes
+    mesh.nodes = read
+    mesh.refresh()
+    normal = mesh.surface_normal.copy()
+    mesh.nodes = nodes
+    mesh.refresh()
+    for q in rotations:
+        turn(normal, q)
+    v = np.asarray(vel, np.float64)
+    scp = v[0] * normal[:, 0] + v[1] * normal[:, 1] + v[2] * normal[:, 2]
+    out = v - normal * scp[:, None]
+    mag = np.sqrt(out[:, 0] * out[:, 0] + out[:, 1] * out[:, 1] + out[:, 2] * out[:, 2])
+    moving = mag > 0.0
+    out[moving] = (1.0 / mag[moving])[:, None] * out[moving]
+    out[moving] *= np.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
+    return out
 
 
 def build_mesh(runner: ScriptRunner, rec: FixRecord, parts: object) -> None:

@@ -6,10 +6,10 @@ epsd3 runs: ``property/global`` (``src/fix_property_global.cpp``), ``gravity``
 (``src/fix_gravity.cpp``, ``MAG vector X Y Z``), ``wall/gran`` (``src/fix_wall_gran.cpp``,
 ``primitive type T xplane|yplane|zplane P`` or ``xcylinder|ycylinder|zcylinder R C1 C2``, ``[shear
 D V]``, on any group; ``mesh n_meshes N meshes ...`` over the meshes of
-:mod:`.fix_mesh`, which also holds ``mesh/surface``), ``addforce`` (``src/fix_addforce.cpp``, constants or equal-/atom-style
-``v_name``), ``nve/sphere``, ``enforce2d`` and ``check/timestep/gran``
-(``src/fix_check_timestep_gran.cpp``: its fractions at the end of every N-th step, LIGGGHTS'
-warnings, ``f_ID[1..3]``).
+:mod:`.fix_mesh`, which also holds ``mesh/surface``), ``addforce``
+(``src/fix_addforce.cpp``, constants or equal-/atom-style ``v_name``), ``nve/sphere``,
+``enforce2d`` and ``check/timestep/gran`` (``src/fix_check_timestep_gran.cpp``: its
+fractions at the end of every N-th step, LIGGGHTS' warnings, ``f_ID[1..3]``).
 
 A style is a :class:`FixStyle`: ``define`` checks the words at ``fix`` and keeps what the run
 needs in the record's ``data``; ``build`` makes the record's part of the stepper at each
