@@ -103,6 +103,22 @@ DECKS = {
         "a sphere dropped on a conveyor (surface_vel) of a scaled, moved and rotated STL square: "
         "the node velocities from the normal LIGGGHTS holds at post_create (of the nodes as "
         "read, turned by the rotation)"),
+    "spinning": (
+        "fix disc all mesh/surface file square.stl type 1 scale 1.2 rotate axis 1 0.2 0 "
+        "angle -6.3 move 0 0 -0.03 surface_ang_vel origin 0.01 -0.02 0 axis 0.1 0.2 1 "
+        "omega 3.7\n"
+        "fix wall all wall/gran model hertz tangential history rolling_friction epsd3 mesh "
+        "n_meshes 1 meshes disc\n"
+        "fix grav all gravity 9.81 vector 0 0 -1\n"
+        "create_atoms 1 single 0.004 0.003 -0.0245 units box\n"
+        "set atom 1 diameter 0.01 density 2500\n"
+        "fix integr all nve/sphere\n"
+        "dump d all custom 50 traj.dump id x y z vx vy vz fx fy fz omegax omegay omegaz\n"
+        "dump_modify d sort id format \"%d %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g "
+        "%.17g %.17g %.17g %.17g\"\n"
+        "run 6000\n",
+        "a sphere dropped on a spinning surface (surface_ang_vel) of a rotated, scaled and moved "
+        "STL square"),
 }
 
 

@@ -9,7 +9,8 @@ each a loop that stops at the first word it does not know:
 2. the file is read (:func:`epsd3.dem.stl.read_stl`), then ``move DX DY DZ``, ``rotate axis
    AX AY AZ angle PHI`` and ``scale F`` act on the nodes as they come, in the command's order
    (:mod:`epsd3.dem.mesh_transforms`), and ``temperature T``;
-3. ``surface_vel VX VY VZ`` (constants: the node velocities of a conveyor at rest),
+3. ``surface_vel VX VY VZ`` and ``surface_ang_vel origin X Y Z axis AX AY AZ omega W``
+   (constants: the node velocities of a conveyor or a spinning surface at rest),
    ``curvature DEG`` (0 to 60 degrees), ``curvature_tolerant yes|no``; a word left over is
    "unknown keyword or wrong keyword order".
 
@@ -20,8 +21,8 @@ so that a mover's changes stay), which ``fix wall/gran ... mesh`` and the mesh d
 Refused, each with its reason (:data:`REFUSED`): the mesh modules (``mesh/surface/stress``,
 ``.../stress/servo``, ``.../liquidtransfer``: wall stresses, servo walls and liquid transfer
 are outside the subset), meshes made by another fix (``file`` replaced by ``fix``),
-``extrude_planar``, ``surface_vel`` from variables and ``surface_ang_vel`` (a rotating-surface
-velocity of a mesh at rest), ``mass_temperature`` (heat transfer), ``min_feature_length`` and
+``extrude_planar``, ``surface_vel`` and ``surface_ang_vel`` from variables,
+``mass_temperature`` (heat transfer), ``min_feature_length`` and
 ``element_exclusion_list write`` (the list LIGGGHTS writes comes from its mesh repair
 heuristics), and VTK mesh files.
 """
@@ -68,8 +69,6 @@ _MODULES = {
 }
 #: Keywords LIGGGHTS accepts that epsd3 does not follow, with the reason.
 REFUSED = {
-    "surface_ang_vel": "a rotating-surface velocity of a mesh at rest (move the mesh with "
-                       "fix move/mesh)",
     "extrude_planar": "the extrusion of a planar mesh into another mesh",
     "mass_temperature": "the wall temperature that heat transfer integrates",
     "min_feature_length": "LIGGGHTS' mesh repair (it needs element_exclusion_list write)",
@@ -259,6 +258,7 @@ def define_mesh(runner: ScriptRunner, rec: FixRecord, words: Sequence[str]) -> N
     curvature: float | None = None
     tolerant = False
     surface_vel: tuple[float, float, float] | None = None
+    surface_ang_vel: tuple[np.ndarray, np.ndarray, float] | None = None
     while w.more():  # FixMeshSurface
         key = w.key()
         if key == "surface_vel":
@@ -267,6 +267,8 @@ def define_mesh(runner: ScriptRunner, rec: FixRecord, words: Sequence[str]) -> N
                 raise _refuse(rec, key + " v_name", "a surface velocity from variables")
             surface_vel = (w.number(1), w.number(2), w.number(3))
             w.i += 4
+        elif key == "surface_ang_vel":
+            surface_ang_vel = _angular_words(w)
         elif key == "curvature":
             w.need(2, " for 'curvature'")
             curvature = w.number(1)
@@ -285,6 +287,8 @@ def define_mesh(runner: ScriptRunner, rec: FixRecord, words: Sequence[str]) -> N
             break
     if w.more():
         raise _fix_error(rec, f"unknown keyword or wrong keyword order: {w.key()}")
+    if surface_vel is not None and surface_ang_vel is not None:  # FixMeshSurface::post_create
+        raise _fix_error(rec, "cannot use 'surface_vel' and 'surface_ang_vel' together")
     assert runner.box_lo is not None and runner.box_hi is not None
     mesh, setup_error = None, None
     try:  # what TriangleMesh refuses, LIGGGHTS refuses at the setup of the first run
@@ -295,23 +299,51 @@ def define_mesh(runner: ScriptRunner, rec: FixRecord, words: Sequence[str]) -> N
                             box=(runner.box_lo, runner.box_hi))
         if rec.style != "mesh/surface/planar":  # a planar mesh is not parallelised
             setup_error = _lost_elements(runner, rec, mesh)
-        if surface_vel is not None:
+        if surface_vel is not None or surface_ang_vel is not None:
             kept = np.isin(facets.lines, mesh.line_numbers)
-            mesh.node_v[...] = _conveyor(mesh, facets.nodes[kept], rotations,
-                                         surface_vel)[:, None, :]
+            normal = _post_create_normals(mesh, facets.nodes[kept], rotations)
+            if surface_vel is not None:
+                mesh.node_v[...] = _conveyor(normal, surface_vel)[:, None, :]
+            else:
+                assert surface_ang_vel is not None
+                mesh.node_v[...] = _spinning(mesh.nodes, normal, *surface_ang_vel)
     except InputError as exc:
         setup_error = str(exc)
     rec.data.update(mesh=mesh, temperature=temperature, setup_error=setup_error,
-                    surface_vel=surface_vel)
+                    surface_vel=surface_vel or surface_ang_vel)
 
 
-def _conveyor(mesh: TriangleMesh, read: np.ndarray, rotations: Sequence[np.ndarray],
-              vel: tuple[float, float, float]) -> np.ndarray:
-    """``surface_vel``: the node velocity of each element (``FixMeshSurface::setVel`` at
-    ``post_create``): ``vel`` less its part along the element's normal, scaled back to
-    ``|vel|``. The normal is the one LIGGGHTS holds then: that of the nodes as read
-    (``calcSurfPropertiesOfNewElement``), turned by each ``rotate`` (``move`` and ``scale``
-    leave it), computed by :meth:`TriangleMesh.refresh` from those nodes."""
+#: ``EPSILON_V`` of ``src/fix_mesh_surface.cpp``: the shortest ``surface_ang_vel`` axis.
+_EPSILON_V = 0.00001
+
+
+def _angular_words(w: _Words) -> tuple[np.ndarray, np.ndarray, float]:
+    """``surface_ang_vel origin X Y Z axis AX AY AZ omega W`` (constants), as
+    ``FixMeshSurface::FixMeshSurface`` reads it: origin, axis and omega (rad/s)."""
+    rec = w.rec
+    w.need(11)
+    if w.value(1) != "origin":
+        raise _fix_error(rec, "expecting keyword 'origin' after 'rotation'")
+    origin = np.array([w.number(2), w.number(3), w.number(4)])
+    if w.value(5) != "axis":
+        raise _fix_error(rec, "expecting keyword 'axis' after definition of 'origin'")
+    axis = np.array([w.number(6), w.number(7), w.number(8)])
+    if np.sqrt(axis[0] * axis[0] + axis[1] * axis[1] + axis[2] * axis[2]) < _EPSILON_V:
+        raise _fix_error(rec, "'axis' vector must me non-zero")
+    if w.value(9) != "omega":
+        raise _fix_error(rec, "expecting keyword 'omega' after definition of 'axis'")
+    if w.value(10).startswith("v_"):
+        raise _refuse(rec, "surface_ang_vel omega v_name", "an angular velocity from a variable")
+    omega = w.number(10)
+    w.i += 11
+    return origin, axis, omega
+
+
+def _post_create_normals(mesh: TriangleMesh, read: np.ndarray,
+                         rotations: Sequence[np.ndarray]) -> np.ndarray:
+    """The normals LIGGGHTS holds at ``FixMeshSurface::post_create``: those of the nodes as
+    read (``calcSurfPropertiesOfNewElement``, computed by :meth:`TriangleMesh.refresh` from
+    them), turned by each ``rotate`` (``move`` and ``scale`` leave them)."""
     nodes = mesh.nodes
     mesh.nodes = read
     mesh.refresh()
@@ -320,14 +352,46 @@ def _conveyor(mesh: TriangleMesh, read: np.ndarray, rotations: Sequence[np.ndarr
     mesh.refresh()
     for q in rotations:
         turn(normal, q)
-    v = np.asarray(vel, np.float64)
-    scp = v[0] * normal[:, 0] + v[1] * normal[:, 1] + v[2] * normal[:, 2]
-    out = v - normal * scp[:, None]
-    mag = np.sqrt(out[:, 0] * out[:, 0] + out[:, 1] * out[:, 1] + out[:, 2] * out[:, 2])
+    return normal
+
+
+def _mag(v: np.ndarray) -> np.ndarray:
+    """``vectorMag3D`` over the last axis."""
+    return np.sqrt(v[..., 0] * v[..., 0] + v[..., 1] * v[..., 1] + v[..., 2] * v[..., 2])
+
+
+def _tangential(u: np.ndarray, normal: np.ndarray, speed: np.ndarray) -> np.ndarray:
+    """``u`` less its part along ``normal``, scaled to ``speed`` where it is not zero
+    (``setVel``/``setAngVel``: ``vectorScalarDiv3D`` then ``vectorScalarMult3D``)."""
+    scp = u[..., 0] * normal[..., 0] + u[..., 1] * normal[..., 1] + u[..., 2] * normal[..., 2]
+    out = u - normal * scp[..., None]
+    mag = _mag(out)
     moving = mag > 0.0
     out[moving] = (1.0 / mag[moving])[:, None] * out[moving]
-    out[moving] *= np.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
+    out[moving] *= np.broadcast_to(speed, mag.shape)[moving][:, None]
     return out
+
+
+def _conveyor(normal: np.ndarray, vel: tuple[float, float, float]) -> np.ndarray:
+    """``surface_vel``: the node velocity of each element (``FixMeshSurface::setVel``):
+    ``vel`` less its part along the element's normal, scaled back to ``|vel|``."""
+    v = np.asarray(vel, np.float64)
+    return _tangential(np.broadcast_to(v, normal.shape).copy(), normal, _mag(v))
+
+
+def _spinning(nodes: np.ndarray, normal: np.ndarray, origin: np.ndarray, axis: np.ndarray,
+              omega: float) -> np.ndarray:
+    """``surface_ang_vel``: the velocity of each node (``FixMeshSurface::setAngVel``):
+    ``-omega ((x - origin) x axis/|axis|)`` less its part along the element's normal, scaled
+    back to its length."""
+    unit = (1.0 / _mag(axis)) * axis
+    arm = nodes - origin
+    tang = np.empty_like(arm)
+    tang[..., 0] = arm[..., 1] * unit[2] - arm[..., 2] * unit[1]
+    tang[..., 1] = arm[..., 2] * unit[0] - arm[..., 0] * unit[2]
+    tang[..., 2] = arm[..., 0] * unit[1] - arm[..., 1] * unit[0]
+    u = tang * -omega
+    return _tangential(u, np.broadcast_to(normal[:, None, :], u.shape), _mag(u))
 
 
 def build_mesh(runner: ScriptRunner, rec: FixRecord, parts: object) -> None:
