@@ -66,8 +66,11 @@ DECKS = {
         "fix m all mesh/surface file filters.stl type 1 element_exclusion_list read "
         "exclude.txt heal auto_remove_duplicates region keep precision 1e-6\n"
         "dump binary all mesh/stl 1 binary*.stl binary\n"
+        "region half block -0.2 0.01 -0.2 0.2 -0.2 0.2 units box\n"
+        "dump part all mesh/stl 1 part*.stl binaryfile m region half all\n"
         "dump vtk all mesh/vtk 1 mesh*.vtk id\n"
         "run 1\n",
+        "dump mesh/stl with region (triangle centres) and a word starting with binary; "
         "element_exclusion_list read (with a line that is no facet's), heal "
         "auto_remove_duplicates, region, precision and a degenerate facet"),
     "sphere_plane": (
