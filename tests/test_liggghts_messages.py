@@ -314,6 +314,17 @@ CASES: dict[str, str] = {
         BOX + SQUARE + "fix m all mesh/surface/planar file p.stl type 1 foo\n",
     "Fix mesh/surface/foo (id m): unknown keyword in style definition: mesh/surface/foo (foo)":
         BOX + SQUARE + "fix m all mesh/surface/foo file p.stl type 1\n",
+    "Fix mesh/surface (id m): cannot use 'surface_vel' and 'surface_ang_vel' together":
+        BOX + SQUARE + MESH + " surface_vel 1 0 0 surface_ang_vel origin 0 0 0 axis 0 0 1 "
+        "omega 1\n",
+    "Fix mesh/surface (id m): 'axis' vector must me non-zero":
+        BOX + SQUARE + MESH + " surface_ang_vel origin 0 0 0 axis 0 0 0 omega 1\n",
+    "Fix mesh/surface (id m): expecting keyword 'origin' after 'rotation'":
+        BOX + SQUARE + MESH + " surface_ang_vel origni 0 0 0 axis 0 0 1 omega 1\n",
+    "Fix mesh/surface (id m): expecting keyword 'axis' after definition of 'origin'":
+        BOX + SQUARE + MESH + " surface_ang_vel origin 0 0 0 axes 0 0 1 omega 1\n",
+    "Fix mesh/surface (id m): expecting keyword 'omega' after definition of 'axis'":
+        BOX + SQUARE + MESH + " surface_ang_vel origin 0 0 0 axis 0 0 1 omgea 1\n",
     "Corrupt or unknown STL file: New facet begins without closing prior facet.":
         BOX + 'print "solid a" file p.stl\nprint "facet normal 0 0 1" append p.stl\n'
         'print "facet normal 0 0 1" append p.stl\n' + MESH + "\n",
