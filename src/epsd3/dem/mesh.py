@@ -18,6 +18,7 @@ neighbours), failing with its own message naming the element.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -27,7 +28,7 @@ from scipy.spatial import cKDTree
 
 from epsd3.errors import InputError
 
-__all__ = ["DEFAULT_CURVATURE", "DEFAULT_PRECISION", "NUM_NEIGH_MAX", "TriangleMesh"]
+__all__ = ["DEFAULT_CURVATURE", "DEFAULT_PRECISION", "NUM_NEIGH_MAX", "Packed", "TriangleMesh"]
 
 #: ``EPSILON_PRECISION`` of ``multi_node_mesh.h``: nodes closer than this per coordinate
 #: (m) are the same node.
@@ -39,6 +40,22 @@ DEFAULT_CURVATURE = 1.0 - 0.00001
 NUM_NEIGH_MAX = 5
 _HARD_LIMIT = 0.9999995  # minAngle_hardLimit_: cosine of the smallest angle allowed
 _SMALL_CROSS = 1e-15  # calcSurfaceNorm / calcEdgeNormals: a cross product "of length 0"
+
+
+class Packed(NamedTuple):
+    """The per-triangle arrays the contact reads, component-major for fast gathers
+    (``np.take(a, tri, axis=-1)``): ``nodes`` and ``edge_vec`` (9, ntri) as [corner * 3 +
+    xyz], ``edge_len``, ``surface_normal``, ``edge_active``, ``corner_active`` (3, ntri),
+    ``r_bound`` and ``obtuse_index`` (ntri,)."""
+
+    nodes: NDArray[np.float64]
+    edge_vec: NDArray[np.float64]
+    edge_len: NDArray[np.float64]
+    surface_normal: NDArray[np.float64]
+    edge_active: NDArray[np.bool_]
+    corner_active: NDArray[np.bool_]
+    r_bound: NDArray[np.float64]
+    obtuse_index: NDArray[np.int64]
 
 
 def _mag(v: np.ndarray) -> np.ndarray:
@@ -220,6 +237,7 @@ class TriangleMesh:
         self.ids = np.arange(ntri, dtype=np.int64)
         self.node_v = np.zeros_like(self.nodes)
         self.moving = False
+        self._packed: Packed | None = None
         self._box = None if box is None else (np.asarray(box[0], float),
                                               np.asarray(box[1], float))
         self.center = self._centre()
@@ -234,6 +252,20 @@ class TriangleMesh:
     def ntri(self) -> int:
         """Number of triangles."""
         return int(self.nodes.shape[0])
+
+    def packed(self) -> Packed:
+        """The contact's arrays (:class:`Packed`), copied again after :meth:`refresh` and
+        :meth:`moved`."""
+        if self._packed is None:
+            k = self.ntri
+            self._packed = Packed(
+                np.ascontiguousarray(self.nodes.reshape(k, 9).T),
+                np.ascontiguousarray(self.edge_vec.reshape(k, 9).T),
+                np.ascontiguousarray(self.edge_len.T), np.ascontiguousarray(self.surface_normal.T),
+                np.ascontiguousarray(self.edge_active.T),
+                np.ascontiguousarray(self.corner_active.T), self.r_bound.copy(),
+                self.obtuse_index.copy())
+        return self._packed
 
     # ------------------------------------------------------------------ geometry
     def _centre(self) -> np.ndarray:
@@ -268,6 +300,7 @@ class TriangleMesh:
             self.obtuse_index = np.where(_dot(vec[:, 2], vec[:, 1]) > 0.0, 2, -1)
             self.area = 0.5 * _mag(_cross(vec[:, 0], vec[:, 1])) * length[:, 0] * length[:, 1]
         self._angle_dots = _dot(vec, vec[:, [2, 0, 1]])  # calcObtuseAngleIndex's dot per node
+        self._packed = None
 
     def moved(self) -> None:
         """Take note that a mover changed :attr:`nodes` in place (a rigid motion).
@@ -282,6 +315,12 @@ class TriangleMesh:
         """
         self.center = self._centre()
         self.moving = True
+        self.touched()
+
+    def touched(self) -> None:
+        """Take note that arrays of the mesh were changed in place (the contact reads copies
+        of them, :meth:`packed`, made again at its next call)."""
+        self._packed = None
 
     # ------------------------------------------------------------------ topology
     def _candidate_pairs(self) -> np.ndarray:

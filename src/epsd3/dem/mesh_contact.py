@@ -30,9 +30,11 @@ LARGE_TRIMESH = 1000000.0
 #: ``barysign`` of a face contact (all three barycentric coordinates above the tolerance).
 FACE = 7
 
-# barysign -> (kind, index): an edge region (1 edge) or a corner region (0 corner)
-_EDGE_OF = {3: 0, 5: 2, 6: 1}
-_CORNER_OF = {1: 0, 2: 1, 4: 2}
+# by barysign: an edge region (3, 5, 6: edges 0, 2, 1) or a corner region (1, 2, 4: nodes
+# 0, 1, 2), and that edge's or node's index
+_IS_EDGE = np.array([False, False, False, True, False, True, True, False])
+_IS_CORNER = np.array([False, True, True, False, True, False, False, False])
+_INDEX = np.array([-1, 0, 1, 0, 2, 2, 1, -1])
 
 
 class TriContact(NamedTuple):
@@ -82,22 +84,35 @@ def resolve_tri_sphere(mesh: TriangleMesh, tri: np.ndarray, x: np.ndarray,
     TriContact
     """
     m = tri.size
-    nodes = mesh.nodes[tri]  # (m, 3 corners, 3 xyz)
-    ev = mesh.edge_vec[tri]
-    elen = mesh.edge_len[tri].T  # (3 edges, m)
-    n = nodes.transpose(1, 2, 0)  # (corner, xyz, m)
-    e = ev.transpose(1, 2, 0)  # (edge, xyz, m)
-    ap = x - n[0]  # node0ToSphereCenter
+    pk = mesh.packed()
+    nt = mesh.ntri
+    n_flat, e_flat, len_flat = pk.nodes.reshape(-1), pk.edge_vec.reshape(-1), pk.edge_len
+    len_flat = len_flat.reshape(-1)
+
+    def node(k: np.ndarray, j: np.ndarray) -> np.ndarray:  # node k[q] of pair j[q], (3, q)
+        at = 3 * k * nt + tri.take(j)
+        return np.stack([n_flat.take(at), n_flat.take(at + nt), n_flat.take(at + 2 * nt)])
+
+    def edge_vec(k: np.ndarray, j: np.ndarray) -> np.ndarray:  # edge vector k[q] of pair j[q]
+        at = 3 * k * nt + tri.take(j)
+        return np.stack([e_flat.take(at), e_flat.take(at + nt), e_flat.take(at + 2 * nt)])
+
+    def length(k: np.ndarray, j: np.ndarray) -> np.ndarray:  # edge length k[q] of pair j[q]
+        return len_flat.take(k * nt + tri.take(j))
+
+    e0 = np.take(pk.edge_vec[0:3], tri, axis=1)
+    e2 = np.take(pk.edge_vec[6:9], tri, axis=1)
+    ap = x - np.take(pk.nodes[0:3], tri, axis=1)  # node0ToSphereCenter
     # MathExtraLiggghts::calcBaryTriCoords
-    a = _dot3(ap, e[0])
-    b = _dot3(ap, e[2])
-    c = _dot3(e[0], e[2])
+    a = _dot3(ap, e0)
+    b = _dot3(ap, e2)
+    c = _dot3(e0, e2)
     one_min_c_sqr = 1 - c * c
     bary = np.empty((3, m))
-    bary[1] = (a - b * c) / (elen[0] * one_min_c_sqr)
-    bary[2] = (a * c - b) / (elen[2] * one_min_c_sqr)
+    bary[1] = (a - b * c) / (pk.edge_len[0].take(tri) * one_min_c_sqr)
+    bary[2] = (a * c - b) / (pk.edge_len[2].take(tri) * one_min_c_sqr)
     bary[0] = 1.0 - bary[1] - bary[2]
-    invlen = 1.0 / (2.0 * mesh.r_bound[tri])
+    invlen = 1.0 / (2.0 * pk.r_bound.take(tri))
     thr = -mesh.precision * invlen
     barysign = ((bary[0] > thr).astype(np.int64) + 2 * (bary[1] > thr)
                 + 4 * (bary[2] > thr))
@@ -110,85 +125,78 @@ def resolve_tri_sphere(mesh: TriangleMesh, tri: np.ndarray, x: np.ndarray,
     edge = np.full(m, -1, np.int64)  # its edge
     t = np.zeros(m)  # distance from the base node along the edge
     other = np.full(m, -1, np.int64)  # the edge's other node
-    face = barysign == 7
 
-    for sign, i_edge in _EDGE_OF.items():  # resolveEdgeContactBary
-        sel = np.flatnonzero(barysign == sign)
-        if not sel.size:
-            continue
-        ip = (i_edge + 1) % 3
-        node_to_p = x[:, sel] - n[i_edge][:, sel]
-        dist = _dot3(node_to_p, e[i_edge][:, sel])
+    sel = np.flatnonzero(_IS_EDGE.take(barysign))  # resolveEdgeContactBary
+    if sel.size:
+        ie = _INDEX.take(barysign.take(sel))
+        ip = (ie + 1) % 3
+        dist = _dot3(np.take(x, sel, axis=1) - node(ie, sel), edge_vec(ie, sel))
         before = dist < -SMALL_TRIMESH
-        after = ~before & (dist > elen[i_edge, sel] + SMALL_TRIMESH)
+        after = ~before & (dist > length(ie, sel) + SMALL_TRIMESH)
         along = ~before & ~after
-        corner[sel[before]] = i_edge
-        corner[sel[after]] = ip
+        corner[sel[before]] = ie[before]
+        corner[sel[after]] = ip[after]
         s = sel[along]
-        base[s], edge[s], other[s], t[s] = i_edge, i_edge, ip, dist[along]
+        base[s], edge[s], other[s], t[s] = ie[along], ie[along], ip[along], dist[along]
 
-    for sign, i_node in _CORNER_OF.items():  # resolveCornerContactBary
-        sel = np.flatnonzero(barysign == sign)
-        if not sel.size:
-            continue
-        ip, ipp = (i_node + 1) % 3, (i_node + 2) % 3
-        obtuse = mesh.obtuse_index[tri[sel]] == i_node
-        corner[sel] = i_node  # unless an obtuse corner finds an edge or another corner
-        if not obtuse.any():
-            continue
-        o = sel[obtuse]
-        node_to_p = x[:, o] - n[i_node][:, o]
-        dist = _dot3(node_to_p, e[ipp][:, o])
-        back = dist < SMALL_TRIMESH
-        on_prev = back & (dist > -elen[ipp, o])
-        beyond_prev = back & ~on_prev
-        base[o[on_prev]], edge[o[on_prev]], other[o[on_prev]] = i_node, ipp, ipp
-        t[o[on_prev]] = dist[on_prev]
-        corner[o[on_prev]] = -1
-        corner[o[beyond_prev]] = ipp
-        rest = ~back
-        dist2 = _dot3(node_to_p, e[i_node][:, o])
-        fwd = rest & (dist2 > -SMALL_TRIMESH)
-        on_next = fwd & (dist2 < elen[i_node, o])
-        beyond_next = fwd & ~on_next
-        base[o[on_next]], edge[o[on_next]], other[o[on_next]] = i_node, i_node, ip
-        t[o[on_next]] = dist2[on_next]
-        corner[o[on_next]] = -1
-        corner[o[beyond_next]] = ip
+    sel = np.flatnonzero(_IS_CORNER.take(barysign))  # resolveCornerContactBary
+    if sel.size:
+        inode = _INDEX.take(barysign.take(sel))
+        corner[sel] = inode  # unless an obtuse corner finds an edge or another corner
+        obtuse = pk.obtuse_index.take(tri.take(sel)) == inode
+        if obtuse.any():
+            o, i_node = sel[obtuse], inode[obtuse]
+            ip, ipp = (i_node + 1) % 3, (i_node + 2) % 3
+            node_to_p = np.take(x, o, axis=1) - node(i_node, o)
+            dist = _dot3(node_to_p, edge_vec(ipp, o))
+            back = dist < SMALL_TRIMESH
+            on_prev = back & (dist > -length(ipp, o))
+            beyond_prev = back & ~on_prev
+            q = o[on_prev]
+            base[q], edge[q], other[q] = i_node[on_prev], ipp[on_prev], ipp[on_prev]
+            t[q] = dist[on_prev]
+            corner[q] = -1
+            corner[o[beyond_prev]] = ipp[beyond_prev]
+            dist2 = _dot3(node_to_p, edge_vec(i_node, o))
+            fwd = ~back & (dist2 > -SMALL_TRIMESH)
+            on_next = fwd & (dist2 < length(i_node, o))
+            beyond_next = fwd & ~on_next
+            q = o[on_next]
+            base[q], edge[q], other[q] = i_node[on_next], i_node[on_next], ip[on_next]
+            t[q] = dist2[on_next]
+            corner[q] = -1
+            corner[o[beyond_next]] = ip[beyond_next]
 
     closest = np.empty((3, m))
     inactive = np.zeros(m, bool)
-    is_corner = corner >= 0
-    if is_corner.any():
-        k = np.flatnonzero(is_corner)
-        closest[:, k] = nodes[k, corner[k]].T
+    k = np.flatnonzero(corner >= 0)
+    if k.size:
+        ck = corner.take(k)
+        closest[:, k] = node(ck, k)
         bary[:, k] = 0.0
-        bary[corner[k], k] = 1.0
-        inactive[k] = ~mesh.corner_active[tri[k], corner[k]]
-    is_edge = edge >= 0
-    if is_edge.any():
-        k = np.flatnonzero(is_edge)
+        bary[ck, k] = 1.0
+        inactive[k] = ~pk.corner_active.reshape(-1).take(ck * nt + tri.take(k))
+    k = np.flatnonzero(edge >= 0)
+    if k.size:
+        bk, ek, ok = base.take(k), edge.take(k), other.take(k)
+        tk = t.take(k)
         # vectorAddMultiple3D(n[base], t, edgeVec[edge], closestPoint)
-        closest[:, k] = nodes[k, base[k]].T + t[k] * ev[k, edge[k]].T
-        ratio = t[k] / elen[edge[k], k]
+        closest[:, k] = node(bk, k) + tk * edge_vec(ek, k)
+        ratio = tk / length(ek, k)
         # forward along the edge from its base: 1 - t/len; backwards (the edge into the
         # base node of an obtuse corner): 1 + t/len
-        forward = edge[k] == base[k]
-        b_base = np.where(forward, 1.0 - ratio, 1.0 + ratio)
-        third = 3 - base[k] - other[k]
-        bary[base[k], k] = b_base
-        bary[other[k], k] = 1.0 - b_base
-        bary[third, k] = 0.0
-        inactive[k] = ~mesh.edge_active[tri[k], edge[k]]
-    if face.any():  # resolveFaceContactBary
-        k = np.flatnonzero(face)
-        sn = mesh.surface_normal[tri[k]].T
-        d_norm = _dot3(sn, ap[:, k])
-        closest[:, k] = x[:, k] - sn * d_norm
+        b_base = np.where(ek == bk, 1.0 - ratio, 1.0 + ratio)
+        bary[bk, k] = b_base
+        bary[ok, k] = 1.0 - b_base
+        bary[3 - bk - ok, k] = 0.0
+        inactive[k] = ~pk.edge_active.reshape(-1).take(ek * nt + tri.take(k))
+    k = np.flatnonzero(barysign == FACE)
+    if k.size:  # resolveFaceContactBary
+        sn = np.take(pk.surface_normal, tri.take(k), axis=1)
+        d_norm = _dot3(sn, np.take(ap, k, axis=1))
+        closest[:, k] = np.take(x, k, axis=1) - sn * d_norm
     # calcDist: delta = closestPoint - cSphere, distance = |cSphere - closestPoint|
     delta = closest - x
-    diff = x - closest
-    dist = np.sqrt(diff[0] * diff[0] + diff[1] * diff[1] + diff[2] * diff[2])
+    dist = np.sqrt(delta[0] * delta[0] + delta[1] * delta[1] + delta[2] * delta[2])
     dist[inactive] = LARGE_TRIMESH
     return TriContact(dist - radius, delta, bary, barysign)
-

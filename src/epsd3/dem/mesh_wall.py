@@ -38,14 +38,15 @@ from scipy.spatial import cKDTree
 from epsd3.dem.contacts import cols, wall_contact_geometry
 from epsd3.dem.fixes import Hook
 from epsd3.dem.mesh import TriangleMesh
-from epsd3.dem.mesh_contact import FACE, resolve_tri_sphere
+from epsd3.dem.mesh_contact import FACE, TriContact, resolve_tri_sphere
 from epsd3.dem.model import contact_forces
 from epsd3.errors import InputError
 
 if TYPE_CHECKING:  # the same layer: the wall reads the simulation it is applied to
+    from epsd3.dem.particles import Particles
     from epsd3.dem.simulation import Simulation
 
-__all__ = ["MeshContacts", "MeshWall", "neighbuild"]
+__all__ = ["MeshContacts", "MeshWall", "distance_bound", "neighbuild"]
 
 #: The mesh arrays a checkpoint keeps: what a mover changes, and the cached geometry it may
 #: rotate between builds.
@@ -75,6 +76,21 @@ def neighbuild(mesh: TriangleMesh, tri: np.ndarray, x: np.ndarray, max_dist: np.
     return ok
 
 
+def distance_bound(mesh: TriangleMesh, tri: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """A lower bound (m) of the distance from the points ``x`` (3, m) to the triangles
+    ``tri``: ``sqrt(dn^2 + max(0, d0, d1, d2)^2)`` with ``dn`` the distance to the plane and
+    ``d_i`` the signed distances outside the edges (the triangle lies inside all three)."""
+    sn = mesh.surface_normal[tri].T
+    d = x - mesh.nodes[tri, 0].T
+    dn = sn[0] * d[0] + sn[1] * d[1] + sn[2] * d[2]
+    out = np.zeros(tri.size)
+    for k in range(3):
+        en = mesh.edge_norm[tri, k].T
+        v = x - mesh.nodes[tri, k].T
+        np.maximum(out, en[0] * v[0] + en[1] * v[1] + en[2] * v[2], out=out)
+    return np.sqrt(dn * dn + out * out)
+
+
 def _coplanar(mesh: TriangleMesh, u: np.ndarray, t: np.ndarray) -> np.ndarray:
     """``areCoplanarNodeNeighs(u, t)`` element-wise (broadcast), from the sorted pair keys."""
     keys = mesh.coplanar_keys
@@ -93,12 +109,16 @@ class MeshContacts:
     ----------
     tri, atom : ndarray of int, shape (k,)
         The candidate (triangle, particle) pairs of the last build, by triangle.
+    slack : ndarray, shape (k,)
+        How far (m) each candidate was from coming near at the last build (a lower bound).
+    x_build : ndarray, shape (3, n)
+        The particle positions at the last build, m.
     partner : ndarray of int, shape (n, s)
         Per particle, the triangle of each contact slot, -1 for an empty slot.
-    history : ndarray, shape (n, s, h)
+    history : ndarray, shape (h, n, s)
         The model's history per slot.
     nodes_build : ndarray, shape (ntri, 3, 3)
-        The mesh nodes at the last build (LIGGGHTS' ``nodesLastRe``).
+        The mesh nodes at the last build (LIGGGHTS' ``nodesLastRe``, for a moving mesh).
     """
 
     tri: NDArray[np.int64]
@@ -106,6 +126,8 @@ class MeshContacts:
     partner: NDArray[np.int64]
     history: NDArray[np.float64]
     nodes_build: NDArray[np.float64]
+    slack: NDArray[np.float64]
+    x_build: NDArray[np.float64]
     keys: NDArray[np.int64] = field(init=False)
 
     def __post_init__(self) -> None:
@@ -115,20 +137,21 @@ class MeshContacts:
     def empty(cls, mesh: TriangleMesh, n: int, width: int) -> MeshContacts:
         """No candidate, no contact, for ``n`` particles and history ``width``."""
         return cls(np.zeros(0, np.int64), np.zeros(0, np.int64), np.full((n, 1), -1, np.int64),
-                   np.zeros((n, 1, width)), mesh.nodes.copy())
+                   np.zeros((width, n, 1)), mesh.nodes.copy(), np.zeros(0), np.zeros((3, n)))
 
     def grow(self, k: int) -> None:
         """Room for ``k`` new particles (no contact)."""
-        s, h = self.partner.shape[1], self.history.shape[2]
+        s, h = self.partner.shape[1], self.history.shape[0]
         self.partner = np.concatenate([self.partner, np.full((k, s), -1, np.int64)])
-        self.history = np.concatenate([self.history, np.zeros((k, s, h))])
+        self.history = np.concatenate([self.history, np.zeros((h, k, s))], axis=1)
+        self.x_build = np.concatenate([self.x_build, np.zeros((3, k))], axis=1)
         self.keys = self.tri * self.partner.shape[0] + self.atom
 
     def widen(self) -> None:
         """One more slot per particle (LIGGGHTS sizes them by the candidates: always room)."""
-        n, _, h = self.history.shape
+        h, n, _ = self.history.shape
         self.partner = np.concatenate([self.partner, np.full((n, 1), -1, np.int64)], axis=1)
-        self.history = np.concatenate([self.history, np.zeros((n, 1, h))], axis=1)
+        self.history = np.concatenate([self.history, np.zeros((h, n, 1))], axis=2)
 
     def compact(self) -> None:
         """``sort_contacts``: swap the first empty slot with the last filled one, repeatedly."""
@@ -148,8 +171,8 @@ class MeshContacts:
     def _swap(self, rows: np.ndarray, a: np.ndarray, b: np.ndarray) -> None:
         pa, pb = self.partner[rows, a], self.partner[rows, b]
         self.partner[rows, a], self.partner[rows, b] = pb, pa
-        ha, hb = self.history[rows, a].copy(), self.history[rows, b].copy()
-        self.history[rows, a], self.history[rows, b] = hb, ha
+        ha, hb = self.history[:, rows, a], self.history[:, rows, b]
+        self.history[:, rows, a], self.history[:, rows, b] = hb, ha
 
     def drop_unlisted(self) -> None:
         """``cleanUpContactJumps``: drop the contacts whose triangle no longer lists the
@@ -171,10 +194,10 @@ class MeshContacts:
                     k += 1
                     continue
                 self.partner[row, k] = -1
-                self.history[row, k] = 0.0
+                self.history[:, row, k] = 0.0
                 last = count - 1
                 self.partner[row, [k, last]] = self.partner[row, [last, k]]
-                self.history[row, [k, last]] = self.history[row, [last, k]]
+                self.history[:, row, [k, last]] = self.history[:, row, [last, k]]
                 listed[row, [k, last]] = listed[row, [last, k]]
                 count -= 1
 
@@ -244,7 +267,7 @@ class MeshWall:
         if len(old.meshes) != len(self.meshes) or any(
                 a.ntri != b.ntri for a, b in zip(old.meshes, self.meshes, strict=True)):
             raise InputError("a mesh wall replacing another must have the same meshes")
-        n, _, width = old.states[0].history.shape
+        width, n, _ = old.states[0].history.shape
         self.attach(n, width)
         self.states, self.next_reneighbor = old.states, old.next_reneighbor
 
@@ -263,7 +286,8 @@ class MeshWall:
             out.update({f"{q}.{f}": getattr(mesh, f) for f in _MESH_FIELDS})
             out.update({f"{q}.moving": np.array([mesh.moving]), f"{q}.tri": st.tri,
                         f"{q}.atom": st.atom, f"{q}.partner": st.partner,
-                        f"{q}.history": st.history, f"{q}.nodes_build": st.nodes_build})
+                        f"{q}.history": st.history, f"{q}.nodes_build": st.nodes_build,
+                        f"{q}.slack": st.slack, f"{q}.x_build": st.x_build})
         return out
 
     def layout(self, found: dict[str, tuple[tuple[int, ...], np.dtype]], n: int, width: int
@@ -285,8 +309,9 @@ class MeshWall:
             spec.update({f"{q}.r_bound": (((t,),), _F64), f"{q}.area": (((t,),), _F64),
                          f"{q}.moving": (((1,),), np.dtype(np.bool_)),
                          f"{q}.tri": (((k,),), _I64), f"{q}.atom": (((k,),), _I64),
+                         f"{q}.slack": (((k,),), _F64), f"{q}.x_build": (((3, n),), _F64),
                          f"{q}.partner": (((n, s),), _I64),
-                         f"{q}.history": (((n, s, width),), _F64)})
+                         f"{q}.history": (((width, n, s),), _F64)})
             spec[f"{q}.obtuse_index"] = (((t,),), _I64)
         return spec
 
@@ -312,10 +337,12 @@ class MeshWall:
             for f in _MESH_FIELDS:
                 setattr(mesh, f, state[f"{q}.{f}"].copy())
             mesh.moving = bool(state[f"{q}.moving"][0])
+            mesh.touched()
             st.tri, st.atom = state[f"{q}.tri"].copy(), state[f"{q}.atom"].copy()
             st.partner, st.history = state[f"{q}.partner"].copy(), state[f"{q}.history"].copy()
             st.nodes_build = state[f"{q}.nodes_build"].copy()
             st.keys = st.tri * st.partner.shape[0] + st.atom
+            st.slack, st.x_build = state[f"{q}.slack"].copy(), state[f"{q}.x_build"].copy()
 
     # ------------------------------------------------------------------ neighbor build
     def build(self, sim: Simulation, *, setup: bool) -> None:
@@ -327,10 +354,12 @@ class MeshWall:
             st.compact()  # FixContactHistoryMesh::pre_exchange
             if setup or mesh.moving:  # FixMesh: pbcExchangeBorders -> refreshOwned
                 mesh.refresh()
-                st.nodes_build = mesh.nodes.copy()
+            st.nodes_build = mesh.nodes.copy()
             threshold = skin if mesh.moving else 0.5 * skin
             st.tri, st.atom = self._candidates(mesh, p.x, p.radius, cdf, threshold)
             st.keys = st.tri * p.n + st.atom
+            st.slack = self._slack(mesh, st, p, cdf)
+            st.x_build = p.x.copy()
             st.drop_unlisted()
         self.next_reneighbor = -1
 
@@ -352,6 +381,31 @@ class MeshWall:
         tri, atom = tri[ok], atom[ok]
         order = np.lexsort((atom, tri))
         return tri[order], atom[order]
+
+    @staticmethod
+    def _slack(mesh: TriangleMesh, st: MeshContacts, p: Particles, cdf: float) -> np.ndarray:
+        """How far each candidate is from coming near, from below (m).
+
+        A candidate comes near when LIGGGHTS' distance drops below ``cdf R``; that distance
+        is never below the true distance by more than the face tolerance (``precision``)
+        and the edge tolerance (1e-10 m), and the true distance is at least
+        :func:`distance_bound`. Until the next build, it changes by at most the particle's
+        displacement plus the triangle's (the largest of its nodes'), so a force
+        evaluation resolves only the candidates whose slack is below those: LIGGGHTS
+        resolves the others too and finds them apart.
+        """
+        reach = p.radius.take(st.atom) * (cdf * (1.0 + 1e-6)) + mesh.precision + 1e-9
+        return distance_bound(mesh, st.tri, cols(p.x, st.atom)) - reach
+
+    def _live(self, mesh: TriangleMesh, st: MeshContacts, x: np.ndarray) -> np.ndarray:
+        """The candidates that may be near now (indices into ``st.tri``), see :meth:`_slack`."""
+        d = x - st.x_build
+        moved = np.sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).take(st.atom)
+        if mesh.moving:
+            dn = mesh.nodes - st.nodes_build
+            node_moved = np.sqrt((dn * dn).sum(axis=2)).max(axis=1)
+            moved += node_moved.take(st.tri)
+        return np.flatnonzero(st.slack <= moved)
 
     def decide(self, step: int, skin: float) -> None:
         """``FixMesh::pre_force`` on a step without build: a moving mesh whose nodes moved
@@ -381,31 +435,36 @@ class MeshWall:
         count = 0
         keep = None
         if st.tri.size:
-            res = resolve_tri_sphere(mesh, st.tri, cols(p.x, st.atom), p.radius.take(st.atom))
-            rad = p.radius.take(st.atom)
-            cdm = sim.neighbor.contact_distance_factor - 1.0
-            near = np.flatnonzero((res.gap <= 0.0) | (res.gap < cdm * rad))
+            cdf = sim.neighbor.contact_distance_factor
+            live = self._live(mesh, st, p.x)
+            tri, atom = st.tri.take(live), st.atom.take(live)
+            res = resolve_tri_sphere(mesh, tri, cols(p.x, atom), p.radius.take(atom))
+            rad = p.radius.take(atom)
+            near = np.flatnonzero((res.gap <= 0.0) | (res.gap < (cdf - 1.0) * rad))
             if near.size:
                 # room for every near contact in a new slot (LIGGGHTS sizes the slots by
                 # the candidates; new slots go at the first empty one either way)
                 free = (st.partner < 0).sum(axis=1)
-                need = np.bincount(st.atom.take(near), minlength=p.n) - free
+                need = np.bincount(atom.take(near), minlength=p.n) - free
                 for _ in range(int(need.max())):
                     st.widen()
                 keep = np.zeros(st.partner.shape, bool)  # markAllContacts
-                count = self._handle(sim, mesh, st, keep, res, near, update_history)
+                count = self._handle(sim, mesh, st, keep, res, tri, atom, near,
+                                     update_history)
         if keep is None:
             keep = np.zeros(st.partner.shape, bool)
         gone = ~keep & (st.partner >= 0)  # cleanUpContacts
         st.partner[gone] = -1
-        st.history[gone] = 0.0
+        st.history[:, gone] = 0.0
         return count
 
     def _handle(self, sim: Simulation, mesh: TriangleMesh, st: MeshContacts,
-                keep: np.ndarray, res, near: np.ndarray, update_history: bool) -> int:
-        """``handleContact`` of the near contacts in loop order, then their forces."""
+                keep: np.ndarray, res: TriContact, tri_c: np.ndarray, atom_c: np.ndarray,
+                near: np.ndarray, update_history: bool) -> int:
+        """``handleContact`` of the near contacts (``near`` of the resolved pairs ``tri_c``,
+        ``atom_c``) in loop order, then their forces."""
         p = sim.particles
-        atom, tri = st.atom.take(near), st.tri.take(near)
+        atom, tri = atom_c.take(near), tri_c.take(near)
         face = res.barysign.take(near) == FACE
         slot = np.full(near.size, -1, np.int64)
         accepted = np.zeros(near.size, bool)
@@ -420,7 +479,9 @@ class MeshWall:
             self._handle_rank(mesh, st, keep, atom[c], tri[c], face[c], c, slot, accepted)
         acc = np.flatnonzero(accepted)
         a_acc, s_acc = atom[acc], slot[acc]
-        hist = st.history[a_acc, s_acc].T.copy()  # (h, m): the slots after handleContact
+        flat = a_acc * st.partner.shape[1] + s_acc
+        h = st.history.shape[0]
+        hist = np.take(st.history.reshape(h, -1), flat, axis=1)  # the slots after handleContact
         gap = res.gap.take(near)[acc]
         touching = gap <= 0.0
         if not touching.all():  # surfacesClose: a near contact forgets its history
@@ -429,14 +490,14 @@ class MeshWall:
         m = t_idx.size
         if m:
             k = near[acc[t_idx]]
-            idx = st.atom.take(k)
+            idx = atom_c.take(k)
             v_wall = None
             if mesh.moving or mesh.node_v.any():  # LIGGGHTS' "v": barycentric interpolation
                 b = res.bary[:, k]
-                nv = mesh.node_v[st.tri.take(k)]  # (m, node, xyz)
+                nv = mesh.node_v[tri_c.take(k)]  # (m, node, xyz)
                 v_wall = (b[0][:, None] * nv[:, 0] + b[1][:, None] * nv[:, 1]
                           + b[2][:, None] * nv[:, 2]).T
-            geo = wall_contact_geometry(p, idx, res.gap.take(k), -res.delta[:, k],
+            geo = wall_contact_geometry(p, idx, res.gap.take(k), -cols(res.delta, k),
                                         np.full(m, mesh.material_type, np.int64), v_wall,
                                         dimension=sim.dimension)
             h_t = hist[:, t_idx]
@@ -446,7 +507,7 @@ class MeshWall:
             for d in range(3):  # f[i] += ..., contact after contact (loop order)
                 np.add.at(p.force[d], idx, out.force_i[d])
                 np.add.at(p.torque[d], idx, out.torque_i[d])
-        st.history[a_acc, s_acc] = hist.T
+        st.history[:, a_acc, s_acc] = hist
         return m
 
     @staticmethod
@@ -476,12 +537,12 @@ class MeshWall:
         an = a[nw]
         st.partner[an, s_new] = t[nw]
         keep[an, s_new] = True
-        st.history[an, s_new] = 0.0
+        st.history[:, an, s_new] = 0.0
         # a face contact copies the history of the last coplanar slot (checkCoplanarContactHistory)
         fc = np.flatnonzero(face[nw] & cop[nw].any(axis=1))
         if fc.size:
             rows = cop[nw[fc]]
             last = rows.shape[1] - 1 - np.argmax(rows[:, ::-1], axis=1)
-            st.history[an[fc], s_new[fc]] = st.history[an[fc], last]
+            st.history[:, an[fc], s_new[fc]] = st.history[:, an[fc], last]
         slot[c[nw]] = s_new
         accepted[c[nw]] = True
