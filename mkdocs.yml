@@ -30,6 +30,7 @@ nav:
   - The stepper: stepper.md
   - Energy ledger: energy.md
   - Comparing the rolling models: rolling_models.md
+  - Mesh walls: mesh.md
   - Fidelity to LIGGGHTS: fidelity.md
   - Validation report: validation.md
   - Stability at the extremes: stability.md

@@ -173,6 +173,7 @@ def test_kernel_is_the_transliteration(seed: int) -> None:
     if seed % 2:  # some features inactive
         mesh.edge_active[:] = rng.random(mesh.edge_active.shape) < 0.6
         mesh.corner_active[:] = rng.random(mesh.corner_active.shape) < 0.6
+        mesh.touched()
     res = resolve_tri_sphere(mesh, tri, x, radius)
     signs = set()
     for k in range(m):
