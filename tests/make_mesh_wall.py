@@ -139,6 +139,13 @@ SCENES: dict[str, dict] = {
                     "spheres": [_sphere((0.0012, 0.0009, 0.0185), (0.0, 0.0, -0.1)),
                                 _sphere((0.015, 0.0155, 0.0142), (0.0, 0.0, 0.0),
                                         (0.0, 0.0, 5.0), diameter=0.008)]},
+    # the flat scene with the mesh wall on a group of sphere 1 only: LIGGGHTS still lists
+    # sphere 2 for the mesh (the wall's group index is OR-ed into the mesh's group bitmask)
+    "flat_group": {"mesh": _square(), "rolling": "epsd3", "steps": 3000, "wall_group": "1",
+                   "spheres": [_sphere((-0.02, -0.01, 0.0052), (0.4, 0.25, 0.0),
+                                       (0.0, 0.0, 3.0)),
+                               _sphere((0.03, -0.035, 0.0051), (-0.1, 0.35, 0.0),
+                                       (8.0, 2.0, 0.0))]},
     # (c) four spheres rolling across the coplanar edges and nodes of a flat patch
     "patch": {"mesh": _patch(), "rolling": "cdt", "steps": 8000,
               "spheres": [_sphere((-0.025, -0.025, 0.0051), (0.35, 0.2, 0.0)),
@@ -185,7 +192,8 @@ def deck(name: str) -> str:
         vel = ("" if "surface_vel" not in s
                else " surface_vel " + " ".join(f"{c!r}" for c in s["surface_vel"]))
         out.append(f"fix cad all mesh/surface file mesh.stl type 2{vel}")
-        out.append(f"fix walls all wall/gran {words} mesh n_meshes 1 meshes cad")
+        if "wall_group" not in s:
+            out.append(f"fix walls all wall/gran {words} mesh n_meshes 1 meshes cad")
     if "floor" in s:
         out.append(f"fix floor all wall/gran {words} primitive type 2 zplane {s['floor']!r}")
     for sp in s["spheres"]:
@@ -196,6 +204,9 @@ def deck(name: str) -> str:
                                                       sp["omega"], strict=True))
         out.append(f"set atom {k} diameter {sp['diameter']!r} density {sp['density']!r} "
                    f"{vel} {spin}")
+    if "wall_group" in s:  # the group needs the atoms
+        out += [f"group heavy id {s['wall_group']}",
+                f"fix walls heavy wall/gran {words} mesh n_meshes 1 meshes cad"]
     out += ["fix move all nve/sphere",
             f"dump d all custom {DUMP_EVERY} dump.traj id type {COLUMNS}",
             'dump_modify d sort id format "%d %d' + " %.17g" * 15 + '"',

@@ -163,3 +163,14 @@ def test_checkpoint_resumes_bit_for_bit(tmp_path: Path) -> None:
     arrays["mesh_wall.0.0.partner"][0, 0] = 99
     with pytest.raises(CheckpointError, match=r"mesh wall 0: `0\.partner` names a triangle"):
         restore_state(twin("patch", stl), arrays)
+
+
+def test_wall_group_does_not_restrict_the_mesh() -> None:
+    """``fix walls heavy wall/gran ... mesh`` with sphere 1 alone in ``heavy``: LIGGGHTS still
+    holds sphere 2 on the mesh (its mesh neighbor list ORs the wall's group index into the
+    mesh fix's group bitmask), so the twin lists every sphere (``MeshWall(group=None)``) and
+    matches (``test_stored_liggghts_run[flat_group]``); sphere 2 never sinks below the mesh."""
+    frames = parse_dump(scenes.stored("flat_group", "dump.traj"))[1]
+    z2 = frames[:, 1, 3]  # sphere 2: columns type, x, y, z
+    assert z2.min() > 0.0049 and np.array_equal(
+        frames, parse_dump(scenes.stored("flat", "dump.traj"))[1][:frames.shape[0]])
