@@ -174,3 +174,52 @@ def test_wall_group_does_not_restrict_the_mesh() -> None:
     z2 = frames[:, 1, 3]  # sphere 2: columns type, x, y, z
     assert z2.min() > 0.0049 and np.array_equal(
         frames, parse_dump(scenes.stored("flat", "dump.traj"))[1][:frames.shape[0]])
+
+
+def _flat_twin() -> tuple[Simulation, MeshWall]:
+    """The flat scene's twin and its mesh wall."""
+    sim = twin("flat", scenes.stored("flat", "mesh.stl"))
+    return sim, sim.mesh_walls[0]
+
+
+def test_moving_mesh_rebuilds_and_carries() -> None:
+    """A mover's protocol (nodes changed in place, ``node_v`` set, ``moved()``) before each
+    step: the mesh rising at 5 cm/s lifts the two spheres with it (resting on it again after
+    the first bounce, moving at its speed), and a node motion of more than half the skin
+    since the last build forces a build at the next step (``FixMesh::pre_force``)."""
+    sim, wall = _flat_twin()
+    mesh = wall.meshes[0]
+    sim.setup()
+    v = np.array([0.0, 0.0, 0.05])
+    mesh.node_v[...] = v
+    for _ in range(3000):  # the mover: nodes moved as LIGGGHTS' move() adds the increment
+        mesh.nodes += v * sim.dt
+        mesh.moved()
+        sim.step()
+    lifted = sim.particles.x[2] - mesh.nodes[0, 0, 2]
+    assert np.all(np.abs(lifted - 0.005) < 2e-5)  # resting on it: overlap ~10 um
+    assert np.allclose(sim.particles.v[2], 0.05, atol=2e-3)
+    step = sim.step_count
+    wall.decide(step, sim.neighbor.skin)
+    assert wall.next_reneighbor == -1  # nodes within half the skin of the last build
+    mesh.nodes[...] = wall.states[0].nodes_build + np.array([0.0, 0.0, 0.51 * sim.neighbor.skin])
+    mesh.moved()
+    wall.decide(step, sim.neighbor.skin)
+    assert wall.next_reneighbor == step + 1
+    builds = sim.pairs.builds
+    sim.step()
+    assert sim.pairs.builds == builds + 1 and wall.next_reneighbor == -1
+
+
+def test_inserted_particle_meets_the_mesh() -> None:
+    """A particle added during a run (``Simulation.add_particles``) gets contact slots and is
+    listed at the build its insertion forces: it falls 2 mm, bounces off the mesh and never
+    sinks into it by more than the overlap of its landing."""
+    sim, wall = _flat_twin()
+    sim.run(200)
+    new = Particles.spheres([[0.0], [0.02], [0.006]], [0.004], density=2500.0, id=[3])
+    sim.add_particles(new)
+    traj = sim.run(2000, setup=False)
+    assert wall.states[0].partner.shape[0] == 3
+    z, vz = traj.x[:, 2, 2], traj.v[:, 2, 2]
+    assert z.min() > 0.0039 and vz.max() > 0.05  # landed on the mesh and bounced up
