@@ -122,6 +122,24 @@ DECKS = {
         "run 6000\n",
         "a sphere dropped on a spinning surface (surface_ang_vel) of a rotated, scaled and moved "
         "STL square"),
+    "shrink": (
+        "fix plane all mesh/surface file square.stl type 1 rotate axis 0.2 1 0.1 angle 9.7 "
+        "move 0.0013 0.0021 -0.03\n"
+        "fix wall all wall/gran model hertz tangential history rolling_friction epsd3 mesh "
+        "n_meshes 1 meshes plane\n"
+        "fix grav all gravity 9.81 vector 0 0 -1\n"
+        "create_atoms 1 single 0.001 0.002 -0.0244 units box\n"
+        "set atom 1 diameter 0.01 density 2500\n"
+        "fix integr all nve/sphere\n"
+        "thermo_style custom step atoms xlo xhi ylo yhi zlo zhi\n"
+        "thermo_modify format float %.17g\n"
+        "thermo 1000\n"
+        "dump d all custom 500 traj.dump id x y z vx vy vz fx fy fz omegax omegay omegaz\n"
+        "dump_modify d sort id format \"%d %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g "
+        "%.17g %.17g %.17g %.17g\"\n"
+        "run 3000\n",
+        "boundary s s m: the box widens to the mesh nodes (FixMesh::box_extent), its bounds "
+        "in the thermo rows to 17 digits"),
 }
 
 
@@ -175,7 +193,8 @@ def main() -> None:
             shutil.rmtree(folder)
         folder.mkdir(parents=True)
         write_stls(folder)
-        (folder / "in.deck").write_text(HEAD + body)
+        head = HEAD.replace("boundary f f f", "boundary s s m") if name == "shrink" else HEAD
+        (folder / "in.deck").write_text(head + body)
         needed = {p.name for p in folder.iterdir()}
         keep = {f for f in needed if f.endswith((".stl", ".txt")) and f in body}
         for f in needed - keep - {"in.deck"}:
@@ -187,6 +206,10 @@ def main() -> None:
                                   capture_output=True, text=True)
             if done.returncode != 0 or "ERROR" in done.stdout:
                 sys.exit(f"{name}: LIGGGHTS failed:\n{done.stdout[-2000:]}")
+            if "thermo_style" in body:  # the thermo rows of the screen output
+                rows = done.stdout.split("    Step")[1].split("Loop time")[0]
+                (folder / "thermo.txt.gz").write_bytes(gzip.compress(
+                    ("    Step" + rows).encode(), mtime=0))
             for f in sorted(Path(tmp).iterdir()):
                 if f.name not in needed and f.name != "in.deck":
                     (folder / (f.name + ".gz")).write_bytes(gzip.compress(f.read_bytes(),

@@ -37,11 +37,17 @@ DUMPS = [(d.name, f.name[:-3]) for d in sorted(DATA.iterdir())
 
 
 def _run(name: str, folder: Path) -> Path:
-    """``epsd3 run`` of the deck ``name`` in ``folder`` (its STL and list files beside it)."""
+    """``epsd3 run`` of the deck ``name`` in ``folder`` (its STL and list files beside it);
+    its screen output goes to ``thermo.txt`` there, from the thermo header to the loop time
+    line (as the generator keeps LIGGGHTS')."""
     for f in (DATA / name).iterdir():
         if not f.name.endswith(".gz"):
             shutil.copy(f, folder)
-    run_script(folder / "in.deck", log=io.StringIO())
+    log = io.StringIO()
+    run_script(folder / "in.deck", log=log)
+    if "    Step" in log.getvalue():
+        rows = log.getvalue().split("    Step")[1].split("Loop time")[0]
+        (folder / "thermo.txt").write_text("    Step" + rows)
     return folder
 
 
@@ -58,7 +64,8 @@ def _stored(name: str, file: str) -> bytes:
 
 @pytest.mark.parametrize(("name", "file"), [d for d in DUMPS if not d[1].startswith("ascii")])
 def test_dumps_are_liggghts_bytes(runs: dict[str, Path], name: str, file: str) -> None:
-    """Binary STL, legacy VTK and the 17-digit trajectory: LIGGGHTS' bytes."""
+    """Binary STL, legacy VTK, the 17-digit trajectories and thermo rows (the box of a
+    shrink-wrapped deck widened to the mesh nodes): LIGGGHTS' bytes."""
     ours = (runs[name] / file).read_bytes()
     assert ours == _stored(name, file), f"{name}/{file} differs from LIGGGHTS'"
 

@@ -13,6 +13,7 @@ own atom only (:mod:`epsd3.dem.neighbors`).
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -70,6 +71,9 @@ class Domain:
         ``SMALL`` times the initial box lengths, in m.
     minimum_lo, minimum_hi : ndarray, shape (3,)
         The initial box, the limits of ``m`` sides.
+    extents : list of callable
+        Each returns points (3, m) that shrink-wrapped sides also wrap, as LIGGGHTS' fixes
+        extend the box (``Modify::box_extent``; a mesh fix: its nodes, ``FixMesh::box_extent``).
     """
 
     lo: NDArray[np.float64]
@@ -79,6 +83,7 @@ class Domain:
     small: NDArray[np.float64] = field(default_factory=lambda: np.zeros(3))
     minimum_lo: NDArray[np.float64] = field(default_factory=lambda: np.zeros(3))
     minimum_hi: NDArray[np.float64] = field(default_factory=lambda: np.zeros(3))
+    extents: list[Callable[[], np.ndarray]] = field(default_factory=list)
 
     @classmethod
     def create(cls, lo: np.ndarray, hi: np.ndarray, boundary: str = "ffffff",
@@ -118,7 +123,10 @@ class Domain:
         return self.hi - self.lo
 
     def reset_box(self, x: np.ndarray) -> None:
-        """``Domain::reset_box``: shrink-wrapped sides around the atoms ``x`` (3, n)."""
+        """``Domain::reset_box``: shrink-wrapped sides around the atoms ``x`` (3, n) and the
+        points of :attr:`extents`."""
+        if self.extents:
+            x = np.concatenate([x, *(extent() for extent in self.extents)], axis=1)
         if not self.shrink or x.shape[1] == 0:
             return
         xmin, xmax = x.min(axis=1), x.max(axis=1)

@@ -55,7 +55,7 @@ if TYPE_CHECKING:
     from epsd3.liggghts.deck import WallGran
     from epsd3.liggghts.script import ScriptRunner
 
-__all__ = ["MESH_STYLES", "REFUSED", "carry_mesh_histories", "check_wall_meshes",
+__all__ = ["MESH_STYLES", "REFUSED", "box_extents", "carry_mesh_histories", "check_wall_meshes",
            "define_mesh", "mesh_fixes", "mesh_of", "mesh_wall", "remove_mesh"]
 
 #: The fix styles of a mesh epsd3 builds.
@@ -155,10 +155,6 @@ def define_mesh(runner: ScriptRunner, rec: FixRecord, words: Sequence[str]) -> N
         raise _fix_error(rec, "not enough arguments - at least keyword 'file' and a filename "
                               "are required.")
     _check_style(rec)
-    if set(runner.boundary) & set("sm"):
-        raise cmd.unsupported(f"fix {rec.style} in a shrink-wrapped box (boundary s or m): "
-                              "LIGGGHTS widens the box to the mesh nodes (FixMesh::box_extent)"
-                              f", which is {SUBSET}; use boundary f")
     if words[0] == "fix":
         raise _refuse(rec, "fix", "a mesh made by another fix (extrude_planar)")
     if words[0] != "file":
@@ -410,6 +406,11 @@ def _lost_elements(runner: ScriptRunner, rec: FixRecord, mesh: TriangleMesh) -> 
     message, None when none is lost)."""
     assert runner.box_lo is not None and runner.box_hi is not None
     lo, hi = runner.box_lo - _SMALL_DMBRDR, runner.box_hi + _SMALL_DMBRDR
+    for d in range(3):  # a shrink-wrapped side wraps the nodes first (FixMesh::box_extent)
+        if runner.boundary[2 * d] in "sm":
+            lo[d] = -np.inf
+        if runner.boundary[2 * d + 1] in "sm":
+            hi[d] = np.inf
     inside = ((mesh.center >= lo) & (mesh.center < hi)).all(axis=1)
     lost = int((~inside).sum())
     if not lost:
@@ -431,6 +432,15 @@ def _mesh_path(runner: ScriptRunner, rec: FixRecord, name: str):
         raise rec.cmd.error("Illegal command, file name too short for input of triangular "
                             "mesh")
     return resolve(runner.folder, name)
+
+
+def box_extents(runner: ScriptRunner) -> None:
+    """At ``run``: the nodes of every mesh widen the shrink-wrapped sides of the box
+    (``FixMesh::box_extent``), read when the box is reset (they may move)."""
+    if runner.domain is None:
+        return
+    meshes = [rec.data["mesh"] for rec in mesh_fixes(runner) if rec.data["mesh"] is not None]
+    runner.domain.extents[:] = [lambda m=m: m.nodes.reshape(-1, 3).T for m in meshes]
 
 
 def mesh_fixes(runner: ScriptRunner) -> list[FixRecord]:

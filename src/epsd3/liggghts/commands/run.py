@@ -142,6 +142,7 @@ def _build(runner: ScriptRunner, cmd: Command, *, mid_run: bool = False) -> Simu
         raise cmd.error(f"atom {int(p.id[bad[0]])} has radius {p.radius[bad[0]]!r} and "
                         f"mass {p.mass[bad[0]]!r}: both must be > 0")
     parts = stepper_parts(runner)
+    fix_mesh.box_extents(runner)
     used = p.type.tolist() + [w.material_type for w in parts.walls.values()] + parts.types
     if used and min(used) != 1 and not mid_run:  # LIGGGHTS checks at the run's init only
         raise cmd.error("Atom types must start from 1 for granular simulations")
