@@ -325,6 +325,13 @@ CASES: dict[str, str] = {
         BOX + SQUARE + MESH + " surface_ang_vel origin 0 0 0 axes 0 0 1 omega 1\n",
     "Fix mesh/surface (id m): expecting keyword 'omega' after definition of 'axis'":
         BOX + SQUARE + MESH + " surface_ang_vel origin 0 0 0 axis 0 0 1 omgea 1\n",
+    "Expecting ASCII VTK mesh file, cannot continue":
+        BOX + 'print "vtk" file p.vtk\nprint "mesh" append p.vtk\nprint "BINARY" append p.vtk\n'
+        "fix m all mesh/surface file p.vtk type 1\n",
+    "Expecting ASCII VTK unstructured grid mesh file, cannot continue":
+        BOX + 'print "vtk" file p.vtk\nprint "mesh" append p.vtk\nprint "ASCII" append p.vtk\n'
+        'print "DATASET UNSTRUCTURED_GRID" append p.vtk\n'
+        "fix m all mesh/surface file p.vtk type 1\n",
     "Corrupt or unknown STL file: New facet begins without closing prior facet.":
         BOX + 'print "solid a" file p.stl\nprint "facet normal 0 0 1" append p.stl\n'
         'print "facet normal 0 0 1" append p.stl\n' + MESH + "\n",

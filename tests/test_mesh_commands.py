@@ -277,14 +277,36 @@ def test_fix_mesh_surface_errors(tmp_path: Path, words: str, message: str) -> No
     ("mesh/surface file plate.stl type 1 surface_vel v_a 0 0", "variables"),
     ("mesh/surface file plate.stl type 1 element_exclusion_list write x.txt", "repair"),
     ("mesh/surface fix other type 1", "another fix"),
-    ("mesh/surface file plate.vtk type 1", "legacy-VTK"),
 ])
 def test_refused_mesh_options_name_the_reason(tmp_path: Path, words: str, reason: str) -> None:
-    for name in ("plate.stl", "plate.vtk"):
-        shutil.copy(DATA / "filters" / "filters.stl", tmp_path / name)
+    shutil.copy(DATA / "filters" / "filters.stl", tmp_path / "plate.stl")
     (tmp_path / "in.deck").write_text(HEAD + f"fix m all {words}\n")
     with pytest.raises(UnsupportedError, match=reason):
         run_script(tmp_path / "in.deck", log=io.StringIO())
+
+
+VTK_HEAD = "# vtk DataFile Version 2.0\nmesh\nASCII\nDATASET UNSTRUCTURED_GRID\n"
+
+
+@pytest.mark.parametrize(("text", "error"), [
+    (VTK_HEAD, "Expecting ASCII VTK mesh file, cannot continue"),  # '#': a comment
+    (VTK_HEAD[2:], "Expecting ASCII VTK unstructured grid mesh file, cannot continue"),
+    (VTK_HEAD[2:].replace("DATASET UNSTRUCTURED_GRID", '"DATASET UNSTRUCTURED_GRID"'), None),
+    ("vtk\nmesh\n", "Mesh error - root causes: (a) mesh empty"),  # at the run
+])
+def test_vtk_mesh_files_as_liggghts_reads_them(tmp_path: Path, text: str,
+                                               error: str | None) -> None:
+    """LIGGGHTS 3.8.0's VTK reader counts only lines with a word and wants the fourth's
+    first word to be ``DATASET UNSTRUCTURED_GRID``: standard files are its errors, a quoted
+    line passes (and epsd3 refuses to follow it), a file of two lines is an empty mesh."""
+    (tmp_path / "m.vtk").write_text(text)
+    (tmp_path / "in.deck").write_text(HEAD + "fix m all mesh/surface file m.vtk type 1\nrun 1\n")
+    with pytest.raises(ParseError) as info:
+        run_script(tmp_path / "in.deck", log=io.StringIO())
+    if error is None:
+        assert isinstance(info.value, UnsupportedError) and "quoted" in str(info.value)
+    else:
+        assert error in str(info.value) and not isinstance(info.value, UnsupportedError)
 
 
 def test_mesh_errors_of_the_setup_wait_for_the_run(tmp_path: Path) -> None:

@@ -176,6 +176,36 @@ def _binary_facets(name: str, data: bytes) -> np.ndarray:
     return np.asarray(loaded["vertices"], dtype=np.float64).reshape(-1, 3, 3)
 
 
+def _first_word(text: str) -> str | None:
+    """The first word of a line as ``Input::nextword`` cuts it (a quoted text is one word),
+    after ``parse_nonlammps`` drops a ``#`` comment; None for no word."""
+    body = text.split("\0", 1)[0].split("#", 1)[0].strip()
+    if not body:
+        return None
+    if body[0] in "\"'":
+        end = body.find(body[0], 1)
+        return body[1:end] if end > 0 else body[1:]
+    return body.split()[0]
+
+
+def _vtk_facets(name: str, data: bytes, refuse: Callable[..., ParseError]) -> StlFacets:
+    """A legacy-VTK mesh file: ``InputMeshTri::meshtrifile_vtk``'s header checks, which count
+    only lines with a word (a ``#`` header line is a comment) and compare the third line's
+    first word with ``ASCII`` and the fourth's with ``DATASET UNSTRUCTURED_GRID`` (one word:
+    only a quoted line passes). A file that passes them is refused as not followed; one that
+    ends before its third line is an empty mesh, as in LIGGGHTS."""
+    words = [w for w in map(_first_word, data.decode("latin-1").split("\n")) if w is not None]
+    if len(words) >= 3 and words[2] != "ASCII":
+        raise _error(name, "Expecting ASCII VTK mesh file, cannot continue")
+    if len(words) >= 4 and words[3] != "DATASET UNSTRUCTURED_GRID":
+        raise _error(name, "Expecting ASCII VTK unstructured grid mesh file, cannot continue")
+    if len(words) >= 4:
+        raise refuse(f"mesh file {name}: the legacy-VTK meshes LIGGGHTS 3.8.0 reads (a quoted "
+                     "\"DATASET UNSTRUCTURED_GRID\" line) are not read by epsd3; convert the "
+                     "file to STL", UnsupportedError)
+    return StlFacets(np.zeros((0, 3, 3)), np.zeros(0, np.int64), False)
+
+
 def _exclusion_walk(keys: Sequence[int], exclusions: Sequence[int],
                     skip_repeats: bool) -> np.ndarray:
     """Which facets LIGGGHTS' exclusion cursor drops (``InputMeshTri``: the sorted list is
@@ -259,7 +289,8 @@ def read_stl(path: str | os.PathLike[str], *, precision: float = EPSILON_PRECISI
         neither in ``stl`` nor ``vtk`` (in either case), and the ``Corrupt or unknown STL
         file`` errors, with the file's line.
     UnsupportedError
-        A legacy-VTK mesh file (``.vtk``), which LIGGGHTS also reads.
+        A legacy-VTK mesh file (``.vtk``) that LIGGGHTS would read; the others get
+        LIGGGHTS' errors (:func:`_vtk_facets`).
     """
     name = os.fspath(path)
 
@@ -269,8 +300,7 @@ def read_stl(path: str | os.PathLike[str], *, precision: float = EPSILON_PRECISI
     data = read_script_bytes(path, limit=MAX_STL_BYTES, shown=shown, line=line, text=text,
                              kind="mesh file")
     if name[-3:] in ("vtk", "VTK"):
-        raise refuse(f"mesh file {name}: legacy-VTK meshes are not read by epsd3 (it reads "
-                     "STL meshes; convert the file to STL)", UnsupportedError)
+        return _vtk_facets(name, data, refuse)
     if name[-3:] not in ("stl", "STL"):
         raise refuse("Illegal command, need either an STL file or a VTK file as input for "
                      "triangular mesh.")

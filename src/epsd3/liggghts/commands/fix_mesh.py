@@ -24,7 +24,7 @@ are outside the subset), meshes made by another fix (``file`` replaced by ``fix`
 ``extrude_planar``, ``surface_vel`` and ``surface_ang_vel`` from variables,
 ``mass_temperature`` (heat transfer), ``min_feature_length`` and
 ``element_exclusion_list write`` (the list LIGGGHTS writes comes from its mesh repair
-heuristics), and VTK mesh files.
+heuristics), and the VTK mesh files LIGGGHTS would read (:mod:`epsd3.dem.stl`).
 """
 
 from __future__ import annotations
