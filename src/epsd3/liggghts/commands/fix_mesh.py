@@ -448,14 +448,22 @@ def mesh_fixes(runner: ScriptRunner) -> list[FixRecord]:
     return [rec for rec in runner.fixes.values() if rec.style in MESH_STYLES]
 
 
-def mesh_of(runner: ScriptRunner, cmd: Command, fix_id: str, prefix: str) -> TriangleMesh:
-    """The mesh of ``fix_id`` for another command (``fix wall/gran``, a mesh dump), with
-    ``FixWallGran``'s errors (``prefix`` starts them) when there is none."""
+def mesh_of(runner: ScriptRunner, cmd: Command, fix_id: str, prefix: str,
+            *, built: bool = True) -> TriangleMesh | None:
+    """The mesh of ``fix_id`` for another command (``fix wall/gran``, ``fix move/mesh``, a
+    mesh dump), with ``FixWallGran``'s errors (``prefix`` starts them) when there is none.
+
+    A mesh that LIGGGHTS' setup will refuse (empty, elements outside the box, ...) has no
+    :class:`~epsd3.dem.mesh.TriangleMesh`: with ``built`` its error is raised here (a
+    command that needs the mesh now), without it None is returned (the check of an ID).
+    """
     rec = runner.fixes.get(fix_id)
     if rec is None:
         raise cmd.error(prefix + "could not find fix mesh id you provided")
     if not rec.style.startswith("mesh/surface"):
         raise cmd.error(prefix + "the fix belonging to the id you provided is not of type mesh")
+    if rec.data["mesh"] is None and built:
+        raise cmd.error(f"fix {fix_id}: {rec.data['setup_error']}")
     return rec.data["mesh"]
 
 
@@ -478,7 +486,7 @@ def check_wall_meshes(runner: ScriptRunner, rec: FixRecord, wall: WallGran) -> N
     cmd = rec.cmd
     prefix = f"Fix wall/gran (id {rec.fix_id}): "
     for fix_id in wall.meshes:
-        mesh_of(runner, cmd, fix_id, prefix)
+        mesh_of(runner, cmd, fix_id, prefix, built=False)
     if wall.primitive is not None:
         raise cmd.unsupported("fix wall/gran with both 'mesh' and 'primitive' (LIGGGHTS 3.8.0 "
                               "then builds a primitive wall with the mesh's lists): use one")
