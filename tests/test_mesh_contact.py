@@ -211,6 +211,21 @@ def test_gap_against_brute_force(seed: int) -> None:
     assert (~exact).sum() > 0 and np.any(res.gap[~exact] > true[~exact] + 1e-6)
 
 
+@settings(max_examples=80, deadline=None)
+@given(st.integers(0, 2**31 - 1), st.floats(1e-4, 0.02))
+def test_gap_is_never_below_the_true_distance(seed: int, radius: float) -> None:
+    """For any triangle (any shape the quality checks accept) and any sphere, LIGGGHTS' gap is
+    at least the true distance minus R (it may be more: an inactive feature, an obtuse node 0
+    or 1), so a contact it reports is a true one."""
+    rng = np.random.default_rng(seed)
+    nodes = rng.uniform(-0.01, 0.01, (1, 3, 3))
+    mesh = TriangleMesh(nodes, curvature_tolerant=True)
+    x = rng.uniform(-0.03, 0.03, (3, 300))
+    res = resolve_tri_sphere(mesh, np.zeros(300, np.int64), x, np.full(300, radius))
+    true = _brute_distance(np.repeat(mesh.nodes, 300, axis=0), x)
+    assert np.all(res.gap >= true - radius - 1e-15)  # round-off of 1 cm lengths
+
+
 @settings(max_examples=60, deadline=None)
 @given(st.integers(0, 2**31 - 1), st.integers(0, 2))
 def test_relabelling(seed: int, shift: int) -> None:

@@ -20,6 +20,7 @@ import trimesh
 
 import make_mesh_wall as scenes
 from epsd3.dem.checkpoint import load_checkpoint, restore_state, save_checkpoint
+from epsd3.dem.domain import Domain
 from epsd3.dem.fixes import Gravity
 from epsd3.dem.mesh import TriangleMesh
 from epsd3.dem.mesh_wall import MeshWall
@@ -28,7 +29,7 @@ from epsd3.dem.neighbors import NeighborSettings
 from epsd3.dem.particles import Particles
 from epsd3.dem.simulation import Simulation
 from epsd3.dem.walls import PlaneWall
-from epsd3.errors import CheckpointError
+from epsd3.errors import CheckpointError, InputError
 from epsd3.material.properties import PropertyRegistry
 from liggghts_scenes import parse_dump
 
@@ -223,3 +224,18 @@ def test_inserted_particle_meets_the_mesh() -> None:
     assert wall.states[0].partner.shape[0] == 3
     z, vz = traj.x[:, 2, 2], traj.v[:, 2, 2]
     assert z.min() > 0.0039 and vz.max() > 0.05  # landed on the mesh and bounced up
+
+
+def test_refused_set_ups() -> None:
+    """The energy ledger and a periodic box are refused with mesh walls, naming why."""
+    sim = twin("flat", scenes.stored("flat", "mesh.stl"))
+    with pytest.raises(InputError, match="energy ledger does not follow mesh walls"):
+        Simulation(sim.particles, PropertyRegistry.from_liggghts(scenes.deck("flat")),
+                   sim.model, dt=scenes.DT, fixes=sim.fixes, energy=True)
+    box = Domain.create(np.array([-0.05, -0.05, -0.02]), np.array([0.05, 0.05, 0.06]),
+                        "ppppff")
+    with pytest.raises(InputError, match="mesh walls in a periodic box are not supported"):
+        Simulation(sim.particles, PropertyRegistry.from_liggghts(scenes.deck("flat")),
+                   sim.model, dt=scenes.DT, fixes=sim.fixes, domain=box)
+    with pytest.raises(InputError, match="meshes` must be a non-empty tuple"):
+        MeshWall(())
