@@ -518,30 +518,32 @@ class MeshWall:
         part = st.partner[a]  # (q, s)
         mine = part == t[:, None]
         have = mine.any(axis=1)
-        s_have = np.argmax(mine, axis=1)
-        # coplanar node-neighbour triangles among the other slots
-        others = (part >= 0) & ~mine
-        cop = others & _coplanar(mesh, np.where(others, part, 0), t[:, None])
-        already = (cop & keep[a]).any(axis=1)
-        refuse = ~have & face & already
-        new = ~have & ~refuse
-        hv = np.flatnonzero(have)
-        keep[a[hv], s_have[hv]] = True
-        slot[c[hv]] = s_have[hv]
+        hv = np.flatnonzero(have)  # haveContact: the slot is kept
+        s_have = np.argmax(mine[hv], axis=1)
+        keep[a[hv], s_have] = True
+        slot[c[hv]] = s_have
         accepted[c[hv]] = True
-        nw = np.flatnonzero(new)
+        nw = np.flatnonzero(~have)
         if not nw.size:
             return
-        empty = st.partner[a[nw]] < 0  # room was made before the loop
+        # the coplanar node-neighbour triangles among the other slots of the new ones
+        part, an, tn, fn = part[nw], a[nw], t[nw], face[nw]
+        others = part >= 0
+        cop = others & _coplanar(mesh, np.where(others, part, 0), tn[:, None])
+        refuse = fn & (cop & keep[an]).any(axis=1)  # coplanarContactAlready
+        go = np.flatnonzero(~refuse)
+        if not go.size:
+            return
+        nw, cop, an, tn, fn = nw[go], cop[go], an[go], tn[go], fn[go]
+        empty = st.partner[an] < 0  # room was made before the loop
         s_new = np.argmax(empty, axis=1)
-        an = a[nw]
-        st.partner[an, s_new] = t[nw]
+        st.partner[an, s_new] = tn
         keep[an, s_new] = True
         st.history[:, an, s_new] = 0.0
         # a face contact copies the history of the last coplanar slot (checkCoplanarContactHistory)
-        fc = np.flatnonzero(face[nw] & cop[nw].any(axis=1))
+        fc = np.flatnonzero(fn & cop.any(axis=1))
         if fc.size:
-            rows = cop[nw[fc]]
+            rows = cop[fc]
             last = rows.shape[1] - 1 - np.argmax(rows[:, ::-1], axis=1)
             st.history[:, an[fc], s_new[fc]] = st.history[:, an[fc], last]
         slot[c[nw]] = s_new
