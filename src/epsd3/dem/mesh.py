@@ -139,7 +139,9 @@ class TriangleMesh:
         LIGGGHTS' element ids: 0 to ntri - 1 in the order kept.
     line_numbers : ndarray of int, shape (ntri,)
     node_v : ndarray, shape (ntri, 3, 3)
-        Node velocities in m/s (zeros until a mover sets them).
+        Node velocities in m/s (zeros until a mover sets them). A mesh that is
+        :attr:`moving` reads them at every contact; a mesh at rest with velocities
+        (``surface_vel``) reads those it had at the last neighbor build.
     center : ndarray, shape (ntri, 3)
         ``(n0 + n1 + n2) / 3`` summed from 0 and multiplied by ``1/3.``, as LIGGGHTS does.
     r_bound : ndarray, shape (ntri,)

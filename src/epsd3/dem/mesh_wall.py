@@ -129,6 +129,7 @@ class MeshContacts:
     slack: NDArray[np.float64]
     x_build: NDArray[np.float64]
     keys: NDArray[np.int64] = field(init=False)
+    has_v: bool = field(default=False, init=False)
 
     def __post_init__(self) -> None:
         self.keys = self.tri * self.partner.shape[0] + self.atom
@@ -343,6 +344,7 @@ class MeshWall:
             st.nodes_build = state[f"{q}.nodes_build"].copy()
             st.keys = st.tri * st.partner.shape[0] + st.atom
             st.slack, st.x_build = state[f"{q}.slack"].copy(), state[f"{q}.x_build"].copy()
+            st.has_v = bool(mesh.node_v.any())
 
     # ------------------------------------------------------------------ neighbor build
     def build(self, sim: Simulation, *, setup: bool) -> None:
@@ -359,6 +361,7 @@ class MeshWall:
             st.tri, st.atom = self._candidates(mesh, p.x, p.radius, cdf, threshold)
             st.keys = st.tri * p.n + st.atom
             st.slack = self._slack(mesh, st, p, cdf)
+            st.has_v = bool(mesh.node_v.any())
             st.x_build = p.x.copy()
             st.drop_unlisted()
         self.next_reneighbor = -1
@@ -492,7 +495,7 @@ class MeshWall:
             k = near[acc[t_idx]]
             idx = atom_c.take(k)
             v_wall = None
-            if mesh.moving or mesh.node_v.any():  # LIGGGHTS' "v": barycentric interpolation
+            if mesh.moving or st.has_v:  # LIGGGHTS' "v": barycentric interpolation
                 b = res.bary[:, k]
                 nv = mesh.node_v[tri_c.take(k)]  # (m, node, xyz)
                 v_wall = (b[0][:, None] * nv[:, 0] + b[1][:, None] * nv[:, 1]
