@@ -174,7 +174,11 @@ class TriangleMesh:
     curvature_cos : float
         The cosine LIGGGHTS compares with.
     moving : bool
-        True once :meth:`moved` was called: the neighbor rule then watches the nodes.
+        Whether the mesh moves (LIGGGHTS' ``isMoving``): its nodes are watched by the
+        neighbor rule, its candidates found with the whole skin, its surface properties
+        recomputed at every build, its node velocities read at every contact. A mover sets
+        it when it is created, before the run's setup (LIGGGHTS' ``registerMove``), so that
+        the setup's lists are a moving mesh's; :meth:`moved` sets it too.
 
     Raises
     ------
