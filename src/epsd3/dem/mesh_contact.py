@@ -60,6 +60,12 @@ class TriContact(NamedTuple):
     barysign: NDArray[np.int64]
 
 
+def _put_cols(a: np.ndarray, k: np.ndarray, v: np.ndarray) -> None:
+    """``a[:, k] = v`` for a (3, m) array, row by row (faster than the 2-D assignment)."""
+    for d in range(3):
+        a[d, k] = v[d]
+
+
 def _dot3(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """``vectorDot3D`` of (3, m) rows: ``a0 b0 + a1 b1 + a2 b2`` in that order."""
     return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
@@ -168,33 +174,35 @@ def resolve_tri_sphere(mesh: TriangleMesh, tri: np.ndarray, x: np.ndarray,
             corner[o[beyond_next]] = ip[beyond_next]
 
     closest = np.empty((3, m))
+    bary_flat = bary.reshape(-1)  # a view: bary[i, j] is bary_flat[i * m + j]
     inactive = np.zeros(m, bool)
     k = np.flatnonzero(corner >= 0)
     if k.size:
         ck = corner.take(k)
-        closest[:, k] = node(ck, k)
-        bary[:, k] = 0.0
-        bary[ck, k] = 1.0
+        _put_cols(closest, k, node(ck, k))
+        for d in range(3):
+            bary[d, k] = 0.0
+        bary_flat[ck * m + k] = 1.0
         inactive[k] = ~pk.corner_active.reshape(-1).take(ck * nt + tri.take(k))
     k = np.flatnonzero(edge >= 0)
     if k.size:
         bk, ek, ok = base.take(k), edge.take(k), other.take(k)
         tk = t.take(k)
         # vectorAddMultiple3D(n[base], t, edgeVec[edge], closestPoint)
-        closest[:, k] = node(bk, k) + tk * edge_vec(ek, k)
+        _put_cols(closest, k, node(bk, k) + tk * edge_vec(ek, k))
         ratio = tk / length(ek, k)
         # forward along the edge from its base: 1 - t/len; backwards (the edge into the
         # base node of an obtuse corner): 1 + t/len
         b_base = np.where(ek == bk, 1.0 - ratio, 1.0 + ratio)
-        bary[bk, k] = b_base
-        bary[ok, k] = 1.0 - b_base
-        bary[3 - bk - ok, k] = 0.0
+        bary_flat[bk * m + k] = b_base
+        bary_flat[ok * m + k] = 1.0 - b_base
+        bary_flat[(3 - bk - ok) * m + k] = 0.0
         inactive[k] = ~pk.edge_active.reshape(-1).take(ek * nt + tri.take(k))
     k = np.flatnonzero(barysign == FACE)
     if k.size:  # resolveFaceContactBary
         sn = np.take(pk.surface_normal, tri.take(k), axis=1)
         d_norm = _dot3(sn, np.take(ap, k, axis=1))
-        closest[:, k] = np.take(x, k, axis=1) - sn * d_norm
+        _put_cols(closest, k, np.take(x, k, axis=1) - sn * d_norm)
     # calcDist: delta = closestPoint - cSphere, distance = |cSphere - closestPoint|
     delta = closest - x
     dist = np.sqrt(delta[0] * delta[0] + delta[1] * delta[1] + delta[2] * delta[2])
