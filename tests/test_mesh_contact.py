@@ -284,6 +284,19 @@ def test_fold_within_curvature_is_coplanar() -> None:
     assert not bent.edge_active[0, 2] and not bent.edge_active[1, 0]
 
 
+def test_skewed_and_overlapping_counts() -> None:
+    """The counts LIGGGHTS warns of: an element with a 0.3 degree angle is skewed (soft limit
+    0.5 degrees, accepted with ``curvature_tolerant``); two coplanar elements folded onto
+    each other across their shared edge overlap."""
+    thin = np.array([[(0, 0, 0), (1, 0, 0), (0.5, math.tan(math.radians(0.3)) * 0.5, 0)]])
+    assert TriangleMesh(thin, curvature_tolerant=True).n_skewed == 1
+    assert TriangleMesh(_square()).n_skewed == 0
+    a, b, c, d = (0, 0, 0), (1, 0, 0), (1, 1, 0), (0.9, 0.2, 0)
+    folded = TriangleMesh(np.array([[a, b, c], [a, c, d]], float))
+    assert folded.n_overlapping == 1 and TriangleMesh(_square()).n_overlapping == 0
+    assert folded.edge_active[0, 2] != folded.edge_active[1, 0]  # overlapping: one active
+
+
 def test_straight_edge_node_is_inactive() -> None:
     """A node in the middle of a straight boundary (two colinear edges): inactive in every
     element, as a contact there belongs to the edge."""

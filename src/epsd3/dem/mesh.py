@@ -39,6 +39,7 @@ DEFAULT_CURVATURE = 1.0 - 0.00001
 #: Neighbours a triangle may have (``SurfaceMesh<3,5>`` of ``tri_mesh.h``).
 NUM_NEIGH_MAX = 5
 _HARD_LIMIT = 0.9999995  # minAngle_hardLimit_: cosine of the smallest angle allowed
+_SOFT_LIMIT = float(np.cos(0.5 * np.pi / 180.0))  # minAngle_softLimit_: a skewed element
 _SMALL_CROSS = 1e-15  # calcSurfaceNorm / calcEdgeNormals: a cross product "of length 0"
 
 
@@ -173,6 +174,11 @@ class TriangleMesh:
         the contact history is handed over between them.
     curvature_cos : float
         The cosine LIGGGHTS compares with.
+    n_skewed : int
+        Elements with an angle below 0.5 degrees (LIGGGHTS' soft limit: it warns "Mesh
+        contains highly skewed element").
+    n_overlapping : int
+        Coplanar element pairs that share an edge and overlap (LIGGGHTS warns of them).
     moving : bool
         Whether the mesh moves (LIGGGHTS' ``isMoving``): its nodes are watched by the
         neighbor rule, its candidates found with the whole skin, its surface properties
@@ -481,6 +487,7 @@ class TriangleMesh:
                 f"{int(self.line_numbers[b])}) are duplicate. Fix mesh: Bad mesh, cannot "
                 f"continue. You can try re-running with 'heal auto_remove_duplicates'")
         neg = -self._angle_dots
+        self.n_skewed = int((neg > _SOFT_LIMIT).any(axis=1).sum())
         low = np.flatnonzero((neg > self.curvature_cos).any(axis=1))
         if low.size and not self.curvature_tolerant:
             deg = float(np.degrees(np.arccos(self.curvature_cos)))
