@@ -89,6 +89,14 @@ def _obtuse() -> np.ndarray:
     return np.array([[a, a + one, a + two], [b + one, b + two, b]])
 
 
+def _halves() -> tuple[np.ndarray, np.ndarray]:
+    """The flat square as two meshes of two triangles each, meeting at x = 0."""
+    def rect(x0: float, x1: float) -> np.ndarray:
+        a, b, c, d = (x0, -0.04, 0.0), (x1, -0.04, 0.0), (x1, 0.04, 0.0), (x0, 0.04, 0.0)
+        return np.array([[a, b, c], [a, c, d]])
+    return rect(-0.04, 0.0), rect(0.0, 0.04)
+
+
 def _sphere(x, v=(0.0, 0.0, 0.0), omega=(0.0, 0.0, 0.0), diameter=0.01, density=2500.0):
     return {"x": x, "v": v, "omega": omega, "diameter": diameter, "density": density}
 
@@ -146,6 +154,12 @@ SCENES: dict[str, dict] = {
                                        (0.0, 0.0, 3.0)),
                                _sphere((0.03, -0.035, 0.0051), (-0.1, 0.35, 0.0),
                                        (8.0, 2.0, 0.0))]},
+    # two meshes in one wall (n_meshes 2) meeting at a seam: each mesh's edge there is active,
+    # so a sphere on the seam touches both (two edge contacts, mesh after mesh)
+    "two_meshes": {"mesh": _halves()[0], "mesh2": _halves()[1], "rolling": "epsd3",
+                   "steps": 6000,
+                   "spheres": [_sphere((-0.02, -0.01, 0.0051), (0.35, 0.05, 0.0)),
+                               _sphere((0.0, 0.02, 0.0051), (0.0, -0.2, 0.0))]},
     # (c) four spheres rolling across the coplanar edges and nodes of a flat patch
     "patch": {"mesh": _patch(), "rolling": "cdt", "steps": 8000,
               "spheres": [_sphere((-0.025, -0.025, 0.0051), (0.35, 0.2, 0.0)),
@@ -192,8 +206,11 @@ def deck(name: str) -> str:
         vel = ("" if "surface_vel" not in s
                else " surface_vel " + " ".join(f"{c!r}" for c in s["surface_vel"]))
         out.append(f"fix cad all mesh/surface file mesh.stl type 2{vel}")
+        if "mesh2" in s:
+            out.append("fix cad2 all mesh/surface file mesh2.stl type 2")
+        meshes = "n_meshes 2 meshes cad cad2" if "mesh2" in s else "n_meshes 1 meshes cad"
         if "wall_group" not in s:
-            out.append(f"fix walls all wall/gran {words} mesh n_meshes 1 meshes cad")
+            out.append(f"fix walls all wall/gran {words} mesh {meshes}")
     if "floor" in s:
         out.append(f"fix floor all wall/gran {words} primitive type 2 zplane {s['floor']!r}")
     for sp in s["spheres"]:
@@ -214,6 +231,15 @@ def deck(name: str) -> str:
     return "\n".join(out) + "\n"
 
 
+def mesh_files(name: str) -> dict[str, np.ndarray]:
+    """The STL files of scene ``name`` and their triangles, in the order of its meshes."""
+    s = SCENES[name]
+    files = {} if s["mesh"] is None else {"mesh.stl": s["mesh"]}
+    if "mesh2" in s:
+        files["mesh2.stl"] = s["mesh2"]
+    return files
+
+
 def stored(name: str, file: str) -> str:
     """The text of a stored file of scene ``name`` (``in.deck``, ``mesh.stl``, ``dump.traj``)."""
     return gzip.decompress((OUT / name / f"{file}.gz").read_bytes()).decode()
@@ -221,10 +247,9 @@ def stored(name: str, file: str) -> str:
 
 def run_liggghts(name: str, liggghts: str, folder: Path) -> str:
     """Run scene ``name`` in ``folder``; returns the text of its trajectory dump."""
-    s = SCENES[name]
     (folder / "in.deck").write_text(deck(name))
-    if s["mesh"] is not None:
-        (folder / "mesh.stl").write_text(stl_text(s["mesh"]))
+    for file, nodes in mesh_files(name).items():
+        (folder / file).write_text(stl_text(nodes))
     done = subprocess.run([liggghts, "-in", "in.deck", "-log", "none"], cwd=folder,
                           capture_output=True, text=True, timeout=600)
     if done.returncode != 0 or "ERROR" in done.stdout:
@@ -243,8 +268,7 @@ def main() -> int:
         with tempfile.TemporaryDirectory() as tmp:
             dump = run_liggghts(name, liggghts, Path(tmp))
             files = {"in.deck": deck(name), "dump.traj": dump}
-            if SCENES[name]["mesh"] is not None:
-                files["mesh.stl"] = stl_text(SCENES[name]["mesh"])
+            files.update({file: stl_text(nodes) for file, nodes in mesh_files(name).items()})
             for file, text in files.items():
                 (folder / f"{file}.gz").write_bytes(gzip.compress(text.encode(), mtime=0))
         print(f"{name}: stored {', '.join(files)}")

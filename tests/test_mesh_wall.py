@@ -42,8 +42,9 @@ def stl_nodes(text: str) -> np.ndarray:
     return np.asarray(mesh.vertices, dtype=np.float64)[np.asarray(mesh.faces)]
 
 
-def twin(name: str, stl: str | None) -> Simulation:
-    """The Python-API twin of scene ``name`` (``stl``: the text of its mesh file)."""
+def twin(name: str, stl: str | None, stl2: str | None = None) -> Simulation:
+    """The Python-API twin of scene ``name`` (``stl``, ``stl2``: the texts of its mesh
+    files)."""
     s = scenes.SCENES[name]
     sp = s["spheres"]
     p = Particles.spheres(np.array([q["x"] for q in sp], float).T,
@@ -57,7 +58,10 @@ def twin(name: str, stl: str | None) -> Simulation:
         mesh = TriangleMesh(stl_nodes(stl), material_type=2, name="cad")
         if "surface_vel" in s:
             mesh.node_v[...] = surface_velocity(mesh, s["surface_vel"])[:, None, :]
-        wall = MeshWall((mesh,))
+        meshes = [mesh]
+        if stl2 is not None:
+            meshes.append(TriangleMesh(stl_nodes(stl2), material_type=2, name="cad2"))
+        wall = MeshWall(tuple(meshes))
     fixes = [Gravity.liggghts(9.81, (0.0, 0.0, -1.0)), wall]
     if "floor" in s:
         fixes.append(PlaneWall("zplane", s["floor"], material_type=2))
@@ -80,9 +84,11 @@ def surface_velocity(mesh: TriangleMesh, vel: tuple[float, float, float]) -> np.
     return out * mag
 
 
-def python_frames(name: str, stl: str | None) -> tuple[np.ndarray, np.ndarray]:
+def python_frames(name: str, stl: str | None, stl2: str | None = None
+                  ) -> tuple[np.ndarray, np.ndarray]:
     """Steps and (k, n, 15) rows of the twin, at the dumped steps."""
-    traj = twin(name, stl).run(scenes.SCENES[name]["steps"], record_every=scenes.DUMP_EVERY)
+    traj = twin(name, stl, stl2).run(scenes.SCENES[name]["steps"],
+                                     record_every=scenes.DUMP_EVERY)
     frames = np.concatenate([traj.x, traj.v, traj.omega, traj.force, traj.torque], axis=1)
     return traj.step, frames.transpose(0, 2, 1)
 
@@ -103,9 +109,9 @@ def test_stored_liggghts_run(name: str) -> None:
 
     The tolerance is 0: the scenes have no pair contacts, so each sphere's forces are its
     wall contacts and gravity summed in LIGGGHTS' order."""
-    stl = None if scenes.SCENES[name]["mesh"] is None else scenes.stored(name, "mesh.stl")
+    files = [scenes.stored(name, f) for f in scenes.mesh_files(name)] + [None, None]
     ref_steps, ref = parse_dump(scenes.stored(name, "dump.traj"))
-    steps, got = python_frames(name, stl)
+    steps, got = python_frames(name, files[0], files[1])
     assert compare(ref_steps, ref, steps, got) == 0.0
 
 
@@ -126,11 +132,9 @@ def test_live_liggghts_run(name: str) -> None:
         pytest.skip("liggghts is not on PATH")
     with tempfile.TemporaryDirectory() as tmp:
         dump = scenes.run_liggghts(name, liggghts, Path(tmp))
-        stl = None
-        if scenes.SCENES[name]["mesh"] is not None:
-            stl = (Path(tmp) / "mesh.stl").read_text()
+        files = [(Path(tmp) / f).read_text() for f in scenes.mesh_files(name)] + [None, None]
     ref_steps, ref = parse_dump(dump)
-    steps, got = python_frames(name, stl)
+    steps, got = python_frames(name, files[0], files[1])
     assert compare(ref_steps, ref, steps, got) == 0.0
 
 
@@ -138,8 +142,8 @@ def test_stored_files_are_the_generator_s() -> None:
     """The stored decks and meshes are what the generator writes now (no stale data)."""
     for name in NAMES:
         assert scenes.stored(name, "in.deck") == scenes.deck(name)
-        if scenes.SCENES[name]["mesh"] is not None:
-            assert scenes.stored(name, "mesh.stl") == scenes.stl_text(scenes.SCENES[name]["mesh"])
+        for file, nodes in scenes.mesh_files(name).items():
+            assert scenes.stored(name, file) == scenes.stl_text(nodes)
 
 
 def test_checkpoint_resumes_bit_for_bit(tmp_path: Path) -> None:
