@@ -13,7 +13,9 @@ contact, in per-particle slots):
   dropped (``cleanUpContactJumps``);
 * at every force evaluation, mesh after mesh: every contact is marked for deletion; the
   triangles are visited in order and each listed particle's contact resolved
-  (:func:`~epsd3.dem.mesh_contact.resolve_tri_sphere`); a touching one (or one nearer than
+  (:func:`~epsd3.dem.mesh_contact.resolve_tri_sphere`; only the candidates that can have
+  come near since the build, by a distance bound taken then, :meth:`MeshWall._slack`, the
+  others being apart in LIGGGHTS too); a touching one (or one nearer than
   ``(cdf - 1) R`` with a contact distance factor) is handed to ``handleContact``, which finds
   its slot, or refuses a face contact when a coplanar neighbour triangle already has a
   contact of this particle in this step, or opens a slot (a face contact copying the history
