@@ -243,3 +243,30 @@ def test_refused_set_ups() -> None:
                    sim.model, dt=scenes.DT, fixes=sim.fixes, domain=box)
     with pytest.raises(InputError, match="meshes` must be a non-empty tuple"):
         MeshWall(())
+
+
+def test_preselection_changes_nothing(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Resolving only the candidates that can have come near (``MeshWall._live``) gives the
+    bits of resolving every candidate: the flat scene's mesh rising at 0.2 m/s under the
+    spheres let go at rest (the mesh reaches them before they move: its node displacement
+    since the build enters the bound) and the patch scene with its spheres rolling across
+    coplanar triangles."""
+    def run(name: str, v: np.ndarray, steps: int) -> np.ndarray:
+        sim = twin(name, scenes.stored(name, "mesh.stl"))
+        if name == "flat":
+            sim.particles.v[...] = 0.0
+        mesh = sim.mesh_walls[0].meshes[0]
+        mesh.moving = True
+        mesh.node_v[...] = v
+        sim.setup()
+        for _ in range(steps):
+            mesh.nodes += v * sim.dt
+            mesh.moved()
+            sim.step()
+        return np.concatenate([sim.particles.x, sim.particles.v, sim.particles.omega])
+
+    cases = [("flat", np.array([0.0, 0.0, 0.2]), 600), ("patch", np.array([0.05, 0, 0]), 1500)]
+    selected = [run(*case) for case in cases]
+    monkeypatch.setattr(MeshWall, "_live", lambda self, mesh, st, x: np.arange(st.tri.size))
+    for case, got in zip(cases, selected, strict=True):
+        assert np.array_equal(run(*case), got), case[0]
