@@ -13,7 +13,9 @@ contact, in per-particle slots):
   dropped (``cleanUpContactJumps``);
 * at every force evaluation, mesh after mesh: every contact is marked for deletion; the
   triangles are visited in order and each listed particle's contact resolved
-  (:func:`~epsd3.dem.mesh_contact.resolve_tri_sphere`); a touching one (or one nearer than
+  (:func:`~epsd3.dem.mesh_contact.resolve_tri_sphere`; only the candidates that can have
+  come near since the build, by a distance bound taken then, :meth:`MeshWall._slack`, the
+  others being apart in LIGGGHTS too); a touching one (or one nearer than
   ``(cdf - 1) R`` with a contact distance factor) is handed to ``handleContact``, which finds
   its slot, or refuses a face contact when a coplanar neighbour triangle already has a
   contact of this particle in this step, or opens a slot (a face contact copying the history
@@ -129,6 +131,7 @@ class MeshContacts:
     slack: NDArray[np.float64]
     x_build: NDArray[np.float64]
     keys: NDArray[np.int64] = field(init=False)
+    has_v: bool = field(default=False, init=False)
 
     def __post_init__(self) -> None:
         self.keys = self.tri * self.partner.shape[0] + self.atom
@@ -343,6 +346,7 @@ class MeshWall:
             st.nodes_build = state[f"{q}.nodes_build"].copy()
             st.keys = st.tri * st.partner.shape[0] + st.atom
             st.slack, st.x_build = state[f"{q}.slack"].copy(), state[f"{q}.x_build"].copy()
+            st.has_v = bool(mesh.node_v.any())
 
     # ------------------------------------------------------------------ neighbor build
     def build(self, sim: Simulation, *, setup: bool) -> None:
@@ -359,6 +363,7 @@ class MeshWall:
             st.tri, st.atom = self._candidates(mesh, p.x, p.radius, cdf, threshold)
             st.keys = st.tri * p.n + st.atom
             st.slack = self._slack(mesh, st, p, cdf)
+            st.has_v = bool(mesh.node_v.any())
             st.x_build = p.x.copy()
             st.drop_unlisted()
         self.next_reneighbor = -1
@@ -492,7 +497,7 @@ class MeshWall:
             k = near[acc[t_idx]]
             idx = atom_c.take(k)
             v_wall = None
-            if mesh.moving or mesh.node_v.any():  # LIGGGHTS' "v": barycentric interpolation
+            if mesh.moving or st.has_v:  # LIGGGHTS' "v": barycentric interpolation
                 b = res.bary[:, k]
                 nv = mesh.node_v[tri_c.take(k)]  # (m, node, xyz)
                 v_wall = (b[0][:, None] * nv[:, 0] + b[1][:, None] * nv[:, 1]
@@ -518,30 +523,32 @@ class MeshWall:
         part = st.partner[a]  # (q, s)
         mine = part == t[:, None]
         have = mine.any(axis=1)
-        s_have = np.argmax(mine, axis=1)
-        # coplanar node-neighbour triangles among the other slots
-        others = (part >= 0) & ~mine
-        cop = others & _coplanar(mesh, np.where(others, part, 0), t[:, None])
-        already = (cop & keep[a]).any(axis=1)
-        refuse = ~have & face & already
-        new = ~have & ~refuse
-        hv = np.flatnonzero(have)
-        keep[a[hv], s_have[hv]] = True
-        slot[c[hv]] = s_have[hv]
+        hv = np.flatnonzero(have)  # haveContact: the slot is kept
+        s_have = np.argmax(mine[hv], axis=1)
+        keep[a[hv], s_have] = True
+        slot[c[hv]] = s_have
         accepted[c[hv]] = True
-        nw = np.flatnonzero(new)
+        nw = np.flatnonzero(~have)
         if not nw.size:
             return
-        empty = st.partner[a[nw]] < 0  # room was made before the loop
+        # the coplanar node-neighbour triangles among the other slots of the new ones
+        part, an, tn, fn = part[nw], a[nw], t[nw], face[nw]
+        others = part >= 0
+        cop = others & _coplanar(mesh, np.where(others, part, 0), tn[:, None])
+        refuse = fn & (cop & keep[an]).any(axis=1)  # coplanarContactAlready
+        go = np.flatnonzero(~refuse)
+        if not go.size:
+            return
+        nw, cop, an, tn, fn = nw[go], cop[go], an[go], tn[go], fn[go]
+        empty = st.partner[an] < 0  # room was made before the loop
         s_new = np.argmax(empty, axis=1)
-        an = a[nw]
-        st.partner[an, s_new] = t[nw]
+        st.partner[an, s_new] = tn
         keep[an, s_new] = True
         st.history[:, an, s_new] = 0.0
         # a face contact copies the history of the last coplanar slot (checkCoplanarContactHistory)
-        fc = np.flatnonzero(face[nw] & cop[nw].any(axis=1))
+        fc = np.flatnonzero(fn & cop.any(axis=1))
         if fc.size:
-            rows = cop[nw[fc]]
+            rows = cop[fc]
             last = rows.shape[1] - 1 - np.argmax(rows[:, ::-1], axis=1)
             st.history[:, an[fc], s_new[fc]] = st.history[:, an[fc], last]
         slot[c[nw]] = s_new
