@@ -58,9 +58,12 @@ DECKS = {
         "dump ascii all mesh/stl 1 ascii*.stl\n"
         "dump binary all mesh/stl 1 binary*.stl binary plate wedge\n"
         "dump vtk all mesh/vtk 1 mesh*.vtk id area aedges acorners nneighs index owner\n"
+        "dump points all mesh/vtk 1 points*.vtk output interpolate wedge area id\n"
+        "dump xml all mesh/vtk 1 plate*.vtp output original plate index stress\n"
         "run 1\n",
         "an ASCII and a binary STL, scale/move/rotate in deck order (twice each), temperature, "
-        "curvature; mesh/stl ASCII and binary of two meshes in the listed order, mesh/vtk"),
+        "curvature; mesh/stl ASCII and binary of two meshes in the listed order, mesh/vtk (face, "
+        "interpolate onto the points, original; legacy and XML)"),
     "filters": (
         "region keep block -0.15 0.15 -0.15 0.15 -0.15 0.15 units box\n"
         "fix m all mesh/surface file filters.stl type 1 element_exclusion_list read "

@@ -62,12 +62,42 @@ def _stored(name: str, file: str) -> bytes:
     return gzip.decompress((DATA / name / (file + ".gz")).read_bytes())
 
 
-@pytest.mark.parametrize(("name", "file"), [d for d in DUMPS if not d[1].startswith("ascii")])
+@pytest.mark.parametrize(("name", "file"), [d for d in DUMPS if not d[1].startswith("ascii")
+                                           and not d[1].endswith(".vtp")])
 def test_dumps_are_liggghts_bytes(runs: dict[str, Path], name: str, file: str) -> None:
     """Binary STL, legacy VTK, the 17-digit trajectories and thermo rows (the box of a
     shrink-wrapped deck widened to the mesh nodes): LIGGGHTS' bytes."""
     ours = (runs[name] / file).read_bytes()
     assert ours == _stored(name, file), f"{name}/{file} differs from LIGGGHTS'"
+
+
+def _vtp(path: Path) -> dict[str, np.ndarray]:
+    """Points and every cell and point array of an XML polydata file."""
+    vtk = pytest.importorskip("vtk")
+    from vtkmodules.util.numpy_support import vtk_to_numpy
+
+    reader = vtk.vtkXMLPolyDataReader()
+    reader.SetFileName(str(path))
+    reader.Update()
+    data = reader.GetOutput()
+    out = {"points": vtk_to_numpy(data.GetPoints().GetData())}
+    for kind, fields in (("cell", data.GetCellData()), ("point", data.GetPointData())):
+        for k in range(fields.GetNumberOfArrays()):
+            out[f"{kind}:{fields.GetArrayName(k)}"] = vtk_to_numpy(fields.GetArray(k))
+    return out
+
+
+@pytest.mark.parametrize(("name", "file"), [d for d in DUMPS if d[1].endswith(".vtp")])
+def test_xml_mesh_dumps_hold_liggghts_values(runs: dict[str, Path], name: str, file: str,
+                                             tmp_path: Path) -> None:
+    """XML ASCII: the Debian VTK of LIGGGHTS prints float32 points with 17 digits, PyPI's VTK
+    in their shortest form (docs/fidelity.md); read back, every value and array is the same."""
+    theirs = tmp_path / file
+    theirs.write_bytes(_stored(name, file))
+    a, b = _vtp(runs[name] / file), _vtp(theirs)
+    assert sorted(a) == sorted(b) and len(a) > 1
+    for key in a:
+        assert a[key].dtype == b[key].dtype and np.array_equal(a[key], b[key]), key
 
 
 def _g_text(values: np.ndarray) -> list[str]:
