@@ -339,6 +339,18 @@ def test_vtk_mesh_files_as_liggghts_reads_them(tmp_path: Path, text: str,
         assert error in str(info.value) and not isinstance(info.value, UnsupportedError)
 
 
+def test_the_mesh_type_counts_at_the_run_without_a_wall(tmp_path: Path) -> None:
+    """``FixMesh::max_type``: a mesh of type 3 in a box of two types stops the run, wall or
+    not (LIGGGHTS' ``Properties::max_type``)."""
+    shutil.copy(DATA / "filters" / "filters.stl", tmp_path / "plate.stl")
+    deck = HEAD + "fix m all mesh/surface file plate.stl type 3\n"
+    (tmp_path / "in.deck").write_text(deck)
+    run_script(tmp_path / "in.deck", log=io.StringIO())
+    (tmp_path / "in.deck").write_text(deck + "run 1\n")
+    with pytest.raises(ParseError, match="Please increase the number of atom types"):
+        run_script(tmp_path / "in.deck", log=io.StringIO())
+
+
 def test_mesh_errors_of_the_setup_wait_for_the_run(tmp_path: Path) -> None:
     """A mesh outside the box is refused at ``run`` (LIGGGHTS' initialSetup), not before."""
     shutil.copy(DATA / "filters" / "filters.stl", tmp_path / "plate.stl")

@@ -305,7 +305,7 @@ def define_mesh(runner: ScriptRunner, rec: FixRecord, words: Sequence[str]) -> N
                 mesh.node_v[...] = _spinning(mesh.nodes, normal, *surface_ang_vel)
     except InputError as exc:
         setup_error = str(exc)
-    rec.data.update(mesh=mesh, temperature=temperature, setup_error=setup_error,
+    rec.data.update(mesh=mesh, type=mesh_type, temperature=temperature, setup_error=setup_error,
                     surface_vel=surface_vel or surface_ang_vel)
 
 
@@ -391,7 +391,13 @@ def _spinning(nodes: np.ndarray, normal: np.ndarray, origin: np.ndarray, axis: n
 
 
 def build_mesh(runner: ScriptRunner, rec: FixRecord, parts: object) -> None:
-    """At ``run``: LIGGGHTS' ``FixMesh::initialSetup`` refuses the mesh now, if at all."""
+    """At ``run``: the mesh's type counts among the atom types (``FixMesh::max_type`` in
+    ``Properties::max_type``), and LIGGGHTS' ``FixMesh::initialSetup`` refuses the mesh now,
+    if at all."""
+    if rec.data["type"] > runner.ntypes:
+        raise rec.cmd.error("Please increase the number of atom types in the 'create_box' "
+                            "command to match the number of atom types you use in the "
+                            "simulation")
     if rec.data["setup_error"] is not None:
         raise rec.cmd.error(rec.data["setup_error"])
 
@@ -513,12 +519,7 @@ def mesh_wall(runner: ScriptRunner, rec: FixRecord) -> MeshWall:
     if len({r.group for r in recs}) > 1:
         raise rec.cmd.unsupported("fix wall/gran over meshes of different groups (each "
                                   "lists other particles) is " + SUBSET)
-    meshes = tuple(r.data["mesh"] for r in recs)
-    big = max(m.material_type for m in meshes)
-    if big > runner.ntypes:
-        raise rec.cmd.error("Please increase the number of atom types in the 'create_box' "
-                            "command to match the number of atom types you use in the "
-                            "simulation")
+    meshes = tuple(r.data["mesh"] for r in recs)  # their types were checked by build_mesh
     bits = (1 << _group_index(runner, recs[0].group)) | _group_index(runner, rec.group)
     listed = np.zeros(runner.p.n, bool)
     for k, name in enumerate(runner.groups):
