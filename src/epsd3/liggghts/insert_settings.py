@@ -69,6 +69,10 @@ class InsertSettings:
         ``orientation constant`` (checked to be a unit quaternion; a sphere has no use for it).
     region, volumefraction, ntotal_region, masstotal_region, ntry_mc, warn_region, check_border
         The region's keywords (``check_border`` is ``check_dist_from_subdomain_border``).
+    insertion_face, extrude_length, duration, parallel
+        insert/stream's keywords: the ``fix mesh/surface`` ID, the extrusion in m (0 if not
+        given), ``duration`` in steps (0 if not given; ``duration_time`` over the time
+        step), ``parallel``; ``ntry_mc`` is its too.
     """
 
     seed: int
@@ -98,12 +102,17 @@ class InsertSettings:
     ntry_mc: int = 100000
     warn_region: bool = True
     check_border: bool = True
+    insertion_face: str | None = None
+    extrude_length: float = 0.0
+    duration: int = 0
+    parallel: bool = False
 
 
 def parse_insert(cmd: Command, *, step: int, dt: float | None,
-                 distributions: Mapping[str, Distribution | None], regions: object
-                 ) -> InsertSettings:
-    """Read ``fix ID group insert/pack|insert/rate/region seed S ...`` as LIGGGHTS does.
+                 distributions: Mapping[str, Distribution | None], regions: object,
+                 fixes: Mapping[str, str] | None = None) -> InsertSettings:
+    """Read ``fix ID group insert/pack|insert/rate/region|insert/stream seed S ...`` as
+    LIGGGHTS does.
 
     Parameters
     ----------
@@ -117,13 +126,15 @@ def parse_insert(cmd: Command, *, step: int, dt: float | None,
         Every fix ID defined so far: its :class:`Distribution`, or None for another fix.
     regions : container of str
         The region IDs defined so far.
+    fixes : mapping of str to str, optional
+        The style of every fix defined so far, by ID (insert/stream's ``insertion_face``).
 
     Raises
     ------
     LiggghtsRefusal
         Where LIGGGHTS stops, with its message.
     UnsupportedError
-        For ``set_property``.
+        For ``set_property`` (and insert/stream's ``save_template``).
     """
     words, style = cmd.args, cmd.args[2]
 
@@ -169,6 +180,9 @@ def parse_insert(cmd: Command, *, step: int, dt: float | None,
         raise error("have to define a 'distributiontemplate'")
     settings = InsertSettings(seed, distribution, **values)
     _sanity_check(cmd, settings, error)
+    if style == "insert/stream":
+        _stream_words(cmd, settings, words[i:], error, fixes or {}, dt)
+        return settings
     while i < len(words):
         key = words[i]
         if key == "some_arg" and style != "insert/pack":
@@ -356,3 +370,45 @@ _REGION: dict[str, Callable] = {
     "warn_region": _region_flag("warn_region"),
     "check_dist_from_subdomain_border": _region_flag("check_border"),
 }
+
+
+# --------------------------------------------------------------------------- insert/stream's words
+def _stream_words(cmd: Command, s: InsertSettings, words: tuple[str, ...],
+                  error: Callable[[str], ParseError], fixes: Mapping[str, str],
+                  dt: float | None) -> None:
+    """``FixInsertStream``'s constructor: its keywords, each with one value."""
+    for k in range(0, len(words), 2):
+        key = words[k]
+        if key not in ("insertion_face", "extrude_length", "duration", "duration_time",
+                       "parallel", "ntry_mc", "save_template"):
+            raise error("unknown keyword or wrong keyword order")
+        if k + 2 > len(words):
+            raise error("not enough arguments")
+        word = words[k + 1]
+        if key == "insertion_face":
+            if word not in fixes:
+                raise error("Could not find fix mesh/surface id you provided")
+            if not fixes[word].startswith("mesh"):
+                raise error("The fix belonging to the id you provided is not of type mesh")
+            s.insertion_face = word
+        elif key == "extrude_length":
+            s.extrude_length = atof(word)
+            if s.extrude_length < 0.0:
+                raise error("invalid extrude_length")
+        elif key in ("duration", "duration_time"):
+            if key == "duration_time" and dt is None:
+                raise cmd.unsupported(f"fix insert/stream duration_time before the timestep "
+                                      f"command is {SUBSET} (LIGGGHTS divides by its default "
+                                      "time step): set the timestep first")
+            s.duration = int_cast(atof(word) / dt) if key == "duration_time" else atoi(word)
+            if s.duration < 1:
+                raise error("'duration' can not be < 1")
+        elif key in ("parallel", "save_template"):
+            if word not in ("yes", "no"):
+                raise error(f"expecting 'yes' or 'no' for '{key}'")
+            if key == "save_template" and word == "yes":
+                raise cmd.unsupported(f"fix insert/stream save_template yes is {SUBSET} (it "
+                                      "keeps each atom's template in a fix property/atom)")
+            s.parallel = s.parallel if key == "save_template" else word == "yes"
+        else:
+            _ntry(s, word, error, None)

@@ -108,6 +108,8 @@ class Insertion:
         The insertion region (set at each run: LIGGGHTS finds it again at ``init``).
     ntypes : int
         Atom types of the box (``maxrad`` is over the templates of types 1..ntypes).
+    dt : float
+        The time step of the run, s (set by the caller before each insertion).
 
     Attributes
     ----------
@@ -138,6 +140,7 @@ class Insertion:
     region_volume_local: float = 0.0
     insertion_ratio: float = 0.0
     is_set_up: bool = False
+    dt: float = 0.0
 
     def __post_init__(self) -> None:
         self.random = ParkMiller(self.settings.seed)
@@ -158,6 +161,11 @@ class Insertion:
         if self.is_set_up:
             return
         self.is_set_up = True
+        self._properties(dt)
+        self._schedule()
+
+    def _properties(self, dt: float) -> None:
+        """``calc_insertion_properties`` of insert/pack and insert/rate/region."""
         s, d = self.settings, self.settings.distribution
         if self.region is None:
             raise self._error("must define an insertion region")
@@ -198,7 +206,6 @@ class Insertion:
             self.ninsert_per = s.nflowrate * (float(s.insert_every) * dt)
             if s.ninsert_exists:
                 s.massinsert = float(s.ninsert) * d.mass
-        self._schedule()
 
     def _volume(self, *, reset: bool) -> None:
         """``calc_region_volume_local``: the region's volume by Monte Carlo (m^3)."""
@@ -258,6 +265,7 @@ class Insertion:
             return None
         self.most_recent = step
         s, d = self.settings, self.settings.distribution
+        self._pre_insert(box)
         n = self._count(x, radius, mass, box)
         if s.ninsert_exists and self.ninserted + n >= s.ninsert:
             n = max(s.ninsert - self.ninserted, 0)
@@ -287,6 +295,7 @@ class Insertion:
             self.messages.append(_EXCEEDED)
         near = self._near(x, radius, box) if s.overlapcheck else None
         placed = self._place(todo, near, box)
+        self._finalize(placed, step)
         if exceeded:  # LIGGGHTS warns again after the insertion
             self.messages.append(_EXCEEDED)
         mass_this = 0.0
@@ -309,6 +318,15 @@ class Insertion:
             self.next_reneighbor = 0
         return placed
 
+    def _pre_insert(self, box: Box) -> None:
+        """``pre_insert``: what a style does before an insertion (insert/pack: nothing)."""
+
+    def _finalize(self, placed: Inserted, step: int) -> None:
+        """``finalize_insertion``: a style's wrap-up after placing (insert/pack: nothing)."""
+
+    def created(self, ids: np.ndarray) -> None:
+        """The IDs the spheres of the last insertion got as atoms (insert/pack: unused)."""
+
     def _outside(self, box: Box) -> None:
         """LIGGGHTS' error for a region that extends outside the box at a fixed face."""
         lo, hi = box.lo, box.hi
@@ -322,12 +340,7 @@ class Insertion:
         s, d = self.settings, self.settings.distribution
         if not self.pack:  # FixInsertRateRegion, then FixInsert's
             self._outside(box)
-            if self.ninsert_per == 0.0:
-                raise self._error("ninsert_per == 0.")
-            n = int_cast(self.ninsert_per + self.random.uniform())
-            if s.ninsert_exists and self.ninserted + n > s.ninsert:
-                n = s.ninsert - self.ninserted
-            return n
+            return self._rate_count()
         if s.warn_region:
             self._outside(box)
         inside = np.flatnonzero(self.region.match(x))
@@ -350,11 +363,25 @@ class Insertion:
         self.insertion_ratio = min(max(ratio, 0.0), 1.0)
         return max(n, 0)
 
-    def _share(self, n: int, box: Box) -> int:
-        """``distribute_ninsert_this`` on one process: its ``insertion_fraction`` of ``n``."""
+    def _rate_count(self) -> int:
+        """``FixInsert::calc_ninsert_this``: the rate's count, rounded by a draw."""
+        s = self.settings
+        if self.ninsert_per == 0.0:
+            raise self._error("ninsert_per == 0.")
+        n = int_cast(self.ninsert_per + self.random.uniform())
+        if s.ninsert_exists and self.ninserted + n > s.ninsert:
+            n = s.ninsert - self.ninserted
+        return n
+
+    def _fraction(self, box: Box) -> float:
+        """``insertion_fraction``: this process's part of the region's volume."""
         if box.changes:
             self._volume(reset=False)
-        fraction = self.region_volume_local / self.region_volume
+        return self.region_volume_local / self.region_volume
+
+    def _share(self, n: int, box: Box) -> int:
+        """``distribute_ninsert_this`` on one process: its ``insertion_fraction`` of ``n``."""
+        fraction = self._fraction(box)
         if not self.settings.exact:
             return int_cast(fraction * float(n) + self.random.uniform())
         if fraction < 0.02:  # the fractions below 2 % / nprocs are cancelled
@@ -382,6 +409,12 @@ class Insertion:
 
     def _velocity(self) -> np.ndarray:
         """``generate_random_velocity`` (and the draws of ``orientation random``)."""
+        v = self._random_velocity()
+        self._quaternion()
+        return v
+
+    def _random_velocity(self) -> np.ndarray:
+        """``generate_random_velocity``: ``v_insert`` and its fluctuation, m/s."""
         s, rng = self.settings, self.random
         v = np.array(s.v_insert, np.float64)
         if s.velocity == "uniform":
@@ -390,9 +423,12 @@ class Insertion:
         elif s.velocity == "gaussian":
             for k in range(3):
                 v[k] = s.v_insert[k] + s.v_fluct[k] * rng.gaussian()
-        if s.quat_random:  # MathExtraLiggghts::random_unit_quat: a sphere needs no quaternion
-            rng.uniform(), rng.uniform(), rng.uniform()
         return v
+
+    def _quaternion(self) -> None:
+        """The draws of ``orientation random`` (``random_unit_quat``: a sphere needs none)."""
+        if self.settings.quat_random:
+            self.random.uniform(), self.random.uniform(), self.random.uniform()
 
     def _point(self, radius: float) -> np.ndarray:
         """A random point of the region (away from its surface by ``radius`` with all_in)."""

@@ -12,8 +12,12 @@ at the end of the arrays, with the next free IDs, in group ``all``, the insertio
 distribution's and the template's groups (``additional_group`` too), the fixes rebuilt for
 the groups that grew.
 
-``insert/stream`` is refused: its ``insertion_face`` is a ``fix mesh/surface``, and meshes
-are not followed by epsd3 (their own issue).
+``insert/stream`` (:class:`~epsd3.liggghts.insert_stream.StreamInsertion`) inserts through
+its ``insertion_face``, a ``fix mesh/surface``, whose generator
+(:class:`~epsd3.liggghts.insertion_face.InsertionFace`) is kept with the mesh's fix, shared
+by every insertion through it; its spheres are held on their way to the face by
+:func:`stream_end_of_step` (``FixInsertStream::end_of_step``, done by the first insert/stream
+fix for all of them).
 """
 
 from __future__ import annotations
@@ -29,7 +33,9 @@ from epsd3.liggghts.commands import thermo
 from epsd3.liggghts.commands.common import SUBSET
 from epsd3.liggghts.grammar.words import fix_error, refusal
 from epsd3.liggghts.insert_settings import parse_insert
+from epsd3.liggghts.insert_stream import StreamInsertion
 from epsd3.liggghts.insertion import Box, Inserted, Insertion
+from epsd3.liggghts.insertion_face import InsertionFace
 from epsd3.liggghts.particle_templates import parse_distribution, parse_template
 
 if TYPE_CHECKING:
@@ -40,10 +46,12 @@ if TYPE_CHECKING:
 __all__ = [
     "InsertionHook",
     "build_insert",
+    "build_stream",
     "define_distribution",
     "define_insert",
     "define_stream",
     "define_template",
+    "stream_end_of_step",
 ]
 
 
@@ -62,19 +70,25 @@ def define_distribution(runner: ScriptRunner, rec: FixRecord, words: Sequence[st
 
 
 def define_insert(runner: ScriptRunner, rec: FixRecord, words: Sequence[str]) -> None:
-    """``fix ID group insert/pack|insert/rate/region seed S ...``."""
+    """``fix ID group insert/pack|insert/rate/region|insert/stream seed S ...``."""
     distributions = {fid: other.data.get("distribution")
                      for fid, other in runner.fixes.items()}
     settings = parse_insert(rec.cmd, step=runner.step, dt=runner.dt,
-                            distributions=distributions, regions=runner.regions)
-    rec.data["insertion"] = Insertion(rec.cmd, settings, None, runner.ntypes)
+                            distributions=distributions, regions=runner.regions,
+                            fixes={fid: other.style for fid, other in runner.fixes.items()})
+    kind = StreamInsertion if rec.style == "insert/stream" else Insertion
+    rec.data["insertion"] = kind(rec.cmd, settings, None, runner.ntypes)
 
 
 def define_stream(runner: ScriptRunner, rec: FixRecord, words: Sequence[str]) -> None:
-    """``fix ID group insert/stream ...``: refused (its insertion face is a mesh)."""
-    raise rec.cmd.unsupported(
-        "fix insert/stream inserts through its insertion_face, a fix mesh/surface, and meshes "
-        f"are {SUBSET}; insert into a region at the face with fix insert/rate/region instead")
+    """``fix ID group insert/stream seed S ... insertion_face MESH ...``: its face's
+    generator is the mesh's (``useAsInsertionMesh``)."""
+    define_insert(runner, rec, words)
+    rec.data["every"] = 1  # nevery: end_of_step at every step
+    ins: StreamInsertion = rec.data["insertion"]
+    mesh_rec = runner.fixes[ins.settings.insertion_face] if ins.settings.insertion_face else None
+    if mesh_rec is not None:
+        ins.face, ins.planar = _face(mesh_rec)
 
 
 def build_insert(runner: ScriptRunner, rec: FixRecord, parts: StepperParts) -> None:
@@ -103,6 +117,54 @@ def build_insert(runner: ScriptRunner, rec: FixRecord, parts: StepperParts) -> N
         ins.region = runner.regions[s.region]
     parts.fixes.append(InsertionHook(runner, rec))
     parts.types += types
+
+
+def build_stream(runner: ScriptRunner, rec: FixRecord, parts: StepperParts) -> None:
+    """At a run: ``FixInsertStream::init`` (the face must stay and not move), then
+    :func:`build_insert`."""
+    ins: StreamInsertion = rec.data["insertion"]
+    face_id = ins.settings.insertion_face
+    if face_id is not None and face_id not in runner.fixes:
+        raise rec.cmd.unsupported(f"fix insert/stream after its insertion_face {face_id} was "
+                                  f"unfixed is {SUBSET} (LIGGGHTS keeps a dangling pointer)")
+    if "p" in runner.boundary:
+        raise rec.cmd.unsupported(f"fix insert/stream with a periodic boundary is {SUBSET} "
+                                  "(the face's ghost triangles and the ghost atoms of its "
+                                  "overlap check are not followed)")
+    if ins.settings.all_in:
+        raise rec.cmd.unsupported(f"fix insert/stream all_in yes is {SUBSET} (its points keep "
+                                  "off the face's active edges, TriMeshPlanar::"
+                                  "generateRandomOwnedGhostWithin); use all_in no")
+    if face_id is not None and any(
+            other.style.startswith("move/mesh") and face_id in other.cmd.args[3:5]
+            for other in runner.fixes.values()):
+        raise fix_error(rec.cmd, "cannot translate, rotate, scale mesh which is used for "
+                                 "particle insertion")
+    build_insert(runner, rec, parts)
+
+
+def stream_end_of_step(runner: ScriptRunner, rec: FixRecord, sim: Simulation) -> None:
+    """``FixInsertStream::end_of_step``: the first insert/stream fix holds and releases the
+    spheres of every insert/stream fix, those of its own group."""
+    streams = [other for other in runner.fixes.values() if other.style == "insert/stream"]
+    if streams[0] is not rec:
+        return
+    p = sim.particles
+    member = runner.groups[rec.group]
+    for other in streams:
+        ins: StreamInsertion = other.data["insertion"]
+        ins.dt = sim.dt
+        ins.hold(sim.step_count, p.id, member, p.x, p.v, p.omega, p.force, p.torque)
+
+
+def _face(mesh_rec: FixRecord) -> tuple[InsertionFace, bool]:
+    """The insertion face of a mesh fix (made once: the mesh's generator is shared) and
+    whether the mesh is planar."""
+    mesh = mesh_rec.data["mesh"]
+    face = mesh_rec.data.get("insertion_face")
+    if face is None:
+        face = mesh_rec.data["insertion_face"] = InsertionFace(mesh.nodes)
+    return face, bool(mesh.planar)
 
 
 class InsertionHook:
@@ -147,6 +209,7 @@ class InsertionHook:
     def pre_exchange(self, sim: Simulation) -> None:
         """``FixInsert::pre_exchange``: insert, if this step is an insertion step."""
         p = sim.particles
+        self.insertion.dt = sim.dt
         try:
             placed = self.insertion.pre_exchange(sim.step_count + 1, p.x, p.radius, p.mass,
                                                  self._box())
@@ -166,6 +229,7 @@ class InsertionHook:
                                 omega=placed.omega, type=[t.atom_type for t in templates],
                                 id=np.arange(start + 1, start + 1 + k))
         sim.add_particles(new)
+        ins.created(new.id)
         runner.density = np.concatenate([runner.density, [t.density for t in templates]])
         joined = {"all", self.rec.group, ins.settings.distribution.group}
         for name, mask in runner.groups.items():

@@ -416,7 +416,8 @@ FIX_STYLES: dict[str, FixStyle] = {
         "particledistribution/discrete/numberbased")},
     "insert/pack": FixStyle(fix_insert.define_insert, fix_insert.build_insert),
     "insert/rate/region": FixStyle(fix_insert.define_insert, fix_insert.build_insert),
-    "insert/stream": FixStyle(fix_insert.define_stream),
+    "insert/stream": FixStyle(fix_insert.define_stream, fix_insert.build_stream,
+                              end_of_step=fix_insert.stream_end_of_step),
     "print": FixStyle(fix_print.define, remove=fix_print.close, variables=fix_print.variables,
                       end_of_step=fix_print.end_of_step),
 }

@@ -1,0 +1,175 @@
+"""The insertion face of ``fix insert/stream``: random points on a mesh, as LIGGGHTS draws them.
+
+Mirrors what LIGGGHTS 3.8.0's ``fix insert/stream`` asks of its ``insertion_face`` (a ``fix
+mesh/surface``), in a serial run (the face is not parallelised, so it has no ghost triangles):
+
+- each triangle's area, ``0.5 |e0 x e1| |n1 - n0| |n2 - n1|`` with ``e0``, ``e1`` the unit
+  edge vectors (``TriMesh::calcArea`` over ``SurfaceMesh::calcEdgeVecLen``), summed in element
+  order into ``areaAcc`` (``SurfaceMesh::recalcLocalSurfProperties``), and the unit normal of
+  the first triangle (``calcSurfaceNorm``), which is the normal of the whole face;
+- a random point (``TriMesh::generateRandomOwnedGhost``): a triangle by area (one number
+  times the face's area, searched in ``areaAcc``: ``searchElementByAreaAcc``), then
+  barycentric numbers ``u, v`` drawn in pairs until ``u + v <= 1``, the point ``(1 - u - v)
+  n0 + v n1 + u n2``. Every number comes from the mesh's own ``RanPark``, seed 179424799
+  (``MultiNodeMesh``), one per ``fix mesh/surface``, which nothing else draws from;
+- whether a point lies on a triangle, within ``SMALL_TRIMESH`` (``TriMesh::isInElement``).
+
+The arithmetic is LIGGGHTS', operation for operation, so the points are its bits. The core's
+:class:`~epsd3.dem.mesh.TriangleMesh` caches geometry for contacts; the face recomputes the
+few numbers it needs here in the order of ``calcArea``, so that its draws do not depend on how
+the contact code chooses to compute them.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from epsd3.liggghts.random_numbers import ParkMiller
+
+__all__ = ["MESH_SEED", "InsertionFace"]
+
+#: The seed of every mesh's generator (``MultiNodeMesh``: "big prime #").
+MESH_SEED = 179424799
+#: ``SMALL_TRIMESH``: the round-off margin of ``isInElement``.
+SMALL_TRIMESH = 1.0e-10
+#: Draws made at once while looking for the points' numbers (grown while short).
+_BATCH = 64
+
+
+def _edges(nodes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``calcEdgeVecLen``: unit edge vectors (ntri, 3, 3) and lengths (ntri, 3)."""
+    vec = np.roll(nodes, -1, axis=1) - nodes  # node (i + 1) % 3 minus node i
+    length = np.sqrt(vec[..., 0] * vec[..., 0] + vec[..., 1] * vec[..., 1]
+                     + vec[..., 2] * vec[..., 2])
+    inverse = 1.0 / length
+    return inverse[..., None] * vec, length
+
+
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``vectorCross3D`` of vectors (..., 3)."""
+    return np.stack([a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1],
+                     a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2],
+                     a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]], axis=-1)
+
+
+def _mag(v: np.ndarray) -> np.ndarray:
+    """``vectorMag3D`` of vectors (..., 3)."""
+    return np.sqrt(v[..., 0] * v[..., 0] + v[..., 1] * v[..., 1] + v[..., 2] * v[..., 2])
+
+
+class InsertionFace:
+    """A triangle mesh used as an insertion face.
+
+    Parameters
+    ----------
+    nodes : array_like, shape (ntri, 3, 3)
+        The triangles' corners in m, in LIGGGHTS' element order (after the mesh's
+        transforms).
+    random : ParkMiller, optional
+        The mesh's generator (shared by every insertion through the same mesh); a new one
+        seeded with :data:`MESH_SEED` by default.
+
+    Attributes
+    ----------
+    area : numpy.ndarray, shape (ntri,)
+        Triangle areas in m^2 (``calcArea``).
+    area_acc : numpy.ndarray, shape (ntri,)
+        Their running sum in element order (``areaAcc``).
+    total_area : float
+        ``areaMeshOwned() + areaMeshGhost()``: the last running sum (no ghosts), m^2.
+    normal : numpy.ndarray, shape (3,)
+        The unit normal of the first triangle (``surfaceNorm(0)``).
+    lo, hi : numpy.ndarray, shape (3,)
+        The bounding box of the nodes (``getGlobalBoundingBox``), m.
+    """
+
+    def __init__(self, nodes: np.ndarray, random: ParkMiller | None = None) -> None:
+        self.nodes = np.ascontiguousarray(nodes, dtype=np.float64)
+        if self.nodes.ndim != 3 or self.nodes.shape[1:] != (3, 3) or not len(self.nodes):
+            raise ValueError(f"nodes must have shape (ntri, 3, 3), got {self.nodes.shape}")
+        self.random = ParkMiller(MESH_SEED) if random is None else random
+        vec, length = _edges(self.nodes)
+        self.area = 0.5 * _mag(_cross(vec[:, 0], vec[:, 1])) * length[:, 0] * length[:, 1]
+        self.area_acc = np.cumsum(self.area)  # sequential, as areaAcc(i) += areaAcc(i - 1)
+        self.total_area = float(self.area_acc[-1])
+        self.normal = self._normal(vec[0])
+        flat = self.nodes.reshape(-1, 3)
+        self.lo, self.hi = flat.min(axis=0), flat.max(axis=0)
+
+    @staticmethod
+    def _normal(vec: np.ndarray) -> np.ndarray:
+        """``calcSurfaceNorm`` of one triangle from its unit edge vectors (3, 3)."""
+        t1, t2 = np.array([1.1233, 2.123231, -3.3343434]), np.array([1.1233, -2.123231,
+                                                                     3.3343434])
+        for a, b in ((vec[0], vec[1]), (vec[1], vec[2]), (vec[2], vec[0]), (vec[0], t1),
+                     (vec[1], t1), (vec[0], t2)):
+            n = _cross(a, b)
+            if _mag(n) >= 1e-15:
+                break
+        else:
+            n = _cross(vec[1], t2)
+        return (1.0 / _mag(n)) * n
+
+    def points(self, n: int) -> np.ndarray:
+        """``n`` random points of the face (``generateRandomOwnedGhost`` n times), (3, n) m.
+
+        The generator ends where ``n`` one-at-a-time calls leave it: the numbers are drawn
+        in batches, the pairs ``u, v`` rejected at once, and the state set back to just after
+        the last number used.
+        """
+        rng, start = self.random, self.random.seed
+        draws = np.zeros(0)
+        while True:
+            draws = np.concatenate([draws, rng.uniforms(max(_BATCH, 6 * n + 16))])
+            found = self._parse(draws, n)
+            if found is not None:
+                break
+        first, pair = found
+        rng.seed = start
+        rng.skip(int(pair[-1]) + 2 if n else 0)
+        tri = np.searchsorted(self.area_acc, draws[first] * self.total_area, side="left")
+        u, v = draws[pair], draws[pair + 1]
+        b0 = 1.0 - u - v
+        corner = self.nodes[tri]  # (n, 3 corners, 3)
+        return (b0[:, None] * corner[:, 0] + v[:, None] * corner[:, 1]
+                + u[:, None] * corner[:, 2]).T.copy()
+
+    @staticmethod
+    def _parse(draws: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray] | None:
+        """Where the numbers of ``n`` points are in ``draws``: the index of each triangle's
+        number and of its accepted ``u`` (``v`` follows); None if ``draws`` is too short."""
+        size = draws.size - 1  # a pair may start at 0 .. size - 1
+        ok = np.flatnonzero(~(draws[:-1] + draws[1:] > 1.0))  # pairs (u, v) with u + v <= 1
+        accepted = np.full(size + 2, -1, np.int64)  # the first accepted pair at j, j + 2, ...
+        for p in (0, 1):
+            same, at = ok[ok % 2 == p], np.arange(p, size, 2)
+            where = np.searchsorted(same, at)
+            accepted[at] = np.where(where < same.size, same[np.minimum(where, same.size - 1)]
+                                    if same.size else -1, -1)
+        table = accepted.tolist()
+        first, pair = [0] * n, [0] * n
+        s = 0
+        for k in range(n):
+            j = table[s + 1] if s + 1 < size else -1
+            if j < 0:
+                return None
+            first[k], pair[k] = s, j
+            s = j + 2
+        return np.array(first, np.int64), np.array(pair, np.int64)
+
+    def on_surface(self, x: np.ndarray) -> np.ndarray:
+        """``SurfaceMesh::isOnSurface`` of points (3, m): on any triangle (``isInElement``)."""
+        out = np.zeros(x.shape[1], bool)
+        for node in self.nodes:
+            v0, v1 = node[2] - node[0], node[1] - node[0]
+            v2 = x - node[0][:, None]
+            dot00 = v0[0] * v0[0] + v0[1] * v0[1] + v0[2] * v0[2]
+            dot01 = v0[0] * v1[0] + v0[1] * v1[1] + v0[2] * v1[2]
+            dot11 = v1[0] * v1[0] + v1[1] * v1[1] + v1[2] * v1[2]
+            dot02 = v0[0] * v2[0] + v0[1] * v2[1] + v0[2] * v2[2]
+            dot12 = v1[0] * v2[0] + v1[1] * v2[1] + v1[2] * v2[2]
+            inv = 1.0 / (dot00 * dot11 - dot01 * dot01)
+            u = (dot11 * dot02 - dot01 * dot12) * inv
+            v = (dot00 * dot12 - dot01 * dot02) * inv
+            out |= (u > -SMALL_TRIMESH) & (v > -SMALL_TRIMESH) & (u + v < 1.0 + SMALL_TRIMESH)
+        return out
