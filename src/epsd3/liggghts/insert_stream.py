@@ -32,7 +32,6 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from epsd3.cnumber import int_cast
-from epsd3.liggghts.grammar.words import refusal
 from epsd3.liggghts.insertion import Box, Inserted, Insertion
 from epsd3.liggghts.insertion_face import InsertionFace
 from epsd3.liggghts.particle_templates import SphereTemplate
@@ -109,8 +108,6 @@ class StreamInsertion(Insertion):
     ----------
     face : InsertionFace or None
         The insertion face.
-    planar : bool
-        Whether the face's mesh is planar (``isPlanar``).
     normal, v_normal, p_ref : numpy.ndarray, shape (3,)
         ``normalvec`` (out of the extruded volume), the velocity along it (m/s), the first
         node of the face (m).
@@ -119,7 +116,6 @@ class StreamInsertion(Insertion):
     """
 
     face: InsertionFace | None = None
-    planar: bool = True
     normal: np.ndarray = field(default_factory=lambda: np.zeros(3))
     v_normal: np.ndarray = field(default_factory=lambda: np.zeros(3))
     p_ref: np.ndarray = field(default_factory=lambda: np.zeros(3))
@@ -143,7 +139,7 @@ class StreamInsertion(Insertion):
         s, d, face = self.settings, self.settings.distribution, self.face
         if face is None:
             raise self._error("must define an insertion face")
-        if not self.planar:
+        if not face.planar:
             raise self._error("command requires a planar face for insertion")
         v = np.array(s.v_insert, np.float64)
         normal = face.normal.copy()

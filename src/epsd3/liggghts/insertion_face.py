@@ -3,10 +3,11 @@
 Mirrors what LIGGGHTS 3.8.0's ``fix insert/stream`` asks of its ``insertion_face`` (a ``fix
 mesh/surface``), in a serial run (the face is not parallelised, so it has no ghost triangles):
 
-- each triangle's area, ``0.5 |e0 x e1| |n1 - n0| |n2 - n1|`` with ``e0``, ``e1`` the unit
-  edge vectors (``TriMesh::calcArea`` over ``SurfaceMesh::calcEdgeVecLen``), summed in element
-  order into ``areaAcc`` (``SurfaceMesh::recalcLocalSurfProperties``), and the unit normal of
-  the first triangle (``calcSurfaceNorm``), which is the normal of the whole face;
+- the triangles' areas (:attr:`~epsd3.dem.mesh.TriangleMesh.area`, ``TriMesh::calcArea``)
+  summed in element order into ``areaAcc`` (``SurfaceMesh::recalcLocalSurfProperties``), and
+  the unit normal of the first triangle, which is the normal of the whole face;
+- whether the face is planar (``SurfaceMesh::isPlanar``): every pair of neighbours across an
+  edge has normals parallel within ``curvature`` (``areCoplanarNeighs``, a strict ``>``);
 - a random point (``TriMesh::generateRandomOwnedGhost``): a triangle by area (one number
   times the face's area, searched in ``areaAcc``: ``searchElementByAreaAcc``), then
   barycentric numbers ``u, v`` drawn in pairs until ``u + v <= 1``, the point ``(1 - u - v)
@@ -14,16 +15,14 @@ mesh/surface``), in a serial run (the face is not parallelised, so it has no gho
   (``MultiNodeMesh``), one per ``fix mesh/surface``, which nothing else draws from;
 - whether a point lies on a triangle, within ``SMALL_TRIMESH`` (``TriMesh::isInElement``).
 
-The arithmetic is LIGGGHTS', operation for operation, so the points are its bits. The core's
-:class:`~epsd3.dem.mesh.TriangleMesh` caches geometry for contacts; the face recomputes the
-few numbers it needs here in the order of ``calcArea``, so that its draws do not depend on how
-the contact code chooses to compute them.
+The arithmetic is LIGGGHTS', operation for operation, so the points are its bits.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from epsd3.dem.mesh import TriangleMesh
 from epsd3.liggghts.random_numbers import ParkMiller
 
 __all__ = ["MESH_SEED", "InsertionFace"]
@@ -36,79 +35,46 @@ SMALL_TRIMESH = 1.0e-10
 _BATCH = 64
 
 
-def _edges(nodes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """``calcEdgeVecLen``: unit edge vectors (ntri, 3, 3) and lengths (ntri, 3)."""
-    vec = np.roll(nodes, -1, axis=1) - nodes  # node (i + 1) % 3 minus node i
-    length = np.sqrt(vec[..., 0] * vec[..., 0] + vec[..., 1] * vec[..., 1]
-                     + vec[..., 2] * vec[..., 2])
-    inverse = 1.0 / length
-    return inverse[..., None] * vec, length
-
-
-def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """``vectorCross3D`` of vectors (..., 3)."""
-    return np.stack([a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1],
-                     a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2],
-                     a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]], axis=-1)
-
-
-def _mag(v: np.ndarray) -> np.ndarray:
-    """``vectorMag3D`` of vectors (..., 3)."""
-    return np.sqrt(v[..., 0] * v[..., 0] + v[..., 1] * v[..., 1] + v[..., 2] * v[..., 2])
-
-
 class InsertionFace:
     """A triangle mesh used as an insertion face.
 
     Parameters
     ----------
-    nodes : array_like, shape (ntri, 3, 3)
-        The triangles' corners in m, in LIGGGHTS' element order (after the mesh's
-        transforms).
+    mesh : TriangleMesh
+        The mesh of the ``fix mesh/surface`` (its nodes in m, in LIGGGHTS' element order).
     random : ParkMiller, optional
         The mesh's generator (shared by every insertion through the same mesh); a new one
         seeded with :data:`MESH_SEED` by default.
 
     Attributes
     ----------
-    area : numpy.ndarray, shape (ntri,)
-        Triangle areas in m^2 (``calcArea``).
+    nodes : numpy.ndarray, shape (ntri, 3, 3)
+        The mesh's nodes, m.
     area_acc : numpy.ndarray, shape (ntri,)
-        Their running sum in element order (``areaAcc``).
+        The running sum of the areas in element order (``areaAcc``), m^2.
     total_area : float
         ``areaMeshOwned() + areaMeshGhost()``: the last running sum (no ghosts), m^2.
     normal : numpy.ndarray, shape (3,)
         The unit normal of the first triangle (``surfaceNorm(0)``).
+    planar : bool
+        ``isPlanar()``.
     lo, hi : numpy.ndarray, shape (3,)
         The bounding box of the nodes (``getGlobalBoundingBox``), m.
     """
 
-    def __init__(self, nodes: np.ndarray, random: ParkMiller | None = None) -> None:
-        self.nodes = np.ascontiguousarray(nodes, dtype=np.float64)
-        if self.nodes.ndim != 3 or self.nodes.shape[1:] != (3, 3) or not len(self.nodes):
-            raise ValueError(f"nodes must have shape (ntri, 3, 3), got {self.nodes.shape}")
+    def __init__(self, mesh: TriangleMesh, random: ParkMiller | None = None) -> None:
+        self.nodes = np.ascontiguousarray(mesh.nodes, dtype=np.float64)
         self.random = ParkMiller(MESH_SEED) if random is None else random
-        vec, length = _edges(self.nodes)
-        self.area = 0.5 * _mag(_cross(vec[:, 0], vec[:, 1])) * length[:, 0] * length[:, 1]
-        self.area_acc = np.cumsum(self.area)  # sequential, as areaAcc(i) += areaAcc(i - 1)
+        self.area_acc = np.cumsum(mesh.area)  # sequential, as areaAcc(i) += areaAcc(i - 1)
         self.total_area = float(self.area_acc[-1])
-        self.normal = self._normal(vec[0])
+        self.normal = np.array(mesh.surface_normal[0], np.float64)
+        n = mesh.surface_normal
+        i, k = np.nonzero(mesh.neigh_faces >= 0)
+        j = mesh.neigh_faces[i, k]
+        dot = n[i, 0] * n[j, 0] + n[i, 1] * n[j, 1] + n[i, 2] * n[j, 2]
+        self.planar = bool(np.all(np.abs(dot) > mesh.curvature_cos))
         flat = self.nodes.reshape(-1, 3)
         self.lo, self.hi = flat.min(axis=0), flat.max(axis=0)
-
-    @staticmethod
-    def _normal(vec: np.ndarray) -> np.ndarray:
-        """``calcSurfaceNorm`` of one triangle from its unit edge vectors (3, 3)."""
-        t1, t2 = np.array([1.1233, 2.123231, -3.3343434]), np.array([1.1233, -2.123231,
-                                                                     3.3343434])
-        for a, b in ((vec[0], vec[1]), (vec[1], vec[2]), (vec[2], vec[0]), (vec[0], t1),
-                     (vec[1], t1), (vec[0], t2)):
-            n = _cross(a, b)
-            if _mag(n) >= 1e-15:
-                break
-        else:
-            n = _cross(vec[1], t2)
-        return (1.0 / _mag(n)) * n
 
     def points(self, n: int) -> np.ndarray:
         """``n`` random points of the face (``generateRandomOwnedGhost`` n times), (3, n) m.

@@ -88,7 +88,7 @@ def define_stream(runner: ScriptRunner, rec: FixRecord, words: Sequence[str]) ->
     ins: StreamInsertion = rec.data["insertion"]
     mesh_rec = runner.fixes[ins.settings.insertion_face] if ins.settings.insertion_face else None
     if mesh_rec is not None:
-        ins.face, ins.planar = _face(mesh_rec)
+        ins.face = _face(mesh_rec)
 
 
 def build_insert(runner: ScriptRunner, rec: FixRecord, parts: StepperParts) -> None:
@@ -157,14 +157,12 @@ def stream_end_of_step(runner: ScriptRunner, rec: FixRecord, sim: Simulation) ->
         ins.hold(sim.step_count, p.id, member, p.x, p.v, p.omega, p.force, p.torque)
 
 
-def _face(mesh_rec: FixRecord) -> tuple[InsertionFace, bool]:
-    """The insertion face of a mesh fix (made once: the mesh's generator is shared) and
-    whether the mesh is planar."""
-    mesh = mesh_rec.data["mesh"]
+def _face(mesh_rec: FixRecord) -> InsertionFace:
+    """The insertion face of a mesh fix, made once: the mesh's generator is shared."""
     face = mesh_rec.data.get("insertion_face")
     if face is None:
-        face = mesh_rec.data["insertion_face"] = InsertionFace(mesh.nodes)
-    return face, bool(mesh.planar)
+        face = mesh_rec.data["insertion_face"] = InsertionFace(mesh_rec.data["mesh"])
+    return face
 
 
 class InsertionHook:
