@@ -272,8 +272,6 @@ def test_live_liggghts_stops_as_stored(name, tmp_path):
 
 
 @pytest.mark.parametrize(("fix", "reason"), [
-    ("fix ins all insert/stream seed 32452867 distributiontemplate mix nparticles 10 massrate "
-     "0.1 insert_every 100 vel constant 0 0 -1", "insertion_face, a fix mesh/surface"),
     (f"fix ins all insert/pack {_OK} set_property p 1 insert_every once region fill "
      "volumefraction_region 0.1", "set_property"),
     (f"fix ins all insert/pack {_OK} compress_tags yes insert_every once region fill "

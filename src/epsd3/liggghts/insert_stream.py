@@ -108,6 +108,8 @@ class StreamInsertion(Insertion):
     ----------
     face : InsertionFace or None
         The insertion face.
+    planar_style : bool
+        Whether its fix is a ``mesh/surface/planar`` (``TriMeshPlanar``, which all_in needs).
     normal, v_normal, p_ref : numpy.ndarray, shape (3,)
         ``normalvec`` (out of the extruded volume), the velocity along it (m/s), the first
         node of the face (m).
@@ -116,6 +118,7 @@ class StreamInsertion(Insertion):
     """
 
     face: InsertionFace | None = None
+    planar_style: bool = False
     normal: np.ndarray = field(default_factory=lambda: np.zeros(3))
     v_normal: np.ndarray = field(default_factory=lambda: np.zeros(3))
     p_ref: np.ndarray = field(default_factory=lambda: np.zeros(3))
@@ -141,6 +144,8 @@ class StreamInsertion(Insertion):
             raise self._error("must define an insertion face")
         if not face.planar:
             raise self._error("command requires a planar face for insertion")
+        if s.all_in and not self.planar_style:
+            raise self._error("using all_in yes requires you to use a fix mesh/surface/planar")
         v = np.array(s.v_insert, np.float64)
         normal = face.normal.copy()
         if _dot(v, normal) < 0.0:

@@ -89,6 +89,7 @@ def define_stream(runner: ScriptRunner, rec: FixRecord, words: Sequence[str]) ->
     mesh_rec = runner.fixes[ins.settings.insertion_face] if ins.settings.insertion_face else None
     if mesh_rec is not None:
         ins.face = _face(mesh_rec)
+        ins.planar_style = mesh_rec.style == "mesh/surface/planar"
 
 
 def build_insert(runner: ScriptRunner, rec: FixRecord, parts: StepperParts) -> None:
@@ -131,7 +132,9 @@ def build_stream(runner: ScriptRunner, rec: FixRecord, parts: StepperParts) -> N
         raise rec.cmd.unsupported(f"fix insert/stream with a periodic boundary is {SUBSET} "
                                   "(the face's ghost triangles and the ghost atoms of its "
                                   "overlap check are not followed)")
-    if ins.settings.all_in:
+    if ins.face is None:
+        raise fix_error(rec.cmd, "must define an insertion face")
+    if ins.settings.all_in and ins.planar_style:
         raise rec.cmd.unsupported(f"fix insert/stream all_in yes is {SUBSET} (its points keep "
                                   "off the face's active edges, TriMeshPlanar::"
                                   "generateRandomOwnedGhostWithin); use all_in no")
