@@ -217,8 +217,12 @@ VARIANTS = {
     "bent": (_stream(f"{_RATE} vel constant 0 0 -1 insertion_face face extrude_length 0.012",
                      "bent"),
              "Fix insert/stream (id ins): command requires a planar face for insertion"),
-    "rate_at_once": (_stream(f"{_RATE} vel constant 0 0 -1 insertion_face face insert_every "
-                             "1000 duration 1000"), ""),
+    "all_in_plain": (_stream(f"{_RATE} vel constant 0 0 -1 all_in yes insertion_face face "
+                             "extrude_length 0.012"),
+                     "Fix insert/stream (id ins): using all_in yes requires you to use a fix "
+                     "mesh/surface/planar"),
+    "rate_at_once": (_stream(f"{_RATE} insert_every 1000 vel constant 0 0 -1 insertion_face "
+                             "face duration 1000"), ""),
 }
 
 #: Faces of the variants beyond :data:`FACES`: above the box, and folded along a diagonal.
@@ -278,6 +282,7 @@ def test_live_liggghts_stops_as_stored(name, tmp_path):
 ])
 def test_what_epsd3_does_not_follow_is_refused_with_the_reason(words, reason, tmp_path):
     (text, face) = _stream(words)
+    text = text.replace("mesh/surface file", "mesh/surface/planar file")
     (tmp_path / "in.deck").write_text(text)
     write_stl(tmp_path / "face.stl", _FACES[face])
     with pytest.raises(UnsupportedError, match=reason):
@@ -285,8 +290,8 @@ def test_what_epsd3_does_not_follow_is_refused_with_the_reason(words, reason, tm
 
 
 def test_periodic_boundary_is_refused_with_the_reason(tmp_path):
-    (text, face) = _stream(f"{_RATE} vel constant 0 0 -1 insertion_face face extrude_length "
-                           "0.012 overlapcheck no")
+    (text, face) = _stream(f"{_RATE} vel constant 0 0 -1 overlapcheck no insertion_face face "
+                           "extrude_length 0.012")
     text = text.replace("boundary f f f", "boundary p f f")
     text = re.sub(r"fix x(lo|hi) .*?\n.*?\n", "", text)
     (tmp_path / "in.deck").write_text(text)
