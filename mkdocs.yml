@@ -128,6 +128,8 @@ nav:
           - epsd3.liggghts.particle_templates: api/liggghts.particle_templates.md
           - epsd3.liggghts.insert_settings: api/liggghts.insert_settings.md
           - epsd3.liggghts.insertion: api/liggghts.insertion.md
+          - epsd3.liggghts.insertion_face: api/liggghts.insertion_face.md
+          - epsd3.liggghts.insert_stream: api/liggghts.insert_stream.md
           - epsd3.liggghts.region_neighbor_list: api/liggghts.region_neighbor_list.md
           - epsd3.liggghts.formula_parser: api/liggghts.formula_parser.md
           - epsd3.liggghts.formula_tree: api/liggghts.formula_tree.md

@@ -16,6 +16,7 @@ the deck, for ``tests/test_insert_stream.py``.
 from __future__ import annotations
 
 import gzip
+import itertools
 import math
 import shutil
 import subprocess
@@ -24,6 +25,7 @@ import tempfile
 from pathlib import Path
 
 import numpy as np
+
 from make_insertion import log_lines
 
 ROOT = Path(__file__).parent
@@ -52,7 +54,7 @@ def _strips(z: float) -> np.ndarray:
     xs = [-0.016, -0.011, -0.002, 0.001, 0.009, 0.016]
     lo, hi = -0.012, 0.014
     tris = []
-    for k, (x0, x1) in enumerate(zip(xs[:-1], xs[1:], strict=True)):
+    for k, (x0, x1) in enumerate(itertools.pairwise(xs)):
         a, b, c, d = (x0, lo, z), (x1, lo, z), (x1, hi, z), (x0, hi, z)
         pair = [[a, b, c], [a, c, d]] if k % 2 == 0 else [[a, c, b], [c, a, d]]
         tris += pair
@@ -63,54 +65,70 @@ def _strips(z: float) -> np.ndarray:
 FACES = {"square": _square(0.07, 0.015), "tilted": _tilted(0.065, 0.01, 25.0),
          "strips": _strips(0.07)}
 
-_HEAD = """atom_style granular
-atom_modify map array
-boundary f f {zb}
-newton off
-communicate single vel yes
-units si
-region box block -0.02 0.02 -0.02 0.02 0.0 0.09 units box
-create_box 2 box
-neighbor 0.001 bin
-neigh_modify delay 0
-fix mY all property/global youngsModulus peratomtype 5.0e6 5.0e6
-fix mNu all property/global poissonsRatio peratomtype 0.3 0.3
-fix mE all property/global coefficientRestitution peratomtypepair 2 0.5 0.5 0.5 0.5
-fix mMu all property/global coefficientFriction peratomtypepair 2 0.5 0.5 0.5 0.5
-fix mRf all property/global coefficientRollingFriction peratomtypepair 2 0.1 0.1 0.1 0.1
-fix mRd all property/global coefficientRollingViscousDamping peratomtypepair 2 0.3 0.3 0.3 0.3
-fix mK all property/global rollingStiffness scalar 2.25
-pair_style gran model hertz tangential history rolling_friction epsd3
-pair_coeff * *
-timestep 2e-05
-fix grav all gravity 9.81 vector 0.0 0.0 -1.0
-"""
-_WALLS = """fix floor all wall/gran model hertz tangential history rolling_friction epsd3 primitive &
-    type 1 zplane 0.0
-fix xlo all wall/gran model hertz tangential history rolling_friction epsd3 primitive type &
-    1 xplane -0.02
-fix xhi all wall/gran model hertz tangential history rolling_friction epsd3 primitive type &
-    1 xplane 0.02
-fix ylo all wall/gran model hertz tangential history rolling_friction epsd3 primitive type &
-    1 yplane -0.02
-fix yhi all wall/gran model hertz tangential history rolling_friction epsd3 primitive type &
-    1 yplane 0.02
-"""
-_TEMPLATES = """fix small all particletemplate/sphere 15485863 atom_type 1 density constant 2500 radius &
-    constant 0.0015
-fix large all particletemplate/sphere 15485867 atom_type 2 density constant 1500 radius &
-    constant 0.0025
-fix mix all particledistribution/discrete 32452843 2 small 0.4 large 0.6
-fix face all mesh/surface file face.stl type 1
-"""
-_TAIL = """fix integr all nve/sphere
-dump d all custom 50 dump.traj id type radius mass x y z vx vy vz omegax omegay omegaz fx &
-    fy fz
-dump_modify d sort id format "%d %d %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g"
-thermo_style custom step atoms ke
-thermo 1000
-run {steps}
-"""
+_HEAD = (
+    "atom_style granular\n"
+    "atom_modify map array\n"
+    "boundary f f {zb}\n"
+    "newton off\n"
+    "communicate single vel yes\n"
+    "units si\n"
+    "region box block -0.02 0.02 -0.02 0.02 0.0 0.09 units box\n"
+    "create_box 2 box\n"
+    "neighbor 0.001 bin\n"
+    "neigh_modify delay 0\n"
+    "fix mY all property/global youngsModulus peratomtype 5.0e6 5.0e6\n"
+    "fix mNu all property/global poissonsRatio peratomtype 0.3 0.3\n"
+    "fix mE all property/global coefficientRestitution peratomtypepair 2 0.5 0.5 0.5"
+    " 0.5\n"
+    "fix mMu all property/global coefficientFriction peratomtypepair 2 0.5 0.5 0.5 0.5\n"
+    "fix mRf all property/global coefficientRollingFriction peratomtypepair 2 0.1"
+    " 0.1 0.1 0.1\n"
+    "fix mRd all property/global coefficientRollingViscousDamping peratomtypepair 2"
+    " 0.3 0.3 0.3 0.3\n"
+    "fix mK all property/global rollingStiffness scalar 2.25\n"
+    "pair_style gran model hertz tangential history rolling_friction epsd3\n"
+    "pair_coeff * *\n"
+    "timestep 2e-05\n"
+    "fix grav all gravity 9.81 vector 0.0 0.0 -1.0\n"
+)
+_WALLS = (
+    "fix floor all wall/gran model hertz tangential history rolling_friction epsd3"
+    " primitive &\n"
+    "    type 1 zplane 0.0\n"
+    "fix xlo all wall/gran model hertz tangential history rolling_friction epsd3"
+    " primitive type &\n"
+    "    1 xplane -0.02\n"
+    "fix xhi all wall/gran model hertz tangential history rolling_friction epsd3"
+    " primitive type &\n"
+    "    1 xplane 0.02\n"
+    "fix ylo all wall/gran model hertz tangential history rolling_friction epsd3"
+    " primitive type &\n"
+    "    1 yplane -0.02\n"
+    "fix yhi all wall/gran model hertz tangential history rolling_friction epsd3"
+    " primitive type &\n"
+    "    1 yplane 0.02\n"
+)
+_TEMPLATES = (
+    "fix small all particletemplate/sphere 15485863 atom_type 1 density constant"
+    " 2500 radius &\n"
+    "    constant 0.0015\n"
+    "fix large all particletemplate/sphere 15485867 atom_type 2 density constant"
+    " 1500 radius &\n"
+    "    constant 0.0025\n"
+    "fix mix all particledistribution/discrete 32452843 2 small 0.4 large 0.6\n"
+    "fix face all mesh/surface file face.stl type 1\n"
+)
+_TAIL = (
+    "fix integr all nve/sphere\n"
+    "dump d all custom 50 dump.traj id type radius mass x y z vx vy vz omegax omegay"
+    " omegaz fx &\n"
+    "    fy fz\n"
+    'dump_modify d sort id format "%d %d %.17g %.17g %.17g %.17g %.17g %.17g %.17g'
+    ' %.17g %.17g %.17g %.17g %.17g %.17g %.17g"\n'
+    "thermo_style custom step atoms ke\n"
+    "thermo 1000\n"
+    "run {steps}\n"
+)
 
 #: deck -> (what it shows, face, floor and side walls, z boundary, the insertion, steps).
 DECKS = {

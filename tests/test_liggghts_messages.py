@@ -95,6 +95,13 @@ region domain block -0.1 0.1 -0.1 0.1 -0.01 0.01 units box
 create_box 1 domain
 """
 
+#: A sphere template, its distribution and the start of a ``fix insert/stream`` (no face).
+STREAM = ATOM + (
+    "fix t1 all particletemplate/sphere 15485863 atom_type 1 density constant 2500 radius "
+    "constant 0.002\nfix d1 all particledistribution/discrete 32452843 1 t1 1.0\n"
+    "fix ins all insert/stream seed 32452867 distributiontemplate d1 nparticles 10 "
+    "particlerate 100 vel constant 0 0 -1")
+
 #: Message -> deck. Only texts found verbatim in the LIGGGHTS-PUBLIC 3.8.0 source.
 CASES: dict[str, str] = {
     # before the box
@@ -255,6 +262,17 @@ CASES: dict[str, str] = {
         ATOM + "region r block -1 1 -1 1 -1 1 units box\ndelete_atoms porosity r 0.5 1000000007\n",
     "Invalid random number seed in set command": ATOM + "set group all type/fraction 1 0.5 0\n",
     "Cannot set this attribute for this atom style": ATOM + "set group all quat/random 10007\n",
+    # fix insert/stream's words (its face's settings: tests/test_insert_stream.py)
+    "Fix insert/stream (id ins): Could not find fix mesh/surface id you provided":
+        STREAM + " insertion_face nosuch extrude_length 0.01\n",
+    "Fix insert/stream (id ins): The fix belonging to the id you provided is not of type mesh":
+        STREAM + " insertion_face m1 extrude_length 0.01\n",
+    "Fix insert/stream (id ins): invalid extrude_length": STREAM + " extrude_length -1\n",
+    "Fix insert/stream (id ins): 'duration' can not be < 1": STREAM + " duration 0\n",
+    "Fix insert/stream (id ins): expecting 'yes' or 'no' for 'parallel'":
+        STREAM + " parallel maybe\n",
+    "Fix insert/stream (id ins): must define an insertion face":
+        STREAM + " extrude_length 0.01\nrun 1\n",
     "No overlap of box and region for create_atoms":
         BOX + "region far block 1 2 1 2 1 2 units box\ncreate_atoms 1 random 10007 15485863 far\n",
 }

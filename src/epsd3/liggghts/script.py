@@ -46,8 +46,11 @@ insertion              ``fix particletemplate/sphere SEED atom_type T density co
                        radius constant R [additional_group G]``, ``fix
                        particledistribution/discrete[/massbased|/numberbased]``, ``fix
                        insert/pack`` and ``insert/rate/region`` (every keyword of 3.8.0 but
-                       ``set_property``; bit for bit, see ``docs/fidelity.md``);
-                       ``insert/stream`` is refused (its face is a mesh)
+                       ``set_property``; bit for bit, see ``docs/fidelity.md``),
+                       ``insert/stream ... insertion_face MESH extrude_length L|duration N
+                       [parallel] [ntry_mc]`` through a ``fix mesh/surface`` (held at
+                       ``v_normal`` until released; not ``all_in yes``, ``save_template
+                       yes``, periodic boundaries)
 run control            ``timestep``, ``neighbor SKIN bin|nsq``, ``neigh_modify delay every
                        check contact_distance_factor``, ``variable``, ``run N [upto]
                        [start N] [stop N] [pre no|yes] [post no|yes] [every M cmds|NULL]``,
