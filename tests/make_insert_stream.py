@@ -116,7 +116,7 @@ _TEMPLATES = (
     " 1500 radius &\n"
     "    constant 0.0025\n"
     "fix mix all particledistribution/discrete 32452843 2 small 0.4 large 0.6\n"
-    "fix face all mesh/surface file face.stl type 1\n"
+    "fix face all {mesh} file face.stl type 1\n"
 )
 _TAIL = (
     "fix integr all nve/sphere\n"
@@ -130,7 +130,8 @@ _TAIL = (
     "run {steps}\n"
 )
 
-#: deck -> (what it shows, face, floor and side walls, z boundary, the insertion, steps).
+#: deck -> (what it shows, face, floor and side walls, z boundary, the insertion, steps);
+#: the face is a ``fix mesh/surface`` but in :data:`PLANAR`.
 DECKS = {
     "square": ("a square face of two triangles over a floor: nparticles, particlerate, vel "
                "constant straight down, extrude_length (insert_every 750), overlapcheck yes",
@@ -153,7 +154,16 @@ DECKS = {
                "60 particlerate 800 start 100 vel gaussian 0.0 0.0 -1.0 0.05 0.05 0.1 "
                "overlapcheck no orientation random insertion_face face extrude_length 0.02 "
                "parallel yes ntry_mc 20000", 6000),
+    "planar": ("all_in yes through a fix mesh/surface/planar (points kept a radius off the "
+               "face's edges) of ten triangles over a floor, vel constant with a tangential "
+               "part, maxattempt",
+               "strips", True, "f",
+               "fix ins all insert/stream seed 32452867 distributiontemplate mix nparticles "
+               "100 particlerate 2000 start 100 maxattempt 80 vel constant 0.1 0.05 -0.9 "
+               "all_in yes insertion_face face extrude_length 0.018", 6000),
 }
+#: The decks whose face is a ``fix mesh/surface/planar``.
+PLANAR = ("planar",)
 
 
 def write_stl(path: Path, nodes: np.ndarray) -> None:
@@ -169,6 +179,7 @@ def write_stl(path: Path, nodes: np.ndarray) -> None:
 def deck(name: str) -> str:
     """The deck text of ``name``."""
     what, _, walls, zb, insert, steps = DECKS[name]
+    mesh = "mesh/surface/planar" if name in PLANAR else "mesh/surface"
     words = insert.split()
     body = ""
     line = "fix"
@@ -178,8 +189,8 @@ def deck(name: str) -> str:
             line = "   "
         line += " " + w
     body += line + "\n"
-    return (f"# {what}\n" + _HEAD.format(zb=zb) + (_WALLS if walls else "") + _TEMPLATES
-            + body + _TAIL.format(steps=steps))
+    return (f"# {what}\n" + _HEAD.format(zb=zb) + (_WALLS if walls else "")
+            + _TEMPLATES.format(mesh=mesh) + body + _TAIL.format(steps=steps))
 
 
 def write_inputs() -> None:

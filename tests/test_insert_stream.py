@@ -4,7 +4,8 @@ Three kinds of evidence:
 
 * ``epsd3 run`` on the decks of ``tests/data/insert_stream`` (a square face of two triangles
   over a floor, the square tilted with no walls and a shrink-wrapped box, a planar face of
-  ten triangles of different areas; stored by ``tests/make_insert_stream.py`` and, when
+  ten triangles of different areas, the same as a ``mesh/surface/planar`` with ``all_in
+  yes``; stored by ``tests/make_insert_stream.py`` and, when
   ``liggghts`` is on PATH, made again live) against LIGGGHTS' dumps and log lines: the
   inserted positions, radii, velocities (held at ``v_normal``, then released with ``vel``)
   are LIGGGHTS' bits at every insertion step, and the trajectories to the end (6,000 steps);
@@ -274,18 +275,12 @@ def test_live_liggghts_stops_as_stored(name, tmp_path):
         assert f"ERROR: {message} (" in log
 
 
-@pytest.mark.parametrize(("words", "reason"), [
-    (f"{_RATE} vel constant 0 0 -1 all_in yes insertion_face face extrude_length 0.012",
-     "all_in yes"),
-    (f"{_RATE} vel constant 0 0 -1 insertion_face face extrude_length 0.012 save_template yes",
-     "save_template"),
-])
-def test_what_epsd3_does_not_follow_is_refused_with_the_reason(words, reason, tmp_path):
-    (text, face) = _stream(words)
-    text = text.replace("mesh/surface file", "mesh/surface/planar file")
+def test_save_template_is_refused_with_the_reason(tmp_path):
+    (text, face) = _stream(f"{_RATE} vel constant 0 0 -1 insertion_face face extrude_length "
+                           "0.012 save_template yes")
     (tmp_path / "in.deck").write_text(text)
     write_stl(tmp_path / "face.stl", _FACES[face])
-    with pytest.raises(UnsupportedError, match=reason):
+    with pytest.raises(UnsupportedError, match="save_template"):
         run_script(tmp_path / "in.deck", log=io.StringIO())
 
 
@@ -369,3 +364,27 @@ def test_points_are_uniform_within_a_triangle():
 def test_planarity_follows_the_curvature():
     assert InsertionFace(TriangleMesh(FACES["strips"])).planar
     assert not InsertionFace(TriangleMesh(_FACES["bent"])).planar
+
+
+def _outline_distance(x: np.ndarray, nodes: np.ndarray) -> np.ndarray:
+    """In-plane distance (m) of points (3, n) to the outline of a horizontal rectangle."""
+    lo, hi = nodes.reshape(-1, 3).min(axis=0), nodes.reshape(-1, 3).max(axis=0)
+    return np.minimum(x[:2] - lo[:2, None], hi[:2, None] - x[:2]).min(axis=0)
+
+
+@pytest.mark.parametrize(("face", "most"), [("square", 0.0), ("strips", 0.2)])
+def test_all_in_points_keep_off_the_face_edges_as_liggghts_lists_them(face, most):
+    """``all_in yes`` (delta 2.5 mm): on the square every point keeps delta off the outline
+    (both triangles list all four active edges); on the ten strips LIGGGHTS' six listed edges
+    per triangle (its replacement rule) miss some near ones, so a few points come closer,
+    but less than a fifth as many as without all_in (the deck ``planar`` is its bits)."""
+    nodes, delta = FACES[face], 0.0025
+    mesh = TriangleMesh(nodes)
+    within = InsertionFace(mesh)
+    x = np.array([within.point_within(delta)[0] for _ in range(3000)]).T
+    distance = _outline_distance(x, nodes)
+    anywhere = np.mean(_outline_distance(InsertionFace(mesh).points(3000), nodes) < delta)
+    assert anywhere > 0.25
+    assert np.mean(distance < delta) <= most * anywhere
+    if most == 0.0:  # and the points come close to delta: the rule is not stricter
+        assert delta <= distance.min() < 1.2 * delta

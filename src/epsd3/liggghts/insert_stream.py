@@ -273,7 +273,12 @@ class StreamInsertion(Insertion):
 
     def _point(self, radius: float) -> np.ndarray:
         """``generate_random``: a point of the face pushed back by a random depth, m."""
-        pos = self.face.points(1)[:, 0]
+        if self.settings.all_in:  # points away from the face's edges (mesh/surface/planar)
+            pos, done = self.face.point_within(radius)
+            if not done:
+                self.messages.append("WARNING: 'All_in yes' did not succeed")
+        else:
+            pos = self.face.points(1)[:, 0]
         u = self.random.uniform()
         if self.settings.overlapcheck:
             r = -1.0 * (u * self.extrude_max + radius + self.extrude_min)

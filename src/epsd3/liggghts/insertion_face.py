@@ -13,7 +13,12 @@ mesh/surface``), in a serial run (the face is not parallelised, so it has no gho
   barycentric numbers ``u, v`` drawn in pairs until ``u + v <= 1``, the point ``(1 - u - v)
   n0 + v n1 + u n2``. Every number comes from the mesh's own ``RanPark``, seed 179424799
   (``MultiNodeMesh``), one per ``fix mesh/surface``, which nothing else draws from;
-- whether a point lies on a triangle, within ``SMALL_TRIMESH`` (``TriMesh::isInElement``).
+- whether a point lies on a triangle, within ``SMALL_TRIMESH`` (``TriMesh::isInElement``);
+- for ``all_in yes`` on a ``mesh/surface/planar`` (``TriMeshPlanar``): per triangle the six
+  active edges LIGGGHTS lists as nearest (``buildEdgeLists``, its replacement rule kept: once
+  six are listed, each later edge replaces the farthest, nearer or not) and a random point
+  drawn again, up to 500 times, while it is nearer than a radius to one of them
+  (``generateRandomOwnedGhostWithin``, ``SurfaceMesh::edgePointDist``).
 
 The arithmetic is LIGGGHTS', operation for operation, so the points are its bits.
 """
@@ -33,6 +38,10 @@ MESH_SEED = 179424799
 SMALL_TRIMESH = 1.0e-10
 #: Draws made at once while looking for the points' numbers (grown while short).
 _BATCH = 64
+#: ``MAXTRY_WITHIN``: the attempts of ``generateRandomOwnedGhostWithin``.
+MAXTRY_WITHIN = 500
+#: The edges listed per triangle (``2 * NUM_NODES``) and the distance of an empty slot.
+_LISTED, _INIT_LARGE = 6, 1e8
 
 
 class InsertionFace:
@@ -63,6 +72,8 @@ class InsertionFace:
     """
 
     def __init__(self, mesh: TriangleMesh, random: ParkMiller | None = None) -> None:
+        self.mesh = mesh
+        self._edges: tuple[list, list, list] | None = None
         self.nodes = np.ascontiguousarray(mesh.nodes, dtype=np.float64)
         self.random = ParkMiller(MESH_SEED) if random is None else random
         self.area_acc = np.cumsum(mesh.area)  # sequential, as areaAcc(i) += areaAcc(i - 1)
@@ -94,6 +105,7 @@ class InsertionFace:
         rng.seed = start
         rng.skip(int(pair[-1]) + 2 if n else 0)
         tri = np.searchsorted(self.area_acc, draws[first] * self.total_area, side="left")
+        self._last = int(tri[-1]) if n else -1
         u, v = draws[pair], draws[pair + 1]
         b0 = 1.0 - u - v
         corner = self.nodes[tri]  # (n, 3 corners, 3)
@@ -139,3 +151,67 @@ class InsertionFace:
             v = (dot00 * dot12 - dot01 * dot02) * inv
             out |= (u > -SMALL_TRIMESH) & (v > -SMALL_TRIMESH) & (u + v < 1.0 + SMALL_TRIMESH)
         return out
+
+    # ------------------------------------------------------------------ all_in (planar faces)
+    def _edge_point_distance(self, i: int, edge: int, p: list[float]) -> float:
+        """``SurfaceMesh::edgePointDist``: from edge ``edge`` of triangle ``i`` to ``p`` (m)."""
+        m = self.mesh
+        node = self.nodes[i, edge].tolist()
+        d = [p[0] - node[0], p[1] - node[1], p[2] - node[2]]
+        vec = m.edge_vec[i, edge].tolist()
+        dot = vec[0] * d[0] + vec[1] * d[1] + vec[2] * d[2]
+        if dot < 0:
+            return float(np.sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]))
+        if dot > float(m.edge_len[i, edge]):
+            node = self.nodes[i, (edge + 1) % 3].tolist()
+            d = [p[0] - node[0], p[1] - node[1], p[2] - node[2]]
+            return float(np.sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]))
+        n = m.edge_norm[i, edge].tolist()
+        return abs(n[0] * d[0] + n[1] * d[1] + n[2] * d[2])
+
+    def _edge_lists(self) -> tuple[list, list, list]:
+        """``TriMeshPlanar::buildEdgeLists``: per triangle its listed active edges (triangle,
+        edge) and the smallest of their distances (``minActiveEdgeDist``)."""
+        if self._edges is None:
+            active = self.mesh.edge_active.tolist()
+            nodes = self.nodes.tolist()
+            listed, nearest = [], []
+            for i in range(len(nodes)):
+                dist, slots = [_INIT_LARGE] * _LISTED, [(-1, -1)] * _LISTED
+                count = 0
+                for j in range(len(nodes)):
+                    if not any(active[j]):
+                        continue
+                    for i_edge in range(3):
+                        for j_edge in range(3):
+                            if not active[j][j_edge]:
+                                continue
+                            d = self._edge_point_distance(i, i_edge, nodes[j][j_edge])
+                            at = count if count < _LISTED else dist.index(max(dist))
+                            slots[at], dist[at] = (j, j_edge), d
+                            count += 1
+                listed.append([slot for slot in slots if slot[0] >= 0])
+                nearest.append(min(dist))
+            self._edges = listed, nearest, active
+        return self._edges
+
+    def point_within(self, delta: float) -> tuple[np.ndarray, bool]:
+        """``generateRandomOwnedGhostWithin``: a random point at least ``delta`` (m) from the
+        listed active edges of its triangle, (3,); False when 500 attempts were made (LIGGGHTS
+        then warns, and keeps the last point)."""
+        listed, nearest, _ = self._edge_lists()
+        ntry = 0
+        while ntry < MAXTRY_WITHIN:
+            ntry += 1
+            pos = self.points(1)[:, 0]
+            tri = self._last
+            far = True
+            if nearest[tri] < delta:
+                p = pos.tolist()
+                for j, edge in listed[tri]:
+                    if min(2.0 * delta, self._edge_point_distance(j, edge, p)) < delta:
+                        far = False
+                        break
+            if far:
+                break
+        return pos, ntry < MAXTRY_WITHIN

@@ -134,10 +134,6 @@ def build_stream(runner: ScriptRunner, rec: FixRecord, parts: StepperParts) -> N
                                   "overlap check are not followed)")
     if ins.face is None:
         raise fix_error(rec.cmd, "must define an insertion face")
-    if ins.settings.all_in and ins.planar_style:
-        raise rec.cmd.unsupported(f"fix insert/stream all_in yes is {SUBSET} (its points keep "
-                                  "off the face's active edges, TriMeshPlanar::"
-                                  "generateRandomOwnedGhostWithin); use all_in no")
     if face_id is not None and any(
             other.style.startswith("move/mesh") and face_id in other.cmd.args[3:5]
             for other in runner.fixes.values()):
