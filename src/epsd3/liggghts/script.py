@@ -49,8 +49,8 @@ insertion              ``fix particletemplate/sphere SEED atom_type T density co
                        ``set_property``; bit for bit, see ``docs/fidelity.md``),
                        ``insert/stream ... insertion_face MESH extrude_length L|duration N
                        [parallel] [ntry_mc]`` through a ``fix mesh/surface`` (held at
-                       ``v_normal`` until released; not ``all_in yes``, ``save_template
-                       yes``, periodic boundaries)
+                       ``v_normal`` until released; not ``save_template yes``, periodic
+                       boundaries)
 run control            ``timestep``, ``neighbor SKIN bin|nsq``, ``neigh_modify delay every
                        check contact_distance_factor``, ``variable``, ``run N [upto]
                        [start N] [stop N] [pre no|yes] [post no|yes] [every M cmds|NULL]``,
