@@ -129,6 +129,27 @@ def test_live_liggghts_gives_the_stored_runs(name, tmp_path):
     assert log_lines((tmp_path / "log.liggghts").read_text()) == stored(name, "log.info")
 
 
+@live
+@pytest.mark.liggghts
+@pytest.mark.parametrize("runs_text", ["run 1000\nrun 2000\nrun 3500\n",
+                                       "run 900\nunfix ins\nrun 2000\n"])
+def test_held_spheres_across_runs_and_unfix_are_liggghts_bits_live(runs_text, tmp_path):
+    """Spheres held across a run's setup, and set free by ``unfix`` while held (LIGGGHTS
+    deletes the release data with the last insert/stream fix): the square deck in both."""
+    deck = (OUT / "square" / "in.deck").read_text()
+    assert "run 6500\n" in deck
+    for who in ("epsd3", "liggghts"):
+        folder = tmp_path / who
+        folder.mkdir()
+        _copy("square", folder)
+        (folder / "in.deck").write_text(deck.replace("run 6500\n", runs_text))
+    subprocess.run([LIGGGHTS, "-in", "in.deck", "-log", "none"], cwd=tmp_path / "liggghts",
+                   capture_output=True, timeout=600, check=True)
+    run_script(tmp_path / "epsd3" / "in.deck", log=io.StringIO())
+    theirs = (tmp_path / "liggghts" / "dump.traj").read_bytes()
+    assert theirs and (tmp_path / "epsd3" / "dump.traj").read_bytes() == theirs
+
+
 @pytest.mark.parametrize("name", list(DECKS))
 def test_check_does_not_refuse_the_decks(name, tmp_path):
     _copy(name, tmp_path)
