@@ -1,21 +1,25 @@
 """STL files as LIGGGHTS 3.8.0's ``fix mesh/surface`` reads them (``src/input_mesh_tri.cpp``).
 
-LIGGGHTS decides the format from the first line: a file whose first line does not start
-with the word ``solid`` is binary (80-byte header, a 32-bit facet count, 50 bytes per facet
-of float32 normal and corners, widened to double), any other is ASCII, read line by line
-(``#`` starts a comment; ``solid``/``endsolid``, ``facet normal``/``endfacet``,
-``outer loop``/``endloop`` and ``vertex X Y Z`` read with ``atof``, each misplaced keyword an
-error naming it). The binary data is read with trimesh (``trimesh.exchange.stl``); the ASCII
-text follows LIGGGHTS' own line reader, since trimesh's ASCII reader is case-insensitive,
-merges solids by name, tells binary from ASCII by the file length and keeps no line numbers,
-and LIGGGHTS identifies facets by their line (``element_exclusion_list``, its messages).
+LIGGGHTS decides the format from the first line (up to its first NUL byte, as a C string
+ends): a file whose first line does not start with the word ``solid`` is binary (80-byte
+header, a 32-bit facet count, 50 bytes per facet of float32 normal and corners, widened to
+double), any other is ASCII, read line by line (``#`` starts a comment; ``solid``/
+``endsolid``, ``facet normal``/``endfacet``, ``outer loop``/``endloop`` and ``vertex X Y Z``
+read with ``atof``, each misplaced keyword an error naming it). The binary data is read with
+trimesh (``trimesh.exchange.stl``); the ASCII text follows LIGGGHTS' own line reader, since
+trimesh's ASCII reader is case-insensitive, merges solids by name, tells binary from ASCII by
+the file length and keeps no line numbers, and LIGGGHTS identifies facets by their line
+(``element_exclusion_list``, its messages). A binary file whose header starts with a NUL
+byte or the word ``solid`` is thus read as ASCII, as LIGGGHTS reads it (usually to an empty
+mesh, refused at the first run).
 
 Each facet then passes LIGGGHTS' filters in its order (``InputMeshTri`` and
 ``MultiNodeMesh::addElement``): the exclusion list (facet lines of an ASCII file, facet
 numbers from 1 of a binary one, walked with LIGGGHTS' cursor), the ``region`` (all three
 corners), the degenerate test (two corners equal to ``precision`` in every coordinate, the
 facet dropped silently) and, with ``heal auto_remove_duplicates``, the duplicate test
-(all three corners shared with an earlier facet).
+(all three corners shared with an earlier facet). These act on the nodes as read, before
+``scale``, ``move`` and ``rotate``.
 """
 
 from __future__ import annotations
@@ -29,7 +33,7 @@ import numpy as np
 import trimesh
 
 from epsd3.cnumber import atof
-from epsd3.errors import ParseError
+from epsd3.errors import ParseError, UnsupportedError
 from epsd3.lexer import read_script_bytes
 
 __all__ = ["EPSILON_PRECISION", "MAX_STL_BYTES", "StlFacets", "equal_nodes", "read_stl"]
@@ -97,10 +101,11 @@ def _ascii_facets(name: str, data: bytes) -> tuple[list[list[list[float]]], list
     vertices: list[list[float]] = []
     facet_line = 0
     for number, raw in enumerate(data.decode("latin-1").split("\n"), start=1):
-        text = raw.rstrip()
+        text = raw.split("\0", 1)[0].rstrip()  # a C string ends at its first NUL
         if text.endswith("&"):
-            raise _error(name, "a line ending in '&' continues on the next in LIGGGHTS; "
-                               "epsd3 does not join STL lines: remove the '&'", number, raw)
+            raise UnsupportedError("an STL line ending in '&', which LIGGGHTS joins with the "
+                                   "next: epsd3 does not join STL lines (remove the '&')",
+                                   path=name, line=number, text=raw)
         words = text.split("#", 1)[0].split()
         if not words:
             continue
@@ -147,8 +152,9 @@ def _ascii_facets(name: str, data: bytes) -> tuple[list[list[list[float]]], list
             if not loop:
                 raise fail("Vertex found outside a loop.")
             if len(words) < 4:
-                raise _error(name, "an STL vertex needs three coordinates (LIGGGHTS reads "
-                                   "past the line's end)", number, raw)
+                raise UnsupportedError("an STL vertex with fewer than three coordinates: "
+                                       "LIGGGHTS 3.8.0 reads past the line's end",
+                                       path=name, line=number, text=raw)
             vertices.append([atof(w) for w in words[1:4]])
             if len(vertices) > 3:
                 raise fail("Can not have more than 3 vertices in a facet (only triangular "
@@ -247,13 +253,28 @@ def read_stl(path: str | os.PathLike[str], *, precision: float = EPSILON_PRECISI
     Raises
     ------
     ParseError
-        A file that cannot be opened (``Cannot open mesh file``), a name that is not an STL
-        file, and LIGGGHTS' ``Corrupt or unknown STL file`` errors, with the file's line.
+        With LIGGGHTS' messages, in its order (``InputMeshTri::meshtrifile``, whose first
+        check, a name shorter than five characters, is the caller's: it reads the name as
+        written): a file that cannot be opened (``Cannot open mesh file``), a name that ends
+        neither in ``stl`` nor ``vtk`` (in either case), and the ``Corrupt or unknown STL
+        file`` errors, with the file's line.
+    UnsupportedError
+        A legacy-VTK mesh file (``.vtk``), which LIGGGHTS also reads.
     """
     name = os.fspath(path)
+
+    def refuse(message: str, cls: type[ParseError] = ParseError) -> ParseError:
+        return cls(message, path=shown, line=line, text=text)
+
     data = read_script_bytes(path, limit=MAX_STL_BYTES, shown=shown, line=line, text=text,
                              kind="mesh file")
-    first = data.split(b"\n", 1)[0].split(b"#", 1)[0].split()
+    if name[-3:] in ("vtk", "VTK"):
+        raise refuse(f"mesh file {name}: legacy-VTK meshes are not read by epsd3 (it reads "
+                     "STL meshes; convert the file to STL)", UnsupportedError)
+    if name[-3:] not in ("stl", "STL"):
+        raise refuse("Illegal command, need either an STL file or a VTK file as input for "
+                     "triangular mesh.")
+    first = data.split(b"\n", 1)[0].split(b"\0", 1)[0].split(b"#", 1)[0].split()
     binary = bool(first) and first[0] != b"solid"
     if binary:
         nodes = _binary_facets(name, data)

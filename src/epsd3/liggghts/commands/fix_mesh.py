@@ -9,7 +9,8 @@ each a loop that stops at the first word it does not know:
 2. the file is read (:func:`epsd3.dem.stl.read_stl`), then ``move DX DY DZ``, ``rotate axis
    AX AY AZ angle PHI`` and ``scale F`` act on the nodes as they come, in the command's order
    (:mod:`epsd3.dem.mesh_transforms`), and ``temperature T``;
-3. ``curvature DEG`` (0 to 60 degrees), ``curvature_tolerant yes|no``; a word left over is
+3. ``surface_vel VX VY VZ`` (constants: the node velocities of a conveyor at rest),
+   ``curvature DEG`` (0 to 60 degrees), ``curvature_tolerant yes|no``; a word left over is
    "unknown keyword or wrong keyword order".
 
 The file name is resolved against the deck's folder, as ``read_data``'s. The mesh is a
@@ -19,8 +20,8 @@ so that a mover's changes stay), which ``fix wall/gran ... mesh`` and the mesh d
 Refused, each with its reason (:data:`REFUSED`): the mesh modules (``mesh/surface/stress``,
 ``.../stress/servo``, ``.../liquidtransfer``: wall stresses, servo walls and liquid transfer
 are outside the subset), meshes made by another fix (``file`` replaced by ``fix``),
-``extrude_planar``, ``surface_vel`` and ``surface_ang_vel`` (a conveyor velocity of a mesh at
-rest), ``mass_temperature`` (heat transfer), ``min_feature_length`` and
+``extrude_planar``, ``surface_vel`` from variables and ``surface_ang_vel`` (a rotating-surface
+velocity of a mesh at rest), ``mass_temperature`` (heat transfer), ``min_feature_length`` and
 ``element_exclusion_list write`` (the list LIGGGHTS writes comes from its mesh repair
 heuristics), and VTK mesh files.
 """
@@ -34,7 +35,14 @@ import numpy as np
 
 from epsd3.cnumber import atof
 from epsd3.dem.mesh import TriangleMesh
-from epsd3.dem.mesh_transforms import MIN_AXIS, move_nodes, rotate_nodes, scale_nodes
+from epsd3.dem.mesh_transforms import (
+    MIN_AXIS,
+    move_nodes,
+    rotation_quaternion,
+    scale_nodes,
+    turn,
+)
+from epsd3.dem.mesh_wall import MeshWall
 from epsd3.dem.stl import EPSILON_PRECISION, read_stl
 from epsd3.errors import InputError, ScriptFileError
 from epsd3.lexer import Command, liggghts_int, read_script_bytes
@@ -43,9 +51,11 @@ from epsd3.liggghts.dump import resolve
 
 if TYPE_CHECKING:
     from epsd3.liggghts.commands.fixes import FixRecord
+    from epsd3.liggghts.deck import WallGran
     from epsd3.liggghts.script import ScriptRunner
 
-__all__ = ["MESH_STYLES", "REFUSED", "define_mesh", "mesh_fixes", "mesh_of"]
+__all__ = ["MESH_STYLES", "REFUSED", "carry_mesh_histories", "check_wall_meshes",
+           "define_mesh", "mesh_fixes", "mesh_of", "mesh_wall", "remove_mesh"]
 
 #: The fix styles of a mesh epsd3 builds.
 MESH_STYLES = ("mesh/surface", "mesh/surface/planar")
@@ -58,7 +68,6 @@ _MODULES = {
 }
 #: Keywords LIGGGHTS accepts that epsd3 does not follow, with the reason.
 REFUSED = {
-    "surface_vel": "a conveyor velocity of a mesh at rest (move the mesh with fix move/mesh)",
     "surface_ang_vel": "a rotating-surface velocity of a mesh at rest (move the mesh with "
                        "fix move/mesh)",
     "extrude_planar": "the extrusion of a planar mesh into another mesh",
@@ -147,6 +156,10 @@ def define_mesh(runner: ScriptRunner, rec: FixRecord, words: Sequence[str]) -> N
         raise _fix_error(rec, "not enough arguments - at least keyword 'file' and a filename "
                               "are required.")
     _check_style(rec)
+    if set(runner.boundary) & set("sm"):
+        raise cmd.unsupported(f"fix {rec.style} in a shrink-wrapped box (boundary s or m): "
+                              "LIGGGHTS widens the box to the mesh nodes (FixMesh::box_extent)"
+                              f", which is {SUBSET}; use boundary f")
     if words[0] == "fix":
         raise _refuse(rec, "fix", "a mesh made by another fix (extrude_planar)")
     if words[0] != "file":
@@ -198,11 +211,19 @@ def define_mesh(runner: ScriptRunner, rec: FixRecord, words: Sequence[str]) -> N
             raise _refuse(rec, key, REFUSED[key])
         else:
             break
-    facets = read_stl(_mesh_path(runner, rec, words[1]),
-                      precision=precision or EPSILON_PRECISION, exclusions=exclusions,
-                      heal=heal, keep=keep, shown=cmd.path, line=cmd.line, text=cmd.text)
+    path = _mesh_path(runner, rec, words[1])
+    try:
+        facets = read_stl(path, precision=precision or EPSILON_PRECISION,
+                          exclusions=exclusions, heal=heal, keep=keep, shown=cmd.path,
+                          line=cmd.line, text=cmd.text)
+    except ScriptFileError as exc:  # LIGGGHTS names the file as the deck does
+        reason = str(exc).rsplit(": ", 1)[-1]
+        raise ScriptFileError(f"Cannot open mesh file {words[1]} ({path}: {reason})",
+                              filename=str(path), path=cmd.path, line=cmd.line,
+                              text=cmd.text) from None
     nodes = facets.nodes.copy()
     temperature = None
+    rotations: list[np.ndarray] = []
     while w.more():  # FixMesh, round 2
         key = w.key()
         if key == "move":
@@ -219,7 +240,8 @@ def define_mesh(runner: ScriptRunner, rec: FixRecord, words: Sequence[str]) -> N
             if float(np.sqrt(axis[0] * axis[0] + axis[1] * axis[1] + axis[2] * axis[2])) \
                     < MIN_AXIS:
                 raise _fix_error(rec, "illegal magnitude of rotation axis")
-            rotate_nodes(nodes, axis, w.number(6))
+            rotations.append(rotation_quaternion(axis, w.number(6)))
+            turn(nodes, rotations[-1])
             w.i += 7
         elif key == "scale":
             w.need(2)
@@ -236,9 +258,16 @@ def define_mesh(runner: ScriptRunner, rec: FixRecord, words: Sequence[str]) -> N
         raise _fix_error(rec, "expecting keyword 'type'")
     curvature: float | None = None
     tolerant = False
+    surface_vel: tuple[float, float, float] | None = None
     while w.more():  # FixMeshSurface
         key = w.key()
-        if key == "curvature":
+        if key == "surface_vel":
+            w.need(4)
+            if any(v.startswith("v_") for v in w.words[w.i + 1:w.i + 4]):
+                raise _refuse(rec, key + " v_name", "a surface velocity from variables")
+            surface_vel = (w.number(1), w.number(2), w.number(3))
+            w.i += 4
+        elif key == "curvature":
             w.need(2, " for 'curvature'")
             curvature = w.number(1)
             if curvature <= 0.0 or curvature > 60.0:
@@ -257,29 +286,86 @@ def define_mesh(runner: ScriptRunner, rec: FixRecord, words: Sequence[str]) -> N
     if w.more():
         raise _fix_error(rec, f"unknown keyword or wrong keyword order: {w.key()}")
     assert runner.box_lo is not None and runner.box_hi is not None
-    try:
+    mesh, setup_error = None, None
+    try:  # what TriangleMesh refuses, LIGGGHTS refuses at the setup of the first run
         mesh = TriangleMesh(nodes, material_type=mesh_type, curvature=curvature,
                             curvature_tolerant=tolerant,
                             precision=precision or EPSILON_PRECISION,
                             line_numbers=facets.lines, name=rec.fix_id,
                             box=(runner.box_lo, runner.box_hi))
+        if rec.style != "mesh/surface/planar":  # a planar mesh is not parallelised
+            setup_error = _lost_elements(runner, rec, mesh)
+        if surface_vel is not None:
+            kept = np.isin(facets.lines, mesh.line_numbers)
+            mesh.node_v[...] = _conveyor(mesh, facets.nodes[kept], rotations,
+                                         surface_vel)[:, None, :]
     except InputError as exc:
-        raise cmd.error(str(exc)) from None
-    rec.data.update(mesh=mesh, temperature=temperature)
+        setup_error = str(exc)
+    rec.data.update(mesh=mesh, temperature=temperature, setup_error=setup_error,
+                    surface_vel=surface_vel)
+
+
+def _conveyor(mesh: TriangleMesh, read: np.ndarray, rotations: Sequence[np.ndarray],
+              vel: tuple[float, float, float]) -> np.ndarray:
+    """``surface_vel``: the node velocity of each element (``FixMeshSurface::setVel`` at
+    ``post_create``): ``vel`` less its part along the element's normal, scaled back to
+    ``|vel|``. The normal is the one LIGGGHTS holds then: that of the nodes as read
+    (``calcSurfPropertiesOfNewElement``), turned by each ``rotate`` (``move`` and ``scale``
+    leave it), computed by :meth:`TriangleMesh.refresh` from those nodes."""
+    nodes = mesh.nodes
+    mesh.nodes = read
+    mesh.refresh()
+    normal = mesh.surface_normal.copy()
+    mesh.nodes = nodes
+    mesh.refresh()
+    for q in rotations:
+        turn(normal, q)
+    v = np.asarray(vel, np.float64)
+    scp = v[0] * normal[:, 0] + v[1] * normal[:, 1] + v[2] * normal[:, 2]
+    out = v - normal * scp[:, None]
+    mag = np.sqrt(out[:, 0] * out[:, 0] + out[:, 1] * out[:, 1] + out[:, 2] * out[:, 2])
+    moving = mag > 0.0
+    out[moving] = (1.0 / mag[moving])[:, None] * out[moving]
+    out[moving] *= np.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
+    return out
+
+
+def build_mesh(runner: ScriptRunner, rec: FixRecord, parts: object) -> None:
+    """At ``run``: LIGGGHTS' ``FixMesh::initialSetup`` refuses the mesh now, if at all."""
+    if rec.data["setup_error"] is not None:
+        raise rec.cmd.error(rec.data["setup_error"])
+
+
+#: ``SMALL_DMBRDR`` of ``src/domain.h``: the padding of the box in ``is_in_subdomain`` (m).
+_SMALL_DMBRDR = 1.0e-8
+
+
+def _lost_elements(runner: ScriptRunner, rec: FixRecord, mesh: TriangleMesh) -> str | None:
+    """``MultiNodeMeshParallel::initialSetup``: elements whose centre is outside the box
+    (``Domain::is_in_subdomain``, padded by :data:`_SMALL_DMBRDR`) are lost, an error (its
+    message, None when none is lost)."""
+    assert runner.box_lo is not None and runner.box_hi is not None
+    lo, hi = runner.box_lo - _SMALL_DMBRDR, runner.box_hi + _SMALL_DMBRDR
+    inside = ((mesh.center >= lo) & (mesh.center < hi)).all(axis=1)
+    lost = int((~inside).sum())
+    if not lost:
+        return None
+    com = mesh.center.sum(axis=0) / mesh.ntri
+    box = " ".join(f"{a} from {runner.box_lo[d]:f} to {runner.box_hi[d]:f}"
+                   for d, a in enumerate("xyz"))
+    what = f"All {lost}" if lost == mesh.ntri else f"{lost}"
+    return (
+        f"Mesh (id {rec.fix_id}): {what} mesh elements have been lost / left the domain. "
+        f"Please use 'boundary m m m' or scale/translate/rotate the mesh or change its "
+        f"dynamics. FYI: center of mass of mesh including scale/tranlate/rotate is "
+        f"{com[0]:f} / {com[1]:f} / {com[2]:f}, simulation box {box}")
 
 
 def _mesh_path(runner: ScriptRunner, rec: FixRecord, name: str):
-    """The mesh file, with ``InputMeshTri::meshtrifile``'s checks of its name."""
+    """The mesh file (``InputMeshTri::meshtrifile`` first checks the name's length)."""
     if len(name) < 5:
         raise rec.cmd.error("Illegal command, file name too short for input of triangular "
                             "mesh")
-    ext = name[-3:]
-    if ext in ("vtk", "VTK"):
-        raise _refuse(rec, "file " + name, "a legacy-VTK mesh file (epsd3 reads STL meshes; "
-                                           "convert it to STL)")
-    if ext not in ("stl", "STL"):
-        raise rec.cmd.error("Illegal command, need either an STL file or a VTK file as input "
-                            "for triangular mesh.")
     return resolve(runner.folder, name)
 
 
@@ -309,3 +395,72 @@ def remove_mesh(runner: ScriptRunner, rec: FixRecord) -> None:
         if wall is not None and rec.fix_id in wall.meshes:
             raise _fix_error(rec, "can not unfix while fix wall/gran command is active on "
                                   "mesh; need to unfix fix wall/gran first, then mesh")
+
+
+# ----------------------------------------------------------------------------- wall/gran mesh
+def check_wall_meshes(runner: ScriptRunner, rec: FixRecord, wall: WallGran) -> None:
+    """``fix wall/gran ... mesh n_meshes N meshes ID...``: each ID a mesh fix
+    (``FixWallGran::FixWallGran``), no mesh twice, no primitive beside them."""
+    cmd = rec.cmd
+    prefix = f"Fix wall/gran (id {rec.fix_id}): "
+    for fix_id in wall.meshes:
+        mesh_of(runner, cmd, fix_id, prefix)
+    if wall.primitive is not None:
+        raise cmd.unsupported("fix wall/gran with both 'mesh' and 'primitive' (LIGGGHTS 3.8.0 "
+                              "then builds a primitive wall with the mesh's lists): use one")
+    if len(set(wall.meshes)) != len(wall.meshes):
+        raise cmd.unsupported("fix wall/gran listing one mesh twice (LIGGGHTS 3.8.0 then "
+                              "shares one neighbor list between the two): list it once")
+
+
+def _group_index(runner: ScriptRunner, name: str) -> int:
+    """The LIGGGHTS group index of ``name`` (``all`` is 0; the groups in the order made)."""
+    return list(runner.groups).index(name)
+
+
+def mesh_wall(runner: ScriptRunner, rec: FixRecord) -> MeshWall:
+    """The :class:`~epsd3.dem.mesh_wall.MeshWall` of a ``fix wall/gran ... mesh`` for a run.
+
+    Its particles are those LIGGGHTS' ``FixNeighlistMesh`` lists: those whose group mask
+    meets the mesh fix's group bit OR-ed with the wall fix's group *index*
+    (``FixMeshSurface::createWallNeighList``); epsd3 refuses meshes of different groups in
+    one wall.
+    """
+    wall = rec.data["wall"]
+    recs = [runner.fixes[m] for m in wall.meshes]
+    if len({r.group for r in recs}) > 1:
+        raise rec.cmd.unsupported("fix wall/gran over meshes of different groups (each "
+                                  "lists other particles) is " + SUBSET)
+    meshes = tuple(r.data["mesh"] for r in recs)
+    big = max(m.material_type for m in meshes)
+    if big > runner.ntypes:
+        raise rec.cmd.error("Please increase the number of atom types in the 'create_box' "
+                            "command to match the number of atom types you use in the "
+                            "simulation")
+    bits = (1 << _group_index(runner, recs[0].group)) | _group_index(runner, rec.group)
+    listed = np.zeros(runner.p.n, bool)
+    for k, name in enumerate(runner.groups):
+        if bits >> k & 1:
+            listed |= runner.groups[name]
+    group = None if listed.all() else tuple(np.flatnonzero(listed).tolist())
+    made = MeshWall(meshes, group=group)
+    rec.data["previous"], rec.data["mesh_wall"] = rec.data.get("mesh_wall"), made
+    return made
+
+
+def carry_mesh_histories(runner: ScriptRunner, cmd: Command) -> None:
+    """Hand the contact histories of the mesh walls of the last run to this run's (after
+    the :class:`~epsd3.dem.simulation.Simulation` attached them)."""
+    for rec in runner.fixes.values():
+        old, new = rec.data.get("previous"), rec.data.get("mesh_wall")
+        if old is None or new is None or not old.states:
+            continue
+        grown = new.states[0].history.shape[0] - old.states[0].history.shape[0]
+        if grown < 0:
+            raise cmd.unsupported(f"fix {rec.fix_id}: atoms deleted between runs while a mesh "
+                                  "wall keeps their contact histories is " + SUBSET)
+        if new.states[0].history.shape[2] != old.states[0].history.shape[2]:
+            continue  # another contact model: LIGGGHTS' histories start anew
+        old.grow(grown)
+        new.adopt(old)
+        rec.data["previous"] = None

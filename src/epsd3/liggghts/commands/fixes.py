@@ -5,10 +5,11 @@ fix ID given again replaces the fix, with the same style) and the constructors o
 epsd3 runs: ``property/global`` (``src/fix_property_global.cpp``), ``gravity``
 (``src/fix_gravity.cpp``, ``MAG vector X Y Z``), ``wall/gran`` (``src/fix_wall_gran.cpp``,
 ``primitive type T xplane|yplane|zplane P`` or ``xcylinder|ycylinder|zcylinder R C1 C2``, ``[shear
-D V]``, on any group), ``addforce`` (``src/fix_addforce.cpp``, constants or equal-/atom-style
-``v_name``), ``nve/sphere``, ``enforce2d`` and ``check/timestep/gran``
-(``src/fix_check_timestep_gran.cpp``: its fractions at the end of every N-th step, LIGGGHTS'
-warnings, ``f_ID[1..3]``).
+D V]``, on any group; ``mesh n_meshes N meshes ...`` over the meshes of
+:mod:`.fix_mesh`, which also holds ``mesh/surface``), ``addforce``
+(``src/fix_addforce.cpp``, constants or equal-/atom-style ``v_name``), ``nve/sphere``,
+``enforce2d`` and ``check/timestep/gran`` (``src/fix_check_timestep_gran.cpp``: its
+fractions at the end of every N-th step, LIGGGHTS' warnings, ``f_ID[1..3]``).
 
 A style is a :class:`FixStyle`: ``define`` checks the words at ``fix`` and keeps what the run
 needs in the record's ``data``; ``build`` makes the record's part of the stepper at each
@@ -187,7 +188,9 @@ WALL_PRIMITIVES: dict[str, Callable[[WallGran, tuple[int, ...] | None], Wall]] =
 def _define_wall(runner: ScriptRunner, rec: FixRecord, words: Sequence[str]) -> None:
     cmd = rec.cmd
     wall = parse_wall_gran(cmd, runner.ntypes, epsd3=True)
-    if wall.primitive not in WALL_PRIMITIVES:
+    if wall.meshes:
+        fix_mesh.check_wall_meshes(runner, rec, wall)
+    elif wall.primitive not in WALL_PRIMITIVES:
         what = wall.primitive or "mesh"
         *first, last = WALL_PRIMITIVES
         raise cmd.unsupported(f"fix wall/gran {what} walls are {SUBSET} (use primitive "
@@ -206,6 +209,9 @@ def _build_wall(runner: ScriptRunner, rec: FixRecord, parts: StepperParts) -> No
         raise rec.cmd.unsupported(f"fix {rec.fix_id}: the wall's contact model differs from "
                                   "pair_style gran's; epsd3's stepper uses one model for "
                                   "pairs and walls (torsionTorque etc. must match)")
+    if wall.meshes:
+        parts.fixes.append(fix_mesh.mesh_wall(runner, rec))
+        return
     _, group = _group_indices(runner, rec)
     made = WALL_PRIMITIVES[wall.primitive](wall, group)
     parts.walls[rec.fix_id] = made
@@ -420,7 +426,7 @@ FIX_STYLES: dict[str, FixStyle] = {
                               end_of_step=fix_insert.stream_end_of_step),
     "print": FixStyle(fix_print.define, remove=fix_print.close, variables=fix_print.variables,
                       end_of_step=fix_print.end_of_step),
-    **{style: FixStyle(fix_mesh.define_mesh, remove=fix_mesh.remove_mesh)
+    **{style: FixStyle(fix_mesh.define_mesh, fix_mesh.build_mesh, remove=fix_mesh.remove_mesh)
        for style in fix_mesh.MESH_STYLES},
 }
 
