@@ -68,7 +68,7 @@ FACES = {"square": _square(0.07, 0.015), "tilted": _tilted(0.065, 0.01, 25.0),
 _HEAD = (
     "atom_style granular\n"
     "atom_modify map array\n"
-    "boundary f f {zb}\n"
+    "boundary f f f\n"
     "newton off\n"
     "communicate single vel yes\n"
     "units si\n"
@@ -126,30 +126,33 @@ _TAIL = (
     'dump_modify d sort id format "%d %d %.17g %.17g %.17g %.17g %.17g %.17g %.17g'
     ' %.17g %.17g %.17g %.17g %.17g %.17g %.17g"\n'
     "thermo_style custom step atoms ke\n"
+    "{lost}"
     "thermo 1000\n"
     "run {steps}\n"
 )
 
-#: deck -> (what it shows, face, floor and side walls, z boundary, the insertion, steps);
+#: deck -> (what it shows, face, floor and side walls (without: ``thermo_modify lost
+#: ignore``), the insertion, steps);
 #: the face is a ``fix mesh/surface`` but in :data:`PLANAR`.
 DECKS = {
     "square": ("a square face of two triangles over a floor: nparticles, particlerate, vel "
                "constant straight down, extrude_length (insert_every 750), overlapcheck yes",
-               "square", True, "f",
+               "square", True,
                "fix ins all insert/stream seed 32452867 distributiontemplate mix nparticles "
                "120 particlerate 3000 start 100 vel constant 0.0 0.0 -0.8 overlapcheck yes "
                "insertion_face face extrude_length 0.012", 6500),
-    "tilted": ("a tilted square, no walls, shrink-wrapped below: vel uniform with a "
-               "tangential part (v_normal is its projection), mass and massrate, "
-               "insert_every and duration, omega, random_distribute uncorrelated",
-               "tilted", False, "m",
+    "tilted": ("a tilted square, no walls (the spheres leave through the floor: lost "
+               "ignore): vel uniform with a tangential part (v_normal is its projection), "
+               "mass and massrate, insert_every and duration, omega, random_distribute "
+               "uncorrelated",
+               "tilted", False,
                "fix ins all insert/stream seed 32452867 distributiontemplate mix mass 0.004 "
                "massrate 0.05 insert_every 800 start 50 vel uniform 0.05 0.0 -0.7 0.02 0.02 "
                "0.05 omega constant 0.0 3.0 0.0 random_distribute uncorrelated "
                "insertion_face face duration 600", 6000),
     "strips": ("a planar face of ten triangles of different areas over a floor: vel "
                "gaussian, overlapcheck no, parallel yes, orientation random, ntry_mc",
-               "strips", True, "f",
+               "strips", True,
                "fix ins all insert/stream seed 32452867 distributiontemplate mix nparticles "
                "60 particlerate 800 start 100 vel gaussian 0.0 0.0 -1.0 0.05 0.05 0.1 "
                "overlapcheck no orientation random insertion_face face extrude_length 0.02 "
@@ -157,7 +160,7 @@ DECKS = {
     "planar": ("all_in yes through a fix mesh/surface/planar (points kept a radius off the "
                "face's edges) of ten triangles over a floor, vel constant with a tangential "
                "part, maxattempt",
-               "strips", True, "f",
+               "strips", True,
                "fix ins all insert/stream seed 32452867 distributiontemplate mix nparticles "
                "100 particlerate 2000 start 100 maxattempt 80 vel constant 0.1 0.05 -0.9 "
                "all_in yes insertion_face face extrude_length 0.018", 6000),
@@ -178,7 +181,7 @@ def write_stl(path: Path, nodes: np.ndarray) -> None:
 
 def deck(name: str) -> str:
     """The deck text of ``name``."""
-    what, _, walls, zb, insert, steps = DECKS[name]
+    what, _, walls, insert, steps = DECKS[name]
     mesh = "mesh/surface/planar" if name in PLANAR else "mesh/surface"
     words = insert.split()
     body = ""
@@ -189,8 +192,9 @@ def deck(name: str) -> str:
             line = "   "
         line += " " + w
     body += line + "\n"
-    return (f"# {what}\n" + _HEAD.format(zb=zb) + (_WALLS if walls else "")
-            + _TEMPLATES.format(mesh=mesh) + body + _TAIL.format(steps=steps))
+    lost = "" if walls else "thermo_modify lost ignore\n"
+    return (f"# {what}\n" + _HEAD + (_WALLS if walls else "")
+            + _TEMPLATES.format(mesh=mesh) + body + _TAIL.format(steps=steps, lost=lost))
 
 
 def write_inputs() -> None:

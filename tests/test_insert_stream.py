@@ -3,7 +3,7 @@
 Three kinds of evidence:
 
 * ``epsd3 run`` on the decks of ``tests/data/insert_stream`` (a square face of two triangles
-  over a floor, the square tilted with no walls and a shrink-wrapped box, a planar face of
+  over a floor, the square tilted with no walls (spheres lost through the floor), a face of
   ten triangles of different areas, the same as a ``mesh/surface/planar`` with ``all_in
   yes``; stored by ``tests/make_insert_stream.py`` and, when
   ``liggghts`` is on PATH, made again live) against LIGGGHTS' dumps and log lines: the

@@ -157,7 +157,15 @@ def stream_end_of_step(runner: ScriptRunner, rec: FixRecord, sim: Simulation) ->
 
 
 def _face(mesh_rec: FixRecord) -> InsertionFace:
-    """The insertion face of a mesh fix, made once: the mesh's generator is shared."""
+    """The insertion face of a mesh fix, made once: the mesh's generator is shared.
+
+    ``useAsInsertionMesh(false)`` turns the mesh's parallelisation off, and with it the
+    deletion of the elements outside the box (``deleteUnowned``): the mesh fix's "mesh
+    elements have been lost" error of the run's setup no longer applies.
+    """
+    lost = mesh_rec.data.get("setup_error")
+    if lost is not None and "mesh elements have been lost" in lost:
+        mesh_rec.data["setup_error"] = None
     face = mesh_rec.data.get("insertion_face")
     if face is None:
         face = mesh_rec.data["insertion_face"] = InsertionFace(mesh_rec.data["mesh"])
