@@ -291,6 +291,25 @@ CASES: dict[str, str] = {
         STREAM + " parallel maybe\n",
     "Fix insert/stream (id ins): must define an insertion face":
         STREAM + " extrude_length 0.01\nrun 1\n",
+    "Fix insert/stream (id ins): command requires a planar face for insertion":
+        ATOM + stl(((-0.05, -0.05, -0.05), (0.05, -0.05, -0.05), (0.05, 0.05, -0.05)),
+                   ((-0.05, -0.05, -0.05), (0.05, 0.05, -0.05), (-0.05, 0.05, -0.04)))
+        + MESH + "\n" + STREAM[len(ATOM):] + " insertion_face m extrude_length 0.01\nrun 1\n",
+    "Fix insert/stream (id ins): insertion velocity projected on face normal is < 1e-3":
+        ATOM + SQUARE + MESH + "\n" + STREAM[len(ATOM):].replace("vel constant 0 0 -1",
+                                                          "vel constant 1 0 0")
+        + " insertion_face m extrude_length 0.01\nrun 1\n",
+    "Fix insert/stream (id ins): must define either 'insert_every' or 'extrude_length'":
+        ATOM + SQUARE + MESH + "\n" + STREAM[len(ATOM):] + " insertion_face m\nrun 1\n",
+    "Fix insert/stream (id ins): 'extrude_length' is too small":
+        ATOM + SQUARE + MESH + "\n" + STREAM[len(ATOM):] + " insertion_face m extrude_length "
+        "0.005\nrun 1\n",
+    "Fix insert/stream (id ins): 'duration' > 'insert_every' not allowed":
+        ATOM + SQUARE + MESH + "\n" + STREAM[len(ATOM):].replace("vel", "insert_every 100 vel")
+        + " insertion_face m duration 200\nrun 1\n",
+    "Fix insert/stream (id ins): using all_in yes requires you to use a fix mesh/surface/planar":
+        ATOM + SQUARE + MESH + "\n" + STREAM[len(ATOM):] + " all_in yes insertion_face m "
+        "extrude_length 0.01\nrun 1\n",
     "No overlap of box and region for create_atoms":
         BOX + "region far block 1 2 1 2 1 2 units box\ncreate_atoms 1 random 10007 15485863 far\n",
     # fix mesh/surface, wall/gran mesh, dump mesh/stl and mesh/vtk
