@@ -16,9 +16,10 @@ Mirrors ``src/fix_insert_stream.cpp`` over :class:`~epsd3.liggghts.insertion.Ins
   largest first, points of the face (the mesh's generator; with ``all_in yes`` a radius off
   the face's listed edges, :meth:`~epsd3.liggghts.insertion_face.InsertionFace.point_within`)
   pushed back along the normal by a random depth (the fix's generator) until one is in the
-  box, away from its faces by a radius, and overlaps nothing; every sphere starts with ``v_normal`` and no spin, and gets its
-  release step (when it would cross the face at ``v_normal``) and its release velocity
-  (``vel`` drawn per sphere, in creation order: ``finalize_insertion``);
+  box, away from its faces by a radius, and overlaps nothing; every sphere starts with
+  ``v_normal`` and no spin, and gets its release step (when it would cross the face at
+  ``v_normal``) and its release velocity (``vel`` drawn per sphere, in creation order:
+  ``finalize_insertion``);
 - at the end of every step (``end_of_step``, the first insert/stream fix for all): a sphere
   before its release step is put where ``v_normal`` has carried it since its insertion,
   with ``v_normal``, no spin and no force or torque; at its release step it gets its
