@@ -346,11 +346,12 @@ def _liggghts_points(nodes: np.ndarray, n: int) -> tuple[np.ndarray, int]:
 @pytest.mark.parametrize("face", list(FACES))
 def test_face_points_are_liggghts_draw_for_draw(face):
     nodes = FACES[face]
-    ref, state = _liggghts_points(nodes, 2003)
+    ref, state = _liggghts_points(nodes, 2012)
     mine = InsertionFace(TriangleMesh(nodes))
-    got = np.hstack([mine.points(2000), mine.points(1), mine.points(2)])
+    # batches (2000, 9) and one number at a time (1, 2) give the same points
+    got = np.hstack([mine.points(2000), mine.points(1), mine.points(2), mine.points(9)])
     np.testing.assert_array_equal(got, ref)
-    assert mine.random.seed == state  # the generator is where 2003 single draws leave it
+    assert mine.random.seed == state  # the generator is where 2012 single draws leave it
 
 
 def test_triangles_are_chosen_in_proportion_to_their_areas():

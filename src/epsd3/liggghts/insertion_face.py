@@ -38,6 +38,8 @@ MESH_SEED = 179424799
 SMALL_TRIMESH = 1.0e-10
 #: Draws made at once while looking for the points' numbers (grown while short).
 _BATCH = 64
+#: Up to this many points are drawn one number at a time (cheaper than a batch).
+_ONE_AT_A_TIME = 8
 #: ``MAXTRY_WITHIN``: the attempts of ``generateRandomOwnedGhostWithin``.
 MAXTRY_WITHIN = 500
 #: The edges listed per triangle (``2 * NUM_NODES``) and the distance of an empty slot.
@@ -90,23 +92,36 @@ class InsertionFace:
     def points(self, n: int) -> np.ndarray:
         """``n`` random points of the face (``generateRandomOwnedGhost`` n times), (3, n) m.
 
-        The generator ends where ``n`` one-at-a-time calls leave it: the numbers are drawn
-        in batches, the pairs ``u, v`` rejected at once, and the state set back to just after
-        the last number used.
+        The generator ends where ``n`` one-at-a-time calls leave it. A few points (an
+        insertion's attempts) are drawn one number at a time; many (the insertion fraction's
+        ``ntry_mc``) in batches, the pairs ``u, v`` rejected at once, and the state then set
+        back to just after the last number used.
         """
-        rng, start = self.random, self.random.seed
-        draws = np.zeros(0)
-        while True:
-            draws = np.concatenate([draws, rng.uniforms(max(_BATCH, 6 * n + 16))])
-            found = self._parse(draws, n)
-            if found is not None:
-                break
-        first, pair = found
-        rng.seed = start
-        rng.skip(int(pair[-1]) + 2 if n else 0)
-        tri = np.searchsorted(self.area_acc, draws[first] * self.total_area, side="left")
+        rng = self.random
+        if n <= _ONE_AT_A_TIME:
+            area, us, vs = [], [], []
+            for _ in range(n):
+                area.append(rng.uniform())
+                while True:
+                    u, v = rng.uniform(), rng.uniform()
+                    if not u + v > 1.0:
+                        break
+                us.append(u)
+                vs.append(v)
+            r, u, v = np.array(area), np.array(us), np.array(vs)
+        else:
+            start, draws = rng.seed, np.zeros(0)
+            while True:
+                draws = np.concatenate([draws, rng.uniforms(max(_BATCH, 6 * n + 16))])
+                found = self._parse(draws, n)
+                if found is not None:
+                    break
+            first, pair = found
+            rng.seed = start
+            rng.skip(int(pair[-1]) + 2)
+            r, u, v = draws[first], draws[pair], draws[pair + 1]
+        tri = np.searchsorted(self.area_acc, r * self.total_area, side="left")
         self._last = int(tri[-1]) if n else -1
-        u, v = draws[pair], draws[pair + 1]
         b0 = 1.0 - u - v
         corner = self.nodes[tri]  # (n, 3 corners, 3)
         return (b0[:, None] * corner[:, 0] + v[:, None] * corner[:, 1]
