@@ -18,6 +18,10 @@ the region parts of ``FixInsertPack`` (``src/fix_insert_pack.cpp``) and
   (the fix's generator). The spheres placed become atoms at the end of the arrays, with
   the next free IDs, and LIGGGHTS' two ``INFO`` lines are written.
 
+``fix insert/stream`` derives from :class:`Insertion` (:mod:`epsd3.liggghts.insert_stream`):
+it overrides the style's steps (``_properties``, ``_pre_insert``, ``_count``, ``_fraction``,
+``_near``, ``_place``, ``_finalize``) and keeps the shared path.
+
 Three generators are drawn from, each as LIGGGHTS draws it: the fix's
 (:attr:`Insertion.random`: rounding of the counts, ``vel uniform|gaussian``, ``orientation
 random``), the distribution's and the region's. A run on one process is reproduced:
