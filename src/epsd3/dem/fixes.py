@@ -1,7 +1,7 @@
 """Post-force fixes: ``fix gravity``, ``fix addforce``, ``fix enforce2d``, and what a fix is.
 
 A fix is anything with a :attr:`~Fix.hook` and the method that hook names, as a LIGGGHTS
-fix has a mask of the integration stages it joins (``src/fix.h``). Three hooks exist:
+fix has a mask of the integration stages it joins (``src/fix.h``). Four hooks exist:
 
 ``"post_force"``
     ``fix.post_force(sim)`` runs after the pair forces, in the order the fixes were given.
@@ -13,6 +13,11 @@ fix has a mask of the integration stages it joins (``src/fix.h``). Three hooks e
     setup; at a step that equals ``fix.next_reneighbor`` (an int) the neighbor list is
     rebuilt, and before every rebuild, after the drift, ``fix.pre_exchange(sim)`` runs and
     may add particles (:meth:`~epsd3.dem.simulation.Simulation.add_particles`).
+``"initial_integrate"``
+    LIGGGHTS' ``initial_integrate`` beside ``fix nve/sphere`` (a moving mesh,
+    :class:`~epsd3.dem.mesh_motion.MeshMotion`): ``fix.setup(sim)`` at each run setup,
+    ``fix.initial_integrate(sim)`` at the start of every step, before the drift when
+    ``fix.before_integrator`` is true and after it otherwise, in the order of the fixes.
 
 A new fix is one class here (or anywhere: :class:`Fix` is a protocol) and one row in the
 script runner's table of fix styles.
@@ -36,7 +41,7 @@ if TYPE_CHECKING:  # the same layer: a fix reads the simulation it is applied to
 __all__ = ["AddForce", "Enforce2D", "Fix", "Gravity", "Hook"]
 
 #: The integration stages a fix can join.
-Hook = Literal["post_force", "wall", "pre_exchange"]
+Hook = Literal["post_force", "wall", "pre_exchange", "initial_integrate"]
 
 
 class Fix(Protocol):
@@ -44,7 +49,7 @@ class Fix(Protocol):
 
     Attributes
     ----------
-    hook : {"post_force", "wall", "pre_exchange"}
+    hook : {"post_force", "wall", "pre_exchange", "initial_integrate"}
         Where in the step the fix acts. A ``"post_force"`` fix also has
         ``post_force(sim) -> None``, which changes ``sim.particles`` in place; a
         ``"wall"`` fix is a :class:`~epsd3.dem.walls.Wall`; a ``"pre_exchange"`` fix has
