@@ -84,7 +84,8 @@ pair_coeff * *
 timestep 1e-5
 fix gravi all gravity 9.81 vector 0.0 0.0 -1.0
 fix cad all mesh/surface file plane.stl type 1
-fix zwall all wall/gran model hertz tangential history rolling_friction epsd3 mesh n_meshes 1 meshes cad
+fix zwall all wall/gran model hertz tangential history rolling_friction epsd3 &
+    mesh n_meshes 1 meshes cad
 {moves}
 create_atoms 1 single 0.05 0.02 0.00999 units box
 create_atoms 1 single -0.08 -0.06 0.00998 units box

@@ -64,9 +64,9 @@ from epsd3.errors import InputError
 if TYPE_CHECKING:  # the same layer
     from epsd3.dem.simulation import Simulation
 
-__all__ = ["MOVERS", "Linear", "LinearVariable", "MeshMotion", "MeshStack", "Mover", "Riggle",
-           "Rotate", "RotateVariable", "VibLin", "VibRot", "Wiggle", "quat_rotate",
-           "rotation_quaternion"]
+__all__ = ["MOVERS", "Linear", "LinearVariable", "Mesh", "MeshMotion", "MeshStack", "Mover",
+           "Riggle", "Rotate", "RotateVariable", "VibLin", "VibRot", "Wiggle", "mesh_speed",
+           "quat_rotate", "rotation_quaternion"]
 
 _SMALL_SHIFT = 1e-20  # MeshMover::rotate: a reference point "on" the centre stays
 
@@ -137,21 +137,24 @@ def _positive(value: float, name: str) -> float:
 
 # ----------------------------------------------------------------------------- the stack
 class Mesh(Protocol):
-    """What a mover needs of a mesh (:class:`epsd3.dem.mesh.TriangleMesh` has it)."""
+    """What a mover needs of a mesh (:class:`epsd3.dem.mesh.TriangleMesh` has it).
+
+    ``moved()`` after the nodes changed (it recomputes :attr:`center` from them, as a
+    rotation does in LIGGGHTS), ``refresh()`` at a build (the surface properties from the
+    nodes), ``moving`` while a mover is registered (``isMoving``).
+    """
 
     nodes: NDArray[np.float64]
     node_v: NDArray[np.float64]
+    center: NDArray[np.float64]
+    surface_normal: NDArray[np.float64]
+    edge_vec: NDArray[np.float64]
+    edge_norm: NDArray[np.float64]
+    moving: bool
 
     def moved(self) -> None: ...
 
-
-#: The per-triangle vectors LIGGGHTS turns with a rotation between two builds
-#: (``frame_scale_trans_invariant``: ``surfaceNorm``, ``edgeVec``, ``edgeNorm``), by the
-#: names of :class:`~epsd3.dem.mesh.TriangleMesh`.
-ROTATED = ("surface_normal", "edge_vec", "edge_norm")
-#: The triangle centres (``center_``): moved by a translation, recomputed from the nodes by
-#: a rotation (``(n0 + n1 + n2) * (1/3)``), never at a build (the mesh does not deform).
-CENTRE = "centre"
+    def refresh(self) -> None: ...
 
 
 @dataclass(eq=False)
@@ -184,11 +187,10 @@ class MeshStack:
         """``FixMesh::move``: every node and centre ``+= dx``; then the reference points of
         ``caller`` and of the movers after it."""
         mesh = self.mesh
-        nodes = mesh.nodes
-        nodes += dx
-        centre = getattr(mesh, CENTRE, None)
-        if centre is not None:
-            centre += dx
+        mesh.nodes += dx
+        centre = mesh.center + dx  # LIGGGHTS moves the centres, it does not recompute them
+        mesh.moved()
+        mesh.center = centre
         for motion in self.motions[self.motions.index(caller):]:
             motion.mover.carry_translation(dx)
 
@@ -207,38 +209,43 @@ class MeshStack:
         nodes[...] = quat_rotate(nodes, dq)
         if shifted:
             nodes += origin
-        centre = getattr(mesh, CENTRE, None)
-        if centre is not None:
-            c = nodes[:, 0] + 0.0  # vectorAdd3D(node, centre, centre) from a zeroed centre
-            c += nodes[:, 1]
-            c += nodes[:, 2]
-            centre[...] = c * (1.0 / 3.0)
-        for name in ROTATED:
-            vec = getattr(mesh, name, None)
-            if vec is not None:
-                vec[...] = quat_rotate(vec, dq)
+        mesh.moved()  # the centres from the turned nodes, as MultiNodeMesh::rotate
+        # the element properties of frame_scale_trans_invariant (TrackingMesh::rotate)
+        mesh.surface_normal = quat_rotate(mesh.surface_normal, dq)
+        mesh.edge_vec = quat_rotate(mesh.edge_vec, dq)
+        mesh.edge_norm = quat_rotate(mesh.edge_norm, dq)
         for motion in self.motions[self.motions.index(caller):]:
             motion.mover.carry_rotation(phi, axis, origin)
 
     def refresh(self) -> None:
         """At a setup or a neighbor build of a moving mesh: the geometry from the nodes
         (``SurfaceMesh::refreshOwned``) and the nodes remembered (``storeNodePosRebuild``)."""
-        self.mesh.moved()
+        self.mesh.refresh()
         self.nodes_at_build = self.mesh.nodes.copy()
 
     def decide(self, step: int, skin: float) -> None:
         """``FixMesh::pre_force`` on a step without a build: when a node moved more than
         half the skin since the last build (strictly), a build at the next step."""
-        d = self.mesh.nodes - self.nodes_at_build
-        dsq = d[..., 0] * d[..., 0] + d[..., 1] * d[..., 1] + d[..., 2] * d[..., 2]
-        if bool(np.any(dsq > 0.25 * skin * skin)):
+        if bool(np.any(_norm_sqr(self.mesh.nodes - self.nodes_at_build) > 0.25 * skin * skin)):
             self.next_reneighbor = step + 1
 
-    def speed_sqr(self) -> float:
-        """The largest squared node speed (m^2/s^2; ``fix check/timestep/gran``)."""
-        v = self.mesh.node_v
-        return float(np.max(v[..., 0] * v[..., 0] + v[..., 1] * v[..., 1]
-                            + v[..., 2] * v[..., 2], initial=0.0))
+
+
+def mesh_speed(walls: Sequence[object]) -> float:
+    """The largest node speed (m/s) ``fix check/timestep/gran`` counts: over the moving
+    meshes of the last mesh wall (``FixCheckTimestepGran::init`` keeps the last ``fix
+    wall/gran`` with meshes; its ``meshes``), 0 without one."""
+    mesh_walls = [w for w in walls if getattr(w, "meshes", ())]
+    if not mesh_walls:
+        return 0.0
+    sqr = [float(np.max(_norm_sqr(m.node_v), initial=0.0)) for m in mesh_walls[-1].meshes
+           if m.moving]
+    return math.sqrt(max(sqr, default=0.0))
+
+
+def _norm_sqr(v: NDArray[np.float64]) -> NDArray[np.float64]:
+    """``vectorMag3DSquared`` of vectors (..., 3)."""
+    return v[..., 0] * v[..., 0] + v[..., 1] * v[..., 1] + v[..., 2] * v[..., 2]
 
 
 # ----------------------------------------------------------------------------- movers
@@ -257,7 +264,7 @@ class Mover(ABC):
     keyword: ClassVar[str]
     reference: NDArray[np.float64] | None = None
 
-    def setup(self) -> None:
+    def setup(self) -> None:  # noqa: B027 (a hook most styles leave empty, as LIGGGHTS')
         """``MeshMover::setup`` at each run setup (nothing unless the style says)."""
 
     @abstractmethod
@@ -542,6 +549,7 @@ class MeshMotion:
         self.time_since_setup = 0.0
         self.first = not stack.motions  # MultiNodeMesh::registerMove: the first mover
         stack.motions.append(self)
+        stack.mesh.moving = True
 
     @classmethod
     def on(cls, mesh: Mesh, *movers: Mover) -> tuple[MeshMotion, ...]:
@@ -569,6 +577,7 @@ class MeshMotion:
                              "move/mesh commands must be unfixed in reverse order of creation")
         self.mesh.node_v[...] = 0.0
         motions.remove(self)
+        self.mesh.moving = bool(motions)
 
     def setup(self, sim: Simulation) -> None:
         """``FixMoveMesh::setup``: the time since setup restarts, the mover's setup, and the

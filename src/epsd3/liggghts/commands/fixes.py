@@ -28,10 +28,11 @@ import numpy as np
 
 from epsd3.cnumber import atof, atoi
 from epsd3.dem.fixes import AddForce, Enforce2D, Fix, Gravity
+from epsd3.dem.mesh_motion import mesh_speed
 from epsd3.dem.timestep_gran import check_timestep_gran
 from epsd3.dem.walls import CylinderWall, PlaneWall, Wall
 from epsd3.lexer import Command
-from epsd3.liggghts.commands import fix_insert, fix_print
+from epsd3.liggghts.commands import fix_insert, fix_move_mesh, fix_print
 from epsd3.liggghts.commands.common import (
     SUBSET,
     Handler,
@@ -365,7 +366,8 @@ def _check_timestep_end_of_step(runner: ScriptRunner, rec: FixRecord, sim: Simul
     idx, group = _group_indices(runner, rec)
     gran = check_timestep_gran(runner.registry, sim.particles, dt=sim.dt,
                                skin=sim.neighbor.skin, density=runner.density,
-                               group=None if group is None else idx, vmax=rec.data["vmax"])
+                               group=None if group is None else idx, vmax=rec.data["vmax"],
+                               mesh_speed=mesh_speed(sim.walls))
     rec.data["vector"] = gran.vector
     if not (rec.data["warn"] or rec.data["error"]):
         return
@@ -419,6 +421,8 @@ FIX_STYLES: dict[str, FixStyle] = {
     "insert/stream": FixStyle(fix_insert.define_stream),
     "print": FixStyle(fix_print.define, remove=fix_print.close, variables=fix_print.variables,
                       end_of_step=fix_print.end_of_step),
+    "move/mesh": FixStyle(fix_move_mesh.define, fix_move_mesh.build, fix_move_mesh.remove,
+                          fix_move_mesh.variables),
 }
 
 
