@@ -30,6 +30,7 @@ from typing import IO, TYPE_CHECKING
 
 import numpy as np
 
+from epsd3.dem.mesh_motion import motion_arrays, motion_layout, restore_motion
 from epsd3.errors import CheckpointError
 
 if TYPE_CHECKING:  # the simulation uses this module for its last good state
@@ -62,6 +63,8 @@ def _fingerprint(sim: Simulation) -> dict:
         "neighbor": asdict(sim.neighbor),
         "walls": [repr(w) for w in sim.walls],
         "group": sim.group.tolist() if sim.group.size < 10_000 else int(sim.group.size),
+        **({"motions": motions} if (motions := [repr(f) for f in sim.fixes
+                                                 if f.hook == "initial_integrate"]) else {}),
     }
 
 
@@ -86,6 +89,7 @@ def state_arrays(sim: Simulation, *, copy: bool = False) -> dict[str, np.ndarray
         arrays[f"wall_touching.{k}"] = sim.wall_touching[id(wall)]
     if sim.domain is not None:  # a shrink-wrapped box moves
         arrays["domain.box"] = np.stack([sim.domain.lo, sim.domain.hi])
+    arrays.update(motion_arrays(sim))  # moving meshes (fix move/mesh)
     if copy:
         arrays = {k: a.copy() for k, a in arrays.items()}
     meta = {"format": FORMAT, "fingerprint": _fingerprint(sim)}
@@ -212,6 +216,7 @@ def restore_state(sim: Simulation, state: dict[str, np.ndarray], *,
     for k, wall in enumerate(sim.walls):
         sim.wall_history[id(wall)][...] = state[f"wall.{k}"]
         sim.wall_touching[id(wall)] = state[f"wall_touching.{k}"].copy()
+    restore_motion(sim, state)
 
 
 # ----------------------------------------------------------------------------- checks
@@ -233,6 +238,7 @@ def _layout(sim: Simulation, m: int) -> dict[str, tuple[tuple[tuple[int, ...], .
     for k in range(len(sim.walls)):
         spec[f"wall.{k}"] = (((h, n),), _F64)
         spec[f"wall_touching.{k}"] = (((n,),), _BOOL)
+    spec.update(motion_layout(sim))
     return spec
 
 

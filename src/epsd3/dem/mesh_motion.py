@@ -31,7 +31,7 @@ read follows LIGGGHTS too (:class:`MeshStack`): between two neighbor builds a ro
 turns the surface normals, edge vectors and edge normals by the same quaternion and a
 translation leaves them, while the edge lengths and areas stay; at every run setup and
 every neighbor build of a moving mesh they are computed afresh from the nodes
-(``SurfaceMesh::refreshOwned``, the mesh's :meth:`moved`).
+(``SurfaceMesh::refreshOwned``, the mesh's ``refresh``).
 
 The order of one step (``FixMoveMesh::initial_integrate``): the fix's time ``+= dt`` (a sum,
 not ``step * dt``), the first mover of a mesh zeroes the node velocities, then the mover
@@ -41,10 +41,11 @@ movers defined after it on the same mesh (``FixMesh::move``, ``FixMesh::rotate``
 setup (``FixMoveMesh::setup``) the time since setup restarts and the first mover zeroes the
 node velocities, so a mesh wall sees a resting wall in the setup forces (spec 2.2, T11).
 
-The neighbor list is rebuilt as LIGGGHTS decides it for meshes (``FixMesh::pre_force``,
-``MultiNodeMesh::decideRebuild``): on a step without a build, when some node of a moving
-mesh is more than half the skin from where it was at the last build, the next step builds
-(``next_reneighbor``).
+While a mover is registered the mesh is ``moving`` (``MultiNodeMesh::isMoving``), from the
+``fix`` on: the mesh walls (:class:`~epsd3.dem.mesh_wall.MeshWall`) then refresh it at every
+neighbor build, list the particles within the whole skin of its triangles, and force a build
+at the next step when a node moved more than half the skin since the last one
+(``FixMesh::pre_force``, ``MultiNodeMesh::decideRebuild``).
 """
 
 from __future__ import annotations
@@ -140,8 +141,7 @@ class Mesh(Protocol):
     """What a mover needs of a mesh (:class:`epsd3.dem.mesh.TriangleMesh` has it).
 
     ``moved()`` after the nodes changed (it recomputes :attr:`center` from them, as a
-    rotation does in LIGGGHTS), ``refresh()`` at a build (the surface properties from the
-    nodes), ``moving`` while a mover is registered (``isMoving``).
+    rotation does in LIGGGHTS), ``moving`` while a mover is registered (``isMoving``).
     """
 
     nodes: NDArray[np.float64]
@@ -154,34 +154,23 @@ class Mesh(Protocol):
 
     def moved(self) -> None: ...
 
-    def refresh(self) -> None: ...
-
 
 @dataclass(eq=False)
 class MeshStack:
-    """The movers of one mesh in the order they were defined (``FixMesh::fixMoveMeshes_``),
-    and the mesh's neighbor-rebuild trigger (``FixMesh::pre_force``).
+    """The movers of one mesh in the order they were defined (``FixMesh::fixMoveMeshes_``).
 
     Attributes
     ----------
     mesh : TriangleMesh
     motions : list of MeshMotion
-        The movers registered on the mesh; the first zeroes the node velocities.
-    nodes_at_build : ndarray, shape (ntri, 3, 3)
-        The nodes at the last build or setup (``nodesLastRe_``), m.
-    next_reneighbor : int
-        The step a build is forced at (-1: none), as LIGGGHTS' ``FixMesh``.
+        The movers registered on the mesh; the first zeroes the node velocities. While
+        there is one, ``mesh.moving`` is true (``MultiNodeMesh::isMoving``), so that the
+        mesh walls refresh the mesh at every build and watch its nodes
+        (:class:`~epsd3.dem.mesh_wall.MeshWall`).
     """
 
     mesh: Mesh
     motions: list[MeshMotion] = field(default_factory=list)
-    nodes_at_build: NDArray[np.float64] = field(default_factory=lambda: np.zeros((0, 3, 3)))
-    next_reneighbor: int = -1
-
-    @property
-    def moving(self) -> bool:
-        """A mover is registered (``MultiNodeMesh::isMoving``)."""
-        return bool(self.motions)
 
     def translate(self, dx: NDArray[np.float64], caller: MeshMotion) -> None:
         """``FixMesh::move``: every node and centre ``+= dx``; then the reference points of
@@ -216,19 +205,6 @@ class MeshStack:
         mesh.edge_norm = quat_rotate(mesh.edge_norm, dq)
         for motion in self.motions[self.motions.index(caller):]:
             motion.mover.carry_rotation(phi, axis, origin)
-
-    def refresh(self) -> None:
-        """At a setup or a neighbor build of a moving mesh: the geometry from the nodes
-        (``SurfaceMesh::refreshOwned``) and the nodes remembered (``storeNodePosRebuild``)."""
-        self.mesh.refresh()
-        self.nodes_at_build = self.mesh.nodes.copy()
-
-    def decide(self, step: int, skin: float) -> None:
-        """``FixMesh::pre_force`` on a step without a build: when a node moved more than
-        half the skin since the last build (strictly), a build at the next step."""
-        if bool(np.any(_norm_sqr(self.mesh.nodes - self.nodes_at_build) > 0.25 * skin * skin)):
-            self.next_reneighbor = step + 1
-
 
 
 def mesh_speed(walls: Sequence[object]) -> float:
@@ -608,3 +584,51 @@ class MeshMotion:
 
     def __repr__(self) -> str:
         return f"MeshMotion({self.mover.keyword})"
+
+
+# ----------------------------------------------------------------------------- checkpoints
+#: The mesh arrays a moving mesh changes (its nodes and velocities, and the geometry it
+#: turns between builds or computed at the last build): a checkpoint keeps them.
+MESH_STATE = ("nodes", "node_v", "center", "edge_vec", "edge_len", "surface_normal",
+              "edge_norm", "area", "obtuse_index")
+
+
+def _motions(sim: Simulation) -> list[MeshMotion]:
+    return [f for f in sim.fixes if f.hook == "initial_integrate"]
+
+
+def _stacks(sim: Simulation) -> list[MeshStack]:
+    return list({id(f.stack): f.stack for f in _motions(sim)}.values())
+
+
+def motion_arrays(sim: Simulation) -> dict[str, np.ndarray]:
+    """The state of the moving meshes of ``sim`` as named arrays (for a checkpoint): per
+    fix its times and reference point, per moved mesh :data:`MESH_STATE`."""
+    arrays: dict[str, np.ndarray] = {}
+    for k, motion in enumerate(_motions(sim)):
+        arrays[f"motion.{k}"] = motion.state()
+    for k, stack in enumerate(_stacks(sim)):
+        for name in MESH_STATE:
+            arrays[f"mesh.{k}.{name}"] = getattr(stack.mesh, name)
+    return arrays
+
+
+def motion_layout(sim: Simulation) -> dict[str, tuple[tuple[tuple[int, ...], ...], np.dtype]]:
+    """Shapes and dtypes of :func:`motion_arrays` (for the checkpoint's checks)."""
+    spec: dict[str, tuple[tuple[tuple[int, ...], ...], np.dtype]] = {}
+    for k, motion in enumerate(_motions(sim)):
+        spec[f"motion.{k}"] = ((motion.state().shape,), np.dtype(np.float64))
+    for k, stack in enumerate(_stacks(sim)):
+        for name in MESH_STATE:
+            a = np.asarray(getattr(stack.mesh, name))
+            spec[f"mesh.{k}.{name}"] = ((a.shape,), a.dtype)
+    return spec
+
+
+def restore_motion(sim: Simulation, state: dict[str, np.ndarray]) -> None:
+    """Put the arrays of :func:`motion_arrays` back into the moving meshes of ``sim``."""
+    for k, motion in enumerate(_motions(sim)):
+        motion.restore(state[f"motion.{k}"])
+    for k, stack in enumerate(_stacks(sim)):
+        for name in MESH_STATE:
+            setattr(stack.mesh, name, state[f"mesh.{k}.{name}"].copy())

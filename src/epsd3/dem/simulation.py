@@ -314,12 +314,10 @@ class Simulation:
         return tuple(plan)
 
     def _plan_initial(self) -> None:
-        """The ``"initial_integrate"`` fixes before and after the drift, and the meshes they
-        move (each once, for LIGGGHTS' mesh rebuild trigger)."""
+        """The ``"initial_integrate"`` fixes before and after the drift."""
         initial = [f for f in self.fixes if f.hook == "initial_integrate"]
         self._initial_before = tuple(f for f in initial if f.before_integrator)
         self._initial_after = tuple(f for f in initial if not f.before_integrator)
-        self._mesh_stacks = tuple({id(f.stack): f.stack for f in initial}.values())
 
     def _setup_initial(self, *, before_forces: bool) -> None:
         """``Modify::setup`` of the ``"initial_integrate"`` fixes, which zeroes the node
@@ -328,7 +326,7 @@ class Simulation:
         the fixes (an earlier wall/gran's setup forces see the last step's velocities)."""
         walls_before: list[object] = []
         for fix in self.fixes:
-            if fix.hook == "wall":
+            if fix.hook in ("wall", "mesh_wall"):
                 walls_before.append(fix)
             elif fix.hook == "initial_integrate":
                 read = any(fix.mesh in getattr(w, "meshes", ()) for w in walls_before)
@@ -501,12 +499,13 @@ class Simulation:
         coincident = coincident_centres(p, self.pairs.i, self.pairs.j)
         if coincident is not None:
             raise InputError(coincident[1])
-        if self._mesh_stacks:
+        moving = self._initial_before or self._initial_after
+        if moving:
             self._setup_initial(before_forces=True)
         self.compute_forces(update_history=False)
         for fix in self._pre_exchange:  # Modify::setup, after the setup forces
             fix.setup(self)
-        if self._mesh_stacks:
+        if moving:
             self._setup_initial(before_forces=False)
         if self.energy is not None:
             self.energy.begin(setup=True)
@@ -523,8 +522,6 @@ class Simulation:
         """A neighbor build at ``step`` as ``Verlet::setup`` / ``Verlet::run`` does it:
         wrap the periodic dimensions, shrink-wrap the box (new bins), sort the atoms (at a
         setup, or when due), make the ghost images, build the list."""
-        for stack in self._mesh_stacks:  # FixMesh::pre_force at a build (setup_pre_force)
-            stack.refresh()
         p, dom = self.particles, self.domain
         if dom is None:
             self.pairs.build(p.x, p.radius, self.order)
@@ -660,15 +657,10 @@ class Simulation:
         for fix in self._initial_after:
             fix.initial_integrate(self)
         step = self.step_count + 1
-        if (any(f.next_reneighbor == step for f in self._pre_exchange)
-                or any(m.next_reneighbor == step for m in self._mesh_stacks)
-                or self.pairs.decide(p.x)):
+        if any(f.next_reneighbor == step for f in self._pre_exchange) or self.pairs.decide(p.x):
             for fix in self._pre_exchange:  # Modify::pre_exchange, before pbc, sort and build
                 fix.pre_exchange(self)
             self._rebuild(step)
-        else:
-            for stack in self._mesh_stacks:  # FixMesh::pre_force: a mesh that moved far
-                stack.decide(step, self.neighbor.skin)
         self.compute_forces(update_history=True)
         self.integrator.final_integrate()
         self.step_count += 1

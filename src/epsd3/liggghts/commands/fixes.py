@@ -367,7 +367,7 @@ def _check_timestep_end_of_step(runner: ScriptRunner, rec: FixRecord, sim: Simul
     gran = check_timestep_gran(runner.registry, sim.particles, dt=sim.dt,
                                skin=sim.neighbor.skin, density=runner.density,
                                group=None if group is None else idx, vmax=rec.data["vmax"],
-                               mesh_speed=mesh_speed(sim.walls))
+                               mesh_speed=mesh_speed(sim.fixes))
     rec.data["vector"] = gran.vector
     if not (rec.data["warn"] or rec.data["error"]):
         return
