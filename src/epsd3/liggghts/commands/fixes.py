@@ -32,7 +32,7 @@ from epsd3.dem.mesh_motion import mesh_speed
 from epsd3.dem.timestep_gran import check_timestep_gran
 from epsd3.dem.walls import CylinderWall, PlaneWall, Wall
 from epsd3.lexer import Command
-from epsd3.liggghts.commands import fix_insert, fix_move_mesh, fix_print
+from epsd3.liggghts.commands import fix_insert, fix_mesh, fix_move_mesh, fix_print
 from epsd3.liggghts.commands.common import (
     SUBSET,
     Handler,
@@ -423,6 +423,8 @@ FIX_STYLES: dict[str, FixStyle] = {
                       end_of_step=fix_print.end_of_step),
     "move/mesh": FixStyle(fix_move_mesh.define, fix_move_mesh.build, fix_move_mesh.remove,
                           fix_move_mesh.variables),
+    **{style: FixStyle(fix_mesh.define_mesh, remove=fix_mesh.remove_mesh)
+       for style in fix_mesh.MESH_STYLES},
 }
 
 
@@ -438,7 +440,10 @@ def fix(runner: ScriptRunner, cmd: Command) -> None:
     if old is not None and style == "wall/gran":  # seen with 3.8.0, with or without atoms
         raise cmd.error("LIGGGHTS 3.8.0 crashes (segmentation fault) when a fix wall/gran is "
                         "given again with the same ID: unfix it first or use a new ID")
-    kind = find_style(FIX_STYLES, cmd, style)
+    if style.startswith("mesh/surface") and style not in FIX_STYLES:
+        kind = FIX_STYLES["mesh/surface"]  # Modify::add_fix: mesh/surface/MODULE (refused)
+    else:
+        kind = find_style(FIX_STYLES, cmd, style)
     rec = FixRecord(fix_id, group, style, cmd)
     kind.define(runner, rec, cmd.args[3:])
     runner.fixes[fix_id] = rec
