@@ -1,0 +1,339 @@
+"""``fix move/mesh`` as LIGGGHTS 3.8.0 moves meshes (:mod:`epsd3.dem.mesh_motion`).
+
+Three kinds of evidence:
+
+* the seven decks of ``tests/data/move_mesh`` (a sphere rolling and a sphere held on a plane
+  mesh that turns, slides, rises, shakes, tilts, follows variables, or carries two stacked
+  movers; two runs of 2,500 steps each) built through the Python API are LIGGGHTS' bits at
+  every dumped step, positions, velocities, spins, forces and torques of both spheres (the
+  held sphere's force reads the mesh under it, so the mesh's nodes and velocities are
+  LIGGGHTS' too); ``tests/make_move_mesh.py`` stored LIGGGHTS' dumps, and with ``liggghts``
+  on PATH the binary is run again and must write the same dumps;
+* the arithmetic: the quaternion turn, the fix's time as a sum, the setup's zeroed
+  velocities, the reference point carried by the movers before it, the rebuild that a
+  moving mesh forces, a checkpoint that resumes the movers bit for bit;
+* the cost: a scene without a moving mesh never calls the movers.
+"""
+
+from __future__ import annotations
+
+import gzip
+import math
+import shutil
+import subprocess
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from epsd3.dem.checkpoint import load_checkpoint, save_checkpoint
+from epsd3.dem.fixes import Gravity
+from epsd3.dem.mesh import TriangleMesh
+from epsd3.dem.mesh_motion import (
+    Linear,
+    LinearVariable,
+    MeshMotion,
+    Mover,
+    Riggle,
+    Rotate,
+    RotateVariable,
+    Wiggle,
+    mesh_speed,
+    quat_rotate,
+    rotation_quaternion,
+)
+from epsd3.dem.mesh_wall import MeshWall
+from epsd3.dem.model import ContactModel
+from epsd3.dem.neighbors import NeighborSettings
+from epsd3.dem.particles import Particles
+from epsd3.dem.simulation import Simulation
+from epsd3.errors import InputError
+from epsd3.material.properties import PropertyRegistry
+from make_insertion import parse_dump
+from make_move_mesh import DECKS, SKIN, deck_text, stored, write_inputs
+from mesh_stl import plane
+
+LIGGGHTS = shutil.which("liggghts")
+
+
+class Clock:
+    """LIGGGHTS' ``step`` for the variables of the ``variable`` deck: the step being made
+    during a step (``ntimestep`` is incremented first), the current one at a setup."""
+
+    def __init__(self) -> None:
+        self.sim: Simulation | None = None
+        self.setup = True
+
+    def step(self) -> int:
+        if self.sim is None:
+            return 0
+        return self.sim.step_count + (0 if self.setup else 1)
+
+
+#: Deck -> its movers through the Python API (the same words as the deck's fix move/mesh).
+MOVERS: dict[str, Callable[[Clock], list[Mover]]] = {
+    "rotate": lambda c: [Rotate((0.0, 0.0, 0.0), (0.0, 0.0, 1.0), 0.5)],
+    "linear": lambda c: [Linear((0.05, 0.02, 0.0))],
+    "elevator": lambda c: [Linear((0.0, 0.0, 0.02))],
+    "wiggle": lambda c: [Wiggle((0.0005, 0.001, 0.0002), 0.01)],
+    "riggle": lambda c: [Riggle((0.0, 0.0, 0.0), (1.0, 0.5, 0.0), 0.02, 2.0)],
+    "variable": lambda c: [
+        LinearVariable(lambda: (0.02 * math.sin(c.step() * 0.003), 0.01, 0.0)),
+        RotateVariable((0.01, 0.0, 0.0), (0.0, 0.0, 1.0),
+                       lambda: 4.0 * math.cos(c.step() * 0.002))],
+    "stack": lambda c: [Linear((0.02, 0.01, 0.0)), Rotate((0.0, 0.0, 0.0), (0.0, 0.0, 1.0), 1.0)],
+}
+
+
+def _scene(name: str, *, moving: bool = True) -> tuple[Simulation, Clock, TriangleMesh]:
+    """The deck ``name`` through the Python API: the two spheres, gravity, the mesh wall and
+    the deck's movers (none unless ``moving``; sphere 1 integrated, sphere 2 held)."""
+    clock = Clock()
+    registry = PropertyRegistry.from_liggghts(deck_text(name))
+    mesh = TriangleMesh(np.array(plane(0.2)))
+    motions = MeshMotion.on(mesh, *MOVERS[name](clock)) if moving else ()
+    p = Particles.spheres(np.array([[0.05, 0.02, 0.00999], [-0.08, -0.06, 0.00998]]).T, 0.01,
+                          density=2500, v=np.array([[0.05, 0.01, 0.0], [0.0, 0.0, 0.0]]).T,
+                          omega=np.array([[1.0, 2.0, 3.0], [0.0, 0.0, 0.0]]).T)
+    fixes = [Gravity.liggghts(9.81, (0.0, 0.0, -1.0)), MeshWall((mesh,)), *motions]
+    sim = Simulation(p, registry, ContactModel("hertz", "history", "epsd3"), dt=1e-5,
+                     fixes=fixes, integrate=[0],
+                     neighbor=NeighborSettings(skin=SKIN.get(name, 0.002)))
+    clock.sim = sim
+    return sim, clock, mesh
+
+
+def _rows(sim: Simulation) -> np.ndarray:
+    """A dump's rows: id x v omega f tq per sphere."""
+    p = sim.particles
+    return np.column_stack([p.id, p.x.T, p.v.T, p.omega.T, p.force.T, p.torque.T])
+
+
+def _api_dump(name: str) -> dict[int, np.ndarray]:
+    """The deck's two runs of 2,500 steps through the Python API, every 10th step (a step
+    dumped at the end of a run is not dumped again at the next setup, as LIGGGHTS' output)."""
+    sim, clock, _ = _scene(name)
+    rows: dict[int, np.ndarray] = {}
+    for _ in range(2):
+        clock.setup = True
+        sim.setup()
+        rows.setdefault(sim.step_count, _rows(sim))
+        clock.setup = False
+        for _ in range(2500):
+            sim.step()
+            if sim.step_count % 10 == 0:
+                rows.setdefault(sim.step_count, _rows(sim))
+    return rows
+
+
+@pytest.mark.parametrize("name", list(DECKS))
+def test_python_api_is_liggghts_bits(name: str) -> None:
+    """Every dumped step of both spheres, every column, is LIGGGHTS' double."""
+    ref = parse_dump(stored(name))
+    got = _api_dump(name)
+    assert sorted(got) == sorted(ref) and len(ref) == 501
+    for step in sorted(ref):
+        np.testing.assert_array_equal(got[step], ref[step], err_msg=f"{name}, step {step}")
+    assert not np.array_equal(ref[5000][1, 10:13], ref[10][1, 10:13])  # the held sphere felt it
+
+
+@pytest.mark.liggghts
+@pytest.mark.skipif(LIGGGHTS is None, reason="the liggghts binary is not on PATH")
+@pytest.mark.parametrize("name", list(DECKS))
+def test_liggghts_writes_the_stored_dumps(name: str, tmp_path: Path) -> None:
+    """The binary today writes the dumps the comparison above reads (bit for bit)."""
+    write_inputs(tmp_path, name)
+    assert (tmp_path / "in.deck").read_text() == (Path(__file__).parent / "data" / "move_mesh"
+                                                  / name / "in.deck").read_text()
+    subprocess.run([str(LIGGGHTS), "-in", "in.deck"], cwd=tmp_path, check=True,
+                   capture_output=True)
+    assert (tmp_path / "dump.traj").read_bytes() == gzip.decompress(
+        (Path(__file__).parent / "data" / "move_mesh" / name / "dump.traj.gz").read_bytes())
+
+
+# ----------------------------------------------------------------------------- arithmetic
+def test_quaternion_turn_is_the_rotation() -> None:
+    """``vec_quat_rotate`` turns by the angle about the unit axis (to float64 round-off of
+    a few operations: 1e-15 of the length), and back."""
+    rng = np.random.default_rng(5)
+    v = rng.normal(size=(50, 3))
+    axis = np.array([1.0, 2.0, -0.5])
+    phi = 0.7
+    q = rotation_quaternion(phi, axis)
+    a = axis / np.linalg.norm(axis)
+    k = np.array([[0, -a[2], a[1]], [a[2], 0, -a[0]], [-a[1], a[0], 0]])
+    r = np.eye(3) + math.sin(phi) * k + (1 - math.cos(phi)) * k @ k
+    turned = quat_rotate(v, q)
+    np.testing.assert_allclose(turned, v @ r.T, rtol=0, atol=1e-15 * np.abs(v).max() * 4)
+    np.testing.assert_allclose(quat_rotate(turned, rotation_quaternion(-phi, axis)), v,
+                               rtol=0, atol=1e-15 * np.abs(v).max() * 8)
+
+
+def _fake_sim(dt: float = 1e-5) -> Simulation:
+    """The one thing a mover reads of the simulation: its time step."""
+    return type("S", (), {"dt": dt})()  # type: ignore[return-value]
+
+
+def test_fix_time_is_a_sum_and_setup_zeroes_velocities() -> None:
+    """``time_ += dt`` every step (not ``step * dt``), kept over setups; the first mover
+    zeroes the node velocities at a setup and at each step before moving."""
+    mesh = TriangleMesh(np.array(plane(0.2)))
+    (motion,) = MeshMotion.on(mesh, Rotate((0.01, 0.0, 0.0), (0.0, 0.0, 2.0), 0.5))
+    sim = _fake_sim(3e-5)
+    motion.setup(sim)
+    total = 0.0
+    for _ in range(700):
+        motion.initial_integrate(sim)
+        total += 3e-5
+    assert motion.time == total and motion.time_since_setup == total
+    omega = 2.0 * math.pi / 0.5
+    expected = np.cross(np.array([0.0, 0.0, omega]), mesh.nodes - np.array([0.01, 0.0, 0.0]))
+    np.testing.assert_allclose(mesh.node_v, expected, rtol=0, atol=1e-15)  # one step's v
+    motion.setup(sim)
+    assert motion.time == total and motion.time_since_setup == 0.0
+    assert not mesh.node_v.any()
+
+
+def test_positions_after_many_steps_are_the_turned_mesh() -> None:
+    """After 20,000 incremental turns the nodes are the mesh turned by the total angle, and
+    the turned normals are the turned normal. Tolerance: the angle is 20,000 rounded
+    increments (each within 1.1e-16 of the total 4.2 rad, 9e-12 in all), the positions
+    below 1 m."""
+    mesh = TriangleMesh(np.array(plane(0.2)))
+    start = mesh.nodes.copy()
+    (motion,) = MeshMotion.on(mesh, Rotate((0.0, 0.0, 0.0), (1.0, 0.0, 0.0), 0.3))
+    sim = _fake_sim()
+    for _ in range(20_000):
+        motion.initial_integrate(sim)
+    phi = 2.0 * math.pi / 0.3 * motion.time
+    r = np.array([[1, 0, 0], [0, math.cos(phi), -math.sin(phi)],
+                  [0, math.sin(phi), math.cos(phi)]])
+    np.testing.assert_allclose(mesh.nodes, start @ r.T, rtol=0, atol=1e-11)
+    np.testing.assert_allclose(mesh.surface_normal, np.tile([0, -math.sin(phi), math.cos(phi)],
+                                                            (2, 1)), rtol=0, atol=1e-11)
+
+
+def test_stacked_movers_carry_the_reference_point() -> None:
+    """A move carries the reference points of its own mover and of the ones defined after
+    it (``FixMesh::move``), not of those before it; the velocities add up."""
+    mesh = TriangleMesh(np.array(plane(0.2)))
+    lin, rot = MeshMotion.on(mesh, Linear((0.1, 0.0, 0.0)), Rotate((0.0, 0.0, 0.0),
+                                                                   (0.0, 0.0, 1.0), 1.0))
+    sim = _fake_sim()
+    ref = np.zeros(3)
+    for _ in range(100):
+        lin.initial_integrate(sim)
+        rot.initial_integrate(sim)
+        ref = ref + np.array([0.1, 0.0, 0.0]) * 1e-5
+    np.testing.assert_array_equal(rot.mover.reference, ref)
+    omega = np.array([0.0, 0.0, 2.0 * math.pi])
+    expected = np.cross(omega, mesh.nodes - ref) + np.array([0.1, 0.0, 0.0])
+    np.testing.assert_allclose(mesh.node_v, expected, rtol=0, atol=1e-15)
+    mesh2 = TriangleMesh(np.array(plane(0.2)))
+    rot2, lin2 = MeshMotion.on(mesh2, Rotate((0.0, 0.0, 0.0), (0.0, 0.0, 1.0), 1.0),
+                               Linear((0.1, 0.0, 0.0)))
+    rot2.initial_integrate(sim)
+    lin2.initial_integrate(sim)
+    assert not rot2.mover.reference.any()  # the later linear does not carry it
+
+
+def test_unfix_order_and_velocities() -> None:
+    """The first mover cannot go while another is stacked (LIGGGHTS' text); a removed mover
+    zeroes the velocities; the mesh stops moving with its last mover."""
+    mesh = TriangleMesh(np.array(plane(0.2)))
+    first, second = MeshMotion.on(mesh, Linear((0.1, 0.0, 0.0)), Linear((0.0, 0.1, 0.0)))
+    first.initial_integrate(_fake_sim())
+    second.initial_integrate(_fake_sim())
+    with pytest.raises(InputError, match="must be unfixed in reverse order of creation"):
+        first.remove()
+    second.remove()
+    assert mesh.moving and not mesh.node_v.any()
+    first.remove()
+    assert not mesh.moving
+
+
+def test_moving_mesh_forces_the_neighbor_builds() -> None:
+    """A rising mesh under a sphere at rest far away: the builds come at the steps after a
+    node moved more than half the skin since the last build (``FixMesh::pre_force``), and
+    a mesh at rest forces none."""
+    skin, v, dt = 0.0005, 0.02, 1e-5
+
+    def build_steps(moving: bool) -> list[int]:
+        mesh = TriangleMesh(np.array(plane(0.2)))
+        movers = MeshMotion.on(mesh, Linear((0.0, 0.0, v))) if moving else ()
+        p = Particles.spheres(np.array([[0.0], [0.0], [0.3]]), 0.01, density=2500)
+        sim = Simulation(p, PropertyRegistry.from_liggghts(deck_text("elevator")),
+                         ContactModel("hertz", "history", "epsd3"), dt=dt,
+                         fixes=[MeshWall((mesh,)), *movers], integrate=[],
+                         neighbor=NeighborSettings(skin=skin))
+        sim.setup()
+        steps, builds = [], sim.pairs.builds
+        for _ in range(4000):
+            sim.step()
+            if sim.pairs.builds != builds:
+                steps.append(sim.step_count)
+                builds = sim.pairs.builds
+        return steps
+
+    expected, z, z_build = [], 0.0, 0.0
+    for step in range(1, 4001):
+        z += v * dt  # the nodes' increments, summed as the mover adds them
+        if expected and expected[-1] == step:
+            z_build = z
+        elif (z - z_build) ** 2 > 0.25 * skin * skin:
+            expected.append(step + 1)
+    assert build_steps(True) == [s for s in expected if s <= 4000] and len(expected) == 3
+    assert build_steps(False) == []
+
+
+def test_scene_without_moving_mesh_pays_nothing(monkeypatch: pytest.MonkeyPatch) -> None:
+    """A scene without ``fix move/mesh`` never calls the movers' setup or steps."""
+    def refuse(*args: object, **kwargs: object) -> None:
+        raise AssertionError("called")
+
+    monkeypatch.setattr(Simulation, "_setup_initial", refuse)
+    monkeypatch.setattr(MeshMotion, "initial_integrate", refuse)
+    sim, _, mesh = _scene("linear", moving=False)
+    sim.run(20)
+    assert not mesh.moving and sim.n_contacts == 2
+
+
+def test_checkpoint_resumes_the_movers(tmp_path: Path) -> None:
+    """A checkpoint keeps the movers' times, reference points and the moved mesh (nodes,
+    velocities, turned normals): a split run is the uninterrupted one, bit for bit."""
+    def scene() -> tuple[Simulation, TriangleMesh]:
+        mesh = TriangleMesh(np.array(plane(0.2)))
+        movers = MeshMotion.on(mesh, Wiggle((0.001, 0.0, 0.0005), 0.01),
+                               Rotate((0.0, 0.0, 0.0), (0.0, 1.0, 1.0), 0.2))
+        p = Particles.spheres(np.array([[0.0], [0.0], [0.3]]), 0.01, density=2500)
+        sim = Simulation(p, PropertyRegistry.from_liggghts(deck_text("linear")),
+                         ContactModel("hertz", "history", "epsd3"), dt=1e-5,
+                         fixes=[Gravity.liggghts(9.81, (0.0, 0.0, -1.0)), *movers])
+        return sim, mesh
+
+    whole, mesh_whole = scene()
+    whole.run(600)
+    first, _ = scene()
+    first.run(250)
+    save_checkpoint(first, tmp_path / "state.npz")
+    resumed, mesh_resumed = scene()
+    load_checkpoint(resumed, tmp_path / "state.npz")
+    resumed.run(350, setup=False)
+    for name in ("nodes", "node_v", "center", "surface_normal", "edge_vec", "edge_norm"):
+        np.testing.assert_array_equal(getattr(mesh_resumed, name), getattr(mesh_whole, name))
+    np.testing.assert_array_equal(resumed.particles.x, whole.particles.x)
+    assert [m.time for m in resumed.fixes[1:]] == [m.time for m in whole.fixes[1:]]
+
+
+def test_mesh_speed_is_the_fastest_node_of_the_last_mesh_wall() -> None:
+    """``fix check/timestep/gran``'s mesh speed: the largest node speed of the moving meshes
+    of the last mesh wall; a mesh at rest or another wall's mesh does not count."""
+    moving, resting = TriangleMesh(np.array(plane(0.2))), TriangleMesh(np.array(plane(0.1)))
+    (motion,) = MeshMotion.on(moving, Rotate((0.0, 0.0, 0.0), (0.0, 0.0, 1.0), 0.5))
+    motion.initial_integrate(_fake_sim())
+    fastest = float(np.sqrt((moving.node_v ** 2).sum(axis=2).max()))
+    assert fastest == pytest.approx(2 * math.pi / 0.5 * 0.2 * math.sqrt(2), rel=1e-6)
+    assert mesh_speed([MeshWall((resting, moving))]) == fastest
+    assert mesh_speed([MeshWall((moving,)), MeshWall((resting,))]) == 0.0
+    assert mesh_speed([]) == 0.0
