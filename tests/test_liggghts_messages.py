@@ -95,6 +95,14 @@ region domain block -0.1 0.1 -0.1 0.1 -0.01 0.01 units box
 create_box 1 domain
 """
 
+#: A box and a one-triangle mesh ``cad`` (its STL written by the deck's print lines).
+MESH = BOX + "".join(
+    f'print "{line}" {"file" if k == 0 else "append"} plane.stl screen no\n'
+    for k, line in enumerate(["solid s", "facet normal 0 0 1", "outer loop",
+                              "vertex -0.05 -0.05 0", "vertex 0.05 -0.05 0",
+                              "vertex 0.05 0.05 0", "endloop", "endfacet", "endsolid s"])
+) + "fix cad all mesh/surface file plane.stl type 1\n"
+
 #: Message -> deck. Only texts found verbatim in the LIGGGHTS-PUBLIC 3.8.0 source.
 CASES: dict[str, str] = {
     # before the box
@@ -257,6 +265,37 @@ CASES: dict[str, str] = {
     "Cannot set this attribute for this atom style": ATOM + "set group all quat/random 10007\n",
     "No overlap of box and region for create_atoms":
         BOX + "region far block 1 2 1 2 1 2 units box\ncreate_atoms 1 random 10007 15485863 far\n",
+    # fix move/mesh
+    "Illegal fix move/mesh command, you need to specify a mesh":
+        MESH + "fix mv all move/mesh mesh cad\n",
+    "Illegal fix move/mesh command, expecting keyword 'mesh'":
+        MESH + "fix mv all move/mesh mess cad linear 0 0 1\n",
+    "Illegal fix move/mesh command, illegal mesh ID provided":
+        MESH + "fix mv all move/mesh mesh nosuch linear 0 0 1\n",
+    "Mesh movement type not available": MESH + "fix mv all move/mesh mesh cad spin 0 0 1\n",
+    "Not enough arguments for movement type rotate":
+        MESH + "fix mv all move/mesh mesh cad rotate origin 0 0 0 axis 0 0 1\n",
+    "Not enough arguments for movement type viblin":
+        MESH + "fix mv all move/mesh mesh cad viblin axis 0 0 1\n",
+    "Not enough arguments for movement type vibrot":
+        MESH + "fix mv all move/mesh mesh cad vibrot origin 0 0 0\n",
+    "order can be at most 30 and must be greater 0":
+        MESH + "fix mv all move/mesh mesh cad vibrot origin 0 0 0 axis 0 0 1 order 0 a\n",
+    "Expected keyword 'period'":
+        MESH + "fix mv all move/mesh mesh cad wiggle amplitude 0 0 1 periode 0.1\n",
+    "Expected keyword 'origin'":
+        MESH + "fix mv all move/mesh mesh cad riggle point 0 0 0 axis 0 0 1 period 1 "
+        "amplitude 5\n",
+    "Variable name 2 for fix move/mesh linear/variable does not exist":
+        MESH + "variable vx equal 0.1\nfix mv all move/mesh mesh cad linear/variable v_vx "
+        "v_vy v_vx\n",
+    "Variable name 1 for fix move/mesh rotate/variable does not exist":
+        MESH + "fix mv all move/mesh mesh cad rotate/variable origin 0 0 0 axis 0 0 1 omega "
+        "v_w\n",
+    "Illegal deletion of a fix move/mesh. There is another fix move/mesh command active on "
+    "the same mesh. Superposed fix move/mesh commands must be unfixed in reverse order of "
+    "creation": MESH + "fix mv1 all move/mesh mesh cad linear 0 0 1\n"
+    "fix mv2 all move/mesh mesh cad linear 1 0 0\nunfix mv1\n",
 }
 
 
