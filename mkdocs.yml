@@ -28,6 +28,7 @@ nav:
   - LIGGGHTS commands: commands.md
   - The check corpus: check_corpus.md
   - The stepper: stepper.md
+  - Moving meshes: mesh_motion.md
   - Energy ledger: energy.md
   - Comparing the rolling models: rolling_models.md
   - Fidelity to LIGGGHTS: fidelity.md
@@ -73,6 +74,7 @@ nav:
           - epsd3.dem.memory: api/dem.memory.md
           - epsd3.dem.mesh: api/dem.mesh.md
           - epsd3.dem.mesh_contact: api/dem.mesh_contact.md
+          - epsd3.dem.mesh_motion: api/dem.mesh_motion.md
           - epsd3.dem.mesh_wall: api/dem.mesh_wall.md
           - epsd3.dem.model: api/dem.model.md
           - epsd3.dem.neighbors: api/dem.neighbors.md
@@ -114,6 +116,7 @@ nav:
           - epsd3.liggghts.commands.fixes: api/liggghts.commands.fixes.md
           - epsd3.liggghts.commands.fix_print: api/liggghts.commands.fix_print.md
           - epsd3.liggghts.commands.fix_insert: api/liggghts.commands.fix_insert.md
+          - epsd3.liggghts.commands.fix_move_mesh: api/liggghts.commands.fix_move_mesh.md
           - epsd3.liggghts.commands.run_settings: api/liggghts.commands.run_settings.md
           - epsd3.liggghts.commands.computes: api/liggghts.commands.computes.md
           - epsd3.liggghts.commands.thermo: api/liggghts.commands.thermo.md

@@ -12,6 +12,7 @@ from pathlib import Path
 
 import pytest
 
+from epsd3.dem.mesh_motion import MOVERS
 from epsd3.liggghts import script
 from epsd3.liggghts.commands import COMMANDS
 from epsd3.liggghts.commands.computes import COMPUTE_STYLES
@@ -28,6 +29,7 @@ REGISTRIES = {
     "wall primitives": set(WALL_PRIMITIVES),
     "compute styles": set(COMPUTE_STYLES),
     "dump styles": set(DUMP_STYLES),
+    "movement styles": set(MOVERS),
     "refused": set(script._UNSUPPORTED),
 }
 

@@ -41,7 +41,10 @@ fixes                  ``fix ID group wall/gran ... primitive type T x|y|zplane 
                        (constants, equal- or atom-style ``v_name``), ``fix nve/sphere``,
                        ``fix enforce2d``, ``fix check/timestep/gran N fR fH [warn|error
                        yes|no] [vmax V]`` (its warnings, ``f_ID[1..3]``), ``fix print N
-                       STRING [file|append F] [screen] [title]``, ``unfix``
+                       STRING [file|append F] [screen] [title]``, ``fix move/mesh mesh M
+                       linear|linear/variable|wiggle|viblin|rotate|rotate/variable|riggle|
+                       vibrot ...`` (LIGGGHTS' order and arithmetic, stacked movers),
+                       ``unfix``
 insertion              ``fix particletemplate/sphere SEED atom_type T density constant RHO
                        radius constant R [additional_group G]``, ``fix
                        particledistribution/discrete[/massbased|/numberbased]``, ``fix
