@@ -588,7 +588,8 @@ class MeshMotion:
 
 # ----------------------------------------------------------------------------- checkpoints
 #: The mesh arrays a moving mesh changes (its nodes and velocities, and the geometry it
-#: turns between builds or computed at the last build): a checkpoint keeps them.
+#: turns between builds or computed at the last build): a checkpoint keeps them for a
+#: moved mesh that no mesh wall holds (a mesh wall keeps its meshes' own).
 MESH_STATE = ("nodes", "node_v", "center", "edge_vec", "edge_len", "surface_normal",
               "edge_norm", "area", "obtuse_index")
 
@@ -598,12 +599,16 @@ def _motions(sim: Simulation) -> list[MeshMotion]:
 
 
 def _stacks(sim: Simulation) -> list[MeshStack]:
-    return list({id(f.stack): f.stack for f in _motions(sim)}.values())
+    """The stacks of the moved meshes that no mesh wall of ``sim`` holds."""
+    held = {id(m) for w in sim.fixes for m in getattr(w, "meshes", ())}
+    return [s for s in {id(f.stack): f.stack for f in _motions(sim)}.values()
+            if id(s.mesh) not in held]
 
 
 def motion_arrays(sim: Simulation) -> dict[str, np.ndarray]:
     """The state of the moving meshes of ``sim`` as named arrays (for a checkpoint): per
-    fix its times and reference point, per moved mesh :data:`MESH_STATE`."""
+    fix its times and reference point, per moved mesh outside the mesh walls
+    :data:`MESH_STATE`."""
     arrays: dict[str, np.ndarray] = {}
     for k, motion in enumerate(_motions(sim)):
         arrays[f"motion.{k}"] = motion.state()

@@ -1,0 +1,165 @@
+"""Mesh walls against LIGGGHTS 3.8.0: whole runs of the scenes of ``tests/make_mesh_wall.py``.
+
+Each scene runs through the Python API: the triangles read back from the scene's ASCII STL
+with trimesh (``process=False``, doubles as written), a :class:`TriangleMesh` and a
+:class:`MeshWall` (or the ``zplane`` primitive), the spheres of ``create_atoms``/``set``.
+The trajectory is compared with LIGGGHTS' dump at every dumped step (every 50 of
+6000-8000): the stored dump always, a fresh LIGGGHTS run when ``liggghts`` is on PATH.
+"""
+
+from __future__ import annotations
+
+import io
+import shutil
+import tempfile
+from pathlib import Path
+
+import numpy as np
+import pytest
+import trimesh
+
+import make_mesh_wall as scenes
+from epsd3.dem.checkpoint import load_checkpoint, restore_state, save_checkpoint
+from epsd3.dem.fixes import Gravity
+from epsd3.dem.mesh import TriangleMesh
+from epsd3.dem.mesh_wall import MeshWall
+from epsd3.dem.model import ContactModel
+from epsd3.dem.neighbors import NeighborSettings
+from epsd3.dem.particles import Particles
+from epsd3.dem.simulation import Simulation
+from epsd3.dem.walls import PlaneWall
+from epsd3.errors import CheckpointError
+from epsd3.material.properties import PropertyRegistry
+from liggghts_scenes import parse_dump
+
+NAMES = tuple(scenes.SCENES)
+
+
+def stl_nodes(text: str) -> np.ndarray:
+    """The triangles (k, 3, 3) of an ASCII STL, in file order, read with trimesh."""
+    mesh = trimesh.load(io.BytesIO(text.encode()), file_type="stl", process=False)
+    return np.asarray(mesh.vertices, dtype=np.float64)[np.asarray(mesh.faces)]
+
+
+def twin(name: str, stl: str | None) -> Simulation:
+    """The Python-API twin of scene ``name`` (``stl``: the text of its mesh file)."""
+    s = scenes.SCENES[name]
+    sp = s["spheres"]
+    p = Particles.spheres(np.array([q["x"] for q in sp], float).T,
+                          [0.5 * q["diameter"] for q in sp],
+                          density=[q["density"] for q in sp],
+                          v=np.array([q["v"] for q in sp], float).T,
+                          omega=np.array([q["omega"] for q in sp], float).T)
+    if stl is None:
+        wall = PlaneWall("zplane", 0.0, material_type=2)
+    else:
+        mesh = TriangleMesh(stl_nodes(stl), material_type=2, name="cad")
+        if "surface_vel" in s:
+            mesh.node_v[...] = surface_velocity(mesh, s["surface_vel"])[:, None, :]
+        wall = MeshWall((mesh,))
+    fixes = [Gravity.liggghts(9.81, (0.0, 0.0, -1.0)), wall]
+    if "floor" in s:
+        fixes.append(PlaneWall("zplane", s["floor"], material_type=2))
+    reg = PropertyRegistry.from_liggghts(scenes.deck(name))
+    return Simulation(p, reg, ContactModel("hertz", "history", s["rolling"]), dt=scenes.DT,
+                      fixes=fixes, neighbor=NeighborSettings(
+                          skin=0.001, contact_distance_factor=s.get("cdf", 1.0)))
+
+
+def surface_velocity(mesh: TriangleMesh, vel: tuple[float, float, float]) -> np.ndarray:
+    """``FixMeshSurface::setVel``: ``vel`` minus its normal part, scaled back to ``|vel|``,
+    per element (ntri, 3), in LIGGGHTS' arithmetic (what the deck front end will set)."""
+    v = np.asarray(vel, float)
+    mag = np.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
+    n = mesh.surface_normal
+    scp = v[0] * n[:, 0] + v[1] * n[:, 1] + v[2] * n[:, 2]
+    out = v - n * scp[:, None]
+    m = np.sqrt(out[:, 0] * out[:, 0] + out[:, 1] * out[:, 1] + out[:, 2] * out[:, 2])
+    out = (1.0 / m)[:, None] * out
+    return out * mag
+
+
+def python_frames(name: str, stl: str | None) -> tuple[np.ndarray, np.ndarray]:
+    """Steps and (k, n, 15) rows of the twin, at the dumped steps."""
+    traj = twin(name, stl).run(scenes.SCENES[name]["steps"], record_every=scenes.DUMP_EVERY)
+    frames = np.concatenate([traj.x, traj.v, traj.omega, traj.force, traj.torque], axis=1)
+    return traj.step, frames.transpose(0, 2, 1)
+
+
+def compare(ref_steps: np.ndarray, ref: np.ndarray, steps: np.ndarray, got: np.ndarray
+            ) -> float:
+    """Largest deviation, in units of each column's range over the run (per sphere)."""
+    assert np.array_equal(ref_steps, steps)
+    ref = ref[:, :, 1:]  # the dump's type column
+    span = ref.max(axis=0) - ref.min(axis=0)
+    span[span == 0] = 1.0
+    return float((np.abs(got - ref) / span).max())
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_stored_liggghts_run(name: str) -> None:
+    """Every dumped number of the twin equals LIGGGHTS' (stored dump): identical bits.
+
+    The tolerance is 0: the scenes have no pair contacts, so each sphere's forces are its
+    wall contacts and gravity summed in LIGGGHTS' order."""
+    stl = None if scenes.SCENES[name]["mesh"] is None else scenes.stored(name, "mesh.stl")
+    ref_steps, ref = parse_dump(scenes.stored(name, "dump.traj"))
+    steps, got = python_frames(name, stl)
+    assert compare(ref_steps, ref, steps, got) == 0.0
+
+
+def test_flat_mesh_is_the_plane() -> None:
+    """The flat square gives LIGGGHTS the bits of the zplane (stored dumps), and the twin
+    too: LIGGGHTS' face contact of a horizontal triangle is the plane's arithmetic."""
+    flat = parse_dump(scenes.stored("flat", "dump.traj"))[1]
+    plane = parse_dump(scenes.stored("flat_plane", "dump.traj"))[1]
+    assert np.array_equal(flat, plane)
+
+
+@pytest.mark.liggghts
+@pytest.mark.parametrize("name", NAMES)
+def test_live_liggghts_run(name: str) -> None:
+    """The same comparison against a fresh run of the ``liggghts`` on PATH."""
+    liggghts = shutil.which("liggghts")
+    if liggghts is None:
+        pytest.skip("liggghts is not on PATH")
+    with tempfile.TemporaryDirectory() as tmp:
+        dump = scenes.run_liggghts(name, liggghts, Path(tmp))
+        stl = None
+        if scenes.SCENES[name]["mesh"] is not None:
+            stl = (Path(tmp) / "mesh.stl").read_text()
+    ref_steps, ref = parse_dump(dump)
+    steps, got = python_frames(name, stl)
+    assert compare(ref_steps, ref, steps, got) == 0.0
+
+
+def test_stored_files_are_the_generator_s() -> None:
+    """The stored decks and meshes are what the generator writes now (no stale data)."""
+    for name in NAMES:
+        assert scenes.stored(name, "in.deck") == scenes.deck(name)
+        if scenes.SCENES[name]["mesh"] is not None:
+            assert scenes.stored(name, "mesh.stl") == scenes.stl_text(scenes.SCENES[name]["mesh"])
+
+
+def test_checkpoint_resumes_bit_for_bit(tmp_path: Path) -> None:
+    """A checkpoint of the patch scene at step 1500 (contacts handed over between coplanar
+    triangles before and after it, the lists rebuilt on both sides) resumes to the bits of
+    the uninterrupted run, and a damaged mesh state is refused."""
+    stl = scenes.stored("patch", "mesh.stl")
+    whole = twin("patch", stl)
+    ref = whole.run(3000, record_every=100)
+    first = twin("patch", stl)
+    first.run(1500)
+    save_checkpoint(first, tmp_path / "state.npz")
+    resumed = twin("patch", stl)
+    load_checkpoint(resumed, tmp_path / "state.npz")
+    builds = resumed.pairs.builds
+    rest = resumed.run(1500, setup=False, record_every=100)
+    assert resumed.pairs.builds > builds
+    for name in ("x", "v", "omega", "force", "torque"):
+        assert np.array_equal(getattr(rest, name), getattr(ref, name)[15:]), name
+    with np.load(tmp_path / "state.npz") as data:
+        arrays = dict(data)
+    arrays["mesh_wall.0.0.partner"][0, 0] = 99
+    with pytest.raises(CheckpointError, match=r"mesh wall 0: `0\.partner` names a triangle"):
+        restore_state(twin("patch", stl), arrays)
