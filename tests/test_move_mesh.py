@@ -326,6 +326,27 @@ def test_checkpoint_resumes_the_movers(tmp_path: Path) -> None:
     assert [m.time for m in resumed.fixes[1:]] == [m.time for m in whole.fixes[1:]]
 
 
+@pytest.mark.parametrize("name", ["stack", "variable"])
+def test_checkpoint_resumes_a_moving_mesh_wall(name: str, tmp_path: Path) -> None:
+    """With the mesh wall (its contacts, its rebuild trigger) and stacked movers: a split
+    run is the uninterrupted one, bit for bit."""
+    whole, _, mesh_whole = _scene(name)
+    whole.run(1500)
+    assert whole.pairs.builds > 5  # the moving mesh forced builds in between
+    first, _, _ = _scene(name)
+    first.run(700)
+    save_checkpoint(first, tmp_path / "state.npz")
+    resumed, _, mesh_resumed = _scene(name)
+    load_checkpoint(resumed, tmp_path / "state.npz")
+    resumed.run(800, setup=False)
+    for a, b in ((resumed.particles.x, whole.particles.x),
+                 (resumed.particles.omega, whole.particles.omega),
+                 (resumed.particles.force, whole.particles.force),
+                 (mesh_resumed.nodes, mesh_whole.nodes),
+                 (mesh_resumed.node_v, mesh_whole.node_v)):
+        np.testing.assert_array_equal(a, b)
+
+
 def test_mesh_speed_is_the_fastest_node_of_the_last_mesh_wall() -> None:
     """``fix check/timestep/gran``'s mesh speed: the largest node speed of the moving meshes
     of the last mesh wall; a mesh at rest or another wall's mesh does not count."""
