@@ -13,7 +13,8 @@ sphere 2 held in place (not integrated), so that its force at every step reads t
 position and velocity under it. Two runs of 2,500 steps, so the second run's setup is LIGGGHTS'
 too. The deck, the STL file and LIGGGHTS' dump (``dump custom`` every 10 steps, sorted by id,
 17 digits) are stored beside each other; ``tests/test_move_mesh.py`` runs the decks with
-``epsd3 run`` and compares.
+``epsd3 run`` and compares. A last deck (:data:`CHECK`) prints ``fix check/timestep/gran``'s
+fractions with the turning mesh.
 """
 
 from __future__ import annotations
@@ -100,8 +101,23 @@ run 2500
 """
 
 
+#: The ``rotate`` deck's first 200 steps with ``fix check/timestep/gran`` printing its three
+#: fractions every 50 steps (``%.15g``, as ``fix print`` substitutes them) to ``ts.txt``.
+CHECK = "check"
+_CHECK_LINES = """fix ts all check/timestep/gran 1 0.01 0.01 warn no
+variable f1 equal f_ts[1]
+variable f2 equal f_ts[2]
+variable f3 equal f_ts[3]
+fix pr all print 50 "${f1} ${f2} ${f3}" file ts.txt screen no title none
+"""
+
+
 def deck_text(name: str) -> str:
     """The deck ``name`` of :data:`DECKS`."""
+    if name == CHECK:
+        text = deck_text("rotate").replace("# spec T11", "# fix check/timestep/gran reads the "
+                                           "mesh speed; spec T11", 1)
+        return text.replace("run 2500\nrun 2500\n", _CHECK_LINES + "run 200\n")
     moves, what = DECKS[name]
     return _DECK.format(what=what, moves=moves, skin=SKIN.get(name, 0.002),
                         fmt=" %.17g" * 15)
@@ -124,7 +140,7 @@ def main() -> int:
     if liggghts is None:
         print("liggghts (3.8.0) is not on PATH", file=sys.stderr)
         return 1
-    for name in DECKS:
+    for name in [*DECKS, CHECK]:
         write_inputs(OUT / name, name)
         with tempfile.TemporaryDirectory() as tmp:
             work = Path(tmp)
@@ -133,6 +149,8 @@ def main() -> int:
                            capture_output=True)
             (OUT / name / "dump.traj.gz").write_bytes(
                 gzip.compress((work / "dump.traj").read_bytes(), mtime=0))
+            if name == CHECK:
+                shutil.copy(work / "ts.txt", OUT / name / "ts.txt")
         print(f"{name}: written")
     return 0
 

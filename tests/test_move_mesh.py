@@ -27,6 +27,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from epsd3.cnumber import printf_g
 from epsd3.dem.checkpoint import load_checkpoint, save_checkpoint
 from epsd3.dem.fixes import Gravity
 from epsd3.dem.mesh import TriangleMesh
@@ -48,10 +49,11 @@ from epsd3.dem.model import ContactModel
 from epsd3.dem.neighbors import NeighborSettings
 from epsd3.dem.particles import Particles
 from epsd3.dem.simulation import Simulation
+from epsd3.dem.timestep_gran import check_timestep_gran
 from epsd3.errors import InputError
 from epsd3.material.properties import PropertyRegistry
 from make_insertion import parse_dump
-from make_move_mesh import DECKS, SKIN, deck_text, stored, write_inputs
+from make_move_mesh import CHECK, DECKS, SKIN, deck_text, stored, write_inputs
 from mesh_stl import plane
 
 LIGGGHTS = shutil.which("liggghts")
@@ -140,16 +142,19 @@ def test_python_api_is_liggghts_bits(name: str) -> None:
 
 @pytest.mark.liggghts
 @pytest.mark.skipif(LIGGGHTS is None, reason="the liggghts binary is not on PATH")
-@pytest.mark.parametrize("name", list(DECKS))
+@pytest.mark.parametrize("name", [*DECKS, CHECK])
 def test_liggghts_writes_the_stored_dumps(name: str, tmp_path: Path) -> None:
-    """The binary today writes the dumps the comparison above reads (bit for bit)."""
+    """The binary today writes the dumps (and prints) the comparisons read, bit for bit."""
     write_inputs(tmp_path, name)
     assert (tmp_path / "in.deck").read_text() == (Path(__file__).parent / "data" / "move_mesh"
                                                   / name / "in.deck").read_text()
     subprocess.run([str(LIGGGHTS), "-in", "in.deck"], cwd=tmp_path, check=True,
                    capture_output=True)
+    here = Path(__file__).parent / "data" / "move_mesh" / name
     assert (tmp_path / "dump.traj").read_bytes() == gzip.decompress(
-        (Path(__file__).parent / "data" / "move_mesh" / name / "dump.traj.gz").read_bytes())
+        (here / "dump.traj.gz").read_bytes())
+    if name == CHECK:
+        assert (tmp_path / "ts.txt").read_text() == (here / "ts.txt").read_text()
 
 
 # ----------------------------------------------------------------------------- arithmetic
@@ -358,3 +363,24 @@ def test_mesh_speed_is_the_fastest_node_of_the_last_mesh_wall() -> None:
     assert mesh_speed([MeshWall((resting, moving))]) == fastest
     assert mesh_speed([MeshWall((moving,)), MeshWall((resting,))]) == 0.0
     assert mesh_speed([]) == 0.0
+
+
+def test_check_timestep_gran_reads_the_turning_mesh() -> None:
+    """``fix check/timestep/gran`` with the turning plane: its three fractions are the 15
+    digits LIGGGHTS printed (``fix print`` of ``f_ts[1..3]``, every 50 steps), the relative
+    velocity being the mesh's node speed plus the sphere's."""
+    sim, clock, _ = _scene("rotate")
+    registry = PropertyRegistry.from_liggghts(deck_text(CHECK))
+    lines = []
+    clock.setup = True
+    sim.setup()
+    clock.setup = False
+    for _ in range(4):
+        for _ in range(50):
+            sim.step()
+        gran = check_timestep_gran(registry, sim.particles, dt=sim.dt, skin=sim.neighbor.skin,
+                                   mesh_speed=mesh_speed(sim.fixes))
+        assert gran.v_rel > 2 * float(np.abs(sim.particles.v).max()) * math.sqrt(3)
+        lines.append(" ".join(printf_g(f, 15) for f in gran.vector))
+    assert "\n".join(lines) + "\n" == (Path(__file__).parent / "data" / "move_mesh" / CHECK
+                                       / "ts.txt").read_text()
