@@ -46,9 +46,9 @@ def cylinder(radius: float, length: float, segments: int, *, closed: bool = True
     for k in range(segments):
         (x0, z0), (x1, z1) = ring[k], ring[(k + 1) % segments]
         p, q, r, s = (x0, y0, z0), (x1, y0, z1), (x1, y1, z1), (x0, y1, z0)
-        tris += [(p, r, q), (p, s, r)]
+        tris += [(p, q, r), (p, r, s)]
         if closed:
-            tris += [((0.0, y0, 0.0), p, q), ((0.0, y1, 0.0), r, s)]
+            tris += [((0.0, y0, 0.0), q, p), ((0.0, y1, 0.0), s, r)]
     return tris
 
 
