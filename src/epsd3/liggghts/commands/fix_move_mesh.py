@@ -227,6 +227,9 @@ def define(runner: ScriptRunner, rec: FixRecord, words: Sequence[str]) -> None:
         mover = reader[0](_Words(runner, cmd, words[2:], reader[1]))
     except InputError as exc:  # a value the mover refuses (a zero period: LIGGGHTS divides)
         raise cmd.unsupported(f"fix move/mesh {words[2]}: {exc}") from None
+    if mesh_rec.data.get("surface_vel") is not None:  # the velocity is set once, at rest
+        raise cmd.error("Illegal fix move/mesh command, cannot apply move to a mesh using "
+                        "keywords 'velocity' or 'angular_velocity'")
     old = runner.fixes.get(rec.fix_id)
     if old is not None:  # Modify::add_fix: the old fix's pre_delete, then the new one
         remove(runner, old)
