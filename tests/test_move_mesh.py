@@ -4,11 +4,13 @@ Three kinds of evidence:
 
 * the seven decks of ``tests/data/move_mesh`` (a sphere rolling and a sphere held on a plane
   mesh that turns, slides, rises, shakes, tilts, follows variables, or carries two stacked
-  movers; two runs of 2,500 steps each) built through the Python API are LIGGGHTS' bits at
-  every dumped step, positions, velocities, spins, forces and torques of both spheres (the
-  held sphere's force reads the mesh under it, so the mesh's nodes and velocities are
-  LIGGGHTS' too); ``tests/make_move_mesh.py`` stored LIGGGHTS' dumps, and with ``liggghts``
-  on PATH the binary is run again and must write the same dumps;
+  movers; two runs of 2,500 steps each): ``epsd3 run`` writes LIGGGHTS' dump byte for byte,
+  positions, velocities, spins, forces and torques of both spheres every 10th step (the held
+  sphere's force reads the mesh under it, so the mesh's nodes and velocities are LIGGGHTS'
+  too), and three of them built through the Python API are the same bits; an eighth deck
+  prints ``fix check/timestep/gran``'s fractions with the turning mesh, LIGGGHTS' digits;
+  ``tests/make_move_mesh.py`` stored LIGGGHTS' output, and with ``liggghts`` on PATH the
+  binary is run again and must write the same files;
 * the arithmetic: the quaternion turn, the fix's time as a sum, the setup's zeroed
   velocities, the reference point carried by the movers before it, the rebuild that a
   moving mesh forces, a checkpoint that resumes the movers bit for bit;
@@ -18,6 +20,7 @@ Three kinds of evidence:
 from __future__ import annotations
 
 import gzip
+import io
 import math
 import shutil
 import subprocess
@@ -51,12 +54,14 @@ from epsd3.dem.particles import Particles
 from epsd3.dem.simulation import Simulation
 from epsd3.dem.timestep_gran import check_timestep_gran
 from epsd3.errors import InputError
+from epsd3.liggghts.script import run_script
 from epsd3.material.properties import PropertyRegistry
 from make_insertion import parse_dump
 from make_move_mesh import CHECK, DECKS, SKIN, deck_text, stored, write_inputs
 from mesh_stl import plane
 
 LIGGGHTS = shutil.which("liggghts")
+DATA = Path(__file__).parent / "data" / "move_mesh"
 
 
 class Clock:
@@ -129,9 +134,30 @@ def _api_dump(name: str) -> dict[int, np.ndarray]:
     return rows
 
 
-@pytest.mark.parametrize("name", list(DECKS))
+def _deck_run(name: str, folder: Path) -> str:
+    """``epsd3 run`` of the stored deck ``name`` in ``folder``: its log."""
+    for f in ("in.deck", "plane.stl"):
+        shutil.copy(DATA / name / f, folder)
+    log = io.StringIO()
+    run_script(folder / "in.deck", log=log)
+    return log.getvalue()
+
+
+@pytest.mark.parametrize("name", [*DECKS, CHECK])
+def test_epsd3_run_writes_liggghts_dump(name: str, tmp_path: Path) -> None:
+    """``epsd3 run`` of each deck writes LIGGGHTS' dump, byte for byte (every column of
+    both spheres to the last bit, every 10th step of 5,000), and ``fix check/timestep/gran``
+    prints LIGGGHTS' digits with the turning mesh."""
+    _deck_run(name, tmp_path)
+    assert (tmp_path / "dump.traj").read_text() == stored(name)
+    if name == CHECK:
+        assert (tmp_path / "ts.txt").read_text() == (DATA / CHECK / "ts.txt").read_text()
+
+
+@pytest.mark.parametrize("name", ["riggle", "variable", "stack"])
 def test_python_api_is_liggghts_bits(name: str) -> None:
-    """Every dumped step of both spheres, every column, is LIGGGHTS' double."""
+    """The same scenes built from the Python API (the movers' classes, callables for the
+    variables): every dumped step of both spheres, every column, is LIGGGHTS' double."""
     ref = parse_dump(stored(name))
     got = _api_dump(name)
     assert sorted(got) == sorted(ref) and len(ref) == 501
@@ -146,11 +172,10 @@ def test_python_api_is_liggghts_bits(name: str) -> None:
 def test_liggghts_writes_the_stored_dumps(name: str, tmp_path: Path) -> None:
     """The binary today writes the dumps (and prints) the comparisons read, bit for bit."""
     write_inputs(tmp_path, name)
-    assert (tmp_path / "in.deck").read_text() == (Path(__file__).parent / "data" / "move_mesh"
-                                                  / name / "in.deck").read_text()
+    assert (tmp_path / "in.deck").read_text() == (DATA / name / "in.deck").read_text()
     subprocess.run([str(LIGGGHTS), "-in", "in.deck"], cwd=tmp_path, check=True,
                    capture_output=True)
-    here = Path(__file__).parent / "data" / "move_mesh" / name
+    here = DATA / name
     assert (tmp_path / "dump.traj").read_bytes() == gzip.decompress(
         (here / "dump.traj.gz").read_bytes())
     if name == CHECK:
@@ -382,5 +407,4 @@ def test_check_timestep_gran_reads_the_turning_mesh() -> None:
                                    mesh_speed=mesh_speed(sim.fixes))
         assert gran.v_rel > 2 * float(np.abs(sim.particles.v).max()) * math.sqrt(3)
         lines.append(" ".join(printf_g(f, 15) for f in gran.vector))
-    assert "\n".join(lines) + "\n" == (Path(__file__).parent / "data" / "move_mesh" / CHECK
-                                       / "ts.txt").read_text()
+    assert "\n".join(lines) + "\n" == (DATA / CHECK / "ts.txt").read_text()
