@@ -22,6 +22,7 @@ from __future__ import annotations
 import gzip
 import io
 import math
+import re
 import shutil
 import subprocess
 from collections.abc import Callable
@@ -53,7 +54,7 @@ from epsd3.dem.neighbors import NeighborSettings
 from epsd3.dem.particles import Particles
 from epsd3.dem.simulation import Simulation
 from epsd3.dem.timestep_gran import check_timestep_gran
-from epsd3.errors import InputError
+from epsd3.errors import Epsd3Error, InputError
 from epsd3.liggghts.script import run_script
 from epsd3.material.properties import PropertyRegistry
 from make_insertion import parse_dump
@@ -408,3 +409,23 @@ def test_check_timestep_gran_reads_the_turning_mesh() -> None:
         assert gran.v_rel > 2 * float(np.abs(sim.particles.v).max()) * math.sqrt(3)
         lines.append(" ".join(printf_g(f, 15) for f in gran.vector))
     assert "\n".join(lines) + "\n" == (DATA / CHECK / "ts.txt").read_text()
+
+
+@pytest.mark.parametrize(("line", "why"), [
+    ("rotate origin 0 0 0 axis 0 0 0 period 1", "must not be zero"),
+    ("wiggle amplitude 0 0 1 period 0", "finite, non-zero"),
+    ("viblin axis 0 0 1 order 2 amplitude 1 1 phase 0 0 period 1", "reads past its arguments"),
+    ("linear/variable v_a v_b x", "shorter than 'v_'"),
+    ("linear a 0 0", "a"),
+])
+def test_deck_refusals_name_the_line(line: str, why: str, tmp_path: Path) -> None:
+    """What LIGGGHTS would turn into NaN or read past its words is refused with the reason,
+    never a traceback."""
+    shutil.copy(DATA / "linear" / "plane.stl", tmp_path)
+    deck = (DATA / "linear" / "in.deck").read_text().replace(
+        "fix mv all move/mesh mesh cad linear 0.05 0.02 0.",
+        "variable a equal 1\nvariable b equal 1\nfix mv all move/mesh mesh cad " + line)
+    (tmp_path / "in.deck").write_text(deck)
+    with pytest.raises(Epsd3Error, match=re.escape(why)) as info:
+        run_script(tmp_path / "in.deck", log=io.StringIO())
+    assert "move/mesh" in str(info.value) and ":" in str(info.value)

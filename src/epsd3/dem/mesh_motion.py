@@ -117,10 +117,17 @@ def _cross(a: NDArray[np.float64], b: NDArray[np.float64]) -> NDArray[np.float64
 
 
 def _unit(axis: ArrayLike, name: str) -> NDArray[np.float64]:
-    """``vectorNormalize3D``: times ``1/|a|`` (a zero axis stays zero, as there)."""
+    """``vectorNormalize3D``: times ``1/|a|``.
+
+    A zero axis is refused: LIGGGHTS keeps it zero and then divides by its length at every
+    turn (``MultiNodeMesh::rotate``), which makes every node NaN.
+    """
     a = _vector(axis, name)
     norm = math.sqrt(float(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]))
-    return a * (0.0 if norm == 0.0 else 1.0 / norm)
+    if not norm > 0.0:
+        raise InputError(f"`{name}` must not be zero (LIGGGHTS turns the mesh into NaN), got "
+                         f"{axis!r}")
+    return a * (1.0 / norm)
 
 
 def _vector(value: ArrayLike, name: str) -> NDArray[np.float64]:
