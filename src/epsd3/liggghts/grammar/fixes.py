@@ -298,14 +298,15 @@ def _fix_mesh_surface(cmd: Command, world: World) -> bool | str:
     return STATE
 
 
-def _fix_move_mesh(cmd: Command, world: World) -> bool:
-    """``fix ID group move/mesh mesh MESH style args``: the leading words only (the mesh is
-    state, the movement styles are not modelled here)."""
+def _fix_move_mesh(cmd: Command, world: World) -> bool | str:
+    """``fix ID group move/mesh mesh MESH style args``: the leading words here; the mesh is
+    state, and the movement style's words are judged by the dry run as ``epsd3 run`` reads
+    them (:mod:`epsd3.liggghts.commands.fix_move_mesh`, LIGGGHTS' texts)."""
     if len(cmd.args) < 6:
         raise refusal(cmd, "Illegal fix move/mesh command, you need to specify a mesh")
     if cmd.args[3] != "mesh":
         raise refusal(cmd, "Illegal fix move/mesh command, expecting keyword 'mesh'")
-    return False
+    return STATE
 
 
 #: The judges of ``fix`` and its styles.
