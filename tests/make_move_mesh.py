@@ -56,7 +56,15 @@ DECKS: dict[str, tuple[str, str]] = {
               "fix mv2 all move/mesh mesh cad rotate origin 0. 0. 0. axis 0. 0. 1. period 1.",
               "two movers on one mesh (movingMeshGran's pattern): the rotation about the "
               "moving origin, the node velocities added"),
+    "replace": ("fix mv1 all move/mesh mesh cad linear 0.02 0.01 0.\n"
+                "fix mv2 all move/mesh mesh cad rotate origin 0. 0. 0. axis 0. 0. 1. period 1.",
+                "the last mover given again with its ID between the runs, as a wiggle: the old "
+                "one is deleted, the new one registered last with its own time from 0"),
 }
+
+#: Commands between the two runs of a deck.
+BETWEEN = {"replace": "fix mv2 all move/mesh mesh cad wiggle amplitude 0.0005 0.001 0. "
+                      "period 0.01\n"}
 
 #: The neighbor skin of each deck (m).
 SKIN = {"elevator": 0.0005}
@@ -97,7 +105,7 @@ fix integr mobile nve/sphere
 dump d all custom 10 dump.traj id x y z vx vy vz omegax omegay omegaz fx fy fz tqx tqy tqz
 dump_modify d sort id format "%d{fmt}"
 run 2500
-run 2500
+{between}run 2500
 """
 
 
@@ -120,7 +128,7 @@ def deck_text(name: str) -> str:
         return text.replace("run 2500\nrun 2500\n", _CHECK_LINES + "run 200\n")
     moves, what = DECKS[name]
     return _DECK.format(what=what, moves=moves, skin=SKIN.get(name, 0.002),
-                        fmt=" %.17g" * 15)
+                        fmt=" %.17g" * 15, between=BETWEEN.get(name, ""))
 
 
 def write_inputs(folder: Path, name: str) -> None:
