@@ -4,13 +4,14 @@ Three kinds of evidence:
 
 * the eight decks of ``tests/data/move_mesh`` (a sphere rolling and a sphere held on a plane
   mesh that turns, slides, rises, shakes, tilts, follows variables, carries two stacked
-  movers, or has one replaced between the runs; two runs of 2,500 steps each): ``epsd3 run`` writes LIGGGHTS' dump byte for byte,
-  positions, velocities, spins, forces and torques of both spheres every 10th step (the held
-  sphere's force reads the mesh under it, so the mesh's nodes and velocities are LIGGGHTS'
-  too), and three of them built through the Python API are the same bits; a ninth deck
-  prints ``fix check/timestep/gran``'s fractions with the turning mesh, LIGGGHTS' digits;
-  ``tests/make_move_mesh.py`` stored LIGGGHTS' output, and with ``liggghts`` on PATH the
-  binary is run again and must write the same files;
+  movers, or has one replaced between the runs; two runs of 2,500 steps each): ``epsd3 run``
+  writes LIGGGHTS' dump byte for byte, positions, velocities, spins, forces and torques of
+  both spheres every 10th step (the held sphere's force reads the mesh under it, so the
+  mesh's nodes and velocities are LIGGGHTS' too), and three of them built through the
+  Python API are the same bits; a ninth deck prints ``fix check/timestep/gran``'s fractions
+  with the turning mesh, LIGGGHTS' digits; ``tests/make_move_mesh.py`` stored LIGGGHTS'
+  output, and with ``liggghts`` on PATH the binary is run again and must write the same
+  files;
 * the arithmetic: the quaternion turn, the fix's time as a sum, the setup's zeroed
   velocities, the reference point carried by the movers before it, the rebuild that a
   moving mesh forces, a checkpoint that resumes the movers bit for bit;
