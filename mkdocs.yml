@@ -31,6 +31,7 @@ nav:
   - Moving meshes: mesh_motion.md
   - Energy ledger: energy.md
   - Comparing the rolling models: rolling_models.md
+  - Mesh walls: mesh.md
   - Fidelity to LIGGGHTS: fidelity.md
   - Validation report: validation.md
   - Stability at the extremes: stability.md

@@ -18,6 +18,7 @@ neighbours), failing with its own message naming the element.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -27,7 +28,7 @@ from scipy.spatial import cKDTree
 
 from epsd3.errors import InputError
 
-__all__ = ["DEFAULT_CURVATURE", "DEFAULT_PRECISION", "NUM_NEIGH_MAX", "TriangleMesh"]
+__all__ = ["DEFAULT_CURVATURE", "DEFAULT_PRECISION", "NUM_NEIGH_MAX", "Packed", "TriangleMesh"]
 
 #: ``EPSILON_PRECISION`` of ``multi_node_mesh.h``: nodes closer than this per coordinate
 #: (m) are the same node.
@@ -38,7 +39,24 @@ DEFAULT_CURVATURE = 1.0 - 0.00001
 #: Neighbours a triangle may have (``SurfaceMesh<3,5>`` of ``tri_mesh.h``).
 NUM_NEIGH_MAX = 5
 _HARD_LIMIT = 0.9999995  # minAngle_hardLimit_: cosine of the smallest angle allowed
+_SOFT_LIMIT = float(np.cos(0.5 * np.pi / 180.0))  # minAngle_softLimit_: a skewed element
 _SMALL_CROSS = 1e-15  # calcSurfaceNorm / calcEdgeNormals: a cross product "of length 0"
+
+
+class Packed(NamedTuple):
+    """The per-triangle arrays the contact reads, component-major for fast gathers
+    (``np.take(a, tri, axis=-1)``): ``nodes`` and ``edge_vec`` (9, ntri) as [corner * 3 +
+    xyz], ``edge_len``, ``surface_normal``, ``edge_active``, ``corner_active`` (3, ntri),
+    ``r_bound`` and ``obtuse_index`` (ntri,)."""
+
+    nodes: NDArray[np.float64]
+    edge_vec: NDArray[np.float64]
+    edge_len: NDArray[np.float64]
+    surface_normal: NDArray[np.float64]
+    edge_active: NDArray[np.bool_]
+    corner_active: NDArray[np.bool_]
+    r_bound: NDArray[np.float64]
+    obtuse_index: NDArray[np.int64]
 
 
 def _mag(v: np.ndarray) -> np.ndarray:
@@ -122,7 +140,9 @@ class TriangleMesh:
         LIGGGHTS' element ids: 0 to ntri - 1 in the order kept.
     line_numbers : ndarray of int, shape (ntri,)
     node_v : ndarray, shape (ntri, 3, 3)
-        Node velocities in m/s (zeros until a mover sets them).
+        Node velocities in m/s (zeros until a mover sets them). A mesh that is
+        :attr:`moving` reads them at every contact; a mesh at rest with velocities
+        (``surface_vel``) reads those it had at the last neighbor build.
     center : ndarray, shape (ntri, 3)
         ``(n0 + n1 + n2) / 3`` summed from 0 and multiplied by ``1/3.``, as LIGGGHTS does.
     r_bound : ndarray, shape (ntri,)
@@ -154,8 +174,17 @@ class TriangleMesh:
         the contact history is handed over between them.
     curvature_cos : float
         The cosine LIGGGHTS compares with.
+    n_skewed : int
+        Elements with an angle below 0.5 degrees (LIGGGHTS' soft limit: it warns "Mesh
+        contains highly skewed element").
+    n_overlapping : int
+        Coplanar element pairs that share an edge and overlap (LIGGGHTS warns of them).
     moving : bool
-        True once :meth:`moved` was called: the neighbor rule then watches the nodes.
+        Whether the mesh moves (LIGGGHTS' ``isMoving``): its nodes are watched by the
+        neighbor rule, its candidates found with the whole skin, its surface properties
+        recomputed at every build, its node velocities read at every contact. A mover sets
+        it when it is created, before the run's setup (LIGGGHTS' ``registerMove``), so that
+        the setup's lists are a moving mesh's; :meth:`moved` sets it too.
 
     Raises
     ------
@@ -220,6 +249,7 @@ class TriangleMesh:
         self.ids = np.arange(ntri, dtype=np.int64)
         self.node_v = np.zeros_like(self.nodes)
         self.moving = False
+        self._packed: Packed | None = None
         self._box = None if box is None else (np.asarray(box[0], float),
                                               np.asarray(box[1], float))
         self.center = self._centre()
@@ -234,6 +264,20 @@ class TriangleMesh:
     def ntri(self) -> int:
         """Number of triangles."""
         return int(self.nodes.shape[0])
+
+    def packed(self) -> Packed:
+        """The contact's arrays (:class:`Packed`), copied again after :meth:`refresh` and
+        :meth:`moved`."""
+        if self._packed is None:
+            k = self.ntri
+            self._packed = Packed(
+                np.ascontiguousarray(self.nodes.reshape(k, 9).T),
+                np.ascontiguousarray(self.edge_vec.reshape(k, 9).T),
+                np.ascontiguousarray(self.edge_len.T), np.ascontiguousarray(self.surface_normal.T),
+                np.ascontiguousarray(self.edge_active.T),
+                np.ascontiguousarray(self.corner_active.T), self.r_bound.copy(),
+                self.obtuse_index.copy())
+        return self._packed
 
     # ------------------------------------------------------------------ geometry
     def _centre(self) -> np.ndarray:
@@ -268,6 +312,7 @@ class TriangleMesh:
             self.obtuse_index = np.where(_dot(vec[:, 2], vec[:, 1]) > 0.0, 2, -1)
             self.area = 0.5 * _mag(_cross(vec[:, 0], vec[:, 1])) * length[:, 0] * length[:, 1]
         self._angle_dots = _dot(vec, vec[:, [2, 0, 1]])  # calcObtuseAngleIndex's dot per node
+        self._packed = None
 
     def moved(self) -> None:
         """Take note that a mover changed :attr:`nodes` in place (a rigid motion).
@@ -282,6 +327,12 @@ class TriangleMesh:
         """
         self.center = self._centre()
         self.moving = True
+        self.touched()
+
+    def touched(self) -> None:
+        """Take note that arrays of the mesh were changed in place (the contact reads copies
+        of them, :meth:`packed`, made again at its next call)."""
+        self._packed = None
 
     # ------------------------------------------------------------------ topology
     def _candidate_pairs(self) -> np.ndarray:
@@ -436,6 +487,7 @@ class TriangleMesh:
                 f"{int(self.line_numbers[b])}) are duplicate. Fix mesh: Bad mesh, cannot "
                 f"continue. You can try re-running with 'heal auto_remove_duplicates'")
         neg = -self._angle_dots
+        self.n_skewed = int((neg > _SOFT_LIMIT).any(axis=1).sum())
         low = np.flatnonzero((neg > self.curvature_cos).any(axis=1))
         if low.size and not self.curvature_tolerant:
             deg = float(np.degrees(np.arccos(self.curvature_cos)))
