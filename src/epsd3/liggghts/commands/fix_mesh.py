@@ -529,11 +529,11 @@ def carry_mesh_histories(runner: ScriptRunner, cmd: Command) -> None:
         old, new = rec.data.get("previous"), rec.data.get("mesh_wall")
         if old is None or new is None or not old.states:
             continue
-        grown = new.states[0].history.shape[0] - old.states[0].history.shape[0]
+        grown = new.states[0].history.shape[1] - old.states[0].history.shape[1]
         if grown < 0:
             raise cmd.unsupported(f"fix {rec.fix_id}: atoms deleted between runs while a mesh "
                                   "wall keeps their contact histories is " + SUBSET)
-        if new.states[0].history.shape[2] != old.states[0].history.shape[2]:
+        if new.states[0].history.shape[0] != old.states[0].history.shape[0]:
             continue  # another contact model: LIGGGHTS' histories start anew
         old.grow(grown)
         new.adopt(old)
