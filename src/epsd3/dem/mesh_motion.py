@@ -2,25 +2,10 @@
 
 A :class:`MeshMotion` is one ``fix move/mesh`` (``src/fix_move_mesh.cpp``): a fix with
 ``hook = "initial_integrate"`` that moves one :class:`~epsd3.dem.mesh.TriangleMesh` by one
-movement style (a *mover*, one class each, one row of :data:`MOVERS`), as
-``src/mesh_mover_linear.cpp`` and ``src/mesh_mover_rotation.cpp`` do:
-
-``linear VX VY VZ``
-    ``dx = v dt`` added to every node; node velocity ``+= v``.
-``linear/variable v_X v_Y v_Z``
-    The same with the velocity evaluated every step (a callable the caller gives).
-``wiggle amplitude AX AY AZ period T``
-    ``v = A (omega cos(omega t))`` with ``omega = 2 pi / T`` and ``t`` the fix's time.
-``rotate origin PX PY PZ axis AX AY AZ period T``
-    A rotation by ``omega dt`` about the axis through the reference point (``origin``,
-    carried along by the moves of this and later movers of the mesh); node velocity
-    ``+= (omega a) x (node - reference point)`` with the moved nodes.
-``rotate/variable origin ... axis ... omega v_W``
-    The same with ``omega`` evaluated every step.
-``riggle origin ... axis ... period T amplitude DEG``
-    A rotation by ``omega A cos(omega t) dt`` about the axis through ``origin`` (not carried).
-``viblin`` and ``vibrot``
-    The oscillations of ``order`` harmonics along / about an axis.
+movement style (a *mover*, one class each, one row of :data:`MOVERS`: ``linear``,
+``linear/variable``, ``wiggle``, ``viblin`` of ``src/mesh_mover_linear.cpp``; ``rotate``,
+``rotate/variable``, ``riggle``, ``vibrot`` of ``src/mesh_mover_rotation.cpp``). The
+variable styles take callables, so this layer never evaluates a LIGGGHTS formula.
 
 Every move is *incremental*, as in 3.8.0 (``MultiNodeMesh::move(dx)``,
 ``MultiNodeMesh::rotate(dQ, origin)``; the total-from-``node_orig`` versions exist there but no
