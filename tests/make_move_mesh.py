@@ -12,9 +12,9 @@ the deck's movers, and two spheres on it: sphere 1 integrated (it rolls, slides 
 sphere 2 held in place (not integrated), so that its force at every step reads the mesh's
 position and velocity under it. Two runs of 2,500 steps, so the second run's setup is LIGGGHTS'
 too. The deck, the STL file and LIGGGHTS' dump (``dump custom`` every 10 steps, sorted by id,
-17 digits) are stored beside each other; ``tests/test_move_mesh.py`` runs the decks with
-``epsd3 run`` and compares. A last deck (:data:`CHECK`) prints ``fix check/timestep/gran``'s
-fractions with the turning mesh.
+17 digits; two decks also dump the mesh, ``dump mesh/vtk``) are stored beside each other;
+``tests/test_move_mesh.py`` runs the decks with ``epsd3 run`` and compares. A last deck
+(:data:`CHECK`) prints ``fix check/timestep/gran``'s fractions with the turning mesh.
 """
 
 from __future__ import annotations
@@ -66,6 +66,10 @@ DECKS: dict[str, tuple[str, str]] = {
 BETWEEN = {"replace": "fix mv2 all move/mesh mesh cad wiggle amplitude 0.0005 0.001 0. "
                       "period 0.01\n"}
 
+#: Decks that also dump the mesh (``dump mesh/vtk`` every 500 steps with the node velocities;
+#: LIGGGHTS writes the points as floats, the velocities with 11 digits).
+MESH_DUMP = ("rotate", "stack")
+
 #: The neighbor skin of each deck (m).
 SKIN = {"elevator": 0.0005}
 
@@ -102,7 +106,8 @@ set atom 1 diameter 0.02 density 2500 vx 0.05 vy 0.01 omegax 1.0 omegay 2.0 omeg
 set atom 2 diameter 0.02 density 2500
 group mobile id 1
 fix integr mobile nve/sphere
-dump d all custom 10 dump.traj id x y z vx vy vz omegax omegay omegaz fx fy fz tqx tqy tqz
+{mesh_dump}dump d all custom 10 dump.traj id x y z vx vy vz omegax omegay omegaz fx fy fz &
+    tqx tqy tqz
 dump_modify d sort id format "%d{fmt}"
 run 2500
 {between}run 2500
@@ -125,10 +130,13 @@ def deck_text(name: str) -> str:
     if name == CHECK:
         text = deck_text("rotate").replace("# spec T11", "# fix check/timestep/gran reads the "
                                            "mesh speed; spec T11", 1)
+        text = text.replace("dump dm all mesh/vtk 500 mesh*.vtk vel id\n", "")
         return text.replace("run 2500\nrun 2500\n", _CHECK_LINES + "run 200\n")
     moves, what = DECKS[name]
     return _DECK.format(what=what, moves=moves, skin=SKIN.get(name, 0.002),
-                        fmt=" %.17g" * 15, between=BETWEEN.get(name, ""))
+                        fmt=" %.17g" * 15, between=BETWEEN.get(name, ""),
+                        mesh_dump="dump dm all mesh/vtk 500 mesh*.vtk vel id\n"
+                        if name in MESH_DUMP else "")
 
 
 def write_inputs(folder: Path, name: str) -> None:
@@ -159,6 +167,8 @@ def main() -> int:
                 gzip.compress((work / "dump.traj").read_bytes(), mtime=0))
             if name == CHECK:
                 shutil.copy(work / "ts.txt", OUT / name / "ts.txt")
+            for vtk in work.glob("mesh*.vtk"):
+                shutil.copy(vtk, OUT / name / vtk.name)
         print(f"{name}: written")
     return 0
 

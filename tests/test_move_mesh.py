@@ -59,7 +59,7 @@ from epsd3.errors import Epsd3Error, InputError
 from epsd3.liggghts.script import run_script
 from epsd3.material.properties import PropertyRegistry
 from make_insertion import parse_dump
-from make_move_mesh import CHECK, DECKS, SKIN, deck_text, stored, write_inputs
+from make_move_mesh import CHECK, DECKS, MESH_DUMP, SKIN, deck_text, stored, write_inputs
 from mesh_stl import plane
 
 LIGGGHTS = shutil.which("liggghts")
@@ -154,6 +154,17 @@ def test_epsd3_run_writes_liggghts_dump(name: str, tmp_path: Path) -> None:
     assert (tmp_path / "dump.traj").read_text() == stored(name)
     if name == CHECK:
         assert (tmp_path / "ts.txt").read_text() == (DATA / CHECK / "ts.txt").read_text()
+    _same_mesh_dumps(DATA / name, tmp_path, name)
+
+
+def _same_mesh_dumps(stored_in: Path, written_in: Path, name: str) -> None:
+    """The ``dump mesh/vtk`` files of a deck of :data:`MESH_DUMP` (nodes and velocities of
+    the moved mesh every 500 steps) are the stored ones, byte for byte."""
+    ref = sorted(p.name for p in stored_in.glob("mesh*.vtk"))
+    assert len(ref) == (11 if name in MESH_DUMP else 0)
+    assert sorted(p.name for p in written_in.glob("mesh*.vtk")) == ref
+    for f in ref:
+        assert (written_in / f).read_bytes() == (stored_in / f).read_bytes(), f
 
 
 @pytest.mark.parametrize("name", ["riggle", "variable", "stack"])
@@ -182,6 +193,7 @@ def test_liggghts_writes_the_stored_dumps(name: str, tmp_path: Path) -> None:
         (here / "dump.traj.gz").read_bytes())
     if name == CHECK:
         assert (tmp_path / "ts.txt").read_text() == (here / "ts.txt").read_text()
+    _same_mesh_dumps(here, tmp_path, name)
 
 
 # ----------------------------------------------------------------------------- arithmetic
