@@ -295,6 +295,9 @@ def test_unfix_order_and_velocities() -> None:
     assert mesh.moving and not mesh.node_v.any()
     first.remove()
     assert not mesh.moving
+    MeshMotion.on(mesh, Linear((0.0, 0.0, 0.1)))
+    with pytest.raises(InputError, match="another MeshStack"):  # one stack per mesh
+        MeshMotion.on(mesh, Linear((0.1, 0.0, 0.0)))
 
 
 def test_moving_mesh_forces_the_neighbor_builds() -> None:

@@ -494,6 +494,7 @@ class MeshMotion:
     ----------
     stack : MeshStack
         The mesh and its movers; this one is registered at its end (``register_move``).
+        One mesh has one stack: a new stack on a mesh that moves is refused.
     mover : Mover
     before_integrator : bool, default False
         The fix comes before ``fix nve/sphere`` in the fix order: it moves the mesh before
@@ -511,6 +512,10 @@ class MeshMotion:
 
     def __init__(self, stack: MeshStack, mover: Mover, *, before_integrator: bool = False
                  ) -> None:
+        if not stack.motions and stack.mesh.moving:
+            raise InputError("the mesh is already moved by the movers of another MeshStack; "
+                             "stack this mover on theirs (MeshMotion(their_stack, mover)), "
+                             "as LIGGGHTS superposes the fix move/mesh of one mesh")
         self.stack, self.mover = stack, mover
         self.before_integrator = before_integrator
         self.time = 0.0
