@@ -42,8 +42,9 @@ def stl_nodes(text: str) -> np.ndarray:
     return np.asarray(mesh.vertices, dtype=np.float64)[np.asarray(mesh.faces)]
 
 
-def twin(name: str, stl: str | None) -> Simulation:
-    """The Python-API twin of scene ``name`` (``stl``: the text of its mesh file)."""
+def twin(name: str, stl: str | None, stl2: str | None = None) -> Simulation:
+    """The Python-API twin of scene ``name`` (``stl``, ``stl2``: the texts of its mesh
+    files)."""
     s = scenes.SCENES[name]
     sp = s["spheres"]
     p = Particles.spheres(np.array([q["x"] for q in sp], float).T,
@@ -57,7 +58,10 @@ def twin(name: str, stl: str | None) -> Simulation:
         mesh = TriangleMesh(stl_nodes(stl), material_type=2, name="cad")
         if "surface_vel" in s:
             mesh.node_v[...] = surface_velocity(mesh, s["surface_vel"])[:, None, :]
-        wall = MeshWall((mesh,))
+        meshes = [mesh]
+        if stl2 is not None:
+            meshes.append(TriangleMesh(stl_nodes(stl2), material_type=2, name="cad2"))
+        wall = MeshWall(tuple(meshes))
     fixes = [Gravity.liggghts(9.81, (0.0, 0.0, -1.0)), wall]
     if "floor" in s:
         fixes.append(PlaneWall("zplane", s["floor"], material_type=2))
@@ -80,9 +84,11 @@ def surface_velocity(mesh: TriangleMesh, vel: tuple[float, float, float]) -> np.
     return out * mag
 
 
-def python_frames(name: str, stl: str | None) -> tuple[np.ndarray, np.ndarray]:
+def python_frames(name: str, stl: str | None, stl2: str | None = None
+                  ) -> tuple[np.ndarray, np.ndarray]:
     """Steps and (k, n, 15) rows of the twin, at the dumped steps."""
-    traj = twin(name, stl).run(scenes.SCENES[name]["steps"], record_every=scenes.DUMP_EVERY)
+    traj = twin(name, stl, stl2).run(scenes.SCENES[name]["steps"],
+                                     record_every=scenes.DUMP_EVERY)
     frames = np.concatenate([traj.x, traj.v, traj.omega, traj.force, traj.torque], axis=1)
     return traj.step, frames.transpose(0, 2, 1)
 
@@ -103,9 +109,9 @@ def test_stored_liggghts_run(name: str) -> None:
 
     The tolerance is 0: the scenes have no pair contacts, so each sphere's forces are its
     wall contacts and gravity summed in LIGGGHTS' order."""
-    stl = None if scenes.SCENES[name]["mesh"] is None else scenes.stored(name, "mesh.stl")
+    files = [scenes.stored(name, f) for f in scenes.mesh_files(name)] + [None, None]
     ref_steps, ref = parse_dump(scenes.stored(name, "dump.traj"))
-    steps, got = python_frames(name, stl)
+    steps, got = python_frames(name, files[0], files[1])
     assert compare(ref_steps, ref, steps, got) == 0.0
 
 
@@ -126,11 +132,9 @@ def test_live_liggghts_run(name: str) -> None:
         pytest.skip("liggghts is not on PATH")
     with tempfile.TemporaryDirectory() as tmp:
         dump = scenes.run_liggghts(name, liggghts, Path(tmp))
-        stl = None
-        if scenes.SCENES[name]["mesh"] is not None:
-            stl = (Path(tmp) / "mesh.stl").read_text()
+        files = [(Path(tmp) / f).read_text() for f in scenes.mesh_files(name)] + [None, None]
     ref_steps, ref = parse_dump(dump)
-    steps, got = python_frames(name, stl)
+    steps, got = python_frames(name, files[0], files[1])
     assert compare(ref_steps, ref, steps, got) == 0.0
 
 
@@ -138,8 +142,8 @@ def test_stored_files_are_the_generator_s() -> None:
     """The stored decks and meshes are what the generator writes now (no stale data)."""
     for name in NAMES:
         assert scenes.stored(name, "in.deck") == scenes.deck(name)
-        if scenes.SCENES[name]["mesh"] is not None:
-            assert scenes.stored(name, "mesh.stl") == scenes.stl_text(scenes.SCENES[name]["mesh"])
+        for file, nodes in scenes.mesh_files(name).items():
+            assert scenes.stored(name, file) == scenes.stl_text(nodes)
 
 
 def test_checkpoint_resumes_bit_for_bit(tmp_path: Path) -> None:
@@ -239,3 +243,30 @@ def test_refused_set_ups() -> None:
                    sim.model, dt=scenes.DT, fixes=sim.fixes, domain=box)
     with pytest.raises(InputError, match="meshes` must be a non-empty tuple"):
         MeshWall(())
+
+
+def test_preselection_changes_nothing(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Resolving only the candidates that can have come near (``MeshWall._live``) gives the
+    bits of resolving every candidate: the flat scene's mesh rising at 0.2 m/s under the
+    spheres let go at rest (the mesh reaches them before they move: its node displacement
+    since the build enters the bound) and the patch scene with its spheres rolling across
+    coplanar triangles."""
+    def run(name: str, v: np.ndarray, steps: int) -> np.ndarray:
+        sim = twin(name, scenes.stored(name, "mesh.stl"))
+        if name == "flat":
+            sim.particles.v[...] = 0.0
+        mesh = sim.mesh_walls[0].meshes[0]
+        mesh.moving = True
+        mesh.node_v[...] = v
+        sim.setup()
+        for _ in range(steps):
+            mesh.nodes += v * sim.dt
+            mesh.moved()
+            sim.step()
+        return np.concatenate([sim.particles.x, sim.particles.v, sim.particles.omega])
+
+    cases = [("flat", np.array([0.0, 0.0, 0.2]), 600), ("patch", np.array([0.05, 0, 0]), 1500)]
+    selected = [run(*case) for case in cases]
+    monkeypatch.setattr(MeshWall, "_live", lambda self, mesh, st, x: np.arange(st.tri.size))
+    for case, got in zip(cases, selected, strict=True):
+        assert np.array_equal(run(*case), got), case[0]
