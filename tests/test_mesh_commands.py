@@ -62,12 +62,42 @@ def _stored(name: str, file: str) -> bytes:
     return gzip.decompress((DATA / name / (file + ".gz")).read_bytes())
 
 
-@pytest.mark.parametrize(("name", "file"), [d for d in DUMPS if not d[1].startswith("ascii")])
+@pytest.mark.parametrize(("name", "file"), [d for d in DUMPS if not d[1].startswith("ascii")
+                                           and not d[1].endswith(".vtp")])
 def test_dumps_are_liggghts_bytes(runs: dict[str, Path], name: str, file: str) -> None:
     """Binary STL, legacy VTK, the 17-digit trajectories and thermo rows (the box of a
     shrink-wrapped deck widened to the mesh nodes): LIGGGHTS' bytes."""
     ours = (runs[name] / file).read_bytes()
     assert ours == _stored(name, file), f"{name}/{file} differs from LIGGGHTS'"
+
+
+def _vtp(path: Path) -> dict[str, np.ndarray]:
+    """Points and every cell and point array of an XML polydata file."""
+    vtk = pytest.importorskip("vtk")
+    from vtkmodules.util.numpy_support import vtk_to_numpy
+
+    reader = vtk.vtkXMLPolyDataReader()
+    reader.SetFileName(str(path))
+    reader.Update()
+    data = reader.GetOutput()
+    out = {"points": vtk_to_numpy(data.GetPoints().GetData())}
+    for kind, fields in (("cell", data.GetCellData()), ("point", data.GetPointData())):
+        for k in range(fields.GetNumberOfArrays()):
+            out[f"{kind}:{fields.GetArrayName(k)}"] = vtk_to_numpy(fields.GetArray(k))
+    return out
+
+
+@pytest.mark.parametrize(("name", "file"), [d for d in DUMPS if d[1].endswith(".vtp")])
+def test_xml_mesh_dumps_hold_liggghts_values(runs: dict[str, Path], name: str, file: str,
+                                             tmp_path: Path) -> None:
+    """XML ASCII: the Debian VTK of LIGGGHTS prints float32 points with 17 digits, PyPI's VTK
+    in their shortest form (docs/fidelity.md); read back, every value and array is the same."""
+    theirs = tmp_path / file
+    theirs.write_bytes(_stored(name, file))
+    a, b = _vtp(runs[name] / file), _vtp(theirs)
+    assert sorted(a) == sorted(b) and len(a) > 1
+    for key in a:
+        assert a[key].dtype == b[key].dtype and np.array_equal(a[key], b[key]), key
 
 
 def _g_text(values: np.ndarray) -> list[str]:
@@ -277,13 +307,47 @@ def test_fix_mesh_surface_errors(tmp_path: Path, words: str, message: str) -> No
     ("mesh/surface file plate.stl type 1 surface_vel v_a 0 0", "variables"),
     ("mesh/surface file plate.stl type 1 element_exclusion_list write x.txt", "repair"),
     ("mesh/surface fix other type 1", "another fix"),
-    ("mesh/surface file plate.vtk type 1", "legacy-VTK"),
 ])
 def test_refused_mesh_options_name_the_reason(tmp_path: Path, words: str, reason: str) -> None:
-    for name in ("plate.stl", "plate.vtk"):
-        shutil.copy(DATA / "filters" / "filters.stl", tmp_path / name)
+    shutil.copy(DATA / "filters" / "filters.stl", tmp_path / "plate.stl")
     (tmp_path / "in.deck").write_text(HEAD + f"fix m all {words}\n")
     with pytest.raises(UnsupportedError, match=reason):
+        run_script(tmp_path / "in.deck", log=io.StringIO())
+
+
+VTK_HEAD = "# vtk DataFile Version 2.0\nmesh\nASCII\nDATASET UNSTRUCTURED_GRID\n"
+
+
+@pytest.mark.parametrize(("text", "error"), [
+    (VTK_HEAD, "Expecting ASCII VTK mesh file, cannot continue"),  # '#': a comment
+    (VTK_HEAD[2:], "Expecting ASCII VTK unstructured grid mesh file, cannot continue"),
+    (VTK_HEAD[2:].replace("DATASET UNSTRUCTURED_GRID", '"DATASET UNSTRUCTURED_GRID"'), None),
+    ("vtk\nmesh\n", "Mesh error - root causes: (a) mesh empty"),  # at the run
+])
+def test_vtk_mesh_files_as_liggghts_reads_them(tmp_path: Path, text: str,
+                                               error: str | None) -> None:
+    """LIGGGHTS 3.8.0's VTK reader counts only lines with a word and wants the fourth's
+    first word to be ``DATASET UNSTRUCTURED_GRID``: standard files are its errors, a quoted
+    line passes (and epsd3 refuses to follow it), a file of two lines is an empty mesh."""
+    (tmp_path / "m.vtk").write_text(text)
+    (tmp_path / "in.deck").write_text(HEAD + "fix m all mesh/surface file m.vtk type 1\nrun 1\n")
+    with pytest.raises(ParseError) as info:
+        run_script(tmp_path / "in.deck", log=io.StringIO())
+    if error is None:
+        assert isinstance(info.value, UnsupportedError) and "quoted" in str(info.value)
+    else:
+        assert error in str(info.value) and not isinstance(info.value, UnsupportedError)
+
+
+def test_the_mesh_type_counts_at_the_run_without_a_wall(tmp_path: Path) -> None:
+    """``FixMesh::max_type``: a mesh of type 3 in a box of two types stops the run, wall or
+    not (LIGGGHTS' ``Properties::max_type``)."""
+    shutil.copy(DATA / "filters" / "filters.stl", tmp_path / "plate.stl")
+    deck = HEAD + "fix m all mesh/surface file plate.stl type 3\n"
+    (tmp_path / "in.deck").write_text(deck)
+    run_script(tmp_path / "in.deck", log=io.StringIO())
+    (tmp_path / "in.deck").write_text(deck + "run 1\n")
+    with pytest.raises(ParseError, match="Please increase the number of atom types"):
         run_script(tmp_path / "in.deck", log=io.StringIO())
 
 

@@ -24,7 +24,7 @@ are outside the subset), meshes made by another fix (``file`` replaced by ``fix`
 ``extrude_planar``, ``surface_vel`` and ``surface_ang_vel`` from variables,
 ``mass_temperature`` (heat transfer), ``min_feature_length`` and
 ``element_exclusion_list write`` (the list LIGGGHTS writes comes from its mesh repair
-heuristics), and VTK mesh files.
+heuristics), and the VTK mesh files LIGGGHTS would read (:mod:`epsd3.dem.stl`).
 """
 
 from __future__ import annotations
@@ -305,7 +305,7 @@ def define_mesh(runner: ScriptRunner, rec: FixRecord, words: Sequence[str]) -> N
                 mesh.node_v[...] = _spinning(mesh.nodes, normal, *surface_ang_vel)
     except InputError as exc:
         setup_error = str(exc)
-    rec.data.update(mesh=mesh, temperature=temperature, setup_error=setup_error,
+    rec.data.update(mesh=mesh, type=mesh_type, temperature=temperature, setup_error=setup_error,
                     surface_vel=surface_vel or surface_ang_vel)
 
 
@@ -391,7 +391,13 @@ def _spinning(nodes: np.ndarray, normal: np.ndarray, origin: np.ndarray, axis: n
 
 
 def build_mesh(runner: ScriptRunner, rec: FixRecord, parts: object) -> None:
-    """At ``run``: LIGGGHTS' ``FixMesh::initialSetup`` refuses the mesh now, if at all."""
+    """At ``run``: the mesh's type counts among the atom types (``FixMesh::max_type`` in
+    ``Properties::max_type``), and LIGGGHTS' ``FixMesh::initialSetup`` refuses the mesh now,
+    if at all."""
+    if rec.data["type"] > runner.ntypes:
+        raise rec.cmd.error("Please increase the number of atom types in the 'create_box' "
+                            "command to match the number of atom types you use in the "
+                            "simulation")
     if rec.data["setup_error"] is not None:
         raise rec.cmd.error(rec.data["setup_error"])
 
@@ -448,14 +454,22 @@ def mesh_fixes(runner: ScriptRunner) -> list[FixRecord]:
     return [rec for rec in runner.fixes.values() if rec.style in MESH_STYLES]
 
 
-def mesh_of(runner: ScriptRunner, cmd: Command, fix_id: str, prefix: str) -> TriangleMesh:
-    """The mesh of ``fix_id`` for another command (``fix wall/gran``, a mesh dump), with
-    ``FixWallGran``'s errors (``prefix`` starts them) when there is none."""
+def mesh_of(runner: ScriptRunner, cmd: Command, fix_id: str, prefix: str,
+            *, built: bool = True) -> TriangleMesh | None:
+    """The mesh of ``fix_id`` for another command (``fix wall/gran``, ``fix move/mesh``, a
+    mesh dump), with ``FixWallGran``'s errors (``prefix`` starts them) when there is none.
+
+    A mesh that LIGGGHTS' setup will refuse (empty, elements outside the box, ...) has no
+    :class:`~epsd3.dem.mesh.TriangleMesh`: with ``built`` its error is raised here (a
+    command that needs the mesh now), without it None is returned (the check of an ID).
+    """
     rec = runner.fixes.get(fix_id)
     if rec is None:
         raise cmd.error(prefix + "could not find fix mesh id you provided")
     if not rec.style.startswith("mesh/surface"):
         raise cmd.error(prefix + "the fix belonging to the id you provided is not of type mesh")
+    if rec.data["mesh"] is None and built:
+        raise cmd.error(f"fix {fix_id}: {rec.data['setup_error']}")
     return rec.data["mesh"]
 
 
@@ -478,7 +492,7 @@ def check_wall_meshes(runner: ScriptRunner, rec: FixRecord, wall: WallGran) -> N
     cmd = rec.cmd
     prefix = f"Fix wall/gran (id {rec.fix_id}): "
     for fix_id in wall.meshes:
-        mesh_of(runner, cmd, fix_id, prefix)
+        mesh_of(runner, cmd, fix_id, prefix, built=False)
     if wall.primitive is not None:
         raise cmd.unsupported("fix wall/gran with both 'mesh' and 'primitive' (LIGGGHTS 3.8.0 "
                               "then builds a primitive wall with the mesh's lists): use one")
@@ -505,12 +519,7 @@ def mesh_wall(runner: ScriptRunner, rec: FixRecord) -> MeshWall:
     if len({r.group for r in recs}) > 1:
         raise rec.cmd.unsupported("fix wall/gran over meshes of different groups (each "
                                   "lists other particles) is " + SUBSET)
-    meshes = tuple(r.data["mesh"] for r in recs)
-    big = max(m.material_type for m in meshes)
-    if big > runner.ntypes:
-        raise rec.cmd.error("Please increase the number of atom types in the 'create_box' "
-                            "command to match the number of atom types you use in the "
-                            "simulation")
+    meshes = tuple(r.data["mesh"] for r in recs)  # their types were checked by build_mesh
     bits = (1 << _group_index(runner, recs[0].group)) | _group_index(runner, rec.group)
     listed = np.zeros(runner.p.n, bool)
     for k, name in enumerate(runner.groups):
