@@ -179,6 +179,7 @@ class Simulation:
         self.fixes = tuple(fixes)
         self.walls: tuple[Wall, ...] = tuple(f for f in self.fixes if f.hook == "wall")
         self._pre_exchange = tuple(f for f in self.fixes if f.hook == "pre_exchange")
+        self._plan_initial()
         self.mesh_walls = tuple(f for f in self.fixes if f.hook == "mesh_wall")
         used = np.unique(particles.type).tolist() + [w.material_type for w in self.walls]
         used += [t for w in self.mesh_walls for t in w.material_types]
@@ -319,6 +320,25 @@ class Simulation:
                 plan.append(("mesh", fix))
         return tuple(plan)
 
+    def _plan_initial(self) -> None:
+        """The ``"initial_integrate"`` fixes before and after the drift."""
+        initial = [f for f in self.fixes if f.hook == "initial_integrate"]
+        self._initial_before = tuple(f for f in initial if f.before_integrator)
+        self._initial_after = tuple(f for f in initial if not f.before_integrator)
+
+    def _setup_initial(self, *, before_forces: bool) -> None:
+        """``Modify::setup`` of the ``"initial_integrate"`` fixes, which zeroes the node
+        velocities: before the setup forces those whose mesh no wall before them in the fix
+        order reads (its ``meshes``), after the forces the others, as LIGGGHTS' setup walks
+        the fixes (an earlier wall/gran's setup forces see the last step's velocities)."""
+        walls_before: list[object] = []
+        for fix in self.fixes:
+            if fix.hook in ("wall", "mesh_wall"):
+                walls_before.append(fix)
+            elif fix.hook == "initial_integrate":
+                read = any(fix.mesh in getattr(w, "meshes", ()) for w in walls_before)
+                if read != before_forces:
+                    fix.setup(self)
     def _attach_mesh_walls(self, energy: bool) -> None:
         """Give each mesh wall its contact state (refused with the energy ledger or a periodic
         box: LIGGGHTS wraps mesh elements across periodic boundaries, epsd3 does not)."""
@@ -506,9 +526,14 @@ class Simulation:
         coincident = coincident_centres(p, self.pairs.i, self.pairs.j)
         if coincident is not None:
             raise InputError(coincident[1])
+        moving = self._initial_before or self._initial_after
+        if moving:
+            self._setup_initial(before_forces=True)
         self.compute_forces(update_history=False)
         for fix in self._pre_exchange:  # Modify::setup, after the setup forces
             fix.setup(self)
+        if moving:
+            self._setup_initial(before_forces=False)
         if self.energy is not None:
             self.energy.begin(setup=True)
 
@@ -645,6 +670,7 @@ class Simulation:
         self.fixes, self.walls = fixes, walls
         self._wall_members = {id(w): group_mask(w, self.particles.n) for w in walls}
         self._pre_exchange = tuple(f for f in fixes if f.hook == "pre_exchange")
+        self._plan_initial()
         self._fix_plan = self._plan_fixes()
         self._integrate(np.arange(self.particles.n) if integrate is None else integrate)
 
@@ -661,7 +687,11 @@ class Simulation:
         after the drift, and may add particles (:meth:`add_particles`).
         """
         p = self.particles
+        for fix in self._initial_before:  # Modify::initial_integrate, in the fixes' order
+            fix.initial_integrate(self)
         self.integrator.initial_integrate()
+        for fix in self._initial_after:
+            fix.initial_integrate(self)
         step = self.step_count + 1
         forced = self._pre_exchange + self.mesh_walls  # fixes with next_reneighbor
         if any(f.next_reneighbor == step for f in forced) or self.pairs.decide(p.x):
