@@ -125,15 +125,16 @@ def _dump_mesh_stl(cmd: Command, world: World) -> bool | str:
     Any other word must name a ``fix mesh/surface`` or a ``region mesh/tet``: state.
     """
     args = cmd.args
-    i = 5
+    i, named = 5, False
     while i < len(args):
         if args[i] == "region":
             if len(args) < i + 2:
                 raise refusal(cmd, "Illegal dump mesh/stl command, not enough arguments")
             i += 2
         else:
+            named |= not (args[i].startswith("binary") or args[i] in ("all", "local", "ghost"))
             i += 1
-    return STATE
+    return STATE if named else True
 
 
 def _dump_mesh_vtk(cmd: Command, world: World) -> bool | str:
