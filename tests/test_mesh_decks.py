@@ -1,0 +1,158 @@
+"""Mesh walls against LIGGGHTS 3.8.0: epsd3's own decks of the public tutorials' patterns.
+
+The decks of ``tests/data/mesh_decks`` (``tests/make_mesh_decks.py`` says what each shows and
+stores LIGGGHTS' dumps): a sphere rolling on a flat two-triangle mesh and the same sphere on a
+primitive plane, spheres crossing an edge and going over the apexes of two pyramids, a conical
+hopper discharging 60 spheres, a turning drum of 30 with rolling friction. ``epsd3 run`` of each
+deck (in a scratch copy, meshes beside it) is compared with LIGGGHTS' dump, every dumped step
+of 6,000 or 10,000, to 1e-12 of each column's range; the live tests run LIGGGHTS again.
+"""
+
+from __future__ import annotations
+
+import io
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pytest
+import trimesh
+
+import mesh_geometry
+from epsd3.liggghts.script import run_script
+from make_mesh_decks import CASES, MESHES, OUT, case_folder, run_liggghts, stored
+from make_rolling_models import parse_dump
+from test_rolling_models import DIFF_TOL, column_deviation
+
+LIGGGHTS = shutil.which("liggghts")
+live = pytest.mark.skipif(LIGGGHTS is None, reason="the liggghts binary is not on PATH "
+                          "(apt-get install liggghts)")
+#: The columns of every deck's ``dump custom``.
+COLUMNS = ("id", "type", "radius", "mass", "x", "y", "z", "vx", "vy", "vz", "omegax",
+           "omegay", "omegaz", "fx", "fy", "fz", "tqx", "tqy", "tqz")
+_RUNS: dict[str, dict[int, np.ndarray]] = {}
+
+
+def _epsd3(case: str, tmp_path_factory: pytest.TempPathFactory) -> dict[int, np.ndarray]:
+    """``epsd3 run`` of deck ``case`` in a scratch folder (once per session): its dump."""
+    if case not in _RUNS:
+        folder = tmp_path_factory.mktemp(case)
+        run_script(case_folder(case, folder), log=io.StringIO())
+        _RUNS[case] = parse_dump((folder / "dump.traj").read_text())
+    return _RUNS[case]
+
+
+def first_deviation(ref: dict[int, np.ndarray], got: dict[int, np.ndarray]) -> str:
+    """Where ``got`` first leaves ``ref`` (step, atom id, column, size), or "none"."""
+    assert sorted(got) == sorted(ref), "dumped steps differ from LIGGGHTS'"
+    for step in sorted(ref):
+        a, b = ref[step], got[step]
+        if a.shape != b.shape:
+            return f"step {step}: {len(b)} atoms, LIGGGHTS has {len(a)}"
+        bad = np.argwhere(a != b)
+        if len(bad):
+            row, col = bad[0]
+            return (f"step {step}, atom {int(a[row, 0])}, column {COLUMNS[col]}: "
+                    f"{b[row, col]!r} against {a[row, col]!r} ({b[row, col] - a[row, col]:.3g})")
+    return "none"
+
+
+# ------------------------------------------------------------------------- the decks' inputs
+def test_stored_meshes_are_the_generators() -> None:
+    """``meshes/`` holds exactly what ``tests/mesh_geometry.py`` writes (regenerate with
+    ``tests/make_mesh_decks.py``)."""
+    for name, triangles in mesh_geometry.meshes().items():
+        text = mesh_geometry.stl_text(triangles, name.removesuffix(".stl"))
+        assert (MESHES / name).read_text() == text, name
+
+
+@pytest.mark.parametrize("name", sorted(mesh_geometry.meshes()))
+def test_stl_reads_back_every_digit(name: str) -> None:
+    """17 significant digits give back the generator's doubles (trimesh, no merging)."""
+    mesh = trimesh.load(MESHES / name, process=False)
+    np.testing.assert_array_equal(mesh.triangles, mesh_geometry.meshes()[name])
+
+
+def test_benchmark_hopper_has_5000_triangles() -> None:
+    tri = mesh_geometry.benchmark_hopper()
+    assert tri.shape == (5000, 3, 3)
+    normal = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
+    centre = tri.mean(axis=1)
+    assert np.all(normal[:, 0] * centre[:, 0] + normal[:, 1] * centre[:, 1] < 0)  # inwards
+
+
+@pytest.mark.parametrize("case", list(CASES))
+def test_stored_runs_are_long_enough(case: str) -> None:
+    ref = parse_dump(stored(case))
+    assert max(ref) - min(ref) >= 5000
+    assert len(ref[max(ref)]) >= 1
+
+
+def test_hopper_discharges_and_the_drum_carries() -> None:
+    """The stored scenes do what they are for: every sphere of the hopper leaves through the
+    outlet (z < 0); the drum's spheres are carried to -x (its wall at the bottom moves at
+    -omega R x) and up."""
+    hopper = parse_dump(stored("hopper"))
+    assert len(hopper[max(hopper)]) == 60 and np.all(hopper[max(hopper)][:, 6] < 0.0)
+    assert np.all(hopper[2000][:, 6] > 0.0)
+    drum = parse_dump(stored("drum"))
+    end = drum[max(drum)]
+    assert len(end) == 30 and end[:, 4].mean() < -0.01
+
+
+def test_liggghts_gives_the_mesh_plane_the_bits_of_the_primitive_plane() -> None:
+    """On the flat two-triangle mesh LIGGGHTS' sphere is the sphere on its zplane, byte for
+    byte, also across the diagonal of the two triangles (the contact point crosses y = x
+    between the first and the last dump)."""
+    mesh, plane = stored("plane_mesh"), stored("plane_primitive")
+    assert mesh == plane
+    ref = parse_dump(mesh)
+    first, last = ref[min(ref)][0], ref[max(ref)][0]
+    assert first[5] - first[4] > 0.0 > last[5] - last[4]
+
+
+# ------------------------------------------------------------------------- epsd3 vs LIGGGHTS
+@pytest.mark.parametrize("case", list(CASES))
+def test_epsd3_run_reproduces_the_stored_liggghts_dumps(case: str, tmp_path_factory) -> None:
+    ref = parse_dump(stored(case))
+    got = _epsd3(case, tmp_path_factory)
+    err = column_deviation(ref, got)
+    print(f"{case}: {err:.1e} of each column's range; first deviation: "
+          f"{first_deviation(ref, got)}")
+    assert err <= DIFF_TOL, first_deviation(ref, got)
+
+
+def test_epsd3_gives_the_mesh_plane_the_bits_of_the_primitive_plane(tmp_path_factory) -> None:
+    mesh, plane = _epsd3("plane_mesh", tmp_path_factory), _epsd3("plane_primitive",
+                                                                  tmp_path_factory)
+    assert first_deviation(plane, mesh) == "none"
+
+
+@pytest.mark.liggghts
+@live
+@pytest.mark.parametrize("case", list(CASES))
+def test_live_liggghts_gives_the_stored_runs(case: str, tmp_path: Path) -> None:
+    assert LIGGGHTS is not None
+    done = run_liggghts(LIGGGHTS, case, tmp_path)
+    assert done.returncode == 0, done.stdout[-2000:]
+    assert (tmp_path / "dump.traj").read_text() == stored(case)
+
+
+@pytest.mark.liggghts
+@live
+@pytest.mark.parametrize("case", list(CASES))
+def test_epsd3_run_reproduces_liggghts_live(case: str, tmp_path: Path,
+                                            tmp_path_factory) -> None:
+    assert LIGGGHTS is not None
+    done = run_liggghts(LIGGGHTS, case, tmp_path)
+    assert done.returncode == 0, done.stdout[-2000:]
+    ref = parse_dump((tmp_path / "dump.traj").read_text())
+    got = _epsd3(case, tmp_path_factory)
+    assert column_deviation(ref, got) <= DIFF_TOL, first_deviation(ref, got)
+
+
+def test_the_decks_folder_has_no_stray_files() -> None:
+    """Every deck has its stored run, every stored run its deck."""
+    decks = {p.name.removeprefix("in.") for p in OUT.glob("in.*")}
+    runs = {p.parent.name for p in OUT.glob("*/dump.traj.gz")}
+    assert decks == runs == set(CASES)
