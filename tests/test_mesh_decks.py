@@ -19,6 +19,7 @@ import pytest
 import trimesh
 
 import mesh_geometry
+from epsd3.analysis.check import check_text
 from epsd3.liggghts.script import run_script
 from make_mesh_decks import CASES, MESHES, OUT, case_folder, run_liggghts, stored
 from make_rolling_models import parse_dump
@@ -149,6 +150,15 @@ def test_epsd3_run_reproduces_liggghts_live(case: str, tmp_path: Path,
     ref = parse_dump((tmp_path / "dump.traj").read_text())
     got = _epsd3(case, tmp_path_factory)
     assert column_deviation(ref, got) <= DIFF_TOL, first_deviation(ref, got)
+
+
+@pytest.mark.parametrize("case", list(CASES))
+def test_check_accepts_the_decks(case: str, tmp_path: Path) -> None:
+    """LIGGGHTS runs every deck (its stored dumps are the proof), so ``epsd3 check`` must not
+    refuse one; it follows every command of them, so it accepts them."""
+    deck = case_folder(case, tmp_path)
+    report = check_text(deck.read_text(), path=deck.name, folder=tmp_path)
+    assert report.verdict == "accept", report.cannot_tell
 
 
 def test_the_decks_folder_has_no_stray_files() -> None:
