@@ -13,7 +13,8 @@ closing the outlet) from the hopper ``hopper5k.stl`` written by ``tests/mesh_geo
 contacts are counted by LIGGGHTS in a separate run of the same steps (``compute pair/gran/local``
 and ``wall/gran/local``, dumped every 100 steps); the time of the mesh wall is LIGGGHTS' "Other"
 time less that of the same run without the mesh wall, and epsd3's the time spent in
-:class:`epsd3.dem.mesh_wall.MeshWall` (its methods timed in place). Prints ns per
+:class:`epsd3.dem.mesh_wall.MeshWall` (its methods timed in place), its pair cost that of
+``Simulation.compute_forces`` less the mesh wall's forces. Prints ns per
 particle-step, ns per pair contact and per mesh contact, and the ratios. Never asserts anything.
 """
 
@@ -133,20 +134,21 @@ def timed_methods(cls: type, names: tuple[str, ...]) -> Iterator[list[float]]:
             setattr(cls, name, method)
 
 
-def time_epsd3(steps: int) -> tuple[float, int, int, float | None]:
-    """epsd3's (loop time, steps, atoms, time in the mesh wall [s] or None)."""
+def time_epsd3(steps: int) -> tuple[float, int, int, dict[str, float]]:
+    """epsd3's (loop time, steps, atoms, time of each part [s]): ``forces`` (all of
+    ``Simulation.compute_forces``), ``mesh`` (``MeshWall.contact_forces``, inside it) and
+    ``mesh build`` (``MeshWall.build`` and ``decide``: the candidate triangles)."""
+    from epsd3.dem.mesh_wall import MeshWall
+    from epsd3.dem.simulation import Simulation
+
     folder = _scratch(steps)
     out = io.StringIO()
-    try:
-        from epsd3.dem.mesh_wall import MeshWall
-    except ImportError:
+    with (timed_methods(Simulation, ("compute_forces",)) as forces,
+          timed_methods(MeshWall, ("contact_forces",)) as mesh,
+          timed_methods(MeshWall, ("build", "decide")) as build):
         run_script(folder / "in.bench_hopper", log=out)
-        return *_loop(out.getvalue()), None
-    names = tuple(n for n in ("contacts", "forces", "neighbor_build", "rebuild")
-                  if callable(getattr(MeshWall, n, None)))
-    with timed_methods(MeshWall, names) as mesh:
-        run_script(folder / "in.bench_hopper", log=out)
-    return *_loop(out.getvalue()), mesh[0]
+    return *_loop(out.getvalue()), {"forces": forces[0], "mesh": mesh[0],
+                                    "mesh build": build[0]}
 
 
 def make() -> int:
@@ -209,15 +211,15 @@ def main(argv: list[str] | None = None) -> int:
               f"{mesh_s / steps / mesh * 1e9:.0f} (Other time less the run without the "
               f"mesh wall) |")
     if eps is not None:
-        seconds, steps, atoms, mesh_s = eps
+        seconds, steps, atoms, parts = eps
         per_step["epsd3"] = seconds / steps / atoms * 1e9
-        rest = (seconds - mesh_s) if mesh_s is not None else None
-        pair_cell = (f"{rest / steps / pairs * 1e9:.0f} (all but the mesh wall)"
-                     if rest is not None and pairs else "n/a")
-        mesh_cell = (f"{mesh_s / steps / mesh * 1e9:.0f} (MeshWall methods)"
-                     if mesh_s is not None and mesh else "n/a")
-        print(f"| epsd3 run | {seconds:.3f} | {per_step['epsd3']:.0f} | {pair_cell} | "
-              f"{mesh_cell} |")
+        pair_s = parts["forces"] - parts["mesh"]
+        print(f"| epsd3 run | {seconds:.3f} | {per_step['epsd3']:.0f} | "
+              + (f"{pair_s / steps / pairs * 1e9:.0f} (compute_forces less the mesh wall) | "
+                 f"{(parts['mesh'] + parts['mesh build']) / steps / mesh * 1e9:.0f} "
+                 f"(MeshWall: {parts['mesh'] / steps / mesh * 1e9:.0f} forces, "
+                 f"{parts['mesh build'] / steps / mesh * 1e9:.0f} candidate builds) |"
+                 if pairs else "n/a | n/a |"))
     if len(per_step) == 2:
         ratio = per_step["epsd3"] / per_step["LIGGGHTS"]
         print(f"\nepsd3 / LIGGGHTS per particle-step = {ratio:.2f}")

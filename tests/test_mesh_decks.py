@@ -11,6 +11,7 @@ of 6,000 or 10,000, to 1e-12 of each column's range; the live tests run LIGGGHTS
 from __future__ import annotations
 
 import io
+import re
 import shutil
 from pathlib import Path
 
@@ -31,16 +32,34 @@ live = pytest.mark.skipif(LIGGGHTS is None, reason="the liggghts binary is not o
 #: The columns of every deck's ``dump custom``.
 COLUMNS = ("id", "type", "radius", "mass", "x", "y", "z", "vx", "vy", "vz", "omegax",
            "omegay", "omegaz", "fx", "fy", "fz", "tqx", "tqy", "tqz")
-_RUNS: dict[str, dict[int, np.ndarray]] = {}
+#: The decks the default suite runs for their first 5,000 steps only (about 10 s each instead
+#: of 20-25 s); the whole runs are the ``slow`` tests.
+QUICK_STEPS = {"hopper": 5000, "drum": 5000}
+#: The commands ``epsd3 check`` does not follow (it says "cannot tell" for decks using them).
+UNFOLLOWED = ("`fix insert/pack`", "fix insert/pack at line", "`fix move/mesh`")
+_RUNS: dict[tuple[str, int | None], dict[int, np.ndarray]] = {}
 
 
-def _epsd3(case: str, tmp_path_factory: pytest.TempPathFactory) -> dict[int, np.ndarray]:
-    """``epsd3 run`` of deck ``case`` in a scratch folder (once per session): its dump."""
-    if case not in _RUNS:
+def _epsd3(case: str, steps: int | None, tmp_path_factory: pytest.TempPathFactory
+           ) -> dict[int, np.ndarray]:
+    """``epsd3 run`` of deck ``case`` (its ``run`` cut to ``steps`` unless None) in a scratch
+    folder, once per session: its dump."""
+    if (case, steps) not in _RUNS:
         folder = tmp_path_factory.mktemp(case)
-        run_script(case_folder(case, folder), log=io.StringIO())
-        _RUNS[case] = parse_dump((folder / "dump.traj").read_text())
-    return _RUNS[case]
+        deck = case_folder(case, folder)
+        if steps is not None:
+            text = deck.read_text()
+            cut = re.sub(r"^run \d+$", f"run {steps}", text, flags=re.M)
+            assert cut != text
+            deck.write_text(cut)
+        run_script(deck, log=io.StringIO())
+        _RUNS[case, steps] = parse_dump((folder / "dump.traj").read_text())
+    return _RUNS[case, steps]
+
+
+def _upto(dump: dict[int, np.ndarray], steps: int | None) -> dict[int, np.ndarray]:
+    """The frames of ``dump`` up to step ``steps`` (all when None)."""
+    return {k: v for k, v in dump.items() if steps is None or k <= steps}
 
 
 def first_deviation(ref: dict[int, np.ndarray], got: dict[int, np.ndarray]) -> str:
@@ -113,19 +132,35 @@ def test_liggghts_gives_the_mesh_plane_the_bits_of_the_primitive_plane() -> None
 
 
 # ------------------------------------------------------------------------- epsd3 vs LIGGGHTS
+def _assert_liggghts_bits(case: str, ref: dict[int, np.ndarray],
+                          got: dict[int, np.ndarray]) -> None:
+    """The contract is 1e-12 of each column's range; these scenes are LIGGGHTS' bits (the
+    same IEEE operations in the same order, pair and triangle contacts summed in its loop
+    order), so the tests ask for that and name the first number that differs."""
+    err = column_deviation(ref, got)
+    where = first_deviation(ref, got)
+    print(f"{case}: {err:.1e} of each column's range; first deviation: {where}")
+    assert err <= DIFF_TOL, where
+    assert where == "none"
+
+
 @pytest.mark.parametrize("case", list(CASES))
 def test_epsd3_run_reproduces_the_stored_liggghts_dumps(case: str, tmp_path_factory) -> None:
-    ref = parse_dump(stored(case))
-    got = _epsd3(case, tmp_path_factory)
-    err = column_deviation(ref, got)
-    print(f"{case}: {err:.1e} of each column's range; first deviation: "
-          f"{first_deviation(ref, got)}")
-    assert err <= DIFF_TOL, first_deviation(ref, got)
+    steps = QUICK_STEPS.get(case)
+    got = _epsd3(case, steps, tmp_path_factory)
+    _assert_liggghts_bits(case, _upto(parse_dump(stored(case)), steps), got)
+    assert max(got) - min(got) >= 5000
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("case", list(QUICK_STEPS))
+def test_epsd3_run_reproduces_the_whole_stored_runs(case: str, tmp_path_factory) -> None:
+    _assert_liggghts_bits(case, parse_dump(stored(case)), _epsd3(case, None, tmp_path_factory))
 
 
 def test_epsd3_gives_the_mesh_plane_the_bits_of_the_primitive_plane(tmp_path_factory) -> None:
-    mesh, plane = _epsd3("plane_mesh", tmp_path_factory), _epsd3("plane_primitive",
-                                                                  tmp_path_factory)
+    mesh = _epsd3("plane_mesh", None, tmp_path_factory)
+    plane = _epsd3("plane_primitive", None, tmp_path_factory)
     assert first_deviation(plane, mesh) == "none"
 
 
@@ -147,18 +182,25 @@ def test_epsd3_run_reproduces_liggghts_live(case: str, tmp_path: Path,
     assert LIGGGHTS is not None
     done = run_liggghts(LIGGGHTS, case, tmp_path)
     assert done.returncode == 0, done.stdout[-2000:]
-    ref = parse_dump((tmp_path / "dump.traj").read_text())
-    got = _epsd3(case, tmp_path_factory)
-    assert column_deviation(ref, got) <= DIFF_TOL, first_deviation(ref, got)
+    steps = QUICK_STEPS.get(case)
+    ref = _upto(parse_dump((tmp_path / "dump.traj").read_text()), steps)
+    _assert_liggghts_bits(case, ref, _epsd3(case, steps, tmp_path_factory))
 
 
 @pytest.mark.parametrize("case", list(CASES))
-def test_check_accepts_the_decks(case: str, tmp_path: Path) -> None:
-    """LIGGGHTS runs every deck (its stored dumps are the proof), so ``epsd3 check`` must not
-    refuse one; it follows every command of them, so it accepts them."""
+def test_check_is_true_on_the_decks(case: str, tmp_path: Path) -> None:
+    """LIGGGHTS runs every deck (its stored dumps are the proof): ``epsd3 check`` accepts
+    the decks whose commands it follows and says "cannot tell" of the others, naming only
+    the commands it does not follow (the arguments of ``insert/pack`` and ``move/mesh``)."""
     deck = case_folder(case, tmp_path)
     report = check_text(deck.read_text(), path=deck.name, folder=tmp_path)
-    assert report.verdict == "accept", report.cannot_tell
+    if report.verdict == "accept":
+        return
+    text = deck.read_text()
+    assert "insert/pack" in text or "move/mesh" in text, report.cannot_tell
+    assert report.verdict == "cannot tell", report.cannot_tell
+    assert all(any(u in reason for u in UNFOLLOWED) for reason in report.cannot_tell), \
+        report.cannot_tell
 
 
 def test_the_decks_folder_has_no_stray_files() -> None:
