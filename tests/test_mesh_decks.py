@@ -21,6 +21,8 @@ import trimesh
 
 import mesh_geometry
 from epsd3.analysis.check import check_text
+from epsd3.dem.mesh import TriangleMesh
+from epsd3.dem.mesh_contact import resolve_tri_sphere
 from epsd3.liggghts.script import run_script
 from make_mesh_decks import CASES, MESHES, OUT, case_folder, run_liggghts, stored
 from make_rolling_models import parse_dump
@@ -129,6 +131,32 @@ def test_liggghts_gives_the_mesh_plane_the_bits_of_the_primitive_plane() -> None
     ref = parse_dump(mesh)
     first, last = ref[min(ref)][0], ref[max(ref)][0]
     assert first[5] - first[4] > 0.0 > last[5] - last[4]
+
+
+def _contact_kinds(case: str, stl: str) -> dict[int, set[str]]:
+    """Atom id -> the kinds of triangle contact (face, edge, corner: how many barycentric
+    coordinates of the closest point are not zero) at the dumped steps of LIGGGHTS' run."""
+    mesh = TriangleMesh(np.asarray(trimesh.load(MESHES / stl, process=False).triangles))
+    kinds: dict[int, set[str]] = {}
+    for rows in parse_dump(stored(case)).values():
+        tri = np.repeat(np.arange(len(mesh.nodes)), len(rows))
+        atom = np.tile(np.arange(len(rows)), len(mesh.nodes))
+        res = resolve_tri_sphere(mesh, tri, rows[atom, 4:7].T.copy(), rows[atom, 2].copy())
+        touch = res.gap <= 0.0
+        nonzero = (res.bary[:, touch] > 1e-12).sum(axis=0)
+        for a, k in zip(rows[atom[touch], 0].astype(int), nonzero, strict=True):
+            kinds.setdefault(int(a), set()).add({3: "face", 2: "edge", 1: "corner"}[int(k)])
+    return kinds
+
+
+def test_the_decks_touch_faces_edges_and_corners() -> None:
+    """What the decks are for, from LIGGGHTS' positions and epsd3's contact resolution:
+    both spheres of ``edge`` go from a face over the edge, the first sphere of ``corner``
+    stays on the apex, the second passes over an edge and the other apex; the rolling sphere
+    of ``plane_mesh`` touches the two faces only (its centre projects inside them)."""
+    assert _contact_kinds("edge", "edge.stl") == {1: {"face", "edge"}, 2: {"face", "edge"}}
+    assert _contact_kinds("corner", "corner.stl") == {1: {"corner"}, 2: {"corner", "edge"}}
+    assert _contact_kinds("plane_mesh", "plane.stl") == {1: {"face"}}
 
 
 # ------------------------------------------------------------------------- epsd3 vs LIGGGHTS
