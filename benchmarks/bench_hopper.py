@@ -34,6 +34,7 @@ from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
 
+from bench_bed import _loop
 from epsd3.liggghts.script import run_script
 
 HERE = Path(__file__).resolve().parent
@@ -41,7 +42,6 @@ HOPPER = HERE / "hopper"
 sys.path.insert(0, str(HERE.parent / "tests"))
 import mesh_geometry  # noqa: E402  (the generator of the test decks' meshes)
 
-LOOP = re.compile(r"Loop time of ([0-9.eE+-]+) on \d+ procs for (\d+) steps with (\d+) atoms")
 PART = re.compile(r"^(Pair|Neigh|Comm|Outpt|Modify|Other) +time \(%\) = ([0-9.eE+-]+)", re.M)
 MESH_WALL = re.compile(r"^fix walls all wall/gran .* mesh n_meshes 1 &\n +meshes hopper\n",
                        re.M)
@@ -64,14 +64,6 @@ def _scratch(steps: int, edit: Callable[[str], str] | None = None) -> Path:
     text = re.sub(r"^run \d+$", f"run {steps}", text, flags=re.M)
     (tmp / "in.bench_hopper").write_text(edit(text) if edit else text)
     return tmp
-
-
-def _loop(text: str) -> tuple[float, int, int]:
-    found = LOOP.findall(text)
-    if not found:
-        raise RuntimeError("no 'Loop time' line in the output")
-    seconds, steps, atoms = found[-1]
-    return float(seconds), int(steps), int(atoms)
 
 
 def _liggghts(folder: Path) -> str:
