@@ -4,8 +4,13 @@ The decks of ``tests/data/mesh_decks`` (``tests/make_mesh_decks.py`` says what e
 stores LIGGGHTS' dumps): a sphere rolling on a flat two-triangle mesh and the same sphere on a
 primitive plane, spheres crossing an edge and going over the apexes of two pyramids, a conical
 hopper discharging 60 spheres, a turning drum of 30 with rolling friction. ``epsd3 run`` of each
-deck (in a scratch copy, meshes beside it) is compared with LIGGGHTS' dump, every dumped step
-of 6,000 or 10,000, to 1e-12 of each column's range; the live tests run LIGGGHTS again.
+deck (in a scratch copy, meshes beside it) is compared with LIGGGHTS' dump at every dumped step:
+the contract is 1e-12 of each column's range, and the runs are LIGGGHTS' bits, so the tests ask
+for that. The default suite runs the hopper and the drum for their first 5,000 of 10,000 steps,
+the ``slow`` tests the whole runs; the live tests run LIGGGHTS again. Also: the meshes are the
+generator's (``tests/mesh_geometry.py``), the decks touch what they claim (faces, edges,
+corners), LIGGGHTS gives the mesh plane the primitive plane's bits (and so does epsd3), and
+``epsd3 check`` tells the truth about every deck.
 """
 
 from __future__ import annotations
