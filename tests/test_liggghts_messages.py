@@ -112,6 +112,8 @@ SQUARE = stl(((-0.05, -0.05, -0.05), (0.05, -0.05, -0.05), (0.05, 0.05, -0.05)),
 MESH = "fix m all mesh/surface file p.stl type 1"
 MESH_WALL = ("fix w all wall/gran model hertz tangential history rolling_friction epsd3 mesh "
              "n_meshes 1 meshes m\n")
+#: A box and the square as the mesh ``cad``, for the movers.
+MOVED = BOX + SQUARE + "fix cad all mesh/surface file p.stl type 1\n"
 
 
 #: Message -> deck. Only texts found verbatim in the LIGGGHTS-PUBLIC 3.8.0 source.
@@ -276,6 +278,40 @@ CASES: dict[str, str] = {
     "Cannot set this attribute for this atom style": ATOM + "set group all quat/random 10007\n",
     "No overlap of box and region for create_atoms":
         BOX + "region far block 1 2 1 2 1 2 units box\ncreate_atoms 1 random 10007 15485863 far\n",
+    # fix move/mesh
+    "Illegal fix move/mesh command, you need to specify a mesh":
+        MOVED + "fix mv all move/mesh mesh cad\n",
+    "Illegal fix move/mesh command, expecting keyword 'mesh'":
+        MOVED + "fix mv all move/mesh mess cad linear 0 0 1\n",
+    "Illegal fix move/mesh command, illegal mesh ID provided":
+        MOVED + "fix mv all move/mesh mesh nosuch linear 0 0 1\n",
+    "Mesh movement type not available": MOVED + "fix mv all move/mesh mesh cad spin 0 0 1\n",
+    "Not enough arguments for movement type rotate":
+        MOVED + "fix mv all move/mesh mesh cad rotate origin 0 0 0 axis 0 0 1\n",
+    "Not enough arguments for movement type viblin":
+        MOVED + "fix mv all move/mesh mesh cad viblin axis 0 0 1\n",
+    "Not enough arguments for movement type vibrot":
+        MOVED + "fix mv all move/mesh mesh cad vibrot origin 0 0 0\n",
+    "order can be at most 30 and must be greater 0":
+        MOVED + "fix mv all move/mesh mesh cad vibrot origin 0 0 0 axis 0 0 1 order 0 a\n",
+    "Expected keyword 'period'":
+        MOVED + "fix mv all move/mesh mesh cad wiggle amplitude 0 0 1 periode 0.1\n",
+    "Expected keyword 'origin'":
+        MOVED + "fix mv all move/mesh mesh cad riggle point 0 0 0 axis 0 0 1 period 1 "
+        "amplitude 5\n",
+    "Variable name 2 for fix move/mesh linear/variable does not exist":
+        MOVED + "variable vx equal 0.1\nfix mv all move/mesh mesh cad linear/variable v_vx "
+        "v_vy v_vx\n",
+    "Variable name 1 for fix move/mesh rotate/variable does not exist":
+        MOVED + "fix mv all move/mesh mesh cad rotate/variable origin 0 0 0 axis 0 0 1 omega "
+        "v_w\n",
+    "Illegal deletion of a fix move/mesh. There is another fix move/mesh command active on "
+    "the same mesh. Superposed fix move/mesh commands must be unfixed in reverse order of "
+    "creation": MOVED + "fix mv1 all move/mesh mesh cad linear 0 0 1\n"
+    "fix mv2 all move/mesh mesh cad linear 1 0 0\nunfix mv1\n",
+    "Illegal fix move/mesh command, cannot apply move to a mesh using keywords 'velocity' or "
+    "'angular_velocity'": BOX + SQUARE + "fix cad all mesh/surface file p.stl type 1 "
+    "surface_vel 0.1 0 0\nfix mv all move/mesh mesh cad linear 0 0 1\n",
     # fix mesh/surface, wall/gran mesh, dump mesh/stl and mesh/vtk
     "Cannot open mesh file nosuch.stl": BOX + "fix m all mesh/surface file nosuch.stl type 1\n",
     "Illegal command, file name too short for input of triangular mesh":
