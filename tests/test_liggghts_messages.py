@@ -115,6 +115,12 @@ MESH_WALL = ("fix w all wall/gran model hertz tangential history rolling_frictio
 #: A box and the square as the mesh ``cad``, for the movers.
 MOVED = BOX + SQUARE + "fix cad all mesh/surface file p.stl type 1\n"
 
+#: A sphere template, its distribution and the start of a ``fix insert/stream`` (no face).
+STREAM = ATOM + (
+    "fix t1 all particletemplate/sphere 15485863 atom_type 1 density constant 2500 radius "
+    "constant 0.002\nfix d1 all particledistribution/discrete 32452843 1 t1 1.0\n"
+    "fix ins all insert/stream seed 32452867 distributiontemplate d1 nparticles 10 "
+    "particlerate 100 vel constant 0 0 -1")
 
 #: Message -> deck. Only texts found verbatim in the LIGGGHTS-PUBLIC 3.8.0 source.
 CASES: dict[str, str] = {
@@ -276,6 +282,36 @@ CASES: dict[str, str] = {
         ATOM + "region r block -1 1 -1 1 -1 1 units box\ndelete_atoms porosity r 0.5 1000000007\n",
     "Invalid random number seed in set command": ATOM + "set group all type/fraction 1 0.5 0\n",
     "Cannot set this attribute for this atom style": ATOM + "set group all quat/random 10007\n",
+    # fix insert/stream's words (its face's settings: tests/test_insert_stream.py)
+    "Fix insert/stream (id ins): Could not find fix mesh/surface id you provided":
+        STREAM + " insertion_face nosuch extrude_length 0.01\n",
+    "Fix insert/stream (id ins): The fix belonging to the id you provided is not of type mesh":
+        STREAM + " insertion_face m1 extrude_length 0.01\n",
+    "Fix insert/stream (id ins): invalid extrude_length": STREAM + " extrude_length -1\n",
+    "Fix insert/stream (id ins): 'duration' can not be < 1": STREAM + " duration 0\n",
+    "Fix insert/stream (id ins): expecting 'yes' or 'no' for 'parallel'":
+        STREAM + " parallel maybe\n",
+    "Fix insert/stream (id ins): must define an insertion face":
+        STREAM + " extrude_length 0.01\nrun 1\n",
+    "Fix insert/stream (id ins): command requires a planar face for insertion":
+        ATOM + stl(((-0.05, -0.05, -0.05), (0.05, -0.05, -0.05), (0.05, 0.05, -0.05)),
+                   ((-0.05, -0.05, -0.05), (0.05, 0.05, -0.05), (-0.05, 0.05, -0.04)))
+        + MESH + "\n" + STREAM[len(ATOM):] + " insertion_face m extrude_length 0.01\nrun 1\n",
+    "Fix insert/stream (id ins): insertion velocity projected on face normal is < 1e-3":
+        ATOM + SQUARE + MESH + "\n" + STREAM[len(ATOM):].replace("vel constant 0 0 -1",
+                                                          "vel constant 1 0 0")
+        + " insertion_face m extrude_length 0.01\nrun 1\n",
+    "Fix insert/stream (id ins): must define either 'insert_every' or 'extrude_length'":
+        ATOM + SQUARE + MESH + "\n" + STREAM[len(ATOM):] + " insertion_face m\nrun 1\n",
+    "Fix insert/stream (id ins): 'extrude_length' is too small":
+        ATOM + SQUARE + MESH + "\n" + STREAM[len(ATOM):] + " insertion_face m extrude_length "
+        "0.005\nrun 1\n",
+    "Fix insert/stream (id ins): 'duration' > 'insert_every' not allowed":
+        ATOM + SQUARE + MESH + "\n" + STREAM[len(ATOM):].replace("vel", "insert_every 100 vel")
+        + " insertion_face m duration 200\nrun 1\n",
+    "Fix insert/stream (id ins): using all_in yes requires you to use a fix mesh/surface/planar":
+        ATOM + SQUARE + MESH + "\n" + STREAM[len(ATOM):] + " all_in yes insertion_face m "
+        "extrude_length 0.01\nrun 1\n",
     "No overlap of box and region for create_atoms":
         BOX + "region far block 1 2 1 2 1 2 units box\ncreate_atoms 1 random 10007 15485863 far\n",
     # fix move/mesh
