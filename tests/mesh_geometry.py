@@ -2,11 +2,12 @@
 
 The shapes of ``tests/data/mesh_decks`` and ``benchmarks/hopper``: a conical hopper (a cone
 frustum with an outlet and a cylindrical bin above it), a closed drum (a cylinder with two end
-caps), a flat square of two triangles, an edge (two triangles folded along a shared side) and a
-corner (triangles meeting at the apex of a low pyramid). Each builder returns the triangles as
-an array (ntri, 3, 3) [triangle, corner, xyz] in metres, wound so that the right-hand normal
-points to the side the particles are on; :func:`stl_text` writes them with ``%.17g`` so that
-LIGGGHTS (``atof``) and trimesh read back exactly these doubles.
+caps), a flat square of two triangles (``mesh_stl.plane``), an edge (two triangles folded along
+a shared side) and a corner (triangles meeting at the apex of a low pyramid). Each builder
+returns the triangles as an array (ntri, 3, 3) [triangle, corner, xyz] in metres, wound so that
+the right-hand normal points to the side the particles are on; ``mesh_stl.stl_text`` (the
+writer the test generators share) writes them with ``%.17g`` so that LIGGGHTS (``atof``) and
+trimesh read back exactly these doubles.
 
 Run as a script to print each shape's triangle count::
 
@@ -19,25 +20,10 @@ import itertools
 
 import numpy as np
 
+from mesh_stl import plane, stl_text
 
-def stl_text(triangles: np.ndarray, name: str = "epsd3") -> str:
-    """ASCII STL of ``triangles`` (ntri, 3, 3), vertices and normals with ``%.17g``.
-
-    The facet normal written is the unit right-hand normal of the corners as given (LIGGGHTS
-    recomputes its own from the corners; the file's is only for viewers).
-    """
-    tri = np.asarray(triangles, dtype=np.float64)
-    normal = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
-    normal /= np.linalg.norm(normal, axis=1)[:, None]
-    out = [f"solid {name}"]
-    for corners, n in zip(tri, normal, strict=True):
-        out.append(" facet normal {:.17g} {:.17g} {:.17g}".format(*n))
-        out.append("  outer loop")
-        out.extend("   vertex {:.17g} {:.17g} {:.17g}".format(*c) for c in corners)
-        out.append("  endloop")
-        out.append(" endfacet")
-    out.append(f"endsolid {name}")
-    return "\n".join(out) + "\n"
+__all__ = ["benchmark_hopper", "corner", "drum", "edge", "hopper", "meshes", "plane",
+           "stl_text"]
 
 
 def _ring(radius: float, z: float, n: int) -> np.ndarray:
@@ -87,13 +73,6 @@ def drum(*, radius: float, length: float, n_around: int, rows: int) -> np.ndarra
     return tri[..., [0, 2, 1]] * [1.0, -1.0, 1.0]   # z axis -> y axis, keeping the winding
 
 
-def plane(*, half: float, z: float = 0.0) -> np.ndarray:
-    """The square |x|, |y| <= ``half`` at height ``z`` (m) as two triangles split along the
-    diagonal y = x, normals +z."""
-    a, b, c, d = ([-half, -half, z], [half, -half, z], [half, half, z], [-half, half, z])
-    return np.array([[a, b, c], [a, c, d]], dtype=np.float64)
-
-
 def edge(*, size: float, angle_deg: float) -> np.ndarray:
     """Two triangles sharing the side x = 0, |y| <= ``size`` (m): a flat one over x < 0 and one
     falling away by ``angle_deg`` over x > 0 (a convex edge), normals upwards."""
@@ -122,7 +101,7 @@ def meshes() -> dict[str, np.ndarray]:
         "hopper.stl": hopper(outlet=0.009, top=0.02, cone_height=0.02, bin_height=0.025,
                              n_around=24, cone_rows=4, bin_rows=2),
         "drum.stl": drum(radius=0.02, length=0.02, n_around=32, rows=2),
-        "plane.stl": plane(half=0.1),
+        "plane.stl": np.asarray(plane(0.1)),
         "edge.stl": edge(size=0.05, angle_deg=20.0),
         "corner.stl": np.concatenate([
             corner(apex=(-0.04, 0.0, 0.01), base_radius=0.035, height=0.008, sides=3),

@@ -6,8 +6,8 @@ primitive plane, spheres crossing an edge and going over the apexes of two pyram
 hopper discharging 60 spheres, a turning drum of 30 with rolling friction. ``epsd3 run`` of each
 deck (in a scratch copy, meshes beside it) is compared with LIGGGHTS' dump at every dumped step:
 the contract is 1e-12 of each column's range, and the runs are LIGGGHTS' bits, so the tests ask
-for that. The default suite runs the hopper and the drum for their first 5,000 of 10,000 steps,
-the ``slow`` tests the whole runs; the live tests run LIGGGHTS again. Also: the meshes are the
+for that. The default suite runs the drum for its first 5,000 of 10,000 steps, the ``slow``
+test the whole run; the live tests run LIGGGHTS again. Also: the meshes are the
 generator's (``tests/mesh_geometry.py``), the decks touch what they claim (faces, edges,
 corners), LIGGGHTS gives the mesh plane the primitive plane's bits (and so does epsd3), and
 ``epsd3 check`` tells the truth about every deck.
@@ -39,9 +39,9 @@ live = pytest.mark.skipif(LIGGGHTS is None, reason="the liggghts binary is not o
 #: The columns of every deck's ``dump custom``.
 COLUMNS = ("id", "type", "radius", "mass", "x", "y", "z", "vx", "vy", "vz", "omegax",
            "omegay", "omegaz", "fx", "fy", "fz", "tqx", "tqy", "tqz")
-#: The decks the default suite runs for their first 5,000 steps only (about 10 s each instead
-#: of 20-25 s); the whole runs are the ``slow`` tests.
-QUICK_STEPS = {"hopper": 5000, "drum": 5000}
+#: The decks the default suite runs for their first 5,000 steps only (the drum: about 12 s
+#: instead of 25 s, its mesh moves every step); the whole run is the ``slow`` test.
+QUICK_STEPS = {"drum": 5000}
 #: The commands ``epsd3 check`` does not follow (it says "cannot tell" for decks using them).
 UNFOLLOWED = ("`fix insert/pack`", "fix insert/pack at line", "`fix move/mesh`")
 _RUNS: dict[tuple[str, int | None], dict[int, np.ndarray]] = {}
@@ -187,7 +187,7 @@ def test_epsd3_run_reproduces_the_stored_liggghts_dumps(case: str, tmp_path_fact
 
 @pytest.mark.slow
 @pytest.mark.parametrize("case", list(QUICK_STEPS))
-def test_epsd3_run_reproduces_the_whole_stored_runs(case: str, tmp_path_factory) -> None:
+def test_epsd3_run_reproduces_the_whole_stored_run(case: str, tmp_path_factory) -> None:
     _assert_liggghts_bits(case, parse_dump(stored(case)), _epsd3(case, None, tmp_path_factory))
 
 
