@@ -35,6 +35,8 @@ from contextlib import contextmanager
 from pathlib import Path
 
 from bench_bed import _loop
+from epsd3.dem.mesh_wall import MeshWall
+from epsd3.dem.simulation import Simulation
 from epsd3.liggghts.script import run_script
 
 HERE = Path(__file__).resolve().parent
@@ -130,9 +132,6 @@ def time_epsd3(steps: int) -> tuple[float, int, int, dict[str, float]]:
     """epsd3's (loop time, steps, atoms, time of each part [s]): ``forces`` (all of
     ``Simulation.compute_forces``), ``mesh`` (``MeshWall.contact_forces``, inside it) and
     ``mesh build`` (``MeshWall.build`` and ``decide``: the candidate triangles)."""
-    from epsd3.dem.mesh_wall import MeshWall
-    from epsd3.dem.simulation import Simulation
-
     folder = _scratch(steps)
     out = io.StringIO()
     with (timed_methods(Simulation, ("compute_forces",)) as forces,

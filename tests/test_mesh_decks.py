@@ -42,8 +42,9 @@ COLUMNS = ("id", "type", "radius", "mass", "x", "y", "z", "vx", "vy", "vz", "ome
 #: The decks the default suite runs for their first 5,000 steps only (the drum: about 12 s
 #: instead of 25 s, its mesh moves every step); the whole run is the ``slow`` test.
 QUICK_STEPS = {"drum": 5000}
-#: The commands ``epsd3 check`` does not follow (it says "cannot tell" for decks using them).
-UNFOLLOWED = ("`fix insert/pack`", "fix insert/pack at line", "`fix move/mesh`")
+#: What ``epsd3 check`` does not follow in these decks (it says "cannot tell" of the decks
+#: using ``insert/pack``, as of the insertion decks: its arguments and the types it inserts).
+UNFOLLOWED = ("`fix insert/pack`", "fix insert/pack at line")
 _RUNS: dict[tuple[str, int | None], dict[int, np.ndarray]] = {}
 
 
@@ -223,15 +224,14 @@ def test_epsd3_run_reproduces_liggghts_live(case: str, tmp_path: Path,
 @pytest.mark.parametrize("case", list(CASES))
 def test_check_is_true_on_the_decks(case: str, tmp_path: Path) -> None:
     """LIGGGHTS runs every deck (its stored dumps are the proof): ``epsd3 check`` accepts
-    the decks whose commands it follows and says "cannot tell" of the others, naming only
-    the commands it does not follow (the arguments of ``insert/pack`` and ``move/mesh``)."""
+    the decks whose commands it follows (the meshes, the mesh walls, ``move/mesh``); of the
+    two with ``insert/pack`` it says "cannot tell", naming only that (or accepts them)."""
     deck = case_folder(case, tmp_path)
     report = check_text(deck.read_text(), path=deck.name, folder=tmp_path)
     if report.verdict == "accept":
         return
-    text = deck.read_text()
-    assert "insert/pack" in text or "move/mesh" in text, report.cannot_tell
-    assert report.verdict == "cannot tell", report.cannot_tell
+    assert "insert/pack" in deck.read_text(), report.cannot_tell
+    assert report.verdict == "cannot tell", report.verdict
     assert all(any(u in reason for u in UNFOLLOWED) for reason in report.cannot_tell), \
         report.cannot_tell
 
