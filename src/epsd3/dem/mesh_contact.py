@@ -95,16 +95,13 @@ def resolve_tri_sphere(mesh: TriangleMesh, tri: np.ndarray, x: np.ndarray,
     n_flat, e_flat, len_flat = pk.nodes.reshape(-1), pk.edge_vec.reshape(-1), pk.edge_len
     len_flat = len_flat.reshape(-1)
 
-    def node(k: np.ndarray, j: np.ndarray) -> np.ndarray:  # node k[q] of pair j[q], (3, q)
-        at = 3 * k * nt + tri.take(j)
-        return np.stack([n_flat.take(at), n_flat.take(at + nt), n_flat.take(at + 2 * nt)])
+    def at(k: np.ndarray, j: np.ndarray) -> np.ndarray:  # flat index of entry k[q] of pair j[q]
+        return k * nt + tri.take(j)
 
-    def edge_vec(k: np.ndarray, j: np.ndarray) -> np.ndarray:  # edge vector k[q] of pair j[q]
-        at = 3 * k * nt + tri.take(j)
-        return np.stack([e_flat.take(at), e_flat.take(at + nt), e_flat.take(at + 2 * nt)])
-
-    def length(k: np.ndarray, j: np.ndarray) -> np.ndarray:  # edge length k[q] of pair j[q]
-        return len_flat.take(k * nt + tri.take(j))
+    def gather(flat: np.ndarray, k: np.ndarray, i: np.ndarray) -> np.ndarray:
+        # the 3-vector k[q] (node or edge) at the flat index i[q] = at(k, j)[q], (3, q)
+        i = i + 2 * nt * k
+        return np.stack([flat.take(i), flat.take(i + nt), flat.take(i + 2 * nt)])
 
     e0 = np.take(pk.edge_vec[0:3], tri, axis=1)
     e2 = np.take(pk.edge_vec[6:9], tri, axis=1)
@@ -122,7 +119,7 @@ def resolve_tri_sphere(mesh: TriangleMesh, tri: np.ndarray, x: np.ndarray,
     thr = -mesh.precision * invlen
     barysign = ((bary[0] > thr).astype(np.int64) + 2 * (bary[1] > thr)
                 + 4 * (bary[2] > thr))
-    if np.any(barysign == 0):  # LIGGGHTS: "Internal error"; the coordinates sum to 1
+    if not barysign.all():  # LIGGGHTS: "Internal error"; the coordinates sum to 1
         raise FloatingPointError("barysign 0 in resolveTriSphereContactBary (NaN geometry)")
     # the outcome of each pair: the closest point is a node (corner), a point on an edge
     # (base node + t * edge vector) or the foot point on the face
@@ -136,9 +133,10 @@ def resolve_tri_sphere(mesh: TriangleMesh, tri: np.ndarray, x: np.ndarray,
     if sel.size:
         ie = _INDEX.take(barysign.take(sel))
         ip = (ie + 1) % 3
-        dist = _dot3(np.take(x, sel, axis=1) - node(ie, sel), edge_vec(ie, sel))
+        i_e = at(ie, sel)
+        dist = _dot3(np.take(x, sel, axis=1) - gather(n_flat, ie, i_e), gather(e_flat, ie, i_e))
         before = dist < -SMALL_TRIMESH
-        after = ~before & (dist > length(ie, sel) + SMALL_TRIMESH)
+        after = ~before & (dist > len_flat.take(i_e) + SMALL_TRIMESH)
         along = ~before & ~after
         corner[sel[before]] = ie[before]
         corner[sel[after]] = ip[after]
@@ -153,19 +151,21 @@ def resolve_tri_sphere(mesh: TriangleMesh, tri: np.ndarray, x: np.ndarray,
         if obtuse.any():
             o, i_node = sel[obtuse], inode[obtuse]
             ip, ipp = (i_node + 1) % 3, (i_node + 2) % 3
-            node_to_p = np.take(x, o, axis=1) - node(i_node, o)
-            dist = _dot3(node_to_p, edge_vec(ipp, o))
+            node_to_p = np.take(x, o, axis=1) - gather(n_flat, i_node, at(i_node, o))
+            i_pp = at(ipp, o)
+            dist = _dot3(node_to_p, gather(e_flat, ipp, i_pp))
             back = dist < SMALL_TRIMESH
-            on_prev = back & (dist > -length(ipp, o))
+            on_prev = back & (dist > -len_flat.take(i_pp))
             beyond_prev = back & ~on_prev
             q = o[on_prev]
             base[q], edge[q], other[q] = i_node[on_prev], ipp[on_prev], ipp[on_prev]
             t[q] = dist[on_prev]
             corner[q] = -1
             corner[o[beyond_prev]] = ipp[beyond_prev]
-            dist2 = _dot3(node_to_p, edge_vec(i_node, o))
+            i_n = at(i_node, o)
+            dist2 = _dot3(node_to_p, gather(e_flat, i_node, i_n))
             fwd = ~back & (dist2 > -SMALL_TRIMESH)
-            on_next = fwd & (dist2 < length(i_node, o))
+            on_next = fwd & (dist2 < len_flat.take(i_n))
             beyond_next = fwd & ~on_next
             q = o[on_next]
             base[q], edge[q], other[q] = i_node[on_next], i_node[on_next], ip[on_next]
@@ -179,25 +179,27 @@ def resolve_tri_sphere(mesh: TriangleMesh, tri: np.ndarray, x: np.ndarray,
     k = np.flatnonzero(corner >= 0)
     if k.size:
         ck = corner.take(k)
-        _put_cols(closest, k, node(ck, k))
+        i_c = at(ck, k)
+        _put_cols(closest, k, gather(n_flat, ck, i_c))
         for d in range(3):
             bary[d, k] = 0.0
         bary_flat[ck * m + k] = 1.0
-        inactive[k] = ~pk.corner_active.reshape(-1).take(ck * nt + tri.take(k))
+        inactive[k] = ~pk.corner_active.reshape(-1).take(i_c)
     k = np.flatnonzero(edge >= 0)
     if k.size:
         bk, ek, ok = base.take(k), edge.take(k), other.take(k)
         tk = t.take(k)
         # vectorAddMultiple3D(n[base], t, edgeVec[edge], closestPoint)
-        _put_cols(closest, k, node(bk, k) + tk * edge_vec(ek, k))
-        ratio = tk / length(ek, k)
+        i_k = at(ek, k)
+        _put_cols(closest, k, gather(n_flat, bk, at(bk, k)) + tk * gather(e_flat, ek, i_k))
+        ratio = tk / len_flat.take(i_k)
         # forward along the edge from its base: 1 - t/len; backwards (the edge into the
         # base node of an obtuse corner): 1 + t/len
         b_base = np.where(ek == bk, 1.0 - ratio, 1.0 + ratio)
         bary_flat[bk * m + k] = b_base
         bary_flat[ok * m + k] = 1.0 - b_base
         bary_flat[(3 - bk - ok) * m + k] = 0.0
-        inactive[k] = ~pk.edge_active.reshape(-1).take(ek * nt + tri.take(k))
+        inactive[k] = ~pk.edge_active.reshape(-1).take(i_k)
     k = np.flatnonzero(barysign == FACE)
     if k.size:  # resolveFaceContactBary
         sn = np.take(pk.surface_normal, tri.take(k), axis=1)

@@ -449,12 +449,13 @@ class MeshWall:
             if near.size:
                 # room for every near contact in a new slot (LIGGGHTS sizes the slots by
                 # the candidates; new slots go at the first empty one either way)
-                free = (st.partner < 0).sum(axis=1)
-                need = np.bincount(atom.take(near), minlength=p.n) - free
+                sizes = np.bincount(atom.take(near), minlength=p.n)
+                busy = np.flatnonzero(sizes)
+                need = sizes.take(busy) - (st.partner.take(busy, axis=0) < 0).sum(axis=1)
                 for _ in range(int(need.max())):
                     st.widen()
                 keep = np.zeros(st.partner.shape, bool)  # markAllContacts
-                count = self._handle(sim, mesh, st, keep, res, tri, atom, near,
+                count = self._handle(sim, mesh, st, keep, res, tri, atom, near, sizes,
                                      update_history)
         if keep is None:
             keep = np.zeros(st.partner.shape, bool)
@@ -465,36 +466,42 @@ class MeshWall:
 
     def _handle(self, sim: Simulation, mesh: TriangleMesh, st: MeshContacts,
                 keep: np.ndarray, res: TriContact, tri_c: np.ndarray, atom_c: np.ndarray,
-                near: np.ndarray, update_history: bool) -> int:
+                near: np.ndarray, sizes: np.ndarray, update_history: bool) -> int:
         """``handleContact`` of the near contacts (``near`` of the resolved pairs ``tri_c``,
-        ``atom_c``) in loop order, then their forces."""
+        ``atom_c``; ``sizes`` of them per particle) in loop order, then their forces."""
         p = sim.particles
         atom, tri = atom_c.take(near), tri_c.take(near)
         face = res.barysign.take(near) == FACE
         slot = np.full(near.size, -1, np.int64)
         accepted = np.zeros(near.size, bool)
-        # rank of each contact among its particle's, in loop order
-        order = np.argsort(atom, kind="stable")
-        sizes = np.bincount(atom, minlength=p.n)
-        starts = np.cumsum(sizes) - sizes
-        rank = np.empty(near.size, np.int64)
-        rank[order] = np.arange(near.size) - starts[atom[order]]
-        for r in range(int(rank.max()) + 1):
-            c = np.flatnonzero(rank == r)
-            self._handle_rank(mesh, st, keep, atom[c], tri[c], face[c], c, slot, accepted)
+        if int(sizes.max()) == 1:  # one contact per particle: a single rank
+            self._handle_rank(mesh, st, keep, atom, tri, face, np.arange(near.size), slot,
+                              accepted)
+        else:  # rank of each contact among its particle's, in loop order
+            order = np.argsort(atom, kind="stable")
+            starts = np.cumsum(sizes) - sizes
+            rank = np.empty(near.size, np.int64)
+            rank[order] = np.arange(near.size) - starts.take(atom.take(order))
+            for r in range(int(rank.max()) + 1):
+                c = np.flatnonzero(rank == r)
+                self._handle_rank(mesh, st, keep, atom.take(c), tri.take(c), face.take(c), c,
+                                  slot, accepted)
         acc = np.flatnonzero(accepted)
-        a_acc, s_acc = atom[acc], slot[acc]
+        if acc.size == near.size:  # no face contact refused
+            a_acc, s_acc, k_acc = atom, slot, near
+        else:
+            a_acc, s_acc, k_acc = atom.take(acc), slot.take(acc), near.take(acc)
         flat = a_acc * st.partner.shape[1] + s_acc
         h = st.history.shape[0]
-        hist = np.take(st.history.reshape(h, -1), flat, axis=1)  # the slots after handleContact
-        gap = res.gap.take(near)[acc]
-        touching = gap <= 0.0
-        if not touching.all():  # surfacesClose: a near contact forgets its history
+        hist_flat = st.history.reshape(h, -1)  # a view: slot s of particle i at i * width + s
+        hist = np.take(hist_flat, flat, axis=1)  # the slots after handleContact
+        touching = res.gap.take(k_acc) <= 0.0
+        m = int(np.count_nonzero(touching))
+        if m < touching.size:  # surfacesClose: a near contact forgets its history
             hist[:, ~touching] = 0.0
-        t_idx = np.flatnonzero(touching)
-        m = t_idx.size
         if m:
-            k = near[acc[t_idx]]
+            t_idx = None if m == touching.size else np.flatnonzero(touching)
+            k = k_acc if t_idx is None else k_acc.take(t_idx)
             idx = atom_c.take(k)
             v_wall = None
             if mesh.moving or st.has_v:  # LIGGGHTS' "v": barycentric interpolation
@@ -505,14 +512,15 @@ class MeshWall:
             geo = wall_contact_geometry(p, idx, res.gap.take(k), -cols(res.delta, k),
                                         np.full(m, mesh.material_type, np.int64), v_wall,
                                         dimension=sim.dimension)
-            h_t = hist[:, t_idx]
+            h_t = hist if t_idx is None else hist[:, t_idx]
             out = contact_forces(sim.model, sim.tables, geo, p.type.take(idx), h_t, dt=sim.dt,
                                  update_history=update_history)
-            hist[:, t_idx] = h_t
+            if t_idx is not None:
+                hist[:, t_idx] = h_t
             for d in range(3):  # f[i] += ..., contact after contact (loop order)
                 np.add.at(p.force[d], idx, out.force_i[d])
                 np.add.at(p.torque[d], idx, out.torque_i[d])
-        st.history[:, a_acc, s_acc] = hist
+        hist_flat[:, flat] = hist
         return m
 
     @staticmethod
@@ -522,9 +530,10 @@ class MeshWall:
         """``handleContact`` for one contact of each of the particles ``a`` (distinct)."""
         part = st.partner[a]  # (q, s)
         mine = part == t[:, None]
-        have = mine.any(axis=1)
+        first = np.argmax(mine, axis=1)  # the slot of the contact, if it has one
+        have = np.take_along_axis(mine, first[:, None], axis=1)[:, 0]
         hv = np.flatnonzero(have)  # haveContact: the slot is kept
-        s_have = np.argmax(mine[hv], axis=1)
+        s_have = first.take(hv)
         keep[a[hv], s_have] = True
         slot[c[hv]] = s_have
         accepted[c[hv]] = True
