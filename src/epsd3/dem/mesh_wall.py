@@ -48,7 +48,7 @@ if TYPE_CHECKING:  # the same layer: the wall reads the simulation it is applied
     from epsd3.dem.particles import Particles
     from epsd3.dem.simulation import Simulation
 
-__all__ = ["MeshContacts", "MeshWall", "distance_bound", "neighbuild"]
+__all__ = ["MeshContacts", "MeshWall", "distance_slack", "neighbuild"]
 
 #: The mesh arrays a checkpoint keeps: what a mover changes, and the cached geometry it may
 #: rotate between builds.
@@ -78,19 +78,43 @@ def neighbuild(mesh: TriangleMesh, tri: np.ndarray, x: np.ndarray, max_dist: np.
     return ok
 
 
-def distance_bound(mesh: TriangleMesh, tri: np.ndarray, x: np.ndarray) -> np.ndarray:
-    """A lower bound (m) of the distance from the points ``x`` (3, m) to the triangles
-    ``tri``: ``sqrt(dn^2 + max(0, d0, d1, d2)^2)`` with ``dn`` the distance to the plane and
-    ``d_i`` the signed distances outside the edges (the triangle lies inside all three)."""
+def distance_slack(mesh: TriangleMesh, tri: np.ndarray, x: np.ndarray, reach: np.ndarray
+                   ) -> np.ndarray:
+    """How far (m) the points ``x`` (3, m) are, from below, from coming within ``reach``
+    (m; the contact reach plus the face and edge tolerances) of the triangles ``tri``.
+
+    Two lower bounds, the larger one: the distance to the whole triangle,
+    ``sqrt(dn^2 + max(0, d0, d1, d2)^2)`` with ``dn`` the distance to the plane and ``d_i``
+    the signed distances outside the edges (the triangle lies inside all three); and the
+    distance to what can make a contact: the face, reached only from above it (within
+    ``precision`` outside every edge, as ``barysign`` 7 needs) and within ``reach`` of the
+    plane, or an active edge (its segment) or corner (its node), an inactive one giving no
+    contact. On a smooth mesh, where most edges and corners are inactive, the second keeps
+    the neighbours of a touched triangle out of the force evaluation. A moving mesh gets the
+    first only: a point of its triangles moves no farther than its nodes, but the region
+    above a rotating face can.
+    """
     sn = mesh.surface_normal[tri].T
     d = x - mesh.nodes[tri, 0].T
-    dn = sn[0] * d[0] + sn[1] * d[1] + sn[2] * d[2]
-    out = np.zeros(tri.size)
+    dn = np.abs(sn[0] * d[0] + sn[1] * d[1] + sn[2] * d[2])
+    out = np.full(tri.size, -np.inf)
+    feature = np.full(tri.size, np.inf)
     for k in range(3):
-        en = mesh.edge_norm[tri, k].T
         v = x - mesh.nodes[tri, k].T
+        en = mesh.edge_norm[tri, k].T
         np.maximum(out, en[0] * v[0] + en[1] * v[1] + en[2] * v[2], out=out)
-    return np.sqrt(dn * dn + out * out)
+        corner = np.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
+        np.minimum(feature, np.where(mesh.corner_active[tri, k], corner, np.inf), out=feature)
+        ev = mesh.edge_vec[tri, k].T  # unit
+        t = np.clip(ev[0] * v[0] + ev[1] * v[1] + ev[2] * v[2], 0.0, mesh.edge_len[tri, k])
+        w = v - ev * t
+        seg = np.sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2])
+        np.minimum(feature, np.where(mesh.edge_active[tri, k], seg, np.inf), out=feature)
+    whole = np.sqrt(dn * dn + np.square(np.maximum(out, 0.0))) - reach
+    if mesh.moving:
+        return whole
+    face = np.maximum(dn - reach, out - mesh.precision - 1e-9)
+    return np.maximum(whole, np.minimum(face, feature - reach))
 
 
 def _coplanar(mesh: TriangleMesh, u: np.ndarray, t: np.ndarray) -> np.ndarray:
@@ -393,14 +417,14 @@ class MeshWall:
 
         A candidate comes near when LIGGGHTS' distance drops below ``cdf R``; that distance
         is never below the true distance by more than the face tolerance (``precision``)
-        and the edge tolerance (1e-10 m), and the true distance is at least
-        :func:`distance_bound`. Until the next build, it changes by at most the particle's
-        displacement plus the triangle's (the largest of its nodes'), so a force
-        evaluation resolves only the candidates whose slack is below those: LIGGGHTS
-        resolves the others too and finds them apart.
+        and the edge tolerance (1e-10 m), and it is at least :func:`distance_slack` away.
+        Until the next build, it changes by at most the particle's displacement plus the
+        triangle's (the largest of its nodes'), so a force evaluation resolves only the
+        candidates whose slack is below those: LIGGGHTS resolves the others too and finds
+        them apart.
         """
         reach = p.radius.take(st.atom) * (cdf * (1.0 + 1e-6)) + mesh.precision + 1e-9
-        return distance_bound(mesh, st.tri, cols(p.x, st.atom)) - reach
+        return distance_slack(mesh, st.tri, cols(p.x, st.atom), reach)
 
     def _live(self, mesh: TriangleMesh, st: MeshContacts, x: np.ndarray) -> np.ndarray:
         """The candidates that may be near now (indices into ``st.tri``), see :meth:`_slack`."""
