@@ -484,8 +484,9 @@ class MeshWall:
         if keep is None:
             keep = np.zeros(st.partner.shape, bool)
         gone = ~keep & (st.partner >= 0)  # cleanUpContacts
-        st.partner[gone] = -1
-        st.history[:, gone] = 0.0
+        if gone.any():  # mostly not, between two steps of resting contacts
+            st.partner[gone] = -1
+            st.history[:, gone] = 0.0
         return count
 
     def _handle(self, sim: Simulation, mesh: TriangleMesh, st: MeshContacts,
