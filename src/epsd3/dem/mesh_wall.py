@@ -467,8 +467,8 @@ class MeshWall:
             cdf = sim.neighbor.contact_distance_factor
             live = self._live(mesh, st, p.x)
             tri, atom = st.tri.take(live), st.atom.take(live)
-            res = resolve_tri_sphere(mesh, tri, cols(p.x, atom), p.radius.take(atom))
             rad = p.radius.take(atom)
+            res = resolve_tri_sphere(mesh, tri, cols(p.x, atom), rad)
             near = np.flatnonzero((res.gap <= 0.0) | (res.gap < (cdf - 1.0) * rad))
             if near.size:
                 # room for every near contact in a new slot (LIGGGHTS sizes the slots by
