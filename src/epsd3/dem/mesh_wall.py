@@ -48,7 +48,7 @@ if TYPE_CHECKING:  # the same layer: the wall reads the simulation it is applied
     from epsd3.dem.particles import Particles
     from epsd3.dem.simulation import Simulation
 
-__all__ = ["MeshContacts", "MeshWall", "distance_bound", "neighbuild"]
+__all__ = ["MeshContacts", "MeshWall", "distance_slack", "neighbuild"]
 
 #: The mesh arrays a checkpoint keeps: what a mover changes, and the cached geometry it may
 #: rotate between builds.
@@ -78,19 +78,43 @@ def neighbuild(mesh: TriangleMesh, tri: np.ndarray, x: np.ndarray, max_dist: np.
     return ok
 
 
-def distance_bound(mesh: TriangleMesh, tri: np.ndarray, x: np.ndarray) -> np.ndarray:
-    """A lower bound (m) of the distance from the points ``x`` (3, m) to the triangles
-    ``tri``: ``sqrt(dn^2 + max(0, d0, d1, d2)^2)`` with ``dn`` the distance to the plane and
-    ``d_i`` the signed distances outside the edges (the triangle lies inside all three)."""
+def distance_slack(mesh: TriangleMesh, tri: np.ndarray, x: np.ndarray, reach: np.ndarray
+                   ) -> np.ndarray:
+    """How far (m) the points ``x`` (3, m) are, from below, from coming within ``reach``
+    (m; the contact reach plus the face and edge tolerances) of the triangles ``tri``.
+
+    Two lower bounds, the larger one: the distance to the whole triangle,
+    ``sqrt(dn^2 + max(0, d0, d1, d2)^2)`` with ``dn`` the distance to the plane and ``d_i``
+    the signed distances outside the edges (the triangle lies inside all three); and the
+    distance to what can make a contact: the face, reached only from above it (within
+    ``precision`` outside every edge, as ``barysign`` 7 needs) and within ``reach`` of the
+    plane, or an active edge (its segment) or corner (its node), an inactive one giving no
+    contact. On a smooth mesh, where most edges and corners are inactive, the second keeps
+    the neighbours of a touched triangle out of the force evaluation. A moving mesh gets the
+    first only: a point of its triangles moves no farther than its nodes, but the region
+    above a rotating face can.
+    """
     sn = mesh.surface_normal[tri].T
     d = x - mesh.nodes[tri, 0].T
-    dn = sn[0] * d[0] + sn[1] * d[1] + sn[2] * d[2]
-    out = np.zeros(tri.size)
+    dn = np.abs(sn[0] * d[0] + sn[1] * d[1] + sn[2] * d[2])
+    out = np.full(tri.size, -np.inf)
+    feature = np.full(tri.size, np.inf)
     for k in range(3):
-        en = mesh.edge_norm[tri, k].T
         v = x - mesh.nodes[tri, k].T
+        en = mesh.edge_norm[tri, k].T
         np.maximum(out, en[0] * v[0] + en[1] * v[1] + en[2] * v[2], out=out)
-    return np.sqrt(dn * dn + out * out)
+        corner = np.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
+        np.minimum(feature, np.where(mesh.corner_active[tri, k], corner, np.inf), out=feature)
+        ev = mesh.edge_vec[tri, k].T  # unit
+        t = np.clip(ev[0] * v[0] + ev[1] * v[1] + ev[2] * v[2], 0.0, mesh.edge_len[tri, k])
+        w = v - ev * t
+        seg = np.sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2])
+        np.minimum(feature, np.where(mesh.edge_active[tri, k], seg, np.inf), out=feature)
+    whole = np.sqrt(dn * dn + np.square(np.maximum(out, 0.0))) - reach
+    if mesh.moving:
+        return whole
+    face = np.maximum(dn - reach, out - mesh.precision - 1e-9)
+    return np.maximum(whole, np.minimum(face, feature - reach))
 
 
 def _coplanar(mesh: TriangleMesh, u: np.ndarray, t: np.ndarray) -> np.ndarray:
@@ -393,14 +417,14 @@ class MeshWall:
 
         A candidate comes near when LIGGGHTS' distance drops below ``cdf R``; that distance
         is never below the true distance by more than the face tolerance (``precision``)
-        and the edge tolerance (1e-10 m), and the true distance is at least
-        :func:`distance_bound`. Until the next build, it changes by at most the particle's
-        displacement plus the triangle's (the largest of its nodes'), so a force
-        evaluation resolves only the candidates whose slack is below those: LIGGGHTS
-        resolves the others too and finds them apart.
+        and the edge tolerance (1e-10 m), and it is at least :func:`distance_slack` away.
+        Until the next build, it changes by at most the particle's displacement plus the
+        triangle's (the largest of its nodes'), so a force evaluation resolves only the
+        candidates whose slack is below those: LIGGGHTS resolves the others too and finds
+        them apart.
         """
         reach = p.radius.take(st.atom) * (cdf * (1.0 + 1e-6)) + mesh.precision + 1e-9
-        return distance_bound(mesh, st.tri, cols(p.x, st.atom)) - reach
+        return distance_slack(mesh, st.tri, cols(p.x, st.atom), reach)
 
     def _live(self, mesh: TriangleMesh, st: MeshContacts, x: np.ndarray) -> np.ndarray:
         """The candidates that may be near now (indices into ``st.tri``), see :meth:`_slack`."""
@@ -443,58 +467,66 @@ class MeshWall:
             cdf = sim.neighbor.contact_distance_factor
             live = self._live(mesh, st, p.x)
             tri, atom = st.tri.take(live), st.atom.take(live)
-            res = resolve_tri_sphere(mesh, tri, cols(p.x, atom), p.radius.take(atom))
             rad = p.radius.take(atom)
+            res = resolve_tri_sphere(mesh, tri, cols(p.x, atom), rad)
             near = np.flatnonzero((res.gap <= 0.0) | (res.gap < (cdf - 1.0) * rad))
             if near.size:
                 # room for every near contact in a new slot (LIGGGHTS sizes the slots by
                 # the candidates; new slots go at the first empty one either way)
-                free = (st.partner < 0).sum(axis=1)
-                need = np.bincount(atom.take(near), minlength=p.n) - free
+                sizes = np.bincount(atom.take(near), minlength=p.n)
+                busy = np.flatnonzero(sizes)
+                need = sizes.take(busy) - (st.partner.take(busy, axis=0) < 0).sum(axis=1)
                 for _ in range(int(need.max())):
                     st.widen()
                 keep = np.zeros(st.partner.shape, bool)  # markAllContacts
-                count = self._handle(sim, mesh, st, keep, res, tri, atom, near,
+                count = self._handle(sim, mesh, st, keep, res, tri, atom, near, sizes,
                                      update_history)
         if keep is None:
             keep = np.zeros(st.partner.shape, bool)
         gone = ~keep & (st.partner >= 0)  # cleanUpContacts
-        st.partner[gone] = -1
-        st.history[:, gone] = 0.0
+        if gone.any():  # mostly not, between two steps of resting contacts
+            st.partner[gone] = -1
+            st.history[:, gone] = 0.0
         return count
 
     def _handle(self, sim: Simulation, mesh: TriangleMesh, st: MeshContacts,
                 keep: np.ndarray, res: TriContact, tri_c: np.ndarray, atom_c: np.ndarray,
-                near: np.ndarray, update_history: bool) -> int:
+                near: np.ndarray, sizes: np.ndarray, update_history: bool) -> int:
         """``handleContact`` of the near contacts (``near`` of the resolved pairs ``tri_c``,
-        ``atom_c``) in loop order, then their forces."""
+        ``atom_c``; ``sizes`` of them per particle) in loop order, then their forces."""
         p = sim.particles
         atom, tri = atom_c.take(near), tri_c.take(near)
         face = res.barysign.take(near) == FACE
         slot = np.full(near.size, -1, np.int64)
         accepted = np.zeros(near.size, bool)
-        # rank of each contact among its particle's, in loop order
-        order = np.argsort(atom, kind="stable")
-        sizes = np.bincount(atom, minlength=p.n)
-        starts = np.cumsum(sizes) - sizes
-        rank = np.empty(near.size, np.int64)
-        rank[order] = np.arange(near.size) - starts[atom[order]]
-        for r in range(int(rank.max()) + 1):
-            c = np.flatnonzero(rank == r)
-            self._handle_rank(mesh, st, keep, atom[c], tri[c], face[c], c, slot, accepted)
+        if int(sizes.max()) == 1:  # one contact per particle: a single rank
+            self._handle_rank(mesh, st, keep, atom, tri, face, np.arange(near.size), slot,
+                              accepted)
+        else:  # rank of each contact among its particle's, in loop order
+            order = np.argsort(atom, kind="stable")
+            starts = np.cumsum(sizes) - sizes
+            rank = np.empty(near.size, np.int64)
+            rank[order] = np.arange(near.size) - starts.take(atom.take(order))
+            for r in range(int(rank.max()) + 1):
+                c = np.flatnonzero(rank == r)
+                self._handle_rank(mesh, st, keep, atom.take(c), tri.take(c), face.take(c), c,
+                                  slot, accepted)
         acc = np.flatnonzero(accepted)
-        a_acc, s_acc = atom[acc], slot[acc]
+        if acc.size == near.size:  # no face contact refused
+            a_acc, s_acc, k_acc = atom, slot, near
+        else:
+            a_acc, s_acc, k_acc = atom.take(acc), slot.take(acc), near.take(acc)
         flat = a_acc * st.partner.shape[1] + s_acc
         h = st.history.shape[0]
-        hist = np.take(st.history.reshape(h, -1), flat, axis=1)  # the slots after handleContact
-        gap = res.gap.take(near)[acc]
-        touching = gap <= 0.0
-        if not touching.all():  # surfacesClose: a near contact forgets its history
+        hist_flat = st.history.reshape(h, -1)  # a view: slot s of particle i at i * width + s
+        hist = np.take(hist_flat, flat, axis=1)  # the slots after handleContact
+        touching = res.gap.take(k_acc) <= 0.0
+        m = int(np.count_nonzero(touching))
+        if m < touching.size:  # surfacesClose: a near contact forgets its history
             hist[:, ~touching] = 0.0
-        t_idx = np.flatnonzero(touching)
-        m = t_idx.size
         if m:
-            k = near[acc[t_idx]]
+            t_idx = None if m == touching.size else np.flatnonzero(touching)
+            k = k_acc if t_idx is None else k_acc.take(t_idx)
             idx = atom_c.take(k)
             v_wall = None
             if mesh.moving or st.has_v:  # LIGGGHTS' "v": barycentric interpolation
@@ -505,14 +537,15 @@ class MeshWall:
             geo = wall_contact_geometry(p, idx, res.gap.take(k), -cols(res.delta, k),
                                         np.full(m, mesh.material_type, np.int64), v_wall,
                                         dimension=sim.dimension)
-            h_t = hist[:, t_idx]
+            h_t = hist if t_idx is None else hist[:, t_idx]
             out = contact_forces(sim.model, sim.tables, geo, p.type.take(idx), h_t, dt=sim.dt,
                                  update_history=update_history)
-            hist[:, t_idx] = h_t
+            if t_idx is not None:
+                hist[:, t_idx] = h_t
             for d in range(3):  # f[i] += ..., contact after contact (loop order)
                 np.add.at(p.force[d], idx, out.force_i[d])
                 np.add.at(p.torque[d], idx, out.torque_i[d])
-        st.history[:, a_acc, s_acc] = hist
+        hist_flat[:, flat] = hist
         return m
 
     @staticmethod
@@ -522,9 +555,10 @@ class MeshWall:
         """``handleContact`` for one contact of each of the particles ``a`` (distinct)."""
         part = st.partner[a]  # (q, s)
         mine = part == t[:, None]
-        have = mine.any(axis=1)
+        first = np.argmax(mine, axis=1)  # the slot of the contact, if it has one
+        have = np.take_along_axis(mine, first[:, None], axis=1)[:, 0]
         hv = np.flatnonzero(have)  # haveContact: the slot is kept
-        s_have = np.argmax(mine[hv], axis=1)
+        s_have = first.take(hv)
         keep[a[hv], s_have] = True
         slot[c[hv]] = s_have
         accepted[c[hv]] = True
