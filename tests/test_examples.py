@@ -39,7 +39,14 @@ def test_readme_lists_every_example() -> None:
     assert not missing, f"examples/README.md does not list {missing}"
 
 
-@pytest.mark.parametrize("script", SCRIPTS, ids=lambda p: p.name)
+#: Scripts whose run is slow: compare_rolling_models.py (about 90 s) calls what
+#: tests/test_compare.py tests, on the five variants notebook 05 runs in the default suite.
+SLOW_SCRIPTS = {"compare_rolling_models.py"}
+
+
+@pytest.mark.parametrize("script", [
+    pytest.param(p, marks=pytest.mark.slow) if p.name in SLOW_SCRIPTS else p for p in SCRIPTS
+], ids=lambda p: p.name)
 def test_example_runs(script: Path, tmp_path: Path) -> None:
     done = subprocess.run([sys.executable, "-W", "error", str(script)], cwd=tmp_path,
                           capture_output=True, text=True, timeout=TIMEOUT,

@@ -123,8 +123,15 @@ def test_flat_mesh_is_the_plane() -> None:
     assert np.array_equal(flat, plane)
 
 
+#: The scenes whose live run is in the default suite (one face, one edge/corner, the
+#: moving one); the rest run live with ``-m slow`` (their stored runs are in the default).
+LIVE_DEFAULT = {"flat", "pyramid", "conveyor"}
+
+
 @pytest.mark.liggghts
-@pytest.mark.parametrize("name", NAMES)
+@pytest.mark.parametrize("name", [
+    n if n in LIVE_DEFAULT else pytest.param(n, marks=pytest.mark.slow) for n in NAMES
+])
 def test_live_liggghts_run(name: str) -> None:
     """The same comparison against a fresh run of the ``liggghts`` on PATH."""
     liggghts = shutil.which("liggghts")
