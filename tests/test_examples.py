@@ -42,6 +42,9 @@ def test_readme_lists_every_example() -> None:
 #: Scripts whose run is slow: compare_rolling_models.py (about 90 s) calls what
 #: tests/test_compare.py tests, on the five variants notebook 05 runs in the default suite.
 SLOW_SCRIPTS = {"compare_rolling_models.py"}
+#: Notebook 05 (about 75 s) compares the same five rolling models (tests/test_compare.py
+#: tests the comparison in the default suite); it runs with ``-m slow``.
+SLOW_NOTEBOOKS = {"05_compare_rolling_models.ipynb"}
 
 
 @pytest.mark.parametrize("script", [
@@ -65,7 +68,10 @@ def test_notebook_is_committed_without_outputs(notebook: Path) -> None:
             assert cell["execution_count"] is None, f"cell {k} of {notebook.name} was run"
 
 
-@pytest.mark.parametrize("notebook", NOTEBOOKS, ids=lambda p: p.name)
+@pytest.mark.parametrize("notebook", [
+    pytest.param(p, marks=pytest.mark.slow) if p.name in SLOW_NOTEBOOKS else p
+    for p in NOTEBOOKS
+], ids=lambda p: p.name)
 def test_notebook_runs(notebook: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     nbformat = pytest.importorskip("nbformat", reason='needs pip install ".[notebook]"')
     nbclient = pytest.importorskip("nbclient", reason='needs pip install ".[notebook]"')

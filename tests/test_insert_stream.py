@@ -284,6 +284,7 @@ def test_check_never_contradicts_liggghts(name, tmp_path):
 
 @live
 @pytest.mark.liggghts
+@pytest.mark.slow  # LIGGGHTS rerun; epsd3 against its stored stops stays in the default suite
 @pytest.mark.parametrize("name", list(VARIANTS))
 def test_live_liggghts_stops_as_stored(name, tmp_path):
     _write(name, tmp_path)

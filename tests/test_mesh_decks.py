@@ -200,6 +200,7 @@ def test_epsd3_gives_the_mesh_plane_the_bits_of_the_primitive_plane(tmp_path_fac
 
 @pytest.mark.liggghts
 @live
+@pytest.mark.slow  # LIGGGHTS rerun; the stored dumps' comparison stays in the default suite
 @pytest.mark.parametrize("case", list(CASES))
 def test_live_liggghts_gives_the_stored_runs(case: str, tmp_path: Path) -> None:
     assert LIGGGHTS is not None
@@ -210,6 +211,7 @@ def test_live_liggghts_gives_the_stored_runs(case: str, tmp_path: Path) -> None:
 
 @pytest.mark.liggghts
 @live
+@pytest.mark.slow  # LIGGGHTS rerun; the stored dumps' comparison stays in the default suite
 @pytest.mark.parametrize("case", list(CASES))
 def test_epsd3_run_reproduces_liggghts_live(case: str, tmp_path: Path,
                                             tmp_path_factory) -> None:

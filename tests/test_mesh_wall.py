@@ -123,9 +123,9 @@ def test_flat_mesh_is_the_plane() -> None:
     assert np.array_equal(flat, plane)
 
 
-#: The scenes whose live run is in the default suite (one face, one edge/corner, the
-#: moving one); the rest run live with ``-m slow`` (their stored runs are in the default).
-LIVE_DEFAULT = {"flat", "pyramid", "conveyor"}
+#: The scene whose live run is in the default suite (faces, edges and a corner); the rest
+#: run live with ``-m slow`` (their stored runs are in the default).
+LIVE_DEFAULT = {"pyramid"}
 
 
 @pytest.mark.liggghts

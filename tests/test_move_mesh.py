@@ -167,6 +167,7 @@ def _same_mesh_dumps(stored_in: Path, written_in: Path, name: str) -> None:
         assert (written_in / f).read_bytes() == (stored_in / f).read_bytes(), f
 
 
+@pytest.mark.slow  # the same decks' epsd3 run is LIGGGHTS' bytes in the default suite
 @pytest.mark.parametrize("name", ["riggle", "variable", "stack"])
 def test_python_api_is_liggghts_bits(name: str) -> None:
     """The same scenes built from the Python API (the movers' classes, callables for the
