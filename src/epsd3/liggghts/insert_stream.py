@@ -191,15 +191,7 @@ class StreamInsertion(Insertion):
             if s.massinsert <= 0.0:
                 raise self._error("must define either 'nparticles' or 'mass'")
             s.ninsert = int_cast((s.massinsert + TINY) / d.mass)
-        if s.nflowrate == 0.0:
-            if s.massflowrate == 0.0:
-                raise self._error("must define either 'massrate' or 'particlerate'")
-            s.nflowrate = s.massflowrate / d.mass
-        else:
-            s.massflowrate = s.nflowrate * d.mass
-        self.ninsert_per = s.nflowrate * (float(s.insert_every) * dt)
-        if s.ninsert_exists:
-            s.massinsert = float(s.ninsert) * d.mass
+        self._rates(d.mass, dt)
         shift = normal * -s.extrude_length
         self.vol_lo = np.minimum(face.lo, face.lo + shift)
         self.vol_hi = np.maximum(face.hi, face.hi + shift)

@@ -201,15 +201,22 @@ class Insertion:
                 if s.massinsert <= 0.0:
                     raise self._error("must define either 'nparticles' or 'mass'")
                 s.ninsert = int_cast(s.massinsert / d.mass)
-            if s.nflowrate == 0.0:
-                if s.massflowrate == 0.0:
-                    raise self._error("must define either 'massrate' or 'particlerate'")
-                s.nflowrate = s.massflowrate / d.mass
-            else:
-                s.massflowrate = s.nflowrate * d.mass
-            self.ninsert_per = s.nflowrate * (float(s.insert_every) * dt)
-            if s.ninsert_exists:
-                s.massinsert = float(s.ninsert) * d.mass
+            self._rates(d.mass, dt)
+
+    def _rates(self, mass: float, dt: float) -> None:
+        """``FixInsert::init_defaults``' rates: the particle rate from the mass rate (or
+        back), the particles per insertion and the mass of ``ninsert`` (``mass``: the
+        distribution's mean particle mass in kg; ``dt`` in s)."""
+        s = self.settings
+        if s.nflowrate == 0.0:
+            if s.massflowrate == 0.0:
+                raise self._error("must define either 'massrate' or 'particlerate'")
+            s.nflowrate = s.massflowrate / mass
+        else:
+            s.massflowrate = s.nflowrate * mass
+        self.ninsert_per = s.nflowrate * (float(s.insert_every) * dt)
+        if s.ninsert_exists:
+            s.massinsert = float(s.ninsert) * mass
 
     def _volume(self, *, reset: bool) -> None:
         """``calc_region_volume_local``: the region's volume by Monte Carlo (m^3)."""
