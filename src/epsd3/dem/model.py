@@ -263,6 +263,12 @@ class MaterialTables:
         return "all" if live.all() else "some" if live.any() else "none"
 
     @cached_property
+    def negative(self) -> frozenset[str]:
+        """The names of the tables with a negative entry (``rmu < 0`` or ``mu < 0`` make the
+        kernels guard against ``0 * -inf``; without such an entry they skip the test)."""
+        return frozenset(name for name, a in self.arrays.items() if np.any(a < 0.0))
+
+    @cached_property
     def damped(self) -> bool:
         """True when some type pair has a rolling dashpot (``eta_r != 0``)."""
         eta_r = self.arrays.get("eta_r")

@@ -111,6 +111,8 @@ class Tables(Protocol):
 
     dtype: np.dtype
     scalars: Mapping[str, float]
+    #: The names of the tables with a negative entry.
+    negative: frozenset[str]
 
 
 class Options(Protocol):

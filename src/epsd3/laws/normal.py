@@ -132,18 +132,23 @@ def hertz(
     delta, vn_, r, m, y, g, b = _arrays(dtype, overlap, vn, r_eff, m_eff, y_eff, g_eff, beta)
     if check_finite:
         _validate(delta, positive=dict(r_eff=r, m_eff=m, y_eff=y), g_eff=g, vn=vn_, beta=b)
+    return _evaluate("hertz", lambda: _hertz(delta, vn_, r, m, y, g, b, tangential_damping,
+                                             limit_force), _HERTZ_FORMULAS, check_finite)
 
-    def evaluate() -> NormalResult:
-        s = np.sqrt(r * delta)
-        sn = 2.0 * y * s
-        st = 8.0 * g * s
-        kn = 4.0 / 3.0 * y * s
-        c = -2.0 * SQRT_FIVE_OVER_SIX * b
-        gamman = c * np.sqrt(sn * m)
-        gammat = c * np.sqrt(st * m) if tangential_damping else np.zeros_like(gamman)
-        return NormalResult(_force(kn, delta, gamman, vn_, limit_force), kn, st, gamman, gammat)
 
-    return _evaluate("hertz", evaluate, _HERTZ_FORMULAS, check_finite)
+def _hertz(delta: np.ndarray, vn: np.ndarray, r: np.ndarray, m: np.ndarray, y: np.ndarray,
+           g: np.ndarray, b: np.ndarray, tangential_damping: bool, limit_force: bool
+           ) -> NormalResult:
+    """The formulas of :func:`hertz` on arrays of one precision, unchecked: the one
+    evaluation behind the public function and the stepper's trusted call (:meth:`Hertz.force`)."""
+    s = np.sqrt(r * delta)
+    sn = 2.0 * y * s
+    st = 8.0 * g * s
+    kn = 4.0 / 3.0 * y * s
+    c = -2.0 * SQRT_FIVE_OVER_SIX * b
+    gamman = c * np.sqrt(sn * m)
+    gammat = c * np.sqrt(st * m) if tangential_damping else np.zeros_like(gamman)
+    return NormalResult(_force(kn, delta, gamman, vn, limit_force), kn, st, gamman, gammat)
 
 
 def hooke(
@@ -203,17 +208,23 @@ def hooke(
     if check_finite:
         _validate(delta, positive=dict(r_eff=r, m_eff=m, y_eff=y), vn=vn_, log_e=le)
     v = finite_float("characteristic_velocity", characteristic_velocity)
+    return _evaluate("hooke", lambda: _hooke(delta, vn_, r, m, y, le, v, tangential_damping,
+                                             limit_force, kt_to_kn), _HOOKE_FORMULAS,
+                     check_finite)
 
-    def evaluate() -> NormalResult:
-        sq = np.sqrt(r)
-        kn = 16.0 / 15.0 * sq * y * np.power(15.0 * m * v * v / (16.0 * sq * y), 0.2)
-        kt = kn * KT_TO_KN if kt_to_kn else kn.copy()
-        le2 = le * le
-        gamman = np.sqrt(4.0 * m * kn * le2 / (le2 + math.pi * math.pi))
-        gammat = gamman.copy() if tangential_damping else np.zeros_like(gamman)
-        return NormalResult(_force(kn, delta, gamman, vn_, limit_force), kn, kt, gamman, gammat)
 
-    return _evaluate("hooke", evaluate, _HOOKE_FORMULAS, check_finite)
+def _hooke(delta: np.ndarray, vn: np.ndarray, r: np.ndarray, m: np.ndarray, y: np.ndarray,
+           le: np.ndarray, v: float, tangential_damping: bool, limit_force: bool,
+           kt_to_kn: bool) -> NormalResult:
+    """The formulas of :func:`hooke` on arrays of one precision, unchecked: the one
+    evaluation behind the public function and the stepper's trusted call (:meth:`Hooke.force`)."""
+    sq = np.sqrt(r)
+    kn = 16.0 / 15.0 * sq * y * np.power(15.0 * m * v * v / (16.0 * sq * y), 0.2)
+    kt = kn * KT_TO_KN if kt_to_kn else kn.copy()
+    le2 = le * le
+    gamman = np.sqrt(4.0 * m * kn * le2 / (le2 + math.pi * math.pi))
+    gammat = gamman.copy() if tangential_damping else np.zeros_like(gamman)
+    return NormalResult(_force(kn, delta, gamman, vn, limit_force), kn, kt, gamman, gammat)
 
 
 #: Each result of a law with the inputs it is made of, in the order of evaluation (the
@@ -308,10 +319,15 @@ class Hertz(NormalLaw):
 
     def force(self, c: Contacts, per_pair: PerPair, tables: Tables, options: Options, *,
               dtype: DTypeLike, check_finite: bool = False) -> NormalResult:
-        """:func:`hertz` of the contacts ``c``."""
-        return hertz(c.overlap, c.vn, c.r_eff, c.m_eff, per_pair("y_eff"), per_pair("g_eff"),
-                     per_pair("beta"), tangential_damping=options.tangential_damping,
-                     limit_force=options.limit_force, dtype=dtype, check_finite=check_finite)
+        """:func:`hertz` of the contacts ``c``; unchecked (the stepper's arrays, in the
+        tables' precision ``dtype``) unless ``check_finite``."""
+        y, g, b = per_pair("y_eff"), per_pair("g_eff"), per_pair("beta")
+        if not check_finite:
+            return _hertz(c.overlap, c.vn, c.r_eff, c.m_eff, y, g, b,
+                          options.tangential_damping, options.limit_force)
+        return hertz(c.overlap, c.vn, c.r_eff, c.m_eff, y, g, b,
+                     tangential_damping=options.tangential_damping,
+                     limit_force=options.limit_force, dtype=dtype, check_finite=True)
 
     def slope(self, result: NormalResult) -> NDArray[np.float64]:
         """``dFn/d(delta) = 2 Y* sqrt(R* delta) = 1.5 k_n``, LIGGGHTS' ``Sn``."""
@@ -351,11 +367,16 @@ class Hooke(NormalLaw):
 
     def force(self, c: Contacts, per_pair: PerPair, tables: Tables, options: Options, *,
               dtype: DTypeLike, check_finite: bool = False) -> NormalResult:
-        """:func:`hooke` of the contacts ``c``."""
-        return hooke(c.overlap, c.vn, c.r_eff, c.m_eff, per_pair("y_eff"), per_pair("log_e"),
-                     characteristic_velocity=tables.scalars["characteristic_velocity"],
+        """:func:`hooke` of the contacts ``c``; unchecked (the stepper's arrays, in the
+        tables' precision ``dtype``) unless ``check_finite``."""
+        y, le = per_pair("y_eff"), per_pair("log_e")
+        v = tables.scalars["characteristic_velocity"]
+        if not check_finite:
+            return _hooke(c.overlap, c.vn, c.r_eff, c.m_eff, y, le, v,
+                          options.tangential_damping, options.limit_force, False)
+        return hooke(c.overlap, c.vn, c.r_eff, c.m_eff, y, le, characteristic_velocity=v,
                      tangential_damping=options.tangential_damping,
-                     limit_force=options.limit_force, dtype=dtype, check_finite=check_finite)
+                     limit_force=options.limit_force, dtype=dtype, check_finite=True)
 
     def impact_overlap(self, m_eff: NDArray[np.float64], r_eff: NDArray[np.float64],
                        per_pair: PerPair, tables: Tables, speed: float) -> NDArray[np.float64]:

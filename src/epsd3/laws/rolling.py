@@ -298,18 +298,34 @@ def epsd3(
     hist_in = args.vectors["m_hist"]
     res = RollingResult(*outputs(out, args.m, RollingResult._fields, hist_in, args.arrays(),
                                  dtype))
-
-    if args.m:
-        k_fac_t, dt_t = np.array(k_fac, dtype), np.array(dt, dtype)
-        with np.errstate(all="ignore"):
-            _run_blocks(args, k_fac_t, dt_t, torsion_torque, update_history, res,
-                        cap_damping, np.array(damping_factor, dtype))
-        # The torque is not finite wherever the stored spring torque is not (it is
-        # the spring plus the dashpot), so this one pass covers both results.
-        if check_finite and (bad := nonfinite(res.torque)).size:
-            in_place = update_history and res.m_hist is hist_in
-            raise _overflow_error(bad, args, k_fac_t, dt_t, torsion_torque, in_place)
+    _evaluate(args, res, k_fac=k_fac, dt=dt, torsion_torque=torsion_torque,
+              update_history=update_history, cap_damping=cap_damping,
+              damping_factor=damping_factor, clamp_negative=bool(np.min(args.scalars["rmu"],
+                                                                        initial=0.0) < 0.0))
+    # The torque is not finite wherever the stored spring torque is not (it is the spring
+    # plus the dashpot), so this one pass covers both results.
+    if check_finite and (bad := nonfinite(res.torque)).size:
+        in_place = update_history and res.m_hist is hist_in
+        raise _overflow_error(bad, args, np.array(k_fac, dtype), np.array(dt, dtype),
+                              torsion_torque, in_place)
     return res
+
+
+def _evaluate(args: Batch, res: RollingResult, *, k_fac: float, dt: float,
+              torsion_torque: bool, update_history: bool, cap_damping: bool,
+              damping_factor: float, clamp_negative: bool) -> None:
+    """The algorithm of :func:`epsd3` on arguments already checked, into ``res``: the one
+    evaluation behind the public function (after its checks) and the stepper's trusted call
+    (:meth:`Epsd3.torque`, whose inputs the stepper built), so both give the same bits.
+
+    ``clamp_negative`` is True when some ``rmu`` of ``args`` is negative.
+    """
+    if args.m:
+        t = res.torque.dtype
+        with np.errstate(all="ignore"):
+            _run_blocks(args, np.array(k_fac, t), np.array(dt, t), torsion_torque,
+                        update_history, res, cap_damping, np.array(damping_factor, t),
+                        clamp_negative)
 
 
 #: The fixes named when ``k_fac``, ``kn``, ``r_eff`` or ``i_r`` is negative.
@@ -357,12 +373,13 @@ def _overflow_error(cols: np.ndarray, args: Batch, k_fac: np.ndarray, dt: np.nda
 
 
 def _run_blocks(args: Batch, k_fac: np.ndarray, dt: np.ndarray, torsion_torque: bool,
-                update_history: bool, res: RollingResult, cap_damping: bool = False,
-                damping_factor: np.ndarray | None = None) -> None:
+                update_history: bool, res: RollingResult, cap_damping: bool,
+                damping_factor: np.ndarray, clamp_negative: bool) -> None:
     """Evaluate the algorithm block by block into preallocated temporaries.
 
     ``cap_damping`` and a non-zero ``damping_factor`` (0-d, the kernel's dtype) are the
     options of :func:`epsd3`; off, the loop is LIGGGHTS' operation for operation.
+    ``clamp_negative`` (some ``rmu < 0``) keeps a zero trial torque from ``0 * -inf``.
     """
     w, en, m_hist = args.vectors.values()
     s = args.scalars
@@ -374,8 +391,7 @@ def _run_blocks(args: Batch, k_fac: np.ndarray, dt: np.ndarray, torsion_torque: 
     kr_buf, a_buf, f_buf = np.empty(b, t), np.empty(b, t), np.empty(b, t)
     damped_cap = cap_damping and "eta_r" in s  # without a dashpot the spring is capped
     limit_buf = np.empty(b, t) if damped_cap else None
-    factor = damping_factor if damping_factor is not None and damping_factor != 0 else None
-    clamp_negative = bool(np.min(s["rmu"]) < 0.0)  # only rmu < 0 can give 0 * -inf
+    factor = damping_factor if damping_factor != 0 else None
     in_place = res.m_hist is m_hist
 
     for cols, n in blocks(args.m, b):
@@ -619,13 +635,18 @@ class Epsd3(RollingLaw):
         else:
             sub = hist
         sub = sub.astype(dtype, copy=False)  # a float32 copy of a float64 history
-        res = epsd3(w, en, sub, kn, fn, r_eff, i_r, rmu, eta_r, k_fac=tables.scalars["k_fac"],
-                    dt=dt, torsion_torque=options.torsion_torque,
-                    update_history=update_history,
-                    out=(np.empty_like(w), sub, np.empty(w.shape[1], dtype=bool)),
-                    check_finite=False, dtype=dtype,
-                    cap_damping=options.capped_rolling_damping,
-                    damping_factor=options.rolling_damping_factor)
+        # the stepper built these arrays in the tables' precision: the kernel without its
+        # boundary checks (epsd3(..., check_finite=False) gives the same bits)
+        scalars = {"kn": kn, "fn": fn, "r_eff": r_eff, "i_r": i_r, "rmu": rmu}
+        if eta_r is not None:
+            scalars["eta_r"] = eta_r
+        n = w.shape[1]
+        res = RollingResult(np.empty((3, n), dtype), sub, np.empty(n, dtype=bool))
+        _evaluate(Batch({"w": w, "en": en, "m_hist": sub}, scalars, n), res,
+                  k_fac=tables.scalars["k_fac"], dt=dt, torsion_torque=options.torsion_torque,
+                  update_history=update_history, cap_damping=options.capped_rolling_damping,
+                  damping_factor=options.rolling_damping_factor,
+                  clamp_negative="rmu" in tables.negative and bool(np.min(rmu) < 0.0))
         if idx is None:
             if sub is not hist:
                 hist[...] = sub

@@ -215,21 +215,32 @@ def history(
     shear_in = args.vectors["shear"]
     res = TangentialResult(*outputs(out, args.m, TangentialResult._fields, shear_in,
                                     args.arrays(), dtype))
-
-    if args.m:
-        dt_t = np.array(dt, dtype)
-        with np.errstate(all="ignore"):
-            _run_blocks(args, dt_t, update_history, res, cap_damping)
-        if check_finite:
-            # a sliding contact may store a shear mu |Fn| / kt beyond the range beside a
-            # finite force: both results are checked
-            bad = nonfinite(res.ft)
-            if update_history:
-                bad = np.union1d(bad, nonfinite(res.shear))
-            if bad.size:
-                raise _overflow_error(bad, args, dt_t, update_history,
-                                      update_history and res.shear is shear_in)
+    _evaluate(args, res, dt=dt, update_history=update_history, cap_damping=cap_damping,
+              negative_mu=bool(np.min(args.scalars["mu"], initial=0.0) < 0.0))
+    if args.m and check_finite:
+        # a sliding contact may store a shear mu |Fn| / kt beyond the range beside a
+        # finite force: both results are checked
+        bad = nonfinite(res.ft)
+        if update_history:
+            bad = np.union1d(bad, nonfinite(res.shear))
+        if bad.size:
+            raise _overflow_error(bad, args, np.array(dt, dtype), update_history,
+                                  update_history and res.shear is shear_in)
     return res
+
+
+def _evaluate(args: Batch, res: TangentialResult, *, dt: float, update_history: bool,
+              cap_damping: bool, negative_mu: bool) -> None:
+    """The model of :func:`history` on arguments already checked, into ``res``: the one
+    evaluation behind the public function (after its checks) and the stepper's trusted call
+    (:meth:`History.force`, whose inputs the stepper built), so both give the same bits.
+
+    ``negative_mu`` is True when some ``mu`` of ``args`` is negative.
+    """
+    if args.m:
+        with np.errstate(all="ignore"):
+            _run_blocks(args, np.array(dt, res.ft.dtype), update_history, res, cap_damping,
+                        negative_mu)
 
 
 def _overflow_error(cols: np.ndarray, args: Batch, dt: np.ndarray, update_history: bool,
@@ -259,9 +270,10 @@ def _overflow_error(cols: np.ndarray, args: Batch, dt: np.ndarray, update_histor
 
 
 def _run_blocks(args: Batch, dt: np.ndarray, update_history: bool,
-                res: TangentialResult, cap_damping: bool = False) -> None:
+                res: TangentialResult, cap_damping: bool, negative_mu: bool) -> None:
     """Evaluate the model block by block into preallocated temporaries; with
-    ``cap_damping`` each block's force is then scaled to ``|Ft| <= |mu Fn|``."""
+    ``cap_damping`` each block's force is then scaled to ``|Ft| <= |mu Fn|``;
+    ``negative_mu`` (some ``mu < 0``) sets apart the contacts whose ratio is infinite."""
     shear, vtr, en = args.vectors.values()
     p = args.scalars
     b = min(BLOCK, args.m)
@@ -270,7 +282,6 @@ def _run_blocks(args: Batch, dt: np.ndarray, update_history: bool,
     a_buf, c_buf, r_buf, nkt_buf = np.empty(b, t), np.empty(b, t), np.empty(b, t), np.empty(b, t)
     special_buf, scaled_buf = np.empty(b, dtype=bool), np.empty(b, dtype=bool)
     sel_buf = np.empty(b, dtype=np.int64 if t == np.float64 else np.int32)  # bits of a float
-    negative_mu = bool(np.min(p["mu"]) < 0.0)  # only mu < 0 reaches the NaN cases
     in_place = res.shear is shear
 
     for cols, n in blocks(args.m, b):
@@ -422,8 +433,17 @@ class History(TangentialLaw):
               ) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
         """:func:`history` of the contacts ``c``, its new shear written into ``hist``."""
         cap = options is not None and options.capped_tangential_damping
-        tang = history(hist, c.vtr, c.en, normal.kt, normal.gammat, normal.fn, per_pair("mu"),
-                       dt=dt, update_history=update_history, check_finite=False, dtype=dtype,
-                       cap_damping=cap)
-        hist[...] = tang.shear
-        return tang.ft, tang.sliding
+        # the stepper built these arrays in the tables' precision: the kernel without its
+        # boundary checks, the shear updated in place (history(..., check_finite=False)
+        # gives the same bits)
+        mu = per_pair("mu")
+        shear = hist.astype(dtype, copy=False)  # a float32 copy of a float64 history
+        m = shear.shape[1]
+        res = TangentialResult(np.empty((3, m), dtype), shear, np.empty(m, dtype=bool))
+        _evaluate(Batch({"shear": shear, "vtr": c.vtr, "en": c.en},
+                        {"kt": normal.kt, "gammat": normal.gammat, "fn": normal.fn, "mu": mu}, m),
+                  res, dt=dt, update_history=update_history, cap_damping=cap,
+                  negative_mu="mu" in tables.negative and bool(np.min(mu) < 0.0))
+        if shear is not hist:
+            hist[...] = shear
+        return res.ft, res.sliding
