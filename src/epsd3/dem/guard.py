@@ -19,8 +19,8 @@ the instability is still what is raised and its message adds why nothing was sav
 Neither bound is reached by a resolved simulation: moving a radius per step skips
 contacts altogether (LIGGGHTS' ``check/timestep/gran`` calls ``v dt > R_min`` "way too
 large"), and a turn of a radian per step cannot be integrated by velocity Verlet.
-The check costs six passes over the particles' vectors per step (``|v|``, ``|omega|`` and
-their maxima, ``isfinite(x)`` and its ``all``); the copy, one pass over the state every
+The check costs four passes over the particles' vectors per step (``|v|``, ``|omega|``,
+``|x|`` and one reduction to their three maxima); the copy, one pass over the state every
 ``every`` steps.
 """
 
@@ -77,8 +77,8 @@ class Guard:
         sim = self.sim
         moving = sim.particles.radius[sim.group]
         self._r_min = float(moving.min()) if moving.size else np.inf
-        self._abs = np.empty_like(sim.particles.v)  # |v| and |omega|, reused every step
-        self._finite = np.empty(sim.particles.x.shape, bool)  # isfinite(x), reused
+        # |v|, |omega| and |x|, reused every step: their maxima in one reduction
+        self._abs = np.empty((3, *sim.particles.v.shape))
 
     def keep(self) -> None:
         """Copy the current state as the last good one."""
@@ -89,13 +89,18 @@ class Guard:
         """Raise :class:`~epsd3.errors.InstabilityError` if the last step went wrong."""
         sim = self.sim
         p, dt = sim.particles, sim.dt
-        if self._abs.shape != p.v.shape:  # particles were added (Simulation.add_particles)
+        buf = self._abs
+        if buf.shape[1:] != p.v.shape:  # particles were added (Simulation.add_particles)
             self._size()
-        v_max = np.max(np.abs(p.v, out=self._abs), initial=0.0)  # NaN propagates
-        w_max = np.max(np.abs(p.omega, out=self._abs), initial=0.0)
-        # each comparison is False for NaN; positions last (a NaN there spreads to nothing)
-        if (v_max * dt <= self._r_min and w_max * dt <= MAX_TURN
-                and np.isfinite(p.x, out=self._finite).all()):
+            buf = self._abs
+        np.abs(p.v, buf[0])
+        np.abs(p.omega, buf[1])
+        np.abs(p.x, buf[2])
+        # NaN propagates into each maximum, and max |x| is inf or NaN exactly where some
+        # position is not finite
+        v_max, w_max, x_max = np.maximum.reduce(buf, axis=(1, 2), initial=0.0).tolist()
+        # each comparison is False for NaN
+        if v_max * dt <= self._r_min and w_max * dt <= MAX_TURN and x_max < np.inf:
             if sim.step_count - self._good_step >= self.every:
                 self.keep()
             return
