@@ -144,9 +144,11 @@ class PairList:
             return False
         if not s.check or self.x_build.shape != x.shape:
             return True
-        d = x - self.x_build
-        dsq = d[0] * d[0] + d[1] * d[1] + d[2] * d[2]
-        return bool(np.any(dsq > 0.25 * s.skin * s.skin))
+        d = np.subtract(x, self.x_build)
+        np.multiply(d, d, d)
+        dsq = np.add(d[0], d[1], d[0])  # (dx^2 + dy^2) + dz^2, LIGGGHTS' order
+        dsq += d[2]
+        return np.count_nonzero(dsq > 0.25 * s.skin * s.skin) > 0
 
     def build(self, x: np.ndarray, radius: np.ndarray, order: LocalOrder | None = None,
               bins: NeighborBins | None = None, ghosts: Ghosts | None = None,
