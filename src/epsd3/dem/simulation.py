@@ -753,7 +753,8 @@ class Simulation:
         elif self.energy is not None:
             self.energy.begin(setup=False)
         ledger = self.energy
-        rows = [self.snapshot()]
+        rows = _Recording(self, 1 + steps // record_every + (steps % record_every != 0))
+        rows.add(self)
         if ledger is not None:
             ledger.mark()
         first = self.step_count
@@ -766,16 +767,56 @@ class Simulation:
             if watch is not None:
                 watch.check()
             if k % record_every == 0 or k == steps:
-                rows.append(self.snapshot())
+                rows.add(self)
                 if ledger is not None:
                     ledger.mark()
             if k % bar.every == 0:
                 bar.update(self.step_count)
         bar.update(self.step_count, final=True)
-        return Trajectory.stack(rows, None if ledger is None else ledger.record())
+        return rows.trajectory(None if ledger is None else ledger.record())
 
     def snapshot(self) -> tuple:
         """The current state as one :class:`Trajectory` row (copies); see ``Trajectory.stack``."""
         p = self.particles
         return (self.step_count, self.time, p.x.copy(), p.v.copy(), p.omega.copy(),
                 p.force.copy(), p.torque.copy(), self.n_contacts)
+
+
+class _Recording:
+    """The arrays of a :class:`Trajectory` of ``rows`` rows, allocated at once and filled
+    row by row with the state of ``sim`` (the rows of :meth:`Simulation.snapshot`, without a
+    list of copies to stack at the end)."""
+
+    def __init__(self, sim: Simulation, rows: int) -> None:
+        n = sim.particles.n
+        self.step = np.empty(rows, np.int64)
+        self.t = np.empty(rows)
+        self.state = tuple(np.empty((rows, 3, n)) for _ in range(5))  # x, v, omega, f, tq
+        self.n_contacts = np.empty(rows, np.int64)
+        self.k = 0
+
+    def add(self, sim: Simulation) -> None:
+        """Record the current state of ``sim`` as the next row.
+
+        Raises
+        ------
+        InputError
+            If the number of particles changed since the first row (a run that inserts
+            particles cannot be recorded as one array per quantity).
+        """
+        p, k = sim.particles, self.k
+        if p.n != self.state[0].shape[2]:
+            raise InputError(f"the number of particles changed during the run (from "
+                             f"{self.state[0].shape[2]} to {p.n} at step {sim.step_count}): a "
+                             f"Trajectory holds one array per quantity; record a run that "
+                             f"inserts particles in parts, or with the script runner's dumps")
+        self.step[k] = sim.step_count
+        self.t[k] = sim.time
+        for out, a in zip(self.state, (p.x, p.v, p.omega, p.force, p.torque), strict=True):
+            out[k] = a
+        self.n_contacts[k] = sim.n_contacts
+        self.k = k + 1
+
+    def trajectory(self, energy: EnergyRecord | None) -> Trajectory:
+        """The recorded rows as a :class:`Trajectory` (with the energy ledger's record)."""
+        return Trajectory(self.step, self.t, *self.state, self.n_contacts, energy)
