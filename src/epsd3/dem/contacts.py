@@ -16,7 +16,7 @@ from numpy.typing import NDArray
 
 from epsd3.dem.particles import Particles
 from epsd3.dem.walls import Wall
-from epsd3.laws.rolling import pair_constants, wall_inputs
+from epsd3.laws.rolling import ROLLING_INERTIA_FACTOR, pair_constants, wall_inertia
 
 __all__ = ["ContactGeometry", "PairConstants", "coincident_centres", "cols", "pair_geometry",
            "wall_batch_geometry", "wall_contact_geometry", "wall_geometry"]
@@ -262,6 +262,6 @@ def wall_contact_geometry(p: Particles, idx: np.ndarray, gap: np.ndarray, delta:
     if v_wall is not None:  # v - 0 is v to the bit, so only moving walls need the subtraction
         vr -= v_wall
     vn, vtr = _tangential_velocity(vr, en, delta, wr)
-    i_r = wall_inputs(om, rad, mass, overlap0, dimension=dimension, validate=False).i_r
+    i_r = wall_inertia(mass, rad, ROLLING_INERTIA_FACTOR[dimension])  # wall_inputs' I_r
     return ContactGeometry(idx, np.full(idx.size, -1, np.int64), jtype, en, delta, rad - r, vn,
                            vtr, cr, cr, rad, mass, wr, i_r)

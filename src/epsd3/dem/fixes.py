@@ -31,6 +31,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
+from functools import cached_property
 from typing import TYPE_CHECKING, ClassVar, Literal, Protocol
 
 import numpy as np
@@ -99,10 +100,15 @@ class Gravity:
                              f"magnitude {magnitude!r} finite")
         return cls(tuple(float(magnitude * (c / length)) for c in d), group)
 
+    @cached_property
+    def _column(self) -> NDArray[np.float64]:
+        """``g`` as a (3, 1) column in m/s^2, made once."""
+        return np.asarray(self.acceleration, dtype=np.float64)[:, None]
+
     def post_force(self, sim: Simulation) -> None:
         """Add ``m g`` to the force of each particle of the group, in N."""
         p = sim.particles
-        g = np.asarray(self.acceleration)[:, None]
+        g = self._column
         if self.group is None:  # all particles: the same sums without fancy indexing
             p.force += p.mass * g
         else:

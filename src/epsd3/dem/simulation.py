@@ -227,8 +227,8 @@ class Simulation:
         """Clear and recompute every force and torque (pairs, then fixes in order)."""
         p = self.particles
         n = p.n
-        p.force[...] = 0.0
-        p.torque[...] = 0.0
+        p.force.fill(0.0)
+        p.torque.fill(0.0)
         self.n_contacts = 0
         ledger = self.energy
         if ledger is not None:
@@ -369,19 +369,18 @@ class Simulation:
         p = self.particles
         touches, gaps = [], []
         for wall in walls:
+            key = id(wall)
             gap = wall.gap(p.x, p.radius)
             now = gap <= 0.0
-            members = self._wall_members[id(wall)]
-            was = self.wall_touching[id(wall)]
-            if members is None:
-                forget = was & ~now
-            else:  # LIGGGHTS skips the atoms outside the group: no contact, no reset
-                now &= members
-                forget = was & ~now & members
-            touch = np.flatnonzero(now)
-            hist_all = self.wall_history[id(wall)]
-            hist_all[:, np.flatnonzero(forget)] = 0.0  # forget at the first separated step
-            self.wall_touching[id(wall)] = now
+            members = self._wall_members[key]
+            forget = np.greater(self.wall_touching[key], now)  # touched, and now not
+            if members is not None:  # LIGGGHTS skips the atoms outside the group: no
+                now &= members  # contact, no reset
+                forget &= members
+            touch = now.nonzero()[0]
+            # forget at the first separated step
+            np.copyto(self.wall_history[key], 0.0, where=forget)
+            self.wall_touching[key] = now
             touches.append(touch)
             gaps.append(gap.take(touch))
         sizes = [t.size for t in touches]

@@ -59,6 +59,7 @@ __all__ = [
     "pair_constants",
     "pair_inputs",
     "rolling_stiffness",
+    "wall_inertia",
     "wall_inputs",
 ]
 
@@ -566,7 +567,14 @@ def wall_inputs(
             raise InputError("`overlap` must satisfy 0 <= overlap < radius for every contact")
     cr = rad - 0.5 * delta
     rinv = 1.0 / (rad - delta)
-    return RollingInputs(cr * om * rinv, rad, c * mass_ * rad * rad)
+    return RollingInputs(cr * om * rinv, rad, wall_inertia(mass_, rad, c))
+
+
+def wall_inertia(mass: np.ndarray, radius: np.ndarray, factor: float) -> NDArray[np.float64]:
+    """The rolling inertia ``I_r = c m R^2`` (kg m^2) of particle-wall contacts, in
+    LIGGGHTS' order of operations, without validation (``factor`` is c,
+    :data:`ROLLING_INERTIA_FACTOR` of the dimension); :func:`wall_inputs` returns it."""
+    return factor * mass * radius * radius
 
 
 # --- validation at the boundary -------------------------------------------------
