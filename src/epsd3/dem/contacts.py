@@ -92,22 +92,22 @@ def _tangential_velocity(vr: np.ndarray, en: np.ndarray, delta: np.ndarray, wr: 
     vn = vr[0] * en[0]
     buf = vr[1] * en[1]
     vn += buf
-    np.multiply(vr[2], en[2], out=buf)
+    np.multiply(vr[2], en[2], buf)
     vn += buf
     tmp = vn * en
-    vt = np.subtract(vr, tmp, out=vr)
+    vt = np.subtract(vr, tmp, vr)
     dx, dy, dz = delta
     b1, b2 = buf, tmp[0]
-    np.multiply(dz, wr[1], out=b1)
-    np.multiply(dy, wr[2], out=b2)
+    np.multiply(dz, wr[1], b1)
+    np.multiply(dy, wr[2], b2)
     b1 -= b2
     vt[0] -= b1
-    np.multiply(dx, wr[2], out=b1)
-    np.multiply(dz, wr[0], out=b2)
+    np.multiply(dx, wr[2], b1)
+    np.multiply(dz, wr[0], b2)
     b1 -= b2
     vt[1] -= b1
-    np.multiply(dy, wr[0], out=b1)
-    np.multiply(dx, wr[1], out=b2)
+    np.multiply(dy, wr[0], b1)
+    np.multiply(dx, wr[1], b2)
     b1 -= b2
     vt[2] -= b1
     return vn, vt
@@ -184,7 +184,7 @@ def pair_geometry(p: Particles, i: np.ndarray, j: np.ndarray, const: PairConstan
     vr = cols(p.v, i)
     vr -= cols(p.v, j)
     vn, vtr = _tangential_velocity(vr, en, delta, wr)
-    np.subtract(om_i, om_j, out=om_i)  # the relative rotation of epsd3
+    np.subtract(om_i, om_j, om_i)  # the relative rotation of epsd3
     return ContactGeometry(i, j, const.jtype, en, delta, overlap, vn, vtr, cri, crj,
                            const.r_eff, const.m_eff, om_i, const.i_r)
 

@@ -5,6 +5,10 @@ The kernels take their arguments through :func:`batch` (the checks of
 into the buffers of :func:`outputs`, compute 3-vector dot products with :func:`dot`, whose
 summation order is LIGGGHTS' for any memory layout, and explain results that overflowed
 with :func:`overflow_error`.
+
+The kernels pass the output array of a ufunc positionally (``np.multiply(a, b, out)``): the
+``out=`` keyword costs about 0.5 us more per call, which a step of a few contacts pays on
+each of its ~150 calls; the results are the same.
 """
 
 from __future__ import annotations
@@ -23,6 +27,7 @@ __all__ = [
     "batch",
     "blocks",
     "cap_norm",
+    "columns",
     "dot",
     "float_dtype",
     "mobilisation",
@@ -50,11 +55,11 @@ def dot(a: np.ndarray, b: np.ndarray, *, out: np.ndarray, scratch: np.ndarray) -
     bit; a one-contact slice differed from the same contact in a batch), which
     would make a contact's result depend on its neighbours in memory.
     """
-    np.multiply(a[0], b[0], out=out)
-    np.multiply(a[1], b[1], out=scratch)
-    np.add(out, scratch, out=out)
-    np.multiply(a[2], b[2], out=scratch)
-    np.add(out, scratch, out=out)
+    np.multiply(a[0], b[0], out)
+    np.multiply(a[1], b[1], scratch)
+    np.add(out, scratch, out)
+    np.multiply(a[2], b[2], scratch)
+    np.add(out, scratch, out)
 
 
 def tangential_part(x: np.ndarray, en: np.ndarray, *, keep_normal: bool, out: np.ndarray,
@@ -65,7 +70,7 @@ def tangential_part(x: np.ndarray, en: np.ndarray, *, keep_normal: bool, out: np
     if keep_normal:
         return x
     normal_part(x, en, out=out, a=a, scratch=scratch)
-    np.subtract(x, out, out=out)
+    np.subtract(x, out, out)
     return out
 
 
@@ -82,14 +87,14 @@ def mobilisation(v: np.ndarray, fn: np.ndarray, r_eff: np.ndarray, rmu: np.ndarr
     (n,); ``out`` and ``norm`` are (n,) buffers and ``norm`` holds ``|v|`` afterwards.
     """
     dot(v, v, out=norm, scratch=out)
-    np.sqrt(norm, out=norm)
-    np.abs(fn, out=out)
-    np.multiply(out, r_eff, out=out)
-    np.multiply(out, rmu, out=out)
-    np.divide(out, norm, out=out)
-    np.fmin(out, one, out=out)
+    np.sqrt(norm, norm)
+    np.abs(fn, out)
+    np.multiply(out, r_eff, out)
+    np.multiply(out, rmu, out)
+    np.divide(out, norm, out)
+    np.fmin(out, one, out)
     if largest_neg is not None:
-        np.fmax(out, largest_neg, out=out)
+        np.fmax(out, largest_neg, out)
 
 
 def cap_norm(v: np.ndarray, limit: np.ndarray, *, norm: np.ndarray, ratio: np.ndarray) -> None:
@@ -100,11 +105,11 @@ def cap_norm(v: np.ndarray, limit: np.ndarray, *, norm: np.ndarray, ratio: np.nd
     capped-damping options of the tangential and rolling kernels.
     """
     dot(v, v, out=norm, scratch=ratio)
-    np.sqrt(norm, out=norm)
-    np.abs(limit, out=ratio)
-    np.divide(ratio, norm, out=ratio)
-    np.fmin(ratio, 1.0, out=ratio)  # fmin also maps 0/0 (v = 0, limit = 0) to 1
-    np.multiply(v, ratio, out=v)
+    np.sqrt(norm, norm)
+    np.abs(limit, ratio)
+    np.divide(ratio, norm, ratio)
+    np.fmin(ratio, 1.0, ratio)  # fmin also maps 0/0 (v = 0, limit = 0) to 1
+    np.multiply(v, ratio, v)
 
 
 def normal_part(x: np.ndarray, en: np.ndarray, *, out: np.ndarray, a: np.ndarray,
@@ -116,7 +121,7 @@ def normal_part(x: np.ndarray, en: np.ndarray, *, out: np.ndarray, a: np.ndarray
     (``a`` holds the dot product afterwards); ``out`` must not share memory with ``x``.
     """
     dot(x, en, out=a, scratch=scratch)
-    np.multiply(en, a, out=out)
+    np.multiply(en, a, out)
 
 
 class Batch(NamedTuple):
@@ -171,6 +176,15 @@ def blocks(m: int, size: int) -> Iterator[tuple[slice, int]]:
     for lo in range(0, m, size):
         hi = min(lo + size, m)
         yield slice(lo, hi), hi - lo
+
+
+def columns(cols: slice, m: int, *arrays: np.ndarray) -> tuple[np.ndarray, ...]:
+    """The columns ``cols`` (of the last axis) of each of ``arrays``, whose last axis is
+    ``m`` long; the arrays themselves when ``cols`` spans all of it (a single block needs no
+    views, which cost about 0.4 us each)."""
+    if cols.start == 0 and cols.stop == m:
+        return arrays
+    return tuple(a[..., cols] for a in arrays)
 
 
 def overflow_error(kernel: str, cols: np.ndarray, stages: Iterable[tuple[str, ArrayLike]],

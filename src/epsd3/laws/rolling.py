@@ -36,6 +36,7 @@ from epsd3.laws.common import (
     batch,
     blocks,
     cap_norm,
+    columns,
     float_dtype,
     mobilisation,
     outputs,
@@ -396,55 +397,54 @@ def _run_blocks(args: Batch, k_fac: np.ndarray, dt: np.ndarray, torsion_torque: 
     in_place = res.m_hist is m_hist
 
     for cols, n in blocks(args.m, b):
-        w_b, en_b, hist_b = w[:, cols], en[:, cols], m_hist[:, cols]
-        kn, fn, r, ir, rmu = (s[k][cols] for k in ("kn", "fn", "r_eff", "i_r", "rmu"))
-        kr, a, f, v = kr_buf[:n], a_buf[:n], f_buf[:n], vec[:, :n]
-        torque, hist, capped = res.torque[:, cols], res.m_hist[:, cols], res.capped[cols]
+        w_b, en_b, hist_b, kn, fn, r, ir, rmu, torque, hist, capped = columns(
+            cols, args.m, w, en, m_hist, s["kn"], s["fn"], s["r_eff"], s["i_r"], s["rmu"],
+            res.torque, res.m_hist, res.capped)
+        kr, a, f, v, wt_b = columns(slice(0, n), b, kr_buf, a_buf, f_buf, vec, wt_buf)
 
         # 1. torsion removal: w_t = w - (w . en) en
-        wt = tangential_part(w_b, en_b, keep_normal=torsion_torque, out=wt_buf[:, :n], a=a,
-                             scratch=f)
+        wt = tangential_part(w_b, en_b, keep_normal=torsion_torque, out=wt_b, a=a, scratch=f)
         # 2. k_r = k_fac kn rmu^2 R^2, multiplied in LIGGGHTS' order: rolling_stiffness
         #    in place (its first product commuted, which IEEE multiplication leaves exact)
-        np.multiply(kn, k_fac, out=kr)
-        np.multiply(kr, rmu, out=kr)
-        np.multiply(kr, rmu, out=kr)
-        np.multiply(kr, r, out=kr)
-        np.multiply(kr, r, out=kr)
+        np.multiply(kn, k_fac, kr)
+        np.multiply(kr, rmu, kr)
+        np.multiply(kr, rmu, kr)
+        np.multiply(kr, r, kr)
+        np.multiply(kr, r, kr)
         # 3. trial torque M = M_hist + (dt k_r) w_t
-        np.multiply(kr, dt, out=a)
-        np.multiply(wt, a, out=v)
-        np.add(hist_b, v, out=v)
+        np.multiply(kr, dt, a)
+        np.multiply(wt, a, v)
+        np.add(hist_b, v, v)
         # 4. cap M_max = |Fn| R rmu; 5. scale factor f = min(M_max/|M|, 1), < 1 exactly at
         #    full mobilisation
         mobilisation(v, fn, r, rmu, out=f, norm=a, one=one,
                      largest_neg=largest_neg if clamp_negative else None)
         if limit_buf is not None:  # M_max again, the same operations
             limit = limit_buf[:n]
-            np.abs(fn, out=limit)
-            np.multiply(limit, r, out=limit)
-            np.multiply(limit, rmu, out=limit)
-        np.less(f, one, out=capped)
+            np.abs(fn, limit)
+            np.multiply(limit, r, limit)
+            np.multiply(limit, rmu, limit)
+        np.less(f, one, capped)
         # 6. the spring torque, stored as history (before the dashpot) when updated
         spring = hist if update_history else v
-        np.multiply(v, f, out=spring)
+        np.multiply(v, f, spring)
         if not update_history and not in_place:
             hist[...] = hist_b
         if "eta_r" not in s:  # no dashpot in the model
             np.copyto(torque, spring)
             continue
         # dashpot C_r w_t with C_r = eta_r 2 sqrt(I_r k_r), only below the cap
-        eta = s["eta_r"][cols]
-        np.multiply(ir, kr, out=a)
-        np.sqrt(a, out=a)
-        np.multiply(eta, a, out=a)
-        np.multiply(a, two, out=a)
-        np.equal(f, one, out=f)  # 1.0 below the cap, 0.0 at full mobilisation
+        (eta,) = columns(cols, args.m, s["eta_r"])
+        np.multiply(ir, kr, a)
+        np.sqrt(a, a)
+        np.multiply(eta, a, a)
+        np.multiply(a, two, a)
+        np.equal(f, one, f)  # 1.0 below the cap, 0.0 at full mobilisation
         if factor is not None:  # Ai et al.'s f at full mobilisation (f <= 1)
-            np.maximum(f, factor, out=f)
-        np.multiply(a, f, out=a)
-        np.multiply(wt, a, out=torque)
-        np.add(spring, torque, out=torque)
+            np.maximum(f, factor, out=f)  # (maximum warns on a positional out)
+        np.multiply(a, f, a)
+        np.multiply(wt, a, torque)
+        np.add(spring, torque, torque)
         if limit_buf is not None:  # spring plus dashpot within M_max
             cap_norm(torque, limit, norm=a, ratio=f)
 

@@ -36,6 +36,7 @@ from epsd3.laws.common import (
     batch,
     blocks,
     cap_norm,
+    columns,
     dot,
     float_dtype,
     outputs,
@@ -285,37 +286,37 @@ def _run_blocks(args: Batch, dt: np.ndarray, update_history: bool,
     in_place = res.shear is shear
 
     for cols, n in blocks(args.m, b):
-        shear_b, vtr_b, en_b = shear[:, cols], vtr[:, cols], en[:, cols]
-        kt, gammat, fn, mu = (p[k][cols] for k in ("kt", "gammat", "fn", "mu"))
-        a, c, r, nkt, tmp = a_buf[:n], c_buf[:n], r_buf[:n], nkt_buf[:n], vec[:, :n]
-        special_b, scaled_b, sel = special_buf[:n], scaled_buf[:n], sel_buf[:n]
-        ft, hist, sliding = res.ft[:, cols], res.shear[:, cols], res.sliding[cols]
+        shear_b, vtr_b, en_b, kt, gammat, fn, mu, ft, hist, sliding = columns(
+            cols, args.m, shear, vtr, en, p["kt"], p["gammat"], p["fn"], p["mu"], res.ft,
+            res.shear, res.sliding)
+        a, c, r, nkt, tmp, special_b, scaled_b, sel = columns(
+            slice(0, n), b, a_buf, c_buf, r_buf, nkt_buf, vec, special_buf, scaled_buf, sel_buf)
 
         # 1. increment and projection onto the tangent plane, written into the output
         if update_history:
             s = hist
-            np.multiply(vtr_b, dt, out=tmp)
-            np.add(shear_b, tmp, out=s)
+            np.multiply(vtr_b, dt, tmp)
+            np.add(shear_b, tmp, s)
             dot(s, en_b, out=a, scratch=c)  # rsht = s . en
-            np.multiply(en_b, a, out=tmp)
-            np.subtract(s, tmp, out=s)
+            np.multiply(en_b, a, tmp)
+            np.subtract(s, tmp, s)
         else:
             s = shear_b
             if not in_place:
                 hist[...] = shear_b
         # 2. elastic trial force -(kt s) = (-kt) s exactly; Ft_shear = kt |s|; Ft_max = mu |Fn|
-        np.negative(kt, out=nkt)
-        np.multiply(s, nkt, out=ft)
+        np.negative(kt, nkt)
+        np.multiply(s, nkt, ft)
         dot(s, s, out=a, scratch=c)
-        np.sqrt(a, out=a)
-        np.multiply(kt, a, out=a)
-        np.abs(fn, out=c)
-        np.multiply(mu, c, out=c)
-        np.greater(a, c, out=sliding)  # strict, as LIGGGHTS
+        np.sqrt(a, a)
+        np.multiply(kt, a, a)
+        np.abs(fn, c)
+        np.multiply(mu, c, c)
+        np.greater(a, c, sliding)  # strict, as LIGGGHTS
         # 3. the dashpot gammat vtr, added below where the contact sticks
-        np.multiply(vtr_b, gammat, out=tmp)
+        np.multiply(vtr_b, gammat, tmp)
         if not sliding.any():
-            np.subtract(ft, tmp, out=ft)
+            np.subtract(ft, tmp, ft)
             if cap_damping:  # Ft_max is in c
                 cap_norm(ft, c, norm=a, ratio=r)
             continue  # the history is s
@@ -325,37 +326,37 @@ def _run_blocks(args: Batch, dt: np.ndarray, update_history: bool,
         scaled = sliding
         special = None
         if negative_mu:
-            np.divide(c, a, out=r)
-            np.isfinite(r, out=special_b)
-            np.logical_not(special_b, out=special_b)
-            np.logical_and(special_b, sliding, out=special_b)
+            np.divide(c, a, r)
+            np.isfinite(r, special_b)
+            np.logical_not(special_b, special_b)
+            np.logical_and(special_b, sliding, special_b)
             if special_b.any():
                 special = special_b
-                np.logical_xor(sliding, special, out=scaled_b)
+                np.logical_xor(sliding, special, scaled_b)
                 scaled = scaled_b
         # Two ways with identical arithmetic: gather the few sliding contacts, or
         # evaluate both branches for every contact and select.
         if np.count_nonzero(scaled) <= GATHER_FRACTION * n:
-            np.subtract(ft, tmp, out=ft)
+            np.subtract(ft, tmp, ft)
             idx = np.flatnonzero(scaled)
             ratio = c[idx]
-            np.divide(ratio, a[idx], out=ratio)
+            np.divide(ratio, a[idx], ratio)
             nkt_s = nkt[idx]
             f_s = s[:, idx]
-            np.multiply(f_s, nkt_s, out=f_s)
-            np.multiply(f_s, ratio, out=f_s)
+            np.multiply(f_s, nkt_s, f_s)
+            np.multiply(f_s, ratio, f_s)
             ft[:, idx] = f_s
             if update_history:
-                np.divide(f_s, nkt_s, out=f_s)
+                np.divide(f_s, nkt_s, f_s)
                 hist[:, idx] = f_s
         else:
             if not negative_mu:  # else done above
-                np.divide(c, a, out=r)  # the ratio, meaningless where sticking
-            np.subtract(ft, tmp, out=tmp)  # sticking value
-            np.multiply(ft, r, out=ft)  # sliding value
+                np.divide(c, a, r)  # the ratio, meaningless where sticking
+            np.subtract(ft, tmp, tmp)  # sticking value
+            np.multiply(ft, r, ft)  # sliding value
             _select(sliding, ft, tmp, out=ft, mask=sel)
             if update_history:
-                np.divide(ft, nkt, out=tmp)
+                np.divide(ft, nkt, tmp)
                 _select(scaled, tmp, hist, out=hist, mask=sel)
         if special is not None:
             _infinite_ratio(special, s, nkt, a, c, ft, hist if update_history else None)
@@ -382,8 +383,8 @@ def _infinite_ratio(
     idx = np.flatnonzero(special)
     den = ft_shear[idx]
     f_s = s[:, idx] * nkt[idx]
-    np.divide(f_s, den, out=f_s)
-    np.multiply(f_s, ft_max[idx], out=f_s)
+    np.divide(f_s, den, f_s)
+    np.multiply(f_s, ft_max[idx], f_s)
     f_s[:, den == 0.0] = 0.0
     ft[:, idx] = f_s
     if hist is not None:
@@ -403,10 +404,10 @@ def _select(
     ``out`` may be ``a`` or ``b``.
     """
     np.copyto(mask, cond)
-    np.negative(mask, out=mask)  # 0 or -1 (all bits set)
+    np.negative(mask, mask)  # 0 or -1 (all bits set)
     ai, bi = a.view(mask.dtype), b.view(mask.dtype)
-    np.bitwise_xor(ai, bi, out=ai)
-    np.bitwise_and(ai, mask, out=ai)
+    np.bitwise_xor(ai, bi, ai)
+    np.bitwise_and(ai, mask, ai)
     np.bitwise_xor(ai, bi, out=out.view(mask.dtype))
 
 
