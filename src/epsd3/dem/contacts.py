@@ -24,7 +24,7 @@ __all__ = ["ContactGeometry", "PairConstants", "coincident_centres", "cols", "pa
 
 def cols(a: np.ndarray, idx: np.ndarray) -> np.ndarray:
     """Columns ``idx`` of a (k, n) array: ``a[:, idx]``, about 4x faster as ``np.take``."""
-    return np.take(a, idx, axis=1)
+    return a.take(idx, axis=1)  # the method: np.take adds a Python wrapper
 
 
 @dataclass(frozen=True)

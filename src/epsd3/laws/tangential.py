@@ -315,7 +315,7 @@ def _run_blocks(args: Batch, dt: np.ndarray, update_history: bool,
         np.greater(a, c, sliding)  # strict, as LIGGGHTS
         # 3. the dashpot gammat vtr, added below where the contact sticks
         np.multiply(vtr_b, gammat, tmp)
-        if not sliding.any():
+        if not np.count_nonzero(sliding):  # one C call (ndarray.any: ~2 us of wrappers)
             np.subtract(ft, tmp, ft)
             if cap_damping:  # Ft_max is in c
                 cap_norm(ft, c, norm=a, ratio=r)
