@@ -30,6 +30,7 @@ nav:
   - The stepper: stepper.md
   - Moving meshes: mesh_motion.md
   - Energy ledger: energy.md
+  - Ensembles: ensemble.md
   - Comparing the rolling models: rolling_models.md
   - Mesh walls: mesh.md
   - Fidelity to LIGGGHTS: fidelity.md
@@ -69,6 +70,7 @@ nav:
           - epsd3.dem.contacts: api/dem.contacts.md
           - epsd3.dem.domain: api/dem.domain.md
           - epsd3.dem.energy: api/dem.energy.md
+          - epsd3.dem.ensemble: api/dem.ensemble.md
           - epsd3.dem.fixes: api/dem.fixes.md
           - epsd3.dem.guard: api/dem.guard.md
           - epsd3.dem.integrate: api/dem.integrate.md
@@ -82,6 +84,7 @@ nav:
           - epsd3.dem.neighbors: api/dem.neighbors.md
           - epsd3.dem.ordering: api/dem.ordering.md
           - epsd3.dem.particles: api/dem.particles.md
+          - epsd3.dem.replica_pairs: api/dem.replica_pairs.md
           - epsd3.dem.simulation: api/dem.simulation.md
           - epsd3.dem.stability: api/dem.stability.md
           - epsd3.dem.stl: api/dem.stl.md

@@ -16,6 +16,9 @@ check_script
 Simulation, Particles, ContactModel, PlaneWall, CylinderWall, Gravity, AddForce, Enforce2D,
 NeighborSettings
     The DEM stepper and the pieces of a scene (see ``docs/stepper.md``).
+Ensemble
+    Replicas of a scene stepped as one simulation, each bit-identical alone
+    (see ``docs/ensemble.md``).
 TriangleMesh, MeshWall
     A LIGGGHTS ``fix mesh/surface`` mesh (geometry and topology) and ``fix wall/gran ... mesh``
     (see ``docs/mesh.md``).
@@ -40,6 +43,7 @@ _HOME = {
     "CheckReport": "epsd3.analysis.check.report",
     "ContactModel": "epsd3.dem.model",
     "CylinderWall": "epsd3.dem.walls",
+    "Ensemble": "epsd3.dem.ensemble",
     "Enforce2D": "epsd3.dem.fixes",
     "Epsd3Error": "epsd3.errors",
     "Gravity": "epsd3.dem.fixes",
@@ -80,6 +84,7 @@ __all__ = [
     "ContactModel",
     "CylinderWall",
     "Enforce2D",
+    "Ensemble",
     "Epsd3Error",
     "Gravity",
     "InputError",
@@ -132,6 +137,7 @@ if TYPE_CHECKING:  # what static checkers and IDEs see
     from epsd3.analysis.check import check_script
     from epsd3.analysis.check.report import CheckReport
     from epsd3.analysis.tradeoff import Tradeoff, tradeoff
+    from epsd3.dem.ensemble import Ensemble
     from epsd3.dem.fixes import AddForce, Enforce2D, Gravity
     from epsd3.dem.mesh import TriangleMesh
     from epsd3.dem.mesh_wall import MeshWall

@@ -15,7 +15,7 @@ laws run, on the history of each law that declares
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterable, Mapping
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, replace
 from functools import cached_property
 from typing import NamedTuple
@@ -200,11 +200,14 @@ class MaterialTables:
     ----------
     ntypes : int
         Number of atom types.
-    arrays : mapping of str to ndarray, shape (ntypes + 1, ntypes + 1)
+    arrays : mapping of str to ndarray, shape (blocks (ntypes + 1), ntypes + 1)
         The pair tables the sub-models declared (row and column 0 unused), e.g. ``y_eff``,
-        ``rmu``.
+        ``rmu``; an ensemble's replicas one block of rows each (:meth:`stack`).
     scalars : mapping of str to float
-        Their scalars, e.g. ``k_fac``.
+        Their scalars, e.g. ``k_fac``; one the blocks do not share is a table of ``arrays``
+        instead (:func:`~epsd3.laws.base.scalar_table`).
+    blocks : int, default 1
+        The replicas whose tables are stacked (:meth:`stack`).
 
     A table is also an attribute: ``tables.rmu`` is ``tables.arrays["rmu"]``, and None when
     the scene's sub-models do not read it (e.g. ``rmu`` without a rolling model).
@@ -213,9 +216,10 @@ class MaterialTables:
     ntypes: int
     arrays: Mapping[str, NDArray[np.float64]]
     scalars: Mapping[str, float]
+    blocks: int = 1
 
     def __getattr__(self, name: str) -> NDArray[np.float64] | float | None:
-        if name.startswith("_") or name in ("ntypes", "arrays", "scalars"):
+        if name.startswith("_") or name in ("ntypes", "arrays", "scalars", "blocks"):
             raise AttributeError(name)  # not (yet) set: copy, pickle and init look these up
         if name in self.arrays:
             return self.arrays[name]
@@ -256,17 +260,57 @@ class MaterialTables:
         A pair with ``rmu = 0`` has ``k_r = 0`` and ``M_max = 0``: its rolling torque and
         history are exactly zero, so its contacts skip the kernel.
         """
-        rmu = self.arrays.get("rmu")
+        rmu = self._used("rmu")
         if rmu is None:
             return "none"
-        live = rmu[1:, 1:] != 0.0
+        live = rmu != 0.0
         return "all" if live.all() else "some" if live.any() else "none"
 
     @cached_property
     def damped(self) -> bool:
         """True when some type pair has a rolling dashpot (``eta_r != 0``)."""
-        eta_r = self.arrays.get("eta_r")
-        return eta_r is not None and bool(np.any(eta_r[1:, 1:] != 0.0))
+        eta_r = self._used("eta_r")
+        return eta_r is not None and bool(np.any(eta_r != 0.0))
+
+    def _used(self, name: str) -> NDArray[np.float64] | None:
+        """Table ``name`` without its unused row and column 0 (of every block), or None."""
+        table = self.arrays.get(name)
+        if table is None:
+            return None
+        t = self.ntypes + 1
+        return table.reshape(self.blocks, t, t)[:, 1:, 1:]
+
+    @classmethod
+    def stack(cls, tables: Sequence[MaterialTables]) -> MaterialTables:
+        """The tables of an ensemble's replicas, block after block of rows.
+
+        Replica r's contact of types (i, j) reads row ``r (ntypes + 1) + i``, column j
+        (:meth:`per_pair` with that row as ``itype``). A scalar all replicas share stays
+        one; any other becomes a table of its name, each block filled with its replica's
+        value (:func:`~epsd3.laws.base.scalar_table` reads either).
+
+        Raises
+        ------
+        InputError
+            If the tables differ in types, names or precision (different models).
+        """
+        first = tables[0]
+        for k, t in enumerate(tables):
+            if (t.ntypes, sorted(t.arrays), sorted(t.scalars), t.dtype, t.blocks) != (
+                    first.ntypes, sorted(first.arrays), sorted(first.scalars), first.dtype, 1):
+                raise InputError(f"replica {k}'s material tables do not stack with replica "
+                                 f"0's (types, tables, precision or blocks differ)")
+        arrays = {name: np.concatenate([t.arrays[name] for t in tables])
+                  for name in first.arrays}
+        scalars = {}
+        shape = (first.ntypes + 1, first.ntypes + 1)
+        for name, value in first.scalars.items():
+            values = [t.scalars[name] for t in tables]
+            if all(float.hex(v) == float.hex(value) for v in values):
+                scalars[name] = value
+            else:
+                arrays[name] = np.concatenate([np.full(shape, v, first.dtype) for v in values])
+        return cls(first.ntypes, arrays, scalars, len(tables))
 
     @classmethod
     def from_registry(cls, reg: PropertyRegistry, model: ContactModel) -> MaterialTables:

@@ -113,8 +113,10 @@ class Simulation:
     Parameters
     ----------
     particles : Particles
-    registry : PropertyRegistry
-        Its tables must satisfy the model (checked as LIGGGHTS checks at a run).
+    registry : PropertyRegistry or MaterialTables
+        Its tables must satisfy the model (checked as LIGGGHTS checks at a run); or the
+        tables already built from one (an ensemble's stacked tables,
+        :mod:`epsd3.dem.ensemble`), in the given ``precision``.
     model : ContactModel
     dt : float
         Time step in s.
@@ -149,10 +151,13 @@ class Simulation:
         space is open and every atom is in one neighbor bin (pairs ``i < j`` by index).
     """
 
+    #: The run guard (an ensemble's checks each replica, :mod:`epsd3.dem.ensemble`).
+    _guard_class = Guard
+
     def __init__(
         self,
         particles: Particles,
-        registry: PropertyRegistry,
+        registry: PropertyRegistry | MaterialTables,
         model: ContactModel,
         *,
         dt: float,
@@ -174,7 +179,11 @@ class Simulation:
         self.model = model
         if precision not in ("float64", "float32"):
             raise InputError(f"`precision` must be 'float64' or 'float32', got {precision!r}")
-        self.tables = MaterialTables.from_registry(registry, model).astype(precision)
+        #: each particle's row of the tables (its contacts' itype), None: its atom type;
+        #: an ensemble's replica r reads rows r (ntypes + 1) + type (epsd3.dem.ensemble)
+        self.type_rows: np.ndarray | None = None
+        self.tables = (registry if isinstance(registry, MaterialTables) else
+                       MaterialTables.from_registry(registry, model)).astype(precision)
         ntypes = self.tables.ntypes
         self.fixes = tuple(fixes)
         self.walls: tuple[Wall, ...] = tuple(f for f in self.fixes if f.hook == "wall")
@@ -302,6 +311,9 @@ class Simulation:
         if self._constants_of is not self.pairs.i:  # a build or a checkpoint load replaced it
             self._constants = PairConstants.of(self.particles, self.pairs.i, self.pairs.j,
                                                dimension=self.dimension)
+            if self.type_rows is not None:
+                self._constants = self._constants._replace(
+                    itype=self.type_rows.take(self.pairs.i))
             self._constants_of = self.pairs.i
         return self._constants
 
@@ -396,7 +408,8 @@ class Simulation:
             hist = np.concatenate([cols(self.wall_history[id(w)], t)
                                    for w, t in zip(walls, touches, strict=True)], axis=1)
         geo = wall_batch_geometry(p, walls, touches, idx, gap_c, dimension=self.dimension)
-        out = contact_forces(self.model, self.tables, geo, p.type.take(idx), hist, dt=self.dt,
+        rows = p.type if self.type_rows is None else self.type_rows
+        out = contact_forces(self.model, self.tables, geo, rows.take(idx), hist, dt=self.dt,
                              update_history=update_history,
                              record=None if self.energy is None else self.energy.walls(
                                  walls, touches))
@@ -489,7 +502,8 @@ class Simulation:
             touch = np.flatnonzero(gap <= 0.0 if members is None else (gap <= 0.0) & members)
             geo = wall_geometry(p, wall, touch, gap[touch], dimension=self.dimension)
             hist = cols(self.wall_history[id(wall)], touch)
-            out = contact_forces(self.model, self.tables, geo, p.type[touch], hist.copy(),
+            rows = p.type if self.type_rows is None else self.type_rows
+            out = contact_forces(self.model, self.tables, geo, rows[touch], hist.copy(),
                                  dt=self.dt, update_history=False)
             result.append({"i": touch, "id": p.id[touch], "force": out.force_i + 0.0,
                            "torque": out.torque_i + 0.0, "rolling": out.rolling,
@@ -760,7 +774,7 @@ class Simulation:
         bar = ProgressBar(progress, first, first + steps)
         watch = None
         if guard is not False:
-            watch = Guard(self, path="." if guard is True else guard)
+            watch = self._guard_class(self, path="." if guard is True else guard)
         for k in range(1, steps + 1):
             self.step()
             if watch is not None:

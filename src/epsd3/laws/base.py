@@ -56,6 +56,7 @@ __all__ = [
     "SubModel",
     "Tables",
     "TangentialLaw",
+    "scalar_table",
 ]
 
 #: The slots of a contact model in LIGGGHTS' order of evaluation.
@@ -107,10 +108,21 @@ class MaterialSource(Protocol):
 
 
 class Tables(Protocol):
-    """The scene's tables as a sub-model sees them (:class:`epsd3.dem.model.MaterialTables`)."""
+    """The scene's tables as a sub-model sees them (:class:`epsd3.dem.model.MaterialTables`).
+
+    A scalar the replicas of an ensemble do not share is not in ``scalars`` but a per-pair
+    table of the same name (:func:`scalar_table`).
+    """
 
     dtype: np.dtype
     scalars: Mapping[str, float]
+
+
+def scalar_table(tables: Tables, name: str, per_pair: PerPair) -> float | NDArray[np.float64]:
+    """The scalar table ``name``: its float, or its value per contact (``per_pair(name)``)
+    where the replicas of an ensemble (:mod:`epsd3.dem.ensemble`) do not share it."""
+    value = tables.scalars.get(name)
+    return per_pair(name) if value is None else value
 
 
 class Options(Protocol):

@@ -25,6 +25,7 @@ from epsd3.laws.base import (
     PerPair,
     Requirement,
     Tables,
+    scalar_table,
 )
 from epsd3.laws.common import float_dtype, overflow_error
 from epsd3.validate import finite_float, nonfinite, require_finite, require_positive
@@ -154,7 +155,7 @@ def hooke(
     y_eff: ArrayLike,
     log_e: ArrayLike,
     *,
-    characteristic_velocity: float,
+    characteristic_velocity: float | ArrayLike,
     tangential_damping: bool = True,
     limit_force: bool = False,
     kt_to_kn: bool = False,
@@ -169,8 +170,9 @@ def hooke(
         As for :func:`hertz`.
     log_e : array_like, shape (m,)
         :math:`\ln e` of the coefficient of restitution of the type pair.
-    characteristic_velocity : float
-        The scalar property ``characteristicVelocity`` V in m/s.
+    characteristic_velocity : float or array_like, shape (m,)
+        The scalar property ``characteristicVelocity`` V in m/s (per contact in an
+        ensemble whose replicas differ in it: the same bits per contact).
     tangential_damping, limit_force : bool
         As for :func:`hertz`.
     kt_to_kn : bool, default False
@@ -202,7 +204,11 @@ def hooke(
     delta, vn_, r, m, y, le = _arrays(dtype, overlap, vn, r_eff, m_eff, y_eff, log_e)
     if check_finite:
         _validate(delta, positive=dict(r_eff=r, m_eff=m, y_eff=y), vn=vn_, log_e=le)
-    v = finite_float("characteristic_velocity", characteristic_velocity)
+    if np.ndim(characteristic_velocity) == 0:
+        v = finite_float("characteristic_velocity", characteristic_velocity)
+    else:  # one per contact: an ensemble whose replicas differ in it
+        (v,) = _arrays(dtype, characteristic_velocity)
+        require_finite("characteristic_velocity", v)
 
     def evaluate() -> NormalResult:
         sq = np.sqrt(r)
@@ -353,7 +359,8 @@ class Hooke(NormalLaw):
               dtype: DTypeLike, check_finite: bool = False) -> NormalResult:
         """:func:`hooke` of the contacts ``c``."""
         return hooke(c.overlap, c.vn, c.r_eff, c.m_eff, per_pair("y_eff"), per_pair("log_e"),
-                     characteristic_velocity=tables.scalars["characteristic_velocity"],
+                     characteristic_velocity=scalar_table(tables, "characteristic_velocity",
+                                                          per_pair),
                      tangential_damping=options.tangential_damping,
                      limit_force=options.limit_force, dtype=dtype, check_finite=check_finite)
 
@@ -361,5 +368,6 @@ class Hooke(NormalLaw):
                        per_pair: PerPair, tables: Tables, speed: float) -> NDArray[np.float64]:
         """``v sqrt(m* / k_n)``, the linear spring's impact."""
         kn = hooke(0.0, 0.0, r_eff, m_eff, per_pair("y_eff"), per_pair("log_e"),
-                   characteristic_velocity=tables.scalars["characteristic_velocity"]).kn
+                   characteristic_velocity=scalar_table(tables, "characteristic_velocity",
+                                                        per_pair)).kn
         return speed * np.sqrt(m_eff / kn)

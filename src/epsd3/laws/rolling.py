@@ -30,6 +30,7 @@ from epsd3.laws.base import (
     Requirement,
     RollingLaw,
     Tables,
+    scalar_table,
 )
 from epsd3.laws.common import (
     Batch,
@@ -161,7 +162,7 @@ def epsd3(
     rmu: ArrayLike,
     eta_r: ArrayLike | None,
     *,
-    k_fac: float,
+    k_fac: float | ArrayLike,
     dt: float,
     torsion_torque: bool = False,
     update_history: bool = True,
@@ -198,8 +199,9 @@ def epsd3(
         Rolling viscous damping ratio (``coefficientRollingViscousDamping``).
         None is a model without the dashpot: no damping arithmetic at all, the
         values of ``eta_r = 0`` (up to the sign of a zero torque component).
-    k_fac : float
-        Stiffness prefactor (the scalar property ``rollingStiffness``), ``>= 0``.
+    k_fac : float or array_like, shape (m,)
+        Stiffness prefactor (the scalar property ``rollingStiffness``), ``>= 0``; per
+        contact in an ensemble whose replicas differ in it (the same bits per contact).
     dt : float
         Time step in s.
     torsion_torque : bool, default False
@@ -286,7 +288,7 @@ def epsd3(
     args = batch((("w", w), ("en", en), ("m_hist", m_hist)),
                  (("kn", kn), ("fn", fn), ("r_eff", r_eff), ("i_r", i_r), ("rmu", rmu),
                   *((("eta_r", eta_r),) if eta_r is not None else ())), dtype)
-    k_fac = finite_float("k_fac", k_fac, at_least=0.0, fix=_K_FAC_FIX)
+    k_fac = _prefactor(k_fac, args.m)
     dt = finite_float("dt", dt, positive=True)
     damping_factor = finite_float("damping_factor", damping_factor, at_least=0.0)
     if damping_factor > 1.0:
@@ -312,6 +314,18 @@ def epsd3(
     return res
 
 
+def _prefactor(k_fac: float | ArrayLike, m: int) -> float | np.ndarray:
+    """``k_fac`` checked: a float, or an array (m,) per contact, each finite and ``>= 0``."""
+    if np.ndim(k_fac) == 0:
+        return finite_float("k_fac", k_fac, at_least=0.0, fix=_K_FAC_FIX)
+    values = np.asarray(k_fac, np.float64)
+    if values.shape != (m,):
+        raise InputError(f"`k_fac` must be a number or one per contact, shape ({m},), got "
+                         f"shape {values.shape}")
+    require_positive(at_least=0.0, fix=_K_FAC_FIX, k_fac=values)
+    return values
+
+
 #: The fixes named when ``k_fac``, ``kn``, ``r_eff`` or ``i_r`` is negative.
 _K_FAC_FIX = ("pass the rollingStiffness property (LIGGGHTS requires >= 1 in SI units); a "
               "negative prefactor makes k_r < 0 and the dashpot sqrt(I_r k_r) NaN")
@@ -334,6 +348,7 @@ def _overflow_error(cols: np.ndarray, args: Batch, k_fac: np.ndarray, dt: np.nda
     k = int(cols[0])
     wk, ek, hk = (a[:, k] for a in args.vectors.values())
     x = {name: a[k] for name, a in args.scalars.items()}
+    k_fac = k_fac[k] if k_fac.ndim else k_fac
     with np.errstate(all="ignore"):
         wt = wk if torsion_torque else wk - ek * ((wk[0] * ek[0] + wk[1] * ek[1]) + wk[2] * ek[2])
         kr = rolling_stiffness(k_fac, x["kn"], x["rmu"], x["r_eff"])
@@ -381,6 +396,7 @@ def _run_blocks(args: Batch, k_fac: np.ndarray, dt: np.ndarray, torsion_torque: 
     for cols, n in blocks(args.m, b):
         w_b, en_b, hist_b = w[:, cols], en[:, cols], m_hist[:, cols]
         kn, fn, r, ir, rmu = (s[k][cols] for k in ("kn", "fn", "r_eff", "i_r", "rmu"))
+        kf = k_fac[cols] if k_fac.ndim else k_fac
         kr, a, f, v = kr_buf[:n], a_buf[:n], f_buf[:n], vec[:, :n]
         torque, hist, capped = res.torque[:, cols], res.m_hist[:, cols], res.capped[cols]
 
@@ -389,7 +405,7 @@ def _run_blocks(args: Batch, k_fac: np.ndarray, dt: np.ndarray, torsion_torque: 
                              scratch=f)
         # 2. k_r = k_fac kn rmu^2 R^2, multiplied in LIGGGHTS' order: rolling_stiffness
         #    in place (its first product commuted, which IEEE multiplication leaves exact)
-        np.multiply(kn, k_fac, out=kr)
+        np.multiply(kn, kf, out=kr)
         np.multiply(kr, rmu, out=kr)
         np.multiply(kr, rmu, out=kr)
         np.multiply(kr, r, out=kr)
@@ -611,15 +627,17 @@ class Epsd3(RollingLaw):
                 hist[...] = 0.0  # what the kernel leaves with rmu = 0
             return np.zeros((3, m), dtype), np.zeros(m, dtype=bool)
         eta_r = per_pair("eta_r") if tables.damped else None
+        k_fac = scalar_table(tables, "k_fac", per_pair)  # per contact in some ensembles
         kn, fn, r_eff, i_r, w, en = normal.kn, normal.fn, c.r_eff, c.i_r, c.w, c.en
         if idx is not None:
             kn, fn, r_eff, i_r, rmu = (a.take(idx) for a in (kn, fn, r_eff, i_r, rmu))
             eta_r = None if eta_r is None else eta_r.take(idx)
+            k_fac = k_fac if np.ndim(k_fac) == 0 else k_fac.take(idx)
             w, en, sub = (np.take(a, idx, axis=1) for a in (w, en, hist))
         else:
             sub = hist
         sub = sub.astype(dtype, copy=False)  # a float32 copy of a float64 history
-        res = epsd3(w, en, sub, kn, fn, r_eff, i_r, rmu, eta_r, k_fac=tables.scalars["k_fac"],
+        res = epsd3(w, en, sub, kn, fn, r_eff, i_r, rmu, eta_r, k_fac=k_fac,
                     dt=dt, torsion_torque=options.torsion_torque,
                     update_history=update_history,
                     out=(np.empty_like(w), sub, np.empty(w.shape[1], dtype=bool)),
@@ -643,7 +661,8 @@ class Epsd3(RollingLaw):
                   ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """``k_r`` (:func:`rolling_stiffness`) and ``C_r = eta_r 2 sqrt(I_r k_r)``."""
         with np.errstate(over="ignore", invalid="ignore"):  # rmu > 1e155: kr is inf
-            kr = rolling_stiffness(tables.scalars["k_fac"], normal.kn, per_pair("rmu"), r_eff)
+            kr = rolling_stiffness(scalar_table(tables, "k_fac", per_pair), normal.kn,
+                                   per_pair("rmu"), r_eff)
             c_r = per_pair("eta_r") * 2.0 * np.sqrt(i_r * kr)
         return kr, c_r
 

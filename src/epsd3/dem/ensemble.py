@@ -1,0 +1,396 @@
+"""Ensembles: N independent replicas of a scene stepped as one simulation.
+
+A calibration runs one small scene for many parameter sets. :class:`Ensemble` puts the
+replicas (lone :class:`~epsd3.dem.simulation.Simulation` objects) into one simulation
+whose every step evaluates all their contacts in one vectorised pass, and gives each
+replica the trajectory it has alone, bit for bit:
+
+- the particles are concatenated replica after replica (replica r owns a slice);
+- the material tables are stacked (:meth:`MaterialTables.stack
+  <epsd3.dem.model.MaterialTables.stack>`): each particle reads the rows of its replica
+  (``Simulation.type_rows``), a scalar the replicas do not share is read per contact;
+- the neighbor list decides and builds per replica (:mod:`epsd3.dem.replica_pairs`), so
+  pairs exist only within a replica, in its lone order, with its lone histories;
+- the k-th fix of every replica: equal ones (same class and parameters) are one fix over
+  the union of their groups, distinct ones are kept, each over its replica's particles
+  (so the cost of a fix grows with the number of its distinct values);
+- the guard checks every replica as alone and names the first unstable one.
+
+What must agree is :func:`ensemble_key`; what is refused is listed in ``docs/ensemble.md``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import os
+import warnings
+from collections.abc import Hashable, Sequence
+
+import numpy as np
+
+from epsd3.dem.fixes import AddForce, Fix
+from epsd3.dem.guard import MAX_TURN, Guard
+from epsd3.dem.model import MaterialTables
+from epsd3.dem.particles import Particles
+from epsd3.dem.replica_pairs import ReplicaPairs
+from epsd3.dem.simulation import Simulation, Trajectory
+from epsd3.dem.stability import warn_if_unsafe
+from epsd3.errors import InputError, InstabilityError
+
+__all__ = ["Ensemble", "ensemble_key"]
+
+#: What the parts of :func:`ensemble_key` are, in its order (for the refusal messages).
+KEY_PARTS = ("the time step", "the contact model", "the dimension", "the precision",
+             "the number of atom types", "the neighbor settings", "the domain box",
+             "atom_modify sort", "the fix kinds in order", "the step count")
+
+
+def _refusal(sim: Simulation) -> str | None:
+    """Why ``sim`` cannot be a replica, or None."""
+    if sim.energy is not None:
+        return "it keeps the energy ledger (run the replicas without `energy=True`)"
+    if sim.mesh_walls:
+        return "it has mesh walls (not supported in an ensemble)"
+    if sim.particles.n == 0:
+        return "it has no particles"
+    for fix in sim.fixes:
+        if fix.hook == "pre_exchange":
+            return (f"its fix {type(fix).__name__} inserts particles (pre_exchange fixes "
+                    f"change the particle count, which an ensemble's slices cannot follow)")
+        if fix.hook == "initial_integrate":
+            return f"its fix {type(fix).__name__} moves a mesh (not supported in an ensemble)"
+        if isinstance(fix, AddForce) and callable(fix.force):
+            return ("its AddForce has a callable force (it is called with the whole "
+                    "ensemble; give a constant force)")
+    dom = sim.domain
+    if dom is not None and (dom.periodic.any() or dom.shrink):
+        return (f"its domain boundary {dom.boundary!r} is periodic or shrink-wrapped (an "
+                f"ensemble needs fixed boundaries, 'ffffff', or no domain)")
+    return None
+
+
+def ensemble_key(sim: Simulation) -> Hashable:
+    """What replicas of one :class:`Ensemble` must share, as a hashable tuple.
+
+    The time step, the contact model and its options, the dimension, the precision, the
+    number of atom types, the neighbor settings, the domain box (or None) and its sort
+    settings, the classes of the fixes in order and the step count (the parts are named
+    in :data:`KEY_PARTS`). Everything else may differ: any per-type or per-type-pair
+    property, the scalar properties, the particles (count, radii, masses, state), the
+    fixes' parameters and groups, the integrated group.
+    """
+    dom = sim.domain
+    box = None if dom is None else (tuple(dom.lo.tolist()), tuple(dom.hi.tolist()),
+                                    dom.boundary)
+    return (sim.dt, sim.model, sim.dimension, sim.tables.dtype.str, sim.tables.ntypes,
+            sim.neighbor, box, sim.order.sort, tuple(type(f).__qualname__ for f in sim.fixes),
+            sim.step_count)
+
+
+class _ReplicaGuard(Guard):
+    """The run guard of every replica: the checks of :class:`~epsd3.dem.guard.Guard`, each
+    replica against its own smallest moving radius; the first unstable one is named.
+
+    No state is kept (an ensemble's state is not one replica's checkpoint): the error
+    names the replica, whose lone run with a guard keeps its last good state.
+    """
+
+    def __init__(self, sim: _EnsembleSimulation, **_: object) -> None:
+        self.sim = sim
+        self.path = None
+        self._good_step = None
+        self._size()
+
+    def _size(self) -> None:
+        sim = self.sim
+        p = sim.particles
+        moving = np.zeros(p.n, bool)
+        moving[sim.group] = True
+        r = np.where(moving, p.radius, np.inf)
+        self._r_min_of = np.minimum.reduceat(r, sim.offsets[:-1])
+        self._r_min = float(self._r_min_of.min())
+        self._abs = np.empty_like(p.v)
+        self._finite = np.empty(p.x.shape, bool)
+
+    def keep(self) -> None:
+        """Nothing: see the class notes."""
+
+    def check(self) -> None:
+        sim = self.sim
+        p, dt = sim.particles, sim.dt
+        v_max = np.max(np.abs(p.v, out=self._abs), initial=0.0)
+        w_max = np.max(np.abs(p.omega, out=self._abs), initial=0.0)
+        if (v_max * dt <= self._r_min and w_max * dt <= MAX_TURN
+                and np.isfinite(p.x, out=self._finite).all()):
+            return  # every replica passes
+        starts = sim.offsets[:-1]
+        v_of = np.maximum.reduceat(np.abs(p.v).max(axis=0), starts)
+        w_of = np.maximum.reduceat(np.abs(p.omega).max(axis=0), starts)
+        finite = np.logical_and.reduceat(np.isfinite(p.x).all(axis=0), starts)
+        ok = (v_of * dt <= self._r_min_of) & (w_of * dt <= MAX_TURN) & finite
+        if ok.all():
+            return
+        r = int(np.flatnonzero(~ok)[0])
+        a, b = sim.offsets[r], sim.offsets[r + 1]
+        speed = np.abs(p.v[:, a:b]).max(axis=0)
+        k = int(np.argmax(np.where(np.isfinite(speed), speed, np.inf)))
+        raise InstabilityError(
+            f"step {sim.step_count}: replica {r} went unstable (particle {k} of it: x "
+            f"{p.x[:, a + k].tolist()}, v {p.v[:, a + k].tolist()}, omega "
+            f"{p.omega[:, a + k].tolist()}): a particle moved more than its replica's "
+            f"smallest radius, turned more than {MAX_TURN:g} rad in one step or went NaN; "
+            f"its time step {dt:g} s is most likely above a contact mode's critical step. "
+            f"Run replica {r} alone with a guard to keep its last good state.",
+            step=sim.step_count, particle=int(a + k), last_good_step=None, path=None,
+            state=None)
+
+
+class _EnsembleSimulation(Simulation):
+    """The one simulation of an ensemble's replicas (see the module notes)."""
+
+    offsets: np.ndarray
+    pairs: ReplicaPairs
+    _guard_class = _ReplicaGuard
+
+    def _rebuild(self, step: int, *, setup: bool = False) -> None:
+        """Each due replica's build as alone (:meth:`ReplicaPairs.rebuild
+        <epsd3.dem.replica_pairs.ReplicaPairs.rebuild>`)."""
+        self.pairs.rebuild(self.particles.x, self.particles.radius, step, setup=setup)
+
+    def snapshot(self) -> tuple:
+        """A :class:`Trajectory` row whose ``n_contacts`` is per replica, shape (R,)."""
+        row = super().snapshot()
+        return (*row[:-1], self.contacts_per_replica())
+
+    def contacts_per_replica(self) -> np.ndarray:
+        """Touching pairs and wall contacts of each replica now, as its lone
+        ``n_contacts`` counts them at the force evaluation of the step."""
+        p, pairs, reps = self.particles, self.pairs, self.pairs.replica_of
+        r = self.offsets.size - 1
+        count = np.zeros(r, np.int64)
+        if pairs.i.size:
+            d = self._pair_deltas()
+            rsq = d[0] * d[0] + d[1] * d[1] + d[2] * d[2]
+            touch = rsq < self._listed_constants().radsum_sq
+            count += np.bincount(reps.take(pairs.i[touch]), minlength=r)
+        for wall in self.walls:
+            now = wall.gap(p.x, p.radius) <= 0.0
+            members = self._wall_members[id(wall)]
+            if members is not None:
+                now &= members
+            count += np.bincount(reps[now], minlength=r)
+        return count
+
+
+def _merged_fixes(sims: Sequence[Simulation], offsets: np.ndarray
+                  ) -> tuple[list[Fix], list[list[tuple[Fix, list[int]]]]]:
+    """The fixes of the ensemble and, per fix position, (ensemble fix, its replicas)."""
+    n = int(offsets[-1])
+    fixes: list[Fix] = []
+    plan: list[list[tuple[Fix, list[int]]]] = []
+    for k in range(len(sims[0].fixes)):
+        values: dict[Hashable, list[int]] = {}
+        stripped: dict[Hashable, Fix] = {}
+        for r, sim in enumerate(sims):
+            fix = sim.fixes[k]
+            bare = dataclasses.replace(fix, group=None) if hasattr(fix, "group") else fix
+            try:
+                values.setdefault(bare, []).append(r)
+            except TypeError:
+                raise InputError(f"replica {r}'s fix {k} ({type(fix).__name__}) is not "
+                                 f"hashable: an ensemble compares fixes by value") from None
+            stripped.setdefault(bare, bare)
+        here = []
+        for bare, members in values.items():
+            idx = []
+            for r in members:
+                group = getattr(sims[r].fixes[k], "group", None)
+                local = np.arange(sims[r].particles.n) if group is None else np.asarray(
+                    group, np.int64)
+                idx.append(local + offsets[r])
+            union = np.sort(np.concatenate(idx))
+            fix = stripped[bare]
+            if hasattr(fix, "group") and union.size != n:
+                fix = dataclasses.replace(fix, group=tuple(union.tolist()))
+            elif not hasattr(fix, "group") and len(members) != len(sims):
+                raise InputError(f"fix {k} ({type(fix).__name__}) differs between replicas "
+                                 f"and has no group to tell them apart")
+            fixes.append(fix)
+            here.append((fix, members))
+        plan.append(here)
+    return fixes, plan
+
+
+class Ensemble:
+    """Replicas of a scene stepped together, each bit-identical to its lone run.
+
+    Parameters
+    ----------
+    sims : sequence of Simulation
+        The replicas: lone simulations, built (and possibly run before, or loaded from a
+        checkpoint), with equal :func:`ensemble_key`. They are not changed until
+        :meth:`run` writes each one's end state back.
+
+    Raises
+    ------
+    InputError
+        Naming the replica and the reason: a feature an ensemble does not support
+        (``docs/ensemble.md``), or a part of :func:`ensemble_key` that differs from
+        replica 0's.
+
+    Examples
+    --------
+    >>> from epsd3.analysis.scenes import rolling_sphere
+    >>> sims = [rolling_sphere(rmu=rmu) for rmu in (0.05, 0.1, 0.2)]
+    >>> trajs = Ensemble(sims).run(1000, record_every=100)
+    >>> [float(t.v[-1, 0, 0]) < 0.5 for t in trajs]
+    [True, True, True]
+    """
+
+    def __init__(self, sims: Sequence[Simulation]) -> None:
+        sims = list(sims)
+        if not sims:
+            raise InputError("an ensemble needs at least one replica")
+        for r, sim in enumerate(sims):
+            if not isinstance(sim, Simulation):
+                raise InputError(f"replica {r} is a {type(sim).__name__}, not a Simulation")
+            why = _refusal(sim)
+            if why is not None:
+                raise InputError(f"replica {r} cannot be in an ensemble: {why}")
+        first = ensemble_key(sims[0])
+        for r, sim in enumerate(sims[1:], 1):
+            key = ensemble_key(sim)
+            if key != first:
+                part = next(k for k, (a, b) in enumerate(zip(key, first, strict=True))
+                            if a != b)
+                raise InputError(f"replica {r} differs from replica 0 in {KEY_PARTS[part]} "
+                                 f"({key[part]!r} against {first[part]!r}); replicas of one "
+                                 f"ensemble must share it (ensemble_key)")
+        if len({id(s) for s in sims}) != len(sims) or len(
+                {id(s.particles) for s in sims}) != len(sims):
+            raise InputError("the replicas must be distinct simulations with their own "
+                             "particles (build one per replica)")
+        self.sims = sims
+        sizes = [s.particles.n for s in sims]
+        self.offsets = np.concatenate([[0], np.cumsum(sizes)]).astype(np.int64)
+        self.sim = self._combine()
+
+    @property
+    def replicas(self) -> int:
+        """Number of replicas."""
+        return len(self.sims)
+
+    def _combine(self) -> _EnsembleSimulation:
+        """The one simulation of all replicas, in the replicas' current state."""
+        sims, off = self.sims, self.offsets
+        s0 = sims[0]
+        parts = [s.particles for s in sims]
+        cat = {name: np.concatenate([getattr(p, name) for p in parts], axis=-1)
+               for name in ("x", "v", "omega", "radius", "mass", "type")}
+        ids, base = [], 0
+        for p in parts:  # ids stay distinct: each replica's shifted past the last
+            ids.append(p.id + base)
+            base += int(p.id.max())
+        particles = Particles(**cat, id=np.concatenate(ids))
+        for name in ("force", "torque", "image"):
+            setattr(particles, name, np.concatenate([getattr(p, name) for p in parts], axis=1))
+        tables = MaterialTables.stack([s.tables for s in sims])
+        fixes, self._fix_plan = _merged_fixes(sims, off)
+        group = np.concatenate([s.group + o for s, o in zip(sims, off, strict=False)])
+        every = group.size == particles.n and np.array_equal(group, np.arange(particles.n))
+        sim = _EnsembleSimulation(
+            particles, tables, s0.model, dt=s0.dt, fixes=fixes,
+            integrate=None if every else group, neighbor=s0.neighbor,
+            dimension=s0.dimension, precision=np.dtype(tables.dtype).name,
+            domain=s0.domain)
+        sim.offsets = off
+        sizes = np.diff(off)
+        sim.type_rows = (np.repeat(np.arange(len(sims)), sizes) * (tables.ntypes + 1)
+                         + particles.type)
+        sim.pairs = ReplicaPairs(s0.neighbor, s0.model.history_width,
+                                 [s.pairs for s in sims], [s.order for s in sims], off,
+                                 s0.domain, s0.dimension)
+        sim.step_count = s0.step_count
+        sim._timestep_checked = True  # each replica is checked itself (run)
+        for k, here in enumerate(self._fix_plan):
+            for fix, members in here:
+                if fix.hook != "wall":
+                    continue
+                for store in ("wall_history", "wall_touching"):
+                    target = getattr(sim, store)[id(fix)]
+                    for r in members:
+                        lone = getattr(sims[r], store)[id(sims[r].fixes[k])]
+                        target[..., off[r]:off[r + 1]] = lone
+        return sim
+
+    def run(self, steps: int, *, record_every: int = 1, setup: bool = True,
+            progress: bool = False, guard: bool | str | os.PathLike[str] = True
+            ) -> list[Trajectory]:
+        """:meth:`Simulation.run <epsd3.dem.simulation.Simulation.run>` of every replica.
+
+        Parameters are those of ``Simulation.run``; ``guard`` is on or off (``False``):
+        a path is accepted and unused, as the ensemble keeps no last good state (the
+        error names the replica to rerun alone).
+
+        Returns
+        -------
+        list of Trajectory
+            One per replica, each bit-identical to ``sims[r].run(...)`` alone; its
+            ``n_contacts`` the replica's own. Afterwards ``sims[r]`` holds its replica's
+            end state (particles, step count, pair and wall histories, counters), so that
+            measurements on it and a later lone run (``setup=False`` included) continue
+            from there.
+
+        Raises
+        ------
+        InstabilityError
+            At the first step where some replica goes unstable, naming the first such
+            replica (nothing is written back then).
+        InputError
+            As ``Simulation.run`` (the message of a setup error names the particle of the
+            ensemble; ``sims[r]`` alone names it in its replica).
+        """
+        if setup:
+            for sim in self.sims:
+                if not sim._timestep_checked:  # what each replica's first setup warns
+                    sim._timestep_checked = True
+                    with warnings.catch_warnings():
+                        warnings.simplefilter("default")
+                        warn_if_unsafe(sim, stacklevel=3)
+        traj = self.sim.run(steps, record_every=record_every, setup=setup, progress=progress,
+                            guard=guard is not False)
+        self._write_back()
+        return [self._split(traj, r) for r in range(self.replicas)]
+
+    def _split(self, traj: Trajectory, r: int) -> Trajectory:
+        """Replica ``r``'s part of the ensemble's trajectory."""
+        a, b = self.offsets[r], self.offsets[r + 1]
+        return Trajectory(traj.step.copy(), traj.t.copy(),
+                          *(getattr(traj, f)[:, :, a:b].copy()
+                            for f in ("x", "v", "omega", "force", "torque")),
+                          traj.n_contacts[:, r].copy())
+
+    def _write_back(self) -> None:
+        """Each replica's end state into its simulation."""
+        sim, off = self.sim, self.offsets
+        p = sim.particles
+        counts = sim.contacts_per_replica()
+        for r, lone in enumerate(self.sims):
+            a, b = off[r], off[r + 1]
+            q = lone.particles
+            for name in ("x", "v", "omega", "force", "torque", "image"):
+                getattr(q, name)[...] = getattr(p, name)[:, a:b]
+            lone.pairs = sim.pairs.lone_state(r)
+            lone._constants_of = None
+            lone.step_count = sim.step_count
+            lone.n_contacts = int(counts[r])
+        for k, here in enumerate(self._fix_plan):
+            for fix, members in here:
+                if fix.hook != "wall":
+                    continue
+                for store in ("wall_history", "wall_touching"):
+                    source = getattr(sim, store)[id(fix)]
+                    for r in members:
+                        wall = self.sims[r].fixes[k]
+                        getattr(self.sims[r], store)[id(wall)] = source[..., off[r]:off[r + 1]
+                                                                         ].copy()
