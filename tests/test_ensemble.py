@@ -1,0 +1,259 @@
+"""Ensembles: every replica bit-identical to its lone run, replicas that never meet, refusals.
+
+Each replica of an :class:`~epsd3.dem.ensemble.Ensemble` is compared with the same
+simulation built again and run alone, at every recorded step, bit for bit: the IEEE bit
+patterns of x, v, omega, force and torque (stricter than ``np.array_equal``, which takes
+-0.0 for 0.0), so no tolerance anywhere.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import warnings
+from collections.abc import Callable
+from typing import ClassVar
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from epsd3.analysis.scenes import material, rolling_sphere
+from epsd3.dem.domain import Domain
+from epsd3.dem.ensemble import Ensemble, ensemble_key
+from epsd3.dem.fixes import AddForce, Gravity
+from epsd3.dem.model import ContactModel
+from epsd3.dem.neighbors import NeighborSettings
+from epsd3.dem.ordering import LocalOrder, SortSettings
+from epsd3.dem.particles import Particles
+from epsd3.dem.simulation import Simulation, Trajectory
+from epsd3.dem.walls import PlaneWall
+from epsd3.errors import InputError, InstabilityError, TimestepWarning
+
+FIELDS = ("x", "v", "omega", "force", "torque")
+
+
+def _bits(a: np.ndarray) -> np.ndarray:
+    return np.ascontiguousarray(a).view(np.int64)
+
+
+def assert_same(lone: Trajectory, replica: Trajectory) -> None:
+    """Every recorded step of the replica has the lone run's bits."""
+    assert np.array_equal(lone.step, replica.step)
+    assert np.array_equal(lone.n_contacts, replica.n_contacts)
+    for name in FIELDS:
+        assert np.array_equal(_bits(getattr(lone, name)), _bits(getattr(replica, name))), name
+
+
+def check(build: Callable[..., Simulation], params: list[dict], steps: int,
+          record_every: int = 1) -> tuple[list[Simulation], list[Simulation]]:
+    """Run each parameter set alone and all in one ensemble; compare; return both sims."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", TimestepWarning)
+        lone = [build(**k) for k in params]
+        expected = [s.run(steps, record_every=record_every) for s in lone]
+        sims = [build(**k) for k in params]
+        got = Ensemble(sims).run(steps, record_every=record_every)
+    assert len(got) == len(params)
+    for e, g in zip(expected, got, strict=True):
+        assert_same(e, g)
+    return lone, sims
+
+
+# ------------------------------------------------------------------ one sphere on a plane
+ROLLING = [dict(rmu=0.1), dict(rmu=0.3, eta_r=0.0), dict(rmu=0.0), dict(rolling_stiffness=5.0),
+           dict(v0=0.2, g=5.0), dict(mu=0.2, eta_r=0.1), dict(rmu=0.05, rolling_stiffness=1.0)]
+
+
+def test_rolling_sphere_replicas() -> None:
+    """rmu (incl. 0: its contacts skip the kernel), eta_r (incl. 0: no dashpot alone, a zero
+    dashpot beside damped replicas), k_fac (then per contact), v0, gravity and mu."""
+    check(rolling_sphere, ROLLING, 400, record_every=7)
+
+
+def test_hooke_characteristic_velocity_per_replica() -> None:
+    """characteristicVelocity differs: the hooke kernel reads it per contact."""
+    check(rolling_sphere, [dict(normal="hooke", characteristic_velocity=v, rmu=r)
+                           for v, r in ((1.0, 0.1), (0.3, 0.2), (2.0, 0.1))], 300)
+
+
+def test_float32_replicas() -> None:
+    """The float32 laws per replica, k_fac in the tables' precision."""
+    check(rolling_sphere, [dict(precision="float32", rolling_stiffness=k, rmu=r)
+                           for k, r in ((2.25, 0.1), (4.0, 0.2))], 400)
+
+
+def test_kicked_sphere_at_rest() -> None:
+    """The sphere at rest kicked into spin (``rest_kick_small``): the rocking mode."""
+    check(rolling_sphere, [dict(v0=0.0, omega=w, rmu=r, eta_r=e, rolling_stiffness=k)
+                           for w, r, e, k in ((0.02, 0.1, 0.3, 2.25), (0.5, 0.2, 0.0, 2.25),
+                                              (0.02, 0.1, 0.3, 9.0), (1.0, 0.0, 0.3, 2.25))],
+          700, record_every=11)
+
+
+@settings(max_examples=8, deadline=None)
+@given(st.lists(st.tuples(st.sampled_from([0.0, 0.05, 0.4]), st.sampled_from([0.0, 0.3]),
+                          st.sampled_from([1.0, 2.25, 7.5]), st.floats(0.0, 1.0)),
+                min_size=1, max_size=4))
+def test_any_rolling_parameters(params: list[tuple[float, float, float, float]]) -> None:
+    """Any mix of rmu, eta_r, k_fac and v0, replicas possibly equal."""
+    check(rolling_sphere, [dict(rmu=r, eta_r=e, rolling_stiffness=k, v0=v)
+                           for r, e, k, v in params], 150, record_every=10)
+
+
+# ------------------------------------------------------------------ two spheres pressed
+def pressed_pair(*, rmu: float = 0.1, spin: float = 3.0, push: float = 0.5) -> Simulation:
+    """Two spheres pressed together along z, spun with a torsion component."""
+    x = np.array([[0.0, 0.0005], [0.0, 0.0], [0.0, 0.0199]])
+    omega = np.array([[spin, -0.5 * spin], [0.2 * spin, 0.0], [spin, -spin]])
+    p = Particles.spheres(x, 0.01, density=2500.0, omega=omega)
+    model = ContactModel(torsion_torque=True)
+    fixes = [AddForce((0.0, 0.0, push), group=(0,)), AddForce((0.0, 0.0, -push), group=(1,))]
+    return Simulation(p, material(rmu=rmu), model, dt=1e-6, fixes=fixes)
+
+
+def test_pressed_pair() -> None:
+    """A pair contact with torsion; the replicas differ in rmu, spin and load."""
+    check(pressed_pair, [dict(), dict(rmu=0.4), dict(rmu=0.0, spin=-1.0), dict(push=2.0)],
+          500, record_every=5)
+
+
+# ------------------------------------------------------------------ a pile in a box
+def pile(*, seed: int = 1, rmu: float = 0.3, mu: float = 0.5, n: int = 36, speed: float = 0.8
+         ) -> Simulation:
+    """Spheres thrown down into a box with walls and a domain: LIGGGHTS' order and sort."""
+    rng = np.random.default_rng(seed)
+    k = np.arange(n)
+    x = np.stack([(k % 3 + 0.5) * 0.0052, (k // 3 % 3 + 0.5) * 0.0052,
+                  (k // 9 + 0.5) * 0.0052]) + rng.uniform(-2e-4, 2e-4, (3, n))
+    v = rng.uniform(-0.3, 0.3, (3, n))
+    v[2] -= speed
+    p = Particles.spheres(x, rng.uniform(0.002, 0.0026, n), density=2500.0, v=v)
+    walls = [PlaneWall("xplane", 0.0, 1), PlaneWall("xplane", 0.0156, 1),
+             PlaneWall("yplane", 0.0, 1), PlaneWall("yplane", 0.0156, 1),
+             PlaneWall("zplane", 0.0, 1)]
+    dom = Domain.create(np.array([-0.001, -0.001, -0.001]), np.array([0.017, 0.017, 0.03]))
+    return Simulation(p, material(youngs_modulus=5e6, rmu=rmu, mu=mu), ContactModel(),
+                      dt=1e-5, fixes=[Gravity.liggghts(9.81, (0.0, 0.0, -1.0)), *walls],
+                      neighbor=NeighborSettings(skin=0.0005),
+                      order=LocalOrder(n, SortSettings(every=40)), domain=dom)
+
+
+def test_pile_rebuilds_and_sorts_as_alone() -> None:
+    """Replicas rebuild and sort at different steps, each exactly when it would alone."""
+    params = [dict(seed=1), dict(seed=2, rmu=0.0, speed=0.3), dict(seed=3, mu=0.2, speed=1.5),
+              dict(seed=1, rmu=0.1)]
+    lone, sims = check(pile, params, 250, record_every=3)
+    builds = [s.pairs.builds for s in sims]
+    assert builds == [s.pairs.builds for s in lone]
+    assert len(set(builds)) > 1  # the replicas did rebuild at different steps
+    for a, b in zip(lone, sims, strict=True):
+        assert np.array_equal(a.order.index, b.order.index)
+        assert a.order.next_sort == b.order.next_sort
+        assert np.array_equal(a.pairs.i, b.pairs.i) and np.array_equal(a.pairs.j, b.pairs.j)
+        assert np.array_equal(_bits(a.pairs.history), _bits(b.pairs.history))
+        for wa, wb in zip(a.walls, b.walls, strict=True):
+            assert np.array_equal(_bits(a.wall_history[id(wa)]), _bits(b.wall_history[id(wb)]))
+    assert any(not np.array_equal(s.order.index, np.arange(s.particles.n)) for s in sims)
+    assert all(s.pairs.i.size and s.pairs.history.any() for s in sims)  # pairs in contact
+
+
+def test_replicas_never_meet() -> None:
+    """Two piles in the same place: no pair joins particles of different replicas, and
+    adding a replica changes no bit of another."""
+    ens = Ensemble([pile(seed=4), pile(seed=5, n=30)])
+    ens.run(20)
+    reps = ens.sim.pairs.replica_of
+    assert ens.sim.pairs.i.size
+    assert np.array_equal(reps[ens.sim.pairs.i], reps[ens.sim.pairs.j])
+    alone = pile(seed=4)
+    alone.run(20)
+    assert np.array_equal(_bits(alone.particles.x), _bits(ens.sims[0].particles.x))
+
+
+# ------------------------------------------------------------------ the state afterwards
+def test_written_back_and_continued() -> None:
+    """After the ensemble, each sims[r] holds its end state: a lone continuation
+    (``setup=False``) and a later ensemble continue as the lone run does."""
+    params = [dict(seed=6), dict(seed=7, rmu=0.1)]
+    lone = [pile(**k) for k in params]
+    for s in lone:
+        s.run(60)
+    sims = [pile(**k) for k in params]
+    Ensemble(sims).run(60)
+    for a, b in zip(lone, sims, strict=True):
+        assert b.step_count == a.step_count == 60
+        assert b.n_contacts == a.n_contacts
+        assert_same(a.run(40, setup=False), b.run(40, setup=False))
+    again = Ensemble(sims).run(30, setup=False)
+    for a, g in zip(lone, again, strict=True):
+        assert_same(a.run(30, setup=False), g)
+
+
+def test_key_and_its_parts() -> None:
+    """Parameters are outside the key; the time step and the model are in it."""
+    a, b = rolling_sphere(rmu=0.1), rolling_sphere(rmu=0.4, v0=0.1, g=3.0)
+    assert ensemble_key(a) == ensemble_key(b)
+    assert hash(ensemble_key(a)) == hash(ensemble_key(b))
+    assert ensemble_key(a) != ensemble_key(rolling_sphere(dt=2e-5))
+
+
+# ------------------------------------------------------------------ refusals
+@dataclasses.dataclass(frozen=True)
+class _Insert:
+    """A stand-in insertion fix (hook pre_exchange)."""
+
+    hook: ClassVar[str] = "pre_exchange"
+    next_reneighbor: int = -1
+
+    def setup(self, sim: Simulation) -> None: ...
+
+    def pre_exchange(self, sim: Simulation) -> None: ...
+
+
+def _with_fixes(sim: Simulation, fixes: list) -> Simulation:
+    sim.set_fixes(fixes)
+    return sim
+
+
+@pytest.mark.parametrize(("make", "message"), [
+    (lambda: rolling_sphere(energy=True), "replica 1 cannot be in an ensemble: it keeps the "
+                                          "energy ledger"),
+    (lambda: rolling_sphere(dt=2e-5), "replica 1 differs from replica 0 in the time step"),
+    (lambda: rolling_sphere(model=ContactModel(rolling="epsd")),
+     "replica 1 differs from replica 0 in the contact model"),
+    (lambda: rolling_sphere(dimension=2), "replica 1 differs from replica 0 in the dimension"),
+    (lambda: _with_fixes(rolling_sphere(), [*rolling_sphere().fixes, _Insert()]),
+     "replica 1 cannot be in an ensemble: its fix _Insert inserts particles"),
+    (lambda: _with_fixes(rolling_sphere(), [*rolling_sphere().fixes,
+                                             AddForce(lambda sim: 0.0 * sim.particles.x)]),
+     "its AddForce has a callable force"),
+    (lambda: _with_fixes(rolling_sphere(), rolling_sphere().fixes[::-1]),
+     "replica 1 differs from replica 0 in the fix kinds in order"),
+])
+def test_refusals(make: Callable[[], Simulation], message: str) -> None:
+    with pytest.raises(InputError, match=message):
+        Ensemble([rolling_sphere(), make()])
+
+
+def test_refuses_periodic_box_and_shared_particles() -> None:
+    p = Particles.spheres(np.array([[0.0], [0.0], [0.0098]]), 0.01, density=2500.0)
+    dom = Domain.create(np.array([-1.0, -1.0, -0.1]), np.array([1.0, 1.0, 0.5]), "ppppff")
+    periodic = Simulation(p, material(), ContactModel(), dt=1e-5,
+                          fixes=[PlaneWall("zplane", 0.0, 1)], domain=dom)
+    with pytest.raises(InputError, match=r"replica 0 cannot .* periodic or shrink-wrapped"):
+        Ensemble([periodic])
+    sim = rolling_sphere()
+    with pytest.raises(InputError, match="distinct simulations"):
+        Ensemble([sim, sim])
+    with pytest.raises(InputError, match="at least one replica"):
+        Ensemble([])
+
+
+def test_guard_names_the_unstable_replica() -> None:
+    """A replica thrown faster than a radius per step stops the run at its first step."""
+    sims = [rolling_sphere(), rolling_sphere(), rolling_sphere(v0=2e3)]
+    with pytest.raises(InstabilityError, match="step 1: replica 2 went unstable") as err:
+        Ensemble(sims).run(10)
+    assert err.value.step == 1
+    assert Ensemble([rolling_sphere(v0=2e3)]).run(3, guard=False)[0].x.shape == (4, 3, 1)
