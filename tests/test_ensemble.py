@@ -57,6 +57,12 @@ def check(build: Callable[..., Simulation], params: list[dict], steps: int,
     assert len(got) == len(params)
     for e, g in zip(expected, got, strict=True):
         assert_same(e, g)
+    for a, b in zip(lone, sims, strict=True):  # the histories written back, to the bit
+        assert np.array_equal(a.pairs.i, b.pairs.i) and np.array_equal(a.pairs.j, b.pairs.j)
+        assert np.array_equal(_bits(a.pairs.history), _bits(b.pairs.history))
+        for wa, wb in zip(a.walls, b.walls, strict=True):
+            assert np.array_equal(_bits(a.wall_history[id(wa)]), _bits(b.wall_history[id(wb)]))
+            assert np.array_equal(a.wall_touching[id(wa)], b.wall_touching[id(wb)])
     return lone, sims
 
 
@@ -91,6 +97,12 @@ def test_kicked_sphere_at_rest() -> None:
           700, record_every=11)
 
 
+def test_mostly_without_rolling_friction() -> None:
+    """rmu = 0 in most replicas: the kernel gathers the few live contacts, as alone."""
+    check(rolling_sphere, [dict(rmu=0.0), dict(rmu=0.0, eta_r=0.0), dict(rmu=0.2),
+                           dict(rmu=0.0, v0=0.1)], 300, record_every=3)
+
+
 @settings(max_examples=8, deadline=None)
 @given(st.lists(st.tuples(st.sampled_from([0.0, 0.05, 0.4]), st.sampled_from([0.0, 0.3]),
                           st.sampled_from([1.0, 2.25, 7.5]), st.floats(0.0, 1.0)),
@@ -119,8 +131,8 @@ def test_pressed_pair() -> None:
 
 
 # ------------------------------------------------------------------ a pile in a box
-def pile(*, seed: int = 1, rmu: float = 0.3, mu: float = 0.5, n: int = 36, speed: float = 0.8
-         ) -> Simulation:
+def pile(*, seed: int = 1, rmu: float = 0.3, mu: float = 0.5, n: int = 36, speed: float = 0.8,
+         width: float = 0.0156, frozen: int = 0) -> Simulation:
     """Spheres thrown down into a box with walls and a domain: LIGGGHTS' order and sort."""
     rng = np.random.default_rng(seed)
     k = np.arange(n)
@@ -129,13 +141,13 @@ def pile(*, seed: int = 1, rmu: float = 0.3, mu: float = 0.5, n: int = 36, speed
     v = rng.uniform(-0.3, 0.3, (3, n))
     v[2] -= speed
     p = Particles.spheres(x, rng.uniform(0.002, 0.0026, n), density=2500.0, v=v)
-    walls = [PlaneWall("xplane", 0.0, 1), PlaneWall("xplane", 0.0156, 1),
-             PlaneWall("yplane", 0.0, 1), PlaneWall("yplane", 0.0156, 1),
+    walls = [PlaneWall("xplane", 0.0, 1), PlaneWall("xplane", width, 1),
+             PlaneWall("yplane", 0.0, 1), PlaneWall("yplane", width, 1),
              PlaneWall("zplane", 0.0, 1)]
     dom = Domain.create(np.array([-0.001, -0.001, -0.001]), np.array([0.017, 0.017, 0.03]))
     return Simulation(p, material(youngs_modulus=5e6, rmu=rmu, mu=mu), ContactModel(),
                       dt=1e-5, fixes=[Gravity.liggghts(9.81, (0.0, 0.0, -1.0)), *walls],
-                      neighbor=NeighborSettings(skin=0.0005),
+                      integrate=np.arange(frozen, n), neighbor=NeighborSettings(skin=0.0005),
                       order=LocalOrder(n, SortSettings(every=40)), domain=dom)
 
 
@@ -150,12 +162,18 @@ def test_pile_rebuilds_and_sorts_as_alone() -> None:
     for a, b in zip(lone, sims, strict=True):
         assert np.array_equal(a.order.index, b.order.index)
         assert a.order.next_sort == b.order.next_sort
-        assert np.array_equal(a.pairs.i, b.pairs.i) and np.array_equal(a.pairs.j, b.pairs.j)
-        assert np.array_equal(_bits(a.pairs.history), _bits(b.pairs.history))
-        for wa, wb in zip(a.walls, b.walls, strict=True):
-            assert np.array_equal(_bits(a.wall_history[id(wa)]), _bits(b.wall_history[id(wb)]))
     assert any(not np.array_equal(s.order.index, np.arange(s.particles.n)) for s in sims)
     assert all(s.pairs.i.size and s.pairs.history.any() for s in sims)  # pairs in contact
+
+
+def test_distinct_walls_and_groups() -> None:
+    """Walls that differ between replicas are kept per replica (their forces still added in
+    each replica's wall order); the integrated groups differ (some spheres held still)."""
+    params = [dict(seed=8), dict(seed=8, width=0.0145), dict(seed=9, frozen=9),
+              dict(seed=9, width=0.0145, frozen=3)]
+    check(pile, params, 120, record_every=4)
+    ens = Ensemble([pile(**k) for k in params])
+    assert len(ens.sim.walls) == 7  # the two side walls at x and y = width twice
 
 
 def test_replicas_never_meet() -> None:
@@ -175,19 +193,28 @@ def test_replicas_never_meet() -> None:
 def test_written_back_and_continued() -> None:
     """After the ensemble, each sims[r] holds its end state: a lone continuation
     (``setup=False``) and a later ensemble continue as the lone run does."""
-    params = [dict(seed=6), dict(seed=7, rmu=0.1)]
+    params = [dict(seed=6, speed=1.5), dict(seed=7, rmu=0.1, speed=1.5)]
     lone = [pile(**k) for k in params]
     for s in lone:
         s.run(60)
     sims = [pile(**k) for k in params]
-    Ensemble(sims).run(60)
+    ens = Ensemble(sims)
+    ens.run(60)
     for a, b in zip(lone, sims, strict=True):
         assert b.step_count == a.step_count == 60
         assert b.n_contacts == a.n_contacts
         assert_same(a.run(40, setup=False), b.run(40, setup=False))
-    again = Ensemble(sims).run(30, setup=False)
+    builds = [s.pairs.builds for s in sims]
+    again = Ensemble(sims).run(40, setup=False)  # a new ensemble continues the replicas
     for a, g in zip(lone, again, strict=True):
-        assert_same(a.run(30, setup=False), g)
+        assert_same(a.run(40, setup=False), g)
+    assert all(s.pairs.builds > b for s, b in zip(sims, builds, strict=True))
+    sims[1].run(10, setup=False)  # one replica moves on alone, then the first ensemble runs
+    lone[1].run(10, setup=False)
+    with pytest.raises(InputError, match="the step count"):
+        ens.run(10)
+    again = Ensemble([sims[1]]).run(25)
+    assert_same(lone[1].run(25), again[0])
 
 
 def test_key_and_its_parts() -> None:

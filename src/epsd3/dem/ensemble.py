@@ -23,7 +23,6 @@ from __future__ import annotations
 
 import dataclasses
 import os
-import warnings
 from collections.abc import Hashable, Sequence
 
 import numpy as np
@@ -221,6 +220,31 @@ def _merged_fixes(sims: Sequence[Simulation], offsets: np.ndarray
     return fixes, plan
 
 
+def _check(sims: list[Simulation]) -> None:
+    """Refuse replicas that cannot share an ensemble, naming the replica and why."""
+    if not sims:
+        raise InputError("an ensemble needs at least one replica")
+    for r, sim in enumerate(sims):
+        if not isinstance(sim, Simulation):
+            raise InputError(f"replica {r} is a {type(sim).__name__}, not a Simulation")
+        why = _refusal(sim)
+        if why is not None:
+            raise InputError(f"replica {r} cannot be in an ensemble: {why}")
+    first = ensemble_key(sims[0])
+    for r, sim in enumerate(sims[1:], 1):
+        key = ensemble_key(sim)
+        if key != first:
+            part = next(k for k, (a, b) in enumerate(zip(key, first, strict=True))
+                        if a != b)
+            raise InputError(f"replica {r} differs from replica 0 in {KEY_PARTS[part]} "
+                             f"({key[part]!r} against {first[part]!r}); replicas of one "
+                             f"ensemble must share it (ensemble_key)")
+    if len({id(s) for s in sims}) != len(sims) or len(
+            {id(s.particles) for s in sims}) != len(sims):
+        raise InputError("the replicas must be distinct simulations with their own "
+                         "particles (build one per replica)")
+
+
 class Ensemble:
     """Replicas of a scene stepped together, each bit-identical to its lone run.
 
@@ -249,31 +273,12 @@ class Ensemble:
 
     def __init__(self, sims: Sequence[Simulation]) -> None:
         sims = list(sims)
-        if not sims:
-            raise InputError("an ensemble needs at least one replica")
-        for r, sim in enumerate(sims):
-            if not isinstance(sim, Simulation):
-                raise InputError(f"replica {r} is a {type(sim).__name__}, not a Simulation")
-            why = _refusal(sim)
-            if why is not None:
-                raise InputError(f"replica {r} cannot be in an ensemble: {why}")
-        first = ensemble_key(sims[0])
-        for r, sim in enumerate(sims[1:], 1):
-            key = ensemble_key(sim)
-            if key != first:
-                part = next(k for k, (a, b) in enumerate(zip(key, first, strict=True))
-                            if a != b)
-                raise InputError(f"replica {r} differs from replica 0 in {KEY_PARTS[part]} "
-                                 f"({key[part]!r} against {first[part]!r}); replicas of one "
-                                 f"ensemble must share it (ensemble_key)")
-        if len({id(s) for s in sims}) != len(sims) or len(
-                {id(s.particles) for s in sims}) != len(sims):
-            raise InputError("the replicas must be distinct simulations with their own "
-                             "particles (build one per replica)")
+        _check(sims)
         self.sims = sims
         sizes = [s.particles.n for s in sims]
         self.offsets = np.concatenate([[0], np.cumsum(sizes)]).astype(np.int64)
         self.sim = self._combine()
+        self._ran = False
 
     @property
     def replicas(self) -> int:
@@ -309,7 +314,8 @@ class Ensemble:
                          + particles.type)
         sim.pairs = ReplicaPairs(s0.neighbor, s0.model.history_width,
                                  [s.pairs for s in sims], [s.order for s in sims], off,
-                                 s0.domain, s0.dimension)
+                                 s0.domain, s0.dimension, [s._cutneighmax for s in sims],
+                                 [s._bins for s in sims])
         sim.step_count = s0.step_count
         sim._timestep_checked = True  # each replica is checked itself (run)
         for k, here in enumerate(self._fix_plan):
@@ -324,13 +330,24 @@ class Ensemble:
         return sim
 
     def run(self, steps: int, *, record_every: int = 1, setup: bool = True,
-            progress: bool = False, guard: bool | str | os.PathLike[str] = True
-            ) -> list[Trajectory]:
+            progress: bool = False, guard: bool | str | os.PathLike[str] = True,
+            check_timestep: bool = True) -> list[Trajectory]:
         """:meth:`Simulation.run <epsd3.dem.simulation.Simulation.run>` of every replica.
 
-        Parameters are those of ``Simulation.run``; ``guard`` is on or off (``False``):
-        a path is accepted and unused, as the ensemble keeps no last good state (the
-        error names the replica to rerun alone).
+        The run starts from the replicas' current state (a replica run alone since the
+        last ensemble run continues from where it is).
+
+        Parameters
+        ----------
+        steps, record_every, setup, progress
+            As ``Simulation.run``.
+        guard : bool or path-like, default True
+            On or off (``False``). A path is accepted and unused: the ensemble keeps no last
+            good state (the error names the replica to rerun alone with a guard).
+        check_timestep : bool, default True
+            Before a replica's first setup, :func:`~epsd3.dem.stability.warn_if_unsafe` as
+            its lone setup does. The check costs about 20 ms a replica (the eigenvalues of
+            its contact modes); False skips it, for sweeps whose time step was checked once.
 
         Returns
         -------
@@ -350,13 +367,15 @@ class Ensemble:
             As ``Simulation.run`` (the message of a setup error names the particle of the
             ensemble; ``sims[r]`` alone names it in its replica).
         """
-        if setup:
+        if self._ran:  # the replicas may have moved on alone
+            _check(self.sims)
+            self.sim = self._combine()
+        self._ran = True
+        if setup and check_timestep:
             for sim in self.sims:
                 if not sim._timestep_checked:  # what each replica's first setup warns
                     sim._timestep_checked = True
-                    with warnings.catch_warnings():
-                        warnings.simplefilter("default")
-                        warn_if_unsafe(sim, stacklevel=3)
+                    warn_if_unsafe(sim, stacklevel=3)
         traj = self.sim.run(steps, record_every=record_every, setup=setup, progress=progress,
                             guard=guard is not False)
         self._write_back()
@@ -381,6 +400,7 @@ class Ensemble:
             for name in ("x", "v", "omega", "force", "torque", "image"):
                 getattr(q, name)[...] = getattr(p, name)[:, a:b]
             lone.pairs = sim.pairs.lone_state(r)
+            lone._cutneighmax, lone._bins = float(sim.pairs.cutoffs[r]), sim.pairs.bins[r]
             lone._constants_of = None
             lone.step_count = sim.step_count
             lone.n_contacts = int(counts[r])

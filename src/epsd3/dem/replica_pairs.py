@@ -46,6 +46,11 @@ class ReplicaPairs(PairList):
     domain : Domain or None
         The box all replicas share (fixed boundaries), None without one.
     dimension : {3, 2}
+    cutoffs : sequence of float
+        Each replica's neighbor cutoff in m (``Simulation._cutneighmax``, from its radii at
+        its last setup), recomputed at each setup.
+    bins : sequence of NeighborBins or None
+        Each replica's neighbor bins of that cutoff (None without a domain).
 
     Attributes
     ----------
@@ -57,7 +62,8 @@ class ReplicaPairs(PairList):
 
     def __init__(self, settings: NeighborSettings, history_width: int, lone: Sequence[PairList],
                  orders: Sequence[LocalOrder], offsets: np.ndarray, domain: Domain | None,
-                 dimension: int) -> None:
+                 dimension: int, cutoffs: Sequence[float],
+                 bins: Sequence[NeighborBins | None]) -> None:
         super().__init__(settings, history_width)
         self.lone, self.orders = list(lone), list(orders)
         self.offsets = np.asarray(offsets, np.int64)
@@ -66,8 +72,8 @@ class ReplicaPairs(PairList):
         self.replica_of = np.repeat(np.arange(sizes.size), sizes)  # of each particle
         self._busy = np.flatnonzero(sizes >= 2)  # the replicas that can have pairs
         self.domain, self.dimension = domain, dimension
-        self._bins: list[NeighborBins | None] = [None] * sizes.size
-        self._cut = np.zeros(sizes.size)
+        self.bins = list(bins)
+        self.cutoffs = np.array(cutoffs, np.float64)
         self.agos = np.array([pl.ago for pl in lone], np.int64)
         self.builds_of = np.array([pl.builds for pl in lone], np.int64)
         self.next_sort = np.array([o.next_sort for o in orders], np.int64)
@@ -126,16 +132,16 @@ class ReplicaPairs(PairList):
             if dom is None:
                 pl.build(xr, rr, order)
             else:
-                if setup:
-                    self._cut[r] = self.settings.cutoff(rr)
-                    self._bins[r] = NeighborBins.of(dom.lo, dom.hi, self._cut[r],
-                                                    self.dimension)
+                if setup:  # Simulation._setup_bins
+                    self.cutoffs[r] = self.settings.cutoff(rr)
+                    self.bins[r] = NeighborBins.of(dom.lo, dom.hi, self.cutoffs[r],
+                                                   self.dimension)
                 order.next_sort = int(self.next_sort[r])
                 if setup or order.sort_due(step):
-                    order.sort_atoms(xr, dom.lo, dom.hi, float(self._cut[r]), step,
+                    order.sort_atoms(xr, dom.lo, dom.hi, float(self.cutoffs[r]), step,
                                      self.dimension)
                 self.next_sort[r] = order.next_sort
-                pl.build(xr, rr, order, self._bins[r], None, dom.prd)
+                pl.build(xr, rr, order, self.bins[r], None, dom.prd)
             segments[int(r)] = self._segment(int(r), pl)
         if dom is not None:  # the replicas of one particle: Atom::sort moves nothing
             every = self.orders[0].sort.every if self.orders else 0
@@ -150,6 +156,13 @@ class ReplicaPairs(PairList):
         self.builds_of[due] += 1
         self.builds += 1
         self.ago = 0
+        if setup:  # Simulation._setup_bins of the replicas of one particle, for their sims
+            for r in np.flatnonzero(np.diff(self.offsets) < 2):
+                self.cutoffs[r] = self.settings.cutoff(radius[self.offsets[r]:
+                                                              self.offsets[r + 1]])
+                if dom is not None:
+                    self.bins[r] = NeighborBins.of(dom.lo, dom.hi, self.cutoffs[r],
+                                                   self.dimension)
         if segments:
             old = [(self.i[pa:pb], self.j[pa:pb], self.history[:, pa:pb], self.flag[pa:pb],
                     self.shift[:, pa:pb]) for pa, pb in self._kept_ranges(kept)]

@@ -612,7 +612,7 @@ class Epsd3(RollingLaw):
         """:func:`epsd3` of the contacts ``c`` whose type pair has rolling friction."""
         m = c.w.shape[1]
         which = tables.rolling_pairs
-        idx = None
+        idx = dead = None
         rmu = per_pair("rmu")
         if which == "some":
             live = rmu != 0.0
@@ -621,6 +621,8 @@ class Epsd3(RollingLaw):
                 idx = None
             elif idx.size == 0:
                 which = "none"
+            elif 2 * idx.size > m:  # mostly live (an ensemble with few rmu = 0 replicas):
+                dead, idx = np.flatnonzero(~live), None  # all through the kernel, then zeroed
         dtype = tables.dtype
         if which == "none":
             if update_history:
@@ -647,6 +649,11 @@ class Epsd3(RollingLaw):
         if idx is None:
             if sub is not hist:
                 hist[...] = sub
+            if dead is not None:  # the values of the gathered evaluation, to the bit
+                res.torque[:, dead] = 0.0
+                res.capped[dead] = False
+                if update_history:
+                    hist[:, dead] = 0.0
             return res.torque, res.capped
         hist[:, idx] = sub
         if update_history:
