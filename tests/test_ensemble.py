@@ -282,5 +282,5 @@ def test_guard_names_the_unstable_replica() -> None:
     sims = [rolling_sphere(), rolling_sphere(), rolling_sphere(v0=2e3)]
     with pytest.raises(InstabilityError, match="step 1: replica 2 went unstable") as err:
         Ensemble(sims).run(10)
-    assert err.value.step == 1
+    assert (err.value.step, err.value.replica, err.value.particle) == (1, 2, 0)
     assert Ensemble([rolling_sphere(v0=2e3)]).run(3, guard=False)[0].x.shape == (4, 3, 1)

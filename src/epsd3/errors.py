@@ -170,12 +170,16 @@ class InstabilityError(Epsd3Error, FloatingPointError):
     state : dict of str to ndarray or None
         That state itself (:func:`epsd3.dem.checkpoint.restore_state` puts it back into the
         simulation, :func:`epsd3.dem.checkpoint.write_state` writes it).
+    replica : int or None
+        In an ensemble (:mod:`epsd3.dem.ensemble`), the unstable replica (``particle`` is
+        then its index in that replica); None for a lone run.
     """
 
     def __init__(self, message: str, *, step: int, particle: int,
                  last_good_step: int | None = None, path: str | None = None,
-                 state: dict | None = None) -> None:
+                 state: dict | None = None, replica: int | None = None) -> None:
         super().__init__(message)
+        self.replica = replica
         self.step = step
         self.particle = particle
         self.last_good_step = last_good_step

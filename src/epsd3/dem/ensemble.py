@@ -140,8 +140,7 @@ class _ReplicaGuard(Guard):
             f"smallest radius, turned more than {MAX_TURN:g} rad in one step or went NaN; "
             f"its time step {dt:g} s is most likely above a contact mode's critical step. "
             f"Run replica {r} alone with a guard to keep its last good state.",
-            step=sim.step_count, particle=int(a + k), last_good_step=None, path=None,
-            state=None)
+            step=sim.step_count, particle=k, replica=r)
 
 
 class _EnsembleSimulation(Simulation):
