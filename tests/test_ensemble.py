@@ -9,8 +9,10 @@ patterns of x, v, omega, force and torque (stricter than ``np.array_equal``, whi
 from __future__ import annotations
 
 import dataclasses
+import importlib.util
 import warnings
 from collections.abc import Callable
+from pathlib import Path
 from typing import ClassVar
 
 import numpy as np
@@ -284,3 +286,15 @@ def test_guard_names_the_unstable_replica() -> None:
         Ensemble(sims).run(10)
     assert (err.value.step, err.value.replica, err.value.particle) == (1, 2, 0)
     assert Ensemble([rolling_sphere(v0=2e3)]).run(3, guard=False)[0].x.shape == (4, 3, 1)
+
+
+def test_benchmark_runs(capsys: pytest.CaptureFixture[str]) -> None:
+    """``benchmarks/bench_ensemble.py`` prints its table (a smoke run; nothing is timed)."""
+    path = Path(__file__).resolve().parents[1] / "benchmarks" / "bench_ensemble.py"
+    spec = importlib.util.spec_from_file_location("bench_ensemble", path)
+    assert spec is not None and spec.loader is not None
+    bench = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(bench)
+    assert bench.main(["--replicas", "1,3", "--steps", "5", "--lone", "2", "--repeat", "1"]) == 0
+    rows = [line for line in capsys.readouterr().out.splitlines() if line.startswith("| ")]
+    assert [r.split("|")[1].strip() for r in rows[1:]] == ["1", "3"]

@@ -78,6 +78,7 @@ class ReplicaPairs(PairList):
         self.builds_of = np.array([pl.builds for pl in lone], np.int64)
         self.next_sort = np.array([o.next_sort for o in orders], np.int64)
         self.due = np.zeros(sizes.size, bool)
+        self._d, self._dsq, self._tmp = np.empty((3, n)), np.empty(n), np.empty(n)
         self.builds = int(self.builds_of.min()) if sizes.size else 0
         built = all(pl.x_build.shape == (3, int(k)) for pl, k in zip(lone, sizes, strict=True))
         self.x_build = (np.concatenate([pl.x_build for pl in lone], axis=1) if built
@@ -108,10 +109,16 @@ class ReplicaPairs(PairList):
         <epsd3.dem.neighbors.PairList.decide>`): True when some replica is due (``due``)."""
         s = self.settings
         self.agos += 1
-        due = (self.agos >= s.delay) & (self.agos % s.every == 0)
+        if s.delay == 0 and s.every == 1:  # LIGGGHTS' granular default: every step may build
+            due = np.ones(self.agos.size, bool)
+        else:
+            due = (self.agos >= s.delay) & (self.agos % s.every == 0)
         if s.check and due.any():
-            d = x - self.x_build
-            dsq = d[0] * d[0] + d[1] * d[1] + d[2] * d[2]
+            d = np.subtract(x, self.x_build, out=self._d)
+            dsq = np.multiply(d[0], d[0], out=self._dsq)
+            for k in (1, 2):  # (dx dx + dy dy) + dz dz, as PairList.decide
+                np.multiply(d[k], d[k], out=self._tmp)
+                dsq += self._tmp
             due &= np.logical_or.reduceat(dsq > 0.25 * s.skin * s.skin, self.offsets[:-1])
         self.due = due
         return bool(due.any())
