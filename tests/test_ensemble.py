@@ -240,6 +240,15 @@ class _Insert:
     def pre_exchange(self, sim: Simulation) -> None: ...
 
 
+class _Grouped:
+    """A stand-in post-force fix with a group but no dataclass field to regroup."""
+
+    hook: ClassVar[str] = "post_force"
+    group = (0,)
+
+    def post_force(self, sim: Simulation) -> None: ...
+
+
 def _with_fixes(sim: Simulation, fixes: list) -> Simulation:
     sim.set_fixes(fixes)
     return sim
@@ -259,6 +268,8 @@ def _with_fixes(sim: Simulation, fixes: list) -> Simulation:
      "its AddForce has a callable force"),
     (lambda: _with_fixes(rolling_sphere(), rolling_sphere().fixes[::-1]),
      "replica 1 differs from replica 0 in the fix kinds in order"),
+    (lambda: _with_fixes(rolling_sphere(), [*rolling_sphere().fixes, _Grouped()]),
+     "replica 1 differs from replica 0 in the fix kinds"),
 ])
 def test_refusals(make: Callable[[], Simulation], message: str) -> None:
     with pytest.raises(InputError, match=message):
@@ -272,6 +283,10 @@ def test_refuses_periodic_box_and_shared_particles() -> None:
                           fixes=[PlaneWall("zplane", 0.0, 1)], domain=dom)
     with pytest.raises(InputError, match=r"replica 0 cannot .* periodic or shrink-wrapped"):
         Ensemble([periodic])
+    grouped = [_with_fixes(rolling_sphere(), [*rolling_sphere().fixes, _Grouped()])
+               for _ in range(2)]
+    with pytest.raises(InputError, match="replica 0's fix 2 \\(_Grouped\\) has a group"):
+        Ensemble(grouped)
     sim = rolling_sphere()
     with pytest.raises(InputError, match="distinct simulations"):
         Ensemble([sim, sim])

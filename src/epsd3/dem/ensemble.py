@@ -180,37 +180,55 @@ class _EnsembleSimulation(Simulation):
         return count
 
 
+def _regroupable(fix: Fix) -> bool:
+    """True for a fix that can be given other particles: a dataclass with a ``group``."""
+    return dataclasses.is_dataclass(fix) and any(f.name == "group"
+                                                 for f in dataclasses.fields(fix))
+
+
+def _by_value(sims: Sequence[Simulation], k: int) -> list[tuple[Fix, list[int]]]:
+    """The distinct values of the k-th fix of the replicas (groups aside), each with the
+    replicas that have it, in order of first appearance."""
+    found: list[tuple[Fix, list[int]]] = []
+    index: dict[Hashable, int] = {}
+    for r, sim in enumerate(sims):
+        fix = sim.fixes[k]
+        if _regroupable(fix):
+            fix = dataclasses.replace(fix, group=None)
+        elif getattr(fix, "group", None) is not None:
+            raise InputError(f"replica {r}'s fix {k} ({type(fix).__name__}) has a group but "
+                             f"no dataclass `group` field: an ensemble cannot give it the "
+                             f"replica's particles")
+        try:
+            at = index.setdefault(fix, len(found))
+        except TypeError:  # unhashable: compared one by one
+            at = next((i for i, (f, _) in enumerate(found) if f == fix), len(found))
+        if at == len(found):
+            found.append((fix, []))
+        found[at][1].append(r)
+    return found
+
+
 def _merged_fixes(sims: Sequence[Simulation], offsets: np.ndarray
                   ) -> tuple[list[Fix], list[list[tuple[Fix, list[int]]]]]:
-    """The fixes of the ensemble and, per fix position, (ensemble fix, its replicas)."""
+    """The fixes of the ensemble and, per fix position, (ensemble fix, its replicas): one
+    fix per distinct value, over the union of its replicas' groups."""
     n = int(offsets[-1])
     fixes: list[Fix] = []
     plan: list[list[tuple[Fix, list[int]]]] = []
     for k in range(len(sims[0].fixes)):
-        values: dict[Hashable, list[int]] = {}
-        stripped: dict[Hashable, Fix] = {}
-        for r, sim in enumerate(sims):
-            fix = sim.fixes[k]
-            bare = dataclasses.replace(fix, group=None) if hasattr(fix, "group") else fix
-            try:
-                values.setdefault(bare, []).append(r)
-            except TypeError:
-                raise InputError(f"replica {r}'s fix {k} ({type(fix).__name__}) is not "
-                                 f"hashable: an ensemble compares fixes by value") from None
-            stripped.setdefault(bare, bare)
         here = []
-        for bare, members in values.items():
-            idx = []
-            for r in members:
-                group = getattr(sims[r].fixes[k], "group", None)
-                local = np.arange(sims[r].particles.n) if group is None else np.asarray(
-                    group, np.int64)
-                idx.append(local + offsets[r])
-            union = np.sort(np.concatenate(idx))
-            fix = stripped[bare]
-            if hasattr(fix, "group") and union.size != n:
-                fix = dataclasses.replace(fix, group=tuple(union.tolist()))
-            elif not hasattr(fix, "group") and len(members) != len(sims):
+        for fix, members in _by_value(sims, k):
+            if _regroupable(fix):
+                idx = []
+                for r in members:
+                    group = getattr(sims[r].fixes[k], "group", None)
+                    idx.append((np.arange(sims[r].particles.n) if group is None
+                                else np.asarray(group, np.int64)) + offsets[r])
+                union = np.sort(np.concatenate(idx))
+                if union.size != n:
+                    fix = dataclasses.replace(fix, group=tuple(union.tolist()))
+            elif len(members) != len(sims):
                 raise InputError(f"fix {k} ({type(fix).__name__}) differs between replicas "
                                  f"and has no group to tell them apart")
             fixes.append(fix)
