@@ -31,6 +31,8 @@ from epsd3.dem.particles import Particles
 from epsd3.dem.simulation import Simulation, Trajectory
 from epsd3.dem.walls import PlaneWall
 from epsd3.errors import InputError, InstabilityError, TimestepWarning
+from epsd3.laws.normal import hooke
+from epsd3.laws.rolling import epsd3
 
 FIELDS = ("x", "v", "omega", "force", "torque")
 
@@ -66,6 +68,43 @@ def check(build: Callable[..., Simulation], params: list[dict], steps: int,
             assert np.array_equal(_bits(a.wall_history[id(wa)]), _bits(b.wall_history[id(wb)]))
             assert np.array_equal(a.wall_touching[id(wa)], b.wall_touching[id(wb)])
     return lone, sims
+
+
+# ------------------------------------------------------------------ the kernels per contact
+def _rolling_inputs(m: int, seed: int = 3) -> dict[str, np.ndarray]:
+    rng = np.random.default_rng(seed)
+    en = rng.normal(size=(3, m))
+    en /= np.sqrt((en * en).sum(axis=0))
+    return dict(w=rng.normal(size=(3, m)), en=en, m_hist=rng.normal(scale=1e-5, size=(3, m)),
+                kn=rng.uniform(1e3, 1e5, m), fn=rng.uniform(-0.1, 5.0, m),
+                r_eff=rng.uniform(1e-3, 1e-2, m), i_r=rng.uniform(1e-9, 1e-7, m),
+                rmu=rng.uniform(0.0, 0.5, m), eta_r=rng.uniform(0.0, 1.0, m))
+
+
+def test_kernels_take_per_contact_scalars() -> None:
+    """``k_fac`` and ``characteristic_velocity`` per contact give each contact the bits of
+    the scalar; a bad array is refused, naming it."""
+    m = 40
+    args = _rolling_inputs(m)
+    k_fac = np.linspace(0.5, 9.0, m)
+    v = np.linspace(0.1, 3.0, m)
+    geo = (np.full(m, 1e-5), np.linspace(-0.5, 0.5, m), np.full(m, 5e-3), np.full(m, 1e-3),
+           np.full(m, 5e6), np.full(m, np.log(0.5)))
+    both = epsd3(**args, k_fac=k_fac, dt=1e-5)
+    normal = hooke(*geo, characteristic_velocity=v)
+    for c in (0, 17, m - 1):
+        alone = epsd3(**args, k_fac=float(k_fac[c]), dt=1e-5)
+        assert np.array_equal(_bits(both.torque[:, c]), _bits(alone.torque[:, c]))
+        assert np.array_equal(_bits(both.m_hist[:, c]), _bits(alone.m_hist[:, c]))
+        one = hooke(*geo, characteristic_velocity=float(v[c]))
+        assert all(_bits(np.asarray(a[c])) == _bits(np.asarray(b[c]))
+                   for a, b in zip(normal, one, strict=True))
+    with pytest.raises(InputError, match="`k_fac` must be >= 0"):
+        epsd3(**args, k_fac=-k_fac, dt=1e-5)
+    with pytest.raises(InputError, match=r"one per contact, shape \(40,\)"):
+        epsd3(**args, k_fac=k_fac[:3], dt=1e-5)
+    with pytest.raises(InputError, match="characteristic_velocity"):
+        hooke(*geo, characteristic_velocity=np.where(v > 1.0, np.inf, v))
 
 
 # ------------------------------------------------------------------ one sphere on a plane
