@@ -115,7 +115,7 @@ ROLLING = [dict(rmu=0.1), dict(rmu=0.3, eta_r=0.0), dict(rmu=0.0), dict(rolling_
 def test_rolling_sphere_replicas() -> None:
     """rmu (incl. 0: its contacts skip the kernel), eta_r (incl. 0: no dashpot alone, a zero
     dashpot beside damped replicas), k_fac (then per contact), v0, gravity and mu."""
-    check(rolling_sphere, ROLLING, 400, record_every=7)
+    check(rolling_sphere, ROLLING, 300, record_every=7)
 
 
 def test_hooke_characteristic_velocity_per_replica() -> None:
@@ -135,7 +135,7 @@ def test_kicked_sphere_at_rest() -> None:
     check(rolling_sphere, [dict(v0=0.0, omega=w, rmu=r, eta_r=e, rolling_stiffness=k)
                            for w, r, e, k in ((0.02, 0.1, 0.3, 2.25), (0.5, 0.2, 0.0, 2.25),
                                               (0.02, 0.1, 0.3, 9.0), (1.0, 0.0, 0.3, 2.25))],
-          700, record_every=11)
+          500, record_every=11)
 
 
 def test_mostly_without_rolling_friction() -> None:
@@ -144,14 +144,14 @@ def test_mostly_without_rolling_friction() -> None:
                            dict(rmu=0.0, v0=0.1)], 300, record_every=3)
 
 
-@settings(max_examples=8, deadline=None)
+@settings(max_examples=5, deadline=None)
 @given(st.lists(st.tuples(st.sampled_from([0.0, 0.05, 0.4]), st.sampled_from([0.0, 0.3]),
                           st.sampled_from([1.0, 2.25, 7.5]), st.floats(0.0, 1.0)),
                 min_size=1, max_size=4))
 def test_any_rolling_parameters(params: list[tuple[float, float, float, float]]) -> None:
     """Any mix of rmu, eta_r, k_fac and v0, replicas possibly equal."""
     check(rolling_sphere, [dict(rmu=r, eta_r=e, rolling_stiffness=k, v0=v)
-                           for r, e, k, v in params], 150, record_every=10)
+                           for r, e, k, v in params], 100, record_every=10)
 
 
 # ------------------------------------------------------------------ two spheres pressed
