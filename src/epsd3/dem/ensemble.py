@@ -155,10 +155,20 @@ class _EnsembleSimulation(Simulation):
         <epsd3.dem.replica_pairs.ReplicaPairs.rebuild>`)."""
         self.pairs.rebuild(self.particles.x, self.particles.radius, step, setup=setup)
 
-    def snapshot(self) -> tuple:
-        """A :class:`Trajectory` row whose ``n_contacts`` is per replica, shape (R,)."""
-        row = super().snapshot()
-        return (*row[:-1], self.contacts_per_replica())
+    #: (first step, steps, record_every, rows) of the run being recorded, or None: the
+    #: contacts of each replica at the recorded steps (``n_contacts`` counts them all)
+    counting: tuple[int, int, int, list[np.ndarray]] | None = None
+
+    def step(self) -> None:
+        """:meth:`Simulation.step`, and each replica's contacts at the recorded steps."""
+        plan = self.counting
+        if plan is not None and not plan[3]:  # the row before the first step
+            plan[3].append(self.contacts_per_replica())
+        super().step()
+        if plan is not None:
+            k = self.step_count - plan[0]
+            if k % plan[2] == 0 or k == plan[1]:
+                plan[3].append(self.contacts_per_replica())
 
     def contacts_per_replica(self) -> np.ndarray:
         """Touching pairs and wall contacts of each replica now, as its lone
@@ -393,18 +403,26 @@ class Ensemble:
                 if not sim._timestep_checked:  # what each replica's first setup warns
                     sim._timestep_checked = True
                     warn_if_unsafe(sim, stacklevel=3)
-        traj = self.sim.run(steps, record_every=record_every, setup=setup, progress=progress,
-                            guard=guard is not False)
+        counts: list[np.ndarray] = []
+        self.sim.counting = (self.sim.step_count, steps, record_every, counts)
+        try:
+            traj = self.sim.run(steps, record_every=record_every, setup=setup,
+                                progress=progress, guard=guard is not False)
+        finally:
+            self.sim.counting = None
+        if not counts:  # no step: the one row is the state now
+            counts.append(self.sim.contacts_per_replica())
         self._write_back()
-        return [self._split(traj, r) for r in range(self.replicas)]
+        per_replica = np.array(counts)
+        return [self._split(traj, per_replica[:, r].copy(), r) for r in range(self.replicas)]
 
-    def _split(self, traj: Trajectory, r: int) -> Trajectory:
-        """Replica ``r``'s part of the ensemble's trajectory."""
+    def _split(self, traj: Trajectory, n_contacts: np.ndarray, r: int) -> Trajectory:
+        """Replica ``r``'s part of the ensemble's trajectory, with its contact counts."""
         a, b = self.offsets[r], self.offsets[r + 1]
         return Trajectory(traj.step.copy(), traj.t.copy(),
                           *(getattr(traj, f)[:, :, a:b].copy()
                             for f in ("x", "v", "omega", "force", "torque")),
-                          traj.n_contacts[:, r].copy())
+                          n_contacts)
 
     def _write_back(self) -> None:
         """Each replica's end state into its simulation."""
