@@ -339,6 +339,11 @@ def test_guard_names_the_unstable_replica() -> None:
     with pytest.raises(InstabilityError, match="step 1: replica 2 went unstable") as err:
         Ensemble(sims).run(10)
     assert (err.value.step, err.value.replica, err.value.particle) == (1, 2, 0)
+    piles = [pile(seed=10), pile(seed=11, speed=400.0)]  # the second flies off at once
+    with pytest.raises(InstabilityError, match="replica 1 went unstable"):
+        Ensemble(piles).run(30)
+    assert piles[0].step_count == 0 and piles[0].pairs.builds == 0  # nothing written back
+    assert_same(pile(seed=10).run(30), piles[0].run(30))
     assert Ensemble([rolling_sphere(v0=2e3)]).run(3, guard=False)[0].x.shape == (4, 3, 1)
 
 

@@ -434,7 +434,7 @@ class Ensemble:
             q = lone.particles
             for name in ("x", "v", "omega", "force", "torque", "image"):
                 getattr(q, name)[...] = getattr(p, name)[:, a:b]
-            lone.pairs = sim.pairs.lone_state(r)
+            lone.pairs, lone.order = sim.pairs.lone_state(r)
             lone._cutneighmax, lone._bins = float(sim.pairs.cutoffs[r]), sim.pairs.bins[r]
             lone._constants_of = None
             lone.step_count = sim.step_count

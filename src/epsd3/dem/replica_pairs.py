@@ -17,6 +17,7 @@ replica's pairs in its lone LIGGGHTS order), but it decides and builds per repli
 
 from __future__ import annotations
 
+import copy
 from collections.abc import Sequence
 
 import numpy as np
@@ -38,9 +39,9 @@ class ReplicaPairs(PairList):
     history_width : int
     lone : sequence of PairList
         Each replica's own list: its state (pairs, histories, counters) is where the
-        ensemble starts, and each build of the replica continues it.
+        ensemble starts, and each build of the replica continues (a copy of) it.
     orders : sequence of LocalOrder
-        Each replica's local order, sorted when due as alone.
+        Each replica's local order, (a copy) sorted when due as alone.
     offsets : ndarray of int, shape (R + 1,)
         Replica r holds the particles ``offsets[r]:offsets[r + 1]``.
     domain : Domain or None
@@ -65,7 +66,9 @@ class ReplicaPairs(PairList):
                  dimension: int, cutoffs: Sequence[float],
                  bins: Sequence[NeighborBins | None]) -> None:
         super().__init__(settings, history_width)
-        self.lone, self.orders = list(lone), list(orders)
+        # copies (a build replaces their arrays, never changes them): the replicas' own
+        # lists and orders stay as they were until lone_state hands the new ones back
+        self.lone, self.orders = [copy.copy(pl) for pl in lone], [copy.copy(o) for o in orders]
         self.offsets = np.asarray(offsets, np.int64)
         n = int(self.offsets[-1])
         sizes = np.diff(self.offsets)
@@ -187,8 +190,9 @@ class ReplicaPairs(PairList):
         return [(int(po[s]), int(po[e])) for s, e in zip(edges[0::2], edges[1::2], strict=True)
                 if po[e] > po[s]]
 
-    def lone_state(self, r: int) -> PairList:
-        """Replica ``r``'s lone list brought up to date (pairs, histories, counters)."""
+    def lone_state(self, r: int) -> tuple[PairList, LocalOrder]:
+        """Replica ``r``'s lone list brought up to date (pairs, histories, counters), and its
+        local order."""
         pl, a = self.lone[r], self.offsets[r]
         pa, pb = self.pair_offsets[r], self.pair_offsets[r + 1]
         pl.i, pl.j = self.i[pa:pb] - a, self.j[pa:pb] - a
@@ -199,4 +203,4 @@ class ReplicaPairs(PairList):
         pl.builds, pl.ago = int(self.builds_of[r]), int(self.agos[r])
         pl.prd = self.prd.copy()
         self.orders[r].next_sort = int(self.next_sort[r])
-        return pl
+        return pl, self.orders[r]
