@@ -131,8 +131,11 @@ class _ReplicaGuard(Guard):
             return
         r = int(np.flatnonzero(~ok)[0])
         a, b = sim.offsets[r], sim.offsets[r + 1]
-        speed = np.abs(p.v[:, a:b]).max(axis=0)
-        k = int(np.argmax(np.where(np.isfinite(speed), speed, np.inf)))
+        # the particle furthest beyond a bound (NaN or inf anywhere: beyond all)
+        beyond = np.maximum(np.abs(p.v[:, a:b]).max(axis=0) * dt / self._r_min_of[r],
+                            np.abs(p.omega[:, a:b]).max(axis=0) * dt / MAX_TURN)
+        finite = np.isfinite(p.x[:, a:b]).all(axis=0) & ~np.isnan(beyond)
+        k = int(np.argmax(np.where(finite, beyond, np.inf)))
         raise InstabilityError(
             f"step {sim.step_count}: replica {r} went unstable (particle {k} of it: x "
             f"{p.x[:, a + k].tolist()}, v {p.v[:, a + k].tolist()}, omega "
@@ -150,14 +153,14 @@ class _EnsembleSimulation(Simulation):
     pairs: ReplicaPairs
     _guard_class = _ReplicaGuard
 
+    #: (first step, steps, record_every, rows) of the run being recorded, or None: the
+    #: contacts of each replica at the recorded steps (``n_contacts`` counts them all)
+    counting: tuple[int, int, int, list[np.ndarray]] | None = None
+
     def _rebuild(self, step: int, *, setup: bool = False) -> None:
         """Each due replica's build as alone (:meth:`ReplicaPairs.rebuild
         <epsd3.dem.replica_pairs.ReplicaPairs.rebuild>`)."""
         self.pairs.rebuild(self.particles.x, self.particles.radius, step, setup=setup)
-
-    #: (first step, steps, record_every, rows) of the run being recorded, or None: the
-    #: contacts of each replica at the recorded steps (``n_contacts`` counts them all)
-    counting: tuple[int, int, int, list[np.ndarray]] | None = None
 
     def step(self) -> None:
         """:meth:`Simulation.step`, and each replica's contacts at the recorded steps."""
