@@ -26,9 +26,10 @@ _ON_SCREEN: list[ProgressBar] = []
 class ProgressBar:
     """A one-line progress bar on standard error (only when it is a terminal)."""
 
-    def __init__(self, enabled: bool, first: int, last: int) -> None:
+    def __init__(self, enabled: bool, first: int, last: int, unit: str = "step") -> None:
         self.enabled = enabled and last > first and sys.stderr.isatty()
         self.first, self.last = first, last
+        self.unit = unit  # what is counted, e.g. "step" or "points"
         self.start = self.shown = time.perf_counter()
         self.drawn = False
         self.every = max(1, min(500, (last - first) // 100 or 1))
@@ -45,7 +46,7 @@ class ProgressBar:
         frac = (step - self.first) / (self.last - self.first)
         bar = "#" * int(30 * frac)
         eta = (now - self.start) * (1 - frac) / frac if frac > 0 else 0.0
-        text = f"[{bar:<30}] {100 * frac:5.1f}% step {step}/{self.last} ETA {eta:6.1f} s"
+        text = f"[{bar:<30}] {100 * frac:5.1f}% {self.unit} {step}/{self.last} ETA {eta:6.1f} s"
         sys.stderr.write(f"\r{text}")
         if final:
             sys.stderr.write("\n")

@@ -101,7 +101,7 @@ from __future__ import annotations
 import contextlib
 import os
 import sys
-from collections.abc import Callable
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TextIO
@@ -174,7 +174,8 @@ class ScriptResult:
 
 
 def run_script(path: str | os.PathLike[str], *, progress: bool = False,
-               log: TextIO | None = None, precision: str = "float64") -> ScriptResult:
+               log: TextIO | None = None, precision: str = "float64",
+               variables: Mapping[str, Sequence[str]] | None = None) -> ScriptResult:
     """Execute a LIGGGHTS input script and write its dump files.
 
     Parameters
@@ -190,6 +191,9 @@ def run_script(path: str | os.PathLike[str], *, progress: bool = False,
     precision : {"float64", "float32"}, default "float64"
         Of the contact laws (:class:`~epsd3.dem.simulation.Simulation`); float32 is not
         LIGGGHTS and its dumps then differ from LIGGGHTS' in the 7th digit or so.
+    variables : mapping of str to sequence of str, optional
+        Index-style variables set before the script is read, as ``liggghts -var NAME VALUE
+        ...`` sets them (:meth:`ScriptRunner.define_variables`).
 
     Returns
     -------
@@ -211,16 +215,10 @@ def run_script(path: str | os.PathLike[str], *, progress: bool = False,
     ... # doctest: +SKIP
     >>> result.files, result.thermo[0].column("c_rke")  # doctest: +SKIP
     """
-    script = Path(path)
-    runner = ScriptRunner(script.parent, name=os.fspath(path), progress=progress, log=log,
+    runner = ScriptRunner(Path(path).parent, name=os.fspath(path), progress=progress, log=log,
                           precision=precision)
-    try:
-        runner.frontend.run_file(script, name=os.fspath(path))
-    except CannotTell as exc:  # what check calls "cannot tell" is outside what run does
-        raise UnsupportedError(str(exc)) from None
-    finally:
-        runner.close()
-    return runner.result(script)
+    runner.define_variables(variables or {})
+    return runner.run_file(path)
 
 
 class ScriptRunner:
@@ -365,6 +363,32 @@ class ScriptRunner:
         if cmd.substitutes:
             cmd = self._substitute(cmd)
         self.frontend.execute(cmd)
+
+    def define_variables(self, variables: Mapping[str, Sequence[str]]) -> None:
+        """Index-style variables of the command line (``liggghts -var NAME VALUE ...``).
+
+        Defined before the script is read, so that the script's own ``variable NAME index
+        ...`` is ignored, as LIGGGHTS ignores a new definition of an index variable.
+
+        Raises
+        ------
+        FormulaError
+            LIGGGHTS' message for a name that is not letters, digits and underscores, or a
+            variable without a value.
+        """
+        for name, values in variables.items():
+            self.variables.define(name, "index", *values)
+
+    def run_file(self, path: str | os.PathLike[str]) -> ScriptResult:
+        """Execute the script ``path`` (as :func:`run_script`), then close the runner."""
+        script = Path(path)
+        try:
+            self.frontend.run_file(script, name=os.fspath(path))
+        except CannotTell as exc:  # what check calls "cannot tell" is outside what run does
+            raise UnsupportedError(str(exc)) from None
+        finally:
+            self.close()
+        return self.result(script)
 
     def make_folders(self, cmd: Command, names: tuple[str, ...]) -> None:
         """``shell mkdir NAMES`` in the script's folder; a dry run only remembers them."""
