@@ -9,9 +9,14 @@ Subcommands
 ``epsd3 demo loop``
     The epsd3 moment-rotation loop under cyclic rolling, against its exact
     dissipation; writes a plot when matplotlib is installed.
-``epsd3 run SCRIPT``
+``epsd3 run SCRIPT [-var NAME VALUE ...]``
     Executes a LIGGGHTS input script (the subset of commands epsd3 supports) in its
-    folder, writing the dump files it asks for as LIGGGHTS would.
+    folder, writing the dump files it asks for as LIGGGHTS would; ``-var`` sets
+    index-style variables as ``liggghts -var`` does.
+``epsd3 run SCRIPT --sweep POINTS.csv [--jobs N] [--out TABLE.csv] [--observe NAMES]``
+    One run per row of POINTS.csv (a header of variable names), with the row's values as
+    ``-var``; the table of each row's final thermo values and observables
+    (:func:`epsd3.analysis.sweep.sweep`); a failed row is reported with its line.
 ``epsd3 check FILE``
     Reads a LIGGGHTS input script and reports the rolling-friction property
     tables per type pair, derived constants and every problem LIGGGHTS would
@@ -240,6 +245,27 @@ def _parser() -> argparse.ArgumentParser:
                          description="Executes a LIGGGHTS input script in its folder and writes "
                                      "the dump files it asks for, as LIGGGHTS would.")
     run.add_argument("script", help="LIGGGHTS input script")
+    run.add_argument("-var", "-v", nargs="+", action="append", default=[], dest="var",
+                     metavar="WORD",
+                     help="-var NAME VALUE [VALUE ...]: an index-style variable, as liggghts "
+                          "-var (the script's own `variable NAME index` is then ignored)")
+    run.add_argument("--sweep", default=None, metavar="POINTS.csv",
+                     help="one run per row of this CSV file (a header of variable names), "
+                          "each with its row's values as -var; prints the table of each row's "
+                          "final thermo values and observables")
+    run.add_argument("--jobs", type=_jobs, default=1, metavar="N",
+                     help="--sweep: run N rows at a time, in N processes (default 1)")
+    run.add_argument("--out", default=None, metavar="TABLE.csv",
+                     help="--sweep: write the table here, each row as it finishes (a sweep "
+                          "run again with the same file runs only the rows not in it); "
+                          "TABLE.parquet writes Parquet at the end (needs pyarrow)")
+    run.add_argument("--observe", default=None, metavar="NAMES",
+                     help="--sweep: observables of atom 1 along x, comma-separated: "
+                          "stopping_distance, stopping_time, final_position, final_velocity, "
+                          "rest_oscillation")
+    run.add_argument("--record-every", type=_jobs, default=1, metavar="K",
+                     help="--sweep --observe: record every K-th step for the observables "
+                          "(default 1)")
     run.add_argument("--no-progress", action="store_true",
                      help="no progress bar (it is shown only when stderr is a terminal)")
     run.add_argument("--precision", choices=("float64", "float32"), default="float64",
@@ -293,6 +319,16 @@ def _floats(text: str) -> list[float]:
     except ValueError:
         raise argparse.ArgumentTypeError(
             f"expected comma-separated numbers, got {text!r}") from None
+
+
+def _jobs(text: str) -> int:
+    try:
+        n = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
+    if n < 1:
+        raise argparse.ArgumentTypeError(f"expected a whole number >= 1, got {n}")
+    return n
 
 
 def _ladder_count(text: str) -> int:
@@ -520,8 +556,78 @@ def _save_plot(draw: Callable[[Any], None], path: str, xlabel: str, ylabel: str,
 def _run(args: argparse.Namespace) -> int:
     from epsd3.liggghts.script import run_script
 
-    run_script(args.script, progress=not args.no_progress, precision=args.precision)
+    variables: dict[str, list[str]] = {}
+    for words in args.var:
+        if len(words) < 2:
+            raise InputError(f"-var {words[0]}: give the variable's name and at least one value")
+        if words[0] in variables:
+            raise InputError(f"-var {words[0]} is given twice")
+        variables[words[0]] = words[1:]
+    if args.sweep is not None:
+        return _run_sweep(args, variables)
+    for name in ("out", "observe"):
+        if getattr(args, name) is not None:
+            raise InputError(f"`--{name.replace('_', '-')}` applies to `epsd3 run --sweep`")
+    if args.jobs != 1:
+        raise InputError("`--jobs` applies to `epsd3 run --sweep`")
+    run_script(args.script, progress=not args.no_progress, precision=args.precision,
+               variables=variables)
     return EXIT_ACCEPT
+
+
+def _run_sweep(args: argparse.Namespace, variables: dict[str, list[str]]) -> int:
+    """``epsd3 run DECK --sweep POINTS.csv``: one run per row; failed rows named."""
+    import csv
+    from concurrent.futures import ProcessPoolExecutor
+
+    from epsd3.analysis.sweep import sweep
+    from epsd3.analysis.sweep.table import ERROR
+
+    if args.precision != "float64":
+        raise InputError("`--precision` is not for `--sweep` (its runs are float64)")
+    with open(args.sweep, newline="") as src:
+        lines = list(csv.reader(src))
+    if len(lines) < 2 or not lines[0]:
+        raise InputError(f"{args.sweep}: no points (a header of variable names, then one line "
+                         "of values per run)")
+    header = [w.strip() for w in lines[0]]
+    for name, values in variables.items():
+        if name in header:
+            raise InputError(f"-var {name} is also a column of {args.sweep}")
+        if len(values) != 1:
+            raise InputError(f"-var {name}: one value with --sweep (each row is one run)")
+    points = []
+    for number, line in enumerate(lines[1:], start=2):
+        if not any(w.strip() for w in line):
+            continue
+        if len(line) != len(header):
+            raise InputError(f"{args.sweep}:{number}: {len(line)} values for the "
+                             f"{len(header)} variables of the header")
+        points.append((number, {**dict(zip(header, (w.strip() for w in line), strict=True)),
+                                **{n: v[0] for n, v in variables.items()}}))
+    out = args.out
+    stream = out if out is not None and not out.endswith(".parquet") else None
+    pool = ProcessPoolExecutor(args.jobs) if args.jobs > 1 else None
+    try:
+        table = sweep(args.script, [p for _, p in points], args.observe or (),
+                      record_every=args.record_every, executor=pool, path=stream,
+                      progress=not args.no_progress, errors="record")
+    finally:
+        if pool is not None:
+            pool.shutdown(cancel_futures=True)
+    failed = 0
+    for (number, point), message in zip(points, table[ERROR], strict=True):
+        if message:
+            failed += 1
+            shown = " ".join(f"{k}={v}" for k, v in point.items())
+            _fail(f"error: {args.sweep}:{number} ({shown}): {message}")
+    if out is None:
+        table.to_csv(sys.stdout)
+    else:
+        if stream is None:
+            table.to_parquet(out)
+        print(f"{len(points) - failed} of {len(points)} runs; table written to {out}")
+    return EXIT_REFUSE if failed else EXIT_ACCEPT
 
 
 def _check(args: argparse.Namespace) -> int:
