@@ -25,6 +25,7 @@ constant deceleration (``vx`` linear in time) and to ``a (k dt)^2 / 8`` in the d
 from __future__ import annotations
 
 import math
+import reprlib
 from collections.abc import Callable, Mapping, Sequence
 from numbers import Real
 
@@ -134,7 +135,9 @@ def measure_point(specs: ObservableSpec, sim: Simulation, traj: Trajectory
         if isinstance(value, np.ndarray) and value.size == 1:
             value = value.reshape(()).item()
         if isinstance(value, (bool, np.bool_)) or not isinstance(value, Real):
-            raise InputError(f"observable {name!r} returned {value!r}; it must return one "
+            shown = (f"an array of shape {value.shape}" if isinstance(value, np.ndarray)
+                     else reprlib.repr(value))
+            raise InputError(f"observable {name!r} returned {shown}; it must return one "
                              "real number")
         out[name] = float(value)
     return out

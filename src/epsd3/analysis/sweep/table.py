@@ -9,10 +9,11 @@ so a table read back is the same bits) and Parquet (with pyarrow, the ``parquet`
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import os
 from collections.abc import Iterator, Mapping, Sequence
-from typing import Any
+from typing import Any, TextIO
 
 import numpy as np
 
@@ -131,10 +132,15 @@ class SweepTable:
         return cls(data, parameters)
 
     # ------------------------------------------------------------------ files
-    def to_csv(self, path: str | os.PathLike[str]) -> None:
-        """Write a header of column names, then one line per row (floats exact)."""
-        with open(path, "w", newline="") as out:
-            writer = csv.writer(out)
+    def to_csv(self, path: str | os.PathLike[str] | TextIO) -> None:
+        """Write a header of column names, then one line per row (floats exact).
+
+        ``path`` may also be an open text stream (e.g. ``sys.stdout``).
+        """
+        with contextlib.ExitStack() as stack:
+            out = path if hasattr(path, "write") else stack.enter_context(
+                open(path, "w", newline=""))  # type: ignore[arg-type]
+            writer = csv.writer(out)  # type: ignore[arg-type]
             writer.writerow(self.columns)
             for row in self._data:
                 writer.writerow([_text(row[c].item()) for c in self.columns])
