@@ -31,6 +31,7 @@ nav:
   - Moving meshes: mesh_motion.md
   - Energy ledger: energy.md
   - Ensembles: ensemble.md
+  - Sweeps and calibration: sweep.md
   - Comparing the rolling models: rolling_models.md
   - Mesh walls: mesh.md
   - Fidelity to LIGGGHTS: fidelity.md
@@ -151,6 +152,7 @@ nav:
       - "Layer 5: analysis":
           - epsd3.analysis.advice: api/analysis.advice.md
           - epsd3.analysis.analytic: api/analysis.analytic.md
+          - epsd3.analysis.calibrate: api/analysis.calibrate.md
           - epsd3.analysis.check: api/analysis.check.md
           - epsd3.analysis.check.properties: api/analysis.check.properties.md
           - epsd3.analysis.check.report: api/analysis.check.report.md
@@ -159,6 +161,13 @@ nav:
           - epsd3.analysis.hysteresis: api/analysis.hysteresis.md
           - epsd3.analysis.measure: api/analysis.measure.md
           - epsd3.analysis.scenes: api/analysis.scenes.md
+          - epsd3.analysis.sweep: api/analysis.sweep.md
+          - epsd3.analysis.sweep.deck: api/analysis.sweep.deck.md
+          - epsd3.analysis.sweep.grid: api/analysis.sweep.grid.md
+          - epsd3.analysis.sweep.observable: api/analysis.sweep.observable.md
+          - epsd3.analysis.sweep.runner: api/analysis.sweep.runner.md
+          - epsd3.analysis.sweep.store: api/analysis.sweep.store.md
+          - epsd3.analysis.sweep.table: api/analysis.sweep.table.md
           - epsd3.analysis.tradeoff: api/analysis.tradeoff.md
           - epsd3.analysis.tradeoff.analytic: api/analysis.tradeoff.analytic.md
           - epsd3.analysis.tradeoff.observable: api/analysis.tradeoff.observable.md

@@ -24,6 +24,9 @@ TriangleMesh, MeshWall
     (see ``docs/mesh.md``).
 advise, warn_if_unsafe, check_timestep_gran, tradeoff
     Time-step advice and the accuracy-cost trade-off (see ``docs/tradeoff.md``).
+sweep, SweepTable, calibrate, Calibration
+    Parameter sweeps on any executor and calibration against measured targets (see
+    ``docs/sweep.md``).
 
 The names are loaded on first use (PEP 562): ``import epsd3`` or ``import epsd3.laws.rolling``
 loads no script machinery, and each layer of ``docs/architecture.md`` only what it imports.
@@ -39,6 +42,7 @@ __version__ = "0.1.0"
 #: Public name -> the module that defines it.
 _HOME = {
     "AddForce": "epsd3.dem.fixes",
+    "Calibration": "epsd3.analysis.calibrate",
     "CdtResult": "epsd3.laws.rolling_cdt",
     "CheckReport": "epsd3.analysis.check.report",
     "ContactModel": "epsd3.dem.model",
@@ -60,18 +64,21 @@ _HOME = {
     "RollingInputs": "epsd3.laws.rolling",
     "RollingResult": "epsd3.laws.rolling",
     "Simulation": "epsd3.dem.simulation",
+    "SweepTable": "epsd3.analysis.sweep",
     "TimestepAdvice": "epsd3.dem.timestep_advice",
     "TimestepWarning": "epsd3.errors",
     "Tradeoff": "epsd3.analysis.tradeoff",
     "Trajectory": "epsd3.dem.simulation",
     "TriangleMesh": "epsd3.dem.mesh",
     "advise": "epsd3.dem.stability",
+    "calibrate": "epsd3.analysis.calibrate",
     "cdt": "epsd3.laws.rolling_cdt",
     "check_script": "epsd3.analysis.check",
     "check_timestep_gran": "epsd3.dem.timestep_gran",
     "epsd2": "epsd3.laws.rolling_epsd2",
     "epsd3": "epsd3.laws.rolling",
     "pair_inputs": "epsd3.laws.rolling",
+    "sweep": "epsd3.analysis.sweep",
     "tradeoff": "epsd3.analysis.tradeoff",
     "wall_inputs": "epsd3.laws.rolling",
     "warn_if_unsafe": "epsd3.dem.stability",
@@ -79,6 +86,7 @@ _HOME = {
 
 __all__ = [
     "AddForce",
+    "Calibration",
     "CdtResult",
     "CheckReport",
     "ContactModel",
@@ -100,6 +108,7 @@ __all__ = [
     "RollingInputs",
     "RollingResult",
     "Simulation",
+    "SweepTable",
     "TimestepAdvice",
     "TimestepWarning",
     "Tradeoff",
@@ -107,12 +116,14 @@ __all__ = [
     "TriangleMesh",
     "__version__",
     "advise",
+    "calibrate",
     "cdt",
     "check_script",
     "check_timestep_gran",
     "epsd2",
     "epsd3",
     "pair_inputs",
+    "sweep",
     "tradeoff",
     "wall_inputs",
     "warn_if_unsafe",
@@ -134,8 +145,10 @@ def __dir__() -> list[str]:
 
 
 if TYPE_CHECKING:  # what static checkers and IDEs see
+    from epsd3.analysis.calibrate import Calibration, calibrate
     from epsd3.analysis.check import check_script
     from epsd3.analysis.check.report import CheckReport
+    from epsd3.analysis.sweep import SweepTable, sweep
     from epsd3.analysis.tradeoff import Tradeoff, tradeoff
     from epsd3.dem.ensemble import Ensemble
     from epsd3.dem.fixes import AddForce, Enforce2D, Gravity
