@@ -23,7 +23,6 @@ from __future__ import annotations
 
 import dataclasses
 import os
-import warnings
 from collections.abc import Hashable, Sequence
 
 import numpy as np
@@ -141,8 +140,7 @@ class _ReplicaGuard(Guard):
             f"smallest radius, turned more than {MAX_TURN:g} rad in one step or went NaN; "
             f"its time step {dt:g} s is most likely above a contact mode's critical step. "
             f"Run replica {r} alone with a guard to keep its last good state.",
-            step=sim.step_count, particle=int(a + k), last_good_step=None, path=None,
-            state=None)
+            step=sim.step_count, particle=k, replica=r)
 
 
 class _EnsembleSimulation(Simulation):
@@ -182,43 +180,86 @@ class _EnsembleSimulation(Simulation):
         return count
 
 
+def _regroupable(fix: Fix) -> bool:
+    """True for a fix that can be given other particles: a dataclass with a ``group``."""
+    return dataclasses.is_dataclass(fix) and any(f.name == "group"
+                                                 for f in dataclasses.fields(fix))
+
+
+def _by_value(sims: Sequence[Simulation], k: int) -> list[tuple[Fix, list[int]]]:
+    """The distinct values of the k-th fix of the replicas (groups aside), each with the
+    replicas that have it, in order of first appearance."""
+    found: list[tuple[Fix, list[int]]] = []
+    index: dict[Hashable, int] = {}
+    for r, sim in enumerate(sims):
+        fix = sim.fixes[k]
+        if _regroupable(fix):
+            fix = dataclasses.replace(fix, group=None)
+        elif getattr(fix, "group", None) is not None:
+            raise InputError(f"replica {r}'s fix {k} ({type(fix).__name__}) has a group but "
+                             f"no dataclass `group` field: an ensemble cannot give it the "
+                             f"replica's particles")
+        try:
+            at = index.setdefault(fix, len(found))
+        except TypeError:  # unhashable: compared one by one
+            at = next((i for i, (f, _) in enumerate(found) if f == fix), len(found))
+        if at == len(found):
+            found.append((fix, []))
+        found[at][1].append(r)
+    return found
+
+
 def _merged_fixes(sims: Sequence[Simulation], offsets: np.ndarray
                   ) -> tuple[list[Fix], list[list[tuple[Fix, list[int]]]]]:
-    """The fixes of the ensemble and, per fix position, (ensemble fix, its replicas)."""
+    """The fixes of the ensemble and, per fix position, (ensemble fix, its replicas): one
+    fix per distinct value, over the union of its replicas' groups."""
     n = int(offsets[-1])
     fixes: list[Fix] = []
     plan: list[list[tuple[Fix, list[int]]]] = []
     for k in range(len(sims[0].fixes)):
-        values: dict[Hashable, list[int]] = {}
-        stripped: dict[Hashable, Fix] = {}
-        for r, sim in enumerate(sims):
-            fix = sim.fixes[k]
-            bare = dataclasses.replace(fix, group=None) if hasattr(fix, "group") else fix
-            try:
-                values.setdefault(bare, []).append(r)
-            except TypeError:
-                raise InputError(f"replica {r}'s fix {k} ({type(fix).__name__}) is not "
-                                 f"hashable: an ensemble compares fixes by value") from None
-            stripped.setdefault(bare, bare)
         here = []
-        for bare, members in values.items():
-            idx = []
-            for r in members:
-                group = getattr(sims[r].fixes[k], "group", None)
-                local = np.arange(sims[r].particles.n) if group is None else np.asarray(
-                    group, np.int64)
-                idx.append(local + offsets[r])
-            union = np.sort(np.concatenate(idx))
-            fix = stripped[bare]
-            if hasattr(fix, "group") and union.size != n:
-                fix = dataclasses.replace(fix, group=tuple(union.tolist()))
-            elif not hasattr(fix, "group") and len(members) != len(sims):
+        for fix, members in _by_value(sims, k):
+            if _regroupable(fix):
+                idx = []
+                for r in members:
+                    group = getattr(sims[r].fixes[k], "group", None)
+                    idx.append((np.arange(sims[r].particles.n) if group is None
+                                else np.asarray(group, np.int64)) + offsets[r])
+                union = np.sort(np.concatenate(idx))
+                if union.size != n:
+                    fix = dataclasses.replace(fix, group=tuple(union.tolist()))
+            elif len(members) != len(sims):
                 raise InputError(f"fix {k} ({type(fix).__name__}) differs between replicas "
                                  f"and has no group to tell them apart")
             fixes.append(fix)
             here.append((fix, members))
         plan.append(here)
     return fixes, plan
+
+
+def _check(sims: list[Simulation]) -> None:
+    """Refuse replicas that cannot share an ensemble, naming the replica and why."""
+    if not sims:
+        raise InputError("an ensemble needs at least one replica")
+    for r, sim in enumerate(sims):
+        if not isinstance(sim, Simulation):
+            raise InputError(f"replica {r} is a {type(sim).__name__}, not a Simulation")
+        why = _refusal(sim)
+        if why is not None:
+            raise InputError(f"replica {r} cannot be in an ensemble: {why}")
+    first = ensemble_key(sims[0])
+    for r, sim in enumerate(sims[1:], 1):
+        key = ensemble_key(sim)
+        if key != first:
+            part = next(k for k, (a, b) in enumerate(zip(key, first, strict=True))
+                        if a != b)
+            raise InputError(f"replica {r} differs from replica 0 in {KEY_PARTS[part]} "
+                             f"({key[part]!r} against {first[part]!r}); replicas of one "
+                             f"ensemble must share it (ensemble_key)")
+    if len({id(s) for s in sims}) != len(sims) or len(
+            {id(s.particles) for s in sims}) != len(sims):
+        raise InputError("the replicas must be distinct simulations with their own "
+                         "particles (build one per replica)")
 
 
 class Ensemble:
@@ -249,31 +290,12 @@ class Ensemble:
 
     def __init__(self, sims: Sequence[Simulation]) -> None:
         sims = list(sims)
-        if not sims:
-            raise InputError("an ensemble needs at least one replica")
-        for r, sim in enumerate(sims):
-            if not isinstance(sim, Simulation):
-                raise InputError(f"replica {r} is a {type(sim).__name__}, not a Simulation")
-            why = _refusal(sim)
-            if why is not None:
-                raise InputError(f"replica {r} cannot be in an ensemble: {why}")
-        first = ensemble_key(sims[0])
-        for r, sim in enumerate(sims[1:], 1):
-            key = ensemble_key(sim)
-            if key != first:
-                part = next(k for k, (a, b) in enumerate(zip(key, first, strict=True))
-                            if a != b)
-                raise InputError(f"replica {r} differs from replica 0 in {KEY_PARTS[part]} "
-                                 f"({key[part]!r} against {first[part]!r}); replicas of one "
-                                 f"ensemble must share it (ensemble_key)")
-        if len({id(s) for s in sims}) != len(sims) or len(
-                {id(s.particles) for s in sims}) != len(sims):
-            raise InputError("the replicas must be distinct simulations with their own "
-                             "particles (build one per replica)")
+        _check(sims)
         self.sims = sims
         sizes = [s.particles.n for s in sims]
         self.offsets = np.concatenate([[0], np.cumsum(sizes)]).astype(np.int64)
         self.sim = self._combine()
+        self._ran = False
 
     @property
     def replicas(self) -> int:
@@ -309,7 +331,8 @@ class Ensemble:
                          + particles.type)
         sim.pairs = ReplicaPairs(s0.neighbor, s0.model.history_width,
                                  [s.pairs for s in sims], [s.order for s in sims], off,
-                                 s0.domain, s0.dimension)
+                                 s0.domain, s0.dimension, [s._cutneighmax for s in sims],
+                                 [s._bins for s in sims])
         sim.step_count = s0.step_count
         sim._timestep_checked = True  # each replica is checked itself (run)
         for k, here in enumerate(self._fix_plan):
@@ -324,13 +347,24 @@ class Ensemble:
         return sim
 
     def run(self, steps: int, *, record_every: int = 1, setup: bool = True,
-            progress: bool = False, guard: bool | str | os.PathLike[str] = True
-            ) -> list[Trajectory]:
+            progress: bool = False, guard: bool | str | os.PathLike[str] = True,
+            check_timestep: bool = True) -> list[Trajectory]:
         """:meth:`Simulation.run <epsd3.dem.simulation.Simulation.run>` of every replica.
 
-        Parameters are those of ``Simulation.run``; ``guard`` is on or off (``False``):
-        a path is accepted and unused, as the ensemble keeps no last good state (the
-        error names the replica to rerun alone).
+        The run starts from the replicas' current state (a replica run alone since the
+        last ensemble run continues from where it is).
+
+        Parameters
+        ----------
+        steps, record_every, setup, progress
+            As ``Simulation.run``.
+        guard : bool or path-like, default True
+            On or off (``False``). A path is accepted and unused: the ensemble keeps no last
+            good state (the error names the replica to rerun alone with a guard).
+        check_timestep : bool, default True
+            Before a replica's first setup, :func:`~epsd3.dem.stability.warn_if_unsafe` as
+            its lone setup does. The check costs about 20 ms a replica (the eigenvalues of
+            its contact modes); False skips it, for sweeps whose time step was checked once.
 
         Returns
         -------
@@ -350,13 +384,15 @@ class Ensemble:
             As ``Simulation.run`` (the message of a setup error names the particle of the
             ensemble; ``sims[r]`` alone names it in its replica).
         """
-        if setup:
+        if self._ran:  # the replicas may have moved on alone
+            _check(self.sims)
+            self.sim = self._combine()
+        self._ran = True
+        if setup and check_timestep:
             for sim in self.sims:
                 if not sim._timestep_checked:  # what each replica's first setup warns
                     sim._timestep_checked = True
-                    with warnings.catch_warnings():
-                        warnings.simplefilter("default")
-                        warn_if_unsafe(sim, stacklevel=3)
+                    warn_if_unsafe(sim, stacklevel=3)
         traj = self.sim.run(steps, record_every=record_every, setup=setup, progress=progress,
                             guard=guard is not False)
         self._write_back()
@@ -381,6 +417,7 @@ class Ensemble:
             for name in ("x", "v", "omega", "force", "torque", "image"):
                 getattr(q, name)[...] = getattr(p, name)[:, a:b]
             lone.pairs = sim.pairs.lone_state(r)
+            lone._cutneighmax, lone._bins = float(sim.pairs.cutoffs[r]), sim.pairs.bins[r]
             lone._constants_of = None
             lone.step_count = sim.step_count
             lone.n_contacts = int(counts[r])
