@@ -34,7 +34,7 @@ LINES = DECK.splitlines()
 NUMBERS = ["0", "-1", "1e-5", "1e-3", "1", "2.25", "1e308", "nan", "inf", "-inf", "x", ""]
 OPTIONS = {
     "demo": ["--rmu", "--eta-r", "--k-fac", "--v0", "--mu", "--dt", "--steps-per-cycle"],
-    "run": ["--precision"],
+    "run": ["--precision", "--jobs", "--record-every", "--observe"],
     "tradeoff": ["--dt", "--ladder", "--dt-min", "--k-fac", "--rolling", "--observe", "--atom",
                  "--precision"],
     "check": [],

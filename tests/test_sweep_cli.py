@@ -81,6 +81,8 @@ def test_sweep_out_file_resumes_and_jobs_agree(capsys: pytest.CaptureFixture[str
     (["-var", "rmu", "1", "-var", "rmu", "2"], "given twice"),
     (["--out", "t.csv"], "applies to `epsd3 run --sweep`"),
     (["--jobs", "2"], "applies to `epsd3 run --sweep`"),
+    (["--record-every", "10"], "applies to `epsd3 run --sweep`"),
+    (["--observe", "final_position"], "applies to `epsd3 run --sweep`"),
     (["--sweep", "/no/such/points.csv"], "points.csv"),
 ])
 def test_usage_errors(capsys: pytest.CaptureFixture[str], argv: list[str],

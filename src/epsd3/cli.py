@@ -568,8 +568,9 @@ def _run(args: argparse.Namespace) -> int:
     for name in ("out", "observe"):
         if getattr(args, name) is not None:
             raise InputError(f"`--{name.replace('_', '-')}` applies to `epsd3 run --sweep`")
-    if args.jobs != 1:
-        raise InputError("`--jobs` applies to `epsd3 run --sweep`")
+    for name in ("jobs", "record_every"):
+        if getattr(args, name) != 1:
+            raise InputError(f"`--{name.replace('_', '-')}` applies to `epsd3 run --sweep`")
     run_script(args.script, progress=not args.no_progress, precision=args.precision,
                variables=variables)
     return EXIT_ACCEPT
