@@ -10,6 +10,9 @@ from __future__ import annotations
 
 import functools
 import math
+import signal
+import subprocess
+import sys
 from collections.abc import Iterator
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
@@ -119,6 +122,41 @@ def test_interrupted_sweep_resumes_without_recomputing(tmp_path: Path) -> None:
     done = _FailsAfter(None)
     assert sweep(SCENE, GRID, {"x": done}, steps=STEPS, path=path).identical(fresh)
     assert done.calls == 0
+
+
+KILLED = """
+import functools, os, signal, sys
+from epsd3.analysis.scenes import rolling_sphere
+from epsd3.analysis.sweep import sweep
+
+calls = 0
+
+
+def x(sim, traj):
+    global calls
+    calls += 1
+    if calls == 3:  # killed while the third point is measured: no clean-up of any kind
+        os.kill(os.getpid(), signal.SIGKILL)
+    return float(traj.x[-1, 0, 0])
+
+
+sweep(functools.partial(rolling_sphere, v0=0.05, dt=1e-4), {GRID}, {{"x": x}}, steps={STEPS},
+      path=sys.argv[1], chunk_size=1)
+"""
+
+
+def test_a_killed_sweep_resumes_without_recomputing(tmp_path: Path) -> None:
+    path = tmp_path / "sweep.csv"
+    script = tmp_path / "killed.py"
+    script.write_text(KILLED.format(GRID=GRID, STEPS=100))
+    done = subprocess.run([sys.executable, str(script), str(path)], capture_output=True,
+                          text=True, timeout=120)
+    assert done.returncode == -signal.SIGKILL, done.stderr
+    assert len(path.read_text().splitlines()) == 1 + 2  # header and the two finished points
+    again = _FailsAfter(None)
+    table = sweep(SCENE, GRID, {"x": again}, steps=100, path=path)
+    assert again.calls == 4
+    assert table.identical(sweep(SCENE, GRID, {"x": _FailsAfter(None)}, steps=100))
 
 
 def test_a_line_cut_short_is_dropped_and_run_again(tmp_path: Path) -> None:
