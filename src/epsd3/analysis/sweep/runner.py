@@ -88,6 +88,7 @@ class _Outcome:
     failures: list[tuple[int, str, BaseException | None]] = field(default_factory=list)
 
     def fail(self, index: int, exc: Exception) -> None:
+        """Record the failure of point ``index`` (its message's first line)."""
         text = str(exc) if isinstance(exc, Epsd3Error) else f"{type(exc).__name__}: {exc}"
         self.failures.append((index, text.splitlines()[0] if text else type(exc).__name__,
                               exc))
@@ -130,12 +131,13 @@ def run_task(task: _Task) -> _Outcome:
             except Exception as exc:
                 out.fail(k, exc)
                 return _alone(task, out)
+    assert task.steps is not None  # checked by sweep for a Python scene
     run = dict(record_every=task.record_every, setup=True, guard=task.guard)
     try:
         if len(sims) == 1:
-            trajs = [sims[0].run(task.steps or 0, **run)]
+            trajs = [sims[0].run(task.steps, **run)]
         else:
-            trajs = Ensemble(sims).run(task.steps or 0, progress=False, **run)
+            trajs = Ensemble(sims).run(task.steps, progress=False, **run)
     except Exception as exc:
         if len(sims) > 1:  # find the replica that failed: each point alone
             return _alone(task, _Outcome())
