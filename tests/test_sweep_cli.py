@@ -6,6 +6,8 @@ steps at dt = 1e-4 s; it writes no file, so it runs from the test data folder.
 
 from __future__ import annotations
 
+import json
+import shutil
 from pathlib import Path
 
 import pytest
@@ -14,6 +16,8 @@ from epsd3.analysis.sweep import SweepTable
 from epsd3.cli import EXIT_ACCEPT, EXIT_FILE, EXIT_REFUSE, main
 
 DECK = str(Path(__file__).parent / "data" / "sweep" / "in.roll_sweep")
+#: LIGGGHTS' thermo sections of the deck under -var command lines (tests/make_sweep_data.py).
+STORED = json.loads((Path(DECK).parent / "liggghts_var.json").read_text())
 
 
 def _run(capsys: pytest.CaptureFixture[str], *argv: str) -> tuple[int, str, str]:
@@ -34,6 +38,24 @@ def test_var_sets_index_variables(capsys: pytest.CaptureFixture[str]) -> None:
     assert _last_thermo(same) == _last_thermo(default)  # the deck's own default is 0.3
     status, other, _ = _run(capsys, "-v", "steps", "100", "-var", "rmu", "0.5")
     assert status == EXIT_ACCEPT and _last_thermo(other) != _last_thermo(default)
+
+
+@pytest.mark.parametrize("case", STORED, ids=lambda c: " ".join(c["args"]) or "defaults")
+def test_var_is_liggghts_var(capsys: pytest.CaptureFixture[str], case: dict) -> None:
+    from make_sweep_data import thermo_section
+
+    status, out, _ = _run(capsys, *case["args"])
+    assert status == EXIT_ACCEPT
+    assert thermo_section(out) == case["thermo"]  # LIGGGHTS' rows, character for character
+
+
+@pytest.mark.liggghts
+@pytest.mark.skipif(shutil.which("liggghts") is None, reason="liggghts is not on PATH")
+def test_stored_liggghts_var_output_is_current() -> None:
+    from make_sweep_data import liggghts
+
+    for case in STORED:
+        assert liggghts(case["args"]) == case["thermo"]
 
 
 def test_sweep_table_and_a_failed_row(capsys: pytest.CaptureFixture[str],
