@@ -8,7 +8,8 @@ deck is run from the same file by both programs, each in a scratch copy of its f
   output are then stored next to the deck as CSV (``<dump stem>.csv``, ``thermo.csv``: one
   row per atom and dumped step, the printed digits copied verbatim) and the run is recorded
   in ``validation/liggghts/runs.json`` (LIGGGHTS banner, date, wall time). Without the
-  binary, or with ``--no-liggghts``, the stored files are used instead.
+  binary, or with ``--no-liggghts``, the stored files are used instead. Files a deck writes
+  with ``write_dump`` (a case's ``snapshots``) are stored gzip-compressed (``<stem>.csv.gz``).
 
 Both runs are read back by the same code (:class:`Frames`) and measured by the same
 functions; the epsd3 :class:`~epsd3.dem.simulation.Simulation` of the deck supplies the scene
@@ -18,6 +19,7 @@ functions; the epsd3 :class:`~epsd3.dem.simulation.Simulation` of the deck suppl
 from __future__ import annotations
 
 import datetime
+import gzip
 import io
 import json
 import re
@@ -40,7 +42,7 @@ STORE = ROOT / "validation" / "liggghts"
 RUNS = STORE / "runs.json"
 
 __all__ = ["ROOT", "STORE", "CaseReport", "Check", "Context", "DeckRun", "Frames", "fmt",
-           "run_deck", "trajectory"]
+           "run_deck", "shorten", "trajectory"]
 
 
 # ----------------------------------------------------------------------------- context
@@ -126,8 +128,9 @@ class Frames:
 
     @classmethod
     def read_csv(cls, path: Path) -> Frames:
-        """A CSV written by :func:`write_csv`."""
-        lines = path.read_text().splitlines()
+        """A CSV written by :func:`write_csv` (gzip-compressed when ``path`` ends in ``.gz``)."""
+        data = path.read_bytes()
+        lines = (gzip.decompress(data) if path.suffix == ".gz" else data).decode().splitlines()
         columns = lines[0].split(",")[1:]
         table = np.array([[float(v) for v in line.split(",")] for line in lines[1:]])
         steps = table[:, 0].astype(np.int64)
@@ -165,15 +168,28 @@ def parse_log_thermo(text: str) -> tuple[list[str], list[tuple[int, list[list[st
             inside = False
         elif inside and len(words) == len(header):
             rows.append((int(words[0]), [words]))
-    return header, rows
+    return header, _once_per_step(rows)
+
+
+def _once_per_step(rows: list[tuple[int, list[list[str]]]]) -> list[tuple[int, list[list[str]]]]:
+    """The thermo rows without the first row of each later run (it repeats the last step)."""
+    return [row for k, row in enumerate(rows) if k == 0 or row[0] != rows[k - 1][0]]
 
 
 def write_csv(path: Path, columns: Sequence[str],
               rows: Sequence[tuple[int, Sequence[Sequence[str]]]]) -> None:
-    """``step,<columns>`` and one line per atom and step, the values as printed."""
+    """``step,<columns>`` and one line per atom and step, the values as printed.
+
+    A ``path`` ending in ``.gz`` is written gzip-compressed (no time stamp: the same rows give
+    the same bytes).
+    """
     out = ["step," + ",".join(columns)]
     out += [f"{step}," + ",".join(atom) for step, atoms in rows for atom in atoms]
-    path.write_text("\n".join(out) + "\n")
+    text = "\n".join(out) + "\n"
+    if path.suffix == ".gz":
+        path.write_bytes(gzip.compress(text.encode(), mtime=0))
+    else:
+        path.write_text(text)
 
 
 def trajectory(frames: Frames, dt: float) -> Trajectory:
@@ -259,14 +275,34 @@ class DeckRun:
         return [("epsd3", self.epsd3[stem]), ("LIGGGHTS", self.liggghts[stem])]
 
 
+RUN = re.compile(r"^run\s+(\d+)\s*$", flags=re.M)
+
+
 def deck_files(text: str) -> tuple[list[str], bool, int]:
-    """The ``dump custom`` files, whether there is thermo output, and the ``run`` length."""
+    """The ``dump custom`` files, whether there is thermo output, and the steps of all runs.
+
+    A validation deck runs straight through: one or more ``run N`` lines (no loops), the
+    steps adding up.
+    """
     dumps = [w[5] for w in (line.split() for line in text.splitlines())
              if len(w) > 5 and w[0] == "dump" and w[3] == "custom"]
-    runs = re.findall(r"^run\s+(\d+)\s*$", text, flags=re.M)
-    if len(runs) != 1:
-        raise ValueError("a validation deck has exactly one `run N` line")
-    return dumps, "thermo_style" in text, int(runs[0])
+    runs = RUN.findall(text)
+    if not runs or re.search(r"^(jump|label)\s", text, flags=re.M):
+        raise ValueError("a validation deck has `run N` lines and no loop")
+    return dumps, "thermo_style" in text, sum(int(n) for n in runs)
+
+
+def shorten(text: str, steps: int) -> str:
+    """The deck with its ``run N`` lines cut so that they run the first ``steps`` only."""
+    left = steps
+
+    def cut(match: re.Match) -> str:
+        nonlocal left
+        n = min(int(match[1]), left)
+        left -= n
+        return f"run {n}"
+
+    return RUN.sub(cut, text)
 
 
 def _scratch(folder: Path, text: str, name: str, into: Path) -> Path:
@@ -285,7 +321,7 @@ def _record(name: str, entry: dict) -> None:
 
 
 def _run_liggghts(binary: str, name: str, text: str, tmp: Path, dumps: list[str],
-                  thermo: bool) -> None:
+                  thermo: bool, snapshots: Sequence[str]) -> None:
     """Run the whole deck with LIGGGHTS and store its outputs next to the deck."""
     deck = _scratch(STORE / name, text, name, tmp / "liggghts")
     start = time.perf_counter()
@@ -299,6 +335,9 @@ def _run_liggghts(binary: str, name: str, text: str, tmp: Path, dumps: list[str]
     for dump in dumps:
         columns, rows = parse_dump(deck.parent / dump)
         write_csv(STORE / name / f"{Path(dump).stem}.csv", columns, rows)
+    for snap in snapshots:
+        columns, rows = parse_dump(deck.parent / snap)
+        write_csv(STORE / name / f"{Path(snap).stem}.csv.gz", columns, rows)
     if thermo:
         header, rows = parse_log_thermo((deck.parent / "log.liggghts").read_text())
         write_csv(STORE / name / "thermo.csv", header, rows)
@@ -306,7 +345,8 @@ def _run_liggghts(binary: str, name: str, text: str, tmp: Path, dumps: list[str]
                    "seconds": round(seconds, 3), "command": f"liggghts -in in.{name}"})
 
 
-def run_deck(name: str, ctx: Context, *, quick_steps: int | None = None) -> DeckRun:
+def run_deck(name: str, ctx: Context, *, quick_steps: int | None = None,
+             snapshots: Sequence[str] = ()) -> DeckRun:
     """Run deck ``name`` with epsd3 (in quick mode its first ``quick_steps``) and LIGGGHTS.
 
     Parameters
@@ -316,11 +356,15 @@ def run_deck(name: str, ctx: Context, *, quick_steps: int | None = None) -> Deck
     ctx : Context
     quick_steps : int, optional
         The prefix epsd3 runs with ``--quick`` (default: the whole deck).
+    snapshots : sequence of str
+        Files the deck writes with ``write_dump ... custom`` at its end: read like dumps
+        (under their stem), LIGGGHTS' stored as ``<stem>.csv.gz``; in a shortened run epsd3's
+        are empty.
     """
     text = (STORE / name / f"in.{name}").read_text()
     dumps, thermo, full = deck_files(text)
     steps = quick_steps if ctx.quick and quick_steps is not None else full
-    short = re.sub(r"^run\s+\d+\s*$", f"run {steps}", text, flags=re.M)
+    short = shorten(text, steps)
     with tempfile.TemporaryDirectory(prefix=f"epsd3-{name}-") as tmp:
         deck = _scratch(STORE / name, short, name, Path(tmp) / "epsd3")
         ctx.log(f"  {name}: epsd3 run ({steps} steps)")
@@ -328,21 +372,25 @@ def run_deck(name: str, ctx: Context, *, quick_steps: int | None = None) -> Deck
         result = run_script(deck, log=io.StringIO())
         seconds = time.perf_counter() - start
         ours = {}
-        for dump in dumps:
+        for dump in [*dumps, *snapshots]:
             if (deck.parent / dump).exists():
                 columns, rows = parse_dump(deck.parent / dump)
                 if rows:  # a file opened by a dump whose first output step was not reached
                     ours[Path(dump).stem] = Frames.from_tokens(columns, rows)
         if thermo:
-            rows = [(int(r[0]), [[repr(float(v)) for v in r]])
-                    for block in result.thermo for r in block.rows]
+            rows = _once_per_step([(int(r[0]), [[repr(float(v)) for v in r]])
+                                   for block in result.thermo for r in block.rows])
             ours["thermo"] = Frames.from_tokens(result.thermo[0].header, rows)
         if ctx.liggghts is not None:
             ctx.log(f"  {name}: liggghts -in in.{name}")
-            _run_liggghts(ctx.liggghts, name, text, Path(tmp), dumps, thermo)
+            _run_liggghts(ctx.liggghts, name, text, Path(tmp), dumps, thermo, snapshots)
     theirs = {}
-    for stem in [Path(d).stem for d in dumps] + (["thermo"] if thermo else []):
-        theirs[stem] = Frames.read_csv(STORE / name / f"{stem}.csv").upto(steps)
+    stored = {Path(d).stem: ".csv" for d in dumps}
+    stored |= {Path(s).stem: ".csv.gz" for s in snapshots}
+    if thermo:
+        stored["thermo"] = ".csv"
+    for stem, suffix in stored.items():
+        theirs[stem] = Frames.read_csv(STORE / name / f"{stem}{suffix}").upto(steps)
         if stem not in ours:  # a dump epsd3's shortened run never reached
             ours[stem] = Frames(theirs[stem].columns, theirs[stem].step[:0],
                                 theirs[stem].data[:0])
@@ -393,10 +441,11 @@ class Check:
         The measured values (None: not measured in this mode).
     tolerance : float or None
         None: information only, no pass/fail.
-    kind : {"rel", "abs", "max", "agree"}
+    kind : {"rel", "abs", "max", "min", "agree"}
         ``rel``: ``|x / expected - 1| <= tolerance``; ``abs``: ``|x - expected| <=
-        tolerance``; ``max``: ``x <= tolerance`` (an upper bound); ``agree``: ``difference``
-        is the measured epsd3-vs-LIGGGHTS difference.
+        tolerance``; ``max``: ``x <= tolerance`` (an upper bound); ``min``: ``x >=
+        tolerance`` (a lower bound); ``agree``: ``difference`` is the measured
+        epsd3-vs-LIGGGHTS difference.
     unit : str
     why : str
         Why the tolerance is what it is (markdown).
@@ -416,7 +465,7 @@ class Check:
     difference: float | None = None
 
     def __post_init__(self) -> None:
-        if self.kind not in ("rel", "abs", "max", "agree"):
+        if self.kind not in ("rel", "abs", "max", "min", "agree"):
             raise ValueError(f"unknown check kind {self.kind!r}")
         if self.difference is not None or self.kind == "agree":
             return
@@ -425,6 +474,8 @@ class Check:
             return
         if self.kind == "max":
             diff = max(values)
+        elif self.kind == "min":
+            diff = min(values)
         elif self.kind == "abs":
             diff = max(abs(v - self.expected) for v in values)
         else:
@@ -436,6 +487,8 @@ class Check:
         """True/False, or None (information only, or not measured in this mode)."""
         if self.tolerance is None or self.difference is None:
             return None
+        if self.kind == "min":
+            return bool(self.difference >= self.tolerance)
         return bool(self.difference <= self.tolerance)
 
     def row(self) -> str:
@@ -452,12 +505,13 @@ class Check:
             diff_txt = fmt(self.difference)
         else:
             if self.tolerance is not None:
-                tol_txt = ("≤ " if self.kind == "max" else "") + fmt(self.tolerance, self.unit)
+                bound = {"max": "≤ ", "min": "≥ "}.get(self.kind, "")
+                tol_txt = bound + fmt(self.tolerance, self.unit)
             diff_txt = fmt(self.difference, self.unit)
         result = {True: "PASS", False: "**FAIL**", None: "—"}[self.passed]
         if self.tolerance is not None and self.difference is None:
             result = "not run (`--quick`)"
-        expected = fmt(self.expected, self.unit) if self.kind != "max" else "—"
+        expected = fmt(self.expected, self.unit) if self.kind not in ("max", "min") else "—"
         cells = [self.quantity, self.reference, expected, fmt(self.epsd3, self.unit),
                  fmt(self.liggghts, self.unit), tol_txt, diff_txt, result]
         return "| " + " | ".join(c.replace("|", "\\|") for c in cells) + " |"

@@ -3,8 +3,8 @@
 :func:`wall_contact` reconstructs the wall contact of a one-sphere scene (from
 :mod:`epsd3.analysis.scenes`) at every recorded step; :func:`stopping`,
 :func:`mobilised_phase`, :func:`rolling_velocity` and :func:`slip_end` read the motion from
-it; :func:`bed_statistics` measures a settled bed of spheres and :func:`heap` the slope of
-a collapsed one.
+it; :func:`bed_statistics` measures a settled bed of spheres, :func:`heap` the slope of
+a collapsed one against a wall and :func:`repose_angle` the angle of a conical heap.
 """
 
 from __future__ import annotations
@@ -23,11 +23,13 @@ __all__ = [
     "BedStatistics",
     "Heap",
     "MobilisedPhase",
+    "Repose",
     "Stop",
     "WallContact",
     "bed_statistics",
     "heap",
     "mobilised_phase",
+    "repose_angle",
     "rolling_velocity",
     "slip_end",
     "stopping",
@@ -407,3 +409,125 @@ def heap(x: np.ndarray, radius: np.ndarray, *, x0: float = 0.0) -> Heap:
     fit = np.polyfit(centre[slope], tops[slope], 1)
     return Heap(height, float(np.degrees(np.arctan(-fit[0]))),
                 float((x[0] + radius).max() - x0), int(slope.size))
+
+
+@dataclass(frozen=True)
+class Repose:
+    """The free surface of a conical heap and its angle of repose.
+
+    Attributes
+    ----------
+    angle : float
+        Angle of repose in degrees: ``atan(-b)`` of the least-squares line ``h = a + b r``
+        through the surface columns of the sloping part.
+    stderr : float
+        Standard error of ``angle`` in degrees, from the residuals of that line (the scatter
+        of the column heights about a cone; the surface's own roughness, not a seed-to-seed
+        spread).
+    height : float
+        Top of the heap above the floor in m (the highest sphere top).
+    columns : int
+        Surface columns the line was fitted through.
+    radius : ndarray, shape (columns,)
+        Horizontal distance of those columns' highest spheres from the axis, in m.
+    surface : ndarray, shape (columns,)
+        Their tops above the floor, in m.
+    """
+
+    angle: float
+    stderr: float
+    height: float
+    columns: int
+    radius: NDArray[np.float64]
+    surface: NDArray[np.float64]
+
+
+def repose_angle(x: np.ndarray, radius: np.ndarray, *, centre: tuple[float, float] = (0.0, 0.0),
+                 floor: float = 0.0, width: float | None = None,
+                 band: tuple[float, float] = (0.2, 0.8)) -> Repose:
+    """Angle of repose of a conical heap of spheres from a fit of its free surface.
+
+    The plan is cut into square columns ``width`` wide (default: one mean sphere diameter),
+    a grid aligned with the axes through ``centre``; the surface height of a column is the
+    highest sphere top ``z + R`` in it, above ``floor``. The angle is that of the
+    least-squares line of surface height against the distance of the column's highest sphere
+    from the vertical axis through ``centre``, through the columns of the sloping part: those
+    at the distances where a first line, fitted through the columns whose own heights lie
+    between ``band[0]`` and ``band[1]`` of the heap height, lies in that band. The apex
+    (rounded, or a flat top) and the toe (the ragged single layer of spheres spread over the
+    floor) are left out. Selecting the final columns by distance, not by their heights,
+    keeps the line untilted (a cut on the heights keeps the columns that roughness lowered
+    into the band at its top and drops those it lowered out of it at its bottom: a flatter
+    line); columns of equal area hold equally many surface spheres near and far from the
+    axis, so their highest is equally far above the mean surface everywhere (rings or
+    sectors would tilt the line).
+
+    Parameters
+    ----------
+    x : ndarray, shape (3, n)
+        Sphere centres in m.
+    radius : ndarray, shape (n,)
+        Radii in m, positive.
+    centre : (float, float)
+        The heap's axis (x, y) in m.
+    floor : float
+        Height in m that surface heights are measured from (the top of a rough floor).
+    width : float, optional
+        Column width in m, positive (default: the mean sphere diameter).
+    band : (float, float), default (0.2, 0.8)
+        Fractions of the heap height bounding the sloping part, ``0 <= band[0] < band[1] <= 1``.
+
+    Returns
+    -------
+    Repose
+
+    Raises
+    ------
+    InputError
+        For mismatched shapes, radii that are not positive, a bad ``width`` or ``band``, or
+        fewer than three surface columns in the band (no line to fit with a scatter).
+    """
+    x = np.asarray(x, dtype=np.float64)
+    radius = np.asarray(radius, dtype=np.float64)
+    if x.ndim != 2 or x.shape[0] != 3 or radius.shape != (x.shape[1],) or not radius.size:
+        raise InputError("`x` must have shape (3, n) and `radius` shape (n,), n >= 1")
+    if not np.all(radius > 0.0) or not np.all(np.isfinite(x)):
+        raise InputError("the radii must be positive and the positions finite")
+    width = 2.0 * float(radius.mean()) if width is None else width
+    if not width > 0.0:
+        raise InputError(f"`width` must be positive, got {width!r}")
+    lo, hi = band
+    if not 0.0 <= lo < hi <= 1.0:
+        raise InputError(f"`band` must satisfy 0 <= band[0] < band[1] <= 1, got {band!r}")
+    dx, dy = x[0] - centre[0], x[1] - centre[1]
+    r = np.hypot(dx, dy)
+    top = x[2] + radius - floor
+    ix, iy = np.floor(dx / width).astype(np.int64), np.floor(dy / width).astype(np.int64)
+    cell = (ix - ix.min()) * (int(iy.max() - iy.min()) + 1) + (iy - iy.min())
+    order = np.lexsort((-top, cell))           # by column, highest first within each
+    first = order[np.r_[True, cell[order][1:] != cell[order][:-1]]]  # each column's highest
+    height = float(top.max())
+    keep = first[(top[first] >= lo * height) & (top[first] <= hi * height)]
+    slope, intercept, _ = _line(r[keep], top[keep], lo, hi)
+    near, far = (hi * height - intercept) / slope, (lo * height - intercept) / slope
+    keep = first[(r[first] >= near) & (r[first] <= far)]  # the band as distances
+    slope, _, se = _line(r[keep], top[keep], lo, hi)
+    return Repose(float(np.degrees(np.arctan(-slope))),
+                  float(np.degrees(se / (1.0 + slope * slope))), height, int(keep.size),
+                  r[keep], top[keep])
+
+
+def _line(r: np.ndarray, h: np.ndarray, lo: float, hi: float) -> tuple[float, float, float]:
+    """Least-squares ``h = a + b r`` of the surface columns: ``(b, a, standard error of b)``."""
+    if r.size < 3:
+        raise InputError(f"the heap has {r.size} surface column(s) between {lo:g} and {hi:g} "
+                         "of its height: no slope to fit (the spheres are still a column, or "
+                         "spread to one layer)")
+    dr, dh = r - r.mean(), h - h.mean()
+    spread = float(dr @ dr)
+    slope = float(dr @ dh) / spread if spread else 0.0
+    if not slope < 0.0:
+        raise InputError("the surface does not fall away from the axis: no slope to fit")
+    res = dh - slope * dr
+    return slope, float(h.mean() - slope * r.mean()), float(np.sqrt(res @ res / (r.size - 2)
+                                                                      / spread))
