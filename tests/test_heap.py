@@ -202,3 +202,55 @@ def test_the_small_heap_live(tmp_path: Path) -> None:
     subprocess.run([LIGGGHTS, "-in", "in.heap_small"], cwd=theirs_dir, capture_output=True,
                    check=True)
     assert ours == (theirs_dir / make_heap.DUMP).read_bytes()
+
+
+# --------------------------------------------------------------------- the report's splice
+def test_one_case_replaces_only_its_section_of_the_full_report() -> None:
+    """``make_report.py --case heap`` into docs/: that case's section and summary row change,
+    numbered in the report's order; every other line of the full report is kept."""
+    from validation import make_report
+
+    full = (ROOT / "docs" / "validation.md").read_text()
+    title = make_report.CASES["pair"].TITLE
+    partial = "\n".join(["# Validation report", "", make_report.GENERATED, "", "## Summary", "",
+                         "| case | decks |", "|---|---|", f"| 1. {title} | NEW ROW |", "",
+                         f"## 1. {title}", "", "NEW BODY", "", make_report.headings()[-1],
+                         "", "- new end"]) + "\n"
+    done = make_report.splice(full, partial)
+    number = list(make_report.CASES).index("pair") + 1
+    assert [h for h in done.splitlines() if h.startswith("#")] == make_report.headings()
+    assert f"| {number}. {title} | NEW ROW |" in done.splitlines()
+    section = done.split(f"## {number}. {title}\n")[1].split("\n## ")[0]
+    assert section == "\nNEW BODY\n"
+    kept = [line for line in full.splitlines() if title not in line]
+    ours = [line for line in done.splitlines() if title not in line]
+    assert ours[:ours.index("NEW BODY") - 1] == kept[:len(ours[:ours.index("NEW BODY") - 1])]
+    assert done.endswith(full[full.index(make_report.headings()[-1]):])  # the old end kept
+    lost = full.replace(f"## {number}. {title}", "## 99. elsewhere")
+    other = partial.replace(title, make_report.CASES["slip"].TITLE)
+    with pytest.raises(ValueError, match="pair"):
+        make_report.splice(lost, other)
+
+
+# --------------------------------------------------------------------- what the case needed
+def test_decks_of_several_runs_are_shortened_run_by_run(tmp_path: Path) -> None:
+    from validation.common import Check, Frames, deck_files, parse_log_thermo, shorten, write_csv
+
+    text = "thermo_style custom step ke\nrun 300\nunfix w\nrun 500\nwrite_dump all custom f id\n"
+    assert deck_files(text) == ([], True, 800)
+    assert shorten(text, 400) == text.replace("run 500", "run 100")
+    assert shorten(text, 200) == text.replace("run 300", "run 200").replace("run 500", "run 0")
+    assert shorten(text, 800) == text
+    with pytest.raises(ValueError, match="no loop"):
+        deck_files("label a\nrun 10\njump SELF a\n")
+    log = ("Step KinEng\n0 0\n300 1.5\nLoop time of 1\nStep KinEng\n300 1.5\n800 2\n"
+           "Loop time of 1\n")
+    header, rows = parse_log_thermo(log)
+    assert [s for s, _ in rows] == [0, 300, 800]  # the later run's first row repeats 300
+    write_csv(tmp_path / "t.csv.gz", header, rows)
+    assert gzip.decompress((tmp_path / "t.csv.gz").read_bytes()).startswith(b"step,Step,")
+    frames = Frames.read_csv(tmp_path / "t.csv.gz")
+    assert frames.step.tolist() == [0, 300, 800] and frames["KinEng"][:, 0].tolist() == [0, 1.5, 2]
+    low = Check("rise", "at least", None, 6.0, 5.0, 4.0, kind="min", unit="°")
+    assert low.passed is True and low.difference == 5.0 and "≥ 4 °" in low.row()
+    assert Check("rise", "at least", None, 6.0, 3.9, 4.0, kind="min").passed is False

@@ -6,20 +6,24 @@ Run from the repository root::
     python validation/make_report.py --no-liggghts   # the stored LIGGGHTS outputs instead
     python validation/make_report.py --quick         # a short smoke version (< 1 min)
     python validation/make_report.py --case rolling --out /tmp/report
+    python validation/make_report.py --case heap     # only the heap's section of docs/
 
 Each case runs its LIGGGHTS input decks (``validation/liggghts/<deck>/in.<deck>``) with epsd3
 and, when ``liggghts`` is on PATH and ``--no-liggghts`` is not given, with LIGGGHTS, whose
 outputs are then stored under ``validation/liggghts`` for machines without it. The report is
 written to ``DIR/validation.md`` and the figures to ``DIR/validation/*.png`` (``DIR`` =
-``docs`` by default). Exit status 1 when a check fails.
+``docs`` by default); with ``--case`` into a folder that holds the full report, only those
+cases' sections and summary rows are replaced. Exit status 1 when a check fails.
 """
 
 from __future__ import annotations
 
 import argparse
 import datetime
+import itertools
 import os
 import platform
+import re
 import shutil
 import subprocess
 import sys
@@ -158,6 +162,49 @@ def render(reports: list[CaseReport], ctx: Context, argv: list[str], total: floa
     return "\n".join(out)
 
 
+def _sections(text: str) -> tuple[list[str], dict[str, str], dict[str, list[str]], list[str]]:
+    """A report cut into its head, its summary rows and its case sections (by title), its end."""
+    lines = text.splitlines()
+    starts = [k for k, line in enumerate(lines) if line.startswith("## ")]
+    head = lines[:starts[1]]                      # title, table, "## Summary" and its table
+    rows = {m.TITLE: line for line in head for m in CASES.values()
+            if re.match(rf"\| \d+\. {re.escape(m.TITLE)} \|", line)}
+    sections = {}
+    for a, b in itertools.pairwise(starts[1:]):
+        title = lines[a].split(". ", 1)[-1]
+        sections[title] = lines[a + 1:b]
+    return head, rows, sections, lines[starts[-1]:]
+
+
+def splice(old: str, new: str) -> str:
+    """The full report ``old`` with the cases of the partial report ``new`` replaced (or added).
+
+    ``python validation/make_report.py --case NAME`` writing into a folder that holds the full
+    report updates that case's section and summary row and keeps the others (renumbered in the
+    order of :data:`CASES`). Raises ValueError when a case is in neither report.
+    """
+    head, rows, sections, end = _sections(old)
+    _, new_rows, new_sections, _ = _sections(new)
+    rows |= new_rows
+    sections = {t: s for t, s in sections.items() if t in rows} | new_sections
+    missing = [m.KEY for m in CASES.values() if m.TITLE not in sections]
+    if missing:
+        raise ValueError(f"the report has no section of {', '.join(missing)}: run them too")
+    table = [k for k, line in enumerate(head) if line in rows.values()]
+    out = head[:table[0]]
+    for k, m in enumerate(CASES.values(), start=1):
+        out.append(re.sub(r"^\| \d+\.", f"| {k}.", rows[m.TITLE]))
+    out += head[table[-1] + 1:]
+    for k, m in enumerate(CASES.values(), start=1):
+        out += [f"## {k}. {m.TITLE}", *sections[m.TITLE]]
+    return "\n".join(out + end) + "\n"
+
+
+def _is_full(path: Path) -> bool:
+    return path.is_file() and GENERATED in (text := path.read_text()) and all(
+        h in text.splitlines() for h in ("## Summary", headings()[-1]))
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog=COMMAND, description=__doc__.split("\n\n")[0])
     parser.add_argument("--quick", action="store_true",
@@ -189,8 +236,11 @@ def main(argv: list[str] | None = None) -> int:
     text = render(reports, ctx, [a for a in argv if not a.startswith("--out")
                                  and a != args.out], time.perf_counter() - start)
     out.mkdir(parents=True, exist_ok=True)
-    (out / "validation.md").write_text(text)
-    ctx.log(f"wrote {out / 'validation.md'}")
+    page = out / "validation.md"
+    if args.case and _is_full(page):  # one case of the full report: only its section changes
+        text = splice(page.read_text(), text)
+    page.write_text(text)
+    ctx.log(f"wrote {page}")
     return 0 if all(r.passed for r in reports) else 1
 
 
