@@ -22,7 +22,17 @@ if __name__ == "__main__":
     sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 from epsd3.analysis import measure
-from validation.common import STORE, CaseReport, Check, Context, DeckRun, Frames, fmt, run_deck
+from validation.common import (
+    STORE,
+    CaseReport,
+    Check,
+    Context,
+    DeckRun,
+    Frames,
+    fmt,
+    max_relative_difference,
+    run_deck,
+)
 
 KEY = "heap"
 TITLE = "The angle of repose of a poured heap against rolling friction"
@@ -165,14 +175,41 @@ def run(ctx: Context) -> CaseReport:
         points = {rmu: tuple(Point(np.array([meas[rmu, k][w].repose.angle
                                              for k in range(len(SEEDS))])) for w in (0, 1))
                   for rmu in RMUS}
-    checks = _checks(meas, points)
+    checks = _checks(runs, meas, points)
     fig = _figure(ctx, meas, points)
     return CaseReport(KEY, TITLE, _body(runs[RMUS[0], 0]), fig, _caption(), checks,
                       _notes(ctx.quick, meas, points), list(runs.values()))
 
 
-def _checks(meas: dict, points: dict | None) -> list[Check]:
-    checks: list[Check] = []
+def _difference(run: DeckRun, stem: str, steps: int | None = None) -> float | None:
+    """Largest epsd3-vs-LIGGGHTS difference of one file (up to ``steps``), each column scaled
+    by its maximum; None when the two runs kept different spheres (or the file is empty)."""
+    ours, theirs = run.epsd3[stem], run.liggghts[stem]
+    if steps is not None:
+        ours, theirs = ours.upto(steps), theirs.upto(steps)
+    if not theirs.step.size or ours.data.shape != theirs.data.shape:
+        return None
+    return max_relative_difference(ours, theirs)
+
+
+def _checks(runs: dict, meas: dict, points: dict | None) -> list[Check]:
+    early = [_difference(r, "thermo", QUICK) for r in runs.values()]
+    checks: list[Check] = [Check(
+        f"thermo output of the first {QUICK} steps (spheres, kinetic energies, highest "
+        "centre), largest of 18", "LIGGGHTS", None, None, None, 1e-8, kind="agree",
+        difference=None if None in early else max(early),
+        why="the pour's first 0.1 s (the floor, four insertions, the first impacts) is "
+            "deterministic: LIGGGHTS' thermo digits (%.9g: half a unit of the 9th digit, "
+            "5e-10 of a value) with a margin")]
+    if points is not None:
+        final = [_difference(r, "final") for r in runs.values()]
+        same = [d for d in final if d is not None]
+        checks.append(Check(
+            f"final positions and radii, largest of the {len(same)} of 18 runs that kept the "
+            "same spheres", "LIGGGHTS (information)", None, None, None, None, kind="agree",
+            difference=max(same) if same else None,
+            why="information: a heap is chaotic and the runs may part; the criterion is the "
+                "agreement of the angles within their scatter"))
     why_agree = ("the criterion of the issue: the two programs' means agree within their "
                  "seed-to-seed scatter, two combined standard errors 2 √(s_e² + s_L²) (s: the "
                  "standard error of the mean of three seeds; the usual two-sided 95 % "
@@ -205,7 +242,7 @@ def _checks(meas: dict, points: dict | None) -> list[Check]:
         2.0 * step_noise if fall else None, kind="max", unit="°",
         why="the trend of Ai et al. (2011) is monotonic; a fall of up to two standard errors "
             "of a difference (the largest over the neighbouring pairs and programs) is scatter"))
-    ratios = [[m.kinetic / m.rest_scale for key, pair in meas.items() if (m := pair[w]).repose]
+    ratios = [[m.kinetic / m.rest_scale for pair in meas.values() if (m := pair[w]).repose]
               for w in (0, 1)]
     checks.append(Check(
         "kinetic energy at the end / (heap mass × g × mean diameter), largest of 18",

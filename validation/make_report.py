@@ -200,9 +200,12 @@ def splice(old: str, new: str) -> str:
     return "\n".join(out + end) + "\n"
 
 
-def _is_full(path: Path) -> bool:
-    return path.is_file() and GENERATED in (text := path.read_text()) and all(
-        h in text.splitlines() for h in ("## Summary", headings()[-1]))
+def _is_full(path: Path, keys: list[str]) -> bool:
+    """Whether ``path`` is a report with a section of every case but (perhaps) ``keys``."""
+    if not path.is_file() or GENERATED not in (text := path.read_text()):
+        return False
+    titles = {line.split(". ", 1)[-1] for line in text.splitlines() if line.startswith("## ")}
+    return all(m.TITLE in titles for k, m in CASES.items() if k not in keys)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -237,7 +240,7 @@ def main(argv: list[str] | None = None) -> int:
                                  and a != args.out], time.perf_counter() - start)
     out.mkdir(parents=True, exist_ok=True)
     page = out / "validation.md"
-    if args.case and _is_full(page):  # one case of the full report: only its section changes
+    if args.case and _is_full(page, args.case):  # only these cases of the full report change
         text = splice(page.read_text(), text)
     page.write_text(text)
     ctx.log(f"wrote {page}")
