@@ -329,6 +329,19 @@ class Insertion:
             self.next_reneighbor = 0
         return placed
 
+    def pass_unstepped(self, last: int) -> None:
+        """The schedule after a run up to step ``last`` that is not stepped (``epsd3 check``).
+
+        LIGGGHTS runs :meth:`pre_exchange` at every insertion step on the way, which leaves
+        ``next_reneighbor`` either after ``last`` (more to insert) or at 0 or -1 (done):
+        never in the past, so the next run's ``'start' step can not be before current step``
+        check passes either way. Which of the two it is depends on the insertions; the step
+        after ``last`` on the schedule is kept (``insert_every once``: 0).
+        """
+        step, every = self.next_reneighbor, self.settings.insert_every
+        if 0 < step <= last:
+            self.next_reneighbor = step + ((last - step) // every + 1) * every if every else 0
+
     def _pre_insert(self, box: Box) -> None:
         """``pre_insert``: what a style does before an insertion (insert/pack: nothing)."""
 

@@ -194,6 +194,11 @@ class InsertionHook:
         """The step of the next insertion (``Fix::next_reneighbor``)."""
         return self.insertion.next_reneighbor
 
+    def pass_unstepped(self, last: int) -> None:
+        """A run up to ``last`` that ``epsd3 check`` does not step passed the insertion steps
+        (:meth:`Insertion.pass_unstepped <epsd3.liggghts.insertion.Insertion.pass_unstepped>`)."""
+        self.insertion.pass_unstepped(last)
+
     def _box(self) -> Box:
         runner = self.runner
         assert runner.box_lo is not None and runner.box_hi is not None

@@ -362,6 +362,9 @@ def _dry_run(runner: ScriptRunner, cmd: Command, sim: Simulation, nsteps: int, *
                          "LIGGGHTS stops depends on the run, which check does not step")
     runner.stale = runner.stale or nsteps > 0
     runner.step = last
+    for fix in sim.fixes:  # the insertion steps this run would have passed
+        if fix.hook == "pre_exchange":
+            fix.pass_unstepped(last)
     runner.pairs, runner.pairs_generation = sim.pairs, runner.pair_generation
 
 
