@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import dataclasses
 import os
-from collections.abc import Hashable, Sequence
+from collections.abc import Callable, Hashable, Sequence
 
 import numpy as np
 
@@ -156,6 +156,8 @@ class _EnsembleSimulation(Simulation):
     #: (first step, steps, record_every, rows) of the run being recorded, or None: the
     #: contacts of each replica at the recorded steps (``n_contacts`` counts them all)
     counting: tuple[int, int, int, list[np.ndarray]] | None = None
+    #: Called as ``on_step(sim)`` after every step of a run (:meth:`Ensemble.run`), or None
+    on_step: Callable[[Simulation], None] | None = None
 
     def _rebuild(self, step: int, *, setup: bool = False) -> None:
         """Each due replica's build as alone (:meth:`ReplicaPairs.rebuild
@@ -172,6 +174,8 @@ class _EnsembleSimulation(Simulation):
             k = self.step_count - plan[0]
             if k % plan[2] == 0 or k == plan[1]:
                 plan[3].append(self.contacts_per_replica())
+        if self.on_step is not None:
+            self.on_step(self)
 
     def contacts_per_replica(self) -> np.ndarray:
         """Touching pairs and wall contacts of each replica now, as its lone
@@ -361,7 +365,8 @@ class Ensemble:
 
     def run(self, steps: int, *, record_every: int = 1, setup: bool = True,
             progress: bool = False, guard: bool | str | os.PathLike[str] = True,
-            check_timestep: bool = True) -> list[Trajectory]:
+            check_timestep: bool = True,
+            on_step: Callable[[Simulation], None] | None = None) -> list[Trajectory]:
         """:meth:`Simulation.run <epsd3.dem.simulation.Simulation.run>` of every replica.
 
         The run starts from the replicas' current state (a replica run alone since the
@@ -378,6 +383,10 @@ class Ensemble:
             Before a replica's first setup, :func:`~epsd3.dem.stability.warn_if_unsafe` as
             its lone setup does. The check costs about 20 ms a replica (the eigenvalues of
             its contact modes); False skips it, for sweeps whose time step was checked once.
+        on_step : callable, optional
+            Called as ``on_step(sim)`` after every step (before the guard's check), with the
+            ensemble's simulation (``sim.offsets`` slices its particles by replica); it may
+            stop the run by raising (nothing is written back then).
 
         Returns
         -------
@@ -408,11 +417,12 @@ class Ensemble:
                     warn_if_unsafe(sim, stacklevel=3)
         counts: list[np.ndarray] = []
         self.sim.counting = (self.sim.step_count, steps, record_every, counts)
+        self.sim.on_step = on_step
         try:
             traj = self.sim.run(steps, record_every=record_every, setup=setup,
                                 progress=progress, guard=guard is not False)
         finally:
-            self.sim.counting = None
+            self.sim.counting = self.sim.on_step = None
         if not counts:  # no step: the one row is the state now
             counts.append(self.sim.contacts_per_replica())
         self._write_back()

@@ -256,6 +256,15 @@ class ScriptRunner:
     last_good : pathlib.Path or None
         Where the guard of a run writes the last good state when the run goes unstable
         (:class:`~epsd3.dem.guard.Guard`; the script's folder by default); None writes nothing.
+    pause_at_run : bool
+        If set, the first ``run`` that needs no per-step work but its steps (no dump, no
+        end-of-step fix, thermo values of the state alone) stops the script before its
+        setup with :class:`~epsd3.liggghts.commands.run.RunPaused`, carrying the stepper
+        it would step (used by :mod:`epsd3.analysis.sweep` to step such runs of many points
+        as one ensemble; :func:`~epsd3.liggghts.commands.run.finish_paused` ends it). The
+        flag is cleared at the first ``run``.
+    pause_refusal : str or None
+        Why that first ``run`` was not paused (and ran here), or None.
 
     Examples
     --------
@@ -335,6 +344,8 @@ class ScriptRunner:
         self.next_thermo = 0
         self.on_step: Callable[[Simulation], None] | None = None
         self.last_good: Path | None = self.folder
+        self.pause_at_run = False
+        self.pause_refusal: str | None = None
         self.frontend = Frontend(self, folder=self.folder, log=self.log,
                                  writes_files=not dry_run)
 

@@ -24,7 +24,7 @@ from epsd3.errors import InputError
 from epsd3.lexer import Command
 from epsd3.liggghts.script import ScriptRunner
 
-__all__ = ["DeckRun", "run_deck"]
+__all__ = ["DeckRun", "PointRunner", "deck_result", "deck_runner", "run_deck"]
 
 
 @dataclass(frozen=True)
@@ -46,7 +46,7 @@ class DeckRun:
     thermo: dict[str, float]
 
 
-class _RecordingRunner(ScriptRunner):
+class PointRunner(ScriptRunner):
     """A script runner that records the state at its first ``run`` and every k-th step."""
 
     def __init__(self, folder: Path, name: str, record_every: int | None) -> None:
@@ -95,21 +95,38 @@ def run_deck(path: str | os.PathLike[str], variables: Mapping[str, Value], *,
     InputError
         When a trajectory is asked for and the number of atoms changes during the runs.
     """
-    script = Path(path)
-    runner = _RecordingRunner(script.parent, os.fspath(path), record_every)
+    runner = deck_runner(path, variables, record_every)
+    runner.run_file(path)
+    return deck_result(runner)
+
+
+def deck_runner(path: str | os.PathLike[str], variables: Mapping[str, Value],
+                record_every: int | None) -> PointRunner:
+    """The runner of one point (its variables defined), before its script is run."""
+    runner = PointRunner(Path(path).parent, os.fspath(path), record_every)
     runner.define_variables({name: [canonical(v)] for name, v in variables.items()})
-    result = runner.run_file(script)
-    sim = result.simulation
+    return runner
+
+
+def deck_result(runner: PointRunner) -> DeckRun:
+    """What a point's runner gives once its script has run (its runs, however stepped).
+
+    Raises
+    ------
+    InputError
+        When a trajectory is recorded and the number of atoms changed during the runs.
+    """
+    sim = runner.sim
     thermo: dict[str, float] = {}
-    if result.thermo and result.thermo[-1].rows:
-        block = result.thermo[-1]
+    if runner.thermo_blocks and runner.thermo_blocks[-1].rows:
+        block = runner.thermo_blocks[-1]
         thermo = {k: float(v) for k, v in zip(block.keywords, block.rows[-1], strict=True)}
     traj = None
-    if record_every is not None and runner.rows:
+    if runner.every is not None and runner.rows:
         if sim is not None and runner.rows[-1][0] != sim.step_count:
             runner.rows.append(sim.snapshot())
         if len({row[2].shape for row in runner.rows}) > 1:
-            raise InputError(f"{os.fspath(path)}: the number of atoms changes during the runs, "
+            raise InputError(f"{runner.name}: the number of atoms changes during the runs, "
                              "so the deck has no trajectory to measure; measure such decks by "
                              "their thermo values")
         traj = Trajectory.stack(runner.rows)

@@ -25,12 +25,13 @@ import concurrent.futures as cf
 import math
 import os
 import pickle
+import sys
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
-from epsd3.analysis.sweep.deck import run_deck
+from epsd3.analysis.sweep.deck_ensemble import run_deck_points
 from epsd3.analysis.sweep.grid import ParameterSets, Value, parameter_sets
 from epsd3.analysis.sweep.observable import ObservableSpec, measure_point, observable_specs
 from epsd3.analysis.sweep.store import RowFile, finished_points
@@ -86,6 +87,7 @@ class _Outcome:
 
     rows: list[tuple[int, dict[str, float]]] = field(default_factory=list)
     failures: list[tuple[int, str, BaseException | None]] = field(default_factory=list)
+    notes: list[str] = field(default_factory=list)  # how a deck's points ran (verbose)
 
     def fail(self, index: int, exc: Exception) -> None:
         """Record the failure of point ``index`` (its message's first line)."""
@@ -104,9 +106,14 @@ def _build(scene: Callable[..., Simulation], point: Mapping[str, Value]) -> Simu
 def _run_deck_task(task: _Task, out: _Outcome) -> None:
     assert isinstance(task.scene, str)
     record = task.record_every if task.observables else None
-    for k, point in zip(task.indices, task.points, strict=True):
+    runs, notes = run_deck_points(task.scene, task.points, record_every=record)
+    for members, text in notes:
+        out.notes.append(f"{task.scene}: {_points([task.indices[m] for m in members])}: {text}")
+    for k, run in zip(task.indices, runs, strict=True):
+        if isinstance(run, Exception):
+            out.fail(k, run)
+            continue
         try:
-            run = run_deck(task.scene, point, record_every=record)
             row = {THERMO + key: value for key, value in run.thermo.items()}
             if task.observables:
                 if run.simulation is None or run.trajectory is None:
@@ -115,6 +122,18 @@ def _run_deck_task(task: _Task, out: _Outcome) -> None:
             out.rows.append((k, row))
         except Exception as exc:  # the point's failure, reported with the point
             out.fail(k, exc)
+
+
+def _points(indices: Sequence[int]) -> str:
+    """``point 3``, ``points 0-199``, ``points 0-3, 7``: grid indices, runs joined."""
+    spans: list[list[int]] = []
+    for k in sorted(indices):
+        if spans and k == spans[-1][1] + 1:
+            spans[-1][1] = k
+        else:
+            spans.append([k, k])
+    text = ", ".join(f"{a}" if a == b else f"{a}-{b}" for a, b in spans)
+    return ("point " if len(indices) == 1 else "points ") + text
 
 
 def run_task(task: _Task) -> _Outcome:
@@ -182,6 +201,7 @@ def sweep(
     chunk_size: int | None = None,
     errors: str = "raise",
     guard: bool | str = True,
+    verbose: bool = False,
 ) -> SweepTable:
     """Run ``scene`` at every point of ``grid`` and measure ``observables``; one row each.
 
@@ -223,6 +243,9 @@ def sweep(
         message in an ``error`` column of the table (its observables NaN).
     guard : bool or path-like, default True
         The run guard of :meth:`Simulation.run` (a Python scene's runs).
+    verbose : bool, default False
+        How a deck's points ran, one line per ensemble and per reason to run points one by
+        one (:mod:`epsd3.analysis.sweep.deck_ensemble`), on standard error.
 
     Returns
     -------
@@ -267,13 +290,13 @@ def sweep(
     columns = header if header is not None else (
         None if deck else [*params.names, *names, *([ERROR] if errors == "record" else [])])
     book = _Book(params, errors, RowFile(path, header, columns) if path is not None else None,
-                 done, ProgressBar(progress, 0, len(params.points), unit="points"))
+                 done, ProgressBar(progress, 0, len(params.points), unit="points"), verbose)
     try:
         todo = [k for k in range(len(params.points)) if k not in book.results]
         book.bar.first = len(params.points) - len(todo)
         base = _Task(scene, (), (), steps, record_every, specs, guard)
-        if deck:
-            tasks = [replace(base, indices=(k,), points=(params.points[k],)) for k in todo]
+        if deck:  # grouped into ensembles within each chunk, where it runs
+            tasks = _split(base, params, [[(k, None) for k in todo]], chunk_size, executor)
         else:
             tasks = _chunks(base, params, todo, book, chunk_size, executor)
         if executor is None:
@@ -320,16 +343,25 @@ def _chunks(base: _Task, params: ParameterSets, todo: list[int], book: _Book,
             book.take(out)
             continue
         groups.setdefault(ensemble_key(sim), []).append((k, sim))
+    return _split(base, params, list(groups.values()), chunk_size, executor)
+
+
+def _split(base: _Task, params: ParameterSets,
+           groups: Sequence[Sequence[tuple[int, Simulation | None]]], chunk_size: int | None,
+           executor: Any) -> list[_Task]:
+    """Each group's chunks: at most ``chunk_size`` points, with an executor also at most a
+    worker's share of the group; the built simulations go along in-process only."""
     tasks = []
-    for members in groups.values():
+    for members in groups:
         size = chunk_size or MAX_CHUNK
         if executor is not None and chunk_size is None:
             size = min(size, math.ceil(len(members) / _workers(executor)))
         for a in range(0, len(members), size):
             part = members[a:a + size]
+            built = executor is None and all(s is not None for _, s in part)
             tasks.append(replace(base, indices=tuple(k for k, _ in part),
                                  points=tuple(params.points[k] for k, _ in part),
-                                 sims=tuple(s for _, s in part) if executor is None else None))
+                                 sims=tuple(s for _, s in part) if built else None))
     return tasks
 
 
@@ -366,8 +398,9 @@ class _Book:
     """The results so far: rows by point, the file, the bar and the failure policy."""
 
     def __init__(self, params: ParameterSets, errors: str, file: RowFile | None,
-                 done: Mapping[tuple, dict], bar: ProgressBar) -> None:
+                 done: Mapping[tuple, dict], bar: ProgressBar, verbose: bool = False) -> None:
         self.params, self.errors, self.file, self.bar = params, errors, file, bar
+        self.verbose = verbose
         self.results: dict[int, dict[str, Any]] = {}
         self.waiting: list[dict[str, Any]] = []  # a deck's failures before its first row
         for k in range(len(params.points)):
@@ -377,6 +410,9 @@ class _Book:
 
     def take(self, out: _Outcome) -> None:
         """Record a chunk's rows (written to the file), then act on its failures."""
+        if self.verbose:
+            for note in out.notes:
+                print(f"epsd3 sweep: {note}", file=sys.stderr)
         for k, values in out.rows:
             self._keep(k, {**self.params.points[k], **values})
         for k, text, exc in out.failures:

@@ -32,9 +32,15 @@ from epsd3.errors import CannotTell, Epsd3Error, ParseError, UnsupportedError
 from epsd3.lexer import Command
 from epsd3.liggghts.commands import computes, dumps, fix_mesh, thermo
 from epsd3.liggghts.commands.common import SUBSET, Handler
-from epsd3.liggghts.commands.fixes import end_of_step_fixes, step_variables, stepper_parts
-from epsd3.liggghts.commands.run_options import parse_run
+from epsd3.liggghts.commands.fixes import (
+    FIX_STYLES,
+    end_of_step_fixes,
+    step_variables,
+    stepper_parts,
+)
+from epsd3.liggghts.commands.run_options import RunOptions, parse_run
 from epsd3.liggghts.commands.run_settings import skin, step_size
+from epsd3.liggghts.grammar.output import LEDGER_KEYWORDS
 from epsd3.progress import ProgressBar
 
 if TYPE_CHECKING:
@@ -84,12 +90,99 @@ class RunSummary:
 
 
 
+class RunPaused(Exception):  # noqa: N818 (control flow, not an error)
+    """The first ``run`` of a runner with ``pause_at_run`` set, stopped before its setup.
+
+    Raised through the front end, so that the script stops there; the run is then stepped
+    elsewhere (an :class:`~epsd3.dem.ensemble.Ensemble` of such runs) and finished by
+    :func:`finish_paused`.
+
+    Attributes
+    ----------
+    command : Command
+        The ``run`` line.
+    simulation : Simulation
+        The stepper the run would step, built and not set up.
+    steps : int
+        The run's steps.
+    first : int
+        Its first step.
+    """
+
+    def __init__(self, command: Command, simulation: Simulation, steps: int) -> None:
+        super().__init__(f"{command.path}:{command.line}: paused at run {steps}")
+        self.command, self.simulation, self.steps = command, simulation, steps
+        self.first = simulation.step_count
+
+
+def _pause_refusal(runner: ScriptRunner, opts: RunOptions) -> str | None:
+    """Why this run needs its own steps (the per-step work of the run loop) and cannot be
+    paused for an ensemble, or None: what the loop does besides stepping must be nothing
+    but thermo values of the end state, which :func:`finish_paused` writes."""
+    if runner.dry_run:
+        return "a dry run does not step"
+    if opts.every:
+        return f"run ... every {opts.every} runs commands between its chunks"
+    if runner.dumps:
+        return f"dump {next(iter(runner.dumps))} writes during the run"
+    for fid, rec in runner.fixes.items():
+        if FIX_STYLES[rec.style].end_of_step is not None:
+            return f"fix {fid} {rec.style} acts at the end of steps"
+    names = step_variables(runner)
+    if names:
+        return f"{names[0]} is evaluated at every step"
+    if runner.thermo.every_variable is not None:
+        return f"thermo v_{runner.thermo.every_variable} evaluates a variable for its rows"
+    for word in runner.thermo.keywords:
+        if word.startswith(("v_", "f_")) or word in LEDGER_KEYWORDS:
+            return (f"thermo keyword {word} is evaluated at every row (a variable may draw "
+                    f"random numbers, a fix or the ledger needs the steps)")
+    for cid, comp in runner.computes.items():
+        if any(w.startswith("v_") for w in comp.cmd.args):
+            return f"compute {cid} evaluates a variable"
+    return None
+
+
+def finish_paused(runner: ScriptRunner, paused: RunPaused, seconds: float) -> None:
+    """End a paused run whose :class:`Simulation` was stepped elsewhere to its last step
+    (and written back): the run's bookkeeping of :func:`_run`, with the thermo row of the
+    last step, which is the row its lone run writes last (the rows before are not
+    written; ``cpu`` is ``seconds``, the time of the steps elsewhere)."""
+    sim = paused.simulation
+    first, last = paused.first, paused.first + paused.steps
+    assert sim.step_count == last, (sim.step_count, last)
+    runner.sim, runner.window, runner.offset = sim, (first, last), 0
+    runner.run_start = time.perf_counter() - seconds
+    try:
+        fields = thermo.columns(runner)
+        rows: list[tuple] = []
+        thermo.write_row(runner, fields, thermo.column_formats(runner, fields), rows)
+    except (Epsd3Error, OSError) as exc:
+        if isinstance(exc, ParseError) and exc.line is not None:
+            raise
+        raise _failed(paused.command, exc, last, isinstance(exc, UnsupportedError)) from exc
+    finally:
+        runner.step = sim.step_count
+        runner.window = runner.bounds = None
+        _keep_history(runner, sim)
+    runner.message(f"Loop time of {seconds:g} on 1 procs for {paused.steps} steps with "
+                   f"{runner.p.n} atoms")
+    runner.runs.append(RunSummary(first, paused.steps, seconds, sim.pairs.builds))
+    runner.thermo_blocks.append(ThermoBlock(runner.thermo.keywords,
+                                            tuple(f[0] for f in fields), tuple(rows)))
+
+
 def run(runner: ScriptRunner, cmd: Command) -> None:
     """``run N [upto] [start N] [stop N] [pre no|yes] [post no|yes] [every M cmds]``:
     check the setup, build the stepper, step with the outputs, as ``Run::command``
     (``src/run.cpp``); ``every M`` runs chunks of M steps, each a run of its own, and the
     commands after each (through the front end, so ``$`` is substituted then)."""
     opts = parse_run(runner, cmd)
+    if runner.pause_at_run:  # the first run only; refused: run on here, the reason kept
+        runner.pause_at_run = False
+        runner.pause_refusal = _pause_refusal(runner, opts)
+        if runner.pause_refusal is None:
+            raise RunPaused(cmd, _prepare(runner, cmd, opts.steps), opts.steps)
     if not opts.every:
         _run(runner, cmd, opts.steps, pre=opts.pre or not runner.first_update,
              bounds=(opts.start, opts.stop))
@@ -180,14 +273,10 @@ def _future_radius(runner: ScriptRunner) -> float:
                 for rec in runner.fixes.values() if "distribution" in rec.data), default=0.0)
 
 
-def _run(runner: ScriptRunner, cmd: Command, nsteps: int, *, pre: bool = True,
-         bounds: tuple[int | None, int | None] = (None, None)) -> None:
-    """Step ``nsteps`` (or set up only, in a dry run), writing thermo rows and dumps.
-
-    ``pre`` False (``run ... pre no`` after the first run): no setup, as ``Run::command``
-    then calls only ``Output::setup``; the forces of the last step are kept. ``bounds``:
-    ``start`` and ``stop`` of the run (the run's own first and last step when None).
-    """
+def _prepare(runner: ScriptRunner, cmd: Command, nsteps: int, *, pre: bool = True,
+             bounds: tuple[int | None, int | None] = (None, None)) -> Simulation:
+    """The start of a run, before its setup: atoms outside the box lost, the checks, the
+    stepper built, the run's bounds, the computes' setup (see :func:`_run`)."""
     if pre and not runner.stale:
         _lose_atoms(runner, _outside(runner, runner.p.x), cmd)  # Verlet::setup exchanges first
     try:
@@ -204,6 +293,18 @@ def _run(runner: ScriptRunner, cmd: Command, nsteps: int, *, pre: bool = True,
     if pre:
         computes.setup(runner)
     runner.first_update = True
+    return sim
+
+
+def _run(runner: ScriptRunner, cmd: Command, nsteps: int, *, pre: bool = True,
+         bounds: tuple[int | None, int | None] = (None, None)) -> None:
+    """Step ``nsteps`` (or set up only, in a dry run), writing thermo rows and dumps.
+
+    ``pre`` False (``run ... pre no`` after the first run): no setup, as ``Run::command``
+    then calls only ``Output::setup``; the forces of the last step are kept. ``bounds``:
+    ``start`` and ``stop`` of the run (the run's own first and last step when None).
+    """
+    sim = _prepare(runner, cmd, nsteps, pre=pre, bounds=bounds)
     if runner.dry_run:
         names = _variables_in_run(runner) if nsteps > 0 else []
         if not names:
