@@ -163,6 +163,7 @@ nav:
           - epsd3.analysis.scenes: api/analysis.scenes.md
           - epsd3.analysis.sweep: api/analysis.sweep.md
           - epsd3.analysis.sweep.deck: api/analysis.sweep.deck.md
+          - epsd3.analysis.sweep.deck_ensemble: api/analysis.sweep.deck_ensemble.md
           - epsd3.analysis.sweep.grid: api/analysis.sweep.grid.md
           - epsd3.analysis.sweep.observable: api/analysis.sweep.observable.md
           - epsd3.analysis.sweep.runner: api/analysis.sweep.runner.md

@@ -13,10 +13,11 @@ Subcommands
     Executes a LIGGGHTS input script (the subset of commands epsd3 supports) in its
     folder, writing the dump files it asks for as LIGGGHTS would; ``-var`` sets
     index-style variables as ``liggghts -var`` does.
-``epsd3 run SCRIPT --sweep POINTS.csv [--jobs N] [--out TABLE.csv] [--observe NAMES]``
+``epsd3 run SCRIPT --sweep POINTS.csv [--jobs N] [--out TABLE.csv] [--observe NAMES] [--verbose]``
     One run per row of POINTS.csv (a header of variable names), with the row's values as
     ``-var``; the table of each row's final thermo values and observables
-    (:func:`epsd3.analysis.sweep.sweep`); a failed row is reported with its line.
+    (:func:`epsd3.analysis.sweep.sweep`; rows stepped as ensembles where the deck allows,
+    ``--verbose`` says which and why not); a failed row is reported with its line.
 ``epsd3 check FILE``
     Reads a LIGGGHTS input script and reports the rolling-friction property
     tables per type pair, derived constants and every problem LIGGGHTS would
@@ -266,6 +267,9 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--record-every", type=_jobs, default=1, metavar="K",
                      help="--sweep --observe: record every K-th step for the observables "
                           "(default 1)")
+    run.add_argument("--verbose", action="store_true",
+                     help="--sweep: say on standard error how the rows ran: each ensemble, "
+                          "and the rows run one by one with the reason")
     run.add_argument("--no-progress", action="store_true",
                      help="no progress bar (it is shown only when stderr is a terminal)")
     run.add_argument("--precision", choices=("float64", "float32"), default="float64",
@@ -571,6 +575,8 @@ def _run(args: argparse.Namespace) -> int:
     for name in ("jobs", "record_every"):
         if getattr(args, name) != 1:
             raise InputError(f"`--{name.replace('_', '-')}` applies to `epsd3 run --sweep`")
+    if args.verbose:
+        raise InputError("`--verbose` applies to `epsd3 run --sweep`")
     run_script(args.script, progress=not args.no_progress, precision=args.precision,
                variables=variables)
     return EXIT_ACCEPT
@@ -612,7 +618,7 @@ def _run_sweep(args: argparse.Namespace, variables: dict[str, list[str]]) -> int
     try:
         table = sweep(args.script, [p for _, p in points], args.observe or (),
                       record_every=args.record_every, executor=pool, path=stream,
-                      progress=not args.no_progress, errors="record")
+                      progress=not args.no_progress, errors="record", verbose=args.verbose)
     finally:
         if pool is not None:
             pool.shutdown(cancel_futures=True)

@@ -10,6 +10,7 @@ One concept per module:
 - :mod:`epsd3.analysis.sweep.grid`: the points of a grid, their keys and column types;
 - :mod:`epsd3.analysis.sweep.observable`: what a point measures (callables, built-ins);
 - :mod:`epsd3.analysis.sweep.deck`: one point of a deck, run with its variables;
+- :mod:`epsd3.analysis.sweep.deck_ensemble`: a deck's points, their runs as ensembles;
 - :mod:`epsd3.analysis.sweep.table`: :class:`SweepTable`, CSV and Parquet;
 - :mod:`epsd3.analysis.sweep.store`: the file written as the sweep runs, and resuming;
 - :mod:`epsd3.analysis.sweep.runner`: :func:`sweep`, its chunks and executors.

@@ -52,7 +52,7 @@ Outcome = DeckRun | Exception
 Note = tuple[tuple[int, ...], str]
 
 
-class _LeftBox(Exception):
+class _LeftBox(Exception):  # noqa: N818 (control flow, not an error)
     """An atom of an ensemble is outside the box after a step."""
 
 

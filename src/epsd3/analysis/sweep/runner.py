@@ -5,7 +5,9 @@ The points of a Python scene (a callable building a
 by :func:`~epsd3.dem.ensemble.ensemble_key` (the same time step and scene shape), and each
 group is split into chunks of at most ``chunk_size`` points; a chunk runs as one
 :class:`~epsd3.dem.ensemble.Ensemble` (one point alone), whose replicas are each the bits of
-their lone run. Points of a deck run one by one (:mod:`epsd3.analysis.sweep.deck`). Without
+their lone run. The points of a deck are split into chunks the same way; within a chunk,
+those whose one ``run`` can share an ensemble are stepped as one, the others one by one
+(:mod:`epsd3.analysis.sweep.deck_ensemble`, which says why). Without
 an executor the chunks run here, one after the other; with one (anything with
 ``submit(fn, arg)`` returning a future with ``result()``: a
 :class:`concurrent.futures.ProcessPoolExecutor`, a ``dask.distributed.Client``) they run
