@@ -97,6 +97,8 @@ def test_points_are_grouped_by_their_runs_steps(capsys: pytest.CaptureFixture[st
     ("run ${steps}", "run 50\nrun ${steps}", "the deck has 2 run commands"),
     ("run ${steps}", "run ${steps}\nprint done", "print comes after the run"),
     ("thermo 100\n", "thermo 100\nlabel here\n", "label changes which commands run"),
+    ("boundary f f f", "boundary p p f", "the ensemble refuses them (replica 0 cannot be in "
+     "an ensemble: its domain boundary 'ppppff' is periodic"),
 ])
 def test_decks_that_fall_back_give_their_lone_tables(tmp_path: Path, old: str, new: str,
                                                      reason: str) -> None:
