@@ -115,6 +115,17 @@ def test_decks_that_fall_back_give_their_lone_tables(tmp_path: Path, old: str, n
           sweep(deck, points, ["final_position"], record_every=EVERY, chunk_size=1))
 
 
+def test_a_thermo_column_that_fails_fails_as_in_the_lone_run(tmp_path: Path) -> None:
+    deck = _deck(tmp_path, "thermo 100\n", "thermo 100\nuncompute rke\n")  # c_rke is gone
+    points = [{"rmu": r, "steps": 20} for r in (0.2, 0.3)]
+    notes = run_deck_points(deck, points)[1]
+    assert notes[0][0] == (0, 1) and "one by one: its thermo columns fail" in notes[0][1]
+    table = sweep(deck, points, errors="record")
+    assert all("at step 0: Could not find thermo compute ID rke" in e
+               for e in table["error"]), table["error"]
+    _same(table, sweep(deck, points, errors="record", chunk_size=1))
+
+
 def test_shape_refusal_of_a_plain_deck_is_none() -> None:
     assert shape_refusal(DECK) is None
 

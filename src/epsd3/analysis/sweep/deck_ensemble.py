@@ -124,13 +124,16 @@ def run_deck_points(path: str | os.PathLike[str], points: Sequence[Mapping[str, 
         try:
             runner.run_file(path)  # without a pause: run alone to its end, here
             outcomes[k] = deck_result(runner)
-            refused.setdefault(runner.pause_refusal or "no run", []).append(k)
         except RunPaused as paused:
             runners[k] = runner
             key = (ensemble_key(paused.simulation), paused.steps)
             groups.setdefault(key, []).append((k, paused))
-        except Exception as exc:
+            continue
+        except Exception as exc:  # before its run, or in its lone run after a refusal
             outcomes[k] = exc
+            if runner.pause_refusal is None:
+                continue
+        refused.setdefault(runner.pause_refusal or "the deck reached no run", []).append(k)
     for reason, members in refused.items():
         notes.append((tuple(members), f"one by one: {reason}"))
     for members in groups.values():

@@ -140,6 +140,10 @@ def _pause_refusal(runner: ScriptRunner, opts: RunOptions) -> str | None:
     for cid, comp in runner.computes.items():
         if any(w.startswith("v_") for w in comp.cmd.args):
             return f"compute {cid} evaluates a variable"
+    try:  # an error of the columns themselves: the lone run stops at its setup row
+        thermo.column_formats(runner, thermo.columns(runner))
+    except Epsd3Error as exc:
+        return f"its thermo columns fail ({exc})"
     return None
 
 
