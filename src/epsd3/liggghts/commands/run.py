@@ -186,7 +186,8 @@ def run(runner: ScriptRunner, cmd: Command) -> None:
         runner.pause_at_run = False
         runner.pause_refusal = _pause_refusal(runner, opts)
         if runner.pause_refusal is None:
-            raise RunPaused(cmd, _prepare(runner, cmd, opts.steps), opts.steps)
+            raise RunPaused(cmd, _prepare(runner, cmd, opts.steps,
+                                          bounds=(opts.start, opts.stop)), opts.steps)
     if not opts.every:
         _run(runner, cmd, opts.steps, pre=opts.pre or not runner.first_update,
              bounds=(opts.start, opts.stop))
