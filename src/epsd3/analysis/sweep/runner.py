@@ -71,7 +71,7 @@ class SweepPointError(Epsd3Error):
 
 @dataclass(frozen=True)
 class _Task:
-    """One chunk: points that run together (a deck's: one after the other)."""
+    """One chunk: points that run together (a deck's: in ensembles where they can be)."""
 
     scene: Callable[..., Simulation] | str
     indices: tuple[int, ...]
