@@ -30,6 +30,8 @@ nav:
   - The stepper: stepper.md
   - Moving meshes: mesh_motion.md
   - Energy ledger: energy.md
+  - Ensembles: ensemble.md
+  - Sweeps and calibration: sweep.md
   - Comparing the rolling models: rolling_models.md
   - Mesh walls: mesh.md
   - Fidelity to LIGGGHTS: fidelity.md
@@ -69,6 +71,7 @@ nav:
           - epsd3.dem.contacts: api/dem.contacts.md
           - epsd3.dem.domain: api/dem.domain.md
           - epsd3.dem.energy: api/dem.energy.md
+          - epsd3.dem.ensemble: api/dem.ensemble.md
           - epsd3.dem.fixes: api/dem.fixes.md
           - epsd3.dem.guard: api/dem.guard.md
           - epsd3.dem.integrate: api/dem.integrate.md
@@ -82,6 +85,7 @@ nav:
           - epsd3.dem.neighbors: api/dem.neighbors.md
           - epsd3.dem.ordering: api/dem.ordering.md
           - epsd3.dem.particles: api/dem.particles.md
+          - epsd3.dem.replica_pairs: api/dem.replica_pairs.md
           - epsd3.dem.simulation: api/dem.simulation.md
           - epsd3.dem.stability: api/dem.stability.md
           - epsd3.dem.stl: api/dem.stl.md
@@ -148,6 +152,7 @@ nav:
       - "Layer 5: analysis":
           - epsd3.analysis.advice: api/analysis.advice.md
           - epsd3.analysis.analytic: api/analysis.analytic.md
+          - epsd3.analysis.calibrate: api/analysis.calibrate.md
           - epsd3.analysis.check: api/analysis.check.md
           - epsd3.analysis.check.properties: api/analysis.check.properties.md
           - epsd3.analysis.check.report: api/analysis.check.report.md
@@ -156,6 +161,14 @@ nav:
           - epsd3.analysis.hysteresis: api/analysis.hysteresis.md
           - epsd3.analysis.measure: api/analysis.measure.md
           - epsd3.analysis.scenes: api/analysis.scenes.md
+          - epsd3.analysis.sweep: api/analysis.sweep.md
+          - epsd3.analysis.sweep.deck: api/analysis.sweep.deck.md
+          - epsd3.analysis.sweep.deck_ensemble: api/analysis.sweep.deck_ensemble.md
+          - epsd3.analysis.sweep.grid: api/analysis.sweep.grid.md
+          - epsd3.analysis.sweep.observable: api/analysis.sweep.observable.md
+          - epsd3.analysis.sweep.runner: api/analysis.sweep.runner.md
+          - epsd3.analysis.sweep.store: api/analysis.sweep.store.md
+          - epsd3.analysis.sweep.table: api/analysis.sweep.table.md
           - epsd3.analysis.tradeoff: api/analysis.tradeoff.md
           - epsd3.analysis.tradeoff.analytic: api/analysis.tradeoff.analytic.md
           - epsd3.analysis.tradeoff.observable: api/analysis.tradeoff.observable.md

@@ -25,6 +25,7 @@ from epsd3.laws.base import (
     PerPair,
     Requirement,
     Tables,
+    scalar_table,
 )
 from epsd3.laws.common import float_dtype, overflow_error
 from epsd3.validate import finite_float, nonfinite, require_finite, require_positive
@@ -159,7 +160,7 @@ def hooke(
     y_eff: ArrayLike,
     log_e: ArrayLike,
     *,
-    characteristic_velocity: float,
+    characteristic_velocity: float | ArrayLike,
     tangential_damping: bool = True,
     limit_force: bool = False,
     kt_to_kn: bool = False,
@@ -174,8 +175,9 @@ def hooke(
         As for :func:`hertz`.
     log_e : array_like, shape (m,)
         :math:`\ln e` of the coefficient of restitution of the type pair.
-    characteristic_velocity : float
-        The scalar property ``characteristicVelocity`` V in m/s.
+    characteristic_velocity : float or array_like, shape (m,)
+        The scalar property ``characteristicVelocity`` V in m/s (per contact in an
+        ensemble whose replicas differ in it: the same bits per contact).
     tangential_damping, limit_force : bool
         As for :func:`hertz`.
     kt_to_kn : bool, default False
@@ -207,14 +209,18 @@ def hooke(
     delta, vn_, r, m, y, le = _arrays(dtype, overlap, vn, r_eff, m_eff, y_eff, log_e)
     if check_finite:
         _validate(delta, positive=dict(r_eff=r, m_eff=m, y_eff=y), vn=vn_, log_e=le)
-    v = finite_float("characteristic_velocity", characteristic_velocity)
+    if np.ndim(characteristic_velocity) == 0:
+        v = finite_float("characteristic_velocity", characteristic_velocity)
+    else:  # one per contact: an ensemble whose replicas differ in it
+        (v,) = _arrays(dtype, characteristic_velocity)
+        require_finite("characteristic_velocity", v)
     return _evaluate("hooke", lambda: _hooke(delta, vn_, r, m, y, le, v, tangential_damping,
                                              limit_force, kt_to_kn), _HOOKE_FORMULAS,
                      check_finite)
 
 
 def _hooke(delta: np.ndarray, vn: np.ndarray, r: np.ndarray, m: np.ndarray, y: np.ndarray,
-           le: np.ndarray, v: float, tangential_damping: bool, limit_force: bool,
+           le: np.ndarray, v: float | np.ndarray, tangential_damping: bool, limit_force: bool,
            kt_to_kn: bool) -> NormalResult:
     """The formulas of :func:`hooke` on arrays of one precision, unchecked: the one
     evaluation behind the public function and the stepper's trusted call (:meth:`Hooke.force`)."""
@@ -370,7 +376,7 @@ class Hooke(NormalLaw):
         """:func:`hooke` of the contacts ``c``; unchecked (the stepper's arrays, in the
         tables' precision ``dtype``) unless ``check_finite``."""
         y, le = per_pair("y_eff"), per_pair("log_e")
-        v = tables.scalars["characteristic_velocity"]
+        v = scalar_table(tables, "characteristic_velocity", per_pair)
         if not check_finite:
             return _hooke(c.overlap, c.vn, c.r_eff, c.m_eff, y, le, v,
                           options.tangential_damping, options.limit_force, False)
@@ -382,5 +388,6 @@ class Hooke(NormalLaw):
                        per_pair: PerPair, tables: Tables, speed: float) -> NDArray[np.float64]:
         """``v sqrt(m* / k_n)``, the linear spring's impact."""
         kn = hooke(0.0, 0.0, r_eff, m_eff, per_pair("y_eff"), per_pair("log_e"),
-                   characteristic_velocity=tables.scalars["characteristic_velocity"]).kn
+                   characteristic_velocity=scalar_table(tables, "characteristic_velocity",
+                                                        per_pair)).kn
         return speed * np.sqrt(m_eff / kn)

@@ -30,6 +30,7 @@ from epsd3.laws.base import (
     Requirement,
     RollingLaw,
     Tables,
+    scalar_table,
 )
 from epsd3.laws.common import (
     Batch,
@@ -163,7 +164,7 @@ def epsd3(
     rmu: ArrayLike,
     eta_r: ArrayLike | None,
     *,
-    k_fac: float,
+    k_fac: float | ArrayLike,
     dt: float,
     torsion_torque: bool = False,
     update_history: bool = True,
@@ -200,8 +201,9 @@ def epsd3(
         Rolling viscous damping ratio (``coefficientRollingViscousDamping``).
         None is a model without the dashpot: no damping arithmetic at all, the
         values of ``eta_r = 0`` (up to the sign of a zero torque component).
-    k_fac : float
-        Stiffness prefactor (the scalar property ``rollingStiffness``), ``>= 0``.
+    k_fac : float or array_like, shape (m,)
+        Stiffness prefactor (the scalar property ``rollingStiffness``), ``>= 0``; per
+        contact in an ensemble whose replicas differ in it (the same bits per contact).
     dt : float
         Time step in s.
     torsion_torque : bool, default False
@@ -288,7 +290,7 @@ def epsd3(
     args = batch((("w", w), ("en", en), ("m_hist", m_hist)),
                  (("kn", kn), ("fn", fn), ("r_eff", r_eff), ("i_r", i_r), ("rmu", rmu),
                   *((("eta_r", eta_r),) if eta_r is not None else ())), dtype)
-    k_fac = finite_float("k_fac", k_fac, at_least=0.0, fix=_K_FAC_FIX)
+    k_fac = _prefactor(k_fac, args.m)
     dt = finite_float("dt", dt, positive=True)
     damping_factor = finite_float("damping_factor", damping_factor, at_least=0.0)
     if damping_factor > 1.0:
@@ -313,14 +315,15 @@ def epsd3(
     return res
 
 
-def _evaluate(args: Batch, res: RollingResult, *, k_fac: float, dt: float,
+def _evaluate(args: Batch, res: RollingResult, *, k_fac: float | np.ndarray, dt: float,
               torsion_torque: bool, update_history: bool, cap_damping: bool,
               damping_factor: float, clamp_negative: bool) -> None:
     """The algorithm of :func:`epsd3` on arguments already checked, into ``res``: the one
     evaluation behind the public function (after its checks) and the stepper's trusted call
     (:meth:`Epsd3.torque`, whose inputs the stepper built), so both give the same bits.
 
-    ``clamp_negative`` is True when some ``rmu`` of ``args`` is negative.
+    ``clamp_negative`` is True when some ``rmu`` of ``args`` is negative; ``k_fac`` is a
+    float or one per contact (an ensemble whose replicas differ in it).
     """
     if args.m:
         t = res.torque.dtype
@@ -328,6 +331,18 @@ def _evaluate(args: Batch, res: RollingResult, *, k_fac: float, dt: float,
             _run_blocks(args, np.array(k_fac, t), np.array(dt, t), torsion_torque,
                         update_history, res, cap_damping, np.array(damping_factor, t),
                         clamp_negative)
+
+
+def _prefactor(k_fac: float | ArrayLike, m: int) -> float | np.ndarray:
+    """``k_fac`` checked: a float, or an array (m,) per contact, each finite and ``>= 0``."""
+    if np.ndim(k_fac) == 0:
+        return finite_float("k_fac", k_fac, at_least=0.0, fix=_K_FAC_FIX)
+    values = np.asarray(k_fac, np.float64)
+    if values.shape != (m,):
+        raise InputError(f"`k_fac` must be a number or one per contact, shape ({m},), got "
+                         f"shape {values.shape}")
+    require_positive(at_least=0.0, fix=_K_FAC_FIX, k_fac=values)
+    return values
 
 
 #: The fixes named when ``k_fac``, ``kn``, ``r_eff`` or ``i_r`` is negative.
@@ -352,6 +367,7 @@ def _overflow_error(cols: np.ndarray, args: Batch, k_fac: np.ndarray, dt: np.nda
     k = int(cols[0])
     wk, ek, hk = (a[:, k] for a in args.vectors.values())
     x = {name: a[k] for name, a in args.scalars.items()}
+    k_fac = k_fac[k] if k_fac.ndim else k_fac
     with np.errstate(all="ignore"):
         wt = wk if torsion_torque else wk - ek * ((wk[0] * ek[0] + wk[1] * ek[1]) + wk[2] * ek[2])
         kr = rolling_stiffness(k_fac, x["kn"], x["rmu"], x["r_eff"])
@@ -400,13 +416,14 @@ def _run_blocks(args: Batch, k_fac: np.ndarray, dt: np.ndarray, torsion_torque: 
         w_b, en_b, hist_b, kn, fn, r, ir, rmu, torque, hist, capped = columns(
             cols, args.m, w, en, m_hist, s["kn"], s["fn"], s["r_eff"], s["i_r"], s["rmu"],
             res.torque, res.m_hist, res.capped)
+        kf = columns(cols, args.m, k_fac)[0] if k_fac.ndim else k_fac  # per contact, or 0-d
         kr, a, f, v, wt_b = columns(slice(0, n), b, kr_buf, a_buf, f_buf, vec, wt_buf)
 
         # 1. torsion removal: w_t = w - (w . en) en
         wt = tangential_part(w_b, en_b, keep_normal=torsion_torque, out=wt_b, a=a, scratch=f)
         # 2. k_r = k_fac kn rmu^2 R^2, multiplied in LIGGGHTS' order: rolling_stiffness
         #    in place (its first product commuted, which IEEE multiplication leaves exact)
-        np.multiply(kn, k_fac, kr)
+        np.multiply(kn, kf, kr)
         np.multiply(kr, rmu, kr)
         np.multiply(kr, rmu, kr)
         np.multiply(kr, r, kr)
@@ -620,7 +637,7 @@ class Epsd3(RollingLaw):
         """:func:`epsd3` of the contacts ``c`` whose type pair has rolling friction."""
         m = c.w.shape[1]
         which = tables.rolling_pairs
-        idx = None
+        idx = dead = None
         rmu = per_pair("rmu")
         if which == "some":
             live = rmu != 0.0
@@ -629,16 +646,20 @@ class Epsd3(RollingLaw):
                 idx = None
             elif idx.size == 0:
                 which = "none"
+            elif 2 * idx.size > m:  # mostly live (an ensemble with few rmu = 0 replicas):
+                dead, idx = np.flatnonzero(~live), None  # all through the kernel, then zeroed
         dtype = tables.dtype
         if which == "none":
             if update_history:
                 hist[...] = 0.0  # what the kernel leaves with rmu = 0
             return np.zeros((3, m), dtype), np.zeros(m, dtype=bool)
         eta_r = per_pair("eta_r") if tables.damped else None
+        k_fac = scalar_table(tables, "k_fac", per_pair)  # per contact in some ensembles
         kn, fn, r_eff, i_r, w, en = normal.kn, normal.fn, c.r_eff, c.i_r, c.w, c.en
         if idx is not None:
             kn, fn, r_eff, i_r, rmu = (a.take(idx) for a in (kn, fn, r_eff, i_r, rmu))
             eta_r = None if eta_r is None else eta_r.take(idx)
+            k_fac = k_fac if np.ndim(k_fac) == 0 else k_fac.take(idx)
             w, en, sub = (np.take(a, idx, axis=1) for a in (w, en, hist))
         else:
             sub = hist
@@ -651,13 +672,18 @@ class Epsd3(RollingLaw):
         n = w.shape[1]
         res = RollingResult(np.empty((3, n), dtype), sub, np.empty(n, dtype=bool))
         _evaluate(Batch({"w": w, "en": en, "m_hist": sub}, scalars, n), res,
-                  k_fac=tables.scalars["k_fac"], dt=dt, torsion_torque=options.torsion_torque,
+                  k_fac=k_fac, dt=dt, torsion_torque=options.torsion_torque,
                   update_history=update_history, cap_damping=options.capped_rolling_damping,
                   damping_factor=options.rolling_damping_factor,
                   clamp_negative="rmu" in tables.negative and bool(np.min(rmu) < 0.0))
         if idx is None:
             if sub is not hist:
                 hist[...] = sub
+            if dead is not None:  # the values of the gathered evaluation, to the bit
+                res.torque[:, dead] = 0.0
+                res.capped[dead] = False
+                if update_history:
+                    hist[:, dead] = 0.0
             return res.torque, res.capped
         hist[:, idx] = sub
         if update_history:
@@ -672,7 +698,8 @@ class Epsd3(RollingLaw):
                   ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """``k_r`` (:func:`rolling_stiffness`) and ``C_r = eta_r 2 sqrt(I_r k_r)``."""
         with np.errstate(over="ignore", invalid="ignore"):  # rmu > 1e155: kr is inf
-            kr = rolling_stiffness(tables.scalars["k_fac"], normal.kn, per_pair("rmu"), r_eff)
+            kr = rolling_stiffness(scalar_table(tables, "k_fac", per_pair), normal.kn,
+                                   per_pair("rmu"), r_eff)
             c_r = per_pair("eta_r") * 2.0 * np.sqrt(i_r * kr)
         return kr, c_r
 
