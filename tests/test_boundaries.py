@@ -100,6 +100,7 @@ def test_the_shear_cell_crosses_the_periodic_boundary() -> None:
 @pytest.mark.liggghts
 @pytest.mark.skipif(LIGGGHTS is None, reason="liggghts is not on PATH")
 @pytest.mark.parametrize("case", ["shear_cell", "pile_sss"])
+@pytest.mark.slow  # a live rerun of what a stored twin checks in the default suite
 def test_matches_liggghts_live(tmp_path: Path, case: str) -> None:
     assert LIGGGHTS is not None
     deck, files, dump = CASES[case]

@@ -120,6 +120,7 @@ def _assert_same(fresh: dict[str, dict[str, object]]) -> None:
 
 @pytest.mark.liggghts
 @pytest.mark.skipif(LIGGGHTS is None, reason="the liggghts 3.8.0 binary is not on PATH")
+@pytest.mark.slow  # a live rerun of what a stored twin checks in the default suite
 def test_stored_verdicts_still_hold_live():
     _assert_same(_rerun(sorted(CASES)[::SAMPLE_STRIDE]))
 

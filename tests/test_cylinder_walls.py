@@ -96,6 +96,7 @@ def test_epsd3_run_reproduces_the_stored_liggghts_runs(name: str, tmp_path: Path
 @pytest.mark.liggghts
 @live
 @pytest.mark.parametrize("name", DECKS)
+@pytest.mark.slow  # a live rerun of what a stored twin checks in the default suite
 def test_epsd3_run_reproduces_liggghts_live(name: str, tmp_path: Path) -> None:
     ours, theirs = tmp_path / "epsd3", tmp_path / "liggghts"
     ours.mkdir()

@@ -834,7 +834,7 @@ def test_verdict_agrees_with_recorded_liggghts(stage, line, expected):
 
 
 #: Every LIVE_STRIDE-th case runs live in the default suite; the rest with ``-m slow``.
-LIVE_STRIDE = 10
+LIVE_STRIDE = 20
 
 
 @functools.cache

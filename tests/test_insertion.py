@@ -260,6 +260,7 @@ def test_check_does_not_refuse_the_decks(name, tmp_path):
 @live
 @pytest.mark.liggghts
 @pytest.mark.parametrize("name", list(VARIANTS))
+@pytest.mark.slow  # a live rerun of what a stored twin checks in the default suite
 def test_live_liggghts_stops_as_stored(name, tmp_path):
     text, message = VARIANTS[name]
     (tmp_path / "in.deck").write_text(text)

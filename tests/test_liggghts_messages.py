@@ -30,6 +30,8 @@ import pytest
 from epsd3.errors import Epsd3Error
 from epsd3.liggghts.script import run_script
 
+#: One text in so many is checked against the live binary in the default suite.
+LIVE_STRIDE = 8
 LIGGGHTS = shutil.which("liggghts")
 #: ``error->one`` aborts before stdout is flushed to a pipe: its ERROR line needs this.
 UNBUFFERED = ["stdbuf", "-o0"] if shutil.which("stdbuf") else []
@@ -535,7 +537,11 @@ def test_epsd3_run_raises_the_liggghts_text(message: str, tmp_path: Path) -> Non
 
 @pytest.mark.liggghts
 @pytest.mark.skipif(LIGGGHTS is None, reason="liggghts is not on PATH")
-@pytest.mark.parametrize("message", sorted(CASES))
+# every LIVE_STRIDE-th text in the default suite, all of them with -m slow: the recorded texts
+# (tests/data/messages.json, checked above) are what this binary printed when they were made
+@pytest.mark.parametrize("message", [
+    m if k % LIVE_STRIDE == 0 else pytest.param(m, marks=pytest.mark.slow)
+    for k, m in enumerate(sorted(CASES))])
 def test_liggghts_prints_the_text(message: str) -> None:
     assert run_liggghts(CASES[message]) == message
 

@@ -183,6 +183,7 @@ def test_python_api_is_liggghts_bits(name: str) -> None:
 @pytest.mark.liggghts
 @pytest.mark.skipif(LIGGGHTS is None, reason="the liggghts binary is not on PATH")
 @pytest.mark.parametrize("name", [*DECKS, CHECK])
+@pytest.mark.slow  # a live rerun of what a stored twin checks in the default suite
 def test_liggghts_writes_the_stored_dumps(name: str, tmp_path: Path) -> None:
     """The binary today writes the dumps (and prints) the comparisons read, bit for bit."""
     write_inputs(tmp_path, name)

@@ -85,6 +85,7 @@ def test_create_atoms_group_and_set_region_are_liggghts_bytes(tmp_path: Path,
 @pytest.mark.liggghts
 @pytest.mark.skipif(LIGGGHTS is None, reason="liggghts not on PATH")
 @pytest.mark.parametrize("case", CREATE)
+@pytest.mark.slow  # a live rerun of what a stored twin checks in the default suite
 def test_create_atoms_live(tmp_path: Path, case: str) -> None:
     """The same decks run by the binary today: its files are epsd3's."""
     ours, theirs = tmp_path / "epsd3", tmp_path / "liggghts"

@@ -442,6 +442,7 @@ def test_the_stored_runs_exercise_the_models() -> None:
 @pytest.mark.liggghts
 @live
 @pytest.mark.parametrize(("model", "scene"), CASES)
+@pytest.mark.slow  # a live rerun of what a stored twin checks in the default suite
 def test_liggghts_live_reproduces_the_stored_dumps(model: str, scene: str,
                                                   tmp_path: Path) -> None:
     """The binary rewrites the stored dumps byte for byte, so epsd3 run, which reproduces the

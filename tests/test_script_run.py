@@ -215,6 +215,7 @@ def test_scenes_are_liggghts_byte_for_byte(scene: str, tmp_path: Path) -> None:
 @pytest.mark.liggghts
 @pytest.mark.skipif(LIGGGHTS is None, reason="the liggghts 3.8.0 binary is not on PATH")
 @pytest.mark.parametrize("name", WALL_CASES + PAIR_CASES)
+@pytest.mark.slow  # a live rerun of what a stored twin checks in the default suite
 def test_dumps_equal_a_fresh_liggghts_run(name: str, tmp_path: Path) -> None:
     """LIGGGHTS and epsd3 on the same shortened script: identical dump files."""
     ours, theirs = tmp_path / "epsd3", tmp_path / "liggghts"
