@@ -180,7 +180,7 @@ class _EnsembleSimulation(Simulation):
     def contacts_per_replica(self) -> np.ndarray:
         """Touching pairs and wall contacts of each replica now, as its lone
         ``n_contacts`` counts them at the force evaluation of the step."""
-        p, pairs, reps = self.particles, self.pairs, self.pairs.replica_of
+        pairs, reps = self.pairs, self.pairs.replica_of
         r = self.offsets.size - 1
         count = np.zeros(r, np.int64)
         if pairs.i.size:
@@ -188,12 +188,8 @@ class _EnsembleSimulation(Simulation):
             rsq = d[0] * d[0] + d[1] * d[1] + d[2] * d[2]
             touch = rsq < self._listed_constants().radsum_sq
             count += np.bincount(reps.take(pairs.i[touch]), minlength=r)
-        for wall in self.walls:
-            now = wall.gap(p.x, p.radius) <= 0.0
-            members = self._wall_members[id(wall)]
-            if members is not None:
-                now &= members
-            count += np.bincount(reps[now], minlength=r)
+        for wall in self.walls:  # who touched it at the step's force evaluation (its group)
+            count += np.bincount(reps[self.wall_touching[id(wall)]], minlength=r)
         return count
 
 
