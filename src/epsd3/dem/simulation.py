@@ -184,6 +184,9 @@ class Simulation:
         self.type_rows: np.ndarray | None = None
         self.tables = (registry if isinstance(registry, MaterialTables) else
                        MaterialTables.from_registry(registry, model)).astype(precision)
+        #: the registry the tables were built from (None when tables were given): what a
+        #: deck of this scene writes as its ``fix property/global`` lines
+        self.registry = registry if isinstance(registry, PropertyRegistry) else None
         ntypes = self.tables.ntypes
         self.fixes = tuple(fixes)
         self.walls: tuple[Wall, ...] = tuple(f for f in self.fixes if f.hook == "wall")

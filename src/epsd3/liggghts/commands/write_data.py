@@ -29,9 +29,10 @@ from epsd3.liggghts.commands.common import Handler
 from epsd3.liggghts.dump import resolve
 
 if TYPE_CHECKING:
+    from epsd3.dem.particles import Particles
     from epsd3.liggghts.script import ScriptRunner
 
-__all__ = ["COMMANDS", "data_text", "write_data"]
+__all__ = ["COMMANDS", "data_text", "format_data", "write_data"]
 
 
 def write_data(runner: ScriptRunner, cmd: Command) -> None:
@@ -72,22 +73,57 @@ def data_text(runner: ScriptRunner, offset: int = 0) -> str:
     """The data file of the runner's state, as ``WriteData::write`` writes it."""
     assert runner.box_lo is not None and runner.box_hi is not None
     p = runner.p
-    lines = [f"LAMMPS data file via write_data, version epsd3 (LIGGGHTS-PUBLIC 3.8.0 "
-             f"layout), timestep = {runner.step}", "", f"{p.n} atoms",
-             f"{runner.ntypes} atom types", ""]
+    r = p.radius
+    with np.errstate(divide="ignore", invalid="ignore"):  # r = 0: the mass is written
+        density = np.where(r == 0.0, p.mass, p.mass / (4.0 * math.pi / 3.0 * r * r * r))
+    title = (f"LAMMPS data file via write_data, version epsd3 (LIGGGHTS-PUBLIC 3.8.0 "
+             f"layout), timestep = {runner.step}")
+    return format_data(title, p, density, runner.box_lo, runner.box_hi, runner.ntypes,
+                       offset=offset)
+
+
+def format_data(title: str, p: Particles, density: np.ndarray, lo: np.ndarray,
+                hi: np.ndarray, ntypes: int, *, offset: int = 0,
+                rows: np.ndarray | None = None) -> str:
+    """A granular data file in ``WriteData::write``'s layout (the one formatter of both
+    ``write_data`` and :func:`epsd3.liggghts.write_deck.write_deck`).
+
+    Parameters
+    ----------
+    title : str
+        The first line.
+    p : Particles
+    density : numpy.ndarray, shape (n,)
+        The density written for each particle, in kg/m^3 (kg/m^2 for discs).
+    lo, hi : numpy.ndarray, shape (3,)
+        The box in m.
+    ntypes : int
+        Atom types.
+    offset : int, default 0
+        Added to every ID.
+    rows : numpy.ndarray of int, optional
+        The particles in the order of the file (the local order ``read_data`` restores);
+        default their index order.
+
+    Returns
+    -------
+    str
+        Numbers with 17 significant digits (``%-1.16e``): ``read_data`` reads every
+        position, velocity, diameter and density back bit for bit.
+    """
+    lines = [title, "", f"{p.n} atoms", f"{ntypes} atom types", ""]
     for d, axis in enumerate("xyz"):
-        lines.append(f"{runner.box_lo[d]:<1.16e} {runner.box_hi[d]:<1.16e} {axis}lo {axis}hi")
+        lines.append(f"{lo[d]:<1.16e} {hi[d]:<1.16e} {axis}lo {axis}hi")
     if p.n:
+        order = range(p.n) if rows is None else [int(k) for k in rows]
         r = p.radius
-        with np.errstate(divide="ignore", invalid="ignore"):  # r = 0: the mass is written
-            density = np.where(r == 0.0, p.mass, p.mass / (4.0 * math.pi / 3.0 * r * r * r))
         lines += ["", "Atoms", ""]
-        for k in range(p.n):
+        for k in order:
             lines.append(f"{int(p.id[k]) + offset} {int(p.type[k])} {2.0 * r[k]:<1.16e} "
                          f"{density[k]:<1.16e} {p.x[0, k]:<1.16e} {p.x[1, k]:<1.16e} "
                          f"{p.x[2, k]:<1.16e} 0 0 0")
         lines += ["", "Velocities", ""]
-        for k in range(p.n):
+        for k in order:
             lines.append(f"{int(p.id[k]) + offset} {p.v[0, k]:<1.16e} {p.v[1, k]:<1.16e} "
                          f"{p.v[2, k]:<1.16e} {p.omega[0, k]:<1.16e} {p.omega[1, k]:<1.16e} "
                          f"{p.omega[2, k]:<1.16e}")
