@@ -32,7 +32,7 @@ __all__ = ["NeighborSettings", "PairList", "brute_force_pairs", "find_pairs", "l
 
 @dataclass(frozen=True)
 class NeighborSettings:
-    """LIGGGHTS ``neighbor SKIN bin`` and ``neigh_modify`` settings.
+    """LIGGGHTS ``neighbor SKIN bin|nsq`` and ``neigh_modify`` settings.
 
     Parameters
     ----------
@@ -54,6 +54,10 @@ class NeighborSettings:
         The largest radius in m of the particles an insertion will add during the run:
         LIGGGHTS counts it in the neighbor cutoff (``PairGran::init_style``), and with it
         the bin sizes that fix the summation order (:mod:`epsd3.dem.ordering`).
+    style : {"bin", "nsq"}, default "bin"
+        How LIGGGHTS lists the pairs: ``bin`` bin by bin in stencil order; ``nsq``
+        (``granular_nsq_no_newton``) every atom after i in the local order, as if all atoms
+        were in one bin, which is also what a simulation without a domain does.
     """
 
     skin: float = 0.002
@@ -63,8 +67,11 @@ class NeighborSettings:
     contact_distance_factor: float = 1.0
     reset_on_separation: bool = False
     insert_radius: float = 0.0
+    style: str = "bin"
 
     def __post_init__(self) -> None:
+        if self.style not in ("bin", "nsq"):
+            raise InputError(f"`style` must be 'bin' or 'nsq', got {self.style!r}")
         if not (self.skin >= 0 and np.isfinite(self.skin)):
             raise InputError(f"`skin` must be >= 0 and finite, got {self.skin!r}")
         if self.delay < 0 or self.every < 1:

@@ -88,6 +88,12 @@ class ReplicaPairs(PairList):
                         else np.zeros((3, n)))
         self._splice([self._segment(r, pl) for r, pl in enumerate(lone)], n)
 
+    def _bins_of(self, dom: Domain, cutoff: float) -> NeighborBins | None:
+        """A replica's neighbor bins (``Simulation._setup_bins``: none with ``nsq``)."""
+        if self.settings.style == "nsq":
+            return None
+        return NeighborBins.of(dom.lo, dom.hi, cutoff, self.dimension)
+
     def _segment(self, r: int, pl: PairList) -> tuple[np.ndarray, ...]:
         """Replica ``r``'s lone list in ensemble indices: i, j, history, flag, shift."""
         a = self.offsets[r]
@@ -144,8 +150,7 @@ class ReplicaPairs(PairList):
             else:
                 if setup:  # Simulation._setup_bins
                     self.cutoffs[r] = self.settings.cutoff(rr)
-                    self.bins[r] = NeighborBins.of(dom.lo, dom.hi, self.cutoffs[r],
-                                                   self.dimension)
+                    self.bins[r] = self._bins_of(dom, float(self.cutoffs[r]))
                 order.next_sort = int(self.next_sort[r])
                 if setup or order.sort_due(step):
                     order.sort_atoms(xr, dom.lo, dom.hi, float(self.cutoffs[r]), step,
@@ -171,8 +176,7 @@ class ReplicaPairs(PairList):
                 self.cutoffs[r] = self.settings.cutoff(radius[self.offsets[r]:
                                                               self.offsets[r + 1]])
                 if dom is not None:
-                    self.bins[r] = NeighborBins.of(dom.lo, dom.hi, self.cutoffs[r],
-                                                   self.dimension)
+                    self.bins[r] = self._bins_of(dom, float(self.cutoffs[r]))
         if segments:
             old = [(self.i[pa:pb], self.j[pa:pb], self.history[:, pa:pb], self.flag[pa:pb],
                     self.shift[:, pa:pb]) for pa, pb in self._kept_ranges(kept)]

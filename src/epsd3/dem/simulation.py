@@ -555,10 +555,11 @@ class Simulation:
 
     def _setup_bins(self) -> None:
         """LIGGGHTS' neighbor cutoff (``PairGran::init_one``, from the radii at the run's
-        start) and the neighbor bins of the box (``Neighbor::setup_bins``)."""
+        start) and the neighbor bins of the box (``Neighbor::setup_bins``; none with
+        ``neighbor ... nsq``)."""
         self._cutneighmax = self.neighbor.cutoff(self.particles.radius)
         dom = self.domain
-        self._bins = None if dom is None else NeighborBins.of(
+        self._bins = None if dom is None or self.neighbor.style == "nsq" else NeighborBins.of(
             dom.lo, dom.hi, self._cutneighmax, self.dimension)
 
     def _rebuild(self, step: int, *, setup: bool = False) -> None:

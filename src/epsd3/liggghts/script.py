@@ -322,7 +322,7 @@ class ScriptRunner:
         self.atime = 0.0
         self.atimestep = 0
         self.skin: float | None = None
-        self.neigh = {"delay": 10, "every": 1, "check": True, "cdf": 1.0}
+        self.neigh = {"delay": 10, "every": 1, "check": True, "cdf": 1.0, "style": "bin"}
         self.thermo = ThermoSettings()
         self.dumps: dict[str, Dump] = {}
         self.step = 0

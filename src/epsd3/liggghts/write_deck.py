@@ -52,10 +52,11 @@ from epsd3.dem.model import ContactModel, MaterialTables
 from epsd3.dem.particles import mass_from_density
 from epsd3.dem.simulation import Simulation
 from epsd3.dem.walls import CylinderWall, PlaneWall
-from epsd3.errors import InputError
+from epsd3.errors import InputError, PropertyError
 from epsd3.laws.options import OPTIONS
 from epsd3.liggghts.commands.write_data import format_data
 from epsd3.material.liggghts_text import registry_to_text
+from epsd3.material.properties import PropertyRegistry
 
 __all__ = ["DUMP_COLUMNS", "DeckFiles", "write_deck"]
 
@@ -172,6 +173,7 @@ class _DeckWriter:
             raise InputError("`sim.registry` was changed after the simulation was built (its "
                              "tables no longer give the simulation's): the deck would run "
                              "another material; build the scene again")
+        self.registry = _deck_registry(sim.registry, sim.model)
         nb = sim.neighbor
         if nb.reset_on_separation:
             raise InputError("`NeighborSettings(reset_on_separation=True)` is an epsd3 "
@@ -272,8 +274,7 @@ class _DeckWriter:
         """The input script."""
         sim, name = self.sim, self.name
         nb = sim.neighbor
-        reg = sim.registry
-        assert reg is not None
+        reg = self.registry
         model, settings = model_words(sim.model)
         fixes = self.fix_lines()
         modify = f"neigh_modify delay {nb.delay} every {nb.every} check " + (
@@ -288,7 +289,7 @@ class _DeckWriter:
         if sim.dimension == 2:
             head.append("dimension 2")
         head += [f"read_data data.{name}",
-                 f"neighbor {nb.skin!r} {'nsq' if sim.domain is None else 'bin'}", modify]
+                 f"neighbor {nb.skin!r} {'nsq' if sim.domain is None else nb.style}", modify]
         lines = head + registry_to_text(reg, liggghts_names=True).splitlines()
         lines += [f"pair_style gran {model}{settings}", "pair_coeff * *",
                   f"timestep {sim.dt!r}"]
@@ -322,6 +323,31 @@ def model_words(model: ContactModel) -> tuple[str, str]:
         if value != opt.default:
             settings += f" {opt.keyword} {'on' if value else 'off'}"
     return words, settings
+
+
+def _deck_registry(registry: PropertyRegistry, model: ContactModel) -> PropertyRegistry:
+    """The registry the deck writes: ``registry``, or in si units a registry in other units
+    than si and cgs (``lj``, the default of LIGGGHTS text without ``units``: epsd3's stepper
+    has no unit factors, and ``epsd3 run`` runs si and cgs only).
+
+    Raises
+    ------
+    InputError
+        When the si copy fails LIGGGHTS' run checks (its ranges for SI units).
+    """
+    if registry.units in ("si", "cgs"):
+        return registry
+    copy = PropertyRegistry(registry.ntypes, "si", registry.soft_particles,
+                            registry.hard_particles)
+    for prop in registry:
+        copy.set(prop.name, prop.style, prop.values, n_cols=prop.n_cols, fix_id=prop.fix_id)
+    try:
+        copy.require(model.keywords)
+    except PropertyError as exc:
+        raise InputError(f"the registry is in {registry.units} units, which the deck writes as "
+                         f"si (epsd3 runs si and cgs), and LIGGGHTS refuses its tables in si "
+                         f"units: {exc}") from None
+    return copy
 
 
 def _same_tables(a: MaterialTables, b: MaterialTables) -> bool:

@@ -248,7 +248,8 @@ def _build(runner: ScriptRunner, cmd: Command, *, mid_run: bool = False) -> Simu
     neighbor = NeighborSettings(skin=skin(runner), delay=runner.neigh["delay"],
                                 every=runner.neigh["every"], check=runner.neigh["check"],
                                 contact_distance_factor=runner.neigh["cdf"],
-                                insert_radius=_future_radius(runner))
+                                insert_radius=_future_radius(runner),
+                                style=runner.neigh["style"])
     runner.order.sort = runner.sort
     sim = Simulation(p, runner.registry, model, dt=step_size(runner), fixes=parts.fixes,
                      integrate=parts.integrate, neighbor=neighbor, dimension=runner.dimension,

@@ -48,7 +48,9 @@ def timestep(runner: ScriptRunner, cmd: Command) -> None:
 
 
 def neighbor(runner: ScriptRunner, cmd: Command) -> None:
-    """``neighbor SKIN bin|nsq|multi`` (the skin in m in si units)."""
+    """``neighbor SKIN bin|nsq|multi`` (the skin in m in si units; ``nsq`` lists the pairs in
+    local order without bins, ``bin`` and ``multi`` by bins: the ``style`` of
+    :class:`~epsd3.dem.neighbors.NeighborSettings`)."""
     if len(cmd.args) != 2:
         raise cmd.error("Illegal neighbor command")
     value = cmd.to_float(cmd.args[0])
@@ -57,6 +59,7 @@ def neighbor(runner: ScriptRunner, cmd: Command) -> None:
     if cmd.args[1] not in ("bin", "nsq", "multi"):
         raise cmd.error("Illegal neighbor command")
     runner.skin = value
+    runner.neigh["style"] = "nsq" if cmd.args[1] == "nsq" else "bin"
 
 
 def neigh_modify(runner: ScriptRunner, cmd: Command) -> None:
