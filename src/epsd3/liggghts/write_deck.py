@@ -174,6 +174,13 @@ class _DeckWriter:
                              "tables no longer give the simulation's): the deck would run "
                              "another material; build the scene again")
         self.registry = _deck_registry(sim.registry, sim.model)
+        used = sim.particles.type.tolist() + [w.material_type for w in sim.walls]
+        used += [t for w in sim.mesh_walls for t in w.material_types]
+        if used and min(used) != 1:
+            raise InputError(f"the scene's atom types start from {min(used)} (particles and "
+                             f"walls): LIGGGHTS refuses a granular run whose types do not "
+                             f"start from 1 ('Atom types must start from 1 for granular "
+                             f"simulations'); renumber the types")
         nb = sim.neighbor
         if nb.reset_on_separation:
             raise InputError("`NeighborSettings(reset_on_separation=True)` is an epsd3 "
@@ -294,7 +301,8 @@ class _DeckWriter:
         lines += [f"pair_style gran {model}{settings}", "pair_coeff * *",
                   f"timestep {sim.dt!r}"]
         # the masses no density gives, set after read_data
-        lines += [f"set atom {int(i)} mass {m!r}" for i, m in self.mass_sets]
+        ids = sim.particles.id
+        lines += [f"set atom {int(ids[i])} mass {m!r}" for i, m in self.mass_sets]
         lines += self.group_lines + fixes + _dump_lines(name, steps, every) + [f"run {steps}"]
         return "\n".join(lines) + "\n"
 
