@@ -28,6 +28,7 @@ nav:
   - LIGGGHTS commands: commands.md
   - The check corpus: check_corpus.md
   - The stepper: stepper.md
+  - Writing a scene as a deck: write_deck.md
   - Moving meshes: mesh_motion.md
   - Energy ledger: energy.md
   - Ensembles: ensemble.md
@@ -134,6 +135,7 @@ nav:
           - epsd3.liggghts.commands.run: api/liggghts.commands.run.md
           - epsd3.liggghts.commands.run_options: api/liggghts.commands.run_options.md
           - epsd3.liggghts.commands.write_data: api/liggghts.commands.write_data.md
+          - epsd3.liggghts.write_deck: api/liggghts.write_deck.md
           - epsd3.liggghts.variables: api/liggghts.variables.md
           - epsd3.liggghts.formula: api/liggghts.formula.md
           - epsd3.liggghts.random_numbers: api/liggghts.random_numbers.md

@@ -2,14 +2,15 @@
 
 Run from the project root with ``liggghts`` (3.8.0) on PATH::
 
-    python tests/make_write_deck.py
+    python tests/make_write_deck.py [NAME ...]
 
+(the scenes named, all by default).
 Each scene of :data:`SCENES` is built in Python, written as a deck by
 :func:`epsd3.liggghts.write_deck.write_deck` and run by LIGGGHTS, unchanged. Stored in
-``tests/data/write_deck/<name>.npz``: the deck's script and data file (the test checks that
-write_deck still writes them), the dumped steps and frames (``id`` order; the 15 columns of
-:data:`~epsd3.liggghts.write_deck.DUMP_COLUMNS`), the LIGGGHTS version and the deviation
-from the Python run measured here.
+``tests/data/write_deck/<name>.npz``: the deck's script, data file and mesh files (the test
+checks that write_deck still writes them), the dumped steps and frames (``id`` order; the
+15 columns of :data:`~epsd3.liggghts.write_deck.DUMP_COLUMNS`), the LIGGGHTS version and the
+deviation from the Python run measured here.
 """
 
 from __future__ import annotations
@@ -28,6 +29,8 @@ import liggghts_scenes as ls
 from epsd3.analysis.scenes import G, box_pile, incline, material, rolling_sphere
 from epsd3.dem.domain import Domain
 from epsd3.dem.fixes import AddForce, Gravity
+from epsd3.dem.mesh import TriangleMesh
+from epsd3.dem.mesh_wall import MeshWall
 from epsd3.dem.model import ContactModel
 from epsd3.dem.neighbors import NeighborSettings
 from epsd3.dem.ordering import LocalOrder, SortSettings
@@ -106,6 +109,33 @@ def open_cluster() -> Simulation:
                       neighbor=NeighborSettings(skin=0.0005))
 
 
+def mesh_floor() -> Simulation:
+    """A sphere rolling and spinning across a floor of two triangles (``fix mesh/surface``
+    and ``wall/gran ... mesh``), no domain."""
+    a = 0.1
+    nodes = np.array([[[-a, -a, 0.0], [a, -a, 0.0], [a, a, 0.0]],
+                      [[-a, -a, 0.0], [a, a, 0.0], [-a, a, 0.0]]])
+    p = Particles.spheres(np.array([[-0.03], [0.01], [ls.REST_HEIGHT]]), 0.01, density=2500.0,
+                          v=np.array([[0.3], [0.05], [0.0]]),
+                          omega=np.array([[-5.0], [30.0], [1.0]]))
+    return Simulation(p, material(), ContactModel(), dt=1e-5,
+                      fixes=[Gravity.liggghts(G, (0.0, 0.0, -1.0)),
+                             MeshWall((TriangleMesh(nodes, name="floor"),))])
+
+
+def mesh_pile() -> Simulation:
+    """The cluster on a mesh floor of type 2 in a fixed box, sorted every 100 steps."""
+    p, reg = _cluster()
+    lo, hi = np.array([-0.004, -0.004, -0.002]), np.array([0.0175, 0.0175, 0.03])
+    nodes = np.array([[[-0.003, -0.003, 0.0], [0.017, -0.003, 0.0], [0.017, 0.017, 0.0]],
+                      [[-0.003, -0.003, 0.0], [0.017, 0.017, 0.0], [-0.003, 0.017, 0.0]]])
+    return Simulation(p, reg, ContactModel(), dt=5e-6,
+                      fixes=[Gravity.liggghts(G, (0.0, 0.0, -1.0)),
+                             MeshWall((TriangleMesh(nodes, material_type=2, name="floor"),))],
+                      neighbor=NeighborSettings(skin=0.0005), domain=Domain.create(lo, hi),
+                      order=LocalOrder(p.n, SortSettings(every=100)))
+
+
 #: name -> (the scene, steps, record_every). Every one is deterministic (no chaos over its
 #: steps): the Python run, epsd3 run of its deck and LIGGGHTS' run of it agree to the bit.
 SCENES: dict[str, tuple[Callable[[], Simulation], int, int]] = {
@@ -124,6 +154,8 @@ SCENES: dict[str, tuple[Callable[[], Simulation], int, int]] = {
     "cylinder": (cylinder, 800, 50),
     "small_pile": (small_pile, 500, 50),
     "open_cluster": (open_cluster, 500, 50),
+    "mesh_floor": (mesh_floor, 500, 50),
+    "mesh_pile": (mesh_pile, 300, 30),
     # 50 spheres falling into the box of walls and settling (open space, nsq)
     "box_pile": (lambda: box_pile(layers=2), 20000, 1000),
 }
@@ -168,7 +200,7 @@ def run_liggghts(files: DeckFiles, liggghts: str, *, timeout: float = 600) -> st
         When LIGGGHTS fails, prints an ERROR or does not know a command.
     """
     done = subprocess.run([liggghts, "-in", files.script.name, "-log", "none"],
-                          cwd=files.script.parent, capture_output=True, text=True,
+                          cwd=files.script.parent, capture_output=True, text=True, errors="replace",
                           timeout=timeout)
     text = done.stdout + done.stderr
     if done.returncode or "ERROR" in text or "Unknown command" in text:
@@ -176,7 +208,7 @@ def run_liggghts(files: DeckFiles, liggghts: str, *, timeout: float = 600) -> st
     return text
 
 
-def main() -> int:
+def main(names: list[str]) -> int:
     liggghts = shutil.which("liggghts")
     if liggghts is None:
         print("liggghts is not on PATH (apt-get install liggghts)", file=sys.stderr)
@@ -184,7 +216,11 @@ def main() -> int:
     version = subprocess.run([liggghts, "-h"], capture_output=True, text=True).stdout
     version = next((line for line in version.splitlines() if "LIGGGHTS" in line), "LIGGGHTS")
     OUT.mkdir(parents=True, exist_ok=True)
-    for name in SCENES:
+    unknown = sorted(set(names) - set(SCENES))
+    if unknown:
+        print(f"unknown scenes {unknown}; the scenes are {list(SCENES)}", file=sys.stderr)
+        return 2
+    for name in names or SCENES:
         with tempfile.TemporaryDirectory() as tmp:
             files = write(name, Path(tmp))
             run_liggghts(files, liggghts)
@@ -194,10 +230,11 @@ def main() -> int:
             np.savez_compressed(OUT / f"{name}.npz", steps=steps, frames=got,
                                 script=np.array(files.script.read_text()),
                                 data=np.array(files.data.read_text()),
+                                meshes=np.array([m.read_text() for m in files.meshes], str),
                                 liggghts=np.array(version.strip()), deviation=dev)
             print(f"{name}: {steps.size} dumped steps, deviation from the Python run {dev:.1e}")
     return 0
 
 
 if __name__ == "__main__":
-    raise SystemExit(main())
+    raise SystemExit(main(sys.argv[1:]))

@@ -3,14 +3,18 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
+from epsd3.dem.domain import Domain
 from epsd3.dem.model import ContactModel
 from epsd3.dem.neighbors import NeighborSettings, PairList, brute_force_pairs, find_pairs
+from epsd3.dem.ordering import LocalOrder, SortSettings
 from epsd3.dem.particles import Particles
 from epsd3.dem.simulation import Simulation
+from epsd3.errors import InputError
 from epsd3.material.properties import PropertyRegistry
 from scene_bed import DECK
 
@@ -79,3 +83,28 @@ def test_reset_on_separation_is_the_named_deviation() -> None:
 
     assert np.abs(history_after_separation(False)).max() > 0.0
     assert np.array_equal(history_after_separation(True), np.zeros((6, 1)))
+
+
+def test_nsq_lists_the_pairs_as_one_bin_in_a_box() -> None:
+    # granular_nsq_no_newton: every atom after i in the local order, whatever the bins;
+    # a simulation without a domain (one bin, never sorted) lists them the same way, bin
+    # style does not (the box's atoms not sorted either: atom_modify sort 0 0)
+    rng = np.random.default_rng(3)
+    x = rng.uniform(0.0, 0.02, (3, 60))
+    reg = PropertyRegistry.from_liggghts(DECK)
+
+    def pairs(style: str | None) -> np.ndarray:
+        p = Particles.spheres(x, 0.002, density=2500.0)
+        domain = None if style is None else Domain.create(np.zeros(3), np.full(3, 0.02))
+        sim = Simulation(p, reg, ContactModel(), dt=1e-6, domain=domain,
+                         neighbor=NeighborSettings(skin=0.001, style=style or "bin"),
+                         order=LocalOrder(60, SortSettings(every=0)))
+        sim.setup()
+        return np.stack([sim.pairs.i, sim.pairs.j])
+
+    open_space = pairs(None)
+    assert open_space.shape[1] > 50
+    assert np.array_equal(pairs("nsq"), open_space)
+    assert not np.array_equal(pairs("bin"), open_space)
+    with pytest.raises(InputError, match="`style` must be 'bin' or 'nsq'"):
+        NeighborSettings(style="multi")

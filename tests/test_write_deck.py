@@ -28,13 +28,16 @@ from hypothesis import strategies as st
 import liggghts_scenes as ls
 import make_write_deck as scenes
 from epsd3.analysis.scenes import material, rolling_sphere
+from epsd3.dem.domain import Domain
 from epsd3.dem.fixes import AddForce, Gravity
+from epsd3.dem.mesh import TriangleMesh
+from epsd3.dem.mesh_wall import MeshWall
 from epsd3.dem.model import ContactModel, MaterialTables
 from epsd3.dem.neighbors import NeighborSettings
 from epsd3.dem.particles import Particles
 from epsd3.dem.simulation import Simulation, Trajectory
 from epsd3.dem.walls import PlaneWall
-from epsd3.errors import InputError
+from epsd3.errors import InputError, ParseError
 from epsd3.liggghts.script import run_script
 from epsd3.liggghts.write_deck import write_deck
 from epsd3.material.properties import PropertyRegistry
@@ -81,6 +84,7 @@ def test_stored_liggghts_run_of_the_deck_matches_python(name: str, tmp_path: Pat
         # the stored run is of the deck write_deck writes today (else: make_write_deck.py)
         assert str(data["script"]) == files.script.read_text()
         assert str(data["data"]) == files.data.read_text()
+        assert data["meshes"].tolist() == [m.read_text() for m in files.meshes]
         steps, frames = data["steps"], data["frames"]
     traj = python_run(name)
     assert np.array_equal(steps, traj.step)
@@ -222,6 +226,24 @@ class _Spring:
         sim.particles.force[2] -= 1.0
 
 
+def _mesh_scene(*, velocity: bool = False, group: tuple[int, ...] | None = None,
+                domain: bool = False, n: int = 1, nsq: bool = False) -> Simulation:
+    a = 0.1
+    mesh = TriangleMesh([[[-a, -a, 0.0], [a, -a, 0.0], [a, a, 0.0]]])
+    if velocity:
+        mesh.node_v[..., 0] = 0.1
+    x = np.array([[0.02 * k, 0.0, 0.01] for k in range(n)]).T
+    p = Particles.spheres(x, 0.01, density=2500.0)
+    kw: dict = {}
+    if domain:  # a box that cuts the mesh
+        kw["domain"] = Domain.create(np.array([-0.05, -0.05, -0.05]), np.array([0.05] * 3))
+        kw["neighbor"] = NeighborSettings(style="nsq" if nsq else "bin")
+        if nsq:
+            mesh = TriangleMesh([[[-0.04, -0.04, 0.0], [0.04, -0.04, 0.0], [0.04, 0.04, 0.0]]])
+    return Simulation(p, material(), ContactModel(), dt=1e-5,
+                      fixes=[MeshWall((mesh,), group=group)], **kw)
+
+
 REFUSED = {
     "run": (_run_first, "already set up or run (step 2)"),
     "energy": (lambda: rolling_sphere(energy=True), "energy ledger"),
@@ -247,6 +269,12 @@ REFUSED = {
                                                           type=2), _registry(2),
                                         ContactModel(), dt=1e-5),
                      "the scene's atom types start from 2"),
+    "moving mesh": (lambda: _mesh_scene(velocity=True), "moves or has node velocities"),
+    "mesh on a group": (lambda: _mesh_scene(group=(0,)), "acts on a group"),
+    "mesh outside the box": (lambda: _mesh_scene(domain=True), "has nodes outside the box"),
+    "mesh without a domain": (lambda: _mesh_scene(n=3), "give the Simulation a Domain"),
+    "mesh with nsq": (lambda: _mesh_scene(domain=True, nsq=True),
+                      "Please use style 'bin'"),
     "empty group": (lambda: _sphere(fixes=[AddForce((1.0, 0.0, 0.0), group=())]),
                     "empty group"),
 }
@@ -281,3 +309,21 @@ def test_the_deck_goes_to_the_folder_given(tmp_path: Path) -> None:
     assert files.data == tmp_path / "new" / "deck" / "data.roll"
     assert files.dumps == {"traj": tmp_path / "new" / "deck" / "dump.roll"}
     assert sorted(p.name for p in files.script.parent.iterdir()) == ["data.roll", "in.roll"]
+
+
+def test_a_mesh_is_written_next_to_the_deck(tmp_path: Path) -> None:
+    files = scenes.write("mesh_floor", tmp_path)
+    assert files.meshes == (tmp_path / "mesh_floor.mesh2_1.stl",)
+    script = files.script.read_text()
+    assert "fix mesh2_1 all mesh/surface file mesh_floor.mesh2_1.stl type 1" in script
+    assert "mesh n_meshes 1 meshes mesh2_1" in script
+
+
+def test_epsd3_run_refuses_nsq_with_a_mesh_wall_as_liggghts(tmp_path: Path) -> None:
+    # LIGGGHTS 3.8.0 (src/fix_neighlist_mesh.cpp:247) stops there, at the run's setup
+    files = scenes.write("mesh_floor", tmp_path)
+    files.script.write_text(files.script.read_text().replace(" bin\n", " nsq\n"))
+    with pytest.raises(ParseError) as info:
+        run_script(files.script, log=io.StringIO())
+    assert "Please use style 'bin' in the 'neighbor' command together with triangular " \
+           "walls" in str(info.value)

@@ -280,6 +280,11 @@ class TriangleMesh:
         return self._packed
 
     # ------------------------------------------------------------------ geometry
+    @property
+    def box(self) -> tuple[np.ndarray, np.ndarray] | None:
+        """``(lo, hi)`` of the simulation box the mesh was built with (m), None without."""
+        return self._box
+
     def _centre(self) -> np.ndarray:
         """``center_``: zero, plus each node in turn, times ``1/3.`` (``vectorScalarDiv3D``)."""
         n = self.nodes

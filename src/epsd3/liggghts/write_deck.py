@@ -19,13 +19,16 @@ the same script unchanged. What it writes, and why each piece has the bits of th
   ``tangential_damping``, ``torsionTorque``) for ``pair_style gran`` and every
   ``fix wall/gran``;
 - the fixes in the simulation's order (LIGGGHTS calls them in script order): ``gravity``,
-  primitive plane and cylinder walls (with ``shear``), constant ``addforce``, ``enforce2d``;
-  groups as ``group NAME id ...``; then ``fix nve/sphere`` on the integrated particles;
+  primitive plane and cylinder walls (with ``shear``), mesh walls at rest (each mesh an
+  ASCII STL file next to the script, 17 digits, ``fix mesh/surface`` and ``fix wall/gran
+  ... mesh``), constant ``addforce``, ``enforce2d``; groups as ``group NAME id ...``; then
+  ``fix nve/sphere`` on the integrated particles;
 - the box and boundary of the simulation's :class:`~epsd3.dem.domain.Domain` and
   ``atom_modify sort`` of its :class:`~epsd3.dem.ordering.LocalOrder`. A simulation
   without a domain lives in open space with one neighbor bin and never sorts: the deck
-  then has a shrink-wrapped box (no atom is ever lost), ``neighbor SKIN nsq`` (the pairs
-  ``i < j`` in local order, one bin) and ``atom_modify sort 0 0.0``;
+  then has a shrink-wrapped box around the atoms and meshes (no atom is ever lost),
+  ``neighbor SKIN nsq`` (the pairs ``i < j`` in local order, one bin; ``bin`` with mesh
+  walls, which LIGGGHTS wants, for at most two particles) and ``atom_modify sort 0 0.0``;
 - ``neighbor``/``neigh_modify`` of its :class:`~epsd3.dem.neighbors.NeighborSettings`,
   ``timestep``, and a ``dump custom`` of ``id x y z vx vy vz omegax omegay omegaz fx fy fz
   tqx tqy tqz`` (``%.17g``, sorted by id) at the steps ``Simulation.run`` records: the setup
@@ -33,9 +36,9 @@ the same script unchanged. What it writes, and why each piece has the bits of th
 
 What has no LIGGGHTS equivalent is refused with :class:`~epsd3.errors.InputError` naming the
 piece: a callable ``AddForce``, a general plane, the energy ledger, float32 contact laws, an
-ensemble's stacked tables, epsd3's own model options and neighbor deviations, fixes of any
-other kind, and a simulation that was already set up (its contact histories have no place in
-a data file).
+ensemble's stacked tables, epsd3's own model options and neighbor deviations, moving meshes
+and mesh walls on a group, fixes of any other kind, and a simulation that was already set up
+(its contact histories have no place in a data file).
 """
 
 from __future__ import annotations
@@ -48,6 +51,8 @@ from pathlib import Path
 import numpy as np
 
 from epsd3.dem.fixes import AddForce, Enforce2D, Gravity
+from epsd3.dem.mesh import DEFAULT_CURVATURE, DEFAULT_PRECISION, TriangleMesh
+from epsd3.dem.mesh_wall import MeshWall
 from epsd3.dem.model import ContactModel, MaterialTables
 from epsd3.dem.particles import mass_from_density
 from epsd3.dem.simulation import Simulation
@@ -84,11 +89,14 @@ class DeckFiles:
     dumps : dict of str to pathlib.Path
         ``"traj"``: the trajectory dump the script makes LIGGGHTS (or ``epsd3 run``) write,
         in the script's folder.
+    meshes : tuple of pathlib.Path
+        The ASCII STL file of each mesh of the mesh walls, next to the script.
     """
 
     script: Path
     data: Path
     dumps: dict[str, Path]
+    meshes: tuple[Path, ...] = ()
 
 
 def write_deck(sim: Simulation, folder: str | os.PathLike[str], *, steps: int,
@@ -133,7 +141,10 @@ def write_deck(sim: Simulation, folder: str | os.PathLike[str], *, steps: int,
     data = writer.data()
     out = Path(folder)
     out.mkdir(parents=True, exist_ok=True)
-    files = DeckFiles(out / f"in.{name}", out / f"data.{name}", {"traj": out / f"dump.{name}"})
+    files = DeckFiles(out / f"in.{name}", out / f"data.{name}", {"traj": out / f"dump.{name}"},
+                      tuple(out / stl for stl in writer.stl))
+    for path, text in zip(files.meshes, writer.stl.values(), strict=True):
+        path.write_text(text)
     files.data.write_text(data)
     files.script.write_text(script)
     return files
@@ -146,6 +157,8 @@ class _DeckWriter:
         self.sim, self.name = sim, name
         self.groups: dict[tuple[int, ...], str] = {}
         self.group_lines: list[str] = []
+        self.stl: dict[str, str] = {}  # file name -> ASCII STL text
+        self.mesh_fix_lines: list[str] = []
         self._refuse_state()
         p = sim.particles
         self.density, self.mass_sets = _densities(p.radius, p.mass, sim.dimension)
@@ -207,6 +220,8 @@ class _DeckWriter:
         if dom is not None:
             return dom.minimum_lo, dom.minimum_hi
         x, r = sim.particles.x, sim.particles.radius
+        nodes = [m.nodes.reshape(-1, 3).T for w in sim.mesh_walls for m in w.meshes]
+        x = np.concatenate([x, *nodes], axis=1)  # a mesh lies inside the box, as LIGGGHTS wants
         reach = float(r.max()) if r.size else 1.0
         lo = (x.min(axis=1) if x.size else np.zeros(3)) - reach
         hi = (x.max(axis=1) if x.size else np.zeros(3)) + reach
@@ -229,6 +244,33 @@ class _DeckWriter:
             return "0 0.0"
         s = self.sim.order.sort
         return f"{s.every} {s.binsize!r}"
+
+    def neighbor_style(self) -> str:
+        """``bin`` or ``nsq``: the scene's style, ``nsq`` without a domain (one bin, as the
+        Python run lists the pairs), ``bin`` with mesh walls (LIGGGHTS wants it there).
+
+        Raises
+        ------
+        InputError
+            For mesh walls without a domain among more than two particles (LIGGGHTS' bins
+            would order a particle's pair forces otherwise than the Python run's one bin),
+            or with ``nsq`` (LIGGGHTS refuses it).
+        """
+        sim = self.sim
+        if sim.domain is not None:
+            if sim.mesh_walls and sim.neighbor.style == "nsq":
+                raise InputError("mesh walls with `NeighborSettings(style='nsq')`: LIGGGHTS "
+                                 "refuses them ('Please use style 'bin' in the 'neighbor' "
+                                 "command together with triangular walls')")
+            return sim.neighbor.style
+        if not sim.mesh_walls:
+            return "nsq"
+        if sim.particles.n > 2:
+            raise InputError("mesh walls in a scene without a domain: LIGGGHTS needs "
+                             "`neighbor ... bin` with mesh walls, whose bins order the pair "
+                             "forces otherwise than the Python run's single bin; give the "
+                             "Simulation a Domain (its box and boundary)")
+        return "bin"  # at most one pair: its order is the only one
 
     def group(self, indices: tuple[int, ...] | None) -> str:
         """The group of the particles ``indices`` (None: all), defined once by ids."""
@@ -268,14 +310,35 @@ class _DeckWriter:
                              + " ".join(repr(float(c)) for c in fix.force))
             elif isinstance(fix, Enforce2D):
                 lines.append(f"fix enforce{k} all enforce2d")
+            elif isinstance(fix, MeshWall):
+                lines += self.mesh_lines(k, fix, model, settings)
             else:
                 raise InputError(f"fix {k} ({type(fix).__name__}, hook {fix.hook!r}) has no "
                                  f"LIGGGHTS deck equivalent in write_deck (it writes Gravity, "
-                                 f"PlaneWall and CylinderWall primitives, constant AddForce "
-                                 f"and Enforce2D)")
+                                 f"PlaneWall and CylinderWall primitives, MeshWall, constant "
+                                 f"AddForce and Enforce2D)")
         group = tuple(int(k) for k in self.sim.group)
         lines.append(f"fix integrate {self.group(group)} nve/sphere")
         return lines
+
+    def mesh_lines(self, k: int, wall: MeshWall, model: str, settings: str) -> list[str]:
+        """``fix mesh/surface`` of each mesh (its STL file next to the script) and the
+        ``fix wall/gran ... mesh`` over them."""
+        if wall.group is not None:
+            raise InputError(f"fix {k} (MeshWall) acts on a group: LIGGGHTS lists a mesh "
+                             f"wall's particles by the mesh fix's group OR-ed with the wall's "
+                             f"group index, which write_deck does not reproduce; use all")
+        lo, hi = self.box()
+        ids = []
+        for q, mesh in enumerate(wall.meshes, start=1):
+            words = _mesh_words(mesh, k, lo, hi)
+            fix_id = f"mesh{k}_{q}"
+            stl = f"{self.name}.{fix_id}.stl"
+            self.stl[stl] = _stl_text(fix_id, mesh.nodes)
+            ids.append(fix_id)
+            self.mesh_fix_lines.append(f"fix {fix_id} all mesh/surface file {stl} {words}")
+        return [f"fix wall{k} all wall/gran {model} mesh n_meshes {len(ids)} meshes "
+                f"{' '.join(ids)}{settings}"]
 
     def script(self, steps: int, every: int) -> str:
         """The input script."""
@@ -296,14 +359,15 @@ class _DeckWriter:
         if sim.dimension == 2:
             head.append("dimension 2")
         head += [f"read_data data.{name}",
-                 f"neighbor {nb.skin!r} {'nsq' if sim.domain is None else nb.style}", modify]
+                 f"neighbor {nb.skin!r} {self.neighbor_style()}", modify]
         lines = head + registry_to_text(reg, liggghts_names=True).splitlines()
         lines += [f"pair_style gran {model}{settings}", "pair_coeff * *",
                   f"timestep {sim.dt!r}"]
         # the masses no density gives, set after read_data
         ids = sim.particles.id
         lines += [f"set atom {int(ids[i])} mass {m!r}" for i, m in self.mass_sets]
-        lines += self.group_lines + fixes + _dump_lines(name, steps, every) + [f"run {steps}"]
+        lines += self.group_lines + self.mesh_fix_lines + fixes
+        lines += [*_dump_lines(name, steps, every), f"run {steps}"]
         return "\n".join(lines) + "\n"
 
 
@@ -424,6 +488,53 @@ def _primitive_words(wall: PlaneWall | CylinderWall) -> str:
     if wall.shear is not None:
         words += f" shear {'xyz'[wall.shear[0]]} {float(wall.shear[1])!r}"
     return words
+
+
+def _mesh_words(mesh: TriangleMesh, k: int, lo: np.ndarray, hi: np.ndarray) -> str:
+    """``type T [precision P] [curvature DEG] [curvature_tolerant yes]`` of a mesh at rest.
+
+    Raises
+    ------
+    InputError
+        For a moving mesh or one with node velocities, a curvature whose degrees LIGGGHTS
+        does not turn into the mesh's cosine, or nodes outside the deck's box (LIGGGHTS
+        leaves the corners outside the box active whatever their neighbours).
+    """
+    what = f"fix {k} (MeshWall), mesh {mesh.name!r}"
+    if mesh.moving or mesh.node_v.any():
+        raise InputError(f"{what} moves or has node velocities: write_deck writes meshes at "
+                         f"rest (no fix move/mesh, surface_vel or surface_ang_vel)")
+    nodes = mesh.nodes.reshape(-1, 3)
+    boxes = [(lo, hi)] + ([] if mesh.box is None else [mesh.box])
+    if not all(((nodes >= a) & (nodes < b)).all() for a, b in boxes):
+        raise InputError(f"{what} has nodes outside the box (the simulation's domain or the "
+                         f"mesh's own): LIGGGHTS marks corners by the box of the deck; put "
+                         f"the mesh inside the box")
+    words = f"type {mesh.material_type}"
+    if mesh.precision != DEFAULT_PRECISION:
+        words += f" precision {mesh.precision!r}"
+    if mesh.curvature_cos != DEFAULT_CURVATURE:
+        degrees = float(np.degrees(np.arccos(mesh.curvature_cos)))
+        if float(np.cos(degrees * np.pi / 180.0)) != mesh.curvature_cos:
+            raise InputError(f"{what}: no curvature in degrees gives its cosine "
+                             f"{mesh.curvature_cos!r} to the bit; build it with curvature=")
+        words += f" curvature {degrees!r}"
+    if mesh.curvature_tolerant:
+        words += " curvature_tolerant yes"
+    return words
+
+
+def _stl_text(name: str, nodes: np.ndarray) -> str:
+    """An ASCII STL of the triangles ``nodes`` (k, 3, 3) in m, each coordinate in 17
+    digits (LIGGGHTS reads them with ``atof``, exactly); the facet normals are zero
+    (LIGGGHTS computes its own)."""
+    lines = [f"solid {name}"]
+    for tri in nodes:
+        lines += ["  facet normal 0 0 0", "    outer loop"]
+        lines += [f"      vertex {c[0]!r} {c[1]!r} {c[2]!r}" for c in tri.tolist()]
+        lines += ["    endloop", "  endfacet"]
+    lines.append(f"endsolid {name}")
+    return "\n".join(lines) + "\n"
 
 
 def _dump_lines(name: str, steps: int, every: int) -> list[str]:

@@ -249,7 +249,10 @@ def _build(runner: ScriptRunner, cmd: Command, *, mid_run: bool = False) -> Simu
                                 every=runner.neigh["every"], check=runner.neigh["check"],
                                 contact_distance_factor=runner.neigh["cdf"],
                                 insert_radius=_future_radius(runner),
-                                style=runner.neigh["style"])
+                                style="nsq" if runner.neigh["style"] == "nsq" else "bin")
+    if runner.neigh["style"] != "bin" and any(f.hook == "mesh_wall" for f in parts.fixes):
+        raise cmd.error("Please use style 'bin' in the 'neighbor' command together with "
+                        "triangular walls")  # FixNeighlistMesh::pre_neighbor
     runner.order.sort = runner.sort
     sim = Simulation(p, runner.registry, model, dt=step_size(runner), fixes=parts.fixes,
                      integrate=parts.integrate, neighbor=neighbor, dimension=runner.dimension,

@@ -59,7 +59,7 @@ def neighbor(runner: ScriptRunner, cmd: Command) -> None:
     if cmd.args[1] not in ("bin", "nsq", "multi"):
         raise cmd.error("Illegal neighbor command")
     runner.skin = value
-    runner.neigh["style"] = "nsq" if cmd.args[1] == "nsq" else "bin"
+    runner.neigh["style"] = cmd.args[1]
 
 
 def neigh_modify(runner: ScriptRunner, cmd: Command) -> None:
