@@ -226,20 +226,27 @@ class _Spring:
         sim.particles.force[2] -= 1.0
 
 
+def _taken_fix_id() -> Simulation:
+    reg = material()
+    reg.remove("poissonsRatio")
+    reg.set("poissonsRatio", "peratomtype", [0.3], fix_id="gravity1")
+    return _sphere(registry=reg)
+
+
 def _mesh_scene(*, velocity: bool = False, group: tuple[int, ...] | None = None,
-                domain: bool = False, n: int = 1, nsq: bool = False) -> Simulation:
-    a = 0.1
+                boundary: str | None = None, inside: bool = False, n: int = 1,
+                nsq: bool = False) -> Simulation:
+    """A sphere (or n) over one triangle; in a box (``boundary``) of +-5 cm that cuts the
+    triangle unless ``inside``."""
+    a = 0.04 if inside else 0.1
     mesh = TriangleMesh([[[-a, -a, 0.0], [a, -a, 0.0], [a, a, 0.0]]])
     if velocity:
         mesh.node_v[..., 0] = 0.1
     x = np.array([[0.02 * k, 0.0, 0.01] for k in range(n)]).T
     p = Particles.spheres(x, 0.01, density=2500.0)
-    kw: dict = {}
-    if domain:  # a box that cuts the mesh
-        kw["domain"] = Domain.create(np.array([-0.05, -0.05, -0.05]), np.array([0.05] * 3))
-        kw["neighbor"] = NeighborSettings(style="nsq" if nsq else "bin")
-        if nsq:
-            mesh = TriangleMesh([[[-0.04, -0.04, 0.0], [0.04, -0.04, 0.0], [0.04, 0.04, 0.0]]])
+    kw: dict = {"neighbor": NeighborSettings(style="nsq" if nsq else "bin")}
+    if boundary is not None:
+        kw["domain"] = Domain.create(np.full(3, -0.05), np.full(3, 0.05), boundary)
     return Simulation(p, material(), ContactModel(), dt=1e-5,
                       fixes=[MeshWall((mesh,), group=group)], **kw)
 
@@ -271,10 +278,17 @@ REFUSED = {
                      "the scene's atom types start from 2"),
     "moving mesh": (lambda: _mesh_scene(velocity=True), "moves or has node velocities"),
     "mesh on a group": (lambda: _mesh_scene(group=(0,)), "acts on a group"),
-    "mesh outside the box": (lambda: _mesh_scene(domain=True), "has nodes outside the box"),
+    "mesh outside the box": (lambda: _mesh_scene(boundary="ffffff"),
+                             "has nodes outside the box"),
     "mesh without a domain": (lambda: _mesh_scene(n=3), "give the Simulation a Domain"),
-    "mesh with nsq": (lambda: _mesh_scene(domain=True, nsq=True),
+    "mesh with nsq": (lambda: _mesh_scene(boundary="ffffff", inside=True, nsq=True),
                       "Please use style 'bin'"),
+    "outside the box": (lambda: _sphere(domain=Domain.create(np.full(3, -0.005),
+                                                             np.full(3, 0.005))),
+                        "lies outside the domain's box"),
+    "shrink-wrapped mesh": (lambda: _mesh_scene(boundary="ssssss", inside=True),
+                            "add the meshes' nodes to `domain.extents`"),
+    "fix id taken": (_taken_fix_id, "fix property/global id 'gravity1' is also the id"),
     "empty group": (lambda: _sphere(fixes=[AddForce((1.0, 0.0, 0.0), group=())]),
                     "empty group"),
 }

@@ -181,7 +181,12 @@ class _DeckWriter:
             raise InputError("the scene was built from MaterialTables (an ensemble's stacked "
                              "tables), not a PropertyRegistry: a deck needs the "
                              "fix property/global tables; build it from a registry")
-        built = MaterialTables.from_registry(sim.registry, sim.model)
+        try:
+            built = MaterialTables.from_registry(sim.registry, sim.model)
+        except PropertyError as exc:
+            raise InputError(f"`sim.registry` was changed after the simulation was built and "
+                             f"no longer passes LIGGGHTS' checks ({exc}); build the scene "
+                             f"again") from None
         if not _same_tables(built, sim.tables):
             raise InputError("`sim.registry` was changed after the simulation was built (its "
                              "tables no longer give the simulation's): the deck would run "
@@ -194,6 +199,22 @@ class _DeckWriter:
                              f"walls): LIGGGHTS refuses a granular run whose types do not "
                              f"start from 1 ('Atom types must start from 1 for granular "
                              f"simulations'); renumber the types")
+        dom = sim.domain
+        if dom is not None:
+            x = sim.particles.x
+            out = ~((x >= dom.minimum_lo[:, None]) & (x < dom.minimum_hi[:, None])).all(axis=0)
+            if out.any():
+                k = int(np.flatnonzero(out)[0])
+                raise InputError(f"particle {k} (id {int(sim.particles.id[k])}) at "
+                                 f"{x[:, k].tolist()} m lies outside the domain's box "
+                                 f"{dom.minimum_lo.tolist()} - {dom.minimum_hi.tolist()} m: "
+                                 f"read_data does not take it (LIGGGHTS: 'Did not assign all "
+                                 f"atoms correctly'); put it inside the box")
+            if dom.shrink and sim.mesh_walls and not dom.extents:
+                raise InputError("a shrink-wrapped domain with mesh walls but no `extents`: "
+                                 "LIGGGHTS' shrink-wrapped box also wraps the mesh nodes "
+                                 "(FixMesh::box_extent), the Python run's box would not; add "
+                                 "the meshes' nodes to `domain.extents`")
         nb = sim.neighbor
         if nb.reset_on_separation:
             raise InputError("`NeighborSettings(reset_on_separation=True)` is an epsd3 "
@@ -368,6 +389,11 @@ class _DeckWriter:
         lines += [f"set atom {int(ids[i])} mass {m!r}" for i, m in self.mass_sets]
         lines += self.group_lines + self.mesh_fix_lines + fixes
         lines += [*_dump_lines(name, steps, every), f"run {steps}"]
+        ours = {line.split()[1] for line in self.mesh_fix_lines + fixes}
+        taken = sorted(ours & {prop.fix_id for prop in reg if prop.fix_id})
+        if taken:
+            raise InputError(f"the registry's fix property/global id {taken[0]!r} is also the "
+                             f"id of a fix the deck writes; give the table another fix_id")
         return "\n".join(lines) + "\n"
 
 
