@@ -136,6 +136,19 @@ def mesh_pile() -> Simulation:
                       order=LocalOrder(p.n, SortSettings(every=100)))
 
 
+def given_mass() -> Simulation:
+    """Two spheres on a plane built with masses, not densities: the first has a mass that
+    no density gives through ``data_atom``'s product (``set atom 1 mass M`` in the deck),
+    the second one that ``m / K`` gives."""
+    r = np.array([0.003566833595425813, 0.004])
+    x = np.array([[0.0, 0.0, 0.99 * r[0]], [0.0075, 0.0, 0.99 * r[1]]]).T
+    p = Particles.spheres(x, r, mass=[0.007242734567921409, 6e-4],
+                          v=np.array([[0.1, 0.0, 0.0], [-0.05, 0.02, 0.0]]).T,
+                          omega=np.array([[0.0, 20.0, 0.0], [3.0, 0.0, 1.0]]).T)
+    return Simulation(p, material(), ContactModel(), dt=2e-6,
+                      fixes=[Gravity.liggghts(G, (0.0, 0.0, -1.0)), PlaneWall("zplane", 0.0)])
+
+
 #: name -> (the scene, steps, record_every). Every one is deterministic (no chaos over its
 #: steps): the Python run, epsd3 run of its deck and LIGGGHTS' run of it agree to the bit.
 SCENES: dict[str, tuple[Callable[[], Simulation], int, int]] = {
@@ -154,6 +167,7 @@ SCENES: dict[str, tuple[Callable[[], Simulation], int, int]] = {
     "cylinder": (cylinder, 800, 50),
     "small_pile": (small_pile, 500, 50),
     "open_cluster": (open_cluster, 500, 50),
+    "given_mass": (given_mass, 600, 30),
     "mesh_floor": (mesh_floor, 500, 50),
     "mesh_pile": (mesh_pile, 300, 30),
     # 50 spheres falling into the box of walls and settling (open space, nsq)

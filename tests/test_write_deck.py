@@ -4,7 +4,9 @@ For each scene of ``tests/make_write_deck.py`` (a rolling sphere, the same with 
 schedule that ends off the interval, a kicked sphere at rest, a pair with torsion, two atom
 types with limitForce and no tangential damping, Hooke with a characteristic velocity, an
 incline, 2D discs, a spinning cylinder wall with an addforce on a group, a periodic small
-pile with sorting, neighbor settings and a held sphere, a cluster in open space):
+pile with sorting, neighbor settings and a held sphere, a cluster in open space, masses
+given instead of densities, a sphere on a mesh floor, the cluster on a mesh floor in a box;
+in the slow suite the 50-sphere box_pile settling):
 
 - ``epsd3 run`` of the deck dumps the Python run's trajectory to the bit;
 - LIGGGHTS' dumps of the same deck (stored by the generator, rerun live when ``liggghts`` is
