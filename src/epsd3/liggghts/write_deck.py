@@ -210,6 +210,10 @@ class _DeckWriter:
                                  f"{dom.minimum_lo.tolist()} - {dom.minimum_hi.tolist()} m: "
                                  f"read_data does not take it (LIGGGHTS: 'Did not assign all "
                                  f"atoms correctly'); put it inside the box")
+            if sim.dimension == 2 and dom.boundary[4:] != "pp":
+                raise InputError(f"a 2D scene whose domain is not periodic in z (boundary "
+                                 f"{dom.boundary!r}): LIGGGHTS refuses it ('Cannot run 2d "
+                                 f"simulation with nonperiodic Z dimension'); make z periodic")
             if dom.shrink and sim.mesh_walls and not dom.extents:
                 raise InputError("a shrink-wrapped domain with mesh walls but no `extents`: "
                                  "LIGGGHTS' shrink-wrapped box also wraps the mesh nodes "
