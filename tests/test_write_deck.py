@@ -29,6 +29,7 @@ from hypothesis import strategies as st
 
 import liggghts_scenes as ls
 import make_write_deck as scenes
+from epsd3.analysis.check import check_script
 from epsd3.analysis.scenes import material, rolling_sphere
 from epsd3.dem.domain import Domain
 from epsd3.dem.fixes import AddForce, Gravity
@@ -95,6 +96,13 @@ def test_stored_liggghts_run_of_the_deck_matches_python(name: str, tmp_path: Pat
 
 def test_every_scene_has_a_stored_liggghts_run() -> None:
     assert sorted(p.stem for p in STORED.glob("*.npz")) == sorted(scenes.SCENES)
+
+
+@pytest.mark.parametrize("name", ["rolling_sphere_odd", "small_pile", "mesh_floor",
+                                  "given_mass"])
+def test_epsd3_check_accepts_the_deck(name: str, tmp_path: Path) -> None:
+    # the non-live twin of LIGGGHTS accepting it: check never gives a false "accept"
+    assert check_script(scenes.write(name, tmp_path).script).verdict == "accept"
 
 
 LIVE = [pytest.param(name, marks=() if name == "rolling_sphere_odd" else pytest.mark.slow)
