@@ -303,6 +303,9 @@ REFUSED = {
                                            dimension=2),
                            "Cannot run 2d simulation with nonperiodic Z dimension"),
     "fix id taken": (_taken_fix_id, "fix property/global id 'gravity1' is also the id"),
+    "too many groups": (lambda: _sphere(fixes=[AddForce((1.0, 0.0, 0.0), group=(0,) * k)
+                                               for k in range(2, 34)]),
+                        "LIGGGHTS has at most 32 groups"),
     "empty group": (lambda: _sphere(fixes=[AddForce((1.0, 0.0, 0.0), group=())]),
                     "empty group"),
 }

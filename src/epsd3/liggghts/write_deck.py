@@ -73,6 +73,8 @@ DUMP_COLUMNS = ("x", "y", "z", "vx", "vy", "vz", "omegax", "omegay", "omegaz", "
 _LIGGGHTS_OPTION_ORDER = ("limit_force", "tangential_damping", "torsion_torque")
 #: ``group NAME id ...`` ids per line.
 _IDS_PER_LINE = 50
+#: ``MAX_GROUP`` of LIGGGHTS' ``src/group.cpp`` (``all`` is one of them).
+_MAX_GROUPS = 32
 _NAME = re.compile(r"[A-Za-z0-9_][A-Za-z0-9_.-]*")
 
 
@@ -303,6 +305,10 @@ class _DeckWriter:
             return "all"
         key = tuple(indices)
         if key not in self.groups:
+            if len(self.groups) == _MAX_GROUPS - 1:
+                raise InputError(f"the fixes act on more than {_MAX_GROUPS - 1} different "
+                                 f"groups of particles; LIGGGHTS has at most {_MAX_GROUPS} "
+                                 f"groups, all included ('Too many groups')")
             name = f"g{len(self.groups) + 1}"
             self.groups[key] = name
             ids = [str(int(self.sim.particles.id[k])) for k in key]
