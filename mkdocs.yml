@@ -158,6 +158,7 @@ nav:
           - epsd3.analysis.check.report: api/analysis.check.report.md
           - epsd3.analysis.check.session: api/analysis.check.session.md
           - epsd3.analysis.compare: api/analysis.compare.md
+          - epsd3.analysis.deviation: api/analysis.deviation.md
           - epsd3.analysis.hysteresis: api/analysis.hysteresis.md
           - epsd3.analysis.measure: api/analysis.measure.md
           - epsd3.analysis.scenes: api/analysis.scenes.md
