@@ -159,6 +159,7 @@ nav:
           - epsd3.analysis.check.session: api/analysis.check.session.md
           - epsd3.analysis.compare: api/analysis.compare.md
           - epsd3.analysis.deviation: api/analysis.deviation.md
+          - epsd3.analysis.dump_statistics: api/analysis.dump_statistics.md
           - epsd3.analysis.hysteresis: api/analysis.hysteresis.md
           - epsd3.analysis.measure: api/analysis.measure.md
           - epsd3.analysis.scenes: api/analysis.scenes.md

@@ -29,7 +29,7 @@ from epsd3.errors import InputError
 if TYPE_CHECKING:
     from epsd3.liggghts.dump_read import DumpFrame
 
-__all__ = ["ColumnDeviation", "Deviation", "column_deviation", "frames_deviation"]
+__all__ = ["ColumnDeviation", "Deviation", "column_deviation", "format_table", "frames_deviation"]
 
 
 @dataclass(frozen=True)
@@ -117,12 +117,27 @@ class Deviation:
              f"{c.max_scaled * c.scale:.3g}", str(c.worst_step),
              "-" if c.first_step_over is None else str(c.first_step_over))
             for c in self.columns]
-        widths = [max(len(r[i]) for r in rows) for i in range(len(header))]
-        lines = [head, ""] + [
-            "  ".join(cell.ljust(w) if i == 0 else cell.rjust(w)
-                      for i, (cell, w) in enumerate(zip(row, widths, strict=True))).rstrip()
-            for row in rows]
-        return "\n".join(lines) + "\n"
+        return f"{head}\n\n{format_table(rows)}"
+
+
+def format_table(rows: Sequence[Sequence[str]]) -> str:
+    """Rows of cells as aligned plain text: the first column left, the others right.
+
+    Parameters
+    ----------
+    rows : sequence of sequence of str
+        The header first; every row as long as the header.
+
+    Returns
+    -------
+    str
+        One line per row, cells two blanks apart, each line ending in a newline.
+    """
+    widths = [max(len(r[i]) for r in rows) for i in range(len(rows[0]))]
+    return "".join(
+        "  ".join(cell.ljust(w) if i == 0 else cell.rjust(w)
+                  for i, (cell, w) in enumerate(zip(row, widths, strict=True))).rstrip() + "\n"
+        for row in rows)
 
 
 def _scale(b: np.ndarray) -> float:

@@ -3,7 +3,8 @@
 :func:`wall_contact` reconstructs the wall contact of a one-sphere scene (from
 :mod:`epsd3.analysis.scenes`) at every recorded step; :func:`stopping`,
 :func:`mobilised_phase`, :func:`rolling_velocity` and :func:`slip_end` read the motion from
-it; :func:`bed_statistics` measures a settled bed of spheres, :func:`heap` the slope of
+it; :func:`bed_statistics` measures a settled bed of spheres (its contacts:
+:func:`touching_pairs`), :func:`heap` the slope of
 a collapsed one against a wall and :func:`repose_angle` the angle of a conical heap.
 """
 
@@ -33,6 +34,7 @@ __all__ = [
     "rolling_velocity",
     "slip_end",
     "stopping",
+    "touching_pairs",
     "wall_contact",
 ]
 
@@ -320,8 +322,6 @@ def bed_statistics(x: np.ndarray, radius: np.ndarray, *, area: float,
     -------
     BedStatistics
     """
-    from epsd3.dem.neighbors import find_pairs  # the broad phase (needed nowhere else here)
-
     x = np.asarray(x, dtype=np.float64)
     radius = np.asarray(radius, dtype=np.float64)
     if x.ndim != 2 or x.shape[0] != 3 or radius.shape != (x.shape[1],):
@@ -333,11 +333,31 @@ def bed_statistics(x: np.ndarray, radius: np.ndarray, *, area: float,
                          f"got {top!r}")
     height = float(np.sort(x[2] + radius)[-top:].mean())
     solid = float((4.0 / 3.0 * np.pi * radius**3).sum())
+    return BedStatistics(height, solid / (area * height),
+                         2.0 * touching_pairs(x, radius)[0].size / radius.size)
+
+
+def touching_pairs(x: np.ndarray, radius: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The sphere pairs that overlap, ``|x_i - x_j| < R_i + R_j`` (walls not counted).
+
+    Parameters
+    ----------
+    x : ndarray, shape (3, n)
+        Sphere centres in m.
+    radius : ndarray, shape (n,)
+        Radii in m.
+
+    Returns
+    -------
+    i, j : ndarray of int64, shape (m,)
+        Indices ``i < j`` of the touching pairs, sorted by (i, j).
+    """
+    from epsd3.dem.neighbors import find_pairs  # the broad phase (needed nowhere else here)
+
     i, j = find_pairs(x, radius, 0.0)
     d = x[:, i] - x[:, j]
     touching = np.einsum("ij,ij->j", d, d) < (radius[i] + radius[j]) ** 2
-    return BedStatistics(height, solid / (area * height),
-                         2.0 * int(touching.sum()) / radius.size)
+    return i[touching], j[touching]
 
 
 @dataclass(frozen=True)
