@@ -164,6 +164,7 @@ nav:
           - epsd3.analysis.hysteresis: api/analysis.hysteresis.md
           - epsd3.analysis.measure: api/analysis.measure.md
           - epsd3.analysis.scenes: api/analysis.scenes.md
+          - epsd3.analysis.script_compare: api/analysis.script_compare.md
           - epsd3.analysis.sweep: api/analysis.sweep.md
           - epsd3.analysis.sweep.deck: api/analysis.sweep.deck.md
           - epsd3.analysis.sweep.deck_ensemble: api/analysis.sweep.deck_ensemble.md

@@ -23,6 +23,10 @@ Subcommands
     tables per type pair, derived constants and every problem LIGGGHTS would
     stop on; exit status 1 when LIGGGHTS would refuse the script. Also the
     time-step advice for its scene (:mod:`epsd3.dem.stability`).
+``epsd3 compare SCRIPT [--reference DIR] [--tolerance T] [--statistics NAMES] [-np N] [--keep DIR]``
+    Runs a script with epsd3 in a scratch copy of its folder and compares its dump custom
+    and dump local files with LIGGGHTS' (run live, or in DIR):
+    :mod:`epsd3.analysis.script_compare`; exit status 1 when they part.
 ``epsd3 tradeoff SCRIPT``
     Runs a script at a ladder of time steps (and rollingStiffness values, rolling
     on/off, float64/float32) and prints error against cost as a Markdown table
@@ -277,6 +281,44 @@ def _parser() -> argparse.ArgumentParser:
                           "faster on large scenes and not LIGGGHTS)")
     run.set_defaults(func=_run)
 
+    comp = add(
+        "compare", help="run a script with epsd3 and compare its dumps with LIGGGHTS'",
+        description="Runs a LIGGGHTS input script with epsd3 in a scratch copy of its folder "
+                    "and compares every dump custom and dump local file it writes, matched by "
+                    "file name, with LIGGGHTS' dumps of the same script: run live, or already "
+                    "in --reference DIR (e.g. a cluster run's output). Per column: the largest "
+                    "difference scaled by the column's range, the worst step and the first "
+                    "step over the tolerance; a scene of many spheres (chaotic) compares the "
+                    "statistics of each dumped step instead. Exit status 0 when everything "
+                    "agrees, 1 when not, 2 for bad input.")
+    comp.add_argument("script", help="LIGGGHTS input script")
+    comp.add_argument("--reference", default=None, metavar="DIR",
+                      help="folder of LIGGGHTS' dumps of the same script (the same file names, "
+                           "plain or .gz); without it LIGGGHTS is run live")
+    comp.add_argument("--tolerance", type=_non_negative, default=1e-9, metavar="T",
+                      help="largest difference of a column, over its range (default 1e-9)")
+    comp.add_argument("--statistics", default=None, metavar="NAMES",
+                      help="chaotic scenes: comma-separated, of bed_height, max_z, "
+                           "solid_fraction, coordination, kinetic_energy (default: the four "
+                           "but max_z, those the dumps allow)")
+    comp.add_argument("--statistics-tolerance", type=_non_negative, default=0.02, metavar="R",
+                      help="relative tolerance of the statistics (default 0.02)")
+    comp.add_argument("--trajectories", action="store_true",
+                      help="compare every column also for a chaotic scene")
+    comp.add_argument("--box", type=float, nargs=6, default=None,
+                      metavar=("XLO", "XHI", "YLO", "YHI", "ZLO", "ZHI"),
+                      help="box of solid_fraction in m (default: the bed's bounding box)")
+    comp.add_argument("-np", type=_jobs, default=1, dest="np", metavar="N",
+                      help="MPI processes of the live LIGGGHTS run (mpirun -np N; default 1)")
+    comp.add_argument("--liggghts", default=None, metavar="PATH",
+                      help="LIGGGHTS executable of the live run (default: liggghts on PATH)")
+    comp.add_argument("--keep", default=None, metavar="DIR",
+                      help="keep both runs in this new or empty folder (DIR/epsd3, "
+                           "DIR/liggghts) instead of a scratch folder")
+    comp.add_argument("--no-progress", action="store_true",
+                      help="no progress bar (it is shown only when stderr is a terminal)")
+    comp.set_defaults(func=_compare)
+
     trade = add(
         "tradeoff", help="accuracy against cost over a ladder of time steps",
         description="Runs a LIGGGHTS input script (as `epsd3 run`, writing no files) at a "
@@ -333,6 +375,16 @@ def _jobs(text: str) -> int:
     if n < 1:
         raise argparse.ArgumentTypeError(f"expected a whole number >= 1, got {n}")
     return n
+
+
+def _non_negative(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
+    if not (value >= 0.0 and math.isfinite(value)):
+        raise argparse.ArgumentTypeError(f"must be a finite number >= 0, got {text!r}")
+    return value
 
 
 def _ladder_count(text: str) -> int:
@@ -643,6 +695,27 @@ def _check(args: argparse.Namespace) -> int:
     report = check_script(args.file)
     print(report.render(), end="")
     return {"accept": EXIT_ACCEPT, "refuse": EXIT_REFUSE}.get(report.verdict, EXIT_CANNOT_TELL)
+
+
+def _compare(args: argparse.Namespace) -> int:
+    from epsd3.analysis.script_compare import compare_script
+
+    names = None if args.statistics is None else [
+        w.strip() for w in args.statistics.split(",") if w.strip()]
+    try:
+        result = compare_script(
+            args.script, reference=args.reference, tolerance=args.tolerance,
+            statistics=names, statistics_tolerance=args.statistics_tolerance,
+            trajectories=args.trajectories, np=args.np, liggghts=args.liggghts,
+            keep=args.keep, box=None if args.box is None else tuple(args.box),
+            progress=not args.no_progress)
+    except Epsd3Error as err:  # a script either program cannot run: no comparison (exit 2)
+        if isinstance(err.__cause__, BrokenPipeError):
+            raise
+        _fail(f"error: {err}")
+        return EXIT_FILE
+    print(result.report(), end="")
+    return EXIT_ACCEPT if result.passed else EXIT_REFUSE
 
 
 def _tradeoff(args: argparse.Namespace) -> int:
