@@ -240,170 +240,252 @@ class _Truncated(Exception):  # noqa: N818 (internal signal, never escapes this 
         self.start = start
 
 
+@dataclass(frozen=True)
+class _Head:
+    """What the header of one frame says, and where its rows are: ``n`` lines from line
+    ``line`` (1-based), bytes ``lo:hi`` of the text."""
+
+    step: int
+    bounds: np.ndarray
+    style: str
+    boundary: str
+    names: list[str]
+    line: int
+    n: int
+    lo: int
+    hi: int
+
+
 class _Parser:
-    """One pass over a dump's bytes: header lines one by one, each frame's body at once."""
+    """One pass over a dump's bytes: header lines one by one, each frame's rows found with
+    ``bytes.find``/``bytes.count`` and converted in blocks (no Python work per row)."""
 
     def __init__(self, data: bytes, name: str) -> None:
         self.data = data
         self.name = name
-        ends = np.flatnonzero(np.frombuffer(data, np.uint8) == 10)
-        if data and not data.endswith(b"\n"):  # a last line cut short ends the text
-            ends = np.append(ends, len(data))
-        self.ends = ends  # byte offset of the end of each line
-        self.lines = int(ends.size)
+        self.pos = 0  # byte offset of the next line
+        self.lineno = 1  # its 1-based number
+        self.start = 1  # first line of the frame being read
 
-    # -- lines, 0-based index i -> 1-based line number i + 1 in messages
-    def line(self, i: int) -> bytes:
-        start = int(self.ends[i - 1]) + 1 if i else 0
-        return self.data[start:int(self.ends[i])].rstrip(b"\r")
+    def error(self, line: int, message: str, text: bytes | None = None) -> ParseError:
+        shown = None if text is None else text.decode("utf-8", "backslashreplace")
+        return ParseError(message, path=self.name, line=line, text=shown)
 
-    def error(self, i: int, message: str) -> ParseError:
-        shown = self.line(i).decode("utf-8", "backslashreplace") if i < self.lines else None
-        return ParseError(message, path=self.name, line=i + 1, text=shown)
-
-    def need(self, i: int, start: int, what: str) -> bytes:
-        """Line ``i`` of a frame that starts at line ``start``; :class:`_Truncated` past the end."""
-        if i >= self.lines or (i == self.lines - 1 and not self.data.endswith(b"\n")):
-            raise _Truncated(start, what)
-        return self.line(i)
+    def next_line(self, what: str) -> tuple[int, bytes]:
+        """The next whole line and its number; :class:`_Truncated` at the end of the text."""
+        end = self.data.find(b"\n", self.pos)
+        if end < 0:  # nothing left, or a last line without its newline (cut mid-line)
+            raise _Truncated(self.start, what)
+        line, text = self.lineno, self.data[self.pos:end].rstrip(b"\r")
+        self.pos, self.lineno = end + 1, self.lineno + 1
+        return line, text
 
     def frames(self, allow_truncated: bool) -> list[DumpFrame]:
-        out: list[DumpFrame] = []
-        i = 0
-        while i < self.lines:
-            if not self.line(i).strip():  # blank lines between frames: tolerated
-                i += 1
-                continue
+        heads: list[_Head] = []
+        while self.pos < len(self.data):
+            if self.data[self.pos] in b" \t\r\n":  # blank lines between frames: tolerated
+                end = self.data.find(b"\n", self.pos)
+                if not self.data[self.pos:end if end >= 0 else None].strip():
+                    self.pos = len(self.data) if end < 0 else end + 1
+                    self.lineno += 1
+                    continue
+            self.start = self.lineno
             try:
-                frame, i = self.frame(i)
+                heads.append(self.header())
             except _Truncated as cut:
                 message = (f"the last frame is incomplete ({cut}): the file ends inside it "
                            f"(a run stopped while writing?)")
                 if not allow_truncated:
                     raise ParseError(f"{message}; allow_truncated=True drops it",
-                                     path=self.name, line=cut.start + 1) from None
-                warnings.warn(f"{self.name}:{cut.start + 1}: {message}; dropped it",
+                                     path=self.name, line=cut.start) from None
+                warnings.warn(f"{self.name}:{cut.start}: {message}; dropped it",
                               DumpTruncatedWarning, stacklevel=4)
                 break
-            out.append(frame)
-        return out
+        values = self.convert(heads)
+        return [DumpFrame(step=h.step, box=h.bounds[:, :2].copy(), columns=self.columns(h, v),
+                          style=h.style, boundary=h.boundary,
+                          tilt=h.bounds[:, 2].copy() if h.bounds.shape[1] == 3 else None)
+                for h, v in zip(heads, values, strict=True)]
 
-    def frame(self, i: int) -> tuple[DumpFrame, int]:
-        start = i
-        if self.line(i).strip() != b"ITEM: TIMESTEP":
-            raise self.error(i, "expected 'ITEM: TIMESTEP' (a LIGGGHTS dump custom or dump "
-                                "local file starts every frame with it)")
-        text = self.need(i + 1, start, "no time step").strip()
-        if not _STEP.fullmatch(text):
-            raise self.error(i + 1, "the time step is not an integer")
+    def header(self) -> _Head:
+        """The frame starting at the next line: its header checked line by line, its rows
+        located."""
+        line, text = self.next_line("empty")
+        if text.strip() != b"ITEM: TIMESTEP":
+            raise self.error(line, "expected 'ITEM: TIMESTEP' (a LIGGGHTS dump custom or dump "
+                                   "local file starts every frame with it)", text)
+        line, text = self.next_line("no time step")
+        if not _STEP.fullmatch(text.strip()):
+            raise self.error(line, "the time step is not an integer", text)
         step = int(text)
-        i += 2
         while True:  # ITEM: TIME / UNITS / LABEL blocks of other writers, then NUMBER OF
-            head = self.need(i, start, "no 'ITEM: NUMBER OF' line").strip()
+            line, head = self.next_line("no 'ITEM: NUMBER OF' line")
+            head = head.strip()
             if head.startswith(b"ITEM: NUMBER OF "):
                 break
             if not head.startswith(b"ITEM: ") or head.startswith((b"ITEM: BOX", b"ITEM: ATOMS",
                                                                   b"ITEM: ENTRIES")):
-                raise self.error(i, "expected 'ITEM: NUMBER OF ATOMS' or 'ITEM: NUMBER OF "
-                                    "ENTRIES'")
-            self.need(i + 1, start, f"no value after {head.decode(errors='replace')}")
-            i += 2
+                raise self.error(line, "expected 'ITEM: NUMBER OF ATOMS' or 'ITEM: NUMBER OF "
+                                       "ENTRIES'", head)
+            self.next_line(f"no value after {head.decode(errors='replace')}")
         label = head[len(b"ITEM: NUMBER OF "):].decode("ascii", "replace")
         if label not in _LABELS:
-            raise self.error(i, f"unknown count 'NUMBER OF {label}' (ATOMS: dump custom, "
-                                f"ENTRIES: dump local)")
-        text = self.need(i + 1, start, "no count").strip()
-        if not text.isdigit():
-            raise self.error(i + 1, f"the number of {label.lower()} is not an integer >= 0")
+            raise self.error(line, f"unknown count 'NUMBER OF {label}' (ATOMS: dump custom, "
+                                   f"ENTRIES: dump local)", head)
+        count_line, text = self.next_line("no count")
+        if not text.strip().isdigit():
+            raise self.error(count_line, f"the number of {label.lower()} is not an integer "
+                                         f">= 0", text)
         n = int(text)
-        box_head = self.need(i + 2, start, "no 'ITEM: BOX BOUNDS' line").split()
+        line, text = self.next_line("no 'ITEM: BOX BOUNDS' line")
+        box_head = text.split()
         if box_head[:3] != [b"ITEM:", b"BOX", b"BOUNDS"]:
-            raise self.error(i + 2, "expected 'ITEM: BOX BOUNDS' after the count")
+            raise self.error(line, "expected 'ITEM: BOX BOUNDS' after the count", text)
         triclinic = box_head[3:6] == [b"xy", b"xz", b"yz"]
         bounds = np.empty((3, 3 if triclinic else 2))
         for d in range(3):
-            words = self.need(i + 3 + d, start, "box bounds missing").split()
+            line, text = self.next_line("box bounds missing")
+            words = text.split()
             try:
                 if len(words) != bounds.shape[1]:
                     raise ValueError
                 bounds[d] = [float(w) for w in words]
             except ValueError:
-                raise self.error(i + 3 + d, f"expected {bounds.shape[1]} numbers (box "
-                                            f"{'lo hi tilt' if triclinic else 'lo hi'})") from None
-        head = self.need(i + 6, start, f"no 'ITEM: {label}' header").split()
-        if head[:2] != [b"ITEM:", label.encode()]:
-            raise self.error(i + 6, f"expected the column header 'ITEM: {label} ...'")
-        names = [w.decode("utf-8", "surrogateescape") for w in head[2:]]
+                raise self.error(line, f"expected {bounds.shape[1]} numbers (box "
+                                       f"{'lo hi tilt' if triclinic else 'lo hi'})",
+                                 text) from None
+        line, text = self.next_line(f"no 'ITEM: {label}' header")
+        words = text.split()
+        if words[:2] != [b"ITEM:", label.encode()]:
+            raise self.error(line, f"expected the column header 'ITEM: {label} ...'", text)
+        names = [w.decode("utf-8", "surrogateescape") for w in words[2:]]
         if len(set(names)) != len(names):
-            raise self.error(i + 6, "a column name appears twice in the header")
-        style = _LABELS[label]
-        body = i + 7
-        if n:
-            last = self.need(body + n - 1, start, f"{n} {label.lower()} announced at line "
-                                                  f"{i + 2}, fewer written")
-            del last
-        columns = self.body(body, n, names, style)
+            raise self.error(line, "a column name appears twice in the header", text)
+        lo, first = self.pos, self.lineno
+        nxt = self.data.find(b"\nITEM: ", lo - 1)  # rows never hold "ITEM:"
+        # the rows end before the next header, or with the last whole line of the text
+        hi = nxt + 1 if nxt >= 0 else self.data.rfind(b"\n", lo - 1) + 1
+        rows = self.data.count(b"\n", lo, hi)
+        if rows < n:
+            if nxt < 0:
+                raise _Truncated(self.start, f"{n} {label.lower()} announced at line "
+                                             f"{count_line}, {rows} written")
+            raise self.error(first + rows, f"a frame header where row {rows + 1} of {n} was "
+                                           f"expected: the frame has fewer rows than its count")
+        if rows > n:  # the next frame is read from the line after the last row (and fails)
+            hi = lo
+            for _ in range(n):
+                hi = self.data.index(b"\n", hi) + 1
+        self.pos, self.lineno = hi, first + n
         boundary = b" ".join(box_head[6 if triclinic else 3:]).decode("ascii", "replace")
-        frame = DumpFrame(step=step, box=bounds[:, :2].copy(), columns=columns, style=style,
-                          boundary=boundary, tilt=bounds[:, 2].copy() if triclinic else None)
-        return frame, body + n
+        return _Head(step, bounds, _LABELS[label], boundary, names, first, n, lo, hi)
 
-    def body(self, first: int, n: int, names: list[str], style: str) -> dict[str, np.ndarray]:
-        """The ``n`` rows from line ``first`` as one array per column."""
-        width = len(names)
-        if n == 0:
-            values = np.empty((0, width))
-        else:
-            lo = int(self.ends[first - 1]) + 1
-            block = self.data[lo:int(self.ends[first + n - 1])]
-            values = _numbers(block)
-            if values is None or values.size != n * width:
-                raise self._bad_row(first, n, width)
-            values = values.reshape(n, width)
-        table = values.T
+    def convert(self, heads: list[_Head]) -> list[np.ndarray]:
+        """Each frame's values as a (columns, rows) array."""
+        out = []
+        for h in heads:
+            width = len(h.names)
+            values = _numbers(memoryview(self.data)[h.lo:h.hi], h.n, width) if h.n else None
+            if values is None and h.n:
+                raise self.bad_row(h)
+            out.append(np.empty((width, 0)) if values is None else values)
+        return out
+
+    def columns(self, head: _Head, values: np.ndarray) -> dict[str, np.ndarray]:
+        """The columns of one frame from its (columns, rows) values."""
         columns: dict[str, np.ndarray] = {}
-        for k, name in enumerate(names):
-            col = np.ascontiguousarray(table[k])
-            if style == "custom" and name in INT_COLUMNS:
+        for k, name in enumerate(head.names):
+            col = np.ascontiguousarray(values[k])
+            if head.style == "custom" and name in INT_COLUMNS:
                 ints = col.astype(np.int64)
                 bad = np.flatnonzero(ints != col)
                 if bad.size:
-                    raise self.error(first + int(bad[0]), f"column {name!r} holds "
-                                     f"{col[bad[0]]!r}, not an integer")
+                    raise self.error(head.line + int(bad[0]), f"column {name!r} holds "
+                                     f"{float(col[bad[0]])!r}, not an integer",
+                                     self.row(head, int(bad[0])))
                 col = ints
             columns[name] = col
         return columns
 
-    def _bad_row(self, first: int, n: int, width: int) -> ParseError:
-        """The error for the first row of a block that does not parse."""
-        for i in range(first, first + n):
-            words = self.line(i).split()
-            if words[:1] == [b"ITEM:"]:
-                return self.error(i, f"a frame header where row {i - first + 1} of {n} was "
-                                     f"expected: the frame has fewer rows than its count")
+    def row(self, head: _Head, k: int) -> bytes:
+        """Row ``k`` (0-based) of a frame, as written."""
+        return self.data[head.lo:head.hi].split(b"\n")[k].rstrip(b"\r")
+
+    def bad_row(self, head: _Head) -> ParseError:
+        """The error for the first row of a frame that does not parse."""
+        width = len(head.names)
+        for k, text in enumerate(self.data[head.lo:head.hi].split(b"\n")[:head.n]):
+            words = text.split()
             if len(words) != width:
-                return self.error(i, f"{len(words)} values in a row of {width} columns")
-            for k, w in enumerate(words):
-                try:
-                    float(w)
-                except ValueError:
-                    return self.error(i, f"value {k + 1} ({w.decode(errors='replace')!r}) is "
-                                         f"not a number")
-        return self.error(first, "the rows do not parse as numbers")  # pragma: no cover
+                return self.error(head.line + k, f"{len(words)} values in a row of {width} "
+                                                 f"columns", text)
+            for j, w in enumerate(words):
+                if _number(w) is None:
+                    return self.error(head.line + k, f"value {j + 1} "
+                                      f"({w.decode(errors='replace')!r}) is not a number", text)
+        return self.error(head.line, "the rows do not parse as numbers")
 
 
-def _numbers(block: bytes) -> np.ndarray | None:
-    """Every blank-separated number of ``block`` (None when one is not a number).
+def _number(word: bytes) -> float | None:
+    """One word as C's ``strtod`` reads a whole word (None when it is not a number)."""
+    if b"_" in word:  # Python's float() takes digit separators, C does not
+        return None
+    try:
+        return float(word)
+    except ValueError:
+        return None
 
-    ``numpy.fromstring`` converts each word as :func:`float` does (correctly rounded), and
-    stops at the first word that is not a number: NumPy 2.4 raises, older versions warn.
+
+def _numbers(block: memoryview, rows: int, width: int) -> np.ndarray | None:
+    """The (width, rows) values of ``rows`` lines of ``width`` numbers (None: they are not).
+
+    With pyarrow installed (``pip install epsd3[parquet]``), its multithreaded CSV reader
+    converts the block; else, or when it refuses the block (several blanks between values,
+    e.g. ``dump_modify format "%12g ..."``), ``numpy.fromstring`` does. Both convert a word
+    to the nearest double (as :func:`float` does), so the two give the same bits
+    (``tests/test_dump_read.py`` checks it).
     """
-    with warnings.catch_warnings():
+    values = _arrow_numbers(block, rows, width)
+    if values is not None:
+        return values
+    with warnings.catch_warnings():  # NumPy < 2.4 warns where a word is not a number
         warnings.simplefilter("error", DeprecationWarning)
         try:
-            return np.fromstring(block, dtype=np.float64, sep=" ")
+            flat = np.fromstring(bytes(block), dtype=np.float64, sep=" ")
         except (ValueError, DeprecationWarning):
             return None
+    if flat.size != rows * width:
+        return None
+    return flat.reshape(rows, width).T
+
+
+def _arrow_numbers(block: memoryview, rows: int, width: int) -> np.ndarray | None:
+    """:func:`_numbers` by pyarrow's CSV reader (None: not installed, or it refused)."""
+    try:
+        import pyarrow as pa
+        import pyarrow.csv as pcsv
+    except ImportError:
+        return None
+    try:
+        table = pcsv.read_csv(
+            pa.py_buffer(block),
+            read_options=pcsv.ReadOptions(autogenerate_column_names=True),
+            parse_options=pcsv.ParseOptions(delimiter=" ", quote_char=False, double_quote=False,
+                                            escape_char=False, ignore_empty_lines=False),
+            convert_options=pcsv.ConvertOptions(
+                column_types={f"f{k}": pa.float64() for k in range(width)}, null_values=[],
+                strings_can_be_null=False, quoted_strings_can_be_null=False))
+    except (pa.ArrowInvalid, pa.ArrowTypeError):
+        return None
+    extra = table.num_columns - width  # LIGGGHTS ends each row with a blank: an empty field
+    if table.num_rows != rows or extra not in (0, 1):
+        return None
+    if extra and not all(v == "" for v in table.column(width).unique().to_pylist()):
+        return None
+    out = np.empty((width, rows))
+    for k in range(width):
+        out[k] = table.column(k).to_numpy()
+    return out
 
 
 # ----------------------------------------------------------------------------- trajectory
@@ -433,14 +515,14 @@ def dump_trajectory(path_or_frames: PathLike | Sequence[PathLike] | Sequence[Dum
     Trajectory
         ``step`` (k,); ``t`` (k,) in s; ``x, v, omega, force, torque`` (k, 3, n) from the
         columns ``x y z``, ``vx vy vz``, ``omegax omegay omegaz``, ``fx fy fz``,
-        ``tqx tqy tqz`` (NaN where the dump lacks the three columns); ``n_contacts`` (k,)
+        ``tqx tqy tqz`` (NaN where the dump lacks a column); ``n_contacts`` (k,)
         is -1 (a ``dump custom`` does not count contacts).
 
     Raises
     ------
     InputError
-        No frames, a ``dump local`` frame, none of the columns above, a column group
-        dumped in part (``x y`` without ``z``), different atoms or columns in two frames
+        No frames, a ``dump local`` frame, none of the columns above, different atoms or
+        columns in two frames
         (a run that inserts or loses particles), ``sort=True`` without an ``id`` column,
         an atom id twice in one frame, a negative ``dt``.
     """
@@ -457,14 +539,9 @@ def dump_trajectory(path_or_frames: PathLike | Sequence[PathLike] | Sequence[Dum
     if first.style != "custom":
         raise InputError("`path_or_frames` is a dump local (ITEM: ENTRIES): it has no atoms; "
                          "a trajectory is read from a dump custom")
-    groups = {f: cols for f, cols in TRAJECTORY_COLUMNS.items()
-              if any(c in first.columns for c in cols)}
-    for field_name, cols in groups.items():
-        if not all(c in first.columns for c in cols):
-            raise InputError(f"the dump has {', '.join(c for c in cols if c in first.columns)} "
-                             f"but not all of {' '.join(cols)}: dump all three for "
-                             f"`{field_name}`")
-    if not groups:
+    present = [(f, c, name) for f, cols in TRAJECTORY_COLUMNS.items()
+               for c, name in enumerate(cols) if name in first.columns]
+    if not present:
         raise InputError(f"the dump has none of the columns x y z, vx vy vz, omegax omegay "
                          f"omegaz, fx fy fz, tqx tqy tqz (it has: {' '.join(first.columns)})")
     if sort and "id" not in first.columns:
@@ -494,10 +571,9 @@ def dump_trajectory(path_or_frames: PathLike | Sequence[PathLike] | Sequence[Dum
                 raise InputError(f"the atoms of step {fr.step} are not those of step "
                                  f"{first.step}: a trajectory needs the same atoms in every "
                                  f"frame (a run that inserts or loses particles)")
-        for field_name, cols in groups.items():
-            for c, name in enumerate(cols):
-                col = fr.columns[name]
-                arrays[field_name][r, c] = col if order is None else col[order]
+        for field_name, c, name in present:
+            col = fr.columns[name]
+            arrays[field_name][r, c] = col if order is None else col[order]
     steps = np.array([fr.step for fr in frames], dtype=np.int64)
     t = steps * float(dt) if dt is not None else np.full(k, np.nan)
     return Trajectory(step=steps, t=t, n_contacts=np.full(k, -1, dtype=np.int64), **arrays)
