@@ -96,6 +96,7 @@ nav:
           - epsd3.liggghts.deck: api/liggghts.deck.md
           - epsd3.liggghts.dump: api/liggghts.dump.md
           - epsd3.liggghts.dump_read: api/liggghts.dump_read.md
+          - epsd3.liggghts.executable: api/liggghts.executable.md
           - epsd3.liggghts.dump_vtk: api/liggghts.dump_vtk.md
           - epsd3.liggghts.dump_mesh: api/liggghts.dump_mesh.md
           - epsd3.liggghts.frontend: api/liggghts.frontend.md

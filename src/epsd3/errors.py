@@ -13,6 +13,7 @@ __all__ = [
     "InputError",
     "InstabilityError",
     "LiggghtsCompatibilityWarning",
+    "LiggghtsError",
     "MissingPropertyError",
     "OutputError",
     "ParseError",
@@ -185,6 +186,51 @@ class InstabilityError(Epsd3Error, FloatingPointError):
         self.last_good_step = last_good_step
         self.path = path
         self.state = state
+
+
+class LiggghtsError(Epsd3Error):
+    """The real LIGGGHTS, run by :func:`epsd3.liggghts.executable.run_script`, stopped.
+
+    The message is LIGGGHTS' own ``ERROR`` text, located at the script line LIGGGHTS was
+    executing (found from its echo of the input), with the script line itself.
+
+    Parameters
+    ----------
+    message : str
+        LIGGGHTS' text, e.g. ``Invalid fix style: "nve/spherex"`` (without the ``ERROR:``
+        prefix and the source location), or what happened when there is none (a crash, a
+        time-out).
+    script : str, optional
+        The input script that was run.
+    line : int, optional
+        1-based line of the command LIGGGHTS was executing (None when it is not known).
+    text : str, optional
+        That line as written.
+    source : str, optional
+        LIGGGHTS' C++ source location of the error, e.g. ``"modify.cpp:850"``.
+    proc : int, optional
+        The MPI rank that stopped (``ERROR on proc N``), None for ``ERROR:`` of all ranks.
+    log_tail : str, default ""
+        The last lines LIGGGHTS printed.
+    returncode : int, optional
+        The exit status of LIGGGHTS (or of ``mpirun``).
+    """
+
+    def __init__(self, message: str, *, script: str | None = None, line: int | None = None,
+                 text: str | None = None, source: str | None = None, proc: int | None = None,
+                 log_tail: str = "", returncode: int | None = None) -> None:
+        where = f"{script}:{line}: " if line is not None else (f"{script}: " if script else "")
+        rank = "" if proc is None else f" on proc {proc}"
+        shown = f"\n    {text.strip()}" if text else ""
+        super().__init__(f"{where}LIGGGHTS stopped{rank}: {message}{shown}")
+        self.message = message
+        self.script = script
+        self.line = line
+        self.text = text
+        self.source = source
+        self.proc = proc
+        self.log_tail = log_tail
+        self.returncode = returncode
 
 
 class LiggghtsCompatibilityWarning(UserWarning):
