@@ -184,6 +184,9 @@ class Simulation:
         self.type_rows: np.ndarray | None = None
         self.tables = (registry if isinstance(registry, MaterialTables) else
                        MaterialTables.from_registry(registry, model)).astype(precision)
+        #: the registry the tables were built from (None when tables were given): what a
+        #: deck of this scene writes as its ``fix property/global`` lines
+        self.registry = registry if isinstance(registry, PropertyRegistry) else None
         ntypes = self.tables.ntypes
         self.fixes = tuple(fixes)
         self.walls: tuple[Wall, ...] = tuple(f for f in self.fixes if f.hook == "wall")
@@ -552,10 +555,11 @@ class Simulation:
 
     def _setup_bins(self) -> None:
         """LIGGGHTS' neighbor cutoff (``PairGran::init_one``, from the radii at the run's
-        start) and the neighbor bins of the box (``Neighbor::setup_bins``)."""
+        start) and the neighbor bins of the box (``Neighbor::setup_bins``; none with
+        ``neighbor ... nsq``)."""
         self._cutneighmax = self.neighbor.cutoff(self.particles.radius)
         dom = self.domain
-        self._bins = None if dom is None else NeighborBins.of(
+        self._bins = None if dom is None or self.neighbor.style == "nsq" else NeighborBins.of(
             dom.lo, dom.hi, self._cutneighmax, self.dimension)
 
     def _rebuild(self, step: int, *, setup: bool = False) -> None:
