@@ -23,9 +23,11 @@ import shutil
 import tempfile
 from collections.abc import Sequence
 from contextlib import nullcontext
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import TextIO
+
+import numpy as np
 
 from epsd3.analysis.deviation import Deviation, frames_deviation
 from epsd3.analysis.dump_statistics import (
@@ -301,6 +303,7 @@ def _compare_in(script: Path, work: Path, kept: Path | None, ref_dir: Path | Non
             dumps.append(DumpComparison(name, len(b), dev, _span(b, "columns")))
         return ScriptComparison(script, where, atoms, False, tuple(dumps), kept)
     pair_entries = _pair_entries(pairs, pair_ids)
+    state = runner.p  # the atoms at the end of epsd3's run: radius and mass by id
     for name, (a, b) in pairs.items():
         if a[0].style == "local":
             dumps.append(DumpComparison(name, len(b), None, "dump local, not compared in a "
@@ -308,9 +311,49 @@ def _compare_in(script: Path, work: Path, kept: Path | None, ref_dir: Path | Non
                                         "coordination)" if name in pair_entries else
                                         "dump local, not compared in a chaotic scene"))
             continue
-        dumps.append(_compare_statistics(name, a, b, statistics, statistics_tolerance,
-                                         contacts, pair_entries, box))
+        a2, b2 = (_with_atoms(f, state.id, state.radius, state.mass) for f in (a, b))
+        done = _compare_statistics(name, a2, b2, statistics, statistics_tolerance,
+                                   contacts, pair_entries, box)
+        added = [c for c in b2[0].columns if c not in b[0].columns]
+        if added and done.deviation is not None:
+            done = replace(done, note=f"{done.note}; {' and '.join(added)} of the script's "
+                                      "atoms (not dumped)")
+        dumps.append(done)
+    if all(d.deviation is None for d in dumps):
+        raise InputError(f"{script}: no dump of this chaotic scene gives a statistic (dump "
+                         "x y z radius, vx vy vz omegax omegay omegaz, mass; or compare the "
+                         "columns with --trajectories)")
     return ScriptComparison(script, where, atoms, True, tuple(dumps), kept)
+
+
+def _with_atoms(frames: list[DumpFrame], ids: np.ndarray, radius: np.ndarray,
+                mass: np.ndarray) -> list[DumpFrame]:
+    """The frames of a dump custom file with ``radius`` and ``mass`` columns taken from the
+    script's atoms (by id) where the dump has neither them nor ``diameter``/``density``.
+
+    A granular atom keeps its radius and mass through a run, so epsd3's final state gives
+    them for both runs' frames; a frame with an atom that is not in it (lost, deleted) is
+    left as it is.
+    """
+    if not frames or frames[0].style != "custom" or "id" not in frames[0].columns:
+        return frames
+    cols = frames[0].columns
+    add = {k: v for k, v, have in (("radius", radius, ("radius", "diameter")),
+                                   ("mass", mass, ("mass", "density")))
+           if not any(h in cols for h in have)}
+    if not add:
+        return frames
+    order = np.argsort(ids, kind="stable")
+    out = []
+    for f in frames:
+        fid = np.asarray(f.columns["id"])
+        at = np.minimum(np.searchsorted(ids[order], fid), max(ids.size - 1, 0))
+        if ids.size == 0 or not np.array_equal(ids[order][at], fid):
+            out.append(f)
+            continue
+        out.append(replace(f, columns={**f.columns,
+                                       **{k: v[order][at] for k, v in add.items()}}))
+    return out
 
 
 def _span(frames: Sequence[DumpFrame], what: str) -> str:
