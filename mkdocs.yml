@@ -32,6 +32,7 @@ nav:
   - Energy ledger: energy.md
   - Ensembles: ensemble.md
   - Sweeps and calibration: sweep.md
+  - Notebook to LIGGGHTS and back: round_trip.md
   - Comparing the rolling models: rolling_models.md
   - Mesh walls: mesh.md
   - Fidelity to LIGGGHTS: fidelity.md

@@ -128,8 +128,11 @@ class ScriptComparison:
                     "statistics of each dumped step are compared, not trajectories "
                     "(--trajectories compares every column)")
         else:
-            mode = (f"{self.atoms} atom{'s' if self.atoms != 1 else ''}: every dumped column "
-                    "is compared, its difference scaled by the reference column's range")
+            forced = (f", more than {CHAOTIC_ATOMS}, compared column by column as "
+                      "--trajectories asks" if self.atoms > CHAOTIC_ATOMS else "")
+            mode = (f"{self.atoms} atom{'s' if self.atoms != 1 else ''}{forced}: every dumped "
+                    "column is compared, its difference scaled by the reference column's "
+                    "range")
         lines = [f"epsd3 compare {self.script}", verdict, "",
                  f"reference: {self.reference}", f"scene: {mode}"]
         if self.folder is not None:
