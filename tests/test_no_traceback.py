@@ -38,6 +38,8 @@ OPTIONS = {
     "tradeoff": ["--dt", "--ladder", "--dt-min", "--k-fac", "--rolling", "--observe", "--atom",
                  "--precision"],
     "check": [],
+    "compare": ["--reference", "--tolerance", "--statistics", "--statistics-tolerance", "-np",
+                "--keep", "--box"],
 }
 WORDS = ["roll", "loop", "on", "off", "on,off", "float32", "float64,float32", "stop",
          "thermo:ke", "vx", "1e-5,1e-4", "--no-progress", "--debug", "--no-plot", "-h"]
@@ -72,7 +74,7 @@ def command_lines(draw: st.DrawFn, tmp: Path) -> list[str]:
         data = draw(st.binary(max_size=40))
         cut = draw(st.lists(st.integers(0, len(LINES) - 1), max_size=4))
         argv.append(_file(kind, data, cut, tmp))
-        if sub in ("run", "tradeoff"):
+        if sub in ("run", "tradeoff", "compare"):
             argv.append("--no-progress")
     for _ in range(draw(st.integers(0, 3))):
         option = draw(st.sampled_from(OPTIONS[sub] or ["--debug"]))
