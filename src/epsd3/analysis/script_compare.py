@@ -122,7 +122,8 @@ class ScriptComparison:
             head = first.deviation.report().splitlines()[0]  # type: ignore[union-attr]
             verdict = f"FAIL: {first.name}: {head.removeprefix('FAIL: ')}"
         else:
-            verdict = f"PASS: {sum(d.deviation is not None for d in self.dumps)} dump files agree"
+            n = sum(d.deviation is not None for d in self.dumps)
+            verdict = f"PASS: {n} dump file{'s agree' if n != 1 else ' agrees'}"
         if self.chaotic:
             mode = (f"{self.atoms} atoms, more than {CHAOTIC_ATOMS}: a chaotic scene, so the "
                     "statistics of each dumped step are compared, not trajectories "
