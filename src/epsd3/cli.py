@@ -277,6 +277,31 @@ def _parser() -> argparse.ArgumentParser:
                           "faster on large scenes and not LIGGGHTS)")
     run.set_defaults(func=_run)
 
+    lig = add("liggghts", help="run a LIGGGHTS input script with the real LIGGGHTS",
+              description="Runs SCRIPT with the liggghts executable in the script's folder "
+                          "(under mpirun with -np N > 1), streaming its output; a LIGGGHTS "
+                          "error is printed with the script line (exit status 1). --npz "
+                          "saves a dump custom of the run as a Trajectory .npz.")
+    lig.add_argument("script", help="LIGGGHTS input script")
+    lig.add_argument("-np", type=_jobs, default=1, metavar="N",
+                     help="MPI ranks: mpirun -np N (default 1: no mpirun)")
+    lig.add_argument("--liggghts", default=None, metavar="PATH",
+                     help="the LIGGGHTS executable (default $EPSD3_LIGGGHTS, then liggghts "
+                          "on PATH)")
+    lig.add_argument("--mpirun", default=None, metavar="PATH",
+                     help="mpirun for -np > 1 (default mpirun on PATH)")
+    lig.add_argument("-var", "-v", nargs="+", action="append", default=[], dest="var",
+                     metavar="WORD", help="-var NAME VALUE [VALUE ...]: passed to liggghts")
+    lig.add_argument("--npz", default=None, metavar="OUT.npz",
+                     help="save the trajectory dump (see --dump) as arrays, t from the "
+                          "script's timestep (epsd3.dem.simulation.Trajectory.load_npz "
+                          "reads it)")
+    lig.add_argument("--dump", default=None, metavar="ID",
+                     help="--npz: the dump custom to save (default: the script's only one)")
+    lig.add_argument("--timeout", type=float, default=None, metavar="SECONDS",
+                     help="stop LIGGGHTS after this many seconds (exit status 1)")
+    lig.set_defaults(func=_liggghts)
+
     trade = add(
         "tradeoff", help="accuracy against cost over a ladder of time steps",
         description="Runs a LIGGGHTS input script (as `epsd3 run`, writing no files) at a "
@@ -557,16 +582,22 @@ def _save_plot(draw: Callable[[Any], None], path: str, xlabel: str, ylabel: str,
     plt.close(fig)
     print(f"  plot written to {path}")
 
-def _run(args: argparse.Namespace) -> int:
-    from epsd3.liggghts.script import run_script
-
+def _variables(groups: list[list[str]]) -> dict[str, list[str]]:
+    """The ``-var NAME VALUE ...`` options as NAME -> values."""
     variables: dict[str, list[str]] = {}
-    for words in args.var:
+    for words in groups:
         if len(words) < 2:
             raise InputError(f"-var {words[0]}: give the variable's name and at least one value")
         if words[0] in variables:
             raise InputError(f"-var {words[0]} is given twice")
         variables[words[0]] = words[1:]
+    return variables
+
+
+def _run(args: argparse.Namespace) -> int:
+    from epsd3.liggghts.script import run_script
+
+    variables = _variables(args.var)
     if args.sweep is not None:
         return _run_sweep(args, variables)
     for name in ("out", "observe"):
@@ -579,6 +610,27 @@ def _run(args: argparse.Namespace) -> int:
         raise InputError("`--verbose` applies to `epsd3 run --sweep`")
     run_script(args.script, progress=not args.no_progress, precision=args.precision,
                variables=variables)
+    return EXIT_ACCEPT
+
+
+def _liggghts(args: argparse.Namespace) -> int:
+    """``epsd3 liggghts SCRIPT``: LIGGGHTS' output on standard output, its error (a
+    :class:`~epsd3.errors.LiggghtsError`, exit status 1) as the one line of :func:`main`."""
+    from epsd3.liggghts.dump_read import dump_trajectory
+    from epsd3.liggghts.executable import run_script
+
+    if args.dump is not None and args.npz is None:
+        raise InputError("`--dump` chooses the dump of `--npz`")
+    done = run_script(args.script, np=args.np, executable=args.liggghts, mpirun=args.mpirun,
+                      log=sys.stdout, timeout=args.timeout, variables=_variables(args.var))
+    if args.npz is not None:
+        custom = [d for d, style in done.styles.items() if style == "custom"]
+        dump = args.dump if args.dump is not None else (custom[0] if len(custom) == 1 else None)
+        if dump not in custom:
+            raise InputError(f"`--dump`: name the dump custom to save, one of "
+                             f"{', '.join(custom) or '(none: the script has no dump custom)'}")
+        dump_trajectory(done.dumps[dump], dt=done.timestep).save_npz(args.npz)
+        print(f"epsd3: dump {dump} ({done.dumps[dump].name}) saved to {args.npz}")
     return EXIT_ACCEPT
 
 

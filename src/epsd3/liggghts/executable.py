@@ -47,6 +47,7 @@ TAIL_LINES = 30
 _ERROR = re.compile(r"ERROR(?: on proc (?P<proc>\d+))?: (?P<text>.*?)"
                     r"(?: \((?P<source>[^()\s]+:\d+)\))?\s*$")
 _DUMP = re.compile(r"\s*dump\s+(?P<id>\S+)\s+\S+\s+(?P<style>\S+)\s+\S+\s+(?P<file>\S+)")
+_TIMESTEP = re.compile(r"\s*timestep\s+(?P<dt>\S+)\s*$")
 
 Log = Callable[[str], object] | TextIO | None
 
@@ -71,6 +72,9 @@ class LiggghtsRun:
         Dump ID -> its style (``custom``, ``local``, ``mesh/stl``, ...).
     command : tuple of str
         The command line that was run.
+    timestep : float or None
+        The ``timestep`` the script set, in s (None when it set none, or several values:
+        then a dump's steps have no single time).
     """
 
     returncode: int
@@ -79,6 +83,7 @@ class LiggghtsRun:
     dumps: dict[str, Path]
     styles: dict[str, str]
     command: tuple[str, ...]
+    timestep: float | None = None
 
 
 # ----------------------------------------------------------------------------- executables
@@ -230,8 +235,8 @@ def run_script(script: str | os.PathLike[str], *, np: int = 1,
     failure = _failure(lines, script_text, str(path), returncode, timed_out, timeout)
     if failure is not None:
         raise failure
-    dumps, styles = _dumps(lines, folder)
-    return LiggghtsRun(returncode, text, folder, dumps, styles, tuple(command))
+    dumps, styles, timestep = _outputs(lines, folder)
+    return LiggghtsRun(returncode, text, folder, dumps, styles, tuple(command), timestep)
 
 
 def _execute(command: list[str], folder: Path, log: Log, timeout: float | None
@@ -298,18 +303,30 @@ def _logical_lines(text: str) -> list[tuple[int, str]]:
 
 
 def _executing_line(lines: Sequence[str], script_text: str) -> tuple[int, str] | None:
-    """The script line LIGGGHTS executed last: the last output line that is an echo of a
-    command line of the script, matched in script order (a loop may go back)."""
+    """The script line LIGGGHTS executed last: the last output line that echoes a command
+    line of the script.
+
+    LIGGGHTS echoes every line it reads, in order, so an echo equal to several script lines
+    is the one after the previous echo; else (a ``jump`` back) one just after a ``label``;
+    else the first after the previous echo, or the first of all.
+    """
     commands = [(k, t) for k, t in _logical_lines(script_text)
                 if t.strip() and not t.lstrip().startswith("#")]
     where: dict[str, list[int]] = {}
     for j, (_, t) in enumerate(commands):
         where.setdefault(t, []).append(j)
+    after_label = {j for j in range(1, len(commands))
+                   if commands[j - 1][1].split()[:1] == ["label"]}
     pos = -1
     for line in lines:
         hits = where.get(line.rstrip("\r\n"))
-        if hits:
-            pos = next((j for j in hits if j > pos), hits[0])
+        if not hits:
+            continue
+        if pos + 1 in hits:
+            pos += 1
+        else:
+            pos = next((j for j in hits if j in after_label),
+                       next((j for j in hits if j > pos), hits[0]))
     if pos < 0:
         return None
     k, t = commands[pos]
@@ -346,17 +363,26 @@ def _failure(lines: list[str], script_text: str, script: str, returncode: int,
                          returncode=returncode)
 
 
-def _dumps(lines: Sequence[str], folder: Path) -> tuple[dict[str, Path], dict[str, str]]:
-    """The dump commands LIGGGHTS echoed: ID -> file (in ``folder``) and ID -> style."""
+def _outputs(lines: Sequence[str], folder: Path
+             ) -> tuple[dict[str, Path], dict[str, str], float | None]:
+    """From the commands LIGGGHTS echoed: dump ID -> file (in ``folder``), dump ID -> style,
+    and the one time step set (None: none or several)."""
     dumps: dict[str, Path] = {}
     styles: dict[str, str] = {}
+    steps: set[str] = set()
     for line in lines:
-        m = _DUMP.match(line)
-        if m is None or "$" in line:  # "$" lines are echoed again, substituted
+        if "$" in line:  # a line with variables is echoed again, substituted
             continue
-        dumps[m["id"]] = folder / m["file"]
-        styles[m["id"]] = m["style"]
-    return dumps, styles
+        if (m := _DUMP.match(line)) is not None:
+            dumps[m["id"]] = folder / m["file"]
+            styles[m["id"]] = m["style"]
+        elif (m := _TIMESTEP.match(line)) is not None:
+            steps.add(m["dt"])
+    try:
+        timestep = float(steps.pop()) if len(steps) == 1 else None
+    except ValueError:  # a formula: not a number epsd3 knows
+        timestep = None
+    return dumps, styles, timestep
 
 
 # ----------------------------------------------------------------------------- a scene
