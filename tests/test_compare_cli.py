@@ -91,13 +91,14 @@ def test_each_shortened_deck_matches_a_live_liggghts_run(
 @pytest.mark.liggghts
 @pytest.mark.slow
 @live
-def test_a_live_mpi_run_matches() -> None:
+def test_a_live_mpi_run_matches(capsys: pytest.CaptureFixture[str]) -> None:
     """LIGGGHTS on two MPI processes writes the same sorted dumps (``sort id``)."""
     if shutil.which("mpirun") is None:
         pytest.skip("mpirun is not on PATH")
     case = "pair_mixed_on"
-    status = main(["compare", str(OUT / case / f"in.{case}"), "-np", "2", "--no-progress"])
-    assert status == 0
+    status, out, err = _compare(capsys, OUT / case / f"in.{case}", "-np", "2")
+    _check_pass(status, out, err, case)
+    assert "reference: LIGGGHTS run live (mpirun -np 2)" in out
 
 
 def _rows(out: str) -> dict[str, list[str]]:

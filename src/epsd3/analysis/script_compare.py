@@ -183,12 +183,12 @@ def _read(path: Path, label: str) -> list[DumpFrame]:
     return frames
 
 
-def _run_liggghts(folder: Path, script: str, np: int, executable: str | None,
+def _run_liggghts(folder: Path, script: str, ranks: int, executable: str | None,
                   log: Path) -> None:
     from epsd3.liggghts.executable import run_script  # only for a live comparison
 
     with open(log, "w") as fh:
-        run_script(folder / script, np=np, executable=executable, log=fh)
+        run_script(folder / script, np=ranks, executable=executable, log=fh)
 
 
 def compare_script(script: str | os.PathLike[str], *, reference: str | os.PathLike[str] | None
@@ -267,7 +267,7 @@ def compare_script(script: str | os.PathLike[str], *, reference: str | os.PathLi
 
 def _compare_in(script: Path, work: Path, kept: Path | None, ref_dir: Path | None,
                 tolerance: float, statistics: Sequence[str] | None,
-                statistics_tolerance: float, trajectories: bool, np: int,
+                statistics_tolerance: float, trajectories: bool, ranks: int,
                 liggghts: str | None, box: Box | None, progress: bool,
                 log: TextIO | None) -> ScriptComparison:
     skip = [work] + ([ref_dir] if ref_dir is not None else [])
@@ -283,8 +283,9 @@ def _compare_in(script: Path, work: Path, kept: Path | None, ref_dir: Path | Non
     if ref_dir is None:
         theirs = work / "liggghts"
         _copy_folder(script.parent, theirs, skip)
-        _run_liggghts(theirs, script.name, np, liggghts, theirs / "log.run")
-        ref_dir, where = theirs, f"LIGGGHTS run live ({'serial' if np == 1 else f'np {np}'})"
+        _run_liggghts(theirs, script.name, ranks, liggghts, theirs / "log.run")
+        ref_dir, where = theirs, ("LIGGGHTS run live (serial)" if ranks == 1 else
+                                  f"LIGGGHTS run live (mpirun -np {ranks})")
     else:
         where = f"the dumps in {ref_dir}"
     pairs = {}
