@@ -33,6 +33,7 @@ nav:
   - Energy ledger: energy.md
   - Ensembles: ensemble.md
   - Sweeps and calibration: sweep.md
+  - Notebook to LIGGGHTS and back: round_trip.md
   - Comparing the rolling models: rolling_models.md
   - Mesh walls: mesh.md
   - Fidelity to LIGGGHTS: fidelity.md
@@ -96,6 +97,8 @@ nav:
       - "Layer 4: LIGGGHTS scripts":
           - epsd3.liggghts.deck: api/liggghts.deck.md
           - epsd3.liggghts.dump: api/liggghts.dump.md
+          - epsd3.liggghts.dump_read: api/liggghts.dump_read.md
+          - epsd3.liggghts.executable: api/liggghts.executable.md
           - epsd3.liggghts.dump_vtk: api/liggghts.dump_vtk.md
           - epsd3.liggghts.dump_mesh: api/liggghts.dump_mesh.md
           - epsd3.liggghts.frontend: api/liggghts.frontend.md
@@ -160,9 +163,12 @@ nav:
           - epsd3.analysis.check.report: api/analysis.check.report.md
           - epsd3.analysis.check.session: api/analysis.check.session.md
           - epsd3.analysis.compare: api/analysis.compare.md
+          - epsd3.analysis.deviation: api/analysis.deviation.md
+          - epsd3.analysis.dump_statistics: api/analysis.dump_statistics.md
           - epsd3.analysis.hysteresis: api/analysis.hysteresis.md
           - epsd3.analysis.measure: api/analysis.measure.md
           - epsd3.analysis.scenes: api/analysis.scenes.md
+          - epsd3.analysis.script_compare: api/analysis.script_compare.md
           - epsd3.analysis.sweep: api/analysis.sweep.md
           - epsd3.analysis.sweep.deck: api/analysis.sweep.deck.md
           - epsd3.analysis.sweep.deck_ensemble: api/analysis.sweep.deck_ensemble.md
