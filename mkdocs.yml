@@ -26,6 +26,7 @@ nav:
   - Property tables: properties.md
   - epsd3 check: check.md
   - LIGGGHTS commands: commands.md
+  - Running LIGGGHTS: liggghts.md
   - The check corpus: check_corpus.md
   - The stepper: stepper.md
   - Moving meshes: mesh_motion.md

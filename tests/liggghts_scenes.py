@@ -21,6 +21,7 @@ from epsd3.dem.neighbors import NeighborSettings
 from epsd3.dem.particles import Particles
 from epsd3.dem.simulation import Simulation
 from epsd3.dem.walls import PlaneWall
+from epsd3.liggghts.dump_read import read_dump_text
 from epsd3.material.properties import PropertyRegistry
 
 COLUMNS = ("x", "y", "z", "vx", "vy", "vz", "omegax", "omegay", "omegaz", "fx", "fy", "fz",
@@ -104,19 +105,11 @@ def liggghts_script(s: dict) -> str:
 
 
 def parse_dump(text: str) -> tuple[np.ndarray, np.ndarray]:
-    """Steps (k,) and per-step rows (k, n, 15) of a ``dump custom`` of :data:`COLUMNS`."""
-    lines = text.splitlines()
-    steps, frames, k = [], [], 0
-    while k < len(lines):
-        if lines[k].startswith("ITEM: TIMESTEP"):
-            steps.append(int(lines[k + 1]))
-            n = int(lines[k + 3])
-            rows = [line.split() for line in lines[k + 9:k + 9 + n]]
-            frames.append(np.array([[float(v) for v in r[1:]] for r in rows]))
-            k += 9 + n
-        else:
-            k += 1
-    return np.array(steps), np.array(frames)
+    """Steps (k,) and per-step rows (k, n, columns after id) of a ``dump custom`` of ``id``
+    and other columns (:data:`COLUMNS` in the scenes' dumps)."""
+    frames = read_dump_text(text)
+    return (np.array([f.step for f in frames]),
+            np.array([f.table(list(f.columns)[1:]) for f in frames]))
 
 
 def run_liggghts(s: dict, liggghts: str, *, timeout: float = 120) -> tuple[np.ndarray, np.ndarray]:

@@ -27,6 +27,7 @@ from pathlib import Path
 
 import numpy as np
 
+from epsd3.liggghts import dump_read
 from make_order_data import COLUMNS, WALL, deck_text, read_dump
 from make_order_data import OUT as ORDER
 
@@ -100,10 +101,7 @@ def pile_deck(boundary: str) -> str:
 
 def read_boxes(path: Path) -> np.ndarray:
     """The box (k, 3, 2) of each frame of a dump file, from its ``BOX BOUNDS`` lines."""
-    lines = path.read_text().splitlines()
-    starts = [k for k, line in enumerate(lines) if line.startswith("ITEM: BOX BOUNDS")]
-    return np.array([[[float(w) for w in lines[k + 1 + d].split()] for d in range(3)]
-                     for k in starts])
+    return np.array([f.box for f in dump_read.read_dump(path)])
 
 
 def run_liggghts(exe: str, deck: str, files: tuple[Path, ...], dump: str,

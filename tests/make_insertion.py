@@ -26,6 +26,8 @@ from pathlib import Path
 
 import numpy as np
 
+from epsd3.liggghts.dump_read import read_dump_text
+
 ROOT = Path(__file__).parent
 OUT = ROOT / "data" / "insertion"
 
@@ -58,17 +60,8 @@ def log_lines(log: str) -> str:
 
 
 def parse_dump(text: str) -> dict[int, np.ndarray]:
-    """Step -> rows (n, columns) of a LIGGGHTS ``dump custom`` text (no rows: shape (0, 0))."""
-    lines = text.splitlines()
-    out, i = {}, 0
-    while i < len(lines):
-        assert lines[i] == "ITEM: TIMESTEP", lines[i]
-        n = int(lines[i + 3])
-        width = len(lines[i + 8].split()) - 2
-        rows = [[float(w) for w in r.split()] for r in lines[i + 9:i + 9 + n]]
-        out[int(lines[i + 1])] = np.array(rows, dtype=np.float64).reshape(n, width)
-        i += 9 + n
-    return out
+    """Step -> rows (n, columns) of a LIGGGHTS ``dump custom`` text."""
+    return {f.step: f.table() for f in read_dump_text(text)}
 
 
 def stored(name: str, file: str) -> str:

@@ -30,6 +30,8 @@ from pathlib import Path
 
 import numpy as np
 
+from epsd3.liggghts import dump_read
+
 HERE = Path(__file__).parent
 OUT = HERE / "data" / "order"
 PILE = HERE / "data" / "reference" / "pile_small_epsd3"
@@ -102,16 +104,9 @@ def deck_text(steps: int = STEPS, every: int = EVERY) -> str:
 
 def read_dump(path: Path) -> tuple[np.ndarray, np.ndarray]:
     """Steps and frames (k, n, columns) of a ``dump custom`` file of :data:`COLUMNS`."""
-    steps, frames = [], []
-    lines = path.read_text().splitlines()
-    k = 0
-    while k < len(lines):
-        steps.append(int(lines[k + 1]))
-        n = int(lines[k + 3])
-        rows = [[float(w) for w in line.split()] for line in lines[k + 9:k + 9 + n]]
-        frames.append(rows)
-        k += 9 + n
-    return np.array(steps, np.int64), np.array(frames)
+    frames = dump_read.read_dump(path)
+    return (np.array([f.step for f in frames], np.int64),
+            np.array([f.table() for f in frames]))
 
 
 LOCAL_STEPS = 4000

@@ -325,3 +325,6 @@ def test_triclinic_boxes_and_other_items_are_read() -> None:
     assert frame.box.tolist() == [[0, 1], [0, 2], [0, 3]] and frame.tilt.tolist() == [
         0.1, 0.2, 0.3]
     assert frame.columns["id"].tolist() == [7] and frame.columns["x"].tolist() == [0.25]
+    assert frame.table().tolist() == [[7.0, 0.25]] and frame.table(["x"]).shape == (1, 1)
+    with pytest.raises(InputError, match="step 5 has no column vx"):
+        frame.table(["x", "vx"])

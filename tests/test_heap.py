@@ -24,6 +24,7 @@ import pytest
 import make_heap
 from epsd3.analysis import measure
 from epsd3.errors import InputError
+from epsd3.liggghts.dump_read import read_dump_text
 from epsd3.liggghts.script import run_script
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -145,16 +146,7 @@ def test_bad_input_is_refused() -> None:
 # --------------------------------------------------------------------- the deck itself
 def read_dump(data: bytes) -> dict[int, np.ndarray]:
     """Step -> rows (n, 12) of a ``dump custom`` of id type radius x y z v omega."""
-    frames, lines, k = {}, data.decode().splitlines(), 0
-    while k < len(lines):
-        if lines[k] == "ITEM: TIMESTEP":
-            step, n = int(lines[k + 1]), int(lines[k + 3])
-            frames[step] = np.array([[float(v) for v in line.split()]
-                                     for line in lines[k + 9:k + 9 + n]])
-            k += 9 + n
-        else:
-            k += 1
-    return frames
+    return {f.step: f.table() for f in read_dump_text(data)}
 
 
 def run_small(folder: Path) -> bytes:

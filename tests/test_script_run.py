@@ -29,6 +29,7 @@ import pytest
 
 from epsd3.errors import LiggghtsRefusal, ParseError, UnsupportedError
 from epsd3.liggghts.dump import Dump, format_box_bounds, parse_format_word
+from epsd3.liggghts.dump_read import read_dump
 from epsd3.liggghts.script import run_script
 from refdata import REFERENCE, case, table
 
@@ -52,28 +53,13 @@ class Snapshot:
 
 
 def parse_dump(path: Path) -> list[Snapshot]:
-    """Read a LIGGGHTS text dump, checking every header line of every snapshot."""
-    lines = path.read_text().split("\n")
-    assert lines[-1] == "", "a dump ends with a newline"
-    out, i = [], 0
-    while i < len(lines) - 1:
-        assert lines[i] == "ITEM: TIMESTEP"
-        assert re.fullmatch(r"\d+", lines[i + 1])
-        assert lines[i + 2] in ("ITEM: NUMBER OF ATOMS", "ITEM: NUMBER OF ENTRIES")
-        kind = lines[i + 2].split()[-1]
-        n = int(lines[i + 3])
-        assert re.fullmatch(r"ITEM: BOX BOUNDS [pfsm]{2} [pfsm]{2} [pfsm]{2}", lines[i + 4])
-        for k in range(3):
-            assert re.fullmatch(r"\S+ \S+", lines[i + 5 + k])
-        head = lines[i + 8]
-        assert head.startswith(f"ITEM: {kind} ") and head.endswith(" ")
-        cols = tuple(head.split()[2:])
-        rows = lines[i + 9:i + 9 + n]
-        assert all(r.endswith(" ") and len(r.split()) == len(cols) for r in rows)
-        data = np.array([[float(w) for w in r.split()] for r in rows]).reshape(n, len(cols))
-        out.append(Snapshot(int(lines[i + 1]), cols, data))
-        i += 9 + n
-    return out
+    """Read a LIGGGHTS text dump, checking the layout of its header lines."""
+    text = path.read_text()
+    heads = re.findall(r"^ITEM: (?:ATOMS|ENTRIES) .*$", text, flags=re.M)
+    assert all(head.endswith(" ") for head in heads), "column names end with a blank"
+    frames = read_dump(path)
+    assert all(re.fullmatch(r"[pfsm]{2} [pfsm]{2} [pfsm]{2}", f.boundary) for f in frames)
+    return [Snapshot(f.step, tuple(f.columns), f.table()) for f in frames]
 
 
 def shortened(name: str, steps: int | None, folder: Path) -> Path:

@@ -108,6 +108,29 @@ class DumpFrame:
         """Number of atoms (``dump custom``) or entries (``dump local``)."""
         return next(iter(self.columns.values())).shape[0] if self.columns else 0
 
+    def table(self, names: Sequence[str] | None = None) -> np.ndarray:
+        """The columns ``names`` (default all, in header order) side by side.
+
+        Returns
+        -------
+        ndarray of float64, shape (rows, len(names))
+            The rows as written (integer columns as floats).
+
+        Raises
+        ------
+        InputError
+            For a name that is not a column of the frame.
+        """
+        names = list(self.columns) if names is None else list(names)
+        missing = [c for c in names if c not in self.columns]
+        if missing:
+            raise InputError(f"`names`: the frame of step {self.step} has no column "
+                             f"{', '.join(missing)} (it has: {' '.join(self.columns)})")
+        out = np.empty((self.rows, len(names)))
+        for k, name in enumerate(names):
+            out[:, k] = self.columns[name]
+        return out
+
 
 # ----------------------------------------------------------------------------- files
 def dump_files(path: PathLike | Sequence[PathLike]) -> list[Path]:
@@ -165,12 +188,12 @@ def _read_bytes(path: Path, allow_truncated: bool) -> bytes:
             parts.append(dec.decompress(rest))
         except zlib.error as exc:
             raise ParseError(f"{path}: not a gzip file, or a damaged one ({exc}); dump files "
-                             f"ending in .gz are read as gzip") from None
+                             f"ending in .gz are read as gzip", path=str(path)) from None
         if not dec.eof:
             if not allow_truncated:
                 raise ParseError(f"{path}: the gzip stream ends early (a run stopped while "
                                  f"writing it?); allow_truncated=True keeps its complete "
-                                 f"frames")
+                                 f"frames", path=str(path))
             break
         rest = dec.unused_data
     return b"".join(parts)
