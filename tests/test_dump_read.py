@@ -328,3 +328,21 @@ def test_triclinic_boxes_and_other_items_are_read() -> None:
     assert frame.table().tolist() == [[7.0, 0.25]] and frame.table(["x"]).shape == (1, 1)
     with pytest.raises(InputError, match="step 5 has no column vx"):
         frame.table(["x", "vx"])
+
+
+def test_frames_of_other_widths_and_no_rows_in_one_file(converter: str) -> None:
+    """Consecutive frames are converted together, split back at each frame's rows."""
+    def frame(step: int, names: str, rows: list[str]) -> str:
+        return (f"ITEM: TIMESTEP\n{step}\nITEM: NUMBER OF ATOMS\n{len(rows)}\nITEM: BOX BOUNDS "
+                f"ff ff ff\n0 1\n0 1\n0 1\nITEM: ATOMS {names} \n"
+                + "".join(r + " \n" for r in rows))
+    text = (frame(0, "id x", ["1 0.5", "2 0.25"]) + frame(1, "id x", []) +
+            frame(2, "id x", ["2 1e-300"]) + frame(3, "id x vx", ["1 2 3"]) +
+            frame(4, "id x", ["1 -0"]))
+    frames = read_dump_text(text)
+    assert [f.rows for f in frames] == [2, 0, 1, 1, 1]
+    assert [f.table().tolist() for f in frames] == [
+        [[1, 0.5], [2, 0.25]], [], [[2, 1e-300]], [[1, 2, 3]], [[1, -0.0]]]
+    assert np.signbit(frames[4].columns["x"][0])
+    with pytest.raises(ParseError, match=r"<string>:30: value 2 \('1e-3oo'\)"):
+        read_dump_text(text.replace("1e-300", "1e-3oo"))

@@ -25,10 +25,11 @@ in its place (LIGGGHTS' one file per output), read in step order; a sequence of 
 read in the order given, the frames then sorted by step (stable). A name ending in ``.gz``
 is gzip-compressed text (LIGGGHTS writes those through ``gzip -6``).
 
-Values are parsed with NumPy's correctly rounded decimal conversion: a value written with
-``%.17g`` reads back as the same double (``tests/test_dump_read.py``). Each frame's block of
-numbers is converted in one call; the line-by-line walk that names the offending line runs
-only when the block does not parse.
+Values are converted to the nearest double, as :func:`float` converts them: a value written with
+``%.17g`` reads back as the same double (``tests/test_dump_read.py``). The rows of a frame
+are found with ``bytes.find``/``bytes.count`` and the rows of consecutive frames converted in
+one call (pyarrow's CSV reader when it is installed, else NumPy); the line-by-line walk that
+names the offending line runs only when a block does not parse.
 
 A file cut short (the last frame empty or incomplete, as a killed cluster run leaves it)
 raises :class:`~epsd3.errors.ParseError` with the file and line, unless
@@ -66,6 +67,9 @@ TRAJECTORY_COLUMNS = {
 }
 
 _LABELS = {"ATOMS": "custom", "ENTRIES": "local"}
+#: Text converted per call: frames are batched up to this size (a call costs about 2 ms in
+#: pyarrow, 0.05 ms in NumPy, whatever its size).
+BATCH_BYTES = 1 << 22
 _STEP = re.compile(rb"-?\d+")
 
 PathLike = str | os.PathLike[str]
@@ -404,14 +408,30 @@ class _Parser:
         return _Head(step, bounds, _LABELS[label], boundary, names, first, n, lo, hi)
 
     def convert(self, heads: list[_Head]) -> list[np.ndarray]:
-        """Each frame's values as a (columns, rows) array."""
-        out = []
-        for h in heads:
-            width = len(h.names)
-            values = _numbers(memoryview(self.data)[h.lo:h.hi], h.n, width) if h.n else None
-            if values is None and h.n:
-                raise self.bad_row(h)
-            out.append(np.empty((width, 0)) if values is None else values)
+        """Each frame's values as a (columns, rows) array, converted in batches of frames of
+        one width (about :data:`BATCH_BYTES` of text each: one call per batch, not per frame)."""
+        out: list[np.ndarray] = []
+        view = memoryview(self.data)
+        k = 0
+        while k < len(heads):
+            width, size, j = len(heads[k].names), 0, k
+            while j < len(heads) and len(heads[j].names) == width and size < BATCH_BYTES:
+                size += heads[j].hi - heads[j].lo
+                j += 1
+            group = heads[k:j]
+            rows = sum(h.n for h in group)
+            values = np.empty((width, 0))
+            if rows:
+                block = view[group[0].lo:group[0].hi] if j == k + 1 else b"".join(
+                    view[h.lo:h.hi] for h in group)
+                values = _numbers(block, rows, width)
+                if values is None:
+                    errors = [e for e in map(self.bad_row, group) if e is not None]
+                    raise errors[0] if errors else self.error(group[0].line, "the rows do not "
+                                                              "parse as numbers")
+            edges = np.cumsum([0] + [h.n for h in group])
+            out += [values[:, edges[i]:edges[i + 1]] for i in range(len(group))]
+            k = j
         return out
 
     def columns(self, head: _Head, values: np.ndarray) -> dict[str, np.ndarray]:
@@ -434,8 +454,8 @@ class _Parser:
         """Row ``k`` (0-based) of a frame, as written."""
         return self.data[head.lo:head.hi].split(b"\n")[k].rstrip(b"\r")
 
-    def bad_row(self, head: _Head) -> ParseError:
-        """The error for the first row of a frame that does not parse."""
+    def bad_row(self, head: _Head) -> ParseError | None:
+        """The error for the first row of a frame that does not parse (None: all parse)."""
         width = len(head.names)
         for k, text in enumerate(self.data[head.lo:head.hi].split(b"\n")[:head.n]):
             words = text.split()
@@ -446,7 +466,7 @@ class _Parser:
                 if _number(w) is None:
                     return self.error(head.line + k, f"value {j + 1} "
                                       f"({w.decode(errors='replace')!r}) is not a number", text)
-        return self.error(head.line, "the rows do not parse as numbers")
+        return None
 
 
 def _number(word: bytes) -> float | None:
