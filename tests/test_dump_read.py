@@ -37,11 +37,12 @@ FEATURES = LIGGGHTS_OUT / "features" / "dump.features"
 
 @pytest.fixture(params=["arrow", "numpy"])
 def converter(request, monkeypatch) -> str:
-    """Run a test with pyarrow's converter (when installed) and with NumPy's."""
+    """Run a test with pyarrow's converter (when installed, on every block) and with NumPy's."""
     if request.param == "numpy":
         monkeypatch.setattr(dump_read, "_arrow_numbers", lambda *args: None)
     else:
         pytest.importorskip("pyarrow", reason="pyarrow (epsd3[parquet]) is not installed")
+        monkeypatch.setattr(dump_read, "ARROW_MIN_BYTES", 0)
     return request.param
 
 
@@ -195,7 +196,8 @@ def test_epsd3_dumps_read_back_bit_for_bit(tmp_path_factory, drawn) -> None:
     write(folder, "one.dump", names, frames, local, exact)
     write(folder, "many.*", names, frames, local, exact)
     for arrow in (True, False):
-        convert = dump_read._arrow_numbers
+        convert, smallest = dump_read._arrow_numbers, dump_read.ARROW_MIN_BYTES
+        dump_read.ARROW_MIN_BYTES = 0  # pyarrow on every block (when it is installed)
         if not arrow:
             dump_read._arrow_numbers = lambda *args: None
         try:
@@ -213,7 +215,7 @@ def test_epsd3_dumps_read_back_bit_for_bit(tmp_path_factory, drawn) -> None:
                             want = col if exact else np.array([float(f"{v:g}") for v in col])
                             assert same_bits(got_col, want), name
         finally:
-            dump_read._arrow_numbers = convert
+            dump_read._arrow_numbers, dump_read.ARROW_MIN_BYTES = convert, smallest
 
 
 def test_dump_trajectory_is_the_simulations_trajectory(tmp_path: Path) -> None:

@@ -70,6 +70,8 @@ _LABELS = {"ATOMS": "custom", "ENTRIES": "local"}
 #: Text converted per call: frames are batched up to this size (a call costs about 2 ms in
 #: pyarrow, 0.05 ms in NumPy, whatever its size).
 BATCH_BYTES = 1 << 22
+#: Blocks shorter than this go to NumPy even with pyarrow installed (faster there).
+ARROW_MIN_BYTES = 1 << 18
 _STEP = re.compile(rb"-?\d+")
 
 PathLike = str | os.PathLike[str]
@@ -483,12 +485,12 @@ def _numbers(block: memoryview, rows: int, width: int) -> np.ndarray | None:
     """The (width, rows) values of ``rows`` lines of ``width`` numbers (None: they are not).
 
     With pyarrow installed (``pip install epsd3[parquet]``), its multithreaded CSV reader
-    converts the block; else, or when it refuses the block (several blanks between values,
-    e.g. ``dump_modify format "%12g ..."``), ``numpy.fromstring`` does. Both convert a word
-    to the nearest double (as :func:`float` does), so the two give the same bits
-    (``tests/test_dump_read.py`` checks it).
+    converts a block of :data:`ARROW_MIN_BYTES` or more; else, or when it refuses the block
+    (several blanks between values, e.g. ``dump_modify format "%12g ..."``),
+    ``numpy.fromstring`` does. Both convert a word to the nearest double (as :func:`float`
+    does), so the two give the same bits (``tests/test_dump_read.py`` checks it).
     """
-    values = _arrow_numbers(block, rows, width)
+    values = _arrow_numbers(block, rows, width) if len(block) >= ARROW_MIN_BYTES else None
     if values is not None:
         return values
     with warnings.catch_warnings():  # NumPy < 2.4 warns where a word is not a number
