@@ -89,8 +89,8 @@ EXIT_STATUSES = frozenset({EXIT_ACCEPT, EXIT_REFUSE, EXIT_FILE, EXIT_CANNOT_TELL
 _EPILOG = f"""\
 exit status:
   {EXIT_ACCEPT}    success; check: LIGGGHTS 3.8.0 would accept the script
-  {EXIT_REFUSE}    check: LIGGGHTS would refuse it; run, tradeoff, demo: the script or the run
-       failed (a named error, with file:line for a script)
+  {EXIT_REFUSE}    check: LIGGGHTS would refuse it; run, liggghts, tradeoff, demo: the script or
+       the run failed (a named error, with file:line for a script)
   {EXIT_FILE}    usage or file error (bad option, unreadable or missing file, input too large)
   {EXIT_CANNOT_TELL}    check: cannot tell (the effect of some command is not followed)
   {EXIT_INTERNAL}    internal error: a bug in epsd3 (--debug shows the traceback; please report it)
