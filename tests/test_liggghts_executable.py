@@ -76,6 +76,8 @@ for line in lines:
         time.sleep(float(words[1]))
     if words[:1] == ["show"]:
         print("value " + var[words[1]], flush=True)
+    if words[:1] == ["say"]:
+        print(" ".join(words[1:]), flush=True)
 '''
 
 
@@ -169,6 +171,9 @@ def test_a_run_streams_its_output_and_names_its_dumps(fake: Path, tmp_path: Path
     stream = io.StringIO()
     run_script(script, executable=fake, log=stream, variables={"rmu": ["1", "2"]})
     assert "value 1\n" in stream.getvalue()
+    # a script that prints the word ERROR and exits 0 succeeded (LIGGGHTS exits 1 on errors)
+    said = run_script(deck(tmp_path / "say", "say ERROR: not one (x.cpp:1)\n"), executable=fake)
+    assert "ERROR: not one (x.cpp:1)\n" in said.log_text
 
 
 @pytest.mark.parametrize(("text", "line", "message", "proc", "source"), [

@@ -338,12 +338,17 @@ def _executing_line(lines: Sequence[str], script_text: str) -> tuple[int, str] |
 
 def _failure(lines: list[str], script_text: str, script: str, returncode: int,
              timed_out: bool, timeout: float | None) -> LiggghtsError | None:
-    """The error of a run that failed (None when it did not)."""
+    """The error of a run that failed (None when it did not).
+
+    LIGGGHTS exits with status 1 after an ``ERROR`` (``Error::all``; ``Error::one`` aborts
+    the MPI job), so a run that exits 0 in time succeeded, whatever it printed (a ``print``
+    of the word ERROR included).
+    """
+    if returncode == 0 and not timed_out:
+        return None
     tail = "".join(lines[-TAIL_LINES:])
     stop = next((k for k, line in enumerate(lines) if line.startswith("ERROR")
                  and _ERROR.match(line.rstrip("\r\n"))), None)
-    if stop is None and returncode == 0 and not timed_out:
-        return None
     found = _executing_line(lines if stop is None else lines[:stop], script_text)
     line, text = found if found is not None else (None, None)
     if timed_out:
