@@ -37,7 +37,7 @@ from epsd3.errors import InputError, LiggghtsError, ScriptFileError
 from epsd3.liggghts.dump_read import dump_trajectory
 from epsd3.liggghts.write_deck import write_deck
 
-__all__ = ["LiggghtsRun", "find_liggghts", "find_mpirun", "run", "run_script"]
+__all__ = ["LiggghtsRun", "find_liggghts", "find_mpirun", "mpi_prefix", "run", "run_script"]
 
 #: The environment variable naming the LIGGGHTS executable (before PATH is searched).
 ENV_VARIABLE = "EPSD3_LIGGGHTS"
@@ -157,7 +157,9 @@ def _is_open_mpi(mpirun: Path) -> bool:
 
 
 def mpi_prefix(mpirun: Path, np: int) -> list[str]:
-    """``mpirun [--allow-run-as-root] [--oversubscribe] -np N``."""
+    """The words before LIGGGHTS' for ``np`` ranks: ``mpirun [--allow-run-as-root]
+    [--oversubscribe] -np N`` (the two options for Open MPI only: as root, and for more ranks
+    than the cores this process may use)."""
     words = [str(mpirun)]
     if _is_open_mpi(mpirun):
         if hasattr(os, "geteuid") and os.geteuid() == 0:
@@ -204,8 +206,9 @@ def run_script(script: str | os.PathLike[str], *, np: int = 1,
     Raises
     ------
     LiggghtsError
-        When LIGGGHTS prints an ``ERROR``, exits with a non-zero status or runs past
-        ``timeout``: LIGGGHTS' message, the script line it was executing, the log's tail.
+        When LIGGGHTS exits with a non-zero status (after an ``ERROR``, whose message it
+        carries) or runs past ``timeout``: the message, the script line LIGGGHTS was
+        executing, the log's tail.
     InputError
         For a bad argument, LIGGGHTS or mpirun not found.
     ScriptFileError
