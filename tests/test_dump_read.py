@@ -346,5 +346,7 @@ def test_frames_of_other_widths_and_no_rows_in_one_file(converter: str) -> None:
     assert [f.table().tolist() for f in frames] == [
         [[1, 0.5], [2, 0.25]], [], [[2, 1e-300]], [[1, 2, 3]], [[1, -0.0]]]
     assert np.signbit(frames[4].columns["x"][0])
+    padded = read_dump_text(frame(7, "id x", ["    1        0.5", "   12   -1.25e-07"]))
+    assert padded[0].table().tolist() == [[1, 0.5], [12, -1.25e-07]]  # format "%5d %12g"
     with pytest.raises(ParseError, match=r"<string>:30: value 2 \('1e-3oo'\)"):
         read_dump_text(text.replace("1e-300", "1e-3oo"))
