@@ -37,11 +37,12 @@ FEATURES = LIGGGHTS_OUT / "features" / "dump.features"
 
 @pytest.fixture(params=["arrow", "numpy"])
 def converter(request, monkeypatch) -> str:
-    """Run a test with pyarrow's converter (when installed) and with NumPy's."""
+    """Run a test with pyarrow's converter (when installed, on every block) and with NumPy's."""
     if request.param == "numpy":
         monkeypatch.setattr(dump_read, "_arrow_numbers", lambda *args: None)
     else:
         pytest.importorskip("pyarrow", reason="pyarrow (epsd3[parquet]) is not installed")
+        monkeypatch.setattr(dump_read, "ARROW_MIN_BYTES", 0)
     return request.param
 
 
@@ -195,7 +196,8 @@ def test_epsd3_dumps_read_back_bit_for_bit(tmp_path_factory, drawn) -> None:
     write(folder, "one.dump", names, frames, local, exact)
     write(folder, "many.*", names, frames, local, exact)
     for arrow in (True, False):
-        convert = dump_read._arrow_numbers
+        convert, smallest = dump_read._arrow_numbers, dump_read.ARROW_MIN_BYTES
+        dump_read.ARROW_MIN_BYTES = 0  # pyarrow on every block (when it is installed)
         if not arrow:
             dump_read._arrow_numbers = lambda *args: None
         try:
@@ -213,7 +215,7 @@ def test_epsd3_dumps_read_back_bit_for_bit(tmp_path_factory, drawn) -> None:
                             want = col if exact else np.array([float(f"{v:g}") for v in col])
                             assert same_bits(got_col, want), name
         finally:
-            dump_read._arrow_numbers = convert
+            dump_read._arrow_numbers, dump_read.ARROW_MIN_BYTES = convert, smallest
 
 
 def test_dump_trajectory_is_the_simulations_trajectory(tmp_path: Path) -> None:
@@ -325,3 +327,26 @@ def test_triclinic_boxes_and_other_items_are_read() -> None:
     assert frame.box.tolist() == [[0, 1], [0, 2], [0, 3]] and frame.tilt.tolist() == [
         0.1, 0.2, 0.3]
     assert frame.columns["id"].tolist() == [7] and frame.columns["x"].tolist() == [0.25]
+    assert frame.table().tolist() == [[7.0, 0.25]] and frame.table(["x"]).shape == (1, 1)
+    with pytest.raises(InputError, match="step 5 has no column vx"):
+        frame.table(["x", "vx"])
+
+
+def test_frames_of_other_widths_and_no_rows_in_one_file(converter: str) -> None:
+    """Consecutive frames are converted together, split back at each frame's rows."""
+    def frame(step: int, names: str, rows: list[str]) -> str:
+        return (f"ITEM: TIMESTEP\n{step}\nITEM: NUMBER OF ATOMS\n{len(rows)}\nITEM: BOX BOUNDS "
+                f"ff ff ff\n0 1\n0 1\n0 1\nITEM: ATOMS {names} \n"
+                + "".join(r + " \n" for r in rows))
+    text = (frame(0, "id x", ["1 0.5", "2 0.25"]) + frame(1, "id x", []) +
+            frame(2, "id x", ["2 1e-300"]) + frame(3, "id x vx", ["1 2 3"]) +
+            frame(4, "id x", ["1 -0"]))
+    frames = read_dump_text(text)
+    assert [f.rows for f in frames] == [2, 0, 1, 1, 1]
+    assert [f.table().tolist() for f in frames] == [
+        [[1, 0.5], [2, 0.25]], [], [[2, 1e-300]], [[1, 2, 3]], [[1, -0.0]]]
+    assert np.signbit(frames[4].columns["x"][0])
+    padded = read_dump_text(frame(7, "id x", ["    1        0.5", "   12   -1.25e-07"]))
+    assert padded[0].table().tolist() == [[1, 0.5], [12, -1.25e-07]]  # format "%5d %12g"
+    with pytest.raises(ParseError, match=r"<string>:30: value 2 \('1e-3oo'\)"):
+        read_dump_text(text.replace("1e-300", "1e-3oo"))

@@ -25,10 +25,11 @@ in its place (LIGGGHTS' one file per output), read in step order; a sequence of 
 read in the order given, the frames then sorted by step (stable). A name ending in ``.gz``
 is gzip-compressed text (LIGGGHTS writes those through ``gzip -6``).
 
-Values are parsed with NumPy's correctly rounded decimal conversion: a value written with
-``%.17g`` reads back as the same double (``tests/test_dump_read.py``). Each frame's block of
-numbers is converted in one call; the line-by-line walk that names the offending line runs
-only when the block does not parse.
+Values are converted to the nearest double, as :func:`float` converts them: a value written with
+``%.17g`` reads back as the same double (``tests/test_dump_read.py``). The rows of a frame
+are found with ``bytes.find``/``bytes.count`` and the rows of consecutive frames converted in
+one call (pyarrow's CSV reader when it is installed, else NumPy); the line-by-line walk that
+names the offending line runs only when a block does not parse.
 
 A file cut short (the last frame empty or incomplete, as a killed cluster run leaves it)
 raises :class:`~epsd3.errors.ParseError` with the file and line, unless
@@ -66,6 +67,11 @@ TRAJECTORY_COLUMNS = {
 }
 
 _LABELS = {"ATOMS": "custom", "ENTRIES": "local"}
+#: Text converted per call: frames are batched up to this size (a call costs about 2 ms in
+#: pyarrow, 0.05 ms in NumPy, whatever its size).
+BATCH_BYTES = 1 << 22
+#: Blocks shorter than this go to NumPy even with pyarrow installed (faster there).
+ARROW_MIN_BYTES = 1 << 18
 _STEP = re.compile(rb"-?\d+")
 
 PathLike = str | os.PathLike[str]
@@ -107,6 +113,29 @@ class DumpFrame:
     def rows(self) -> int:
         """Number of atoms (``dump custom``) or entries (``dump local``)."""
         return next(iter(self.columns.values())).shape[0] if self.columns else 0
+
+    def table(self, names: Sequence[str] | None = None) -> np.ndarray:
+        """The columns ``names`` (default all, in header order) side by side.
+
+        Returns
+        -------
+        ndarray of float64, shape (rows, len(names))
+            The rows as written (integer columns as floats).
+
+        Raises
+        ------
+        InputError
+            For a name that is not a column of the frame.
+        """
+        names = list(self.columns) if names is None else list(names)
+        missing = [c for c in names if c not in self.columns]
+        if missing:
+            raise InputError(f"`names`: the frame of step {self.step} has no column "
+                             f"{', '.join(missing)} (it has: {' '.join(self.columns)})")
+        out = np.empty((self.rows, len(names)))
+        for k, name in enumerate(names):
+            out[:, k] = self.columns[name]
+        return out
 
 
 # ----------------------------------------------------------------------------- files
@@ -165,12 +194,12 @@ def _read_bytes(path: Path, allow_truncated: bool) -> bytes:
             parts.append(dec.decompress(rest))
         except zlib.error as exc:
             raise ParseError(f"{path}: not a gzip file, or a damaged one ({exc}); dump files "
-                             f"ending in .gz are read as gzip") from None
+                             f"ending in .gz are read as gzip", path=str(path)) from None
         if not dec.eof:
             if not allow_truncated:
                 raise ParseError(f"{path}: the gzip stream ends early (a run stopped while "
                                  f"writing it?); allow_truncated=True keeps its complete "
-                                 f"frames")
+                                 f"frames", path=str(path))
             break
         rest = dec.unused_data
     return b"".join(parts)
@@ -381,14 +410,30 @@ class _Parser:
         return _Head(step, bounds, _LABELS[label], boundary, names, first, n, lo, hi)
 
     def convert(self, heads: list[_Head]) -> list[np.ndarray]:
-        """Each frame's values as a (columns, rows) array."""
-        out = []
-        for h in heads:
-            width = len(h.names)
-            values = _numbers(memoryview(self.data)[h.lo:h.hi], h.n, width) if h.n else None
-            if values is None and h.n:
-                raise self.bad_row(h)
-            out.append(np.empty((width, 0)) if values is None else values)
+        """Each frame's values as a (columns, rows) array, converted in batches of frames of
+        one width (about :data:`BATCH_BYTES` of text each: one call per batch, not per frame)."""
+        out: list[np.ndarray] = []
+        view = memoryview(self.data)
+        k = 0
+        while k < len(heads):
+            width, size, j = len(heads[k].names), 0, k
+            while j < len(heads) and len(heads[j].names) == width and size < BATCH_BYTES:
+                size += heads[j].hi - heads[j].lo
+                j += 1
+            group = heads[k:j]
+            rows = sum(h.n for h in group)
+            values = np.empty((width, 0))
+            if rows:
+                block = view[group[0].lo:group[0].hi] if j == k + 1 else b"".join(
+                    view[h.lo:h.hi] for h in group)
+                values = _numbers(block, rows, width)
+                if values is None:
+                    errors = [e for e in map(self.bad_row, group) if e is not None]
+                    raise errors[0] if errors else self.error(group[0].line, "the rows do not "
+                                                              "parse as numbers")
+            edges = np.cumsum([0] + [h.n for h in group])
+            out += [values[:, edges[i]:edges[i + 1]] for i in range(len(group))]
+            k = j
         return out
 
     def columns(self, head: _Head, values: np.ndarray) -> dict[str, np.ndarray]:
@@ -411,8 +456,8 @@ class _Parser:
         """Row ``k`` (0-based) of a frame, as written."""
         return self.data[head.lo:head.hi].split(b"\n")[k].rstrip(b"\r")
 
-    def bad_row(self, head: _Head) -> ParseError:
-        """The error for the first row of a frame that does not parse."""
+    def bad_row(self, head: _Head) -> ParseError | None:
+        """The error for the first row of a frame that does not parse (None: all parse)."""
         width = len(head.names)
         for k, text in enumerate(self.data[head.lo:head.hi].split(b"\n")[:head.n]):
             words = text.split()
@@ -423,7 +468,7 @@ class _Parser:
                 if _number(w) is None:
                     return self.error(head.line + k, f"value {j + 1} "
                                       f"({w.decode(errors='replace')!r}) is not a number", text)
-        return self.error(head.line, "the rows do not parse as numbers")
+        return None
 
 
 def _number(word: bytes) -> float | None:
@@ -440,12 +485,12 @@ def _numbers(block: memoryview, rows: int, width: int) -> np.ndarray | None:
     """The (width, rows) values of ``rows`` lines of ``width`` numbers (None: they are not).
 
     With pyarrow installed (``pip install epsd3[parquet]``), its multithreaded CSV reader
-    converts the block; else, or when it refuses the block (several blanks between values,
-    e.g. ``dump_modify format "%12g ..."``), ``numpy.fromstring`` does. Both convert a word
-    to the nearest double (as :func:`float` does), so the two give the same bits
-    (``tests/test_dump_read.py`` checks it).
+    converts a block of :data:`ARROW_MIN_BYTES` or more; else, or when it refuses the block
+    (several blanks between values, e.g. ``dump_modify format "%12g ..."``),
+    ``numpy.fromstring`` does. Both convert a word to the nearest double (as :func:`float`
+    does), so the two give the same bits (``tests/test_dump_read.py`` checks it).
     """
-    values = _arrow_numbers(block, rows, width)
+    values = _arrow_numbers(block, rows, width) if len(block) >= ARROW_MIN_BYTES else None
     if values is not None:
         return values
     with warnings.catch_warnings():  # NumPy < 2.4 warns where a word is not a number
