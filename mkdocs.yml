@@ -40,6 +40,7 @@ nav:
   - Speed vs accuracy: tradeoff.md
   - Performance: performance.md
   - Mutation testing: mutation.md
+  - Testing with epsd3.testing: testing.md
   - API reference:
       - Overview: api/index.md
       - Foundations:
@@ -175,6 +176,12 @@ nav:
           - epsd3.analysis.tradeoff.report: api/analysis.tradeoff.report.md
           - epsd3.analysis.tradeoff.runner: api/analysis.tradeoff.runner.md
           - epsd3.analysis.tradeoff.script: api/analysis.tradeoff.script.md
+      - "Layer 6: testing":
+          - epsd3.testing: api/testing.md
+          - epsd3.testing.reference: api/testing.reference.md
+          - epsd3.testing.columns: api/testing.columns.md
+          - epsd3.testing.build: api/testing.build.md
+          - epsd3.testing.scene_spec: api/testing.scene_spec.md
 
 hooks:
   - docs/_mkdocs/hooks.py

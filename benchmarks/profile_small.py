@@ -7,7 +7,7 @@ Run from the project root::
 
 The scene is the rolling sphere (:func:`epsd3.analysis.scenes.rolling_sphere`: one sphere on a
 ``zplane`` wall, Hertz + tangential history + epsd3 + gravity) and, for ``epsd3 run``, its
-LIGGGHTS deck ``tests/data/reference/roll_plane_base/in.roll_plane_base`` (with its dump every
+LIGGGHTS deck ``src/epsd3/testing/cases/roll_plane_base/in.roll_plane_base`` (with its dump every
 200 steps and thermo every 1000) run for ``--steps`` steps in a scratch folder.
 
 Prints, best of ``--repeat`` (the variants alternate, so that all see the same load), in CPU
@@ -44,9 +44,10 @@ from pathlib import Path
 
 from epsd3.analysis.scenes import rolling_sphere
 from epsd3.liggghts.script import run_script
+from epsd3.testing.reference import reference
 
 ROOT = Path(__file__).resolve().parents[1]
-DECK = ROOT / "tests" / "data" / "reference" / "roll_plane_base" / "in.roll_plane_base"
+DECK = reference("roll_plane_base").deck_path
 #: The clock of every measurement: the CPU time of this process, so that the other work of a
 #: shared machine counts less than in wall-clock time (it still slows the caches).
 CLOCK = time.process_time

@@ -3,9 +3,9 @@
 ``python tests/make_order_data.py`` needs ``liggghts`` on PATH. It writes, in
 ``tests/data/order/``:
 
-- ``pile.data``: the exact initial state of the 400-sphere reference pile
-  (``tests/data/reference/pile_small_epsd3/initial.csv``) as a ``read_data`` file, atoms in
-  id order as ``create_atoms`` made them (so LIGGGHTS' local order starts as it did);
+- ``pile.data``: the exact initial state of the 400-sphere reference pile (``initial.csv`` of
+  ``epsd3.testing.reference("pile_small_epsd3")``) as a ``read_data`` file, atoms in id order
+  as ``create_atoms`` made them (so LIGGGHTS' local order starts as it did);
 - ``in.pile_order``: the pile's deck started from that file, dumping every
   :data:`EVERY` steps up to :data:`STEPS`, sorted by id, with ``%.17g``;
 - ``pile_order.npz``: LIGGGHTS' dumps of that deck as float64 arrays (``step``, and
@@ -30,9 +30,11 @@ from pathlib import Path
 
 import numpy as np
 
+from epsd3.testing.reference import reference
+
 HERE = Path(__file__).parent
 OUT = HERE / "data" / "order"
-PILE = HERE / "data" / "reference" / "pile_small_epsd3"
+PILE = reference("pile_small_epsd3")
 STEPS = 6000
 EVERY = 1000
 COLUMNS = ["id", "x", "y", "z", "vx", "vy", "vz", "omegax", "omegay", "omegaz", "fx", "fy",
@@ -41,9 +43,8 @@ COLUMNS = ["id", "x", "y", "z", "vx", "vy", "vz", "omegax", "omegay", "omegaz", 
 
 def write_data(path: Path) -> None:
     """``pile.data`` from the pile's ``initial.csv`` (17 significant digits, id order)."""
-    head = (PILE / "initial.csv").read_text().splitlines()[0].split(",")
-    ini = np.loadtxt(PILE / "initial.csv", delimiter=",", skiprows=1)
-    col = {h: ini[:, k] for k, h in enumerate(head)}
+    col = PILE.outputs["initial"].columns
+    ini = np.stack(list(col.values()), axis=1)
     order = np.argsort(col["id"], kind="stable")
     lines = ["LIGGGHTS data file: the initial state of the 400-sphere reference pile", "",
              f"{ini.shape[0]} atoms", "1 atom types", "",

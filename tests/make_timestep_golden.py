@@ -1,8 +1,8 @@
 """Write ``tests/data/timestep/check_timestep_gran.json``: LIGGGHTS' own ``check/timestep/gran``.
 
-For every reference deck ``tests/data/reference/<case>/in.<case>`` a copy is run with
-LIGGGHTS 3.8.0 in a temporary folder, cut at its first ``run N`` (N > 0), which becomes ``run
-5``, with three additions before it:
+For every reference deck ``in.<case>`` of the reference cases (:mod:`epsd3.testing.reference`)
+a copy is run with LIGGGHTS 3.8.0 in a temporary folder, cut at its first ``run N`` (N > 0),
+which becomes ``run 5``, with three additions before it:
 
 * ``fix tscheck all check/timestep/gran 1 1e9 1e9 warn no`` (evaluated every step; the limits
   are never reached, so it prints no warning),
@@ -31,8 +31,10 @@ import sys
 import tempfile
 from pathlib import Path
 
+from epsd3.testing.reference import cases, reference
+
 HERE = Path(__file__).parent
-REFERENCE = HERE / "data" / "reference"
+
 GOLDEN = HERE / "data" / "timestep" / "check_timestep_gran.json"
 STEPS = 5
 FIX = "fix tscheck all check/timestep/gran 1 1e9 1e9 warn no"
@@ -46,7 +48,8 @@ _RUN = re.compile(r"^\s*run\s+(\d+)\s*$")
 
 def decks() -> list[Path]:
     """The reference decks, sorted by case name."""
-    return sorted(REFERENCE.glob("*/in.*"))
+    return [reference(name).deck_path for name in cases()
+            if reference(name).kind == "liggghts"]
 
 
 def cut_deck(text: str, steps: int = STEPS, extra: tuple[str, ...] = ()) -> str:

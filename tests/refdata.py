@@ -1,45 +1,25 @@
-"""Loading the LIGGGHTS 3.8.0 reference runs kept under ``tests/data/reference``.
+"""The LIGGGHTS 3.8.0 reference runs, read through :mod:`epsd3.testing.reference`.
 
-Each case folder holds the input script, ``case.json`` and CSV copies of the
-dumps (see ``tests/data/reference/README.md`` for the conventions).
+The cases are shipped with the package (``src/epsd3/testing/cases``); the tests read them
+through the same loader as users do: ``REFERENCE / name / f"in.{name}"`` is a case's deck,
+:func:`case` its ``case.json`` and :func:`table` one of its outputs.
 """
 
 from __future__ import annotations
 
-import json
-from dataclasses import dataclass
-from functools import cache
-from pathlib import Path
+from epsd3.testing.columns import Table
+from epsd3.testing.reference import CASES, reference
 
-import numpy as np
+REFERENCE = CASES
 
-REFERENCE = Path(__file__).parent / "data" / "reference"
+__all__ = ["REFERENCE", "Table", "case", "table"]
 
 
-@dataclass(frozen=True)
-class Table:
-    """A CSV file as named float64 columns."""
-
-    columns: dict[str, np.ndarray]
-
-    def __getitem__(self, name: str) -> np.ndarray:
-        return self.columns[name]
-
-    def vec(self, stem: str, suffix: str = "") -> np.ndarray:
-        """Columns ``<stem>x<suffix>``, ``..y..``, ``..z..`` stacked as shape (3, n)."""
-        return np.stack([self.columns[f"{stem}{c}{suffix}"] for c in "xyz"])
-
-
-@cache
 def case(name: str) -> dict:
     """The parsed ``case.json`` of a reference case."""
-    return json.loads((REFERENCE / name / "case.json").read_text())
+    return reference(name).case
 
 
-@cache
 def table(name: str, file: str) -> Table:
-    """One CSV of a reference case (e.g. ``traj.csv``, ``contacts.csv``)."""
-    path = REFERENCE / name / file
-    header = path.read_text().splitlines()[0].split(",")
-    data = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
-    return Table({h: data[:, k] for k, h in enumerate(header)})
+    """One output of a reference case by its CSV name (``traj.csv``, ``contacts.csv``)."""
+    return reference(name).outputs[file.removesuffix(".csv")]

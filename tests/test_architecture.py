@@ -53,10 +53,12 @@ def test_the_contract_names_every_layer_and_foundation() -> None:
     (contract,) = config["contracts"]
     assert contract["type"] == "layers" and contract["exhaustive"] is True
     named = {n.strip() for layer in contract["layers"] for n in layer.split("|")}
+    # "(name)": an optional layer, which may not exist yet
+    optional = {n[1:-1] for n in named if n.startswith("(")}
     present = {p.stem for p in (ROOT / "src" / "epsd3").iterdir()
                if (p.suffix == ".py" or (p / "__init__.py").exists())
                and p.stem not in ("__init__", "__main__")}
-    assert present == named
+    assert present - optional == named - {f"({n})" for n in optional}
 
 
 @pytest.mark.parametrize("module", ["epsd3.laws.rolling", "epsd3.laws.normal",

@@ -27,6 +27,7 @@ from epsd3.dem.simulation import Simulation
 from epsd3.errors import InputError, ParseError
 from epsd3.liggghts.script import run_script
 from epsd3.material.properties import PropertyRegistry
+from epsd3.testing.reference import reference
 from make_boundary_data import (
     OUT,
     SHEAR_DECK,
@@ -176,8 +177,7 @@ def _periodic_cube() -> Simulation:
     x = np.array(np.meshgrid(grid, grid, grid, indexing="ij")).reshape(3, -1)
     p = Particles.spheres(x, rng.uniform(0.0024, 0.0026, 27), density=2500.0,
                           v=rng.normal(0.0, 0.1, (3, 27)) + np.array([[0.8], [0.5], [0.0]]))
-    reg = PropertyRegistry.from_liggghts(Path(__file__).parent / "data" / "reference"
-                                         / "pile_small_epsd3" / "in.pile_small_epsd3")
+    reg = PropertyRegistry.from_liggghts(reference("pile_small_epsd3").deck_path)
     dom = Domain.create(np.zeros(3), np.full(3, 3 * 0.0049), "pppppp")
     return Simulation(p, reg, ContactModel(), dt=1e-5, neighbor=NeighborSettings(skin=0.0005),
                       order=LocalOrder(27), domain=dom)

@@ -20,8 +20,7 @@ from epsd3.cli import (
     EXIT_REFUSE,
     main,
 )
-
-REFERENCE = Path(__file__).parent / "data" / "reference"
+from epsd3.testing.reference import CASES as REFERENCE
 
 
 def _row(out: str, label: str) -> tuple[float, float, float]:

@@ -18,9 +18,10 @@ from epsd3.dem.simulation import Simulation
 from epsd3.errors import InputError, InstabilityError, ParseError
 from epsd3.liggghts.script import run_script
 from epsd3.material.properties import PropertyRegistry
+from epsd3.testing.reference import reference
 from scene_bed import DECK
 
-DATA = Path(__file__).parent / "data" / "reference" / "roll_plane_base"
+DATA = reference("roll_plane_base").folder
 
 # dt = 1e-2 s on purpose: the TimestepWarning before the first step is expected
 pytestmark = pytest.mark.filterwarnings("ignore::epsd3.errors.TimestepWarning")

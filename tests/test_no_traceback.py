@@ -25,9 +25,9 @@ from epsd3.analysis.hysteresis import hysteresis_loop
 from epsd3.analysis.scenes import rolling_sphere
 from epsd3.cli import EXIT_FILE, EXIT_INTERNAL, EXIT_INTERRUPTED, EXIT_STATUSES, main
 from epsd3.errors import InputError
+from epsd3.testing.reference import reference
 
-DECK = (Path(__file__).parent / "data" / "reference" / "roll_plane_base"
-        / "in.roll_plane_base").read_text().replace("run 90000", "run 5")
+DECK = reference("roll_plane_base").deck.replace("run 90000", "run 5")
 LINES = DECK.splitlines()
 
 #: Option values: valid, out of range, non-finite, not numbers.

@@ -26,6 +26,7 @@ from epsd3.laws.rolling import epsd3, pair_constants
 from epsd3.laws.tangential import history
 from epsd3.liggghts.deck import SUBMODEL_SETTINGS
 from epsd3.liggghts.script import run_script
+from epsd3.testing.reference import reference
 
 ROOT = Path(__file__).resolve().parent.parent
 EPS = np.finfo(np.float64).eps
@@ -247,7 +248,7 @@ def test_objective_history_is_left_alone_without_history_update() -> None:
 
 
 # ----------------------------------------------------------------------------- scripts
-DECK = (ROOT / "tests" / "data" / "reference" / "roll_plane_base" / "in.roll_plane_base")
+DECK = reference("roll_plane_base").deck_path
 
 
 def _deck(tmp_path: Path, pair_words: str, wall_words: str, steps: int = 200) -> Path:

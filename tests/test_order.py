@@ -20,12 +20,12 @@ import pytest
 from epsd3.dem.neighbors import NeighborSettings, PairList, find_pairs, liggghts_order
 from epsd3.dem.ordering import LocalOrder, NeighborBins, SortSettings, neighbor_cutoff
 from epsd3.liggghts.script import run_script
+from epsd3.testing.reference import reference
 from make_order_data import (
     BED,
     BED_STEPS,
     COLUMNS,
     OUT,
-    PILE,
     bed_deck,
     deck_text,
     local_deck,
@@ -33,8 +33,8 @@ from make_order_data import (
 )
 
 LIGGGHTS = shutil.which("liggghts")
-#: The stored reference case (a copy of ``../shared/reference/pile_small_epsd3``).
-REFERENCE = Path(__file__).parent / "data" / "reference" / "pile_small_epsd3"
+#: The shipped reference case (a copy of ``../shared/reference/pile_small_epsd3``).
+PILE_CASE = reference("pile_small_epsd3")
 
 
 def _run(tmp_path: Path, deck: str, name: str, files: list[Path], dump: str
@@ -72,9 +72,9 @@ def test_pile_whole_run_is_liggghts_bits(tmp_path: Path) -> None:
     """All 60,000 steps of the reference pile: the final state of LIGGGHTS' own run."""
     text = deck_text(steps=60_000, every=60_000)
     _, got = _run(tmp_path, text, "in.pile_order", [OUT / "pile.data"], "pile.dump")
-    head = (PILE / "final.csv").read_text().splitlines()[0].split(",")
-    final = np.loadtxt(PILE / "final.csv", delimiter=",", skiprows=1)
-    want = final[np.argsort(final[:, 0])][:, [head.index(c) for c in COLUMNS]]
+    final = PILE_CASE.outputs["final"]
+    order = np.argsort(final["id"])
+    want = np.stack([final[c][order] for c in COLUMNS], axis=1)
     assert np.array_equal(got[-1], want)
 
 
@@ -82,17 +82,17 @@ def test_pile_whole_run_is_liggghts_bits(tmp_path: Path) -> None:
 def test_pile_from_its_own_deck_is_liggghts_bits(tmp_path: Path) -> None:
     """The reference deck itself: ``create_atoms`` on a lattice, ``random()`` diameters,
     ``displace_atoms random``, ``run 0`` and ``run 60000``; LIGGGHTS' final.csv, every bit."""
-    deck = REFERENCE / "in.pile_small_epsd3"
+    deck = PILE_CASE.deck_path
     shutil.copy(deck, tmp_path)
     with open(tmp_path / "log.txt", "w") as log:
         run_script(tmp_path / deck.name, log=log)
     text = (tmp_path / "final.dump").read_text()  # steps 0 and 60000: the last frame
     got = np.loadtxt(text[text.rindex("ITEM: ATOMS"):].splitlines()[1:], ndmin=2)
-    head = (REFERENCE / "final.csv").read_text().splitlines()[0].split(",")
-    final = np.loadtxt(REFERENCE / "final.csv", delimiter=",", skiprows=1)
-    assert head == ["id", "type", "radius", "mass", "x", "y", "z", "vx", "vy", "vz", "omegax",
-                    "omegay", "omegaz", "fx", "fy", "fz", "tqx", "tqy", "tqz", "c_cat"]
-    assert np.array_equal(got, final[np.argsort(final[:, 0])])
+    final = PILE_CASE.outputs["final"].columns
+    assert list(final) == ["id", "type", "radius", "mass", "x", "y", "z", "vx", "vy", "vz",
+                           "omegax", "omegay", "omegaz", "fx", "fy", "fz", "tqx", "tqy", "tqz",
+                           "c_cat"]
+    assert np.array_equal(got, np.stack(list(final.values()), axis=1)[np.argsort(final["id"])])
 
 
 @pytest.mark.slow

@@ -11,14 +11,9 @@ import numpy as np
 import pytest
 
 from epsd3.analysis import measure
-from epsd3.dem.fixes import Gravity
-from epsd3.dem.model import ContactModel
-from epsd3.dem.neighbors import NeighborSettings
-from epsd3.dem.particles import Particles
 from epsd3.dem.simulation import Simulation
-from epsd3.dem.walls import PlaneWall
-from epsd3.material.properties import PropertyRegistry
-from refdata import REFERENCE, case, table
+from epsd3.testing.reference import reference
+from refdata import case, table
 
 NAME = "pile_small_epsd3"
 BOX = 0.035 * 0.035  # m^2, the walls' cross-section
@@ -32,15 +27,7 @@ def bed_statistics(x: np.ndarray, radius: np.ndarray) -> dict[str, float]:
 
 
 def pile_simulation() -> Simulation:
-    ini = table(NAME, "initial.csv")
-    p = Particles.spheres(ini.vec(""), ini["radius"], mass=ini["mass"], v=ini.vec("v"),
-                          omega=ini.vec("omega"), type=ini["type"].astype(int),
-                          id=ini["id"].astype(int))
-    reg = PropertyRegistry.from_liggghts(REFERENCE / NAME / f"in.{NAME}")
-    walls = [PlaneWall(w["plane"], w["offset"], w["material_type"]) for w in case(NAME)["walls"]]
-    return Simulation(p, reg, ContactModel(), dt=case(NAME)["dt"],
-                      fixes=[Gravity.liggghts(9.81, (0.0, 0.0, -1.0)), *walls],
-                      neighbor=NeighborSettings(skin=0.001))
+    return reference(NAME).build()[0]
 
 
 def test_initial_state_is_liggghts_own() -> None:

@@ -6,15 +6,13 @@ import io
 import itertools
 import re
 import sys
-from pathlib import Path
 
 import pytest
 
 from epsd3 import progress
 from epsd3.cli import main
+from epsd3.testing.reference import CASES as REFERENCE
 from scene_bed import bed
-
-REFERENCE = Path(__file__).parent / "data" / "reference"
 
 
 class _Terminal(io.StringIO):

@@ -3,7 +3,7 @@
 Differential against LIGGGHTS 3.8.0, byte for byte (``%.17g`` round-trips a double, so an equal
 file is equal bits):
 
-- the setup of the 400-sphere reference pile (``tests/data/reference/pile_small_epsd3``: an
+- the setup of the 400-sphere reference pile (``epsd3.testing.reference("pile_small_epsd3")``: an
   atom-style ``random()`` diameter, ``displace_atoms random``) against its ``initial.csv``;
 - the decks of ``tests/make_random_commands.py`` (``set type/fraction``, ``delete_atoms`` in
   all four styles, ``displace_atoms`` in all four, ``create_atoms random``, ``velocity set``
@@ -31,9 +31,10 @@ from epsd3.errors import UnsupportedError
 from epsd3.liggghts.formula import FormulaError
 from epsd3.liggghts.script import run_script
 from epsd3.liggghts.variables import Variables
+from epsd3.testing.reference import reference
 
 DATA = Path(__file__).parent / "data"
-PILE = DATA / "reference" / "pile_small_epsd3"
+PILE = reference("pile_small_epsd3")
 LIGGGHTS = shutil.which("liggghts")
 
 
@@ -45,14 +46,14 @@ def run_deck(tmp_path: Path, text: str, name: str = "in.deck") -> Path:
 
 def pile_setup() -> str:
     """The reference pile's deck up to its ``run 0`` (the initial dump)."""
-    return (PILE / "in.pile_small_epsd3").read_text().split("\nrun 0\n")[0] + "\nrun 0\n"
+    return PILE.deck.split("\nrun 0\n")[0] + "\nrun 0\n"
 
 
 def test_pile_setup_is_initial_csv_bit_for_bit(tmp_path: Path) -> None:
     run_deck(tmp_path, pile_setup())
     rows = (tmp_path / "initial.dump").read_text().split("ITEM: ATOMS")[1].splitlines()[1:]
     got = np.array([[float(w) for w in row.split()] for row in rows])
-    want = np.loadtxt(PILE / "initial.csv", delimiter=",", skiprows=1)
+    want = np.stack(list(PILE.outputs["initial"].columns.values()), axis=1)
     assert got.shape == want.shape == (400, 13)
     assert np.array_equal(got, want)  # ids, types, radii, masses, positions, zero velocities
 

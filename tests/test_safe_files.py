@@ -29,9 +29,10 @@ from epsd3.analysis.tradeoff import tradeoff
 from epsd3.dem.checkpoint import load_checkpoint, save_checkpoint, state_arrays
 from epsd3.errors import CheckpointError, Epsd3Error, InputError, InstabilityError, ParseError
 from epsd3.liggghts.script import run_script
+from epsd3.testing.reference import reference
 from scene_bed import bed
 
-DATA = Path(__file__).parent / "data" / "reference" / "roll_plane_base"
+DATA = reference("roll_plane_base").folder
 
 # dt = 1e-2 s on purpose (ten times the critical time step): the warning is expected
 pytestmark = pytest.mark.filterwarnings("ignore::epsd3.errors.TimestepWarning")

@@ -1,27 +1,21 @@
 """The stepper against whole LIGGGHTS 3.8.0 runs, from the Python API.
 
 Each reference run is rebuilt from its ``case.json`` and input script (properties via
-the registry) and stepped; every dumped step must agree with ``traj.csv`` to 1e-9 of
-each column's maximum (issue 3's contract). The motion is deterministic and LIGGGHTS'
-order of operations is followed, so the measured agreement is near round-off; the
-first 3000 steps run in the default suite, the whole runs are marked ``slow``.
+the registry) by :meth:`epsd3.testing.reference.ReferenceCase.build` and stepped; every
+dumped step must agree with ``traj.csv`` to 1e-9 of each column's maximum (issue 3's
+contract). The motion is deterministic and LIGGGHTS' order of operations is followed, so the
+measured agreement is near round-off; the first 3000 steps run in the default suite, the
+whole runs are marked ``slow``.
 """
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 import pytest
 
-from epsd3.dem.fixes import AddForce, Gravity
-from epsd3.dem.model import ContactModel
-from epsd3.dem.neighbors import NeighborSettings
-from epsd3.dem.particles import Particles
 from epsd3.dem.simulation import Simulation
-from epsd3.dem.walls import PlaneWall
-from epsd3.material.properties import PropertyRegistry
-from refdata import REFERENCE, case, table
+from epsd3.testing.reference import reference
+from refdata import case, table
 
 RTOL = 1e-9
 WALL_CASES = ["roll_plane_base", "roll_plane_eta0", "roll_plane_hooke", "roll_plane_slip",
@@ -29,46 +23,8 @@ WALL_CASES = ["roll_plane_base", "roll_plane_eta0", "roll_plane_hooke", "roll_pl
 PAIR_CASES = ["pair_roll_off", "pair_torsion_on", "pair_mixed_on"]
 
 
-def _model(c: dict) -> ContactModel:
-    m = c["model"]
-    return ContactModel(normal=m["normal"], tangential=m["tangential"],
-                        rolling=m["rolling_friction"], torsion_torque=m["torsionTorque"],
-                        tangential_damping=m["tangential_damping"], limit_force=m["limitForce"])
-
-
-def _particles(c: dict) -> Particles:
-    ps = c["particles"]
-    return Particles.spheres(
-        np.array([q["x"] for q in ps], dtype=float).T,
-        [q["radius"] for q in ps], density=[q["density"] for q in ps],
-        v=np.array([q["v"] for q in ps], dtype=float).T,
-        omega=np.array([q["omega"] for q in ps], dtype=float).T,
-        type=[q.get("type", 1) for q in ps])
-
-
-def _central_attraction(f0: float):
-    """``fix addforce`` with the equal-style variables of the pair scripts."""
-    def force(sim: Simulation) -> np.ndarray:
-        x = sim.particles.x
-        dx, dy, dz = x[0, 1] - x[0, 0], x[1, 1] - x[1, 0], x[2, 1] - x[2, 0]
-        rr = math.sqrt(dx * dx + dy * dy + dz * dz)
-        f1 = np.array([f0 * dx / rr, f0 * dy / rr, f0 * dz / rr])
-        return np.stack([f1, -f1], axis=1)
-    return force
-
-
 def _simulation(name: str) -> Simulation:
-    c = case(name)
-    reg = PropertyRegistry.from_liggghts(REFERENCE / name / f"in.{name}")
-    fixes: list = []
-    g = c["gravity"]
-    if any(g):  # the scripts define gravity before the wall
-        fixes.append(Gravity.liggghts(math.sqrt(sum(a * a for a in g)), g))
-    fixes += [PlaneWall(w["plane"], w["offset"], w["material_type"]) for w in c["walls"]]
-    if c.get("external_forces"):
-        fixes.append(AddForce(_central_attraction(c["external_forces"]["F0_N"])))
-    neighbor = NeighborSettings(skin=c["neighbor"]["skin"], delay=c["neighbor"]["delay"])
-    return Simulation(_particles(c), reg, _model(c), dt=c["dt"], neighbor=neighbor, fixes=fixes)
+    return reference(name).build()[0]
 
 
 def _compare(name: str, steps: int) -> float:

@@ -9,7 +9,6 @@ does not). Each runs the same simulated time at dt and dt/2 (``docs/energy.md``)
 from __future__ import annotations
 
 import io
-import json
 import re
 import tempfile
 import time
@@ -26,11 +25,12 @@ from epsd3.dem.simulation import Simulation
 from epsd3.dem.walls import PlaneWall
 from epsd3.liggghts.script import run_script
 from epsd3.material.properties import PropertyRegistry
-from validation.common import ROOT, STORE, CaseReport, Check, Context, fmt
+from epsd3.testing.reference import reference
+from validation.common import STORE, CaseReport, Check, Context, fmt
 
 KEY = "energy"
 TITLE = "The energy ledger closes within its bound at two time steps"
-PILE = ROOT / "tests" / "data" / "reference" / "pile_small_epsd3"
+PILE = reference("pile_small_epsd3")
 ROWS = 40  # ledger rows per run (for the figure)
 #: scene -> (label, deck or None for the pile, dt in s, simulated time full / quick in s)
 SCENES = {
@@ -84,14 +84,13 @@ def _deck_books(deck: str, dt: float, steps: int) -> Books:
 
 def _pile_books(dt: float, steps: int) -> Books:
     """The pile from its LIGGGHTS initial state (``initial.csv``) at ``dt``."""
-    ini = np.genfromtxt(PILE / "initial.csv", delimiter=",", names=True)
-    case = json.loads((PILE / "case.json").read_text())
+    ini, case = PILE.outputs["initial"], PILE.case
     p = Particles.spheres(np.stack([ini["x"], ini["y"], ini["z"]]), ini["radius"],
                           mass=ini["mass"], v=np.stack([ini["vx"], ini["vy"], ini["vz"]]),
                           omega=np.stack([ini["omegax"], ini["omegay"], ini["omegaz"]]),
                           type=ini["type"].astype(int), id=ini["id"].astype(int))
     walls = [PlaneWall(w["plane"], w["offset"], w["material_type"]) for w in case["walls"]]
-    sim = Simulation(p, PropertyRegistry.from_liggghts(PILE / "in.pile_small_epsd3"),
+    sim = Simulation(p, PropertyRegistry.from_liggghts(PILE.deck_path),
                      ContactModel(), dt=dt, neighbor=NeighborSettings(skin=0.001), energy=True,
                      fixes=[Gravity.liggghts(9.81, (0.0, 0.0, -1.0)), *walls])
     t0 = time.perf_counter()

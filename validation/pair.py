@@ -235,7 +235,7 @@ k_r = k_fac k_n rmu² R*² = {fmt(con.kr, 'N m/rad')} and
 C_r = 2 η_r √(I_r k_r) = {fmt(con.cr, 'N m s')}. LIGGGHTS' I_r is the rocking inertia
 1.4 (m1 R1²)(m2 R2²)/(m1 R1² + m2 R2²) = 3.5 I_red whatever the axis, so the twist's damping
 ratio is η_r √3.5 = {fmt(zeta)} (quirk 10 of the
-[reference runs](../tests/data/reference/README.md)). The spring reaches its cap
+[reference runs](../src/epsd3/testing/cases/README.md)). The spring reaches its cap
 M_max = rmu R* F0 = {fmt(con.m_max, 'N m')} at t = {fmt(tw.t_cap * 1e3)} ms; capped, the
 torque is M_max without dashpot and the relative spin falls linearly at M_max/I_red until it
 vanishes at t = {fmt(tw.t_stop * 1e3)} ms; then the spring-dashpot acts again from the capped

@@ -181,7 +181,7 @@ k_r = k_fac k_n rmu² R² = {fmt(con.kr, 'N m/rad')} and ρ = (R − δ/2)/(R �
 the wall rolling model ω ρ: [wall contacts](model.md#wall-contacts)). While it winds up,
 epsd3's dashpot C_r = 2 η_r √(I_r k_r) = {fmt(con.cr, 'N m s')} (I_r = 1.4 m R²) acts too: it
 is switched off only at full mobilisation and is not capped ([fidelity](fidelity.md) items 7
-and 8; quirk 9 of the [reference runs](../tests/data/reference/README.md)).
+and 8; quirk 9 of the [reference runs](../src/epsd3/testing/cases/README.md)).
 About the contact point the tangential force has no moment, so with J = I + m c_r²
 
     J θ'' = −ρ (k_r θ + C_r θ'),   θ(0) = 0,  θ'(0) = u0/c_r,

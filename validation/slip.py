@@ -140,7 +140,7 @@ delays the spin-up and the end of slip to {fmt(mod.with_windup, 's')}. The tange
 reaches the Coulomb cap within one or two steps at this speed, and in those steps its
 uncapped dashpot (γ_t v0 = {fmt(sp.contact.gamma_t * v0, 'N')}, against μ m g =
 {fmt(sp.mu * sp.mass * sp.g_normal, 'N')}; [fidelity](fidelity.md) item 8, quirk 9 of the
-[reference runs](../tests/data/reference/README.md)) gives an impulse that slows the centre
+[reference runs](../src/epsd3/testing/cases/README.md)) gives an impulse that slows the centre
 and spins the sphere up at once, which shortens the slip again.
 """
 

@@ -211,7 +211,7 @@ def run_script(path: str | os.PathLike[str], *, progress: bool = False,
 
     Examples
     --------
-    >>> result = run_script("tests/data/reference/roll_plane_base/in.roll_plane_base")
+    >>> result = run_script("src/epsd3/testing/cases/roll_plane_base/in.roll_plane_base")
     ... # doctest: +SKIP
     >>> result.files, result.thermo[0].column("c_rke")  # doctest: +SKIP
     """
