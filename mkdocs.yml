@@ -161,9 +161,12 @@ nav:
           - epsd3.analysis.check.report: api/analysis.check.report.md
           - epsd3.analysis.check.session: api/analysis.check.session.md
           - epsd3.analysis.compare: api/analysis.compare.md
+          - epsd3.analysis.deviation: api/analysis.deviation.md
+          - epsd3.analysis.dump_statistics: api/analysis.dump_statistics.md
           - epsd3.analysis.hysteresis: api/analysis.hysteresis.md
           - epsd3.analysis.measure: api/analysis.measure.md
           - epsd3.analysis.scenes: api/analysis.scenes.md
+          - epsd3.analysis.script_compare: api/analysis.script_compare.md
           - epsd3.analysis.sweep: api/analysis.sweep.md
           - epsd3.analysis.sweep.deck: api/analysis.sweep.deck.md
           - epsd3.analysis.sweep.deck_ensemble: api/analysis.sweep.deck_ensemble.md
