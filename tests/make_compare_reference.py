@@ -26,8 +26,10 @@ import sys
 import tempfile
 from pathlib import Path
 
+from epsd3.testing.reference_case import CASES as REFERENCE
+from epsd3.testing.reference_case import reference
+
 ROOT = Path(__file__).parent
-REFERENCE = ROOT / "data" / "reference"
 OUT = ROOT / "data" / "compare_reference"
 
 #: Steps of a shortened deck, short enough for the default suite (epsd3 steps a sphere in
@@ -45,8 +47,9 @@ PILE_EVERY = 500
 
 
 def cases() -> list[str]:
-    """The reference decks, by case name."""
-    return sorted(p.name for p in REFERENCE.iterdir() if (p / f"in.{p.name}").is_file())
+    """The LIGGGHTS reference runs' decks, by case name (:mod:`epsd3.testing.reference_case`)."""
+    return sorted(p.name for p in REFERENCE.iterdir()
+                  if (p / f"in.{p.name}").is_file() and reference(p.name).kind == "liggghts")
 
 
 def short_deck(case: str) -> str:

@@ -1,13 +1,15 @@
-"""Regenerate the golden files of ``tests/data/golden`` with the real LIGGGHTS.
+"""Regenerate the golden reference cases of :mod:`epsd3.testing.reference_case` with LIGGGHTS.
 
 Run from the project root with ``liggghts`` (3.8.0) on PATH::
 
     python tests/make_golden.py
 
 Each scene of :data:`GOLDEN` (built by ``tests/liggghts_scenes.py``) is run by LIGGGHTS;
-every 10th dumped step is stored in ``<name>.npz`` together with the scene (as JSON),
-the LIGGGHTS version and the tolerance the test applies. ``tests/test_golden.py``
-compares epsd3 with these files on any machine, with or without LIGGGHTS.
+every 10th dumped step is stored in the shipped case folder
+``src/epsd3/testing/cases/<name>/golden.npz`` together with the scene (as JSON), the LIGGGHTS
+version and the tolerance the test applies, and the deck LIGGGHTS ran beside it as
+``in.<name>``. ``tests/test_testing.py`` compares epsd3 with these files on any machine, with
+or without LIGGGHTS.
 """
 
 from __future__ import annotations
@@ -20,10 +22,11 @@ from pathlib import Path
 
 import numpy as np
 
+from epsd3.testing.reference_case import CASES as OUT
+
 sys.path.insert(0, str(Path(__file__).parent))
 import liggghts_scenes as scenes
 
-OUT = Path(__file__).parent / "data" / "golden"
 EVERY = 10
 #: Max deviation over the stored steps, relative to each column's maximum. The scenes are
 #: deterministic and epsd3 follows LIGGGHTS' order of operations: measured 0.0 (identical
@@ -52,11 +55,12 @@ def main() -> int:
         return 1
     version = subprocess.run([liggghts, "-h"], capture_output=True, text=True).stdout
     version = next((line for line in version.splitlines() if "LIGGGHTS" in line), "LIGGGHTS")
-    OUT.mkdir(parents=True, exist_ok=True)
     for name, scene in GOLDEN.items():
         steps, frames = scenes.run_liggghts(scene, liggghts)
         keep = steps % EVERY == 0
-        np.savez_compressed(OUT / f"{name}.npz", steps=steps[keep], frames=frames[keep],
+        (OUT / name).mkdir(exist_ok=True)
+        (OUT / name / f"in.{name}").write_text(scenes.liggghts_script(scene))
+        np.savez_compressed(OUT / name / "golden.npz", steps=steps[keep], frames=frames[keep],
                             scene=np.array(json.dumps(scene)), liggghts=np.array(version.strip()),
                             tolerance=np.array(TOLERANCE))
         print(f"{name}: {int(keep.sum())} steps stored")

@@ -30,7 +30,7 @@ from pathlib import Path
 
 import numpy as np
 
-from epsd3.testing.reference import reference
+from epsd3.testing.reference_case import reference
 
 HERE = Path(__file__).parent
 OUT = HERE / "data" / "order"

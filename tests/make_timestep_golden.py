@@ -1,6 +1,6 @@
 """Write ``tests/data/timestep/check_timestep_gran.json``: LIGGGHTS' own ``check/timestep/gran``.
 
-For every reference deck ``in.<case>`` of the reference cases (:mod:`epsd3.testing.reference`)
+For every reference deck ``in.<case>`` of the reference cases (:mod:`epsd3.testing.reference_case`)
 a copy is run with LIGGGHTS 3.8.0 in a temporary folder, cut at its first ``run N`` (N > 0),
 which becomes ``run 5``, with three additions before it:
 
@@ -31,7 +31,7 @@ import sys
 import tempfile
 from pathlib import Path
 
-from epsd3.testing.reference import cases, reference
+from epsd3.testing.reference_case import cases, reference
 
 HERE = Path(__file__).parent
 

@@ -1,4 +1,4 @@
-"""The LIGGGHTS 3.8.0 reference runs, read through :mod:`epsd3.testing.reference`.
+"""The LIGGGHTS 3.8.0 reference runs, read through :mod:`epsd3.testing.reference_case`.
 
 The cases are shipped with the package (``src/epsd3/testing/cases``); the tests read them
 through the same loader as users do: ``REFERENCE / name / f"in.{name}"`` is a case's deck,
@@ -8,7 +8,7 @@ through the same loader as users do: ``REFERENCE / name / f"in.{name}"`` is a ca
 from __future__ import annotations
 
 from epsd3.testing.columns import Table
-from epsd3.testing.reference import CASES, reference
+from epsd3.testing.reference_case import CASES, reference
 
 REFERENCE = CASES
 

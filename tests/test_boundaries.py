@@ -27,7 +27,7 @@ from epsd3.dem.simulation import Simulation
 from epsd3.errors import InputError, ParseError
 from epsd3.liggghts.script import run_script
 from epsd3.material.properties import PropertyRegistry
-from epsd3.testing.reference import reference
+from epsd3.testing.reference_case import reference
 from make_boundary_data import (
     OUT,
     SHEAR_DECK,

@@ -20,7 +20,7 @@ from epsd3.cli import (
     EXIT_REFUSE,
     main,
 )
-from epsd3.testing.reference import CASES as REFERENCE
+from epsd3.testing.reference_case import CASES as REFERENCE
 
 
 def _row(out: str, label: str) -> tuple[float, float, float]:

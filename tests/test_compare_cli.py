@@ -1,8 +1,8 @@
 """``epsd3 compare SCRIPT``: epsd3's dumps of a deck against LIGGGHTS' of the same deck.
 
-Every reference deck of ``tests/data/reference`` passes against LIGGGHTS' dumps stored by
-``tests/make_compare_reference.py`` (shortened decks in the default suite, the whole decks
-with ``-m slow``) and against a live LIGGGHTS run; a deck with a changed rmu fails with the
+Every LIGGGHTS reference deck of :mod:`epsd3.testing.reference_case` passes against LIGGGHTS' dumps
+stored by ``tests/make_compare_reference.py`` (shortened decks in the default suite, the whole
+decks with ``-m slow``) and against a live LIGGGHTS run; a deck with a changed rmu fails with the
 column and step named; bad input exits with status 2 and a message, never a traceback.
 """
 

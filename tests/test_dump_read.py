@@ -28,6 +28,7 @@ from epsd3.liggghts.dump_read import (
     read_dump,
     read_dump_text,
 )
+from epsd3.testing.reference_case import CASES
 from refdata import table
 
 DATA = Path(__file__).parent / "data"
@@ -69,8 +70,8 @@ def same_bits(a: np.ndarray, b: np.ndarray) -> bool:
 @pytest.mark.parametrize("path", [
     FEATURES, LIGGGHTS_OUT / "disc2d" / "dump.disc2d", LIGGGHTS_OUT / "lost" / "dump.lost",
     LIGGGHTS_OUT / "pair_mixed_on_run3" / "dump.contacts", DATA / "order" / "pile_local.dump",
-    DATA / "order" / "pile_unsorted.dump", DATA / "rolling_models" / "epsd2_pair" /
-    "dump.contacts.gz", DATA / "rolling_models" / "cdt_kick" / "dump.traj.gz"],
+    DATA / "order" / "pile_unsorted.dump", CASES / "epsd2_pair" / "dump.contacts.gz",
+    CASES / "cdt_kick" / "dump.traj.gz"],
     ids=lambda p: f"{p.parent.name}/{p.name}")
 def test_liggghts_dumps_read_as_every_word_through_float(path: Path, converter: str) -> None:
     text = gzip.decompress(path.read_bytes()).decode() if path.suffix == ".gz" else \

@@ -34,7 +34,7 @@ from epsd3.errors import InputError
 from epsd3.laws import registry
 from epsd3.laws.base import Requirement, RollingLaw
 from epsd3.liggghts.script import run_script
-from epsd3.testing.reference import CASES as DECKS
+from epsd3.testing.reference_case import CASES as DECKS
 from scene_bed import bed
 from test_pile import pile_simulation
 

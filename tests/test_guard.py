@@ -18,7 +18,7 @@ from epsd3.dem.simulation import Simulation
 from epsd3.errors import InputError, InstabilityError, ParseError
 from epsd3.liggghts.script import run_script
 from epsd3.material.properties import PropertyRegistry
-from epsd3.testing.reference import reference
+from epsd3.testing.reference_case import reference
 from scene_bed import DECK
 
 DATA = reference("roll_plane_base").folder

@@ -37,6 +37,7 @@ from epsd3.liggghts.executable import (
     mpi_prefix,
     run_script,
 )
+from epsd3.testing.reference_case import CASES
 
 LIGGGHTS = shutil.which("liggghts")
 MPIRUN = shutil.which("mpirun")
@@ -232,7 +233,7 @@ def test_the_command_line(fake: Path, tmp_path: Path, capsys) -> None:
 
 
 # ----------------------------------------------------------------------------- live
-REFERENCE = Path(__file__).parent / "data" / "reference"
+REFERENCE = CASES
 
 
 @pytest.mark.parametrize(("edit", "line", "message", "np_"), [

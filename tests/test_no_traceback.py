@@ -25,7 +25,7 @@ from epsd3.analysis.hysteresis import hysteresis_loop
 from epsd3.analysis.scenes import rolling_sphere
 from epsd3.cli import EXIT_FILE, EXIT_INTERNAL, EXIT_INTERRUPTED, EXIT_STATUSES, main
 from epsd3.errors import InputError
-from epsd3.testing.reference import reference
+from epsd3.testing.reference_case import reference
 
 DECK = reference("roll_plane_base").deck.replace("run 90000", "run 5")
 LINES = DECK.splitlines()

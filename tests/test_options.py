@@ -26,7 +26,7 @@ from epsd3.laws.rolling import epsd3, pair_constants
 from epsd3.laws.tangential import history
 from epsd3.liggghts.deck import SUBMODEL_SETTINGS
 from epsd3.liggghts.script import run_script
-from epsd3.testing.reference import reference
+from epsd3.testing.reference_case import reference
 
 ROOT = Path(__file__).resolve().parent.parent
 EPS = np.finfo(np.float64).eps

@@ -20,7 +20,7 @@ import pytest
 from epsd3.dem.neighbors import NeighborSettings, PairList, find_pairs, liggghts_order
 from epsd3.dem.ordering import LocalOrder, NeighborBins, SortSettings, neighbor_cutoff
 from epsd3.liggghts.script import run_script
-from epsd3.testing.reference import reference
+from epsd3.testing.reference_case import reference
 from make_order_data import (
     BED,
     BED_STEPS,

@@ -12,7 +12,7 @@ import pytest
 
 from epsd3.analysis import measure
 from epsd3.dem.simulation import Simulation
-from epsd3.testing.reference import reference
+from epsd3.testing.reference_case import reference
 from refdata import case, table
 
 NAME = "pile_small_epsd3"

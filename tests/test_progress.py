@@ -11,7 +11,7 @@ import pytest
 
 from epsd3 import progress
 from epsd3.cli import main
-from epsd3.testing.reference import CASES as REFERENCE
+from epsd3.testing.reference_case import CASES as REFERENCE
 from scene_bed import bed
 
 

@@ -31,7 +31,7 @@ from epsd3.errors import UnsupportedError
 from epsd3.liggghts.formula import FormulaError
 from epsd3.liggghts.script import run_script
 from epsd3.liggghts.variables import Variables
-from epsd3.testing.reference import reference
+from epsd3.testing.reference_case import reference
 
 DATA = Path(__file__).parent / "data"
 PILE = reference("pile_small_epsd3")

@@ -29,7 +29,7 @@ from epsd3.analysis.tradeoff import tradeoff
 from epsd3.dem.checkpoint import load_checkpoint, save_checkpoint, state_arrays
 from epsd3.errors import CheckpointError, Epsd3Error, InputError, InstabilityError, ParseError
 from epsd3.liggghts.script import run_script
-from epsd3.testing.reference import reference
+from epsd3.testing.reference_case import reference
 from scene_bed import bed
 
 DATA = reference("roll_plane_base").folder

@@ -1,7 +1,7 @@
 """The stepper against whole LIGGGHTS 3.8.0 runs, from the Python API.
 
 Each reference run is rebuilt from its ``case.json`` and input script (properties via
-the registry) by :meth:`epsd3.testing.reference.ReferenceCase.build` and stepped; every
+the registry) by :meth:`epsd3.testing.reference_case.ReferenceCase.build` and stepped; every
 dumped step must agree with ``traj.csv`` to 1e-9 of each column's maximum (issue 3's
 contract). The motion is deterministic and LIGGGHTS' order of operations is followed, so the
 measured agreement is near round-off; the first 3000 steps run in the default suite, the
@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 from epsd3.dem.simulation import Simulation
-from epsd3.testing.reference import reference
+from epsd3.testing.reference_case import reference
 from refdata import case, table
 
 RTOL = 1e-9

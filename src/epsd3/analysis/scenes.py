@@ -6,7 +6,7 @@ without slip at ``v0`` (or sliding, with ``omega=0``); :func:`incline` tilts gra
 overlap, so nothing bounces, and return a ready :class:`~epsd3.dem.simulation.Simulation`
 with the model of the LIGGGHTS reference runs (``hertz tangential history
 rolling_friction epsd3``, or ``hooke``). With the defaults, :func:`rolling_sphere` is the
-LIGGGHTS 3.8.0 run ``roll_plane_base`` (:func:`epsd3.testing.reference`), step for step.
+LIGGGHTS 3.8.0 run ``epsd3.testing.reference("roll_plane_base")``, step for step.
 
 :func:`run_until_stopped` steps a scene and records it; :mod:`epsd3.analysis.measure` reads
 a recorded run and :mod:`epsd3.analysis.analytic` gives the closed-form values.
@@ -309,7 +309,7 @@ def box_pile(
 ) -> Simulation:
     """Spheres dropped into a 35 x 35 mm box, as the LIGGGHTS reference pile.
 
-    The construction of the reference run ``pile_small_epsd3`` (:func:`epsd3.testing.reference`):
+    The construction of the reference run ``epsd3.testing.reference("pile_small_epsd3")``:
     radii uniform in [2, 3] mm, a simple cubic lattice of spacing 7 mm, 5 x 5 per layer with
     the lattice origin at half a spacing, each sphere displaced by up to 0.3 mm in x and y,
     density 2500 kg/m^3, five plane walls (floor ``z = 0`` and the four sides), gravity 9.81

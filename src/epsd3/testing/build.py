@@ -4,7 +4,7 @@ A LIGGGHTS reference run is described by its ``case.json`` (particles, walls, gr
 contact model and its switches, the neighbor settings, the time step; the layout of
 ``epsd3/testing/cases/README.md``), its property tables by the ``fix property/global``
 lines of its input script. :func:`case_simulation` builds the :class:`~epsd3.dem.simulation.
-Simulation` of such a run: the project's tests and :meth:`epsd3.testing.reference.
+Simulation` of such a run: the project's tests and :meth:`epsd3.testing.reference_case.
 ReferenceCase.build` share it.
 """
 

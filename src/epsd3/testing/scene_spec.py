@@ -1,6 +1,6 @@
 """Small scenes written twice: as a LIGGGHTS 3.8.0 input script and as an epsd3 Simulation.
 
-One dictionary describes a scene (the golden cases of :mod:`epsd3.testing.reference` store
+One dictionary describes a scene (the golden cases of :mod:`epsd3.testing.reference_case` store
 theirs): spheres (or discs) under ``particles``, an optional primitive plane at height ``wall``
 (a ``zplane``, a ``yplane`` in 2D), ``gravity`` (9.81 m/s^2 down), the contact model
 (``normal``, ``rolling``, the switches ``torsion``, ``limit_force``, ``tangential_damping``)

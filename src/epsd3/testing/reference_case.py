@@ -37,8 +37,9 @@ import io
 import json
 import os
 import re
+from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass
-from functools import cache, cached_property
+from functools import cache, cached_property, partial
 from importlib import resources
 from pathlib import Path
 from typing import Any
@@ -47,6 +48,7 @@ import numpy as np
 
 from epsd3.dem.simulation import Simulation, Trajectory
 from epsd3.errors import InputError
+from epsd3.liggghts.dump_read import read_dump
 from epsd3.liggghts.script import ScriptResult, run_script
 from epsd3.testing import build, scene_spec
 from epsd3.testing.columns import STATE_COLUMNS, Table
@@ -56,16 +58,24 @@ __all__ = ["ReferenceCase", "cases", "reference"]
 #: Where the case folders are (inside the installed package).
 CASES = Path(str(resources.files("epsd3.testing") / "cases"))
 
-#: Kind -> (tolerance, bit_identical): the contract the project's tests hold each kind to, as
-#: the max deviation of a column over its range (:mod:`epsd3.analysis.deviation`).
-#: liggghts: issue 3's contract, 1e-9; the sphere-on-plane runs are identical bits, the pairs
-#: differ by round-off because LIGGGHTS' scripts print the central force's direction through
-#: 15-digit variables (``tests/test_stepper_reference.py``). golden: the tolerance stored in
-#: each file. rolling_model: issue 11's contract, 1e-12; measured identical bits.
-_CONTRACT = {"liggghts": (1e-9, False), "golden": (1e-9, True), "rolling_model": (1e-12, True)}
-#: The reference runs whose Python-API twin is LIGGGHTS' bits (every dumped step).
+#: The contracts the project's tests hold the cases to: the largest deviation of a column over
+#: its range (:mod:`epsd3.analysis.deviation`) of the Python-API run (:meth:`ReferenceCase.
+#: run`) from LIGGGHTS' output. 1e-9 is issue 3's contract for deterministic scenes; where the
+#: run is LIGGGHTS' bits (measured over every dumped step of the whole runs), issue 11's 1e-12
+#: for the other rolling models. The two-sphere decks (and the other models' pairs, built on
+#: them) apply their central force through LIGGGHTS equal-style variables, which print the
+#: force's direction with 15 digits: the Python API's force is the unrounded one, and the runs
+#: part by round-off (measured: at most 2.0e-11 of a column's range; ``epsd3 run`` of the decks
+#: is LIGGGHTS' bits). A golden file stores its own tolerance.
+TOLERANCE = 1e-9
+BITS_TOLERANCE = 1e-12
+#: The LIGGGHTS runs whose Python-API twin is LIGGGHTS' bits at every dumped step.
 _BIT_IDENTICAL_RUNS = frozenset({"roll_plane_base", "roll_plane_eta0", "roll_plane_hooke",
-                                 "roll_plane_slip", "rest_kick_small"})
+                                 "roll_plane_slip", "rest_kick_small", "pair_torsion_on"})
+#: The 400-sphere pile is chaotic (single trajectories part from round-off on): its contract
+#: is its bed statistics (height, solid fraction, contacts per particle) within 3 % of
+#: LIGGGHTS' after the whole run (issue 3; measured 0.1-1.0 %).
+_CHAOTIC_RUNS = {"pile_small_epsd3": 0.03}
 
 
 @dataclass(frozen=True, eq=False)
@@ -84,10 +94,15 @@ class ReferenceCase:
         The parsed ``case.json``; for a golden case ``{"scene": ..., "steps": ...,
         "tolerance": ..., "liggghts": ...}`` from its file.
     tolerance : float
-        The max deviation of a column over its range at which the project's tests call
-        epsd3's run of the case LIGGGHTS' (``bit_identical`` says when they ask for more).
+        The largest deviation of a column over its range at which the project's tests call
+        the Python-API run of the case (:meth:`run`) LIGGGHTS'; for a chaotic case, the
+        relative tolerance of its bed statistics instead.
     bit_identical : bool
-        Whether epsd3 reproduces LIGGGHTS' outputs of this case to the bit.
+        Whether :meth:`run` reproduces LIGGGHTS' outputs of this case to the bit. (The
+        decks of the LIGGGHTS runs, the pile's included, and of the other rolling models give
+        LIGGGHTS' dumps to the bit through :meth:`run_deck`.)
+    chaotic : bool
+        Whether single trajectories part from round-off on (the pile): compare statistics.
     """
 
     name: str
@@ -96,6 +111,7 @@ class ReferenceCase:
     case: dict[str, Any]
     tolerance: float
     bit_identical: bool
+    chaotic: bool = False
 
     @property
     def deck_path(self) -> Path:
@@ -118,7 +134,7 @@ class ReferenceCase:
         return str(self.case.get("description", ""))
 
     @cached_property
-    def outputs(self) -> dict[str, Table]:
+    def outputs(self) -> Mapping[str, Table]:
         """LIGGGHTS' outputs as named float64 columns.
 
         ``traj`` for every case with a trajectory (``step`` then the per-atom columns
@@ -127,9 +143,22 @@ class ReferenceCase:
         the pile. The meaning and units of each column are in ``case["outputs"]``.
         """
         if self.kind == "golden":
-            return {"traj": _golden_table(self.folder / "golden.npz")}
-        return {path.name.removesuffix(".csv.gz"): _csv_table(path)
-                for path in sorted(self.folder.glob("*.csv.gz"))}
+            return _Outputs({"traj": partial(_golden_table, self.folder / "golden.npz")})
+        if self.kind == "rolling_model":
+            return _Outputs({name: partial(_dump_table, path)
+                             for name, path in self.dumps.items()})
+        return _Outputs({path.name.removesuffix(".csv.gz"): partial(_csv_table, path)
+                         for path in sorted(self.folder.glob("*.csv.gz"))})
+
+    @property
+    def dumps(self) -> dict[str, Path]:
+        """LIGGGHTS' dump files as it wrote them (gzip), by output name; for the cases of
+        other rolling models (``traj``, and ``contacts`` for the pairs), else empty.
+
+        :func:`~epsd3.testing.asserts.assert_dumps_close` compares them with the dumps of
+        :meth:`run_deck`.
+        """
+        return {name: self.folder / file for name, file in self.case.get("dumps", {}).items()}
 
     def build(self) -> tuple[Simulation, int]:
         """The scene as epsd3 builds it, and the number of steps LIGGGHTS ran it.
@@ -201,12 +230,56 @@ class ReferenceCase:
         return run_script(path, log=io.StringIO() if log is None else log)
 
 
+class _Outputs(Mapping[str, Table]):
+    """Output tables by name, each read from its file when first asked for."""
+
+    def __init__(self, loaders: dict[str, Callable[[], Table]]) -> None:
+        self._loaders = loaders
+        self._tables: dict[str, Table] = {}
+
+    def __getitem__(self, name: str) -> Table:
+        if name not in self._tables:
+            if name not in self._loaders:
+                raise KeyError(f"no output {name!r}; this case has {', '.join(self._loaders)}")
+            self._tables[name] = self._loaders[name]()
+        return self._tables[name]
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._loaders)
+
+    def __len__(self) -> int:
+        return len(self._loaders)
+
+
 def _csv_table(path: Path) -> Table:
     """A gzip-compressed CSV with a header line as float64 columns."""
     with gzip.open(path, "rt") as f:
         header = f.readline().strip().split(",")
         data = np.loadtxt(f, delimiter=",", ndmin=2)
     return Table({h: data[:, k] for k, h in enumerate(header)})
+
+
+def _dump_table(path: Path) -> Table:
+    """A dump as a table: ``step``, then each column as written but ``id``, suffixed ``_<id>``
+    (``dump custom``) or ``_<entry>`` (``dump local``) when a frame has several rows.
+    """
+    frames = read_dump(path)
+    rows = {len(next(iter(f.columns.values()))) for f in frames}
+    if len(rows) != 1:
+        raise InputError(f"the dump's frames hold {sorted(rows)} rows: a table needs the "
+                         "same number at every step")
+    n = rows.pop()
+    columns = {"step": np.array([f.step for f in frames], dtype=np.float64)}
+    labels = (frames[0].columns["id"].tolist() if "id" in frames[0].columns
+              else list(range(1, n + 1)))
+    for name in frames[0].columns:
+        if name == "id":
+            continue
+        values = np.stack([np.asarray(f.columns[name], dtype=np.float64)[
+            np.argsort(f.columns["id"]) if "id" in f.columns else slice(None)] for f in frames])
+        for k, label in enumerate(sorted(labels)):
+            columns[name if n == 1 else f"{name}_{label}"] = values[:, k]
+    return Table(columns)
 
 
 def _golden_table(path: Path) -> Table:
@@ -260,11 +333,16 @@ def reference(name: str) -> ReferenceCase:
                          f"{', '.join(known)}")
     folder = CASES / name
     if (folder / "golden.npz").is_file():
-        kind, case = "golden", _golden_case(folder / "golden.npz")
-    else:
-        case = json.loads((folder / "case.json").read_text())
-        kind = case.get("kind", "liggghts")
-    tolerance, bits = _CONTRACT[kind]
-    if kind == "liggghts":
-        bits = name in _BIT_IDENTICAL_RUNS
-    return ReferenceCase(name, kind, folder, case, float(case.get("tolerance", tolerance)), bits)
+        case = _golden_case(folder / "golden.npz")
+        return ReferenceCase(name, "golden", folder, case, case["tolerance"], True)
+    case = json.loads((folder / "case.json").read_text())
+    kind = case.get("kind", "liggghts")
+    if kind == "rolling_model":
+        base = reference(case["base"])
+        bits = base.bit_identical
+        return ReferenceCase(name, kind, folder, case, BITS_TOLERANCE if bits else TOLERANCE,
+                             bits)
+    if name in _CHAOTIC_RUNS:
+        return ReferenceCase(name, kind, folder, case, _CHAOTIC_RUNS[name], False, chaotic=True)
+    bits = name in _BIT_IDENTICAL_RUNS
+    return ReferenceCase(name, kind, folder, case, BITS_TOLERANCE if bits else TOLERANCE, bits)
