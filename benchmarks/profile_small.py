@@ -44,7 +44,7 @@ from pathlib import Path
 
 from epsd3.analysis.scenes import rolling_sphere
 from epsd3.liggghts.script import run_script
-from epsd3.testing.reference import reference
+from epsd3.testing.reference_case import reference
 
 ROOT = Path(__file__).resolve().parents[1]
 DECK = reference("roll_plane_base").deck_path

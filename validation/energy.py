@@ -25,7 +25,7 @@ from epsd3.dem.simulation import Simulation
 from epsd3.dem.walls import PlaneWall
 from epsd3.liggghts.script import run_script
 from epsd3.material.properties import PropertyRegistry
-from epsd3.testing.reference import reference
+from epsd3.testing.reference_case import reference
 from validation.common import STORE, CaseReport, Check, Context, fmt
 
 KEY = "energy"
