@@ -16,7 +16,6 @@ evidence:
 
 from __future__ import annotations
 
-import io
 import math
 import shutil
 import subprocess
@@ -34,8 +33,9 @@ from epsd3.dem.model import ContactModel, MaterialTables
 from epsd3.dem.stability import advise
 from epsd3.errors import InputError, MissingPropertyError
 from epsd3.laws.registry import CHECK_ONLY, SUB_MODELS
-from epsd3.liggghts.script import run_script
 from epsd3.material.properties import PropertyRegistry
+from epsd3.testing.asserts import assert_dumps_close
+from epsd3.testing.reference_case import reference
 from liggghts_scenes import (
     kicked_sphere,
     pair_on_plane,
@@ -44,7 +44,7 @@ from liggghts_scenes import (
     simulation,
     sphere_on_plane,
 )
-from make_rolling_models import MODELS, SCENES, deck, dump_names, parse_dump, stored
+from make_rolling_models import MODELS, SCENES, deck, dump_names, stored
 
 LIGGGHTS = shutil.which("liggghts")
 live = pytest.mark.skipif(LIGGGHTS is None, reason="the liggghts binary is not on PATH "
@@ -406,37 +406,40 @@ def column_deviation(ref: dict[int, np.ndarray], got: dict[int, np.ndarray]) -> 
     return float((np.abs(b - a) / span).max())
 
 
-def run_deck(model: str, scene: str, folder: Path) -> dict[str, dict[int, np.ndarray]]:
-    (folder / "in.deck").write_text(deck(model, scene))
-    run_script(folder / "in.deck", log=io.StringIO())
-    return {name: parse_dump((folder / name).read_text()) for name in dump_names(scene)}
-
-
 CASES = [(m, s) for m in MODELS for s in SCENES]
 
 
 @pytest.mark.parametrize(("model", "scene"), CASES)
 def test_epsd3_run_reproduces_the_stored_liggghts_dumps(model: str, scene: str,
                                                         tmp_path: Path) -> None:
-    got = run_deck(model, scene, tmp_path)
-    for name, dump in got.items():
-        err = column_deviation(parse_dump(stored(model, scene, name)), dump)
+    """The shipped case's deck (the generator's, below) run by ``epsd3 run``, every dump."""
+    case = reference(f"{model}_{scene}")
+    case.run_deck(tmp_path)
+    for name, path in case.dumps.items():
+        dev = assert_dumps_close(tmp_path / path.stem, path, tolerance=DIFF_TOL)
+        err = max(c.max_scaled for c in dev.columns)
         print(f"{model} {scene} {name}: {err:.1e} of each column's range")
-        assert err <= DIFF_TOL
         assert err == 0.0  # identical bits, see DIFF_TOL
+
+
+def test_the_shipped_decks_are_the_generators() -> None:
+    for model, scene in CASES:
+        case = reference(f"{model}_{scene}")
+        assert case.deck == deck(model, scene)
+        assert {p.stem for p in case.dumps.values()} == set(dump_names(scene))
 
 
 def test_the_stored_runs_exercise_the_models() -> None:
     """The scenes are not trivial: the two models' torques differ, cdt's torque reverses at
     rest (chatter of the kicked sphere), and epsd2 stores a torque in the pair's history."""
-    tq = {m: np.array([f[0, -2] for f in parse_dump(stored(m, "kick", "dump.traj")).values()])
-          for m in MODELS}
+    tq = {m: reference(f"{m}_kick").outputs["traj"]["tqy"] for m in MODELS}
     assert not np.allclose(tq["cdt"], tq["epsd2"], rtol=0.1)
-    kick = parse_dump(stored("cdt", "kick", "dump.traj"))
-    tq_y = np.array([kick[k][0, 17] for k in range(300, 500)])  # dumped every step there
-    assert np.count_nonzero(np.diff(np.sign(tq_y))) == 199  # reverses every step
-    con = parse_dump(stored("epsd2", "pair", "dump.contacts"))
-    assert max(np.abs(rows[0, 24:27]).max() for rows in con.values()) > 0  # r_torque*_old
+    kick = reference("cdt_kick").outputs["traj"]
+    window = (kick.steps >= 300) & (kick.steps < 500)
+    assert np.array_equal(kick.steps[window], np.arange(300, 500))  # dumped every step there
+    assert np.count_nonzero(np.diff(np.sign(kick["tqy"][window]))) == 199  # reverses each step
+    con = reference("epsd2_pair").outputs["contacts"]
+    assert max(np.abs(con[f"c_pgl[{k}]"]).max() for k in (25, 26, 27)) > 0  # r_torque*_old
 
 
 @pytest.mark.liggghts

@@ -4,8 +4,9 @@ Each reference run is rebuilt from its ``case.json`` and input script (propertie
 the registry) by :meth:`epsd3.testing.reference_case.ReferenceCase.build` and stepped; every
 dumped step must agree with ``traj.csv`` to 1e-9 of each column's maximum (issue 3's
 contract). The motion is deterministic and LIGGGHTS' order of operations is followed, so the
-measured agreement is near round-off; the first 3000 steps run in the default suite, the
-whole runs are marked ``slow``.
+measured agreement is near round-off; the first 3000 steps run here, the whole runs in
+``tests/test_testing.py`` (``-m slow``, with :mod:`epsd3.testing`'s helpers, to the bit where
+the case is bit-identical).
 """
 
 from __future__ import annotations
@@ -15,7 +16,7 @@ import pytest
 
 from epsd3.dem.simulation import Simulation
 from epsd3.testing.reference_case import reference
-from refdata import case, table
+from refdata import table
 
 RTOL = 1e-9
 WALL_CASES = ["roll_plane_base", "roll_plane_eta0", "roll_plane_hooke", "roll_plane_slip",
@@ -51,14 +52,6 @@ def _compare(name: str, steps: int) -> float:
 def test_first_3000_steps_match_liggghts(name: str) -> None:
     err = _compare(name, 3000)
     print(f"{name}: max deviation / column max over 3000 steps = {err:.1e}")
-    assert err <= RTOL
-
-
-@pytest.mark.slow
-@pytest.mark.parametrize("name", WALL_CASES + PAIR_CASES)
-def test_whole_run_matches_liggghts(name: str) -> None:
-    err = _compare(name, int(case(name)["steps"]))
-    print(f"{name}: max deviation / column max over the whole run = {err:.1e}")
     assert err <= RTOL
 
 
