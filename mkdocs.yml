@@ -184,6 +184,7 @@ nav:
       - "Layer 6: testing":
           - epsd3.testing: api/testing.md
           - epsd3.testing.reference_case: api/testing.reference_case.md
+          - epsd3.testing.asserts: api/testing.asserts.md
           - epsd3.testing.columns: api/testing.columns.md
           - epsd3.testing.build: api/testing.build.md
           - epsd3.testing.scene_spec: api/testing.scene_spec.md

@@ -265,8 +265,8 @@ def test_every_case_file_is_package_data() -> None:
 
 @pytest.mark.slow
 def test_the_built_wheel_holds_every_case(tmp_path: Path) -> None:
-    subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps", "--no-build-isolation",
-                    "-q", str(ROOT), "-w", str(tmp_path)], check=True, timeout=600)
+    subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps", "-q", str(ROOT), "-w",
+                    str(tmp_path)], check=True, timeout=600)
     (wheel,) = tmp_path.glob("epsd3-*.whl")
     names = set(zipfile.ZipFile(wheel).namelist())
     package = CASES.parent
