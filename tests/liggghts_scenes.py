@@ -15,6 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
+from epsd3.liggghts.dump_read import read_dump_text
 from epsd3.testing.scene_spec import DUMP_COLUMNS as COLUMNS
 from epsd3.testing.scene_spec import liggghts_script, property_lines, simulation
 
@@ -25,18 +26,9 @@ __all__ = ["COLUMNS", "deviation", "kicked_sphere", "liggghts_script", "pair_on_
 
 def parse_dump(text: str) -> tuple[np.ndarray, np.ndarray]:
     """Steps (k,) and per-step rows (k, n, 15) of a ``dump custom`` of :data:`COLUMNS`."""
-    lines = text.splitlines()
-    steps, frames, k = [], [], 0
-    while k < len(lines):
-        if lines[k].startswith("ITEM: TIMESTEP"):
-            steps.append(int(lines[k + 1]))
-            n = int(lines[k + 3])
-            rows = [line.split() for line in lines[k + 9:k + 9 + n]]
-            frames.append(np.array([[float(v) for v in r[1:]] for r in rows]))
-            k += 9 + n
-        else:
-            k += 1
-    return np.array(steps), np.array(frames)
+    frames = read_dump_text(text)
+    return (np.array([f.step for f in frames]),
+            np.array([np.stack([f.columns[c] for c in COLUMNS], axis=1) for f in frames]))
 
 
 def run_liggghts(s: dict, liggghts: str, *, timeout: float = 120) -> tuple[np.ndarray, np.ndarray]:

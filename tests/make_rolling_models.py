@@ -32,6 +32,7 @@ from pathlib import Path
 
 import numpy as np
 
+from epsd3.liggghts.dump_read import read_dump_text
 from epsd3.testing.reference_case import CASES as OUT
 from epsd3.testing.reference_case import reference
 
@@ -103,18 +104,11 @@ def dump_names(scene: str) -> tuple[str, ...]:
 
 
 def parse_dump(text: str) -> dict[int, np.ndarray]:
-    """Step -> rows (n, columns) of a LIGGGHTS text dump (``dump custom`` or ``local``)."""
-    lines = text.splitlines()
-    out, i = {}, 0
-    while i < len(lines):
-        assert lines[i] == "ITEM: TIMESTEP", lines[i]
-        n = int(lines[i + 3])
-        rows = lines[i + 9:i + 9 + n]
-        width = len(lines[i + 8].split()) - 2
-        out[int(lines[i + 1])] = np.array([[float(w) for w in r.split()] for r in rows],
-                                          dtype=np.float64).reshape(n, width)
-        i += 9 + n
-    return out
+    """Step -> rows (n, columns) of a LIGGGHTS text dump (``dump custom`` or ``local``), every
+    column as float64 in header order (read by :func:`epsd3.liggghts.dump_read.read_dump_text`).
+    """
+    return {f.step: np.stack([np.asarray(v, dtype=np.float64) for v in f.columns.values()],
+                             axis=1) for f in read_dump_text(text)}
 
 
 def stored(model: str, scene: str, name: str) -> str:
