@@ -25,10 +25,13 @@ __all__ = ["COLUMNS", "deviation", "kicked_sphere", "liggghts_script", "pair_on_
 
 
 def parse_dump(text: str) -> tuple[np.ndarray, np.ndarray]:
-    """Steps (k,) and per-step rows (k, n, 15) of a ``dump custom`` of :data:`COLUMNS`."""
+    """Steps (k,) and per-step rows (k, n, m) of a ``dump custom`` of ``id`` and m more columns
+    (:data:`COLUMNS` for the scenes' dumps), as float64."""
     frames = read_dump_text(text)
     return (np.array([f.step for f in frames]),
-            np.array([np.stack([f.columns[c] for c in COLUMNS], axis=1) for f in frames]))
+            np.array([np.stack([np.asarray(v, dtype=np.float64)
+                                for v in list(f.columns.values())[1:]], axis=1)
+                      for f in frames]))
 
 
 def run_liggghts(s: dict, liggghts: str, *, timeout: float = 120) -> tuple[np.ndarray, np.ndarray]:
