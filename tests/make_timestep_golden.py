@@ -130,7 +130,7 @@ def run_case(deck: Path, liggghts: str, folder: Path) -> dict:
     step, state = parse_last_state((folder / "ts.dump").read_text())
     dt, skin = deck_settings(text)
     banner = next((line.strip() for line in out.splitlines() if "LIGGGHTS" in line), "")
-    return {"deck": deck.relative_to(HERE.parent).as_posix(), "liggghts": banner,
+    return {"deck": f"epsd3/testing/cases/{deck.parent.name}/{deck.name}", "liggghts": banner,
             "dt": dt, "skin": skin,
             "printed": {str(k): v for k, v in sorted(fractions.items())},
             "state_step": step, "state": state}
