@@ -3,7 +3,6 @@ their range) and :mod:`epsd3.analysis.dump_statistics` (bulk statistics of a dum
 
 from __future__ import annotations
 
-import csv
 import math
 from pathlib import Path
 
@@ -14,6 +13,7 @@ from epsd3.analysis import dump_statistics as ds
 from epsd3.analysis.deviation import column_deviation, frames_deviation
 from epsd3.errors import InputError
 from epsd3.liggghts.dump_read import DumpFrame, read_dump
+from epsd3.testing import reference
 
 DATA = Path(__file__).parent / "data"
 BOX = np.zeros((3, 2))
@@ -163,10 +163,10 @@ def test_pile_statistics_agree_with_liggghts_own_thermo() -> None:
     thermo LIGGGHTS printed there (``%.10g``): ``c_zmax``, ``c_csum`` (the sum of
     ``contact/atom``) and ``ke + c_rke``."""
     frames = read_dump(DATA / "compare_reference/pile_small_epsd3/full/final.dump.gz")
-    with open(DATA / "reference/pile_small_epsd3/thermo.csv") as fh:
-        thermo = {int(r["step"]): r for r in csv.DictReader(fh)}
+    table = reference("pile_small_epsd3").outputs["thermo"]
+    thermo = {int(step): k for k, step in enumerate(table["step"])}
     for frame in frames:
-        row = thermo[frame.step]
+        row = {name: table[name][thermo[frame.step]] for name in table.columns}
         n = frame.rows
         assert ds.max_z(frame.columns) == pytest.approx(float(row["zmax"]), rel=1e-9)
         assert ds.coordination(frame.columns, contacts="c_cat") * n == float(
