@@ -50,6 +50,12 @@ from epsd3.errors import InputError
 from epsd3.laws.normal import hertz, hooke
 from epsd3.laws.rolling import ROLLING_INERTIA_FACTOR, epsd3, pair_inputs, wall_inputs
 from epsd3.laws.tangential import history
+from epsd3.testing.strategies import (
+    EXTREME_ETA_R,
+    EXTREME_RMU,
+    extreme_rolling_contact,
+    log_uniform,
+)
 from oracle import epsd3_scalar, history_scalar
 
 EPS = np.finfo(float).eps
@@ -59,8 +65,7 @@ SQRT_TINY = math.sqrt(TINY)  # 1.49e-154: below it |M|^2 underflows
 TOL = 1e-12
 
 #: The extremes of the issue.
-RMU = [0.0, 1e-8, 1.0, 10.0]
-ETA_R = [0.0, 1.0, 10.0]
+RMU, ETA_R = EXTREME_RMU, EXTREME_ETA_R
 K_FAC = [1.0, 2.25, 1e2, 1e4]
 #: A typical contact: Hertz R* = 1 cm, overlap 1e-4 m, Y* = 5.5e6 Pa; I_r = 1.4 m R^2.
 KN, R_EFF, I_R, DT = 4.0 / 3.0 * 5.5e6 * math.sqrt(1e-6), 0.01, 1.4e-6, 1e-5
@@ -574,55 +579,8 @@ def test_radius_and_mass_ratios(dimension: int) -> None:
 # --- one property over all the ranges at once -------------------------------------------
 
 
-def log_uniform(lo: float, hi: float) -> st.SearchStrategy[float]:
-    return st.floats(math.log10(lo), math.log10(hi)).map(lambda e: 10.0**e)
-
-
-@st.composite
-def extreme_contact(draw: st.DrawFn) -> dict:
-    """A pair contact with every quantity drawn from the extremes of the issue, built by the
-    kernels themselves (pair_inputs, hertz or hooke), then forced to an edge case."""
-    ri = draw(log_uniform(1e-4, 1e-1))
-    rj = ri * draw(st.sampled_from([1.0, 1e3, 1e-3]) | log_uniform(1e-3, 1e3))
-    mi = draw(log_uniform(1e-9, 1.0))
-    mj = mi * draw(st.sampled_from([1.0, 1e6, 1e-6]) | log_uniform(1e-6, 1e6))
-    vec = st.tuples(*[st.floats(-1e3, 1e3)] * 3)
-    om_i, om_j = draw(vec), draw(vec)
-    geo = pair_inputs(np.array(om_i)[:, None], np.array(om_j)[:, None], ri, rj, mi, mj)
-    r_eff, i_r = float(geo.r_eff[0]), float(geo.i_r[0])
-    m_eff = mi * mj / (mi + mj)
-    delta = r_eff * draw(st.sampled_from([1e-12, 0.1]) | log_uniform(1e-12, 0.1))
-    vn = draw(st.floats(-10, 10))
-    if draw(st.booleans()):
-        normal = hertz(delta, vn, r_eff, m_eff, 5.5e6, 2.1e6, -draw(st.floats(0, 0.7)))
-    else:
-        normal = hooke(delta, vn, r_eff, m_eff, 5.5e6, -draw(st.floats(0, 3)),
-                       characteristic_velocity=1.0)
-    en = np.array(draw(st.tuples(*[st.floats(-1, 1)] * 3).filter(lambda v: math.hypot(*v) > .1)))
-    en /= np.linalg.norm(en)
-    w = geo.w[:, 0]
-    kind = draw(st.sampled_from(["as_is", "parallel", "zero", "huge", "subnormal"]))
-    w = {"as_is": w, "parallel": draw(st.floats(-1e6, 1e6)) * en, "zero": np.zeros(3),
-         "huge": 1e6 * w / max(np.linalg.norm(w), 1e-300),
-         "subnormal": np.array([5e-324, -1e-320, 2e-310])}[kind]
-    fn = float(normal.fn)
-    fn = draw(st.sampled_from([fn, fn, 0.0, 5e-324, 1e-300, -abs(fn), -1e-300]))
-    rmu = draw(st.sampled_from(RMU) | log_uniform(1e-8, 10))
-    m_max = abs(fn) * r_eff * rmu
-    hist_kind = draw(st.sampled_from(["zero", "below", "at_cap", "beyond"]))
-    h_dir = np.cross(en, [0.6, 0.0, 0.8])
-    h_dir = h_dir / max(np.linalg.norm(h_dir), 1e-300)
-    hist = {"zero": np.zeros(3), "below": 0.5 * m_max * h_dir, "beyond": 4.0 * m_max * h_dir,
-            "at_cap": np.array([m_max, 0.0, 0.0])}[hist_kind]
-    return dict(w=tuple(w), en=tuple(en), m_hist=tuple(hist), kn=float(normal.kn), fn=fn,
-                r_eff=r_eff, i_r=i_r, rmu=rmu,
-                eta_r=draw(st.sampled_from(ETA_R) | st.floats(0, 10)),
-                kt=float(normal.kt), gammat=float(normal.gammat), vtr=draw(vec),
-                shear=draw(st.tuples(*[st.floats(-1e-4, 1e-4)] * 3)), mu=draw(st.floats(0, 1)))
-
-
 @settings(max_examples=60)
-@given(st.lists(extreme_contact(), min_size=1, max_size=12),
+@given(st.lists(extreme_rolling_contact(), min_size=1, max_size=12),
        log_uniform(1.0, 1e4), log_uniform(1e-8, 1e-3), st.booleans(), st.booleans())
 def test_property_over_all_the_ranges(cs: list[dict], k_fac: float, dt: float, torsion: bool,
                                       update: bool) -> None:

@@ -13,8 +13,8 @@ import shutil
 
 import pytest
 from hypothesis import HealthCheck, given, settings
-from hypothesis import strategies as st
 
+from epsd3.testing.strategies import sphere_on_plane_parameters
 from liggghts_scenes import deviation, pair_on_plane, run_epsd3, run_liggghts, sphere_on_plane
 
 LIGGGHTS = shutil.which("liggghts")
@@ -23,24 +23,11 @@ pytestmark = [pytest.mark.liggghts,
                                  "(apt-get install liggghts)")]
 RTOL = 1e-9
 
-speed = st.floats(-0.5, 0.5)
-spin = st.floats(-60.0, 60.0)
-
-
-@st.composite
-def sphere_scenes(draw: st.DrawFn) -> dict:
-    return sphere_on_plane(
-        v=(draw(speed), draw(speed), 0.0), omega=(draw(spin), draw(spin), draw(spin)),
-        rmu=draw(st.sampled_from([0.0, 0.05, 0.1, 0.5])),
-        eta_r=draw(st.sampled_from([0.0, 0.3, 1.0])), mu=draw(st.sampled_from([0.0, 0.3, 1.0])),
-        e=draw(st.sampled_from([0.1, 0.5, 0.9, 1.0])),
-        k_fac=draw(st.sampled_from([1.0, 2.25, 10.0])),
-        normal=draw(st.sampled_from(["hertz", "hooke"])), torsion=draw(st.booleans()),
-        dimension=draw(st.sampled_from([3, 3, 2])), steps=300)
+sphere_scenes = sphere_on_plane_parameters().map(lambda p: sphere_on_plane(**p, steps=300))
 
 
 @settings(max_examples=8, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(sphere_scenes())
+@given(sphere_scenes)
 def test_random_sphere_on_plane_matches_liggghts(scene: dict) -> None:
     steps, ref = run_liggghts(scene, LIGGGHTS)
     got_steps, got = run_epsd3(scene)

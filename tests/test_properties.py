@@ -25,6 +25,7 @@ from epsd3.errors import (
 from epsd3.errors import ScriptFileError as ScriptNotFoundError
 from epsd3.material.properties import PropertyRegistry
 from epsd3.material.requirements import MODEL_PROPERTIES
+from epsd3.testing.strategies import property_registries
 
 REFERENCE = Path(__file__).parent / "data" / "reference_scripts"
 HERTZ_EPSD3 = ("hertz", "history", "epsd3")
@@ -504,36 +505,8 @@ def test_gather_shapes_must_match():
 
 
 # ---------------------------------------------------------------------- text round trip
-finite = st.floats(allow_nan=False, allow_infinity=False)
-
-
-@st.composite
-def registries(draw) -> PropertyRegistry:
-    n = draw(st.integers(1, 4))
-    reg = PropertyRegistry(n, draw(st.sampled_from(["si", "cgs", "lj"])),
-                           draw(st.booleans()), draw(st.booleans()))
-    for k in range(draw(st.integers(0, 6))):
-        style = draw(st.sampled_from(["scalar", "vector", "peratomtype", "matrix",
-                                      "peratomtypepair"]))
-        fix_id = draw(st.sampled_from([None, f"p{k}", f"m{k + 1}"]))
-        if style == "peratomtypepair":
-            t = np.array(draw(st.lists(finite, min_size=n * n, max_size=n * n))).reshape(n, n)
-            values = np.triu(t) + np.triu(t, 1).T
-        elif style == "matrix":
-            cols = draw(st.integers(1, 4))
-            values = np.array(draw(st.lists(finite, min_size=cols, max_size=3 * cols)))
-            values = values[: len(values) // cols * cols].reshape(-1, cols)
-        elif style == "peratomtype":
-            values = draw(st.lists(finite, min_size=n, max_size=n))
-        else:
-            values = draw(st.lists(finite, min_size=1, max_size=5 if style == "vector" else 1))
-        if fix_id not in {p.fix_id for p in reg}:
-            reg.set(f"prop{k}", style, values, fix_id=fix_id)
-    return reg
-
-
 @settings(derandomize=True, max_examples=80, deadline=None)
-@given(registries())
+@given(property_registries())
 def test_to_liggghts_from_liggghts_round_trips_bit_exactly(reg):
     back = PropertyRegistry.from_liggghts(reg.to_liggghts())
     assert back == reg

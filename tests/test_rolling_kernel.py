@@ -23,60 +23,16 @@ from hypothesis import strategies as st
 from epsd3.errors import InputError
 from epsd3.laws import rolling
 from epsd3.laws.rolling import ROLLING_INERTIA_FACTOR, epsd3, pair_inputs, wall_inputs
+from epsd3.testing.strategies import rolling_contact
 from oracle import epsd3_scalar
 
 TOL = 1e-12
 EPS = np.finfo(float).eps
 K_FAC, DT = 2.25, 1e-5
 
-# --- contacts, including forced edge cases ---------------------------------------
+# --- contacts, including forced edge cases: epsd3.testing.strategies.rolling_contact
 
-unit = st.tuples(*[st.floats(-1, 1)] * 3).filter(lambda v: math.hypot(*v) > 1e-3).map(
-    lambda v: tuple(c / math.hypot(*v) for c in v)
-)
-vec = st.tuples(*[st.floats(-1e3, 1e3)] * 3)
-small_vec = st.tuples(*[st.floats(-1e-3, 1e-3)] * 3)
-KINDS = ["generic", "zero_w", "parallel_w", "fn_zero", "rmu_zero", "at_cap", "tensile",
-         "eta_zero", "huge_w", "zero_all"]
-
-
-@st.composite
-def contact(draw: st.DrawFn) -> dict:
-    """One contact's inputs; ``kind`` forces an edge case of the spec."""
-    kind = draw(st.sampled_from(KINDS))
-    en = draw(unit)
-    c = {
-        "w": draw(vec), "en": en, "m_hist": draw(small_vec),
-        "kn": draw(st.floats(1.0, 1e6)), "fn": draw(st.floats(-10, 100)),
-        "r_eff": draw(st.floats(1e-4, 0.1)), "i_r": draw(st.floats(1e-12, 1e-3)),
-        "rmu": draw(st.floats(0, 1)), "eta_r": draw(st.floats(0, 2)),
-    }
-    if kind == "zero_w":
-        c["w"] = (0.0, 0.0, 0.0)
-    elif kind == "parallel_w":
-        s = draw(st.floats(-1e3, 1e3))
-        c["w"] = tuple(s * e for e in en)
-    elif kind == "fn_zero":
-        c["fn"] = 0.0
-    elif kind == "rmu_zero":
-        c["rmu"] = 0.0
-    elif kind == "at_cap":  # stored torque exactly at the cap, no rotation
-        c["w"] = (0.0, 0.0, 0.0)
-        cap = abs(c["fn"]) * c["r_eff"] * c["rmu"]
-        n = math.hypot(*c["m_hist"]) or 1.0
-        c["m_hist"] = tuple(h / n * cap for h in c["m_hist"])
-    elif kind == "tensile":
-        c["fn"] = -abs(c["fn"])
-    elif kind == "eta_zero":
-        c["eta_r"] = 0.0
-    elif kind == "huge_w":
-        c["w"] = tuple(1e6 * x for x in draw(unit))
-    elif kind == "zero_all":
-        c.update(w=(0.0, 0.0, 0.0), m_hist=(0.0, 0.0, 0.0), fn=0.0, rmu=0.0)
-    return c
-
-
-batches = st.lists(contact(), min_size=0, max_size=40)
+batches = st.lists(rolling_contact(), min_size=0, max_size=40)
 flags = st.fixed_dictionaries({"torsion_torque": st.booleans(), "update_history": st.booleans()})
 
 

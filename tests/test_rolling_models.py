@@ -36,6 +36,7 @@ from epsd3.errors import InputError, MissingPropertyError
 from epsd3.laws.registry import CHECK_ONLY, SUB_MODELS
 from epsd3.liggghts.script import run_script
 from epsd3.material.properties import PropertyRegistry
+from epsd3.testing.strategies import rolling_model_contact
 from liggghts_scenes import (
     kicked_sphere,
     pair_on_plane,
@@ -95,37 +96,7 @@ def liggghts_epsd2(w, en, hist, kt, fn, reff, rmu, dt, torsion, update):
     return r, (list(r) if update else list(hist))
 
 
-# -------------------------------------------------------------------------------------- strategies
-unit = st.tuples(*[st.floats(-1, 1)] * 3).filter(lambda v: math.hypot(*v) > 1e-3).map(
-    lambda v: tuple(c / math.hypot(*v) for c in v))
-vec = st.tuples(*[st.floats(-1e3, 1e3)] * 3)
-
-
-@st.composite
-def contact(draw: st.DrawFn) -> dict:
-    """One contact, with the edge cases the headers branch on forced now and then."""
-    en = draw(unit)
-    c = {"w": draw(vec), "en": en, "m_hist": draw(st.tuples(*[st.floats(-1e-3, 1e-3)] * 3)),
-         "kn": draw(st.floats(0.0, 1e6)), "kt": draw(st.floats(0.0, 1e6)),
-         "overlap": draw(st.floats(0.0, 1e-3)), "fn": draw(st.floats(-10, 100)),
-         "r_eff": draw(st.floats(1e-4, 0.1)), "rmu": draw(st.floats(0, 1))}
-    kind = draw(st.sampled_from(["generic", "zero_w", "twist", "rmu_zero", "at_rest_cap"]))
-    if kind == "zero_w":
-        c["w"] = (0.0, 0.0, 0.0)
-    elif kind == "twist":  # pure torsion: w along the normal
-        s = draw(st.floats(-1e3, 1e3))
-        c["w"] = tuple(s * e for e in en)
-    elif kind == "rmu_zero":
-        c["rmu"] = 0.0
-    elif kind == "at_rest_cap":  # a stored torque exactly at the cap, no rotation
-        c["w"] = (0.0, 0.0, 0.0)
-        cap = abs(c["fn"]) * c["r_eff"] * c["rmu"]
-        n = math.hypot(*c["m_hist"]) or 1.0
-        c["m_hist"] = tuple(h / n * cap for h in c["m_hist"])
-    return c
-
-
-batches = st.lists(contact(), min_size=0, max_size=30)
+batches = st.lists(rolling_model_contact(), min_size=0, max_size=30)
 
 
 def arrays(cs: list[dict]) -> dict[str, np.ndarray]:

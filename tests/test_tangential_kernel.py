@@ -26,6 +26,7 @@ from epsd3.errors import InputError
 from epsd3.laws import tangential
 from epsd3.laws.normal import hertz
 from epsd3.laws.tangential import TangentialResult, history
+from epsd3.testing.strategies import tangential_batches
 from oracle import history_scalar
 from refdata import case, table
 
@@ -35,97 +36,6 @@ SUB = np.finfo(float).smallest_subnormal
 TINY = np.finfo(float).tiny
 DT = 1e-5
 VEC_KEYS, SCALAR_KEYS = ("shear", "vtr", "en"), ("kt", "gammat", "fn", "mu")
-
-# --- contacts, including forced edge cases ---------------------------------------
-
-unit = st.tuples(*[st.floats(-1, 1)] * 3).filter(lambda v: math.hypot(*v) > 1e-3).map(
-    lambda v: tuple(c / math.hypot(*v) for c in v)
-)
-axis = st.sampled_from([(1.0, 0.0, 0.0), (0.0, -1.0, 0.0), (0.0, 0.0, 1.0)])
-KINDS = ["generic", "zero_shear", "zero_vtr", "vtr_normal", "fn_zero", "mu_zero", "at_limit",
-         "tensile", "kt_zero", "large", "mu_negative", "kt_zero_mu_negative", "tiny_shear",
-         "gammat_zero", "new_contact"]
-
-
-def _trial(c: dict, update: bool) -> tuple[float, float, float]:
-    """The shear LIGGGHTS uses in this call (increment and projection when updated)."""
-    s0, s1, s2 = c["shear"]
-    if not update:
-        return s0, s1, s2
-    (v0, v1, v2), (e0, e1, e2) = c["vtr"], c["en"]
-    s0, s1, s2 = s0 + v0 * DT, s1 + v1 * DT, s2 + v2 * DT
-    d = s0 * e0 + s1 * e1 + s2 * e2
-    return s0 - d * e0, s1 - d * e1, s2 - d * e2
-
-
-def _vec(lo: float, hi: float) -> st.SearchStrategy:
-    return st.tuples(*[st.floats(lo, hi)] * 3)
-
-
-GENERIC = st.fixed_dictionaries({
-    "shear": _vec(-1e-4, 1e-4), "vtr": _vec(-10, 10), "en": st.one_of(unit, axis),
-    "kt": st.floats(0, 1e7),
-    "gammat": st.floats(0, 10), "fn": st.floats(-10, 100), "mu": st.floats(0, 1),
-})
-LARGE = st.fixed_dictionaries({
-    "kt": st.floats(1e7, 1e10), "gammat": st.floats(10, 1e4), "fn": st.floats(-1e6, 1e6),
-    "vtr": _vec(-1e4, 1e4), "shear": _vec(-1.0, 1.0),
-})
-NEG_MU = st.floats(-1, -1e-3)
-
-
-@st.composite
-def contact(draw: st.DrawFn, update: bool) -> dict:
-    """One contact's inputs; ``kind`` forces an edge case of the spec."""
-    kind = draw(st.sampled_from(KINDS))
-    c = draw(GENERIC)
-    en = c["en"]
-    if kind == "zero_shear":
-        c["shear"] = (0.0, 0.0, 0.0)
-    elif kind == "zero_vtr":
-        c["vtr"] = (0.0, 0.0, 0.0)
-    elif kind == "vtr_normal":  # approach along the line of centres, no stored shear
-        a = c["vtr"][0]
-        c.update(vtr=tuple(a * e for e in en), shear=(0.0, 0.0, 0.0))
-    elif kind == "fn_zero":
-        c["fn"] = 0.0
-    elif kind == "mu_zero":
-        c["mu"] = 0.0
-    elif kind == "at_limit":  # kt |s| exactly at mu |Fn| (sticks) or one ulp above it
-        s = _trial(c, update)
-        ft_shear = c["kt"] * math.sqrt(s[0] * s[0] + s[1] * s[1] + s[2] * s[2])
-        below = draw(st.booleans())
-        c.update(mu=1.0, fn=math.nextafter(ft_shear, 0.0) if below else ft_shear)
-    elif kind == "tensile":
-        c["fn"] = -abs(c["fn"])
-    elif kind == "kt_zero":
-        c["kt"] = 0.0
-    elif kind == "large":
-        c.update(draw(LARGE))
-    elif kind == "mu_negative":  # LIGGGHTS accepts it: always sliding, reversed force
-        # kt >= 1e-3 keeps the stored |s| = |mu Fn|/kt representable
-        c.update(mu=draw(NEG_MU), kt=1e-3 + c["kt"])
-    elif kind == "kt_zero_mu_negative":  # LIGGGHTS: NaN; epsd3: Ft = 0, s kept
-        c.update(kt=0.0, mu=draw(NEG_MU), fn=0.1 + abs(c["fn"]))
-    elif kind == "tiny_shear":  # squares underflow: |s| may be 0 for s != 0
-        c.update(shear=tuple(1e-170 * x for x in en), vtr=(0.0, 0.0, 0.0),
-                 mu=draw(st.sampled_from([-0.5, 0.0, 0.5])))
-    elif kind == "gammat_zero":
-        c["gammat"] = 0.0
-    elif kind == "new_contact":
-        c.update(shear=(0.0, 0.0, 0.0), vtr=(0.0, 0.0, 0.0))
-    return c
-
-
-_LISTS = {u: st.lists(contact(u), min_size=0, max_size=40) for u in (False, True)}
-
-
-@st.composite
-def batches(draw: st.DrawFn) -> tuple[list[dict], bool]:
-    """A batch of contacts and the ``update_history`` flag they are evaluated with."""
-    update = draw(st.booleans())
-    return draw(_LISTS[update]), update
-
 
 def as_arrays(cs: list[dict]) -> dict[str, np.ndarray]:
     out = {k: np.array([c[k] for c in cs], dtype=float).reshape(-1, 3).T.copy()
@@ -163,7 +73,7 @@ def _scales(a: dict[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
 # --- the oracle ------------------------------------------------------------------
 
 
-@given(batches())
+@given(tangential_batches())
 def test_matches_scalar_transliteration(b: tuple[list[dict], bool]) -> None:
     cs, update = b
     a = as_arrays(cs)
@@ -203,7 +113,7 @@ def test_worked_example() -> None:
 # --- invariants ------------------------------------------------------------------
 
 
-@given(batches())
+@given(tangential_batches())
 def test_sliding_force_is_at_the_coulomb_limit(b: tuple[list[dict], bool]) -> None:
     """While sliding |Ft| <= mu|Fn|, and |s| <= mu|Fn|/kt after the update (mu >= 0);
     with mu < 0 every contact slides, against the spring, with |Ft| = |mu Fn|.
@@ -237,7 +147,7 @@ def test_sliding_force_is_at_the_coulomb_limit(b: tuple[list[dict], bool]) -> No
     np.testing.assert_allclose(hypot(res.ft)[normal], -cap[normal], rtol=1e-13)
 
 
-@given(batches())
+@given(tangential_batches())
 def test_stored_shear_is_perpendicular_to_the_normal(b: tuple[list[dict], bool]) -> None:
     """After an update ``|s.en| <= (32 eps (|s0 + vtr dt|_1 + |s|_1) + 8 SUB + u) amp``.
 
@@ -263,7 +173,7 @@ def test_stored_shear_is_perpendicular_to_the_normal(b: tuple[list[dict], bool])
     assert np.all(along <= bound)
 
 
-@given(batches())
+@given(tangential_batches())
 def test_swapping_i_and_j_negates_the_force_exactly(b: tuple[list[dict], bool]) -> None:
     """Seen from j, vtr, en and the shear change sign, so must Ft (negation is exact)."""
     cs, update = b
@@ -275,7 +185,7 @@ def test_swapping_i_and_j_negates_the_force_exactly(b: tuple[list[dict], bool]) 
     assert np.array_equal(ra.sliding, rb.sliding)
 
 
-@given(batches())
+@given(tangential_batches())
 def test_without_update_the_history_is_untouched(b: tuple[list[dict], bool]) -> None:
     cs, _ = b
     a = as_arrays(cs)
@@ -299,7 +209,7 @@ def test_setup_omits_the_increment() -> None:
     assert step.ft[1, 0] == -1e4 * (3.0 * DT) - 0.5 * 3.0
 
 
-@given(batches(), st.data())
+@given(tangential_batches(), st.data())
 def test_batch_split_and_permutation_invariance(b: tuple[list[dict], bool], data) -> None:
     cs, update = b
     a = as_arrays(cs)
@@ -316,7 +226,7 @@ def test_batch_split_and_permutation_invariance(b: tuple[list[dict], bool], data
         assert np.array_equal(np.concatenate([getattr(q, f) for q in parts], axis=-1), full)
 
 
-@given(batches())
+@given(tangential_batches())
 def test_layout_blocks_and_sliding_paths_do_not_change_bits(b: tuple[list[dict], bool]) -> None:
     """Fortran-ordered and strided inputs, block boundaries, and gathering vs. dense
     selection of the sliding contacts all give the bits (and signs of zero) of the
@@ -341,7 +251,7 @@ def test_layout_blocks_and_sliding_paths_do_not_change_bits(b: tuple[list[dict],
         tangential.BLOCK, tangential.GATHER_FRACTION = saved
 
 
-@given(batches())
+@given(tangential_batches())
 def test_out_buffers_give_identical_bits(b: tuple[list[dict], bool]) -> None:
     cs, update = b
     a = as_arrays(cs)
