@@ -414,52 +414,25 @@ class RollingBatch:
         return RollingBatch(**{**self.__dict__, **arrays})
 
 
-@st.composite
-def _pair_contact(draw: st.DrawFn, rotations: tuple[str, ...], histories: tuple[str, ...]
-                  ) -> dict:
-    """One contact of :func:`rolling_batches` (prefactor and time step drawn per batch)."""
-    ri = draw(log_uniform(1e-4, 1e-1))
-    rj = ri * draw(st.sampled_from([1.0, 10.0, 0.1]) | log_uniform(1e-2, 1e2))
-    rho_i, rho_j = draw(log_uniform(500.0, 2e4)), draw(log_uniform(500.0, 2e4))
-    mi, mj = (4.0 / 3.0 * math.pi * r**3 * rho for r, rho in ((ri, rho_i), (rj, rho_j)))
-    om_i, om_j = np.array(draw(_vec(-100, 100))), np.array(draw(_vec(-100, 100)))
-    geo = pair_inputs(om_i[:, None], om_j[:, None], ri, rj, mi, mj)
-    r_eff, i_r = float(geo.r_eff[0]), float(geo.i_r[0])
-    y = np.array([draw(st.sampled_from([5e6, 1e9]) | log_uniform(5e6, 1e9)) for _ in "ij"])
-    nu = np.array([draw(st.floats(0.0, 0.5)) for _ in "ij"])
-    e = draw(st.sampled_from([math.nextafter(0.05, 1.0), 1.0])
-             | st.floats(0.05, 1.0, exclude_min=True))
-    overlap = r_eff * draw(log_uniform(1e-8, 1e-2))
-    vn = draw(st.floats(-1.0, 1.0))
-    m_eff = mi * mj / (mi + mj)
-    if draw(st.booleans()):
-        normal = hertz(overlap, vn, r_eff, m_eff, youngs_effective(y, nu)[0, 1],
-                       shear_effective(y, nu)[0, 1], beta(np.array([[e]]))[0, 0])
-    else:
-        normal = hooke(overlap, vn, r_eff, m_eff, youngs_effective(y, nu)[0, 1], math.log(e),
-                       characteristic_velocity=draw(log_uniform(1e-2, 10.0)))
-    en = np.array(draw(unit_vectors()))
-    kind = draw(st.sampled_from(rotations))
-    w = geo.w[:, 0]
-    tangential = w - en * float(w @ en)
-    w = {"spin": w, "tangential": tangential,
-         "twist": draw(st.floats(-100, 100)) * en, "zero": np.zeros(3),
-         "huge": draw(log_uniform(1e4, 1e6)) * tangential / max(np.linalg.norm(tangential),
-                                                                1e-300)}[kind]
-    rmu = draw(st.sampled_from(EXTREME_RMU) | st.floats(0.0, 1.0))
-    fn = float(normal.fn)
-    m_max = abs(fn) * r_eff * rmu
-    hist_kind = draw(st.sampled_from(histories))
-    h_dir = np.cross(en, np.array(draw(unit_vectors())))
-    h_dir = h_dir / max(np.linalg.norm(h_dir), 1e-300)
-    hist = {"zero": np.zeros(3), "below": 0.5 * m_max * h_dir, "at_cap": m_max * h_dir,
-            "beyond": 4.0 * m_max * h_dir,
-            "tilted": 0.5 * m_max * (0.6 * h_dir + 0.8 * en)}[hist_kind]
-    return {"w": w, "en": en, "m_hist": hist, "kn": float(normal.kn), "fn": fn,
-            "r_eff": r_eff, "i_r": i_r, "rmu": rmu,
-            "eta_r": draw(st.sampled_from(EXTREME_ETA_R) | st.floats(0.0, 2.0)),
-            "omega_i": om_i, "omega_j": om_j, "radius_i": ri, "radius_j": rj,
-            "mass_i": mi, "mass_j": mj, "overlap": overlap}
+def _law_strategies() -> dict[str, st.SearchStrategy]:
+    """What :func:`rolling_batches` draws per contact (plain numbers, the laws run per batch)."""
+    bounded_y = st.sampled_from([5e6, 1e9]) | log_uniform(5e6, 1e9)
+    return {
+        "radius_i": log_uniform(1e-4, 1e-1),
+        "ratio": st.sampled_from([1.0, 10.0, 0.1]) | log_uniform(1e-2, 1e2),
+        "rho_i": log_uniform(500.0, 2e4), "rho_j": log_uniform(500.0, 2e4),
+        "omega_i": _vec(-100, 100), "omega_j": _vec(-100, 100),
+        "y_i": bounded_y, "y_j": bounded_y,
+        "nu_i": st.floats(0.0, 0.5), "nu_j": st.floats(0.0, 0.5),
+        "e": st.sampled_from([math.nextafter(0.05, 1.0), 1.0])
+        | st.floats(0.05, 1.0, exclude_min=True),
+        "overlap": log_uniform(1e-8, 1e-2), "vn": st.floats(-1.0, 1.0),
+        "hertz": st.booleans(), "v_char": log_uniform(1e-2, 10.0),
+        "en": unit_vectors(), "twist": st.floats(-100, 100), "huge": log_uniform(1e4, 1e6),
+        "rmu": st.sampled_from(EXTREME_RMU) | st.floats(0.0, 1.0),
+        "h_dir": unit_vectors(),
+        "eta_r": st.sampled_from(EXTREME_ETA_R) | st.floats(0.0, 2.0),
+    }
 
 
 @st.composite
@@ -491,17 +464,57 @@ def rolling_batches(draw: st.DrawFn, *, min_size: int = 1, max_size: int = 20,
     -------
     SearchStrategy[RollingBatch]
     """
-    cs = draw(st.lists(_pair_contact(rotations, histories), min_size=min_size,
-                       max_size=max_size))
+    fields = {**_law_strategies(), "rotation": st.sampled_from(rotations),
+              "history": st.sampled_from(histories)}
+    contact = st.fixed_dictionaries(fields)
+    cs = draw(st.lists(contact, min_size=min_size, max_size=max_size))
     k_fac = draw(st.sampled_from([1.0, 2.25]) | log_uniform(1.0, 1e4))
     dt = draw(log_uniform(1e-7, 1e-4))
-    arrays = {}
-    for k in ("w", "en", "m_hist", "omega_i", "omega_j"):
-        arrays[k] = np.array([c[k] for c in cs], float).reshape(-1, 3).T.copy()
-    for k in ("kn", "fn", "r_eff", "i_r", "rmu", "eta_r", "radius_i", "radius_j", "mass_i",
-              "mass_j", "overlap"):
-        arrays[k] = np.array([c[k] for c in cs], float)
-    return RollingBatch(k_fac=k_fac, dt=dt, **arrays)
+    m = len(cs)
+    d = {k: (np.array([c[k] for c in cs], float).reshape(m, 3).T if k in _VECTORS
+             else np.array([c[k] for c in cs], dtype=object if k in _KINDS else float))
+         for k in fields}  # (3, m) vectors, (m,) scalars
+    ri, rj = d["radius_i"], d["radius_i"] * d["ratio"]
+    mi, mj = (4.0 / 3.0 * math.pi * r**3 * rho for r, rho in ((ri, d["rho_i"]),
+                                                              (rj, d["rho_j"])))
+    geo = pair_inputs(d["omega_i"], d["omega_j"], ri, rj, mi, mj)
+    m_eff = mi * mj / (mi + mj)
+    overlap = geo.r_eff * d["overlap"]
+    # the materials of i and j as types 1..m and m+1..2m: Y*, G*, beta of the pair (k, m + k)
+    y, nu, pair = (np.concatenate([d["y_i"], d["y_j"]]), np.concatenate([d["nu_i"], d["nu_j"]]),
+                   (np.arange(m), m + np.arange(m)))
+    y_eff, g_eff = youngs_effective(y, nu)[pair], shear_effective(y, nu)[pair]
+    by_hertz = hertz(overlap, d["vn"], geo.r_eff, m_eff, y_eff, g_eff, beta(d["e"][None, :])[0])
+    by_hooke = hooke(overlap, d["vn"], geo.r_eff, m_eff, y_eff,
+                     np.array([math.log(e) for e in d["e"]]), characteristic_velocity=d["v_char"])
+    is_hertz = d["hertz"] > 0
+    kn = np.where(is_hertz, by_hertz.kn, by_hooke.kn)
+    fn = np.where(is_hertz, by_hertz.fn, by_hooke.fn)
+    en = d["en"]
+    tangential = geo.w - en * (geo.w * en).sum(axis=0)
+    t_norm = np.maximum(np.linalg.norm(tangential, axis=0), 1e-300)
+    w = np.choose(_codes(d["rotation"], ROTATIONS),
+                  [geo.w, tangential, d["twist"] * en, np.zeros_like(en),
+                   d["huge"] * tangential / t_norm])
+    m_max = np.abs(fn) * geo.r_eff * d["rmu"]
+    h_dir = np.cross(en, d["h_dir"], axis=0)
+    h_dir /= np.maximum(np.linalg.norm(h_dir, axis=0), 1e-300)
+    hist = np.choose(_codes(d["history"], HISTORIES),
+                     [np.zeros_like(en), 0.5 * m_max * h_dir, m_max * h_dir, 4.0 * m_max * h_dir,
+                      0.5 * m_max * (0.6 * h_dir + 0.8 * en)])
+    return RollingBatch(w=w, en=en, m_hist=hist, kn=kn, fn=fn, r_eff=geo.r_eff, i_r=geo.i_r,
+                        rmu=d["rmu"], eta_r=d["eta_r"], k_fac=k_fac, dt=dt,
+                        omega_i=d["omega_i"], omega_j=d["omega_j"], radius_i=ri, radius_j=rj,
+                        mass_i=mi, mass_j=mj, overlap=overlap)
+
+
+_VECTORS = frozenset({"omega_i", "omega_j", "en", "h_dir"})
+_KINDS = frozenset({"rotation", "history"})
+
+
+def _codes(kinds: np.ndarray, names: tuple[str, ...]) -> np.ndarray:
+    """The index in ``names`` of each kind, broadcast to (3, m) for ``np.choose``."""
+    return np.broadcast_to(np.array([names.index(k) for k in kinds], np.intp), (3, len(kinds)))
 
 
 # ------------------------------------------------------------------ registries
