@@ -40,6 +40,7 @@ nav:
   - Speed vs accuracy: tradeoff.md
   - Performance: performance.md
   - Mutation testing: mutation.md
+  - Testing with epsd3.testing: testing.md
   - API reference:
       - Overview: api/index.md
       - Foundations:
@@ -95,6 +96,8 @@ nav:
       - "Layer 4: LIGGGHTS scripts":
           - epsd3.liggghts.deck: api/liggghts.deck.md
           - epsd3.liggghts.dump: api/liggghts.dump.md
+          - epsd3.liggghts.dump_read: api/liggghts.dump_read.md
+          - epsd3.liggghts.executable: api/liggghts.executable.md
           - epsd3.liggghts.dump_vtk: api/liggghts.dump_vtk.md
           - epsd3.liggghts.dump_mesh: api/liggghts.dump_mesh.md
           - epsd3.liggghts.frontend: api/liggghts.frontend.md
@@ -158,9 +161,12 @@ nav:
           - epsd3.analysis.check.report: api/analysis.check.report.md
           - epsd3.analysis.check.session: api/analysis.check.session.md
           - epsd3.analysis.compare: api/analysis.compare.md
+          - epsd3.analysis.deviation: api/analysis.deviation.md
+          - epsd3.analysis.dump_statistics: api/analysis.dump_statistics.md
           - epsd3.analysis.hysteresis: api/analysis.hysteresis.md
           - epsd3.analysis.measure: api/analysis.measure.md
           - epsd3.analysis.scenes: api/analysis.scenes.md
+          - epsd3.analysis.script_compare: api/analysis.script_compare.md
           - epsd3.analysis.sweep: api/analysis.sweep.md
           - epsd3.analysis.sweep.deck: api/analysis.sweep.deck.md
           - epsd3.analysis.sweep.deck_ensemble: api/analysis.sweep.deck_ensemble.md
@@ -175,6 +181,12 @@ nav:
           - epsd3.analysis.tradeoff.report: api/analysis.tradeoff.report.md
           - epsd3.analysis.tradeoff.runner: api/analysis.tradeoff.runner.md
           - epsd3.analysis.tradeoff.script: api/analysis.tradeoff.script.md
+      - "Layer 6: testing":
+          - epsd3.testing: api/testing.md
+          - epsd3.testing.reference: api/testing.reference.md
+          - epsd3.testing.columns: api/testing.columns.md
+          - epsd3.testing.build: api/testing.build.md
+          - epsd3.testing.scene_spec: api/testing.scene_spec.md
 
 hooks:
   - docs/_mkdocs/hooks.py

@@ -23,6 +23,10 @@ Subcommands
     tables per type pair, derived constants and every problem LIGGGHTS would
     stop on; exit status 1 when LIGGGHTS would refuse the script. Also the
     time-step advice for its scene (:mod:`epsd3.dem.stability`).
+``epsd3 compare SCRIPT [--reference DIR] [--tolerance T] [--statistics NAMES] [-np N] [--keep DIR]``
+    Runs a script with epsd3 in a scratch copy of its folder and compares its dump custom
+    and dump local files with LIGGGHTS' (run live, or in DIR):
+    :mod:`epsd3.analysis.script_compare`; exit status 1 when they part.
 ``epsd3 tradeoff SCRIPT``
     Runs a script at a ladder of time steps (and rollingStiffness values, rolling
     on/off, float64/float32) and prints error against cost as a Markdown table
@@ -277,6 +281,69 @@ def _parser() -> argparse.ArgumentParser:
                           "faster on large scenes and not LIGGGHTS)")
     run.set_defaults(func=_run)
 
+    lig = add("liggghts", help="run a LIGGGHTS input script with the real LIGGGHTS",
+              description="Runs SCRIPT with the liggghts executable in the script's folder "
+                          "(under mpirun with -np N > 1), streaming its output; a LIGGGHTS "
+                          "error is printed with the script line (exit status 1). --npz "
+                          "saves a dump custom of the run as a Trajectory .npz.")
+    lig.add_argument("script", help="LIGGGHTS input script")
+    lig.add_argument("-np", type=_jobs, default=1, metavar="N",
+                     help="MPI ranks: mpirun -np N (default 1: no mpirun)")
+    lig.add_argument("--liggghts", default=None, metavar="PATH",
+                     help="the LIGGGHTS executable (default $EPSD3_LIGGGHTS, then liggghts "
+                          "on PATH)")
+    lig.add_argument("--mpirun", default=None, metavar="PATH",
+                     help="mpirun for -np > 1 (default mpirun on PATH)")
+    lig.add_argument("-var", "-v", nargs="+", action="append", default=[], dest="var",
+                     metavar="WORD", help="-var NAME VALUE [VALUE ...]: passed to liggghts")
+    lig.add_argument("--npz", default=None, metavar="OUT.npz",
+                     help="save the trajectory dump (see --dump) as arrays, t from the "
+                          "script's timestep (epsd3.dem.simulation.Trajectory.load_npz "
+                          "reads it)")
+    lig.add_argument("--dump", default=None, metavar="ID",
+                     help="--npz: the dump custom to save (default: the script's only one)")
+    lig.add_argument("--timeout", type=float, default=None, metavar="SECONDS",
+                     help="stop LIGGGHTS after this many seconds (exit status 1)")
+    lig.set_defaults(func=_liggghts)
+
+    comp = add(
+        "compare", help="run a script with epsd3 and compare its dumps with LIGGGHTS'",
+        description="Runs a LIGGGHTS input script with epsd3 in a scratch copy of its folder "
+                    "and compares every dump custom and dump local file it writes, matched by "
+                    "file name, with LIGGGHTS' dumps of the same script: run live, or already "
+                    "in --reference DIR (e.g. a cluster run's output). Per column: the largest "
+                    "difference scaled by the column's range, the worst step and the first "
+                    "step over the tolerance; a scene of many spheres (chaotic) compares the "
+                    "statistics of each dumped step instead. Exit status 0 when everything "
+                    "agrees, 1 when not, 2 for bad input.")
+    comp.add_argument("script", help="LIGGGHTS input script")
+    comp.add_argument("--reference", default=None, metavar="DIR",
+                      help="folder of LIGGGHTS' dumps of the same script (the same file names, "
+                           "plain or .gz); without it LIGGGHTS is run live")
+    comp.add_argument("--tolerance", type=_non_negative, default=1e-9, metavar="T",
+                      help="largest difference of a column, over its range (default 1e-9)")
+    comp.add_argument("--statistics", default=None, metavar="NAMES",
+                      help="chaotic scenes: comma-separated, of bed_height, max_z, "
+                           "solid_fraction, coordination, kinetic_energy (default: the four "
+                           "but max_z, those the dumps allow)")
+    comp.add_argument("--statistics-tolerance", type=_non_negative, default=0.02, metavar="R",
+                      help="relative tolerance of the statistics (default 0.02)")
+    comp.add_argument("--trajectories", action="store_true",
+                      help="compare every column also for a chaotic scene")
+    comp.add_argument("--box", type=float, nargs=6, default=None,
+                      metavar=("XLO", "XHI", "YLO", "YHI", "ZLO", "ZHI"),
+                      help="box of solid_fraction in m (default: the bed's bounding box)")
+    comp.add_argument("-np", type=_jobs, default=1, dest="np", metavar="N",
+                      help="MPI processes of the live LIGGGHTS run (mpirun -np N; default 1)")
+    comp.add_argument("--liggghts", default=None, metavar="PATH",
+                      help="LIGGGHTS executable of the live run (default: liggghts on PATH)")
+    comp.add_argument("--keep", default=None, metavar="DIR",
+                      help="keep both runs in this new or empty folder (DIR/epsd3, "
+                           "DIR/liggghts) instead of a scratch folder")
+    comp.add_argument("--no-progress", action="store_true",
+                      help="no progress bar (it is shown only when stderr is a terminal)")
+    comp.set_defaults(func=_compare)
+
     trade = add(
         "tradeoff", help="accuracy against cost over a ladder of time steps",
         description="Runs a LIGGGHTS input script (as `epsd3 run`, writing no files) at a "
@@ -333,6 +400,16 @@ def _jobs(text: str) -> int:
     if n < 1:
         raise argparse.ArgumentTypeError(f"expected a whole number >= 1, got {n}")
     return n
+
+
+def _non_negative(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
+    if not (value >= 0.0 and math.isfinite(value)):
+        raise argparse.ArgumentTypeError(f"must be a finite number >= 0, got {text!r}")
+    return value
 
 
 def _ladder_count(text: str) -> int:
@@ -557,16 +634,22 @@ def _save_plot(draw: Callable[[Any], None], path: str, xlabel: str, ylabel: str,
     plt.close(fig)
     print(f"  plot written to {path}")
 
-def _run(args: argparse.Namespace) -> int:
-    from epsd3.liggghts.script import run_script
-
+def _variables(groups: list[list[str]]) -> dict[str, list[str]]:
+    """The ``-var NAME VALUE ...`` options as NAME -> values."""
     variables: dict[str, list[str]] = {}
-    for words in args.var:
+    for words in groups:
         if len(words) < 2:
             raise InputError(f"-var {words[0]}: give the variable's name and at least one value")
         if words[0] in variables:
             raise InputError(f"-var {words[0]} is given twice")
         variables[words[0]] = words[1:]
+    return variables
+
+
+def _run(args: argparse.Namespace) -> int:
+    from epsd3.liggghts.script import run_script
+
+    variables = _variables(args.var)
     if args.sweep is not None:
         return _run_sweep(args, variables)
     for name in ("out", "observe"):
@@ -579,6 +662,27 @@ def _run(args: argparse.Namespace) -> int:
         raise InputError("`--verbose` applies to `epsd3 run --sweep`")
     run_script(args.script, progress=not args.no_progress, precision=args.precision,
                variables=variables)
+    return EXIT_ACCEPT
+
+
+def _liggghts(args: argparse.Namespace) -> int:
+    """``epsd3 liggghts SCRIPT``: LIGGGHTS' output on standard output, its error (a
+    :class:`~epsd3.errors.LiggghtsError`, exit status 1) as the one line of :func:`main`."""
+    from epsd3.liggghts.dump_read import dump_trajectory
+    from epsd3.liggghts.executable import run_script
+
+    if args.dump is not None and args.npz is None:
+        raise InputError("`--dump` chooses the dump of `--npz`")
+    done = run_script(args.script, np=args.np, executable=args.liggghts, mpirun=args.mpirun,
+                      log=sys.stdout, timeout=args.timeout, variables=_variables(args.var))
+    if args.npz is not None:
+        custom = [d for d, style in done.styles.items() if style == "custom"]
+        dump = args.dump if args.dump is not None else (custom[0] if len(custom) == 1 else None)
+        if dump not in custom:
+            raise InputError(f"`--dump`: name the dump custom to save, one of "
+                             f"{', '.join(custom) or '(none: the script has no dump custom)'}")
+        dump_trajectory(done.dumps[dump], dt=done.timestep).save_npz(args.npz)
+        print(f"epsd3: dump {dump} ({done.dumps[dump].name}) saved to {args.npz}")
     return EXIT_ACCEPT
 
 
@@ -643,6 +747,27 @@ def _check(args: argparse.Namespace) -> int:
     report = check_script(args.file)
     print(report.render(), end="")
     return {"accept": EXIT_ACCEPT, "refuse": EXIT_REFUSE}.get(report.verdict, EXIT_CANNOT_TELL)
+
+
+def _compare(args: argparse.Namespace) -> int:
+    from epsd3.analysis.script_compare import compare_script
+
+    names = None if args.statistics is None else [
+        w.strip() for w in args.statistics.split(",") if w.strip()]
+    try:
+        result = compare_script(
+            args.script, reference=args.reference, tolerance=args.tolerance,
+            statistics=names, statistics_tolerance=args.statistics_tolerance,
+            trajectories=args.trajectories, np=args.np, liggghts=args.liggghts,
+            keep=args.keep, box=None if args.box is None else tuple(args.box),
+            progress=not args.no_progress)
+    except Epsd3Error as err:  # a script either program cannot run: no comparison (exit 2)
+        if isinstance(err.__cause__, BrokenPipeError):
+            raise
+        _fail(f"error: {err}")
+        return EXIT_FILE
+    print(result.report(), end="")
+    return EXIT_ACCEPT if result.passed else EXIT_REFUSE
 
 
 def _tradeoff(args: argparse.Namespace) -> int:

@@ -211,7 +211,7 @@ def run_script(path: str | os.PathLike[str], *, progress: bool = False,
 
     Examples
     --------
-    >>> result = run_script("tests/data/reference/roll_plane_base/in.roll_plane_base")
+    >>> result = run_script("src/epsd3/testing/cases/roll_plane_base/in.roll_plane_base")
     ... # doctest: +SKIP
     >>> result.files, result.thermo[0].column("c_rke")  # doctest: +SKIP
     """
@@ -322,7 +322,7 @@ class ScriptRunner:
         self.atime = 0.0
         self.atimestep = 0
         self.skin: float | None = None
-        self.neigh = {"delay": 10, "every": 1, "check": True, "cdf": 1.0}
+        self.neigh = {"delay": 10, "every": 1, "check": True, "cdf": 1.0, "style": "bin"}
         self.thermo = ThermoSettings()
         self.dumps: dict[str, Dump] = {}
         self.step = 0
