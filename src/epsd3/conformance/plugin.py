@@ -20,7 +20,8 @@ Options
     reported at once, on the first batch that shows it).
 ``--epsd3-stepper COMMAND``
     A command template that runs a shipped LIGGGHTS deck with your stepper (see
-    :mod:`epsd3.conformance.test_stepper`).
+    :mod:`epsd3.conformance.test_stepper`); ``--epsd3-steps N`` cuts the decks' runs to N
+    steps.
 """
 
 from __future__ import annotations
@@ -57,6 +58,8 @@ class Session:
         The ``--epsd3-stepper`` command template.
     shrink : bool
         ``--epsd3-shrink``: let hypothesis shrink a failing batch.
+    steps : int or None
+        ``--epsd3-steps``: the shipped decks' runs cut to this many steps (None: whole).
     """
 
     impl: str | None = None
@@ -65,6 +68,7 @@ class Session:
     examples: int = DEFAULT_EXAMPLES
     stepper: str | None = None
     shrink: bool = False
+    steps: int | None = None
 
 
 _SESSION = [Session()]
@@ -101,7 +105,9 @@ def pytest_addoption(parser: pytest.Parser) -> None:
                     help="shrink a failing batch to a minimal one (slower failures)")
     group.addoption("--epsd3-stepper", metavar="COMMAND", default=None,
                     help="command template running a shipped deck with your stepper, e.g. "
-                         "'mydem {script}' (placeholders {script}, {folder})")
+                         "'mydem -in {script}' (placeholders {script}, {folder})")
+    group.addoption("--epsd3-steps", metavar="N", type=int, default=None,
+                    help="cut the shipped decks' run to N steps (default: the whole run)")
 
 
 def pytest_configure(config: pytest.Config) -> None:
@@ -110,6 +116,9 @@ def pytest_configure(config: pytest.Config) -> None:
     examples = config.getoption("--epsd3-examples")
     if examples < 1:
         raise pytest.UsageError(f"--epsd3-examples must be at least 1, got {examples}")
+    steps = config.getoption("--epsd3-steps")
+    if steps is not None and steps < 1:
+        raise pytest.UsageError(f"--epsd3-steps must be at least 1, got {steps}")
     if spec is not None and impl is None:
         raise pytest.UsageError("--epsd3-adapter wraps --epsd3-impl: give both")
     adapter = None
@@ -121,7 +130,7 @@ def pytest_configure(config: pytest.Config) -> None:
         except InputError as exc:
             raise pytest.UsageError(str(exc)) from None
     _SESSION[0] = Session(impl, spec, adapter, examples, config.getoption("--epsd3-stepper"),
-                          config.getoption("--epsd3-shrink"))
+                          config.getoption("--epsd3-shrink"), steps)
 
 
 def pytest_unconfigure(config: pytest.Config) -> None:
