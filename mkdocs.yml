@@ -41,6 +41,7 @@ nav:
   - Performance: performance.md
   - Mutation testing: mutation.md
   - Testing with epsd3.testing: testing.md
+  - Test your implementation against epsd3: conformance.md
   - API reference:
       - Overview: api/index.md
       - Foundations:
@@ -187,6 +188,13 @@ nav:
           - epsd3.testing.columns: api/testing.columns.md
           - epsd3.testing.build: api/testing.build.md
           - epsd3.testing.scene_spec: api/testing.scene_spec.md
+          - epsd3.testing.strategies: api/testing.strategies.md
+      - "Layer 7: conformance":
+          - epsd3.conformance: api/conformance.md
+          - epsd3.conformance.adapter: api/conformance.adapter.md
+          - epsd3.conformance.plugin: api/conformance.plugin.md
+          - epsd3.conformance.rolling: api/conformance.rolling.md
+          - epsd3.conformance.stepper: api/conformance.stepper.md
 
 hooks:
   - docs/_mkdocs/hooks.py

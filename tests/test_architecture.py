@@ -83,6 +83,21 @@ def test_import_epsd3_loads_nothing_until_a_name_is_used() -> None:
     assert done.stdout.strip() == "['epsd3'] False"
 
 
+def test_only_the_testing_layers_import_hypothesis_and_pytest() -> None:
+    """They are dependencies of epsd3 for epsd3.testing.strategies and epsd3.conformance
+    only: ``import epsd3``, a kernel call and the stepper load neither, the strategies and
+    the plugin do."""
+    code = ("import sys, numpy as np, epsd3; epsd3.epsd3(np.zeros((3, 1)), [[0], [0], [1]], "
+            "np.zeros((3, 1)), 1.0, 1.0, 0.01, 1e-6, 0.1, 0.3, k_fac=2.25, dt=1e-5); "
+            "epsd3.Simulation; import epsd3.laws.registry, epsd3.testing; "
+            "a = sorted(m for m in ('hypothesis', 'pytest', '_pytest') if m in sys.modules); "
+            "import epsd3.testing.strategies, epsd3.conformance.plugin; "
+            "print(a, 'hypothesis' in sys.modules and 'pytest' in sys.modules)")
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          timeout=120, check=True)
+    assert done.stdout.strip() == "[] True"
+
+
 def test_committed_import_graph_is_the_codes() -> None:
     page = (ROOT / "docs" / "architecture.md").read_text(encoding="utf-8")
     assert import_graph.block() in page, "run: python tools/import_graph.py --write"
