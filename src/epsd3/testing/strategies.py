@@ -73,8 +73,9 @@ _G = 9.81  # m/s^2, the gravity of the scenes (LIGGGHTS reference runs)
 
 
 def log_uniform(lo: float, hi: float) -> st.SearchStrategy[float]:
-    """Floats ``10**u`` with ``u`` uniform in ``[log10 lo, log10 hi]`` (``0 < lo < hi``)."""
-    return st.floats(math.log10(lo), math.log10(hi)).map(lambda e: 10.0**e)
+    """Floats ``10**u`` with ``u`` uniform in ``[log10 lo, log10 hi]`` (``0 < lo < hi``),
+    within ``[lo, hi]`` (``10**log10(lo)`` may round an ulp below ``lo``: a LIGGGHTS bound)."""
+    return st.floats(math.log10(lo), math.log10(hi)).map(lambda e: min(max(10.0**e, lo), hi))
 
 
 def unit_vectors() -> st.SearchStrategy[tuple[float, float, float]]:
@@ -497,7 +498,11 @@ def rolling_batches(draw: st.DrawFn, *, min_size: int = 1, max_size: int = 20,
                   [geo.w, tangential, d["twist"] * en, np.zeros_like(en),
                    d["huge"] * tangential / t_norm])
     m_max = np.abs(fn) * geo.r_eff * d["rmu"]
-    h_dir = np.cross(en, d["h_dir"], axis=0)
+    h_dir = np.cross(en, d["h_dir"], axis=0)  # a tangent direction; where the drawn one is
+    axis = np.zeros_like(en)                   # along en, across en's smallest component
+    axis[np.argmin(np.abs(en), axis=0), np.arange(m)] = 1.0
+    flat = np.linalg.norm(h_dir, axis=0) < 1e-3
+    h_dir[:, flat] = np.cross(en[:, flat], axis[:, flat], axis=0)
     h_dir /= np.maximum(np.linalg.norm(h_dir, axis=0), 1e-300)
     hist = np.choose(_codes(d["history"], HISTORIES),
                      [np.zeros_like(en), 0.5 * m_max * h_dir, m_max * h_dir, 4.0 * m_max * h_dir,
@@ -562,7 +567,10 @@ def _pair_table(draw: st.DrawFn, n: int, values: st.SearchStrategy[float]) -> np
 
 @st.composite
 def material_registries(draw: st.DrawFn, ntypes: int | st.SearchStrategy[int] = 2, *,
-                        hooke: bool = False) -> PropertyRegistry:
+                        hooke: bool = False,
+                        youngs_modulus: tuple[float, float] = (5e6, 1e9),
+                        characteristic_velocity: tuple[float, float] = (1e-2, 10.0)
+                        ) -> PropertyRegistry:
     """A :class:`~epsd3.PropertyRegistry` (SI) whose tables LIGGGHTS 3.8.0 accepts for
     ``model hertz`` (or ``hooke``), ``tangential history`` and ``rolling_friction epsd3``.
 
@@ -578,6 +586,8 @@ def material_registries(draw: st.DrawFn, ntypes: int | st.SearchStrategy[int] = 
         The number of atom types (tables have ``ntypes`` or ``ntypes**2`` values).
     hooke : bool, default False
         Add ``characteristicVelocity``, which ``model hooke`` reads.
+    youngs_modulus, characteristic_velocity : tuple of float
+        Narrower ranges (Pa, m/s) inside LIGGGHTS' (a scene's time step bounds the stiffness).
 
     Returns
     -------
@@ -586,7 +596,7 @@ def material_registries(draw: st.DrawFn, ntypes: int | st.SearchStrategy[int] = 
     """
     n = ntypes if isinstance(ntypes, int) else draw(ntypes)
     reg = PropertyRegistry(n)
-    reg.set("youngsModulus", "peratomtype", [draw(_bounded(5e6, 1e9, log=True))
+    reg.set("youngsModulus", "peratomtype", [draw(_bounded(*youngs_modulus, log=True))
                                              for _ in range(n)])
     reg.set("poissonsRatio", "peratomtype", [draw(_bounded(0.0, 0.5)) for _ in range(n)])
     restitution = st.sampled_from([math.nextafter(0.05, 1.0), 1.0]) | st.floats(
@@ -597,7 +607,8 @@ def material_registries(draw: st.DrawFn, ntypes: int | st.SearchStrategy[int] = 
         reg.set(name, "peratomtypepair", draw(_pair_table(n, _bounded(0.0, 1.0))))
     reg.set(LIGGGHTS_ROLLING_STIFFNESS, "scalar", draw(_bounded(1.0, 1e4, log=True)))
     if hooke:
-        reg.set("characteristicVelocity", "scalar", draw(_bounded(1e-2, 10.0, log=True)))
+        reg.set("characteristicVelocity", "scalar",
+                draw(_bounded(*characteristic_velocity, log=True)))
     return reg
 
 
@@ -633,7 +644,8 @@ def scenes(draw: st.DrawFn, *, kinds: tuple[str, ...] = ("spheres_on_plane", "pa
     2.5 radii apart, each with its own initial velocity (up to 0.5 m/s along the plane) and
     spin (up to 60 rad/s); ``"pair"``: a second sphere (a smaller one of a second type)
     resting on the first, off-centre. The material is drawn by :func:`material_registries`
-    (one type, or two for the pair), the contact model is ``hertz`` or ``hooke``,
+    (one type, or two for the pair; ``youngsModulus`` up to 1e7 Pa and ``characteristicVelocity``
+    up to 1 m/s, which the time step resolves), the contact model is ``hertz`` or ``hooke``,
     ``history``, ``epsd3`` with ``torsionTorque`` on or off; ``dt = 1e-5`` s.
 
     Parameters
@@ -661,7 +673,8 @@ def scenes(draw: st.DrawFn, *, kinds: tuple[str, ...] = ("spheres_on_plane", "pa
     n = x.shape[1]
     v = np.array([(draw(speed), draw(speed), 0.0) for _ in range(n)]).T
     omega = np.array([(draw(spin), draw(spin), draw(spin)) for _ in range(n)]).T
-    reg = draw(material_registries(max(types), hooke=normal == "hooke"))
+    reg = draw(material_registries(max(types), hooke=normal == "hooke",  # stable at dt = 1e-5 s
+                                   youngs_modulus=(5e6, 1e7), characteristic_velocity=(1e-2, 1.0)))
     particles = Particles.spheres(x, radius, density=2500.0, v=v, omega=omega, type=types)
     model = ContactModel(normal, "history", "epsd3", torsion_torque=draw(st.booleans()))
     return Simulation(particles, reg, model, dt=1e-5,
