@@ -3,7 +3,7 @@
 A user's DEM code runs the input script of a shipped LIGGGHTS reference case
 (:func:`epsd3.testing.reference`) through a command template; the ``dump custom`` file the
 script names is read back (:func:`epsd3.liggghts.dump_read.read_dump`) and compared with
-LIGGGHTS' output of the case column by column (:func:`epsd3.analysis.deviation.column_deviation`:
+LIGGGHTS' output of the case column by column (:func:`epsd3.testing.asserts.assert_columns_close`:
 the largest difference of each column scaled by its range in LIGGGHTS' run), at the
 tolerance the project holds epsd3 to for that case (``ReferenceCase.tolerance``).
 """
@@ -17,11 +17,12 @@ from pathlib import Path
 
 import numpy as np
 
-from epsd3.analysis.deviation import Deviation, column_deviation
+from epsd3.analysis.deviation import Deviation
 from epsd3.conformance.rolling import ConformanceError
 from epsd3.liggghts.dump_read import read_dump
+from epsd3.testing.asserts import assert_columns_close
 from epsd3.testing.columns import STATE_COLUMNS
-from epsd3.testing.reference import ReferenceCase
+from epsd3.testing.reference_case import ReferenceCase
 
 __all__ = ["compare_trajectory", "run_stepper", "trajectory_dump"]
 
@@ -97,6 +98,9 @@ def compare_trajectory(dump: Path, case: ReferenceCase, steps: int | None = None
     ConformanceError
         When the dump's steps or atoms are not LIGGGHTS' (named), or a state column is
         missing from it.
+    AssertionError
+        When a column deviates more than the case's tolerance: the deviation report (each
+        column's largest scaled difference, its worst step, the first step over).
     """
     reference = case.outputs["traj"]
     if steps is not None:
@@ -122,5 +126,5 @@ def compare_trajectory(dump: Path, case: ReferenceCase, steps: int | None = None
             raise ConformanceError(f"{dump.name}: {sorted({len(r) for r in rows})} atoms per "
                                    f"frame, LIGGGHTS' run has {want[name].shape[1]}")
         got[name] = np.array(rows)
-    return column_deviation(got_steps, got, want, tolerance=case.tolerance,
-                            columns=STATE_COLUMNS)
+    return assert_columns_close(got, want, tolerance=case.tolerance, steps=got_steps,
+                                columns=STATE_COLUMNS)

@@ -19,7 +19,7 @@ import pytest
 from epsd3.conformance.plugin import session
 from epsd3.conformance.rolling import ConformanceError
 from epsd3.conformance.stepper import compare_trajectory, run_stepper
-from epsd3.testing.reference import cases, reference
+from epsd3.testing.reference_case import cases, reference
 
 
 @pytest.mark.parametrize("name", cases())
@@ -27,11 +27,17 @@ def test_stepper_reproduces_the_liggghts_run(epsd3_stepper: str, name: str,
                                              tmp_path: Path) -> None:
     """The trajectory dump of the deck, column by column, against LIGGGHTS' dump."""
     case = reference(name)
-    if "traj" not in case.outputs or case.kind == "golden":
-        pytest.skip(f"{name} ships no trajectory of its deck")
+    if "traj" not in case.outputs:
+        pytest.skip(f"{name} ships no trajectory (its outputs: {', '.join(case.outputs)})")
+    if case.kind == "golden":
+        pytest.skip(f"{name} is a golden scene: it ships every 10th step of LIGGGHTS' run, not "
+                    "the dumps its deck writes")
     steps = session().steps
     dump = run_stepper(epsd3_stepper, case, tmp_path, steps)
-    deviation = compare_trajectory(dump, case, steps)
-    if not deviation.passed:
+    try:
+        compare_trajectory(dump, case, steps)
+    except AssertionError as exc:
+        if isinstance(exc, ConformanceError):
+            raise
         raise ConformanceError(f"the run of {name} differs from LIGGGHTS' "
-                               f"({case.description})\n{deviation.report()}")
+                               f"({case.description})\n{exc}") from None

@@ -338,7 +338,7 @@ ROTATIONS = ("spin", "tangential", "twist", "zero", "huge")
 HISTORIES = ("zero", "below", "at_cap", "beyond", "tilted")
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, repr=False)
 class RollingBatch:
     """A batch of m particle-particle contacts of ``rolling_friction epsd3``.
 
@@ -397,6 +397,10 @@ class RollingBatch:
     def m(self) -> int:
         """The number of contacts."""
         return self.w.shape[1]
+
+    def __repr__(self) -> str:
+        """One line (a failing test names the contact it is about with all its inputs)."""
+        return f"RollingBatch(m={self.m}, k_fac={self.k_fac!r}, dt={self.dt!r})"
 
     def arguments(self) -> dict[str, NDArray[np.float64] | float]:
         """The keyword arguments of :func:`epsd3.epsd3` (without the flags), as copies."""
