@@ -12,7 +12,7 @@ installed (offline without a cache).
 
 Slow (``-m slow``): the build and the installation take 30 to 90 s on the 2-core machines,
 over the default suite's budget; ``tests/test_conformance.py`` runs the suite from the
-checkout in the default suite. Measured: the wheel is 1.4 MB.
+checkout in the default suite. Measured: the wheel is 2.6 MB, the whole test 92 s.
 """
 
 from __future__ import annotations
@@ -31,7 +31,7 @@ from test_conformance import EXAMPLES, IMPLEMENTATIONS, conformance_command, fai
 pytestmark = pytest.mark.slow
 
 ROOT = Path(__file__).resolve().parents[1]
-#: The largest wheel the issue allows ("a few MB at most"); measured 1.4 MB.
+#: The largest wheel the issue allows ("a few MB at most"); measured 2.6 MB.
 MAX_WHEEL_BYTES = 5_000_000
 #: The shipped deck the stepper test runs with epsd3 run, and its steps (a prefix of the run).
 STEPPER_CASE, STEPPER_STEPS = "roll_plane_base", "200"
