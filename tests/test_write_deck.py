@@ -166,6 +166,11 @@ def random_scene(draw: st.DrawFn) -> Simulation:
     return Simulation(p, _registry(ntypes), ContactModel(), dt=1e-9, dimension=dim)
 
 
+# The drawn masses (down to 1e-9 kg) make some scenes stiff past the stability limit at
+# dt = 1e-9 s: `run 0` warns (TimestepWarning, an error under -W error), which is beside
+# this test's point, the data file's bits. Which scenes are drawn depends on the modules
+# loaded (hypothesis seeds its draws with constants found in them), so it must not matter.
+@pytest.mark.filterwarnings("ignore::epsd3.errors.TimestepWarning")
 @settings(max_examples=25)  # each example runs a deck (about 50 ms)
 @given(sim=random_scene())
 def test_the_data_file_reads_back_every_bit(sim: Simulation, tmp_path_factory) -> None:
