@@ -10,9 +10,10 @@ kernel, with the stepper test on ``epsd3 run`` of a shipped deck, and the plain-
 error. Skipped with the reason when the wheel cannot be built or its dependencies cannot be
 installed (offline without a cache).
 
-Slow (``-m slow``): the build and the installation take 30 to 90 s on the 2-core machines,
-over the default suite's budget; ``tests/test_conformance.py`` runs the suite from the
-checkout in the default suite. Measured: the wheel is 2.6 MB, the whole test 92 s.
+In the default suite, so that CI runs it (issue 15: "CI runs this from a built wheel"): the
+``test`` extra brings ``wheel``, so the build needs no isolated environment. Measured on
+the 2-core machine: the wheel 2.6 MB; the build, the venv and the installation from
+pip's cache about 28 s, the five runs of the suite 20 s.
 """
 
 from __future__ import annotations
@@ -27,8 +28,6 @@ from pathlib import Path
 import pytest
 
 from test_conformance import EXAMPLES, IMPLEMENTATIONS, conformance_command, failed_tests
-
-pytestmark = pytest.mark.slow
 
 ROOT = Path(__file__).resolve().parents[1]
 #: The largest wheel the issue allows ("a few MB at most"); measured 2.6 MB.

@@ -146,8 +146,9 @@ def assert_trajectory_close(actual: Trajectory | Table, desired: Trajectory | Ta
     if absent:
         raise AssertionError(f"actual has no record of {len(absent)} of the {len(b_steps)} "
                              f"steps of desired, the first {absent[0]} (actual recorded "
-                             f"steps {int(a_steps[0])} to {int(a_steps[-1])}): run it longer "
-                             "or record every step")
+                             f"steps {int(a_steps[0])} to {int(a_steps[-1])}): run it longer, "
+                             "record every step, or compare a prefix of a reference table "
+                             f"(desired.until({int(a_steps[-1])}))")
     rows = [where[int(s)] for s in b_steps]
     return assert_columns_close({n: a[n][rows] for n in columns}, {n: b[n] for n in columns},
                                 tolerance=tolerance, steps=b_steps)
