@@ -5,8 +5,9 @@ this repository's configuration out) with the plugin loaded by ``-p`` (``-p no:e
 an installed entry point of another copy out): epsd3's own kernel and the plain-Python
 ``calcRollTorque`` of the example pass, each deliberately wrong variant fails exactly the
 tests that name its error (and the comparison on whole batches), a bad option is a usage
-error naming it. ``tests/test_conformance_wheel.py`` runs the same from a built wheel in a
-fresh virtual environment (slow).
+error naming it (the five implementations from the checkout are slow tests).
+``tests/test_conformance_wheel.py`` runs the same from a built wheel in a fresh virtual
+environment, in the default suite.
 """
 
 from __future__ import annotations
@@ -68,23 +69,29 @@ def run_here(args: list[str]) -> subprocess.CompletedProcess[str]:
                           capture_output=True, text=True, timeout=300)
 
 
-#: The run of the default suite (a child pytest costs about 4 s of CPU); the others: -m slow.
+#: The wrong variant whose report is checked word for word (``assert_cap_report``).
 FAST = "wrong_cap_radius:calc_roll_torque"
 
 
-@pytest.mark.parametrize("impl", [
-    impl if impl == FAST else pytest.param(impl, marks=pytest.mark.slow)
-    for impl in IMPLEMENTATIONS])
+def assert_cap_report(out: str) -> None:
+    """The cap's message names the property, the contact and R_i/R*, R_j/R*."""
+    assert "the cap at full mobilisation: |M| = |Fn| R* rmu" in out
+    assert re.search(r"R_i / R\* = [\d.]+, R_j / R\* = [\d.]+", out)
+    assert "radius_i = " in out and "|M| at the cap: got" in out
+
+
+# From the checkout: slow, since the default suite runs the same five implementations from a
+# built wheel (tests/test_conformance_wheel.py, which also checks the cap's report).
+@pytest.mark.slow
+@pytest.mark.parametrize("impl", list(IMPLEMENTATIONS))
 def test_the_suite_fails_exactly_the_tests_of_each_error(impl: str) -> None:
     extra, expected = IMPLEMENTATIONS[impl]
     done = run_here([*conformance_command(impl, extra), "-k", "not stepper"])
     assert failed_tests(done.stdout) == expected, done.stdout[-3000:]
     assert done.returncode == (1 if expected else 0), done.stdout[-3000:]
     assert f"{11 - len(expected)} passed" in done.stdout, done.stdout[-3000:]
-    if impl == FAST:  # the cap's message names the property, the contact and R_i/R*, R_j/R*
-        assert "the cap at full mobilisation: |M| = |Fn| R* rmu" in done.stdout
-        assert re.search(r"R_i / R\* = [\d.]+, R_j / R\* = [\d.]+", done.stdout)
-        assert "radius_i = " in done.stdout and "|M| at the cap: got" in done.stdout
+    if impl == FAST:
+        assert_cap_report(done.stdout)
 
 
 def test_without_an_implementation_everything_is_skipped_with_the_reason() -> None:

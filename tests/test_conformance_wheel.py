@@ -27,7 +27,14 @@ from pathlib import Path
 
 import pytest
 
-from test_conformance import EXAMPLES, IMPLEMENTATIONS, conformance_command, failed_tests
+from test_conformance import (
+    EXAMPLES,
+    FAST,
+    IMPLEMENTATIONS,
+    assert_cap_report,
+    conformance_command,
+    failed_tests,
+)
 
 ROOT = Path(__file__).resolve().parents[1]
 #: The largest wheel the issue allows ("a few MB at most"); measured 2.6 MB.
@@ -107,5 +114,7 @@ def test_the_wheel_runs_the_suite_and_names_each_wrong_implementation(
         assert proc.returncode == (1 if expected else 0), f"{impl}:\n{out[-3000:]}"
         passed = 11 - len(expected) + (impl == "epsd3:epsd3")  # + the stepper's case
         assert f"{passed} passed" in out, f"{impl}:\n{out[-3000:]}"
+        if impl == FAST:
+            assert_cap_report(out)
     # no example database where it runs (hypothesis keeps only its own constants cache there)
     assert not (user / ".hypothesis" / "examples").exists()
