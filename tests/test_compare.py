@@ -61,7 +61,11 @@ def test_unknown_scene_is_refused_before_any_run() -> None:
 def test_rolling_stop_is_short_of_the_rigid_value_by_the_wind_up() -> None:
     """At dt = 1e-4 s (a third of the critical step) epsd3 stops ~2.3 % short of 0.7 v0^2/(rmu
     g) (docs/validation.md: the dashpot of the wind-up); without the dashpot within 0.3 %."""
-    _, ratio, share = compare.rolling_stop(ContactModel(), dt=1e-4)
+    # compare() runs the same rolling_stop: its row is the uncapped run (one run, not two)
+    row = compare.compare([compare.Variant("x", ContactModel())], scenes=("rolling",),
+                          dt=1e-4)[0]
+    ratio, share = row.stop_ratio, row.stop_dashpot_share
+    assert math.isnan(row.heap_angle)
     assert 0.96 < ratio < 0.99
     _, capped_ratio, capped_share = compare.rolling_stop(
         ContactModel(capped_rolling_damping=True), dt=1e-4)
@@ -70,10 +74,6 @@ def test_rolling_stop_is_short_of_the_rigid_value_by_the_wind_up() -> None:
     # takes: what the dashpot takes in the wind-up shortens the stop by its share, against
     # the capped run where the dashpot takes (nearly) nothing (measured: 2.6e-3 relative)
     assert share == pytest.approx(1.0 - ratio / capped_ratio, rel=1e-2)
-    row = compare.compare([compare.Variant("x", ContactModel())], scenes=("rolling",),
-                          dt=1e-4)[0]
-    assert row.stop_ratio == ratio
-    assert math.isnan(row.heap_angle)
 
 
 def test_kicked_sphere_rocks_and_settles() -> None:
