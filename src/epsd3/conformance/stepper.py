@@ -19,6 +19,7 @@ import numpy as np
 
 from epsd3.analysis.deviation import Deviation
 from epsd3.conformance.rolling import ConformanceError
+from epsd3.errors import InputError
 from epsd3.liggghts.dump_read import read_dump
 from epsd3.testing.asserts import assert_columns_close
 from epsd3.testing.columns import STATE_COLUMNS
@@ -67,12 +68,10 @@ def run_stepper(command: str, case: ReferenceCase, folder: Path,
     ConformanceError
         When the command fails or writes no trajectory dump (its output's tail is quoted).
     """
-    text = case.deck
-    if steps is not None:
-        text, count = re.subn(r"^run \d+$", f"run {int(steps)}", text, flags=re.M)
-        if count != 1:
-            raise ConformanceError(f"--epsd3-steps: the deck of {case.name} has {count} run "
-                                   "commands; it can be cut only with one")
+    try:
+        text = case.deck_for(steps)
+    except InputError as exc:
+        raise ConformanceError(f"--epsd3-steps: {exc}") from None
     script = folder / case.deck_path.name
     script.write_text(text)
     line = command.format(script=shlex.quote(str(script)), folder=shlex.quote(str(folder)))

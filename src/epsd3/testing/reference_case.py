@@ -196,6 +196,22 @@ class ReferenceCase:
         sim, total = self.build()
         return sim.run(total if steps is None else steps, record_every=record_every)
 
+    def deck_for(self, steps: int | None = None) -> str:
+        """The input script, its single ``run N`` cut to ``run steps`` when ``steps`` is given.
+
+        Raises
+        ------
+        InputError
+            If ``steps`` is given and the script has not exactly one ``run`` command.
+        """
+        if steps is None:
+            return self.deck
+        text, count = re.subn(r"^run \d+$", f"run {int(steps)}", self.deck, flags=re.M)
+        if count != 1:
+            raise InputError(f"`steps`: the deck of {self.name} has {count} run commands;"
+                             " it can be shortened only with one")
+        return text
+
     def run_deck(self, folder: str | os.PathLike[str], *, steps: int | None = None,
                  log: io.TextIOBase | None = None) -> ScriptResult:
         """Run the input script with ``epsd3 run`` in ``folder``, where its dumps go.
@@ -219,14 +235,8 @@ class ReferenceCase:
         if not target.is_dir():
             raise InputError(f"`folder` {os.fspath(folder)!r} is not an existing folder: "
                              "create it first (the deck's dumps are written there)")
-        text = self.deck
-        if steps is not None:
-            text, count = re.subn(r"^run \d+$", f"run {int(steps)}", text, flags=re.M)
-            if count != 1:
-                raise InputError(f"`steps`: the deck of {self.name} has {count} run commands;"
-                                 " it can be shortened only with one")
         path = target / self.deck_path.name
-        path.write_text(text)
+        path.write_text(self.deck_for(steps))
         return run_script(path, log=io.StringIO() if log is None else log)
 
 
