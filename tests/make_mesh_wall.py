@@ -18,6 +18,7 @@ Python API (:class:`~epsd3.dem.mesh.TriangleMesh` from the same STL) and compare
 from __future__ import annotations
 
 import gzip
+import math
 import shutil
 import subprocess
 import sys
@@ -175,8 +176,11 @@ def stl_text(nodes: np.ndarray, name: str = "epsd3") -> str:
     """An ASCII STL of the triangles ``nodes`` (k, 3, 3), numbers with 17 digits."""
     out = [f"solid {name}"]
     for tri in nodes:
-        nrm = np.cross(tri[1] - tri[0], tri[2] - tri[0])
-        nrm = nrm / np.linalg.norm(nrm)
+        # the unit normal in Python floats: the same bits on every CPU (np.linalg.norm
+        # takes BLAS's, whose kernels differ); neither program reads it
+        nrm = np.cross(tri[1] - tri[0], tri[2] - tri[0]).tolist()
+        length = math.sqrt(nrm[0] * nrm[0] + nrm[1] * nrm[1] + nrm[2] * nrm[2])
+        nrm = [c / length for c in nrm]
         out.append("facet normal " + " ".join(f"{c:.17g}" for c in nrm))
         out.append(" outer loop")
         out += ["  vertex " + " ".join(f"{c:.17g}" for c in node) for node in tri]

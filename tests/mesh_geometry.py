@@ -20,6 +20,7 @@ import itertools
 
 import numpy as np
 
+from epsd3 import libm
 from mesh_stl import plane, stl_text
 
 __all__ = ["benchmark_hopper", "corner", "drum", "edge", "hopper", "meshes", "plane",
@@ -29,7 +30,7 @@ __all__ = ["benchmark_hopper", "corner", "drum", "edge", "hopper", "meshes", "pl
 def _ring(radius: float, z: float, n: int) -> np.ndarray:
     """``n`` points (n, 3) on a horizontal circle of ``radius`` (m) at height ``z`` (m)."""
     phi = 2.0 * np.pi * np.arange(n) / n
-    return np.stack([radius * np.cos(phi), radius * np.sin(phi), np.full(n, z)], axis=1)
+    return np.stack([radius * libm.cos(phi), radius * libm.sin(phi), np.full(n, z)], axis=1)
 
 
 def _band(lower: np.ndarray, upper: np.ndarray) -> np.ndarray:
@@ -79,7 +80,7 @@ def edge(*, size: float, angle_deg: float) -> np.ndarray:
     t = np.radians(angle_deg)
     lo, hi = [0.0, -size, 0.0], [0.0, size, 0.0]
     flat = [lo, hi, [-size, 0.0, 0.0]]
-    down = [hi, lo, [size * np.cos(t), 0.0, -size * np.sin(t)]]
+    down = [hi, lo, [size * libm.cos(t), 0.0, -size * libm.sin(t)]]
     return np.array([flat, down], dtype=np.float64)
 
 
@@ -90,7 +91,7 @@ def corner(*, apex: tuple[float, float, float], base_radius: float, height: floa
     the vertical; normals upwards and outwards."""
     phi = np.radians(twist_deg) + 2.0 * np.pi * np.arange(sides) / sides
     top = np.asarray(apex, dtype=np.float64)
-    base = top + np.stack([base_radius * np.cos(phi), base_radius * np.sin(phi),
+    base = top + np.stack([base_radius * libm.cos(phi), base_radius * libm.sin(phi),
                            np.full(sides, -height)], axis=1)
     return np.stack([np.broadcast_to(top, base.shape), base, np.roll(base, -1, axis=0)], axis=1)
 

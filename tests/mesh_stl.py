@@ -13,6 +13,8 @@ from pathlib import Path
 
 import numpy as np
 
+from epsd3 import libm
+
 Triangle = Sequence[Sequence[float]]
 
 
@@ -40,7 +42,7 @@ def cylinder(radius: float, length: float, segments: int, *, closed: bool = True
     quadrilaterals of the mantle (two triangles each), normals pointing inwards, and with
     ``closed`` the two end discs as fans about their centres."""
     phi = 2.0 * np.pi * np.arange(segments) / segments
-    ring = np.stack([radius * np.cos(phi), radius * np.sin(phi)], axis=1)
+    ring = np.stack([radius * libm.cos(phi), radius * libm.sin(phi)], axis=1)
     y0, y1 = -0.5 * length, 0.5 * length
     tris: list[Triangle] = []
     for k in range(segments):

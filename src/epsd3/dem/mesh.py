@@ -17,6 +17,7 @@ neighbours), failing with its own message naming the element.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from typing import NamedTuple
 
@@ -39,7 +40,7 @@ DEFAULT_CURVATURE = 1.0 - 0.00001
 #: Neighbours a triangle may have (``SurfaceMesh<3,5>`` of ``tri_mesh.h``).
 NUM_NEIGH_MAX = 5
 _HARD_LIMIT = 0.9999995  # minAngle_hardLimit_: cosine of the smallest angle allowed
-_SOFT_LIMIT = float(np.cos(0.5 * np.pi / 180.0))  # minAngle_softLimit_: a skewed element
+_SOFT_LIMIT = math.cos(0.5 * math.pi / 180.0)  # minAngle_softLimit_: a skewed element
 _SMALL_CROSS = 1e-15  # calcSurfaceNorm / calcEdgeNormals: a cross product "of length 0"
 
 
@@ -234,7 +235,7 @@ class TriangleMesh:
         self.material_type = int(material_type)
         self.precision = float(precision) if precision > 0.0 else DEFAULT_PRECISION
         self.curvature_cos = (DEFAULT_CURVATURE if curvature is None
-                              else float(np.cos(curvature * np.pi / 180.0)))
+                              else math.cos(curvature * math.pi / 180.0))
         self.curvature_tolerant = bool(curvature_tolerant)
         keep = _not_excluded(lines, np.asarray(exclusions, dtype=np.int64))
         p = self.precision
@@ -495,7 +496,7 @@ class TriangleMesh:
         self.n_skewed = int((neg > _SOFT_LIMIT).any(axis=1).sum())
         low = np.flatnonzero((neg > self.curvature_cos).any(axis=1))
         if low.size and not self.curvature_tolerant:
-            deg = float(np.degrees(np.arccos(self.curvature_cos)))
+            deg = math.degrees(math.acos(self.curvature_cos))
             raise InputError(
                 f"Mesh {self.name}: The minumum angle of mesh {self._where(int(low[0]))} is "
                 f"lower than the specified curvature. Increase mesh quality or decrease "
@@ -506,7 +507,7 @@ class TriangleMesh:
             raise InputError(
                 f"Mesh {self.name}: {hard.size} mesh elements have a really unreasonably high "
                 f"aspect ratio (hard limit: smallest angle must be > "
-                f"{float(np.degrees(np.arccos(_HARD_LIMIT))):f} °), the first "
+                f"{math.degrees(math.acos(_HARD_LIMIT)):f} °), the first "
                 f"{self._where(int(hard[0]))}: a degenerate triangle. Fix mesh: Bad mesh, "
                 f"cannot continue. You will need to fix or remove these element (the "
                 f"'element_exclusion_list' feature removes them)")

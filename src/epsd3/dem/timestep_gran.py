@@ -15,6 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from epsd3 import libm
 from epsd3.dem.particles import Particles
 from epsd3.errors import InputError
 from epsd3.material.properties import PropertyRegistry
@@ -81,7 +82,7 @@ def hertz_time(radius: ArrayLike, density: ArrayLike, y_eff: ArrayLike,
         return np.full(r.shape, _HERTZ_TIME_AT_REST)
     meff = 4.0 * r * r * r * math.pi / 3.0 * rho
     reff = r / 2.0
-    return 2.87 * np.power(meff * meff / (reff * e * e * v_rel), 0.2)
+    return 2.87 * libm.pow(meff * meff / (reff * e * e * v_rel), 0.2)  # C's pow, as LIGGGHTS
 
 
 @dataclass(frozen=True)

@@ -17,6 +17,7 @@ from typing import ClassVar, NamedTuple
 import numpy as np
 from numpy.typing import ArrayLike, DTypeLike, NDArray
 
+from epsd3 import libm
 from epsd3.laws.base import (
     Contacts,
     MaterialSource,
@@ -225,7 +226,11 @@ def _hooke(delta: np.ndarray, vn: np.ndarray, r: np.ndarray, m: np.ndarray, y: n
     """The formulas of :func:`hooke` on arrays of one precision, unchecked: the one
     evaluation behind the public function and the stepper's trusted call (:meth:`Hooke.force`)."""
     sq = np.sqrt(r)
-    kn = 16.0 / 15.0 * sq * y * np.power(15.0 * m * v * v / (16.0 * sq * y), 0.2)
+    base = 15.0 * m * v * v / (16.0 * sq * y)
+    # C's pow, as LIGGGHTS (NumPy's float64 power differs in the last bit on AVX-512 CPUs);
+    # float32, an epsd3 option, keeps NumPy's powf
+    root = libm.pow(base, 0.2) if base.dtype == np.float64 else np.power(base, 0.2)
+    kn = 16.0 / 15.0 * sq * y * root
     kt = kn * KT_TO_KN if kt_to_kn else kn.copy()
     le2 = le * le
     gamman = np.sqrt(4.0 * m * kn * le2 / (le2 + math.pi * math.pi))

@@ -21,6 +21,7 @@ from collections.abc import Callable, Sequence
 
 import numpy as np
 
+from epsd3 import libm
 from epsd3.liggghts.formula_tree import (
     Combine,
     EvalError,
@@ -39,8 +40,6 @@ MATH_ARGS = {"sqrt": 1, "exp": 1, "ln": 1, "log": 1, "abs": 1, "sin": 1, "cos": 
              "swiggle": 3, "cwiggle": 3}
 #: LIGGGHTS' message for a math function it cannot evaluate.
 INVALID_MATH = "Invalid math function in variable formula"
-# The NaN glibc returns for an invalid operation on x86-64 (printed "-nan"), where math raises.
-_C_NAN = -math.nan
 
 
 def _vec(*values: Value) -> bool:
@@ -56,43 +55,6 @@ def _check(bad: object, care: np.ndarray | None, reason: str, position: int) -> 
             raise EvalError(reason, position)
     elif bad:
         raise EvalError(reason, position)
-
-
-def _odd_integer(y: float) -> bool:
-    return math.isfinite(y) and abs(math.fmod(y, 2.0)) == 1.0
-
-
-def _pow(x: float, y: float) -> float:
-    """C's ``pow`` (``math.pow`` raises where C returns inf or nan)."""
-    try:
-        return math.pow(x, y)
-    except OverflowError:
-        return -math.inf if x < 0 and _odd_integer(y) else math.inf
-    except ValueError:
-        if x == 0.0:  # negative exponent
-            return math.copysign(math.inf, x) if _odd_integer(y) else math.inf
-        return _C_NAN
-
-
-def _c(fn: Callable[[float], float]) -> Callable[[float], float]:
-    """``fn`` with C's results where :mod:`math` raises (overflow: inf, domain: nan)."""
-
-    def wrapped(x: float) -> float:
-        try:
-            return fn(x)
-        except OverflowError:
-            return math.inf
-        except ValueError:
-            return _C_NAN
-
-    return wrapped
-
-
-def _fmod(x: float, y: float) -> float:
-    try:
-        return math.fmod(x, y)
-    except ValueError:  # fmod(inf, y)
-        return _C_NAN
 
 
 def _round(x: Value) -> Value:
@@ -147,11 +109,11 @@ _UNARY_CHECKS: dict[str, tuple[Callable[[Value], object], str]] = {
 }
 # one-argument functions: (on a float, with the C library as LIGGGHTS; on an array)
 _UNARY: dict[str, tuple[Callable[[float], float], Callable[[np.ndarray], np.ndarray]]] = {
-    "sqrt": (math.sqrt, np.sqrt), "exp": (_c(math.exp), np.exp), "ln": (math.log, np.log),
-    "log": (math.log10, np.log10), "abs": (math.fabs, np.abs), "sin": (_c(math.sin), np.sin),
-    "cos": (_c(math.cos), np.cos), "tan": (_c(math.tan), np.tan),
-    "asin": (math.asin, np.arcsin), "acos": (math.acos, np.arccos),
-    "atan": (math.atan, np.arctan), "ceil": (lambda a: float(np.ceil(a)), np.ceil),
+    "sqrt": (math.sqrt, np.sqrt), "exp": (libm.exp, libm.exp), "ln": (libm.log, libm.log),
+    "log": (libm.log10, libm.log10), "abs": (math.fabs, np.abs), "sin": (libm.sin, libm.sin),
+    "cos": (libm.cos, libm.cos), "tan": (libm.tan, libm.tan),
+    "asin": (libm.asin, libm.asin), "acos": (libm.acos, libm.acos),
+    "atan": (libm.atan, libm.atan), "ceil": (lambda a: float(np.ceil(a)), np.ceil),
     "floor": (lambda a: float(np.floor(a)), np.floor), "round": (_round, _round),
 }
 
@@ -183,7 +145,7 @@ def math_function(name: str, pos: int) -> Combine:
         return one_argument
     if name == "atan2":
         def atan2(ctx: VariableContext, care: np.ndarray | None, y: Value, x: Value) -> Value:
-            return np.arctan2(y, x) if _vec(y, x) else math.atan2(y, x)
+            return libm.atan2(y, x)
 
         return atan2
 
@@ -212,8 +174,8 @@ def math_function(name: str, pos: int) -> Combine:
                 raise EvalError(INVALID_MATH, pos, f"the period of {name}() is 0")
             omega = 2.0 * math.pi / v[2]
             if name == "swiggle":
-                return v[0] + v[1] * _c(math.sin)(omega * delta * dt)
-            return v[0] + v[1] * (1.0 - _c(math.cos)(omega * delta * dt))
+                return v[0] + v[1] * libm.sin(omega * delta * dt)
+            return v[0] + v[1] * (1.0 - libm.cos(omega * delta * dt))
 
         if name in ("ramp", "vdisplace"):  # no per-atom check: vectorise
             if _vec(*values):
@@ -285,8 +247,8 @@ def binary_operator(op: str, pos: int) -> Combine:
     if op in ("/", "%", "^"):
         reason = {"/": "Divide by 0 in variable formula", "%": "Modulo 0 in variable formula",
                   "^": "Power by 0 in variable formula"}[op]
-        vector = {"/": np.divide, "%": np.fmod, "^": np.power}[op]
-        scalar = {"/": operator.truediv, "%": _fmod, "^": _pow}[op]
+        vector = {"/": np.divide, "%": libm.fmod, "^": libm.pow}[op]
+        scalar = {"/": operator.truediv, "%": libm.fmod, "^": libm.pow}[op]
 
         def arithmetic(ctx: VariableContext, care: np.ndarray | None, a: Value,
                        b: Value) -> Value:

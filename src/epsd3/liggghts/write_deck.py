@@ -43,6 +43,7 @@ and mesh walls on a group, fixes of any other kind, and a simulation that was al
 
 from __future__ import annotations
 
+import math
 import os
 import re
 from dataclasses import dataclass
@@ -550,8 +551,8 @@ def _mesh_words(mesh: TriangleMesh, k: int, lo: np.ndarray, hi: np.ndarray) -> s
     if mesh.precision != DEFAULT_PRECISION:
         words += f" precision {mesh.precision!r}"
     if mesh.curvature_cos != DEFAULT_CURVATURE:
-        degrees = float(np.degrees(np.arccos(mesh.curvature_cos)))
-        if float(np.cos(degrees * np.pi / 180.0)) != mesh.curvature_cos:
+        degrees = math.degrees(math.acos(mesh.curvature_cos))
+        if math.cos(degrees * math.pi / 180.0) != mesh.curvature_cos:
             raise InputError(f"{what}: no curvature in degrees gives its cosine "
                              f"{mesh.curvature_cos!r} to the bit; build it with curvature=")
         words += f" curvature {degrees!r}"
