@@ -393,8 +393,8 @@ class Simulation:
                 now &= members  # contact, no reset
                 forget &= members
             touch = now.nonzero()[0]
-            # forget at the first separated step
-            np.copyto(self.wall_history[key], 0.0, where=forget)
+            if np.count_nonzero(forget):  # forget at the first separated step
+                np.copyto(self.wall_history[key], 0.0, where=forget)
             self.wall_touching[key] = now
             touches.append(touch)
             gaps.append(gap.take(touch))
