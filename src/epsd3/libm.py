@@ -10,11 +10,17 @@ exactly, never). So every formula that must give LIGGGHTS' bits takes its transc
 functions from here; NumPy's ufuncs remain right wherever only the value matters.
 
 Each function takes floats or float64 arrays (any shape) and returns a float or an array of
-that shape. It calls Python's :mod:`math`, which calls the C library, on every element; where
-:mod:`math` raises instead of returning C's value (a pole, a domain error, an overflow: ``log(0)``
-is ``-inf`` in C, ``pow(-8, 1/3)`` NaN, ``exp(1000)`` ``inf``), that element is computed by the
-C library itself through :mod:`ctypes`. About 0.1 us per element: the price of the bits, paid only
-by the formulas that need them.
+that shape, with the C library's bits:
+
+- where NumPy's ufunc *is* the C library on this CPU (it calls ``npy_pow`` and friends unless
+  it has a SIMD loop of its own for the CPU), the ufunc itself, at NumPy's speed. Whether it is
+  is measured once per function and process (:func:`numpy_is_libm`: 4,096 arguments of its
+  domain compared bit for bit; an SVML loop differs on a few percent of them, so it cannot pass);
+- otherwise Python's :mod:`math`, which calls the C library, on every element (about 0.1-0.2 us
+  each; one call for an array whose elements are all the same), and where :mod:`math` raises
+  instead of returning C's value (a pole, a domain error, an overflow: ``log(0)`` is ``-inf``
+  in C, ``pow(-8, 1/3)`` NaN, ``exp(1000)`` ``inf``), the C library itself through
+  :mod:`ctypes`.
 
 A foundation module beside :mod:`epsd3.cnumber`: it imports nothing of epsd3.
 """
@@ -46,6 +52,56 @@ def _c_function(name: str, arity: int) -> Callable[..., float]:
     return fn
 
 
+#: NumPy's ufunc of each C function, and the arguments :func:`numpy_is_libm` compares on.
+_Draw = Callable[[np.random.Generator, int], tuple[np.ndarray, ...]]
+_UFUNCS: dict[str, tuple[np.ufunc, _Draw]] = {
+    "pow": (np.power, lambda g, n: (g.uniform(1e-6, 1e3, n),
+                                    g.choice([0.2, 0.4, 1.5, -0.5, g.uniform(-3, 3)], n))),
+    "exp": (np.exp, lambda g, n: (g.uniform(-50.0, 50.0, n),)),
+    "log": (np.log, lambda g, n: (np.exp(g.uniform(-30.0, 30.0, n)),)),
+    "log10": (np.log10, lambda g, n: (np.exp(g.uniform(-30.0, 30.0, n)),)),
+    "sin": (np.sin, lambda g, n: (g.uniform(-100.0, 100.0, n),)),
+    "cos": (np.cos, lambda g, n: (g.uniform(-100.0, 100.0, n),)),
+    "tan": (np.tan, lambda g, n: (g.uniform(-100.0, 100.0, n),)),
+    "asin": (np.arcsin, lambda g, n: (g.uniform(-1.0, 1.0, n),)),
+    "acos": (np.arccos, lambda g, n: (g.uniform(-1.0, 1.0, n),)),
+    "atan": (np.arctan, lambda g, n: (g.uniform(-1e3, 1e3, n),)),
+    "atan2": (np.arctan2, lambda g, n: (g.uniform(-10.0, 10.0, n), g.uniform(-10.0, 10.0, n))),
+    "fmod": (np.fmod, lambda g, n: (g.uniform(-100.0, 100.0, n), g.uniform(0.1, 10.0, n))),
+}
+
+
+def _dispatched(ufunc: np.ufunc) -> bool | None:
+    """Whether NumPy runs a SIMD loop of its own for ``ufunc`` on float64 on this CPU (not its
+    baseline loop, which calls the C library); None where NumPy does not say."""
+    try:
+        from numpy.lib.introspect import opt_func_info
+    except ImportError:  # NumPy < 2.1
+        return None
+    loops = opt_func_info(func_name=f"^{ufunc.__name__}$", signature="float64").get(
+        ufunc.__name__)
+    if not loops:
+        return None
+    return any(not loop["current"].startswith("baseline") for loop in loops.values())
+
+
+@cache
+def numpy_is_libm(name: str) -> bool:
+    """Whether NumPy's float64 ufunc of the C function ``name`` gives the C library's bits on
+    this CPU: NumPy's own report of the loop it dispatches to (a SIMD loop of its own is
+    never trusted, since SVML's rarely differing log would pass a finite comparison), then
+    4,096 arguments of its domain (seeded), compared bit for bit with :mod:`math`."""
+    ufunc, draw = _UFUNCS[name]
+    if _dispatched(ufunc):
+        return False
+    args = draw(np.random.default_rng(20261221), 4096)
+    fast = getattr(math, name)
+    want = np.fromiter(map(fast, *(a.tolist() for a in args)), np.float64, args[0].size)
+    with np.errstate(all="ignore"):
+        got = ufunc(*args)
+    return bool(np.array_equal(got.view(np.int64), want.view(np.int64)))
+
+
 def _constant(a: NDArray[np.float64]) -> bool:
     """True when every element of ``a`` has the bits of the first (a broadcast scalar, or
     the one particle size of a monodisperse scene)."""
@@ -61,6 +117,9 @@ def _apply(fast: Callable[..., float], c_name: str, *args: ArrayLike) -> FloatOr
             return fast(*map(float, args))
         except (ValueError, OverflowError):
             return float(_c_function(c_name, len(args))(*map(float, args)))
+    if numpy_is_libm(c_name):  # NumPy calls the C library here: its ufunc, at its speed
+        with np.errstate(all="ignore"):
+            return _UFUNCS[c_name][0](*(np.asarray(a, dtype=np.float64) for a in args))
     arrays = np.broadcast_arrays(*(np.asarray(a, dtype=np.float64) for a in args))
     shape = arrays[0].shape
     if arrays[0].size > 1 and all(_constant(a) for a in arrays):  # one value: one call
