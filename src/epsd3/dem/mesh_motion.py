@@ -129,6 +129,12 @@ def _positive(value: float, name: str) -> float:
 
 
 # ----------------------------------------------------------------------------- the stack
+
+def _mag_squared(v: NDArray[np.float64]) -> float:
+    """``|v|^2`` of a 3-vector in m^2, summed x, y, z as LIGGGHTS' ``vectorMag3DSquared``."""
+    x, y, z = (float(c) for c in v)
+    return x * x + y * y + z * z
+
 class Mesh(Protocol):
     """What a mover needs of a mesh (:class:`epsd3.dem.mesh.TriangleMesh` has it).
 
@@ -264,7 +270,8 @@ class Mover(ABC):
         if ref is None:
             return
         tmp = ref - centre
-        if float(tmp @ tmp) > _SMALL_SHIFT * float(ref @ ref):
+        # |v|^2 as vectorMag3DSquared sums it, x then y then z (a BLAS dot need not)
+        if _mag_squared(tmp) > _SMALL_SHIFT * _mag_squared(ref):
             q = rotation_quaternion(phi, axis, normalise=False)  # phiToQuat
             self.reference = quat_rotate(tmp, q) + centre
 
