@@ -347,13 +347,30 @@ def test_guard_names_the_unstable_replica() -> None:
     assert Ensemble([rolling_sphere(v0=2e3)]).run(3, guard=False)[0].x.shape == (4, 3, 1)
 
 
-def test_benchmark_runs(capsys: pytest.CaptureFixture[str]) -> None:
-    """``benchmarks/bench_ensemble.py`` prints its table (a smoke run; nothing is timed)."""
+def _bench_ensemble() -> object:
     path = Path(__file__).resolve().parents[1] / "benchmarks" / "bench_ensemble.py"
     spec = importlib.util.spec_from_file_location("bench_ensemble", path)
     assert spec is not None and spec.loader is not None
     bench = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(bench)
-    assert bench.main(["--replicas", "1,3", "--steps", "5", "--lone", "2", "--repeat", "1"]) == 0
+    return bench
+
+
+@pytest.mark.parametrize("scene", ["sphere", "pile"])
+def test_benchmark_runs(scene: str, capsys: pytest.CaptureFixture[str]) -> None:
+    """``benchmarks/bench_ensemble.py`` prints its table (a smoke run; nothing is timed)."""
+    bench = _bench_ensemble()
+    assert bench.main(["--scene", scene, "--replicas", "1,3", "--steps", "5", "--lone", "2",
+                       "--repeat", "1"]) == 0
     rows = [line for line in capsys.readouterr().out.splitlines() if line.startswith("| ")]
     assert [r.split("|")[1].strip() for r in rows[1:]] == ["1", "3"]
+
+
+def test_benchmark_pile_replicas_differ_in_rmu_only() -> None:
+    """The ``--scene pile`` replicas are the settled 100-sphere pile in its five walls, each
+    at its rmu of the sweep."""
+    sims = _bench_ensemble().scenes(3, "pile")
+    assert [s.particles.n for s in sims] == [100, 100, 100]
+    assert [float(s.tables.rmu[1, 1]) for s in sims] == pytest.approx([0.05, 0.275, 0.5])
+    assert all(len(s.walls) == 5 for s in sims)
+    assert all(np.array_equal(s.particles.x, sims[0].particles.x) for s in sims)
