@@ -27,6 +27,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 import epsd3
+from epsd3.analysis import deviation
 from epsd3.analysis.check import check_text
 from epsd3.analysis.tradeoff.runner import tradeoff
 from epsd3.dem.model import ContactModel, MaterialTables
@@ -367,14 +368,17 @@ def test_tradeoff_stop_is_the_rigid_body_one_and_k_fac_is_refused(tmp_path: Path
 
 # --------------------------------------------------------------------------------- LIGGGHTS' dumps
 def column_deviation(ref: dict[int, np.ndarray], got: dict[int, np.ndarray]) -> float:
-    """Max |got - ref| over all steps and rows, per column over that column's range."""
+    """The largest scaled difference of any column (:func:`epsd3.analysis.deviation.
+    column_deviation`, the project's one metric) of two dumps given as step -> rows (n, m)."""
     assert sorted(got) == sorted(ref), "dumped steps differ from LIGGGHTS'"
-    a = np.concatenate([ref[k] for k in sorted(ref)])
-    b = np.concatenate([got[k] for k in sorted(ref)])
+    steps = sorted(ref)  # every row of every step as one row of atoms (their counts vary)
+    a = np.concatenate([got[k] for k in steps])[None]
+    b = np.concatenate([ref[k] for k in steps])[None]
     assert a.shape == b.shape
-    span = a.max(axis=0) - a.min(axis=0)
-    span[span == 0] = np.maximum(np.abs(a).max(axis=0), 1.0)[span == 0]
-    return float((np.abs(b - a) / span).max())
+    dev = deviation.column_deviation([0], {str(c): a[..., c] for c in range(a.shape[2])},
+                                     {str(c): b[..., c] for c in range(b.shape[2])},
+                                     tolerance=DIFF_TOL)
+    return max(c.max_scaled for c in dev.columns)
 
 
 CASES = [(m, s) for m in MODELS for s in SCENES]
