@@ -12,6 +12,7 @@
 from __future__ import annotations
 
 import math
+import re
 import shutil
 import subprocess
 import sys
@@ -96,6 +97,28 @@ def test_only_the_testing_layers_import_hypothesis_and_pytest() -> None:
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                           timeout=120, check=True)
     assert done.stdout.strip() == "[] True"
+
+
+HEAVY = ("scipy", "trimesh")
+
+
+@pytest.mark.parametrize(("deck", "expected"), [
+    ("in.scale_1", []),  # one sphere on a plane: no neighbor pairs, no mesh
+    ("in.scale_pile", ["scipy"]),  # pairs: the k-d tree of the neighbor build, no mesh
+])
+def test_epsd3_run_imports_only_what_its_deck_uses(deck: str, expected: list[str],
+                                                   tmp_path: Path) -> None:
+    """SciPy and trimesh are imported on first use: together 0.9 s of ``epsd3 run``'s
+    start-up (1.26-1.30 s against 0.37-0.41 s for a deck of zero steps, LIGGGHTS 0.37 s)."""
+    for file in (ROOT / "benchmarks" / "scaling").iterdir():
+        shutil.copy(file, tmp_path)
+    text = (tmp_path / deck).read_text()
+    (tmp_path / deck).write_text(re.sub(r"^run \d+", "run 10", text, flags=re.M))
+    code = ("import sys; from epsd3.cli import main; main(['run', sys.argv[1]]); "
+            f"print(sorted({{m.split('.')[0] for m in sys.modules}} & {set(HEAVY)!r}))")
+    done = subprocess.run([sys.executable, "-c", code, deck], capture_output=True, text=True,
+                          timeout=120, check=True, cwd=tmp_path)
+    assert done.stdout.strip().splitlines()[-1] == str(expected)
 
 
 def test_committed_import_graph_is_the_codes() -> None:

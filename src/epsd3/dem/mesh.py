@@ -23,9 +23,6 @@ from typing import NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy.sparse import coo_matrix
-from scipy.sparse.csgraph import connected_components
-from scipy.spatial import cKDTree
 
 from epsd3.errors import InputError
 
@@ -343,6 +340,8 @@ class TriangleMesh:
     # ------------------------------------------------------------------ topology
     def _candidate_pairs(self) -> np.ndarray:
         """Pairs ``(i, j)``, ``j < i``, whose bounding spheres overlap, sorted by (i, j)."""
+        from scipy.spatial import cKDTree  # on first use (start-up of decks without meshes)
+
         rmax = float(self.r_bound.max())
         tree = cKDTree(self.center)
         pairs = tree.query_pairs(2.0 * rmax * (1.0 + 1e-9), output_type="ndarray")
@@ -425,6 +424,9 @@ class TriangleMesh:
         colinear (with distinct far ends) or none of them is active; else it is active in
         the fan's element of the largest id only.
         """
+        from scipy.sparse import coo_matrix  # on first use (start-up of decks without meshes)
+        from scipy.sparse.csgraph import connected_components
+
         ntri, p = self.ntri, self.precision
         a = np.concatenate([i * 3 + ia, i * 3 + ib])  # (more than five neighbours is
         b = np.concatenate([j * 3 + ja, j * 3 + jb])  # refused, so every pair is listed)

@@ -35,7 +35,6 @@ from typing import TYPE_CHECKING, ClassVar
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.spatial import cKDTree
 
 from epsd3.dem.contacts import cols, wall_contact_geometry
 from epsd3.dem.fixes import Hook
@@ -399,6 +398,8 @@ class MeshWall:
         if not idx.size:
             return np.zeros(0, np.int64), np.zeros(0, np.int64)
         reach = float(radius[idx].max()) * cdf + threshold
+        from scipy.spatial import cKDTree  # on first use (start-up of decks without meshes)
+
         atoms = cKDTree(x[:, idx].T)
         tris = cKDTree(mesh.center)
         pairs = tris.sparse_distance_matrix(atoms, float(mesh.r_bound.max()) + reach,

@@ -21,7 +21,6 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.spatial import cKDTree
 
 from epsd3.dem.domain import Ghosts
 from epsd3.dem.ordering import LocalOrder, NeighborBins, neighbor_cutoff, stencil_rank
@@ -291,6 +290,8 @@ def find_pairs(x: np.ndarray, radius: np.ndarray, skin: float, cdf: float = 1.0
     n = radius.shape[0]
     if n < 2:
         return np.zeros(0, np.int64), np.zeros(0, np.int64)
+    from scipy.spatial import cKDTree  # on first use: 0.3 s of start-up a lone sphere skips
+
     tree = cKDTree(x.T)
     reach = (2.0 * float(radius.max()) * cdf + skin) * (1.0 + 1e-12)  # the tree's round-off
     pairs = tree.query_pairs(reach, output_type="ndarray")

@@ -30,7 +30,6 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
-import trimesh
 
 from epsd3.cnumber import atof
 from epsd3.errors import ParseError, UnsupportedError
@@ -172,6 +171,8 @@ def _binary_facets(name: str, data: bytes) -> np.ndarray:
                            f"counts {count} facets, the file holds "
                            f"{max(len(data) - 84, 0) // _BINARY_FACET})")
     blob = io.BytesIO(data[:need])  # LIGGGHTS ignores what follows the counted facets
+    import trimesh  # on first use: 0.3 s of start-up that decks without binary STL skip
+
     loaded = trimesh.exchange.stl.load_stl_binary(blob)
     return np.asarray(loaded["vertices"], dtype=np.float64).reshape(-1, 3, 3)
 

@@ -32,7 +32,6 @@ from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
-import trimesh
 
 from epsd3.dem.mesh import TriangleMesh
 from epsd3.liggghts.dump import Dump
@@ -78,6 +77,8 @@ def write_mesh_stl(path: Path, nodes: Sequence[np.ndarray], normals: Sequence[np
     binary : bool
         Binary STL (float32, LIGGGHTS' header) instead of ASCII.
     """
+    import trimesh  # on first use: 0.3 s of start-up that decks without mesh dumps skip
+
     nodes = np.concatenate([np.zeros((0, 3, 3)), *nodes])
     normals = np.concatenate([np.zeros((0, 3)), *normals])
     solid = trimesh.Trimesh(vertices=nodes.reshape(-1, 3),

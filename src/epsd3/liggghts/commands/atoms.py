@@ -23,7 +23,6 @@ import math
 from typing import TYPE_CHECKING
 
 import numpy as np
-from scipy.spatial import cKDTree
 
 from epsd3.lexer import Command
 from epsd3.liggghts.commands.common import SUBSET, Handler, csum
@@ -429,6 +428,8 @@ def _overlap(runner: ScriptRunner, cmd: Command, cut: float, g1_name: str,
     x = runner.p.x
     g1, g2 = runner.groups[g1_name], runner.groups[g2_name]
     # candidates from a k-d tree with a margin, then LIGGGHTS' own test on each pair
+    from scipy.spatial import cKDTree  # on first use (start-up of decks that never call it)
+
     pairs = cKDTree(x.T).query_pairs(cut * (1.0 + 1e-9) + 1e-300, output_type="ndarray")
     i, j = np.concatenate([pairs[:, 0], pairs[:, 1]]), np.concatenate([pairs[:, 1], pairs[:, 0]])
     dx, dy, dz = (x[k, i] - x[k, j] for k in range(3))
