@@ -367,6 +367,40 @@ def test_warn_if_unsafe_names_mode_pair_and_safe_dt_and_changes_nothing() -> Non
         assert timestep.warn_if_unsafe(rolling_sphere(dt=5e-4), safety=0.6).ok
 
 
+def _mixed_scenes() -> list[Simulation]:
+    """Scenes whose advice differs: rolling spheres of several rmu and time steps (one unsafe),
+    one without rolling friction (no coupled solve), two types and a pair, and one at rest on
+    nothing (no contact at all)."""
+    lone = Simulation(Particles.spheres([[0.0], [0.0], [1.0]], 0.01, density=2500.0),
+                      material(), ContactModel(), dt=1e-5)
+    pair = Simulation(Particles.spheres([[0.0, 0.0199], [0.0, 0.0], [0.0, 0.0]], 0.01,
+                                        density=2500.0, v=[[0.1, -0.1], [0, 0], [0, 0]]),
+                      material(), ContactModel(), dt=1e-5)
+    return [rolling_sphere(rmu=0.05), rolling_sphere(rmu=0.4, dt=5e-4),
+            rolling_sphere(rmu=0.2, eta_r=0.0), lone, pair,
+            rolling_sphere(model=ContactModel(rolling=None)), rolling_sphere(rmu=0.1)]
+
+
+def test_advise_many_is_each_scenes_advice_to_the_bit() -> None:
+    """One coupled solve for all the scenes gives every scene the advice it gets alone."""
+    sims = _mixed_scenes()
+    assert timestep.advise_many(sims) == [timestep.advise(s) for s in sims]
+    assert timestep.advise_many([]) == []
+
+
+def test_warn_if_unsafe_many_warns_as_each_scene_alone() -> None:
+    sims = _mixed_scenes()
+    with pytest.warns(TimestepWarning) as many:
+        timestep.warn_if_unsafe_many(sims)
+    alone = []
+    for sim in sims:
+        with warnings.catch_warnings(record=True) as got:
+            warnings.simplefilter("always")
+            timestep.warn_if_unsafe(sim)
+        alone += [str(w.message) for w in got]
+    assert [str(w.message) for w in many] == alone and len(alone) == 1
+
+
 def test_advice_arguments_are_validated() -> None:
     sim = rolling_sphere()
     for bad in (0.0, 1.5, math.nan):

@@ -33,7 +33,7 @@ from epsd3.dem.model import MaterialTables
 from epsd3.dem.particles import Particles
 from epsd3.dem.replica_pairs import ReplicaPairs
 from epsd3.dem.simulation import Simulation, Trajectory
-from epsd3.dem.stability import warn_if_unsafe
+from epsd3.dem.stability import warn_if_unsafe_many
 from epsd3.errors import InputError, InstabilityError
 
 __all__ = ["Ensemble", "ensemble_key"]
@@ -377,8 +377,10 @@ class Ensemble:
             good state (the error names the replica to rerun alone with a guard).
         check_timestep : bool, default True
             Before a replica's first setup, :func:`~epsd3.dem.stability.warn_if_unsafe` as
-            its lone setup does. The check costs about 20 ms a replica (the eigenvalues of
-            its contact modes); False skips it, for sweeps whose time step was checked once.
+            its lone setup does, for all replicas in one coupled solve
+            (:func:`~epsd3.dem.stability.warn_if_unsafe_many`: about 1 ms a rolling-sphere
+            replica, 3.5 ms alone); False skips it, for sweeps whose time step was checked
+            once.
         on_step : callable, optional
             Called as ``on_step(sim)`` after every step (before the guard's check), with the
             ensemble's simulation (``sim.offsets`` slices its particles by replica); it may
@@ -406,11 +408,11 @@ class Ensemble:
             _check(self.sims)
             self.sim = self._combine()
         self._ran = True
-        if setup and check_timestep:
-            for sim in self.sims:
-                if not sim._timestep_checked:  # what each replica's first setup warns
-                    sim._timestep_checked = True
-                    warn_if_unsafe(sim, stacklevel=3)
+        if setup and check_timestep:  # what each replica's first setup warns, in one solve
+            unchecked = [sim for sim in self.sims if not sim._timestep_checked]
+            for sim in unchecked:
+                sim._timestep_checked = True
+            warn_if_unsafe_many(unchecked, stacklevel=3)
         counts: list[np.ndarray] = []
         self.sim.counting = (self.sim.step_count, steps, record_every, counts)
         self.sim.on_step = on_step

@@ -71,6 +71,7 @@ from __future__ import annotations
 
 import math
 import warnings
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, NamedTuple
 
@@ -93,8 +94,10 @@ __all__ = [
     "DEFAULT_IMPACT_SPEED",
     "DEFAULT_SAFETY",
     "advise",
+    "advise_many",
     "critical_dt",
     "warn_if_unsafe",
+    "warn_if_unsafe_many",
 ]
 
 #: Default safe fraction of the critical time step. The critical step of a mode is that of one
@@ -457,6 +460,38 @@ def advise(
     reported: the most critical of the touching contacts if the type pair touches now,
     else a prospective contact of the two smallest moving particles of the two types.
     """
+    prepared = _prepare(sim, safety, registry, density, overlap, impact_speed)
+    if isinstance(prepared, TimestepAdvice):
+        return prepared
+    coupled = (_coupled_tangential(*prepared.coupled) if prepared.coupled is not None
+               else None)
+    return _finish(prepared, coupled)
+
+
+class _Prepared(NamedTuple):
+    """What :func:`advise` has found before the coupled slip + rolling solve."""
+
+    sim: Simulation
+    safety: float
+    assumptions: list[str]
+    gran: object
+    contacts: _Contacts
+    sources: list[str]
+    arrays: _ModeArrays
+    a_key: np.ndarray
+    b_key: np.ndarray
+    groups: list[np.ndarray]
+    reps: np.ndarray | None
+    #: the arguments of :func:`_coupled_tangential` (None without a tangential and a rolling
+    #: model), one row per type pair
+    coupled: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None
+
+
+def _prepare(sim: Simulation, safety: float, registry: PropertyRegistry | None,
+             density: ArrayLike | None, overlap: float | None, impact_speed: float | None
+             ) -> _Prepared | TimestepAdvice:
+    """:func:`advise` up to the coupled solve (its arguments checked here), or its advice
+    when there is nothing to solve."""
     if not (math.isfinite(safety) and 0 < safety <= 1):
         raise InputError(f"`safety` must be in (0, 1], got {safety!r}")
     if overlap is not None and not (math.isfinite(overlap) and overlap >= 0):
@@ -511,15 +546,27 @@ def advise(
     b_key = np.where(contacts.wall, contacts.tj, hi)
     key = (a_key * (int(b_key.max()) + 1) + b_key) * 2 + contacts.wall
     groups = [np.flatnonzero(key == k) for k in np.unique(key)]
-    coupled = sim.model.tangential is not None and sim.model.rolling is not None
-    if coupled:  # the slip + rolling system, for the worst contact of each type pair
+    coupled = reps = None
+    if sim.model.tangential is not None and sim.model.rolling is not None:
+        # the slip + rolling system, for the worst contact of each type pair
         reps = np.array([g[np.argmin(arrays.dt["tangential"][g])] for g in groups])
         am = arrays.a
         a = np.stack([np.stack([am["a11"][reps], am["a12"][reps]], axis=-1),
                       np.stack([am["a21"][reps], am["a22"][reps]], axis=-1)], axis=-2)
         k = np.stack([arrays.kt[reps], arrays.kr[reps]], axis=-1)
         g = np.stack([arrays.gt[reps], arrays.c_r[reps]], axis=-1)
-        cdt, cw, cz = _coupled_tangential(a, k, g, arrays.dt["tangential"][reps])
+        coupled = (a, k, g, arrays.dt["tangential"][reps])
+    return _Prepared(sim, safety, assumptions, gran, contacts, sources, arrays, a_key, b_key,
+                     groups, reps, coupled)
+
+
+def _finish(prep: _Prepared, coupled: tuple[np.ndarray, np.ndarray, np.ndarray] | None
+            ) -> TimestepAdvice:
+    """The advice from :func:`_prepare`'s state and the coupled solve's (dt, omega, zeta)."""
+    sim, safety, assumptions, gran, contacts, sources, arrays, a_key, b_key, groups, reps, _ = \
+        prep
+    if coupled is not None:
+        cdt, cw, cz = coupled
     modes = []
     for n_group, g in enumerate(groups):
         pair = (int(a_key[g[0]]), int(b_key[g[0]]))
@@ -529,7 +576,7 @@ def advise(
             dt_c, w, z = (float(arrays.dt[kind][best]), float(arrays.omega[kind][best]),
                           float(arrays.zeta[kind][best]))
             note = ""
-            if kind == "tangential" and coupled:
+            if kind == "tangential" and coupled is not None:
                 best = reps[n_group]
                 what = ("spring and dashpot", "them") if arrays.c_r[best] else ("spring", "it")
                 note = (f"rotation restrained by the rolling {what[0]} (below the cap);"
@@ -548,6 +595,31 @@ def advise(
                               float(contacts.overlap[best]), src, note))
     modes.sort(key=lambda m: m.critical_dt)
     return TimestepAdvice(sim.dt, safety, tuple(modes), tuple(assumptions), gran)
+
+
+def advise_many(sims: Sequence[Simulation], *, safety: float = DEFAULT_SAFETY
+                ) -> list[TimestepAdvice]:
+    """:func:`advise` of each scene, with one coupled slip + rolling solve for all of them.
+
+    The same advice as ``[advise(s, safety=safety) for s in sims]``, to the bit (the solve
+    treats each type pair on its own); the solve, a bisection over the eigenvalues of every
+    type pair's one-step map, is most of a small scene's advice, so an ensemble or a sweep of
+    R scenes pays it about once instead of R times.
+    """
+    prepared = [_prepare(sim, safety, None, None, None, None) for sim in sims]
+    solve = [p for p in prepared if isinstance(p, _Prepared) and p.coupled is not None]
+    results: dict[int, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
+    if solve:
+        args = [np.concatenate(parts) for parts in zip(*(p.coupled for p in solve),
+                                                        strict=True)]
+        cdt, cw, cz = _coupled_tangential(*args)
+        start = 0
+        for p in solve:
+            rows = slice(start, start + p.coupled[3].size)
+            start = rows.stop
+            results[id(p)] = (cdt[rows], cw[rows], cz[rows])
+    return [p if isinstance(p, TimestepAdvice) else _finish(p, results.get(id(p)))
+            for p in prepared]
 
 
 def warn_if_unsafe(sim: Simulation, *, safety: float = DEFAULT_SAFETY,
@@ -574,3 +646,14 @@ def warn_if_unsafe(sim: Simulation, *, safety: float = DEFAULT_SAFETY,
     if not advice.ok:
         warnings.warn(advice.message(), TimestepWarning, stacklevel=stacklevel)
     return advice
+
+
+def warn_if_unsafe_many(sims: Sequence[Simulation], *, safety: float = DEFAULT_SAFETY,
+                        stacklevel: int = 2) -> list[TimestepAdvice]:
+    """:func:`warn_if_unsafe` of each scene in order, from :func:`advise_many` (one warning
+    per unsafe scene, each the one its own check gives)."""
+    advices = advise_many(sims, safety=safety)
+    for advice in advices:
+        if not advice.ok:
+            warnings.warn(advice.message(), TimestepWarning, stacklevel=stacklevel)
+    return advices
