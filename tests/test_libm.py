@@ -49,10 +49,11 @@ def test_pow_of_an_array_is_the_c_librarys_element_for_element(path: str) -> Non
 
 def test_numpy_is_trusted_only_where_it_gives_the_c_librarys_bits() -> None:
     """Where libm uses NumPy's ufunc, 100,000 fresh arguments agree bit for bit (the probe
-    used 4,096 others); a ufunc NumPy dispatches to a SIMD loop of its own is never used."""
+    used 4,096 others); a ufunc NumPy dispatches to a SIMD loop of its own, or whose loop
+    NumPy does not report, is never used."""
     rng = np.random.default_rng(3)
     for name, (ufunc, draw) in libm._UFUNCS.items():
-        if libm._dispatched(ufunc):
+        if libm._dispatched(ufunc) is not False:
             assert not libm.numpy_is_libm(name)
         if libm.numpy_is_libm(name):
             args = draw(rng, 100_000)

@@ -14,8 +14,8 @@ that shape, with the C library's bits:
 
 - where NumPy's ufunc *is* the C library on this CPU (it calls ``npy_pow`` and friends unless
   it has a SIMD loop of its own for the CPU), the ufunc itself, at NumPy's speed. Whether it is
-  is measured once per function and process (:func:`numpy_is_libm`: 4,096 arguments of its
-  domain compared bit for bit; an SVML loop differs on a few percent of them, so it cannot pass);
+  is decided once per function and process (:func:`numpy_is_libm`: NumPy reports its baseline
+  loop, and 4,096 arguments of the function's domain agree bit for bit);
 - otherwise Python's :mod:`math`, which calls the C library, on every element (about 0.1-0.2 us
   each; one call for an array whose elements are all the same), and where :mod:`math` raises
   instead of returning C's value (a pole, a domain error, an overflow: ``log(0)`` is ``-inf``
@@ -88,11 +88,12 @@ def _dispatched(ufunc: np.ufunc) -> bool | None:
 @cache
 def numpy_is_libm(name: str) -> bool:
     """Whether NumPy's float64 ufunc of the C function ``name`` gives the C library's bits on
-    this CPU: NumPy's own report of the loop it dispatches to (a SIMD loop of its own is
-    never trusted, since SVML's rarely differing log would pass a finite comparison), then
-    4,096 arguments of its domain (seeded), compared bit for bit with :mod:`math`."""
+    this CPU: NumPy's own report of the loop it dispatches to must be its baseline loop (a
+    SIMD loop of its own, or no report, as from NumPy < 2.1 or for ``fmod``, is never trusted,
+    since SVML's rarely differing log would pass a finite comparison), and 4,096 arguments of
+    its domain (seeded) must agree bit for bit with :mod:`math`."""
     ufunc, draw = _UFUNCS[name]
-    if _dispatched(ufunc):
+    if _dispatched(ufunc) is not False:  # a SIMD loop of NumPy's own, or NumPy does not say
         return False
     args = draw(np.random.default_rng(20261221), 4096)
     fast = getattr(math, name)
