@@ -18,13 +18,39 @@ from epsd3.dem.particles import Particles
 from epsd3.dem.walls import Wall
 from epsd3.laws.rolling import ROLLING_INERTIA_FACTOR, pair_constants, wall_inertia
 
-__all__ = ["ContactGeometry", "PairConstants", "coincident_centres", "cols", "pair_geometry",
-           "wall_batch_geometry", "wall_contact_geometry", "wall_geometry"]
+__all__ = ["ROWWISE_COLUMNS", "ContactGeometry", "PairConstants", "add_cols", "coincident_centres",
+           "cols", "pair_geometry", "put_cols", "wall_batch_geometry", "wall_contact_geometry",
+           "wall_geometry"]
 
 
 def cols(a: np.ndarray, idx: np.ndarray) -> np.ndarray:
     """Columns ``idx`` of a (k, n) array: ``a[:, idx]``, about 4x faster as ``np.take``."""
     return a.take(idx, axis=1)  # the method: np.take adds a Python wrapper
+
+
+#: From this many columns on, :func:`put_cols` and :func:`add_cols` go row by row: NumPy's
+#: 1-D fancy assignment is about twice as fast as its 2-D one there (0.21 against 0.37 ms for
+#: 6 x 21,000 columns, 8 against 18 us for 3 x 1,000), while for a few columns the loop's
+#: Python costs more than it saves (2-7 against 2-4 us for one).
+ROWWISE_COLUMNS = 64
+
+
+def put_cols(a: np.ndarray, idx: np.ndarray, values: np.ndarray) -> None:
+    """``a[:, idx] = values`` for a (k, n) array and ``values`` (k, m): the same elements."""
+    if idx.size >= ROWWISE_COLUMNS:
+        for row, v in zip(a, values, strict=True):
+            row[idx] = v
+    else:
+        a[:, idx] = values
+
+
+def add_cols(a: np.ndarray, idx: np.ndarray, values: np.ndarray) -> None:
+    """``a[:, idx] += values`` for distinct ``idx``, as :func:`put_cols` goes about it."""
+    if idx.size >= ROWWISE_COLUMNS:
+        for row, v in zip(a, values, strict=True):
+            row[idx] += v
+    else:
+        a[:, idx] += values
 
 
 @dataclass(frozen=True)

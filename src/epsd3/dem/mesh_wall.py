@@ -36,7 +36,7 @@ from typing import TYPE_CHECKING, ClassVar
 import numpy as np
 from numpy.typing import NDArray
 
-from epsd3.dem.contacts import cols, wall_contact_geometry
+from epsd3.dem.contacts import cols, put_cols, wall_contact_geometry
 from epsd3.dem.fixes import Hook
 from epsd3.dem.mesh import TriangleMesh
 from epsd3.dem.mesh_contact import FACE, TriContact, resolve_tri_sphere
@@ -546,7 +546,7 @@ class MeshWall:
             for d in range(3):  # f[i] += ..., contact after contact (loop order)
                 np.add.at(p.force[d], idx, out.force_i[d])
                 np.add.at(p.torque[d], idx, out.torque_i[d])
-        hist_flat[:, flat] = hist
+        put_cols(hist_flat, flat, hist)
         return m
 
     @staticmethod

@@ -19,9 +19,11 @@ from numpy.typing import ArrayLike, NDArray
 
 from epsd3.dem.contacts import (
     PairConstants,
+    add_cols,
     coincident_centres,
     cols,
     pair_geometry,
+    put_cols,
     wall_batch_geometry,
     wall_geometry,
 )
@@ -268,7 +270,7 @@ class Simulation:
                 out = contact_forces(self.model, self.tables, geo, c.itype, hist,
                                      dt=self.dt, update_history=update_history,
                                      record=None if ledger is None else ledger.pairs)
-                pairs.history[:, touch] = hist
+                put_cols(pairs.history, touch, hist)
                 pairs.flag[touch] = True
                 # LIGGGHTS' pair loop adds f[i] then f[j], pair after pair: one bincount per
                 # row over the interleaved contributions adds them in that order
@@ -419,9 +421,9 @@ class Simulation:
         for wall, touch, m in zip(walls, touches, sizes, strict=True):
             if m:
                 sl = slice(start, start + m)
-                self.wall_history[id(wall)][:, touch] = hist[:, sl]
-                p.force[:, touch] += out.force_i[:, sl]
-                p.torque[:, touch] += out.torque_i[:, sl]
+                put_cols(self.wall_history[id(wall)], touch, hist[:, sl])
+                add_cols(p.force, touch, out.force_i[:, sl])
+                add_cols(p.torque, touch, out.torque_i[:, sl])
                 start += m
         self.n_contacts += total
 
