@@ -34,6 +34,12 @@ def parse_dump(text: str) -> tuple[np.ndarray, np.ndarray]:
                       for f in frames]))
 
 
+def liggghts_version(liggghts: str) -> str:
+    """The version line of the binary's ``-h`` banner (stored beside generated outputs)."""
+    banner = subprocess.run([liggghts, "-h"], capture_output=True, text=True).stdout
+    return next((line for line in banner.splitlines() if "LIGGGHTS" in line), "LIGGGHTS")
+
+
 def run_liggghts(s: dict, liggghts: str, *, timeout: float = 120) -> tuple[np.ndarray, np.ndarray]:
     """Run scene ``s`` with the LIGGGHTS binary; returns :func:`parse_dump` of its dump."""
     with tempfile.TemporaryDirectory() as tmp:

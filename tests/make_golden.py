@@ -16,7 +16,6 @@ from __future__ import annotations
 
 import json
 import shutil
-import subprocess
 import sys
 from pathlib import Path
 
@@ -53,8 +52,7 @@ def main() -> int:
     if liggghts is None:
         print("liggghts is not on PATH (apt-get install liggghts)", file=sys.stderr)
         return 1
-    version = subprocess.run([liggghts, "-h"], capture_output=True, text=True).stdout
-    version = next((line for line in version.splitlines() if "LIGGGHTS" in line), "LIGGGHTS")
+    version = scenes.liggghts_version(liggghts)
     for name, scene in GOLDEN.items():
         steps, frames = scenes.run_liggghts(scene, liggghts)
         keep = steps % EVERY == 0

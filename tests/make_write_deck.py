@@ -227,8 +227,7 @@ def main(names: list[str]) -> int:
     if liggghts is None:
         print("liggghts is not on PATH (apt-get install liggghts)", file=sys.stderr)
         return 1
-    version = subprocess.run([liggghts, "-h"], capture_output=True, text=True).stdout
-    version = next((line for line in version.splitlines() if "LIGGGHTS" in line), "LIGGGHTS")
+    version = ls.liggghts_version(liggghts)
     OUT.mkdir(parents=True, exist_ok=True)
     unknown = sorted(set(names) - set(SCENES))
     if unknown:

@@ -127,8 +127,7 @@ def regenerate(variants: dict[str, dict], *, every: int, tolerance: float) -> No
     """
     if LIGGGHTS is None:
         raise SystemExit("liggghts is not on PATH (apt-get install liggghts)")
-    version = subprocess.run([LIGGGHTS, "-h"], capture_output=True, text=True).stdout
-    version = next((line for line in version.splitlines() if "LIGGGHTS" in line), "LIGGGHTS")
+    version = scenes.liggghts_version(LIGGGHTS)
     GOLDEN.mkdir(parents=True, exist_ok=True)
     for name, scene in variants.items():
         steps, frames = run_liggghts(scene, LIGGGHTS)
