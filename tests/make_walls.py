@@ -10,7 +10,8 @@ of the LIGGGHTS-PUBLIC tutorials): spheres created on a lattice inside a ``zcyli
 floor and sent at its wall by ``set`` (inside contact; once at rest, once spinning), spheres
 dropped on the outside of an ``xcylinder`` and of a spinning ``ycylinder``, walls that act on
 one group only (once with an atom lost mid-run, which moves the group's atoms to other
-indices), and ``fix check/timestep/gran`` with its warnings in the thermo output.
+indices), ``fix check/timestep/gran`` with its warnings in the thermo output, and spheres
+that reach a floor and a tube between two builds of the walls' neighbor lists.
 LIGGGHTS runs each in a scratch folder; the deck, its trajectory dump and (for the decks of
 :data:`SCREEN`) the thermo section of its screen output are stored gzip-compressed in
 ``<name>/``. ``tests/test_cylinder_walls.py``
@@ -153,6 +154,25 @@ thermo_style custom step atoms ke f_ts[1] f_ts[2] f_ts[3]
 thermo_modify format float %.17g
 thermo 500
 """, 5000, 250),
+    # (e) stale wall lists: with `every 50 check no` and a skin of 0.2 mm the primitive walls
+    # list their particles every 50 steps only; a sphere thrown at the floor and one rolling
+    # at the inside of a tube reach them between two builds, unlisted, and sink into them
+    # until the next build, while a third rolls on the floor, listed all along
+    # (LIGGGHTS' PrimitiveWall::buildNeighList)
+    "stale_wall_lists": ("hertz/epsd3", """\
+neighbor 0.0002 bin
+neigh_modify every 50 delay 0 check no
+fix grav all gravity 9.81 vector 0.0 0.0 -1.0
+fix floor all wall/gran {model} primitive type 1 zplane 0.0
+fix tube all wall/gran {model} primitive type 2 zcylinder 0.02 0.0 0.0
+create_atoms 1 single 0.0 0.0 0.0034 units box
+create_atoms 1 single 0.009 0.0 0.0025 units box
+create_atoms 2 single -0.0156 0.0 0.0025 units box
+set group all diameter 0.005 density 2500
+set atom 1 vx 0.1 vz -0.5 omegay 20.0
+set atom 2 vx 0.2 omegay 60.0
+set atom 3 vx -0.5 vy 0.05 omegaz 15.0
+""", 3000, 5),
 }
 
 #: The decks whose thermo output is stored (the others print the CPU time).

@@ -66,7 +66,7 @@ def check(build: Callable[..., Simulation], params: list[dict], steps: int,
         assert np.array_equal(_bits(a.pairs.history), _bits(b.pairs.history))
         for wa, wb in zip(a.walls, b.walls, strict=True):
             assert np.array_equal(_bits(a.wall_history[id(wa)]), _bits(b.wall_history[id(wb)]))
-            assert np.array_equal(a.wall_touching[id(wa)], b.wall_touching[id(wb)])
+            assert np.array_equal(a.wall_near[id(wa)], b.wall_near[id(wb)])
     return lone, sims
 
 

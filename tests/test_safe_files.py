@@ -247,7 +247,7 @@ def test_setup_refuses_a_nan_history() -> None:
     sim = bed()
     sim.run(300)
     wall = sim.walls[0]
-    touching = np.flatnonzero(sim.wall_touching[id(wall)])
+    touching = sim.wall_contacts()[0]["i"]
     sim.wall_history[id(wall)][0, touching[0]] = np.inf
     with pytest.raises(InputError, match=rf"`wall_history` of wall 0 .* particle {touching[0]}"):
         sim.run(1)
@@ -314,9 +314,9 @@ CONTENT_CASES: list[tuple[str, Callable[[dict], dict], str]] = [
      "pairs.x_build"),
     ("inf wall history", lambda s: _changed(s, "wall.0", _nan_at(s["wall.0"], (1, 0), np.inf)),
      "wall.0"),
-    ("wall contacts as ints", lambda s: _changed(s, "wall_touching.0",
-                                                 s["wall_touching.0"].astype(np.int64)),
-     "wall_touching.0"),
+    ("wall list as ints", lambda s: _changed(s, "wall_near.0",
+                                             s["wall_near.0"].astype(np.int64)),
+     "wall_near.0"),
     ("negative step", lambda s: _changed(s, "counters", s["counters"] * -1), "counters"),
     ("no build positions", lambda s: _changed(s, "pairs.x_build", None), "pairs.x_build"),
     ("an unknown array", lambda s: _changed(s, "extra", np.zeros(3)), "extra"),

@@ -40,7 +40,7 @@ if TYPE_CHECKING:  # the simulation uses this module for its last good state
 __all__ = ["create_state_file", "load_checkpoint", "restore_state", "save_checkpoint",
            "state_arrays", "write_state"]
 
-FORMAT = "epsd3-checkpoint-2"  # 2: the local order and the contact flags
+FORMAT = "epsd3-checkpoint-3"  # 2: the local order and the contact flags; 3: wall lists
 _PARTICLE_FIELDS = ("x", "v", "omega", "force", "torque", "radius", "mass", "type", "id")
 #: Flags of a file that must be new: never an existing file, never through a symlink.
 _CREATE = (os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_NOFOLLOW", 0)
@@ -88,7 +88,7 @@ def state_arrays(sim: Simulation, *, copy: bool = False) -> dict[str, np.ndarray
     })
     for k, wall in enumerate(sim.walls):
         arrays[f"wall.{k}"] = sim.wall_history[id(wall)]
-        arrays[f"wall_touching.{k}"] = sim.wall_touching[id(wall)]
+        arrays[f"wall_near.{k}"] = sim.wall_near[id(wall)]
     for k, mesh_wall in enumerate(sim.mesh_walls):
         arrays.update({f"mesh_wall.{k}.{name}": a
                        for name, a in mesh_wall.state_arrays().items()})
@@ -220,7 +220,8 @@ def restore_state(sim: Simulation, state: dict[str, np.ndarray], *,
         int(c) for c in state["counters"])
     for k, wall in enumerate(sim.walls):
         sim.wall_history[id(wall)][...] = state[f"wall.{k}"]
-        sim.wall_touching[id(wall)] = state[f"wall_touching.{k}"].copy()
+        sim.wall_near[id(wall)] = state[f"wall_near.{k}"].copy()
+    sim._index_walls()
     restore_motion(sim, state)
     for k, mesh_wall in enumerate(sim.mesh_walls):
         mesh_wall.restore(_mesh_part(state, k))
@@ -252,7 +253,7 @@ def _layout(sim: Simulation, m: int, found: dict | None = None
         spec["domain.box"] = (((2, 3),), _F64)
     for k in range(len(sim.walls)):
         spec[f"wall.{k}"] = (((h, n),), _F64)
-        spec[f"wall_touching.{k}"] = (((n,),), _BOOL)
+        spec[f"wall_near.{k}"] = (((n,),), _BOOL)
     spec.update(motion_layout(sim))
     for k, mesh_wall in enumerate(sim.mesh_walls):
         spec.update({f"mesh_wall.{k}.{name}": v for name, v in mesh_wall.layout(

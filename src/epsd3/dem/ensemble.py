@@ -162,7 +162,14 @@ class _EnsembleSimulation(Simulation):
     def _rebuild(self, step: int, *, setup: bool = False) -> None:
         """Each due replica's build as alone (:meth:`ReplicaPairs.rebuild
         <epsd3.dem.replica_pairs.ReplicaPairs.rebuild>`)."""
-        self.pairs.rebuild(self.particles.x, self.particles.radius, step, setup=setup)
+        pairs = self.pairs
+        pairs.rebuild(self.particles.x, self.particles.radius, step, setup=setup)
+        self._list_walls(None if setup else pairs.due.take(pairs.replica_of).nonzero()[0])
+
+    def _wall_cutoff(self, listed: np.ndarray | None) -> float | np.ndarray:
+        """Each listed particle's replica's neighbor cutoff, as alone."""
+        reps = self.pairs.replica_of
+        return self.pairs.cutoffs.take(reps if listed is None else reps.take(listed))
 
     def step(self) -> None:
         """:meth:`Simulation.step`, and each replica's contacts at the recorded steps."""
@@ -188,8 +195,9 @@ class _EnsembleSimulation(Simulation):
             rsq = d[0] * d[0] + d[1] * d[1] + d[2] * d[2]
             touch = rsq < self._listed_constants().radsum_sq
             count += np.bincount(reps.take(pairs.i[touch]), minlength=r)
-        for wall in self.walls:  # who touched it at the step's force evaluation (its group)
-            count += np.bincount(reps[self.wall_touching[id(wall)]], minlength=r)
+        for wall in self.walls:  # who touches it now, as at the step's force evaluation
+            touch = self._wall_gaps(wall, clear=False)[0]
+            count += np.bincount(reps.take(touch), minlength=r)
         return count
 
 
@@ -352,11 +360,12 @@ class Ensemble:
             for fix, members in here:
                 if fix.hook != "wall":
                     continue
-                for store in ("wall_history", "wall_touching"):
+                for store in ("wall_history", "wall_near"):
                     target = getattr(sim, store)[id(fix)]
                     for r in members:
                         lone = getattr(sims[r], store)[id(sims[r].fixes[k])]
                         target[..., off[r]:off[r + 1]] = lone
+        sim._index_walls()
         return sim
 
     def run(self, steps: int, *, record_every: int = 1, setup: bool = True,
@@ -454,7 +463,7 @@ class Ensemble:
             for fix, members in here:
                 if fix.hook != "wall":
                     continue
-                for store in ("wall_history", "wall_touching"):
+                for store in ("wall_history", "wall_near"):
                     source = getattr(sim, store)[id(fix)]
                     for r in members:
                         wall = self.sims[r].fixes[k]

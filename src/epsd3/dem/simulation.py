@@ -215,10 +215,14 @@ class Simulation:
         self._ghost_vel: tuple[np.ndarray, np.ndarray] | None = None
         self._setup_bins()
         self.wall_history = {id(w): np.zeros((model.history_width, n)) for w in self.walls}
-        # who touched each wall at the last evaluation; "everybody" at first, so that the
-        # first evaluation clears any history a separated particle was given
-        self.wall_touching = {id(w): np.ones(n, dtype=bool) for w in self.walls}
+        #: each primitive wall's neighbor list (n,): the particles it listed at the last
+        #: build (LIGGGHTS' ``PrimitiveWall::buildNeighList``); only they can touch it or
+        #: have their wall history cleared until the next build (every one before the first)
+        self.wall_near = {id(w): np.ones(n, dtype=bool) for w in self.walls}
         self._wall_members = {id(w): group_mask(w, n) for w in self.walls}
+        #: per wall: the listed members (indices, or None for every particle) and their radii
+        self._wall_listed: dict[int, tuple[np.ndarray | None, np.ndarray]] = {}
+        self._index_walls()
         self._attach_mesh_walls(energy)
         self._fix_plan = self._plan_fixes()
         self._constants_of: np.ndarray | None = None  # the pairs.i _constants belong to
@@ -386,20 +390,9 @@ class Simulation:
         p = self.particles
         touches, gaps = [], []
         for wall in walls:
-            key = id(wall)
-            gap = wall.gap(p.x, p.radius)
-            now = gap <= 0.0
-            members = self._wall_members[key]
-            forget = np.greater(self.wall_touching[key], now)  # touched, and now not
-            if members is not None:  # LIGGGHTS skips the atoms outside the group: no
-                now &= members  # contact, no reset
-                forget &= members
-            touch = now.nonzero()[0]
-            if np.count_nonzero(forget):  # forget at the first separated step
-                np.copyto(self.wall_history[key], 0.0, where=forget)
-            self.wall_touching[key] = now
+            touch, gap = self._wall_gaps(wall)
             touches.append(touch)
-            gaps.append(gap.take(touch))
+            gaps.append(gap)
         sizes = [t.size for t in touches]
         total = sum(sizes)
         if not total:
@@ -426,6 +419,65 @@ class Simulation:
                 add_cols(p.torque, touch, out.torque_i[:, sl])
                 start += m
         self.n_contacts += total
+
+    def _wall_gaps(self, wall: Wall, *, clear: bool = True) -> tuple[np.ndarray, np.ndarray]:
+        """The particles touching ``wall`` now and their gaps (m, <= 0), as
+        ``FixWallGran::post_force_primitive`` finds them: among the members of its group
+        that it listed at the last build. ``clear`` zeroes, as it does, the history of each
+        of them that is apart but within the neighbor cutoff (``0 < gap <= cutneighmax``);
+        a particle further away or not listed keeps its history.
+        """
+        key = id(wall)
+        listed, radius = self._wall_listed[key]
+        p = self.particles
+        gap = wall.gap(p.x if listed is None else cols(p.x, listed), radius)
+        touch = (gap <= 0.0).nonzero()[0]
+        if clear:
+            apart = gap > 0.0
+            apart &= gap <= self._wall_cutoff(listed)
+            if np.count_nonzero(apart):
+                gone = apart.nonzero()[0]
+                hist = self.wall_history[key]
+                put_cols(hist, gone if listed is None else listed.take(gone),
+                         np.zeros((hist.shape[0], gone.size)))
+        gap = gap.take(touch)
+        return (touch if listed is None else listed.take(touch)), gap
+
+    def _wall_cutoff(self, listed: np.ndarray | None) -> float | np.ndarray:
+        """LIGGGHTS' ``neighbor->cutneighmax`` in m for the particles ``listed`` (None:
+        all): past it a wall leaves a particle's history as it is."""
+        return self._cutneighmax
+
+    def _list_walls(self, rows: np.ndarray | None = None) -> None:
+        """Each wall's neighbor build (``FixWallGran::pre_force`` after a reneighbor):
+        :attr:`wall_near` from the positions now, for the particles ``rows`` (None: all)."""
+        p, skin = self.particles, self.neighbor.skin
+        for wall in self.walls:
+            near = getattr(wall, "near", None)
+            if near is None:  # a wall without a list: every particle
+                continue
+            if rows is None:
+                self.wall_near[id(wall)] = near(p.x, p.radius, skin)
+            else:
+                self.wall_near[id(wall)][rows] = near(cols(p.x, rows), p.radius.take(rows),
+                                                      skin)
+        self._index_walls()
+
+    def _index_walls(self) -> None:
+        """The listed members of each wall, as :meth:`_wall_gaps` reads them (after a
+        build, a change of groups or particles, a checkpoint load)."""
+        p = self.particles
+        for wall in self.walls:
+            key = id(wall)
+            listed = self.wall_near[key]
+            members = self._wall_members[key]
+            if members is not None:  # LIGGGHTS skips the atoms outside the group: no
+                listed = listed & members  # contact, no reset
+            if np.count_nonzero(listed) == p.n:
+                self._wall_listed[key] = (None, p.radius)
+            else:
+                idx = listed.nonzero()[0]
+                self._wall_listed[key] = (idx, p.radius.take(idx))
 
     def pair_contacts(self) -> dict[str, np.ndarray]:
         """Touching pairs re-evaluated now, without history update.
@@ -501,10 +553,8 @@ class Simulation:
         p = self.particles
         result = []
         for wall in self.walls:
-            gap = wall.gap(p.x, p.radius)
-            members = self._wall_members[id(wall)]
-            touch = np.flatnonzero(gap <= 0.0 if members is None else (gap <= 0.0) & members)
-            geo = wall_geometry(p, wall, touch, gap[touch], dimension=self.dimension)
+            touch, gap = self._wall_gaps(wall, clear=False)
+            geo = wall_geometry(p, wall, touch, gap, dimension=self.dimension)
             hist = cols(self.wall_history[id(wall)], touch)
             rows = p.type if self.type_rows is None else self.type_rows
             out = contact_forces(self.model, self.tables, geo, rows[touch], hist.copy(),
@@ -512,7 +562,7 @@ class Simulation:
             result.append({"i": touch, "id": p.id[touch], "force": out.force_i + 0.0,
                            "torque": out.torque_i + 0.0, "rolling": out.rolling,
                            "capped": out.capped, "sliding": out.sliding, "fn": out.fn,
-                           "history": hist, "delta": -gap[touch]})
+                           "history": hist, "delta": -gap})
         return result
 
     # ------------------------------------------------------------------ stepping
@@ -571,6 +621,7 @@ class Simulation:
         p, dom = self.particles, self.domain
         if dom is None:
             self.pairs.build(p.x, p.radius, self.order)
+            self._list_walls()
             return
         dom.pbc(p.x, p.image)
         if dom.shrink:
@@ -584,6 +635,7 @@ class Simulation:
         if dom.periodic.any():
             ghosts = dom.ghosts(p.x, p.radius, self._cutneighmax, self.neighbor.skin)
         self.pairs.build(p.x, p.radius, self.order, self._bins, ghosts, dom.prd)
+        self._list_walls()
 
     def _check_histories(self) -> None:
         """Refuse NaN or inf in the pair and wall histories (the particles validate their own)."""
@@ -645,11 +697,12 @@ class Simulation:
             key = id(wall)
             self.wall_history[key] = np.concatenate([self.wall_history[key],
                                                      np.zeros((width, k))], axis=1)
-            self.wall_touching[key] = np.concatenate([self.wall_touching[key],
-                                                      np.zeros(k, bool)])
+            # listed at the next build, which the new positions force
+            self.wall_near[key] = np.concatenate([self.wall_near[key], np.zeros(k, bool)])
             members = self._wall_members[key]  # a wall's group gains no one by insertion
             if members is not None:
                 self._wall_members[key] = np.concatenate([members, np.zeros(k, bool)])
+        self._index_walls()
         for mesh_wall in self.mesh_walls:
             mesh_wall.grow(k)
         self._integrate(np.concatenate([self.group, np.arange(n_old, n_old + k)]))
@@ -683,11 +736,12 @@ class Simulation:
         for new, old in zip(mesh_walls, self.mesh_walls, strict=True):
             new.adopt(old)
         self.mesh_walls = mesh_walls
-        for store in (self.wall_history, self.wall_touching):
+        for store in (self.wall_history, self.wall_near):
             kept = [store.pop(id(old)) for old in self.walls]
             store.update({id(w): a for w, a in zip(walls, kept, strict=True)})
         self.fixes, self.walls = fixes, walls
         self._wall_members = {id(w): group_mask(w, self.particles.n) for w in walls}
+        self._index_walls()
         self._pre_exchange = tuple(f for f in fixes if f.hook == "pre_exchange")
         self._plan_initial()
         self._fix_plan = self._plan_fixes()

@@ -59,6 +59,13 @@ class Wall(Protocol):
     ``surface_velocity(x, idx) -> ndarray (3, m)``
         Velocity of the wall surface at those contacts, in m/s (read only when
         ``shear`` is not None).
+
+    and, optionally, a fourth:
+
+    ``near(x, radius, skin) -> ndarray of bool (n,)``
+        The particles the wall lists at a neighbor build (LIGGGHTS'
+        ``PrimitiveWall::buildNeighList``): until the next build only they can touch it or
+        have their wall history cleared. A wall without ``near`` lists every particle.
     """
 
     hook: ClassVar[Hook]
@@ -208,6 +215,14 @@ class PlaneWall:
         gap -= radius
         return gap
 
+    def near(self, x: np.ndarray, radius: np.ndarray, skin: float) -> NDArray[np.bool_]:
+        """The particles within ``R + skin`` of the plane (``Plane<dim>::resolveNeighlist``:
+        ``|x_axis - offset| <= R + skin``; a general plane: ``|(x - p) . n| <= R + skin``)."""
+        reach = radius + skin  # LIGGGHTS' dMax = r + treshold
+        if self.plane == "plane":
+            return np.abs(self._signed(x)) <= reach
+        return np.abs(np.subtract(x[self.axis], self.offset)) <= reach
+
     def centre_offset(self, x: np.ndarray, idx: np.ndarray) -> np.ndarray:
         """Vector (3, m) from the foot point on the plane to the centres of ``idx``, in m."""
         delta = np.zeros((3, idx.size))
@@ -313,6 +328,19 @@ class CylinderWall:
         gap -= radius
         gap[dist < _ON_AXIS] = 0.0
         return gap
+
+    def near(self, x: np.ndarray, radius: np.ndarray, skin: float) -> NDArray[np.bool_]:
+        """The particles LIGGGHTS lists at a build (``Cylinder<dim>::resolveNeighlist``).
+
+        That test is ``dMax < dist || -dMax < dist`` with ``dist = sqrt(dy^2 + dz^2) - R``
+        and ``dMax = r + skin``: it lists every centre outside the cylinder and those
+        inside that are within ``r + skin`` of its surface (the first condition is in the
+        second). Reproduced as LIGGGHTS has it, so the same particles are listed.
+        """
+        _, _, dist = self._radial(x)
+        dist -= self.radius
+        reach = radius + skin
+        return -reach < dist
 
     def centre_offset(self, x: np.ndarray, idx: np.ndarray) -> np.ndarray:
         """Vector (3, m) from the contact point on the cylinder to the centres of ``idx``, m."""
