@@ -200,7 +200,12 @@ def main(argv: list[str] | None = None) -> int:
     if args.make:
         make_piles()
         return 0
-    sizes = [SIZES[int(s)] for s in args.sizes.split(",")]
+    names = [s.strip() for s in args.sizes.split(",")]
+    unknown = [s for s in names if not s.isdigit() or int(s) not in SIZES]
+    if unknown:
+        parser.error(f"--sizes: {', '.join(unknown)} is not one of the sizes "
+                     f"{', '.join(str(k) for k in SIZES)} (10000 is the 9,513-sphere bed)")
+    sizes = [SIZES[int(s)] for s in names]
     time_epsd3(SIZES[1], 2)  # the first run in a process imports and warms up: not timed
     print("| spheres | steps | contacts | LIGGGHTS ns/particle-step | epsd3 ns/particle-step | "
           "epsd3 / LIGGGHTS | LIGGGHTS contacts/s | epsd3 contacts/s | goal |")

@@ -73,3 +73,13 @@ def test_script_runs_on_tiny_settings(capsys: pytest.CaptureFixture[str]) -> Non
             if re.match(r"\| \d+ \|", line)]
     assert [row.split("|")[1:4] for row in rows] == [[" 1 ", " 10 ", " 1 "],
                                                        [" 10 ", " 5 ", " 21 "]]
+
+
+@pytest.mark.parametrize("sizes", ["9513", "ten", "1,3"])
+def test_an_unknown_size_is_refused_with_the_sizes(sizes: str,
+                                                   capsys: pytest.CaptureFixture[str]) -> None:
+    """A usage error naming the sizes there are, not a KeyError traceback."""
+    with pytest.raises(SystemExit) as stop:
+        bench_scaling.main(["--sizes", sizes, "--no-liggghts"])
+    assert stop.value.code == 2
+    assert "is not one of the sizes 1, 10, 100, 1000, 10000" in capsys.readouterr().err
