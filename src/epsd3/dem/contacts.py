@@ -18,7 +18,8 @@ from epsd3.dem.particles import Particles
 from epsd3.dem.walls import Wall
 from epsd3.laws.rolling import ROLLING_INERTIA_FACTOR, pair_constants, wall_inertia
 
-__all__ = ["ROWWISE_COLUMNS", "ContactGeometry", "PairConstants", "add_cols", "coincident_centres",
+__all__ = ["ROWWISE_COLUMNS", "ContactGeometry", "PairConstants", "accumulate_cols", "add_cols",
+           "coincident_centres",
            "cols", "pair_geometry", "put_cols", "wall_batch_geometry", "wall_contact_geometry",
            "wall_geometry"]
 
@@ -51,6 +52,15 @@ def add_cols(a: np.ndarray, idx: np.ndarray, values: np.ndarray) -> None:
             row[idx] += v
     else:
         a[:, idx] += values
+
+
+def accumulate_cols(a: np.ndarray, idx: np.ndarray, values: np.ndarray) -> None:
+    """``a[:, idx[q]] += values[:, q]`` for q in order, ``idx`` may repeat: a column that
+    appears twice gets ``(a + v_1) + v_2``, as two :func:`add_cols` one after the other
+    give it (``ufunc.at`` adds element after element; one call per row).
+    """
+    for row, v in zip(a, values, strict=True):
+        np.add.at(row, idx, v)
 
 
 @dataclass(frozen=True)

@@ -19,6 +19,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from epsd3.dem.contacts import (
     PairConstants,
+    accumulate_cols,
     add_cols,
     coincident_centres,
     cols,
@@ -413,11 +414,14 @@ class Simulation:
         start = 0
         for wall, touch, m in zip(walls, touches, sizes, strict=True):
             if m:
-                sl = slice(start, start + m)
-                put_cols(self.wall_history[id(wall)], touch, hist[:, sl])
-                add_cols(p.force, touch, out.force_i[:, sl])
-                add_cols(p.torque, touch, out.torque_i[:, sl])
+                put_cols(self.wall_history[id(wall)], touch, hist[:, start:start + m])
                 start += m
+        if max(sizes) == total:  # one wall touched: its particles are distinct
+            add_cols(p.force, idx, out.force_i)
+            add_cols(p.torque, idx, out.torque_i)
+        else:  # wall after wall, as one fix after the other adds its forces
+            accumulate_cols(p.force, idx, out.force_i)
+            accumulate_cols(p.torque, idx, out.torque_i)
         self.n_contacts += total
 
     def _wall_gaps(self, wall: Wall, *, clear: bool = True) -> tuple[np.ndarray, np.ndarray]:
