@@ -177,3 +177,35 @@ def test_walls_list_only_what_is_near_on_a_bed(wall) -> None:
     x = rng.uniform([-0.016, -0.016, 0.0], [0.016, 0.016, 0.03], (200, 3)).T
     near = wall.near(x, np.full(200, R), SKIN)
     assert 0 < np.count_nonzero(near) < 100
+
+
+def test_a_replica_continues_alone_with_its_list_and_history() -> None:
+    """Written back at step 70, while the sphere is unlisted and before it touches: its lone
+    continuation (``setup=False``) keeps the list, so the sphere sinks into the floor, and
+    clears the wall history when it leaves the floor, as the lone run of 200 steps does."""
+    params = [dict(rmu=0.1), dict(rmu=0.3, vz=-0.6)]
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", TimestepWarning)
+        lone = [_fall(**k) for k in params]
+        expected = [s.run(200) for s in lone]
+        sims = [_fall(**k) for k in params]
+        Ensemble(sims).run(70)
+        rest = [s.run(130, setup=False) for s in sims]
+    for e, g, a, b in zip(expected, rest, lone, sims, strict=True):
+        for name in ("x", "v", "omega", "force", "torque", "n_contacts"):
+            assert np.array_equal(getattr(e, name)[70:], getattr(g, name)), name
+        wa, wb = a.walls[0], b.walls[0]
+        assert np.array_equal(a.wall_history[id(wa)], b.wall_history[id(wb)])
+    assert not np.any(lone[0].wall_history[id(lone[0].walls[0])])  # cleared after the bounce
+    assert np.any(e.n_contacts)
+
+
+@pytest.mark.parametrize("value", [1e-7, -0.0])
+def test_a_given_history_of_a_listed_separated_sphere_is_cleared(value: float) -> None:
+    """A history given to a sphere 0.1 mm above the floor (listed, within the cutoff) is
+    zeroed by the setup's evaluation, as LIGGGHTS writes 0.0 over it; -0.0 becomes +0.0."""
+    sim = _fall(z0=R + 1e-4, vz=0.0)
+    hist = sim.wall_history[id(sim.walls[0])]
+    hist[:, 0] = value
+    sim.run(1)
+    assert np.array_equal(hist[:, 0].view(np.int64), np.zeros(hist.shape[0], np.int64))

@@ -469,3 +469,5 @@ class Ensemble:
                         wall = self.sims[r].fixes[k]
                         getattr(self.sims[r], store)[id(wall)] = source[..., off[r]:off[r + 1]
                                                                          ].copy()
+        for lone in self.sims:  # their walls' lists and histories changed
+            lone._index_walls()

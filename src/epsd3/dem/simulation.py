@@ -223,6 +223,8 @@ class Simulation:
         self._wall_members = {id(w): group_mask(w, n) for w in self.walls}
         #: per wall: the listed members (indices, or None for every particle) and their radii
         self._wall_listed: dict[int, tuple[np.ndarray | None, np.ndarray]] = {}
+        #: per wall (n,): True where the wall history may not be zero (+0.0 in every row)
+        self._wall_held: dict[int, np.ndarray] = {}
         self._index_walls()
         self._attach_mesh_walls(energy)
         self._fix_plan = self._plan_fixes()
@@ -434,18 +436,25 @@ class Simulation:
         key = id(wall)
         listed, radius = self._wall_listed[key]
         p = self.particles
-        gap = wall.gap(p.x if listed is None else cols(p.x, listed), radius)
-        touch = (gap <= 0.0).nonzero()[0]
-        if clear:
-            apart = gap > 0.0
-            apart &= gap <= self._wall_cutoff(listed)
+        every = wall.gap(p.x if listed is None else cols(p.x, listed), radius)
+        now = every <= 0.0
+        touch = now.nonzero()[0]
+        gap = every.take(touch)
+        if listed is not None:
+            touch = listed.take(touch)
+        if clear:  # zeroing a zero history changes nothing: look at the others only
+            held = self._wall_held[key]
+            apart = np.greater(held if listed is None else held.take(listed), now)
             if np.count_nonzero(apart):
+                apart &= every <= self._wall_cutoff(listed)
                 gone = apart.nonzero()[0]
+                if listed is not None:
+                    gone = listed.take(gone)
                 hist = self.wall_history[key]
-                put_cols(hist, gone if listed is None else listed.take(gone),
-                         np.zeros((hist.shape[0], gone.size)))
-        gap = gap.take(touch)
-        return (touch if listed is None else listed.take(touch)), gap
+                put_cols(hist, gone, np.zeros((hist.shape[0], gone.size)))
+                held[gone] = False
+            held[touch] = True
+        return touch, gap
 
     def _wall_cutoff(self, listed: np.ndarray | None) -> float | np.ndarray:
         """LIGGGHTS' ``neighbor->cutneighmax`` in m for the particles ``listed`` (None:
@@ -468,11 +477,14 @@ class Simulation:
         self._index_walls()
 
     def _index_walls(self) -> None:
-        """The listed members of each wall, as :meth:`_wall_gaps` reads them (after a
-        build, a change of groups or particles, a checkpoint load)."""
+        """The listed members of each wall, as :meth:`_wall_gaps` reads them, and who may
+        hold a wall history (after a build, a change of groups or particles, a checkpoint
+        load)."""
         p = self.particles
         for wall in self.walls:
             key = id(wall)
+            hist = self.wall_history[key]  # -0.0 counts: LIGGGHTS would write +0.0 over it
+            self._wall_held[key] = (np.signbit(hist) | (hist != 0.0)).any(axis=0)
             listed = self.wall_near[key]
             members = self._wall_members[key]
             if members is not None:  # LIGGGHTS skips the atoms outside the group: no
