@@ -63,9 +63,10 @@ def accumulate_cols(a: np.ndarray, idx: np.ndarray, values: np.ndarray) -> None:
         np.add.at(row, idx, v)
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True)
 class ContactGeometry:
-    """Per-contact geometry, struct of arrays (m contacts).
+    """Per-contact geometry, struct of arrays (m contacts). Not frozen: a frozen dataclass
+    takes 1.7 against 0.3 us to build, and one is built per batch and step.
 
     Attributes
     ----------
@@ -260,13 +261,13 @@ def wall_batch_geometry(p: Particles, walls: tuple[Wall, ...], touches: list[np.
     """
     m = idx.size
     delta = np.empty((3, m))
-    jtype = np.empty(m, np.int64)
+    jtype = np.repeat(np.array([w.material_type for w in walls], np.int64),
+                      [t.size for t in touches])
     v_wall = None  # the surface velocities, once a moving wall has contacts
     start = 0
     for wall, touch in zip(walls, touches, strict=True):
         sl = slice(start, start + touch.size)
         start += touch.size
-        jtype[sl] = wall.material_type
         if touch.size:
             delta[:, sl] = wall.centre_offset(p.x, touch)
             if wall.shear is not None:

@@ -229,7 +229,7 @@ class PlaneWall:
         if self.plane == "plane":
             delta[...] = self._signed(np.take(x, idx, axis=1)) * np.asarray(self.normal)[:, None]
         else:
-            delta[self.axis] = -(self.offset - x[self.axis, idx])
+            delta[self.axis] = -(self.offset - x[self.axis].take(idx))
         return delta
 
     def _signed(self, x: np.ndarray) -> np.ndarray:
