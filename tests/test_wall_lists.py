@@ -9,7 +9,8 @@ stale where it matters; with ``check no``, ``every`` or ``delay`` a particle can
 between two builds and sink into it until the next (``stale_wall_lists`` of
 ``tests/make_walls.py``, against LIGGGHTS in ``tests/test_cylinder_walls.py``). Here: the
 lists' geometry, the stepper's rules, a checkpoint taken while a list is stale, and replicas of
-an ensemble that rebuild at different steps.
+an ensemble that rebuild at different steps, and the warning of ``epsd3 check`` where the
+settings let particles travel more than the skin between two builds.
 """
 
 from __future__ import annotations
@@ -209,3 +210,33 @@ def test_a_given_history_of_a_listed_separated_sphere_is_cleared(value: float) -
     hist[:, 0] = value
     sim.run(1)
     assert np.array_equal(hist[:, 0].view(np.int64), np.zeros(hist.shape[0], np.int64))
+
+
+@pytest.mark.parametrize(("settings", "interval"), [
+    (dict(), 1), (dict(every=50, check=False), 50), (dict(delay=10), 10),
+    (dict(delay=10, every=4), 12), (dict(every=3, delay=2), 3)])
+def test_the_build_interval_is_liggghts_decision(settings: dict, interval: int) -> None:
+    """``ago >= delay`` and ``ago % every == 0``: the first such ``ago`` from 1 on."""
+    s = NeighborSettings(**settings)
+    assert s.build_interval == interval
+    ago = next(k for k in range(1, 1000) if k >= s.delay and k % s.every == 0)
+    assert ago == interval
+
+
+def test_epsd3_check_warns_of_lists_that_let_contacts_be_missed() -> None:
+    """The thrown sphere (v_rel 1 m/s) and lists built every 50 steps of 2e-5 s: 1 mm of
+    travel between builds against a skin of 0.2 mm. Built every step, or every 20 steps with
+    a slower sphere (0.09 mm), nothing is said."""
+    from epsd3.dem.stability import advise
+
+    def lists(**kw: object) -> str | None:
+        sim = _fall(**kw)
+        return advise(sim, registry=_registry()).lists
+
+    text = lists()
+    assert text is not None and "lets 50 steps pass" in text and "0.00102 m" in text
+    assert "sink into them" in text and "neigh_modify delay 0 every 1 check yes" in text
+    assert lists(every=1, check=True) is None
+    assert lists(vz=-0.05, every=20) is None
+    assert lists(every=20) is not None
+    assert "WARNING: neighbor lists" in advise(_fall(), registry=_registry()).render()

@@ -86,6 +86,35 @@ class NeighborSettings:
         rmax = max(float(radius.max()) if radius.size else 0.0, self.insert_radius)
         return neighbor_cutoff(rmax, self.skin, self.contact_distance_factor)
 
+    @property
+    def build_interval(self) -> int:
+        """The most steps from one build to a build that is due (``src/neighbor.cpp``): the
+        first ``k >= max(delay, 1)`` with ``k % every == 0``; the whole interval with ``check
+        no``, the wait after a particle moved half the skin with ``check yes``."""
+        k = max(self.delay, 1)
+        return -(-k // self.every) * self.every
+
+    def stale_lists(self, v_rel: float, dt: float) -> str | None:
+        """Why these settings may miss contacts, or None: when ``v_rel`` (m/s; LIGGGHTS'
+        ``check/timestep/gran`` takes twice the fastest particle's speed) carries particles
+        more than the skin towards each other within :attr:`build_interval` steps of ``dt``
+        (s). LIGGGHTS, and epsd3 with it, then misses the pair contacts that form between two
+        builds, and particles reach primitive walls unlisted and sink into them until the
+        next build. A one-step interval is ``check/timestep/gran``'s own skin test."""
+        n = self.build_interval
+        travel = v_rel * n * dt
+        if n == 1 or not travel > self.skin:
+            return None
+        how = (f"every {self.every} delay {self.delay} check "
+               f"{'yes' if self.check else 'no'}")
+        return (f"neighbor lists: `neigh_modify {how}` lets {n} steps pass between two builds, "
+                f"in which particles may relatively travel {travel:.3g} m (v_rel "
+                f"{v_rel:.3g} m/s), more than the skin {self.skin:.3g} m: LIGGGHTS (and epsd3 "
+                "run, which follows it) then misses the pair contacts that form between two "
+                "builds, and particles reach primitive walls unlisted and sink into them until "
+                "the next build. Use `neigh_modify delay 0 every 1 check yes`, or a skin of at "
+                f"least {travel:.3g} m")
+
 
 @dataclass(eq=False)
 class PairList:

@@ -529,13 +529,14 @@ def _prepare(sim: Simulation, safety: float, registry: PropertyRegistry | None,
                            "smallest moving particles")
     contacts = _Contacts.concat([actual, prospective])
     sources = ["contact", source]
-    gran = None
+    gran = lists = None
     if registry is not None:
         gran = check_timestep_gran(registry, p, dt=sim.dt, skin=sim.neighbor.skin,
                                    density=density, dimension=sim.dimension)
+        lists = sim.neighbor.stale_lists(gran.v_rel, sim.dt)
     contacts = contacts.take((contacts.inv_mi + contacts.inv_mj) > 0)  # a body moves
     if not contacts.ti.size:
-        return TimestepAdvice(sim.dt, safety, (), tuple(assumptions), gran)
+        return TimestepAdvice(sim.dt, safety, (), tuple(assumptions), gran, lists)
     arrays = _mode_arrays(sim, contacts)
     law = sim.model.rolling_law
     if law is not None and not (np.any(arrays.kr) or np.any(arrays.c_r)):
@@ -594,7 +595,8 @@ def _finish(prep: _Prepared, coupled: tuple[np.ndarray, np.ndarray, np.ndarray] 
             modes.append(Mode(kind, pair, wall, w, z, dt_c, safety * dt_c,
                               float(contacts.overlap[best]), src, note))
     modes.sort(key=lambda m: m.critical_dt)
-    return TimestepAdvice(sim.dt, safety, tuple(modes), tuple(assumptions), gran)
+    lists = None if gran is None else sim.neighbor.stale_lists(gran.v_rel, sim.dt)
+    return TimestepAdvice(sim.dt, safety, tuple(modes), tuple(assumptions), gran, lists)
 
 
 def advise_many(sims: Sequence[Simulation], *, safety: float = DEFAULT_SAFETY

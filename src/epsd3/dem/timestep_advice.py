@@ -107,6 +107,10 @@ class TimestepAdvice:
     gran : GranCheck or None
         LIGGGHTS' ``fix check/timestep/gran`` fractions on the same state, when a registry
         was given.
+    lists : str or None
+        Why the neighbor settings may miss contacts between two builds at the state's speeds
+        (:meth:`NeighborSettings.stale_lists <epsd3.dem.neighbors.NeighborSettings.stale_lists>`),
+        or None; given with ``gran``.
     """
 
     dt: float
@@ -114,6 +118,7 @@ class TimestepAdvice:
     modes: tuple[Mode, ...]
     assumptions: tuple[str, ...] = ()
     gran: GranCheck | None = None
+    lists: str | None = None
 
     @property
     def binding(self) -> Mode | None:
@@ -183,5 +188,7 @@ class TimestepAdvice:
         out.append(f"  {'verdict' if self.ok else 'WARNING'}: {self.message()}")
         if self.gran is not None:
             out.append("  " + self.gran.render())
+        if self.lists is not None:
+            out.append(f"  WARNING: {self.lists}")
         out += [f"  assumed: {a}" for a in self.assumptions]
         return "\n".join(out) + "\n"
