@@ -51,10 +51,11 @@ fix m7 all property/global rollingStiffness scalar 2.25
 
 
 def _fall(z0: float = 0.0034, vz: float = -0.5, rmu: float = 0.1, *, every: int = 50,
-          check: bool = False, delay: int = 0, g: float = 9.81) -> Simulation:
+          check: bool = False, delay: int = 0, g: float = 9.81, vx: float = 0.1
+          ) -> Simulation:
     """A sphere thrown at a floor (spinning, sliding) under gravity ``g``, with the lists
     built every ``every`` steps (and the displacement test when ``check``)."""
-    p = Particles.spheres([[0.0], [0.0], [z0]], R, density=RHO, v=[[0.1], [0.0], [vz]],
+    p = Particles.spheres([[0.0], [0.0], [z0]], R, density=RHO, v=[[vx], [0.0], [vz]],
                           omega=[[0.0], [20.0], [0.0]])
     return Simulation(p, _registry(rmu), ContactModel(), dt=DT,
                       fixes=[Gravity((0.0, 0.0, -g)), PlaneWall("zplane", 0.0)],
@@ -146,10 +147,12 @@ def test_a_checkpoint_keeps_a_stale_list(tmp_path: Path) -> None:
 def test_replicas_that_rebuild_at_other_steps_list_as_alone() -> None:
     """``delay 10``: each replica's build waits ten steps after its last, so the faster
     spheres reach the floor unlisted. The thrown ones rebuild every ten steps from the
-    setup; the one dropped at rest under a stronger gravity starts rebuilding later, at
-    other steps. Each replica has the bits of its lone run, lists included."""
+    setup, and the one sliding fast along the floor goes on rebuilding every ten steps; the
+    one dropped at rest under a stronger gravity starts rebuilding later, at other steps, and
+    reaches the floor unlisted: a build of its list at the others' steps would list it
+    early. Each replica has the bits of its lone run, lists included."""
     params = [dict(vz=-0.5, rmu=0.1), dict(vz=-1.5, rmu=0.2), dict(z0=0.005, vz=-3.0, rmu=0.0),
-              dict(z0=0.008, vz=0.0, rmu=0.3, g=165.0)]
+              dict(z0=0.0082, vz=0.0, rmu=0.3, g=400.0), dict(z0=R, vz=0.0, vx=2.0)]
 
     def build(**kw: float) -> Simulation:
         return _fall(**kw, every=1, check=True, delay=10)
@@ -162,6 +165,14 @@ def test_replicas_that_rebuild_at_other_steps_list_as_alone() -> None:
         got = Ensemble(sims).run(500)
     builds = {s.pairs.builds for s in lone}
     assert len(builds) > 1  # the replicas rebuild at other steps
+    dropped = build(**params[3])  # it touches the floor unlisted at steps 267-269
+    dropped.run(1)
+    unlisted = []
+    for _ in range(300):
+        dropped.run(1, setup=False)
+        if dropped.particles.x[2, 0] < R and not dropped.wall_near[id(dropped.walls[0])][0]:
+            unlisted.append(dropped.step_count)
+    assert unlisted
     for e, g in zip(expected, got, strict=True):
         for name in ("x", "v", "omega", "force", "torque", "n_contacts"):
             assert np.array_equal(getattr(e, name), getattr(g, name)), name
