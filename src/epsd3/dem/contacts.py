@@ -19,9 +19,8 @@ from epsd3.dem.walls import Wall
 from epsd3.laws.rolling import ROLLING_INERTIA_FACTOR, pair_constants, wall_inertia
 
 __all__ = ["ROWWISE_COLUMNS", "ContactGeometry", "PairConstants", "accumulate_cols", "add_cols",
-           "coincident_centres",
-           "cols", "pair_geometry", "put_cols", "wall_batch_geometry", "wall_contact_geometry",
-           "wall_geometry"]
+           "coincident_centres", "cols", "pair_geometry", "put_cols", "wall_batch_geometry",
+           "wall_contact_geometry", "wall_geometry"]
 
 
 def cols(a: np.ndarray, idx: np.ndarray) -> np.ndarray:

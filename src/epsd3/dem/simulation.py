@@ -450,8 +450,7 @@ class Simulation:
                 gone = apart.nonzero()[0]
                 if listed is not None:
                     gone = listed.take(gone)
-                hist = self.wall_history[key]
-                put_cols(hist, gone, np.zeros((hist.shape[0], gone.size)))
+                self.wall_history[key][:, gone] = 0.0
                 held[gone] = False
             held[touch] = True
         return touch, gap
