@@ -63,6 +63,49 @@ def test_without_valgrind_it_says_how_to_get_it(capsys: pytest.CaptureFixture[st
 @pytest.mark.slow  # two processes under callgrind: about a minute
 @pytest.mark.skipif(shutil.which("valgrind") is None, reason="valgrind is not on PATH")
 def test_a_count(capsys: pytest.CaptureFixture[str]) -> None:
-    assert count_instructions.main([str(SCALING), "in.scale_1", "--steps", "1,3"]) == 0
+    assert count_instructions.main([str(SCALING), "in.scale_1", "--steps", "1,3", "--calls"]) == 0
     out = capsys.readouterr().out
     assert "instructions per step" in out
+    # a step of the rolling sphere makes some hundred ufunc calls (155 with NumPy 2.4)
+    row = next(line for line in out.splitlines() if line.startswith("| `ufunc_generic_fastcall`"))
+    assert 50 < float(row.split("|")[2]) < 1000
+
+
+#: A callgrind profile as ``--compress-strings=no --compress-pos=no`` writes it: the ufunc
+#: entry point called from two functions, 2 + 3 times, and a slicing call once.
+PROFILE = """\
+events: Ir
+fn=main
+0 10
+cfn=ufunc_generic_fastcall
+calls=2 0
+0 900
+cfn=array_subscript
+calls=1 0
+0 50
+fn=other
+0 7
+cfn=ufunc_generic_fastcall
+calls=3 0
+0 1200
+"""
+
+
+def test_callee_totals_sum_every_caller_s_calls_and_their_inclusive_cost() -> None:
+    totals = count_instructions.callee_totals(PROFILE.splitlines(keepends=True))
+    assert totals == {"ufunc_generic_fastcall": (5, 2100), "array_subscript": (1, 50)}
+
+
+def test_a_calls_line_without_its_cost_line_is_an_error() -> None:
+    with pytest.raises(ValueError, match="without its callee or cost"):
+        count_instructions.callee_totals(["cfn=f\n", "calls=2 0\n", "\n"])
+
+
+def test_calls_per_step_is_the_difference_of_two_processes_over_their_steps() -> None:
+    first = {"ufunc_generic_fastcall": (100, 400_000)}
+    second = {"ufunc_generic_fastcall": (500, 2_400_000), "PyArray_TakeFrom": (40, 80_000)}
+    per_step = count_instructions.calls_per_step(first, second, 200)
+    assert per_step["ufunc_generic_fastcall"] == (2.0, 10_000.0)
+    assert per_step["PyArray_TakeFrom"] == (0.2, 400.0)  # absent from the first process
+    assert per_step["array_subscript"] == (0.0, 0.0)
+    assert set(per_step) == set(count_instructions.ENTRY_POINTS)
