@@ -4,6 +4,7 @@ Run from the project root with ``liggghts`` on PATH::
 
     python tests/make_check_verdicts.py            # mutants -> tests/data/fuzz/verdicts.json
     python tests/make_check_verdicts.py --decks    # tests/data/decks -> .../decks/verdicts.json
+                                                   # (grain_final.restart made first)
     python tests/make_check_verdicts.py --docs     # epsd3 check's tables -> docs/check_corpus.md
 
 Each deck runs in a temporary folder of its own, as ``in.case`` beside the files it reads, with
@@ -48,6 +49,8 @@ JOBS = 2
 ERROR = re.compile(r"^ERROR(?: on proc \d+)?: (.*?)\s*(?:\((\./src/[^()\s]+:\d+)\)|\Z)",
                    re.MULTILINE | re.DOTALL)
 CHECK_VERDICTS = ("accept", "refuse", "cannot tell")
+#: The restart file of the read_restart decks, made by LIGGGHTS (:func:`make_restart_file`).
+RESTART_FILE = "grain_final.restart"
 #: Commands named per deck in the pattern table (the rest are counted).
 SHOWN = 6
 #: Exit status of ``epsd3 check`` for each verdict.
@@ -264,6 +267,18 @@ def record_liggghts(cases: list[Case], out: Path, jobs: int) -> int:
     return 0
 
 
+def make_restart_file(liggghts: str) -> Path:
+    """``tests/data/decks/grain_final.restart``, which the read_restart decks read: LIGGGHTS'
+    binary restart file as ``in.write_restart`` writes it at its end."""
+    with tempfile.TemporaryDirectory() as tmp:
+        shutil.copy(fuzz_decks.DECKS / "in.write_restart", tmp)
+        subprocess.run([liggghts, "-in", "in.write_restart", "-log", "none", "-echo", "none"],
+                       cwd=tmp, capture_output=True, timeout=TIMEOUT, check=True)
+        target = fuzz_decks.DECKS / RESTART_FILE
+        shutil.copy(Path(tmp) / RESTART_FILE, target)
+    return target
+
+
 def write_docs(with_check: bool) -> int:
     """Write the tables of the docs page; with ``with_check``, judge the corpus with check."""
     fuzz, decks = fuzz_decks.mutants(), fuzz_decks.pattern_decks()
@@ -295,6 +310,9 @@ def main(argv: list[str] | None = None) -> int:
     if args.docs:
         return write_docs(not args.without_check)
     if args.decks:
+        liggghts = shutil.which("liggghts")
+        if liggghts is not None:  # record_liggghts says how to get it otherwise
+            print(f"restart file -> {make_restart_file(liggghts)}")
         return record_liggghts(fuzz_decks.pattern_decks(), DECK_VERDICTS, args.jobs)
     return record_liggghts(fuzz_decks.mutants(), FUZZ_VERDICTS, args.jobs)
 

@@ -353,3 +353,40 @@ def test_contact_distance_factor_is_read_with_atof_as_liggghts_reads_it(factor: 
     refused = check_text(edit(BASE, ("neigh_modify delay 0",
                                      "neigh_modify delay 0 contact_distance_factor 0x0.8")))
     assert refused.verdict == "refuse", refused.render()
+
+
+# ---------------------------------------------------------------------- read_restart
+RESTART_DECK = """\
+atom_style granular
+units si
+read_restart {name}
+fix m1 all property/global youngsModulus peratomtype 5e6
+pair_style gran model hertz tangential history
+pair_coeff * *
+run 1
+"""
+
+
+def test_read_restart_makes_a_box_check_cannot_see_into(tmp_path):
+    """The box, types and styles come from the binary file: nothing after it is judged, and
+    above all no "before simulation box is defined" refusal follows (the tutorial deck
+    insert_stream_reset_timestep, which LIGGGHTS runs, was refused that way)."""
+    (tmp_path / "scene.restart").write_bytes(b"\x00binary")
+    report = check_text(RESTART_DECK.format(name="scene.restart"), path="in.r", folder=tmp_path)
+    assert report.verdict == "cannot tell"
+    assert not report.refused and not report.problems
+    assert any("in.r:3: read_restart scene.restart" in r for r in report.cannot_tell)
+
+
+def test_read_restart_of_a_missing_file_is_one_certain_refusal(tmp_path):
+    report = check_text(RESTART_DECK.format(name="gone.restart"), path="in.r", folder=tmp_path)
+    assert report.refused
+    assert [(p.line, p.message) for p in report.problems] == [
+        (3, "Cannot open restart file gone.restart")]  # not the box errors that would follow
+
+
+@pytest.mark.parametrize("name", ["scene.*", "scene.%"])
+def test_read_restart_of_a_pattern_is_not_opened(tmp_path, name):
+    """``*`` is the latest of a series and ``%`` a base file: check does not look for them."""
+    report = check_text(RESTART_DECK.format(name=name), folder=tmp_path)
+    assert report.verdict == "cannot tell"

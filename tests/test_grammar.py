@@ -559,6 +559,8 @@ CASES: list[tuple[str, str, str]] = [
     ("full", "write_restart", "refuse"),
     ("full", "write_restart w.restart region", "refuse"),
     ("full", "write_restart w.restart regoin box", "refuse"),
+    ("empty", "read_restart", "refuse"),
+    ("empty", "read_restart a.restart b.restart", "refuse"),
     ("full", "write_data w.data", "ok"),
     ("full", "write_data w.data pair ij", "ok"),
     ("full", "write_data", "refuse"),

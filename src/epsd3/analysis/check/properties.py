@@ -73,7 +73,8 @@ class PropertyChecker:
             "fix": self._fix, "unfix": self._unfix, "pair_style": self._pair_style,
             "pair_coeff": self._pair_coeff, "create_atoms": self._create_atoms,
             "set": self._set, "run": self._run, "atom_modify": self._atom_modify,
-            "read_data": self._read_data, "processors": self._processors,
+            "read_data": self._read_data, "read_restart": self._read_restart,
+            "processors": self._processors,
         }
 
     # ------------------------------------------------------------------ reporting
@@ -153,6 +154,29 @@ class PropertyChecker:
             return  # the dry run says why (missing file, unknown header)
         self.registry = PropertyRegistry(max(ntypes, 1), self.units, self.soft, self.hard)
         self.types_unknown = f"read_data at line {cmd.line}"
+
+    def _read_restart(self, cmd: Command) -> None:
+        """``ReadRestart::command``: its two argument checks and the opening of the file are
+        certain; what the file holds (box, atom types, styles, atoms) is not followed."""
+        if len(cmd.args) != 1:
+            self.refuse(cmd, "Illegal read_restart command", "read_restart FILE")
+            return
+        if self.registry is not None:
+            self.refuse(cmd, "Cannot read_restart after simulation box is defined",
+                        "read_restart instead of create_box or read_data, not after them")
+            return
+        name = cmd.args[0]
+        # "*" is the latest of several files, "%" a base file beside per-processor files
+        if "*" not in name and "%" not in name and not (self.folder / name).exists():
+            self.refuse(cmd, f"Cannot open restart file {name}",
+                        "run the script that writes it (write_restart) first, here, or "
+                        "correct the path (relative to the folder LIGGGHTS runs in)")
+            # LIGGGHTS stops here; what follows would only repeat that the box is missing
+            raise CannotTell(f"{cmd.path or '<script>'}:{cmd.line}: the commands after a "
+                             "read_restart that fails are not judged")
+        raise CannotTell(f"{cmd.path or '<script>'}:{cmd.line}: read_restart {name}: the box, "
+                         "atom types, styles and atoms come from LIGGGHTS' binary restart "
+                         "file, which epsd3 does not read, so nothing after it can be judged")
 
     def types_read(self, types: set[int]) -> None:
         """The atom types of the data file, once the dry run has read it."""

@@ -1,7 +1,8 @@
 """Judges of thermo output and restart files.
 
 ``thermo``, ``thermo_style``, ``thermo_modify`` (``src/thermo.cpp``), ``restart``,
-``write_restart`` and ``write_data``. A thermo column that names a compute or fix is state.
+``write_restart``, ``read_restart`` and ``write_data``. A thermo column that names a compute
+or fix is state.
 """
 
 from __future__ import annotations
@@ -130,6 +131,13 @@ def _write_restart(cmd: Command, world: World) -> bool:
     return True
 
 
+def _read_restart(cmd: Command, world: World) -> bool:
+    """``read_restart file`` (one word; the file itself is the checker's)."""
+    if len(cmd.args) != 1:
+        raise refusal(cmd, "Illegal read_restart command")
+    return True
+
+
 def _write_data(cmd: Command, world: World) -> bool:
     """``write_data file [pair ii|ij] [tag_offset N]``."""
     illegal = illegal_text(cmd, 1)
@@ -144,5 +152,6 @@ JUDGES: tuple[Judge, ...] = (
     Judge("", ("thermo_modify",), _thermo_modify),
     Judge("", ("restart",), _restart),
     Judge("", ("write_restart",), _write_restart),
+    Judge("", ("read_restart",), _read_restart),
     Judge("", ("write_data",), _write_data),
 )
