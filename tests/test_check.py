@@ -316,14 +316,23 @@ def test_thousands_of_types_answer_with_short_tables_and_remedies():
 
 
 def test_cannot_tell_names_each_command_and_never_claims_a_refusal():
+    text = edit(BASE, ("fix gravi", "fix ht all heat/gran initial_temperature 300"))
+    report = check_text(text, path="in.heat")
+    assert report.verdict == "cannot tell", report.render()
+    line = next(k for k, t in enumerate(text.splitlines(), 1) if t.startswith("fix ht "))
+    assert any(f"in.heat:{line}:" in c and "heat/gran" in c for c in report.cannot_tell)
+    assert "CANNOT TELL" in report.render()
+
+
+def test_insertion_words_are_judged_by_the_dry_run():
+    """insert/pack's keywords are read as FixInsert's constructor reads them: without a
+    distribution LIGGGHTS stops at the fix (they were "cannot tell" before 2026-12-21)."""
     text = edit(BASE, ("fix gravi", "fix ins all insert/pack seed 15485863 maxattempt 100 "
                                     "insert_every once overlapcheck yes all_in yes "
                                     "vel constant 0 0 0 region domain particles_in_region 10"))
     report = check_text(text, path="in.ins")
-    assert report.verdict == "cannot tell", report.render()
-    line = next(k for k, t in enumerate(text.splitlines(), 1) if t.startswith("fix ins "))
-    assert any(f"in.ins:{line}:" in c and "fix insert/pack" in c for c in report.cannot_tell)
-    assert "CANNOT TELL" in report.render()
+    assert report.refused, report.render()
+    assert "have to define a 'distributiontemplate'" in report.render()
 
 
 def test_a_run_that_fails_at_a_step_is_not_accepted():
@@ -390,3 +399,98 @@ def test_read_restart_of_a_pattern_is_not_opened(tmp_path, name):
     """``*`` is the latest of a series and ``%`` a base file: check does not look for them."""
     report = check_text(RESTART_DECK.format(name=name), folder=tmp_path)
     assert report.verdict == "cannot tell"
+
+
+# ---------------------------------------------------------------------- insertion runs
+INSERT_DECK = """\
+atom_style granular
+atom_modify map array
+boundary {boundary}
+newton off
+communicate single vel yes
+units si
+region box block -0.5 0.5 -0.5 0.5 0.0 1.0 units box
+create_box 1 box
+neighbor 0.0005 bin
+neigh_modify delay 0
+fix mY all property/global youngsModulus peratomtype 6.0e6
+fix mNu all property/global poissonsRatio peratomtype 0.3
+fix mE all property/global coefficientRestitution peratomtypepair 1 0.6
+fix mMu all property/global coefficientFriction peratomtypepair 1 0.4
+pair_style gran model hertz tangential history
+pair_coeff * *
+timestep 1e-05
+fix grain all particletemplate/sphere 15485863 atom_type 1 density constant 2500 &
+    radius constant {radius}
+fix feed all particledistribution/discrete 15485867 1 grain 1.0
+region fill block -0.4 0.4 -0.4 0.4 {zlo} {zhi} units box
+fix ins all insert/pack seed 32452843 distributiontemplate feed insert_every once &
+    overlapcheck no {target} region fill
+fix move all nve/sphere
+run {steps}
+"""
+
+
+def insert_deck(*, boundary="f f f", radius=0.01, zlo=0.1, zhi=0.9, steps=10,
+                target="particles_in_region 100"):
+    return INSERT_DECK.format(boundary=boundary, radius=radius, zlo=zlo, zhi=zhi, steps=steps,
+                              target=target)
+
+
+@pytest.mark.parametrize(("boundary", "zhi", "verdict"), [
+    ("f f f", 0.9, "accept"),
+    ("f f f", 1.1, "refuse"),  # out of the box at a fixed face: certain at step 1
+    ("m m m", 1.1, "accept"),  # no fixed face: LIGGGHTS never checks
+    ("f f m", 0.9, "accept"),  # inside the box the m face never moves in past
+    ("f f m", 1.1, "cannot tell"),  # out at the m face: the atoms then decide
+    ("f f s", 0.9, "cannot tell"),  # an s face may move in to the atoms
+    ("p p f", 1.1, "refuse"),
+])
+def test_insertion_region_against_the_box_the_faces_can_reach(boundary, zhi, verdict):
+    report = check_text(insert_deck(boundary=boundary, zhi=zhi), path="in.ins")
+    assert report.verdict == verdict, report.render()
+    if verdict == "refuse":
+        assert "Insertion region extends outside simulation box" in report.render()
+
+
+def test_an_insertion_after_the_run_is_not_judged():
+    """``run 0``: the insertion step (1) is after the run, so nothing is checked."""
+    assert check_text(insert_deck(zhi=1.1, steps=0)).verdict == "accept"
+
+
+def test_insert_pack_overflow_is_ruled_out_only_when_the_atoms_cannot_reach_it():
+    """LIGGGHTS stops when the region holds 200,000 spheres' worth beyond its target: a region
+    a million small spheres could fill is "cannot tell", a hundred spheres cannot."""
+    small = check_text(insert_deck(target="volumefraction_region 0.3"), path="in.ins")
+    assert small.verdict == "accept", small.render()
+    many = check_text(insert_deck(radius=0.002, target="volumefraction_region 0.3"),
+                      path="in.ins")
+    assert many.verdict == "cannot tell"
+    assert any("mean sphere volumes" in c for c in many.cannot_tell)
+
+
+def test_box_limits_follow_each_face_style():
+    from epsd3.dem.domain import Domain
+    from epsd3.liggghts.insertion import box_limits
+
+    dom = Domain.create(np.zeros(3), np.ones(3), "ffmmpp")
+    dom.lo[1], dom.hi[1] = -2.0, 3.0  # the m faces went out with the atoms
+    lo_max, hi_max, lo_min, hi_min = box_limits(dom)
+    assert lo_max.tolist() == [0.0, -np.inf, 0.0] and hi_max.tolist() == [1.0, np.inf, 1.0]
+    assert lo_min.tolist() == [0.0, 0.0, 0.0] and hi_min.tolist() == [1.0, 1.0, 1.0]
+    assert box_limits(Domain.create(np.zeros(3), np.ones(3), "ffffsf"))[2] is None
+
+
+@pytest.mark.liggghts
+@pytest.mark.skipif(LIGGGHTS is None, reason="the liggghts 3.8.0 binary is not on PATH")
+@pytest.mark.parametrize("deck", [
+    insert_deck(), insert_deck(zhi=1.1), insert_deck(boundary="m m m", zhi=1.1),
+    insert_deck(boundary="f f m"), insert_deck(boundary="f f m", zhi=1.1),
+    insert_deck(boundary="p p f", zhi=1.1), insert_deck(zhi=1.1, steps=0),
+    insert_deck(target="volumefraction_region 0.3"),
+], ids=["inside", "outside", "outside-mmm", "inside-ffm", "outside-ffm", "outside-ppf",
+        "run-0", "volumefraction"])
+def test_insertion_verdicts_agree_with_liggghts(deck):
+    report = check_text(deck)
+    if report.verdict != "cannot tell":
+        assert report.refused == run_liggghts(deck), report.render()

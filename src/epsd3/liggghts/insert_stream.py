@@ -34,7 +34,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from epsd3.cnumber import int_cast
-from epsd3.liggghts.insertion import Box, Inserted, Insertion
+from epsd3.dem.domain import Domain
+from epsd3.liggghts.insertion import Box, Inserted, Insertion, box_limits
 from epsd3.liggghts.insertion_face import InsertionFace
 from epsd3.liggghts.particle_templates import SphereTemplate
 from epsd3.liggghts.region_core import SMALL_DMBRDR
@@ -196,6 +197,34 @@ class StreamInsertion(Insertion):
         self.vol_lo = np.minimum(face.lo, face.lo + shift)
         self.vol_hi = np.maximum(face.hi, face.hi + shift)
         self.extrude_min, self.extrude_max = 0.0, s.extrude_length
+
+    # ------------------------------------------------------------------ epsd3 check
+    def check_unstepped(self, last: int, domain: Domain) -> None:
+        """What LIGGGHTS checks at the insertion steps of a run up to ``last`` that ``epsd3
+        check`` does not step (see :meth:`Insertion.check_unstepped
+        <epsd3.liggghts.insertion.Insertion.check_unstepped>`): ``ninsert_per == 0.``, then
+        the part of the extruded face in the box (:meth:`_measure`, at the first insertion
+        and at each one while the box changes), which must be 0.9 to 1.1. When the
+        extrusion's bounding box lies in the smallest box the faces can reach
+        (:func:`~epsd3.liggghts.insertion.box_limits`), every point is in the box and the
+        part is 1; otherwise it needs the draws: :class:`~epsd3.errors.CannotTell`.
+        """
+        if not self.steps_until(last):
+            return
+        if not self.is_set_up:  # run ... pre no before any setup
+            raise self.unstepped_unknown("a setup that LIGGGHTS does and check does not")
+        if self.ninsert_per == 0.0:
+            raise self._error("ninsert_per == 0.")
+        if not self.fraction_stale and not any(c in "sm" for c in domain.boundary):
+            return  # measured at an earlier insertion, in a box that stays
+        _, _, lo, hi = box_limits(domain)
+        if lo is not None and hi is not None and bool(  # _in_subdomain of every point
+                np.all(self.vol_lo >= lo - SMALL_DMBRDR)
+                and np.all(self.vol_hi < hi + SMALL_DMBRDR)):
+            return
+        raise self.unstepped_unknown("the part of the extruded insertion face inside the box "
+                                "there, measured with random points (LIGGGHTS stops below "
+                                "0.9)")
 
     # ------------------------------------------------------------------ insertion
     def _pre_insert(self, box: Box) -> None:

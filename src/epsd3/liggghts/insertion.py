@@ -36,6 +36,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from epsd3.cnumber import int_cast
+from epsd3.dem.domain import Domain
+from epsd3.errors import CannotTell
 from epsd3.lexer import Command
 from epsd3.liggghts.commands.common import csum
 from epsd3.liggghts.grammar.words import fix_error, refusal
@@ -45,12 +47,38 @@ from epsd3.liggghts.random_numbers import ParkMiller
 from epsd3.liggghts.region_neighbor_list import RegionNeighborList
 from epsd3.liggghts.regions import Region
 
-__all__ = ["Box", "Inserted", "Insertion"]
+__all__ = ["OVERFLOW", "Box", "Inserted", "Insertion", "box_limits"]
 
 #: ``SEED_OFFSET`` of the region's generator.
 SEED_OFFSET = 12
 _EXCEEDED = ("WARNING: INFO: Particle insertion: Number of particles to insert was slightly "
              "exceeded by random process")
+_OUTSIDE = ("Insertion region extends outside simulation box and a fixed boundary is used."
+            "Please use non-fixed boundaries in this case only")
+#: insert/pack's count below which LIGGGHTS stops with "overflow in particle number
+#: calculation" (``FixInsertPack::calc_ninsert_this``: ``ninsert_this < -200000``).
+OVERFLOW = -200000
+
+
+def box_limits(domain: Domain) -> tuple[np.ndarray, np.ndarray, np.ndarray | None,
+                                        np.ndarray | None]:
+    """Where the box's faces can go from now on, as ``Domain::reset_box`` moves them.
+
+    Returns the largest box (``f`` and ``p`` faces stay, ``m`` and ``s`` faces may go out
+    without bound: +-inf) and the smallest (``m`` faces never move in past the initial box,
+    :attr:`~epsd3.dem.domain.Domain.minimum_lo`), both as (lo, hi) in m; the smallest is
+    (None, None) when an ``s`` face may move in without bound.
+    """
+    lo_max, hi_max = domain.lo.copy(), domain.hi.copy()
+    lo_min, hi_min = domain.lo.copy(), domain.hi.copy()
+    lo_sides = np.array(list(domain.boundary[0::2]))
+    hi_sides = np.array(list(domain.boundary[1::2]))
+    lo_max[np.isin(lo_sides, ("m", "s"))] = -np.inf
+    hi_max[np.isin(hi_sides, ("m", "s"))] = np.inf
+    lo_min[lo_sides == "m"] = domain.minimum_lo[lo_sides == "m"]
+    hi_min[hi_sides == "m"] = domain.minimum_hi[hi_sides == "m"]
+    shrinks = "s" in domain.boundary
+    return lo_max, hi_max, (None if shrinks else lo_min), (None if shrinks else hi_min)
 
 
 @dataclass(frozen=True)
@@ -342,6 +370,71 @@ class Insertion:
         if 0 < step <= last:
             self.next_reneighbor = step + ((last - step) // every + 1) * every if every else 0
 
+    # ------------------------------------------------------------------ epsd3 check
+    def steps_until(self, last: int) -> int:
+        """At most how many insertion steps a run up to step ``last`` holds (the count may
+        end the insertions sooner)."""
+        step, every = self.next_reneighbor, self.settings.insert_every
+        if not 0 < step <= last:
+            return 0
+        return 1 if every <= 0 else (last - step) // every + 1
+
+    def most_per_step(self) -> int:
+        """More spheres than one insertion step can create (after its setup).
+
+        insert/pack makes up what the region lacks: at most its whole target; a rate its
+        ``ninsert_per`` plus the draw. ``random_distribute uncorrelated`` rounds each
+        template's share up by a draw, one more sphere per template at most.
+        """
+        s, d = self.settings, self.settings.distribution
+        if not self.pack:
+            n = self.ninsert_per + 1.0
+        elif s.volumefraction > 0.0:
+            n = s.volumefraction * self.region_volume / d.volume + 1.0
+        elif s.ntotal_region > 0:
+            n = float(s.ntotal_region)
+        else:
+            n = s.masstotal_region / d.mass + 1.0
+        return math.floor(n) + len(d.templates) + 1
+
+    def check_unstepped(self, last: int, domain: Domain) -> None:
+        """What LIGGGHTS checks at the insertion steps of a run up to ``last`` that the dry
+        run of ``epsd3 check`` does not step, from the box alone (after :meth:`setup`).
+
+        insert/rate/region, and insert/pack with ``warn_region yes``, stop with "Insertion
+        region extends outside simulation box and a fixed boundary is used" when a face is
+        ``f`` and the region's bounding box is outside the box at the step; a rate stops on
+        ``ninsert_per == 0.``. Raises the refusal when it is certain: outside a face that
+        cannot move (``f`` or ``p``) or a zero rate; returns when no box the faces can reach
+        (:func:`box_limits`) gives it; else raises :class:`~epsd3.errors.CannotTell`.
+        (insert/pack's "overflow" needs the atoms: ``fix_insert.check_unstepped`` bounds
+        them.)
+        """
+        if not self.steps_until(last):
+            return
+        if not self.is_set_up:  # run ... pre no before any setup
+            raise self.unstepped_unknown("a setup that LIGGGHTS does and check does not")
+        if (not self.pack or self.settings.warn_region) and "f" in domain.boundary:
+            lo_max, hi_max, lo_min, hi_min = box_limits(domain)
+            if self.region.bbox_extends_outside_box(lo_max, hi_max):
+                raise self._error(_OUTSIDE)
+            if lo_min is None or self.region.bbox_extends_outside_box(lo_min, hi_min):
+                raise self.unstepped_unknown("the region's bounding box and the box there "
+                                        "(shrink-wrapped faces), as LIGGGHTS stops when a "
+                                        "fixed boundary is used and the region extends "
+                                        "outside the box")
+        if not self.pack and self.ninsert_per == 0.0:
+            raise self._error("ninsert_per == 0.")
+
+    def unstepped_unknown(self, what: str) -> CannotTell:
+        """The "cannot tell" of :meth:`check_unstepped`: LIGGGHTS' verdict depends on
+        ``what`` at the fix's next insertion step."""
+        cmd = self.cmd  # the run's line comes first in the report
+        return CannotTell(f"fix {cmd.args[2]} {cmd.args[0]} (line {cmd.line}): whether "
+                          f"LIGGGHTS stops at its insertion step "
+                          f"{self.next_reneighbor} depends on {what}; check does not step "
+                          "the run (epsd3 run does)")
+
     def _pre_insert(self, box: Box) -> None:
         """``pre_insert``: what a style does before an insertion (insert/pack: nothing)."""
 
@@ -355,9 +448,7 @@ class Insertion:
         """LIGGGHTS' error for a region that extends outside the box at a fixed face."""
         lo, hi = box.lo, box.hi
         if "f" in box.boundary and self.region.bbox_extends_outside_box(lo, hi):
-            raise self._error("Insertion region extends outside simulation box and a fixed "
-                              "boundary is used.Please use non-fixed boundaries in this case "
-                              "only")
+            raise self._error(_OUTSIDE)
 
     def _count(self, x: np.ndarray, radius: np.ndarray, mass: np.ndarray, box: Box) -> int:
         """``calc_ninsert_this``: how many spheres this insertion is for."""

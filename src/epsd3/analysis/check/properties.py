@@ -23,6 +23,7 @@ from epsd3.errors import CannotTell, ParseError
 from epsd3.laws.options import OPTIONS, by_keyword
 from epsd3.lexer import MAX_ATOM_TYPES, Command, type_bounds
 from epsd3.liggghts.deck import SUBMODEL_SETTINGS, ContactModel, parse_pair_style, parse_wall_gran
+from epsd3.liggghts.grammar.fixes import template_atom_type
 from epsd3.material.issue import PropertyIssue
 from epsd3.material.liggghts_text import parse_property_fix
 from epsd3.material.properties import UNIT_STYLES, PropertyRegistry
@@ -61,6 +62,8 @@ class PropertyChecker:
         self.coeffs = np.zeros((0, 0), bool)  # [i-1, j-1]: pair_coeff set for i <= j
         self.walls: dict[str, ContactUse] = {}
         self.mesh_types: dict[str, int] = {}
+        self.template_types: dict[str, int | None] = {}  # particletemplate id -> atom_type
+        self.fix_types: dict[str, set[int]] = {}  # distribution id -> its templates' types
         self.atom_types: set[int] = set()
         self.types_unknown: str | None = None
         self.unknown: dict[str, None] = {}  # what this checker could not follow, in order
@@ -225,9 +228,24 @@ class PropertyChecker:
             self._wall(cmd)
         elif style.startswith("mesh/surface"):
             self._mesh(cmd)
-        elif style.startswith(("insert/", "pour")):
+        elif style.startswith("particletemplate/"):
+            self.template_types[fix_id] = (template_atom_type(cmd.args)
+                                           if style == "particletemplate/sphere" else None)
+        elif style.startswith("particledistribution/discrete"):
+            self._distribution(cmd)
+        elif style == "pour":
             self.types_unknown = f"fix {style} at line {cmd.line}"
         self.fixes[fix_id] = style
+
+    def _distribution(self, cmd: Command) -> None:
+        """A distribution reports its templates' types to LIGGGHTS' ``Properties::max_type``
+        (``FixParticledistributionDiscrete::min_type``/``max_type``), inserted or not; an
+        insertion fix reports the same types, its distribution's."""
+        types = [self.template_types.get(t) for t in cmd.args[5::2]]
+        if any(t is None for t in types):  # a template style not followed, or the grammar's
+            self.types_unknown = f"fix {cmd.args[2]} at line {cmd.line}"
+            return
+        self.fix_types[cmd.args[0]] = {t for t in types if t is not None}
 
     def _property(self, cmd: Command) -> None:
         assert self.registry is not None
@@ -271,9 +289,12 @@ class PropertyChecker:
         if fix_id not in self.fixes:
             self.refuse(cmd, f"Could not find fix ID to delete ({fix_id!r})")
             return
+        if fix_id in self.fix_types:  # insertion fixes made from it go on reporting its types
+            self.types_unknown = f"unfix {fix_id} at line {cmd.line}"
         del self.fixes[fix_id]
         self.walls.pop(fix_id, None)
         self.mesh_types.pop(fix_id, None)
+        self.template_types.pop(fix_id, None)
         assert self.registry is not None
         for prop in self.registry:
             if prop.fix_id == fix_id:
@@ -416,7 +437,7 @@ class PropertyChecker:
             if use.wall.wall_type is not None:
                 walls.add(use.wall.wall_type)
             walls |= {self.mesh_types[m] for m in use.wall.meshes if m in self.mesh_types}
-        return self.atom_types | walls
+        return self.atom_types | walls | set().union(*self.fix_types.values())
 
     def _run_init(self, line: int | None, *, at_run: bool) -> None:
         reg = self.registry
@@ -426,7 +447,10 @@ class PropertyChecker:
         def fail(message: str, remedy: str) -> None:
             self.report("error", line, message, remedy, at_run)
 
-        if self.sort_binning and (self.pair is None or not (self.atom_types or self.types_unknown)):
+        # the bins are half the neighbor cutoff, from the largest radius of the atoms and of
+        # the distributions (Properties::max_radius: a distribution reports its templates')
+        sized = self.atom_types or self.types_unknown or self.fix_types
+        if self.sort_binning and (self.pair is None or not sized):
             fail("Atom sorting has bin size = 0.0 (without pair_style gran or atoms there is no "
                  "neighbor cutoff to size the sort bins)",
                  "define pair_style gran and atoms, or add `atom_modify sort 0 0.0`")
@@ -452,13 +476,21 @@ class PropertyChecker:
                                     f"of {self.types_unknown} are not followed by epsd3", None)
             max_type = reg.ntypes
         else:
-            if not self.atom_types:
+            inserts = any(style.startswith("insert/") for style in self.fixes.values())
+            if not self.atom_types and not inserts:
                 self.warn(line, "no atoms are created before this run")
             if not used or min(used) != 1:
                 fail("Atom types must start from 1 for granular simulations (types in use: "
                      f"{', '.join(map(str, sorted(used))) or 'none'})",
                      "give some atoms or a wall type 1")
             max_type = max(used, default=reg.ntypes)
+            if max_type > reg.ntypes:  # Properties::max_type, e.g. a template's atom_type
+                fail("Please increase the number of atom types in the 'create_box' command to "
+                     "match the number of atom types you use in the simulation (types in use: "
+                     f"{', '.join(map(str, sorted(used)))}; create_box {reg.ntypes})",
+                     f"create_box {max_type} (and property tables for {max_type} types), or "
+                     f"use types up to {reg.ntypes}")
+                return
         models: list[str] = []
         first_line: dict[str, int] = {}
         for use in uses:

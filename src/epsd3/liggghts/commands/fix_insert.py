@@ -30,11 +30,11 @@ import numpy as np
 from epsd3.dem.fixes import Hook
 from epsd3.dem.particles import Particles
 from epsd3.liggghts.commands import thermo
-from epsd3.liggghts.commands.common import SUBSET
+from epsd3.liggghts.commands.common import SUBSET, csum
 from epsd3.liggghts.grammar.words import fix_error, refusal
 from epsd3.liggghts.insert_settings import parse_insert
 from epsd3.liggghts.insert_stream import StreamInsertion
-from epsd3.liggghts.insertion import Box, Inserted, Insertion
+from epsd3.liggghts.insertion import OVERFLOW, Box, Inserted, Insertion
 from epsd3.liggghts.insertion_face import InsertionFace
 from epsd3.liggghts.particle_templates import parse_distribution, parse_template
 
@@ -47,6 +47,7 @@ __all__ = [
     "InsertionHook",
     "build_insert",
     "build_stream",
+    "check_unstepped",
     "define_distribution",
     "define_insert",
     "define_stream",
@@ -142,6 +143,45 @@ def build_stream(runner: ScriptRunner, rec: FixRecord, parts: StepperParts) -> N
     build_insert(runner, rec, parts)
 
 
+def check_unstepped(hooks: Sequence[InsertionHook], p: Particles, last: int) -> None:
+    """``epsd3 check``: what LIGGGHTS may refuse at the insertion steps of a run up to step
+    ``last`` that the dry run does not step, for the insertion fixes ``hooks`` (after their
+    setup) and the atoms ``p`` at the run's start.
+
+    Each fix's checks of the box (:meth:`InsertionHook.check_unstepped`), then insert/pack's
+    "overflow in particle number calculation", which needs more than 200,000 particles' worth
+    (of the fix's target: its count, expected volume or mass) already in its region: ruled out
+    when all the atoms there can be, those now and the most every insertion of the run can add
+    (:meth:`~epsd3.liggghts.insertion.Insertion.most_per_step`, each as large and heavy as the
+    largest sphere of its distribution), hold less; else :class:`~epsd3.errors.CannotTell`.
+    """
+    for hook in hooks:
+        hook.check_unstepped(last)
+    packs = [h.insertion for h in hooks if h.insertion.pack and h.insertion.steps_until(last)]
+    if not packs:
+        return
+    count, volume, mass = float(p.n), csum(4.0 * np.pi / 3.0 * p.radius ** 3), csum(p.mass)
+    for h in hooks:
+        ins = h.insertion
+        added = float(ins.steps_until(last) * ins.most_per_step())
+        biggest = max(ins.settings.distribution.templates, key=lambda t: t.radius)
+        heaviest = max(ins.settings.distribution.templates, key=lambda t: t.mass)
+        count += added
+        volume += added * 4.0 * np.pi / 3.0 * biggest.radius ** 3
+        mass += added * heaviest.mass
+    for ins in packs:
+        s, d = ins.settings, ins.settings.distribution
+        if s.ntotal_region > 0:  # overflow: more than ntotal + 200,000 spheres in the region
+            there, limit, unit = count, s.ntotal_region - OVERFLOW, "spheres"
+        elif s.volumefraction > 0.0:  # or 200,000 mean volumes beyond the region's target
+            there, limit, unit = volume / d.volume, -OVERFLOW, "mean sphere volumes"
+        else:
+            there, limit, unit = mass / d.mass, -OVERFLOW, "mean sphere masses"
+        if there > limit:
+            raise ins.unstepped_unknown(f"the atoms in its region then (up to {there:.6g} {unit}, "
+                                   f"and LIGGGHTS stops beyond {limit})")
+
+
 def stream_end_of_step(runner: ScriptRunner, rec: FixRecord, sim: Simulation) -> None:
     """``FixInsertStream::end_of_step``: the first insert/stream fix holds and releases the
     spheres of every insert/stream fix, those of its own group."""
@@ -193,6 +233,13 @@ class InsertionHook:
     def next_reneighbor(self) -> int:
         """The step of the next insertion (``Fix::next_reneighbor``)."""
         return self.insertion.next_reneighbor
+
+    def check_unstepped(self, last: int) -> None:
+        """``epsd3 check``: LIGGGHTS' refusals at the insertion steps of a run up to ``last``
+        that depend on the box (:meth:`Insertion.check_unstepped
+        <epsd3.liggghts.insertion.Insertion.check_unstepped>`)."""
+        assert self.runner.domain is not None
+        self.insertion.check_unstepped(last, self.runner.domain)
 
     def pass_unstepped(self, last: int) -> None:
         """A run up to ``last`` that ``epsd3 check`` does not step passed the insertion steps

@@ -30,7 +30,7 @@ from epsd3.dem.neighbors import NeighborSettings
 from epsd3.dem.simulation import Simulation
 from epsd3.errors import CannotTell, Epsd3Error, ParseError, UnsupportedError
 from epsd3.lexer import Command
-from epsd3.liggghts.commands import computes, dumps, fix_mesh, thermo
+from epsd3.liggghts.commands import computes, dumps, fix_insert, fix_mesh, thermo
 from epsd3.liggghts.commands.common import SUBSET, Handler
 from epsd3.liggghts.commands.fixes import (
     FIX_STYLES,
@@ -470,6 +470,9 @@ def _dry_run(runner: ScriptRunner, cmd: Command, sim: Simulation, nsteps: int, *
     if nsteps > 0 and runner.thermo.lost == "error":
         raise CannotTell(f"{cmd.path}:{cmd.line}: with thermo_modify lost error, whether "
                          "LIGGGHTS stops depends on the run, which check does not step")
+    insertions = [fix for fix in sim.fixes if fix.hook == "pre_exchange"]
+    if nsteps > 0 and insertions:  # what LIGGGHTS may stop on at their steps
+        fix_insert.check_unstepped(insertions, runner.p, last)
     runner.stale = runner.stale or nsteps > 0
     runner.step = last
     for fix in sim.fixes:  # the insertion steps this run would have passed

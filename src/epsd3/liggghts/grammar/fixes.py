@@ -10,6 +10,8 @@ styles epsd3 models: ``property/global``, ``gravity``, ``nve``, ``nve/sphere``,
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 from epsd3.cnumber import atof, atoi
 from epsd3.lexer import Command
 from epsd3.liggghts.grammar.names import STYLES
@@ -31,7 +33,7 @@ from epsd3.liggghts.grammar.words import (
     styled,
 )
 
-__all__ = ["JUDGES"]
+__all__ = ["JUDGES", "template_atom_type"]
 
 
 def _fix_print(cmd: Command, world: World) -> bool | str:
@@ -224,6 +226,18 @@ def _fix_template_sphere(cmd: Command, world: World) -> bool:
     return True
 
 
+def template_atom_type(args: Sequence[str]) -> int:
+    """The ``atom_type`` of ``fix ID group particletemplate/sphere seed ...`` words that
+    :func:`_fix_template_sphere` accepted: the last one given (``atoi``), 1 by default."""
+    atom_type, i = 1, 4
+    while i + 1 < len(args):
+        key = args[i]
+        if key == "atom_type":
+            atom_type = atoi(args[i + 1])
+        i += 3 if key in ("radius", "density") else 2
+    return atom_type
+
+
 def _fix_distribution(cmd: Command, world: World) -> bool:
     """``fix ID group particledistribution/discrete seed N template1 weight1 ...``.
 
@@ -247,15 +261,18 @@ def _fix_distribution(cmd: Command, world: World) -> bool:
     return True
 
 
-def _fix_insert(cmd: Command, world: World) -> bool:
-    """``fix ID group insert/... seed S keywords``: the count, ``seed`` and the seed only."""
+def _fix_insert(cmd: Command, world: World) -> bool | str:
+    """``fix ID group insert/... seed S keywords``: the count, ``seed`` and the seed here;
+    the keywords, which name a distribution, a region or a mesh, are state: the dry run reads
+    them with :func:`epsd3.liggghts.insert_settings.parse_insert`, which follows the
+    constructors of ``FixInsert`` and of each style, errors and order included."""
     args = cmd.args
     if len(args) < 7:
         raise fix_error(cmd, "not enough arguments")
     if args[3] != "seed":
         raise fix_error(cmd, "expecting keyword 'seed'")
     random_seed(cmd, args[4])
-    return False  # the insertion keywords are not modelled here
+    return STATE
 
 
 def _fix_check_timestep(cmd: Command, world: World) -> bool:
