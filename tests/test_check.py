@@ -494,3 +494,24 @@ def test_insertion_verdicts_agree_with_liggghts(deck):
     report = check_text(deck)
     if report.verdict != "cannot tell":
         assert report.refused == run_liggghts(deck), report.render()
+
+
+def test_timestep_advice_counts_the_spheres_an_insertion_will_bring(tmp_path):
+    """The scene at the first run is empty, but not the run: the advice evaluates two
+    spheres of each template at the insertion velocity (it said "no contact can form")."""
+    from epsd3.analysis.advice import advise_script
+
+    deck = tmp_path / "in.ins"
+    deck.write_text(insert_deck(boundary="m m m").replace(
+        "overlapcheck no", "overlapcheck no vel constant 0.0 0.0 -2.0"))
+    advice = advise_script(deck)
+    kinds = {(m.kind, m.pair, m.wall) for m in advice.modes}
+    assert ("normal", (1, 1), False) in kinds
+    assert any("fix ins are inserted during the run" in a for a in advice.assumptions)
+    assert {m.source for m in advice.modes} == {"impact 4 m/s"}  # twice the 2 m/s
+    assert advice.gran is not None and advice.gran.v_rel == pytest.approx(4.0)
+    assert advice.gran.r_min == pytest.approx(0.01)  # the template's radius
+    empty = tmp_path / "in.empty"  # the same deck without its insertion: nothing to advise
+    empty.write_text("\n".join(line for line in deck.read_text().splitlines()
+                               if not line.startswith(("fix ins", "    overlapcheck"))))
+    assert advise_script(empty).modes == ()

@@ -3,10 +3,14 @@
 from __future__ import annotations
 
 import os
+from dataclasses import replace
+
+import numpy as np
 
 from epsd3.analysis.tradeoff.script import script_setup
 from epsd3.dem.stability import DEFAULT_SAFETY, advise
 from epsd3.dem.timestep_advice import TimestepAdvice
+from epsd3.liggghts.commands.fix_insert import spheres_to_come
 
 __all__ = ["advise_script"]
 
@@ -26,5 +30,12 @@ def advise_script(path: str | os.PathLike[str], *, safety: float = DEFAULT_SAFET
         When the script cannot be executed by ``epsd3 run`` up to its first run.
     """
     setup = script_setup(path)
-    return advise(setup.simulation, safety=safety, registry=setup.registry,
-                  density=setup.density)
+    sim, density = setup.simulation, setup.density
+    to_come = spheres_to_come(sim)
+    if to_come is None:
+        return advise(sim, safety=safety, registry=setup.registry, density=density)
+    spheres, rho, note = to_come  # a scene that insertion fills: its templates count too
+    sim.add_particles(spheres)
+    advice = advise(sim, safety=safety, registry=setup.registry,
+                    density=np.concatenate([density, rho]))
+    return replace(advice, assumptions=(*advice.assumptions, note))

@@ -36,7 +36,7 @@ from epsd3.liggghts.insert_settings import parse_insert
 from epsd3.liggghts.insert_stream import StreamInsertion
 from epsd3.liggghts.insertion import OVERFLOW, Box, Inserted, Insertion
 from epsd3.liggghts.insertion_face import InsertionFace
-from epsd3.liggghts.particle_templates import parse_distribution, parse_template
+from epsd3.liggghts.particle_templates import SphereTemplate, parse_distribution, parse_template
 
 if TYPE_CHECKING:
     from epsd3.dem.simulation import Simulation
@@ -52,6 +52,7 @@ __all__ = [
     "define_insert",
     "define_stream",
     "define_template",
+    "spheres_to_come",
     "stream_end_of_step",
 ]
 
@@ -180,6 +181,39 @@ def check_unstepped(hooks: Sequence[InsertionHook], p: Particles, last: int) -> 
         if there > limit:
             raise ins.unstepped_unknown(f"the atoms in its region then (up to {there:.6g} {unit}, "
                                    f"and LIGGGHTS stops beyond {limit})")
+
+
+def spheres_to_come(sim: Simulation) -> tuple[Particles, np.ndarray, str] | None:
+    """Two spheres of every template of the insertion fixes of ``sim``, for time-step advice
+    on a scene that its insertions have yet to fill; None without insertion fixes.
+
+    Each sphere has its template's type, radius and mass and its fix's insertion velocity
+    (``vel``, the mean of a random one), and sits far from the box and from every other
+    sphere (10 m apart around x = 1e6 m), so it touches nothing: the advice evaluates them
+    as prospective contacts. Returns the spheres, their densities (kg/m^3) and a sentence
+    that says what was added.
+    """
+    hooks = [f for f in sim.fixes if isinstance(f, InsertionHook)]
+    if not hooks:
+        return None
+    rows: list[tuple[SphereTemplate, tuple[float, float, float]]] = []
+    for hook in hooks:
+        settings = hook.insertion.settings
+        rows += [(t, settings.v_insert) for t in settings.distribution.templates
+                 for _ in range(2)]
+    k, first_id = len(rows), int(sim.particles.id.max(initial=0)) + 1
+    x = np.zeros((3, k))
+    x[0] = 1.0e6 + 10.0 * np.arange(k)
+    x[1:] = 1.0e6
+    spheres = Particles(x=x, v=np.array([v for _, v in rows], np.float64).T,
+                        omega=np.zeros((3, k)), radius=np.array([t.radius for t, _ in rows]),
+                        mass=np.array([t.mass for t, _ in rows]),
+                        type=np.array([t.atom_type for t, _ in rows], np.int64),
+                        id=np.arange(first_id, first_id + k, dtype=np.int64))
+    named = ", ".join(f"fix {h.rec.cmd.args[0]}" for h in hooks)
+    note = (f"the spheres of {named} are inserted during the run: two of each template, "
+            "at their insertion velocity, are evaluated with the atoms there now")
+    return spheres, np.array([t.density for t, _ in rows]), note
 
 
 def stream_end_of_step(runner: ScriptRunner, rec: FixRecord, sim: Simulation) -> None:
