@@ -123,6 +123,33 @@ def test_run_reports_an_unsupported_command_with_its_line(tmp_path: Path, capsys
     assert "in.bad:2:" in capsys.readouterr().err
 
 
+def test_run_says_at_once_which_lines_it_will_refuse(tmp_path: Path, capsys) -> None:
+    """A deck that ends in write_restart is refused there, after its runs: the note comes
+    before them (the LIGGGHTS-PUBLIC insert_stream tutorial ran 2000 steps, then failed)."""
+    script = (REFERENCE / "roll_plane_base" / "in.roll_plane_base").read_text()
+    text = script.replace("run 90000", "run 20") + (
+        "if \"1 > 2\" then \"fix ht all heat/gran initial_temperature 300\"\n"
+        "write_restart final.restart\nfix ht all ${style} initial_temperature 300\n")
+    (tmp_path / "in.restart").write_text(text)
+    assert main(["run", str(tmp_path / "in.restart"), "--no-progress"]) == EXIT_REFUSE
+    out = capsys.readouterr()
+    notes = [line for line in out.err.splitlines() if line.startswith("epsd3 run: note:")]
+    n = len(script.replace("run 90000", "run 20").splitlines())
+    assert [re.search(r"in\.restart:(\d+)", line).group(1) for line in notes] == [str(n + 2)]
+    assert "write_restart" in notes[0] and "if it gets there" in notes[0]
+    assert "Loop time of" in out.out  # the run before it was done
+    assert "epsd3: error:" in out.err.split(notes[-1], 1)[1]  # and the refusal came after
+    from epsd3.liggghts.script import outside_subset  # the quoted fix in the if is not a line
+    assert len(outside_subset(tmp_path / "in.restart")) == 1
+
+
+def test_run_of_a_clean_deck_has_no_note(tmp_path: Path, capsys) -> None:
+    script = (REFERENCE / "roll_plane_base" / "in.roll_plane_base").read_text()
+    (tmp_path / "in.short").write_text(script.replace("run 90000", "run 5"))
+    assert main(["run", str(tmp_path / "in.short"), "--no-progress"]) == 0
+    assert "note:" not in capsys.readouterr().err
+
+
 # ----------------------------------------------------------------------------- exit statuses
 def test_exit_statuses_are_distinct_and_in_the_help(capsys) -> None:
     codes = (EXIT_ACCEPT, EXIT_REFUSE, EXIT_FILE, EXIT_CANNOT_TELL, EXIT_INTERNAL,

@@ -647,7 +647,7 @@ def _variables(groups: list[list[str]]) -> dict[str, list[str]]:
 
 
 def _run(args: argparse.Namespace) -> int:
-    from epsd3.liggghts.script import run_script
+    from epsd3.liggghts.script import outside_subset, run_script
 
     variables = _variables(args.var)
     if args.sweep is not None:
@@ -660,6 +660,9 @@ def _run(args: argparse.Namespace) -> int:
             raise InputError(f"`--{name.replace('_', '-')}` applies to `epsd3 run --sweep`")
     if args.verbose:
         raise InputError("`--verbose` applies to `epsd3 run --sweep`")
+    for line in outside_subset(args.script):  # said before the runs, not after them
+        print(f"epsd3 run: note: {line}; the run stops there if it gets there",
+              file=sys.stderr)
     run_script(args.script, progress=not args.no_progress, precision=args.precision,
                variables=variables)
     return EXIT_ACCEPT

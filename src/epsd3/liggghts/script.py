@@ -116,7 +116,7 @@ from epsd3.dem.particles import Particles, mass_from_density
 from epsd3.dem.simulation import Simulation
 from epsd3.dem.walls import Wall
 from epsd3.errors import CannotTell, Epsd3Error, InputError, ParseError, UnsupportedError
-from epsd3.lexer import Command, parse_script
+from epsd3.lexer import Command, decode_script, parse_script, read_script_bytes
 from epsd3.liggghts import grammar
 from epsd3.liggghts.commands import COMMANDS, computes, fix_print, fixes, thermo
 from epsd3.liggghts.commands.box import Lattice
@@ -127,12 +127,13 @@ from epsd3.liggghts.commands.run import RunSummary, ThermoBlock
 from epsd3.liggghts.commands.thermo import ThermoSettings
 from epsd3.liggghts.deck import ContactModel as ParsedModel
 from epsd3.liggghts.dump import Dump, resolve
-from epsd3.liggghts.frontend import Frontend
+from epsd3.liggghts.frontend import CONTROL_COMMANDS, Frontend
 from epsd3.liggghts.regions import Region
 from epsd3.liggghts.variables import Variables
 from epsd3.material.properties import PropertyRegistry
 
-__all__ = ["RunSummary", "ScriptResult", "ScriptRunner", "ThermoBlock", "run_script"]
+__all__ = ["RunSummary", "ScriptResult", "ScriptRunner", "ThermoBlock", "outside_subset",
+           "run_script"]
 
 #: Reasons for LIGGGHTS commands epsd3 knows but does not run.
 _UNSUPPORTED = {
@@ -171,6 +172,41 @@ class ScriptResult:
     thermo: tuple[ThermoBlock, ...]
     files: tuple[Path, ...]
     simulation: Simulation | None
+
+
+def outside_subset(path: str | os.PathLike[str]) -> list[str]:
+    """The lines of a script that ``epsd3 run`` refuses whenever it reaches them, found by
+    reading the script's own lines before it runs (``file:line: what``, in script order).
+
+    These are the commands epsd3 has no handler for (``write_restart``, ``read_restart``,
+    ``reset_timestep``...) and the ``fix`` and ``compute`` styles it does not run, written out
+    (a name made of ``$`` substitutions is not judged). Whether a run reaches such a line
+    (through ``if``, ``jump`` or ``include``) is not decided here; the runs before it are
+    done and their dumps written. ``epsd3 run`` prints them as notes before it starts, so
+    that a long run does not end in a refusal that could have been seen at once.
+
+    Raises
+    ------
+    ParseError, OSError
+        As :func:`run_script` does for a malformed or unreadable script.
+    """
+    found = []
+    for cmd in parse_script(decode_script(read_script_bytes(path)), path=os.fspath(path)):
+        name, args = cmd.name, cmd.args
+        if "$" in name or name in CONTROL_COMMANDS or name not in grammar.COMMANDS:
+            continue  # the front end's, substituted, or LIGGGHTS' "Unknown command"
+        if name.replace("/", "_") not in COMMANDS:
+            what = f"{name}: {_UNSUPPORTED.get(name, SUBSET)}"
+        elif name in ("fix", "compute") and len(args) > 2 and "$" not in args[2]:
+            style, table = args[2], fixes.FIX_STYLES if name == "fix" else computes.COMPUTE_STYLES
+            known = grammar.STYLES.get(name, frozenset())
+            if style in table or style not in known or style.startswith("mesh/surface"):
+                continue  # runs, LIGGGHTS' "Invalid style", or judged by its fix (modules)
+            what = f"{name} style {style} is {SUBSET}"
+        else:
+            continue
+        found.append(f"{cmd.path or os.fspath(path)}:{cmd.line}: {what}")
+    return found
 
 
 def run_script(path: str | os.PathLike[str], *, progress: bool = False,
