@@ -575,3 +575,28 @@ run 0
     assert v["vy"].tolist() == [1, 1, 1, 0] and v["vz"].tolist() == [1, 0, 1, 0]
     with pytest.raises(UnsupportedError, match="has no end"):
         run_text(tmp_path, atoms + "group open id 2:\n")
+
+
+# ---------------------------------------------------------------------- the types a run sees
+DECKS = Path(__file__).parent / "data" / "decks"
+
+
+@pytest.mark.parametrize("name", ["types_from_unused_mesh", "types_mesh_wall_first_run",
+                                  "types_mesh_wall_second_run", "types_mesh_above_box"])
+def test_run_sees_the_types_liggghts_counts(name, tmp_path):
+    """``Properties::min_type``/``max_type``: every mesh fix reports its type (an insertion
+    face too) and a mesh wall 1 until its first force evaluation; epsd3 run refused the
+    first two decks, which LIGGGHTS runs. The stored verdicts are LIGGGHTS 3.8.0's."""
+    import json
+
+    verdict = json.loads((DECKS / "verdicts.json").read_text())["cases"][f"{name}:pattern:0"]
+    for f in DECKS.iterdir():
+        if f.suffix == ".stl":
+            shutil.copy(f, tmp_path)
+    shutil.copy(DECKS / f"in.{name}", tmp_path)
+    if not verdict["refused"]:
+        run_script(tmp_path / f"in.{name}", log=io.StringIO())
+        return
+    with pytest.raises(ParseError) as err:
+        run_script(tmp_path / f"in.{name}", log=io.StringIO())
+    assert str(verdict["error"]) in str(err.value)

@@ -64,6 +64,7 @@ class PropertyChecker:
         self.mesh_types: dict[str, int] = {}
         self.template_types: dict[str, int | None] = {}  # particletemplate id -> atom_type
         self.fix_types: dict[str, set[int]] = {}  # distribution id -> its templates' types
+        self.stepped_walls: set[str] = set()  # walls defined before a run (forces evaluated)
         self.atom_types: set[int] = set()
         self.types_unknown: str | None = None
         self.unknown: dict[str, None] = {}  # what this checker could not follow, in order
@@ -281,8 +282,8 @@ class PropertyChecker:
 
     def _mesh(self, cmd: Command) -> None:
         args = cmd.args
-        if "type" in args[3:-1]:
-            self.mesh_types[args[0]] = cmd.to_int(args[args.index("type", 3) + 1])
+        self.mesh_types[args[0]] = (cmd.to_int(args[args.index("type", 3) + 1])
+                                    if "type" in args[3:-1] else 1)  # FixMesh::max_type
 
     def _unfix(self, cmd: Command) -> None:
         fix_id = cmd.args[0] if cmd.args else ""
@@ -293,6 +294,7 @@ class PropertyChecker:
             self.types_unknown = f"unfix {fix_id} at line {cmd.line}"
         del self.fixes[fix_id]
         self.walls.pop(fix_id, None)
+        self.stepped_walls.discard(fix_id)
         self.mesh_types.pop(fix_id, None)
         self.template_types.pop(fix_id, None)
         assert self.registry is not None
@@ -425,19 +427,28 @@ class PropertyChecker:
             return
         self.ran = True
         self._run_init(cmd.line, at_run=True)
+        self.stepped_walls |= set(self.walls)  # their forces are evaluated at this run's setup
 
     # ------------------------------------------------------------------ run init
     def _uses(self) -> list[ContactUse]:
         return ([self.pair] if self.pair else []) + list(self.walls.values())
 
     def _types_used(self) -> set[int]:
+        """The types ``Properties::max_type`` and ``min_type`` see at a run's init: the atoms'
+        and those every fix reports. A primitive wall reports its type; a mesh wall 1 until
+        its first force evaluation (``atom_type_wall_`` starts at 1), then its last mesh's;
+        every ``fix mesh/surface`` its type (1 without one), a wall's or not (an insertion
+        face); a distribution its templates'."""
         walls = set()
-        for use in self.walls.values():
+        for fix_id, use in self.walls.items():
             assert use.wall is not None
             if use.wall.wall_type is not None:
                 walls.add(use.wall.wall_type)
-            walls |= {self.mesh_types[m] for m in use.wall.meshes if m in self.mesh_types}
-        return self.atom_types | walls | set().union(*self.fix_types.values())
+            elif use.wall.meshes:
+                last = use.wall.meshes[-1]
+                walls.add(self.mesh_types.get(last, 1) if fix_id in self.stepped_walls else 1)
+        return (self.atom_types | walls | set(self.mesh_types.values())
+                | set().union(*self.fix_types.values()))
 
     def _run_init(self, line: int | None, *, at_run: bool) -> None:
         reg = self.registry

@@ -51,7 +51,7 @@ from epsd3.liggghts.commands.common import SUBSET
 from epsd3.liggghts.dump import resolve
 
 if TYPE_CHECKING:
-    from epsd3.liggghts.commands.fixes import FixRecord
+    from epsd3.liggghts.commands.fixes import FixRecord, StepperParts
     from epsd3.liggghts.deck import WallGran
     from epsd3.liggghts.script import ScriptRunner
 
@@ -390,7 +390,7 @@ def _spinning(nodes: np.ndarray, normal: np.ndarray, origin: np.ndarray, axis: n
     return _tangential(u, np.broadcast_to(normal[:, None, :], u.shape), _mag(u))
 
 
-def build_mesh(runner: ScriptRunner, rec: FixRecord, parts: object) -> None:
+def build_mesh(runner: ScriptRunner, rec: FixRecord, parts: StepperParts) -> None:
     """At ``run``: the mesh's type counts among the atom types (``FixMesh::max_type`` in
     ``Properties::max_type``), and LIGGGHTS' ``FixMesh::initialSetup`` refuses the mesh now,
     if at all."""
@@ -398,6 +398,7 @@ def build_mesh(runner: ScriptRunner, rec: FixRecord, parts: object) -> None:
         raise rec.cmd.error("Please increase the number of atom types in the 'create_box' "
                             "command to match the number of atom types you use in the "
                             "simulation")
+    parts.types.append(rec.data["type"])  # a wall's mesh or not (an insertion face)
     if rec.data["setup_error"] is not None:
         raise rec.cmd.error(rec.data["setup_error"])
 

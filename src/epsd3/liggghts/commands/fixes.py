@@ -210,7 +210,9 @@ def _build_wall(runner: ScriptRunner, rec: FixRecord, parts: StepperParts) -> No
         raise rec.cmd.unsupported(f"fix {rec.fix_id}: the wall's contact model differs from "
                                   "pair_style gran's; epsd3's stepper uses one model for "
                                   "pairs and walls (torsionTorque etc. must match)")
-    if wall.meshes:
+    if wall.meshes:  # FixWallGran::min_type: 1 until post_force sets its last mesh's type
+        stepped = rec.data.get("mesh_wall") is not None  # a run's setup evaluated its forces
+        parts.types.append(runner.fixes[wall.meshes[-1]].data["type"] if stepped else 1)
         parts.fixes.append(fix_mesh.mesh_wall(runner, rec))
         return
     _, group = _group_indices(runner, rec)

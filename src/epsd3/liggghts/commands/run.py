@@ -241,7 +241,12 @@ def _build(runner: ScriptRunner, cmd: Command, *, mid_run: bool = False) -> Simu
                         f"mass {p.mass[bad[0]]!r}: both must be > 0")
     parts = stepper_parts(runner)
     fix_mesh.box_extents(runner)
-    used = p.type.tolist() + [w.material_type for w in parts.walls.values()] + parts.types
+    # Properties::min_type: the atoms' and what every fix reports (walls, meshes, the
+    # distributions' templates, inserted or not)
+    used = (p.type.tolist() + [w.material_type for w in parts.walls.values()] + parts.types
+            + [t.atom_type for rec in runner.fixes.values()
+               if rec.data.get("distribution") is not None
+               for t in rec.data["distribution"].templates])
     if used and min(used) != 1 and not mid_run:  # LIGGGHTS checks at the run's init only
         raise cmd.error("Atom types must start from 1 for granular simulations")
     assert runner.registry is not None
