@@ -26,7 +26,7 @@ from abc import ABC, abstractmethod
 
 import numpy as np
 
-__all__ = ["Marsaglia", "ParkMiller"]
+__all__ = ["PARK_MILLER_SCALE", "Marsaglia", "ParkMiller"]
 
 _IA = 16807
 _IM = 2147483647
@@ -34,6 +34,8 @@ _AM = 1.0 / _IM
 _IQ = 127773
 _IR = 2836
 _UINT = 0xFFFFFFFF
+#: ``RanPark``'s ``AM``: a uniform number is this times the generator's state.
+PARK_MILLER_SCALE = _AM
 
 
 def _polar_pair(uniform) -> tuple[float, float]:
@@ -109,6 +111,14 @@ class ParkMiller(_Gaussian):
         """
         if n <= 0:
             return np.zeros(0)
+        states = self.next_states(n)
+        self.seed = int(states[-1])
+        return states.astype(np.float64) * _AM
+
+    def next_states(self, n: int) -> np.ndarray:
+        """The states after each of the next ``n`` draws (int64, shape (n,)), without
+        drawing them: the k-th is ``16807**k * seed mod (2**31 - 1)``, exact in int64 (each
+        factor is below 2**31); the k-th number is ``AM`` times it."""
         powers = np.empty(n, dtype=np.int64)
         powers[0] = _IA
         filled = 1
@@ -116,9 +126,7 @@ class ParkMiller(_Gaussian):
             take = min(filled, n - filled)
             powers[filled:filled + take] = powers[:take] * powers[filled - 1] % _IM
             filled += take
-        states = powers * self.seed % _IM
-        self.seed = int(states[-1])
-        return states.astype(np.float64) * _AM
+        return powers * self.seed % _IM
 
     def skip(self, n: int) -> None:
         """Advance the state by ``n`` draws of :meth:`uniform` without making them."""

@@ -18,6 +18,7 @@ command's file and line).
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
+from collections.abc import Callable
 from typing import ClassVar, Protocol
 
 import numpy as np
@@ -26,7 +27,7 @@ from epsd3.errors import LiggghtsRefusal
 from epsd3.lexer import Command
 from epsd3.liggghts.grammar.regions import RegionOptions, region_options
 from epsd3.liggghts.grammar.words import numeric, refusal
-from epsd3.liggghts.random_numbers import ParkMiller
+from epsd3.liggghts.random_numbers import PARK_MILLER_SCALE, ParkMiller
 
 __all__ = ["BIG", "SIDE_IN", "Domain", "Region", "RegionWords"]
 
@@ -36,8 +37,8 @@ BIG = 1.0e20
 SMALL = 1.0e-8
 #: ``domain.h``'s ``SMALL_DMBRDR``: the padding of a subdomain that touches the box (m).
 SMALL_DMBRDR = 1.0e-8
-#: The candidates of a random point tested at once: first, and at most (growing by 4).
-_FIRST_BATCH, _LAST_BATCH = 8, 4096
+#: The candidate random points made ahead at once (:class:`_Ahead`).
+_AHEAD = 4096
 #: The keywords' defaults: ``side in``, ``units box``, seed 3012211.
 SIDE_IN = RegionOptions()
 
@@ -65,6 +66,49 @@ class Domain(Protocol):
 def _in_box(x: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
     """``Domain::is_in_domain`` of points (3, n): the closed box."""
     return np.all((x >= lo[:, None]) & (x <= hi[:, None]), axis=0)
+
+
+class _Ahead:
+    """The next draws of a region's generator, made at once, as candidate points.
+
+    ``seed`` is the generator's state after the draws taken so far; each candidate is three
+    consecutive draws (x, y, z) scaled into the random bounds, exactly as
+    :meth:`Region._candidates` scales them, and each ``test`` is evaluated once over all of
+    them (per bounds).
+    """
+
+    __slots__ = ("_hits", "_points", "_u", "seed", "states", "used")
+
+    def __init__(self, random: ParkMiller, n: int) -> None:
+        self.states = random.next_states(3 * n)
+        self._u = self.states.astype(np.float64) * PARK_MILLER_SCALE  # uniform()'s numbers
+        self.seed, self.used = random.seed, 0  # candidates taken
+        self._points: dict[tuple, np.ndarray] = {}
+        self._hits: dict[tuple, np.ndarray] = {}
+
+    def take(self, lo: list[float], diff: list[float], test: tuple[str, float],
+             accept: Callable[[np.ndarray], np.ndarray]) -> np.ndarray | None:
+        """The first candidate from here on that ``accept`` takes, with the draws up to it
+        taken (``seed`` after them), or None with all of them taken."""
+        bounds = (tuple(lo), tuple(diff))
+        points = self._points.get(bounds)
+        if points is None:
+            draws = self._u.reshape(-1, 3).T
+            points = self._points[bounds] = (np.array(lo)[:, None]
+                                             + draws * np.array(diff)[:, None])
+        key = (bounds, test)
+        hits = self._hits.get(key)
+        if hits is None:
+            hits = self._hits[key] = np.flatnonzero(accept(points))
+        k = int(np.searchsorted(hits, self.used))
+        if k == hits.size:
+            self.used = points.shape[1]
+            self.seed = int(self.states[-1])
+            return None
+        h = int(hits[k])
+        self.used = h + 1
+        self.seed = int(self.states[3 * h + 2])
+        return points[:, h].copy()
 
 
 class Region(ABC):
@@ -105,6 +149,7 @@ class Region(ABC):
         self.interior = options.interior
         self.volume_limit = options.volume_limit
         self.random = ParkMiller(options.seed)
+        self._ahead: _Ahead | None = None  # draws made ahead for random points
         self.domain = domain
         self.extent: tuple[np.ndarray, np.ndarray] | None = None
 
@@ -204,12 +249,16 @@ class Region(ABC):
         draws = self.random.uniforms(3 * n).reshape(n, 3).T
         return np.array(lo)[:, None] + draws * np.array(diff)[:, None]
 
-    def _generate(self, subdomain: bool, accept, check_size: float | None = None
+    def _generate(self, subdomain: bool, test: tuple[str, float],
+                  accept: Callable[[np.ndarray], np.ndarray], check_size: float | None = None
                   ) -> np.ndarray:
         """Draw points in the random bounds until ``accept`` (of points (3, n)) holds.
 
-        The candidates are drawn in batches and tested at once; the generator is then set
-        just after the first accepted one, so its state is the one-at-a-time loop's.
+        ``test`` names ``accept`` (its kind and cut), which must judge each point alone. The
+        generator's next draws are made ahead (:class:`_Ahead`), their candidates tested at
+        once, and the generator set just after the first accepted one: its state is the
+        one-at-a-time loop's. Draws made ahead serve the next calls, an insertion's many
+        attempts, as long as nothing else has drawn from the generator meanwhile.
         """
         lo, hi = self.rand_bounds(subdomain)
         diff = [b - a for a, b in zip(lo, hi, strict=True)]
@@ -220,16 +269,15 @@ class Region(ABC):
                 raise LiggghtsRefusal(
                     "Impossible to generate random points within region - region too small "
                     "(smaller than twice the particle cutoff)")
-        batch = _FIRST_BATCH
         while True:
-            start = self.random.seed
-            pos = self._candidates(lo, diff, batch)
-            hits = np.flatnonzero(accept(pos))
-            if hits.size:
-                self.random.seed = start
-                self.random.skip(3 * (int(hits[0]) + 1))
-                return pos[:, hits[0]].copy()
-            batch = min(4 * batch, _LAST_BATCH)
+            ahead = self._ahead
+            if ahead is None or ahead.seed != self.random.seed:
+                ahead = self._ahead = _Ahead(self.random, _AHEAD)
+            point = ahead.take(lo, diff, test, accept)
+            self.random.seed = ahead.seed
+            if point is not None:
+                return point
+            self._ahead = None  # none accepted: the next draws from where these end
 
     def generate_random(self, subdomain: bool = True) -> np.ndarray:
         """``Region::generate_random``: a random point of the region (m), shape (3,).
@@ -241,18 +289,19 @@ class Region(ABC):
             ``subdomain_flag``, which its insertion fixes set; False draws in the whole
             bounding box).
         """
-        return self._generate(subdomain, self.match)
+        return self._generate(subdomain, ("match", 0.0), self.match)
 
     def generate_random_shrinkby_cut(self, cut: float, subdomain: bool = True) -> np.ndarray:
         """``Region::generate_random_shrinkby_cut``: a random point of the region farther
         than ``cut`` (m) from its surface, shape (3,)."""
-        return self._generate(subdomain, lambda p: self.match(p) & ~self.match_cut(p, cut),
-                              check_size=cut)
+        return self._generate(subdomain, ("shrinkby", cut),
+                              lambda p: self.match(p) & ~self.match_cut(p, cut), check_size=cut)
 
     def generate_random_expandby_cut(self, cut: float, subdomain: bool = True) -> np.ndarray:
         """``Region::generate_random_expandby_cut``: a random point of the region grown by
         ``cut`` (m), shape (3,)."""
-        return self._generate(subdomain, lambda p: self.match_expandby_cut(p, cut))
+        return self._generate(subdomain, ("expandby", cut),
+                              lambda p: self.match_expandby_cut(p, cut))
 
     def volume_mc(self, n_test: int, cut_flag: bool, cut: float) -> tuple[float, float]:
         """``Region::volume_mc``: the region's volume by ``n_test`` random points (m^3).
