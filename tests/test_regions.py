@@ -472,3 +472,48 @@ def test_create_box_takes_the_regions_bounding_box(tmp_path: Path) -> None:
     log = io.StringIO()
     run_script(deck, log=log)
     assert "Created orthogonal box = (-0.04 -0.07 -0.03) to (0.06 0.03 0.04)" in log.getvalue()
+
+
+def _one_at_a_time(region: Region, accept) -> np.ndarray:
+    """``Region::generate_random`` as LIGGGHTS loops: three ``uniform()`` a candidate."""
+    lo, hi = region.rand_bounds(True)
+    while True:
+        x = np.array([lo[d] + region.random.uniform() * (hi[d] - lo[d]) for d in range(3)])
+        if accept(x[:, None])[0]:
+            return x
+
+
+@settings(max_examples=60, deadline=None)
+@given(ops=st.lists(st.one_of(
+    st.tuples(st.just("point"), st.just(0.0)),
+    st.tuples(st.just("shrinkby"), st.floats(0.0, 0.02)),
+    st.tuples(st.just("expandby"), st.floats(0.0, 0.02)),
+    st.tuples(st.just("draw"), st.just(0.0)),
+    st.tuples(st.just("reset"), st.just(0.0))), min_size=1, max_size=40),
+    style=st.sampled_from(["sphere 0 0 0 0.05 units box",
+                           "cylinder z 0 0 0.04 -0.05 0.05 units box",
+                           "block -0.05 0.05 -0.02 0.02 -0.05 0.05 units box",
+                           "cone z 0 0 0.01 0.04 -0.05 0.05 units box"]))
+def test_random_points_made_ahead_are_the_one_at_a_time_loop_s(ops, style):
+    """The candidates drawn ahead (``_Ahead``) give each point and leave the generator as
+    drawing one candidate at a time does, whatever else draws from the generator between
+    (a uniform() of another use, a reset) and whatever the test (cut) of each call."""
+    fast, slow = (region_of(f"region r {style}") for _ in range(2))
+    for op, cut in ops:
+        if op == "draw":
+            assert fast.random.uniform() == slow.random.uniform()
+            continue
+        if op == "reset":
+            fast.reset_random(123457)
+            slow.reset_random(123457)
+            continue
+        if op == "point":
+            got, want = fast.generate_random(), _one_at_a_time(slow, slow.match)
+        elif op == "shrinkby":
+            got = fast.generate_random_shrinkby_cut(cut)
+            want = _one_at_a_time(slow, lambda p, c=cut: slow.match(p) & ~slow.match_cut(p, c))
+        else:
+            got = fast.generate_random_expandby_cut(cut)
+            want = _one_at_a_time(slow, lambda p, c=cut: slow.match_expandby_cut(p, c))
+        assert got.tolist() == want.tolist()
+        assert fast.random.seed == slow.random.seed
