@@ -317,6 +317,9 @@ class ScriptRunner:
         self.processors_error: Command | None = None
         self.folders: set[str] = set()  # made by shell mkdir in a dry run (normalised)
         self.stale = False  # a dry run skipped steps: the state is not LIGGGHTS' any more
+        #: Set by epsd3 check when its dry run stops following the script (the command it
+        #: could not follow): from then on this state is not LIGGGHTS' at all
+        self.unfollowed: str | None = None
         self.precision = precision
         self.name = name
         self.progress = progress
@@ -503,12 +506,16 @@ class ScriptRunner:
         """A thermo keyword's value now (``step``, ``time``, ``atoms``, ``ke``, ``vol``...)."""
         if name not in thermo.THERMO_NAMES:
             raise KeyError(name)
-        if name not in ("step", "dt", "time"):
+        if name not in ("step", "dt", "time") or self.unfollowed:
             self.need_state(f"the thermo keyword {name}")
         return float(thermo.keyword_value(self, name))
 
     def need_state(self, what: str) -> None:
-        """Raise :class:`CannotTell` if ``what`` reads a state that a dry run did not step."""
+        """Raise :class:`CannotTell` if ``what`` reads a state that a dry run did not step,
+        or did not follow at all (:attr:`unfollowed`)."""
+        if self.unfollowed:
+            raise CannotTell(f"{what} after {self.unfollowed}, which epsd3 check does not "
+                             "follow")
         if self.stale:
             raise CannotTell(f"{what} after a run that epsd3 check does not step")
 
@@ -550,6 +557,8 @@ class ScriptRunner:
     def compute(self, compute_id: str, index: int | tuple[int, int] | None
                 ) -> float | np.ndarray:
         """``c_ID``, ``c_ID[i]`` for the computes epsd3 provides."""
+        if self.unfollowed:  # which computes exist is not known either
+            self.need_state(f"c_{compute_id}")
         comp = computes.find(self, compute_id)
         if comp is None:
             raise KeyError(compute_id)
@@ -558,6 +567,8 @@ class ScriptRunner:
 
     def fix(self, fix_id: str, index: int | tuple[int, int] | None) -> float | np.ndarray:
         """``f_ID[i]`` of the fixes with a global vector (``check/timestep/gran``)."""
+        if self.unfollowed:
+            self.need_state(f"f_{fix_id}")
         if isinstance(index, tuple):
             raise KeyError(fix_id)
         return fixes.fix_vector(self, fix_id, index)

@@ -118,21 +118,27 @@ class _Session:
             if cmd.name == "read_data":
                 self.checker.types_read(set(self.runner.p.type.tolist()))
         except CannotTell as exc:
-            self.following = False
+            self._stop_following(cmd)
             self._cannot(f"{_at(cmd)}: {exc}")
         except UnsupportedError as exc:
-            self.following = False
+            self._stop_following(cmd)
             self._cannot(_where(exc))
         except ParseError as exc:
-            self.following = False
+            self._stop_following(cmd)
             if judged:
                 self.state_refusal = refusal(exc, self.path)
             else:  # the runner's reading of words the grammar does not model: not certain
                 self._cannot(_where(exc))
         except Exception as exc:  # a bug of epsd3 must not become a verdict
-            self.following = False
+            self._stop_following(cmd)
             self._cannot(f"{_at(cmd)}: epsd3 failed to follow `{_head(cmd)}` "
                          f"({type(exc).__name__}: {exc}); please report this")
+
+    def _stop_following(self, cmd: Command) -> None:
+        """The dry run no longer knows LIGGGHTS' state: formulas that read it (computes,
+        fixes, atoms, thermo keywords) are "cannot tell" from here on, not refusals."""
+        self.following = False
+        self.runner.unfollowed = f"`{_head(cmd)}` ({_at(cmd)})"
 
     def make_folders(self, cmd: Command, names: tuple[str, ...]) -> None:
         """``shell mkdir``: the dry run remembers the folders (nothing is made)."""
@@ -147,6 +153,7 @@ class _Session:
     def _refuse(self, exc: ParseError) -> None:
         self.refusals.append(refusal(exc, self.path))
         self.following = False
+        self.runner.unfollowed = self.runner.unfollowed or "a command LIGGGHTS stops at"
 
     def _cannot(self, reason: str) -> None:
         self.unknown.setdefault(reason.splitlines()[0], None)
