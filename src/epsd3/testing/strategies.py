@@ -573,7 +573,8 @@ def _pair_table(draw: st.DrawFn, n: int, values: st.SearchStrategy[float]) -> np
 def material_registries(draw: st.DrawFn, ntypes: int | st.SearchStrategy[int] = 2, *,
                         hooke: bool = False,
                         youngs_modulus: tuple[float, float] = (5e6, 1e9),
-                        characteristic_velocity: tuple[float, float] = (1e-2, 10.0)
+                        characteristic_velocity: tuple[float, float] = (1e-2, 10.0),
+                        rolling_stiffness: tuple[float, float] = (1.0, 1e4)
                         ) -> PropertyRegistry:
     """A :class:`~epsd3.PropertyRegistry` (SI) whose tables LIGGGHTS 3.8.0 accepts for
     ``model hertz`` (or ``hooke``), ``tangential history`` and ``rolling_friction epsd3``.
@@ -590,8 +591,9 @@ def material_registries(draw: st.DrawFn, ntypes: int | st.SearchStrategy[int] = 
         The number of atom types (tables have ``ntypes`` or ``ntypes**2`` values).
     hooke : bool, default False
         Add ``characteristicVelocity``, which ``model hooke`` reads.
-    youngs_modulus, characteristic_velocity : tuple of float
-        Narrower ranges (Pa, m/s) inside LIGGGHTS' (a scene's time step bounds the stiffness).
+    youngs_modulus, characteristic_velocity, rolling_stiffness : tuple of float
+        Narrower ranges (Pa, m/s, -) inside LIGGGHTS' (a scene's time step bounds the
+        stiffnesses).
 
     Returns
     -------
@@ -609,7 +611,7 @@ def material_registries(draw: st.DrawFn, ntypes: int | st.SearchStrategy[int] = 
     for name in ("coefficientFriction", "coefficientRollingFriction",
                  "coefficientRollingViscousDamping"):
         reg.set(name, "peratomtypepair", draw(_pair_table(n, _bounded(0.0, 1.0))))
-    reg.set(LIGGGHTS_ROLLING_STIFFNESS, "scalar", draw(_bounded(1.0, 1e4, log=True)))
+    reg.set(LIGGGHTS_ROLLING_STIFFNESS, "scalar", draw(_bounded(*rolling_stiffness, log=True)))
     if hooke:
         reg.set("characteristicVelocity", "scalar",
                 draw(_bounded(*characteristic_velocity, log=True)))
@@ -648,8 +650,10 @@ def scenes(draw: st.DrawFn, *, kinds: tuple[str, ...] = ("spheres_on_plane", "pa
     2.5 radii apart, each with its own initial velocity (up to 0.5 m/s along the plane) and
     spin (up to 60 rad/s); ``"pair"``: a second sphere (a smaller one of a second type)
     resting on the first, off-centre. The material is drawn by :func:`material_registries`
-    (one type, or two for the pair; ``youngsModulus`` up to 1e7 Pa and ``characteristicVelocity``
-    up to 1 m/s, which the time step resolves), the contact model is ``hertz`` or ``hooke``,
+    (one type, or two for the pair; ``youngsModulus`` up to 1e7 Pa, ``characteristicVelocity``
+    up to 1 m/s and ``rollingStiffness`` up to 10, which the time step resolves: with 1e4 the
+    rolling spring made a tangential mode of the pair's small sphere unstable at 1e-5 s), the
+    contact model is ``hertz`` or ``hooke``,
     ``history``, ``epsd3`` with ``torsionTorque`` on or off; ``dt = 1e-5`` s.
 
     Parameters
@@ -678,7 +682,8 @@ def scenes(draw: st.DrawFn, *, kinds: tuple[str, ...] = ("spheres_on_plane", "pa
     v = np.array([(draw(speed), draw(speed), 0.0) for _ in range(n)]).T
     omega = np.array([(draw(spin), draw(spin), draw(spin)) for _ in range(n)]).T
     reg = draw(material_registries(max(types), hooke=normal == "hooke",  # stable at dt = 1e-5 s
-                                   youngs_modulus=(5e6, 1e7), characteristic_velocity=(1e-2, 1.0)))
+                                   youngs_modulus=(5e6, 1e7), characteristic_velocity=(1e-2, 1.0),
+                                   rolling_stiffness=(1.0, 10.0)))
     particles = Particles.spheres(x, radius, density=2500.0, v=v, omega=omega, type=types)
     model = ContactModel(normal, "history", "epsd3", torsion_torque=draw(st.booleans()))
     return Simulation(particles, reg, model, dt=1e-5,
