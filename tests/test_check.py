@@ -515,3 +515,16 @@ def test_timestep_advice_counts_the_spheres_an_insertion_will_bring(tmp_path):
     empty.write_text("\n".join(line for line in deck.read_text().splitlines()
                                if not line.startswith(("fix ins", "    overlapcheck"))))
     assert advise_script(empty).modes == ()
+
+
+def test_the_first_refusal_is_liggghts_first_also_when_a_later_line_is_refused_by_its_words():
+    """An insertion with a repeated seed (the dry run's refusal) and, later, an unknown fix
+    style (the grammar's): LIGGGHTS stops at the seeds, and the report says so first (it
+    named only the later line; found in LIGGGHTS-PFM's speedControl example)."""
+    deck = (DATA / "decks" / "in.insert_seed_repeated").read_text()
+    text = deck.replace("\nrun ", "\nfix sc all speedcontrol 1.0\nrun ", 1)
+    report = check_text(text, path="in.seeds")
+    refusals = sorted((p.line, p.message) for p in report.problems if p.liggghts_refuses)
+    seed_line = next(k for k, t in enumerate(text.splitlines(), 1) if "insert/" in t)
+    assert refusals[0][0] == seed_line and "Random number generation" in refusals[0][1]
+    assert any("Invalid fix style" in m for _, m in refusals[1:])

@@ -89,8 +89,10 @@ class _Session:
         problems = list(report.problems)
         lines = {p.line for p in problems if p.liggghts_refuses}
         problems += [p for p in self.refusals if p.line not in lines]
-        if not any(p.liggghts_refuses for p in problems) and self.state_refusal is not None:
-            problems.append(self.state_refusal)  # the checker's own texts come first
+        first = min((p.line or 0 for p in problems if p.liggghts_refuses), default=None)
+        state = self.state_refusal
+        if state is not None and (first is None or (state.line or 0) < first):
+            problems.append(state)  # the checker's own texts come first, at the same line
         problems.sort(key=lambda p: (p.line or 0, p.severity))
         refused = any(p.liggghts_refuses for p in problems)
         verdict = "refuse" if refused else "cannot tell" if self.unknown else "accept"
