@@ -437,20 +437,24 @@ def insert_deck(*, boundary="f f f", radius=0.01, zlo=0.1, zhi=0.9, steps=10,
                               target=target)
 
 
-@pytest.mark.parametrize(("boundary", "zhi", "verdict"), [
-    ("f f f", 0.9, "accept"),
-    ("f f f", 1.1, "refuse"),  # out of the box at a fixed face: certain at step 1
-    ("m m m", 1.1, "accept"),  # no fixed face: LIGGGHTS never checks
-    ("f f m", 0.9, "accept"),  # inside the box the m face never moves in past
-    ("f f m", 1.1, "cannot tell"),  # out at the m face: the atoms then decide
-    ("f f s", 0.9, "cannot tell"),  # an s face may move in to the atoms
-    ("p p f", 1.1, "refuse"),
+OUTSIDE = "Insertion region extends outside simulation box"
+
+
+@pytest.mark.parametrize(("boundary", "zhi", "verdict", "message"), [
+    ("f f f", 0.9, "accept", ""),
+    ("f f f", 1.1, "refuse", OUTSIDE),  # out of the box at a fixed face: certain at step 1
+    ("m m m", 1.1, "accept", ""),  # no fixed face: LIGGGHTS never checks
+    ("f f m", 0.9, "accept", ""),  # inside the box the m face never moves in past
+    ("f f m", 1.1, "cannot tell", ""),  # out at the m face: the atoms then decide
+    # an s face and no atom at the setup: (+BIG, -BIG) is an illegal box (Domain::reset_box)
+    ("f f s", 0.9, "refuse", "Illegal simulation box"),
+    ("p p f", 1.1, "refuse", OUTSIDE),
 ])
-def test_insertion_region_against_the_box_the_faces_can_reach(boundary, zhi, verdict):
+def test_insertion_region_against_the_box_the_faces_can_reach(boundary, zhi, verdict,
+                                                              message):
     report = check_text(insert_deck(boundary=boundary, zhi=zhi), path="in.ins")
     assert report.verdict == verdict, report.render()
-    if verdict == "refuse":
-        assert "Insertion region extends outside simulation box" in report.render()
+    assert message in report.render()
 
 
 def test_an_insertion_after_the_run_is_not_judged():
@@ -487,9 +491,10 @@ def test_box_limits_follow_each_face_style():
     insert_deck(), insert_deck(zhi=1.1), insert_deck(boundary="m m m", zhi=1.1),
     insert_deck(boundary="f f m"), insert_deck(boundary="f f m", zhi=1.1),
     insert_deck(boundary="p p f", zhi=1.1), insert_deck(zhi=1.1, steps=0),
-    insert_deck(target="volumefraction_region 0.3"),
+    insert_deck(target="volumefraction_region 0.3"), insert_deck(boundary="f f s"),
+    insert_deck(boundary="m m s", steps=0),
 ], ids=["inside", "outside", "outside-mmm", "inside-ffm", "outside-ffm", "outside-ppf",
-        "run-0", "volumefraction"])
+        "run-0", "volumefraction", "empty-s-face", "empty-s-face-run-0"])
 def test_insertion_verdicts_agree_with_liggghts(deck):
     report = check_text(deck)
     if report.verdict != "cannot tell":
@@ -528,3 +533,35 @@ def test_the_first_refusal_is_liggghts_first_also_when_a_later_line_is_refused_b
     seed_line = next(k for k, t in enumerate(text.splitlines(), 1) if "insert/" in t)
     assert refusals[0][0] == seed_line and "Random number generation" in refusals[0][1]
     assert any("Invalid fix style" in m for _, m in refusals[1:])
+
+
+def test_a_neighbor_list_that_could_overflow_is_not_accepted():
+    """Spheres of 0.1 mm in a 1 mm skin: more than 2,000 could be neighbors of one, and
+    LIGGGHTS may stop with "Neighbor list overflow" while inserting (found by the fuzz)."""
+    text = insert_deck(radius=0.0001).replace(
+        "radius constant 0.0001", "radius constant 0.0001 volume_limit 1e-20").replace(
+        "neighbor 0.0005 bin", "neighbor 0.001 bin")
+    report = check_text(text, path="in.ins")
+    assert report.verdict == "cannot tell", report.render()
+    assert any("Neighbor list overflow" in c for c in report.cannot_tell)
+    roomy = check_text(text.replace("neigh_modify delay 0", "neigh_modify delay 0 one 2000000"))
+    assert roomy.verdict == "accept", roomy.render()
+
+
+def test_unfix_of_a_template_a_distribution_uses_is_not_followed():
+    deck = insert_deck().replace("fix move all nve/sphere", "unfix grain\nfix move all nve/sphere")
+    report = check_text(deck, path="in.ins")
+    assert report.verdict == "cannot tell"
+    assert any("unfix grain" in c and "segmentation fault" in c for c in report.cannot_tell)
+
+
+def test_an_s_face_with_nothing_to_wrap_is_an_illegal_box():
+    from epsd3.dem.domain import Domain
+    from epsd3.errors import InputError
+
+    dom = Domain.create(np.zeros(3), np.ones(3), "ffffsm")
+    with pytest.raises(InputError, match="Illegal simulation box"):
+        dom.reset_box(np.zeros((3, 0)))
+    dom = Domain.create(np.zeros(3), np.ones(3), "ffffmm")  # m faces keep the initial box
+    dom.reset_box(np.zeros((3, 0)))
+    assert dom.lo.tolist() == [0.0, 0.0, 0.0] and dom.hi.tolist() == [1.0, 1.0, 1.0]

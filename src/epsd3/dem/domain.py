@@ -26,6 +26,8 @@ __all__ = ["Domain", "Ghosts"]
 #: ``SMALL`` of ``src/domain.cpp``: a shrink-wrapped side sits this fraction of the initial
 #: box length beyond the outermost atom.
 SMALL = 1.0e-4
+#: ``Domain::reset_box``' ``BIG``: the extent of no atoms is (+BIG, -BIG), in m.
+_BIG = 1.0e20
 
 
 @dataclass(frozen=True)
@@ -127,9 +129,12 @@ class Domain:
         points of :attr:`extents`."""
         if self.extents:
             x = np.concatenate([x, *(extent() for extent in self.extents)], axis=1)
-        if not self.shrink or x.shape[1] == 0:
+        if not self.shrink:
             return
-        xmin, xmax = x.min(axis=1), x.max(axis=1)
+        if x.shape[1]:
+            xmin, xmax = x.min(axis=1), x.max(axis=1)
+        else:  # LIGGGHTS' extents of nothing: an s face then leaves an illegal box
+            xmin, xmax = np.full(3, _BIG), np.full(3, -_BIG)
         for d in range(3):
             lo_side, hi_side = self.boundary[2 * d], self.boundary[2 * d + 1]
             if lo_side == "s":

@@ -213,8 +213,11 @@ class StreamInsertion(Insertion):
             return
         if not self.is_set_up:  # run ... pre no before any setup
             raise self.unstepped_unknown("a setup that LIGGGHTS does and check does not")
-        if self.ninsert_per == 0.0:
-            raise self._error("ninsert_per == 0.")
+        d = self.settings.distribution
+        if not all(math.isfinite(w) for w in (*d.weights, d.volume, d.mass)):
+            raise self.unstepped_unknown("a distribution whose weights are not numbers "
+                                         "(all zero?), which LIGGGHTS draws from")
+        self._check_rate()
         if not self.fraction_stale and not any(c in "sm" for c in domain.boundary):
             return  # measured at an earlier insertion, in a box that stays
         _, _, lo, hi = box_limits(domain)

@@ -414,6 +414,10 @@ class Insertion:
             return
         if not self.is_set_up:  # run ... pre no before any setup
             raise self.unstepped_unknown("a setup that LIGGGHTS does and check does not")
+        d = self.settings.distribution
+        if not all(math.isfinite(w) for w in (*d.weights, d.volume, d.mass)):
+            raise self.unstepped_unknown("a distribution whose weights are not numbers "
+                                         "(all zero?), which LIGGGHTS draws from")
         if (not self.pack or self.settings.warn_region) and "f" in domain.boundary:
             lo_max, hi_max, lo_min, hi_min = box_limits(domain)
             if self.region.bbox_extends_outside_box(lo_max, hi_max):
@@ -423,8 +427,22 @@ class Insertion:
                                         "(shrink-wrapped faces), as LIGGGHTS stops when a "
                                         "fixed boundary is used and the region extends "
                                         "outside the box")
-        if not self.pack and self.ninsert_per == 0.0:
+        if not self.pack:
+            self._check_rate()
+
+    def _check_rate(self) -> None:
+        """A rate's count at an insertion step, ``static_cast<int>(ninsert_per + u)`` with
+        ``u`` in (0, 1): zero stops LIGGGHTS (``ninsert_per == 0.``), and so does a count
+        past ``INT_MAX``, which wraps to a negative one ("Particle insertion: Internal
+        error"); a count that does so for some draws only is "cannot tell"."""
+        per = self.ninsert_per
+        if per == 0.0:
             raise self._error("ninsert_per == 0.")
+        if per < 2.0 ** 31 - 1.0:
+            return
+        if per >= 2.0 ** 31 or math.isnan(per):
+            raise self._error("Particle insertion: Internal error")
+        raise self.unstepped_unknown("the draw that rounds its count, just below INT_MAX")
 
     def unstepped_unknown(self, what: str) -> CannotTell:
         """The "cannot tell" of :meth:`check_unstepped`: LIGGGHTS' verdict depends on

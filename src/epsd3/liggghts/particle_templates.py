@@ -24,6 +24,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
+import numpy as np
+
 from epsd3.cnumber import atof, atoi
 from epsd3.lexer import Command
 from epsd3.liggghts.grammar.seeds import random_seed
@@ -63,6 +65,7 @@ class SphereTemplate:
     radius: float
     density: float
     groups: tuple[str, ...]
+    volume_limit: float = 1e-12
 
     @property
     def volume(self) -> float:
@@ -116,7 +119,8 @@ def parse_template(cmd: Command, group: str, *, regions: object, groups: object,
         i += 3 if key in ("radius", "density") else 2
     return SphereTemplate(words[0], random_seed(cmd, words[3]), atoi(values["atom_type"]),
                           atof(values["radius"]), atof(values["density"]),
-                          tuple(dict.fromkeys(member)))
+                          tuple(dict.fromkeys(member)),
+                          atof(values.get("volume_limit", "1e-12")))
 
 
 @dataclass
@@ -235,11 +239,16 @@ def parse_distribution(cmd: Command, group: str, templates: dict[str, SphereTemp
     if abs(total - 1.0) > 0.00001:
         warnings.append("particledistribution/discrete: sum of distribution weights != 1, "
                         "normalizing distribution")
-    weights = [w / total for w in weights]
+    weights = [_divide(w, total) for w in weights]  # all 0: NaN, as in C
     if "numberbased" not in words[2]:  # mass fractions to number fractions
-        weights = [w / t.mass for w, t in zip(weights, chosen, strict=True)]
+        weights = [_divide(w, t.mass) for w, t in zip(weights, chosen, strict=True)]
         total = _serial_sum(weights)
-        weights = [w / total for w in weights]
+        weights = [_divide(w, total) for w in weights]
+    for t in chosen:  # FixTemplateSphere::volexpect, as the expected volume is summed
+        if t.volume < t.volume_limit:
+            raise refusal(cmd, f"Fix particletemplate/sphere (id {t.fix_id}): Volume "
+                               "expectancy too small. Change 'volume_limit' if you are sure "
+                               "you know what you're doing")
     volume = _serial_sum([t.volume * w for t, w in zip(chosen, weights, strict=True)])
     mass = _serial_sum([t.mass * w for t, w in zip(chosen, weights, strict=True)])
     order = list(range(n))
@@ -253,6 +262,12 @@ def parse_distribution(cmd: Command, group: str, templates: dict[str, SphereTemp
         passes -= 1
     return Distribution(words[0], group, random, tuple(chosen), tuple(weights), tuple(order),
                         volume, mass, warnings)
+
+
+def _divide(a: float, b: float) -> float:
+    """``a / b`` as C divides doubles: by zero gives +-inf or NaN, not an exception."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return float(np.float64(a) / np.float64(b))
 
 
 def _serial_sum(values: list[float]) -> float:

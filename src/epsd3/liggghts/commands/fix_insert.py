@@ -31,6 +31,7 @@ from epsd3.dem.fixes import Hook
 from epsd3.dem.particles import Particles
 from epsd3.liggghts.commands import thermo
 from epsd3.liggghts.commands.common import SUBSET, csum
+from epsd3.liggghts.commands.run_settings import skin
 from epsd3.liggghts.grammar.words import fix_error, refusal
 from epsd3.liggghts.insert_settings import parse_insert
 from epsd3.liggghts.insert_stream import StreamInsertion
@@ -158,6 +159,7 @@ def check_unstepped(hooks: Sequence[InsertionHook], p: Particles, last: int) -> 
     """
     for hook in hooks:
         hook.check_unstepped(last)
+    _check_neighbors(hooks, p, last)
     packs = [h.insertion for h in hooks if h.insertion.pack and h.insertion.steps_until(last)]
     if not packs:
         return
@@ -181,6 +183,28 @@ def check_unstepped(hooks: Sequence[InsertionHook], p: Particles, last: int) -> 
         if there > limit:
             raise ins.unstepped_unknown(f"the atoms in its region then (up to {there:.6g} {unit}, "
                                    f"and LIGGGHTS stops beyond {limit})")
+
+
+def _check_neighbors(hooks: Sequence[InsertionHook], p: Particles, last: int) -> None:
+    """LIGGGHTS stops with "Neighbor list overflow, boost neigh_modify one" when an atom has
+    more than ``one`` (2000) neighbors: ruled out when no more spheres of the smallest
+    radius, even overlapping by a tenth of it, fit within the neighbor cutoff
+    (``2 r_max cdf + skin``) of a centre; else :class:`~epsd3.errors.CannotTell`."""
+    inserting = [h for h in hooks if h.insertion.steps_until(last)]
+    if not inserting:
+        return
+    runner = inserting[0].runner
+    radii = [t.radius for h in inserting for t in h.insertion.settings.distribution.templates]
+    radii += p.radius.tolist()
+    r_min, r_max = min(radii), max(radii)
+    cut = 2.0 * r_max * runner.neigh["cdf"] + skin(runner)
+    packed = ((cut + 0.9 * r_min) / (0.9 * r_min)) ** 3  # volume of the cut over a sphere's
+    one = runner.neigh.get("one", 2000.0)
+    if not packed < one:
+        raise inserting[0].insertion.unstepped_unknown(
+            f"how closely its spheres pack (up to {packed:.3g} neighbors each could fit "
+            f"within the cutoff, and LIGGGHTS stops with 'Neighbor list overflow' beyond "
+            f"neigh_modify one {one:g})")
 
 
 def spheres_to_come(sim: Simulation) -> tuple[Particles, np.ndarray, str] | None:

@@ -444,6 +444,9 @@ def fix(runner: ScriptRunner, cmd: Command) -> None:
         raise cmd.error("Illegal fix command")
     fix_id, group, style = id_group_style(runner, cmd, "Fix")
     old = runner.fixes.get(fix_id)
+    if old is not None and old.style.startswith("insert/"):  # Modify::add_fix, before the style
+        raise cmd.error("Using a fix insert/* ID twice, which is not possible. Please use "
+                        "different ID")
     if old is not None and old.style != style:
         raise cmd.error("Replacing a fix, but new style != old style")
     if old is not None and style == "wall/gran":  # seen with 3.8.0, with or without atoms
@@ -462,9 +465,18 @@ def unfix(runner: ScriptRunner, cmd: Command) -> None:
     """``unfix ID``."""
     if len(cmd.args) != 1:
         raise cmd.error("Illegal unfix command")
-    rec = runner.fixes.pop(cmd.args[0], None)
+    rec = runner.fixes.get(cmd.args[0])
     if rec is None:
         raise cmd.error("Could not find fix ID to delete")
+    users = [other.fix_id for other in runner.fixes.values()
+             if other.data.get("distribution") is not None
+             and any(t.fix_id == rec.fix_id for t in other.data["distribution"].templates)]
+    if users:  # the distribution keeps its pointer to the deleted template
+        raise cmd.unsupported(f"unfix {rec.fix_id}: the particle template of distribution "
+                              f"{users[0]}, which goes on using it (LIGGGHTS 3.8.0 crashes "
+                              "with a segmentation fault), is not followed by epsd3; unfix "
+                              "the distribution (and its insertions) first")
+    del runner.fixes[rec.fix_id]
     remove = FIX_STYLES[rec.style].remove
     if remove is not None:
         remove(runner, rec)

@@ -241,6 +241,12 @@ def _build(runner: ScriptRunner, cmd: Command, *, mid_run: bool = False) -> Simu
                         f"mass {p.mass[bad[0]]!r}: both must be > 0")
     parts = stepper_parts(runner)
     fix_mesh.box_extents(runner)
+    dom = runner.domain
+    if (dom is not None and "s" in dom.boundary and not mid_run and n == 0
+            and not any(extent().shape[1] for extent in dom.extents)):
+        # Domain::reset_box at the setup: the extent of no atoms is (+BIG, -BIG), so an s
+        # face leaves its dimension's low bound above its high one
+        raise cmd.error("Illegal simulation box")
     # Properties::min_type: the atoms' and what every fix reports (walls, meshes, the
     # distributions' templates, inserted or not)
     used = (p.type.tolist() + [w.material_type for w in parts.walls.values()] + parts.types

@@ -84,7 +84,9 @@ def neigh_modify(runner: ScriptRunner, cmd: Command) -> None:
                 raise cmd.error("Illegal neigh_modify command: contact_distance_factor "
                                 "must be >= 1")
             runner.neigh["cdf"] = cdf
-        elif key in ("page", "one", "binsize"):
+        elif key == "one":  # the most neighbors of one atom, or "Neighbor list overflow"
+            runner.neigh["one"] = cmd.to_float(value)
+        elif key in ("page", "binsize"):
             cmd.to_float(value)  # memory and binning only: no effect on results
         else:
             raise cmd.unsupported(f"neigh_modify keyword {key!r} is {SUBSET} or malformed")

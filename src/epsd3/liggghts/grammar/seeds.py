@@ -53,6 +53,8 @@ def random_seed(cmd: Command, word: str) -> int:
         raise refusal(cmd, f"Seed {wide} is larger than INT_MAX ({INT_MAX})")
     if seed < 10000 or not is_prime(seed):
         raise refusal(cmd, f"{SEED_RULE} The random seed used was {seed}")
+    if seed >= 2147483647:  # RanPark's constructor: the prime 2**31 - 1 is its modulus
+        raise refusal(cmd, "Invalid seed for Park random # generator")
     return seed
 
 
