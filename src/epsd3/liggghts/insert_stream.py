@@ -209,14 +209,8 @@ class StreamInsertion(Insertion):
         (:func:`~epsd3.liggghts.insertion.box_limits`), every point is in the box and the
         part is 1; otherwise it needs the draws: :class:`~epsd3.errors.CannotTell`.
         """
-        if not self.steps_until(last):
+        if not self._inserts_unstepped(last):
             return
-        if not self.is_set_up:  # run ... pre no before any setup
-            raise self.unstepped_unknown("a setup that LIGGGHTS does and check does not")
-        d = self.settings.distribution
-        if not all(math.isfinite(w) for w in (*d.weights, d.volume, d.mass)):
-            raise self.unstepped_unknown("a distribution whose weights are not numbers "
-                                         "(all zero?), which LIGGGHTS draws from")
         self._check_rate()
         if not self.fraction_stale and not any(c in "sm" for c in domain.boundary):
             return  # measured at an earlier insertion, in a box that stays

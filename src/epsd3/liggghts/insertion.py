@@ -410,14 +410,8 @@ class Insertion:
         (insert/pack's "overflow" needs the atoms: ``fix_insert.check_unstepped`` bounds
         them.)
         """
-        if not self.steps_until(last):
+        if not self._inserts_unstepped(last):
             return
-        if not self.is_set_up:  # run ... pre no before any setup
-            raise self.unstepped_unknown("a setup that LIGGGHTS does and check does not")
-        d = self.settings.distribution
-        if not all(math.isfinite(w) for w in (*d.weights, d.volume, d.mass)):
-            raise self.unstepped_unknown("a distribution whose weights are not numbers "
-                                         "(all zero?), which LIGGGHTS draws from")
         if (not self.pack or self.settings.warn_region) and "f" in domain.boundary:
             lo_max, hi_max, lo_min, hi_min = box_limits(domain)
             if self.region.bbox_extends_outside_box(lo_max, hi_max):
@@ -429,6 +423,19 @@ class Insertion:
                                         "outside the box")
         if not self.pack:
             self._check_rate()
+
+    def _inserts_unstepped(self, last: int) -> bool:
+        """Whether a run up to ``last`` holds an insertion step of this fix, after the checks
+        every style shares: a setup done, and a distribution of numbers to draw from."""
+        if not self.steps_until(last):
+            return False
+        if not self.is_set_up:  # run ... pre no before any setup
+            raise self.unstepped_unknown("a setup that LIGGGHTS does and check does not")
+        d = self.settings.distribution
+        if not all(math.isfinite(w) for w in (*d.weights, d.volume, d.mass)):
+            raise self.unstepped_unknown("a distribution whose weights are not numbers "
+                                         "(all zero?), which LIGGGHTS draws from")
+        return True
 
     def _check_rate(self) -> None:
         """A rate's count at an insertion step, ``static_cast<int>(ninsert_per + u)`` with
