@@ -124,6 +124,15 @@ STREAM = ATOM + (
     "fix ins all insert/stream seed 32452867 distributiontemplate d1 nparticles 10 "
     "particlerate 100 vel constant 0 0 -1")
 
+#: No atom yet, a template, its distribution and an insert/rate/region fix ``ins``.
+RATE = PAIR + (
+    "pair_coeff * *\ntimestep 1e-5\n"
+    "fix t1 all particletemplate/sphere 15485863 atom_type 1 density constant 2500 radius "
+    "constant 0.002\nfix d1 all particledistribution/discrete 32452843 1 t1 1.0\n"
+    "region src block -0.05 0.05 -0.05 0.05 -0.05 0.05 units box\n"
+    "fix ins all insert/rate/region seed 32452867 distributiontemplate d1 nparticles 10 "
+    "particlerate 1000 insert_every 100 region src\n")
+
 #: Message -> deck. Only texts found verbatim in the LIGGGHTS-PUBLIC 3.8.0 source.
 CASES: dict[str, str] = {
     # before the box
@@ -201,6 +210,10 @@ CASES: dict[str, str] = {
     "Pair granular with shear history requires newton pair off":
         PAIR.replace("newton off", "newton on") + "pair_coeff * *\ntimestep 1e-5\nrun 1\n",
     "Illegal fix command": ATOM + "fix f1 all\n",
+    "Using a fix insert/* ID twice, which is not possible. Please use different ID":
+        RATE + "fix ins all insert/pack seed 49979687 distributiontemplate d1\n",
+    "Illegal simulation box":
+        RATE.replace("boundary f f f", "boundary f f s") + "fix integr all nve/sphere\nrun 1\n",
     "Replacing a fix, but new style != old style":
         ATOM + "fix integr all gravity 9.81 vector 0 0 -1\n",
     "Illegal fix addforce command": ATOM + "fix a all addforce 1 0\n",
