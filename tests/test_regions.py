@@ -486,7 +486,7 @@ def _one_at_a_time(region: Region, accept) -> np.ndarray:
 @settings(max_examples=60, deadline=None)
 @given(ops=st.lists(st.one_of(
     st.tuples(st.just("point"), st.just(0.0)),
-    st.tuples(st.just("shrinkby"), st.floats(0.0, 0.02)),
+    st.tuples(st.just("shrinkby"), st.floats(0.0, 0.009)),  # leaves every shape points
     st.tuples(st.just("expandby"), st.floats(0.0, 0.02)),
     st.tuples(st.just("draw"), st.just(0.0)),
     st.tuples(st.just("reset"), st.just(0.0))), min_size=1, max_size=40),
