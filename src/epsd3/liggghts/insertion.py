@@ -418,9 +418,9 @@ class Insertion:
                 raise self._error(_OUTSIDE)
             if lo_min is None or self.region.bbox_extends_outside_box(lo_min, hi_min):
                 raise self.unstepped_unknown("the region's bounding box and the box there "
-                                        "(shrink-wrapped faces), as LIGGGHTS stops when a "
-                                        "fixed boundary is used and the region extends "
-                                        "outside the box")
+                                             "(shrink-wrapped faces), as LIGGGHTS stops when "
+                                             "a fixed boundary is used and the region extends "
+                                             "outside the box")
         if not self.pack:
             self._check_rate()
 

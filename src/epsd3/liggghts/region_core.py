@@ -68,12 +68,18 @@ def _in_box(x: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
     return np.all((x >= lo[:, None]) & (x <= hi[:, None]), axis=0)
 
 
+def _scaled(draws: np.ndarray, lo: list[float], diff: list[float]) -> np.ndarray:
+    """Candidate points (3, n) from ``3 n`` uniform draws: each ``lo + uniform() * diff``, x
+    then y then z, as the rejection loops and ``volume_mc`` draw them."""
+    return np.array(lo)[:, None] + draws.reshape(-1, 3).T * np.array(diff)[:, None]
+
+
 class _Ahead:
     """The next draws of a region's generator, made at once, as candidate points.
 
     ``seed`` is the generator's state after the draws taken so far; each candidate is three
-    consecutive draws (x, y, z) scaled into the random bounds, exactly as
-    :meth:`Region._candidates` scales them, and each ``test`` is evaluated once over all of
+    consecutive draws (x, y, z) scaled into the random bounds (:func:`_scaled`), and each
+    ``test`` is evaluated once over all of
     them (per bounds).
     """
 
@@ -93,9 +99,7 @@ class _Ahead:
         bounds = (tuple(lo), tuple(diff))
         points = self._points.get(bounds)
         if points is None:
-            draws = self._u.reshape(-1, 3).T
-            points = self._points[bounds] = (np.array(lo)[:, None]
-                                             + draws * np.array(diff)[:, None])
+            points = self._points[bounds] = _scaled(self._u, lo, diff)
         key = (bounds, test)
         hits = self._hits.get(key)
         if hits is None:
@@ -244,10 +248,9 @@ class Region(ABC):
         return lo, hi
 
     def _candidates(self, lo: list[float], diff: list[float], n: int) -> np.ndarray:
-        """The next ``n`` candidate points (3, n): each ``lo + uniform() * diff``, x then y
-        then z, as the rejection loops and ``volume_mc`` draw them."""
-        draws = self.random.uniforms(3 * n).reshape(n, 3).T
-        return np.array(lo)[:, None] + draws * np.array(diff)[:, None]
+        """The next ``n`` candidate points (3, n), as ``volume_mc`` draws them
+        (:func:`_scaled`)."""
+        return _scaled(self.random.uniforms(3 * n), lo, diff)
 
     def _generate(self, subdomain: bool, test: tuple[str, float],
                   accept: Callable[[np.ndarray], np.ndarray], check_size: float | None = None

@@ -116,7 +116,7 @@ from epsd3.dem.particles import Particles, mass_from_density
 from epsd3.dem.simulation import Simulation
 from epsd3.dem.walls import Wall
 from epsd3.errors import CannotTell, Epsd3Error, InputError, ParseError, UnsupportedError
-from epsd3.lexer import Command, decode_script, parse_script, read_script_bytes
+from epsd3.lexer import Command, parse_script, read_script
 from epsd3.liggghts import grammar
 from epsd3.liggghts.commands import COMMANDS, computes, fix_print, fixes, thermo
 from epsd3.liggghts.commands.box import Lattice
@@ -191,7 +191,7 @@ def outside_subset(path: str | os.PathLike[str]) -> list[str]:
         As :func:`run_script` does for a malformed or unreadable script.
     """
     found = []
-    for cmd in parse_script(decode_script(read_script_bytes(path)), path=os.fspath(path)):
+    for cmd in read_script(path):
         name, args = cmd.name, cmd.args
         if "$" in name or name in CONTROL_COMMANDS or name not in grammar.COMMANDS:
             continue  # the front end's, substituted, or LIGGGHTS' "Unknown command"

@@ -165,13 +165,11 @@ def check_unstepped(hooks: Sequence[InsertionHook], p: Particles, last: int) -> 
         return
     count, volume, mass = float(p.n), csum(4.0 * np.pi / 3.0 * p.radius ** 3), csum(p.mass)
     for h in hooks:
-        ins = h.insertion
+        ins, templates = h.insertion, h.insertion.settings.distribution.templates
         added = float(ins.steps_until(last) * ins.most_per_step())
-        biggest = max(ins.settings.distribution.templates, key=lambda t: t.radius)
-        heaviest = max(ins.settings.distribution.templates, key=lambda t: t.mass)
         count += added
-        volume += added * 4.0 * np.pi / 3.0 * biggest.radius ** 3
-        mass += added * heaviest.mass
+        volume += added * max(t.volume for t in templates)
+        mass += added * max(t.mass for t in templates)
     for ins in packs:
         s, d = ins.settings, ins.settings.distribution
         if s.ntotal_region > 0:  # overflow: more than ntotal + 200,000 spheres in the region
@@ -181,8 +179,8 @@ def check_unstepped(hooks: Sequence[InsertionHook], p: Particles, last: int) -> 
         else:
             there, limit, unit = mass / d.mass, -OVERFLOW, "mean sphere masses"
         if there > limit:
-            raise ins.unstepped_unknown(f"the atoms in its region then (up to {there:.6g} {unit}, "
-                                   f"and LIGGGHTS stops beyond {limit})")
+            raise ins.unstepped_unknown(f"the atoms in its region then (up to {there:.6g} "
+                                        f"{unit}, and LIGGGHTS stops beyond {limit})")
 
 
 def _check_neighbors(hooks: Sequence[InsertionHook], p: Particles, last: int) -> None:

@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -28,7 +28,7 @@ import numpy as np
 from epsd3.dem.guard import Guard
 from epsd3.dem.neighbors import NeighborSettings
 from epsd3.dem.simulation import Simulation
-from epsd3.errors import CannotTell, Epsd3Error, ParseError, UnsupportedError
+from epsd3.errors import CannotTell, Epsd3Error, InputError, ParseError, UnsupportedError
 from epsd3.lexer import Command
 from epsd3.liggghts.commands import computes, dumps, fix_insert, fix_mesh, thermo
 from epsd3.liggghts.commands.common import SUBSET, Handler
@@ -241,12 +241,12 @@ def _build(runner: ScriptRunner, cmd: Command, *, mid_run: bool = False) -> Simu
                         f"mass {p.mass[bad[0]]!r}: both must be > 0")
     parts = stepper_parts(runner)
     fix_mesh.box_extents(runner)
-    dom = runner.domain
-    if (dom is not None and "s" in dom.boundary and not mid_run and n == 0
-            and not any(extent().shape[1] for extent in dom.extents)):
-        # Domain::reset_box at the setup: the extent of no atoms is (+BIG, -BIG), so an s
-        # face leaves its dimension's low bound above its high one
-        raise cmd.error("Illegal simulation box")
+    if runner.domain is not None and not mid_run:  # Verlet::setup's reset_box, on a copy
+        probe = replace(runner.domain, lo=runner.domain.lo.copy(), hi=runner.domain.hi.copy())
+        try:  # an s face around no atom at all: "Illegal simulation box"
+            probe.reset_box(p.x)
+        except InputError as exc:
+            raise cmd.error(str(exc)) from None
     # Properties::min_type: the atoms' and what every fix reports (walls, meshes, the
     # distributions' templates, inserted or not)
     used = (p.type.tolist() + [w.material_type for w in parts.walls.values()] + parts.types
